@@ -1,0 +1,4 @@
+# SPDX-License-Identifier: MIT
+add_subdirectory(physics)
+add_subdirectory(plant)
+add_subdirectory(app)

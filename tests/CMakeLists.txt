@@ -1,0 +1,5 @@
+# SPDX-License-Identifier: MIT
+add_subdirectory(firmware)
+add_subdirectory(emulator)
+add_subdirectory(bridge)
+add_subdirectory(integration)
