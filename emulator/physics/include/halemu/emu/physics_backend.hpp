@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+/// The physics contract of the emulator (docs/conventions.md, "The physics contract").
+/// Everything here is engine-neutral: the Bullet backend (and later ODE) implement
+/// PhysicsBackend; nothing above this header may know which engine runs.
+namespace halemu::emu {
+
+/// Number of actuated joints (and power units): index = side * 3 + joint.
+inline constexpr int kNumJoints = 6;
+/// Number of FRF pads: index = side * 3 + pad (toe 0, ball 1, heel 2).
+inline constexpr int kNumPads = 6;
+
+/// What a body part's contact means for the oracle.
+enum class ContactRole {
+  kPad,     ///< an FRF sensor pad under a shoe; may touch the floor
+  kSeat,    ///< buttocks / posterior thigh; may touch the chair seat
+  kOther,   ///< any other body part; touching anything is a fall in the oracle's eyes
+};
+
+/// One collision shape on a link, in the link frame.
+struct Collider {
+  enum class Shape { kSphere, kBox };
+  Shape shape = Shape::kSphere;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();      ///< centre in the link frame
+  double radius_m = 0.0;                                      ///< sphere radius
+  Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero();  ///< box half sizes
+  ContactRole role = ContactRole::kOther;
+  int pad_index = -1;  ///< 0..5 for a kPad collider, else -1
+};
+
+/// One rigid link of the body tree. Link 0 is the root (pelvis + head-arms-trunk), attached
+/// to the world by a planar joint (x, z, pitch) or fixed (test option).
+struct Link {
+  std::string name;
+  int parent = -1;  ///< index of the parent link, -1 for the root
+  /// Pose of this link's joint frame in the parent link frame (the link frame = joint frame).
+  Eigen::Isometry3d joint_origin = Eigen::Isometry3d::Identity();
+  bool revolute = true;  ///< false: rigidly fixed to the parent
+  /// Joint axis in the link frame; the sign is chosen so a positive joint angle is
+  /// anatomical flexion (docs/conventions.md).
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();
+  double lower_rad = 0.0;  ///< anatomical end stop (enforced above the interface)
+  double upper_rad = 0.0;
+  int joint_index = -1;  ///< 0..5 for an actuated joint, else -1
+  double mass_kg = 0.0;  ///< human segment + suit parts fixed on it, lumped
+  Eigen::Vector3d com_m = Eigen::Vector3d::Zero();           ///< in the link frame
+  Eigen::Matrix3d inertia_kgm2 = Eigen::Matrix3d::Identity();  ///< about the COM, link axes
+  std::vector<Collider> colliders;
+};
+
+/// The engine-neutral body description, built from the URDF.
+struct BodyModel {
+  std::vector<Link> links;
+  /// Total mass (sum over links), kg.
+  double TotalMass() const;
+  /// Index of the link with this name, or -1.
+  int FindLink(std::string_view name) const;
+};
+
+/// Contact law shared by every engine: normal stiffness and damping, Coulomb friction.
+struct ContactParams {
+  double stiffness_N_per_m = 1e6;
+  double damping_Ns_per_m = 2e3;
+  double friction = 0.6;
+};
+
+/// The fixed world around the body.
+struct Environment {
+  double gravity_mps2 = 9.81;  ///< along -z
+  double floor_z_m = 0.0;
+  bool chair_present = true;
+  Eigen::Vector3d seat_center_m{-0.25, 0.0, 0.42};      ///< seat block centre, world
+  Eigen::Vector3d seat_half_extents_m{0.22, 0.25, 0.03};  ///< top face at the seat height
+  ContactParams foot_floor;
+  ContactParams body_chair{5e4, 2e3, 0.6};
+};
+
+/// Options of one backend instance.
+struct BackendOptions {
+  double h_s = 0.001;       ///< fixed physics step
+  bool fixed_root = false;  ///< pin the root to the world at its initial pose (tests)
+  bool contacts = true;     ///< false: no collision at all (invariant tests)
+};
+
+/// Generalised state: planar root + six joints.
+struct BodyState {
+  double root_x_m = 0.0, root_z_m = 0.0, root_pitch_rad = 0.0;
+  double root_vx_mps = 0.0, root_vz_mps = 0.0, root_pitch_rate_radps = 0.0;
+  std::array<double, kNumJoints> q_rad{};
+  std::array<double, kNumJoints> qd_radps{};
+};
+
+/// Contact forces measured by the engine after the last step (world frame, force exerted
+/// *on the body*).
+struct ContactReport {
+  std::array<Eigen::Vector3d, kNumPads> pad_force_N{};  ///< floor on each pad
+  Eigen::Vector3d seat_force_N = Eigen::Vector3d::Zero();  ///< chair on the body
+  /// Names of links whose kOther colliders touched anything this step (oracle: fall).
+  std::vector<std::string> other_contacts;
+};
+
+/// One physics engine. Construct through MakeBackend(). Not thread-safe; one per run.
+/// The step loop never throws; construction throws std::runtime_error on a bad model.
+class PhysicsBackend {
+ public:
+  virtual ~PhysicsBackend() = default;
+  /// "bullet" or "ode".
+  virtual std::string_view Name() const = 0;
+  /// Fixed step h in seconds.
+  virtual double TimeStep() const = 0;
+  /// Teleports the body to a state (positions and velocities); clears contacts.
+  virtual void SetState(const BodyState& state) = 0;
+  virtual BodyState GetState() const = 0;
+  /// Joint torques (N m, flexion positive) applied during the next Step() only.
+  virtual void SetJointTorques(const std::array<double, kNumJoints>& tau_Nm) = 0;
+  /// External force on a link at a world point, during the next Step() only (accumulates).
+  virtual void AddExternalForce(int link, const Eigen::Vector3d& point_W,
+                                const Eigen::Vector3d& force_W) = 0;
+  /// Advances one fixed step h.
+  virtual void Step() = 0;
+  virtual ContactReport Contacts() const = 0;
+  /// Pose of a link frame in the world.
+  virtual Eigen::Isometry3d LinkPose(int link) const = 0;
+  /// Linear velocity of a link's origin and its angular velocity, world frame.
+  virtual Eigen::Vector3d LinkLinearVelocity(int link) const = 0;
+  virtual Eigen::Vector3d LinkAngularVelocity(int link) const = 0;
+  /// Whole-body centre of mass, world frame.
+  virtual Eigen::Vector3d CenterOfMass() const = 0;
+};
+
+/// Creates the named engine ("bullet"; "ode" once it exists). Throws std::invalid_argument
+/// naming the allowed engines for an unknown name.
+std::unique_ptr<PhysicsBackend> MakeBackend(std::string_view engine, const BodyModel& body,
+                                            const Environment& env, const BackendOptions& opt);
+
+}  // namespace halemu::emu
