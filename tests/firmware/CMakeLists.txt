@@ -1,1 +1,17 @@
 # SPDX-License-Identifier: MIT
+# Firmware core tests (label `firmware`) and the portability proof.
+add_executable(fw_core_test
+  core/model_test.cpp
+)
+target_link_libraries(fw_core_test PRIVATE halemu_fw_core GTest::gtest_main)
+target_compile_options(fw_core_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(fw_core_test PROPERTIES LABELS firmware)
+
+# the core cross-builds for a Cortex-M4F and pulls in no heap, exceptions or iostreams
+set(_fw_check ${PROJECT_SOURCE_DIR}/firmware/arm/check_arm_build.sh)
+add_test(NAME fw_core_arm_build
+  COMMAND ${_fw_check} arm ${PROJECT_SOURCE_DIR}/firmware/core ${CMAKE_CURRENT_BINARY_DIR}/arm)
+add_test(NAME fw_core_host_symbols COMMAND ${_fw_check} host $<TARGET_FILE:halemu_fw_core>)
+add_test(NAME fw_core_symbol_checker_selftest COMMAND ${_fw_check} selftest)
+set_tests_properties(fw_core_arm_build fw_core_host_symbols fw_core_symbol_checker_selftest
+  PROPERTIES LABELS firmware)

@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "halemu/fw/model.hpp"
+#include "halemu/fw/params.hpp"
+#include "halemu/fw/phase.hpp"
+#include "halemu/fw/reference.hpp"
+#include "halemu/fw/sensing.hpp"
+#include "halemu/fw/types.hpp"
+
+/// The controller core's entry points: Init once, then Step once per control period.
+/// No I/O, clock, heap, globals, exceptions or RTTI; the caller owns Params and State.
+namespace halemu::fw {
+
+/// Per-joint sensor and supervisor state.
+struct JointState {
+  float angle_rad = 0.0F;          ///< last accepted angle, rad
+  bool has_angle = false;          ///< an accepted sample exists and is within its timeout
+  uint32_t since_accept_us = 0;    ///< time since the last accepted sample, us
+  uint32_t rejected = 0;           ///< consecutive rejected (out-of-range or jumping) samples
+  bool last_reject_range = false;  ///< the last rejection was an out-of-range sample
+  uint32_t comm_errors = 0;        ///< consecutive rejected frames reported by the platform
+  FilteredDerivative speed;        ///< filtered angular speed
+  Debouncer over_speed;            ///< speed above the limit
+  Debouncer torque_mismatch;       ///< measured torque far from the command
+  Debouncer overcurrent;           ///< current above its limit
+  Debouncer unit_disabled;         ///< unit reports disabled while commanded enabled
+  Debouncer tracking;              ///< angle far from the reference (hip, knee)
+};
+
+/// Per-shoe sensor and supervisor state.
+struct ShoeState {
+  std::array<float, kPadsPerShoe> frf_N{};  ///< last good pad forces, N
+  float airbag_kg = 0.0F;                   ///< last good air bag reading, kg
+  bool has_sample = false;                  ///< a good sample exists within its timeout
+  uint32_t comm_errors = 0;                 ///< consecutive rejected frames
+  Debouncer range;                          ///< pad out of range
+  Debouncer airbag_mismatch;                ///< FRF sum vs air bag
+};
+
+/// Supervisor state: latched faults and the detectors that are not per device.
+struct SupervisorState {
+  uint32_t fault_bits = 0;         ///< latched FaultBit set
+  uint8_t joint_fault_mask = 0;    ///< latched joint-specific faults (bit = joint index)
+  uint8_t joint_off_mask = 0;      ///< joints whose power unit is switched off
+  uint8_t shoe_fault_mask = 0;     ///< latched shoe faults (bit = side)
+  bool restart_prev = false;       ///< previous restart_request (edge detection)
+  bool restart_refused = false;    ///< the last restart request was refused
+  uint32_t accel_comm_errors = 0;  ///< consecutive rejected accelerometer frames
+  Debouncer accel_magnitude;       ///< | |f| - g | too large
+  Debouncer trunk_consistency;     ///< accelerometer vs pot trunk angle
+  Debouncer frf_total;             ///< FRF sum above the weight
+  std::array<Debouncer, 2> asymmetry;  ///< hip, knee left vs right
+  uint32_t since_init_us = 0;      ///< time since Init (self-test window), us
+  bool self_test_done = false;     ///< the start-up posture check has been made
+};
+
+/// All mutable controller data (MuJoCo's mjData). Zero-initialise with Init.
+struct State {
+  bool initialised = false;         ///< Init has run
+  ParamCheck params_check{};        ///< result of the last parameter validation
+  uint64_t last_t_us = 0;           ///< previous Inputs::t_us
+  bool have_last_t = false;         ///< last_t_us is meaningful
+  Phase phase = Phase::kSitting;    ///< current phase
+  uint32_t time_in_phase_us = 0;    ///< time since the phase began, us
+  bool hold = false;                ///< protective stop in force
+  std::array<JointState, kNumJoints> joint{};
+  std::array<ShoeState, kNumSides> shoe{};
+  float accel_pitch_rad = 0.0F;     ///< last good accelerometer pitch, rad
+  float accel_norm_mps2 = 9.81F;    ///< its |f|, m/s^2
+  bool has_accel = false;           ///< a good accelerometer sample within its timeout
+  TrunkFilter trunk{};              ///< fused trunk pitch
+  FilteredDerivative cop_speed{};   ///< filtered dx_cop/dt
+  float load_share_left = 0.5F;     ///< filtered upper-body share of the left leg
+  // phase machine
+  Debouncer start{};                ///< (1)-(3)
+  Debouncer standing{};             ///< (4)
+  Debouncer sit{};                  ///< (5)
+  Debouncer seat{};                 ///< (6)
+  Debouncer rearm{};                ///< start conditions false (arming)
+  bool armed = false;               ///< a start may be detected
+  // references
+  std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
+  std::array<KneeTrajectory, kNumSides> knee_plan{};      ///< trajectory of phase 1 / 3
+  std::array<float, kNumSides> knee_ref_rad{};
+  std::array<float, kNumSides> knee_ref_speed_rad_s{};
+  std::array<float, kNumSides> hip_ref_rad{};
+  std::array<bool, kNumSides> hip_ref_saturated{};
+  float cop_ref_m = 0.0F;
+  std::array<float, kNumSides> ankle_hold_ref_rad{};  ///< ankle angle held without a COP
+  bool ankle_angle_mode = false;    ///< ankle law on the angle (COP lost)
+  float decay = 1.0F;               ///< phase-4 torque weight
+  // outputs of the previous period
+  std::array<float, kNumJoints> last_cmd_Nm{};
+  std::array<bool, kNumJoints> last_enable{};
+  SupervisorState supervisor{};
+};
+
+/// Initialises `state` for `params` (seated, phase 0, unarmed, no faults). Returns the
+/// parameter validation; with an invalid set the core never enables a power unit.
+[[nodiscard]] ParamCheck Init(const Params& params, State* state);
+
+/// One control period: sensor processing, supervisor, phase machine, references, control
+/// law, limits. `inputs.t_us` must grow by about control_period_us per call.
+Outputs Step(const Params& params, const Inputs& inputs, State* state);
+
+}  // namespace halemu::fw

@@ -1,0 +1,190 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "halemu/fw/types.hpp"
+
+/// The controller's parameter set: model (paper's Table 1 + suit), sensor calibration,
+/// thresholds, gains, limits and timing, with units in the names. Defaults and their reasons
+/// are in docs/controller.md and docs/safety.md. Constant for a run (MuJoCo's mjModel).
+namespace halemu::fw {
+
+/// Power unit torque ratings (hardware; a limit parameter may not exceed them), N m,
+/// per joint type (hip, knee, ankle).
+inline constexpr std::array<float, kJointsPerLeg> kPowerUnitRatingNm{70.0F, 60.0F, 40.0F};
+
+/// How the weight of the upper body (link 3) is shared between the legs in (15)-(17).
+enum class LoadShareRule : uint8_t {
+  kHalf = 0,      ///< half each, always
+  kMeasured = 1,  ///< by each foot's measured FRF load, clamped, half when not measurable
+};
+
+/// All parameters of the core. Angles rad, lengths m, masses kg, times us unless named.
+struct Params {
+  // --- timing -----------------------------------------------------------------------
+  uint32_t control_period_us = 1000;  ///< nominal control period, us [250, 10000]
+
+  // --- controller model: paper's Table 1 (per leg for links 1-2; link 3 whole HAT) ---
+  float shank_mass_kg = 6.62F;    ///< m1, one leg's shank, kg
+  float shank_com_m = 0.25F;      ///< s1, ankle to shank CoM, m
+  float shank_length_m = 0.45F;   ///< l1, ankle to knee, m
+  float thigh_mass_kg = 6.64F;    ///< m2, one leg's thigh, kg
+  float thigh_com_m = 0.20F;      ///< s2, knee to thigh CoM, m
+  float thigh_length_m = 0.35F;   ///< l2, knee to hip, m
+  float hat_mass_kg = 48.0F;      ///< m3, head-arms-trunk (both legs' share together), kg
+  float hat_com_m = 0.45F;        ///< s3, hip to HAT CoM, m
+
+  // --- suit link masses (ours; see docs/controller.md) ----------------------------------
+  float suit_shank_mass_kg = 1.8F;   ///< one leg's shank frame + ankle unit + foot plate, kg
+  float suit_shank_com_m = 0.15F;    ///< ankle to its CoM, m
+  float suit_thigh_mass_kg = 2.6F;   ///< one leg's thigh frame + knee unit + spring, kg
+  float suit_thigh_com_m = 0.12F;    ///< knee to its CoM, m
+  float suit_waist_mass_kg = 4.4F;   ///< waist frame, hip units, battery, controller box, kg
+  float suit_waist_com_m = 0.15F;    ///< hip to its CoM, m
+
+  float total_mass_kg = 81.0F;     ///< wearer + suit, normalises F in (3), kg
+  float gravity_mps2 = 9.81F;      ///< g, m/s^2
+
+  // --- sensors ------------------------------------------------------------------------
+  /// Pot calibration: theta = (counts - offset) * scale, per joint index.
+  std::array<float, kNumJoints> pot_offset_counts{2048.0F, 2048.0F, 2048.0F,
+                                                  2048.0F, 2048.0F, 2048.0F};
+  std::array<float, kNumJoints> pot_scale_rad_per_count{1.4490e-3F, 1.4490e-3F, 1.4490e-3F,
+                                                        1.4490e-3F, 1.4490e-3F, 1.4490e-3F};
+  /// Motor torque per current (incl. gear), N m/A, per joint index (current check).
+  std::array<float, kNumJoints> torque_per_current_Nm_per_A{7.0F, 6.0F, 4.0F,
+                                                            7.0F, 6.0F, 4.0F};
+  /// FRF pad x from the ankle axis, m, index side * 3 + pad (toe, ball, heel).
+  std::array<float, kNumSides * kPadsPerShoe> pad_x_m{0.18F, 0.13F, -0.05F,
+                                                      0.18F, 0.13F, -0.05F};
+  float joint_speed_cutoff_Hz = 20.0F;   ///< low-pass on the joint-angle derivative, Hz
+  float cop_speed_cutoff_Hz = 5.0F;      ///< low-pass on the COP derivative, Hz
+  float cop_min_load_N = 30.0F;          ///< below this FRF sum the COP is undefined, N
+  float trunk_time_constant_s = 1.0F;    ///< complementary filter: accelerometer weight, s
+  float trunk_accel_gate_mps2 = 1.5F;    ///< | |f| - g | beyond this: no accel correction
+
+  // --- phase conditions (1)-(6) and debounce -------------------------------------------------
+  float start_hip_rad = 1.833F;         ///< (1) hip flexion above (105 deg)
+  float start_trunk_rad = 0.175F;       ///< (1') fused trunk lean above (10 deg), cross-check
+  float start_cop_m = 0.06F;            ///< (2) system COP forward of, m
+  float start_frf_N_per_kg = 3.0F;      ///< (3) FRF sum / total mass above, N/kg
+  uint32_t start_debounce_us = 400000;  ///< (1)-(3) all held this long
+  uint32_t rearm_us = 1000000;          ///< in phase 0, start conditions false this long first
+  float stand_knee_rad = 0.14F;         ///< (4) knee below (8 deg)
+  uint32_t stand_debounce_us = 100000;  ///< (4) held this long
+  uint32_t stand_settle_us = 1000000;   ///< in phase 2, no sit detection before this
+  float sit_cop_back_m = 0.0365F;       ///< (5) x_ref - x_cop above -> sit
+  float sit_cop_forth_m = 0.054F;       ///< (5) x_cop - x_ref above -> sit
+  uint32_t sit_debounce_us = 500000;    ///< (5) held this long
+  float seat_knee_margin_rad = 0.175F;  ///< (6) th4 = descent target - margin (10 deg)
+  uint32_t seat_debounce_us = 50000;    ///< (6) held this long
+  uint32_t seat_decay_us = 2000000;     ///< phase 4: torque decay duration
+
+  // --- references -------------------------------------------------------------------------
+  float rise_period_s = 3.0F;             ///< nominal sit-to-stand duration, s
+  float descent_period_s = 7.0F;          ///< nominal stand-to-sit duration, s
+  float stand_knee_ref_rad = 0.035F;      ///< knee reference when standing (2 deg)
+  float descent_knee_extra_rad = 0.0F;    ///< descent target = knee at rise start + this
+  float knee_ref_speed_max_rad_s = 1.0F;  ///< knee reference speed limit (anti-spasm)
+  float cop_ref_m = 0.10F;                ///< COP reference from the ankle axis, m
+  float hip_ref_speed_max_rad_s = 0.8F;   ///< hip reference slew limit
+  float trunk_ref_min_rad = -0.10F;       ///< hip reference keeps the trunk at/above this
+  float trunk_ref_max_rad = 0.90F;        ///< and at/below this lean (52 deg)
+
+  // --- control law (7)-(9), per side (left 0, right 1) -------------------------------------
+  std::array<float, kNumSides> hip_kp_Nm_per_rad{100.0F, 100.0F};
+  std::array<float, kNumSides> hip_kd_Nms_per_rad{3.5F, 3.5F};
+  std::array<float, kNumSides> knee_kp_Nm_per_rad{130.0F, 130.0F};
+  std::array<float, kNumSides> knee_kd_Nms_per_rad{3.5F, 3.5F};
+  std::array<float, kNumSides> ankle_kp_Nm_per_m{730.0F, 730.0F};  ///< 18 N m/(m kg) x 81/2
+  std::array<float, kNumSides> ankle_kd_Nms_per_m{324.0F, 324.0F}; ///< 8 N m s/(m kg) x 81/2
+  float ankle_hold_kp_Nm_per_rad = 200.0F;  ///< ankle angle hold when the COP is lost
+  float ankle_hold_kd_Nms_per_rad = 5.0F;
+  float gravity_compensation_fraction = 1.0F;  ///< scales (15)-(17), [0, 1.2]
+  LoadShareRule load_share_rule = LoadShareRule::kMeasured;
+  float load_share_min = 0.3F;  ///< clamp of the measured share, [0, 0.5]
+  float load_share_time_constant_s = 0.2F;  ///< low-pass on the measured share, s
+
+  // --- knee spring (passive, in the suit) and its compensation -----------------------------
+  float knee_spring_stiffness_N_per_m = 26480.0F;
+  float knee_spring_preload_N = 123.6F;
+  float knee_spring_arm_m = 0.030F;
+  float knee_spring_compensation_fraction = 1.0F;  ///< phases 1-4: fraction compensated
+  float sit_spring_compensation_fraction = 1.0F;   ///< phase 0: fraction cancelled
+
+  // --- limits --------------------------------------------------------------------------------
+  std::array<float, kNumJoints> torque_limit_Nm{70.0F, 60.0F, 40.0F, 70.0F, 60.0F, 40.0F};
+  float torque_rate_limit_Nm_per_s = 800.0F;  ///< below the units' 1000 so they never clip
+  /// Joint range of motion per joint type (hip, knee, ankle), rad.
+  std::array<float, kJointsPerLeg> joint_min_rad{-0.35F, -0.09F, -0.52F};
+  std::array<float, kJointsPerLeg> joint_max_rad{2.30F, 2.00F, 0.52F};
+  float joint_speed_limit_rad_s = 3.0F;
+
+  // --- supervisor -------------------------------------------------------------------------------
+  uint32_t unit_timeout_us = 5000;       ///< power unit silent this long
+  uint32_t shoe_timeout_us = 10000;      ///< shoe silent this long
+  uint32_t accel_timeout_us = 20000;     ///< accelerometer silent this long
+  uint32_t comm_error_limit = 3;         ///< consecutive rejected frames -> fault
+  uint16_t pot_counts_min = 16;          ///< below: open / short circuit
+  uint16_t pot_counts_max = 4079;        ///< above: open / short circuit
+  float pot_jump_max_rad = 0.03F;        ///< sample-to-sample step above this is rejected
+  uint32_t pot_reject_limit = 2;         ///< consecutive rejected pot samples -> fault
+  uint32_t speed_debounce_us = 5000;     ///< joint over speed limit this long
+  float torque_tracking_fraction = 0.3F; ///< |kt i - cmd| > this x rating -> fault
+  uint32_t torque_tracking_debounce_us = 20000;
+  float overcurrent_fraction = 1.25F;    ///< |kt i| > this x rating -> fault
+  uint32_t overcurrent_debounce_us = 10000;
+  uint32_t unit_disabled_debounce_us = 20000;  ///< enabled but reports disabled this long
+  float frf_pad_max_N = 990.0F;          ///< a pad at/above this (sensor saturates at 1000)
+  float frf_pad_min_N = -20.0F;          ///< a pad below this
+  uint32_t frf_range_debounce_us = 3000;
+  float frf_airbag_tolerance_fraction = 0.08F;  ///< |sum - airbag g| > this x m g -> fault
+  float frf_total_max_fraction = 1.4F;   ///< FRF sum > this x m g -> fault
+  uint32_t frf_plausibility_debounce_us = 300000;
+  bool airbag_check = true;              ///< compare each shoe's FRF sum with its air bag
+  float accel_magnitude_tolerance_mps2 = 3.0F;
+  uint32_t accel_magnitude_debounce_us = 200000;
+  float trunk_consistency_max_rad = 0.21F;    ///< |accel - pot trunk| filtered (12 deg)
+  uint32_t trunk_consistency_debounce_us = 500000;
+  float asymmetry_max_rad = 0.26F;       ///< |left - right| hip or knee (15 deg)
+  uint32_t asymmetry_debounce_us = 200000;
+  float tracking_error_max_rad = 0.35F;  ///< |ref - angle| hip or knee in phases 1, 3 (20 deg)
+  uint32_t tracking_error_debounce_us = 500000;
+  uint32_t deadline_max_us = 3000;       ///< t_us step above this -> deadline fault
+  uint32_t transfer_timeout_margin_us = 3000000;  ///< phase 1/3 beyond plan + this
+  float descent_overrun_rad = 0.175F;    ///< knee beyond the descent target by this
+  uint32_t self_test_us = 500000;        ///< after Init, seated posture within this
+  /// Seated posture window for the start-up self-test, per joint type, rad.
+  std::array<float, kJointsPerLeg> seated_min_rad{1.05F, 1.05F, -0.35F};
+  std::array<float, kJointsPerLeg> seated_max_rad{2.10F, 1.95F, 0.35F};
+};
+
+/// The default parameter set (paper's values where it gives them, ours elsewhere).
+Params DefaultParams();
+
+/// Result of ValidateParams.
+enum class ParamStatus : uint8_t {
+  kOk = 0,          ///< the set is acceptable
+  kOutOfRange = 1,  ///< `field` (element `index`) has `value` outside [min, max]
+  kInconsistent = 2,///< `field` violates a relation with another field; [min, max] is the
+                    ///< range allowed given the other fields
+};
+
+/// Outcome of a validation: the first offending field, its value and the allowed range.
+struct ParamCheck {
+  ParamStatus status = ParamStatus::kOk;
+  const char* field = "";  ///< the field's name in Params (string literal)
+  int index = -1;          ///< array element, -1 for a scalar
+  float value = 0.0F;      ///< the offending value
+  float min = 0.0F;        ///< allowed minimum
+  float max = 0.0F;        ///< allowed maximum
+  uint32_t field_number = 0;  ///< 1-based ordinal of the failed check (telemetry), 0 if OK
+};
+
+/// Rejects an unsafe or inconsistent parameter set. Returns kOk, or the first failing field
+/// with its allowed range. Pure, no allocation; cheap enough to call every period.
+[[nodiscard]] ParamCheck ValidateParams(const Params& params);
+
+}  // namespace halemu::fw

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "halemu/fw/params.hpp"
+#include "halemu/fw/types.hpp"
+
+/// Sensor processing: pot decoding, COP from the FRF pads (11)-(12), trunk pitch from the
+/// accelerometer, first-order filters. Pure functions and small filter states.
+namespace halemu::fw {
+
+/// Joint angle from pot counts: (counts - offset) * scale, rad.
+float DecodePot(uint16_t counts, float offset_counts, float scale_rad_per_count);
+
+/// Centre of pressure of the FRF pads.
+struct CopEstimate {
+  std::array<float, kNumSides> foot_cop_m{};   ///< (11) per foot, m (0 when unloaded)
+  std::array<float, kNumSides> foot_load_N{};  ///< FRF sum per foot, N
+  float x_cop_m = 0.0F;      ///< (12) system COP, m from the ankle axis
+  float total_N = 0.0F;      ///< FRF sum of both feet, N
+  float cop_pct = 0.0F;      ///< (x_cop - x_heel) / (x_toe - x_heel) x 100, % (mean of feet)
+  bool valid = false;        ///< total_N >= min_load_N
+};
+
+/// (11)-(12): per-foot and system COP from the six pad forces (index side * 3 + pad) at
+/// `pad_x_m` (same indexing). A foot below 1 N contributes nothing; the system COP is valid
+/// when the total is at least `min_load_N`.
+CopEstimate ComputeCop(const std::array<float, kNumSides * kPadsPerShoe>& frf_N,
+                       const std::array<float, kNumSides * kPadsPerShoe>& pad_x_m,
+                       float min_load_N);
+
+/// Trunk pitch from a specific-force sample at rest: atan2(-f_x, f_z), rad (forward +).
+float AccelPitch(const std::array<float, 3>& specific_force_mps2);
+
+/// First-order low-pass smoothing factor for a step `dt_s` and time constant `tau_s`:
+/// y += alpha (x - y), alpha = dt / (tau + dt).
+float LowPassAlpha(float dt_s, float tau_s);
+
+/// Time constant of a first-order low-pass with corner `cutoff_Hz`: 1 / (2 pi f).
+float TimeConstantFromCutoff(float cutoff_Hz);
+
+/// Filtered derivative: the difference quotient passed through a first-order low-pass.
+struct FilteredDerivative {
+  float last_value = 0.0F;   ///< previous input
+  float derivative = 0.0F;   ///< filtered derivative, input units per s
+  bool primed = false;       ///< a previous input exists
+  /// Adds a sample `x` taken `dt_s` after the previous one; returns the derivative.
+  float Update(float x, float dt_s, float tau_s);
+  /// Forgets the history (next Update only primes).
+  void Reset();
+};
+
+/// Complementary trunk-pitch filter. The pot chain phi3 = ankle - knee + hip (foot flat)
+/// gives the fast part, the accelerometer pitch the slow part:
+/// bias += alpha (phi_accel - phi_pots), trunk = phi_pots + bias. The bias absorbs a foot
+/// tilt and the accelerometer's mounting; it is frozen while | |f| - g | exceeds the gate,
+/// so the suit's own accelerations do not pull it.
+struct TrunkFilter {
+  float bias_rad = 0.0F;   ///< low-passed (accel - pots) difference, rad
+  float trunk_rad = 0.0F;  ///< fused trunk pitch, rad
+  bool primed = false;     ///< initialised from a first accelerometer sample
+  /// One update. `accel_ok`: a valid fresh accelerometer sample is available.
+  void Update(float pots_trunk_rad, float accel_pitch_rad, float accel_norm_mps2, bool accel_ok,
+              float dt_s, const Params& params);
+};
+
+/// Time a boolean condition has held; fires after a debounce time.
+struct Debouncer {
+  uint32_t held_us = 0;  ///< time the condition has been continuously true, us
+  /// Adds one period: returns true when `condition` has held for at least `debounce_us`.
+  bool Update(bool condition, uint32_t dt_us, uint32_t debounce_us);
+};
+
+}  // namespace halemu::fw

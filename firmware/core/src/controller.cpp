@@ -1,0 +1,783 @@
+// SPDX-License-Identifier: MIT
+#include "halemu/fw/controller.hpp"
+
+#include <cmath>
+
+namespace halemu::fw {
+namespace {
+
+constexpr float kPi = 3.14159265359F;
+constexpr float kUsToS = 1.0e-6F;
+
+// Faults that only forbid the next start: the signals are not used by the control law of
+// phases 1-4 (accelerometer) or the check only concerns the seated start (self-test).
+constexpr uint32_t kStartOnlyFaults =
+    kFaultAccelTimeout | kFaultAccelMagnitude | kFaultTrunkConsistency | kFaultSelfTest;
+// Faults that make the COP unusable.
+constexpr uint32_t kCopFaults =
+    kFaultShoeTimeout | kFaultFrfRange | kFaultFrfPlausibility;
+// Faults that in phase 4 stop the decay and hold (everything else lets the decay finish).
+constexpr uint32_t kSeatingHoldFaults = kFaultDescentOverrun;
+
+float Clamp(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+float Abs(float x) { return x < 0.0F ? -x : x; }
+bool Finite(float x) { return std::isfinite(x); }
+uint8_t Bit(int i) { return static_cast<uint8_t>(1U << static_cast<unsigned>(i)); }
+
+// Moves `x` towards `target` by at most `step`.
+float Slew(float x, float target, float step) {
+  return x + Clamp(target - x, -step, step);
+}
+
+// What the sensor stage derives for the rest of the period.
+struct Derived {
+  std::array<float, kNumJoints> angle_rad{};    // substituted where a pot is lost
+  std::array<bool, kNumJoints> angle_ok{};      // own or substituted angle available
+  std::array<bool, kNumJoints> own_angle{};     // own pot valid
+  std::array<float, kNumJoints> speed_rad_s{};
+  CopEstimate cop{};
+  bool cop_ok = false;                          // both shoes healthy and enough load
+  float x_cop_speed_mps = 0.0F;
+  float pots_trunk_rad = 0.0F;
+  uint32_t active_bits = 0;                     // conditions present this period (unlatched)
+  uint8_t active_joint_mask = 0;
+  uint8_t active_shoe_mask = 0;
+};
+
+// The reactions implied by the latched faults in the current phase.
+struct ReactionPlan {
+  Reaction reaction = Reaction::kNone;
+  bool hold = false;
+  bool torque_off = false;
+  bool inhibit_start = false;
+  uint8_t joint_off_mask = 0;
+};
+
+// --- sensing -------------------------------------------------------------------------
+
+void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
+  const float dt_s = static_cast<float>(dt_us) * kUsToS;
+  const float speed_tau = TimeConstantFromCutoff(p.joint_speed_cutoff_Hz);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const PowerUnitInput& u = in.power_unit[j];
+    JointState& js = s->joint[j];
+    // rejected frames reported by the platform layer
+    js.comm_errors = u.comm_error ? js.comm_errors + 1 : 0;
+    if (js.comm_errors >= p.comm_error_limit) {
+      d->active_bits |= kFaultCommIntegrity;
+      d->active_joint_mask |= Bit(j);
+    }
+    js.since_accept_us += dt_us;
+    // a new sample: range, then plausibility of the step from the last accepted one
+    if (u.fresh && !u.comm_error && u.age_us <= p.unit_timeout_us) {
+      const float angle = DecodePot(u.pot_counts, p.pot_offset_counts[j],
+                                    p.pot_scale_rad_per_count[j]);
+      const int type = j % kJointsPerLeg;
+      const bool counts_ok = u.pot_counts >= p.pot_counts_min && u.pot_counts <= p.pot_counts_max;
+      const bool rom_ok = angle >= p.joint_min_rad[type] && angle <= p.joint_max_rad[type];
+      const float periods = static_cast<float>(js.since_accept_us) /
+                            static_cast<float>(p.control_period_us);
+      const float allowed = p.pot_jump_max_rad * (periods > 1.0F ? periods : 1.0F);
+      const bool step_ok = !js.has_angle || Abs(angle - js.angle_rad) <= allowed;
+      if (counts_ok && rom_ok && step_ok) {
+        js.angle_rad = angle;
+        js.has_angle = true;
+        js.since_accept_us = 0;
+        js.rejected = 0;
+      } else {
+        ++js.rejected;
+        js.last_reject_range = !(counts_ok && rom_ok);
+      }
+    }
+    // persistent rejection: the pot is faulty
+    if (js.rejected >= p.pot_reject_limit) {
+      d->active_bits |= js.last_reject_range ? kFaultPotRange : kFaultPotJump;
+      d->active_joint_mask |= Bit(j);
+    }
+    // the unit fell silent
+    if (u.age_us > p.unit_timeout_us || js.since_accept_us > p.unit_timeout_us) {
+      if (u.age_us > p.unit_timeout_us) d->active_bits |= kFaultUnitTimeout;
+      d->active_joint_mask |= Bit(j);
+    }
+    d->own_angle[j] = js.has_angle && (d->active_joint_mask & Bit(j)) == 0 &&
+                      (s->supervisor.joint_fault_mask & Bit(j)) == 0;
+    // filtered speed of the accepted angle
+    d->speed_rad_s[j] = js.speed.Update(js.angle_rad, dt_s, speed_tau);
+  }
+  // substitute a lost pot by the same joint of the other leg (the legs move together)
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int other = (j + kJointsPerLeg) % kNumJoints;
+    if (d->own_angle[j]) {
+      d->angle_rad[j] = s->joint[j].angle_rad;
+      d->angle_ok[j] = true;
+    } else if (d->own_angle[other]) {
+      d->angle_rad[j] = s->joint[other].angle_rad;
+      d->speed_rad_s[j] = d->speed_rad_s[other];
+      d->angle_ok[j] = true;
+    } else {
+      d->angle_rad[j] = s->joint[j].angle_rad;
+      d->angle_ok[j] = false;
+    }
+  }
+}
+
+void ProcessShoes(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
+  const float weight_N = p.total_mass_kg * p.gravity_mps2;
+  std::array<float, kNumSides * kPadsPerShoe> frf{};
+  for (int side = 0; side < kNumSides; ++side) {
+    const ShoeInput& sh = in.shoe[side];
+    ShoeState& ss = s->shoe[side];
+    ss.comm_errors = sh.comm_error ? ss.comm_errors + 1 : 0;
+    if (ss.comm_errors >= p.comm_error_limit) {
+      d->active_bits |= kFaultCommIntegrity;
+      d->active_shoe_mask |= Bit(side);
+    }
+    // range check of a new sample; a good one replaces the held sample
+    bool range_bad = false;
+    if (sh.fresh && !sh.comm_error && sh.age_us <= p.shoe_timeout_us) {
+      for (int pad = 0; pad < kPadsPerShoe; ++pad) {
+        const float f = sh.frf_N[pad];
+        if (!Finite(f) || f < p.frf_pad_min_N || f >= p.frf_pad_max_N) range_bad = true;
+      }
+      if (!Finite(sh.airbag_kg) || sh.airbag_kg < -5.0F || sh.airbag_kg > 2.0F * p.total_mass_kg) {
+        range_bad = true;
+      }
+      if (!range_bad) {
+        for (int pad = 0; pad < kPadsPerShoe; ++pad) {
+          ss.frf_N[pad] = sh.frf_N[pad] > 0.0F ? sh.frf_N[pad] : 0.0F;
+        }
+        ss.airbag_kg = sh.airbag_kg;
+        ss.has_sample = true;
+      }
+    }
+    if (ss.range.Update(range_bad, dt_us, p.frf_range_debounce_us)) {
+      d->active_bits |= kFaultFrfRange;
+      d->active_shoe_mask |= Bit(side);
+    }
+    if (sh.age_us > p.shoe_timeout_us) {
+      d->active_bits |= kFaultShoeTimeout;
+      d->active_shoe_mask |= Bit(side);
+      ss.has_sample = false;
+    }
+    // the pads' sum against this sole's air bag
+    const float sum = ss.frf_N[kToe] + ss.frf_N[kBall] + ss.frf_N[kHeel];
+    const bool mismatch = p.airbag_check && ss.has_sample &&
+                          Abs(sum - ss.airbag_kg * p.gravity_mps2) >
+                              p.frf_airbag_tolerance_fraction * weight_N;
+    if (ss.airbag_mismatch.Update(mismatch, dt_us, p.frf_plausibility_debounce_us)) {
+      d->active_bits |= kFaultFrfPlausibility;
+      d->active_shoe_mask |= Bit(side);
+    }
+    for (int pad = 0; pad < kPadsPerShoe; ++pad) frf[side * kPadsPerShoe + pad] = ss.frf_N[pad];
+  }
+  // COP (11)-(12) and F; more weight on the feet than the whole man is implausible
+  d->cop = ComputeCop(frf, p.pad_x_m, p.cop_min_load_N);
+  if (s->supervisor.frf_total.Update(d->cop.total_N > p.frf_total_max_fraction * weight_N, dt_us,
+                                     p.frf_plausibility_debounce_us)) {
+    d->active_bits |= kFaultFrfPlausibility;
+  }
+  const bool shoes_ok = s->shoe[kLeft].has_sample && s->shoe[kRight].has_sample &&
+                        d->active_shoe_mask == 0 && s->supervisor.shoe_fault_mask == 0;
+  d->cop_ok = shoes_ok && d->cop.valid;
+  const float dt_s = static_cast<float>(dt_us) * kUsToS;
+  if (d->cop_ok) {
+    d->x_cop_speed_mps =
+        s->cop_speed.Update(d->cop.x_cop_m, dt_s, TimeConstantFromCutoff(p.cop_speed_cutoff_Hz));
+  } else {
+    s->cop_speed.Reset();
+    d->x_cop_speed_mps = 0.0F;
+  }
+}
+
+void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
+  const AccelInput& a = in.accel;
+  SupervisorState& sup = s->supervisor;
+  sup.accel_comm_errors = a.comm_error ? sup.accel_comm_errors + 1 : 0;
+  if (sup.accel_comm_errors >= p.comm_error_limit) d->active_bits |= kFaultCommIntegrity;
+  bool fresh_ok = false;
+  bool magnitude_bad = false;
+  if (a.fresh && !a.comm_error && a.age_us <= p.accel_timeout_us) {
+    const auto& f = a.specific_force_mps2;
+    if (Finite(f[0]) && Finite(f[1]) && Finite(f[2])) {
+      s->accel_norm_mps2 = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+      s->accel_pitch_rad = AccelPitch(f);
+      s->has_accel = true;
+      fresh_ok = true;
+    } else {
+      magnitude_bad = true;
+    }
+  }
+  if (a.age_us > p.accel_timeout_us) {
+    d->active_bits |= kFaultAccelTimeout;
+    s->has_accel = false;
+  }
+  // |f| far from g for longer than any transfer acceleration lasts
+  if (s->has_accel &&
+      Abs(s->accel_norm_mps2 - p.gravity_mps2) > p.accel_magnitude_tolerance_mps2) {
+    magnitude_bad = true;
+  }
+  if (sup.accel_magnitude.Update(magnitude_bad, dt_us, p.accel_magnitude_debounce_us)) {
+    d->active_bits |= kFaultAccelMagnitude;
+  }
+  // pot chain trunk angle (foot flat), mean of the legs
+  float sum = 0.0F;
+  for (int side = 0; side < kNumSides; ++side) {
+    const int b = side * kJointsPerLeg;
+    sum += d->angle_rad[b + kAnkle] - d->angle_rad[b + kKnee] + d->angle_rad[b + kHip];
+  }
+  d->pots_trunk_rad = 0.5F * sum;
+  const bool pots_ok = d->angle_ok[0] && d->angle_ok[1] && d->angle_ok[2] && d->angle_ok[3] &&
+                       d->angle_ok[4] && d->angle_ok[5];
+  s->trunk.Update(d->pots_trunk_rad, s->accel_pitch_rad, s->accel_norm_mps2,
+                  fresh_ok && pots_ok, static_cast<float>(dt_us) * kUsToS, p);
+  // the accelerometer and the pots disagree about the trunk for a long time
+  const bool inconsistent =
+      s->trunk.primed && pots_ok && Abs(s->trunk.bias_rad) > p.trunk_consistency_max_rad;
+  if (sup.trunk_consistency.Update(inconsistent, dt_us, p.trunk_consistency_debounce_us)) {
+    d->active_bits |= kFaultTrunkConsistency;
+  }
+}
+
+// --- supervisor ------------------------------------------------------------------------
+
+void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    const PowerUnitInput& u = in.power_unit[j];
+    JointState& js = s->joint[j];
+    const float rating = kPowerUnitRatingNm[j % kJointsPerLeg];
+    const bool sample = u.fresh && !u.comm_error;
+    // the unit's own report
+    if (sample && u.status.fault_code != 0) {
+      d->active_bits |= kFaultUnitReported;
+      d->active_joint_mask |= Bit(j);
+    }
+    const bool lost_enable = sample && s->last_enable[j] && !u.status.enabled;
+    if (js.unit_disabled.Update(lost_enable, dt_us, p.unit_disabled_debounce_us)) {
+      d->active_bits |= kFaultUnitReported;
+      d->active_joint_mask |= Bit(j);
+    }
+    // runaway: faster than any transfer needs
+    const bool fast = d->own_angle[j] && Abs(d->speed_rad_s[j]) > p.joint_speed_limit_rad_s;
+    if (js.over_speed.Update(fast, dt_us, p.speed_debounce_us)) {
+      d->active_bits |= kFaultJointSpeed;
+      d->active_joint_mask |= Bit(j);
+    }
+    // measured torque vs what was commanded last period (0 when disabled)
+    if (sample) {
+      if (!Finite(u.current_A)) {
+        d->active_bits |= kFaultUnitReported;
+        d->active_joint_mask |= Bit(j);
+      } else {
+        const float measured = u.current_A * p.torque_per_current_Nm_per_A[j];
+        const float expected = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
+        const bool mismatch = Abs(measured - expected) > p.torque_tracking_fraction * rating;
+        if (js.torque_mismatch.Update(mismatch, dt_us, p.torque_tracking_debounce_us)) {
+          d->active_bits |= kFaultTorqueTracking;
+          d->active_joint_mask |= Bit(j);
+        }
+        const bool over = Abs(measured) > p.overcurrent_fraction * rating;
+        if (js.overcurrent.Update(over, dt_us, p.overcurrent_debounce_us)) {
+          d->active_bits |= kFaultOvercurrent;
+          d->active_joint_mask |= Bit(j);
+        }
+      }
+    }
+  }
+}
+
+void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
+  SupervisorState& sup = s->supervisor;
+  const bool transfer = s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit;
+  const bool on_feet = transfer || s->phase == Phase::kStanding;
+  // left vs right hip and knee while the legs carry him
+  for (int type = 0; type < 2; ++type) {
+    const int l = JointIndex(kLeft, type);
+    const int r = JointIndex(kRight, type);
+    const bool both = d->own_angle[l] && d->own_angle[r];
+    const bool apart = on_feet && both && Abs(d->angle_rad[l] - d->angle_rad[r]) > p.asymmetry_max_rad;
+    if (sup.asymmetry[type].Update(apart, dt_us, p.asymmetry_debounce_us)) {
+      d->active_bits |= kFaultAsymmetry;
+    }
+  }
+  // the joints follow their references during the transfers (locked joint, weak unit)
+  for (int side = 0; side < kNumSides; ++side) {
+    const int h = JointIndex(side, kHip);
+    const int k = JointIndex(side, kKnee);
+    const bool hip_off = transfer && !s->hold &&
+                         Abs(s->hip_ref_rad[side] - d->angle_rad[h]) > p.tracking_error_max_rad;
+    const bool knee_off = transfer && !s->hold &&
+                          Abs(s->knee_ref_rad[side] - d->angle_rad[k]) > p.tracking_error_max_rad;
+    if (s->joint[h].tracking.Update(hip_off, dt_us, p.tracking_error_debounce_us) ||
+        s->joint[k].tracking.Update(knee_off, dt_us, p.tracking_error_debounce_us)) {
+      d->active_bits |= kFaultTrackingError;
+    }
+  }
+  // a transfer far longer than planned
+  if (transfer) {
+    const float planned_us = s->knee_plan[kLeft].duration_s * 1.0e6F;
+    if (static_cast<float>(s->time_in_phase_us) >
+        planned_us + static_cast<float>(p.transfer_timeout_margin_us)) {
+      d->active_bits |= kFaultTransferTimeout;
+    }
+  }
+  // descending past the seat: the chair is not where it was
+  if (s->phase == Phase::kStandToSit || s->phase == Phase::kSeating) {
+    for (int side = 0; side < kNumSides; ++side) {
+      const float target = s->knee_plan[side].end_rad;
+      if (d->angle_rad[JointIndex(side, kKnee)] > target + p.descent_overrun_rad) {
+        d->active_bits |= kFaultDescentOverrun;
+      }
+    }
+  }
+  // start-up self-test: seated, every pot inside the seated window
+  sup.since_init_us += dt_us;
+  if (!sup.self_test_done && sup.since_init_us >= p.self_test_us) {
+    sup.self_test_done = true;
+    bool seated = true;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const int type = j % kJointsPerLeg;
+      seated = seated && d->own_angle[j] && d->angle_rad[j] >= p.seated_min_rad[type] &&
+               d->angle_rad[j] <= p.seated_max_rad[type];
+    }
+    if (!seated) d->active_bits |= kFaultSelfTest;
+  }
+}
+
+ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d) {
+  (void)p;
+  ReactionPlan r;
+  const SupervisorState& sup = s.supervisor;
+  const uint32_t bits = sup.fault_bits;
+  if (bits == 0) return r;
+  r.inhibit_start = true;
+  r.reaction = Reaction::kInhibitStart;
+  // a joint whose unit misbehaves is switched off; a lost pot with no substitute too
+  uint8_t off = 0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if ((sup.joint_fault_mask & Bit(j)) != 0) {
+      const bool unit_fault = (bits & (kFaultUnitTimeout | kFaultUnitReported | kFaultJointSpeed |
+                                       kFaultTorqueTracking | kFaultOvercurrent |
+                                       kFaultCommIntegrity)) != 0;
+      if (unit_fault || !d.angle_ok[j]) off |= Bit(j);
+    }
+    if (!d.angle_ok[j]) off |= Bit(j);
+  }
+  r.joint_off_mask = off;
+  switch (s.phase) {
+    case Phase::kSitting:
+      // seated: passive is safe; nothing may start
+      r.torque_off = true;
+      r.reaction = Reaction::kTorqueOff;
+      break;
+    case Phase::kSitToStand:
+    case Phase::kStanding:
+    case Phase::kStandToSit:
+      // on his feet: never drop him; hold unless the fault only concerns starting
+      if ((bits & ~kStartOnlyFaults) != 0) {
+        r.hold = true;
+        r.reaction = Reaction::kHold;
+      }
+      break;
+    case Phase::kSeating:
+      // the decay is itself the safe stop; only a missing chair stops it
+      if ((bits & kSeatingHoldFaults) != 0) {
+        r.hold = true;
+        r.reaction = Reaction::kHold;
+      }
+      break;
+  }
+  return r;
+}
+
+// --- references and phase machine --------------------------------------------------------
+
+void PlanDescent(const Params& p, const Derived& d, State* s) {
+  for (int side = 0; side < kNumSides; ++side) {
+    const float from = d.angle_rad[JointIndex(side, kKnee)];
+    const float to = Clamp(s->knee_at_rise_start_rad[side] + p.descent_knee_extra_rad,
+                           p.stand_knee_rad, p.joint_max_rad[kKnee] - 0.05F);
+    s->knee_plan[side] = PlanKneeTrajectory(s->knee_ref_rad[side] < from ? from : s->knee_ref_rad[side],
+                                            to, p.descent_period_s, p.knee_ref_speed_max_rad_s);
+  }
+}
+
+void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
+  s->phase = next;
+  s->time_in_phase_us = 0;
+  s->standing.held_us = 0;
+  s->sit.held_us = 0;
+  s->seat.held_us = 0;
+  s->start.held_us = 0;
+  switch (next) {
+    case Phase::kSitting:
+      s->armed = false;
+      s->rearm.held_us = 0;
+      s->decay = 1.0F;
+      break;
+    case Phase::kSitToStand:
+      // plan the rise from where the knees are; references start at the measured posture
+      for (int side = 0; side < kNumSides; ++side) {
+        const float knee = d.angle_rad[JointIndex(side, kKnee)];
+        s->knee_at_rise_start_rad[side] = knee;
+        s->knee_plan[side] =
+            PlanKneeTrajectory(knee, p.stand_knee_ref_rad, p.rise_period_s,
+                               p.knee_ref_speed_max_rad_s);
+        s->knee_ref_rad[side] = knee;
+        s->hip_ref_rad[side] = d.angle_rad[JointIndex(side, kHip)];
+      }
+      s->cop_ref_m = p.cop_ref_m;
+      break;
+    case Phase::kStanding:
+      break;
+    case Phase::kStandToSit:
+      PlanDescent(p, d, s);
+      break;
+    case Phase::kSeating:
+      s->decay = 1.0F;
+      break;
+  }
+}
+
+void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* s) {
+  const float dt_s = static_cast<float>(dt_us) * kUsToS;
+  const float t_s = static_cast<float>(s->time_in_phase_us) * kUsToS;
+  const LinkModel body = WholeBodyModel(p);
+  for (int side = 0; side < kNumSides; ++side) {
+    // knee: the planned trajectory of phases 1 and 3, the standing angle in phase 2
+    float knee_target = s->knee_ref_rad[side];
+    float knee_speed = 0.0F;
+    switch (s->phase) {
+      case Phase::kSitToStand:
+      case Phase::kStandToSit:
+      case Phase::kSeating: {
+        const KneeSample k = SampleKneeTrajectory(
+            s->knee_plan[side],
+            s->phase == Phase::kSeating ? s->knee_plan[side].duration_s : t_s);
+        knee_target = k.angle_rad;
+        knee_speed = k.speed_rad_s;
+        break;
+      }
+      case Phase::kStanding:
+        knee_target = p.stand_knee_ref_rad;
+        break;
+      case Phase::kSitting:
+        knee_target = d.angle_rad[JointIndex(side, kKnee)];
+        break;
+    }
+    // phase 4 keeps following the rest of the descent plan at its own pace
+    if (s->phase == Phase::kSeating) {
+      knee_target = Slew(s->knee_ref_rad[side], s->knee_plan[side].end_rad,
+                         p.knee_ref_speed_max_rad_s * dt_s);
+    }
+    // backstop rate limit (the plan already respects it)
+    const float step = 1.1F * p.knee_ref_speed_max_rad_s * dt_s;
+    s->knee_ref_rad[side] = s->phase == Phase::kSitting
+                                ? knee_target
+                                : Slew(s->knee_ref_rad[side], knee_target, step);
+    s->knee_ref_speed_rad_s[side] = knee_speed;
+    // hip: (14) for the COP reference, from this leg's ankle and knee, slewed
+    const int a = JointIndex(side, kAnkle);
+    const int k = JointIndex(side, kKnee);
+    const int h = JointIndex(side, kHip);
+    if (s->phase == Phase::kSitting) {
+      s->hip_ref_rad[side] = d.angle_rad[h];
+      s->hip_ref_saturated[side] = false;
+    } else {
+      const HipFromCop hip = HipForCop(body, d.angle_rad[a], d.angle_rad[k], s->cop_ref_m,
+                                       p.trunk_ref_min_rad, p.trunk_ref_max_rad);
+      const float target = Clamp(hip.hip_rad, p.joint_min_rad[kHip] + 0.05F,
+                                 p.joint_max_rad[kHip] - 0.05F);
+      s->hip_ref_saturated[side] = hip.saturated || target != hip.hip_rad;
+      s->hip_ref_rad[side] = Slew(s->hip_ref_rad[side], target, p.hip_ref_speed_max_rad_s * dt_s);
+    }
+  }
+}
+
+PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const ReactionPlan& r,
+                                   uint32_t dt_us, State* s, uint8_t* start_bits) {
+  PhaseConditions c;
+  c.hold = r.hold;
+  // (1)-(3) with the accelerometer lean as a cross-check of (1)
+  const float hip_l = d.angle_rad[JointIndex(kLeft, kHip)];
+  const float hip_r = d.angle_rad[JointIndex(kRight, kHip)];
+  const bool c1 = hip_l > p.start_hip_rad && hip_r > p.start_hip_rad;
+  const bool c2 = d.cop_ok && d.cop.x_cop_m > p.start_cop_m;
+  const float f_per_kg = d.cop.total_N / p.total_mass_kg;
+  const bool c3 = d.cop_ok && f_per_kg > p.start_frf_N_per_kg;
+  const bool c1b = s->trunk.primed && s->trunk.trunk_rad > p.start_trunk_rad;
+  const bool all = c1 && c2 && c3 && c1b;
+  // arming: in phase 0 the start conditions must first be absent for a while
+  if (s->phase == Phase::kSitting && !s->armed && s->rearm.Update(!all, dt_us, p.rearm_us)) {
+    s->armed = true;
+  }
+  *start_bits = static_cast<uint8_t>((c1 ? 1U : 0U) | (c2 ? 2U : 0U) | (c3 ? 4U : 0U) |
+                                     (c1b ? 8U : 0U) | (s->armed ? 16U : 0U));
+  const bool may_start = s->phase == Phase::kSitting && s->armed && !r.inhibit_start;
+  c.start = s->start.Update(may_start && all, dt_us, p.start_debounce_us);
+  // (4) both knees almost straight
+  const float knee_l = d.angle_rad[JointIndex(kLeft, kKnee)];
+  const float knee_r = d.angle_rad[JointIndex(kRight, kKnee)];
+  const float knee_max = knee_l > knee_r ? knee_l : knee_r;
+  c.standing = s->standing.Update(s->phase == Phase::kSitToStand && knee_max < p.stand_knee_rad,
+                                  dt_us, p.stand_debounce_us);
+  // (5) the COP leaves the reference region (after the standing posture settled)
+  const bool out = d.cop_ok && (s->cop_ref_m - d.cop.x_cop_m > p.sit_cop_back_m ||
+                                d.cop.x_cop_m - s->cop_ref_m > p.sit_cop_forth_m);
+  const bool settled = s->time_in_phase_us >= p.stand_settle_us;
+  c.sit_intent = s->sit.Update(s->phase == Phase::kStanding && settled && out && !r.inhibit_start,
+                               dt_us, p.sit_debounce_us);
+  // (6) the mean knee close to the seated angle of the rise start
+  const float th4 = 0.5F * (s->knee_plan[kLeft].end_rad + s->knee_plan[kRight].end_rad) -
+                    p.seat_knee_margin_rad;
+  c.seat_reached = s->seat.Update(
+      s->phase == Phase::kStandToSit && 0.5F * (knee_l + knee_r) > th4, dt_us, p.seat_debounce_us);
+  c.decay_done = s->phase == Phase::kSeating && s->time_in_phase_us >= p.seat_decay_us;
+  return c;
+}
+
+// --- control law -----------------------------------------------------------------------
+
+void LoadShare(const Params& p, const Derived& d, uint32_t dt_us, State* s) {
+  float target = 0.5F;
+  if (p.load_share_rule == LoadShareRule::kMeasured && d.cop_ok) {
+    target = Clamp(d.cop.foot_load_N[kLeft] / d.cop.total_N, p.load_share_min,
+                   1.0F - p.load_share_min);
+  }
+  const float alpha = LowPassAlpha(static_cast<float>(dt_us) * kUsToS, p.load_share_time_constant_s);
+  s->load_share_left += alpha * (target - s->load_share_left);
+}
+
+// (7)-(9) with (15)-(17) and the knee spring, per leg, before limits.
+void ControlLaw(const Params& p, const Derived& d, State* s, std::array<float, kNumJoints>* tau,
+                std::array<float, kNumJoints>* gravity) {
+  for (int side = 0; side < kNumSides; ++side) {
+    const int h = JointIndex(side, kHip);
+    const int k = JointIndex(side, kKnee);
+    const int a = JointIndex(side, kAnkle);
+    const float share = side == kLeft ? s->load_share_left : 1.0F - s->load_share_left;
+    const LinkModel leg = LegModel(p, share);
+    LegAngles q;
+    q.hip_rad = d.angle_rad[h];
+    q.knee_rad = d.angle_rad[k];
+    q.ankle_rad = d.angle_rad[a];
+    const GravityTorque g = GravityCompensation(leg, q, p.gravity_mps2);
+    const float gc = p.gravity_compensation_fraction;
+    (*gravity)[h] = gc * g.hip_Nm;
+    (*gravity)[k] = gc * g.knee_Nm;
+    (*gravity)[a] = gc * g.ankle_Nm;
+    // (8) hip
+    (*tau)[h] = p.hip_kp_Nm_per_rad[side] * (s->hip_ref_rad[side] - q.hip_rad) -
+                p.hip_kd_Nms_per_rad[side] * d.speed_rad_s[h] + (*gravity)[h];
+    // (9) knee, minus the part the suit's spring already supplies
+    (*tau)[k] = p.knee_kp_Nm_per_rad[side] * (s->knee_ref_rad[side] - q.knee_rad) -
+                p.knee_kd_Nms_per_rad[side] * d.speed_rad_s[k] + (*gravity)[k] -
+                p.knee_spring_compensation_fraction * KneeSpringTorque(p, q.knee_rad);
+    // (7) ankle on the COP, or on its angle when the COP is lost
+    if (!s->ankle_angle_mode) {
+      (*tau)[a] = p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m - d.cop.x_cop_m) -
+                  p.ankle_kd_Nms_per_m[side] * d.x_cop_speed_mps + (*gravity)[a];
+    } else {
+      (*tau)[a] = p.ankle_hold_kp_Nm_per_rad * (s->ankle_hold_ref_rad[side] - q.ankle_rad) -
+                  p.ankle_hold_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a];
+    }
+  }
+}
+
+// Phase-0 output: the knee spring cancelled (legs free), everything else passive.
+void SeatedTorque(const Params& p, const Derived& d, std::array<float, kNumJoints>* tau) {
+  for (int j = 0; j < kNumJoints; ++j) (*tau)[j] = 0.0F;
+  for (int side = 0; side < kNumSides; ++side) {
+    const int k = JointIndex(side, kKnee);
+    (*tau)[k] = -p.sit_spring_compensation_fraction * KneeSpringTorque(p, d.angle_rad[k]);
+  }
+}
+
+}  // namespace
+
+ParamCheck Init(const Params& params, State* state) {
+  *state = State{};
+  state->params_check = ValidateParams(params);
+  state->initialised = true;
+  state->cop_ref_m = params.cop_ref_m;
+  if (state->params_check.status != ParamStatus::kOk) {
+    state->supervisor.fault_bits |= kFaultParams;
+  }
+  return state->params_check;
+}
+
+Outputs Step(const Params& p, const Inputs& in, State* s) {
+  Outputs out;
+  Telemetry& tm = out.telemetry;
+  SupervisorState& sup = s->supervisor;
+
+  // parameters: an invalid set never enables anything
+  s->params_check = ValidateParams(p);
+  if (!s->initialised || s->params_check.status != ParamStatus::kOk) {
+    sup.fault_bits |= kFaultParams;
+    tm.fault_bits = sup.fault_bits;
+    tm.reaction = Reaction::kTorqueOff;
+    tm.params_invalid_field = s->params_check.field_number;
+    s->last_cmd_Nm = out.torque_cmd_Nm;
+    s->last_enable = out.enable;
+    return out;
+  }
+
+  // period length from the time stamps; an overrun or a clock going back is a fault
+  Derived d;
+  uint32_t dt_us = p.control_period_us;
+  if (s->have_last_t) {
+    if (in.t_us <= s->last_t_us || in.t_us - s->last_t_us > p.deadline_max_us) {
+      d.active_bits |= kFaultDeadline;
+    }
+    if (in.t_us > s->last_t_us) {
+      const uint64_t gap = in.t_us - s->last_t_us;
+      const uint64_t cap = 10ULL * p.control_period_us;
+      dt_us = static_cast<uint32_t>(gap < cap ? gap : cap);
+    }
+  }
+  s->last_t_us = in.t_us;
+  s->have_last_t = true;
+  s->time_in_phase_us += dt_us;
+
+  // sensing and per-device checks
+  ProcessJoints(p, in, dt_us, s, &d);
+  ProcessShoes(p, in, dt_us, s, &d);
+  ProcessAccel(p, in, dt_us, s, &d);
+  CheckActuators(p, in, dt_us, s, &d);
+  CheckMotion(p, dt_us, s, &d);
+  if (in.estop) d.active_bits |= kFaultEstop;
+
+  // latch; a manual restart clears only faults whose condition is gone
+  const bool restart_edge = in.restart_request && !sup.restart_prev;
+  sup.restart_prev = in.restart_request;
+  if (restart_edge && sup.fault_bits != 0) {
+    if (d.active_bits == 0 && d.active_joint_mask == 0 && d.active_shoe_mask == 0) {
+      const bool was_held = s->hold;
+      sup.fault_bits = 0;
+      sup.joint_fault_mask = 0;
+      sup.shoe_fault_mask = 0;
+      sup.restart_refused = false;
+      s->hold = false;
+      // after a stop mid-transfer the way on is down, slowly, from where he is
+      if (was_held && (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit)) {
+        EnterPhase(p, Phase::kStandToSit, d, s);
+      }
+    } else {
+      sup.restart_refused = true;
+    }
+  }
+  sup.fault_bits |= d.active_bits;
+  sup.joint_fault_mask |= d.active_joint_mask;
+  sup.shoe_fault_mask |= d.active_shoe_mask;
+
+  // reaction for this phase
+  const ReactionPlan plan = PlanReaction(p, *s, d);
+  const bool hold_begins = plan.hold && !s->hold;
+  s->hold = plan.hold;
+  sup.joint_off_mask = plan.joint_off_mask;
+  if (plan.torque_off) sup.joint_off_mask = 0x3F;
+
+  // the ankle law falls back to the angle when the COP is unusable
+  const bool want_angle_mode = !d.cop_ok || (sup.fault_bits & kCopFaults) != 0;
+  if (want_angle_mode && !s->ankle_angle_mode) {
+    s->ankle_hold_ref_rad[kLeft] = d.angle_rad[JointIndex(kLeft, kAnkle)];
+    s->ankle_hold_ref_rad[kRight] = d.angle_rad[JointIndex(kRight, kAnkle)];
+  }
+  s->ankle_angle_mode = want_angle_mode;
+
+  // phase machine
+  uint8_t start_bits = 0;
+  const PhaseConditions cond = EvaluateConditions(p, d, plan, dt_us, s, &start_bits);
+  const Phase next = NextPhase(s->phase, cond);
+  if (next != s->phase) EnterPhase(p, next, d, s);
+
+  // references (frozen during a protective stop)
+  if (!s->hold) {
+    UpdateReferences(p, d, dt_us, s);
+  } else if (hold_begins) {
+    for (int side = 0; side < kNumSides; ++side) s->knee_ref_speed_rad_s[side] = 0.0F;
+  }
+  if (s->phase == Phase::kSeating && !s->hold) {
+    const float u = Clamp(static_cast<float>(s->time_in_phase_us) /
+                              static_cast<float>(p.seat_decay_us), 0.0F, 1.0F);
+    s->decay = 0.5F * (1.0F + std::cos(kPi * u));
+  }
+
+  // control law, blended with the seated output in phases 0 and 4
+  LoadShare(p, d, dt_us, s);
+  std::array<float, kNumJoints> law{};
+  std::array<float, kNumJoints> gravity{};
+  std::array<float, kNumJoints> seated{};
+  ControlLaw(p, d, s, &law, &gravity);
+  SeatedTorque(p, d, &seated);
+  std::array<float, kNumJoints> tau{};
+  std::array<bool, kNumJoints> enable{};
+  for (int j = 0; j < kNumJoints; ++j) {
+    const bool knee = j % kJointsPerLeg == kKnee;
+    switch (s->phase) {
+      case Phase::kSitting:
+        tau[j] = seated[j];
+        enable[j] = knee && p.sit_spring_compensation_fraction > 0.0F;
+        break;
+      case Phase::kSeating:
+        tau[j] = s->decay * law[j] + (1.0F - s->decay) * seated[j];
+        enable[j] = true;
+        break;
+      default:
+        tau[j] = law[j];
+        enable[j] = true;
+        break;
+    }
+  }
+
+  // limits: rating, rate, supervisor switch-off
+  const float rate_step = p.torque_rate_limit_Nm_per_s * static_cast<float>(dt_us) * kUsToS;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const bool off = (sup.joint_off_mask & Bit(j)) != 0 || !Finite(tau[j]);
+    if (off || !enable[j]) {
+      out.torque_cmd_Nm[j] = 0.0F;
+      out.enable[j] = false;
+      continue;
+    }
+    const float limited = Clamp(tau[j], -p.torque_limit_Nm[j], p.torque_limit_Nm[j]);
+    const float previous = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
+    out.torque_cmd_Nm[j] = Slew(previous, limited, rate_step);
+    out.enable[j] = true;
+  }
+  s->last_cmd_Nm = out.torque_cmd_Nm;
+  s->last_enable = out.enable;
+
+  // telemetry
+  tm.phase = s->phase;
+  tm.reaction = plan.reaction;
+  tm.fault_bits = sup.fault_bits;
+  tm.joint_fault_mask = sup.joint_fault_mask;
+  tm.joint_off_mask = sup.joint_off_mask;
+  tm.shoe_fault_mask = sup.shoe_fault_mask;
+  tm.start_conditions = start_bits;
+  tm.restart_refused = sup.restart_refused;
+  tm.time_in_phase_us = s->time_in_phase_us;
+  tm.x_cop_m = d.cop.x_cop_m;
+  tm.cop_pct = d.cop.cop_pct;
+  tm.cop_valid = d.cop_ok;
+  tm.foot_cop_m = d.cop.foot_cop_m;
+  tm.frf_total_N = d.cop.total_N;
+  tm.frf_per_kg_N_per_kg = d.cop.total_N / p.total_mass_kg;
+  tm.load_share[kLeft] = s->load_share_left;
+  tm.load_share[kRight] = 1.0F - s->load_share_left;
+  tm.joint_angle_rad = d.angle_rad;
+  tm.joint_speed_rad_s = d.speed_rad_s;
+  tm.trunk_angle_rad = s->trunk.trunk_rad;
+  tm.trunk_angle_accel_rad = s->accel_pitch_rad;
+  tm.knee_ref_rad = s->knee_ref_rad;
+  tm.hip_ref_rad = s->hip_ref_rad;
+  tm.hip_ref_saturated = s->hip_ref_saturated;
+  tm.cop_ref_m = s->cop_ref_m;
+  tm.gravity_torque_Nm = gravity;
+  tm.law_torque_Nm = tau;
+  tm.decay = s->decay;
+  tm.params_invalid_field = 0;
+  return out;
+}
+
+}  // namespace halemu::fw

@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: MIT
+#include "halemu/fw/params.hpp"
+
+namespace halemu::fw {
+namespace {
+
+// Collects the first failing check; every check gets an ordinal for telemetry.
+struct Checker {
+  ParamCheck result{};
+  uint32_t count = 0;
+
+  void Check(ParamStatus kind, const char* field, float value, float lo, float hi, int index) {
+    ++count;
+    if (result.status != ParamStatus::kOk) return;
+    // written so that NaN fails
+    if (!(value >= lo && value <= hi)) {
+      result.status = kind;
+      result.field = field;
+      result.index = index;
+      result.value = value;
+      result.min = lo;
+      result.max = hi;
+      result.field_number = count;
+    }
+  }
+  void Range(const char* field, float value, float lo, float hi, int index = -1) {
+    Check(ParamStatus::kOutOfRange, field, value, lo, hi, index);
+  }
+  void Relation(const char* field, float value, float lo, float hi, int index = -1) {
+    Check(ParamStatus::kInconsistent, field, value, lo, hi, index);
+  }
+  template <typename T, std::size_t N>
+  void RangeAll(const char* field, const std::array<T, N>& values, float lo, float hi) {
+    for (std::size_t i = 0; i < N; ++i) {
+      Range(field, static_cast<float>(values[i]), lo, hi, static_cast<int>(i));
+    }
+  }
+};
+
+float Us(uint32_t us) { return static_cast<float>(us); }
+
+}  // namespace
+
+Params DefaultParams() { return Params{}; }
+
+ParamCheck ValidateParams(const Params& p) {
+  Checker c;
+  // timing
+  c.Range("control_period_us", Us(p.control_period_us), 250.0F, 10000.0F);
+
+  // model: plausible human + suit segment values
+  c.Range("shank_mass_kg", p.shank_mass_kg, 1.0F, 20.0F);
+  c.Range("shank_length_m", p.shank_length_m, 0.25F, 0.65F);
+  c.Range("shank_com_m", p.shank_com_m, 0.0F, p.shank_length_m);
+  c.Range("thigh_mass_kg", p.thigh_mass_kg, 1.0F, 25.0F);
+  c.Range("thigh_length_m", p.thigh_length_m, 0.25F, 0.65F);
+  c.Range("thigh_com_m", p.thigh_com_m, 0.0F, p.thigh_length_m);
+  c.Range("hat_mass_kg", p.hat_mass_kg, 15.0F, 120.0F);
+  c.Range("hat_com_m", p.hat_com_m, 0.1F, 0.8F);
+  c.Range("suit_shank_mass_kg", p.suit_shank_mass_kg, 0.0F, 10.0F);
+  c.Range("suit_shank_com_m", p.suit_shank_com_m, 0.0F, p.shank_length_m);
+  c.Range("suit_thigh_mass_kg", p.suit_thigh_mass_kg, 0.0F, 10.0F);
+  c.Range("suit_thigh_com_m", p.suit_thigh_com_m, 0.0F, p.thigh_length_m);
+  c.Range("suit_waist_mass_kg", p.suit_waist_mass_kg, 0.0F, 20.0F);
+  c.Range("suit_waist_com_m", p.suit_waist_com_m, 0.0F, 0.8F);
+  c.Range("total_mass_kg", p.total_mass_kg, 30.0F, 150.0F);
+  c.Range("gravity_mps2", p.gravity_mps2, 9.7F, 9.9F);
+
+  // sensors: pot calibration must map the full ADC range into a few radians, either sign
+  c.RangeAll("pot_offset_counts", p.pot_offset_counts, 0.0F, 4095.0F);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const float s = p.pot_scale_rad_per_count[j];
+    const float mag = s < 0.0F ? -s : s;
+    c.Range("pot_scale_rad_per_count", mag, 0.5e-3F, 3.0e-3F, j);
+  }
+  c.RangeAll("torque_per_current_Nm_per_A", p.torque_per_current_Nm_per_A, 0.1F, 100.0F);
+  c.RangeAll("pad_x_m", p.pad_x_m, -0.15F, 0.30F);
+  for (int s = 0; s < kNumSides; ++s) {
+    const float toe = p.pad_x_m[s * kPadsPerShoe + kToe];
+    const float ball = p.pad_x_m[s * kPadsPerShoe + kBall];
+    const float heel = p.pad_x_m[s * kPadsPerShoe + kHeel];
+    c.Relation("pad_x_m", heel, -0.15F, ball - 0.02F, s * kPadsPerShoe + kHeel);
+    c.Relation("pad_x_m", toe, ball + 0.01F, 0.30F, s * kPadsPerShoe + kToe);
+  }
+  c.Range("joint_speed_cutoff_Hz", p.joint_speed_cutoff_Hz, 1.0F, 100.0F);
+  c.Range("cop_speed_cutoff_Hz", p.cop_speed_cutoff_Hz, 0.5F, 50.0F);
+  c.Range("cop_min_load_N", p.cop_min_load_N, 5.0F, 300.0F);
+  c.Range("trunk_time_constant_s", p.trunk_time_constant_s, 0.05F, 10.0F);
+  c.Range("trunk_accel_gate_mps2", p.trunk_accel_gate_mps2, 0.1F, 5.0F);
+
+  // the COP reference region must lie inside every foot's support polygon
+  const float heel_max = p.pad_x_m[kHeel] > p.pad_x_m[kPadsPerShoe + kHeel]
+                             ? p.pad_x_m[kHeel]
+                             : p.pad_x_m[kPadsPerShoe + kHeel];
+  const float toe_min = p.pad_x_m[kToe] < p.pad_x_m[kPadsPerShoe + kToe]
+                            ? p.pad_x_m[kToe]
+                            : p.pad_x_m[kPadsPerShoe + kToe];
+  c.Relation("cop_ref_m", p.cop_ref_m, heel_max + 0.03F, toe_min - 0.03F);
+  c.Range("sit_cop_back_m", p.sit_cop_back_m, 0.01F, 0.15F);
+  c.Range("sit_cop_forth_m", p.sit_cop_forth_m, 0.01F, 0.15F);
+  c.Relation("sit_cop_back_m", p.sit_cop_back_m, 0.01F, p.cop_ref_m - heel_max);
+  c.Relation("sit_cop_forth_m", p.sit_cop_forth_m, 0.01F, toe_min - p.cop_ref_m);
+
+  // start conditions: each must mean a real forward shift, none trivially true
+  c.Range("start_hip_rad", p.start_hip_rad, 1.60F, 2.20F);
+  c.Range("start_trunk_rad", p.start_trunk_rad, 0.05F, 0.70F);
+  c.Relation("start_cop_m", p.start_cop_m, heel_max + 0.05F, toe_min - 0.02F);
+  c.Range("start_frf_N_per_kg", p.start_frf_N_per_kg, 1.5F, 9.0F);
+  c.Range("start_debounce_us", Us(p.start_debounce_us), 100000.0F, 3000000.0F);
+  c.Range("rearm_us", Us(p.rearm_us), 200000.0F, 10000000.0F);
+  c.Range("stand_knee_ref_rad", p.stand_knee_ref_rad, 0.0F, 0.20F);
+  c.Relation("stand_knee_rad", p.stand_knee_rad, p.stand_knee_ref_rad + 0.03F, 0.35F);
+  c.Range("stand_debounce_us", Us(p.stand_debounce_us), 10000.0F, 1000000.0F);
+  c.Range("stand_settle_us", Us(p.stand_settle_us), 0.0F, 5000000.0F);
+  c.Range("sit_debounce_us", Us(p.sit_debounce_us), 100000.0F, 3000000.0F);
+  c.Range("seat_knee_margin_rad", p.seat_knee_margin_rad, 0.05F, 0.50F);
+  c.Range("seat_debounce_us", Us(p.seat_debounce_us), 0.0F, 500000.0F);
+  c.Range("seat_decay_us", Us(p.seat_decay_us), 300000.0F, 5000000.0F);
+
+  // references: transfers slow enough for a paralysed man, speed below the supervisor limit
+  c.Range("rise_period_s", p.rise_period_s, 1.5F, 15.0F);
+  c.Range("descent_period_s", p.descent_period_s, 2.0F, 20.0F);
+  c.Range("descent_knee_extra_rad", p.descent_knee_extra_rad, -0.3F, 0.2F);
+  c.Relation("knee_ref_speed_max_rad_s", p.knee_ref_speed_max_rad_s, 0.1F,
+             0.5F * p.joint_speed_limit_rad_s);
+  c.Range("hip_ref_speed_max_rad_s", p.hip_ref_speed_max_rad_s, 0.05F, 1.5F);
+  c.Range("trunk_ref_min_rad", p.trunk_ref_min_rad, -0.3F, 0.2F);
+  c.Relation("trunk_ref_max_rad", p.trunk_ref_max_rad, p.trunk_ref_min_rad + 0.1F, 1.0F);
+
+  // gains: non-negative, bounded so a 0.1 rad / 1 cm error cannot command beyond a rating
+  c.RangeAll("hip_kp_Nm_per_rad", p.hip_kp_Nm_per_rad, 0.0F, 700.0F);
+  c.RangeAll("hip_kd_Nms_per_rad", p.hip_kd_Nms_per_rad, 0.0F, 50.0F);
+  c.RangeAll("knee_kp_Nm_per_rad", p.knee_kp_Nm_per_rad, 0.0F, 600.0F);
+  c.RangeAll("knee_kd_Nms_per_rad", p.knee_kd_Nms_per_rad, 0.0F, 50.0F);
+  c.RangeAll("ankle_kp_Nm_per_m", p.ankle_kp_Nm_per_m, 0.0F, 4000.0F);
+  c.RangeAll("ankle_kd_Nms_per_m", p.ankle_kd_Nms_per_m, 0.0F, 2000.0F);
+  c.Range("ankle_hold_kp_Nm_per_rad", p.ankle_hold_kp_Nm_per_rad, 0.0F, 1000.0F);
+  c.Range("ankle_hold_kd_Nms_per_rad", p.ankle_hold_kd_Nms_per_rad, 0.0F, 50.0F);
+  c.Range("gravity_compensation_fraction", p.gravity_compensation_fraction, 0.0F, 1.2F);
+  c.Range("load_share_min", p.load_share_min, 0.0F, 0.5F);
+  c.Range("load_share_time_constant_s", p.load_share_time_constant_s, 0.0F, 5.0F);
+
+  // knee spring
+  c.Range("knee_spring_stiffness_N_per_m", p.knee_spring_stiffness_N_per_m, 0.0F, 100000.0F);
+  c.Range("knee_spring_preload_N", p.knee_spring_preload_N, 0.0F, 1000.0F);
+  c.Range("knee_spring_arm_m", p.knee_spring_arm_m, 0.0F, 0.1F);
+  c.Range("knee_spring_compensation_fraction", p.knee_spring_compensation_fraction, 0.0F, 1.0F);
+  c.Range("sit_spring_compensation_fraction", p.sit_spring_compensation_fraction, 0.0F, 1.0F);
+
+  // limits: never above the hardware, ROM containing the seated and standing postures
+  for (int j = 0; j < kNumJoints; ++j) {
+    c.Range("torque_limit_Nm", p.torque_limit_Nm[j], 1.0F, kPowerUnitRatingNm[j % kJointsPerLeg],
+            j);
+  }
+  c.Range("torque_rate_limit_Nm_per_s", p.torque_rate_limit_Nm_per_s, 10.0F, 1000.0F);
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    c.Range("joint_min_rad", p.joint_min_rad[j], -0.8F, 0.0F, j);
+    c.Relation("joint_max_rad", p.joint_max_rad[j], p.joint_min_rad[j] + 0.3F, 2.6F, j);
+    c.Relation("seated_min_rad", p.seated_min_rad[j], p.joint_min_rad[j], p.joint_max_rad[j], j);
+    c.Relation("seated_max_rad", p.seated_max_rad[j], p.seated_min_rad[j], p.joint_max_rad[j], j);
+  }
+  c.Relation("start_hip_rad", p.start_hip_rad, p.joint_min_rad[kHip], p.joint_max_rad[kHip]);
+  c.Relation("stand_knee_ref_rad", p.stand_knee_ref_rad, p.joint_min_rad[kKnee],
+             p.joint_max_rad[kKnee]);
+  c.Range("joint_speed_limit_rad_s", p.joint_speed_limit_rad_s, 0.5F, 6.0F);
+
+  // supervisor: detection fast enough for a fall (fault-tolerant time ~200 ms)
+  c.Range("unit_timeout_us", Us(p.unit_timeout_us), 2.0F * Us(p.control_period_us), 50000.0F);
+  c.Range("shoe_timeout_us", Us(p.shoe_timeout_us), 2.0F * Us(p.control_period_us), 100000.0F);
+  c.Range("accel_timeout_us", Us(p.accel_timeout_us), 2.0F * Us(p.control_period_us),
+          200000.0F);
+  c.Range("comm_error_limit", Us(p.comm_error_limit), 1.0F, 20.0F);
+  c.Range("pot_counts_min", Us(p.pot_counts_min), 0.0F, 200.0F);
+  c.Range("pot_counts_max", Us(p.pot_counts_max), 3895.0F, 4095.0F);
+  c.Range("pot_jump_max_rad", p.pot_jump_max_rad, 0.005F, 0.2F);
+  c.Range("pot_reject_limit", Us(p.pot_reject_limit), 1.0F, 20.0F);
+  c.Range("speed_debounce_us", Us(p.speed_debounce_us), 0.0F, 50000.0F);
+  c.Range("torque_tracking_fraction", p.torque_tracking_fraction, 0.05F, 2.0F);
+  c.Range("torque_tracking_debounce_us", Us(p.torque_tracking_debounce_us), 0.0F, 100000.0F);
+  c.Range("overcurrent_fraction", p.overcurrent_fraction, 1.0F, 2.0F);
+  c.Range("overcurrent_debounce_us", Us(p.overcurrent_debounce_us), 0.0F, 100000.0F);
+  c.Range("unit_disabled_debounce_us", Us(p.unit_disabled_debounce_us), 0.0F, 100000.0F);
+  c.Range("frf_pad_max_N", p.frf_pad_max_N, 200.0F, 1000.0F);
+  c.Range("frf_pad_min_N", p.frf_pad_min_N, -100.0F, 0.0F);
+  c.Range("frf_range_debounce_us", Us(p.frf_range_debounce_us), 0.0F, 50000.0F);
+  c.Range("frf_airbag_tolerance_fraction", p.frf_airbag_tolerance_fraction, 0.02F, 0.5F);
+  c.Range("frf_total_max_fraction", p.frf_total_max_fraction, 1.05F, 3.0F);
+  c.Range("frf_plausibility_debounce_us", Us(p.frf_plausibility_debounce_us), 0.0F, 2000000.0F);
+  c.Range("accel_magnitude_tolerance_mps2", p.accel_magnitude_tolerance_mps2, 0.5F, 9.0F);
+  c.Range("accel_magnitude_debounce_us", Us(p.accel_magnitude_debounce_us), 0.0F, 2000000.0F);
+  c.Range("trunk_consistency_max_rad", p.trunk_consistency_max_rad, 0.05F, 0.6F);
+  c.Range("trunk_consistency_debounce_us", Us(p.trunk_consistency_debounce_us), 0.0F,
+          5000000.0F);
+  c.Range("asymmetry_max_rad", p.asymmetry_max_rad, 0.05F, 0.8F);
+  c.Range("asymmetry_debounce_us", Us(p.asymmetry_debounce_us), 0.0F, 2000000.0F);
+  c.Range("tracking_error_max_rad", p.tracking_error_max_rad, 0.05F, 1.0F);
+  c.Range("tracking_error_debounce_us", Us(p.tracking_error_debounce_us), 0.0F, 5000000.0F);
+  c.Range("deadline_max_us", Us(p.deadline_max_us), 1.5F * Us(p.control_period_us),
+          20.0F * Us(p.control_period_us));
+  c.Range("transfer_timeout_margin_us", Us(p.transfer_timeout_margin_us), 500000.0F,
+          30000000.0F);
+  c.Range("descent_overrun_rad", p.descent_overrun_rad, 0.05F, 0.5F);
+  c.Range("self_test_us", Us(p.self_test_us), Us(p.control_period_us), 10000000.0F);
+  return c.result;
+}
+
+}  // namespace halemu::fw
