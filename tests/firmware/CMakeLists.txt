@@ -2,6 +2,7 @@
 # Firmware core tests (label `firmware`) and the portability proof.
 add_executable(fw_core_test
   core/model_test.cpp
+  core/controller_test.cpp
 )
 target_link_libraries(fw_core_test PRIVATE halemu_fw_core GTest::gtest_main)
 target_compile_options(fw_core_test PRIVATE ${HALEMU_WARNINGS})

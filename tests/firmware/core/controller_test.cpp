@@ -1,0 +1,283 @@
+// SPDX-License-Identifier: MIT
+// The phase machine driven through Step by recorded-style synthetic sequences: each
+// transition fires when and only when its condition has held for its debounce time; a
+// forward lean without a weight shift, coughs and single noisy samples do not start a
+// transfer; the cycle repeats.
+#include "halemu/fw/controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "rig.hpp"
+
+namespace halemu::fw {
+namespace {
+
+using test::LeanScene;
+using test::Rig;
+using test::Scene;
+using test::SeatedScene;
+
+int Periods(uint32_t us) { return static_cast<int>(us / DefaultParams().control_period_us); }
+
+TEST(PhaseSequence, StartFiresExactlyAfterTheDebounceTime) {
+  Rig rig;
+  rig.Run(1500);  // seated, arming
+  ASSERT_EQ(rig.phase(), Phase::kSitting);
+  ASSERT_EQ(rig.tm().fault_bits, 0U);
+  ASSERT_TRUE(rig.tm().start_conditions & 16U) << "armed";
+  // the lean holds; the trunk filter needs a moment, so find the first period where all
+  // four conditions are true, then count the debounce from there
+  rig.scene() = LeanScene();
+  int all_true_at = -1;
+  int started_at = -1;
+  for (int i = 0; i < 3000 && started_at < 0; ++i) {
+    rig.Step();
+    if (all_true_at < 0 && (rig.tm().start_conditions & 15U) == 15U) all_true_at = i;
+    if (rig.phase() == Phase::kSitToStand) started_at = i;
+  }
+  ASSERT_GE(all_true_at, 0);
+  ASSERT_GE(started_at, 0);
+  const int debounce = Periods(DefaultParams().start_debounce_us);
+  EXPECT_EQ(started_at - all_true_at, debounce - 1);
+}
+
+TEST(PhaseSequence, ForwardLeanWithoutWeightShiftDoesNotStart) {
+  Rig rig;
+  rig.Run(1500);
+  // reaching forward: trunk and hip lean, feet loaded as when seated, COP near the ankle
+  Scene reach = SeatedScene();
+  for (int side = 0; side < kNumSides; ++side) reach.angle_rad[JointIndex(side, kHip)] = M_PI / 2 + 0.6;
+  rig.scene() = reach;
+  rig.Run(10000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  // lean plus a COP shift without the load rising (weight on the bars): still no start
+  for (int side = 0; side < kNumSides; ++side) reach.foot_cop_m[side] = 0.12;
+  rig.scene() = reach;
+  rig.Run(5000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  // lean plus load without the COP moving forward: no start
+  for (int side = 0; side < kNumSides; ++side) {
+    reach.foot_cop_m[side] = 0.02;
+    reach.foot_load_N[side] = 0.5 * 5.0 * 81.0;
+  }
+  rig.scene() = reach;
+  rig.Run(5000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+}
+
+TEST(PhaseSequence, WeightShiftWithoutLeanDoesNotStart) {
+  // a spasm pushing the feet into the floor: COP and load up, trunk upright
+  Rig rig;
+  rig.Run(1500);
+  Scene push = LeanScene();
+  for (int side = 0; side < kNumSides; ++side) push.angle_rad[JointIndex(side, kHip)] = M_PI / 2;
+  rig.scene() = push;
+  rig.Run(5000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+}
+
+TEST(PhaseSequence, BurstsShorterThanTheDebounceDoNotStart) {
+  Rig rig;
+  rig.Run(3000);
+  // a cough or a spasm: the full pattern for 80 % of the debounce, then seated 1 s, repeated;
+  // and single noisy samples of the full pattern at random
+  const int burst = Periods(DefaultParams().start_debounce_us) * 8 / 10;
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> coin(0, 19);
+  for (int k = 0; k < 8; ++k) {
+    rig.scene() = LeanScene();
+    rig.Run(burst);
+    rig.scene() = SeatedScene();
+    rig.Run(1000, [&](Rig& r) { r.scene() = coin(rng) == 0 ? LeanScene() : SeatedScene(); });
+    ASSERT_EQ(rig.phase(), Phase::kSitting) << "burst " << k;
+  }
+}
+
+TEST(PhaseSequence, NoStartBeforeArmingAfterPowerUp) {
+  // leaning at power-up: the conditions must first be absent for rearm_us
+  Rig rig;
+  rig.scene() = LeanScene();
+  rig.Run(5000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  EXPECT_EQ(rig.tm().start_conditions & 16U, 0U);
+}
+
+TEST(PhaseSequence, FullCycleRepeats) {
+  Rig rig;
+  std::vector<Phase> seen;
+  auto record = [&]() {
+    if (seen.empty() || seen.back() != rig.phase()) seen.push_back(rig.phase());
+  };
+  for (int cycle = 0; cycle < 2; ++cycle) {
+    rig.scene() = SeatedScene();
+    for (int i = 0; i < 1500; ++i) { rig.Step(); record(); }
+    rig.scene() = LeanScene();
+    for (int i = 0; i < 2000 && rig.phase() == Phase::kSitting; ++i) { rig.Step(); record(); }
+    // rising and standing with perfect tracking, COP on its reference
+    for (int i = 0; i < 12000 && rig.phase() != Phase::kStanding; ++i) {
+      rig.FollowReferences();
+      rig.Step();
+      record();
+    }
+    for (int i = 0; i < 2000; ++i) { rig.FollowReferences(); rig.Step(); record(); }
+    ASSERT_EQ(rig.phase(), Phase::kStanding) << "cycle " << cycle;
+    // he pushes on the bars: COP 5 cm behind the reference until the descent begins
+    for (int i = 0; i < 2000 && rig.phase() == Phase::kStanding; ++i) {
+      rig.FollowReferences();
+      for (int side = 0; side < kNumSides; ++side) rig.scene().foot_cop_m[side] = 0.05;
+      rig.Step();
+      record();
+    }
+    // descending with perfect tracking, then the decay, then seated
+    for (int i = 0; i < 20000 && rig.phase() != Phase::kSitting; ++i) {
+      rig.FollowReferences(3.0);
+      rig.Step();
+      record();
+    }
+    ASSERT_EQ(rig.tm().fault_bits, 0U) << "cycle " << cycle;
+  }
+  const std::vector<Phase> expected = {
+      Phase::kSitting, Phase::kSitToStand, Phase::kStanding, Phase::kStandToSit,
+      Phase::kSeating, Phase::kSitting,    Phase::kSitToStand, Phase::kStanding,
+      Phase::kStandToSit, Phase::kSeating, Phase::kSitting};
+  EXPECT_EQ(seen, expected);
+}
+
+TEST(PhaseSequence, StandingNeedsTheKneeStraightForTheDebounce) {
+  Rig rig;
+  rig.SitThenStart();
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  // follow the rise until the knee reference is near th2, then hold the knees just above it
+  const double th2 = DefaultParams().stand_knee_rad;
+  while (rig.tm().knee_ref_rad[kLeft] > th2 + 0.02) {
+    rig.FollowReferences();
+    rig.Step();
+  }
+  rig.Run(1000, [&](Rig& r) {
+    r.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) {
+      r.scene().angle_rad[JointIndex(side, kKnee)] = th2 + 0.02;
+    }
+  });
+  EXPECT_EQ(rig.phase(), Phase::kSitToStand);
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  // below th2: standing after exactly the debounce, counted from the first sample below
+  int below = -1;
+  int n = 0;
+  while (rig.phase() == Phase::kSitToStand && n < 1000) {
+    rig.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) {
+      rig.scene().angle_rad[JointIndex(side, kKnee)] = th2 - 0.02;
+    }
+    rig.Step();
+    if (below < 0 && rig.shown()[JointIndex(kLeft, kKnee)] < th2 - 1e-3) below = n;
+    ++n;
+  }
+  ASSERT_GE(below, 0);
+  EXPECT_NEAR(n - below, Periods(DefaultParams().stand_debounce_us), 2);
+}
+
+TEST(PhaseSequence, SitIntentNeedsTheCopOutsideTheRegionForTheDebounce) {
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  const double ref = DefaultParams().cop_ref_m;
+  // inside the region (just): stays standing
+  rig.Run(3000, [&](Rig& r) {
+    r.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) r.scene().foot_cop_m[side] = ref - 0.030;
+  });
+  EXPECT_EQ(rig.phase(), Phase::kStanding);
+  // a short push (cough): stays standing
+  rig.Run(300, [&](Rig& r) {
+    r.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) r.scene().foot_cop_m[side] = ref + 0.07;
+  });
+  rig.Run(500, [&](Rig& r) { r.FollowReferences(); });
+  EXPECT_EQ(rig.phase(), Phase::kStanding);
+  // a deliberate push forward beyond the region: descent after the debounce
+  int n = 0;
+  while (rig.phase() == Phase::kStanding && n < 3000) {
+    rig.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) rig.scene().foot_cop_m[side] = ref + 0.07;
+    rig.Step();
+    ++n;
+  }
+  EXPECT_EQ(n, Periods(DefaultParams().sit_debounce_us));
+  EXPECT_EQ(rig.phase(), Phase::kStandToSit);
+}
+
+TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  const float knee_start = rig.state().knee_at_rise_start_rad[kLeft];
+  rig.Run(700, [](Rig& r) {
+    r.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) r.scene().foot_cop_m[side] = 0.04;
+  });
+  ASSERT_EQ(rig.phase(), Phase::kStandToSit);
+  while (rig.phase() == Phase::kStandToSit) {
+    rig.FollowReferences(3.0);
+    rig.Step();
+  }
+  ASSERT_EQ(rig.phase(), Phase::kSeating);
+  const double th4 = knee_start - DefaultParams().seat_knee_margin_rad;
+  EXPECT_GT(rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)], th4 - 0.01);
+  EXPECT_LT(rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)], th4 + 0.02);
+  // the decay weight falls monotonically from 1 to 0; commands move by at most the rate limit
+  float last_decay = 1.0F;
+  std::array<float, kNumJoints> last_cmd = rig.last().torque_cmd_Nm;
+  const float step = DefaultParams().torque_rate_limit_Nm_per_s * 1e-3F + 1e-4F;
+  while (rig.phase() == Phase::kSeating) {
+    rig.FollowReferences(3.0);
+    rig.Step();
+    if (rig.phase() != Phase::kSeating) break;
+    EXPECT_LE(rig.tm().decay, last_decay + 1e-6F);
+    last_decay = rig.tm().decay;
+    for (int j = 0; j < kNumJoints; ++j) {
+      EXPECT_LE(std::fabs(rig.last().torque_cmd_Nm[j] - last_cmd[j]), step);
+    }
+    last_cmd = rig.last().torque_cmd_Nm;
+  }
+  EXPECT_LT(last_decay, 0.01F);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+}
+
+TEST(PhaseSequence, NoNewStartRightAfterSittingDown) {
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  rig.Run(700, [](Rig& r) {
+    r.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) r.scene().foot_cop_m[side] = 0.04;
+  });
+  while (rig.phase() != Phase::kSitting) {
+    rig.FollowReferences(3.0);
+    rig.Step();
+  }
+  // still leaning with the weight forward after sitting: not armed, no start
+  rig.scene() = LeanScene();
+  rig.Run(5000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+}
+
+TEST(SeatedOutput, OnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {
+  Rig rig;
+  rig.Run(500);
+  const Params p = DefaultParams();
+  for (int side = 0; side < kNumSides; ++side) {
+    EXPECT_FALSE(rig.last().enable[JointIndex(side, kHip)]);
+    EXPECT_FALSE(rig.last().enable[JointIndex(side, kAnkle)]);
+    EXPECT_TRUE(rig.last().enable[JointIndex(side, kKnee)]);
+    // +r (F0 + k r theta) at 90 deg, 41.1 N m flexion
+    EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kKnee)],
+                0.03 * (123.6 + 26480.0 * 0.03 * rig.tm().joint_angle_rad[JointIndex(side, kKnee)]),
+                0.05);
+  }
+  (void)p;
+}
+
+}  // namespace
+}  // namespace halemu::fw
