@@ -228,8 +228,10 @@ void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
   d->pots_trunk_rad = 0.5F * sum;
   const bool pots_ok = d->angle_ok[0] && d->angle_ok[1] && d->angle_ok[2] && d->angle_ok[3] &&
                        d->angle_ok[4] && d->angle_ok[5];
+  // the bias learns only while he sits or stands (not from the transfers' accelerations)
+  const bool still = s->phase == Phase::kSitting || s->phase == Phase::kStanding;
   s->trunk.Update(d->pots_trunk_rad, s->accel_pitch_rad, s->accel_norm_mps2,
-                  fresh_ok && pots_ok, static_cast<float>(dt_us) * kUsToS, p);
+                  fresh_ok && pots_ok, still, static_cast<float>(dt_us) * kUsToS, p);
   // the accelerometer and the pots disagree about the trunk for a long time
   const bool inconsistent =
       s->trunk.primed && pots_ok && Abs(s->trunk.bias_rad) > p.trunk_consistency_max_rad;

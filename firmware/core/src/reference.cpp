@@ -13,21 +13,38 @@ constexpr float kSpeedMargin = 1.03F;
 
 float Clamp01(float u) { return u < 0.0F ? 0.0F : (u > 1.0F ? 1.0F : u); }
 
-}  // namespace
-
-float CogHeightProfile(float u) {
-  u = Clamp01(u);
+// The quintic 10u^3 - 15u^4 + 6u^5 for u in [0, 0.5] (no cancellation there).
+float QuinticLowerHalf(float u) {
   const float u3 = u * u * u;
   return u3 * (10.0F + u * (-15.0F + 6.0F * u));
 }
 
+// 1 - h(u), using the profile's symmetry h(u) + h(1 - u) = 1 for precision near the end.
+float CogHeightRemaining(float u) {
+  u = Clamp01(u);
+  return u <= 0.5F ? 1.0F - QuinticLowerHalf(u) : QuinticLowerHalf(1.0F - u);
+}
+
+}  // namespace
+
+float CogHeightProfile(float u) {
+  u = Clamp01(u);
+  return u <= 0.5F ? QuinticLowerHalf(u) : 1.0F - QuinticLowerHalf(1.0F - u);
+}
+
 float KneeAtProgress(float start_rad, float end_rad, float u) {
-  // hip height (per l2) moves from cos(start) to cos(end) along the COG profile
-  const float c0 = std::cos(start_rad);
-  const float c1 = std::cos(end_rad);
-  float c = c0 + (c1 - c0) * CogHeightProfile(u);
-  c = c < -1.0F ? -1.0F : (c > 1.0F ? 1.0F : c);
-  return std::acos(c);
+  // the hip height l1 + l2 cos(q) moves from its start to its end value along the COG
+  // profile; cos(q) = 1 - 2 sin^2(q/2) is affine in y = sin^2(q/2), and y keeps its float
+  // precision near a straight knee, where cos(q) would not
+  const float s0 = std::sin(0.5F * start_rad);
+  const float s1 = std::sin(0.5F * end_rad);
+  const float y0 = s0 * s0;
+  const float y1 = s1 * s1;
+  // interpolate from the nearer end so rounding cannot break monotonicity
+  const float h = CogHeightProfile(u);
+  float y = h <= 0.5F ? y0 + (y1 - y0) * h : y1 + (y0 - y1) * CogHeightRemaining(u);
+  y = y < 0.0F ? 0.0F : (y > 1.0F ? 1.0F : y);
+  return 2.0F * std::asin(std::sqrt(y));
 }
 
 KneeTrajectory PlanKneeTrajectory(float start_rad, float end_rad, float nominal_period_s,

@@ -62,7 +62,7 @@ struct Params {
   float joint_speed_cutoff_Hz = 20.0F;   ///< low-pass on the joint-angle derivative, Hz
   float cop_speed_cutoff_Hz = 5.0F;      ///< low-pass on the COP derivative, Hz
   float cop_min_load_N = 30.0F;          ///< below this FRF sum the COP is undefined, N
-  float trunk_time_constant_s = 1.0F;    ///< complementary filter: accelerometer weight, s
+  float trunk_time_constant_s = 2.0F;    ///< complementary filter: accelerometer weight, s
   float trunk_accel_gate_mps2 = 1.5F;    ///< | |f| - g | beyond this: no accel correction
 
   // --- phase conditions (1)-(6) and debounce -------------------------------------------------

@@ -61,9 +61,10 @@ struct TrunkFilter {
   float bias_rad = 0.0F;   ///< low-passed (accel - pots) difference, rad
   float trunk_rad = 0.0F;  ///< fused trunk pitch, rad
   bool primed = false;     ///< initialised from a first accelerometer sample
-  /// One update. `accel_ok`: a valid fresh accelerometer sample is available.
+  /// One update. `accel_ok`: a valid fresh accelerometer sample is available; `learn`: the
+  /// bias may adapt (the controller allows it only while seated or standing still).
   void Update(float pots_trunk_rad, float accel_pitch_rad, float accel_norm_mps2, bool accel_ok,
-              float dt_s, const Params& params);
+              bool learn, float dt_s, const Params& params);
 };
 
 /// Time a boolean condition has held; fires after a debounce time.
