@@ -526,8 +526,9 @@ PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const Reac
   const bool out = d.cop_ok && (s->cop_ref_m - d.cop.x_cop_m > p.sit_cop_back_m ||
                                 d.cop.x_cop_m - s->cop_ref_m > p.sit_cop_forth_m);
   const bool settled = s->time_in_phase_us >= p.stand_settle_us;
-  c.sit_intent = s->sit.Update(s->phase == Phase::kStanding && settled && out && !r.inhibit_start,
-                               dt_us, p.sit_debounce_us);
+  // (a latched fault that only inhibits starts does not stop him from sitting down)
+  c.sit_intent = s->sit.Update(s->phase == Phase::kStanding && settled && out, dt_us,
+                               p.sit_debounce_us);
   // (6) the mean knee close to the seated angle of the rise start
   const float th4 = 0.5F * (s->knee_plan[kLeft].end_rad + s->knee_plan[kRight].end_rad) -
                     p.seat_knee_margin_rad;

@@ -1,0 +1,468 @@
+// SPDX-License-Identifier: MIT
+// The safety supervisor: each fault of the catalogue that the core can see is detected within
+// its stated time (docs/safety.md) and produces the stated reaction for the phase.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "halemu/fw/controller.hpp"
+#include "rig.hpp"
+
+namespace halemu::fw {
+namespace {
+
+using test::LeanScene;
+using test::Rig;
+using test::Scene;
+using test::SeatedScene;
+
+constexpr int kKneeR = 4;
+constexpr int kAnkleR = 5;
+constexpr int kHipL = 0;
+
+// Periods until `bit` is latched (the period it appears counts as 1), or -1.
+int PeriodsUntil(Rig& rig, uint32_t bit, int max, const std::function<void(Inputs&)>& tamper,
+                 bool follow = true) {
+  for (int i = 1; i <= max; ++i) {
+    if (follow) rig.FollowReferences();
+    rig.Step(tamper);
+    if ((rig.tm().fault_bits & bit) != 0) return i;
+  }
+  return -1;
+}
+
+int Periods(uint32_t us) { return static_cast<int>(us / DefaultParams().control_period_us); }
+
+void ExpectAllOff(const Outputs& out) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_FALSE(out.enable[j]) << j;
+    EXPECT_EQ(out.torque_cmd_Nm[j], 0.0F) << j;
+  }
+}
+
+void ExpectHoldWithOnly(const Rig& rig, uint8_t off_mask) {
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_EQ(rig.last().enable[j], (off_mask & (1U << j)) == 0) << "joint " << j;
+  }
+}
+
+class StandingSupervisor : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_TRUE(rig.StandUp()); ASSERT_EQ(rig.tm().fault_bits, 0U); }
+  Rig rig;
+};
+
+TEST(SeatedSupervisor, EmergencyStopTurnsTorqueOffInTheSamePeriod) {
+  Rig rig;
+  rig.Run(500);
+  rig.scene().estop = true;
+  rig.Step();
+  EXPECT_NE(rig.tm().fault_bits & kFaultEstop, 0U);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kTorqueOff);
+  ExpectAllOff(rig.last());
+}
+
+TEST_F(StandingSupervisor, EmergencyStopHoldsThePostureAndBlocksTheDescent) {
+  rig.scene().estop = true;
+  rig.FollowReferences();
+  rig.Step();
+  EXPECT_NE(rig.tm().fault_bits & kFaultEstop, 0U);
+  ExpectHoldWithOnly(rig, 0);
+  const auto knee_ref = rig.tm().knee_ref_rad;
+  // he pushes on the bars: no descent while held; the references do not move
+  rig.Run(2000, [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.03;
+  });
+  EXPECT_EQ(rig.phase(), Phase::kStanding);
+  EXPECT_EQ(rig.tm().knee_ref_rad, knee_ref);
+  // a restart while the button is still pressed is refused
+  rig.scene().restart = true;
+  rig.Step();
+  EXPECT_TRUE(rig.tm().restart_refused);
+  EXPECT_NE(rig.tm().fault_bits & kFaultEstop, 0U);
+  // released, then a restart: cleared, standing, running again
+  rig.scene().restart = false;
+  rig.scene().estop = false;
+  rig.Run(5, [](Rig& r) { r.FollowReferences(); });
+  rig.scene().restart = true;
+  rig.Step();
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kNone);
+  EXPECT_EQ(rig.phase(), Phase::kStanding);
+}
+
+TEST_F(StandingSupervisor, SilentPowerUnitIsDetectedAndOnlyThatJointIsSwitchedOff) {
+  uint32_t age = 0;
+  const int n = PeriodsUntil(rig, kFaultUnitTimeout, 100, [&](Inputs& in) {
+    age += 1000;
+    in.power_unit[kKneeR].fresh = false;
+    in.power_unit[kKneeR].age_us = age;
+  });
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().unit_timeout_us) + 1);
+  ExpectHoldWithOnly(rig, 1U << kKneeR);
+  EXPECT_NE(rig.tm().joint_fault_mask & (1U << kKneeR), 0U);
+  // the lost knee angle is taken from the other knee
+  EXPECT_EQ(rig.tm().joint_angle_rad[kKneeR], rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]);
+}
+
+TEST(SeatedSupervisor, OpenPotIsDetectedWithinTwoPeriodsAndTorqueGoesOff) {
+  Rig rig;
+  rig.Run(500);
+  const int n = PeriodsUntil(rig, kFaultPotRange, 50,
+                             [](Inputs& in) { in.power_unit[kKneeR].pot_counts = 0; }, false);
+  EXPECT_GT(n, 0);
+  EXPECT_LE(n, 2);
+  ExpectAllOff(rig.last());
+}
+
+TEST_F(StandingSupervisor, AngleOffsetStepIsRejectedAndTheJointKeepsWorkingOnItsTwin) {
+  // 15 deg offset step on the right knee pot
+  const int n = PeriodsUntil(rig, kFaultPotJump, 50, [](Inputs& in) {
+    in.power_unit[kKneeR].pot_counts = static_cast<uint16_t>(in.power_unit[kKneeR].pot_counts + 181);
+  });
+  EXPECT_GT(n, 0);
+  EXPECT_LE(n, 2);
+  // the unit itself is fine: still enabled, angle from the left knee, posture held
+  ExpectHoldWithOnly(rig, 0);
+  EXPECT_EQ(rig.tm().joint_angle_rad[kKneeR], rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]);
+}
+
+TEST_F(StandingSupervisor, SinglePotSpikesAreRejectedWithoutAFault) {
+  int i = 0;
+  rig.Run(3000, [](Rig& r) { r.FollowReferences(); }, [&](Inputs& in) {
+    ++i;
+    // one bit-flip spike every 100 periods on the left hip
+    if (i % 100 == 0) in.power_unit[kHipL].pot_counts ^= 0x400;
+  });
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_NEAR(rig.tm().joint_angle_rad[kHipL], rig.shown()[kHipL], 2e-3);
+}
+
+TEST_F(StandingSupervisor, RunawayJointIsStoppedWithinTheSpeedDetectionTime) {
+  // the left hip swings away at 5 rad/s (3.45 counts per period: no jump)
+  double extra_counts = 0.0;
+  const int n = PeriodsUntil(rig, kFaultJointSpeed, 200, [&](Inputs& in) {
+    extra_counts += 5.0e-3 / 1.4490e-3;
+    in.power_unit[kHipL].pot_counts =
+        static_cast<uint16_t>(in.power_unit[kHipL].pot_counts - std::lround(extra_counts));
+  });
+  ASSERT_GT(n, 0);
+  // filter lag (time for the 20 Hz filtered speed to pass 3 rad/s at 5 rad/s) + debounce
+  EXPECT_LE(n, 15 + Periods(DefaultParams().speed_debounce_us));
+  EXPECT_FALSE(rig.last().enable[kHipL]);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+}
+
+TEST_F(StandingSupervisor, UnitIgnoringItsCommandIsDetectedByTheCurrent) {
+  // the right ankle drives 40 N m whatever it is told (motor runaway)
+  const int n = PeriodsUntil(rig, kFaultTorqueTracking | kFaultOvercurrent, 100, [](Inputs& in) {
+    in.power_unit[kAnkleR].current_A = 40.0F / 4.0F;
+  });
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().torque_tracking_debounce_us) + 1);
+  ExpectHoldWithOnly(rig, 1U << kAnkleR);
+}
+
+TEST_F(StandingSupervisor, LossOfKneeTorqueIsDetectedByTheCurrent) {
+  // the right knee unit stops producing torque; force a demanding command by leaning
+  rig.Run(1, [](Rig& r) { r.FollowReferences(); });
+  const float cmd = rig.last().torque_cmd_Nm[kKneeR];
+  const float tol = DefaultParams().torque_tracking_fraction * kPowerUnitRatingNm[kKnee];
+  const int n = PeriodsUntil(rig, kFaultTorqueTracking, 100,
+                             [](Inputs& in) { in.power_unit[kKneeR].current_A = 0.0F; });
+  if (std::fabs(cmd) > tol) {
+    ASSERT_GT(n, 0);
+    EXPECT_LE(n, Periods(DefaultParams().torque_tracking_debounce_us) + 1);
+    ExpectHoldWithOnly(rig, 1U << kKneeR);
+  } else {
+    // a command inside the tolerance cannot reveal a lost unit: documented limitation
+    EXPECT_EQ(n, -1);
+  }
+}
+
+TEST_F(StandingSupervisor, OvercurrentSwitchesTheUnitOff) {
+  const int n = PeriodsUntil(rig, kFaultOvercurrent, 100, [](Inputs& in) {
+    in.power_unit[kHipL].current_A = 1.3F * 70.0F / 7.0F;
+  });
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().overcurrent_debounce_us) + 1);
+  EXPECT_FALSE(rig.last().enable[kHipL]);
+}
+
+TEST_F(StandingSupervisor, UnitFaultCodeIsActedOnImmediately) {
+  const int n = PeriodsUntil(rig, kFaultUnitReported, 10,
+                             [](Inputs& in) { in.power_unit[kAnkleR].status.fault_code = 7; });
+  EXPECT_EQ(n, 1);
+  ExpectHoldWithOnly(rig, 1U << kAnkleR);
+}
+
+TEST_F(StandingSupervisor, RebootedUnitIsTreatedAsLostAndNeverResumesByItself) {
+  // the unit reboots: it answers, but disabled
+  int i = 0;
+  const int n = PeriodsUntil(rig, kFaultUnitReported, 100, [&](Inputs& in) {
+    ++i;
+    in.power_unit[kKneeR].status.enabled = false;
+    in.power_unit[kKneeR].current_A = 0.0F;
+  });
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().unit_disabled_debounce_us) + 1);
+  // the unit behaves again: the fault stays latched, the joint stays off
+  rig.Run(3000, [](Rig& r) { r.FollowReferences(); });
+  EXPECT_NE(rig.tm().fault_bits & kFaultUnitReported, 0U);
+  EXPECT_FALSE(rig.last().enable[kKneeR]);
+}
+
+TEST_F(StandingSupervisor, LostShoeHoldsWithTheAnklesOnTheirAngles) {
+  uint32_t age = 0;
+  const int n = PeriodsUntil(rig, kFaultShoeTimeout, 100, [&](Inputs& in) {
+    age += 1000;
+    in.shoe[kRight].fresh = false;
+    in.shoe[kRight].age_us = age;
+  });
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().shoe_timeout_us) + 1);
+  ExpectHoldWithOnly(rig, 0);
+  EXPECT_FALSE(rig.tm().cop_valid);
+  // no phase change follows, whatever the remaining shoe says
+  rig.Run(2000, [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.02;
+  }, [&](Inputs& in) {
+    age += 1000;
+    in.shoe[kRight].fresh = false;
+    in.shoe[kRight].age_us = age;
+  });
+  EXPECT_EQ(rig.phase(), Phase::kStanding);
+}
+
+TEST(SeatedSupervisor, SaturatedPadIsDetectedAndNoTransferCanStart) {
+  Rig rig;
+  rig.Run(1500);
+  const auto stuck = [](Inputs& in) { in.shoe[kLeft].frf_N[kToe] = 1000.0F; };
+  const int n = PeriodsUntil(rig, kFaultFrfRange, 50, stuck, false);
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().frf_range_debounce_us) + 1);
+  ExpectAllOff(rig.last());
+  rig.scene() = LeanScene();
+  rig.Run(5000, nullptr, stuck);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+}
+
+TEST_F(StandingSupervisor, PadStuckAtZeroUnderLoadDisagreesWithTheAirBag) {
+  const int n = PeriodsUntil(rig, kFaultFrfPlausibility, 1000,
+                             [](Inputs& in) { in.shoe[kLeft].frf_N[kBall] = 0.0F; });
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().frf_plausibility_debounce_us) + 1);
+  ExpectHoldWithOnly(rig, 0);
+}
+
+TEST(SeatedSupervisor, FrfOffsetOfTenPercentBodyWeightBlocksTheStart) {
+  Rig rig;
+  rig.Run(1500);
+  // +10 % of the weight on the left shoe, spread over its pads; the air bag disagrees
+  const auto offset = [](Inputs& in) {
+    for (float& f : in.shoe[kLeft].frf_N) f += 0.1F * 81.0F * 9.81F / 3.0F;
+  };
+  const int n = PeriodsUntil(rig, kFaultFrfPlausibility, 1000, offset, false);
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().frf_plausibility_debounce_us) + 1);
+  rig.scene() = LeanScene();
+  rig.Run(3000, nullptr, offset);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+}
+
+TEST(SeatedSupervisor, AccelerometerBiasCannotStartATransferAndIsFlagged) {
+  Rig rig;
+  rig.Run(1500);
+  // 0.3 g forward bias: a false 17 deg lean; COP and load forward too, but the hip upright
+  Scene s = LeanScene();
+  for (int side = 0; side < kNumSides; ++side) s.angle_rad[JointIndex(side, kHip)] = M_PI / 2;
+  s.accel_bias_mps2 = {-0.3 * 9.81, 0.0, 0.0};
+  rig.scene() = s;
+  const int n = PeriodsUntil(rig, kFaultTrunkConsistency, 6000, nullptr, false);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  ASSERT_GT(n, 0);
+  // the bias estimate reaches 12 deg of 17 after -tau ln(1 - 12/17.2), then the debounce
+  const double tau = DefaultParams().trunk_time_constant_s;
+  const double reach_s = -tau * std::log(1.0 - 0.21 / std::atan(0.3));
+  EXPECT_LE(n, static_cast<int>((reach_s + 0.5 + 0.2) * 1000.0));
+  ExpectAllOff(rig.last());
+}
+
+TEST_F(StandingSupervisor, LostAccelerometerOnlyBlocksTheNextStart) {
+  uint32_t age = 0;
+  const auto lost = [&](Inputs& in) {
+    age += 1000;
+    in.accel.fresh = false;
+    in.accel.age_us = age;
+  };
+  const int n = PeriodsUntil(rig, kFaultAccelTimeout, 100, lost);
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().accel_timeout_us) + 1);
+  // not used by the standing control law: no hold, the descent still works
+  EXPECT_EQ(rig.tm().reaction, Reaction::kInhibitStart);
+  rig.Run(800, [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.03;
+  }, lost);
+  EXPECT_EQ(rig.phase(), Phase::kStandToSit);
+}
+
+TEST(SeatedSupervisor, RepeatedRejectedFramesAreACommunicationFault) {
+  Rig rig;
+  rig.Run(500);
+  // two rejected frames in a row are tolerated, the limit-th is a fault
+  int i = 0;
+  rig.Run(51, nullptr, [&](Inputs& in) {
+    ++i;
+    const bool bad = (i % 3) != 0;  // 2 bad, 1 good, ending on a good one
+    in.shoe[kLeft].comm_error = bad;
+    in.shoe[kLeft].fresh = !bad;
+  });
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  const int n = PeriodsUntil(rig, kFaultCommIntegrity, 20, [](Inputs& in) {
+    in.shoe[kLeft].comm_error = true;
+    in.shoe[kLeft].fresh = false;
+  }, false);
+  EXPECT_EQ(n, static_cast<int>(DefaultParams().comm_error_limit));
+}
+
+TEST_F(StandingSupervisor, ControllerOverrunIsDetectedInThePeriodItHappens) {
+  // the platform delivers a period 5 ms late
+  rig.FollowReferences();
+  rig.Step([](Inputs& in) { in.t_us += 5000; });
+  EXPECT_NE(rig.tm().fault_bits & kFaultDeadline, 0U);
+  ExpectHoldWithOnly(rig, 0);
+}
+
+TEST_F(StandingSupervisor, LeftRightMismatchIsDetected) {
+  const int n = PeriodsUntil(rig, kFaultAsymmetry, 2000, [](Inputs& in) {
+    in.power_unit[JointIndex(kLeft, kKnee)].pot_counts = test::PotCounts(0.33);
+  });
+  // the first sample is a jump (rejected); a real drift arrives slowly, so the jump fault
+  // may come first: either way the posture is held
+  EXPECT_NE(rig.tm().fault_bits & (kFaultAsymmetry | kFaultPotJump), 0U);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  (void)n;
+}
+
+TEST_F(StandingSupervisor, SlowDriftOfOneKneeIsCaughtAsAsymmetry) {
+  // 5 deg/s drift of the left knee pot (S3): flagged as asymmetry before 15 deg + debounce
+  double drift = 0.0;
+  const int n = PeriodsUntil(rig, kFaultAsymmetry, 6000, [&](Inputs& in) {
+    drift += 0.0873e-3;
+    in.power_unit[JointIndex(kLeft, kKnee)].pot_counts = static_cast<uint16_t>(
+        in.power_unit[JointIndex(kLeft, kKnee)].pot_counts + std::lround(drift / 1.4490e-3));
+  });
+  ASSERT_GT(n, 0);
+  const double asym = DefaultParams().asymmetry_max_rad;
+  EXPECT_LE(n, static_cast<int>((asym / 0.0873 + 0.2) * 1000.0) + 20);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+}
+
+TEST(TransferSupervisor, LockedKneeDuringTheRiseStopsTheTransferWithoutWindUp) {
+  Rig rig;
+  rig.SitThenStart();
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  // the knees do not move; the hips follow
+  const int n = PeriodsUntil(rig, kFaultTrackingError, 5000, nullptr, false);
+  ASSERT_GT(n, 0);
+  ExpectHoldWithOnly(rig, 0);
+  // held: the knee reference and the torques stop changing
+  const auto ref = rig.tm().knee_ref_rad;
+  const auto cmd = rig.last().torque_cmd_Nm;
+  rig.Run(1000);
+  EXPECT_EQ(rig.tm().knee_ref_rad, ref);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(rig.last().torque_cmd_Nm[j], cmd[j], 1.0) << j;
+  EXPECT_EQ(rig.phase(), Phase::kSitToStand);
+}
+
+TEST(TransferSupervisor, RestartAfterAStopMidRiseSitsHimDown) {
+  Rig rig;
+  rig.SitThenStart();
+  rig.Run(800, [](Rig& r) { r.FollowReferences(); });
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  rig.scene().estop = true;
+  rig.Run(100, [](Rig& r) { r.FollowReferences(); });
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  rig.scene().estop = false;
+  rig.Run(10, [](Rig& r) { r.FollowReferences(); });
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold) << "no automatic resume";
+  rig.scene().restart = true;
+  rig.FollowReferences();
+  rig.Step();
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_EQ(rig.phase(), Phase::kStandToSit);
+}
+
+TEST(TransferSupervisor, DescentPastTheSeatHolds) {
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  rig.Run(700, [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.04;
+  });
+  ASSERT_EQ(rig.phase(), Phase::kStandToSit);
+  // the chair is gone: the knees keep flexing beyond the seated angle
+  Rig* r = &rig;
+  for (int i = 0; i < 20000 && (r->tm().fault_bits & kFaultDescentOverrun) == 0; ++i) {
+    r->FollowReferences(3.0);
+    for (int s = 0; s < kNumSides; ++s) {
+      const int k = JointIndex(s, kKnee);
+      r->scene().angle_rad[k] = r->tm().knee_ref_rad[s] + 0.2;
+    }
+    r->Step();
+  }
+  EXPECT_NE(rig.tm().fault_bits & kFaultDescentOverrun, 0U);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+}
+
+TEST(SeatedSupervisor, StartUpSelfTestRefusesAnUnseatedPosture) {
+  // legs stretched out at power-up (or a pot calibrated in the wrong direction)
+  Rig rig;
+  Scene s = SeatedScene();
+  for (int side = 0; side < kNumSides; ++side) s.angle_rad[JointIndex(side, kKnee)] = 0.2;
+  rig.scene() = s;
+  rig.Run(5000);  // the synthetic legs straighten at 1.5 rad/s
+  EXPECT_NE(rig.tm().fault_bits & kFaultSelfTest, 0U);
+  ExpectAllOff(rig.last());
+  rig.scene() = LeanScene();
+  rig.Run(3000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+}
+
+TEST(SeatedSupervisor, WrongPotDirectionIsRefusedBeforeAnyMotion) {
+  Params p = DefaultParams();
+  p.pot_scale_rad_per_count[JointIndex(kRight, kKnee)] *= -1.0F;
+  Rig rig(p);
+  rig.Run(600);
+  EXPECT_NE(rig.tm().fault_bits & (kFaultPotRange | kFaultSelfTest), 0U);
+  ExpectAllOff(rig.last());
+}
+
+TEST(SeatedSupervisor, NonFiniteInputsAreFaults) {
+  Rig rig;
+  rig.Run(500);
+  const int n = PeriodsUntil(rig, kFaultFrfRange, 50,
+                             [](Inputs& in) { in.shoe[kRight].frf_N[kBall] = std::nanf(""); }, false);
+  EXPECT_GT(n, 0);
+  Rig rig2;
+  rig2.Run(500);
+  const int m = PeriodsUntil(rig2, kFaultAccelMagnitude, 1000, [](Inputs& in) {
+    in.accel.specific_force_mps2[0] = std::nanf("");
+  }, false);
+  EXPECT_GT(m, 0);
+  EXPECT_LE(m, Periods(DefaultParams().accel_magnitude_debounce_us) + 1);
+  Rig rig3;
+  rig3.Run(500);
+  const int k = PeriodsUntil(rig3, kFaultUnitReported, 10, [](Inputs& in) {
+    in.power_unit[1].current_A = std::nanf("");
+  }, false);
+  EXPECT_EQ(k, 1);
+}
+
+}  // namespace
+}  // namespace halemu::fw
