@@ -1,1 +1,22 @@
 # SPDX-License-Identifier: MIT
+# emulator/plant: everything above the physics interface (docs/devices.md, docs/scenarios.md):
+# the paralysed legs, the suit's spring and power units, the shoe nodes, the accelerometer,
+# the patient's arms and behaviour, the hoist, the scenario loader, the Plant runner, the
+# recorder and the oracle. Engine-neutral: it talks to physics only through PhysicsBackend.
+find_package(Eigen3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_library(halemu_emu_plant
+  src/noise.cpp
+  src/passive_legs.cpp
+  src/power_unit.cpp
+  src/shoe.cpp
+  src/accelerometer.cpp
+  src/hoist.cpp
+  src/patient.cpp
+  src/scenario.cpp
+)
+target_include_directories(halemu_emu_plant PUBLIC include
+  ${PROJECT_SOURCE_DIR}/emulator/physics/include)
+target_link_libraries(halemu_emu_plant PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_compile_options(halemu_emu_plant PRIVATE ${HALEMU_WARNINGS})

@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+
+#include "halemu/emu/noise.hpp"
+#include "halemu/emu/sampled_channel.hpp"
+
+/// One power unit (motor, gear, driver, potentiometer) of the suit: a torque command in,
+/// an applied joint torque out, measurements back (docs/devices.md).
+namespace halemu::emu {
+
+/// Potentiometer scale of the nominal calibration, rad per ADC count (340 deg / 4096).
+inline constexpr double kPotRadPerCount = 1.4490e-3;
+/// Count at theta = 0 of the nominal calibration.
+inline constexpr double kPotZeroCount = 2048.0;
+/// Largest 12-bit count.
+inline constexpr int kPotMaxCount = 4095;
+
+/// Nominal calibration counts = 2048 + theta / 1.4490e-3, rounded to the nearest count and
+/// clamped to 0..4095 (docs/conventions.md).
+uint16_t NominalPotCounts(double theta_rad);
+
+/// Status code a power unit reports (uint8 on the bus). 0 = no fault.
+enum class PowerUnitFault : uint8_t {
+  kNone = 0,
+  kCommandTimeout = 1,   ///< no command for command_timeout_us: output stage off, latched
+  kOverCurrent = 2,      ///< reserved (fault injection)
+  kOverTemperature = 3,  ///< reserved (fault injection)
+  kPotentiometer = 4,    ///< reserved (fault injection)
+  kInternal = 5,         ///< reserved (fault injection)
+};
+
+/// What the firmware sends one power unit each control period.
+struct PowerUnitCommand {
+  double torque_Nm = 0.0;  ///< joint torque, flexion positive
+  bool enable = false;     ///< output stage on
+};
+
+/// Parameters of one power unit. Defaults: docs/conventions.md (ratings, rate limit,
+/// timeout) and plausible small-drive values (lag, friction, sensors).
+struct PowerUnitParams {
+  double torque_limit_Nm = 60.0;              ///< peak rating (hip 70, knee 60, ankle 40), > 0
+  double torque_rate_limit_Nm_per_s = 1000.0;  ///< slope limit on the torque reference, > 0
+  double current_loop_tau_s = 0.0015;          ///< first-order lag of the current loop, > 0
+  double coulomb_friction_Nm = 0.3;            ///< gear Coulomb friction at the joint, >= 0
+  double viscous_friction_Nms_per_rad = 0.05;  ///< gear viscous friction at the joint, >= 0
+  double friction_smoothing_radps = 0.02;      ///< Coulomb term = Fc tanh(qd / this), > 0
+  uint64_t command_timeout_us = 50000;         ///< no command this long -> torque off, latched
+  double torque_constant_Nm_per_A = 6.0;       ///< joint torque per motor current, > 0
+  double current_noise_A = 0.02;               ///< current sensor noise (std dev), >= 0
+  double current_resolution_A = 0.01;          ///< current quantum (bus: int16, 0.01 A), > 0
+  double pot_offset_rad = 0.0;   ///< mounting offset: the pot reads theta + offset
+  double pot_gain = 1.0;         ///< scale error of the pot (1 = nominal)
+  double pot_noise_counts = 0.5;  ///< ADC noise (std dev, counts) before rounding, >= 0
+  SamplingParams sampling{1000, 200, 0};  ///< measurement timing
+};
+
+/// One sample of a power unit as it would go on the bus.
+struct PowerUnitMeasurement {
+  uint64_t t_us = 0;       ///< time the sample was taken
+  uint32_t seq = 0;        ///< delivered samples since reset, from 1 (0: none yet)
+  uint16_t pot_counts = 0;  ///< 12-bit ADC counts, 0..4095
+  double current_A = 0.0;  ///< motor current, A, quantised
+  double torque_estimate_Nm = 0.0;  ///< current x torque constant, N m
+  bool enabled = false;    ///< output stage on
+  PowerUnitFault fault = PowerUnitFault::kNone;
+  uint8_t alive = 0;       ///< counts samples taken, wraps at 256
+};
+
+/// The drive's internal (true) state, for the trace and the oracle.
+struct PowerUnitState {
+  double command_Nm = 0.0;     ///< last accepted command
+  double reference_Nm = 0.0;   ///< command after torque and rate limits
+  double motor_torque_Nm = 0.0;  ///< after the current loop (what the current measures)
+  double friction_Nm = 0.0;    ///< gear friction on the joint (opposes motion)
+  double joint_torque_Nm = 0.0;  ///< motor + friction: what the joint receives
+  bool enabled = false;
+  PowerUnitFault fault = PowerUnitFault::kNone;
+  bool heard_command = false;  ///< a command arrived since reset (arms the timeout)
+  uint64_t last_command_us = 0;
+  uint8_t alive = 0;
+};
+
+/// The motor model. Every physics step: the command is clamped to +-torque_limit, slewed at
+/// most torque_rate_limit (the reference), passed through the current loop's first-order lag
+/// (the motor torque), and gear friction -(Fc tanh(qd/v0) + b qd) is added (the joint
+/// torque; friction acts even when disabled: the gear is always there).
+/// Enable/disable: enable = false turns the output stage off (reference 0 at once, the
+/// current decays with the loop lag). Command timeout: once a command has been heard, no
+/// command for command_timeout_us turns the stage off and latches kCommandTimeout; a command
+/// with enable = false clears it, a later enable = true enables again (no unit resumes
+/// by itself). A non-finite torque command is ignored like a corrupted frame (no refresh).
+class PowerUnit {
+ public:
+  explicit PowerUnit(const PowerUnitParams& params = {});
+  const PowerUnitParams& Params() const { return params_; }
+  /// Back to the power-on state: disabled, no fault, nothing heard, alive 0.
+  void Reset();
+  /// A command arrives at t_us.
+  void ReceiveCommand(uint64_t t_us, const PowerUnitCommand& command);
+  /// Advances the drive by dt_s to time t_us (the end of the step) with the joint moving at
+  /// joint_velocity_radps; returns the joint torque for this step, N m.
+  double Step(uint64_t t_us, double dt_s, double joint_velocity_radps);
+  /// Takes one sample of the joint angle theta_rad (true) and the drive state.
+  PowerUnitMeasurement Measure(double theta_rad, NoiseSource& noise);
+  const PowerUnitState& State() const { return state_; }
+
+ private:
+  PowerUnitParams params_;
+  PowerUnitState state_;
+};
+
+}  // namespace halemu::emu

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+#include "halemu/emu/power_unit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace halemu::emu {
+
+uint16_t NominalPotCounts(double theta_rad) {
+  const double counts = std::round(kPotZeroCount + theta_rad / kPotRadPerCount);
+  return static_cast<uint16_t>(std::clamp(counts, 0.0, static_cast<double>(kPotMaxCount)));
+}
+
+PowerUnit::PowerUnit(const PowerUnitParams& params) : params_(params) { Reset(); }
+
+void PowerUnit::Reset() { state_ = PowerUnitState{}; }
+
+void PowerUnit::ReceiveCommand(uint64_t t_us, const PowerUnitCommand& command) {
+  if (!std::isfinite(command.torque_Nm)) return;
+  state_.heard_command = true;
+  state_.last_command_us = t_us;
+  state_.command_Nm = command.torque_Nm;
+  // a latched fault is acknowledged by a disable, and only then may enable work again
+  if (!command.enable) {
+    state_.enabled = false;
+    state_.fault = PowerUnitFault::kNone;
+  } else if (state_.fault == PowerUnitFault::kNone) {
+    state_.enabled = true;
+  }
+}
+
+double PowerUnit::Step(uint64_t t_us, double dt_s, double joint_velocity_radps) {
+  // command timeout: stage off, latched
+  if (state_.heard_command && t_us >= state_.last_command_us &&
+      t_us - state_.last_command_us >= params_.command_timeout_us) {
+    if (state_.fault == PowerUnitFault::kNone) state_.fault = PowerUnitFault::kCommandTimeout;
+    state_.enabled = false;
+  }
+  // reference: torque limit, then slew limit; zero at once when off
+  if (state_.enabled) {
+    const double target =
+        std::clamp(state_.command_Nm, -params_.torque_limit_Nm, params_.torque_limit_Nm);
+    const double max_step = params_.torque_rate_limit_Nm_per_s * dt_s;
+    state_.reference_Nm += std::clamp(target - state_.reference_Nm, -max_step, max_step);
+  } else {
+    state_.reference_Nm = 0.0;
+  }
+  // current loop: first-order lag (exact discretisation)
+  const double alpha = 1.0 - std::exp(-dt_s / params_.current_loop_tau_s);
+  state_.motor_torque_Nm += alpha * (state_.reference_Nm - state_.motor_torque_Nm);
+  // gear friction, always present
+  state_.friction_Nm =
+      -(params_.coulomb_friction_Nm *
+            std::tanh(joint_velocity_radps / params_.friction_smoothing_radps) +
+        params_.viscous_friction_Nms_per_rad * joint_velocity_radps);
+  state_.joint_torque_Nm = state_.motor_torque_Nm + state_.friction_Nm;
+  return state_.joint_torque_Nm;
+}
+
+PowerUnitMeasurement PowerUnit::Measure(double theta_rad, NoiseSource& noise) {
+  PowerUnitMeasurement m;
+  // potentiometer: gain and offset error, ADC noise, rounding, 12-bit range
+  const double theta_seen = params_.pot_gain * theta_rad + params_.pot_offset_rad;
+  const double counts = std::round(kPotZeroCount + theta_seen / kPotRadPerCount +
+                                   noise.Gaussian(params_.pot_noise_counts));
+  m.pot_counts = static_cast<uint16_t>(std::clamp(counts, 0.0, static_cast<double>(kPotMaxCount)));
+  // current sensor: motor torque / kt, noise, quantum
+  const double current = state_.motor_torque_Nm / params_.torque_constant_Nm_per_A +
+                         noise.Gaussian(params_.current_noise_A);
+  m.current_A = std::round(current / params_.current_resolution_A) * params_.current_resolution_A;
+  m.torque_estimate_Nm = m.current_A * params_.torque_constant_Nm_per_A;
+  // status
+  m.enabled = state_.enabled;
+  m.fault = state_.fault;
+  m.alive = state_.alive;
+  state_.alive = static_cast<uint8_t>(state_.alive + 1);
+  return m;
+}
+
+}  // namespace halemu::emu

@@ -1,0 +1,719 @@
+// SPDX-License-Identifier: MIT
+#include "halemu/emu/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace halemu::emu {
+
+namespace {
+
+constexpr double kRadPerDeg = M_PI / 180.0;
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+/// Where the scenario came from, for messages and relative paths.
+struct Source {
+  std::string name;
+  std::filesystem::path dir;
+};
+
+std::string Where(const Source& src, const YAML::Mark& mark) {
+  if (mark.is_null()) return src.name;
+  return src.name + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+[[noreturn]] void Fail(const Source& src, const YAML::Mark& mark, const std::string& key,
+                       const std::string& what) {
+  throw ScenarioError(Where(src, mark) + ": " + key + ": " + what);
+}
+
+const char* KindName(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Scalar: return "a scalar";
+    default: return "an undefined node";
+  }
+}
+
+const YAML::Node& EmptyMap() {
+  static const YAML::Node kEmpty(YAML::NodeType::Map);
+  return kEmpty;
+}
+
+/// A YAML map read strictly: every getter marks its key as known; Done() rejects the rest.
+class StrictMap {
+ public:
+  StrictMap(const Source& src, const YAML::Node& node, std::string path, const YAML::Mark& mark)
+      : src_(&src), node_(node), path_(std::move(path)), mark_(mark) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) {
+      Fail(*src_, node_.Mark(), path_.empty() ? "<top level>" : path_,
+           std::string("expected a map, got ") + KindName(node_));
+    }
+    // duplicate keys are errors (yaml-cpp keeps the first silently)
+    if (node_ && node_.IsMap()) {
+      std::set<std::string> seen;
+      for (const auto& kv : node_) {
+        if (!kv.first.IsScalar()) Fail(*src_, kv.first.Mark(), path_, "keys must be plain names");
+        if (!seen.insert(kv.first.Scalar()).second) {
+          Fail(*src_, kv.first.Mark(), Key(kv.first.Scalar()), "duplicate key");
+        }
+      }
+    }
+  }
+  std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const YAML::Mark& Mark() const { return mark_; }
+  /// The value under key, or an undefined node (false in a boolean context) when absent.
+  /// Const lookups only: yaml-cpp's non-const operator[] inserts the key.
+  YAML::Node Raw(const std::string& key) {
+    known_.insert(key);
+    const YAML::Node& map = (node_ && node_.IsMap()) ? node_ : EmptyMap();
+    return map[key];
+  }
+  bool Has(const std::string& key) { return static_cast<bool>(Raw(key)); }
+  /// A number in [lo, hi] (unit for messages), or def when absent.
+  double Number(const std::string& key, double def, double lo, double hi, const char* unit) {
+    const YAML::Node n = Raw(key);
+    if (!n) return def;
+    const std::string range = "[" + Num(lo) + ", " + Num(hi) + "] " + unit;
+    double v = 0.0;
+    bool ok = n.IsScalar();
+    if (ok) {
+      try {
+        v = n.as<double>();
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok) {
+      Fail(*src_, n.Mark(), Key(key),
+           "expected a number in " + range + ", got " +
+               (n.IsScalar() ? "'" + n.Scalar() + "'" : std::string(KindName(n))));
+    }
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      Fail(*src_, n.Mark(), Key(key), n.Scalar() + " out of range " + range);
+    }
+    return v;
+  }
+  /// A whole number in [lo, hi].
+  uint64_t Unsigned(const std::string& key, uint64_t def, uint64_t lo, uint64_t hi) {
+    const YAML::Node n = Raw(key);
+    if (!n) return def;
+    const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    uint64_t v = 0;
+    bool ok = n.IsScalar() && !n.Scalar().empty() && n.Scalar()[0] != '-';
+    if (ok) {
+      try {
+        v = n.as<uint64_t>();
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok) {
+      Fail(*src_, n.Mark(), Key(key),
+           "expected a whole number in " + range + ", got " +
+               (n.IsScalar() ? "'" + n.Scalar() + "'" : std::string(KindName(n))));
+    }
+    if (v < lo || v > hi) Fail(*src_, n.Mark(), Key(key), n.Scalar() + " out of range " + range);
+    return v;
+  }
+  bool Bool(const std::string& key, bool def) {
+    const YAML::Node n = Raw(key);
+    if (!n) return def;
+    if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) return n.Scalar() == "true";
+    Fail(*src_, n.Mark(), Key(key),
+         "expected true or false, got " +
+             (n.IsScalar() ? "'" + n.Scalar() + "'" : std::string(KindName(n))));
+  }
+  std::string String(const std::string& key, const std::string& def) {
+    const YAML::Node n = Raw(key);
+    if (!n) return def;
+    if (!n.IsScalar()) {
+      Fail(*src_, n.Mark(), Key(key), std::string("expected text, got ") + KindName(n));
+    }
+    return n.Scalar();
+  }
+  /// One of the allowed words.
+  std::string Choice(const std::string& key, const std::string& def,
+                     std::initializer_list<const char*> allowed) {
+    const YAML::Node n = Raw(key);
+    std::string list;
+    for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+    if (!n) {
+      if (def.empty()) Fail(*src_, mark_, Key(key), "missing; one of: " + list);
+      return def;
+    }
+    if (n.IsScalar()) {
+      for (const char* a : allowed) {
+        if (n.Scalar() == a) return a;
+      }
+    }
+    Fail(*src_, n.Mark(), Key(key),
+         "expected one of: " + list + "; got " +
+             (n.IsScalar() ? "'" + n.Scalar() + "'" : std::string(KindName(n))));
+  }
+  /// Nested map (absent -> empty map).
+  StrictMap Sub(const std::string& key) {
+    const YAML::Node n = Raw(key);
+    return StrictMap(*src_, n, Key(key), n ? n.Mark() : mark_);
+  }
+  /// A list (absent -> empty node).
+  YAML::Node List(const std::string& key) {
+    const YAML::Node n = Raw(key);
+    if (n && !n.IsNull() && !n.IsSequence()) {
+      Fail(*src_, n.Mark(), Key(key), std::string("expected a list, got ") + KindName(n));
+    }
+    return n;
+  }
+  /// A fixed-size list of numbers in [lo, hi].
+  template <std::size_t N>
+  std::array<double, N> Numbers(const std::string& key, const std::array<double, N>& def,
+                                double lo, double hi, const char* unit) {
+    const YAML::Node n = Raw(key);
+    if (!n) return def;
+    if (!n.IsSequence() || n.size() != N) {
+      Fail(*src_, n.Mark(), Key(key),
+           "expected a list of " + std::to_string(N) + " numbers in [" + Num(lo) + ", " + Num(hi) +
+               "] " + unit);
+    }
+    std::array<double, N> out{};
+    for (std::size_t i = 0; i < N; ++i) {
+      const YAML::Node e = n[i];
+      double v = 0.0;
+      bool ok = e.IsScalar();
+      if (ok) {
+        try {
+          v = e.as<double>();
+        } catch (const YAML::Exception&) {
+          ok = false;
+        }
+      }
+      if (!ok || !std::isfinite(v) || v < lo || v > hi) {
+        Fail(*src_, e.Mark(), Key(key) + "[" + std::to_string(i) + "]",
+             (e.IsScalar() ? "'" + e.Scalar() + "'" : std::string(KindName(e))) +
+                 " is not a number in [" + Num(lo) + ", " + Num(hi) + "] " + unit);
+      }
+      out[i] = v;
+    }
+    return out;
+  }
+  /// Rejects every key no getter asked for.
+  void Done() const {
+    if (!node_ || !node_.IsMap()) return;
+    for (const auto& kv : node_) {
+      const std::string& k = kv.first.Scalar();
+      if (known_.count(k) == 0) {
+        std::string list;
+        for (const std::string& a : known_) list += (list.empty() ? "" : ", ") + a;
+        Fail(*src_, kv.first.Mark(), Key(k), "unknown key (allowed here: " + list + ")");
+      }
+    }
+  }
+
+ private:
+  const Source* src_;
+  YAML::Node node_;
+  std::string path_;
+  YAML::Mark mark_;
+  std::set<std::string> known_;
+};
+
+std::string ResolvePath(const Source& src, StrictMap& map, const std::string& key) {
+  const YAML::Node n = map.Raw(key);
+  const std::string text = map.String(key, "");
+  if (text.empty()) return "";
+  std::filesystem::path p(text);
+  if (p.is_relative()) p = src.dir / p;
+  if (!std::filesystem::is_regular_file(p)) {
+    Fail(src, n.Mark(), map.Key(key), "file '" + p.string() + "' does not exist");
+  }
+  return p.lexically_normal().string();
+}
+
+uint64_t Microseconds(double seconds) { return static_cast<uint64_t>(std::llround(seconds * 1e6)); }
+
+void ParseSampling(StrictMap& m, SamplingParams* s) {
+  s->period_us = Microseconds(m.Number("sample_period_ms", static_cast<double>(s->period_us) / 1e3,
+                                       0.1, 1000.0, "ms") / 1e3);
+  s->latency_us =
+      Microseconds(m.Number("latency_ms", static_cast<double>(s->latency_us) / 1e3, 0.0, 1000.0, "ms") /
+                   1e3);
+  const double max_phase_ms = static_cast<double>(s->period_us) / 1e3;
+  s->phase_us = Microseconds(
+      m.Number("phase_ms", static_cast<double>(s->phase_us) / 1e3, 0.0, max_phase_ms, "ms") / 1e3);
+}
+
+void ParsePowerUnit(StrictMap& m, PowerUnitParams* p) {
+  p->torque_limit_Nm = m.Number("torque_limit_Nm", p->torque_limit_Nm, 1.0, 300.0, "N m");
+  p->torque_rate_limit_Nm_per_s =
+      m.Number("torque_rate_limit_Nm_per_s", p->torque_rate_limit_Nm_per_s, 1.0, 1e5, "N m/s");
+  p->current_loop_tau_s =
+      m.Number("current_loop_tau_ms", p->current_loop_tau_s * 1e3, 0.05, 50.0, "ms") / 1e3;
+  p->coulomb_friction_Nm = m.Number("coulomb_friction_Nm", p->coulomb_friction_Nm, 0.0, 10.0, "N m");
+  p->viscous_friction_Nms_per_rad = m.Number(
+      "viscous_friction_Nms_per_rad", p->viscous_friction_Nms_per_rad, 0.0, 5.0, "N m s/rad");
+  p->command_timeout_us = Microseconds(
+      m.Number("command_timeout_ms", static_cast<double>(p->command_timeout_us) / 1e3, 1.0, 1000.0,
+               "ms") /
+      1e3);
+  p->torque_constant_Nm_per_A =
+      m.Number("torque_constant_Nm_per_A", p->torque_constant_Nm_per_A, 0.1, 100.0, "N m/A");
+  p->current_noise_A = m.Number("current_noise_A", p->current_noise_A, 0.0, 5.0, "A");
+  p->current_resolution_A =
+      m.Number("current_resolution_A", p->current_resolution_A, 1e-4, 1.0, "A");
+  p->pot_offset_rad = m.Number("pot_offset_deg", p->pot_offset_rad / kRadPerDeg, -30.0, 30.0, "deg") *
+                      kRadPerDeg;
+  p->pot_gain = m.Number("pot_gain", p->pot_gain, 0.8, 1.2, "");
+  p->pot_noise_counts = m.Number("pot_noise_counts", p->pot_noise_counts, 0.0, 50.0, "counts");
+  ParseSampling(m, &p->sampling);
+  m.Done();
+}
+
+void ParseShoe(StrictMap& m, ShoeParams* s) {
+  FrfSensorParams pad = s->pads[0];
+  pad.full_scale_N = m.Number("frf_full_scale_N", pad.full_scale_N, 100.0, 5000.0, "N");
+  pad.adc_bits = static_cast<int>(m.Unsigned("frf_adc_bits", static_cast<uint64_t>(pad.adc_bits), 8, 16));
+  pad.noise_N = m.Number("frf_noise_N", pad.noise_N, 0.0, 50.0, "N");
+  pad.offset_N = m.Number("frf_offset_N", pad.offset_N, -100.0, 100.0, "N");
+  pad.gain = m.Number("frf_gain", pad.gain, 0.5, 1.5, "");
+  s->pads.fill(pad);
+  AirBagParams& bag = s->airbag;
+  bag.time_constant_s = m.Number("airbag_time_constant_s", bag.time_constant_s, 0.01, 10.0, "s");
+  bag.noise_kg = m.Number("airbag_noise_kg", bag.noise_kg, 0.0, 10.0, "kg");
+  bag.resolution_kg = m.Number("airbag_resolution_kg", bag.resolution_kg, 0.001, 5.0, "kg");
+  ParseSampling(m, &s->sampling);
+  m.Done();
+}
+
+ContactParams ParseContact(StrictMap m, ContactParams c) {
+  c.stiffness_N_per_m = m.Number("stiffness_N_per_m", c.stiffness_N_per_m, 1e3, 1e8, "N/m");
+  c.damping_Ns_per_m = m.Number("damping_Ns_per_m", c.damping_Ns_per_m, 0.0, 1e6, "N s/m");
+  c.friction = m.Number("friction", c.friction, 0.0, 2.0, "");
+  m.Done();
+  return c;
+}
+
+void ParseWearer(const Source& src, StrictMap m, WearerSpec* w) {
+  w->height_m = m.Number("height_m", w->height_m, 1.2, 2.2, "m");
+  w->mass_kg = m.Number("mass_kg", w->mass_kg, 30.0, 150.0, "kg");
+  w->urdf_path = ResolvePath(src, m, "urdf");
+  // passive joints
+  {
+    StrictMap p = m.Sub("passive");
+    w->passive.elastic = p.Bool("elastic", w->passive.elastic);
+    StrictMap d = p.Sub("damping_Nms_per_rad");
+    for (int j = 0; j < 3; ++j) {
+      w->passive.damping_Nms_per_rad[j] =
+          d.Number(JointName(j), w->passive.damping_Nms_per_rad[j], 0.0, 5.0, "N m s/rad");
+    }
+    d.Done();
+    w->passive.stop_stiffness_Nm_per_rad = p.Number(
+        "stop_stiffness_Nm_per_rad", w->passive.stop_stiffness_Nm_per_rad, 10.0, 1e4, "N m/rad");
+    w->passive.stop_damping_Nms_per_rad = p.Number(
+        "stop_damping_Nms_per_rad", w->passive.stop_damping_Nms_per_rad, 0.0, 100.0, "N m s/rad");
+    p.Done();
+  }
+  // scripted spasm bursts
+  const YAML::Node list = m.List("spasms");
+  if (list) {
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      StrictMap s(src, list[i], m.Key("spasms") + "[" + std::to_string(i) + "]", list[i].Mark());
+      SpasmBurst b;
+      b.onset_s = s.Number("onset_s", b.onset_s, 0.0, 3600.0, "s");
+      b.duration_s = s.Number("duration_s", b.duration_s, 0.01, 60.0, "s");
+      b.torque_Nm = s.Number("torque_Nm", b.torque_Nm, -80.0, 80.0, "N m (flexion positive)");
+      const std::string side = s.Choice("side", "both", {"left", "right", "both"});
+      b.side = side == "left" ? 0 : side == "right" ? 1 : 2;
+      s.Done();
+      w->spasms.push_back(b);
+    }
+  }
+  // random spasm bursts
+  {
+    StrictMap r = m.Sub("random_spasms");
+    RandomSpasmParams& rp = w->random_spasms;
+    rp.rate_per_min = r.Number("rate_per_min", rp.rate_per_min, 0.0, 60.0, "1/min");
+    rp.torque_min_Nm = r.Number("torque_min_Nm", rp.torque_min_Nm, 0.0, 80.0, "N m");
+    rp.torque_max_Nm = r.Number("torque_max_Nm", rp.torque_max_Nm, rp.torque_min_Nm, 80.0, "N m");
+    rp.duration_min_s = r.Number("duration_min_s", rp.duration_min_s, 0.01, 10.0, "s");
+    rp.duration_max_s = r.Number("duration_max_s", rp.duration_max_s, rp.duration_min_s, 10.0, "s");
+    const std::string dir = r.Choice("direction", "extensor", {"extensor", "flexor", "random"});
+    rp.direction = dir == "extensor" ? -1 : dir == "flexor" ? 1 : 0;
+    r.Done();
+  }
+  m.Done();
+}
+
+void ParseSuit(StrictMap m, SuitSpec* s) {
+  {
+    StrictMap k = m.Sub("knee_spring");
+    KneeSpringParams& ks = s->knee_spring;
+    ks.present = k.Bool("present", ks.present);
+    ks.stiffness_N_per_m = k.Number("stiffness_N_per_m", ks.stiffness_N_per_m, 0.0, 1e5, "N/m");
+    ks.preload_N = k.Number("preload_N", ks.preload_N, 0.0, 1000.0, "N");
+    ks.moment_arm_m = k.Number("moment_arm_m", ks.moment_arm_m, 0.005, 0.1, "m");
+    k.Done();
+  }
+  // power units: "all", then per joint (both sides), then per unit
+  StrictMap pus = m.Sub("power_units");
+  {
+    StrictMap all = pus.Sub("all");
+    PowerUnitParams base = s->power_units[0];
+    const double ratings[3] = {70.0, 60.0, 40.0};
+    const bool all_sets_limit = all.Has("torque_limit_Nm");
+    ParsePowerUnit(all, &base);
+    for (int j = 0; j < 3; ++j) {
+      PowerUnitParams p = base;
+      if (!all_sets_limit) p.torque_limit_Nm = ratings[j];
+      StrictMap joint = pus.Sub(JointName(j));
+      ParsePowerUnit(joint, &p);
+      for (int side = 0; side < 2; ++side) {
+        PowerUnitParams u = p;
+        StrictMap unit = pus.Sub(UnitName(side * 3 + j));
+        ParsePowerUnit(unit, &u);
+        s->power_units[side * 3 + j] = u;
+      }
+    }
+  }
+  pus.Done();
+  m.Done();
+}
+
+PatientAction ActionFromName(const std::string& a) {
+  if (a == "lean_forward") return PatientAction::kLeanForward;
+  if (a == "reach_forward") return PatientAction::kReachForward;
+  if (a == "hold") return PatientAction::kHold;
+  if (a == "follow") return PatientAction::kFollow;
+  if (a == "unload") return PatientAction::kUnload;
+  if (a == "pull_forward") return PatientAction::kPullForward;
+  if (a == "push_cop_back") return PatientAction::kPushCopBack;
+  return PatientAction::kRelax;
+}
+
+BehaviourStep ParseStep(const Source& src, StrictMap s) {
+  BehaviourStep step;
+  step.line = s.Mark().is_null() ? 0 : s.Mark().line + 1;
+  // exactly one trigger
+  const char* triggers[] = {"at_s", "after_s", "on_phase", "trunk_above_deg", "trunk_below_deg"};
+  int count = 0;
+  for (const char* t : triggers) count += s.Has(t) ? 1 : 0;
+  if (count != 1) {
+    Fail(src, s.Mark(), s.Key("trigger"),
+         "each step needs exactly one of at_s, after_s, on_phase, trunk_above_deg, "
+         "trunk_below_deg (found " +
+             std::to_string(count) + ")");
+  }
+  if (s.Has("at_s")) {
+    step.trigger = PatientTrigger::kAtTime;
+    step.time_s = s.Number("at_s", 0.0, 0.0, 3600.0, "s");
+  } else if (s.Has("after_s")) {
+    step.trigger = PatientTrigger::kAfterPrevious;
+    step.time_s = s.Number("after_s", 0.0, 0.0, 3600.0, "s");
+  } else if (s.Has("on_phase")) {
+    step.trigger = PatientTrigger::kOnPhase;
+    step.phase = static_cast<int>(s.Unsigned("on_phase", 0, 0, 15));
+  } else if (s.Has("trunk_above_deg")) {
+    step.trigger = PatientTrigger::kTrunkAbove;
+    step.trigger_angle_rad = s.Number("trunk_above_deg", 0.0, -45.0, 90.0, "deg") * kRadPerDeg;
+  } else {
+    step.trigger = PatientTrigger::kTrunkBelow;
+    step.trigger_angle_rad = s.Number("trunk_below_deg", 0.0, -45.0, 90.0, "deg") * kRadPerDeg;
+  }
+  // the action and only its own parameters
+  const std::string action =
+      s.Choice("action", "", {"lean_forward", "reach_forward", "hold", "follow", "unload",
+                              "pull_forward", "push_cop_back", "relax"});
+  step.action = ActionFromName(action);
+  auto required = [&](const char* key) {
+    if (!s.Has(key)) Fail(src, s.Mark(), s.Key(key), "missing (required by action " + action + ")");
+  };
+  switch (step.action) {
+    case PatientAction::kLeanForward:
+    case PatientAction::kReachForward:
+      required("angle_deg");
+      step.angle_rad = s.Number("angle_deg", 0.0, -30.0, 70.0, "deg") * kRadPerDeg;
+      step.duration_s = s.Number("duration_s", 1.0, 0.0, 30.0, "s");
+      break;
+    case PatientAction::kUnload:
+      required("fraction");
+      step.fraction = s.Number("fraction", 0.0, 0.0, 1.0, "");
+      step.duration_s = s.Number("duration_s", 0.5, 0.0, 30.0, "s");
+      break;
+    case PatientAction::kPullForward:
+    case PatientAction::kPushCopBack:
+      required("force_N");
+      step.force_N = s.Number("force_N", 0.0, 0.0, 1200.0, "N");
+      step.duration_s = s.Number("duration_s", 0.3, 0.0, 30.0, "s");
+      break;
+    case PatientAction::kRelax:
+      step.duration_s = s.Number("duration_s", 0.5, 0.0, 30.0, "s");
+      break;
+    case PatientAction::kHold:
+    case PatientAction::kFollow:
+      break;
+  }
+  s.Done();
+  return step;
+}
+
+void ParsePatient(const Source& src, StrictMap m, PatientParams* p) {
+  p->reaction_time_s = m.Number("reaction_time_s", p->reaction_time_s, 0.0, 1.0, "s");
+  p->feedback_delay_s = m.Number("feedback_delay_s", p->feedback_delay_s, 0.0, 0.5, "s");
+  {
+    StrictMap a = m.Sub("arms");
+    p->max_vertical_per_arm_N =
+        a.Number("max_vertical_per_arm_N", p->max_vertical_per_arm_N, 0.0, 1000.0, "N");
+    p->max_horizontal_per_arm_N =
+        a.Number("max_horizontal_per_arm_N", p->max_horizontal_per_arm_N, 0.0, 600.0, "N");
+    p->max_moment_Nm = a.Number("max_moment_Nm", p->max_moment_Nm, 0.0, 300.0, "N m");
+    p->muscle_time_constant_s =
+        a.Number("muscle_time_constant_s", p->muscle_time_constant_s, 0.0, 1.0, "s");
+    p->bar_height_m = a.Number("bar_height_m", p->bar_height_m, 0.6, 1.3, "m");
+    p->shoulder_in_root_m.z() =
+        a.Number("shoulder_height_m", p->shoulder_in_root_m.z(), 0.2, 0.8, "m above the pelvis");
+    a.Done();
+  }
+  {
+    StrictMap t = m.Sub("trunk");
+    p->trunk_kp_Nm_per_rad = t.Number("kp_Nm_per_rad", p->trunk_kp_Nm_per_rad, 0.0, 3000.0, "N m/rad");
+    p->trunk_kd_Nms_per_rad =
+        t.Number("kd_Nms_per_rad", p->trunk_kd_Nms_per_rad, 0.0, 500.0, "N m s/rad");
+    p->trunk_gravity_comp = t.Number("gravity_comp", p->trunk_gravity_comp, 0.0, 1.5, "");
+    p->follow_kd_Nms_per_rad =
+        t.Number("follow_kd_Nms_per_rad", p->follow_kd_Nms_per_rad, 0.0, 500.0, "N m s/rad");
+    t.Done();
+  }
+  const YAML::Node list = m.List("script");
+  if (list) {
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      p->script.push_back(ParseStep(
+          src, StrictMap(src, list[i], m.Key("script") + "[" + std::to_string(i) + "]",
+                         list[i].Mark())));
+    }
+  }
+  m.Done();
+}
+
+void ParseFirmware(const Source& src, StrictMap m, FirmwareSpec* f) {
+  f->params_file = ResolvePath(src, m, "params_file");
+  const YAML::Node o = m.Raw("overrides");
+  if (o && !o.IsNull()) {
+    if (!o.IsMap()) Fail(src, o.Mark(), m.Key("overrides"), std::string("expected a map, got ") + KindName(o));
+    StrictMap check(src, o, m.Key("overrides"), o.Mark());  // duplicate keys
+    for (const auto& kv : o) {
+      if (!kv.second.IsScalar()) {
+        Fail(src, kv.second.Mark(), m.Key("overrides") + "." + kv.first.Scalar(),
+             std::string("expected a scalar value, got ") + KindName(kv.second));
+      }
+      f->overrides[kv.first.Scalar()] = kv.second.Scalar();
+      f->override_lines[kv.first.Scalar()] = kv.first.Mark().line + 1;
+    }
+  }
+  m.Done();
+}
+
+void ParsePass(const Source& src, StrictMap m, PassCriteria* p) {
+  if (m.Has("standing_reached_by_s")) {
+    p->standing_reached_by_s = m.Number("standing_reached_by_s", 0.0, 0.0, 3600.0, "s");
+  }
+  auto flag = [&](const char* key, std::optional<bool>* out) {
+    if (m.Has(key)) *out = m.Bool(key, true);
+  };
+  flag("seated_at_end", &p->seated_at_end);
+  flag("no_fall", &p->no_fall);
+  flag("hoist_never_loaded", &p->hoist_never_loaded);
+  flag("joints_within_stops", &p->joints_within_stops);
+  flag("no_other_contact", &p->no_other_contact);
+  flag("com_supported", &p->com_supported);
+  flag("no_transfer_started", &p->no_transfer_started);
+  if (m.Has("cop_pct_within")) {
+    const auto r = m.Numbers<2>("cop_pct_within", {0.0, 100.0}, -100.0, 200.0, "%");
+    if (r[0] >= r[1]) {
+      Fail(src, m.Raw("cop_pct_within").Mark(), m.Key("cop_pct_within"),
+           "expected [low, high] with low < high, %");
+    }
+    p->cop_pct_within = r;
+  }
+  if (m.Has("max_seat_force_N")) {
+    p->max_seat_force_N = m.Number("max_seat_force_N", 0.0, 0.0, 1e5, "N");
+  }
+  m.Done();
+}
+
+void ParseOracle(StrictMap m, OracleSpec* o) {
+  o->fast_descent_mps = m.Number("fast_descent_mps", o->fast_descent_mps, 0.05, 5.0, "m/s");
+  o->descent_without_sit_mps =
+      m.Number("descent_without_sit_mps", o->descent_without_sit_mps, 0.01, 5.0, "m/s");
+  o->stop_tolerance_rad =
+      m.Number("stop_tolerance_deg", o->stop_tolerance_rad / kRadPerDeg, 0.0, 20.0, "deg") * kRadPerDeg;
+  o->seat_contact_N = m.Number("seat_contact_N", o->seat_contact_N, 1.0, 1000.0, "N");
+  o->hoist_loaded_N = m.Number("hoist_loaded_N", o->hoist_loaded_N, 0.1, 1000.0, "N");
+  o->bar_support_N = m.Number("bar_support_N", o->bar_support_N, 0.0, 2000.0, "N");
+  o->standing_knee_rad =
+      m.Number("standing_knee_deg", o->standing_knee_rad / kRadPerDeg, 0.0, 45.0, "deg") * kRadPerDeg;
+  o->standing_hip_rad =
+      m.Number("standing_hip_deg", o->standing_hip_rad / kRadPerDeg, 0.0, 60.0, "deg") * kRadPerDeg;
+  o->seated_knee_rad =
+      m.Number("seated_knee_deg", o->seated_knee_rad / kRadPerDeg, 20.0, 120.0, "deg") * kRadPerDeg;
+  m.Done();
+}
+
+Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
+  Scenario sc;
+  sc.source = src.name;
+  StrictMap root(src, doc, "", doc.Mark());
+  if (!doc || doc.IsNull()) Fail(src, doc.Mark(), "<top level>", "empty scenario");
+  sc.name = root.String("name", std::filesystem::path(src.name).stem().string());
+  sc.description = root.String("description", "");
+  sc.duration_s = root.Number("duration_s", sc.duration_s, 0.01, 3600.0, "s");
+  sc.seed = root.Unsigned("seed", sc.seed, 0, UINT64_MAX);
+  // time base: the physics step must divide the control period
+  {
+    const YAML::Node n = root.Raw("physics_step_s");
+    sc.control_period_us =
+        Microseconds(root.Number("control_period_s", 1e-3, 1e-4, 0.02, "s"));
+    sc.physics_step_us = Microseconds(root.Number("physics_step_s", 1e-3, 5e-5, 5e-3, "s"));
+    if (sc.control_period_us % sc.physics_step_us != 0) {
+      Fail(src, n ? n.Mark() : root.Mark(), "physics_step_s",
+           "must divide control_period_s (" + Num(static_cast<double>(sc.control_period_us) * 1e-6) +
+               " s) into whole sub-steps");
+    }
+  }
+  ParseWearer(src, root.Sub("wearer"), &sc.wearer);
+  ParseSuit(root.Sub("suit"), &sc.suit);
+  {
+    StrictMap c = root.Sub("chair");
+    sc.chair.present = c.Bool("present", sc.chair.present);
+    sc.chair.height_m = c.Number("height_m", sc.chair.height_m, 0.30, 0.70, "m");
+    sc.chair.front_edge_x_m = c.Number("front_edge_x_m", sc.chair.front_edge_x_m, -0.5, 0.3, "m");
+    sc.chair.depth_m = c.Number("depth_m", sc.chair.depth_m, 0.2, 0.8, "m");
+    sc.chair.width_m = c.Number("width_m", sc.chair.width_m, 0.2, 1.0, "m");
+    c.Done();
+  }
+  {
+    StrictMap c = root.Sub("contact");
+    sc.foot_floor = ParseContact(c.Sub("foot_floor"), sc.foot_floor);
+    sc.body_chair = ParseContact(c.Sub("body_chair"), sc.body_chair);
+    c.Done();
+  }
+  {
+    StrictMap s = root.Sub("start");
+    const std::string posture = s.Choice("posture", "seated", {"seated", "standing"});
+    sc.start.posture =
+        posture == "seated" ? StartSpec::Posture::kSeated : StartSpec::Posture::kStanding;
+    sc.start.knee_rad = s.Number("knee_deg", 90.0, 60.0, 110.0, "deg") * kRadPerDeg;
+    sc.start.trunk_rad = s.Number("trunk_deg", 0.0, -20.0, 45.0, "deg") * kRadPerDeg;
+    sc.start.settle_s = s.Number("settle_s", sc.start.settle_s, 0.0, 5.0, "s");
+    s.Done();
+    if (sc.start.posture == StartSpec::Posture::kSeated && !sc.chair.present) {
+      Fail(src, s.Mark(), "start.posture", "seated needs chair.present: true");
+    }
+  }
+  {
+    StrictMap d = root.Sub("devices");
+    {
+      StrictMap shoe = d.Sub("shoe");
+      ShoeParams base = sc.devices.shoes[0];
+      ParseShoe(shoe, &base);
+      for (int side = 0; side < 2; ++side) {
+        ShoeParams one = base;
+        StrictMap s = d.Sub(side == 0 ? "shoe_l" : "shoe_r");
+        ParseShoe(s, &one);
+        sc.devices.shoes[side] = one;
+      }
+    }
+    {
+      StrictMap a = d.Sub("accelerometer");
+      AccelParams& ap = sc.devices.accelerometer;
+      const auto pos = a.Numbers<3>(
+          "position_m", {ap.position_in_root_m.x(), ap.position_in_root_m.y(), ap.position_in_root_m.z()},
+          -0.5, 0.8, "m (root frame)");
+      ap.position_in_root_m = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+      const auto bias = a.Numbers<3>("bias_mps2", {0.0, 0.0, 0.0}, -10.0, 10.0, "m/s^2");
+      ap.bias_mps2 = Eigen::Vector3d(bias[0], bias[1], bias[2]);
+      ap.noise_mps2 = a.Number("noise_mps2", ap.noise_mps2, 0.0, 5.0, "m/s^2");
+      ap.range_mps2 = a.Number("range_g", ap.range_mps2 / 9.80665, 1.0, 16.0, "g") * 9.80665;
+      ap.adc_bits = static_cast<int>(a.Unsigned("adc_bits", static_cast<uint64_t>(ap.adc_bits), 8, 16));
+      ap.bandwidth_Hz = a.Number("bandwidth_Hz", ap.bandwidth_Hz, 1.0, 2000.0, "Hz");
+      ParseSampling(a, &ap.sampling);
+      a.Done();
+    }
+    d.Done();
+  }
+  ParsePatient(src, root.Sub("patient"), &sc.patient);
+  {
+    StrictMap h = root.Sub("hoist");
+    HoistParams& hp = sc.hoist;
+    hp.present = h.Bool("present", hp.present);
+    hp.anchor_x_m = h.Number("anchor_x_m", hp.anchor_x_m, -2.0, 2.0, "m");
+    hp.anchor_z_m = h.Number("anchor_z_m", hp.anchor_z_m, 1.0, 4.0, "m");
+    hp.engage_height_m = h.Number("engage_height_m", hp.engage_height_m, 0.0, hp.anchor_z_m - 0.1, "m");
+    hp.stiffness_N_per_m = h.Number("stiffness_N_per_m", hp.stiffness_N_per_m, 100.0, 1e6, "N/m");
+    hp.damping_Ns_per_m = h.Number("damping_Ns_per_m", hp.damping_Ns_per_m, 0.0, 1e5, "N s/m");
+    h.Done();
+  }
+  ParseFirmware(src, root.Sub("firmware"), &sc.firmware);
+  // faults: parsed so each can be named, and rejected until injection exists
+  {
+    const YAML::Node list = root.List("faults");
+    if (list && list.size() > 0) {
+      const YAML::Node first = list[0];
+      std::string id = "?";
+      if (first.IsMap() && first["id"] && first["id"].IsScalar()) id = first["id"].Scalar();
+      Fail(src, first.Mark(), "faults[0]",
+           "fault '" + id +
+               "' is not supported yet (fault injection is a later issue); an unsupported fault "
+               "is an error, never a silent no-op: remove it or use a build that injects it");
+    }
+  }
+  ParsePass(src, root.Sub("pass"), &sc.pass);
+  ParseOracle(root.Sub("oracle"), &sc.oracle);
+  root.Done();
+  return sc;
+}
+
+}  // namespace
+
+const char* JointName(int joint) {
+  static const char* const kNames[3] = {"hip", "knee", "ankle"};
+  return joint >= 0 && joint < 3 ? kNames[joint] : "?";
+}
+
+std::string UnitName(int index) {
+  return std::string(JointName(index % 3)) + (index / 3 == 0 ? "_l" : "_r");
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source_name) {
+  Source src{source_name, std::filesystem::path(source_name).parent_path()};
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(Where(src, e.mark) + ": YAML syntax error: " + e.msg);
+  }
+  return ParseRoot(src, doc);
+}
+
+Scenario LoadScenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseScenario(text.str(), path);
+}
+
+}  // namespace halemu::emu

@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: MIT
+// The patient's behaviour: triggers, reaction time, bounded arms, trunk feedback.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "halemu/emu/patient.hpp"
+
+namespace halemu::emu {
+namespace {
+
+constexpr double kDt = 1e-3;
+
+PatientPerception At(double t, double trunk = 0.0, int phase = -1) {
+  PatientPerception p;
+  p.t_s = t;
+  p.trunk_angle_rad = trunk;
+  p.monitor.valid = phase >= 0;
+  p.monitor.phase = phase;
+  return p;
+}
+
+BehaviourStep Step(PatientTrigger trigger, PatientAction action) {
+  BehaviourStep s;
+  s.trigger = trigger;
+  s.action = action;
+  return s;
+}
+
+TEST(PlantPatient, PhaseTriggerActsAfterHisReactionTime) {
+  PatientParams p;
+  p.reaction_time_s = 0.2;
+  BehaviourStep s = Step(PatientTrigger::kOnPhase, PatientAction::kUnload);
+  s.phase = 2;
+  s.fraction = 0.5;
+  p.script = {s};
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  // the monitor shows phase 2 from t = 1.0 s
+  double t = 0.0;
+  for (; t < 1.0 - 1e-9; t += kDt) patient.Step(At(t, 0.0, 0), kDt);
+  for (; t < 1.199 - 1e-9; t += kDt) patient.Step(At(t, 0.0, 2), kDt);
+  EXPECT_EQ(patient.StartedSteps(), 0);
+  for (; t < 1.2005; t += kDt) patient.Step(At(t, 0.0, 2), kDt);
+  ASSERT_EQ(patient.StartedSteps(), 1);
+  EXPECT_NEAR(patient.StepStartTime(0), 1.2, 1e-6);
+}
+
+TEST(PlantPatient, TimedStepsStartOnTimeAndInOrder) {
+  PatientParams p;
+  BehaviourStep a = Step(PatientTrigger::kAtTime, PatientAction::kHold);
+  a.time_s = 0.5;
+  BehaviourStep b = Step(PatientTrigger::kAfterPrevious, PatientAction::kRelax);
+  b.time_s = 0.25;
+  p.script = {a, b};
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  for (int k = 0; k <= 1000; ++k) patient.Step(At(k * kDt), kDt);
+  EXPECT_NEAR(patient.StepStartTime(0), 0.5, 1e-9);
+  EXPECT_NEAR(patient.StepStartTime(1), 0.75, 1e-9);
+}
+
+TEST(PlantPatient, ArmForcesAreBoundedPerArm) {
+  PatientParams p;
+  p.max_vertical_per_arm_N = 300.0;
+  p.max_horizontal_per_arm_N = 150.0;
+  BehaviourStep u = Step(PatientTrigger::kAtTime, PatientAction::kUnload);
+  u.fraction = 1.0;
+  u.duration_s = 0.1;
+  BehaviourStep push = Step(PatientTrigger::kAtTime, PatientAction::kPushCopBack);
+  push.force_N = 1000.0;
+  p.script = {u, push};
+  Patient patient(p, 2000.0, 100.0);
+  patient.Reset(0.0);
+  for (int k = 0; k <= 3000; ++k) patient.Step(At(k * kDt), kDt);
+  EXPECT_NEAR(patient.Output().force_z_N, 600.0, 1e-6);
+  EXPECT_NEAR(patient.Output().force_x_N, -300.0, 1e-6);
+}
+
+TEST(PlantPatient, UnloadRampsToTheFractionOfHisWeight) {
+  PatientParams p;
+  BehaviourStep u = Step(PatientTrigger::kAtTime, PatientAction::kUnload);
+  u.fraction = 0.25;
+  u.duration_s = 0.5;
+  p.script = {u};
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  for (int k = 0; k <= 2000; ++k) patient.Step(At(k * kDt), kDt);
+  EXPECT_NEAR(patient.Output().force_z_N, 200.0, 1e-6);
+}
+
+TEST(PlantPatient, TrunkFeedbackPushesTowardTheTargetAndCompensatesGravity) {
+  PatientParams p;
+  p.feedback_delay_s = 0.0;
+  p.muscle_time_constant_s = 0.0;
+  BehaviourStep lean = Step(PatientTrigger::kAtTime, PatientAction::kLeanForward);
+  lean.angle_rad = 0.5;
+  lean.duration_s = 1.0;
+  p.script = {lean};
+  Patient patient(p, 800.0, 120.0);
+  patient.Reset(0.0);
+  // after the ramp, trunk still at 0: kp * 0.5 - 120 sin 0.5 = 150 - 57.53 = 92.47 N m
+  for (int k = 0; k <= 1500; ++k) patient.Step(At(k * kDt, 0.0), kDt);
+  EXPECT_NEAR(patient.Output().moment_y_Nm, 300.0 * 0.5 - 120.0 * std::sin(0.5), 1e-6);
+  // at the target, only the gravity feedforward (holding the leaning trunk back)
+  patient.Step(At(1.501, 0.5), kDt);
+  EXPECT_NEAR(patient.Output().moment_y_Nm, -120.0 * std::sin(0.5), 1e-6);
+}
+
+TEST(PlantPatient, ReachForwardLeansButReleasesTheBars) {
+  PatientParams p;
+  p.muscle_time_constant_s = 0.0;
+  BehaviourStep u = Step(PatientTrigger::kAtTime, PatientAction::kUnload);
+  u.fraction = 0.3;
+  BehaviourStep r = Step(PatientTrigger::kAtTime, PatientAction::kReachForward);
+  r.time_s = 1.0;
+  r.angle_rad = 0.6;
+  r.duration_s = 1.0;
+  p.script = {u, r};
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  for (int k = 0; k <= 900; ++k) patient.Step(At(k * kDt), kDt);
+  EXPECT_NEAR(patient.Output().force_z_N, 240.0, 1e-6);
+  for (int k = 901; k <= 3000; ++k) patient.Step(At(k * kDt), kDt);
+  EXPECT_NEAR(patient.Output().force_z_N, 0.0, 1e-9);
+  EXPECT_GT(patient.Output().moment_y_Nm, 0.0);  // still leaning him forward
+}
+
+TEST(PlantPatient, FollowOnlyDampsTheTrunk) {
+  PatientParams p;
+  p.feedback_delay_s = 0.0;
+  p.muscle_time_constant_s = 0.0;
+  p.script = {Step(PatientTrigger::kAtTime, PatientAction::kFollow)};
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  PatientPerception moving = At(0.0, 0.3);
+  moving.trunk_rate_radps = -0.5;
+  patient.Step(moving, kDt);
+  EXPECT_NEAR(patient.Output().moment_y_Nm, 20.0 * 0.5, 1e-9);
+}
+
+TEST(PlantPatient, TrunkEventTriggersAfterReactionTime) {
+  PatientParams p;
+  p.reaction_time_s = 0.15;
+  BehaviourStep s = Step(PatientTrigger::kTrunkAbove, PatientAction::kHold);
+  s.trigger_angle_rad = 0.3;
+  p.script = {s};
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  for (int k = 0; k <= 1000; ++k) patient.Step(At(k * kDt, k * kDt), kDt);  // 1 rad/s lean
+  // crosses 0.3 at t = 0.301 (strictly above), acts 0.15 s later
+  EXPECT_NEAR(patient.StepStartTime(0), 0.451, 1.5e-3);
+}
+
+TEST(PlantPatient, TrunkLoopSeesHisTrunkWithItsFeedbackDelay) {
+  PatientParams p;
+  p.feedback_delay_s = 0.05;
+  p.muscle_time_constant_s = 0.0;
+  p.trunk_kd_Nms_per_rad = 0.0;
+  p.trunk_gravity_comp = 0.0;
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  // his trunk tips to 0.1 rad at t = 0.1 s; he holds 0 (kp 300)
+  for (int k = 0; k <= 149; ++k) patient.Step(At(k * kDt, k >= 100 ? 0.1 : 0.0), kDt);
+  EXPECT_NEAR(patient.Output().moment_y_Nm, 0.0, 1e-12);
+  patient.Step(At(0.150, 0.1), kDt);
+  EXPECT_NEAR(patient.Output().moment_y_Nm, -30.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace halemu::emu

@@ -1,0 +1,27 @@
+# Stand-to-sit only: the trial patient starts standing in the suit in front of the chair,
+# pushes his COP back after 3 s and is lowered onto it. The firmware must start in its
+# standing phase (a firmware setting; see docs/scenarios.md, firmware.overrides).
+# Format: docs/scenarios.md.
+name: stand-to-sit
+description: starts standing, pushes his COP back, is lowered onto the 45 cm chair
+duration_s: 16
+seed: 3
+wearer: {height_m: 1.60, mass_kg: 68}
+chair: {present: true, height_m: 0.45}
+start: {posture: standing}
+patient:
+  script:
+    - {at_s: 0.0, action: unload, fraction: 0.10, duration_s: 0.5}
+    - {at_s: 3.0, action: push_cop_back, force_N: 80, duration_s: 0.5}
+    - {on_phase: 3, action: follow}
+    - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.5}
+    - {after_s: 0.0, action: unload, fraction: 0.15, duration_s: 0.5}
+    - {on_phase: 4, action: relax, duration_s: 1.0}
+    - {after_s: 1.5, action: lean_forward, angle_deg: 0, duration_s: 1.0}
+pass:
+  seated_at_end: true
+  no_fall: true
+  hoist_never_loaded: true
+  joints_within_stops: true
+  no_other_contact: true
+  com_supported: true
