@@ -1,1 +1,30 @@
 # SPDX-License-Identifier: MIT
+# emulator/physics: the body description (BodyParams -> URDF -> BodyModel) and the physics
+# backends behind halemu/emu/physics_backend.hpp. Bullet in double precision ONLY
+# (bullet-float64): the plain "bullet" module is single precision and mixing corrupts memory.
+find_package(Eigen3 REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+
+add_library(halemu_emu_physics
+  src/body_urdf.cpp
+  src/body_model.cpp
+  src/backend.cpp
+  src/bullet_backend.cpp
+)
+target_include_directories(halemu_emu_physics PUBLIC include PRIVATE src)
+target_link_libraries(halemu_emu_physics
+  PUBLIC Eigen3::Eigen
+  PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM)
+target_compile_options(halemu_emu_physics PRIVATE ${HALEMU_WARNINGS})
+# the Bullet headers trip -Wshadow/-Wconversion; keep them out of our warnings
+get_target_property(_bullet_inc PkgConfig::BULLET INTERFACE_INCLUDE_DIRECTORIES)
+set_property(TARGET PkgConfig::BULLET PROPERTY INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_bullet_inc}")
+
+# the checked-in body of the trial patient, for tests and the world files
+set(HALEMU_BODY_URDF "${PROJECT_SOURCE_DIR}/worlds/body/trial-patient.urdf" CACHE INTERNAL "")
+
+# regenerate worlds/body/trial-patient.urdf: build/emulator/physics/write_body_urdf > worlds/body/trial-patient.urdf
+add_executable(write_body_urdf tools/write_body_urdf.cpp)
+target_link_libraries(write_body_urdf PRIVATE halemu_emu_physics)
+target_compile_options(write_body_urdf PRIVATE ${HALEMU_WARNINGS})

@@ -1,1 +1,19 @@
 # SPDX-License-Identifier: MIT
+# Emulator tests. Physics (owned by the physics engineer): the body description and the
+# engine-truth tests of each backend, label "emulator" + "physics".
+add_executable(halemu_emulator_physics_test
+  physics_body_test.cpp
+  physics_backend_test.cpp
+)
+target_link_libraries(halemu_emulator_physics_test PRIVATE halemu_emu_physics GTest::gtest_main)
+target_compile_options(halemu_emulator_physics_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(halemu_emulator_physics_test PRIVATE
+  HALEMU_BODY_URDF="${HALEMU_BODY_URDF}")
+gtest_discover_tests(halemu_emulator_physics_test PROPERTIES LABELS "emulator;physics")
+
+# Steps per second of the plant alone (not a test; run by hand, see docs/model.md).
+add_executable(physics_bench physics_bench.cpp)
+target_link_libraries(physics_bench PRIVATE halemu_emu_physics)
+target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
+
+# --- plant tests (emulator/plant engineer) below this line ---

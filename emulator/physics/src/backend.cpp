@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: MIT
+// Engine selection behind the physics contract.
+#include <stdexcept>
+#include <string>
+
+#include "bullet_backend.hpp"
+#include "halemu/emu/physics_backend.hpp"
+
+namespace halemu::emu {
+
+std::unique_ptr<PhysicsBackend> MakeBackend(std::string_view engine, const BodyModel& body,
+                                            const Environment& env, const BackendOptions& opt) {
+  if (engine == "bullet") return MakeBulletBackend(body, env, opt);
+  throw std::invalid_argument("unknown physics engine '" + std::string(engine) +
+                              "'; allowed: bullet");
+}
+
+}  // namespace halemu::emu

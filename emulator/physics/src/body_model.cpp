@@ -1,0 +1,451 @@
+// SPDX-License-Identifier: MIT
+// URDF -> engine-neutral BodyModel (urdfdom), body kinematics and initial postures.
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include "halemu/emu/body.hpp"
+
+namespace halemu::emu {
+
+double BodyModel::TotalMass() const {
+  double m = 0.0;
+  for (const Link& link : links) m += link.mass_kg;
+  return m;
+}
+
+int BodyModel::FindLink(std::string_view name) const {
+  for (size_t i = 0; i < links.size(); ++i) {
+    if (links[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+namespace {
+
+// Collects urdfdom's console_bridge messages during one parse so the error names the element.
+class CapturingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
+           int /*line*/) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+      if (!text_.empty()) text_ += "; ";
+      text_ += text;
+    }
+  }
+  const std::string& Text() const { return text_; }
+
+ private:
+  std::string text_;
+};
+
+// Installs the capturing handler for the lifetime of this object.
+class ScopedCapture {
+ public:
+  ScopedCapture() { console_bridge::useOutputHandler(&handler_); }
+  ~ScopedCapture() { console_bridge::restorePreviousOutputHandler(); }
+  ScopedCapture(const ScopedCapture&) = delete;
+  ScopedCapture& operator=(const ScopedCapture&) = delete;
+  const std::string& Text() const { return handler_.Text(); }
+
+ private:
+  CapturingHandler handler_;
+};
+
+Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y,
+                                  pose.rotation.z)
+                   .normalized()
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return t;
+}
+
+// True if the rotation is a pure rotation about y (keeps the model planar).
+bool IsRotationAboutY(const Eigen::Matrix3d& r) {
+  return std::fabs(r(1, 1) - 1.0) < 1e-9 && std::fabs(r(0, 1)) < 1e-9 &&
+         std::fabs(r(2, 1)) < 1e-9 && std::fabs(r(1, 0)) < 1e-9 && std::fabs(r(1, 2)) < 1e-9;
+}
+
+// Mass accumulator in a model link frame.
+struct Lump {
+  double m = 0.0;
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();  // sum m c
+  // each part: mass, CoM, inertia about its own CoM in the link frame
+  std::vector<std::tuple<double, Eigen::Vector3d, Eigen::Matrix3d>> parts;
+};
+
+struct Loader {
+  const std::string& source;
+  BodyModel model;
+  std::vector<Lump> lumps;
+  std::map<std::string, int> joint_index_of_link;  // model link name -> joint index
+
+  [[noreturn]] void Fail(const std::string& element, const std::string& what) const {
+    throw std::runtime_error(source + ": " + element + ": " + what);
+  }
+
+  // Adds a URDF link's inertial and colliders to model link `owner` with pose t_owner_link.
+  void Absorb(const urdf::Link& link, int owner, const Eigen::Isometry3d& t_owner_link) {
+    const std::string where = "link '" + link.name + "'";
+    if (link.inertial) {
+      const urdf::Inertial& in = *link.inertial;
+      if (!(in.mass >= 0.0) || !std::isfinite(in.mass)) {
+        Fail(where, "<inertial><mass> must be >= 0, got " + std::to_string(in.mass));
+      }
+      Eigen::Matrix3d inertia;
+      inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      if (in.ixx < 0 || in.iyy < 0 || in.izz < 0 || !inertia.allFinite()) {
+        Fail(where, "<inertial><inertia> diagonal must be finite and >= 0");
+      }
+      const Eigen::Isometry3d t = t_owner_link * ToIsometry(in.origin);
+      const Eigen::Vector3d com = t.translation();
+      Lump& lump = lumps[owner];
+      lump.m += in.mass;
+      lump.first_moment += in.mass * com;
+      lump.parts.emplace_back(in.mass, com, t.linear() * inertia * t.linear().transpose());
+    }
+    for (const urdf::CollisionSharedPtr& col : link.collision_array) {
+      AbsorbCollision(link, *col, owner, t_owner_link);
+    }
+  }
+
+  void AbsorbCollision(const urdf::Link& link, const urdf::Collision& col, int owner,
+                       const Eigen::Isometry3d& t_owner_link) {
+    const std::string where = "link '" + link.name + "' <collision name='" + col.name + "'>";
+    if (!col.geometry) Fail(where, "missing <geometry>");
+    const Eigen::Isometry3d t = t_owner_link * ToIsometry(col.origin);
+    Collider c;
+    c.position_m = t.translation();
+    if (col.geometry->type == urdf::Geometry::SPHERE) {
+      c.shape = Collider::Shape::kSphere;
+      c.radius_m = static_cast<const urdf::Sphere&>(*col.geometry).radius;
+      if (!(c.radius_m > 0.0)) Fail(where, "sphere radius must be > 0");
+    } else if (col.geometry->type == urdf::Geometry::BOX) {
+      c.shape = Collider::Shape::kBox;
+      const urdf::Vector3& dim = static_cast<const urdf::Box&>(*col.geometry).dim;
+      c.half_extents_m = 0.5 * Eigen::Vector3d(dim.x, dim.y, dim.z);
+      if (!(c.half_extents_m.minCoeff() > 0.0)) Fail(where, "box size must be > 0");
+      if (!t.linear().isIdentity(1e-9)) {
+        Fail(where, "a box must be axis-aligned with its segment (no rotation)");
+      }
+    } else {
+      Fail(where, "only <sphere> and <box> collision geometry is supported");
+    }
+    // role from the name: pad_<toe|ball|heel>_<l|r>, seat_*, anything else
+    if (col.name.rfind("pad_", 0) == 0) {
+      static const char* const kPads[3] = {"toe", "ball", "heel"};
+      int pad = -1;
+      int side = -1;
+      for (int i = 0; i < 3; ++i) {
+        for (int s = 0; s < 2; ++s) {
+          if (col.name == std::string("pad_") + kPads[i] + (s == 0 ? "_l" : "_r")) {
+            pad = i;
+            side = s;
+          }
+        }
+      }
+      if (pad < 0) Fail(where, "a pad name must be pad_<toe|ball|heel>_<l|r>");
+      if (c.shape != Collider::Shape::kSphere) Fail(where, "a pad must be a sphere");
+      const std::string foot = side == 0 ? "ankle_l" : "ankle_r";
+      auto it = joint_index_of_link.find(model.links[owner].name);
+      if (it == joint_index_of_link.end() || it->second != side * 3 + 2) {
+        Fail(where, "a pad must be on the foot (the child link of joint " + foot + ")");
+      }
+      c.role = ContactRole::kPad;
+      c.pad_index = side * 3 + pad;
+      for (const Link& l : model.links) {
+        for (const Collider& other : l.colliders) {
+          if (other.pad_index == c.pad_index) Fail(where, "duplicate pad");
+        }
+      }
+    } else if (col.name.rfind("seat_", 0) == 0) {
+      c.role = ContactRole::kSeat;
+    } else {
+      c.role = ContactRole::kOther;
+    }
+    model.links[owner].colliders.push_back(c);
+  }
+};
+
+const char* const kJointNames[kNumJoints] = {"hip_l", "knee_l", "ankle_l",
+                                             "hip_r", "knee_r", "ankle_r"};
+
+}  // namespace
+
+BodyModel LoadBodyModel(const std::string& urdf_text, const std::string& source_name) {
+  // parse, capturing urdfdom's own messages (they name the element)
+  urdf::ModelInterfaceSharedPtr urdf_model;
+  {
+    ScopedCapture capture;
+    try {
+      urdf_model = urdf::parseURDF(urdf_text);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(source_name + ": URDF parse error: " + e.what());
+    }
+    if (!urdf_model) {
+      throw std::runtime_error(source_name + ": URDF parse error: " +
+                               (capture.Text().empty() ? "malformed XML" : capture.Text()));
+    }
+  }
+  Loader loader{source_name, {}, {}, {}};
+  const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
+  if (!root) loader.Fail("robot", "no root link");
+
+  // the six actuated joints must exist, be revolute and form pelvis-thigh-shank-foot chains
+  std::array<urdf::JointConstSharedPtr, kNumJoints> joints;
+  for (int j = 0; j < kNumJoints; ++j) {
+    joints[j] = urdf_model->getJoint(kJointNames[j]);
+    if (!joints[j]) loader.Fail(std::string("joint '") + kJointNames[j] + "'", "missing");
+    if (joints[j]->type != urdf::Joint::REVOLUTE) {
+      loader.Fail(std::string("joint '") + kJointNames[j] + "'", "must be type=\"revolute\"");
+    }
+  }
+
+  // model links: root first, then hip, knee, ankle children per side
+  loader.model.links.resize(1 + kNumJoints);
+  loader.lumps.resize(1 + kNumJoints);
+  loader.model.links[0].name = root->name;
+  loader.model.links[0].parent = -1;
+  loader.model.links[0].revolute = false;
+  std::map<std::string, int> owner_of_child;  // URDF child link of an actuated joint -> index
+  for (int j = 0; j < kNumJoints; ++j) {
+    Link& link = loader.model.links[1 + j];
+    link.name = joints[j]->child_link_name;
+    link.joint_index = j;
+    loader.joint_index_of_link[link.name] = j;
+    owner_of_child[link.name] = 1 + j;
+  }
+
+  // walk the URDF tree: fixed joints lump into the owner, actuated joints start a model link
+  std::function<void(const urdf::Link&, int, const Eigen::Isometry3d&)> walk =
+      [&](const urdf::Link& link, int owner, const Eigen::Isometry3d& t_owner_link) {
+        loader.Absorb(link, owner, t_owner_link);
+        for (const urdf::JointSharedPtr& joint : link.child_joints) {
+          const std::string where = "joint '" + joint->name + "'";
+          const urdf::LinkConstSharedPtr child = urdf_model->getLink(joint->child_link_name);
+          const Eigen::Isometry3d t_joint =
+              t_owner_link * ToIsometry(joint->parent_to_joint_origin_transform);
+          if (!IsRotationAboutY(t_joint.linear())) {
+            loader.Fail(where, "origin rpy may only rotate about y (planar sagittal model)");
+          }
+          if (joint->type == urdf::Joint::FIXED) {
+            walk(*child, owner, t_joint);
+            continue;
+          }
+          auto it = owner_of_child.find(child->name);
+          if (joint->type != urdf::Joint::REVOLUTE || it == owner_of_child.end()) {
+            loader.Fail(where, "only the six revolute joints hip/knee/ankle_<l|r> and fixed "
+                               "joints are allowed");
+          }
+          const int index = it->second;
+          const int j = index - 1;
+          const int expected_parent = (j % 3 == 0) ? 0 : index - 1;
+          if (owner != expected_parent) {
+            loader.Fail(where, "must attach to " + loader.model.links[expected_parent].name +
+                                   " (pelvis -> hip -> knee -> ankle chain)");
+          }
+          Link& ml = loader.model.links[index];
+          ml.parent = owner;
+          ml.joint_origin = t_joint;
+          ml.revolute = true;
+          const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
+          if (axis.norm() < 1e-9 || axis.normalized().cross(Eigen::Vector3d::UnitY()).norm() >
+                                        1e-9) {
+            loader.Fail(where, "<axis> must be along +y or -y (planar sagittal model)");
+          }
+          ml.axis = axis.normalized();
+          if (!joint->limits) loader.Fail(where, "missing <limit>");
+          ml.lower_rad = joint->limits->lower;
+          ml.upper_rad = joint->limits->upper;
+          if (!(ml.lower_rad < ml.upper_rad)) loader.Fail(where, "<limit> lower must be < upper");
+          walk(*child, index, Eigen::Isometry3d::Identity());
+        }
+      };
+  walk(*root, 0, Eigen::Isometry3d::Identity());
+
+  // finish the lumps: total mass, CoM, inertia about the CoM (parallel-axis theorem)
+  for (size_t i = 0; i < loader.model.links.size(); ++i) {
+    Link& link = loader.model.links[i];
+    const Lump& lump = loader.lumps[i];
+    if (i > 0 && link.parent < 0) {
+      loader.Fail("link '" + link.name + "'", "not reachable from the root link");
+    }
+    if (!(lump.m > 0.0)) loader.Fail("link '" + link.name + "'", "no mass (missing <inertial>)");
+    link.mass_kg = lump.m;
+    link.com_m = lump.first_moment / lump.m;
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+    for (const auto& [m, c, own] : lump.parts) {
+      const Eigen::Vector3d d = c - link.com_m;
+      inertia += own + m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+    }
+    link.inertia_kgm2 = inertia;
+    if (!(inertia(1, 1) > 0.0)) {
+      loader.Fail("link '" + link.name + "'", "no inertia about y");
+    }
+  }
+
+  // every FRF pad must be present
+  for (int pad = 0; pad < kNumPads; ++pad) {
+    bool found = false;
+    for (const Link& l : loader.model.links) {
+      for (const Collider& c : l.colliders) found = found || c.pad_index == pad;
+    }
+    if (!found) {
+      static const char* const kPads[3] = {"toe", "ball", "heel"};
+      loader.Fail(std::string("collision 'pad_") + kPads[pad % 3] + (pad < 3 ? "_l" : "_r") + "'",
+                  "missing (all six FRF pads are required)");
+    }
+  }
+  return loader.model;
+}
+
+BodyModel LoadBodyModelFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the URDF file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return LoadBodyModel(text.str(), path);
+}
+
+std::vector<Eigen::Isometry3d> ForwardKinematics(const BodyModel& model, const BodyState& state) {
+  std::vector<Eigen::Isometry3d> poses(model.links.size(), Eigen::Isometry3d::Identity());
+  for (size_t i = 0; i < model.links.size(); ++i) {
+    const Link& link = model.links[i];
+    if (link.parent < 0) {
+      // planar root: translate in x-z, pitch about +y
+      poses[i] = Eigen::Translation3d(state.root_x_m, 0.0, state.root_z_m) *
+                 Eigen::AngleAxisd(state.root_pitch_rad, Eigen::Vector3d::UnitY());
+      continue;
+    }
+    const double q = link.joint_index >= 0 ? state.q_rad[link.joint_index] : 0.0;
+    poses[i] = poses[link.parent] * link.joint_origin * Eigen::AngleAxisd(q, link.axis);
+  }
+  return poses;
+}
+
+Eigen::Vector3d KinematicCenterOfMass(const BodyModel& model, const BodyState& state) {
+  const std::vector<Eigen::Isometry3d> poses = ForwardKinematics(model, state);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < model.links.size(); ++i) {
+    sum += model.links[i].mass_kg * (poses[i] * model.links[i].com_m);
+  }
+  return sum / model.TotalMass();
+}
+
+namespace {
+
+// Lowest world z over the colliders of one role (sphere bottom / box bottom face).
+double LowestPoint(const BodyModel& model, const std::vector<Eigen::Isometry3d>& poses,
+                   ContactRole role, double* x_at_lowest = nullptr) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < model.links.size(); ++i) {
+    for (const Collider& c : model.links[i].colliders) {
+      if (c.role != role) continue;
+      const Eigen::Vector3d p = poses[i] * c.position_m;
+      double bottom = p.z() - c.radius_m;
+      if (c.shape == Collider::Shape::kBox) {
+        // support of the rotated box along -z
+        bottom = p.z() - poses[i].linear().row(2).cwiseAbs().dot(c.half_extents_m.transpose());
+      }
+      if (bottom < lowest) {
+        lowest = bottom;
+        if (x_at_lowest) *x_at_lowest = p.x();
+      }
+    }
+  }
+  return lowest;
+}
+
+}  // namespace
+
+BodyState FeetFlatState(const BodyModel& model, const Environment& env,
+                        const std::array<double, 3>& leg_q_rad, double ankle_x_m) {
+  BodyState state;
+  for (int side = 0; side < 2; ++side) {
+    for (int j = 0; j < 3; ++j) state.q_rad[side * 3 + j] = leg_q_rad[j];
+  }
+  // level the left foot: its world pitch with the root at pitch 0, then undo it
+  const int foot = [&] {
+    for (size_t i = 0; i < model.links.size(); ++i) {
+      if (model.links[i].joint_index == 2) return static_cast<int>(i);
+    }
+    throw std::invalid_argument("FeetFlatState: the model has no ankle_l");
+  }();
+  std::vector<Eigen::Isometry3d> poses = ForwardKinematics(model, state);
+  const Eigen::Matrix3d r = poses[foot].linear();
+  state.root_pitch_rad = -std::atan2(r(0, 2), r(0, 0));
+  // put the lowest pad on the floor and the ankle axis at ankle_x_m
+  poses = ForwardKinematics(model, state);
+  state.root_z_m = env.floor_z_m - LowestPoint(model, poses, ContactRole::kPad);
+  state.root_x_m = ankle_x_m - poses[foot].translation().x();
+  return state;
+}
+
+BodyState StandingState(const BodyModel& model, const Environment& env, double ankle_x_m) {
+  return FeetFlatState(model, env, {0.0, 0.0, 0.0}, ankle_x_m);
+}
+
+BodyState SeatedState(const BodyModel& model, const Environment& env, double knee_rad,
+                      double trunk_pitch_rad, double ankle_x_m) {
+  if (!env.chair_present) {
+    throw std::invalid_argument("SeatedState: the environment has no chair (chair_present)");
+  }
+  const double seat_top = env.seat_center_m.z() + env.seat_half_extents_m.z();
+  // gap between the lowest seat sphere and the seat top for an ankle angle
+  auto state_for = [&](double ankle) {
+    return FeetFlatState(model, env, {knee_rad - ankle + trunk_pitch_rad, knee_rad, ankle},
+                         ankle_x_m);
+  };
+  auto gap = [&](double ankle, double* x = nullptr) {
+    const BodyState s = state_for(ankle);
+    return LowestPoint(model, ForwardKinematics(model, s), ContactRole::kSeat, x) - seat_top;
+  };
+  // scan up from plantarflexion for the first angle that lifts the seat colliders to the
+  // seat top (the hip rises with dorsiflexion until the thigh tilts down too far), bisect
+  const double step = 1.0 * kPi / 180.0;
+  double lo = -30.0 * kPi / 180.0;
+  if (!(gap(lo) < 0.0)) {
+    throw std::invalid_argument(
+        "SeatedState: the seat (top " + std::to_string(seat_top) +
+        " m) is too low for this body at knee_rad = " + std::to_string(knee_rad));
+  }
+  double hi = lo;
+  while (gap(hi) < 0.0) {
+    lo = hi;
+    hi += step;
+    if (hi > 45.0 * kPi / 180.0) {
+      throw std::invalid_argument(
+          "SeatedState: no ankle angle in [-30, 45] deg puts the seat colliders on the seat "
+          "(top " + std::to_string(seat_top) + " m); check the chair height and knee_rad");
+    }
+  }
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (gap(mid) < 0.0 ? lo : hi) = mid;
+  }
+  double x_contact = 0.0;
+  gap(hi, &x_contact);
+  const double seat_min_x = env.seat_center_m.x() - env.seat_half_extents_m.x();
+  const double seat_max_x = env.seat_center_m.x() + env.seat_half_extents_m.x();
+  if (x_contact < seat_min_x || x_contact > seat_max_x) {
+    throw std::invalid_argument("SeatedState: the seat contact at x = " +
+                                std::to_string(x_contact) + " m is off the seat [" +
+                                std::to_string(seat_min_x) + ", " + std::to_string(seat_max_x) +
+                                "] m; change ankle_x_m");
+  }
+  return state_for(hi);
+}
+
+}  // namespace halemu::emu

@@ -1,0 +1,351 @@
+// SPDX-License-Identifier: MIT
+// Body parameters (de Leva 1996 segments scaled to the wearer, HAL suit parts) and the URDF
+// generated from them. Every number's source is in docs/model.md.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "halemu/emu/body.hpp"
+#include "segment_tables.hpp"
+
+namespace halemu::emu {
+namespace {
+
+// Fixed, locale-independent number formatting so the generated text is reproducible.
+std::string Num(double v) {
+  if (std::fabs(v) < 5e-10) v = 0.0;  // no "-0"
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string Xyz(const Eigen::Vector3d& p) {
+  return Num(p.x()) + " " + Num(p.y()) + " " + Num(p.z());
+}
+
+// Rejects a parameter outside its range, naming the field.
+void RequireRange(const char* field, double v, double lo, double hi) {
+  if (!(v >= lo && v <= hi)) {
+    throw std::invalid_argument("BodyParams." + std::string(field) + " = " + Num(v) +
+                                " is outside the allowed range [" + Num(lo) + ", " + Num(hi) +
+                                "]");
+  }
+}
+
+// Inertia of a uniform box about its centre, box axes.
+Eigen::Matrix3d BoxInertia(double m, const Eigen::Vector3d& size) {
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  inertia(0, 0) = m / 12.0 * (size.y() * size.y() + size.z() * size.z());
+  inertia(1, 1) = m / 12.0 * (size.x() * size.x() + size.z() * size.z());
+  inertia(2, 2) = m / 12.0 * (size.x() * size.x() + size.y() * size.y());
+  return inertia;
+}
+
+// A lumped rigid mass description: mass, CoM in the segment frame, inertia about the CoM.
+struct MassBlock {
+  double m = 0.0;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+};
+
+// Adds a point-like part (own inertia about its CoM given) to a block, parallel-axis theorem.
+void AddToBlock(MassBlock* block, double m, const Eigen::Vector3d& com,
+                const Eigen::Matrix3d& own_inertia) {
+  const double total = block->m + m;
+  const Eigen::Vector3d new_com = (block->m * block->com + m * com) / total;
+  auto shift = [](double mass, const Eigen::Vector3d& d) {
+    return mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  };
+  block->inertia = block->inertia + shift(block->m, block->com - new_com) + own_inertia +
+                   shift(m, com - new_com);
+  block->m = total;
+  block->com = new_com;
+}
+
+// Diagonal segment inertia from sagittal (about y), frontal (about x) and longitudinal radii.
+Eigen::Matrix3d RadiiInertia(double m, double rx, double ry, double rz) {
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  inertia(0, 0) = m * rx * rx;
+  inertia(1, 1) = m * ry * ry;
+  inertia(2, 2) = m * rz * rz;
+  return inertia;
+}
+
+void WriteInertial(std::ostringstream& out, const MassBlock& b, const std::string& indent) {
+  out << indent << "<inertial>\n"
+      << indent << "  <origin xyz=\"" << Xyz(b.com) << "\" rpy=\"0 0 0\"/>\n"
+      << indent << "  <mass value=\"" << Num(b.m) << "\"/>\n"
+      << indent << "  <inertia ixx=\"" << Num(b.inertia(0, 0)) << "\" ixy=\""
+      << Num(b.inertia(0, 1)) << "\" ixz=\"" << Num(b.inertia(0, 2)) << "\" iyy=\""
+      << Num(b.inertia(1, 1)) << "\" iyz=\"" << Num(b.inertia(1, 2)) << "\" izz=\""
+      << Num(b.inertia(2, 2)) << "\"/>\n"
+      << indent << "</inertial>\n";
+}
+
+void WriteSphere(std::ostringstream& out, const std::string& name, const Eigen::Vector3d& c,
+                 double r) {
+  out << "    <collision name=\"" << name << "\">\n"
+      << "      <origin xyz=\"" << Xyz(c) << "\" rpy=\"0 0 0\"/>\n"
+      << "      <geometry><sphere radius=\"" << Num(r) << "\"/></geometry>\n"
+      << "    </collision>\n";
+}
+
+// A suit part: its own link (frame at the box centre) on a fixed joint to the segment.
+void WriteSuitPart(std::ostringstream& out, const SuitPart& part, const std::string& segment,
+                   const std::string& suffix, bool collide) {
+  const std::string link = "suit_" + part.name + suffix;
+  MassBlock b;
+  b.m = part.mass_kg;
+  b.inertia = BoxInertia(part.mass_kg, part.size_m);
+  out << "  <link name=\"" << link << "\">\n";
+  WriteInertial(out, b, "    ");
+  if (collide) {
+    out << "    <collision name=\"" << part.name << suffix << "\">\n"
+        << "      <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n"
+        << "      <geometry><box size=\"" << Xyz(part.size_m) << "\"/></geometry>\n"
+        << "    </collision>\n";
+  }
+  out << "  </link>\n"
+      << "  <joint name=\"fix_" << part.name << suffix << "\" type=\"fixed\">\n"
+      << "    <parent link=\"" << segment << "\"/>\n"
+      << "    <child link=\"" << link << "\"/>\n"
+      << "    <origin xyz=\"" << Xyz(part.center_m) << "\" rpy=\"0 0 0\"/>\n"
+      << "  </joint>\n";
+}
+
+void ValidateParts(const char* field, const std::vector<SuitPart>& parts) {
+  for (const SuitPart& p : parts) {
+    const std::string f = std::string(field) + "[" + p.name + "]";
+    if (p.name.empty()) throw std::invalid_argument(std::string("BodyParams.") + field +
+                                                    ": a suit part has no name");
+    RequireRange((f + ".mass_kg").c_str(), p.mass_kg, 1e-3, 30.0);
+    for (int i = 0; i < 3; ++i) RequireRange((f + ".size_m").c_str(), p.size_m[i], 1e-3, 2.0);
+  }
+}
+
+void Validate(const BodyParams& p) {
+  RequireRange("height_m", p.height_m, 1.2, 2.2);
+  RequireRange("mass_kg", p.mass_kg, 30.0, 150.0);
+  RequireRange("thigh_length_m", p.thigh_length_m, 0.2, 0.7);
+  RequireRange("shank_length_m", p.shank_length_m, 0.2, 0.7);
+  RequireRange("hip_half_width_m", p.hip_half_width_m, 0.03, 0.25);
+  RequireRange("foot_length_m", p.foot_length_m, 0.12, 0.40);
+  RequireRange("ankle_height_m", p.ankle_height_m, 0.03, 0.20);
+  RequireRange("pad_radius_m", p.pad_radius_m, 0.002, 0.05);
+  for (int i = 0; i < 3; ++i) {
+    RequireRange("pad_x_m", p.pad_x_m[i], -p.foot_length_m, p.foot_length_m);
+    RequireRange("lower_rad", p.lower_rad[i], -kPi, kPi);
+    RequireRange("upper_rad", p.upper_rad[i], p.lower_rad[i], kPi);
+    RequireRange("effort_Nm", p.effort_Nm[i], 0.0, 1000.0);
+  }
+  RequireRange("seat_buttock.radius_m", p.seat_buttock.radius_m, 0.01, 0.3);
+  RequireRange("seat_thigh.radius_m", p.seat_thigh.radius_m, 0.01, 0.3);
+  RequireRange("velocity_radps", p.velocity_radps, 0.0, 100.0);
+  ValidateParts("pelvis_suit", p.pelvis_suit);
+  ValidateParts("thigh_suit", p.thigh_suit);
+  ValidateParts("shank_suit", p.shank_suit);
+  ValidateParts("foot_suit", p.foot_suit);
+}
+
+// Head + arms + trunk lumped in the pelvis frame (mid-hip point), arms hanging at the sides.
+MassBlock HatBlock(const BodyParams& p) {
+  using namespace deleva;
+  const double h = p.height_m;
+  const double mass = p.mass_kg;
+  MassBlock b;
+  // trunk: mid-hip (distal) to cervicale (proximal); CoM measured from the cervicale
+  const double l_trunk = kTrunk.length_ratio * h;
+  AddToBlock(&b, kTrunk.mass_fraction * mass,
+             {0.0, 0.0, (1.0 - kTrunk.com_fraction) * l_trunk},
+             RadiiInertia(kTrunk.mass_fraction * mass, kTrunk.r_frontal * l_trunk,
+                          kTrunk.r_sagittal * l_trunk, kTrunk.r_longitudinal * l_trunk));
+  // head: vertex (proximal) to cervicale; sits on top of the trunk
+  const double l_head = kHead.length_ratio * h;
+  AddToBlock(&b, kHead.mass_fraction * mass,
+             {0.0, 0.0, l_trunk + (1.0 - kHead.com_fraction) * l_head},
+             RadiiInertia(kHead.mass_fraction * mass, kHead.r_frontal * l_head,
+                          kHead.r_sagittal * l_head, kHead.r_longitudinal * l_head));
+  // both arms hanging straight down from the shoulder joint centres
+  double z = kShoulderHeightRatio * h;
+  for (const Segment* s : {&kUpperArm, &kForearm, &kHand}) {
+    const double l = s->length_ratio * h;
+    const double m2 = 2.0 * s->mass_fraction * mass;
+    AddToBlock(&b, m2, {0.0, 0.0, z - s->com_fraction * l},
+               RadiiInertia(m2, s->r_frontal * l, s->r_sagittal * l, s->r_longitudinal * l));
+    z -= l;
+  }
+  return b;
+}
+
+}  // namespace
+
+BodyParams WearerBodyParams(double height_m, double mass_kg) {
+  BodyParams p;
+  p.height_m = height_m;
+  p.mass_kg = mass_kg;
+  RequireRange("height_m", height_m, 1.2, 2.2);
+  RequireRange("mass_kg", mass_kg, 30.0, 150.0);
+  const double h = height_m;
+
+  // leg geometry: Winter (2009) proportions of stature
+  p.thigh_length_m = deleva::kThighLengthRatio * h;
+  p.shank_length_m = deleva::kShankLengthRatio * h;
+  p.hip_half_width_m = deleva::kHipHalfWidthRatio * h;
+  p.foot_length_m = deleva::kFootLengthRatio * h;
+  p.ankle_height_m = deleva::kAnkleHeightRatio * h + deleva::kSoleThickness_m;
+
+  // FRF pads scale with the foot (layout given for the 0.24 m foot)
+  const double foot_scale = p.foot_length_m / 0.24;
+  p.pad_x_m = {0.18 * foot_scale, 0.13 * foot_scale, -0.05 * foot_scale};
+  p.pad_radius_m = 0.012;
+
+  // seat spheres scale with the thigh (the default numbers are for the 0.392 m thigh)
+  const double thigh_scale = p.thigh_length_m / 0.392;
+  p.seat_buttock = {Eigen::Vector3d(-0.03, 0.0, -0.04) * thigh_scale, 0.065 * thigh_scale};
+  p.seat_thigh = {Eigen::Vector3d(0.0, 0.0, -0.20) * thigh_scale, 0.055 * thigh_scale};
+
+  // HAL lower-limb suit: engineering estimates (docs/model.md), positions scale with segments
+  const double lt = p.thigh_length_m;
+  const double ls = p.shank_length_m;
+  const double lf = p.foot_length_m;
+  p.pelvis_suit = {
+      {"waist_frame", 1.5, {-0.06, 0.0, 0.08}, {0.14, 0.36, 0.08}},
+      {"control_box", 3.0, {-0.15, 0.0, 0.14}, {0.08, 0.24, 0.16}},
+  };
+  p.thigh_suit = {
+      {"hip_unit", 1.5, {0.0, 0.0, 0.0}, {0.10, 0.05, 0.10}},
+      {"thigh_frame", 1.0, {0.0, 0.0, -0.5 * lt}, {0.04, 0.02, 0.8 * lt}},
+  };
+  p.shank_suit = {
+      {"knee_unit", 1.2, {0.0, 0.0, 0.0}, {0.10, 0.05, 0.10}},
+      {"shank_frame", 0.8, {0.0, 0.0, -0.5 * ls}, {0.04, 0.02, 0.8 * ls}},
+  };
+  p.foot_suit = {
+      {"ankle_unit", 0.5, {0.0, 0.0, 0.0}, {0.08, 0.04, 0.08}},
+      {"foot_plate", 0.7, {-0.05 * foot_scale + 0.5 * lf, 0.0, -p.ankle_height_m + 0.01},
+       {0.9 * lf, 0.10, 0.02}},
+  };
+  return p;
+}
+
+BodyParams DefaultBodyParams() { return WearerBodyParams(1.60, 68.0); }
+
+double SuitMass(const BodyParams& params) {
+  double m = 0.0;
+  for (const SuitPart& s : params.pelvis_suit) m += s.mass_kg;
+  for (const auto* leg : {&params.thigh_suit, &params.shank_suit, &params.foot_suit}) {
+    for (const SuitPart& s : *leg) m += 2.0 * s.mass_kg;
+  }
+  return m;
+}
+
+std::string BuildBodyUrdf(const BodyParams& p) {
+  using namespace deleva;
+  Validate(p);
+  const double mass = p.mass_kg;
+  const double h = p.height_m;
+  std::ostringstream out;
+  out << "<?xml version=\"1.0\"?>\n"
+      << "<!-- SPDX-License-Identifier: MIT -->\n"
+      << "<!-- Generated by halemu::emu::BuildBodyUrdf (emulator/physics/src/body_urdf.cpp)\n"
+      << "     for a wearer of " << Num(h) << " m, " << Num(mass) << " kg, suit "
+      << Num(SuitMass(p)) << " kg. Do not edit: change BodyParams and regenerate\n"
+      << "     (tests/emulator/physics_body_test.cpp checks this file). Sources: docs/model.md.\n"
+      << "     Frames: x forward, y left, z up; joint angles flexion positive. -->\n"
+      << "<robot name=\"halemu_body\">\n";
+
+  // root: pelvis with head, arms and trunk lumped (de Leva 1996)
+  const MassBlock hat = HatBlock(p);
+  out << "  <link name=\"pelvis\">\n";
+  WriteInertial(out, hat, "    ");
+  WriteSphere(out, "trunk", {0.0, 0.0, 0.19 * h}, 0.08 * h);
+  WriteSphere(out, "head", {0.0, 0.0, (kTrunk.length_ratio + 0.5 * kHead.length_ratio) * h},
+              0.06 * h);
+  out << "  </link>\n";
+  for (const SuitPart& part : p.pelvis_suit) {
+    WriteSuitPart(out, part, "pelvis", "", part.name == "control_box");
+  }
+
+  // legs: thigh, shank, foot per side, suit parts fixed on each segment
+  const double foot_scale = p.foot_length_m / 0.24;
+  const double lt = p.thigh_length_m;
+  const double ls = p.shank_length_m;
+  const double lf = p.foot_length_m;
+  for (int side = 0; side < 2; ++side) {
+    const std::string sfx = side == 0 ? "_l" : "_r";
+    const double y = side == 0 ? p.hip_half_width_m : -p.hip_half_width_m;
+
+    MassBlock thigh;
+    AddToBlock(&thigh, kThigh.mass_fraction * mass, {0.0, 0.0, -kThigh.com_fraction * lt},
+               RadiiInertia(kThigh.mass_fraction * mass, kThigh.r_frontal * lt,
+                            kThigh.r_sagittal * lt, kThigh.r_longitudinal * lt));
+    out << "  <link name=\"thigh" << sfx << "\">\n";
+    WriteInertial(out, thigh, "    ");
+    WriteSphere(out, "seat_buttock" + sfx, p.seat_buttock.center_m, p.seat_buttock.radius_m);
+    WriteSphere(out, "seat_thigh" + sfx, p.seat_thigh.center_m, p.seat_thigh.radius_m);
+    out << "  </link>\n";
+
+    MassBlock shank;
+    AddToBlock(&shank, kShank.mass_fraction * mass, {0.0, 0.0, -kShank.com_fraction * ls},
+               RadiiInertia(kShank.mass_fraction * mass, kShank.r_frontal * ls,
+                            kShank.r_sagittal * ls, kShank.r_longitudinal * ls));
+    out << "  <link name=\"shank" << sfx << "\">\n";
+    WriteInertial(out, shank, "    ");
+    WriteSphere(out, "knee" + sfx, {0.03 * h / 1.6, 0.0, 0.0}, 0.05 * h / 1.6);
+    out << "  </link>\n";
+
+    // foot: de Leva length heel to toe tip, heel at -0.05 m (scaled) behind the ankle axis;
+    // longitudinal axis along x, so the frontal radius goes to z and the long one to x
+    MassBlock foot;
+    const double heel_x = -0.05 * foot_scale;
+    AddToBlock(&foot, kFoot.mass_fraction * mass,
+               {heel_x + kFoot.com_fraction * lf, 0.0, -0.5 * p.ankle_height_m},
+               RadiiInertia(kFoot.mass_fraction * mass, kFoot.r_longitudinal * lf,
+                            kFoot.r_sagittal * lf, kFoot.r_frontal * lf));
+    out << "  <link name=\"foot" << sfx << "\">\n";
+    WriteInertial(out, foot, "    ");
+    static const char* const kPadNames[3] = {"toe", "ball", "heel"};
+    for (int pad = 0; pad < 3; ++pad) {
+      WriteSphere(out, std::string("pad_") + kPadNames[pad] + sfx,
+                  {p.pad_x_m[pad], 0.0, -p.ankle_height_m + p.pad_radius_m}, p.pad_radius_m);
+    }
+    out << "  </link>\n";
+
+    // joints: hip and ankle flex about -y, the knee about +y (docs/conventions.md)
+    struct JointSpec {
+      const char* name;
+      const char* parent;
+      const char* child;
+      Eigen::Vector3d origin;
+      const char* axis;
+      int j;
+    };
+    const JointSpec joints[3] = {
+        {"hip", "pelvis", "thigh", {0.0, y, 0.0}, "0 -1 0", 0},
+        {"knee", "thigh", "shank", {0.0, 0.0, -lt}, "0 1 0", 1},
+        {"ankle", "shank", "foot", {0.0, 0.0, -ls}, "0 -1 0", 2},
+    };
+    for (const JointSpec& js : joints) {
+      const std::string parent =
+          std::string(js.parent) + (std::string(js.parent) == "pelvis" ? "" : sfx);
+      out << "  <joint name=\"" << js.name << sfx << "\" type=\"revolute\">\n"
+          << "    <parent link=\"" << parent << "\"/>\n"
+          << "    <child link=\"" << js.child << sfx << "\"/>\n"
+          << "    <origin xyz=\"" << Xyz(js.origin) << "\" rpy=\"0 0 0\"/>\n"
+          << "    <axis xyz=\"" << js.axis << "\"/>\n"
+          << "    <limit lower=\"" << Num(p.lower_rad[js.j]) << "\" upper=\""
+          << Num(p.upper_rad[js.j]) << "\" effort=\"" << Num(p.effort_Nm[js.j])
+          << "\" velocity=\"" << Num(p.velocity_radps) << "\"/>\n"
+          << "  </joint>\n";
+    }
+    for (const SuitPart& part : p.thigh_suit) WriteSuitPart(out, part, "thigh" + sfx, sfx, false);
+    for (const SuitPart& part : p.shank_suit) WriteSuitPart(out, part, "shank" + sfx, sfx, false);
+    for (const SuitPart& part : p.foot_suit) WriteSuitPart(out, part, "foot" + sfx, sfx, false);
+  }
+  out << "</robot>\n";
+  return out.str();
+}
+
+}  // namespace halemu::emu

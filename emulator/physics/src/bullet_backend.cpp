@@ -1,0 +1,514 @@
+// SPDX-License-Identifier: MIT
+// Bullet 3.24 btMultiBody backend (double precision). The pitfalls it handles are listed in
+// docs/model.md ("Bullet backend"): precision, per-step torques, fixed step, no joint
+// damping, contact forces from applied impulses, self-collision, sleeping, default damping.
+#include "bullet_backend.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#ifndef BT_USE_DOUBLE_PRECISION
+#error "halemu requires Bullet in double precision (pkg-config bullet-float64)"
+#endif
+
+namespace halemu::emu {
+namespace {
+
+// Collision groups: the body only collides with the environment (no self-collision).
+constexpr int kBodyGroup = 1 << 6;
+constexpr int kEnvGroup = 1 << 7;
+// Sequential-impulse iterations: enough for the m g balance of quiet standing (tests).
+constexpr int kSolverIterations = 100;
+// Collision margin of boxes (Bullet rounds box edges by the margin; keep it small).
+constexpr double kBoxMargin_m = 0.001;
+// Root prismatic/revolute helper links carry no mass; a tiny inertia keeps them regular.
+constexpr double kHelperInertia = 1e-6;
+constexpr double kHelperMass_kg = 1e-3;
+
+btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d Eg(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+Eigen::Isometry3d Eg(const btTransform& t) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  const btMatrix3x3& b = t.getBasis();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out.linear()(r, c) = b[r][c];
+  }
+  out.translation() = Eg(t.getOrigin());
+  return out;
+}
+
+btVector3 Diagonal(const Eigen::Matrix3d& inertia) {
+  // Bullet takes principal inertia in the link axes. All joint axes are parallel to y and
+  // the root is planar, so only I_yy enters the motion; Ixz (suit parts off-axis) is dropped
+  // without changing the dynamics. Ixy and Iyz are zero in a y-symmetric link.
+  return btVector3(std::max(inertia(0, 0), kHelperInertia), std::max(inertia(1, 1), kHelperInertia),
+                   std::max(inertia(2, 2), kHelperInertia));
+}
+
+// Which environment object a collision object is.
+enum class EnvKind { kNone, kFloor, kChair };
+
+class BulletBackend final : public PhysicsBackend {
+ public:
+  BulletBackend(const BodyModel& body, const Environment& env, const BackendOptions& opt)
+      : model_(body), env_(env), opt_(opt) {
+    Validate();
+    // Eigen vectors are not zero-initialised by {}: clear the accumulators explicitly
+    for (auto& f : ext_force_) f.setZero();
+    for (auto& t : ext_torque_) t.setZero();
+    // world: the multibody solver, double precision, fixed step
+    config_ = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
+    broadphase_ = std::make_unique<btDbvtBroadphase>();
+    solver_ = std::make_unique<btMultiBodyConstraintSolver>();
+    world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
+                                                        solver_.get(), config_.get());
+    world_->setGravity(btVector3(0, 0, -env_.gravity_mps2));
+    btContactSolverInfo& info = world_->getSolverInfo();
+    info.m_numIterations = kSolverIterations;
+    info.m_splitImpulse = 0;  // the penetration term must be a real force (spring law)
+    info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;  // else lateral 1 can be y only
+    info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;           // determinism
+    info.m_globalCfm = 0;
+    info.m_linearSlop = 0;
+    info.m_restitution = 0;
+    info.m_leastSquaresResidualThreshold = 0;  // always run every iteration (determinism)
+
+    BuildMultiBody();
+    if (opt_.contacts) BuildEnvironment();
+    // start at the model's zero posture, root at the origin
+    SetState(BodyState{});
+  }
+
+  ~BulletBackend() override {
+    // remove in the reverse order of creation, before the world goes
+    for (auto& col : colliders_) world_->removeCollisionObject(col.get());
+    for (auto& obj : env_objects_) world_->removeCollisionObject(obj.get());
+    world_->removeMultiBody(mb_.get());
+  }
+
+  std::string_view Name() const override { return "bullet"; }
+  double TimeStep() const override { return opt_.h_s; }
+
+  void SetState(const BodyState& s) override {
+    // root: planar joint coordinates, or the fixed base pose
+    if (opt_.fixed_root) {
+      fixed_root_state_ = s;
+      fixed_root_state_.root_vx_mps = fixed_root_state_.root_vz_mps = 0.0;
+      fixed_root_state_.root_pitch_rate_radps = 0.0;
+      const Eigen::Isometry3d t_root =
+          Eigen::Translation3d(s.root_x_m, 0.0, s.root_z_m) *
+          Eigen::AngleAxisd(s.root_pitch_rad, Eigen::Vector3d::UnitY());
+      btTransform tr;
+      tr.setIdentity();
+      const Eigen::Quaterniond q(t_root.linear());
+      tr.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
+      tr.setOrigin(Bt(t_root * model_.links[0].com_m));
+      mb_->setBaseWorldTransform(tr);
+      mb_->setBaseVel(btVector3(0, 0, 0));
+      mb_->setBaseOmega(btVector3(0, 0, 0));
+    } else {
+      mb_->setJointPos(0, s.root_x_m);
+      mb_->setJointPos(1, s.root_z_m);
+      mb_->setJointPos(2, s.root_pitch_rad);
+      mb_->setJointVel(0, s.root_vx_mps);
+      mb_->setJointVel(1, s.root_vz_mps);
+      mb_->setJointVel(2, s.root_pitch_rate_radps);
+    }
+    // joints
+    for (size_t i = 1; i < model_.links.size(); ++i) {
+      const int j = model_.links[i].joint_index;
+      mb_->setJointPos(BtLink(static_cast<int>(i)), s.q_rad[j]);
+      mb_->setJointVel(BtLink(static_cast<int>(i)), s.qd_radps[j]);
+    }
+    UpdateKinematics();
+    mb_->updateCollisionObjectWorldTransforms(scratch_q_, scratch_v_);
+    // forget cached contacts: the body teleported
+    for (auto& col : colliders_) {
+      if (col->getBroadphaseHandle()) {
+        world_->getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
+            col->getBroadphaseHandle(), dispatcher_.get());
+      }
+    }
+    report_ = ContactReport{};
+    report_.pad_force_N.fill(Eigen::Vector3d::Zero());  // Eigen's {} leaves them undefined
+    report_.seat_force_N.setZero();
+  }
+
+  BodyState GetState() const override {
+    BodyState s;
+    if (opt_.fixed_root) {
+      s = fixed_root_state_;
+    } else {
+      s.root_x_m = mb_->getJointPos(0);
+      s.root_z_m = mb_->getJointPos(1);
+      s.root_pitch_rad = mb_->getJointPos(2);
+      s.root_vx_mps = mb_->getJointVel(0);
+      s.root_vz_mps = mb_->getJointVel(1);
+      s.root_pitch_rate_radps = mb_->getJointVel(2);
+    }
+    for (size_t i = 1; i < model_.links.size(); ++i) {
+      const int j = model_.links[i].joint_index;
+      s.q_rad[j] = mb_->getJointPos(BtLink(static_cast<int>(i)));
+      s.qd_radps[j] = mb_->getJointVel(BtLink(static_cast<int>(i)));
+    }
+    return s;
+  }
+
+  void SetJointTorques(const std::array<double, kNumJoints>& tau_Nm) override { tau_ = tau_Nm; }
+
+  void AddExternalForce(int link, const Eigen::Vector3d& point_W,
+                        const Eigen::Vector3d& force_W) override {
+    if (link < 0 || link >= static_cast<int>(model_.links.size())) return;  // never throws
+    const Eigen::Vector3d com_W = link_poses_[link] * model_.links[link].com_m;
+    ext_force_[link] += force_W;
+    ext_torque_[link] += (point_W - com_W).cross(force_W);
+  }
+
+  void Step() override {
+    // torques and external wrenches are cleared by Bullet after every step: apply them now
+    for (size_t i = 1; i < model_.links.size(); ++i) {
+      mb_->addJointTorque(BtLink(static_cast<int>(i)), tau_[model_.links[i].joint_index]);
+    }
+    for (size_t i = 0; i < model_.links.size(); ++i) {
+      const int bt = BtLink(static_cast<int>(i));
+      if (bt < 0) continue;  // fixed base: nothing moves it
+      mb_->addLinkForce(bt, Bt(ext_force_[i]));
+      mb_->addLinkTorque(bt, Bt(ext_torque_[i]));
+      ext_force_[i].setZero();
+      ext_torque_[i].setZero();
+    }
+    if (opt_.fixed_root) {
+      ext_force_[0].setZero();
+      ext_torque_[0].setZero();
+    }
+    tau_.fill(0.0);
+    // exactly one internal step of h: maxSubSteps = 0 means "step by timeStep, no
+    // interpolation"
+    world_->stepSimulation(opt_.h_s, 0, opt_.h_s);
+    UpdateKinematics();
+    CollectContacts();
+  }
+
+  ContactReport Contacts() const override { return report_; }
+
+  Eigen::Isometry3d LinkPose(int link) const override {
+    if (link < 0 || link >= static_cast<int>(link_poses_.size())) {
+      return Eigen::Isometry3d::Identity();
+    }
+    return link_poses_[link];
+  }
+
+  Eigen::Vector3d LinkLinearVelocity(int link) const override {
+    if (link < 0 || link >= static_cast<int>(model_.links.size())) return Eigen::Vector3d::Zero();
+    const int k = BtLink(link) + 1;  // compTreeLinkVelocities index (0 = base)
+    const Eigen::Matrix3d r = link_poses_[link].linear();
+    const Eigen::Vector3d omega_W = r * Eg(omega_[k]);
+    const Eigen::Vector3d v_com_W = r * Eg(vel_[k]);
+    // the link frame origin sits at -com from the CoM
+    return v_com_W + omega_W.cross(r * -model_.links[link].com_m);
+  }
+
+  Eigen::Vector3d LinkAngularVelocity(int link) const override {
+    if (link < 0 || link >= static_cast<int>(model_.links.size())) return Eigen::Vector3d::Zero();
+    return link_poses_[link].linear() * Eg(omega_[BtLink(link) + 1]);
+  }
+
+  Eigen::Vector3d CenterOfMass() const override {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double m = 0.0;
+    for (size_t i = 0; i < model_.links.size(); ++i) {
+      sum += model_.links[i].mass_kg * (link_poses_[i] * model_.links[i].com_m);
+      m += model_.links[i].mass_kg;
+    }
+    return sum / m;
+  }
+
+ private:
+  // Where a Bullet collider child shape comes from.
+  struct ChildRef {
+    int link;      // model link
+    int collider;  // index in model link colliders
+  };
+
+  void Validate() const {
+    if (!(opt_.h_s > 0.0 && opt_.h_s <= 0.01)) {
+      throw std::runtime_error("bullet backend: BackendOptions.h_s = " +
+                               std::to_string(opt_.h_s) + " s is outside (0, 0.01]");
+    }
+    if (model_.links.size() != 1 + kNumJoints) {
+      throw std::runtime_error("bullet backend: the body must have 7 links (root + 6 joints), "
+                               "got " + std::to_string(model_.links.size()));
+    }
+    for (size_t i = 0; i < model_.links.size(); ++i) {
+      const Link& l = model_.links[i];
+      const bool ok_parent = i == 0 ? l.parent == -1 : (l.parent >= 0 && l.parent < int(i));
+      if (!ok_parent || (i > 0 && (!l.revolute || l.joint_index < 0 ||
+                                   l.joint_index >= kNumJoints))) {
+        throw std::runtime_error("bullet backend: link '" + l.name +
+                                 "' must be a revolute joint link with parent before it");
+      }
+      if (!(l.mass_kg > 0.0)) {
+        throw std::runtime_error("bullet backend: link '" + l.name + "' has no mass");
+      }
+    }
+    for (const auto* c : {&env_.foot_floor, &env_.body_chair}) {
+      if (!(c->stiffness_N_per_m > 0.0 && c->damping_Ns_per_m >= 0.0 && c->friction >= 0.0)) {
+        throw std::runtime_error("bullet backend: ContactParams need stiffness > 0, "
+                                 "damping >= 0, friction >= 0");
+      }
+    }
+  }
+
+  // Bullet link index of a model link (-1 = the base).
+  int BtLink(int model_link) const {
+    if (opt_.fixed_root) return model_link - 1;
+    return model_link + 2;  // links 0, 1: prismatic x, z helpers; 2: the pelvis (pitch)
+  }
+
+  void BuildMultiBody() {
+    const int helpers = opt_.fixed_root ? 0 : 3;
+    const int n_links = helpers + kNumJoints;
+    const Link& root = model_.links[0];
+    if (opt_.fixed_root) {
+      // the pelvis is the fixed base
+      mb_ = std::make_unique<btMultiBody>(n_links, root.mass_kg, Diagonal(root.inertia_kgm2),
+                                          true, false);
+    } else {
+      // massless fixed base at the world origin; x slider, z slider, pitch hinge = pelvis
+      mb_ = std::make_unique<btMultiBody>(n_links, 0.0, btVector3(0, 0, 0), true, false);
+      const btVector3 tiny(kHelperInertia, kHelperInertia, kHelperInertia);
+      const btQuaternion id = btQuaternion::getIdentity();
+      mb_->setupPrismatic(0, kHelperMass_kg, tiny, -1, id, btVector3(1, 0, 0), btVector3(0, 0, 0),
+                          btVector3(0, 0, 0), true);
+      mb_->setupPrismatic(1, kHelperMass_kg, tiny, 0, id, btVector3(0, 0, 1), btVector3(0, 0, 0),
+                          btVector3(0, 0, 0), true);
+      mb_->setupRevolute(2, root.mass_kg, Diagonal(root.inertia_kgm2), 1, id, btVector3(0, 1, 0),
+                         btVector3(0, 0, 0), Bt(root.com_m), true);
+    }
+    mb_->setBaseWorldTransform(btTransform::getIdentity());
+    // the six joints: Bullet frames sit at each link's CoM with the link's axes
+    for (size_t i = 1; i < model_.links.size(); ++i) {
+      const Link& l = model_.links[i];
+      const Link& parent = model_.links[l.parent];
+      const Eigen::Quaterniond q_parent_link(l.joint_origin.linear());
+      const Eigen::Quaterniond q_link_parent = q_parent_link.conjugate();
+      mb_->setupRevolute(BtLink(static_cast<int>(i)), l.mass_kg, Diagonal(l.inertia_kgm2),
+                         BtLink(l.parent),
+                         btQuaternion(q_link_parent.x(), q_link_parent.y(), q_link_parent.z(),
+                                      q_link_parent.w()),
+                         Bt(l.axis), Bt(l.joint_origin.translation() - parent.com_m),
+                         Bt(l.com_m), true);
+    }
+    mb_->finalizeMultiDof();
+    // no default damping, no sleeping, no self-collision, generous velocity clamp
+    mb_->setLinearDamping(0.0);
+    mb_->setAngularDamping(0.0);
+    mb_->setCanSleep(false);
+    mb_->setHasSelfCollision(false);
+    mb_->setUseGyroTerm(true);
+    mb_->setMaxCoordinateVelocity(1e3);
+    world_->addMultiBody(mb_.get(), kBodyGroup, kEnvGroup);
+
+    // one compound collider per model link with colliders
+    child_refs_.assign(model_.links.size(), {});
+    for (size_t i = 0; i < model_.links.size(); ++i) {
+      const Link& l = model_.links[i];
+      if (l.colliders.empty() || !opt_.contacts) continue;
+      auto compound = std::make_unique<btCompoundShape>(false);
+      for (size_t c = 0; c < l.colliders.size(); ++c) {
+        const Collider& col = l.colliders[c];
+        std::unique_ptr<btCollisionShape> shape;
+        if (col.shape == Collider::Shape::kSphere) {
+          shape = std::make_unique<btSphereShape>(col.radius_m);
+        } else {
+          shape = std::make_unique<btBoxShape>(Bt(col.half_extents_m));
+          shape->setMargin(kBoxMargin_m);
+        }
+        btTransform local;
+        local.setIdentity();
+        local.setOrigin(Bt(col.position_m - l.com_m));  // Bullet link frame = CoM frame
+        compound->addChildShape(local, shape.get());
+        child_refs_[i].push_back({static_cast<int>(i), static_cast<int>(c)});
+        shapes_.push_back(std::move(shape));
+      }
+      const int bt = BtLink(static_cast<int>(i));
+      auto collider = std::make_unique<btMultiBodyLinkCollider>(mb_.get(), bt);
+      collider->setCollisionShape(compound.get());
+      collider->setFriction(1.0);  // combined friction = product: the environment's value
+      collider->setRestitution(0.0);
+      collider->setRollingFriction(0.0);
+      collider->setSpinningFriction(0.0);
+      // combined stiffness = series (1/(1/k0 + 1/k1)), damping = sum: the env's law
+      collider->setContactStiffnessAndDamping(BT_LARGE_FLOAT, 0.0);
+      collider->setActivationState(DISABLE_DEACTIVATION);
+      world_->addCollisionObject(collider.get(), kBodyGroup, kEnvGroup);
+      if (bt < 0) {
+        mb_->setBaseCollider(collider.get());
+      } else {
+        mb_->getLink(bt).m_collider = collider.get();
+      }
+      collider_link_.push_back(static_cast<int>(i));
+      colliders_.push_back(std::move(collider));
+      shapes_.push_back(std::move(compound));
+    }
+  }
+
+  void AddEnvBox(const Eigen::Vector3d& center, const Eigen::Vector3d& half,
+                 const ContactParams& law, EnvKind kind) {
+    auto shape = std::make_unique<btBoxShape>(Bt(half));
+    shape->setMargin(kBoxMargin_m);
+    auto obj = std::make_unique<btCollisionObject>();
+    btTransform tr;
+    tr.setIdentity();
+    tr.setOrigin(Bt(center));
+    obj->setWorldTransform(tr);
+    obj->setCollisionShape(shape.get());
+    obj->setCollisionFlags(obj->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+    obj->setFriction(law.friction);
+    obj->setRestitution(0.0);
+    obj->setContactStiffnessAndDamping(law.stiffness_N_per_m, law.damping_Ns_per_m);
+    world_->addCollisionObject(obj.get(), kEnvGroup, kBodyGroup);
+    env_kind_.push_back({obj.get(), kind});
+    env_objects_.push_back(std::move(obj));
+    shapes_.push_back(std::move(shape));
+  }
+
+  void BuildEnvironment() {
+    // floor: a thick box whose top face is floor_z (box-sphere gives one exact point)
+    AddEnvBox({0.0, 0.0, env_.floor_z_m - 0.5}, {50.0, 50.0, 0.5}, env_.foot_floor,
+              EnvKind::kFloor);
+    if (env_.chair_present) {
+      AddEnvBox(env_.seat_center_m, env_.seat_half_extents_m, env_.body_chair, EnvKind::kChair);
+    }
+  }
+
+  EnvKind KindOf(const btCollisionObject* obj) const {
+    for (const auto& [o, kind] : env_kind_) {
+      if (o == obj) return kind;
+    }
+    return EnvKind::kNone;
+  }
+
+  int ModelLinkOf(const btCollisionObject* obj) const {
+    for (size_t c = 0; c < colliders_.size(); ++c) {
+      if (colliders_[c].get() == obj) return collider_link_[c];
+    }
+    return -1;
+  }
+
+  void UpdateKinematics() {
+    // Bullet only refreshes its cached link transforms at the start of a step
+    mb_->forwardKinematics(scratch_q_, scratch_v_);
+    link_poses_.resize(model_.links.size());
+    for (size_t i = 0; i < model_.links.size(); ++i) {
+      const int bt = BtLink(static_cast<int>(i));
+      const btTransform t_com =
+          bt < 0 ? mb_->getBaseWorldTransform() : mb_->getLink(bt).m_cachedWorldTransform;
+      Eigen::Isometry3d pose = Eg(t_com);
+      pose.translation() -= pose.linear() * model_.links[i].com_m;
+      link_poses_[i] = pose;
+    }
+    omega_.resize(mb_->getNumLinks() + 1);
+    vel_.resize(mb_->getNumLinks() + 1);
+    mb_->compTreeLinkVelocities(omega_.data(), vel_.data());
+  }
+
+  void CollectContacts() {
+    // per pad / seat: sum the impulses of every point of every manifold, divide by h
+    report_.pad_force_N.fill(Eigen::Vector3d::Zero());
+    report_.seat_force_N.setZero();
+    report_.other_contacts.clear();
+    const double inv_h = 1.0 / opt_.h_s;
+    const int n = dispatcher_->getNumManifolds();
+    for (int m = 0; m < n; ++m) {
+      const btPersistentManifold* man = dispatcher_->getManifoldByIndexInternal(m);
+      const btCollisionObject* b0 = man->getBody0();
+      const btCollisionObject* b1 = man->getBody1();
+      int link = ModelLinkOf(b0);
+      bool body_is_0 = true;
+      if (link < 0) {
+        link = ModelLinkOf(b1);
+        body_is_0 = false;
+      }
+      const EnvKind kind = KindOf(body_is_0 ? b1 : b0);
+      if (link < 0 || kind == EnvKind::kNone) continue;
+      for (int p = 0; p < man->getNumContacts(); ++p) {
+        const btManifoldPoint& pt = man->getContactPoint(p);
+        const int child = body_is_0 ? pt.m_index0 : pt.m_index1;
+        const auto& refs = child_refs_[link];
+        if (child < 0 || child >= static_cast<int>(refs.size())) continue;
+        const Collider& col = model_.links[link].colliders[refs[child].collider];
+        // impulse on body 0 along the normal on B and the two friction directions
+        const btVector3 impulse_on_0 = pt.m_normalWorldOnB * pt.getAppliedImpulse() +
+                                       pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                                       pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
+        const Eigen::Vector3d force_on_body =
+            (body_is_0 ? 1.0 : -1.0) * inv_h * Eg(impulse_on_0);
+        const bool touching = pt.getDistance() <= 0.0 || pt.getAppliedImpulse() > 0.0;
+        if (col.role == ContactRole::kPad && kind == EnvKind::kFloor) {
+          report_.pad_force_N[col.pad_index] += force_on_body;
+        } else if (col.role == ContactRole::kSeat && kind == EnvKind::kChair) {
+          report_.seat_force_N += force_on_body;
+        } else if (touching) {
+          const std::string& name = model_.links[link].name;
+          if (std::find(report_.other_contacts.begin(), report_.other_contacts.end(), name) ==
+              report_.other_contacts.end()) {
+            report_.other_contacts.push_back(name);
+          }
+        }
+      }
+    }
+  }
+
+  BodyModel model_;
+  Environment env_;
+  BackendOptions opt_;
+
+  std::unique_ptr<btDefaultCollisionConfiguration> config_;
+  std::unique_ptr<btCollisionDispatcher> dispatcher_;
+  std::unique_ptr<btBroadphaseInterface> broadphase_;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver_;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world_;
+  std::unique_ptr<btMultiBody> mb_;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes_;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
+  std::vector<int> collider_link_;                 // model link of each collider
+  std::vector<std::vector<ChildRef>> child_refs_;  // per model link: compound children
+  std::vector<std::unique_ptr<btCollisionObject>> env_objects_;
+  std::vector<std::pair<const btCollisionObject*, EnvKind>> env_kind_;
+
+  std::array<double, kNumJoints> tau_{};
+  std::array<Eigen::Vector3d, 1 + kNumJoints> ext_force_{};
+  std::array<Eigen::Vector3d, 1 + kNumJoints> ext_torque_{};
+  BodyState fixed_root_state_;
+  ContactReport report_;
+  std::vector<Eigen::Isometry3d> link_poses_;
+  std::vector<btVector3> omega_, vel_;
+  btAlignedObjectArray<btQuaternion> scratch_q_;
+  btAlignedObjectArray<btVector3> scratch_v_;
+};
+
+}  // namespace
+
+std::unique_ptr<PhysicsBackend> MakeBulletBackend(const BodyModel& body, const Environment& env,
+                                                  const BackendOptions& opt) {
+  return std::make_unique<BulletBackend>(body, env, opt);
+}
+
+}  // namespace halemu::emu

@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: MIT
+// Prints the body URDF for a wearer: write_body_urdf [height_m mass_kg] > body.urdf
+// Without arguments: the trial patient (worlds/body/trial-patient.urdf is this output).
+#include <cstdlib>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "halemu/emu/body.hpp"
+
+int main(int argc, char** argv) {
+  try {
+    halemu::emu::BodyParams params = halemu::emu::DefaultBodyParams();
+    if (argc == 3) {
+      params = halemu::emu::WearerBodyParams(std::stod(argv[1]), std::stod(argv[2]));
+    } else if (argc != 1) {
+      std::cerr << "usage: write_body_urdf [height_m mass_kg]\n";
+      return 2;
+    }
+    std::cout << halemu::emu::BuildBodyUrdf(params);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "write_body_urdf: " << e.what() << "\n";
+    return 1;
+  }
+}
