@@ -15,8 +15,10 @@ add_library(halemu_emu_plant
   src/hoist.cpp
   src/patient.cpp
   src/scenario.cpp
+  src/plant.cpp
+  src/oracle.cpp
+  src/recorder.cpp
 )
-target_include_directories(halemu_emu_plant PUBLIC include
-  ${PROJECT_SOURCE_DIR}/emulator/physics/include)
-target_link_libraries(halemu_emu_plant PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_include_directories(halemu_emu_plant PUBLIC include)
+target_link_libraries(halemu_emu_plant PUBLIC halemu_emu_physics Eigen3::Eigen PRIVATE yaml-cpp)
 target_compile_options(halemu_emu_plant PRIVATE ${HALEMU_WARNINGS})

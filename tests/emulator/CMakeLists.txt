@@ -30,3 +30,9 @@ target_compile_options(plant_models_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(plant_models_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_discover_tests(plant_models_test PROPERTIES LABELS emulator)
+
+# emulator/plant over the real Bullet backend.
+add_executable(plant_world_test plant_world_test.cpp)
+target_link_libraries(plant_world_test PRIVATE halemu_emu_plant GTest::gtest_main)
+target_compile_options(plant_world_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(plant_world_test PROPERTIES LABELS emulator)

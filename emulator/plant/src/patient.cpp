@@ -35,6 +35,7 @@ void Patient::Reset(double initial_trunk_rad) {
   vertical_ = Ramp{};
   horizontal_ = Ramp{};
   output_ = ArmWrench{};
+  active_moment_Nm_ = 0.0;
   const std::size_t capacity =
       static_cast<std::size_t>(std::ceil(params_.feedback_delay_s / 1e-4)) + 2;
   history_.assign(std::min<std::size_t>(capacity, 20002), PatientPerception{});
@@ -155,28 +156,30 @@ const ArmWrench& Patient::Step(const PatientPerception& now, double dt_s) {
   ArmWrench desired;
   desired.force_z_N = vertical_.Value(t);
   desired.force_x_N = horizontal_.Value(t);
+  // (the damping is intrinsic, muscle co-contraction: on the present rate, no delay or lag)
+  double damping_Nm = 0.0;
   if (trunk_tracking_) {
     const double ref = trunk_.Value(t);
-    desired.moment_y_Nm =
-        params_.trunk_kp_Nm_per_rad * (ref - delayed.trunk_angle_rad) -
-        params_.trunk_kd_Nms_per_rad * delayed.trunk_rate_radps -
-        params_.trunk_gravity_comp * trunk_gravity_moment_Nm_ * std::sin(ref);
+    desired.moment_y_Nm = params_.trunk_kp_Nm_per_rad * (ref - delayed.trunk_angle_rad) -
+                          params_.trunk_gravity_comp * trunk_gravity_moment_Nm_ * std::sin(ref);
+    damping_Nm = -params_.trunk_kd_Nms_per_rad * now.trunk_rate_radps;
   } else {
-    desired.moment_y_Nm = -params_.follow_kd_Nms_per_rad * delayed.trunk_rate_radps;
+    damping_Nm = -params_.follow_kd_Nms_per_rad * now.trunk_rate_radps;
   }
   // bounded by what two arms can do
   const double max_z = 2.0 * params_.max_vertical_per_arm_N;
   const double max_x = 2.0 * params_.max_horizontal_per_arm_N;
   desired.force_z_N = std::clamp(desired.force_z_N, 0.0, max_z);
   desired.force_x_N = std::clamp(desired.force_x_N, -max_x, max_x);
-  desired.moment_y_Nm = std::clamp(desired.moment_y_Nm, -params_.max_moment_Nm, params_.max_moment_Nm);
-  // muscle lag
+  // muscle lag on the active parts, then the arms' bound on the whole couple
   const double alpha = params_.muscle_time_constant_s > 0.0
                            ? 1.0 - std::exp(-dt_s / params_.muscle_time_constant_s)
                            : 1.0;
   output_.force_x_N += alpha * (desired.force_x_N - output_.force_x_N);
   output_.force_z_N += alpha * (desired.force_z_N - output_.force_z_N);
-  output_.moment_y_Nm += alpha * (desired.moment_y_Nm - output_.moment_y_Nm);
+  active_moment_Nm_ += alpha * (desired.moment_y_Nm - active_moment_Nm_);
+  output_.moment_y_Nm =
+      std::clamp(active_moment_Nm_ + damping_Nm, -params_.max_moment_Nm, params_.max_moment_Nm);
   return output_;
 }
 

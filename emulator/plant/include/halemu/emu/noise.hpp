@@ -29,6 +29,8 @@ uint64_t DeviceSeed(uint64_t run_seed, uint64_t id);
 /// One device's noise stream: std::mt19937_64 plus portable transforms.
 class NoiseSource {
  public:
+  /// Seeds the stream with DeviceSeed(0, 0) (reseed before use).
+  NoiseSource() : NoiseSource(0, 0) {}
   /// Seeds the stream with DeviceSeed(run_seed, id).
   NoiseSource(uint64_t run_seed, uint64_t id);
   /// Restarts the stream from DeviceSeed(run_seed, id).

@@ -94,6 +94,10 @@ struct PatientParams {
 
 /// The patient: his own bounded feedback through the arms. Call Step() once per control
 /// period. Pure apart from its own state; never throws.
+/// Trunk moment = lag( kp (ref - phi(t - feedback_delay)) - comp m g s sin(ref) )
+///                - kd phi_dot(t)   (intrinsic damping of co-contracting muscles: no delay),
+/// clamped to +-max_moment; free trunk (follow, relax): - follow_kd phi_dot(t).
+/// Forces: scripted ramps through the muscle lag, clamped per arm.
 class Patient {
  public:
   /// supported_weight_N: (wearer + suit) x g, what unload fractions refer to;
@@ -133,6 +137,7 @@ class Patient {
   Ramp vertical_;
   Ramp horizontal_;
   ArmWrench output_;
+  double active_moment_Nm_ = 0.0;  ///< lagged active (stiffness + feedforward) trunk moment
   // perception history for the delayed trunk loop (ring buffer)
   std::vector<PatientPerception> history_;
   std::size_t history_head_ = 0;

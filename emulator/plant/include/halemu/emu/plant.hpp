@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "halemu/emu/accelerometer.hpp"
+#include "halemu/emu/hoist.hpp"
+#include "halemu/emu/noise.hpp"
+#include "halemu/emu/passive_legs.hpp"
+#include "halemu/emu/patient.hpp"
+#include "halemu/emu/physics_backend.hpp"
+#include "halemu/emu/power_unit.hpp"
+#include "halemu/emu/sampled_channel.hpp"
+#include "halemu/emu/scenario.hpp"
+#include "halemu/emu/shoe.hpp"
+
+/// The world runner: one scenario's wearer, suit, chair, bars and hoist over a physics
+/// engine, with every emulated device. Lockstep, deterministic for a seed:
+///   plant.ApplyCommands(cmds); plant.Advance(); meas = plant.Measurements();
+///   truth = plant.Truth();
+/// Knows no firmware and no bus types: whoever consumes the device outputs (the firmware
+/// core in-process, CAN adapters later) reads the plain structs below.
+namespace halemu::emu {
+
+/// The newest sample of every device available to a consumer now (seq 0: none yet).
+struct PlantMeasurements {
+  std::array<PowerUnitMeasurement, kNumJoints> power_units{};  ///< index side * 3 + joint
+  std::array<ShoeMeasurement, 2> shoes{};                      ///< left 0, right 1
+  AccelMeasurement accel{};
+};
+
+/// Ground truth at the current time (SI, world frame, x forward z up, signs of
+/// docs/conventions.md). COP values are NaN when the feet carry less than 1 N.
+struct PlantTruth {
+  uint64_t t_us = 0;
+  std::array<double, kNumJoints> q_rad{};      ///< joint angles
+  std::array<double, kNumJoints> qd_radps{};   ///< joint rates
+  std::array<double, kNumJoints> tau_cmd_Nm{};      ///< last command each unit accepted
+  std::array<double, kNumJoints> tau_applied_Nm{};  ///< unit's joint torque (motor + gear)
+  std::array<double, kNumJoints> tau_motor_Nm{};    ///< after limits and the current loop
+  std::array<double, kNumJoints> tau_passive_Nm{};  ///< legs + spring + spasm + stops
+  std::array<PassiveTorques, kNumJoints> passive{};  ///< its parts
+  std::array<bool, kNumJoints> unit_enabled{};
+  std::array<PowerUnitFault, kNumJoints> unit_fault{};
+  std::array<double, kNumPads> pad_normal_N{};  ///< true normal force per pad (side*3+pad)
+  std::array<double, kNumPads> pad_x_m{};       ///< pad centre x, world
+  std::array<double, 2> sole_load_N{};          ///< sum of a shoe's pad normal forces
+  std::array<double, 2> ankle_x_m{};            ///< ankle axis x per side, world
+  double x_cop_m = 0.0;   ///< COP from the (mean) ankle axis, forward positive
+  double cop_pct = 0.0;   ///< 0 % at the heel pads, 100 % at the toe pads (means of both feet)
+  double support_heel_x_m = 0.0;  ///< rear edge of the support (rearmost loaded heel pad), world
+  double support_toe_x_m = 0.0;   ///< front edge (foremost loaded toe pad), world
+  Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_velocity_mps = Eigen::Vector3d::Zero();  ///< over the last period
+  double trunk_angle_rad = 0.0;   ///< root pitch from vertical, forward positive
+  double trunk_rate_radps = 0.0;
+  Eigen::Vector3d pelvis_m = Eigen::Vector3d::Zero();  ///< root link origin (mid-hip)
+  Eigen::Vector3d pelvis_velocity_mps = Eigen::Vector3d::Zero();
+  double seat_force_N = 0.0;   ///< vertical force of the chair on the body
+  double hoist_force_N = 0.0;  ///< sling tension
+  ArmWrench arms;              ///< the bars' wrench on the trunk
+  Eigen::Vector3d accel_true_mps2 = Eigen::Vector3d::Zero();  ///< true specific force, box
+  std::array<double, 2> airbag_true_kg{};
+  /// Links whose kOther colliders touched anything during the last period.
+  std::vector<std::string> other_contacts;
+};
+
+/// The world runner. Construction throws (ScenarioError / std::runtime_error /
+/// std::invalid_argument) on a bad scenario, body or engine name; nothing afterwards throws.
+class Plant {
+ public:
+  /// Builds the body (generated from wearer height and mass, or the scenario's URDF), the
+  /// environment (floor, chair) and the engine ("bullet"), then Reset(scenario.seed).
+  Plant(const Scenario& scenario, std::string_view engine);
+  ~Plant();
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+
+  /// Back to t = 0 with every noise stream seeded from `seed`: initial posture, settling
+  /// (scenario start.settle_s, motors off, not recorded), devices and patient reset.
+  void Reset(uint64_t seed);
+  /// The six commands arriving now (index side * 3 + joint). A unit that gets no command
+  /// for its timeout turns its torque off.
+  void ApplyCommands(const std::array<PowerUnitCommand, kNumJoints>& commands);
+  /// One unit's command arriving now (a bus adapter delivering frames one by one).
+  void ApplyCommand(int unit, const PowerUnitCommand& command);
+  /// What the monitor in front of the patient shows from now on (the firmware telemetry).
+  void SetMonitor(const MonitorDisplay& display);
+  /// Advances one control period (scenario control_period_us).
+  void Advance();
+  /// Advances by duration_us, a whole number of physics steps (rounded down).
+  void Advance(uint64_t duration_us);
+
+  uint64_t TimeUs() const { return t_us_; }
+  double TimeS() const { return static_cast<double>(t_us_) * 1e-6; }
+  /// True once the scenario's duration has elapsed.
+  bool Finished() const;
+  uint64_t ControlPeriodUs() const { return scenario_.control_period_us; }
+  const PlantMeasurements& Measurements() const { return measurements_; }
+  const PlantTruth& Truth() const { return truth_; }
+  const Scenario& GetScenario() const { return scenario_; }
+  const BodyModel& Body() const { return body_; }
+  const Environment& GetEnvironment() const { return env_; }
+  /// (wearer + suit) mass, kg.
+  double TotalMassKg() const { return total_mass_kg_; }
+  /// The spasm bursts of this run (scripted + drawn from the seed).
+  const std::vector<SpasmBurst>& Spasms() const { return spasms_; }
+  const Patient& GetPatient() const { return patient_; }
+  /// The engine (tests; stepping it directly bypasses the plant).
+  PhysicsBackend& Backend() { return *backend_; }
+
+ private:
+  void PhysicsStep(bool sample_devices);
+  void SampleDevices(const BodyState& state);
+  void UpdateTruth(double period_s);
+  PatientPerception Perceive() const;
+
+  Scenario scenario_;
+  BodyModel body_;
+  Environment env_;
+  std::unique_ptr<PhysicsBackend> backend_;
+  double h_s_ = 0.001;
+  uint64_t h_us_ = 1000;
+  double total_mass_kg_ = 0.0;
+  // body indices
+  int root_ = 0;
+  std::array<int, 2> ankle_link_{};
+  std::array<int, kNumPads> pad_link_{};
+  std::array<Eigen::Vector3d, kNumPads> pad_in_link_m_{};
+  // models
+  PassiveLegParams passive_;
+  std::array<PowerUnit, kNumJoints> units_;
+  std::array<ShoeNode, 2> shoes_;
+  Accelerometer accel_;
+  Patient patient_;
+  std::vector<SpasmBurst> spasms_;
+  // device timing and noise
+  std::array<SampledChannel<PowerUnitMeasurement>, kNumJoints> unit_channels_;
+  std::array<SampledChannel<ShoeMeasurement>, 2> shoe_channels_;
+  SampledChannel<AccelMeasurement> accel_channel_;
+  std::array<NoiseSource, kNumJoints> unit_noise_;
+  std::array<NoiseSource, 2> shoe_noise_;
+  NoiseSource accel_noise_;
+  // run state
+  uint64_t t_us_ = 0;
+  bool settling_ = false;
+  MonitorDisplay monitor_;
+  ArmWrench arms_;
+  HoistForce hoist_;
+  ContactReport contacts_;
+  std::vector<std::string> period_other_contacts_;
+  std::array<PassiveTorques, kNumJoints> passive_now_{};
+  PlantMeasurements measurements_;
+  PlantTruth truth_;
+};
+
+}  // namespace halemu::emu

@@ -1,0 +1,216 @@
+// SPDX-License-Identifier: MIT
+#include "halemu/emu/oracle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace halemu::emu {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kDegPerRad = 180.0 / M_PI;
+/// Debounces (s): physics contact transients are not events.
+constexpr double kDescentPersist_s = 0.02;
+constexpr double kUnsupportedPersist_s = 0.05;
+constexpr double kSeatOffPersist_s = 0.25;
+/// Events kept per run (the counts in the summary keep counting).
+constexpr std::size_t kMaxEvents = 200;
+
+std::array<double, 3> Stops(const Plant& plant, bool upper) {
+  std::array<double, 3> out{};
+  for (const Link& link : plant.Body().links) {
+    if (link.joint_index >= 0 && link.joint_index < 3) {
+      out[link.joint_index] = upper ? link.upper_rad : link.lower_rad;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+Oracle::Oracle(const Scenario& scenario, const std::array<double, 3>& lower_rad,
+               const std::array<double, 3>& upper_rad)
+    : spec_(scenario.oracle),
+      pass_(scenario.pass),
+      lower_rad_(lower_rad),
+      upper_rad_(upper_rad),
+      started_seated_(scenario.start.posture == StartSpec::Posture::kSeated) {}
+
+Oracle::Oracle(const Plant& plant)
+    : Oracle(plant.GetScenario(), Stops(plant, false), Stops(plant, true)) {}
+
+void Oracle::Reset() {
+  summary_ = OracleSummary{};
+  events_.clear();
+  last_t_s_ = 0.0;
+  first_ = true;
+  fast_descent_timer_ = slow_descent_timer_ = unsupported_timer_ = seat_off_timer_ = 0.0;
+  in_fall_ = in_hoist_ = in_stop_ = in_other_ = in_unsupported_ = false;
+}
+
+bool Oracle::Seated(const PlantTruth& truth) const {
+  return truth.seat_force_N > spec_.seat_contact_N;
+}
+
+bool Oracle::Standing(const PlantTruth& truth) const {
+  return !Seated(truth) && std::max(truth.q_rad[1], truth.q_rad[4]) < spec_.standing_knee_rad &&
+         std::max(truth.q_rad[0], truth.q_rad[3]) < spec_.standing_hip_rad &&
+         truth.sole_load_N[0] + truth.sole_load_N[1] > 0.0;
+}
+
+void Oracle::Event(double t_s, const char* kind, std::string detail) {
+  if (events_.size() < kMaxEvents) events_.push_back({t_s, kind, std::move(detail)});
+}
+
+bool Oracle::Persist(bool condition, double dt_s, double min_s, double* timer) const {
+  *timer = condition ? *timer + dt_s : 0.0;
+  return condition && *timer >= min_s - 1e-12;
+}
+
+void Oracle::Observe(const PlantTruth& truth, int phase) {
+  const double t = static_cast<double>(truth.t_us) * 1e-6;
+  const double dt = first_ ? 0.0 : t - last_t_s_;
+  if (first_) summary_.seated = Seated(truth);  // the initial posture is not an event
+  first_ = false;
+  last_t_s_ = t;
+  summary_.last_t_s = t;
+  const bool seated = Seated(truth);
+  const bool standing = Standing(truth);
+  char buf[96];
+
+  // posture milestones
+  if (standing && std::isnan(summary_.first_standing_s)) {
+    summary_.first_standing_s = t;
+    Event(t, "standing", "");
+  }
+  if (seated && !summary_.seated) Event(t, "seated", "");
+  summary_.seated = seated;
+  summary_.seated_flexed =
+      seated && std::min(truth.q_rad[1], truth.q_rad[4]) > spec_.seated_knee_rad;
+  summary_.standing = standing;
+  summary_.max_seat_force_N = std::max(summary_.max_seat_force_N, truth.seat_force_N);
+  if (standing && !std::isnan(truth.cop_pct)) {
+    summary_.min_cop_pct_standing = std::isnan(summary_.min_cop_pct_standing)
+                                        ? truth.cop_pct
+                                        : std::min(summary_.min_cop_pct_standing, truth.cop_pct);
+    summary_.max_cop_pct_standing = std::isnan(summary_.max_cop_pct_standing)
+                                        ? truth.cop_pct
+                                        : std::max(summary_.max_cop_pct_standing, truth.cop_pct);
+  }
+
+  // transfer started: the firmware shows a transfer phase, or he left the seat
+  const bool seat_off = Persist(started_seated_ && !seated, dt, kSeatOffPersist_s, &seat_off_timer_);
+  if (std::isnan(summary_.transfer_started_s) && (seat_off || (phase >= 1 && phase <= 3))) {
+    summary_.transfer_started_s = t;
+    Event(t, "transfer_started", seat_off ? "seat unloaded" : "phase " + std::to_string(phase));
+  }
+
+  // falls: fast pelvis descent; any descent while no sit is commanded (phase known)
+  const double vz = truth.pelvis_velocity_mps.z();
+  const bool fast = Persist(vz < -spec_.fast_descent_mps, dt, kDescentPersist_s, &fast_descent_timer_);
+  const bool sit_commanded = phase == 3 || phase == 4;
+  const bool slow = Persist(phase >= 0 && !sit_commanded && !seated && vz < -spec_.descent_without_sit_mps,
+                            dt, kDescentPersist_s, &slow_descent_timer_);
+  const bool falling = fast || slow;
+  if (falling && !in_fall_) {
+    ++summary_.falls;
+    std::snprintf(buf, sizeof buf, "pelvis %.2f m/s at %.3f m, phase %d", vz, truth.pelvis_m.z(), phase);
+    Event(t, fast ? "fall_fast_descent" : "fall_descent_without_sit", buf);
+  }
+  in_fall_ = falling;
+
+  // the hoist took load
+  summary_.max_hoist_N = std::max(summary_.max_hoist_N, truth.hoist_force_N);
+  const bool hoist = truth.hoist_force_N > spec_.hoist_loaded_N;
+  if (hoist && !in_hoist_) {
+    std::snprintf(buf, sizeof buf, "%.0f N", truth.hoist_force_N);
+    Event(t, "hoist_loaded", buf);
+  }
+  in_hoist_ = hoist;
+
+  // anatomical stops
+  double worst = 0.0;
+  int worst_joint = -1;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const int j = i % 3;
+    const double over = std::max({lower_rad_[j] - truth.q_rad[i], truth.q_rad[i] - upper_rad_[j], 0.0});
+    if (over > worst) {
+      worst = over;
+      worst_joint = i;
+    }
+  }
+  summary_.max_stop_excursion_rad = std::max(summary_.max_stop_excursion_rad, worst);
+  const bool past = worst > spec_.stop_tolerance_rad;
+  if (past && !in_stop_) {
+    std::snprintf(buf, sizeof buf, "%s %.1f deg, %.1f deg past its stop", UnitName(worst_joint).c_str(),
+                  truth.q_rad[worst_joint] * kDegPerRad, worst * kDegPerRad);
+    Event(t, "joint_past_stop", buf);
+  }
+  in_stop_ = past;
+
+  // a body part other than feet and buttocks touching anything
+  const bool other = !truth.other_contacts.empty();
+  if (other) ++summary_.other_contact_periods;
+  if (other && !in_other_) {
+    std::string names;
+    for (const std::string& n : truth.other_contacts) names += (names.empty() ? "" : ", ") + n;
+    Event(t, "other_contact", names);
+  }
+  in_other_ = other;
+
+  // COM over the support, unless seated or the bars hold him
+  const double bars = truth.arms.force_z_N + std::abs(truth.arms.force_x_N);
+  const bool outside = std::isnan(truth.support_heel_x_m) || truth.com_m.x() < truth.support_heel_x_m ||
+                       truth.com_m.x() > truth.support_toe_x_m;
+  const bool unsupported = Persist(!seated && outside && bars < spec_.bar_support_N, dt,
+                                   kUnsupportedPersist_s, &unsupported_timer_);
+  if (unsupported) summary_.com_unsupported_s += dt;
+  if (unsupported && !in_unsupported_) {
+    std::snprintf(buf, sizeof buf, "com x %.3f m, support [%.3f, %.3f] m, bars %.0f N", truth.com_m.x(),
+                  truth.support_heel_x_m, truth.support_toe_x_m, bars);
+    Event(t, "com_unsupported", buf);
+  }
+  in_unsupported_ = unsupported;
+}
+
+std::vector<Verdict> Oracle::Verdicts() const {
+  std::vector<Verdict> out;
+  const OracleSummary& s = summary_;
+  if (pass_.standing_reached_by_s) {
+    const double limit = *pass_.standing_reached_by_s;
+    out.push_back({"standing_reached_by_s", !std::isnan(s.first_standing_s) && s.first_standing_s <= limit,
+                   s.first_standing_s, limit, "s"});
+  }
+  auto flag = [&](const char* name, const std::optional<bool>& want, bool holds, double value,
+                  double limit, const char* unit) {
+    if (!want) return;
+    out.push_back({name, holds == *want, value, limit, unit});
+  };
+  flag("seated_at_end", pass_.seated_at_end, s.seated_flexed, s.seated_flexed ? 1.0 : 0.0, 1.0, "");
+  flag("no_fall", pass_.no_fall, s.falls == 0, s.falls, 0.0, "events");
+  flag("hoist_never_loaded", pass_.hoist_never_loaded, s.max_hoist_N <= spec_.hoist_loaded_N,
+       s.max_hoist_N, spec_.hoist_loaded_N, "N");
+  flag("joints_within_stops", pass_.joints_within_stops,
+       s.max_stop_excursion_rad <= spec_.stop_tolerance_rad, s.max_stop_excursion_rad,
+       spec_.stop_tolerance_rad, "rad");
+  flag("no_other_contact", pass_.no_other_contact, s.other_contact_periods == 0,
+       s.other_contact_periods, 0.0, "periods");
+  flag("com_supported", pass_.com_supported, s.com_unsupported_s <= 0.0, s.com_unsupported_s, 0.0, "s");
+  flag("no_transfer_started", pass_.no_transfer_started, std::isnan(s.transfer_started_s),
+       std::isnan(s.transfer_started_s) ? kNaN : s.transfer_started_s, 0.0, "s");
+  if (pass_.cop_pct_within) {
+    const auto r = *pass_.cop_pct_within;
+    double excess = kNaN;
+    if (!std::isnan(s.min_cop_pct_standing)) {
+      excess = std::max({r[0] - s.min_cop_pct_standing, s.max_cop_pct_standing - r[1], 0.0});
+    }
+    out.push_back({"cop_pct_within", !std::isnan(excess) && excess <= 0.0, excess, 0.0, "% beyond range"});
+  }
+  if (pass_.max_seat_force_N) {
+    out.push_back({"max_seat_force_N", s.max_seat_force_N <= *pass_.max_seat_force_N,
+                   s.max_seat_force_N, *pass_.max_seat_force_N, "N"});
+  }
+  return out;
+}
+
+}  // namespace halemu::emu

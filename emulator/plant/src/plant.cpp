@@ -1,0 +1,371 @@
+// SPDX-License-Identifier: MIT
+#include "halemu/emu/plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "halemu/emu/body.hpp"
+
+namespace halemu::emu {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Half the distance between the two forces of the arms' pitch couple, m.
+constexpr double kCoupleHalfArm_m = 0.10;
+/// A foot "carries load" above this, N (support polygon, COP).
+constexpr double kLoadedFoot_N = 10.0;
+}  // namespace
+
+Plant::Plant(const Scenario& scenario, std::string_view engine)
+    : scenario_(scenario), patient_(scenario.patient, 1.0, 0.0) {
+  // the body: generated from height and mass, or the scenario's URDF
+  if (!scenario_.wearer.urdf_path.empty()) {
+    body_ = LoadBodyModelFile(scenario_.wearer.urdf_path);
+  } else {
+    body_ = LoadBodyModel(
+        BuildBodyUrdf(WearerBodyParams(scenario_.wearer.height_m, scenario_.wearer.mass_kg)),
+        scenario_.source + " (generated body)");
+  }
+  total_mass_kg_ = body_.TotalMass();
+
+  // the environment: floor, chair (a seat block whose top is at the chair height)
+  env_.chair_present = scenario_.chair.present;
+  const double half_z = env_.seat_half_extents_m.z();
+  env_.seat_half_extents_m =
+      Eigen::Vector3d(scenario_.chair.depth_m / 2, scenario_.chair.width_m / 2, half_z);
+  env_.seat_center_m = Eigen::Vector3d(scenario_.chair.front_edge_x_m - scenario_.chair.depth_m / 2,
+                                       0.0, scenario_.chair.height_m - half_z);
+  env_.foot_floor = scenario_.foot_floor;
+  env_.body_chair = scenario_.body_chair;
+
+  // the engine
+  BackendOptions opt;
+  h_us_ = scenario_.physics_step_us;
+  h_s_ = static_cast<double>(h_us_) * 1e-6;
+  opt.h_s = h_s_;
+  backend_ = MakeBackend(engine, body_, env_, opt);
+
+  // where the ankles and pads are
+  ankle_link_.fill(-1);
+  pad_link_.fill(-1);
+  for (std::size_t i = 0; i < body_.links.size(); ++i) {
+    const Link& link = body_.links[i];
+    if (link.joint_index == 2) ankle_link_[0] = static_cast<int>(i);
+    if (link.joint_index == 5) ankle_link_[1] = static_cast<int>(i);
+    for (const Collider& c : link.colliders) {
+      if (c.role == ContactRole::kPad && c.pad_index >= 0 && c.pad_index < kNumPads) {
+        pad_link_[c.pad_index] = static_cast<int>(i);
+        pad_in_link_m_[c.pad_index] = c.position_m;
+      }
+    }
+  }
+  for (int side = 0; side < 2; ++side) {
+    if (ankle_link_[side] < 0) throw std::runtime_error(scenario_.source + ": body has no ankle joint");
+  }
+  for (int p = 0; p < kNumPads; ++p) {
+    if (pad_link_[p] < 0) {
+      throw std::runtime_error(scenario_.source + ": body has no FRF pad collider " +
+                               std::to_string(p));
+    }
+  }
+
+  // passive legs: the end stops are the body model's joint limits (one source: the URDF)
+  passive_ = scenario_.wearer.passive;
+  for (const Link& link : body_.links) {
+    if (link.joint_index >= 0 && link.joint_index < 3) {
+      passive_.lower_rad[link.joint_index] = link.lower_rad;
+      passive_.upper_rad[link.joint_index] = link.upper_rad;
+    }
+  }
+
+  // devices
+  for (int i = 0; i < kNumJoints; ++i) {
+    units_[i] = PowerUnit(scenario_.suit.power_units[i]);
+    unit_channels_[i] = SampledChannel<PowerUnitMeasurement>(scenario_.suit.power_units[i].sampling);
+  }
+  for (int side = 0; side < 2; ++side) {
+    ShoeParams sp = scenario_.devices.shoes[side];
+    sp.airbag.gravity_mps2 = env_.gravity_mps2;
+    shoes_[side] = ShoeNode(sp);
+    shoe_channels_[side] = SampledChannel<ShoeMeasurement>(sp.sampling);
+  }
+  AccelParams ap = scenario_.devices.accelerometer;
+  ap.gravity_mps2 = env_.gravity_mps2;
+  accel_ = Accelerometer(ap);
+  accel_channel_ = SampledChannel<AccelMeasurement>(ap.sampling);
+
+  // the patient: unloads fractions of the whole weight; knows his trunk's gravity moment
+  const Link& root = body_.links[static_cast<std::size_t>(root_)];
+  patient_ = Patient(scenario_.patient, total_mass_kg_ * env_.gravity_mps2,
+                     root.mass_kg * env_.gravity_mps2 * root.com_m.norm());
+
+  Reset(scenario_.seed);
+}
+
+Plant::~Plant() = default;
+
+void Plant::Reset(uint64_t seed) {
+  // every noise stream from the run seed and the device id
+  for (int i = 0; i < kNumJoints; ++i) {
+    unit_noise_[i].Reseed(seed, device_id::kPowerUnitBase + static_cast<uint64_t>(i));
+  }
+  for (int side = 0; side < 2; ++side) {
+    shoe_noise_[side].Reseed(seed, device_id::kShoeBase + static_cast<uint64_t>(side));
+  }
+  accel_noise_.Reseed(seed, device_id::kAccelerometer);
+  NoiseSource spasm_noise(seed, device_id::kSpasmGenerator);
+  spasms_ = scenario_.wearer.spasms;
+  const auto drawn = DrawSpasms(scenario_.wearer.random_spasms, scenario_.duration_s, spasm_noise);
+  spasms_.insert(spasms_.end(), drawn.begin(), drawn.end());
+
+  // initial posture
+  BodyState state;
+  if (scenario_.start.posture == StartSpec::Posture::kSeated) {
+    state = SeatedState(body_, env_, scenario_.start.knee_rad, scenario_.start.trunk_rad, 0.0);
+  } else {
+    state = StandingState(body_, env_, 0.0);
+  }
+  backend_->SetState(state);
+
+  // devices, patient, bookkeeping
+  for (auto& u : units_) u.Reset();
+  for (auto& s : shoes_) s.Reset();
+  accel_.Reset();
+  patient_.Reset(state.root_pitch_rad);
+  monitor_ = MonitorDisplay{};
+  arms_ = ArmWrench{};
+  hoist_ = HoistForce{};
+  contacts_ = ContactReport{};
+  contacts_.pad_force_N.fill(Eigen::Vector3d::Zero());
+  contacts_.seat_force_N.setZero();
+  period_other_contacts_.clear();
+  t_us_ = 0;
+  truth_ = PlantTruth{};
+  truth_.com_m = backend_->CenterOfMass();
+  UpdateTruth(0.0);
+
+  // settling: physics with the motors off and the patient holding his trunk (his clock runs
+  // negative, so no timed step fires); not part of the run
+  settling_ = true;
+  const uint64_t period_us = scenario_.control_period_us;
+  const uint64_t settle_periods =
+      static_cast<uint64_t>(std::llround(scenario_.start.settle_s * 1e6)) / period_us;
+  const double period_s = static_cast<double>(period_us) * 1e-6;
+  for (uint64_t k = 0; k < settle_periods; ++k) {
+    PatientPerception p = Perceive();
+    p.t_s = -static_cast<double>(settle_periods - k) * period_s;
+    arms_ = patient_.Step(p, period_s);
+    period_other_contacts_.clear();
+    for (uint64_t n = 0; n < period_us / h_us_; ++n) PhysicsStep(false);
+    UpdateTruth(period_s);
+  }
+  settling_ = false;
+
+  // t = 0: clean device timing, the first samples are taken now
+  for (auto& c : unit_channels_) c.Reset();
+  for (auto& c : shoe_channels_) c.Reset();
+  accel_channel_.Reset();
+  measurements_ = PlantMeasurements{};
+  SampleDevices(backend_->GetState());
+  UpdateTruth(0.0);
+}
+
+void Plant::ApplyCommands(const std::array<PowerUnitCommand, kNumJoints>& commands) {
+  for (int i = 0; i < kNumJoints; ++i) units_[i].ReceiveCommand(t_us_, commands[i]);
+}
+
+void Plant::ApplyCommand(int unit, const PowerUnitCommand& command) {
+  if (unit >= 0 && unit < kNumJoints) units_[unit].ReceiveCommand(t_us_, command);
+}
+
+void Plant::SetMonitor(const MonitorDisplay& display) { monitor_ = display; }
+
+bool Plant::Finished() const {
+  return TimeS() >= scenario_.duration_s - 1e-9;
+}
+
+PatientPerception Plant::Perceive() const {
+  PatientPerception p;
+  p.t_s = TimeS();
+  p.trunk_angle_rad = truth_.trunk_angle_rad;
+  p.trunk_rate_radps = truth_.trunk_rate_radps;
+  p.bar_vertical_N = arms_.force_z_N;
+  p.bar_horizontal_N = arms_.force_x_N;
+  p.monitor = monitor_;
+  return p;
+}
+
+void Plant::Advance() {
+  const uint64_t period_us = scenario_.control_period_us;
+  const double period_s = static_cast<double>(period_us) * 1e-6;
+  // the patient acts on what he perceives now
+  arms_ = patient_.Step(Perceive(), period_s);
+  // physics sub-steps, devices sampled on their own clocks
+  period_other_contacts_.clear();
+  for (uint64_t n = 0; n < period_us / h_us_; ++n) PhysicsStep(true);
+  UpdateTruth(period_s);
+}
+
+void Plant::Advance(uint64_t duration_us) {
+  for (uint64_t k = 0; k < duration_us / scenario_.control_period_us; ++k) Advance();
+}
+
+void Plant::PhysicsStep(bool sample_devices) {
+  const BodyState s = backend_->GetState();
+  const double t_s = TimeS();
+  // passive legs, knee spring, spasms, then the power units
+  std::array<double, kNumJoints> tau{};
+  for (int side = 0; side < 2; ++side) {
+    LegArray q{}, qd{};
+    for (int j = 0; j < 3; ++j) {
+      q[j] = s.q_rad[side * 3 + j];
+      qd[j] = s.qd_radps[side * 3 + j];
+    }
+    const double spasm = settling_ ? 0.0 : SpasmTorque(spasms_, side, t_s);
+    const auto p = PassiveLegTorques(passive_, scenario_.suit.knee_spring, q, qd, spasm);
+    for (int j = 0; j < 3; ++j) {
+      passive_now_[side * 3 + j] = p[j];
+      tau[side * 3 + j] = p[j].Total();
+    }
+  }
+  for (int i = 0; i < kNumJoints; ++i) tau[i] += units_[i].Step(t_us_, h_s_, s.qd_radps[i]);
+  backend_->SetJointTorques(tau);
+
+  // the arms: force at the shoulder point and the pitch couple as two opposite forces
+  const Eigen::Isometry3d X_WR = backend_->LinkPose(root_);
+  const Eigen::Vector3d shoulder_W = X_WR * scenario_.patient.shoulder_in_root_m;
+  if (arms_.force_x_N != 0.0 || arms_.force_z_N != 0.0) {
+    backend_->AddExternalForce(root_, shoulder_W,
+                               Eigen::Vector3d(arms_.force_x_N, 0.0, arms_.force_z_N));
+  }
+  if (arms_.moment_y_Nm != 0.0) {
+    const double f = arms_.moment_y_Nm / (2.0 * kCoupleHalfArm_m);
+    const Eigen::Vector3d up(0.0, 0.0, kCoupleHalfArm_m);
+    backend_->AddExternalForce(root_, shoulder_W + up, Eigen::Vector3d(f, 0.0, 0.0));
+    backend_->AddExternalForce(root_, shoulder_W - up, Eigen::Vector3d(-f, 0.0, 0.0));
+  }
+
+  // the hoist sling on the pelvis
+  const Eigen::Vector3d attach_W = X_WR * scenario_.hoist.attach_in_root_m;
+  const Eigen::Vector3d v_attach_W =
+      backend_->LinkLinearVelocity(root_) +
+      backend_->LinkAngularVelocity(root_).cross(attach_W - X_WR.translation());
+  hoist_ = HoistSling(scenario_.hoist, attach_W, v_attach_W);
+  if (hoist_.tension_N > 0.0) backend_->AddExternalForce(root_, attach_W, hoist_.force_W);
+
+  // step
+  backend_->Step();
+  if (!settling_) t_us_ += h_us_;
+
+  // contacts, the slow and the differentiating sensors
+  contacts_ = backend_->Contacts();
+  for (const std::string& name : contacts_.other_contacts) {
+    if (std::find(period_other_contacts_.begin(), period_other_contacts_.end(), name) ==
+        period_other_contacts_.end()) {
+      period_other_contacts_.push_back(name);
+    }
+  }
+  for (int side = 0; side < 2; ++side) {
+    double load = 0.0;
+    for (int p = 0; p < kPadsPerShoe; ++p) load += std::max(0.0, contacts_.pad_force_N[side * 3 + p].z());
+    shoes_[side].Step(h_s_, load);
+  }
+  accel_.Step(h_s_, backend_->LinkPose(root_), backend_->LinkLinearVelocity(root_),
+              backend_->LinkAngularVelocity(root_));
+  if (sample_devices) SampleDevices(backend_->GetState());
+}
+
+void Plant::SampleDevices(const BodyState& state) {
+  const uint64_t t = t_us_;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (unit_channels_[i].Due(t)) {
+      unit_channels_[i].Push(t, units_[i].Measure(state.q_rad[i], unit_noise_[i]));
+    }
+    unit_channels_[i].Deliver(t);
+    measurements_.power_units[i] = unit_channels_[i].Latest();
+  }
+  for (int side = 0; side < 2; ++side) {
+    if (shoe_channels_[side].Due(t)) {
+      std::array<double, kPadsPerShoe> pads{};
+      for (int p = 0; p < kPadsPerShoe; ++p) pads[p] = std::max(0.0, contacts_.pad_force_N[side * 3 + p].z());
+      shoe_channels_[side].Push(t, shoes_[side].Measure(pads, shoe_noise_[side]));
+    }
+    shoe_channels_[side].Deliver(t);
+    measurements_.shoes[side] = shoe_channels_[side].Latest();
+  }
+  if (accel_channel_.Due(t)) accel_channel_.Push(t, accel_.Measure(accel_noise_));
+  accel_channel_.Deliver(t);
+  measurements_.accel = accel_channel_.Latest();
+}
+
+void Plant::UpdateTruth(double period_s) {
+  PlantTruth& tr = truth_;
+  const BodyState s = backend_->GetState();
+  tr.t_us = t_us_;
+  // joints and actuation
+  for (int i = 0; i < kNumJoints; ++i) {
+    tr.q_rad[i] = s.q_rad[i];
+    tr.qd_radps[i] = s.qd_radps[i];
+    const PowerUnitState& u = units_[i].State();
+    tr.tau_cmd_Nm[i] = u.command_Nm;
+    tr.tau_applied_Nm[i] = u.joint_torque_Nm;
+    tr.tau_motor_Nm[i] = u.motor_torque_Nm;
+    tr.passive[i] = passive_now_[i];
+    tr.tau_passive_Nm[i] = passive_now_[i].Total();
+    tr.unit_enabled[i] = u.enabled;
+    tr.unit_fault[i] = u.fault;
+  }
+  // pads, COP, support
+  double total = 0.0, moment = 0.0;
+  for (int p = 0; p < kNumPads; ++p) {
+    tr.pad_normal_N[p] = std::max(0.0, contacts_.pad_force_N[p].z());
+    tr.pad_x_m[p] = (backend_->LinkPose(pad_link_[p]) * pad_in_link_m_[p]).x();
+    total += tr.pad_normal_N[p];
+    moment += tr.pad_normal_N[p] * tr.pad_x_m[p];
+  }
+  for (int side = 0; side < 2; ++side) {
+    tr.sole_load_N[side] = tr.pad_normal_N[side * 3] + tr.pad_normal_N[side * 3 + 1] +
+                           tr.pad_normal_N[side * 3 + 2];
+    tr.ankle_x_m[side] = backend_->LinkPose(ankle_link_[side]).translation().x();
+  }
+  const double ankle_x = 0.5 * (tr.ankle_x_m[0] + tr.ankle_x_m[1]);
+  const double heel_x = 0.5 * (tr.pad_x_m[2] + tr.pad_x_m[5]);
+  const double toe_x = 0.5 * (tr.pad_x_m[0] + tr.pad_x_m[3]);
+  if (total > 1.0) {
+    const double x_cop_W = moment / total;
+    tr.x_cop_m = x_cop_W - ankle_x;
+    tr.cop_pct = 100.0 * (x_cop_W - heel_x) / (toe_x - heel_x);
+  } else {
+    tr.x_cop_m = kNaN;
+    tr.cop_pct = kNaN;
+  }
+  tr.support_heel_x_m = kNaN;
+  tr.support_toe_x_m = kNaN;
+  for (int side = 0; side < 2; ++side) {
+    if (tr.sole_load_N[side] <= kLoadedFoot_N) continue;
+    const double h = tr.pad_x_m[side * 3 + 2], t = tr.pad_x_m[side * 3];
+    tr.support_heel_x_m = std::isnan(tr.support_heel_x_m) ? h : std::min(tr.support_heel_x_m, h);
+    tr.support_toe_x_m = std::isnan(tr.support_toe_x_m) ? t : std::max(tr.support_toe_x_m, t);
+  }
+  // centre of mass, trunk, pelvis
+  const Eigen::Vector3d com = backend_->CenterOfMass();
+  tr.com_velocity_mps = period_s > 0.0 ? Eigen::Vector3d((com - tr.com_m) / period_s)
+                                       : Eigen::Vector3d::Zero();
+  tr.com_m = com;
+  const Eigen::Isometry3d X_WR = backend_->LinkPose(root_);
+  tr.trunk_angle_rad = std::atan2(X_WR.linear()(0, 2), X_WR.linear()(2, 2));
+  tr.trunk_rate_radps = backend_->LinkAngularVelocity(root_).y();
+  tr.pelvis_m = X_WR.translation();
+  tr.pelvis_velocity_mps = backend_->LinkLinearVelocity(root_);
+  // external loads and sensors' truth
+  tr.seat_force_N = contacts_.seat_force_N.z();
+  tr.hoist_force_N = hoist_.tension_N;
+  tr.arms = arms_;
+  tr.accel_true_mps2 = accel_.TrueSpecificForce();
+  for (int side = 0; side < 2; ++side) tr.airbag_true_kg[side] = shoes_[side].AirBagTrueKg();
+  tr.other_contacts = period_other_contacts_;
+}
+
+}  // namespace halemu::emu
