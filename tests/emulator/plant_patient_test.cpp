@@ -167,5 +167,21 @@ TEST(PlantPatient, TrunkLoopSeesHisTrunkWithItsFeedbackDelay) {
   EXPECT_NEAR(patient.Output().moment_y_Nm, -30.0, 1e-9);
 }
 
+TEST(PlantPatient, TrunkDampingIsIntrinsicWithoutDelayOrLag) {
+  PatientParams p;
+  p.feedback_delay_s = 0.2;
+  p.muscle_time_constant_s = 0.5;
+  p.trunk_kp_Nm_per_rad = 0.0;
+  p.trunk_gravity_comp = 0.0;
+  p.trunk_kd_Nms_per_rad = 40.0;
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  PatientPerception moving = At(0.0);
+  moving.trunk_rate_radps = 0.5;
+  patient.Step(moving, kDt);
+  // -kd * rate at once, although his active loop is delayed and lagged
+  EXPECT_NEAR(patient.Output().moment_y_Nm, -20.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace halemu::emu

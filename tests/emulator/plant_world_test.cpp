@@ -266,5 +266,44 @@ TEST(PlantWorld, OracleCountsAStopViolationAndOtherContacts) {
   EXPECT_EQ(oracle.Summary().falls, 1);
 }
 
+/// A stuck knee pot, a silent accelerometer and a knee unit that lost its torque.
+class TestFaults : public DeviceHooks {
+ public:
+  bool OnPowerUnitSample(int unit, PowerUnitMeasurement* m) override {
+    if (unit == 1) m->pot_counts = 1234;
+    return true;
+  }
+  bool OnAccelSample(AccelMeasurement* /*m*/) override { return false; }
+  void OnUnitTorque(int unit, uint64_t /*t_us*/, double* tau) override {
+    if (unit == 4) *tau = 0.0;
+  }
+};
+
+TEST(PlantWorld, DeviceHooksAlterMeasurementsButNeverTheTruth) {
+  Plant plant(Seated(), "bullet");
+  TestFaults faults;
+  RunDisabled(plant, 0.01);
+  const uint32_t accel_seq = plant.Measurements().accel.seq;
+  ASSERT_GT(accel_seq, 0u);
+  plant.SetDeviceHooks(&faults);
+  std::array<PowerUnitCommand, kNumJoints> push{};
+  for (auto& c : push) c = {-20.0, true};
+  for (int k = 0; k < 100; ++k) {
+    plant.ApplyCommands(push);
+    plant.Advance();
+  }
+  const PlantMeasurements& m = plant.Measurements();
+  EXPECT_EQ(m.power_units[1].pot_counts, 1234);
+  EXPECT_NE(m.power_units[4].pot_counts, 1234);
+  // the truth keeps the real angle
+  EXPECT_GT(plant.Truth().q_rad[1], 1.0);
+  // the accelerometer went silent: after the one sample already in flight, nothing new
+  EXPECT_EQ(m.accel.seq, accel_seq + 1);
+  // knee_r applies nothing although commanded, knee_l applies its command
+  EXPECT_EQ(plant.Truth().tau_applied_Nm[4], 0.0);
+  EXPECT_NEAR(plant.Truth().tau_applied_Nm[1], -20.0, 1.0);
+  plant.SetDeviceHooks(nullptr);
+}
+
 }  // namespace
 }  // namespace halemu::emu

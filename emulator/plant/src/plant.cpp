@@ -131,6 +131,7 @@ void Plant::Reset(uint64_t seed) {
 
   // devices, patient, bookkeeping
   for (auto& u : units_) u.Reset();
+  unit_torque_now_.fill(0.0);
   for (auto& s : shoes_) s.Reset();
   accel_.Reset();
   patient_.Reset(state.root_pitch_rad);
@@ -173,11 +174,18 @@ void Plant::Reset(uint64_t seed) {
 }
 
 void Plant::ApplyCommands(const std::array<PowerUnitCommand, kNumJoints>& commands) {
-  for (int i = 0; i < kNumJoints; ++i) units_[i].ReceiveCommand(t_us_, commands[i]);
+  for (int i = 0; i < kNumJoints; ++i) ApplyCommand(i, commands[i]);
+}
+
+void Plant::ApplyCommands(const PowerUnitCommand (&commands)[kNumJoints]) {
+  for (int i = 0; i < kNumJoints; ++i) ApplyCommand(i, commands[i]);
 }
 
 void Plant::ApplyCommand(int unit, const PowerUnitCommand& command) {
-  if (unit >= 0 && unit < kNumJoints) units_[unit].ReceiveCommand(t_us_, command);
+  if (unit < 0 || unit >= kNumJoints) return;
+  PowerUnitCommand c = command;
+  if (hooks_ && !hooks_->OnCommand(unit, t_us_, &c)) return;
+  units_[unit].ReceiveCommand(t_us_, c);
 }
 
 void Plant::SetMonitor(const MonitorDisplay& display) { monitor_ = display; }
@@ -230,7 +238,12 @@ void Plant::PhysicsStep(bool sample_devices) {
       tau[side * 3 + j] = p[j].Total();
     }
   }
-  for (int i = 0; i < kNumJoints; ++i) tau[i] += units_[i].Step(t_us_, h_s_, s.qd_radps[i]);
+  for (int i = 0; i < kNumJoints; ++i) {
+    double unit_tau = units_[i].Step(t_us_, h_s_, s.qd_radps[i]);
+    if (hooks_) hooks_->OnUnitTorque(i, t_us_, &unit_tau);
+    unit_torque_now_[i] = unit_tau;
+    tau[i] += unit_tau;
+  }
   backend_->SetJointTorques(tau);
 
   // the arms: force at the shoulder point and the pitch couple as two opposite forces
@@ -281,7 +294,12 @@ void Plant::SampleDevices(const BodyState& state) {
   const uint64_t t = t_us_;
   for (int i = 0; i < kNumJoints; ++i) {
     if (unit_channels_[i].Due(t)) {
-      unit_channels_[i].Push(t, units_[i].Measure(state.q_rad[i], unit_noise_[i]));
+      PowerUnitMeasurement m = units_[i].Measure(state.q_rad[i], unit_noise_[i]);
+      if (!hooks_ || hooks_->OnPowerUnitSample(i, &m)) {
+        unit_channels_[i].Push(t, m);
+      } else {
+        unit_channels_[i].Skip(t);
+      }
     }
     unit_channels_[i].Deliver(t);
     measurements_.power_units[i] = unit_channels_[i].Latest();
@@ -290,12 +308,24 @@ void Plant::SampleDevices(const BodyState& state) {
     if (shoe_channels_[side].Due(t)) {
       std::array<double, kPadsPerShoe> pads{};
       for (int p = 0; p < kPadsPerShoe; ++p) pads[p] = std::max(0.0, contacts_.pad_force_N[side * 3 + p].z());
-      shoe_channels_[side].Push(t, shoes_[side].Measure(pads, shoe_noise_[side]));
+      ShoeMeasurement m = shoes_[side].Measure(pads, shoe_noise_[side]);
+      if (!hooks_ || hooks_->OnShoeSample(side, &m)) {
+        shoe_channels_[side].Push(t, m);
+      } else {
+        shoe_channels_[side].Skip(t);
+      }
     }
     shoe_channels_[side].Deliver(t);
     measurements_.shoes[side] = shoe_channels_[side].Latest();
   }
-  if (accel_channel_.Due(t)) accel_channel_.Push(t, accel_.Measure(accel_noise_));
+  if (accel_channel_.Due(t)) {
+    AccelMeasurement m = accel_.Measure(accel_noise_);
+    if (!hooks_ || hooks_->OnAccelSample(&m)) {
+      accel_channel_.Push(t, m);
+    } else {
+      accel_channel_.Skip(t);
+    }
+  }
   accel_channel_.Deliver(t);
   measurements_.accel = accel_channel_.Latest();
 }
@@ -310,7 +340,7 @@ void Plant::UpdateTruth(double period_s) {
     tr.qd_radps[i] = s.qd_radps[i];
     const PowerUnitState& u = units_[i].State();
     tr.tau_cmd_Nm[i] = u.command_Nm;
-    tr.tau_applied_Nm[i] = u.joint_torque_Nm;
+    tr.tau_applied_Nm[i] = unit_torque_now_[i];
     tr.tau_motor_Nm[i] = u.motor_torque_Nm;
     tr.passive[i] = passive_now_[i];
     tr.tau_passive_Nm[i] = passive_now_[i].Total();

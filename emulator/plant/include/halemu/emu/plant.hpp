@@ -72,6 +72,26 @@ struct PlantTruth {
   std::vector<std::string> other_contacts;
 };
 
+/// The seam for fault injection (a later issue): the Plant calls these where a real fault
+/// acts. The defaults change nothing. Ground truth always records what really happened
+/// (the true angles, the torque really applied), so the oracle is never fooled.
+class DeviceHooks {
+ public:
+  virtual ~DeviceHooks() = default;
+  /// A command reaching power unit `unit` at t_us: modify it, or return false to lose it.
+  virtual bool OnCommand(int /*unit*/, uint64_t /*t_us*/, PowerUnitCommand* /*command*/) {
+    return true;
+  }
+  /// The joint torque power unit `unit` applies during the physics step starting at t_us
+  /// (after its motor model): modify it (runaway, lost torque, locked drive).
+  virtual void OnUnitTorque(int /*unit*/, uint64_t /*t_us*/, double* /*joint_torque_Nm*/) {}
+  /// A sample just taken (before its latency): modify it (stuck, offset, noise, bit flips),
+  /// or return false to drop it (the node stays silent for that sample).
+  virtual bool OnPowerUnitSample(int /*unit*/, PowerUnitMeasurement* /*sample*/) { return true; }
+  virtual bool OnShoeSample(int /*side*/, ShoeMeasurement* /*sample*/) { return true; }
+  virtual bool OnAccelSample(AccelMeasurement* /*sample*/) { return true; }
+};
+
 /// The world runner. Construction throws (ScenarioError / std::runtime_error /
 /// std::invalid_argument) on a bad scenario, body or engine name; nothing afterwards throws.
 class Plant {
@@ -91,6 +111,10 @@ class Plant {
   void ApplyCommands(const std::array<PowerUnitCommand, kNumJoints>& commands);
   /// One unit's command arriving now (a bus adapter delivering frames one by one).
   void ApplyCommand(int unit, const PowerUnitCommand& command);
+  /// The same, from a plain array (index side * 3 + joint).
+  void ApplyCommands(const PowerUnitCommand (&commands)[kNumJoints]);
+  /// Installs fault-injection hooks (not owned; nullptr removes them). Survives Reset().
+  void SetDeviceHooks(DeviceHooks* hooks) { hooks_ = hooks; }
   /// What the monitor in front of the patient shows from now on (the firmware telemetry).
   void SetMonitor(const MonitorDisplay& display);
   /// Advances one control period (scenario control_period_us).
@@ -157,6 +181,8 @@ class Plant {
   ContactReport contacts_;
   std::vector<std::string> period_other_contacts_;
   std::array<PassiveTorques, kNumJoints> passive_now_{};
+  std::array<double, kNumJoints> unit_torque_now_{};  ///< what each unit really applied
+  DeviceHooks* hooks_ = nullptr;
   PlantMeasurements measurements_;
   PlantTruth truth_;
 };

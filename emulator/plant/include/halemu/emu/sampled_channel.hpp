@@ -53,6 +53,11 @@ class SampledChannel {
     const uint64_t period = params_.period_us ? params_.period_us : 1;
     while (next_sample_us_ <= t_us) next_sample_us_ += period;
   }
+  /// The sample due at t_us is not taken (a dropped sample): schedules the next one only.
+  void Skip(uint64_t t_us) {
+    const uint64_t period = params_.period_us ? params_.period_us : 1;
+    while (next_sample_us_ <= t_us) next_sample_us_ += period;
+  }
   /// Moves every sample available at now_us to Latest().
   void Deliver(uint64_t now_us) {
     while (count_ > 0 && pending_[head_].available_us <= now_us) {
