@@ -101,8 +101,9 @@ struct Loader {
     const std::string where = "link '" + link.name + "'";
     if (link.inertial) {
       const urdf::Inertial& in = *link.inertial;
-      if (!(in.mass >= 0.0) || !std::isfinite(in.mass)) {
-        Fail(where, "<inertial><mass> must be >= 0, got " + std::to_string(in.mass));
+      if (!(in.mass > 0.0) || !std::isfinite(in.mass)) {
+        Fail(where, "<inertial><mass value> must be a number > 0, got " +
+                        std::to_string(in.mass));
       }
       Eigen::Matrix3d inertia;
       inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
