@@ -9,7 +9,10 @@ target_link_libraries(halemu_emulator_physics_test PRIVATE halemu_emu_physics GT
 target_compile_options(halemu_emulator_physics_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(halemu_emulator_physics_test PRIVATE
   HALEMU_BODY_URDF="${HALEMU_BODY_URDF}")
-gtest_discover_tests(halemu_emulator_physics_test PROPERTIES LABELS "emulator;physics")
+# gtest_add_tests (source scan) rather than gtest_discover_tests: the latter flattens a
+# two-label list into "LABELS emulator physics" (CMake 3.25), losing "physics"
+gtest_add_tests(TARGET halemu_emulator_physics_test TEST_LIST halemu_physics_tests)
+set_tests_properties(${halemu_physics_tests} PROPERTIES LABELS "emulator;physics")
 
 # Steps per second of the plant alone (not a test; run by hand, see docs/model.md).
 add_executable(physics_bench physics_bench.cpp)
