@@ -31,8 +31,9 @@ namespace {
 // Collision groups: the body only collides with the environment (no self-collision).
 constexpr int kBodyGroup = 1 << 6;
 constexpr int kEnvGroup = 1 << 7;
-// Sequential-impulse iterations: enough for the m g balance of quiet standing (tests).
-constexpr int kSolverIterations = 100;
+// Sequential-impulse iterations: 30 already gives the same quiet-standing and seat-drop
+// figures to 1e-5; 50 keeps a margin for changing contact sets (docs/model.md).
+constexpr int kSolverIterations = 50;
 // Collision margin of boxes (Bullet rounds box edges by the margin; keep it small).
 constexpr double kBoxMargin_m = 0.001;
 // Root prismatic/revolute helper links carry no mass; a tiny inertia keeps them regular.
