@@ -3,6 +3,11 @@
 // reference: static equilibrium (weight on the pads, moment balance, friction balance),
 // analytic gravity torques from hand kinematics, the linearised pendulum of the hanging leg,
 // energy without damping, dt vs dt/2 convergence, and bit-identical determinism.
+#include "halemu/emu/physics_backend.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,11 +17,7 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
-#include <gtest/gtest.h>
-
 #include "halemu/emu/body.hpp"
-#include "halemu/emu/physics_backend.hpp"
 
 namespace halemu::emu {
 namespace {
@@ -206,8 +207,8 @@ TEST(PhysicsBackend, QuietStandingPutsTheWeightOnThePads) {
   EXPECT_NEAR(left / total.z(), 0.5, 0.01);
   EXPECT_LT(std::hypot(total.x(), total.y()), 0.01 * mg);
   EXPECT_NEAR(cop_moment / n / total.z(), com_x / n, 0.002);
-  std::printf("quiet standing: pads %.2f N vs m g %.2f N (%.3f %%), left share %.4f\n",
-              total.z(), mg, 100.0 * (total.z() - mg) / mg, left / total.z());
+  std::printf("quiet standing: pads %.2f N vs m g %.2f N (%.3f %%), left share %.4f\n", total.z(),
+              mg, 100.0 * (total.z() - mg) / mg, left / total.z());
 }
 
 TEST(PhysicsBackend, FrictionHoldsAHorizontalPush) {
@@ -252,7 +253,7 @@ TEST(PhysicsBackend, SeatedWeightSplitsBetweenSeatAndPads) {
   int n = 0;
   for (int k = 0; k < 2000; ++k) {
     b->SetJointTorques(Pd(b->GetState(), target));
-      SteadyPelvis(*b);
+    SteadyPelvis(*b);
     b->Step();
     if (k >= 1500) {
       seat += b->Contacts().seat_force_N.z();
@@ -263,7 +264,7 @@ TEST(PhysicsBackend, SeatedWeightSplitsBetweenSeatAndPads) {
   }
   const double mg = Model().TotalMass() * env.gravity_mps2;
   EXPECT_NEAR((seat + pads) / n, mg, 0.01 * mg);
-  EXPECT_GT(seat / n, 0.6 * mg);  // the thighs and HAT rest on the seat
+  EXPECT_GT(seat / n, 0.6 * mg);   // the thighs and HAT rest on the seat
   EXPECT_GT(pads / n, 0.05 * mg);  // shanks and feet on the floor
 }
 
@@ -457,8 +458,10 @@ TEST(PhysicsBackend, UndampedSwingEnergyDriftIsBoundedAndFirstOrder) {
   const double swing = leg_mass * 9.81 * 0.3 * (1.0 - std::cos(0.6));  // m g d (1 - cos)
   EXPECT_LT(e1, 0.02 * swing);
   EXPECT_NEAR(e2 / e1, 0.5, 0.1);
-  std::printf("undamped swing 5 s: max |E - E0| = %.4g J at 1 ms (%.2f %% of %.2f J), %.4g J at "
-              "0.5 ms\n", e1, 100.0 * e1 / swing, swing, e2);
+  std::printf(
+      "undamped swing 5 s: max |E - E0| = %.4g J at 1 ms (%.2f %% of %.2f J), %.4g J at "
+      "0.5 ms\n",
+      e1, 100.0 * e1 / swing, swing, e2);
 }
 
 Eigen::Vector3d Momentum(const PhysicsBackend& b, const BodyModel& model) {

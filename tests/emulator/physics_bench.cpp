@@ -50,9 +50,10 @@ int main(int argc, char** argv) {
     const int steps = static_cast<int>(simulated_s / h);
     const double standing = StepsPerSecond(*b, halemu::emu::StandingState(model, env), steps);
     const double seated = StepsPerSecond(*b, halemu::emu::SeatedState(model, env), steps);
-    std::printf("bullet h = %.2f ms: standing %.0f steps/s (%.1fx real time), seated %.0f "
-                "steps/s (%.1fx real time)\n",
-                h * 1e3, standing, standing * h, seated, seated * h);
+    std::printf(
+        "bullet h = %.2f ms: standing %.0f steps/s (%.1fx real time), seated %.0f "
+        "steps/s (%.1fx real time)\n",
+        h * 1e3, standing, standing * h, seated, seated * h);
   }
   return 0;
 }

@@ -2,13 +2,13 @@
 // The body description: generated URDF, loader errors, de Leva proportions, suit masses,
 // conventions of the joint axes, pad layout and the posture helpers, each against a hand
 // calculation from the published tables (not against the code's own constants).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "halemu/emu/body.hpp"
 
@@ -137,8 +137,7 @@ TEST(PhysicsBody, JointsIndexedAndSignedByTheConventions) {
 
 TEST(PhysicsBody, PadsSitAtTheFrfPositionsAndScaleWithTheFoot) {
   for (double height : {1.60, 1.80}) {
-    const BodyModel model =
-        LoadBodyModel(BuildBodyUrdf(WearerBodyParams(height, 70.0)), "pads");
+    const BodyModel model = LoadBodyModel(BuildBodyUrdf(WearerBodyParams(height, 70.0)), "pads");
     const double scale = 0.15 * height / 0.24;
     const double sole = -(0.039 * height + 0.015);
     int pads = 0;
@@ -187,13 +186,13 @@ TEST(PhysicsBody, MalformedUrdfNamesTheElement) {
   const std::string good = BuildBodyUrdf(DefaultBodyParams());
   ExpectLoadError("<robot name=\"x\"><link name=\"a\"", {"parse"});
   ExpectLoadError(Replace(good, "<joint name=\"knee_r\"", "<joint name=\"knee_x\""), {"knee_r"});
-  ExpectLoadError(Replace(good, "name=\"pad_ball_l\"", "name=\"pad_middle_l\""),
-                  {"pad_middle_l"});
+  ExpectLoadError(Replace(good, "name=\"pad_ball_l\"", "name=\"pad_middle_l\""), {"pad_middle_l"});
   ExpectLoadError(Replace(good, "name=\"pad_ball_r\"", "name=\"knob_r\""), {"pad_ball_r"});
   ExpectLoadError(Replace(good, "<axis xyz=\"0 -1 0\"/>", "<axis xyz=\"1 0 0\"/>"),
                   {"hip_l", "axis"});
-  ExpectLoadError(Replace(good, "<sphere radius=\"0.128\"/>", "<cylinder radius=\"0.1\" length=\"0.2\"/>"),
-                  {"trunk", "sphere"});
+  ExpectLoadError(
+      Replace(good, "<sphere radius=\"0.128\"/>", "<cylinder radius=\"0.1\" length=\"0.2\"/>"),
+      {"trunk", "sphere"});
   ExpectLoadError(Replace(good, "<joint name=\"ankle_l\" type=\"revolute\">",
                           "<joint name=\"ankle_l\" type=\"continuous\">"),
                   {"ankle_l", "revolute"});

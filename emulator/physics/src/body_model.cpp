@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: MIT
 // URDF -> engine-neutral BodyModel (urdfdom), body kinematics and initial postures.
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -10,9 +13,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-
-#include <console_bridge/console.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include "halemu/emu/body.hpp"
 
@@ -64,10 +64,10 @@ class ScopedCapture {
 
 Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y,
-                                  pose.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
+  t.linear() =
+      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
+          .normalized()
+          .toRotationMatrix();
   t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
   return t;
 }
@@ -102,8 +102,7 @@ struct Loader {
     if (link.inertial) {
       const urdf::Inertial& in = *link.inertial;
       if (!(in.mass > 0.0) || !std::isfinite(in.mass)) {
-        Fail(where, "<inertial><mass value> must be a number > 0, got " +
-                        std::to_string(in.mass));
+        Fail(where, "<inertial><mass value> must be a number > 0, got " + std::to_string(in.mass));
       }
       Eigen::Matrix3d inertia;
       inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
@@ -247,8 +246,9 @@ BodyModel LoadBodyModel(const std::string& urdf_text, const std::string& source_
           }
           auto it = owner_of_child.find(child->name);
           if (joint->type != urdf::Joint::REVOLUTE || it == owner_of_child.end()) {
-            loader.Fail(where, "only the six revolute joints hip/knee/ankle_<l|r> and fixed "
-                               "joints are allowed");
+            loader.Fail(where,
+                        "only the six revolute joints hip/knee/ankle_<l|r> and fixed "
+                        "joints are allowed");
           }
           const int index = it->second;
           const int j = index - 1;
@@ -262,8 +262,8 @@ BodyModel LoadBodyModel(const std::string& urdf_text, const std::string& source_
           ml.joint_origin = t_joint;
           ml.revolute = true;
           const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
-          if (axis.norm() < 1e-9 || axis.normalized().cross(Eigen::Vector3d::UnitY()).norm() >
-                                        1e-9) {
+          if (axis.norm() < 1e-9 ||
+              axis.normalized().cross(Eigen::Vector3d::UnitY()).norm() > 1e-9) {
             loader.Fail(where, "<axis> must be along +y or -y (planar sagittal model)");
           }
           ml.axis = axis.normalized();
@@ -429,7 +429,8 @@ BodyState SeatedState(const BodyModel& model, const Environment& env, double kne
     if (hi > 45.0 * kPi / 180.0) {
       throw std::invalid_argument(
           "SeatedState: no ankle angle in [-30, 45] deg puts the seat colliders on the seat "
-          "(top " + std::to_string(seat_top) + " m); check the chair height and knee_rad");
+          "(top " +
+          std::to_string(seat_top) + " m); check the chair height and knee_rad");
     }
   }
   for (int it = 0; it < 60; ++it) {
@@ -441,10 +442,10 @@ BodyState SeatedState(const BodyModel& model, const Environment& env, double kne
   const double seat_min_x = env.seat_center_m.x() - env.seat_half_extents_m.x();
   const double seat_max_x = env.seat_center_m.x() + env.seat_half_extents_m.x();
   if (x_contact < seat_min_x || x_contact > seat_max_x) {
-    throw std::invalid_argument("SeatedState: the seat contact at x = " +
-                                std::to_string(x_contact) + " m is off the seat [" +
-                                std::to_string(seat_min_x) + ", " + std::to_string(seat_max_x) +
-                                "] m; change ankle_x_m");
+    throw std::invalid_argument(
+        "SeatedState: the seat contact at x = " + std::to_string(x_contact) +
+        " m is off the seat [" + std::to_string(seat_min_x) + ", " + std::to_string(seat_max_x) +
+        "] m; change ankle_x_m");
   }
   return state_for(hi);
 }

@@ -29,8 +29,7 @@ std::string Xyz(const Eigen::Vector3d& p) {
 void RequireRange(const char* field, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi)) {
     throw std::invalid_argument("BodyParams." + std::string(field) + " = " + Num(v) +
-                                " is outside the allowed range [" + Num(lo) + ", " + Num(hi) +
-                                "]");
+                                " is outside the allowed range [" + Num(lo) + ", " + Num(hi) + "]");
   }
 }
 
@@ -118,8 +117,8 @@ void WriteSuitPart(std::ostringstream& out, const SuitPart& part, const std::str
 void ValidateParts(const char* field, const std::vector<SuitPart>& parts) {
   for (const SuitPart& p : parts) {
     const std::string f = std::string(field) + "[" + p.name + "]";
-    if (p.name.empty()) throw std::invalid_argument(std::string("BodyParams.") + field +
-                                                    ": a suit part has no name");
+    if (p.name.empty())
+      throw std::invalid_argument(std::string("BodyParams.") + field + ": a suit part has no name");
     RequireRange((f + ".mass_kg").c_str(), p.mass_kg, 1e-3, 30.0);
     for (int i = 0; i < 3; ++i) RequireRange((f + ".size_m").c_str(), p.size_m[i], 1e-3, 2.0);
   }
@@ -157,8 +156,7 @@ MassBlock HatBlock(const BodyParams& p) {
   MassBlock b;
   // trunk: mid-hip (distal) to cervicale (proximal); CoM measured from the cervicale
   const double l_trunk = kTrunk.length_ratio * h;
-  AddToBlock(&b, kTrunk.mass_fraction * mass,
-             {0.0, 0.0, (1.0 - kTrunk.com_fraction) * l_trunk},
+  AddToBlock(&b, kTrunk.mass_fraction * mass, {0.0, 0.0, (1.0 - kTrunk.com_fraction) * l_trunk},
              RadiiInertia(kTrunk.mass_fraction * mass, kTrunk.r_frontal * l_trunk,
                           kTrunk.r_sagittal * l_trunk, kTrunk.r_longitudinal * l_trunk));
   // head: vertex (proximal) to cervicale; sits on top of the trunk
@@ -224,7 +222,9 @@ BodyParams WearerBodyParams(double height_m, double mass_kg) {
   };
   p.foot_suit = {
       {"ankle_unit", 0.5, {0.0, 0.0, 0.0}, {0.08, 0.04, 0.08}},
-      {"foot_plate", 0.7, {-0.05 * foot_scale + 0.5 * lf, 0.0, -p.ankle_height_m + 0.01},
+      {"foot_plate",
+       0.7,
+       {-0.05 * foot_scale + 0.5 * lf, 0.0, -p.ankle_height_m + 0.01},
        {0.9 * lf, 0.10, 0.02}},
   };
   return p;
@@ -336,8 +336,8 @@ std::string BuildBodyUrdf(const BodyParams& p) {
           << "    <origin xyz=\"" << Xyz(js.origin) << "\" rpy=\"0 0 0\"/>\n"
           << "    <axis xyz=\"" << js.axis << "\"/>\n"
           << "    <limit lower=\"" << Num(p.lower_rad[js.j]) << "\" upper=\""
-          << Num(p.upper_rad[js.j]) << "\" effort=\"" << Num(p.effort_Nm[js.j])
-          << "\" velocity=\"" << Num(p.velocity_radps) << "\"/>\n"
+          << Num(p.upper_rad[js.j]) << "\" effort=\"" << Num(p.effort_Nm[js.j]) << "\" velocity=\""
+          << Num(p.velocity_radps) << "\"/>\n"
           << "  </joint>\n";
     }
     for (const SuitPart& part : p.thigh_suit) WriteSuitPart(out, part, "thigh" + sfx, sfx, false);

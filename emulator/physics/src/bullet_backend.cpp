@@ -4,14 +4,6 @@
 // damping, contact forces from applied impulses, self-collision, sleeping, default damping.
 #include "bullet_backend.hpp"
 
-#include <algorithm>
-#include <array>
-#include <cmath>
-#include <memory>
-#include <stdexcept>
-#include <string>
-#include <vector>
-
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
@@ -20,6 +12,14 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #ifndef BT_USE_DOUBLE_PRECISION
 #error "halemu requires Bullet in double precision (pkg-config bullet-float64)"
@@ -84,7 +84,7 @@ class BulletBackend final : public PhysicsBackend {
     info.m_numIterations = kSolverIterations;
     info.m_splitImpulse = 0;  // the penetration term must be a real force (spring law)
     info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;  // else lateral 1 can be y only
-    info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;           // determinism
+    info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;            // determinism
     info.m_globalCfm = 0;
     info.m_linearSlop = 0;
     info.m_restitution = 0;
@@ -249,18 +249,20 @@ class BulletBackend final : public PhysicsBackend {
 
   void Validate() const {
     if (!(opt_.h_s > 0.0 && opt_.h_s <= 0.01)) {
-      throw std::runtime_error("bullet backend: BackendOptions.h_s = " +
-                               std::to_string(opt_.h_s) + " s is outside (0, 0.01]");
+      throw std::runtime_error("bullet backend: BackendOptions.h_s = " + std::to_string(opt_.h_s) +
+                               " s is outside (0, 0.01]");
     }
     if (model_.links.size() != 1 + kNumJoints) {
-      throw std::runtime_error("bullet backend: the body must have 7 links (root + 6 joints), "
-                               "got " + std::to_string(model_.links.size()));
+      throw std::runtime_error(
+          "bullet backend: the body must have 7 links (root + 6 joints), "
+          "got " +
+          std::to_string(model_.links.size()));
     }
     for (size_t i = 0; i < model_.links.size(); ++i) {
       const Link& l = model_.links[i];
       const bool ok_parent = i == 0 ? l.parent == -1 : (l.parent >= 0 && l.parent < int(i));
-      if (!ok_parent || (i > 0 && (!l.revolute || l.joint_index < 0 ||
-                                   l.joint_index >= kNumJoints))) {
+      if (!ok_parent ||
+          (i > 0 && (!l.revolute || l.joint_index < 0 || l.joint_index >= kNumJoints))) {
         throw std::runtime_error("bullet backend: link '" + l.name +
                                  "' must be a revolute joint link with parent before it");
       }
@@ -270,8 +272,9 @@ class BulletBackend final : public PhysicsBackend {
     }
     for (const auto* c : {&env_.foot_floor, &env_.body_chair}) {
       if (!(c->stiffness_N_per_m > 0.0 && c->damping_Ns_per_m >= 0.0 && c->friction >= 0.0)) {
-        throw std::runtime_error("bullet backend: ContactParams need stiffness > 0, "
-                                 "damping >= 0, friction >= 0");
+        throw std::runtime_error(
+            "bullet backend: ContactParams need stiffness > 0, "
+            "damping >= 0, friction >= 0");
       }
     }
   }
@@ -288,8 +291,8 @@ class BulletBackend final : public PhysicsBackend {
     const Link& root = model_.links[0];
     if (opt_.fixed_root) {
       // the pelvis is the fixed base
-      mb_ = std::make_unique<btMultiBody>(n_links, root.mass_kg, Diagonal(root.inertia_kgm2),
-                                          true, false);
+      mb_ = std::make_unique<btMultiBody>(n_links, root.mass_kg, Diagonal(root.inertia_kgm2), true,
+                                          false);
     } else {
       // massless fixed base at the world origin; x slider, z slider, pitch hinge = pelvis
       mb_ = std::make_unique<btMultiBody>(n_links, 0.0, btVector3(0, 0, 0), true, false);
@@ -309,12 +312,10 @@ class BulletBackend final : public PhysicsBackend {
       const Link& parent = model_.links[l.parent];
       const Eigen::Quaterniond q_parent_link(l.joint_origin.linear());
       const Eigen::Quaterniond q_link_parent = q_parent_link.conjugate();
-      mb_->setupRevolute(BtLink(static_cast<int>(i)), l.mass_kg, Diagonal(l.inertia_kgm2),
-                         BtLink(l.parent),
-                         btQuaternion(q_link_parent.x(), q_link_parent.y(), q_link_parent.z(),
-                                      q_link_parent.w()),
-                         Bt(l.axis), Bt(l.joint_origin.translation() - parent.com_m),
-                         Bt(l.com_m), true);
+      mb_->setupRevolute(
+          BtLink(static_cast<int>(i)), l.mass_kg, Diagonal(l.inertia_kgm2), BtLink(l.parent),
+          btQuaternion(q_link_parent.x(), q_link_parent.y(), q_link_parent.z(), q_link_parent.w()),
+          Bt(l.axis), Bt(l.joint_origin.translation() - parent.com_m), Bt(l.com_m), true);
     }
     mb_->finalizeMultiDof();
     // no default damping, no sleeping, no self-collision, generous velocity clamp
@@ -459,8 +460,7 @@ class BulletBackend final : public PhysicsBackend {
         const btVector3 impulse_on_0 = pt.m_normalWorldOnB * pt.getAppliedImpulse() +
                                        pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
                                        pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
-        const Eigen::Vector3d force_on_body =
-            (body_is_0 ? 1.0 : -1.0) * inv_h * Eg(impulse_on_0);
+        const Eigen::Vector3d force_on_body = (body_is_0 ? 1.0 : -1.0) * inv_h * Eg(impulse_on_0);
         const bool touching = pt.getDistance() <= 0.0 || pt.getAppliedImpulse() > 0.0;
         if (col.role == ContactRole::kPad && kind == EnvKind::kFloor) {
           report_.pad_force_N[col.pad_index] += force_on_body;

@@ -32,11 +32,11 @@ inline constexpr Segment kFoot{0.0137, 0.4415, 0.257, 0.245, 0.124, 258.1 / 1741
 
 /// Winter (2009, Biomechanics and Motor Control of Human Movement, Fig. 4.1) proportions
 /// of stature H used for the leg geometry (consistent with the spec's foot facts).
-inline constexpr double kThighLengthRatio = 0.245;   ///< hip joint to knee joint
-inline constexpr double kShankLengthRatio = 0.246;   ///< knee joint to ankle
-inline constexpr double kAnkleHeightRatio = 0.039;   ///< ankle above the bare sole
-inline constexpr double kFootLengthRatio = 0.150;    ///< Winter 0.152 H; 0.15 H = 0.24 m
-inline constexpr double kHipHalfWidthRatio = 0.055;  ///< hip joint centres 0.11 H apart
+inline constexpr double kThighLengthRatio = 0.245;     ///< hip joint to knee joint
+inline constexpr double kShankLengthRatio = 0.246;     ///< knee joint to ankle
+inline constexpr double kAnkleHeightRatio = 0.039;     ///< ankle above the bare sole
+inline constexpr double kFootLengthRatio = 0.150;      ///< Winter 0.152 H; 0.15 H = 0.24 m
+inline constexpr double kHipHalfWidthRatio = 0.055;    ///< hip joint centres 0.11 H apart
 inline constexpr double kShoulderHeightRatio = 0.288;  ///< shoulder 0.818 H - hip 0.530 H
 /// Shoe + suit foot plate under the sole (spec: 1-2 cm).
 inline constexpr double kSoleThickness_m = 0.015;

@@ -30,20 +30,20 @@ struct View {
   double Y(double z) const { return (kHeight - z) * kScale; }
 };
 
-void Figure(const BodyModel& model, const BodyState& state, const Environment& env,
-            const View& v, const char* title) {
+void Figure(const BodyModel& model, const BodyState& state, const Environment& env, const View& v,
+            const char* title) {
   const std::vector<Eigen::Isometry3d> poses = halemu::emu::ForwardKinematics(model, state);
-  std::printf("<text x=\"%.1f\" y=\"%.1f\" font-size=\"16\">%s</text>\n", v.X(-0.35), 20.0,
-              title);
+  std::printf("<text x=\"%.1f\" y=\"%.1f\" font-size=\"16\">%s</text>\n", v.X(-0.35), 20.0, title);
   // floor and chair
   std::printf("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\"/>\n",
               v.X(-0.6), v.Y(env.floor_z_m), v.X(0.45), v.Y(env.floor_z_m));
   if (env.chair_present) {
     const Eigen::Vector3d c = env.seat_center_m;
     const Eigen::Vector3d h = env.seat_half_extents_m;
-    std::printf("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#d8c8a8\" "
-                "stroke=\"#806040\"/>\n",
-                v.X(c.x() - h.x()), v.Y(c.z() + h.z()), 2 * h.x() * kScale, 2 * h.z() * kScale);
+    std::printf(
+        "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#d8c8a8\" "
+        "stroke=\"#806040\"/>\n",
+        v.X(c.x() - h.x()), v.Y(c.z() + h.z()), 2 * h.x() * kScale, 2 * h.z() * kScale);
   }
   // colliders (left side and root only: the right leg coincides in side view)
   for (size_t i = 0; i < model.links.size(); ++i) {
@@ -81,9 +81,10 @@ void Figure(const BodyModel& model, const BodyState& state, const Environment& e
   for (size_t i = 1; i < model.links.size(); ++i) {
     const Eigen::Vector3d a = poses[model.links[i].parent].translation();
     const Eigen::Vector3d b = poses[i].translation();
-    std::printf("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\" "
-                "stroke-width=\"3\"/>\n",
-                v.X(a.x()), v.Y(a.z()), v.X(b.x()), v.Y(b.z()));
+    std::printf(
+        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\" "
+        "stroke-width=\"3\"/>\n",
+        v.X(a.x()), v.Y(a.z()), v.X(b.x()), v.Y(b.z()));
   }
   // each foot as its sole line, heel pad to toe pad
   for (size_t i = 1; i < model.links.size(); ++i) {
@@ -100,15 +101,17 @@ void Figure(const BodyModel& model, const BodyState& state, const Environment& e
     const Eigen::Vector3d a = poses[i] * Eigen::Vector3d(heel, 0.0, sole);
     const Eigen::Vector3d b = poses[i] * Eigen::Vector3d(toe, 0.0, sole);
     const Eigen::Vector3d ankle = poses[i].translation();
-    std::printf("<polygon points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"none\" "
-                "stroke=\"black\"/>\n",
-                v.X(a.x()), v.Y(a.z()), v.X(b.x()), v.Y(b.z()), v.X(ankle.x()), v.Y(ankle.z()));
+    std::printf(
+        "<polygon points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"none\" "
+        "stroke=\"black\"/>\n",
+        v.X(a.x()), v.Y(a.z()), v.X(b.x()), v.Y(b.z()), v.X(ankle.x()), v.Y(ankle.z()));
   }
   const Eigen::Vector3d top = poses[0] * Eigen::Vector3d(0.0, 0.0, 0.49);
   const Eigen::Vector3d hip = poses[0].translation();
-  std::printf("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\" "
-              "stroke-width=\"3\"/>\n",
-              v.X(hip.x()), v.Y(hip.z()), v.X(top.x()), v.Y(top.z()));
+  std::printf(
+      "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\" "
+      "stroke-width=\"3\"/>\n",
+      v.X(hip.x()), v.Y(hip.z()), v.X(top.x()), v.Y(top.z()));
   // centres of mass: per link and the whole body
   for (size_t i = 0; i < model.links.size(); ++i) {
     const Eigen::Vector3d c = poses[i] * model.links[i].com_m;
@@ -116,9 +119,10 @@ void Figure(const BodyModel& model, const BodyState& state, const Environment& e
                 v.Y(c.z()), 2.0 + 0.25 * std::sqrt(model.links[i].mass_kg) * 2.0);
   }
   const Eigen::Vector3d com = halemu::emu::KinematicCenterOfMass(model, state);
-  std::printf("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"6\" fill=\"none\" stroke=\"#208020\" "
-              "stroke-width=\"2\"/>\n",
-              v.X(com.x()), v.Y(com.z()));
+  std::printf(
+      "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"6\" fill=\"none\" stroke=\"#208020\" "
+      "stroke-width=\"2\"/>\n",
+      v.X(com.x()), v.Y(com.z()));
 }
 
 }  // namespace
@@ -137,9 +141,10 @@ int main() {
     Figure(model, halemu::emu::SeatedState(model, env), env, View{0.7},
            "seated (knee 90 deg, on the 45 cm seat)");
     Figure(model, halemu::emu::StandingState(model, no_chair), no_chair, View{1.8}, "standing");
-    std::printf("<text x=\"10\" y=\"%.0f\" font-size=\"12\">red: FRF pads, blue: seat "
-                "colliders, grey: other colliders, green: link CoMs (ring: whole body)</text>\n",
-                kHeight * kScale + 15);
+    std::printf(
+        "<text x=\"10\" y=\"%.0f\" font-size=\"12\">red: FRF pads, blue: seat "
+        "colliders, grey: other colliders, green: link CoMs (ring: whole body)</text>\n",
+        kHeight * kScale + 15);
     std::printf("</svg>\n");
     return 0;
   } catch (const std::exception& e) {

@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <Eigen/Geometry>
 #include <array>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "halemu/emu/physics_backend.hpp"
 
@@ -19,22 +18,23 @@ inline constexpr double kPi = 3.14159265358979323846;
 
 /// A suit part rigidly fixed to one body segment (rigid cuffs), modelled as a uniform box.
 struct SuitPart {
-  std::string name;  ///< URDF link name stem, e.g. "hip_unit" (side suffix added for legs)
-  double mass_kg = 0.0;                                   ///< > 0
-  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();     ///< box centre in the segment frame
+  std::string name;      ///< URDF link name stem, e.g. "hip_unit" (side suffix added for legs)
+  double mass_kg = 0.0;  ///< > 0
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();        ///< box centre in the segment frame
   Eigen::Vector3d size_m = Eigen::Vector3d::Constant(0.05);  ///< full box edge lengths, > 0
 };
 
 /// A collision sphere in a segment frame.
 struct SphereSpec {
   Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  ///< in the segment (joint) frame
-  double radius_m = 0.0;                                ///< > 0
+  double radius_m = 0.0;                               ///< > 0
 };
 
 /// Everything that defines one wearer wearing one suit. Segment frames are joint frames:
 /// pelvis at the mid-hip point, thigh at the hip joint, shank at the knee, foot at the ankle
 /// axis; upright, every frame has x forward, y left, z up. Lengths in metres, angles in rad.
-/// Obtain through WearerBodyParams() / DefaultBodyParams() and change fields as needed.
+/// Obtain through WearerBodyParams() / DefaultBodyParams() and change fields as needed: a
+/// default-constructed BodyParams has the trial patient's geometry but no suit parts.
 struct BodyParams {
   // --- wearer (de Leva 1996 mass fractions / CoM / radii of gyration scale with these) ---
   double height_m = 1.60;  ///< stature, 1.2 .. 2.2
@@ -46,8 +46,8 @@ struct BodyParams {
   double hip_half_width_m = 0.088;  ///< lateral hip joint offset from the midline (0.055 H)
 
   // --- foot and shoe ---
-  double foot_length_m = 0.24;   ///< heel to toe tip of the shoe (0.15 H)
-  double ankle_height_m = 0.077;  ///< ankle axis above the shoe sole bottom (0.039 H + 15 mm sole)
+  double foot_length_m = 0.24;     ///< heel to toe tip of the shoe (0.15 H)
+  double ankle_height_m = 0.0774;  ///< ankle axis above the shoe sole bottom (0.039 H + 15 mm)
   /// FRF pad centres along the foot, from the ankle axis, forward positive, indexed
   /// toe 0, ball 1, heel 2. Default: +0.18, +0.13, -0.05 m scaled by foot_length_m / 0.24.
   std::array<double, 3> pad_x_m{0.18, 0.13, -0.05};
@@ -99,6 +99,8 @@ std::string BuildBodyUrdf(const BodyParams& params);
 /// "seat_*" -> kSeat, anything else -> kOther. Only sphere and box geometry is used.
 /// Throws std::runtime_error naming source_name and the offending element on malformed
 /// or incomplete input (parse error, missing joint, bad axis, missing inertial, bad name).
+/// Not thread-safe: urdfdom reports through the process-wide console_bridge handler, which
+/// this call borrows while parsing.
 BodyModel LoadBodyModel(const std::string& urdf_text, const std::string& source_name);
 
 /// Reads a URDF file and calls LoadBodyModel (source_name = the path). Throws

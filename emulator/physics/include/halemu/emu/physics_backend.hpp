@@ -102,7 +102,10 @@ struct BodyState {
 /// Contact forces measured by the engine after the last step (world frame, force exerted
 /// *on the body*).
 struct ContactReport {
-  std::array<Eigen::Vector3d, kNumPads> pad_force_N{};  ///< floor on each pad
+  /// floor on each pad (explicitly zeroed: Eigen's default constructor leaves values undefined)
+  std::array<Eigen::Vector3d, kNumPads> pad_force_N{
+      Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+      Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   Eigen::Vector3d seat_force_N = Eigen::Vector3d::Zero();  ///< chair on the body
   /// Names of links whose kOther colliders touched anything this step (oracle: fall).
   std::vector<std::string> other_contacts;
