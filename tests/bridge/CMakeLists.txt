@@ -1,1 +1,44 @@
 # SPDX-License-Identifier: MIT
+# Bridge tests (label: bridge): the codec, its agreement with the DBC (canmatrix), the bus
+# timing model and budget, and the transport conformance suite.
+set(HALEMU_SYSTEM_PYTHON /usr/bin/python3)
+
+# ---- protocol ----
+add_executable(protocol_test protocol_test.cpp)
+target_link_libraries(protocol_test PRIVATE halemu::protocol GTest::gtest_main)
+target_compile_options(protocol_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(protocol_test PROPERTIES LABELS bridge)
+
+add_executable(protocol_table_dump protocol_table_dump.cpp)
+target_link_libraries(protocol_table_dump PRIVATE halemu::protocol)
+target_compile_options(protocol_table_dump PRIVATE ${HALEMU_WARNINGS})
+
+add_executable(protocol_log_writer protocol_log_writer.cpp)
+target_link_libraries(protocol_log_writer PRIVATE halemu::protocol)
+target_compile_options(protocol_log_writer PRIVATE ${HALEMU_WARNINGS})
+
+add_test(NAME bridge.dbc_matches_codec
+         COMMAND ${HALEMU_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_check.py
+                 ${HALEMU_PROTOCOL_DBC} $<TARGET_FILE:protocol_table_dump>)
+add_test(NAME bridge.dbc_decodes_classic_log
+         COMMAND ${HALEMU_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_decode_check.py
+                 ${HALEMU_PROTOCOL_DBC} $<TARGET_FILE:protocol_log_writer>
+                 ${CMAKE_CURRENT_BINARY_DIR}/dbc_decode)
+add_test(NAME bridge.dbc_decodes_fd_log
+         COMMAND ${HALEMU_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_decode_check.py
+                 ${HALEMU_PROTOCOL_DBC} $<TARGET_FILE:protocol_log_writer>
+                 ${CMAKE_CURRENT_BINARY_DIR}/dbc_decode --fd)
+set_tests_properties(bridge.dbc_matches_codec bridge.dbc_decodes_classic_log
+                     bridge.dbc_decodes_fd_log PROPERTIES LABELS bridge)
+
+# The codec must stay freestanding: compile it for the Cortex-M4F with the firmware's flags.
+find_program(HALEMU_ARM_CXX arm-none-eabi-g++)
+if(HALEMU_ARM_CXX)
+  string(REPLACE ";" " " _warnings "${HALEMU_WARNINGS}")
+  string(REPLACE ";" " " _sources "${HALEMU_PROTOCOL_SOURCES}")
+  add_test(NAME bridge.protocol_builds_for_cortex_m4f
+           COMMAND sh -c "for f in ${_sources}; do ${HALEMU_ARM_CXX} -std=c++17 \
+-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -fno-exceptions -fno-rtti \
+${_warnings} -Werror -I${HALEMU_PROTOCOL_INCLUDE} -c $f -o /dev/null || exit 1; done")
+  set_tests_properties(bridge.protocol_builds_for_cortex_m4f PROPERTIES LABELS bridge)
+endif()
