@@ -42,3 +42,9 @@ if(HALEMU_ARM_CXX)
 ${_warnings} -Werror -I${HALEMU_PROTOCOL_INCLUDE} -c $f -o /dev/null || exit 1; done")
   set_tests_properties(bridge.protocol_builds_for_cortex_m4f PROPERTIES LABELS bridge)
 endif()
+
+# ---- bus timing model and budget ----
+add_executable(bus_timing_test bus_timing_test.cpp)
+target_link_libraries(bus_timing_test PRIVATE halemu::bus GTest::gtest_main)
+target_compile_options(bus_timing_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(bus_timing_test PROPERTIES LABELS bridge)

@@ -1,0 +1,282 @@
+// SPDX-License-Identifier: MIT
+#include "halemu/bridge/bus_timing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "halemu/bridge/bus_budget.hpp"
+
+namespace halemu::bridge {
+namespace {
+
+Frame MakeFrame(uint32_t id, uint8_t len, uint8_t fill, uint8_t flags = 0) {
+  Frame f;
+  f.id = id;
+  f.len = len;
+  f.flags = flags;
+  for (uint8_t i = 0; i < len; ++i) f.data[i] = fill;
+  return f;
+}
+
+BusProfile Classic1M() {
+  BusProfile p;
+  p.fd = false;
+  p.nominal_bitrate_bps = 1000000;
+  p.data_bitrate_bps = 1000000;
+  return p;
+}
+
+// ---- frame lengths, by hand ----
+
+TEST(Crc15Can, MatchesTheCatalogueCheckValue) {
+  // CRC-15/CAN check value (reveng catalogue): ASCII "123456789" -> 0x059E
+  std::vector<uint8_t> bits;
+  for (char c : std::string("123456789")) {
+    for (int b = 7; b >= 0; --b) bits.push_back(static_cast<uint8_t>((c >> b) & 1));
+  }
+  EXPECT_EQ(Crc15Can(bits.data(), bits.size()), 0x059E);
+}
+
+TEST(ExactFrameBits, ClassicAllZeroFrameHasSixStuffBits) {
+  // SOF..DLC = 19 zero bits and CRC-15 of zeros = 0: 34 zero bits, a stuff bit after every
+  // 5th (bits 5, 10, .., 30): 34 + 6 + CRC del, ACK, ACK del (3) + EOF (7) + IFS (3) = 53
+  const FrameBits bits = ExactFrameBits(MakeFrame(0x000, 0, 0));
+  EXPECT_EQ(bits.nominal, 53U);
+  EXPECT_EQ(bits.data, 0U);
+  // canframelen's worst case for DLC 0: (269 + 0) / 5 = 53
+  EXPECT_EQ(WorstCaseFrameBits(false, false, false, 0).nominal, 53U);
+}
+
+TEST(ExactFrameBits, FdAllZeroFrameSplitsAtTheBitRateSwitch) {
+  // SOF + 11 id + RRS + IDE = 14 zeros (stuff after the 5th and 10th), FDF 1, res 0, BRS 1 |
+  // ESI 0, DLC 0000: five zeros end the data-less dynamic part, so the due stuff bit is the
+  // first fixed stuff bit. Nominal: 17 + 2 stuff + CRC del/ACK/ACK del/EOF (10) + IFS 3 = 32.
+  // Data: ESI + DLC (5) + stuff count, CRC17 and fixed stuff bits (28 - delimiter) = 32.
+  const FrameBits bits = ExactFrameBits(MakeFrame(0x000, 0, 0, kFrameFd | kFrameBrs));
+  EXPECT_EQ(bits.nominal, 32U);
+  EXPECT_EQ(bits.data, 32U);
+  // without BRS everything is nominal, and BRS = 0 makes res, BRS, ESI and two DLC bits a run
+  // of five zeros: one more stuff bit, 22 + 3 + 28 + 9 + 3 = 65
+  const FrameBits slow = ExactFrameBits(MakeFrame(0x000, 0, 0, kFrameFd));
+  EXPECT_EQ(slow.nominal, 65U);
+  EXPECT_EQ(slow.data, 0U);
+}
+
+TEST(ExactFrameBits, FdFrameWithDataCountsStuffBitsInEachPhase) {
+  // id 0x7FF, one zero byte: SOF 0, eleven 1s (stuff after the 5th and 10th: arbitration),
+  // RRS IDE 0 0, FDF res BRS 1 0 1 | ESI 0, DLC 0001, data 00000000: ESI..DLC give no run
+  // of five; the data's 5th zero is stuffed (data phase). 30 bits + 3 stuff.
+  // Nominal 17 + 2 + 13 = 32; data 13 + 1 + 27 = 41.
+  const FrameBits bits = ExactFrameBits(MakeFrame(0x7FF, 1, 0x00, kFrameFd | kFrameBrs));
+  EXPECT_EQ(bits.nominal, 32U);
+  EXPECT_EQ(bits.data, 41U);
+  // kernel worst case for 1 byte: stuff(30) = 37, + 28 + 9 + 3 = 77; 34 of them nominal
+  const FrameBits worst = WorstCaseFrameBits(true, false, true, 1);
+  EXPECT_EQ(worst.nominal, 34U);
+  EXPECT_EQ(worst.Total(), 77U);
+}
+
+TEST(WorstCaseFrameBits, MatchesCanframelenAndTheKernelFormulas) {
+  // classic, canframelen CFL_WORSTCASE: (269 + 48 * 8) / 5 = 130; extended (389 + 384) / 5 = 154
+  EXPECT_EQ(WorstCaseFrameBits(false, false, false, 8).nominal, 130U);
+  EXPECT_EQ(WorstCaseFrameBits(false, true, false, 8).nominal, 154U);
+  // FD, can_frame_bits: len 8: stuff(86) = 107, + 28 + 12 = 147; len 64: stuff(534) = 667,
+  // + 33 + 12 = 712; extended len 8: stuff(105) = 131, + 40 = 171
+  EXPECT_EQ(WorstCaseFrameBits(true, false, true, 8).Total(), 147U);
+  EXPECT_EQ(WorstCaseFrameBits(true, false, false, 64).Total(), 712U);
+  EXPECT_EQ(WorstCaseFrameBits(true, true, true, 8).Total(), 171U);
+  // arbitration phase of an extended FD frame: stuff(36) = 44, + 13 = 57
+  EXPECT_EQ(WorstCaseFrameBits(true, true, true, 8).nominal, 57U);
+}
+
+TEST(ExactFrameBits, NeverExceedsTheTrueWorstCaseNorUndercutsTheUnstuffedLength) {
+  // the kernel's bound (a stuff bit every 4 bits after the first) holds for any payload;
+  // without stuffing a classic frame has 47 + 8 len bits (SFF) or 67 + 8 len (EFF)
+  std::mt19937 rng(12345);
+  for (int trial = 0; trial < 3000; ++trial) {
+    Frame f;
+    const bool fd = trial % 2 == 0;
+    const bool ext = trial % 3 == 0;
+    f.flags = static_cast<uint8_t>((fd ? kFrameFd | kFrameBrs : 0) | (ext ? kFrameExtended : 0));
+    f.id = static_cast<uint32_t>(rng()) & (ext ? 0x1FFFFFFFU : 0x7FFU);
+    static const uint8_t kFdLens[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+    f.len = fd ? kFdLens[rng() % 16] : static_cast<uint8_t>(rng() % 9);
+    // biased payloads (runs of equal bits) as well as random ones
+    for (int i = 0; i < f.len; ++i) {
+      f.data[i] = static_cast<uint8_t>(trial % 5 == 0 ? (rng() % 2 ? 0x00 : 0xFF) : rng());
+    }
+    const FrameBits exact = ExactFrameBits(f);
+    if (fd) {
+      const FrameBits worst = WorstCaseFrameBits(true, ext, true, f.len);
+      EXPECT_LE(exact.Total(), worst.Total());
+      EXPECT_LE(exact.nominal, worst.nominal);
+      EXPECT_GE(exact.Total(), (ext ? 41U : 22U) + 8U * f.len + (f.len <= 16 ? 28U : 33U) + 12U);
+    } else {
+      const uint32_t stuffable = (ext ? 54U : 34U) + 8U * f.len;
+      EXPECT_LE(exact.nominal, stuffable + (stuffable - 1) / 4 + 13U);
+      EXPECT_GE(exact.nominal, (ext ? 67U : 47U) + 8U * f.len);
+    }
+  }
+}
+
+TEST(DurationNs, ChargesEachPhaseAtItsBitRate) {
+  BusProfile fd = DefaultBusProfile();  // 1 M / 5 M
+  EXPECT_EQ(DurationNs(FrameBits{34, 113}, fd), 34000U + 22600U);
+  EXPECT_EQ(DurationNs(FrameBits{130, 0}, Classic1M()), 130000U);
+}
+
+// ---- arbitration and queueing ----
+
+TEST(BusTimingModel, LowestIdentifierWinsWhenTheBusGoesIdle) {
+  // GIVEN four frames ready at once WHEN the bus runs THEN they go out by identifier,
+  // back to back (each starts when the previous intermission ends)
+  BusTimingModel bus(Classic1M());
+  bus.Submit(MakeFrame(0x100, 8, 0x55), 0, 1);
+  bus.Submit(MakeFrame(0x700, 2, 0x55), 0, 2);
+  bus.Submit(MakeFrame(0x040, 2, 0x55), 0, 3);
+  bus.Submit(MakeFrame(0x050, 8, 0x55), 0, 4);
+  const std::vector<Transmission> tx = bus.AdvanceTo(10000000);
+  ASSERT_EQ(tx.size(), 4U);
+  EXPECT_EQ(tx[0].frame.id, 0x040U);
+  EXPECT_EQ(tx[1].frame.id, 0x050U);
+  EXPECT_EQ(tx[2].frame.id, 0x100U);
+  EXPECT_EQ(tx[3].frame.id, 0x700U);
+  EXPECT_EQ(tx[0].start_ns, 0U);
+  for (size_t i = 1; i < tx.size(); ++i) EXPECT_EQ(tx[i].start_ns, tx[i - 1].end_ns);
+  // delivery is before the 3-bit intermission
+  EXPECT_EQ(tx[0].end_ns - tx[0].delivered_ns, 3000U);
+  EXPECT_EQ(tx[0].end_ns, tx[0].bits.nominal * 1000ULL);
+  EXPECT_EQ(tx[3].LatencyNs(), tx[3].delivered_ns);
+}
+
+TEST(BusTimingModel, AStartedFrameIsNotPreemptedButWinsTheNextArbitration) {
+  BusTimingModel bus(Classic1M());
+  bus.Submit(MakeFrame(0x300, 8, 0), 0);
+  bus.Submit(MakeFrame(0x200, 8, 0), 0);
+  EXPECT_TRUE(bus.AdvanceTo(1000).empty());  // 0x200 on the wire
+  bus.Submit(MakeFrame(0x010, 1, 0), 5000);  // arrives while 0x200 is being sent
+  const auto tx = bus.AdvanceTo(10000000);
+  ASSERT_EQ(tx.size(), 3U);
+  EXPECT_EQ(tx[0].frame.id, 0x200U);
+  EXPECT_EQ(tx[1].frame.id, 0x010U);  // overtakes 0x300, which was waiting longer
+  EXPECT_EQ(tx[2].frame.id, 0x300U);
+  EXPECT_EQ(tx[1].start_ns, tx[0].end_ns);
+}
+
+TEST(BusTimingModel, StandardBeatsExtendedWithTheSameBaseAndDataBeatsRemote) {
+  Frame ext = MakeFrame(0x123U << 18, 0, 0, kFrameExtended);
+  Frame std_frame = MakeFrame(0x123, 0, 0);
+  Frame remote = MakeFrame(0x123, 0, 0, kFrameRemote);
+  EXPECT_LT(ArbitrationKey(std_frame), ArbitrationKey(remote));
+  EXPECT_LT(ArbitrationKey(remote), ArbitrationKey(ext));
+  // a lower base identifier wins whatever the extension
+  EXPECT_LT(ArbitrationKey(MakeFrame((0x122U << 18) | 0x3FFFF, 0, 0, kFrameExtended)),
+            ArbitrationKey(std_frame));
+}
+
+TEST(BusTimingModel, IdleBusStartsAFrameWhenItIsReady) {
+  BusTimingModel bus(Classic1M());
+  bus.Submit(MakeFrame(0x000, 0, 0), 250000);
+  EXPECT_EQ(bus.NextDeliveryNs(), 250000U + 50000U);  // 53 bits - 3 intermission
+  const auto tx = bus.AdvanceTo(1000000);
+  ASSERT_EQ(tx.size(), 1U);
+  EXPECT_EQ(tx[0].start_ns, 250000U);
+  EXPECT_EQ(tx[0].LatencyNs(), 50000U);
+  EXPECT_EQ(tx[0].frame.t_us, 300U);
+}
+
+TEST(BusTimingModel, LoadOfAKnownScheduleIsItsBusyFraction) {
+  // one 53-bit frame (53 us at 1 Mbit/s) every 100 us for 1 ms: 53 % in [0, 1 ms)
+  BusTimingModel bus(Classic1M());
+  for (int k = 0; k < 10; ++k) bus.Submit(MakeFrame(0x000, 0, 0), 100000ULL * k);
+  const auto tx = bus.AdvanceTo(2000000);
+  ASSERT_EQ(tx.size(), 10U);
+  EXPECT_DOUBLE_EQ(bus.LoadInWindow(0, 1000000), 0.53);
+  // a window half over a frame counts half of it
+  EXPECT_DOUBLE_EQ(bus.LoadInWindow(0, 26500), 1.0);
+  EXPECT_DOUBLE_EQ(bus.LoadInWindow(1000000, 2000000), 0.0);
+  bus.ForgetBefore(500000);
+  EXPECT_DOUBLE_EQ(bus.LoadInWindow(500000, 1000000), 0.53);
+}
+
+TEST(BusTimingModel, QueueBuildsUpWhenOfferedMoreThanTheBusCarries) {
+  // 3 frames of 130 worst-case bits every 300 us on classic 1 Mbit/s: 130 % offered; the
+  // lowest identifier always gets through within one frame time, the highest falls behind
+  BusTimingModel bus(Classic1M(), StuffingMode::kWorstCase);
+  for (int k = 0; k < 20; ++k) {
+    for (uint32_t id : {0x100U, 0x200U, 0x300U}) bus.Submit(MakeFrame(id, 8, 0), 300000ULL * k);
+  }
+  const auto tx = bus.AdvanceTo(6000000);
+  uint64_t worst_low = 0;
+  uint64_t worst_high = 0;
+  for (const Transmission& t : tx) {
+    if (t.frame.id == 0x100) worst_low = std::max(worst_low, t.LatencyNs());
+    if (t.frame.id == 0x300) worst_high = std::max(worst_high, t.LatencyNs());
+  }
+  EXPECT_LE(worst_low, 2 * 130000U);
+  EXPECT_GT(worst_high, 1000000U);
+  EXPECT_NEAR(bus.LoadInWindow(0, 5000000), 1.0, 1e-9);
+}
+
+// ---- profiles ----
+
+TEST(BusProfile, ParsesAndRejectsWithTheAllowedRange) {
+  BusProfile p;
+  std::string error;
+  ASSERT_TRUE(ParseBusProfile("fd:1M:5M:1000", &p, &error)) << error;
+  EXPECT_TRUE(p.fd);
+  EXPECT_EQ(p.data_bitrate_bps, 5000000U);
+  ASSERT_TRUE(ParseBusProfile("classic:500k:250", &p, &error)) << error;
+  EXPECT_FALSE(p.fd);
+  EXPECT_EQ(p.nominal_bitrate_bps, 500000U);
+  EXPECT_EQ(p.ControlPeriodUs(), 4000U);
+  EXPECT_FALSE(ParseBusProfile("classic:2M", &p, &error));
+  EXPECT_NE(error.find("10000..1000000"), std::string::npos) << error;
+  EXPECT_FALSE(ParseBusProfile("fd:1M:9M", &p, &error));
+  EXPECT_NE(error.find("8000000"), std::string::npos) << error;
+  EXPECT_FALSE(ParseBusProfile("fd:1M:5M:300", &p, &error));
+  EXPECT_NE(error.find("control rate"), std::string::npos) << error;
+  EXPECT_FALSE(ParseBusProfile("flexray", &p, &error));
+}
+
+// ---- the budget (docs/protocol.md) ----
+
+TEST(BusBudget, DefaultProfileStaysWithinSeventyPercentWorstCase) {
+  const BusBudget budget = ComputeBudget(DefaultBusProfile());
+  EXPECT_LE(budget.total_load, kMaxBusLoad) << FormatBudgetMarkdown(budget);
+  // every SYNC-driven frame of a period fits the period with room for the controller
+  EXPECT_LT(budget.period_busy_us, 0.7 * DefaultBusProfile().ControlPeriodUs());
+}
+
+TEST(BusBudget, RowsFollowTheHandFormula) {
+  // a power unit frame: 8 bytes FD+BRS, worst case 34 nominal + 113 data bits
+  // = 34 us + 22.6 us = 56.6 us, 1000 times a second: 5.66 %
+  const BusBudget budget = ComputeBudget(DefaultBusProfile());
+  bool found = false;
+  for (const BudgetRow& row : budget.rows) {
+    if (row.message->id != PowerUnitStatusId(3)) continue;
+    found = true;
+    EXPECT_EQ(row.bits.nominal, 34U);
+    EXPECT_EQ(row.bits.data, 113U);
+    EXPECT_DOUBLE_EQ(row.frame_us, 56.6);
+    EXPECT_NEAR(row.load, 0.0566, 1e-12);
+  }
+  EXPECT_TRUE(found);
+  double sum = 0;
+  for (const BudgetRow& row : budget.rows) sum += row.load;
+  EXPECT_DOUBLE_EQ(sum, budget.total_load);
+  EXPECT_EQ(budget.rows.size(), kMessageCount);
+}
+
+TEST(BusBudget, ClassicCanCannotCarryTheProtocolAtOneKilohertz) {
+  // why the default is CAN FD: 12 classic frames per millisecond alone exceed 100 %
+  BusProfile classic = Classic1M();
+  EXPECT_GT(ComputeBudget(classic).cycle_load, 1.0);
+  classic.control_rate_hz = 250;
+  EXPECT_LE(ComputeBudget(classic).total_load, kMaxBusLoad);
+}
+
+}  // namespace
+}  // namespace halemu::bridge
