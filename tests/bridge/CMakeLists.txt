@@ -48,3 +48,27 @@ add_executable(bus_timing_test bus_timing_test.cpp)
 target_link_libraries(bus_timing_test PRIVATE halemu::bus GTest::gtest_main)
 target_compile_options(bus_timing_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(bus_timing_test PROPERTIES LABELS bridge)
+
+# ---- frames and transports ----
+add_executable(frame_test frame_test.cpp)
+target_link_libraries(frame_test PRIVATE halemu::bus GTest::gtest_main)
+target_compile_options(frame_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(frame_test PROPERTIES LABELS bridge)
+
+add_executable(transport_conformance_test transport_conformance_test.cpp)
+target_link_libraries(transport_conformance_test PRIVATE halemu::transport GTest::gtest_main)
+target_compile_options(transport_conformance_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(transport_conformance_test PROPERTIES LABELS bridge)
+
+# The SocketCAN instance of the same suite, on a real vcan0: natively if the kernel can make
+# one, else inside user-mode Linux (tools/with-vcan). Fails, not skips, where UML exists.
+add_test(NAME bridge.transport_socketcan
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_with_vcan.sh
+                 $<TARGET_FILE:transport_conformance_test>
+                 --gtest_filter=*/socketcan:OpenPort.AutoPicks*:SocketCanInterop.*)
+set_tests_properties(bridge.transport_socketcan PROPERTIES LABELS bridge
+                     ENVIRONMENT HALEMU_SOCKETCAN=require SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                     TIMEOUT 300)
+add_test(NAME bridge.with_vcan_tool COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_vcan_test.sh)
+set_tests_properties(bridge.with_vcan_tool PROPERTIES LABELS bridge SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE TIMEOUT 120)
