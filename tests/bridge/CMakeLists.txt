@@ -31,21 +31,27 @@ add_test(NAME bridge.dbc_decodes_fd_log
 set_tests_properties(bridge.dbc_matches_codec bridge.dbc_decodes_classic_log
                      bridge.dbc_decodes_fd_log PROPERTIES LABELS bridge)
 
-# The codec must stay freestanding: compile it for the Cortex-M4F with the firmware's flags.
+# The codec must stay freestanding: compile it for the Cortex-M4F with the firmware's flags and
+# check the objects need no heap, exceptions, RTTI or stdio (no such undefined symbols).
 find_program(HALEMU_ARM_CXX arm-none-eabi-g++)
-if(HALEMU_ARM_CXX)
+find_program(HALEMU_ARM_NM arm-none-eabi-nm)
+if(HALEMU_ARM_CXX AND HALEMU_ARM_NM)
   string(REPLACE ";" " " _warnings "${HALEMU_WARNINGS}")
   string(REPLACE ";" " " _sources "${HALEMU_PROTOCOL_SOURCES}")
+  set(_obj ${CMAKE_CURRENT_BINARY_DIR}/protocol_arm.o)
   add_test(NAME bridge.protocol_builds_for_cortex_m4f
            COMMAND sh -c "for f in ${_sources}; do ${HALEMU_ARM_CXX} -std=c++17 \
 -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -fno-exceptions -fno-rtti \
-${_warnings} -Werror -I${HALEMU_PROTOCOL_INCLUDE} -c $f -o /dev/null || exit 1; done")
+${_warnings} -Werror -I${HALEMU_PROTOCOL_INCLUDE} -c $f -o ${_obj} || exit 1; \
+if ${HALEMU_ARM_NM} -u ${_obj} | grep -E 'malloc|free|_Zn[wa]|_Zd[la]|__cxa|printf|puts'; \
+then echo \"$f needs heap/exceptions/stdio\"; exit 1; fi; done")
   set_tests_properties(bridge.protocol_builds_for_cortex_m4f PROPERTIES LABELS bridge)
 endif()
 
 # ---- bus timing model and budget ----
 add_executable(bus_timing_test bus_timing_test.cpp)
 target_link_libraries(bus_timing_test PRIVATE halemu::bus GTest::gtest_main)
+target_compile_definitions(bus_timing_test PRIVATE HALEMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(bus_timing_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(bus_timing_test PROPERTIES LABELS bridge)
 

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <vector>
 
 #include "halemu/bridge/bus_budget.hpp"
@@ -276,6 +278,30 @@ TEST(BusBudget, ClassicCanCannotCarryTheProtocolAtOneKilohertz) {
   EXPECT_GT(ComputeBudget(classic).cycle_load, 1.0);
   classic.control_rate_hz = 250;
   EXPECT_LE(ComputeBudget(classic).total_load, kMaxBusLoad);
+}
+
+TEST(BusBudget, DocumentedTableMatchesTheCodec) {
+  // docs/protocol.md embeds halemu-bus-budget's output between markers: it must be current
+  std::ifstream in(std::string(HALEMU_SOURCE_DIR) + "/docs/protocol.md");
+  ASSERT_TRUE(in.good()) << "cannot read docs/protocol.md";
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  for (const char* spec : {"default", "classic:1M:250"}) {
+    BusProfile profile;
+    std::string error;
+    ASSERT_TRUE(ParseBusProfile(spec, &profile, &error)) << error;
+    const std::string open = std::string("<!-- budget:") + spec;
+    const std::string close = std::string("<!-- /budget:") + spec + " -->";
+    const size_t begin = doc.find(open);
+    const size_t end = doc.find(close);
+    ASSERT_NE(begin, std::string::npos) << open;
+    ASSERT_NE(end, std::string::npos) << close;
+    const size_t body = doc.find("-->\n", begin) + 4;
+    EXPECT_EQ(doc.substr(body, end - body), FormatBudgetMarkdown(ComputeBudget(profile)))
+        << "docs/protocol.md budget table for " << spec
+        << " is stale: paste build/bridge/timing/halemu-bus-budget " << spec;
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <random>
 #include <set>
 #include <vector>
 
@@ -300,6 +301,27 @@ TEST(Unpack, DetectsEverySingleBitFlipInEveryProtectedMessage) {
           << def.name << " bit " << bit;
     }
   }
+}
+
+TEST(Unpack, DetectsAtLeast99PercentOfRandomMultiBitCorruptions) {
+  // B5 requires >= 99 % of multi-bit errors; an 8-bit CRC misses about 1 in 256 random ones
+  std::mt19937 rng(2024);
+  int detected = 0;
+  constexpr int kTrials = 20000;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    PowerUnitStatus pu;
+    pu.pot_counts = static_cast<uint16_t>(rng() % 4096);
+    pu.alive_counter = static_cast<uint8_t>(trial);
+    Payload p;
+    ASSERT_EQ(PackPowerUnitStatus(trial % 6, pu, &p), PackStatus::kOk);
+    // flip 2..8 distinct random bits
+    const int flips = 2 + static_cast<int>(rng() % 7);
+    std::set<int> bits;
+    while (static_cast<int>(bits.size()) < flips) bits.insert(static_cast<int>(rng() % 64));
+    for (int b : bits) p.data[b / 8] = static_cast<uint8_t>(p.data[b / 8] ^ (1U << (b % 8)));
+    if (CheckFrame(p.id, p.data, p.dlc, nullptr) == DecodeStatus::kE2eFailed) ++detected;
+  }
+  EXPECT_GE(detected, kTrials * 99 / 100);
 }
 
 TEST(Unpack, DetectsMasqueradeUnderAnotherNodesIdentifier) {

@@ -31,7 +31,7 @@ Frame Data(uint32_t id, std::vector<uint8_t> bytes, uint8_t flags = 0) {
   f.id = id;
   f.flags = flags;
   f.len = static_cast<uint8_t>(bytes.size());
-  std::memcpy(f.data, bytes.data(), bytes.size());
+  if (!bytes.empty()) std::memcpy(f.data, bytes.data(), bytes.size());
   return f;
 }
 

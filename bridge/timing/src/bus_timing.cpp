@@ -373,12 +373,22 @@ std::vector<Transmission> BusTimingModel::AdvanceTo(uint64_t t_ns) {
 uint64_t BusTimingModel::NextDeliveryNs() const {
   if (in_flight_valid_) return in_flight_.delivered_ns;
   if (pending_.empty()) return std::numeric_limits<uint64_t>::max();
-  // simulate the next arbitration on a copy
-  BusTimingModel copy = *this;
+  // the next start and its arbitration winner, as StartNext would choose them
   uint64_t earliest = std::numeric_limits<uint64_t>::max();
   for (const Pending& p : pending_) earliest = std::min(earliest, p.ready_ns);
-  copy.StartNext(std::max(bus_free_ns_, earliest));
-  return copy.in_flight_.delivered_ns;
+  const uint64_t start = std::max(bus_free_ns_, earliest);
+  const Pending* best = nullptr;
+  for (const Pending& p : pending_) {
+    if (p.ready_ns > start) continue;
+    if (best == nullptr || p.key < best->key ||
+        (p.key == best->key && p.sequence < best->sequence)) {
+      best = &p;
+    }
+  }
+  const uint64_t intermission_ns =
+      (kIntermissionBits * 1000000000ULL + profile_.nominal_bitrate_bps - 1) /
+      profile_.nominal_bitrate_bps;
+  return start + DurationNs(Bits(best->frame), profile_) - intermission_ns;
 }
 
 double BusTimingModel::LoadInWindow(uint64_t t0_ns, uint64_t t1_ns) const {
