@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "halemu/bridge/bus_budget.hpp"
+#include "halemu/bridge/protocol_frame.hpp"
 
 namespace halemu::bridge {
 namespace {
@@ -220,6 +221,23 @@ TEST(BusTimingModel, QueueBuildsUpWhenOfferedMoreThanTheBusCarries) {
   EXPECT_LE(worst_low, 2 * 130000U);
   EXPECT_GT(worst_high, 1000000U);
   EXPECT_NEAR(bus.LoadInWindow(0, 5000000), 1.0, 1e-9);
+}
+
+TEST(ProtocolFrame, CarriesAPayloadAsClassicOrFdFrameAndBack) {
+  Payload p;
+  ASSERT_EQ(PackSync({42}, &p), PackStatus::kOk);
+  const Frame fd = ToFrame(p, DefaultBusProfile());
+  EXPECT_EQ(fd.flags, kFrameFd | kFrameBrs);
+  EXPECT_EQ(fd.len, 2);
+  EXPECT_TRUE(IsProtocolCandidate(fd));
+  Sync s;
+  ASSERT_EQ(UnpackSync(fd.id, fd.data, fd.len, &s), DecodeStatus::kOk);
+  EXPECT_EQ(s.counter, 42);
+  const Frame classic = ToFrame(p, Classic1M());
+  EXPECT_EQ(classic.flags, 0);
+  Frame err = classic;
+  err.flags = kFrameError;
+  EXPECT_FALSE(IsProtocolCandidate(err));
 }
 
 // ---- profiles ----

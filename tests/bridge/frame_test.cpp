@@ -33,8 +33,8 @@ TEST(FormatCandump, WritesWhatCandumpLogWrites) {
 }
 
 TEST(ParseCandump, ReadsBackEveryFormAndItsTimeStamp) {
-  for (const char* text : {"123#DEADBEEF", "123#", "1ABCDEF0#0102", "123##1AA", "123##2",
-                           "321#R", "20000040#0000000000000000", "7FF##300112233445566778899AABB"}) {
+  for (const char* text : {"123#DEADBEEF", "123#", "1ABCDEF0#0102", "123##1AA", "123##2", "321#R",
+                           "20000040#0000000000000000", "7FF##300112233445566778899AABB"}) {
     Frame f;
     std::string error;
     ASSERT_TRUE(ParseCandump(text, &f, &error)) << text << ": " << error;
@@ -55,7 +55,7 @@ TEST(ParseCandump, RejectsMalformedText) {
   EXPECT_FALSE(ParseCandump("12#00", &f, &error));
   EXPECT_FALSE(ParseCandump("123#0", &f, &error));
   EXPECT_FALSE(ParseCandump("123#GG", &f, &error));
-  EXPECT_FALSE(ParseCandump("123#000000000000000000", &f, &error));  // 9 bytes classic
+  EXPECT_FALSE(ParseCandump("123#000000000000000000", &f, &error));         // 9 bytes classic
   EXPECT_FALSE(ParseCandump("123##1" + std::string(26, '0'), &f, &error));  // FD 13 bytes
   EXPECT_FALSE(error.empty());
 }

@@ -57,22 +57,31 @@ int main(int argc, char** argv) {
       pu.fault_code = static_cast<uint8_t>(u == 5 ? 17 : 0);
       pu.alive_counter = c;
       Add(&frames, hb::PackPowerUnitStatus(u, pu, &p), p,
-          {{"ENABLED", pu.enabled}, {"POT_COUNTS", pu.pot_counts}, {"FAULT_CODE", pu.fault_code},
-           {"CURRENT", pu.current_A}, {"TORQUE_ESTIMATE", pu.torque_estimate_Nm}});
+          {{"ENABLED", pu.enabled},
+           {"POT_COUNTS", pu.pot_counts},
+           {"FAULT_CODE", pu.fault_code},
+           {"CURRENT", pu.current_A},
+           {"TORQUE_ESTIMATE", pu.torque_estimate_Nm}});
     }
     if (k % 2 == 0) {
       for (int s = 0; s < hb::kShoeCount; ++s) {
         hb::ShoeFrf shoe{{static_cast<float>(120.25 + 40 * s + k), static_cast<float>(260.5 - k),
                           static_cast<float>(999.5 - 300 * s)},
-                         static_cast<float>(36.7 + 1.2 * s), static_cast<uint8_t>(s), c};
+                         static_cast<float>(36.7 + 1.2 * s),
+                         static_cast<uint8_t>(s),
+                         c};
         Add(&frames, hb::PackShoeFrf(s, shoe, &p), p,
-            {{"FRF_TOE", shoe.frf_N[0]}, {"FRF_BALL", shoe.frf_N[1]}, {"FRF_HEEL", shoe.frf_N[2]},
-             {"AIRBAG_WEIGHT", shoe.airbag_kg}, {"FAULT_CODE", shoe.fault_code}});
+            {{"FRF_TOE", shoe.frf_N[0]},
+             {"FRF_BALL", shoe.frf_N[1]},
+             {"FRF_HEEL", shoe.frf_N[2]},
+             {"AIRBAG_WEIGHT", shoe.airbag_kg},
+             {"FAULT_CODE", shoe.fault_code}});
       }
       const double phi = 0.6 - 100 * t;  // trunk pitched forward, rad
       hb::Accelerometer acc{{static_cast<float>(-9.81 * std::sin(phi)), -0.0375F,
                              static_cast<float>(9.81 * std::cos(phi))},
-                            0, c};
+                            0,
+                            c};
       Add(&frames, hb::PackAccelerometer(acc, &p), p,
           {{"SPECIFIC_FORCE_X", acc.specific_force_mps2[0]},
            {"SPECIFIC_FORCE_Y", acc.specific_force_mps2[1]},
@@ -85,9 +94,12 @@ int main(int argc, char** argv) {
                             {true, side == 0, k > 2},
                             c};
       Add(&frames, hb::PackTorqueCommand(side, cmd, &p), p,
-          {{"TORQUE_HIP", cmd.torque_Nm[0]}, {"TORQUE_KNEE", cmd.torque_Nm[1]},
-           {"TORQUE_ANKLE", cmd.torque_Nm[2]}, {"ENABLE_HIP", cmd.enable[0]},
-           {"ENABLE_KNEE", cmd.enable[1]}, {"ENABLE_ANKLE", cmd.enable[2]}});
+          {{"TORQUE_HIP", cmd.torque_Nm[0]},
+           {"TORQUE_KNEE", cmd.torque_Nm[1]},
+           {"TORQUE_ANKLE", cmd.torque_Nm[2]},
+           {"ENABLE_HIP", cmd.enable[0]},
+           {"ENABLE_KNEE", cmd.enable[1]},
+           {"ENABLE_ANKLE", cmd.enable[2]}});
     }
   }
   // the slower and event messages once each
@@ -99,10 +111,16 @@ int main(int argc, char** argv) {
   Add(&frames, hb::PackHeartbeat(hb::Node::kShoeL, {hb::NodeState::kOperational, 9}, &p), p,
       {{"NODE_STATE", 2}});
   Add(&frames, hb::PackTelemetryState({1, 0, 0x80000000U, 0.1375F, 61.2F}, &p), p,
-      {{"PHASE", 1}, {"REACTION", 0}, {"FAULT_BITS", 2147483648.0}, {"COP_X", 0.1375},
+      {{"PHASE", 1},
+       {"REACTION", 0},
+       {"FAULT_BITS", 2147483648.0},
+       {"COP_X", 0.1375},
        {"COP_PCT", 61.2}});
   Add(&frames, hb::PackTelemetryJointsLeft({{1.234F, 1.571F, -0.087F}, 0.523F}, &p), p,
-      {{"HIP_ANGLE", 1.234}, {"KNEE_ANGLE", 1.571}, {"ANKLE_ANGLE", -0.087}, {"TRUNK_ANGLE", 0.523}});
+      {{"HIP_ANGLE", 1.234},
+       {"KNEE_ANGLE", 1.571},
+       {"ANKLE_ANGLE", -0.087},
+       {"TRUNK_ANGLE", 0.523}});
   Add(&frames, hb::PackTelemetryJointsRight({{1.2F, 1.5F, -0.1F}, 0.1234F}, &p), p,
       {{"HIP_ANGLE", 1.2}, {"KNEE_ANGLE", 1.5}, {"ANKLE_ANGLE", -0.1}, {"COP_REF_X", 0.1234}});
 
@@ -116,8 +134,8 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < frames.size(); ++i) {
     const hb::Payload& f = frames[i].payload;
     // candump -l line: (seconds.micro) iface ID#DATA or ID##<flags>DATA
-    std::fprintf(log, "(%u.%06u) vcan0 %03X#%s", 1700000000U, static_cast<unsigned>(i * 100),
-                 f.id, fd ? "#1" : "");
+    std::fprintf(log, "(%u.%06u) vcan0 %03X#%s", 1700000000U, static_cast<unsigned>(i * 100), f.id,
+                 fd ? "#1" : "");
     for (int b = 0; b < f.dlc; ++b) std::fprintf(log, "%02X", f.data[b]);
     std::fprintf(log, "\n");
     // what the C++ codec itself decodes from these bytes

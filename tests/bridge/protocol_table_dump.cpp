@@ -20,27 +20,30 @@ int main() {
     const auto& d = kMessages[m];
     const unsigned cycle_us =
         d.cycle_sync_ticks != 0 ? d.cycle_sync_ticks * kDefaultControlPeriodUs : d.cycle_time_us;
-    std::printf("  {\"name\": \"%s\", \"id\": %u, \"dlc\": %u, \"sender\": \"%s\", \"receivers\": [",
-                d.name, d.id, d.dlc, NodeName(d.sender));
+    std::printf(
+        "  {\"name\": \"%s\", \"id\": %u, \"dlc\": %u, \"sender\": \"%s\", \"receivers\": [",
+        d.name, d.id, d.dlc, NodeName(d.sender));
     bool first = true;
     for (int n = 0; n < kNodeCount; ++n) {
       if ((d.receivers & NodeBit(static_cast<Node>(n))) == 0) continue;
       std::printf("%s\"%s\"", first ? "" : ", ", NodeName(static_cast<Node>(n)));
       first = false;
     }
-    std::printf("], \"cycle_time_ms\": %g, \"sync_ticks\": %u, \"min_interval_ms\": %g, "
-                "\"e2e\": %s, \"e2e_data_id\": %u, \"signals\": [\n",
-                cycle_us / 1000.0, d.cycle_sync_ticks, d.min_interval_us / 1000.0,
-                d.e2e ? "true" : "false", d.e2e_data_id);
+    std::printf(
+        "], \"cycle_time_ms\": %g, \"sync_ticks\": %u, \"min_interval_ms\": %g, "
+        "\"e2e\": %s, \"e2e_data_id\": %u, \"signals\": [\n",
+        cycle_us / 1000.0, d.cycle_sync_ticks, d.min_interval_us / 1000.0, d.e2e ? "true" : "false",
+        d.e2e_data_id);
     for (uint8_t i = 0; i < d.signal_count; ++i) {
       const auto& s = d.signals[i];
-      std::printf("    {\"name\": \"%s\", \"start_bit\": %u, \"length\": %u, "
-                  "\"little_endian\": true, \"is_signed\": %s, \"factor\": %.9g, "
-                  "\"offset\": %.9g, \"min\": %.9g, \"max\": %.9g, \"unit\": \"%s\"}%s\n",
-                  s.name, s.start_bit, s.length, s.is_signed ? "true" : "false",
-                  static_cast<double>(s.factor), static_cast<double>(s.offset),
-                  static_cast<double>(s.minimum), static_cast<double>(s.maximum), s.unit,
-                  i + 1 < d.signal_count ? "," : "");
+      std::printf(
+          "    {\"name\": \"%s\", \"start_bit\": %u, \"length\": %u, "
+          "\"little_endian\": true, \"is_signed\": %s, \"factor\": %.9g, "
+          "\"offset\": %.9g, \"min\": %.9g, \"max\": %.9g, \"unit\": \"%s\"}%s\n",
+          s.name, s.start_bit, s.length, s.is_signed ? "true" : "false",
+          static_cast<double>(s.factor), static_cast<double>(s.offset),
+          static_cast<double>(s.minimum), static_cast<double>(s.maximum), s.unit,
+          i + 1 < d.signal_count ? "," : "");
     }
     std::printf("  ]}%s\n", m + 1 < kMessageCount ? "," : "");
   }

@@ -167,9 +167,12 @@ TEST(RoundTrip, EveryMessageReturnsItsValuesWithinHalfACount) {
   Payload p;
   // power units
   for (int u = 0; u < kPowerUnitCount; ++u) {
-    PowerUnitStatus in{static_cast<uint16_t>(100 * u + 7), -12.345F + static_cast<float>(u),
-                       33.333F - static_cast<float>(u), u % 2 == 0,
-                       static_cast<uint8_t>(u), static_cast<uint8_t>(u + 3)};
+    PowerUnitStatus in{static_cast<uint16_t>(100 * u + 7),
+                       -12.345F + static_cast<float>(u),
+                       33.333F - static_cast<float>(u),
+                       u % 2 == 0,
+                       static_cast<uint8_t>(u),
+                       static_cast<uint8_t>(u + 3)};
     ASSERT_EQ(PackPowerUnitStatus(u, in, &p), PackStatus::kOk);
     PowerUnitStatus out;
     int index = -1;

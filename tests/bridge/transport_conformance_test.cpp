@@ -3,12 +3,11 @@
 // SocketCAN instance runs when HALEMU_SOCKETCAN is set (the bridge.transport_socketcan test
 // sets it and runs this binary through tools/with-vcan); with HALEMU_SOCKETCAN=require a
 // missing vcan0 is a failure, not a skip.
+#include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -170,9 +169,12 @@ TEST_P(TransportConformance, FiltersPassOnlyMatchingIdentifiers) {
   // 0x100..0x10F standard, and one exact extended identifier
   ASSERT_EQ(b->SetFilters({Filter{0x100, 0x7F0, false}, Filter{0x18DAF110, 0x1FFFFFFF, true}}),
             PortStatus::kOk);
-  const std::vector<Frame> frames = {
-      Data(0x205, {1}), Data(0x105, {2}), Data(0x100, {3}, kFrameExtended),
-      Data(0x18DAF110, {4}, kFrameExtended), Data(0x10F, {5}), Data(0x7FF, {6})};
+  const std::vector<Frame> frames = {Data(0x205, {1}),
+                                     Data(0x105, {2}),
+                                     Data(0x100, {3}, kFrameExtended),
+                                     Data(0x18DAF110, {4}, kFrameExtended),
+                                     Data(0x10F, {5}),
+                                     Data(0x7FF, {6})};
   for (const Frame& f : frames) ASSERT_EQ(a->Send(f), PortStatus::kOk);
   ASSERT_EQ(a->Send(Data(0x10A, {7})), PortStatus::kOk);  // end marker
   std::vector<uint8_t> seen;
@@ -201,8 +203,8 @@ TEST_P(TransportConformance, EveryReceiverSeesOneBusOrderAndEachSendersOwnOrder)
   constexpr int kFrames = 300;
   for (int k = 0; k < kFrames; ++k) {
     Port* from = k % 3 == 0 ? b : a;
-    ASSERT_EQ(from->Send(Data(0x200 + static_cast<uint32_t>(k % 2), {static_cast<uint8_t>(k),
-                                                                   static_cast<uint8_t>(k >> 8)})),
+    ASSERT_EQ(from->Send(Data(0x200 + static_cast<uint32_t>(k % 2),
+                              {static_cast<uint8_t>(k), static_cast<uint8_t>(k >> 8)})),
               PortStatus::kOk);
   }
   std::vector<std::vector<int>> seen(2);
@@ -291,7 +293,8 @@ TEST_P(TransportConformance, ReceivedFramesCarryWallClockTimeStampsInOrder) {
                                      .count());
   };
   const uint64_t before = wall_us();
-  for (int k = 0; k < 20; ++k) ASSERT_EQ(a->Send(Data(0x400, {static_cast<uint8_t>(k)})), PortStatus::kOk);
+  for (int k = 0; k < 20; ++k)
+    ASSERT_EQ(a->Send(Data(0x400, {static_cast<uint8_t>(k)})), PortStatus::kOk);
   uint64_t last = 0;
   for (int k = 0; k < 20; ++k) {
     Frame got;
@@ -412,6 +415,47 @@ TEST(UserspaceBusHub, RefusesASecondLiveHubAndReplacesAStaleSocket) {
   UserspaceBusHub third(path);
   EXPECT_TRUE(third.Start(&error)) << error;
   third.Stop();
+  rmdir(dir.c_str());
+}
+
+TEST(UserspaceBusHub, AMemberThatDoesNotReadLosesFramesWithoutStallingTheBus) {
+  // like a CAN controller's full receive buffer: the silent member's frames are dropped and
+  // counted; the sender never blocks and a member that reads gets every frame in order
+  const std::string dir = TempDir();
+  HubOptions options;
+  options.socket_buffer_bytes = 32 * 1024;  // a few dozen frames per member
+  UserspaceBusHub hub(dir + "/bus.sock", options);
+  std::string error;
+  ASSERT_TRUE(hub.Start(&error)) << error;
+  OpenResult sender = OpenPort("userspace:" + hub.path());
+  OpenResult reader = OpenPort("userspace:" + hub.path());
+  OpenResult silent = OpenPort("userspace:" + hub.path());
+  ASSERT_TRUE(sender.port && reader.port && silent.port);
+  for (int i = 0; i < 500 && hub.Stats().members < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  constexpr int kBursts = 20;
+  constexpr int kBurst = 25;
+  for (int burst = 0; burst < kBursts; ++burst) {
+    for (int i = 0; i < kBurst; ++i) {
+      const int k = burst * kBurst + i;
+      ASSERT_EQ(
+          sender.port->Send(Data(0x100, {static_cast<uint8_t>(k), static_cast<uint8_t>(k >> 8)})),
+          PortStatus::kOk);
+    }
+    for (int i = 0; i < kBurst; ++i) {
+      Frame got;
+      ASSERT_EQ(reader.port->Receive(&got, kWaitUs), PortStatus::kOk);
+      ASSERT_EQ(got.data[0] | (got.data[1] << 8), burst * kBurst + i);
+    }
+  }
+  EXPECT_EQ(hub.Stats().frames, static_cast<uint64_t>(kBursts * kBurst));
+  EXPECT_GT(hub.Stats().dropped, static_cast<uint64_t>(kBursts * kBurst / 2));
+  // what the silent member has queued is the oldest frames, in order
+  Frame got;
+  ASSERT_EQ(silent.port->Receive(&got, kWaitUs), PortStatus::kOk);
+  EXPECT_EQ(got.data[0], 0);
+  hub.Stop();
   rmdir(dir.c_str());
 }
 

@@ -18,9 +18,7 @@ uint64_t LoadLittleEndian(const uint8_t* data, uint8_t dlc) {
   return word;
 }
 
-uint32_t Mask(uint8_t length) {
-  return length >= 32 ? 0xFFFFFFFFU : ((1U << length) - 1U);
-}
+uint32_t Mask(uint8_t length) { return length >= 32 ? 0xFFFFFFFFU : ((1U << length) - 1U); }
 
 int32_t SignExtend(uint32_t raw, uint8_t length) {
   if (length >= 32) return static_cast<int32_t>(raw);
@@ -157,23 +155,34 @@ const char* NodeName(Node node) {
 
 const char* ToString(DecodeStatus status) {
   switch (status) {
-    case DecodeStatus::kOk: return "ok";
-    case DecodeStatus::kUnknownId: return "unknown identifier";
-    case DecodeStatus::kWrongDlc: return "wrong DLC";
-    case DecodeStatus::kE2eFailed: return "E2E CRC mismatch";
-    case DecodeStatus::kCounterRepeated: return "alive counter repeated";
-    case DecodeStatus::kCounterJump: return "alive counter jumped";
-    case DecodeStatus::kOutOfRange: return "signal out of range";
+    case DecodeStatus::kOk:
+      return "ok";
+    case DecodeStatus::kUnknownId:
+      return "unknown identifier";
+    case DecodeStatus::kWrongDlc:
+      return "wrong DLC";
+    case DecodeStatus::kE2eFailed:
+      return "E2E CRC mismatch";
+    case DecodeStatus::kCounterRepeated:
+      return "alive counter repeated";
+    case DecodeStatus::kCounterJump:
+      return "alive counter jumped";
+    case DecodeStatus::kOutOfRange:
+      return "signal out of range";
   }
   return "invalid status";
 }
 
 const char* ToString(PackStatus status) {
   switch (status) {
-    case PackStatus::kOk: return "ok";
-    case PackStatus::kClamped: return "value clamped to range";
-    case PackStatus::kNonFinite: return "non-finite value";
-    case PackStatus::kBadIndex: return "instance out of range";
+    case PackStatus::kOk:
+      return "ok";
+    case PackStatus::kClamped:
+      return "value clamped to range";
+    case PackStatus::kNonFinite:
+      return "non-finite value";
+    case PackStatus::kBadIndex:
+      return "instance out of range";
   }
   return "invalid status";
 }
@@ -232,8 +241,8 @@ void InsertRaw(uint8_t* data, const SignalDef& sig, uint32_t raw) {
 }
 
 float RawToPhysical(const SignalDef& sig, uint32_t raw) {
-  const float counts = sig.is_signed ? static_cast<float>(SignExtend(raw, sig.length))
-                                     : static_cast<float>(raw);
+  const float counts =
+      sig.is_signed ? static_cast<float>(SignExtend(raw, sig.length)) : static_cast<float>(raw);
   return counts * sig.factor + sig.offset;
 }
 

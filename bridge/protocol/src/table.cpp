@@ -121,11 +121,11 @@ constexpr uint16_t kSensorNodes =
 constexpr uint16_t kDevices = kLeftUnits | kRightUnits | kSensorNodes | NodeBit(Node::kEstop);
 
 // timing
-constexpr uint32_t kHeartbeatUs = 100000;   // 10 Hz
-constexpr uint32_t kTelemetryUs = 20000;    // 50 Hz: a display
-constexpr uint32_t kEstopUs = 10000;        // 100 Hz cyclic + on change
-constexpr uint32_t kEstopMinUs = 5000;      // on-change frames at most every 5 ms
-constexpr uint32_t kEmergencyMinUs = 20000; // inhibit time of emergency messages
+constexpr uint32_t kHeartbeatUs = 100000;    // 10 Hz
+constexpr uint32_t kTelemetryUs = 20000;     // 50 Hz: a display
+constexpr uint32_t kEstopUs = 10000;         // 100 Hz cyclic + on change
+constexpr uint32_t kEstopMinUs = 5000;       // on-change frames at most every 5 ms
+constexpr uint32_t kEmergencyMinUs = 20000;  // inhibit time of emergency messages
 
 constexpr uint16_t DataId(uint32_t id) { return static_cast<uint16_t>(0x4000U + id); }
 
@@ -134,8 +134,9 @@ constexpr MessageDef Row(const char* name, uint32_t id, uint8_t dlc, MessageKind
                          uint8_t instance, Node sender, uint16_t receivers, uint8_t ticks,
                          uint32_t cycle_us, uint32_t min_us, bool e2e, const SignalDef* sigs,
                          uint8_t n) {
-  return MessageDef{name,  id,     dlc, kind, instance, sender, receivers, ticks, cycle_us,
-                    min_us, e2e, e2e ? DataId(id) : uint16_t{0}, sigs, n};
+  return MessageDef{name,      id,    dlc,      kind,   instance, sender,
+                    receivers, ticks, cycle_us, min_us, e2e,      e2e ? DataId(id) : uint16_t{0},
+                    sigs,      n};
 }
 
 #define HALEMU_SIGS(a) a, Count(a)
@@ -152,16 +153,16 @@ const MessageDef kMessages[] = {
         HALEMU_SIGS(kControllerEmergencySignals)),
     Row("EMCY_PU_HIP_L", 0x021, 3, K::kNodeEmergency, 1, N::kPuHipL, kController | kMonitor, 0, 0,
         kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
-    Row("EMCY_PU_KNEE_L", 0x022, 3, K::kNodeEmergency, 2, N::kPuKneeL, kController | kMonitor, 0,
+    Row("EMCY_PU_KNEE_L", 0x022, 3, K::kNodeEmergency, 2, N::kPuKneeL, kController | kMonitor, 0, 0,
+        kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
+    Row("EMCY_PU_ANKLE_L", 0x023, 3, K::kNodeEmergency, 3, N::kPuAnkleL, kController | kMonitor, 0,
         0, kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
-    Row("EMCY_PU_ANKLE_L", 0x023, 3, K::kNodeEmergency, 3, N::kPuAnkleL, kController | kMonitor,
-        0, 0, kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
     Row("EMCY_PU_HIP_R", 0x024, 3, K::kNodeEmergency, 4, N::kPuHipR, kController | kMonitor, 0, 0,
         kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
-    Row("EMCY_PU_KNEE_R", 0x025, 3, K::kNodeEmergency, 5, N::kPuKneeR, kController | kMonitor, 0,
+    Row("EMCY_PU_KNEE_R", 0x025, 3, K::kNodeEmergency, 5, N::kPuKneeR, kController | kMonitor, 0, 0,
+        kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
+    Row("EMCY_PU_ANKLE_R", 0x026, 3, K::kNodeEmergency, 6, N::kPuAnkleR, kController | kMonitor, 0,
         0, kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
-    Row("EMCY_PU_ANKLE_R", 0x026, 3, K::kNodeEmergency, 6, N::kPuAnkleR, kController | kMonitor,
-        0, 0, kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
     Row("EMCY_SHOE_L", 0x027, 3, K::kNodeEmergency, 7, N::kShoeL, kController | kMonitor, 0, 0,
         kEmergencyMinUs, true, HALEMU_SIGS(kNodeEmergencySignals)),
     Row("EMCY_SHOE_R", 0x028, 3, K::kNodeEmergency, 8, N::kShoeR, kController | kMonitor, 0, 0,
@@ -176,14 +177,14 @@ const MessageDef kMessages[] = {
         HALEMU_SIGS(kTorqueCommandSignals)),
     Row("TORQUE_CMD_R", 0x051, 8, K::kTorqueCommand, 1, N::kController, kRightUnits, 1, 0, 0, true,
         HALEMU_SIGS(kTorqueCommandSignals)),
-    Row("PU_HIP_L_STATUS", 0x100, 8, K::kPowerUnitStatus, 0, N::kPuHipL, kController, 1, 0, 0,
-        true, HALEMU_SIGS(kPowerUnitStatusSignals)),
+    Row("PU_HIP_L_STATUS", 0x100, 8, K::kPowerUnitStatus, 0, N::kPuHipL, kController, 1, 0, 0, true,
+        HALEMU_SIGS(kPowerUnitStatusSignals)),
     Row("PU_KNEE_L_STATUS", 0x101, 8, K::kPowerUnitStatus, 1, N::kPuKneeL, kController, 1, 0, 0,
         true, HALEMU_SIGS(kPowerUnitStatusSignals)),
     Row("PU_ANKLE_L_STATUS", 0x102, 8, K::kPowerUnitStatus, 2, N::kPuAnkleL, kController, 1, 0, 0,
         true, HALEMU_SIGS(kPowerUnitStatusSignals)),
-    Row("PU_HIP_R_STATUS", 0x103, 8, K::kPowerUnitStatus, 3, N::kPuHipR, kController, 1, 0, 0,
-        true, HALEMU_SIGS(kPowerUnitStatusSignals)),
+    Row("PU_HIP_R_STATUS", 0x103, 8, K::kPowerUnitStatus, 3, N::kPuHipR, kController, 1, 0, 0, true,
+        HALEMU_SIGS(kPowerUnitStatusSignals)),
     Row("PU_KNEE_R_STATUS", 0x104, 8, K::kPowerUnitStatus, 4, N::kPuKneeR, kController, 1, 0, 0,
         true, HALEMU_SIGS(kPowerUnitStatusSignals)),
     Row("PU_ANKLE_R_STATUS", 0x105, 8, K::kPowerUnitStatus, 5, N::kPuAnkleR, kController, 1, 0, 0,
@@ -194,11 +195,10 @@ const MessageDef kMessages[] = {
         HALEMU_SIGS(kShoeFrfSignals)),
     Row("ACCEL", kAccelerometerId, 8, K::kAccelerometer, 0, N::kAccel, kController, 2, 0, 0, true,
         HALEMU_SIGS(kAccelerometerSignals)),
-    Row("TELEMETRY_STATE", kTelemetryStateId, 8, K::kTelemetryState, 0, N::kController, kMonitor,
-        0, kTelemetryUs, 0, false, HALEMU_SIGS(kTelemetryStateSignals)),
-    Row("TELEMETRY_JOINTS_L", kTelemetryJointsLeftId, 8, K::kTelemetryJointsLeft, 0,
-        N::kController, kMonitor, 0, kTelemetryUs, 0, false,
-        HALEMU_SIGS(kTelemetryJointsLeftSignals)),
+    Row("TELEMETRY_STATE", kTelemetryStateId, 8, K::kTelemetryState, 0, N::kController, kMonitor, 0,
+        kTelemetryUs, 0, false, HALEMU_SIGS(kTelemetryStateSignals)),
+    Row("TELEMETRY_JOINTS_L", kTelemetryJointsLeftId, 8, K::kTelemetryJointsLeft, 0, N::kController,
+        kMonitor, 0, kTelemetryUs, 0, false, HALEMU_SIGS(kTelemetryJointsLeftSignals)),
     Row("TELEMETRY_JOINTS_R", kTelemetryJointsRightId, 8, K::kTelemetryJointsRight, 0,
         N::kController, kMonitor, 0, kTelemetryUs, 0, false,
         HALEMU_SIGS(kTelemetryJointsRightSignals)),

@@ -35,14 +35,15 @@ BusBudget ComputeBudget(const BusProfile& profile) {
 std::string FormatBudgetMarkdown(const BusBudget& b) {
   std::string out;
   char line[256];
-  out += "| message | id | sender | rate (Hz) | DLC | worst-case bits (nominal + data) | "
-         "time (us) | load (%) |\n";
+  out +=
+      "| message | id | sender | rate (Hz) | DLC | worst-case bits (nominal + data) | "
+      "time (us) | load (%) |\n";
   out += "|---|---|---|---:|---:|---:|---:|---:|\n";
   for (const BudgetRow& r : b.rows) {
     std::snprintf(line, sizeof line, "| %s | 0x%03X | %s | %g%s | %u | %u + %u | %.1f | %.2f |\n",
                   r.message->name, r.message->id, NodeName(r.message->sender), r.rate_hz,
-                  r.event ? " (max)" : "", r.message->dlc, r.bits.nominal, r.bits.data,
-                  r.frame_us, 100.0 * r.load);
+                  r.event ? " (max)" : "", r.message->dlc, r.bits.nominal, r.bits.data, r.frame_us,
+                  100.0 * r.load);
     out += line;
   }
   std::snprintf(line, sizeof line,

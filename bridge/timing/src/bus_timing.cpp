@@ -63,13 +63,20 @@ uint32_t CountStuffBits(const uint8_t* bits, size_t n, size_t split, bool drop_l
 uint32_t FdDlc(uint8_t len) {
   if (len <= 8) return len;
   switch (len) {
-    case 12: return 9;
-    case 16: return 10;
-    case 20: return 11;
-    case 24: return 12;
-    case 32: return 13;
-    case 48: return 14;
-    default: return 15;
+    case 12:
+      return 9;
+    case 16:
+      return 10;
+    case 20:
+      return 11;
+    case 24:
+      return 12;
+    case 32:
+      return 13;
+    case 48:
+      return 14;
+    default:
+      return 15;
   }
 }
 
@@ -255,10 +262,10 @@ FrameBits ExactFrameBits(const Frame& f) {
   }
   // FD: RRS, (IDE), FDF, res, BRS | ESI, DLC, data
   const bool brs = (f.flags & kFrameBrs) != 0;
-  b.Push(0, 1);  // RRS
+  b.Push(0, 1);            // RRS
   if (!ext) b.Push(0, 1);  // IDE
-  b.Push(1, 1);  // FDF
-  b.Push(0, 1);  // res
+  b.Push(1, 1);            // FDF
+  b.Push(0, 1);            // res
   b.Push(brs ? 1 : 0, 1);
   const size_t after_brs = b.size();  // BRS is bit after_brs - 1
   b.Push((f.flags & kFrameEsi) != 0 ? 1 : 0, 1);
@@ -270,14 +277,14 @@ FrameBits ExactFrameBits(const Frame& f) {
       CountStuffBits(b.data(), b.size(), after_brs - 1, true, &arbitration_stuff);
   // fixed-stuffed CRC field (stuff count, CRC17/21, fixed stuff bits) incl. CRC delimiter
   const uint32_t crc_field = len <= 16 ? 28U : 33U;
-  const uint32_t total = static_cast<uint32_t>(b.size()) + stuff + crc_field + 9U +
-                         kIntermissionBits;
+  const uint32_t total =
+      static_cast<uint32_t>(b.size()) + stuff + crc_field + 9U + kIntermissionBits;
   if (!brs) {
     out.nominal = total;
     return out;
   }
-  out.nominal = static_cast<uint32_t>(after_brs) + arbitration_stuff + kTailBits +
-                kIntermissionBits;
+  out.nominal =
+      static_cast<uint32_t>(after_brs) + arbitration_stuff + kTailBits + kIntermissionBits;
   out.data = total - out.nominal;
   return out;
 }

@@ -64,8 +64,8 @@ std::string FormatCandump(const Frame& frame) {
     n = std::snprintf(buf, sizeof buf, "%03X#", frame.id);
   }
   if (frame.IsFd()) {
-    const int fd_flags = ((frame.flags & kFrameBrs) != 0 ? 1 : 0) |
-                         ((frame.flags & kFrameEsi) != 0 ? 2 : 0);
+    const int fd_flags =
+        ((frame.flags & kFrameBrs) != 0 ? 1 : 0) | ((frame.flags & kFrameEsi) != 0 ? 2 : 0);
     n += std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), "#%X", fd_flags);
   } else if ((frame.flags & kFrameRemote) != 0) {
     n += std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), "R");

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
 // halemu-bus-hub PATH [--log FILE]: a userspace CAN bus hub in the foreground until SIGINT /
 // SIGTERM. Members connect with the interface string userspace:PATH.
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
-
-#include <unistd.h>
 
 #include "halemu/bridge/userspace_bus.hpp"
 

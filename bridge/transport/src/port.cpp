@@ -64,12 +64,18 @@ int WaitReadable(int fd, int64_t timeout_us) {
 
 const char* ToString(PortStatus status) {
   switch (status) {
-    case PortStatus::kOk: return "ok";
-    case PortStatus::kTimeout: return "timeout";
-    case PortStatus::kInvalidFrame: return "invalid frame";
-    case PortStatus::kUnsupported: return "unsupported by this transport";
-    case PortStatus::kClosed: return "bus closed";
-    case PortStatus::kIoError: return "I/O error";
+    case PortStatus::kOk:
+      return "ok";
+    case PortStatus::kTimeout:
+      return "timeout";
+    case PortStatus::kInvalidFrame:
+      return "invalid frame";
+    case PortStatus::kUnsupported:
+      return "unsupported by this transport";
+    case PortStatus::kClosed:
+      return "bus closed";
+    case PortStatus::kIoError:
+      return "I/O error";
   }
   return "invalid status";
 }
@@ -91,8 +97,8 @@ OpenResult OpenPort(const std::string& interface, const PortOptions& options) {
   // userspace bus
   auto open_userspace = [&](const std::string& path, const std::string& why) {
     if (path.empty()) {
-      result.error = "interface '" + interface +
-                     "': the userspace bus needs a socket path (userspace:PATH)";
+      result.error =
+          "interface '" + interface + "': the userspace bus needs a socket path (userspace:PATH)";
       return;
     }
     result.port = detail::OpenUserspace(path, options, &result.error);

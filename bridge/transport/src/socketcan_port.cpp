@@ -129,10 +129,10 @@ class SocketCanPort final : public Port {
           const bool error_frame = frames[*sent + done].IsError();
           last_error_ = Errno("socketcan:" + iface_ + ": send");
           *sent += done;
-          return error_frame && errno == EINVAL ? PortStatus::kUnsupported
-                                                : (errno == ENETDOWN || errno == ENODEV
-                                                       ? PortStatus::kClosed
-                                                       : PortStatus::kIoError);
+          return error_frame && errno == EINVAL
+                     ? PortStatus::kUnsupported
+                     : (errno == ENETDOWN || errno == ENODEV ? PortStatus::kClosed
+                                                             : PortStatus::kIoError);
         }
         done += static_cast<size_t>(r);
       }

@@ -116,8 +116,7 @@ class UserspacePort final : public Port {
           if (errno == EINTR) continue;
           last_error_ = Errno(Name() + ": send");
           *sent += done;
-          return errno == EPIPE || errno == ECONNRESET ? PortStatus::kClosed
-                                                       : PortStatus::kIoError;
+          return errno == EPIPE || errno == ECONNRESET ? PortStatus::kClosed : PortStatus::kIoError;
         }
         done += static_cast<size_t>(r);
       }
@@ -250,7 +249,8 @@ bool UserspaceBusHub::Start(std::string* error) {
 void UserspaceBusHub::Stop() {
   if (!thread_.joinable()) return;
   const uint64_t one = 1;
-  if (write(wake_fd_, &one, sizeof one) < 0) { /* the thread also ends on close */ }
+  if (write(wake_fd_, &one, sizeof one) < 0) { /* the thread also ends on close */
+  }
   thread_.join();
   close(listen_fd_);
   close(wake_fd_);
@@ -312,7 +312,8 @@ void UserspaceBusHub::Run() {
             }
           }
         }
-        if (log != nullptr) std::fprintf(log, "%s\n", FormatCandumpLine(f, options_.log_interface).c_str());
+        if (log != nullptr)
+          std::fprintf(log, "%s\n", FormatCandumpLine(f, options_.log_interface).c_str());
       }
     }
     for (int g : gone) {

@@ -53,24 +53,28 @@ constexpr Node ShoeNode(int side) { return static_cast<Node>(7 + side); }
 constexpr uint16_t NodeBit(Node n) { return static_cast<uint16_t>(1U << static_cast<unsigned>(n)); }
 
 /// CAN identifiers (11-bit, standard frames). Lower identifier = higher priority.
-inline constexpr uint32_t kEstopId = 0x010;                ///< therapist's e-stop status
-inline constexpr uint32_t kControllerEmergencyId = 0x020;  ///< controller fault bits
-inline constexpr uint32_t kNodeEmergencyBaseId = 0x020;    ///< + node (1..10): node fault
-inline constexpr uint32_t kSyncId = 0x040;                 ///< SYNC with counter
-inline constexpr uint32_t kTorqueCommandBaseId = 0x050;    ///< + side: torque command per leg
-inline constexpr uint32_t kPowerUnitStatusBaseId = 0x100;  ///< + unit index: measurements
-inline constexpr uint32_t kShoeFrfBaseId = 0x110;          ///< + side: FRF pads and air bag
-inline constexpr uint32_t kAccelerometerId = 0x120;        ///< waist accelerometer
-inline constexpr uint32_t kTelemetryStateId = 0x600;       ///< phase, faults, COP (monitor)
-inline constexpr uint32_t kTelemetryJointsLeftId = 0x601;  ///< left joint angles + trunk
-inline constexpr uint32_t kTelemetryJointsRightId = 0x602; ///< right joint angles + COP ref
-inline constexpr uint32_t kHeartbeatBaseId = 0x700;        ///< + node (0..10): heartbeat
+inline constexpr uint32_t kEstopId = 0x010;                 ///< therapist's e-stop status
+inline constexpr uint32_t kControllerEmergencyId = 0x020;   ///< controller fault bits
+inline constexpr uint32_t kNodeEmergencyBaseId = 0x020;     ///< + node (1..10): node fault
+inline constexpr uint32_t kSyncId = 0x040;                  ///< SYNC with counter
+inline constexpr uint32_t kTorqueCommandBaseId = 0x050;     ///< + side: torque command per leg
+inline constexpr uint32_t kPowerUnitStatusBaseId = 0x100;   ///< + unit index: measurements
+inline constexpr uint32_t kShoeFrfBaseId = 0x110;           ///< + side: FRF pads and air bag
+inline constexpr uint32_t kAccelerometerId = 0x120;         ///< waist accelerometer
+inline constexpr uint32_t kTelemetryStateId = 0x600;        ///< phase, faults, COP (monitor)
+inline constexpr uint32_t kTelemetryJointsLeftId = 0x601;   ///< left joint angles + trunk
+inline constexpr uint32_t kTelemetryJointsRightId = 0x602;  ///< right joint angles + COP ref
+inline constexpr uint32_t kHeartbeatBaseId = 0x700;         ///< + node (0..10): heartbeat
 
 /// Identifier of node `n`'s emergency message (n = 1..10; the controller uses
 /// kControllerEmergencyId, a different layout).
-constexpr uint32_t NodeEmergencyId(Node n) { return kNodeEmergencyBaseId + static_cast<uint32_t>(n); }
+constexpr uint32_t NodeEmergencyId(Node n) {
+  return kNodeEmergencyBaseId + static_cast<uint32_t>(n);
+}
 /// Identifier of the torque command for leg `side` (0 left, 1 right).
-constexpr uint32_t TorqueCommandId(int side) { return kTorqueCommandBaseId + static_cast<uint32_t>(side); }
+constexpr uint32_t TorqueCommandId(int side) {
+  return kTorqueCommandBaseId + static_cast<uint32_t>(side);
+}
 /// Identifier of power unit `index`'s measurement frame (index 0..5 = side * 3 + joint).
 constexpr uint32_t PowerUnitStatusId(int index) {
   return kPowerUnitStatusBaseId + static_cast<uint32_t>(index);
@@ -99,15 +103,15 @@ enum class MessageKind : uint8_t {
 /// One signal of the scaling table: physical = raw * factor + offset; raw is `length` bits
 /// starting at `start_bit` (DBC numbering, little-endian), two's complement if is_signed.
 struct SignalDef {
-  const char* name;     ///< DBC signal name
-  uint8_t start_bit;    ///< DBC start bit (Intel byte order: least significant bit)
-  uint8_t length;       ///< bits, 1..32
-  bool is_signed;       ///< two's complement raw value
-  float factor;         ///< physical units per raw count
-  float offset;         ///< physical value of raw 0
-  float minimum;        ///< lowest valid physical value (DBC min)
-  float maximum;        ///< highest valid physical value (DBC max)
-  const char* unit;     ///< DBC unit string ("" if none)
+  const char* name;   ///< DBC signal name
+  uint8_t start_bit;  ///< DBC start bit (Intel byte order: least significant bit)
+  uint8_t length;     ///< bits, 1..32
+  bool is_signed;     ///< two's complement raw value
+  float factor;       ///< physical units per raw count
+  float offset;       ///< physical value of raw 0
+  float minimum;      ///< lowest valid physical value (DBC min)
+  float maximum;      ///< highest valid physical value (DBC max)
+  const char* unit;   ///< DBC unit string ("" if none)
 };
 
 /// One message of the table.
@@ -139,29 +143,29 @@ const MessageDef* FindMessage(uint32_t id);
 
 /// Payload of one protocol frame (as handed to / taken from a transport).
 struct Payload {
-  uint32_t id = 0;      ///< 11-bit identifier
-  uint8_t dlc = 0;      ///< payload length, bytes (0 after a failed pack: do not send)
-  uint8_t data[8] = {}; ///< payload bytes
+  uint32_t id = 0;       ///< 11-bit identifier
+  uint8_t dlc = 0;       ///< payload length, bytes (0 after a failed pack: do not send)
+  uint8_t data[8] = {};  ///< payload bytes
 };
 
 /// Result of a pack call.
-enum class [[nodiscard]] PackStatus : uint8_t {
-  kOk = 0,        ///< all values were inside their DBC range
-  kClamped = 1,   ///< at least one value was outside its range and was saturated to it
-  kNonFinite = 2, ///< a value was NaN or infinite: nothing packed, Payload::dlc = 0
-  kBadIndex = 3,  ///< unit/side/node argument out of range: nothing packed, dlc = 0
+enum class [[nodiscard]] PackStatus : uint8_t{
+    kOk = 0,         ///< all values were inside their DBC range
+    kClamped = 1,    ///< at least one value was outside its range and was saturated to it
+    kNonFinite = 2,  ///< a value was NaN or infinite: nothing packed, Payload::dlc = 0
+    kBadIndex = 3,   ///< unit/side/node argument out of range: nothing packed, dlc = 0
 };
 
 /// Result of an unpack call. The output struct is written only for kOk (and kOutOfRange,
 /// where it holds the decoded but implausible values); never trust it otherwise.
-enum class [[nodiscard]] DecodeStatus : uint8_t {
-  kOk = 0,
-  kUnknownId = 1,        ///< no such message, or not of the layout this unpack function reads
-  kWrongDlc = 2,         ///< dlc differs from the message's DLC (or data == nullptr); nothing read
-  kE2eFailed = 3,        ///< CRC mismatch: corrupted, or sent under a wrong identifier
-  kCounterRepeated = 4,  ///< same alive counter as the last accepted frame: duplicate / stale
-  kCounterJump = 5,      ///< counter advanced by more than the tracker allows (loss, reorder)
-  kOutOfRange = 6,       ///< a signal decodes outside its DBC [min, max]
+enum class [[nodiscard]] DecodeStatus : uint8_t{
+    kOk = 0,
+    kUnknownId = 1,  ///< no such message, or not of the layout this unpack function reads
+    kWrongDlc = 2,   ///< dlc differs from the message's DLC (or data == nullptr); nothing read
+    kE2eFailed = 3,  ///< CRC mismatch: corrupted, or sent under a wrong identifier
+    kCounterRepeated = 4,  ///< same alive counter as the last accepted frame: duplicate / stale
+    kCounterJump = 5,      ///< counter advanced by more than the tracker allows (loss, reorder)
+    kOutOfRange = 6,       ///< a signal decodes outside its DBC [min, max]
 };
 
 /// Human-readable name of a DecodeStatus ("ok", "wrong DLC", ...).
@@ -215,10 +219,10 @@ struct Sync {
 
 /// Torque command for the three power units of one leg (controller -> power units).
 struct TorqueCommand {
-  float torque_Nm[kJointsPerLeg] = {};   ///< per joint (hip, knee, ankle), N m, flexion +,
-                                         ///< -100..100 (0.01 N m)
-  bool enable[kJointsPerLeg] = {};       ///< power unit output stage enabled
-  uint8_t alive_counter = 0;             ///< 0..15
+  float torque_Nm[kJointsPerLeg] = {};  ///< per joint (hip, knee, ankle), N m, flexion +,
+                                        ///< -100..100 (0.01 N m)
+  bool enable[kJointsPerLeg] = {};      ///< power unit output stage enabled
+  uint8_t alive_counter = 0;            ///< 0..15
 };
 
 /// Measurements and status of one power unit (power unit -> controller).
@@ -245,8 +249,8 @@ struct ShoeFrf {
 struct Accelerometer {
   float specific_force_mps2[3] = {0.0F, 0.0F, 9.81F};  ///< box frame (x fwd, y left, z up),
                                                        ///< m/s^2, +-39.2266 (4 g), 0.00125
-  uint8_t fault_code = 0;     ///< the node's fault code, 0..15, 0 = none
-  uint8_t alive_counter = 0;  ///< 0..15
+  uint8_t fault_code = 0;                              ///< the node's fault code, 0..15, 0 = none
+  uint8_t alive_counter = 0;                           ///< 0..15
 };
 
 /// Therapist's panel (e-stop node -> controller, monitor).

@@ -28,12 +28,12 @@ struct BudgetRow {
 
 /// The budget of one profile.
 struct BusBudget {
-  BusProfile profile;            ///< the profile
-  std::vector<BudgetRow> rows;   ///< one per message, in identifier order
-  double total_load = 0.0;       ///< sum of rows, fraction of the bus
-  double cycle_load = 0.0;       ///< the messages sent every control period only
-  double period_busy_us = 0.0;   ///< worst-case bus time of one control period's SYNC-driven
-                                 ///< frames (in the period where every SYNC-driven message is due)
+  BusProfile profile;           ///< the profile
+  std::vector<BudgetRow> rows;  ///< one per message, in identifier order
+  double total_load = 0.0;      ///< sum of rows, fraction of the bus
+  double cycle_load = 0.0;      ///< the messages sent every control period only
+  double period_busy_us = 0.0;  ///< worst-case bus time of one control period's SYNC-driven
+                                ///< frames (in the period where every SYNC-driven message is due)
 };
 
 /// Computes the budget of the protocol (kMessages) under `profile`. In the FD profile every

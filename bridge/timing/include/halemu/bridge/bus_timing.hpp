@@ -15,10 +15,10 @@ namespace halemu::bridge {
 
 /// Bit rates and control rate of a bus.
 struct BusProfile {
-  bool fd = true;                        ///< CAN FD (frames sent with bit-rate switch)
+  bool fd = true;                          ///< CAN FD (frames sent with bit-rate switch)
   uint32_t nominal_bitrate_bps = 1000000;  ///< arbitration (and classic) bit rate, 10k..1M
-  uint32_t data_bitrate_bps = 5000000;   ///< FD data-phase bit rate, nominal..8M (FD only)
-  uint32_t control_rate_hz = 1000;       ///< SYNC rate, 1..10000 Hz, 1e6 divisible by it
+  uint32_t data_bitrate_bps = 5000000;     ///< FD data-phase bit rate, nominal..8M (FD only)
+  uint32_t control_rate_hz = 1000;         ///< SYNC rate, 1..10000 Hz, 1e6 divisible by it
 
   /// Control period, us.
   uint32_t ControlPeriodUs() const { return 1000000U / control_rate_hz; }
@@ -77,14 +77,14 @@ enum class StuffingMode : uint8_t {
 
 /// One frame's life on the modelled bus.
 struct Transmission {
-  Frame frame;              ///< the frame (frame.t_us set to its delivery time)
-  int node = 0;             ///< the submitting node (caller's numbering)
-  uint64_t sequence = 0;    ///< submission order
-  uint64_t ready_ns = 0;    ///< handed to the controller
-  uint64_t start_ns = 0;    ///< start of frame (won arbitration)
+  Frame frame;                ///< the frame (frame.t_us set to its delivery time)
+  int node = 0;               ///< the submitting node (caller's numbering)
+  uint64_t sequence = 0;      ///< submission order
+  uint64_t ready_ns = 0;      ///< handed to the controller
+  uint64_t start_ns = 0;      ///< start of frame (won arbitration)
   uint64_t delivered_ns = 0;  ///< end of frame: receivers have it (before the intermission)
-  uint64_t end_ns = 0;      ///< end of the intermission: the bus is free again
-  FrameBits bits;           ///< bits on the wire
+  uint64_t end_ns = 0;        ///< end of the intermission: the bus is free again
+  FrameBits bits;             ///< bits on the wire
   /// Latency from ready to delivered, ns.
   uint64_t LatencyNs() const { return delivered_ns - ready_ns; }
 };

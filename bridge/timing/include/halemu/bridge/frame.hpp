@@ -20,16 +20,16 @@ inline constexpr uint8_t kFrameError = 1U << 5;     ///< error frame: id = error
 /// Error classes (Frame::id of an error frame); the values are SocketCAN's CAN_ERR_* of
 /// <linux/can/error.h>, and data[] follows its layout (data[1] controller status, data[2..3]
 /// protocol violation, data[6..7] TX/RX error counters).
-inline constexpr uint32_t kErrorTxTimeout = 0x001;   ///< TX timeout
+inline constexpr uint32_t kErrorTxTimeout = 0x001;        ///< TX timeout
 inline constexpr uint32_t kErrorLostArbitration = 0x002;  ///< lost arbitration
-inline constexpr uint32_t kErrorController = 0x004;  ///< controller problems (data[1])
-inline constexpr uint32_t kErrorProtocol = 0x008;    ///< protocol violation (data[2], data[3])
-inline constexpr uint32_t kErrorTransceiver = 0x010; ///< transceiver status (data[4])
-inline constexpr uint32_t kErrorNoAck = 0x020;       ///< no ACK on transmission
-inline constexpr uint32_t kErrorBusOff = 0x040;      ///< bus off
-inline constexpr uint32_t kErrorBusError = 0x080;    ///< bus error
-inline constexpr uint32_t kErrorRestarted = 0x100;   ///< controller restarted
-inline constexpr uint32_t kErrorCounters = 0x200;    ///< TX/RX error counters in data[6..7]
+inline constexpr uint32_t kErrorController = 0x004;       ///< controller problems (data[1])
+inline constexpr uint32_t kErrorProtocol = 0x008;         ///< protocol violation (data[2], data[3])
+inline constexpr uint32_t kErrorTransceiver = 0x010;      ///< transceiver status (data[4])
+inline constexpr uint32_t kErrorNoAck = 0x020;            ///< no ACK on transmission
+inline constexpr uint32_t kErrorBusOff = 0x040;           ///< bus off
+inline constexpr uint32_t kErrorBusError = 0x080;         ///< bus error
+inline constexpr uint32_t kErrorRestarted = 0x100;        ///< controller restarted
+inline constexpr uint32_t kErrorCounters = 0x200;         ///< TX/RX error counters in data[6..7]
 /// All error classes.
 inline constexpr uint32_t kErrorAll = 0x1FFFFFFF;
 
@@ -39,11 +39,11 @@ inline constexpr uint8_t kFdMaxLen = 64;
 
 /// One CAN frame.
 struct Frame {
-  uint32_t id = 0;       ///< identifier (11 or 29 bits, no flag bits); error frames: class bits
-  uint8_t flags = 0;     ///< kFrame* bits
-  uint8_t len = 0;       ///< payload bytes: classic 0..8; FD 0..8, 12, 16, 20, 24, 32, 48, 64
+  uint32_t id = 0;    ///< identifier (11 or 29 bits, no flag bits); error frames: class bits
+  uint8_t flags = 0;  ///< kFrame* bits
+  uint8_t len = 0;    ///< payload bytes: classic 0..8; FD 0..8, 12, 16, 20, 24, 32, 48, 64
   uint8_t data[kFdMaxLen] = {};  ///< payload
-  uint64_t t_us = 0;     ///< time stamp, us: reception (from the transport) or time of sending
+  uint64_t t_us = 0;  ///< time stamp, us: reception (from the transport) or time of sending
 
   /// True for an FD frame.
   bool IsFd() const { return (flags & kFrameFd) != 0; }

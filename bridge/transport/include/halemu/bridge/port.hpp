@@ -18,14 +18,14 @@
 namespace halemu::bridge {
 
 /// Result of a port call.
-enum class [[nodiscard]] PortStatus : uint8_t {
-  kOk = 0,
-  kTimeout = 1,       ///< nothing received within the timeout
-  kInvalidFrame = 2,  ///< ValidateFrame failed (see LastError), nothing sent
-  kUnsupported = 3,   ///< e.g. an FD frame on a classic-only interface, or sending an error
-                      ///< frame where the transport cannot
-  kClosed = 4,        ///< the bus is gone (userspace hub stopped, interface removed)
-  kIoError = 5,       ///< any other system error (see LastError)
+enum class [[nodiscard]] PortStatus : uint8_t{
+    kOk = 0,
+    kTimeout = 1,       ///< nothing received within the timeout
+    kInvalidFrame = 2,  ///< ValidateFrame failed (see LastError), nothing sent
+    kUnsupported = 3,   ///< e.g. an FD frame on a classic-only interface, or sending an error
+                        ///< frame where the transport cannot
+    kClosed = 4,        ///< the bus is gone (userspace hub stopped, interface removed)
+    kIoError = 5,       ///< any other system error (see LastError)
 };
 
 /// Human-readable PortStatus.
@@ -41,13 +41,13 @@ struct Filter {
 
 /// Options of a port.
 struct PortOptions {
-  bool fd = true;              ///< accept and send CAN FD frames (SocketCAN: CAN_RAW_FD_FRAMES,
-                               ///< only when the interface's MTU allows; see SupportsFd)
-  bool receive_errors = true;  ///< deliver error frames (SocketCAN: CAN_RAW_ERR_FILTER, all)
-  std::string userspace_path;  ///< hub socket for "userspace" / "auto" without a path
+  bool fd = true;                 ///< accept and send CAN FD frames (SocketCAN: CAN_RAW_FD_FRAMES,
+                                  ///< only when the interface's MTU allows; see SupportsFd)
+  bool receive_errors = true;     ///< deliver error frames (SocketCAN: CAN_RAW_ERR_FILTER, all)
+  std::string userspace_path;     ///< hub socket for "userspace" / "auto" without a path
   int connect_timeout_ms = 5000;  ///< userspace: how long to wait for the hub to listen
   std::string default_interface = "vcan0";  ///< SocketCAN interface "auto" tries
-  int receive_buffer_bytes = 1 << 20;  ///< SocketCAN: socket receive buffer (burst room)
+  int receive_buffer_bytes = 1 << 20;       ///< SocketCAN: socket receive buffer (burst room)
 };
 
 /// A connection to a CAN bus. Not thread-safe: one thread sends and receives (a port may be
