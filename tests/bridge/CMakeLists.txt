@@ -78,3 +78,8 @@ set_tests_properties(bridge.transport_socketcan PROPERTIES LABELS bridge
 add_test(NAME bridge.with_vcan_tool COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/with_vcan_test.sh)
 set_tests_properties(bridge.with_vcan_tool PROPERTIES LABELS bridge SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 120)
+
+add_executable(error_confinement_test error_confinement_test.cpp)
+target_link_libraries(error_confinement_test PRIVATE halemu::bus GTest::gtest_main)
+target_compile_options(error_confinement_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(error_confinement_test PROPERTIES LABELS bridge)

@@ -24,6 +24,11 @@ static_assert(kErrorTxTimeout == CAN_ERR_TX_TIMEOUT && kErrorLostArbitration == 
               kErrorTransceiver == CAN_ERR_TRX && kErrorNoAck == CAN_ERR_ACK &&
               kErrorBusOff == CAN_ERR_BUSOFF && kErrorBusError == CAN_ERR_BUSERROR &&
               kErrorRestarted == CAN_ERR_RESTARTED && kErrorCounters == CAN_ERR_CNT);
+static_assert(kControllerRxWarning == CAN_ERR_CRTL_RX_WARNING &&
+              kControllerTxWarning == CAN_ERR_CRTL_TX_WARNING &&
+              kControllerRxPassive == CAN_ERR_CRTL_RX_PASSIVE &&
+              kControllerTxPassive == CAN_ERR_CRTL_TX_PASSIVE &&
+              kControllerActive == CAN_ERR_CRTL_ACTIVE);
 static_assert(kFdMaxLen == CANFD_MAX_DLEN && kClassicMaxLen == CAN_MAX_DLEN);
 
 constexpr size_t kBatch = 64;

@@ -30,6 +30,13 @@ inline constexpr uint32_t kErrorBusOff = 0x040;           ///< bus off
 inline constexpr uint32_t kErrorBusError = 0x080;         ///< bus error
 inline constexpr uint32_t kErrorRestarted = 0x100;        ///< controller restarted
 inline constexpr uint32_t kErrorCounters = 0x200;         ///< TX/RX error counters in data[6..7]
+/// Controller status in data[1] of a kErrorController error frame (SocketCAN's
+/// CAN_ERR_CRTL_*).
+inline constexpr uint8_t kControllerRxWarning = 0x04;  ///< REC reached the warning level (96)
+inline constexpr uint8_t kControllerTxWarning = 0x08;  ///< TEC reached the warning level (96)
+inline constexpr uint8_t kControllerRxPassive = 0x10;  ///< REC >= 128: error passive
+inline constexpr uint8_t kControllerTxPassive = 0x20;  ///< TEC >= 128: error passive
+inline constexpr uint8_t kControllerActive = 0x40;     ///< back to error active
 /// All error classes.
 inline constexpr uint32_t kErrorAll = 0x1FFFFFFF;
 
