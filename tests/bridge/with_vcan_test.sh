@@ -26,4 +26,14 @@ grep -q "to-stderr" "$out.err" || { echo "CMD's stderr was lost"; status=1; }
 [ "$rc" -eq 3 ] || { echo "exit code $rc, expected CMD's 3"; status=1; }
 cat "$out"
 rm -f "$out" "$out.err"
+# a UML that cannot boot: with-vcan says so with 125, and the CTest wrapper turns that into
+# a failure (not a skip) where user-mode Linux is installed
+WITH_VCAN_FORCE_UML=1 WITH_VCAN_UML=/bin/false "$wv" true 2>/dev/null
+rc=$?
+[ "$rc" -eq 125 ] || { echo "broken UML: with-vcan exit $rc, expected 125"; status=1; }
+WITH_VCAN_FORCE_UML=1 WITH_VCAN_UML=/bin/false "$here/run_with_vcan.sh" true 2>/dev/null
+rc=$?
+want=77
+if command -v linux.uml >/dev/null 2>&1; then want=1; fi
+[ "$rc" -eq "$want" ] || { echo "broken UML: run_with_vcan.sh exit $rc, expected $want"; status=1; }
 exit $status
