@@ -64,7 +64,12 @@ gtest_discover_tests(frame_test PROPERTIES LABELS bridge)
 add_executable(transport_conformance_test transport_conformance_test.cpp)
 target_link_libraries(transport_conformance_test PRIVATE halemu::transport GTest::gtest_main)
 target_compile_options(transport_conformance_test PRIVATE ${HALEMU_WARNINGS})
-gtest_discover_tests(transport_conformance_test PROPERTIES LABELS bridge)
+# The loopback and userspace instances run natively; the SocketCAN ones only where a vcan0
+# exists (below), so they are not registered natively to be reported as skipped.
+add_test(NAME bridge.transport_native
+         COMMAND transport_conformance_test
+                 --gtest_filter=-*/socketcan:OpenPort.AutoPicks*:SocketCanInterop.*)
+set_tests_properties(bridge.transport_native PROPERTIES LABELS bridge TIMEOUT 120)
 
 # The SocketCAN instance of the same suite, on a real vcan0: natively if the kernel can make
 # one, else inside user-mode Linux (tools/with-vcan). Fails, not skips, where UML exists.
