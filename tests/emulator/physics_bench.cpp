@@ -4,6 +4,7 @@
 //   build/tests/emulator/physics_bench [seconds_simulated]
 #include <array>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 
@@ -15,9 +16,17 @@ namespace {
 using halemu::emu::BodyState;
 using halemu::emu::kNumJoints;
 
-double StepsPerSecond(halemu::emu::PhysicsBackend& b, const BodyState& target, int steps) {
+// Steps per wall-clock second and per CPU second of this process (the latter is what a
+// loaded shared machine does not distort).
+struct Rate {
+  double wall;
+  double cpu;
+};
+
+Rate StepsPerSecond(halemu::emu::PhysicsBackend& b, const BodyState& target, int steps) {
   b.SetState(target);
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   for (int k = 0; k < steps; ++k) {
     // the same per-joint PD as the engine tests (a stand-in for the power units)
     const BodyState s = b.GetState();
@@ -31,9 +40,10 @@ double StepsPerSecond(halemu::emu::PhysicsBackend& b, const BodyState& target, i
     b.Step();
     (void)b.Contacts();
   }
+  const double cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return steps / wall_s;
+  return {steps / wall_s, steps / cpu_s};
 }
 
 }  // namespace
@@ -48,12 +58,11 @@ int main(int argc, char** argv) {
     opt.h_s = h;
     auto b = halemu::emu::MakeBackend("bullet", model, env, opt);
     const int steps = static_cast<int>(simulated_s / h);
-    const double standing = StepsPerSecond(*b, halemu::emu::StandingState(model, env), steps);
-    const double seated = StepsPerSecond(*b, halemu::emu::SeatedState(model, env), steps);
-    std::printf(
-        "bullet h = %.2f ms: standing %.0f steps/s (%.1fx real time), seated %.0f "
-        "steps/s (%.1fx real time)\n",
-        h * 1e3, standing, standing * h, seated, seated * h);
+    const Rate standing = StepsPerSecond(*b, halemu::emu::StandingState(model, env), steps);
+    const Rate seated = StepsPerSecond(*b, halemu::emu::SeatedState(model, env), steps);
+    std::printf("bullet h = %.2f ms: standing %.0f steps/s per CPU s (%.0f wall, %.1fx real "
+                "time per CPU), seated %.0f per CPU s (%.0f wall)\n",
+                h * 1e3, standing.cpu, standing.wall, standing.cpu * h, seated.cpu, seated.wall);
   }
   return 0;
 }

@@ -88,7 +88,7 @@ class BulletBackend final : public PhysicsBackend {
     info.m_globalCfm = 0;
     info.m_linearSlop = 0;
     info.m_restitution = 0;
-    info.m_leastSquaresResidualThreshold = 0;  // always run every iteration (determinism)
+    info.m_leastSquaresResidualThreshold = 0;  // always run every iteration
 
     BuildMultiBody();
     if (opt_.contacts) BuildEnvironment();
