@@ -163,52 +163,86 @@ TEST(PhysicsBackend, LinkPosesAndStateMatchTheModelKinematics) {
   }
 }
 
-TEST(PhysicsBackend, QuietStandingPutsTheWeightOnThePads) {
-  // GIVEN the body standing on its pads, joints held by a PD, no chair
+// Quiet standing with the feet flat and the ankles at ankle_rad (a forward lean for > 0),
+// joints PD-held, no chair: per-pad forces averaged over the last 0.5 s of 2 s.
+struct StandingForces {
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  std::array<double, kNumPads> pad_z{};
+  double cop_x = 0.0;  // from the pad forces and pad positions
+  double com_x = 0.0;
+  bool other_contact = false;
+  bool negative_pad = false;
+};
+
+StandingForces Stand(double ankle_rad) {
   const Environment env = NoChair();
   auto b = MakeBackend("bullet", Model(), env, BackendOptions{});
-  const BodyState target = StandingState(Model(), env);
+  const BodyState target = FeetFlatState(Model(), env, {0.0, 0.0, ankle_rad});
   b->SetState(target);
-  // WHEN it settles (2 s) and we average the last 0.5 s
-  Eigen::Vector3d total = Eigen::Vector3d::Zero();
-  double left = 0.0;
+  StandingForces out;
   double cop_moment = 0.0;
-  double com_x = 0.0;
   int n = 0;
   for (int k = 0; k < 2000; ++k) {
     b->SetJointTorques(Pd(b->GetState(), target));
     SteadyPelvis(*b);
     b->Step();
-    if (k >= 1500) {
-      const ContactReport c = b->Contacts();
-      for (int pad = 0; pad < kNumPads; ++pad) {
-        total += c.pad_force_N[pad];
-        if (pad < 3) left += c.pad_force_N[pad].z();
-        // pad centre x in the world (moment balance about y)
-        const int foot = Model().FindLink(pad < 3 ? "foot_l" : "foot_r");
-        for (const Collider& col : Model().links[foot].colliders) {
-          if (col.pad_index == pad) {
-            cop_moment += c.pad_force_N[pad].z() * (b->LinkPose(foot) * col.position_m).x();
-          }
+    if (k < 1500) continue;
+    const ContactReport c = b->Contacts();
+    for (int pad = 0; pad < kNumPads; ++pad) {
+      out.total += c.pad_force_N[pad];
+      out.pad_z[pad] += c.pad_force_N[pad].z();
+      out.negative_pad = out.negative_pad || c.pad_force_N[pad].z() < 0.0;
+      // pad centre x in the world (moment balance about y)
+      const int foot = Model().FindLink(pad < 3 ? "foot_l" : "foot_r");
+      for (const Collider& col : Model().links[foot].colliders) {
+        if (col.pad_index == pad) {
+          cop_moment += c.pad_force_N[pad].z() * (b->LinkPose(foot) * col.position_m).x();
         }
-        EXPECT_GE(c.pad_force_N[pad].z(), 0.0);
       }
-      com_x += b->CenterOfMass().x();
-      EXPECT_TRUE(c.other_contacts.empty());
-      ++n;
     }
+    out.com_x += b->CenterOfMass().x();
+    out.other_contact = out.other_contact || !c.other_contacts.empty();
+    ++n;
   }
-  total /= n;
-  left /= n;
-  const double mg = Model().TotalMass() * env.gravity_mps2;
-  // THEN the pads carry m g within 1 %, half per side, no net horizontal force, and the
-  // centre of pressure lies under the centre of mass (static moment balance)
-  EXPECT_NEAR(total.z(), mg, 0.01 * mg);
-  EXPECT_NEAR(left / total.z(), 0.5, 0.01);
-  EXPECT_LT(std::hypot(total.x(), total.y()), 0.01 * mg);
-  EXPECT_NEAR(cop_moment / n / total.z(), com_x / n, 0.002);
-  std::printf("quiet standing: pads %.2f N vs m g %.2f N (%.3f %%), left share %.4f\n", total.z(),
-              mg, 100.0 * (total.z() - mg) / mg, left / total.z());
+  out.total /= n;
+  for (double& f : out.pad_z) f /= n;
+  out.cop_x = cop_moment / n / out.total.z();
+  out.com_x /= n;
+  return out;
+}
+
+TEST(PhysicsBackend, QuietStandingPutsTheWeightOnThePads) {
+  // GIVEN the body upright on its pads WHEN settled THEN the pads carry m g within 1 %,
+  // half per side, no net horizontal force, and the centre of pressure lies under the
+  // centre of mass (static moment balance: this checks every pad's own force)
+  const StandingForces f = Stand(0.0);
+  const double mg = Model().TotalMass() * 9.81;
+  EXPECT_NEAR(f.total.z(), mg, 0.01 * mg);
+  const double left = f.pad_z[0] + f.pad_z[1] + f.pad_z[2];
+  EXPECT_NEAR(left / f.total.z(), 0.5, 0.01);
+  EXPECT_LT(std::hypot(f.total.x(), f.total.y()), 0.01 * mg);
+  EXPECT_NEAR(f.cop_x, f.com_x, 0.002);
+  EXPECT_FALSE(f.other_contact);
+  EXPECT_FALSE(f.negative_pad);
+  std::printf(
+      "quiet standing: pads %.2f N vs m g %.2f N (%.3f %%), left share %.4f, CoP %.4f m "
+      "CoM %.4f m\n",
+      f.total.z(), mg, 100.0 * (f.total.z() - mg) / mg, left / f.total.z(), f.cop_x, f.com_x);
+}
+
+TEST(PhysicsBackend, LeaningForwardMovesTheLoadToTheToes) {
+  // GIVEN the whole body leaning forward 5 deg over the ankles WHEN settled THEN the CoP
+  // follows the CoM forward (moment balance) and the toe pads take load they had not upright
+  const StandingForces upright = Stand(0.0);
+  const StandingForces lean = Stand(5.0 * kPi / 180.0);
+  const double mg = Model().TotalMass() * 9.81;
+  EXPECT_NEAR(lean.total.z(), mg, 0.01 * mg);
+  EXPECT_NEAR(lean.cop_x, lean.com_x, 0.002);
+  EXPECT_GT(lean.com_x, upright.com_x + 0.05);
+  for (int side = 0; side < 2; ++side) {
+    EXPECT_GT(lean.pad_z[side * 3 + 0], upright.pad_z[side * 3 + 0] + 20.0);  // toe
+    EXPECT_LT(lean.pad_z[side * 3 + 2], upright.pad_z[side * 3 + 2] - 50.0);  // heel
+  }
 }
 
 TEST(PhysicsBackend, FrictionHoldsAHorizontalPush) {
