@@ -352,6 +352,47 @@ TEST(PhysicsBackend, AnalyticGravityTorquesHoldRandomPosturesStill) {
   }
 }
 
+TEST(PhysicsBackend, ExternalForceActsAtItsPoint) {
+  // GIVEN zero gravity, a pinned root and a 30 N force on the left toe pad point (up and
+  // back) WHEN each joint of that leg supplies minus the force's moment about it, by hand
+  // THEN nothing moves (the force is applied at its point, not at the link CoM)
+  Environment env = NoChair();
+  env.gravity_mps2 = 0.0;
+  BackendOptions opt;
+  opt.fixed_root = true;
+  opt.contacts = false;
+  auto b = MakeBackend("bullet", Model(), env, opt);
+  BodyState s;
+  s.root_z_m = 1.2;
+  s.q_rad = {0.4, 0.7, 0.2, 0.0, 0.0, 0.0};
+  const std::vector<Eigen::Isometry3d> poses = ForwardKinematics(Model(), s);
+  const int foot = Model().FindLink("foot_l");
+  const Eigen::Vector3d point = poses[foot] * Eigen::Vector3d(0.18, 0.0, -0.06);
+  const Eigen::Vector3d force(-10.0, 0.0, 28.0);
+  std::array<double, kNumJoints> tau{};
+  for (int link = 1; link <= 3; ++link) {  // hip_l, knee_l, ankle_l: the foot is distal
+    const Eigen::Vector3d moment = (point - poses[link].translation()).cross(force);
+    const Eigen::Vector3d axis_W = poses[link].linear() * Model().links[link].axis;
+    tau[Model().links[link].joint_index] = -axis_W.dot(moment);
+  }
+  for (double scale : {1.0, 0.0}) {
+    b->SetState(s);
+    for (int k = 0; k < 300; ++k) {
+      b->SetJointTorques(tau);
+      b->AddExternalForce(foot, point, scale * force);
+      b->Step();
+    }
+    double drift = 0.0;
+    for (int j = 0; j < 3; ++j)
+      drift = std::max(drift, std::fabs(b->GetState().q_rad[j] - s.q_rad[j]));
+    if (scale == 1.0) {
+      EXPECT_LT(drift, 1e-6);
+    } else {
+      EXPECT_GT(drift, 1e-2);  // without the force the torques alone move the leg
+    }
+  }
+}
+
 // The hanging left leg (root pinned upright, contacts off) as a linear 3-DOF pendulum:
 // equilibrium, mass matrix and gravity stiffness by hand (finite differences of the COM
 // kinematics), slowest mode from K v = w^2 M v.
