@@ -127,9 +127,11 @@ BodyState StandingState(const BodyModel& model, const Environment& env, double a
 /// Seated on the chair: knee at knee_rad, trunk (root) pitched by trunk_pitch_rad, feet flat
 /// on the floor with the ankle axis at ankle_x_m; the ankle angle (hence the hip angle,
 /// hip = knee - ankle + trunk_pitch) is solved so the lowest kSeat sphere just touches the
-/// seat top (no penetration). For the trial patient, knee 90 deg gives ankle ~ +11 deg
-/// (feet slightly behind the knees) and hip ~ 79 deg. Throws std::invalid_argument if the
+/// seat top (no penetration). For the trial patient, knee 90 deg gives ankle ~ +14 deg
+/// (feet slightly behind the knees) and hip ~ 76 deg. Throws std::invalid_argument if the
 /// environment has no chair or no ankle angle in -30..+45 deg reaches the seat.
+/// Released with the joints held, the body sinks ~3 mm into the compliant seat (5e4 N/m per
+/// sphere) and settles within ~0.5 s.
 BodyState SeatedState(const BodyModel& model, const Environment& env, double knee_rad = kPi / 2,
                       double trunk_pitch_rad = 0.0, double ankle_x_m = 0.0);
 
