@@ -36,9 +36,11 @@ constexpr int kEnvGroup = 1 << 7;
 constexpr int kSolverIterations = 50;
 // Collision margin of boxes (Bullet rounds box edges by the margin; keep it small).
 constexpr double kBoxMargin_m = 0.001;
-// Root prismatic/revolute helper links carry no mass; a tiny inertia keeps them regular.
+// The root's prismatic x and z helper links carry no mass (the articulated inertia of the
+// whole body behind them keeps the recursion regular); a tiny rotational inertia is a floor
+// for degenerate principal moments.
 constexpr double kHelperInertia = 1e-6;
-constexpr double kHelperMass_kg = 1e-3;
+constexpr double kHelperMass_kg = 0.0;
 
 btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d Eg(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
