@@ -2,6 +2,7 @@
 # Firmware core tests (label `firmware`) and the portability proof.
 add_executable(fw_core_test
   core/model_test.cpp
+  core/closed_loop_test.cpp
   core/controller_test.cpp
   core/params_test.cpp
   core/phase_test.cpp

@@ -38,6 +38,7 @@ struct Derived {
   CopEstimate cop{};
   bool cop_ok = false;                          // both shoes healthy and enough load
   float x_cop_speed_mps = 0.0F;
+  std::array<float, kNumSides> com_speed_mps{};  // model CoM velocity per leg's posture
   float pots_trunk_rad = 0.0F;
   uint32_t active_bits = 0;                     // conditions present this period (unlatched)
   uint8_t active_joint_mask = 0;
@@ -397,7 +398,7 @@ void PlanDescent(const Params& p, const Derived& d, State* s) {
   for (int side = 0; side < kNumSides; ++side) {
     const float from = d.angle_rad[JointIndex(side, kKnee)];
     const float to = Clamp(s->knee_at_rise_start_rad[side] + p.descent_knee_extra_rad,
-                           p.stand_knee_rad, p.joint_max_rad[kKnee] - 0.05F);
+                           p.stand_knee_rad, p.joint_max_rad[kKnee] - p.ref_rom_margin_rad);
     s->knee_plan[side] = PlanKneeTrajectory(s->knee_ref_rad[side] < from ? from : s->knee_ref_rad[side],
                                             to, p.descent_period_s, p.knee_ref_speed_max_rad_s);
   }
@@ -444,6 +445,19 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
   const float dt_s = static_cast<float>(dt_us) * kUsToS;
   const float t_s = static_cast<float>(s->time_in_phase_us) * kUsToS;
   const LinkModel body = WholeBodyModel(p);
+  // measured-COP trim of the (14) target while the feet carry him (not seated, not held)
+  const bool on_feet = d.cop_ok && (s->phase == Phase::kSitToStand ||
+                                    s->phase == Phase::kStanding ||
+                                    s->phase == Phase::kStandToSit) &&
+                       d.cop.total_N >= p.cop_trim_min_load_fraction * p.total_mass_kg *
+                                            p.gravity_mps2;
+  if (on_feet) {
+    s->cop_trim_m = Clamp(s->cop_trim_m + p.cop_trim_gain_per_s * (s->cop_ref_m - d.cop.x_cop_m) *
+                                              dt_s,
+                          -p.cop_trim_max_m, p.cop_trim_max_m);
+  } else if (s->phase == Phase::kSitting) {
+    s->cop_trim_m = 0.0F;
+  }
   for (int side = 0; side < kNumSides; ++side) {
     // knee: the planned trajectory of phases 1 and 3, the standing angle in phase 2
     float knee_target = s->knee_ref_rad[side];
@@ -484,11 +498,15 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
     if (s->phase == Phase::kSitting) {
       s->hip_ref_rad[side] = d.angle_rad[h];
       s->hip_ref_saturated[side] = false;
+    } else if (s->phase == Phase::kSeating) {
+      // landing: the seat takes the weight, the trunk stays where the descent left it
+      s->hip_ref_saturated[side] = false;
     } else {
-      const HipFromCop hip = HipForCop(body, d.angle_rad[a], d.angle_rad[k], s->cop_ref_m,
-                                       p.trunk_ref_min_rad, p.trunk_ref_max_rad);
-      const float target = Clamp(hip.hip_rad, p.joint_min_rad[kHip] + 0.05F,
-                                 p.joint_max_rad[kHip] - 0.05F);
+      const HipFromCop hip = HipForCop(body, d.angle_rad[a], d.angle_rad[k],
+                                       s->cop_ref_m + s->cop_trim_m, p.trunk_ref_min_rad,
+                                       p.trunk_ref_max_rad);
+      const float target = Clamp(hip.hip_rad, p.joint_min_rad[kHip] + p.ref_rom_margin_rad,
+                                 p.joint_max_rad[kHip] - p.ref_rom_margin_rad);
       s->hip_ref_saturated[side] = hip.saturated || target != hip.hip_rad;
       s->hip_ref_rad[side] = Slew(s->hip_ref_rad[side], target, p.hip_ref_speed_max_rad_s * dt_s);
     }
@@ -551,8 +569,8 @@ void LoadShare(const Params& p, const Derived& d, uint32_t dt_us, State* s) {
 }
 
 // (7)-(9) with (15)-(17) and the knee spring, per leg, before limits.
-void ControlLaw(const Params& p, const Derived& d, State* s, std::array<float, kNumJoints>* tau,
-                std::array<float, kNumJoints>* gravity) {
+void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
+                std::array<float, kNumJoints>* tau, std::array<float, kNumJoints>* gravity) {
   for (int side = 0; side < kNumSides; ++side) {
     const int h = JointIndex(side, kHip);
     const int k = JointIndex(side, kKnee);
@@ -565,8 +583,18 @@ void ControlLaw(const Params& p, const Derived& d, State* s, std::array<float, k
     q.ankle_rad = d.angle_rad[a];
     const GravityTorque g = GravityCompensation(leg, q, p.gravity_mps2);
     const float gc = p.gravity_compensation_fraction;
-    (*gravity)[h] = gc * g.hip_Nm;
-    (*gravity)[k] = gc * g.knee_Nm;
+    // before seat-off the seat carries most of him: compensate only the fraction of the
+    // weight the foot carries, relative to what it carries standing with the bars
+    // (low-passed: the foot load reacts within a period to the knee torque itself)
+    float target = 1.0F;
+    if (!s->ankle_angle_mode) {
+      const float w_leg = p.gravity_mps2 * (leg.m1_kg + leg.m2_kg + leg.m3_kg);
+      target = Clamp(d.cop.foot_load_N[side] / (p.standing_load_fraction * w_leg), 0.0F, 1.0F);
+    }
+    s->carried[side] += LowPassAlpha(dt_s, p.carried_time_constant_s) * (target - s->carried[side]);
+    const float carried = s->carried[side];
+    (*gravity)[h] = gc * carried * g.hip_Nm;
+    (*gravity)[k] = gc * carried * g.knee_Nm;
     (*gravity)[a] = gc * g.ankle_Nm;
     // (8) hip
     (*tau)[h] = p.hip_kp_Nm_per_rad[side] * (s->hip_ref_rad[side] - q.hip_rad) -
@@ -577,8 +605,20 @@ void ControlLaw(const Params& p, const Derived& d, State* s, std::array<float, k
                 p.knee_spring_compensation_fraction * KneeSpringTorque(p, q.knee_rad);
     // (7) ankle on the COP, or on its angle when the COP is lost
     if (!s->ankle_angle_mode) {
-      (*tau)[a] = p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m - d.cop.x_cop_m) -
-                  p.ankle_kd_Nms_per_m[side] * d.x_cop_speed_mps + (*gravity)[a];
+      // the feet carry only what is on them (seat, bars): the ankle's static torque is
+      // -F_foot x, with x the model CoM kept inside the foot (it lies behind the heel
+      // before seat-off)
+      const float load = d.cop.foot_load_N[side];
+      const float heel = p.pad_x_m[side * kPadsPerShoe + kHeel] + p.cop_limit_margin_m;
+      const float toe = p.pad_x_m[side * kPadsPerShoe + kToe] - p.cop_limit_margin_m;
+      const LinkModel body = WholeBodyModel(p);
+      const float x_com = Clamp(ModelCop(body, q), heel, toe);
+      (*gravity)[a] = -gc * load * x_com;
+      float ankle = p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m - d.cop.x_cop_m) -
+                    p.ankle_kd_Nms_per_m[side] * d.com_speed_mps[side] + (*gravity)[a];
+      // foot-tipping limit: the implied COP -tau / F stays inside heel..toe
+      ankle = Clamp(ankle, -load * toe, -load * heel);
+      (*tau)[a] = ankle;
     } else {
       (*tau)[a] = p.ankle_hold_kp_Nm_per_rad * (s->ankle_hold_ref_rad[side] - q.ankle_rad) -
                   p.ankle_hold_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a];
@@ -706,12 +746,26 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
     s->decay = 0.5F * (1.0F + std::cos(kPi * u));
   }
 
+  // model CoM velocity per leg posture, for the D term of (7)
+  {
+    const LinkModel body = WholeBodyModel(p);
+    const float dt_s = static_cast<float>(dt_us) * kUsToS;
+    const float tau_s = TimeConstantFromCutoff(p.cop_speed_cutoff_Hz);
+    for (int side = 0; side < kNumSides; ++side) {
+      LegAngles q;
+      q.hip_rad = d.angle_rad[JointIndex(side, kHip)];
+      q.knee_rad = d.angle_rad[JointIndex(side, kKnee)];
+      q.ankle_rad = d.angle_rad[JointIndex(side, kAnkle)];
+      d.com_speed_mps[side] = s->com_speed[side].Update(ModelCop(body, q), dt_s, tau_s);
+    }
+  }
+
   // control law, blended with the seated output in phases 0 and 4
   LoadShare(p, d, dt_us, s);
   std::array<float, kNumJoints> law{};
   std::array<float, kNumJoints> gravity{};
   std::array<float, kNumJoints> seated{};
-  ControlLaw(p, d, s, &law, &gravity);
+  ControlLaw(p, d, static_cast<float>(dt_us) * kUsToS, s, &law, &gravity);
   SeatedTorque(p, d, &seated);
   std::array<float, kNumJoints> tau{};
   std::array<bool, kNumJoints> enable{};
@@ -776,6 +830,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   tm.hip_ref_rad = s->hip_ref_rad;
   tm.hip_ref_saturated = s->hip_ref_saturated;
   tm.cop_ref_m = s->cop_ref_m;
+  tm.cop_trim_m = s->cop_trim_m;
   tm.gravity_torque_Nm = gravity;
   tm.law_torque_Nm = tau;
   tm.decay = s->decay;

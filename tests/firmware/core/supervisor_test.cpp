@@ -171,16 +171,14 @@ TEST_F(StandingSupervisor, LossOfKneeTorqueIsDetectedByTheCurrent) {
   rig.Run(1, [](Rig& r) { r.FollowReferences(); });
   const float cmd = rig.last().torque_cmd_Nm[kKneeR];
   const float tol = DefaultParams().torque_tracking_fraction * kPowerUnitRatingNm[kKnee];
+  // (standing in this rig needs more than the tolerance at the knee; a command inside the
+  // tolerance could not reveal a lost unit: documented limitation in docs/safety.md)
+  ASSERT_GT(std::fabs(cmd), tol);
   const int n = PeriodsUntil(rig, kFaultTorqueTracking, 100,
                              [](Inputs& in) { in.power_unit[kKneeR].current_A = 0.0F; });
-  if (std::fabs(cmd) > tol) {
-    ASSERT_GT(n, 0);
-    EXPECT_LE(n, Periods(DefaultParams().torque_tracking_debounce_us) + 1);
-    ExpectHoldWithOnly(rig, 1U << kKneeR);
-  } else {
-    // a command inside the tolerance cannot reveal a lost unit: documented limitation
-    EXPECT_EQ(n, -1);
-  }
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().torque_tracking_debounce_us) + 1);
+  ExpectHoldWithOnly(rig, 1U << kKneeR);
 }
 
 TEST_F(StandingSupervisor, OvercurrentSwitchesTheUnitOff) {

@@ -73,8 +73,13 @@ struct State {
   float accel_norm_mps2 = 9.81F;    ///< its |f|, m/s^2
   bool has_accel = false;           ///< a good accelerometer sample within its timeout
   TrunkFilter trunk{};              ///< fused trunk pitch
-  FilteredDerivative cop_speed{};   ///< filtered dx_cop/dt
+  FilteredDerivative cop_speed{};   ///< filtered dx_cop/dt of the measured COP (telemetry)
+  /// Filtered velocity of the model CoM (13) per leg's posture: the D term of (7).
+  std::array<FilteredDerivative, kNumSides> com_speed{};
   float load_share_left = 0.5F;     ///< filtered upper-body share of the left leg
+  /// Filtered fraction of each leg's model weight its foot carries (0..1), scales the hip
+  /// and knee gravity compensation.
+  std::array<float, kNumSides> carried{1.0F, 1.0F};
   // phase machine
   Debouncer start{};                ///< (1)-(3)
   Debouncer standing{};             ///< (4)
@@ -90,6 +95,7 @@ struct State {
   std::array<float, kNumSides> hip_ref_rad{};
   std::array<bool, kNumSides> hip_ref_saturated{};
   float cop_ref_m = 0.0F;
+  float cop_trim_m = 0.0F;          ///< integral correction of the target given to (14), m
   std::array<float, kNumSides> ankle_hold_ref_rad{};  ///< ankle angle held without a COP
   bool ankle_angle_mode = false;    ///< ankle law on the angle (COP lost)
   float decay = 1.0F;               ///< phase-4 torque weight

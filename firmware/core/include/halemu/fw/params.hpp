@@ -68,7 +68,7 @@ struct Params {
   // --- phase conditions (1)-(6) and debounce -------------------------------------------------
   float start_hip_rad = 1.833F;         ///< (1) hip flexion above (105 deg)
   float start_trunk_rad = 0.175F;       ///< (1') fused trunk lean above (10 deg), cross-check
-  float start_cop_m = 0.06F;            ///< (2) system COP forward of, m
+  float start_cop_m = 0.03F;            ///< (2) system COP forward of, m
   float start_frf_N_per_kg = 3.0F;      ///< (3) FRF sum / total mass above, N/kg
   uint32_t start_debounce_us = 400000;  ///< (1)-(3) all held this long
   uint32_t rearm_us = 1000000;          ///< in phase 0, start conditions false this long first
@@ -90,6 +90,13 @@ struct Params {
   float knee_ref_speed_max_rad_s = 1.0F;  ///< knee reference speed limit (anti-spasm)
   float cop_ref_m = 0.10F;                ///< COP reference from the ankle axis, m
   float hip_ref_speed_max_rad_s = 0.8F;   ///< hip reference slew limit
+  /// Integral correction of the COP target given to (14) from the measured COP error
+  /// (removes the model's CoM mismatch), 1/s; active while the feet carry at least
+  /// cop_trim_min_load_fraction of the weight, limited to +-cop_trim_max_m.
+  float cop_trim_gain_per_s = 0.0F;
+  float cop_trim_max_m = 0.08F;
+  float cop_trim_min_load_fraction = 0.5F;
+  float ref_rom_margin_rad = 0.20F;       ///< references stay this far inside the joint ROM
   float trunk_ref_min_rad = -0.10F;       ///< hip reference keeps the trunk at/above this
   float trunk_ref_max_rad = 0.90F;        ///< and at/below this lean (52 deg)
 
@@ -98,11 +105,21 @@ struct Params {
   std::array<float, kNumSides> hip_kd_Nms_per_rad{3.5F, 3.5F};
   std::array<float, kNumSides> knee_kp_Nm_per_rad{130.0F, 130.0F};
   std::array<float, kNumSides> knee_kd_Nms_per_rad{3.5F, 3.5F};
-  std::array<float, kNumSides> ankle_kp_Nm_per_m{730.0F, 730.0F};  ///< 18 N m/(m kg) x 81/2
-  std::array<float, kNumSides> ankle_kd_Nms_per_m{324.0F, 324.0F}; ///< 8 N m s/(m kg) x 81/2
+  /// (7) P on the measured COP; both legs together must stay below the load on the feet
+  /// (direct feedthrough of the ankle torque into the COP, docs/controller.md).
+  std::array<float, kNumSides> ankle_kp_Nm_per_m{150.0F, 150.0F};
+  /// (7) D on the model CoM velocity (not the measured COP: feedthrough again).
+  std::array<float, kNumSides> ankle_kd_Nms_per_m{100.0F, 100.0F};
+  /// The ankle command keeps each foot's implied COP (-tau / F_foot) this far inside its
+  /// heel and toe pads (foot-tipping limit), m.
+  float cop_limit_margin_m = 0.02F;
   float ankle_hold_kp_Nm_per_rad = 200.0F;  ///< ankle angle hold when the COP is lost
   float ankle_hold_kd_Nms_per_rad = 5.0F;
   float gravity_compensation_fraction = 1.0F;  ///< scales (15)-(17), [0, 1.2]
+  /// Fraction of a leg's model weight its foot carries when standing at the bars; hip and
+  /// knee compensation scale with measured foot load / (this x model weight), capped at 1.
+  float standing_load_fraction = 0.8F;
+  float carried_time_constant_s = 0.3F;  ///< low-pass on that carried fraction, s
   LoadShareRule load_share_rule = LoadShareRule::kMeasured;
   float load_share_min = 0.3F;  ///< clamp of the measured share, [0, 0.5]
   float load_share_time_constant_s = 0.2F;  ///< low-pass on the measured share, s
@@ -119,7 +136,7 @@ struct Params {
   float torque_rate_limit_Nm_per_s = 800.0F;  ///< below the units' 1000 so they never clip
   /// Joint range of motion per joint type (hip, knee, ankle), rad.
   std::array<float, kJointsPerLeg> joint_min_rad{-0.35F, -0.09F, -0.52F};
-  std::array<float, kJointsPerLeg> joint_max_rad{2.30F, 2.00F, 0.52F};
+  std::array<float, kJointsPerLeg> joint_max_rad{2.45F, 2.00F, 0.52F};
   float joint_speed_limit_rad_s = 3.0F;
 
   // --- supervisor -------------------------------------------------------------------------------
