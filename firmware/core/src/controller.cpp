@@ -37,11 +37,11 @@ struct Derived {
   std::array<float, kNumJoints> speed_rad_s{};
   CopEstimate cop{};
   bool cop_ok = false;                          // both shoes healthy and enough load
-  float x_cop_speed_mps = 0.0F;
   std::array<float, kNumSides> com_speed_mps{};  // model CoM velocity per leg's posture
   float pots_trunk_rad = 0.0F;
   uint32_t active_bits = 0;                     // conditions present this period (unlatched)
   uint8_t active_joint_mask = 0;
+  uint8_t active_unit_mask = 0;                 // of those, faults of the unit itself
   uint8_t active_shoe_mask = 0;
 };
 
@@ -67,6 +67,7 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
     if (js.comm_errors >= p.comm_error_limit) {
       d->active_bits |= kFaultCommIntegrity;
       d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
     }
     js.since_accept_us += dt_us;
     // a new sample: range, then plausibility of the step from the last accepted one
@@ -97,7 +98,10 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
     }
     // the unit fell silent
     if (u.age_us > p.unit_timeout_us || js.since_accept_us > p.unit_timeout_us) {
-      if (u.age_us > p.unit_timeout_us) d->active_bits |= kFaultUnitTimeout;
+      if (u.age_us > p.unit_timeout_us) {
+        d->active_bits |= kFaultUnitTimeout;
+        d->active_unit_mask |= Bit(j);
+      }
       d->active_joint_mask |= Bit(j);
     }
     d->own_angle[j] = js.has_angle && (d->active_joint_mask & Bit(j)) == 0 &&
@@ -180,14 +184,6 @@ void ProcessShoes(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
   const bool shoes_ok = s->shoe[kLeft].has_sample && s->shoe[kRight].has_sample &&
                         d->active_shoe_mask == 0 && s->supervisor.shoe_fault_mask == 0;
   d->cop_ok = shoes_ok && d->cop.valid;
-  const float dt_s = static_cast<float>(dt_us) * kUsToS;
-  if (d->cop_ok) {
-    d->x_cop_speed_mps =
-        s->cop_speed.Update(d->cop.x_cop_m, dt_s, TimeConstantFromCutoff(p.cop_speed_cutoff_Hz));
-  } else {
-    s->cop_speed.Reset();
-    d->x_cop_speed_mps = 0.0F;
-  }
 }
 
 void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
@@ -253,23 +249,27 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
     if (sample && u.status.fault_code != 0) {
       d->active_bits |= kFaultUnitReported;
       d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
     }
     const bool lost_enable = sample && s->last_enable[j] && !u.status.enabled;
     if (js.unit_disabled.Update(lost_enable, dt_us, p.unit_disabled_debounce_us)) {
       d->active_bits |= kFaultUnitReported;
       d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
     }
     // runaway: faster than any transfer needs
     const bool fast = d->own_angle[j] && Abs(d->speed_rad_s[j]) > p.joint_speed_limit_rad_s;
     if (js.over_speed.Update(fast, dt_us, p.speed_debounce_us)) {
       d->active_bits |= kFaultJointSpeed;
       d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
     }
     // measured torque vs what was commanded last period (0 when disabled)
     if (sample) {
       if (!Finite(u.current_A)) {
         d->active_bits |= kFaultUnitReported;
         d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
       } else {
         const float measured = u.current_A * p.torque_per_current_Nm_per_A[j];
         const float expected = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
@@ -277,11 +277,13 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
         if (js.torque_mismatch.Update(mismatch, dt_us, p.torque_tracking_debounce_us)) {
           d->active_bits |= kFaultTorqueTracking;
           d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
         }
         const bool over = Abs(measured) > p.overcurrent_fraction * rating;
         if (js.overcurrent.Update(over, dt_us, p.overcurrent_debounce_us)) {
           d->active_bits |= kFaultOvercurrent;
           d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
         }
       }
     }
@@ -355,14 +357,8 @@ ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d) {
   r.inhibit_start = true;
   r.reaction = Reaction::kInhibitStart;
   // a joint whose unit misbehaves is switched off; a lost pot with no substitute too
-  uint8_t off = 0;
+  uint8_t off = sup.unit_fault_mask;
   for (int j = 0; j < kNumJoints; ++j) {
-    if ((sup.joint_fault_mask & Bit(j)) != 0) {
-      const bool unit_fault = (bits & (kFaultUnitTimeout | kFaultUnitReported | kFaultJointSpeed |
-                                       kFaultTorqueTracking | kFaultOvercurrent |
-                                       kFaultCommIntegrity)) != 0;
-      if (unit_fault || !d.angle_ok[j]) off |= Bit(j);
-    }
     if (!d.angle_ok[j]) off |= Bit(j);
   }
   r.joint_off_mask = off;
@@ -445,19 +441,6 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
   const float dt_s = static_cast<float>(dt_us) * kUsToS;
   const float t_s = static_cast<float>(s->time_in_phase_us) * kUsToS;
   const LinkModel body = WholeBodyModel(p);
-  // measured-COP trim of the (14) target while the feet carry him (not seated, not held)
-  const bool on_feet = d.cop_ok && (s->phase == Phase::kSitToStand ||
-                                    s->phase == Phase::kStanding ||
-                                    s->phase == Phase::kStandToSit) &&
-                       d.cop.total_N >= p.cop_trim_min_load_fraction * p.total_mass_kg *
-                                            p.gravity_mps2;
-  if (on_feet) {
-    s->cop_trim_m = Clamp(s->cop_trim_m + p.cop_trim_gain_per_s * (s->cop_ref_m - d.cop.x_cop_m) *
-                                              dt_s,
-                          -p.cop_trim_max_m, p.cop_trim_max_m);
-  } else if (s->phase == Phase::kSitting) {
-    s->cop_trim_m = 0.0F;
-  }
   for (int side = 0; side < kNumSides; ++side) {
     // knee: the planned trajectory of phases 1 and 3, the standing angle in phase 2
     float knee_target = s->knee_ref_rad[side];
@@ -503,8 +486,7 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
       s->hip_ref_saturated[side] = false;
     } else {
       const HipFromCop hip = HipForCop(body, d.angle_rad[a], d.angle_rad[k],
-                                       s->cop_ref_m + s->cop_trim_m, p.trunk_ref_min_rad,
-                                       p.trunk_ref_max_rad);
+                                       s->cop_ref_m, p.trunk_ref_min_rad, p.trunk_ref_max_rad);
       const float target = Clamp(hip.hip_rad, p.joint_min_rad[kHip] + p.ref_rom_margin_rad,
                                  p.joint_max_rad[kHip] - p.ref_rom_margin_rad);
       s->hip_ref_saturated[side] = hip.saturated || target != hip.hip_rad;
@@ -694,10 +676,12 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   const bool restart_edge = in.restart_request && !sup.restart_prev;
   sup.restart_prev = in.restart_request;
   if (restart_edge && sup.fault_bits != 0) {
-    if (d.active_bits == 0 && d.active_joint_mask == 0 && d.active_shoe_mask == 0) {
+    if (d.active_bits == 0 && d.active_joint_mask == 0 && d.active_unit_mask == 0 &&
+        d.active_shoe_mask == 0) {
       const bool was_held = s->hold;
       sup.fault_bits = 0;
       sup.joint_fault_mask = 0;
+      sup.unit_fault_mask = 0;
       sup.shoe_fault_mask = 0;
       sup.restart_refused = false;
       s->hold = false;
@@ -711,6 +695,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   }
   sup.fault_bits |= d.active_bits;
   sup.joint_fault_mask |= d.active_joint_mask;
+  sup.unit_fault_mask |= d.active_unit_mask;
   sup.shoe_fault_mask |= d.active_shoe_mask;
 
   // reaction for this phase
@@ -830,7 +815,6 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   tm.hip_ref_rad = s->hip_ref_rad;
   tm.hip_ref_saturated = s->hip_ref_saturated;
   tm.cop_ref_m = s->cop_ref_m;
-  tm.cop_trim_m = s->cop_trim_m;
   tm.gravity_torque_Nm = gravity;
   tm.law_torque_Nm = tau;
   tm.decay = s->decay;

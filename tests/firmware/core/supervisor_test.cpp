@@ -441,6 +441,39 @@ TEST(SeatedSupervisor, WrongPotDirectionIsRefusedBeforeAnyMotion) {
   ExpectAllOff(rig.last());
 }
 
+TEST_F(StandingSupervisor, APotFaultDoesNotSwitchOffItsUnitWhenAnotherUnitIsLost) {
+  // left knee pot jumps (unit alive), right ankle unit falls silent: only the ankle is off
+  uint32_t age = 0;
+  rig.Run(50, [](Rig& r) { r.FollowReferences(); }, [&](Inputs& in) {
+    in.power_unit[JointIndex(kLeft, kKnee)].pot_counts =
+        static_cast<uint16_t>(in.power_unit[JointIndex(kLeft, kKnee)].pot_counts + 300);
+    age += 1000;
+    in.power_unit[kAnkleR].fresh = false;
+    in.power_unit[kAnkleR].age_us = age;
+  });
+  EXPECT_NE(rig.tm().fault_bits & kFaultPotJump, 0U);
+  EXPECT_NE(rig.tm().fault_bits & kFaultUnitTimeout, 0U);
+  ExpectHoldWithOnly(rig, 1U << kAnkleR);
+}
+
+TEST_F(StandingSupervisor, AnkleCommandNeverImpliesACopOutsideTheFoot) {
+  // COP far behind the reference: the ankle law asks for dorsiflexion, which presses the
+  // heel; the command is clipped so that -tau / F stays 2 cm inside the heel pad
+  const double load = 0.5 * 7.0 * 81.0;
+  const double heel_limit = -(-0.05 + 0.02) * load;
+  const double toe_limit = -(0.18 - 0.02) * load;
+  for (int i = 0; i < 1000; ++i) {
+    rig.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) rig.scene().foot_cop_m[s] = i < 500 ? -0.04 : 0.175;
+    rig.Step();
+    for (int s = 0; s < kNumSides; ++s) {
+      const float a = rig.last().torque_cmd_Nm[JointIndex(s, kAnkle)];
+      ASSERT_LE(a, heel_limit + 1e-3) << i;
+      ASSERT_GE(a, toe_limit - 1e-3) << i;
+    }
+  }
+}
+
 TEST(SeatedSupervisor, NonFiniteInputsAreFaults) {
   Rig rig;
   rig.Run(500);

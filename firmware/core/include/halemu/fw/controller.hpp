@@ -45,6 +45,7 @@ struct ShoeState {
 struct SupervisorState {
   uint32_t fault_bits = 0;         ///< latched FaultBit set
   uint8_t joint_fault_mask = 0;    ///< latched joint-specific faults (bit = joint index)
+  uint8_t unit_fault_mask = 0;     ///< latched faults of the power unit itself (bit = joint)
   uint8_t joint_off_mask = 0;      ///< joints whose power unit is switched off
   uint8_t shoe_fault_mask = 0;     ///< latched shoe faults (bit = side)
   bool restart_prev = false;       ///< previous restart_request (edge detection)
@@ -73,7 +74,6 @@ struct State {
   float accel_norm_mps2 = 9.81F;    ///< its |f|, m/s^2
   bool has_accel = false;           ///< a good accelerometer sample within its timeout
   TrunkFilter trunk{};              ///< fused trunk pitch
-  FilteredDerivative cop_speed{};   ///< filtered dx_cop/dt of the measured COP (telemetry)
   /// Filtered velocity of the model CoM (13) per leg's posture: the D term of (7).
   std::array<FilteredDerivative, kNumSides> com_speed{};
   float load_share_left = 0.5F;     ///< filtered upper-body share of the left leg
@@ -95,7 +95,6 @@ struct State {
   std::array<float, kNumSides> hip_ref_rad{};
   std::array<bool, kNumSides> hip_ref_saturated{};
   float cop_ref_m = 0.0F;
-  float cop_trim_m = 0.0F;          ///< integral correction of the target given to (14), m
   std::array<float, kNumSides> ankle_hold_ref_rad{};  ///< ankle angle held without a COP
   bool ankle_angle_mode = false;    ///< ankle law on the angle (COP lost)
   float decay = 1.0F;               ///< phase-4 torque weight

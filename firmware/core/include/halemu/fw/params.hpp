@@ -60,7 +60,7 @@ struct Params {
   std::array<float, kNumSides * kPadsPerShoe> pad_x_m{0.18F, 0.13F, -0.05F,
                                                       0.18F, 0.13F, -0.05F};
   float joint_speed_cutoff_Hz = 20.0F;   ///< low-pass on the joint-angle derivative, Hz
-  float cop_speed_cutoff_Hz = 5.0F;      ///< low-pass on the COP derivative, Hz
+  float cop_speed_cutoff_Hz = 5.0F;      ///< low-pass on the model CoM velocity (D of (7)), Hz
   float cop_min_load_N = 30.0F;          ///< below this FRF sum the COP is undefined, N
   float trunk_time_constant_s = 2.0F;    ///< complementary filter: accelerometer weight, s
   float trunk_accel_gate_mps2 = 1.5F;    ///< | |f| - g | beyond this: no accel correction
@@ -90,12 +90,6 @@ struct Params {
   float knee_ref_speed_max_rad_s = 1.0F;  ///< knee reference speed limit (anti-spasm)
   float cop_ref_m = 0.10F;                ///< COP reference from the ankle axis, m
   float hip_ref_speed_max_rad_s = 0.8F;   ///< hip reference slew limit
-  /// Integral correction of the COP target given to (14) from the measured COP error
-  /// (removes the model's CoM mismatch), 1/s; active while the feet carry at least
-  /// cop_trim_min_load_fraction of the weight, limited to +-cop_trim_max_m.
-  float cop_trim_gain_per_s = 0.0F;
-  float cop_trim_max_m = 0.08F;
-  float cop_trim_min_load_fraction = 0.5F;
   float ref_rom_margin_rad = 0.20F;       ///< references stay this far inside the joint ROM
   float trunk_ref_min_rad = -0.10F;       ///< hip reference keeps the trunk at/above this
   float trunk_ref_max_rad = 0.90F;        ///< and at/below this lean (52 deg)
