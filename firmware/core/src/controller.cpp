@@ -689,6 +689,11 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
       if (was_held && (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit)) {
         EnterPhase(p, Phase::kStandToSit, d, s);
       }
+      // seated: the start must re-arm (conditions absent for rearm_us) after a restart
+      if (s->phase == Phase::kSitting) {
+        s->armed = false;
+        s->rearm.held_us = 0;
+      }
     } else {
       sup.restart_refused = true;
     }
