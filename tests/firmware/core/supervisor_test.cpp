@@ -474,6 +474,25 @@ TEST_F(StandingSupervisor, AnkleCommandNeverImpliesACopOutsideTheFoot) {
   }
 }
 
+TEST(SeatedSupervisor, RestartWhileLeaningDoesNotStartARiseWithoutReArming) {
+  Rig rig;
+  rig.Run(1500);
+  rig.scene().estop = true;
+  rig.Step();
+  rig.scene().estop = false;
+  // he leans while the therapist restarts: no start until the lean has been absent 1 s
+  rig.scene() = LeanScene();
+  rig.Run(20);
+  rig.scene().restart = true;
+  rig.Step();
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  rig.Run(3000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  // sitting back, then leaning again: starts
+  EXPECT_EQ(rig.SitThenStart() < 5000, true);
+  EXPECT_EQ(rig.phase(), Phase::kSitToStand);
+}
+
 TEST(SeatedSupervisor, NonFiniteInputsAreFaults) {
   Rig rig;
   rig.Run(500);

@@ -48,7 +48,8 @@ struct Params {
   float gravity_mps2 = 9.81F;      ///< g, m/s^2
 
   // --- sensors ------------------------------------------------------------------------
-  /// Pot calibration: theta = (counts - offset) * scale, per joint index.
+  /// Pot calibration: theta = (counts - offset) * scale, per joint index (a negative scale
+  /// reverses the direction).
   std::array<float, kNumJoints> pot_offset_counts{2048.0F, 2048.0F, 2048.0F,
                                                   2048.0F, 2048.0F, 2048.0F};
   std::array<float, kNumJoints> pot_scale_rad_per_count{1.4490e-3F, 1.4490e-3F, 1.4490e-3F,
@@ -95,10 +96,10 @@ struct Params {
   float trunk_ref_max_rad = 0.90F;        ///< and at/below this lean (52 deg)
 
   // --- control law (7)-(9), per side (left 0, right 1) -------------------------------------
-  std::array<float, kNumSides> hip_kp_Nm_per_rad{100.0F, 100.0F};
-  std::array<float, kNumSides> hip_kd_Nms_per_rad{3.5F, 3.5F};
-  std::array<float, kNumSides> knee_kp_Nm_per_rad{130.0F, 130.0F};
-  std::array<float, kNumSides> knee_kd_Nms_per_rad{3.5F, 3.5F};
+  std::array<float, kNumSides> hip_kp_Nm_per_rad{100.0F, 100.0F};   ///< (8) KPh, paper
+  std::array<float, kNumSides> hip_kd_Nms_per_rad{3.5F, 3.5F};       ///< (8) KDh, paper
+  std::array<float, kNumSides> knee_kp_Nm_per_rad{130.0F, 130.0F};  ///< (9) KPk, paper
+  std::array<float, kNumSides> knee_kd_Nms_per_rad{3.5F, 3.5F};      ///< (9) KDk, paper
   /// (7) P on the measured COP; both legs together must stay below the load on the feet
   /// (direct feedthrough of the ankle torque into the COP, docs/controller.md).
   std::array<float, kNumSides> ankle_kp_Nm_per_m{150.0F, 150.0F};
@@ -108,30 +109,31 @@ struct Params {
   /// heel and toe pads (foot-tipping limit), m.
   float cop_limit_margin_m = 0.02F;
   float ankle_hold_kp_Nm_per_rad = 200.0F;  ///< ankle angle hold when the COP is lost
-  float ankle_hold_kd_Nms_per_rad = 5.0F;
+  float ankle_hold_kd_Nms_per_rad = 5.0F;  ///< its damping
   float gravity_compensation_fraction = 1.0F;  ///< scales (15)-(17), [0, 1.2]
   /// Fraction of a leg's model weight its foot carries when standing at the bars; hip and
   /// knee compensation scale with measured foot load / (this x model weight), capped at 1.
   float standing_load_fraction = 0.8F;
   float carried_time_constant_s = 0.3F;  ///< low-pass on that carried fraction, s
-  LoadShareRule load_share_rule = LoadShareRule::kMeasured;
+  LoadShareRule load_share_rule = LoadShareRule::kMeasured;  ///< HAT weight sharing rule
   float load_share_min = 0.3F;  ///< clamp of the measured share, [0, 0.5]
   float load_share_time_constant_s = 0.2F;  ///< low-pass on the measured share, s
 
   // --- knee spring (passive, in the suit) and its compensation -----------------------------
-  float knee_spring_stiffness_N_per_m = 26480.0F;
-  float knee_spring_preload_N = 123.6F;
-  float knee_spring_arm_m = 0.030F;
+  float knee_spring_stiffness_N_per_m = 26480.0F;  ///< k of the suit's knee spring
+  float knee_spring_preload_N = 123.6F;            ///< F0, initial tension
+  float knee_spring_arm_m = 0.030F;                ///< r, pulley radius (moment arm)
   float knee_spring_compensation_fraction = 1.0F;  ///< phases 1-4: fraction compensated
   float sit_spring_compensation_fraction = 1.0F;   ///< phase 0: fraction cancelled
 
   // --- limits --------------------------------------------------------------------------------
+  /// Command limit per unit, <= kPowerUnitRatingNm.
   std::array<float, kNumJoints> torque_limit_Nm{70.0F, 60.0F, 40.0F, 70.0F, 60.0F, 40.0F};
   float torque_rate_limit_Nm_per_s = 800.0F;  ///< below the units' 1000 so they never clip
   /// Joint range of motion per joint type (hip, knee, ankle), rad.
   std::array<float, kJointsPerLeg> joint_min_rad{-0.35F, -0.09F, -0.52F};
   std::array<float, kJointsPerLeg> joint_max_rad{2.45F, 2.00F, 0.52F};
-  float joint_speed_limit_rad_s = 3.0F;
+  float joint_speed_limit_rad_s = 3.0F;  ///< supervisor: faster is a runaway
 
   // --- supervisor -------------------------------------------------------------------------------
   uint32_t unit_timeout_us = 5000;       ///< power unit silent this long
@@ -144,25 +146,25 @@ struct Params {
   uint32_t pot_reject_limit = 2;         ///< consecutive rejected pot samples -> fault
   uint32_t speed_debounce_us = 5000;     ///< joint over speed limit this long
   float torque_tracking_fraction = 0.3F; ///< |kt i - cmd| > this x rating -> fault
-  uint32_t torque_tracking_debounce_us = 20000;
+  uint32_t torque_tracking_debounce_us = 20000;  ///< held this long
   float overcurrent_fraction = 1.25F;    ///< |kt i| > this x rating -> fault
-  uint32_t overcurrent_debounce_us = 10000;
+  uint32_t overcurrent_debounce_us = 10000;  ///< held this long
   uint32_t unit_disabled_debounce_us = 20000;  ///< enabled but reports disabled this long
   float frf_pad_max_N = 990.0F;          ///< a pad at/above this (sensor saturates at 1000)
   float frf_pad_min_N = -20.0F;          ///< a pad below this
-  uint32_t frf_range_debounce_us = 3000;
+  uint32_t frf_range_debounce_us = 3000;  ///< held this long
   float frf_airbag_tolerance_fraction = 0.08F;  ///< |sum - airbag g| > this x m g -> fault
   float frf_total_max_fraction = 1.4F;   ///< FRF sum > this x m g -> fault
-  uint32_t frf_plausibility_debounce_us = 300000;
+  uint32_t frf_plausibility_debounce_us = 300000;  ///< held this long
   bool airbag_check = true;              ///< compare each shoe's FRF sum with its air bag
-  float accel_magnitude_tolerance_mps2 = 3.0F;
-  uint32_t accel_magnitude_debounce_us = 200000;
+  float accel_magnitude_tolerance_mps2 = 3.0F;    ///< | |f| - g | above this is implausible
+  uint32_t accel_magnitude_debounce_us = 200000;  ///< held this long
   float trunk_consistency_max_rad = 0.21F;    ///< |accel - pot trunk| filtered (12 deg)
-  uint32_t trunk_consistency_debounce_us = 500000;
+  uint32_t trunk_consistency_debounce_us = 500000;  ///< held this long
   float asymmetry_max_rad = 0.26F;       ///< |left - right| hip or knee (15 deg)
-  uint32_t asymmetry_debounce_us = 200000;
+  uint32_t asymmetry_debounce_us = 200000;  ///< held this long
   float tracking_error_max_rad = 0.35F;  ///< |ref - angle| hip or knee in phases 1, 3 (20 deg)
-  uint32_t tracking_error_debounce_us = 500000;
+  uint32_t tracking_error_debounce_us = 500000;  ///< held this long
   uint32_t deadline_max_us = 3000;       ///< t_us step above this -> deadline fault
   uint32_t transfer_timeout_margin_us = 3000000;  ///< phase 1/3 beyond plan + this
   float descent_overrun_rad = 0.175F;    ///< knee beyond the descent target by this
