@@ -415,6 +415,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
       break;
     case Phase::kSitToStand:
       // plan the rise from where the knees are; references start at the measured posture
+      s->plan_time_us = 0;
       for (int side = 0; side < kNumSides; ++side) {
         const float knee = d.angle_rad[JointIndex(side, kKnee)];
         s->knee_at_rise_start_rad[side] = knee;
@@ -429,6 +430,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
     case Phase::kStanding:
       break;
     case Phase::kStandToSit:
+      s->plan_time_us = 0;
       PlanDescent(p, d, s);
       break;
     case Phase::kSeating:
@@ -439,34 +441,27 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
 
 void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* s) {
   const float dt_s = static_cast<float>(dt_us) * kUsToS;
-  const float t_s = static_cast<float>(s->time_in_phase_us) * kUsToS;
+  const float t_s = static_cast<float>(s->plan_time_us) * kUsToS;
   const LinkModel body = WholeBodyModel(p);
   for (int side = 0; side < kNumSides; ++side) {
     // knee: the planned trajectory of phases 1 and 3, the standing angle in phase 2
     float knee_target = s->knee_ref_rad[side];
     float knee_speed = 0.0F;
+    // phases 2 and 4 finish the plan of phases 1 and 3 (it ends at the standing / seated
+    // angle), so the reference is continuous across the transitions
     switch (s->phase) {
       case Phase::kSitToStand:
+      case Phase::kStanding:
       case Phase::kStandToSit:
       case Phase::kSeating: {
-        const KneeSample k = SampleKneeTrajectory(
-            s->knee_plan[side],
-            s->phase == Phase::kSeating ? s->knee_plan[side].duration_s : t_s);
+        const KneeSample k = SampleKneeTrajectory(s->knee_plan[side], t_s);
         knee_target = k.angle_rad;
         knee_speed = k.speed_rad_s;
         break;
       }
-      case Phase::kStanding:
-        knee_target = p.stand_knee_ref_rad;
-        break;
       case Phase::kSitting:
         knee_target = d.angle_rad[JointIndex(side, kKnee)];
         break;
-    }
-    // phase 4 keeps following the rest of the descent plan at its own pace
-    if (s->phase == Phase::kSeating) {
-      knee_target = Slew(s->knee_ref_rad[side], s->knee_plan[side].end_rad,
-                         p.knee_ref_speed_max_rad_s * dt_s);
     }
     // backstop rate limit (the plan already respects it)
     const float step = 1.1F * p.knee_ref_speed_max_rad_s * dt_s;
@@ -663,6 +658,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   s->last_t_us = in.t_us;
   s->have_last_t = true;
   s->time_in_phase_us += dt_us;
+  if (!s->hold && s->plan_time_us < 0xF0000000U) s->plan_time_us += dt_us;
 
   // sensing and per-device checks
   ProcessJoints(p, in, dt_us, s, &d);

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -261,6 +262,57 @@ TEST(PhaseSequence, NoNewStartRightAfterSittingDown) {
   rig.scene() = LeanScene();
   rig.Run(5000);
   EXPECT_EQ(rig.phase(), Phase::kSitting);
+}
+
+TEST(References, KneeReferenceInStepRespectsTheSpeedLimitAndStartsWhereTheKneeIs) {
+  Rig rig;
+  rig.SitThenStart();
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  // the reference starts at the measured knee (no jump at phase entry)
+  EXPECT_NEAR(rig.tm().knee_ref_rad[kLeft], rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)],
+              0.01);
+  const double limit = DefaultParams().knee_ref_speed_max_rad_s;
+  float prev = rig.tm().knee_ref_rad[kLeft];
+  double peak = 0.0;
+  int n = 0;
+  // through the rise and 1 s into standing (the hand-over must not jump)
+  int standing = 0;
+  while (standing < 1000 && n < 20000) {
+    if (rig.phase() == Phase::kStanding) ++standing;
+    rig.FollowReferences();
+    rig.Step();
+    const double v = std::fabs(rig.tm().knee_ref_rad[kLeft] - prev) / 1e-3;
+    peak = std::fmax(peak, v);
+    prev = rig.tm().knee_ref_rad[kLeft];
+    ++n;
+  }
+  EXPECT_EQ(rig.phase(), Phase::kStanding);
+  EXPECT_LE(peak, limit * 1.001);
+  EXPECT_GT(peak, 0.5 * limit);
+}
+
+TEST(GravitySharing, UpperBodyShareFollowsTheFootLoadsWithinItsClamp) {
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  // 70 % of the load on the left foot: the share follows (low-passed), hip torques too
+  const double total = 7.0 * 81.0;
+  rig.Run(2000, [&](Rig& r) {
+    r.FollowReferences();
+    r.scene().foot_load_N[kLeft] = 0.7 * total;
+    r.scene().foot_load_N[kRight] = 0.3 * total;
+  });
+  EXPECT_NEAR(rig.tm().load_share[kLeft], 0.7, 0.01);
+  EXPECT_NEAR(rig.tm().load_share[kLeft] + rig.tm().load_share[kRight], 1.0, 1e-6);
+  // the more loaded leg compensates more of the upper body
+  EXPECT_LT(rig.tm().gravity_torque_Nm[JointIndex(kLeft, kHip)],
+            rig.tm().gravity_torque_Nm[JointIndex(kRight, kHip)]);
+  // 95 % on one foot: clamped at 1 - load_share_min
+  rig.Run(2000, [&](Rig& r) {
+    r.FollowReferences();
+    r.scene().foot_load_N[kLeft] = 0.05 * total;
+    r.scene().foot_load_N[kRight] = 0.95 * total;
+  });
+  EXPECT_NEAR(rig.tm().load_share[kRight], 1.0 - DefaultParams().load_share_min, 0.01);
 }
 
 TEST(SeatedOutput, OnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {

@@ -90,6 +90,7 @@ struct State {
   // references
   std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
   std::array<KneeTrajectory, kNumSides> knee_plan{};      ///< trajectory of phase 1 / 3
+  uint32_t plan_time_us = 0;  ///< time along knee_plan (phases 1-2 rise, 3-4 descent), us
   std::array<float, kNumSides> knee_ref_rad{};
   std::array<float, kNumSides> knee_ref_speed_rad_s{};
   std::array<float, kNumSides> hip_ref_rad{};
