@@ -45,10 +45,10 @@ case "$mode" in
     cxx=arm-none-eabi-g++
     command -v "$cxx" >/dev/null || { echo "FAIL: $cxx not found (tools/install-deps)" >&2; exit 1; }
     mkdir -p "$out_dir"
-    rm -f "$out_dir"/*.o "$out_dir"/libhalemu_fw_core_arm.a
+    rm -f "$out_dir"/*.o "$out_dir"/*.su "$out_dir"/libhalemu_fw_core_arm.a
     flags=(-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
            -std=c++17 -O2 -fno-exceptions -fno-rtti -fno-threadsafe-statics
-           -ffunction-sections -fdata-sections -specs=nano.specs
+           -ffunction-sections -fdata-sections -specs=nano.specs -fstack-usage
            -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
            -Wdouble-promotion -Werror -I"$core_dir/include")
     for src in "$core_dir"/src/*.cpp; do
@@ -62,6 +62,17 @@ case "$mode" in
       exit 1
     fi
     check_symbols arm-none-eabi-nm "$out_dir/libhalemu_fw_core_arm.a"
+    # stack: no frame may be dynamic or larger than 2 kB (the MCU task stack is small)
+    worst=$(cat "$out_dir"/*.su | sort -t$'\t' -k2 -n | tail -1)
+    echo "arm largest stack frame: $worst"
+    if grep -q "dynamic" "$out_dir"/*.su; then
+      echo "FAIL: a function has a dynamic stack frame" >&2
+      exit 1
+    fi
+    if [[ $(echo "$worst" | cut -f2) -gt 2048 ]]; then
+      echo "FAIL: stack frame above 2048 B" >&2
+      exit 1
+    fi
     arm-none-eabi-size -t "$out_dir/libhalemu_fw_core_arm.a" | tail -1 | \
       awk '{print "arm text " $1 " B, data " $2 " B, bss " $3 " B"}'
     ;;
