@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 
 #include "halemu/fw/controller.hpp"
 #include "rig.hpp"
@@ -220,27 +221,52 @@ void PlantStep(Plant& pl, const Outputs& out, double h) {
   pl.hip_vel = {nvx, nvz};
 }
 
-Inputs Measure(const Plant& pl, const Outputs& last, uint64_t t_us, const Params& p) {
+// Sensor noise (seeded): pots +-2 counts, pads 5 N rms, air bags 0.5 kg rms, accelerometer
+// 0.05 m/s^2 rms, current 0.1 A rms.
+struct Noise {
+  std::mt19937 rng{42};
+  bool on = false;
+  double Gauss(double sigma) {
+    std::normal_distribution<double> n(0.0, sigma);
+    return on ? n(rng) : 0.0;
+  }
+  int Counts() {
+    std::uniform_int_distribution<int> u(-2, 2);
+    return on ? u(rng) : 0;
+  }
+};
+
+Inputs Measure(const Plant& pl, const Outputs& last, uint64_t t_us, const Params& p,
+               Noise* noise) {
   Inputs in;
   in.t_us = t_us;
   const int idx[3] = {kAnkle, kKnee, kHip};
   for (int side = 0; side < 2; ++side) {
     for (int c = 0; c < 3; ++c) {
       const int j = JointIndex(side, idx[c]);
-      in.power_unit[j].pot_counts = test::PotCounts(pl.q[c]);
-      in.power_unit[j].current_A = last.enable[j] ? last.torque_cmd_Nm[j] / p.torque_per_current_Nm_per_A[j] : 0.0F;
+      in.power_unit[j].pot_counts =
+          static_cast<uint16_t>(test::PotCounts(pl.q[c]) + noise->Counts());
+      in.power_unit[j].current_A = static_cast<float>(
+          (last.enable[j] ? last.torque_cmd_Nm[j] / p.torque_per_current_Nm_per_A[j] : 0.0F) +
+          noise->Gauss(0.1));
       in.power_unit[j].status.enabled = last.enable[j];
       in.power_unit[j].fresh = true;
     }
     in.shoe[side].frf_N = test::PadForces(std::fmax(0.0, 0.5 * pl.floor_fz), pl.cop_x);
-    in.shoe[side].airbag_kg = static_cast<float>(std::fmax(0.0, 0.5 * pl.floor_fz) / kG);
+    for (float& f : in.shoe[side].frf_N) {
+      f = static_cast<float>(std::fmax(0.0, f + noise->Gauss(5.0)));
+    }
+    in.shoe[side].airbag_kg =
+        static_cast<float>(std::fmax(0.0, 0.5 * pl.floor_fz) / kG + noise->Gauss(0.5));
     in.shoe[side].fresh = true;
   }
   const double phi = pl.q[0] - pl.q[1] + pl.q[2];
   const double vx = pl.hip_acc[0];
   const double vz = pl.hip_acc[1] + kG;
-  in.accel.specific_force_mps2 = {static_cast<float>(std::cos(phi) * vx - std::sin(phi) * vz), 0.0F,
-                                  static_cast<float>(std::sin(phi) * vx + std::cos(phi) * vz)};
+  in.accel.specific_force_mps2 = {
+      static_cast<float>(std::cos(phi) * vx - std::sin(phi) * vz + noise->Gauss(0.05)),
+      static_cast<float>(noise->Gauss(0.05)),
+      static_cast<float>(std::sin(phi) * vx + std::cos(phi) * vz + noise->Gauss(0.05))};
   in.accel.fresh = true;
   return in;
 }
@@ -255,8 +281,10 @@ struct RunResult {
   double final_hip_z = 0;
 };
 
-RunResult RunCycle(const Params& p, double push_after_standing_s) {
+RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = false) {
   RunResult r;
+  Noise noise;
+  noise.on = noisy;
   State s;
   if (Init(p, &s).status != ParamStatus::kOk) return r;
   Plant pl;
@@ -294,7 +322,7 @@ RunResult RunCycle(const Params& p, double push_after_standing_s) {
                       now == Phase::kStanding;
     if (push && r.push_at < 0) r.push_at = t;
     pl.push_back_N = push ? 80.0 : 0.0;
-    const Inputs in = Measure(pl, out, t_us, p);
+    const Inputs in = Measure(pl, out, t_us, p, &noise);
     out = Step(p, in, &s);
     t_us += 1000;
     for (int k = 0; k < sub; ++k) PlantStep(pl, out, h);
@@ -343,6 +371,16 @@ TEST(ClosedLoop, DefaultParamsStandAMismatchedPlantUpAndSitHimDown) {
   // the region and the descent may begin before he pushes: see docs/controller.md)
   ASSERT_GT(r.t_phase3, 0.0);
   EXPECT_GE(r.t_phase3 - r.t_phase2, 1.0);
+}
+
+TEST(ClosedLoop, SensorNoiseCausesNoFalseStopAndTheCycleCompletes) {
+  // S4 "no false stop in nominal runs": the same cycle with seeded sensor noise
+  const RunResult r = RunCycle(DefaultParams(), 2.0, true);
+  EXPECT_EQ(r.faults, 0U);
+  EXPECT_EQ(r.transitions, 5);
+  EXPECT_GT(r.cop_min, -0.04);
+  EXPECT_LT(r.cop_max, 0.17);
+  EXPECT_NEAR(r.final_hip_z, Plant{}.seat_z, 0.03);
 }
 
 }  // namespace
