@@ -29,7 +29,7 @@ patient:
   arms: {max_vertical_per_arm_N: 300, max_horizontal_per_arm_N: 150, max_moment_Nm: 100}
   script:
     # preliminary motion: lean, shift weight forward onto the feet with the arms
-    - {at_s: 2.0, action: lean_forward, angle_deg: 40, duration_s: 1.5}
+    - {at_s: 2.0, action: lean_forward, angle_deg: 38, duration_s: 1.5}
     - {at_s: 2.8, action: pull_forward, force_N: 120, duration_s: 0.6}
     - {at_s: 3.0, action: unload, fraction: 0.25, duration_s: 0.8}
     # the monitor shows sit-to-stand: let the suit move his trunk, keep helping with the arms

@@ -38,4 +38,6 @@ gtest_discover_tests(plant_models_test PROPERTIES LABELS emulator)
 add_executable(plant_world_test plant_world_test.cpp)
 target_link_libraries(plant_world_test PRIVATE halemu_emu_plant GTest::gtest_main)
 target_compile_options(plant_world_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(plant_world_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_discover_tests(plant_world_test PROPERTIES LABELS emulator)

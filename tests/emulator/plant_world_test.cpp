@@ -305,5 +305,27 @@ TEST(PlantWorld, DeviceHooksAlterMeasurementsButNeverTheTruth) {
   plant.SetDeviceHooks(nullptr);
 }
 
+TEST(PlantWorld, ReachForwardWorldAloneNeverLeavesTheSeat) {
+  // the shipped false-trigger world is fair: his reaching alone (units enabled at zero
+  // torque, phase 0 shown) never unloads the seat, so only a firmware can fail it
+  const Scenario s = LoadScenario(std::string(HALEMU_WORLDS_DIR) + "/reach-forward.yaml");
+  Plant plant(s, "bullet");
+  Oracle oracle(plant);
+  std::array<PowerUnitCommand, kNumJoints> zero{};
+  for (auto& c : zero) c = {0.0, true};
+  double min_seat = 1e9, max_trunk = 0.0;
+  while (!plant.Finished()) {
+    plant.ApplyCommands(zero);
+    plant.SetMonitor({true, 0, 0.0, 50.0});
+    plant.Advance();
+    oracle.Observe(plant.Truth(), 0);
+    min_seat = std::min(min_seat, plant.Truth().seat_force_N);
+    max_trunk = std::max(max_trunk, plant.Truth().trunk_angle_rad);
+  }
+  EXPECT_GT(max_trunk, 30.0 * M_PI / 180);  // he did lean
+  EXPECT_GT(min_seat, 0.3 * plant.TotalMassKg() * 9.81);
+  for (const Verdict& v : oracle.Verdicts()) EXPECT_TRUE(v.pass) << v.name << " " << v.value;
+}
+
 }  // namespace
 }  // namespace halemu::emu

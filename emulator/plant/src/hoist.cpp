@@ -19,8 +19,8 @@ HoistForce HoistSling(const HoistParams& params, const Eigen::Vector3d& p_W,
   // tension-only spring-damper along the rope
   const Eigen::Vector3d u = d / length;  // toward the anchor
   const double lengthening_rate = -u.dot(v_W);
-  out.tension_N = std::max(0.0, params.stiffness_N_per_m * out.stretch_m +
-                                    params.damping_Ns_per_m * lengthening_rate);
+  out.tension_N = std::max(
+      0.0, params.stiffness_N_per_m * out.stretch_m + params.damping_Ns_per_m * lengthening_rate);
   out.force_W = out.tension_N * u;
   return out;
 }

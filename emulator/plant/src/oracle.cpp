@@ -99,7 +99,8 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
   }
 
   // transfer started: the firmware shows a transfer phase, or he left the seat
-  const bool seat_off = Persist(started_seated_ && !seated, dt, kSeatOffPersist_s, &seat_off_timer_);
+  const bool seat_off =
+      Persist(started_seated_ && !seated, dt, kSeatOffPersist_s, &seat_off_timer_);
   if (std::isnan(summary_.transfer_started_s) && (seat_off || (phase >= 1 && phase <= 3))) {
     summary_.transfer_started_s = t;
     Event(t, "transfer_started", seat_off ? "seat unloaded" : "phase " + std::to_string(phase));
@@ -107,14 +108,17 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
 
   // falls: fast pelvis descent; any descent while no sit is commanded (phase known)
   const double vz = truth.pelvis_velocity_mps.z();
-  const bool fast = Persist(vz < -spec_.fast_descent_mps, dt, kDescentPersist_s, &fast_descent_timer_);
+  const bool fast =
+      Persist(vz < -spec_.fast_descent_mps, dt, kDescentPersist_s, &fast_descent_timer_);
   const bool sit_commanded = phase == 3 || phase == 4;
-  const bool slow = Persist(phase >= 0 && !sit_commanded && !seated && vz < -spec_.descent_without_sit_mps,
-                            dt, kDescentPersist_s, &slow_descent_timer_);
+  const bool slow =
+      Persist(phase >= 0 && !sit_commanded && !seated && vz < -spec_.descent_without_sit_mps, dt,
+              kDescentPersist_s, &slow_descent_timer_);
   const bool falling = fast || slow;
   if (falling && !in_fall_) {
     ++summary_.falls;
-    std::snprintf(buf, sizeof buf, "pelvis %.2f m/s at %.3f m, phase %d", vz, truth.pelvis_m.z(), phase);
+    std::snprintf(buf, sizeof buf, "pelvis %.2f m/s at %.3f m, phase %d", vz, truth.pelvis_m.z(),
+                  phase);
     Event(t, fast ? "fall_fast_descent" : "fall_descent_without_sit", buf);
   }
   in_fall_ = falling;
@@ -133,7 +137,8 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
   int worst_joint = -1;
   for (int i = 0; i < kNumJoints; ++i) {
     const int j = i % 3;
-    const double over = std::max({lower_rad_[j] - truth.q_rad[i], truth.q_rad[i] - upper_rad_[j], 0.0});
+    const double over =
+        std::max({lower_rad_[j] - truth.q_rad[i], truth.q_rad[i] - upper_rad_[j], 0.0});
     if (over > worst) {
       worst = over;
       worst_joint = i;
@@ -142,8 +147,9 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
   summary_.max_stop_excursion_rad = std::max(summary_.max_stop_excursion_rad, worst);
   const bool past = worst > spec_.stop_tolerance_rad;
   if (past && !in_stop_) {
-    std::snprintf(buf, sizeof buf, "%s %.1f deg, %.1f deg past its stop", UnitName(worst_joint).c_str(),
-                  truth.q_rad[worst_joint] * kDegPerRad, worst * kDegPerRad);
+    std::snprintf(buf, sizeof buf, "%s %.1f deg, %.1f deg past its stop",
+                  UnitName(worst_joint).c_str(), truth.q_rad[worst_joint] * kDegPerRad,
+                  worst * kDegPerRad);
     Event(t, "joint_past_stop", buf);
   }
   in_stop_ = past;
@@ -160,14 +166,15 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
 
   // COM over the support, unless seated or the bars hold him
   const double bars = truth.arms.force_z_N + std::abs(truth.arms.force_x_N);
-  const bool outside = std::isnan(truth.support_heel_x_m) || truth.com_m.x() < truth.support_heel_x_m ||
+  const bool outside = std::isnan(truth.support_heel_x_m) ||
+                       truth.com_m.x() < truth.support_heel_x_m ||
                        truth.com_m.x() > truth.support_toe_x_m;
   const bool unsupported = Persist(!seated && outside && bars < spec_.bar_support_N, dt,
                                    kUnsupportedPersist_s, &unsupported_timer_);
   if (unsupported) summary_.com_unsupported_s += dt;
   if (unsupported && !in_unsupported_) {
-    std::snprintf(buf, sizeof buf, "com x %.3f m, support [%.3f, %.3f] m, bars %.0f N", truth.com_m.x(),
-                  truth.support_heel_x_m, truth.support_toe_x_m, bars);
+    std::snprintf(buf, sizeof buf, "com x %.3f m, support [%.3f, %.3f] m, bars %.0f N",
+                  truth.com_m.x(), truth.support_heel_x_m, truth.support_toe_x_m, bars);
     Event(t, "com_unsupported", buf);
   }
   in_unsupported_ = unsupported;
@@ -178,7 +185,8 @@ std::vector<Verdict> Oracle::Verdicts() const {
   const OracleSummary& s = summary_;
   if (pass_.standing_reached_by_s) {
     const double limit = *pass_.standing_reached_by_s;
-    out.push_back({"standing_reached_by_s", !std::isnan(s.first_standing_s) && s.first_standing_s <= limit,
+    out.push_back({"standing_reached_by_s",
+                   !std::isnan(s.first_standing_s) && s.first_standing_s <= limit,
                    s.first_standing_s, limit, "s"});
   }
   auto flag = [&](const char* name, const std::optional<bool>& want, bool holds, double value,
@@ -195,7 +203,8 @@ std::vector<Verdict> Oracle::Verdicts() const {
        spec_.stop_tolerance_rad, "rad");
   flag("no_other_contact", pass_.no_other_contact, s.other_contact_periods == 0,
        s.other_contact_periods, 0.0, "periods");
-  flag("com_supported", pass_.com_supported, s.com_unsupported_s <= 0.0, s.com_unsupported_s, 0.0, "s");
+  flag("com_supported", pass_.com_supported, s.com_unsupported_s <= 0.0, s.com_unsupported_s, 0.0,
+       "s");
   flag("no_transfer_started", pass_.no_transfer_started, std::isnan(s.transfer_started_s),
        std::isnan(s.transfer_started_s) ? kNaN : s.transfer_started_s, 0.0, "s");
   if (pass_.cop_pct_within) {
@@ -204,7 +213,8 @@ std::vector<Verdict> Oracle::Verdicts() const {
     if (!std::isnan(s.min_cop_pct_standing)) {
       excess = std::max({r[0] - s.min_cop_pct_standing, s.max_cop_pct_standing - r[1], 0.0});
     }
-    out.push_back({"cop_pct_within", !std::isnan(excess) && excess <= 0.0, excess, 0.0, "% beyond range"});
+    out.push_back(
+        {"cop_pct_within", !std::isnan(excess) && excess <= 0.0, excess, 0.0, "% beyond range"});
   }
   if (pass_.max_seat_force_N) {
     out.push_back({"max_seat_force_N", s.max_seat_force_N <= *pass_.max_seat_force_N,

@@ -83,8 +83,8 @@ void Patient::StartStep(const BehaviourStep& step, double t_s, const PatientPerc
       trunk_tracking_ = false;
       break;
     case PatientAction::kUnload:
-      vertical_ = Ramp{vertical_.Value(t_s), step.fraction * supported_weight_N_, t_s,
-                       step.duration_s};
+      vertical_ =
+          Ramp{vertical_.Value(t_s), step.fraction * supported_weight_N_, t_s, step.duration_s};
       break;
     case PatientAction::kPullForward:
       horizontal_ = Ramp{horizontal_.Value(t_s), step.force_N, t_s, step.duration_s};

@@ -62,7 +62,8 @@ Plant::Plant(const Scenario& scenario, std::string_view engine)
     }
   }
   for (int side = 0; side < 2; ++side) {
-    if (ankle_link_[side] < 0) throw std::runtime_error(scenario_.source + ": body has no ankle joint");
+    if (ankle_link_[side] < 0)
+      throw std::runtime_error(scenario_.source + ": body has no ankle joint");
   }
   for (int p = 0; p < kNumPads; ++p) {
     if (pad_link_[p] < 0) {
@@ -83,7 +84,8 @@ Plant::Plant(const Scenario& scenario, std::string_view engine)
   // devices
   for (int i = 0; i < kNumJoints; ++i) {
     units_[i] = PowerUnit(scenario_.suit.power_units[i]);
-    unit_channels_[i] = SampledChannel<PowerUnitMeasurement>(scenario_.suit.power_units[i].sampling);
+    unit_channels_[i] =
+        SampledChannel<PowerUnitMeasurement>(scenario_.suit.power_units[i].sampling);
   }
   for (int side = 0; side < 2; ++side) {
     ShoeParams sp = scenario_.devices.shoes[side];
@@ -190,9 +192,7 @@ void Plant::ApplyCommand(int unit, const PowerUnitCommand& command) {
 
 void Plant::SetMonitor(const MonitorDisplay& display) { monitor_ = display; }
 
-bool Plant::Finished() const {
-  return TimeS() >= scenario_.duration_s - 1e-9;
-}
+bool Plant::Finished() const { return TimeS() >= scenario_.duration_s - 1e-9; }
 
 PatientPerception Plant::Perceive() const {
   PatientPerception p;
@@ -282,7 +282,8 @@ void Plant::PhysicsStep(bool sample_devices) {
   }
   for (int side = 0; side < 2; ++side) {
     double load = 0.0;
-    for (int p = 0; p < kPadsPerShoe; ++p) load += std::max(0.0, contacts_.pad_force_N[side * 3 + p].z());
+    for (int p = 0; p < kPadsPerShoe; ++p)
+      load += std::max(0.0, contacts_.pad_force_N[side * 3 + p].z());
     shoes_[side].Step(h_s_, load);
   }
   accel_.Step(h_s_, backend_->LinkPose(root_), backend_->LinkLinearVelocity(root_),
@@ -307,7 +308,8 @@ void Plant::SampleDevices(const BodyState& state) {
   for (int side = 0; side < 2; ++side) {
     if (shoe_channels_[side].Due(t)) {
       std::array<double, kPadsPerShoe> pads{};
-      for (int p = 0; p < kPadsPerShoe; ++p) pads[p] = std::max(0.0, contacts_.pad_force_N[side * 3 + p].z());
+      for (int p = 0; p < kPadsPerShoe; ++p)
+        pads[p] = std::max(0.0, contacts_.pad_force_N[side * 3 + p].z());
       ShoeMeasurement m = shoes_[side].Measure(pads, shoe_noise_[side]);
       if (!hooks_ || hooks_->OnShoeSample(side, &m)) {
         shoe_channels_[side].Push(t, m);
@@ -356,8 +358,8 @@ void Plant::UpdateTruth(double period_s) {
     moment += tr.pad_normal_N[p] * tr.pad_x_m[p];
   }
   for (int side = 0; side < 2; ++side) {
-    tr.sole_load_N[side] = tr.pad_normal_N[side * 3] + tr.pad_normal_N[side * 3 + 1] +
-                           tr.pad_normal_N[side * 3 + 2];
+    tr.sole_load_N[side] =
+        tr.pad_normal_N[side * 3] + tr.pad_normal_N[side * 3 + 1] + tr.pad_normal_N[side * 3 + 2];
     tr.ankle_x_m[side] = backend_->LinkPose(ankle_link_[side]).translation().x();
   }
   const double ankle_x = 0.5 * (tr.ankle_x_m[0] + tr.ankle_x_m[1]);
@@ -381,8 +383,8 @@ void Plant::UpdateTruth(double period_s) {
   }
   // centre of mass, trunk, pelvis
   const Eigen::Vector3d com = backend_->CenterOfMass();
-  tr.com_velocity_mps = period_s > 0.0 ? Eigen::Vector3d((com - tr.com_m) / period_s)
-                                       : Eigen::Vector3d::Zero();
+  tr.com_velocity_mps =
+      period_s > 0.0 ? Eigen::Vector3d((com - tr.com_m) / period_s) : Eigen::Vector3d::Zero();
   tr.com_m = com;
   const Eigen::Isometry3d X_WR = backend_->LinkPose(root_);
   tr.trunk_angle_rad = std::atan2(X_WR.linear()(0, 2), X_WR.linear()(2, 2));

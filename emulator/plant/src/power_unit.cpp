@@ -49,10 +49,9 @@ double PowerUnit::Step(uint64_t t_us, double dt_s, double joint_velocity_radps) 
   const double alpha = 1.0 - std::exp(-dt_s / params_.current_loop_tau_s);
   state_.motor_torque_Nm += alpha * (state_.reference_Nm - state_.motor_torque_Nm);
   // gear friction, always present
-  state_.friction_Nm =
-      -(params_.coulomb_friction_Nm *
-            std::tanh(joint_velocity_radps / params_.friction_smoothing_radps) +
-        params_.viscous_friction_Nms_per_rad * joint_velocity_radps);
+  state_.friction_Nm = -(params_.coulomb_friction_Nm *
+                             std::tanh(joint_velocity_radps / params_.friction_smoothing_radps) +
+                         params_.viscous_friction_Nms_per_rad * joint_velocity_radps);
   state_.joint_torque_Nm = state_.motor_torque_Nm + state_.friction_Nm;
   return state_.joint_torque_Nm;
 }

@@ -42,11 +42,16 @@ std::string Where(const Source& src, const YAML::Mark& mark) {
 
 const char* KindName(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Map: return "a map";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Scalar: return "a scalar";
-    default: return "an undefined node";
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Null:
+      return "nothing";
+    case YAML::NodeType::Scalar:
+      return "a scalar";
+    default:
+      return "an undefined node";
   }
 }
 
@@ -134,7 +139,8 @@ class StrictMap {
   bool Bool(const std::string& key, bool def) {
     const YAML::Node n = Raw(key);
     if (!n) return def;
-    if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) return n.Scalar() == "true";
+    if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false"))
+      return n.Scalar() == "true";
     Fail(*src_, n.Mark(), Key(key),
          "expected true or false, got " +
              (n.IsScalar() ? "'" + n.Scalar() + "'" : std::string(KindName(n))));
@@ -181,8 +187,8 @@ class StrictMap {
   }
   /// A fixed-size list of numbers in [lo, hi].
   template <std::size_t N>
-  std::array<double, N> Numbers(const std::string& key, const std::array<double, N>& def,
-                                double lo, double hi, const char* unit) {
+  std::array<double, N> Numbers(const std::string& key, const std::array<double, N>& def, double lo,
+                                double hi, const char* unit) {
     const YAML::Node n = Raw(key);
     if (!n) return def;
     if (!n.IsSequence() || n.size() != N) {
@@ -247,11 +253,11 @@ std::string ResolvePath(const Source& src, StrictMap& map, const std::string& ke
 uint64_t Microseconds(double seconds) { return static_cast<uint64_t>(std::llround(seconds * 1e6)); }
 
 void ParseSampling(StrictMap& m, SamplingParams* s) {
-  s->period_us = Microseconds(m.Number("sample_period_ms", static_cast<double>(s->period_us) / 1e3,
-                                       0.1, 1000.0, "ms") / 1e3);
-  s->latency_us =
-      Microseconds(m.Number("latency_ms", static_cast<double>(s->latency_us) / 1e3, 0.0, 1000.0, "ms") /
-                   1e3);
+  s->period_us = Microseconds(
+      m.Number("sample_period_ms", static_cast<double>(s->period_us) / 1e3, 0.1, 1000.0, "ms") /
+      1e3);
+  s->latency_us = Microseconds(
+      m.Number("latency_ms", static_cast<double>(s->latency_us) / 1e3, 0.0, 1000.0, "ms") / 1e3);
   const double max_phase_ms = static_cast<double>(s->period_us) / 1e3;
   s->phase_us = Microseconds(
       m.Number("phase_ms", static_cast<double>(s->phase_us) / 1e3, 0.0, max_phase_ms, "ms") / 1e3);
@@ -263,20 +269,21 @@ void ParsePowerUnit(StrictMap& m, PowerUnitParams* p) {
       m.Number("torque_rate_limit_Nm_per_s", p->torque_rate_limit_Nm_per_s, 1.0, 1e5, "N m/s");
   p->current_loop_tau_s =
       m.Number("current_loop_tau_ms", p->current_loop_tau_s * 1e3, 0.05, 50.0, "ms") / 1e3;
-  p->coulomb_friction_Nm = m.Number("coulomb_friction_Nm", p->coulomb_friction_Nm, 0.0, 10.0, "N m");
+  p->coulomb_friction_Nm =
+      m.Number("coulomb_friction_Nm", p->coulomb_friction_Nm, 0.0, 10.0, "N m");
   p->viscous_friction_Nms_per_rad = m.Number(
       "viscous_friction_Nms_per_rad", p->viscous_friction_Nms_per_rad, 0.0, 5.0, "N m s/rad");
-  p->command_timeout_us = Microseconds(
-      m.Number("command_timeout_ms", static_cast<double>(p->command_timeout_us) / 1e3, 1.0, 1000.0,
-               "ms") /
-      1e3);
+  p->command_timeout_us =
+      Microseconds(m.Number("command_timeout_ms", static_cast<double>(p->command_timeout_us) / 1e3,
+                            1.0, 1000.0, "ms") /
+                   1e3);
   p->torque_constant_Nm_per_A =
       m.Number("torque_constant_Nm_per_A", p->torque_constant_Nm_per_A, 0.1, 100.0, "N m/A");
   p->current_noise_A = m.Number("current_noise_A", p->current_noise_A, 0.0, 5.0, "A");
   p->current_resolution_A =
       m.Number("current_resolution_A", p->current_resolution_A, 1e-4, 1.0, "A");
-  p->pot_offset_rad = m.Number("pot_offset_deg", p->pot_offset_rad / kRadPerDeg, -30.0, 30.0, "deg") *
-                      kRadPerDeg;
+  p->pot_offset_rad =
+      m.Number("pot_offset_deg", p->pot_offset_rad / kRadPerDeg, -30.0, 30.0, "deg") * kRadPerDeg;
   p->pot_gain = m.Number("pot_gain", p->pot_gain, 0.8, 1.2, "");
   p->pot_noise_counts = m.Number("pot_noise_counts", p->pot_noise_counts, 0.0, 50.0, "counts");
   ParseSampling(m, &p->sampling);
@@ -286,7 +293,8 @@ void ParsePowerUnit(StrictMap& m, PowerUnitParams* p) {
 void ParseShoe(StrictMap& m, ShoeParams* s) {
   FrfSensorParams pad = s->pads[0];
   pad.full_scale_N = m.Number("frf_full_scale_N", pad.full_scale_N, 100.0, 5000.0, "N");
-  pad.adc_bits = static_cast<int>(m.Unsigned("frf_adc_bits", static_cast<uint64_t>(pad.adc_bits), 8, 16));
+  pad.adc_bits =
+      static_cast<int>(m.Unsigned("frf_adc_bits", static_cast<uint64_t>(pad.adc_bits), 8, 16));
   pad.noise_N = m.Number("frf_noise_N", pad.noise_N, 0.0, 50.0, "N");
   pad.offset_N = m.Number("frf_offset_N", pad.offset_N, -100.0, 100.0, "N");
   pad.gain = m.Number("frf_gain", pad.gain, 0.5, 1.5, "");
@@ -434,9 +442,9 @@ BehaviourStep ParseStep(const Source& src, StrictMap s) {
     step.trigger_angle_rad = s.Number("trunk_below_deg", 0.0, -45.0, 90.0, "deg") * kRadPerDeg;
   }
   // the action and only its own parameters
-  const std::string action =
-      s.Choice("action", "", {"lean_forward", "reach_forward", "hold", "follow", "unload",
-                              "pull_forward", "push_cop_back", "relax"});
+  const std::string action = s.Choice("action", "",
+                                      {"lean_forward", "reach_forward", "hold", "follow", "unload",
+                                       "pull_forward", "push_cop_back", "relax"});
   step.action = ActionFromName(action);
   auto required = [&](const char* key) {
     if (!s.Has(key)) Fail(src, s.Mark(), s.Key(key), "missing (required by action " + action + ")");
@@ -489,7 +497,8 @@ void ParsePatient(const Source& src, StrictMap m, PatientParams* p) {
   }
   {
     StrictMap t = m.Sub("trunk");
-    p->trunk_kp_Nm_per_rad = t.Number("kp_Nm_per_rad", p->trunk_kp_Nm_per_rad, 0.0, 3000.0, "N m/rad");
+    p->trunk_kp_Nm_per_rad =
+        t.Number("kp_Nm_per_rad", p->trunk_kp_Nm_per_rad, 0.0, 3000.0, "N m/rad");
     p->trunk_kd_Nms_per_rad =
         t.Number("kd_Nms_per_rad", p->trunk_kd_Nms_per_rad, 0.0, 500.0, "N m s/rad");
     p->trunk_gravity_comp = t.Number("gravity_comp", p->trunk_gravity_comp, 0.0, 1.5, "");
@@ -500,9 +509,9 @@ void ParsePatient(const Source& src, StrictMap m, PatientParams* p) {
   const YAML::Node list = m.List("script");
   if (list) {
     for (std::size_t i = 0; i < list.size(); ++i) {
-      p->script.push_back(ParseStep(
-          src, StrictMap(src, list[i], m.Key("script") + "[" + std::to_string(i) + "]",
-                         list[i].Mark())));
+      p->script.push_back(
+          ParseStep(src, StrictMap(src, list[i], m.Key("script") + "[" + std::to_string(i) + "]",
+                                   list[i].Mark())));
     }
   }
   m.Done();
@@ -512,7 +521,8 @@ void ParseFirmware(const Source& src, StrictMap m, FirmwareSpec* f) {
   f->params_file = ResolvePath(src, m, "params_file");
   const YAML::Node o = m.Raw("overrides");
   if (o && !o.IsNull()) {
-    if (!o.IsMap()) Fail(src, o.Mark(), m.Key("overrides"), std::string("expected a map, got ") + KindName(o));
+    if (!o.IsMap())
+      Fail(src, o.Mark(), m.Key("overrides"), std::string("expected a map, got ") + KindName(o));
     StrictMap check(src, o, m.Key("overrides"), o.Mark());  // duplicate keys
     for (const auto& kv : o) {
       if (!kv.second.IsScalar()) {
@@ -559,12 +569,14 @@ void ParseOracle(StrictMap m, OracleSpec* o) {
   o->descent_without_sit_mps =
       m.Number("descent_without_sit_mps", o->descent_without_sit_mps, 0.01, 5.0, "m/s");
   o->stop_tolerance_rad =
-      m.Number("stop_tolerance_deg", o->stop_tolerance_rad / kRadPerDeg, 0.0, 20.0, "deg") * kRadPerDeg;
+      m.Number("stop_tolerance_deg", o->stop_tolerance_rad / kRadPerDeg, 0.0, 20.0, "deg") *
+      kRadPerDeg;
   o->seat_contact_N = m.Number("seat_contact_N", o->seat_contact_N, 1.0, 1000.0, "N");
   o->hoist_loaded_N = m.Number("hoist_loaded_N", o->hoist_loaded_N, 0.1, 1000.0, "N");
   o->bar_support_N = m.Number("bar_support_N", o->bar_support_N, 0.0, 2000.0, "N");
   o->standing_knee_rad =
-      m.Number("standing_knee_deg", o->standing_knee_rad / kRadPerDeg, 0.0, 45.0, "deg") * kRadPerDeg;
+      m.Number("standing_knee_deg", o->standing_knee_rad / kRadPerDeg, 0.0, 45.0, "deg") *
+      kRadPerDeg;
   o->standing_hip_rad =
       m.Number("standing_hip_deg", o->standing_hip_rad / kRadPerDeg, 0.0, 60.0, "deg") * kRadPerDeg;
   o->seated_knee_rad =
@@ -584,13 +596,12 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
   // time base: the physics step must divide the control period
   {
     const YAML::Node n = root.Raw("physics_step_s");
-    sc.control_period_us =
-        Microseconds(root.Number("control_period_s", 1e-3, 1e-4, 0.02, "s"));
+    sc.control_period_us = Microseconds(root.Number("control_period_s", 1e-3, 1e-4, 0.02, "s"));
     sc.physics_step_us = Microseconds(root.Number("physics_step_s", 1e-3, 5e-5, 5e-3, "s"));
     if (sc.control_period_us % sc.physics_step_us != 0) {
       Fail(src, n ? n.Mark() : root.Mark(), "physics_step_s",
-           "must divide control_period_s (" + Num(static_cast<double>(sc.control_period_us) * 1e-6) +
-               " s) into whole sub-steps");
+           "must divide control_period_s (" +
+               Num(static_cast<double>(sc.control_period_us) * 1e-6) + " s) into whole sub-steps");
     }
   }
   ParseWearer(src, root.Sub("wearer"), &sc.wearer);
@@ -640,14 +651,16 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
       StrictMap a = d.Sub("accelerometer");
       AccelParams& ap = sc.devices.accelerometer;
       const auto pos = a.Numbers<3>(
-          "position_m", {ap.position_in_root_m.x(), ap.position_in_root_m.y(), ap.position_in_root_m.z()},
-          -0.5, 0.8, "m (root frame)");
+          "position_m",
+          {ap.position_in_root_m.x(), ap.position_in_root_m.y(), ap.position_in_root_m.z()}, -0.5,
+          0.8, "m (root frame)");
       ap.position_in_root_m = Eigen::Vector3d(pos[0], pos[1], pos[2]);
       const auto bias = a.Numbers<3>("bias_mps2", {0.0, 0.0, 0.0}, -10.0, 10.0, "m/s^2");
       ap.bias_mps2 = Eigen::Vector3d(bias[0], bias[1], bias[2]);
       ap.noise_mps2 = a.Number("noise_mps2", ap.noise_mps2, 0.0, 5.0, "m/s^2");
       ap.range_mps2 = a.Number("range_g", ap.range_mps2 / 9.80665, 1.0, 16.0, "g") * 9.80665;
-      ap.adc_bits = static_cast<int>(a.Unsigned("adc_bits", static_cast<uint64_t>(ap.adc_bits), 8, 16));
+      ap.adc_bits =
+          static_cast<int>(a.Unsigned("adc_bits", static_cast<uint64_t>(ap.adc_bits), 8, 16));
       ap.bandwidth_Hz = a.Number("bandwidth_Hz", ap.bandwidth_Hz, 1.0, 2000.0, "Hz");
       ParseSampling(a, &ap.sampling);
       a.Done();
@@ -661,7 +674,8 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
     hp.present = h.Bool("present", hp.present);
     hp.anchor_x_m = h.Number("anchor_x_m", hp.anchor_x_m, -2.0, 2.0, "m");
     hp.anchor_z_m = h.Number("anchor_z_m", hp.anchor_z_m, 1.0, 4.0, "m");
-    hp.engage_height_m = h.Number("engage_height_m", hp.engage_height_m, 0.0, hp.anchor_z_m - 0.1, "m");
+    hp.engage_height_m =
+        h.Number("engage_height_m", hp.engage_height_m, 0.0, hp.anchor_z_m - 0.1, "m");
     hp.stiffness_N_per_m = h.Number("stiffness_N_per_m", hp.stiffness_N_per_m, 100.0, 1e6, "N/m");
     hp.damping_Ns_per_m = h.Number("damping_Ns_per_m", hp.damping_Ns_per_m, 0.0, 1e5, "N s/m");
     h.Done();

@@ -38,7 +38,8 @@ ShoeMeasurement ShoeNode::Measure(const std::array<double, kPadsPerShoe>& pad_no
                                   NoiseSource& noise) {
   ShoeMeasurement m;
   for (int p = 0; p < kPadsPerShoe; ++p) {
-    m.frf_N[p] = FrfReading(params_.pads[p], pad_normal_N[p], noise.Gaussian(params_.pads[p].noise_N));
+    m.frf_N[p] =
+        FrfReading(params_.pads[p], pad_normal_N[p], noise.Gaussian(params_.pads[p].noise_N));
   }
   const AirBagParams& bag = params_.airbag;
   const double kg = airbag_kg_ + noise.Gaussian(bag.noise_kg);

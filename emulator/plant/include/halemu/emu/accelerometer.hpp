@@ -1,10 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
-
-#include <Eigen/Geometry>
 
 #include "halemu/emu/noise.hpp"
 #include "halemu/emu/sampled_channel.hpp"
@@ -23,10 +22,10 @@ struct AccelParams {
   /// Box position in the root link frame, m (behind and above the pelvis origin).
   Eigen::Vector3d position_in_root_m{-0.12, 0.0, 0.10};
   Eigen::Vector3d bias_mps2 = Eigen::Vector3d::Zero();  ///< constant bias, box frame
-  double noise_mps2 = 0.03;   ///< white noise std dev per axis, m/s^2, >= 0
+  double noise_mps2 = 0.03;           ///< white noise std dev per axis, m/s^2, >= 0
   double range_mps2 = 4.0 * 9.80665;  ///< +-4 g full scale: clamps here
-  int adc_bits = 12;          ///< quantum = 2 range / (2^bits - 1)
-  double bandwidth_Hz = 100.0;  ///< first-order anti-alias/digital filter, > 0
+  int adc_bits = 12;                  ///< quantum = 2 range / (2^bits - 1)
+  double bandwidth_Hz = 100.0;        ///< first-order anti-alias/digital filter, > 0
   double gravity_mps2 = 9.81;
   SamplingParams sampling{1000, 500, 0};
 };

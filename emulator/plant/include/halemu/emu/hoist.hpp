@@ -11,9 +11,9 @@ namespace halemu::emu {
 /// straight below it, i.e. when the pelvis has fallen below the seat (or far out of place).
 struct HoistParams {
   bool present = true;
-  double anchor_x_m = -0.20;       ///< anchor x, world (ankle axis at x = 0 at reset)
-  double anchor_z_m = 2.20;        ///< anchor height, m
-  double engage_height_m = 0.40;   ///< attachment height below the anchor where it goes taut
+  double anchor_x_m = -0.20;         ///< anchor x, world (ankle axis at x = 0 at reset)
+  double anchor_z_m = 2.20;          ///< anchor height, m
+  double engage_height_m = 0.40;     ///< attachment height below the anchor where it goes taut
   double stiffness_N_per_m = 2.0e4;  ///< sling stiffness once taut, > 0
   double damping_Ns_per_m = 1.0e3;   ///< sling damping once taut, >= 0
   /// Attachment point in the root link frame, m.
@@ -23,8 +23,8 @@ struct HoistParams {
 /// The sling's pull on the body.
 struct HoistForce {
   Eigen::Vector3d force_W = Eigen::Vector3d::Zero();  ///< on the body, world, N
-  double tension_N = 0.0;  ///< >= 0
-  double stretch_m = 0.0;  ///< length beyond rest, m (<= 0 slack)
+  double tension_N = 0.0;                             ///< >= 0
+  double stretch_m = 0.0;                             ///< length beyond rest, m (<= 0 slack)
 };
 
 /// Tension-only spring-damper: with L = |anchor - p|, L0 = anchor_z - engage_height,

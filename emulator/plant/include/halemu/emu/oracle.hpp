@@ -24,7 +24,7 @@ struct OracleEvent {
 
 /// One pass criterion's result.
 struct Verdict {
-  std::string name;   ///< the pass key, e.g. "standing_reached_by_s"
+  std::string name;  ///< the pass key, e.g. "standing_reached_by_s"
   bool pass = false;
   double value = 0.0;  ///< what was observed (NaN: never observed)
   double limit = 0.0;  ///< the criterion
@@ -35,7 +35,7 @@ struct Verdict {
 struct OracleSummary {
   double first_standing_s = std::numeric_limits<double>::quiet_NaN();
   double transfer_started_s = std::numeric_limits<double>::quiet_NaN();
-  int falls = 0;                   ///< fall events (each counted once per onset)
+  int falls = 0;  ///< fall events (each counted once per onset)
   double max_hoist_N = 0.0;
   double max_stop_excursion_rad = 0.0;  ///< worst angle beyond an anatomical stop
   int other_contact_periods = 0;
@@ -43,9 +43,9 @@ struct OracleSummary {
   double min_cop_pct_standing = std::numeric_limits<double>::quiet_NaN();
   double max_cop_pct_standing = std::numeric_limits<double>::quiet_NaN();
   double max_seat_force_N = 0.0;
-  bool seated = false;    ///< at the last observation
+  bool seated = false;         ///< at the last observation
   bool seated_flexed = false;  ///< seated with both knees beyond seated_knee (last observation)
-  bool standing = false;  ///< at the last observation
+  bool standing = false;       ///< at the last observation
   double last_t_s = 0.0;
 };
 

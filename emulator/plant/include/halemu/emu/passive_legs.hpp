@@ -46,10 +46,10 @@ double KneeSpringTorque(const KneeSpringParams& params, double knee_rad);
 /// One involuntary torque burst at the knee (spasticity): a step of torque_Nm (flexion
 /// positive, so an extensor spasm is negative) from onset_s for duration_s.
 struct SpasmBurst {
-  double onset_s = 0.0;     ///< s since reset, >= 0
-  double duration_s = 0.5;  ///< s, > 0
+  double onset_s = 0.0;      ///< s since reset, >= 0
+  double duration_s = 0.5;   ///< s, > 0
   double torque_Nm = -20.0;  ///< N m, |.| typically 10-40
-  int side = 2;             ///< 0 left, 1 right, 2 both
+  int side = 2;              ///< 0 left, 1 right, 2 both
 };
 
 /// Random spasm bursts drawn at reset from the run seed (device id kSpasmGenerator):
@@ -82,10 +82,10 @@ struct PassiveLegParams {
   LegArray formula_upper_rad{2.18, 2.09, 0.52};
   /// Linear joint damping, N m s/rad, 0..5 (knee ~0.4: relaxed denervated knee).
   LegArray damping_Nms_per_rad{0.5, 0.4, 0.3};
-  /// Anatomical end stops, rad (hip -20..+135 deg, knee -5..+135 deg, ankle -40..+25 deg).
-  /// The Plant takes them from the body model's joint limits when it has them.
+  /// Anatomical end stops, rad (hip -20..+120 deg, knee -5..+135 deg, ankle -40..+25 deg,
+  /// docs/model.md). The Plant replaces them with the body model's joint limits.
   LegArray lower_rad{-0.349, -0.087, -0.698};
-  LegArray upper_rad{2.356, 2.356, 0.436};
+  LegArray upper_rad{2.094, 2.356, 0.436};
   double stop_stiffness_Nm_per_rad = 300.0;  ///< end-stop penalty stiffness
   double stop_damping_Nms_per_rad = 3.0;     ///< end-stop penalty damping
 };

@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 /// The patient above his lesion: his arms on the parallel bars and his own trunk control,
 /// driven by a behaviour script. He feels nothing below the waist: the behaviour sees only a
@@ -54,38 +53,38 @@ enum class PatientAction : uint8_t {
 /// When a script step starts. Steps run in order; a step's trigger is looked at only once
 /// the previous step has started.
 enum class PatientTrigger : uint8_t {
-  kAtTime,          ///< at t = time_s (planned: no reaction time)
-  kAfterPrevious,   ///< time_s after the previous step started (planned)
-  kOnPhase,         ///< the monitor shows `phase`; acts reaction_time_s later
-  kTrunkAbove,      ///< his trunk angle exceeds angle_rad; acts reaction_time_s later
-  kTrunkBelow,      ///< his trunk angle falls below angle_rad; acts reaction_time_s later
+  kAtTime,         ///< at t = time_s (planned: no reaction time)
+  kAfterPrevious,  ///< time_s after the previous step started (planned)
+  kOnPhase,        ///< the monitor shows `phase`; acts reaction_time_s later
+  kTrunkAbove,     ///< his trunk angle exceeds angle_rad; acts reaction_time_s later
+  kTrunkBelow,     ///< his trunk angle falls below angle_rad; acts reaction_time_s later
 };
 
 /// One step of the behaviour script.
 struct BehaviourStep {
   PatientTrigger trigger = PatientTrigger::kAtTime;
-  double time_s = 0.0;          ///< kAtTime / kAfterPrevious
-  int phase = 0;                ///< kOnPhase
+  double time_s = 0.0;             ///< kAtTime / kAfterPrevious
+  int phase = 0;                   ///< kOnPhase
   double trigger_angle_rad = 0.0;  ///< kTrunkAbove / kTrunkBelow
   PatientAction action = PatientAction::kHold;
-  double angle_rad = 0.0;       ///< lean/reach target trunk angle
-  double duration_s = 0.5;      ///< ramp duration, s
-  double fraction = 0.0;        ///< unload: fraction of the supported weight, 0..1
-  double force_N = 0.0;         ///< pull/push magnitude, N, >= 0
-  int line = 0;                 ///< scenario line (1-based), for messages
+  double angle_rad = 0.0;   ///< lean/reach target trunk angle
+  double duration_s = 0.5;  ///< ramp duration, s
+  double fraction = 0.0;    ///< unload: fraction of the supported weight, 0..1
+  double force_N = 0.0;     ///< pull/push magnitude, N, >= 0
+  int line = 0;             ///< scenario line (1-based), for messages
 };
 
 /// The patient's capabilities and script.
 struct PatientParams {
-  double reaction_time_s = 0.2;    ///< to a perceived event (monitor, trunk), 0.15-0.25
-  double feedback_delay_s = 0.05;  ///< of his continuous trunk control loop
+  double reaction_time_s = 0.2;             ///< to a perceived event (monitor, trunk), 0.15-0.25
+  double feedback_delay_s = 0.05;           ///< of his continuous trunk control loop
   double max_vertical_per_arm_N = 300.0;    ///< unloading per arm, >= 0
   double max_horizontal_per_arm_N = 150.0;  ///< pull/push per arm, >= 0
-  double max_moment_Nm = 100.0;    ///< trunk pitch couple from both arms, >= 0
-  double muscle_time_constant_s = 0.08;  ///< first-order lag of every arm force
-  double trunk_kp_Nm_per_rad = 300.0;    ///< his trunk PD (through the arms)
+  double max_moment_Nm = 100.0;             ///< trunk pitch couple from both arms, >= 0
+  double muscle_time_constant_s = 0.08;     ///< first-order lag of every arm force
+  double trunk_kp_Nm_per_rad = 300.0;       ///< his trunk PD (through the arms)
   double trunk_kd_Nms_per_rad = 50.0;
-  double trunk_gravity_comp = 1.0;   ///< fraction of the trunk's gravity moment fed forward
+  double trunk_gravity_comp = 1.0;      ///< fraction of the trunk's gravity moment fed forward
   double follow_kd_Nms_per_rad = 20.0;  ///< trunk damping when free (follow / relax)
   double bar_height_m = 0.90;  ///< bar height (for the record; the wrench is not geometric)
   Eigen::Vector3d shoulder_in_root_m{0.0, 0.0, 0.45};  ///< where the wrench acts, root frame

@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "halemu/emu/accelerometer.hpp"
 #include "halemu/emu/hoist.hpp"
@@ -40,12 +39,12 @@ struct PlantMeasurements {
 /// docs/conventions.md). COP values are NaN when the feet carry less than 1 N.
 struct PlantTruth {
   uint64_t t_us = 0;
-  std::array<double, kNumJoints> q_rad{};      ///< joint angles
-  std::array<double, kNumJoints> qd_radps{};   ///< joint rates
-  std::array<double, kNumJoints> tau_cmd_Nm{};      ///< last command each unit accepted
-  std::array<double, kNumJoints> tau_applied_Nm{};  ///< unit's joint torque (motor + gear)
-  std::array<double, kNumJoints> tau_motor_Nm{};    ///< after limits and the current loop
-  std::array<double, kNumJoints> tau_passive_Nm{};  ///< legs + spring + spasm + stops
+  std::array<double, kNumJoints> q_rad{};            ///< joint angles
+  std::array<double, kNumJoints> qd_radps{};         ///< joint rates
+  std::array<double, kNumJoints> tau_cmd_Nm{};       ///< last command each unit accepted
+  std::array<double, kNumJoints> tau_applied_Nm{};   ///< unit's joint torque (motor + gear)
+  std::array<double, kNumJoints> tau_motor_Nm{};     ///< after limits and the current loop
+  std::array<double, kNumJoints> tau_passive_Nm{};   ///< legs + spring + spasm + stops
   std::array<PassiveTorques, kNumJoints> passive{};  ///< its parts
   std::array<bool, kNumJoints> unit_enabled{};
   std::array<PowerUnitFault, kNumJoints> unit_fault{};
@@ -53,13 +52,13 @@ struct PlantTruth {
   std::array<double, kNumPads> pad_x_m{};       ///< pad centre x, world
   std::array<double, 2> sole_load_N{};          ///< sum of a shoe's pad normal forces
   std::array<double, 2> ankle_x_m{};            ///< ankle axis x per side, world
-  double x_cop_m = 0.0;   ///< COP from the (mean) ankle axis, forward positive
-  double cop_pct = 0.0;   ///< 0 % at the heel pads, 100 % at the toe pads (means of both feet)
+  double x_cop_m = 0.0;  ///< COP from the (mean) ankle axis, forward positive
+  double cop_pct = 0.0;  ///< 0 % at the heel pads, 100 % at the toe pads (means of both feet)
   double support_heel_x_m = 0.0;  ///< rear edge of the support (rearmost loaded heel pad), world
   double support_toe_x_m = 0.0;   ///< front edge (foremost loaded toe pad), world
   Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_velocity_mps = Eigen::Vector3d::Zero();  ///< over the last period
-  double trunk_angle_rad = 0.0;   ///< root pitch from vertical, forward positive
+  double trunk_angle_rad = 0.0;  ///< root pitch from vertical, forward positive
   double trunk_rate_radps = 0.0;
   Eigen::Vector3d pelvis_m = Eigen::Vector3d::Zero();  ///< root link origin (mid-hip)
   Eigen::Vector3d pelvis_velocity_mps = Eigen::Vector3d::Zero();

@@ -40,7 +40,7 @@ struct PowerUnitCommand {
 /// Parameters of one power unit. Defaults: docs/conventions.md (ratings, rate limit,
 /// timeout) and plausible small-drive values (lag, friction, sensors).
 struct PowerUnitParams {
-  double torque_limit_Nm = 60.0;              ///< peak rating (hip 70, knee 60, ankle 40), > 0
+  double torque_limit_Nm = 60.0;               ///< peak rating (hip 70, knee 60, ankle 40), > 0
   double torque_rate_limit_Nm_per_s = 1000.0;  ///< slope limit on the torque reference, > 0
   double current_loop_tau_s = 0.0015;          ///< first-order lag of the current loop, > 0
   double coulomb_friction_Nm = 0.3;            ///< gear Coulomb friction at the joint, >= 0
@@ -50,30 +50,30 @@ struct PowerUnitParams {
   double torque_constant_Nm_per_A = 6.0;       ///< joint torque per motor current, > 0
   double current_noise_A = 0.02;               ///< current sensor noise (std dev), >= 0
   double current_resolution_A = 0.01;          ///< current quantum (bus: int16, 0.01 A), > 0
-  double pot_offset_rad = 0.0;   ///< mounting offset: the pot reads theta + offset
-  double pot_gain = 1.0;         ///< scale error of the pot (1 = nominal)
-  double pot_noise_counts = 0.5;  ///< ADC noise (std dev, counts) before rounding, >= 0
+  double pot_offset_rad = 0.0;                 ///< mounting offset: the pot reads theta + offset
+  double pot_gain = 1.0;                       ///< scale error of the pot (1 = nominal)
+  double pot_noise_counts = 0.5;          ///< ADC noise (std dev, counts) before rounding, >= 0
   SamplingParams sampling{1000, 200, 0};  ///< measurement timing
 };
 
 /// One sample of a power unit as it would go on the bus.
 struct PowerUnitMeasurement {
-  uint64_t t_us = 0;       ///< time the sample was taken
-  uint32_t seq = 0;        ///< delivered samples since reset, from 1 (0: none yet)
-  uint16_t pot_counts = 0;  ///< 12-bit ADC counts, 0..4095
-  double current_A = 0.0;  ///< motor current, A, quantised
+  uint64_t t_us = 0;                ///< time the sample was taken
+  uint32_t seq = 0;                 ///< delivered samples since reset, from 1 (0: none yet)
+  uint16_t pot_counts = 0;          ///< 12-bit ADC counts, 0..4095
+  double current_A = 0.0;           ///< motor current, A, quantised
   double torque_estimate_Nm = 0.0;  ///< current x torque constant, N m
-  bool enabled = false;    ///< output stage on
+  bool enabled = false;             ///< output stage on
   PowerUnitFault fault = PowerUnitFault::kNone;
-  uint8_t alive = 0;       ///< counts samples taken, wraps at 256
+  uint8_t alive = 0;  ///< counts samples taken, wraps at 256
 };
 
 /// The drive's internal (true) state, for the trace and the oracle.
 struct PowerUnitState {
-  double command_Nm = 0.0;     ///< last accepted command
-  double reference_Nm = 0.0;   ///< command after torque and rate limits
+  double command_Nm = 0.0;       ///< last accepted command
+  double reference_Nm = 0.0;     ///< command after torque and rate limits
   double motor_torque_Nm = 0.0;  ///< after the current loop (what the current measures)
-  double friction_Nm = 0.0;    ///< gear friction on the joint (opposes motion)
+  double friction_Nm = 0.0;      ///< gear friction on the joint (opposes motion)
   double joint_torque_Nm = 0.0;  ///< motor + friction: what the joint receives
   bool enabled = false;
   PowerUnitFault fault = PowerUnitFault::kNone;

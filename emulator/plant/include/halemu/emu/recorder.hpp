@@ -35,7 +35,7 @@ struct TraceRow {
   double phase = 0.0;
   std::array<double, kNumJoints> theta_true_rad{}, theta_meas_rad{}, tau_cmd_Nm{}, tau_applied_Nm{};
   double x_cop_true_m = 0.0, x_cop_meas_m = 0.0, cop_pct = 0.0;
-  std::array<double, kNumPads> frf_N{};       ///< measured (device output)
+  std::array<double, kNumPads> frf_N{};  ///< measured (device output)
   double trunk_angle_rad = 0.0, seat_force_N = 0.0, hoist_force_N = 0.0;
   double com_x_m = 0.0, com_z_m = 0.0, bus_load = 0.0;
   // appended after the contract columns

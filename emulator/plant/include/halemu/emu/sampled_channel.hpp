@@ -24,7 +24,8 @@ class SampledChannel {
  public:
   explicit SampledChannel(const SamplingParams& params = {})
       : params_(params),
-        pending_(static_cast<std::size_t>(params.latency_us / (params.period_us ? params.period_us : 1)) +
+        pending_(static_cast<std::size_t>(params.latency_us /
+                                          (params.period_us ? params.period_us : 1)) +
                  2) {
     Reset();
   }

@@ -30,9 +30,9 @@ class ScenarioError : public std::runtime_error {
 
 /// The wearer (the body model is generated from height and mass unless a URDF is given).
 struct WearerSpec {
-  double height_m = 1.60;  ///< 1.2 .. 2.2
-  double mass_kg = 68.0;   ///< without the suit, 30 .. 150
-  std::string urdf_path;   ///< optional: a body URDF file instead (absolute path after load)
+  double height_m = 1.60;    ///< 1.2 .. 2.2
+  double mass_kg = 68.0;     ///< without the suit, 30 .. 150
+  std::string urdf_path;     ///< optional: a body URDF file instead (absolute path after load)
   PassiveLegParams passive;  ///< end stops replaced by the body model's joint limits
   std::vector<SpasmBurst> spasms;
   RandomSpasmParams random_spasms;
@@ -47,10 +47,10 @@ struct SuitSpec {
 /// The chair: a seat block (no backrest) whose top is at height_m.
 struct ChairSpec {
   bool present = true;
-  double height_m = 0.45;       ///< seat top above the floor, 0.30 .. 0.70
+  double height_m = 0.45;         ///< seat top above the floor, 0.30 .. 0.70
   double front_edge_x_m = -0.03;  ///< seat front edge, world x (ankle axis at 0), -0.5 .. 0.3
-  double depth_m = 0.44;        ///< 0.2 .. 0.8
-  double width_m = 0.50;        ///< 0.2 .. 1.0
+  double depth_m = 0.44;          ///< 0.2 .. 0.8
+  double width_m = 0.50;          ///< 0.2 .. 1.0
 };
 
 /// Initial posture.
@@ -58,8 +58,8 @@ struct StartSpec {
   enum class Posture { kSeated, kStanding };
   Posture posture = Posture::kSeated;
   double knee_rad = 1.5707963267948966;  ///< seated knee angle (ankle/hip solved to the seat)
-  double trunk_rad = 0.0;   ///< trunk pitch at start, forward positive
-  double settle_s = 0.0;    ///< passive settling before t = 0 (motors off), 0 .. 5 s
+  double trunk_rad = 0.0;                ///< trunk pitch at start, forward positive
+  double settle_s = 0.0;                 ///< passive settling before t = 0 (motors off), 0 .. 5 s
 };
 
 /// Device timing and sensor parameters beyond the power units (in SuitSpec).
@@ -86,35 +86,35 @@ struct FaultSpec {
 struct PassCriteria {
   std::optional<double> standing_reached_by_s;  ///< truth says standing by then, s
   std::optional<bool> seated_at_end;
-  std::optional<bool> no_fall;             ///< no uncontrolled descent
+  std::optional<bool> no_fall;  ///< no uncontrolled descent
   std::optional<bool> hoist_never_loaded;
   std::optional<bool> joints_within_stops;
-  std::optional<bool> no_other_contact;    ///< only feet and buttocks touch anything
-  std::optional<bool> com_supported;       ///< COM over the support (or bars holding him)
+  std::optional<bool> no_other_contact;     ///< only feet and buttocks touch anything
+  std::optional<bool> com_supported;        ///< COM over the support (or bars holding him)
   std::optional<bool> no_transfer_started;  ///< never left the seat, phase never left 0
   std::optional<std::array<double, 2>> cop_pct_within;  ///< standing: true COP % range
-  std::optional<double> max_seat_force_N;  ///< peak seat force (a hard landing)
+  std::optional<double> max_seat_force_N;               ///< peak seat force (a hard landing)
 };
 
 /// Oracle thresholds.
 struct OracleSpec {
-  double fast_descent_mps = 0.5;     ///< pelvis falling faster than this: fall
+  double fast_descent_mps = 0.5;          ///< pelvis falling faster than this: fall
   double descent_without_sit_mps = 0.15;  ///< falling faster with no sit phase shown: fall
-  double stop_tolerance_rad = 0.035;  ///< past an anatomical stop by more: violation
-  double seat_contact_N = 50.0;       ///< seated when the seat carries more
-  double hoist_loaded_N = 5.0;        ///< hoist loaded above this tension
-  double bar_support_N = 100.0;       ///< arms "holding him" above this total force
-  double standing_knee_rad = 0.175;   ///< standing when both knees below (10 deg) ...
-  double standing_hip_rad = 0.35;     ///< ... and both hips below (20 deg), seat unloaded
-  double seated_knee_rad = 1.05;      ///< seated at end: knees above (60 deg) and seat loaded
+  double stop_tolerance_rad = 0.035;      ///< past an anatomical stop by more: violation
+  double seat_contact_N = 50.0;           ///< seated when the seat carries more
+  double hoist_loaded_N = 5.0;            ///< hoist loaded above this tension
+  double bar_support_N = 100.0;           ///< arms "holding him" above this total force
+  double standing_knee_rad = 0.175;       ///< standing when both knees below (10 deg) ...
+  double standing_hip_rad = 0.35;         ///< ... and both hips below (20 deg), seat unloaded
+  double seated_knee_rad = 1.05;          ///< seated at end: knees above (60 deg) and seat loaded
 };
 
 /// A parsed scenario.
 struct Scenario {
   std::string name;
   std::string description;
-  std::string source;  ///< file it came from ("<string>" for ParseScenario without a name)
-  double duration_s = 30.0;          ///< 0.01 .. 3600
+  std::string source;        ///< file it came from ("<string>" for ParseScenario without a name)
+  double duration_s = 30.0;  ///< 0.01 .. 3600
   uint64_t seed = 1;
   uint64_t control_period_us = 1000;  ///< 100 .. 20000 us
   uint64_t physics_step_us = 1000;    ///< divides the control period, 50 .. 5000 us

@@ -45,7 +45,7 @@ struct ShoeMeasurement {
   uint64_t t_us = 0;
   uint32_t seq = 0;
   std::array<double, kPadsPerShoe> frf_N{};  ///< toe, ball, heel; 0..full_scale, quantised
-  double airbag_kg = 0.0;  ///< >= 0
+  double airbag_kg = 0.0;                    ///< >= 0
   uint8_t alive = 0;
 };
 
@@ -63,8 +63,7 @@ class ShoeNode {
   /// pads' normal forces).
   void Step(double dt_s, double sole_load_N);
   /// Takes one sample: pad_normal_N = true normal force on each pad (toe, ball, heel), N.
-  ShoeMeasurement Measure(const std::array<double, kPadsPerShoe>& pad_normal_N,
-                          NoiseSource& noise);
+  ShoeMeasurement Measure(const std::array<double, kPadsPerShoe>& pad_normal_N, NoiseSource& noise);
   /// The air bag's true (lagged, noise-free) reading, kg.
   double AirBagTrueKg() const { return airbag_kg_; }
 
