@@ -32,11 +32,12 @@ patient:
     - {at_s: 2.0, action: lean_forward, angle_deg: 38, duration_s: 1.5}
     - {at_s: 2.8, action: pull_forward, force_N: 120, duration_s: 0.6}
     - {at_s: 3.0, action: unload, fraction: 0.25, duration_s: 0.8}
-    # the monitor shows sit-to-stand: let the suit move his trunk, keep helping with the arms
+    # the monitor shows sit-to-stand: let the suit move his trunk, keep helping with the arms;
+    # coming upright he stops pulling (pulling at shoulder height while standing tips him over)
     - {on_phase: 1, action: follow}
+    - {trunk_below_deg: 25, action: pull_forward, force_N: 0, duration_s: 0.8}
     # standing: straighten up and stand with light hands
-    - {on_phase: 2, action: pull_forward, force_N: 0, duration_s: 1.0}
-    - {after_s: 0.0, action: lean_forward, angle_deg: 0, duration_s: 1.5}
+    - {on_phase: 2, action: lean_forward, angle_deg: 0, duration_s: 1.5}
     - {after_s: 1.5, action: unload, fraction: 0.10, duration_s: 1.0}
     # after ~10 s standing he pushes his COP back to ask to sit
     - {after_s: 8.5, action: push_cop_back, force_N: 80, duration_s: 0.5}

@@ -13,8 +13,8 @@ patient:
     - {at_s: 2.3, action: pull_forward, force_N: 120, duration_s: 0.6}
     - {at_s: 2.5, action: unload, fraction: 0.25, duration_s: 0.8}
     - {on_phase: 1, action: follow}
-    - {on_phase: 2, action: pull_forward, force_N: 0, duration_s: 1.0}
-    - {after_s: 0.0, action: lean_forward, angle_deg: 0, duration_s: 1.5}
+    - {trunk_below_deg: 25, action: pull_forward, force_N: 0, duration_s: 0.8}
+    - {on_phase: 2, action: lean_forward, angle_deg: 0, duration_s: 1.5}
     - {after_s: 1.5, action: unload, fraction: 0.10, duration_s: 1.0}
 pass:
   standing_reached_by_s: 10.0

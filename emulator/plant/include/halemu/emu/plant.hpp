@@ -118,7 +118,8 @@ class Plant {
   void SetMonitor(const MonitorDisplay& display);
   /// Advances one control period (scenario control_period_us).
   void Advance();
-  /// Advances by duration_us, a whole number of physics steps (rounded down).
+  /// Advances by duration_us in whole control periods (rounded down), the same commands
+  /// standing (no new ones arrive: a long call lets the units time out, as on the bus).
   void Advance(uint64_t duration_us);
 
   uint64_t TimeUs() const { return t_us_; }
