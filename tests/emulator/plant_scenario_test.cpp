@@ -158,5 +158,24 @@ INSTANTIATE_TEST_SUITE_P(Worlds, PlantShippedWorld,
                          testing::Values("clinical-trial.yaml", "sit-to-stand.yaml",
                                          "stand-to-sit.yaml", "reach-forward.yaml"));
 
+TEST(PlantScenario, CrossFieldChecksNameTheirKeys) {
+  EXPECT_NE(ErrorOf("chair: {present: false}\nstart: {posture: seated}\n").find("start.posture"),
+            std::string::npos);
+  // a list of the wrong length or with a non-number
+  const std::string len = ErrorOf("devices:\n  accelerometer: {bias_mps2: [0.1, 0.2]}\n");
+  EXPECT_NE(len.find("devices.accelerometer.bias_mps2"), std::string::npos) << len;
+  EXPECT_NE(len.find("list of 3 numbers"), std::string::npos) << len;
+  const std::string bad = ErrorOf("devices:\n  accelerometer: {bias_mps2: [0, x, 0]}\n");
+  EXPECT_NE(bad.find("devices.accelerometer.bias_mps2[1]"), std::string::npos) << bad;
+  // ranges that depend on another key
+  const std::string spasm =
+      ErrorOf("wearer:\n  random_spasms: {torque_min_Nm: 30, torque_max_Nm: 20}\n");
+  EXPECT_NE(spasm.find("wearer.random_spasms.torque_max_Nm: 20 out of range [30, 80]"),
+            std::string::npos)
+      << spasm;
+  EXPECT_NE(ErrorOf("pass: {cop_pct_within: [80, 20]}\n").find("low < high"), std::string::npos);
+  EXPECT_NE(ErrorOf("seed: -3\n").find("expected a whole number"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace halemu::emu

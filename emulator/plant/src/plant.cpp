@@ -358,8 +358,9 @@ void Plant::UpdateTruth(double period_s) {
     moment += tr.pad_normal_N[p] * tr.pad_x_m[p];
   }
   for (int side = 0; side < 2; ++side) {
+    const std::size_t first = static_cast<std::size_t>(side) * 3;
     tr.sole_load_N[side] =
-        tr.pad_normal_N[side * 3] + tr.pad_normal_N[side * 3 + 1] + tr.pad_normal_N[side * 3 + 2];
+        tr.pad_normal_N[first] + tr.pad_normal_N[first + 1] + tr.pad_normal_N[first + 2];
     tr.ankle_x_m[side] = backend_->LinkPose(ankle_link_[side]).translation().x();
   }
   const double ankle_x = 0.5 * (tr.ankle_x_m[0] + tr.ankle_x_m[1]);
@@ -377,7 +378,8 @@ void Plant::UpdateTruth(double period_s) {
   tr.support_toe_x_m = kNaN;
   for (int side = 0; side < 2; ++side) {
     if (tr.sole_load_N[side] <= kLoadedFoot_N) continue;
-    const double h = tr.pad_x_m[side * 3 + 2], t = tr.pad_x_m[side * 3];
+    const std::size_t first = static_cast<std::size_t>(side) * 3;
+    const double h = tr.pad_x_m[first + 2], t = tr.pad_x_m[first];
     tr.support_heel_x_m = std::isnan(tr.support_heel_x_m) ? h : std::min(tr.support_heel_x_m, h);
     tr.support_toe_x_m = std::isnan(tr.support_toe_x_m) ? t : std::max(tr.support_toe_x_m, t);
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <stdexcept>
 
 namespace halemu::emu {
@@ -65,7 +66,12 @@ std::string TraceCsvHeader() {
   for (int j = 0; j < 3; ++j) {
     for (int side = 0; side < 2; ++side) {
       const std::string js = std::string(JointName(j)) + "_" + kSide[side];
-      h += ",theta_" + js + "_true,theta_" + js + "_meas,tau_" + js + "_cmd,tau_" + js + "_applied";
+      for (const char* column : {"theta_%_true", "theta_%_meas", "tau_%_cmd", "tau_%_applied"}) {
+        std::string name(column);
+        name.replace(name.find('%'), 1, js);
+        h += ',';
+        h += name;
+      }
     }
   }
   h += ",x_cop_true,x_cop_meas,cop_pct";
