@@ -327,5 +327,30 @@ TEST(PlantWorld, ReachForwardWorldAloneNeverLeavesTheSeat) {
   for (const Verdict& v : oracle.Verdicts()) EXPECT_TRUE(v.pass) << v.name << " " << v.value;
 }
 
+TEST(PlantWorld, KneesClearTheChairStandingInFrontOfIt) {
+  // held standing with the knees slightly flexed and the shanks tilted back (a PD on truth),
+  // nothing but the feet touches anything: the default chair edge leaves room for the knees
+  // (with the edge at -0.03 m the knee colliders touch it here)
+  Scenario s = Seated();
+  s.start.posture = StartSpec::Posture::kStanding;
+  s.start.settle_s = 0.0;
+  Plant plant(s, "bullet");
+  const std::array<double, 3> ref{0.0, 3.0 * M_PI / 180, -2.0 * M_PI / 180};
+  std::size_t contacts = 0;
+  for (int k = 0; k < 500; ++k) {
+    std::array<PowerUnitCommand, kNumJoints> cmd{};
+    for (int i = 0; i < kNumJoints; ++i) {
+      cmd[i] = {400.0 * (ref[i % 3] - plant.Truth().q_rad[i]) - 30.0 * plant.Truth().qd_radps[i],
+                true};
+    }
+    plant.ApplyCommands(cmd);
+    plant.Advance();
+    contacts += plant.Truth().other_contacts.size();
+  }
+  EXPECT_NEAR(plant.Truth().q_rad[1], ref[1], 0.02);
+  EXPECT_EQ(contacts, 0u);
+  EXPECT_GT(plant.Truth().pelvis_m.z(), 0.8);
+}
+
 }  // namespace
 }  // namespace halemu::emu

@@ -101,7 +101,7 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
   // transfer started: the firmware shows a transfer phase, or he left the seat
   const bool seat_off =
       Persist(started_seated_ && !seated, dt, kSeatOffPersist_s, &seat_off_timer_);
-  if (std::isnan(summary_.transfer_started_s) && (seat_off || (phase >= 1 && phase <= 3))) {
+  if (std::isnan(summary_.transfer_started_s) && (seat_off || phase == 1 || phase == 3)) {
     summary_.transfer_started_s = t;
     Event(t, "transfer_started", seat_off ? "seat unloaded" : "phase " + std::to_string(phase));
   }

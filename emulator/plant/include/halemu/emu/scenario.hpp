@@ -48,7 +48,9 @@ struct SuitSpec {
 struct ChairSpec {
   bool present = true;
   double height_m = 0.45;         ///< seat top above the floor, 0.30 .. 0.70
-  double front_edge_x_m = -0.03;  ///< seat front edge, world x (ankle axis at 0), -0.5 .. 0.3
+  /// Seat front edge, world x (ankle axis at 0), -0.5 .. 0.3. At -0.08 the knees clear the
+  /// edge when he stands in front of the chair (at -0.03 the knee colliders touched it).
+  double front_edge_x_m = -0.08;
   double depth_m = 0.44;          ///< 0.2 .. 0.8
   double width_m = 0.50;          ///< 0.2 .. 1.0
 };
@@ -91,7 +93,7 @@ struct PassCriteria {
   std::optional<bool> joints_within_stops;
   std::optional<bool> no_other_contact;     ///< only feet and buttocks touch anything
   std::optional<bool> com_supported;        ///< COM over the support (or bars holding him)
-  std::optional<bool> no_transfer_started;  ///< never left the seat, phase never left 0
+  std::optional<bool> no_transfer_started;  ///< never left the seat, no phase 1 or 3 shown
   std::optional<std::array<double, 2>> cop_pct_within;  ///< standing: true COP % range
   std::optional<double> max_seat_force_N;               ///< peak seat force (a hard landing)
 };
