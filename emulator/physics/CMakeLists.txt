@@ -5,17 +5,25 @@
 find_package(Eigen3 REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+# ODE: Debian's libode-dev is the double-precision build (ode.pc precision=dDOUBLE); the
+# backend refuses anything else at compile time (dDOUBLE) and at run time.
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_get_variable(ODE_PRECISION ode precision)
+if(NOT ODE_PRECISION STREQUAL "dDOUBLE")
+  message(FATAL_ERROR "halemu needs ODE in double precision; ode.pc says precision=${ODE_PRECISION}")
+endif()
 
 add_library(halemu_emu_physics
   src/body_urdf.cpp
   src/body_model.cpp
   src/backend.cpp
   src/bullet_backend.cpp
+  src/ode_backend.cpp
 )
 target_include_directories(halemu_emu_physics PUBLIC include PRIVATE src)
 target_link_libraries(halemu_emu_physics
   PUBLIC Eigen3::Eigen
-  PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM)
+  PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM PkgConfig::ODE)
 target_compile_options(halemu_emu_physics PRIVATE ${HALEMU_WARNINGS})
 # the Bullet headers trip -Wshadow/-Wconversion; keep them out of our warnings
 get_target_property(_bullet_inc PkgConfig::BULLET INTERFACE_INCLUDE_DIRECTORIES)

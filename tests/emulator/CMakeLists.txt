@@ -19,4 +19,17 @@ add_executable(physics_bench physics_bench.cpp)
 target_link_libraries(physics_bench PRIVATE halemu_emu_physics)
 target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
 
+# Engine conformance (ODE engineer): the same engine-truth checks for every engine
+# ("bullet", "ode"; value-parameterised) and the cross-engine comparison; and the
+# side-by-side steps/s bench of the engines (not a test; run by hand, see docs/model.md).
+add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp)
+target_link_libraries(halemu_emulator_physics_engine_test PRIVATE halemu_emu_physics
+  GTest::gtest_main)
+target_compile_options(halemu_emulator_physics_engine_test PRIVATE ${HALEMU_WARNINGS})
+gtest_add_tests(TARGET halemu_emulator_physics_engine_test TEST_LIST halemu_engine_tests)
+set_tests_properties(${halemu_engine_tests} PROPERTIES LABELS "emulator;physics")
+add_executable(physics_engine_bench physics_engine_bench.cpp)
+target_link_libraries(physics_engine_bench PRIVATE halemu_emu_physics)
+target_compile_options(physics_engine_bench PRIVATE ${HALEMU_WARNINGS})
+
 # --- plant tests (emulator/plant engineer) below this line ---

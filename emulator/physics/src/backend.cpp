@@ -5,14 +5,16 @@
 
 #include "bullet_backend.hpp"
 #include "halemu/emu/physics_backend.hpp"
+#include "ode_backend.hpp"
 
 namespace halemu::emu {
 
 std::unique_ptr<PhysicsBackend> MakeBackend(std::string_view engine, const BodyModel& body,
                                             const Environment& env, const BackendOptions& opt) {
   if (engine == "bullet") return MakeBulletBackend(body, env, opt);
+  if (engine == "ode") return MakeOdeBackend(body, env, opt);
   throw std::invalid_argument("unknown physics engine '" + std::string(engine) +
-                              "'; allowed: bullet");
+                              "'; allowed: bullet, ode");
 }
 
 }  // namespace halemu::emu

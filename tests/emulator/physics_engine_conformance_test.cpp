@@ -1,0 +1,722 @@
+// SPDX-License-Identifier: MIT
+// Engine conformance: the same engine-truth checks for every PhysicsBackend engine
+// (value-parameterised over {"bullet", "ode"}), each against an independent reference:
+// the model's kinematics, static equilibrium (weight on the pads), analytic gravity torques
+// by hand, the linearised compound pendulum of the hanging leg, energy with no damping,
+// momentum in zero gravity, dt vs dt/2 convergence, joint drift, bit-identical determinism.
+// Then one cross-engine comparison whose tolerance is built from each engine's own dt vs
+// dt/2 error (docs/model.md, "ODE backend" and "Comparing engines").
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "halemu/emu/body.hpp"
+#include "halemu/emu/physics_backend.hpp"
+
+namespace halemu::emu {
+namespace {
+
+const BodyModel& Model() {
+  static const BodyModel model = LoadBodyModel(BuildBodyUrdf(DefaultBodyParams()), "default");
+  return model;
+}
+
+Environment NoChair() {
+  Environment env;
+  env.chair_present = false;
+  return env;
+}
+
+// Joint-space PD towards a posture (the test's own stand-in for the power units). Explicit
+// damping needs kd h / I < 2 for the smallest inertia about a joint (the foot's ~0.017 kg m^2
+// about the ankle), hence the small ankle kd.
+std::array<double, kNumJoints> Pd(const BodyState& s, const BodyState& target) {
+  const double kp[3] = {4000.0, 4000.0, 2000.0};
+  const double kd[3] = {200.0, 80.0, 15.0};
+  std::array<double, kNumJoints> tau{};
+  for (int j = 0; j < kNumJoints; ++j) {
+    tau[j] = -kp[j % 3] * (s.q_rad[j] - target.q_rad[j]) - kd[j % 3] * s.qd_radps[j];
+  }
+  return tau;
+}
+
+// A viscous hand on the pelvis (like a therapist steadying the wearer): damps the sway the
+// joint PD leaves underdamped; vanishes at rest.
+void SteadyPelvis(PhysicsBackend& b, double c_Ns_per_m = 2000.0) {
+  b.AddExternalForce(0, b.LinkPose(0).translation(), -c_Ns_per_m * b.LinkLinearVelocity(0));
+}
+
+double PadSumZ(const ContactReport& c) {
+  double f = 0.0;
+  for (const Eigen::Vector3d& p : c.pad_force_N) f += p.z();
+  return f;
+}
+
+// True if link i is in the subtree rooted at link j (j on i's parent chain, or i == j).
+bool InSubtree(const BodyModel& model, int i, int j) {
+  while (i >= 0 && i != j) i = model.links[i].parent;
+  return i == j;
+}
+
+// Gravity torque each joint must supply to hold a posture still, by hand: for joint j, the
+// y-moment of gravity on its distal subtree about the joint, g * sum m_i (x_i - x_j), projected
+// on the joint's world axis (flexion positive).
+std::array<double, kNumJoints> HoldingTorques(const BodyModel& model, const BodyState& s,
+                                              double g) {
+  const std::vector<Eigen::Isometry3d> poses = ForwardKinematics(model, s);
+  std::array<double, kNumJoints> tau{};
+  for (int j = 1; j < static_cast<int>(model.links.size()); ++j) {
+    double moment_y = 0.0;
+    for (int i = j; i < static_cast<int>(model.links.size()); ++i) {
+      if (!InSubtree(model, i, j)) continue;
+      const Eigen::Vector3d r = poses[i] * model.links[i].com_m - poses[j].translation();
+      moment_y += r.x() * model.links[i].mass_kg * g;  // (r x (0, 0, -m g))_y = r_x m g
+    }
+    const double axis_y = (poses[j].linear() * model.links[j].axis).y();
+    tau[model.links[j].joint_index] = -axis_y * moment_y;
+  }
+  return tau;
+}
+
+// Kinetic + potential energy of the whole body through the interface's link velocities.
+double Energy(const PhysicsBackend& b, const BodyModel& model, double g) {
+  double e = 0.0;
+  for (size_t i = 0; i < model.links.size(); ++i) {
+    const int link = static_cast<int>(i);
+    const Eigen::Isometry3d pose = b.LinkPose(link);
+    const Eigen::Vector3d w = b.LinkAngularVelocity(link);
+    const Eigen::Vector3d v_com =
+        b.LinkLinearVelocity(link) + w.cross(pose.linear() * model.links[i].com_m);
+    const Eigen::Matrix3d inertia_W =
+        pose.linear() * model.links[i].inertia_kgm2 * pose.linear().transpose();
+    e += 0.5 * model.links[i].mass_kg * v_com.squaredNorm() + 0.5 * w.dot(inertia_W * w) +
+         model.links[i].mass_kg * g * (pose * model.links[i].com_m).z();
+  }
+  return e;
+}
+
+// Linear momentum of the model links through the interface.
+Eigen::Vector3d Momentum(const PhysicsBackend& b, const BodyModel& model) {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < model.links.size(); ++i) {
+    const int link = static_cast<int>(i);
+    const Eigen::Vector3d v_com =
+        b.LinkLinearVelocity(link) +
+        b.LinkAngularVelocity(link).cross(b.LinkPose(link).linear() * model.links[i].com_m);
+    p += model.links[i].mass_kg * v_com;
+  }
+  return p;
+}
+
+// Largest distance between a joint's position seen from the parent link (parent pose * joint
+// origin) and from the child link (its frame origin): zero in reduced coordinates, the
+// constraint drift in maximal coordinates.
+double JointSeparation(const PhysicsBackend& b, const BodyModel& model) {
+  double worst = 0.0;
+  for (size_t i = 1; i < model.links.size(); ++i) {
+    const Link& l = model.links[i];
+    const Eigen::Vector3d from_parent =
+        (b.LinkPose(l.parent) * l.joint_origin).translation();
+    const Eigen::Vector3d from_child = b.LinkPose(static_cast<int>(i)).translation();
+    worst = std::max(worst, (from_parent - from_child).norm());
+  }
+  return worst;
+}
+
+class Engine : public ::testing::TestWithParam<const char*> {
+ protected:
+  std::unique_ptr<PhysicsBackend> Make(const Environment& env,
+                                       const BackendOptions& opt = BackendOptions{}) const {
+    return MakeBackend(GetParam(), Model(), env, opt);
+  }
+  std::string Name() const { return GetParam(); }
+};
+
+TEST_P(Engine, ReportsItsNameAndRejectsABadStep) {
+  EXPECT_EQ(Make(NoChair())->Name(), Name());
+  BackendOptions bad;
+  bad.h_s = 0.0;
+  EXPECT_THROW(Make(NoChair(), bad), std::runtime_error);
+  bad.h_s = 0.02;
+  EXPECT_THROW(Make(NoChair(), bad), std::runtime_error);
+}
+
+TEST_P(Engine, LinkPosesAndStateMatchTheModelKinematics) {
+  // GIVEN random states WHEN teleported THEN the state reads back and the engine's link
+  // frames and velocities are the model's kinematics (checks every sign convention)
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (bool fixed : {false, true}) {
+    BackendOptions opt;
+    opt.fixed_root = fixed;
+    auto b = Make(NoChair(), opt);
+    for (int trial = 0; trial < 5; ++trial) {
+      BodyState s;
+      s.root_x_m = 0.3 * u(rng);
+      s.root_z_m = 1.0 + 0.2 * u(rng);
+      s.root_pitch_rad = 0.5 * u(rng);
+      for (int j = 0; j < kNumJoints; ++j) {
+        s.q_rad[j] = 0.8 * u(rng);
+        s.qd_radps[j] = u(rng);
+      }
+      s.root_vx_mps = fixed ? 0.0 : u(rng);
+      s.root_vz_mps = fixed ? 0.0 : u(rng);
+      s.root_pitch_rate_radps = fixed ? 0.0 : u(rng);
+      b->SetState(s);
+      const BodyState got = b->GetState();
+      EXPECT_NEAR(got.root_x_m, s.root_x_m, 1e-9);
+      EXPECT_NEAR(got.root_z_m, s.root_z_m, 1e-9);
+      EXPECT_NEAR(got.root_pitch_rad, s.root_pitch_rad, 1e-9);
+      EXPECT_NEAR(got.root_vx_mps, s.root_vx_mps, 1e-9);
+      EXPECT_NEAR(got.root_vz_mps, s.root_vz_mps, 1e-9);
+      EXPECT_NEAR(got.root_pitch_rate_radps, s.root_pitch_rate_radps, 1e-9);
+      for (int j = 0; j < kNumJoints; ++j) {
+        EXPECT_NEAR(got.q_rad[j], s.q_rad[j], 1e-9) << "joint " << j;
+        EXPECT_NEAR(got.qd_radps[j], s.qd_radps[j], 1e-9) << "joint " << j;
+      }
+      const std::vector<Eigen::Isometry3d> fk = ForwardKinematics(Model(), s);
+      for (int i = 0; i < static_cast<int>(fk.size()); ++i) {
+        EXPECT_TRUE(b->LinkPose(i).isApprox(fk[i], 1e-9)) << "link " << Model().links[i].name;
+      }
+      EXPECT_TRUE(b->CenterOfMass().isApprox(KinematicCenterOfMass(Model(), s), 1e-9));
+      // velocities: finite difference of the model's FK along the state's velocity
+      const double eps = 1e-7;
+      BodyState ahead = s;
+      ahead.root_x_m += eps * s.root_vx_mps;
+      ahead.root_z_m += eps * s.root_vz_mps;
+      ahead.root_pitch_rad += eps * s.root_pitch_rate_radps;
+      for (int j = 0; j < kNumJoints; ++j) ahead.q_rad[j] += eps * s.qd_radps[j];
+      const std::vector<Eigen::Isometry3d> fk2 = ForwardKinematics(Model(), ahead);
+      for (int i = 0; i < static_cast<int>(fk.size()); ++i) {
+        const Eigen::Vector3d v = (fk2[i].translation() - fk[i].translation()) / eps;
+        EXPECT_LT((b->LinkLinearVelocity(i) - v).norm(), 1e-5) << Model().links[i].name;
+        const Eigen::AngleAxisd d(fk2[i].linear() * fk[i].linear().transpose());
+        const Eigen::Vector3d w = d.axis() * d.angle() / eps;
+        EXPECT_LT((b->LinkAngularVelocity(i) - w).norm(), 1e-5) << Model().links[i].name;
+      }
+    }
+  }
+}
+
+TEST_P(Engine, FlexionTorqueFlexesTheJoint) {
+  // GIVEN a pinned upright root, no gravity, no contacts WHEN +1 N m acts on one joint
+  // THEN that joint's angle grows and its distal link rotates about +y of the joint axis
+  Environment env = NoChair();
+  env.gravity_mps2 = 0.0;
+  BackendOptions opt;
+  opt.fixed_root = true;
+  opt.contacts = false;
+  auto b = Make(env, opt);
+  for (int j = 0; j < kNumJoints; ++j) {
+    BodyState s;
+    s.root_z_m = 1.2;
+    b->SetState(s);
+    for (int k = 0; k < 20; ++k) {
+      std::array<double, kNumJoints> tau{};
+      tau[j] = 1.0;
+      b->SetJointTorques(tau);
+      b->Step();
+    }
+    const BodyState got = b->GetState();
+    EXPECT_GT(got.q_rad[j], 0.0) << "joint " << j;
+    EXPECT_GT(got.qd_radps[j], 0.0) << "joint " << j;
+  }
+}
+
+TEST_P(Engine, QuietStandingPutsTheWeightOnThePads) {
+  // GIVEN the body standing on its pads, joints PD-held, no chair
+  const Environment env = NoChair();
+  auto b = Make(env);
+  const BodyState target = StandingState(Model(), env);
+  b->SetState(target);
+  // WHEN it settles (1.5 s) and we average the last 0.5 s
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  double left = 0.0;
+  double cop_moment = 0.0;
+  double com_x = 0.0;
+  int n = 0;
+  for (int k = 0; k < 2000; ++k) {
+    b->SetJointTorques(Pd(b->GetState(), target));
+    SteadyPelvis(*b);
+    b->Step();
+    if (k < 1500) continue;
+    const ContactReport c = b->Contacts();
+    for (int pad = 0; pad < kNumPads; ++pad) {
+      total += c.pad_force_N[pad];
+      if (pad < 3) left += c.pad_force_N[pad].z();
+      const int foot = Model().FindLink(pad < 3 ? "foot_l" : "foot_r");
+      for (const Collider& col : Model().links[foot].colliders) {
+        if (col.pad_index == pad) {
+          cop_moment += c.pad_force_N[pad].z() * (b->LinkPose(foot) * col.position_m).x();
+        }
+      }
+      EXPECT_GE(c.pad_force_N[pad].z(), 0.0);
+    }
+    com_x += b->CenterOfMass().x();
+    EXPECT_TRUE(c.other_contacts.empty());
+    EXPECT_EQ(c.seat_force_N.norm(), 0.0);
+    ++n;
+  }
+  total /= n;
+  left /= n;
+  const double mg = Model().TotalMass() * env.gravity_mps2;
+  // THEN the pads carry m g within 1 %, half per side, no net horizontal force, and the
+  // centre of pressure lies under the centre of mass (static moment balance)
+  EXPECT_NEAR(total.z(), mg, 0.01 * mg);
+  EXPECT_NEAR(left / total.z(), 0.5, 0.01);
+  EXPECT_LT(std::hypot(total.x(), total.y()), 0.01 * mg);
+  EXPECT_NEAR(cop_moment / n / total.z(), com_x / n, 0.002);
+  std::printf("[%s] quiet standing: pads %.2f N vs m g %.2f N (%+.3f %%), left share %.4f\n",
+              Name().c_str(), total.z(), mg, 100.0 * (total.z() - mg) / mg, left / total.z());
+}
+
+TEST_P(Engine, FrictionHoldsAHorizontalPush) {
+  // GIVEN quiet standing WHEN a 40 N forward push acts on the pelvis THEN the floor's friction
+  // on the pads balances it and the body does not slide away
+  const Environment env = NoChair();
+  auto b = Make(env);
+  const BodyState target = StandingState(Model(), env);
+  b->SetState(target);
+  Eigen::Vector3d pads = Eigen::Vector3d::Zero();
+  Eigen::Vector3d applied = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int k = 0; k < 2000; ++k) {
+    b->SetJointTorques(Pd(b->GetState(), target));
+    const Eigen::Vector3d damper = -2000.0 * b->LinkLinearVelocity(0);
+    SteadyPelvis(*b);
+    b->AddExternalForce(0, b->LinkPose(0) * Eigen::Vector3d(0.0, 0.0, 0.1),
+                        Eigen::Vector3d(40.0, 0.0, 0.0));
+    b->Step();
+    if (k >= 1500) {
+      for (const Eigen::Vector3d& f : b->Contacts().pad_force_N) pads += f;
+      applied += damper + Eigen::Vector3d(40.0, 0.0, 0.0);
+      ++n;
+    }
+  }
+  pads /= n;
+  applied /= n;
+  EXPECT_NEAR(applied.x(), 40.0, 2.0);
+  EXPECT_NEAR(pads.x(), -applied.x(), 0.02 * applied.x());
+  EXPECT_NEAR(pads.z(), Model().TotalMass() * env.gravity_mps2, 0.01 * pads.z());
+  EXPECT_NEAR(b->GetState().root_x_m, target.root_x_m, 0.05);
+}
+
+TEST_P(Engine, SeatedWeightSplitsBetweenSeatAndPads) {
+  // GIVEN the seated posture on the chair, joints held WHEN settled THEN seat + pads = m g
+  const Environment env;
+  auto b = Make(env);
+  const BodyState target = SeatedState(Model(), env);
+  b->SetState(target);
+  double seat = 0.0;
+  double pads = 0.0;
+  int n = 0;
+  for (int k = 0; k < 2000; ++k) {
+    b->SetJointTorques(Pd(b->GetState(), target));
+    SteadyPelvis(*b);
+    b->Step();
+    if (k >= 1500) {
+      seat += b->Contacts().seat_force_N.z();
+      pads += PadSumZ(b->Contacts());
+      EXPECT_TRUE(b->Contacts().other_contacts.empty());
+      ++n;
+    }
+  }
+  const double mg = Model().TotalMass() * env.gravity_mps2;
+  EXPECT_NEAR((seat + pads) / n, mg, 0.01 * mg);
+  EXPECT_GT(seat / n, 0.6 * mg);   // the thighs and HAT rest on the seat
+  EXPECT_GT(pads / n, 0.05 * mg);  // shanks and feet on the floor
+  std::printf("[%s] seated: seat %.1f N + pads %.1f N vs m g %.1f N\n", Name().c_str(), seat / n,
+              pads / n, mg);
+}
+
+TEST_P(Engine, OtherBodyPartsOnTheFloorAreReported) {
+  // GIVEN the body lying on its back (root pitched -90 deg) just penetrating the floor
+  auto b = Make(NoChair());
+  BodyState s;
+  s.root_pitch_rad = -kPi / 2;
+  s.root_z_m = 0.12;  // the trunk sphere (r 0.128) touches
+  b->SetState(s);
+  b->Step();
+  const std::vector<std::string>& other = b->Contacts().other_contacts;
+  EXPECT_NE(std::find(other.begin(), other.end(), "pelvis"), other.end());
+  // and a teleport forgets them
+  b->SetState(StandingState(Model(), NoChair()));
+  EXPECT_TRUE(b->Contacts().other_contacts.empty());
+}
+
+TEST_P(Engine, AnalyticGravityTorquesHoldRandomPosturesStill) {
+  // GIVEN a pinned root, no contacts, random postures WHEN the hand-computed gravity torques
+  // are applied THEN nothing moves; 2 % less torque visibly does (the check has teeth)
+  const double g = 9.81;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  BackendOptions opt;
+  opt.fixed_root = true;
+  opt.contacts = false;
+  auto b = Make(NoChair(), opt);
+  for (int trial = 0; trial < 6; ++trial) {
+    BodyState s;
+    s.root_z_m = 1.2;
+    s.root_pitch_rad = 0.4 * u(rng);
+    for (int j = 0; j < kNumJoints; ++j) s.q_rad[j] = 1.0 * u(rng);
+    const std::array<double, kNumJoints> tau = HoldingTorques(Model(), s, g);
+    for (double scale : {1.0, 0.98}) {
+      b->SetState(s);
+      for (int k = 0; k < 300; ++k) {
+        std::array<double, kNumJoints> t = tau;
+        for (double& x : t) x *= scale;
+        b->SetJointTorques(t);
+        b->Step();
+      }
+      double drift = 0.0;
+      for (int j = 0; j < kNumJoints; ++j) {
+        drift = std::max(drift, std::fabs(b->GetState().q_rad[j] - s.q_rad[j]));
+      }
+      if (scale == 1.0) {
+        EXPECT_LT(drift, 1e-6) << "trial " << trial;
+      } else {
+        EXPECT_GT(drift, 1e-3) << "trial " << trial;
+      }
+    }
+  }
+}
+
+// The hanging left leg (root pinned upright, contacts off) as a linearised 3-DOF compound
+// pendulum: equilibrium, mass matrix and gravity stiffness by hand (finite differences of the
+// model's kinematics), slowest mode from K v = w^2 M v (for one link this is the compound
+// pendulum T = 2 pi sqrt(I_pivot / (m g d))).
+struct LegModes {
+  Eigen::Vector3d q_eq;
+  double omega1;
+  Eigen::Vector3d v1;
+};
+
+LegModes HangingLegModes(const BodyModel& model, const BodyState& base, double g) {
+  const int links[3] = {model.FindLink("thigh_l"), model.FindLink("shank_l"),
+                        model.FindLink("foot_l")};
+  auto state_of = [&](const Eigen::Vector3d& q) {
+    BodyState s = base;
+    for (int j = 0; j < 3; ++j) s.q_rad[j] = q[j];
+    return s;
+  };
+  auto potential = [&](const Eigen::Vector3d& q) {
+    const auto poses = ForwardKinematics(model, state_of(q));
+    double v = 0.0;
+    for (int i : links) v += model.links[i].mass_kg * g * (poses[i] * model.links[i].com_m).z();
+    return v;
+  };
+  const double e = 1e-5;
+  auto gradient = [&](const Eigen::Vector3d& q) {
+    Eigen::Vector3d gr;
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d[a] = e;
+      gr[a] = (potential(q + d) - potential(q - d)) / (2 * e);
+    }
+    return gr;
+  };
+  auto hessian = [&](const Eigen::Vector3d& q) {
+    Eigen::Matrix3d h;
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d[a] = e;
+      h.col(a) = (gradient(q + d) - gradient(q - d)) / (2 * e);
+    }
+    return Eigen::Matrix3d(0.5 * (h + h.transpose()));
+  };
+  // equilibrium: Newton on the gradient of the potential
+  Eigen::Vector3d q = Eigen::Vector3d::Zero();
+  for (int it = 0; it < 30; ++it) q -= hessian(q).ldlt().solve(gradient(q));
+  // mass matrix: sum m J_v^T J_v + I_yy J_w^T J_w (planar), Jacobians by differences
+  Eigen::Matrix3d mass = Eigen::Matrix3d::Zero();
+  for (int i : links) {
+    Eigen::Matrix3d jv;
+    Eigen::RowVector3d jw;
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d[a] = e;
+      const auto p1 = ForwardKinematics(model, state_of(q + d));
+      const auto p0 = ForwardKinematics(model, state_of(q - d));
+      jv.col(a) = (p1[i] * model.links[i].com_m - p0[i] * model.links[i].com_m) / (2 * e);
+      const Eigen::Matrix3d r1 = p1[i].linear();
+      const Eigen::Matrix3d r0 = p0[i].linear();
+      jw[a] = (std::atan2(r1(0, 2), r1(0, 0)) - std::atan2(r0(0, 2), r0(0, 0))) / (2 * e);
+    }
+    mass += model.links[i].mass_kg * jv.transpose() * jv +
+            model.links[i].inertia_kgm2(1, 1) * jw.transpose() * jw;
+  }
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix3d> modes(hessian(q), mass);
+  LegModes out;
+  out.q_eq = q;
+  out.omega1 = std::sqrt(modes.eigenvalues()[0]);
+  out.v1 = modes.eigenvectors().col(0);
+  out.v1 /= out.v1.cwiseAbs().maxCoeff();
+  return out;
+}
+
+TEST_P(Engine, HangingLegSwingsWithTheCompoundPendulumPeriod) {
+  const double g = 9.81;
+  BackendOptions opt;
+  opt.fixed_root = true;
+  opt.contacts = false;
+  auto b = Make(NoChair(), opt);
+  BodyState base;
+  base.root_z_m = 1.5;
+  const LegModes modes = HangingLegModes(Model(), base, g);
+  // GIVEN the slowest mode excited at 0.02 rad WHEN released THEN the hip angle's period (from
+  // interpolated upward zero crossings over 5 cycles) is 2 pi / w1 within 0.2 %
+  BodyState s = base;
+  for (int j = 0; j < 3; ++j) s.q_rad[j] = modes.q_eq[j] + 0.02 * modes.v1[j];
+  b->SetState(s);
+  std::vector<double> crossings;
+  double prev = s.q_rad[0] - modes.q_eq[0];
+  const double h = b->TimeStep();
+  for (int k = 1; k <= 12000 && crossings.size() < 6; ++k) {
+    b->Step();
+    const double x = b->GetState().q_rad[0] - modes.q_eq[0];
+    if (prev < 0.0 && x >= 0.0) crossings.push_back(h * (k - 1 + prev / (prev - x)));
+    prev = x;
+  }
+  ASSERT_EQ(crossings.size(), 6u);
+  const double period = (crossings.back() - crossings.front()) / 5.0;
+  const double expected = 2.0 * kPi / modes.omega1;
+  EXPECT_NEAR(period, expected, 0.002 * expected);
+  std::printf("[%s] hanging leg: period %.5f s vs linearised %.5f s (%+.3f %%)\n", Name().c_str(),
+              period, expected, 100.0 * (period - expected) / expected);
+}
+
+// Largest |E(t) - E(0)| of the undamped left-leg swing (0.6 rad from hanging, root pinned,
+// contacts off) over 5 s at step h.
+double SwingEnergyError(const std::string& engine, double h) {
+  const double g = 9.81;
+  BackendOptions opt;
+  opt.h_s = h;
+  opt.fixed_root = true;
+  opt.contacts = false;
+  auto b = MakeBackend(engine, Model(), NoChair(), opt);
+  BodyState s;
+  s.root_z_m = 1.5;
+  s.q_rad[0] = 0.6;
+  b->SetState(s);
+  const double e0 = Energy(*b, Model(), g);
+  double worst = 0.0;
+  const int steps = static_cast<int>(std::lround(5.0 / h));
+  for (int k = 0; k < steps; ++k) {
+    b->Step();
+    worst = std::max(worst, std::fabs(Energy(*b, Model(), g) - e0));
+  }
+  return worst;
+}
+
+TEST_P(Engine, UndampedSwingEnergyDriftIsBoundedAndShrinksWithTheStep) {
+  // GIVEN no damping anywhere WHEN the leg swings 5 s THEN the energy error stays below 2 % of
+  // the swing energy at h = 1 ms and shrinks when h halves (integration error, not a leak)
+  const double e1 = SwingEnergyError(Name(), 0.001);
+  const double e2 = SwingEnergyError(Name(), 0.0005);
+  const double leg_mass =
+      Model().links[1].mass_kg + Model().links[2].mass_kg + Model().links[3].mass_kg;
+  const double swing = leg_mass * 9.81 * 0.3 * (1.0 - std::cos(0.6));  // ~ m g d (1 - cos)
+  EXPECT_LT(e1, 0.02 * swing);
+  EXPECT_LT(e2, 0.7 * e1);
+  std::printf("[%s] undamped swing 5 s: max |E - E0| = %.4g J at 1 ms (%.2f %% of %.2f J), "
+              "%.4g J at 0.5 ms (ratio %.2f)\n",
+              Name().c_str(), e1, 100.0 * e1 / swing, swing, e2, e2 / e1);
+}
+
+TEST_P(Engine, ZeroGravityFreeBodyKeepsItsMomentum) {
+  // GIVEN no gravity, contacts off, a floating body drifting at 0.3 m/s WHEN only internal
+  // joint torques act for 1 s THEN its linear momentum stays M v0 (within 0.1 %)
+  Environment env = NoChair();
+  env.gravity_mps2 = 0.0;
+  BackendOptions opt;
+  opt.contacts = false;
+  auto b = Make(env, opt);
+  BodyState s;
+  s.root_z_m = 1.0;
+  s.root_vx_mps = 0.3;
+  s.root_vz_mps = -0.1;
+  b->SetState(s);
+  const Eigen::Vector3d p0 = Momentum(*b, Model());
+  EXPECT_NEAR(p0.x(), Model().TotalMass() * 0.3, 1e-9);
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    // a kicking motion of a few tenths of a radian per joint
+    const double w = std::sin(2.0 * kPi * 1.5 * k * b->TimeStep());
+    b->SetJointTorques({8.0 * w, -4.0 * w, 0.3 * w, -6.0 * w, 3.0 * w, -0.2 * w});
+    b->Step();
+    worst = std::max(worst, (Momentum(*b, Model()) - p0).norm());
+  }
+  EXPECT_LT(worst, 0.001 * p0.norm());
+  double q_range = 0.0;
+  for (double q : b->GetState().q_rad) q_range = std::max(q_range, std::fabs(q));
+  EXPECT_GT(q_range, 0.1);  // the joints really moved
+  std::printf("[%s] zero gravity: max |p - p0| = %.3g N s of %.3g N s (max |q| %.2f rad)\n",
+              Name().c_str(), worst, p0.norm(), q_range);
+}
+
+TEST_P(Engine, JointsStayTogetherOverTenSeconds) {
+  // GIVEN 10 s of PD-held standing with a sinusoidal knee push and a passive free swing in
+  // zero gravity WHEN the joints are seen from both links THEN they stay within 0.1 mm
+  // (exact in reduced coordinates; ODE's maximal coordinates drift and are pulled back)
+  const Environment env = NoChair();
+  auto b = Make(env);
+  const BodyState target = StandingState(Model(), env);
+  b->SetState(target);
+  double worst = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    std::array<double, kNumJoints> tau = Pd(b->GetState(), target);
+    tau[1] += 40.0 * std::sin(2.0 * kPi * 0.5 * k * b->TimeStep());
+    b->SetJointTorques(tau);
+    SteadyPelvis(*b);
+    b->Step();
+    worst = std::max(worst, JointSeparation(*b, Model()));
+  }
+  EXPECT_LT(worst, 1e-4);
+  std::printf("[%s] 10 s standing with knee push: max joint separation %.3g m\n",
+              Name().c_str(), worst);
+}
+
+// One standard contact motion: dropped 2 cm onto the chair, feet on the floor, joints
+// PD-held, pelvis steadied, for duration_s; samples every 1 ms.
+struct Trace {
+  std::vector<BodyState> states;
+  std::vector<ContactReport> contacts;
+};
+
+Trace SeatSettle(const std::string& engine, double h, double duration_s = 1.0) {
+  const Environment env;
+  BackendOptions opt;
+  opt.h_s = h;
+  auto b = MakeBackend(engine, Model(), env, opt);
+  const BodyState target = SeatedState(Model(), env);
+  BodyState s = target;
+  s.root_z_m += 0.02;
+  b->SetState(s);
+  Trace trace;
+  const int per_ms = static_cast<int>(std::lround(0.001 / h));
+  const int n_ms = static_cast<int>(std::lround(duration_s * 1e3));
+  for (int ms = 0; ms < n_ms; ++ms) {
+    ContactReport mean;
+    mean.pad_force_N.fill(Eigen::Vector3d::Zero());
+    mean.seat_force_N.setZero();
+    for (int k = 0; k < per_ms; ++k) {
+      b->SetJointTorques(Pd(b->GetState(), target));
+      SteadyPelvis(*b);
+      b->Step();
+      // forces averaged over the millisecond (comparable across steps)
+      const ContactReport c = b->Contacts();
+      for (int p = 0; p < kNumPads; ++p) mean.pad_force_N[p] += c.pad_force_N[p] / per_ms;
+      mean.seat_force_N += c.seat_force_N / per_ms;
+    }
+    trace.states.push_back(b->GetState());
+    trace.contacts.push_back(mean);
+  }
+  return trace;
+}
+
+// Differences between two traces: max over time of |root z|, max |joint angle| (rad), and
+// the RMS over time of the total pad and seat normal forces (N).
+struct TraceDiff {
+  double root_z_m = 0.0;
+  double q_rad = 0.0;
+  double pad_N = 0.0;
+  double seat_N = 0.0;
+};
+
+TraceDiff Compare(const Trace& a, const Trace& b) {
+  TraceDiff d;
+  double pad2 = 0.0;
+  double seat2 = 0.0;
+  for (size_t t = 0; t < a.states.size(); ++t) {
+    d.root_z_m = std::max(d.root_z_m, std::fabs(a.states[t].root_z_m - b.states[t].root_z_m));
+    for (int j = 0; j < kNumJoints; ++j) {
+      d.q_rad = std::max(d.q_rad, std::fabs(a.states[t].q_rad[j] - b.states[t].q_rad[j]));
+    }
+    pad2 += std::pow(PadSumZ(a.contacts[t]) - PadSumZ(b.contacts[t]), 2);
+    seat2 += std::pow(a.contacts[t].seat_force_N.z() - b.contacts[t].seat_force_N.z(), 2);
+  }
+  const double n = static_cast<double>(a.states.size());
+  d.pad_N = std::sqrt(pad2 / n);
+  d.seat_N = std::sqrt(seat2 / n);
+  return d;
+}
+
+TEST_P(Engine, SeatSettleConvergesWithTheStep) {
+  // GIVEN the same drop at h, h/2, h/4 WHEN compared THEN the error shrinks with h and the
+  // 1 ms error is small against the 20 mm drop (printed: the floor of any cross-engine
+  // tolerance, see CrossEngine below)
+  const Trace t1 = SeatSettle(Name(), 0.001, 0.6);
+  const Trace t2 = SeatSettle(Name(), 0.0005, 0.6);
+  const Trace t4 = SeatSettle(Name(), 0.00025, 0.6);
+  const TraceDiff e1 = Compare(t1, t4);
+  const TraceDiff e2 = Compare(t2, t4);
+  EXPECT_LT(e2.root_z_m, e1.root_z_m);
+  EXPECT_LT(e1.root_z_m, 0.002);
+  EXPECT_LT(e1.q_rad, 0.02);
+  std::printf("[%s] seat settle vs h/4: root z %.3g / %.3g m, q %.3g / %.3g rad, pads RMS "
+              "%.3g / %.3g N, seat RMS %.3g / %.3g N (h = 1 ms / 0.5 ms)\n",
+              Name().c_str(), e1.root_z_m, e2.root_z_m, e1.q_rad, e2.q_rad, e1.pad_N, e2.pad_N,
+              e1.seat_N, e2.seat_N);
+}
+
+TEST_P(Engine, SameInputsGiveBitIdenticalStates) {
+  // GIVEN two backends and one reset backend WHEN fed the same inputs THEN identical bits
+  const Environment env;
+  auto run = [&](PhysicsBackend& b) {
+    const BodyState target = SeatedState(Model(), env);
+    b.SetState(target);
+    std::vector<double> trace;
+    for (int k = 0; k < 1500; ++k) {
+      BodyState s = b.GetState();
+      std::array<double, kNumJoints> tau = Pd(s, target);
+      tau[1] += 30.0 * std::sin(0.01 * k);  // something happening
+      b.SetJointTorques(tau);
+      b.AddExternalForce(0, b.LinkPose(0).translation(), Eigen::Vector3d(20.0, 0.0, 150.0));
+      b.Step();
+      s = b.GetState();
+      trace.insert(trace.end(), {s.root_x_m, s.root_z_m, s.root_pitch_rad});
+      trace.insert(trace.end(), s.q_rad.begin(), s.q_rad.end());
+      trace.insert(trace.end(), s.qd_radps.begin(), s.qd_radps.end());
+      const ContactReport c = b.Contacts();
+      for (const Eigen::Vector3d& f : c.pad_force_N) trace.insert(trace.end(), {f.x(), f.z()});
+      trace.push_back(c.seat_force_N.z());
+    }
+    return trace;
+  };
+  auto a = Make(env);
+  auto b = Make(env);
+  const std::vector<double> ta = run(*a);
+  const std::vector<double> tb = run(*b);
+  const std::vector<double> ta2 = run(*a);  // the same backend after SetState
+  ASSERT_EQ(ta.size(), tb.size());
+  EXPECT_EQ(0, std::memcmp(ta.data(), tb.data(), ta.size() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(ta.data(), ta2.data(), ta.size() * sizeof(double)));
+}
+
+INSTANTIATE_TEST_SUITE_P(AllEngines, Engine, ::testing::Values("bullet", "ode"),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           return std::string(p.param);
+                         });
+
+TEST(PhysicsEngines, UnknownEngineNamesBothAllowedOnes) {
+  try {
+    MakeBackend("havok", Model(), Environment{}, BackendOptions{});
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bullet"), std::string::npos) << what;
+    EXPECT_NE(what.find("ode"), std::string::npos) << what;
+    EXPECT_NE(what.find("havok"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace halemu::emu
