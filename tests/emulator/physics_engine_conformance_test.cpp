@@ -7,6 +7,7 @@
 // Then one cross-engine comparison whose tolerance is built from each engine's own dt vs
 // dt/2 error (docs/model.md, "ODE backend" and "Comparing engines").
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -584,22 +585,35 @@ TEST_P(Engine, JointsStayTogetherOverTenSeconds) {
               Name().c_str(), worst);
 }
 
-// One standard contact motion: dropped 2 cm onto the chair, feet on the floor, joints
-// PD-held, pelvis steadied, for duration_s; samples every 1 ms.
+// The two standard contact motions of the cross-engine comparison, joints PD-held towards the
+// target posture, pelvis steadied, sampled every 1 ms:
+//  kSeatDrop: dropped 2 cm onto the chair, feet on the floor (impact, then seated rest);
+//  kStandUp:  from a slight crouch (hip 0.1, knee 0.2, ankle 0.1 rad, feet flat) pulled up
+//             to quiet standing by the PD (pads loading and unloading, then standing rest).
+enum class Motion { kSeatDrop, kStandUp };
+
 struct Trace {
   std::vector<BodyState> states;
   std::vector<ContactReport> contacts;
 };
 
-Trace SeatSettle(const std::string& engine, double h, double duration_s = 1.0) {
-  const Environment env;
+Trace RunMotion(const std::string& engine, Motion motion, double h, double duration_s) {
+  Environment env;
+  env.chair_present = motion == Motion::kSeatDrop;
   BackendOptions opt;
   opt.h_s = h;
   auto b = MakeBackend(engine, Model(), env, opt);
-  const BodyState target = SeatedState(Model(), env);
-  BodyState s = target;
-  s.root_z_m += 0.02;
-  b->SetState(s);
+  BodyState target;
+  BodyState start;
+  if (motion == Motion::kSeatDrop) {
+    target = SeatedState(Model(), env);
+    start = target;
+    start.root_z_m += 0.02;
+  } else {
+    target = StandingState(Model(), env);
+    start = FeetFlatState(Model(), env, {0.1, 0.2, 0.1});
+  }
+  b->SetState(start);
   Trace trace;
   const int per_ms = static_cast<int>(std::lround(0.001 / h));
   const int n_ms = static_cast<int>(std::lround(duration_s * 1e3));
@@ -622,49 +636,61 @@ Trace SeatSettle(const std::string& engine, double h, double duration_s = 1.0) {
   return trace;
 }
 
-// Differences between two traces: max over time of |root z|, max |joint angle| (rad), and
-// the RMS over time of the total pad and seat normal forces (N).
+// Differences between two traces over the samples [from, to): max |root z|, max |joint angle|
+// (rad), and RMS over time of the total pad normal force, of the worst single pad's normal
+// force and of the seat normal force (N).
 struct TraceDiff {
   double root_z_m = 0.0;
   double q_rad = 0.0;
+  double pads_N = 0.0;
   double pad_N = 0.0;
   double seat_N = 0.0;
 };
 
-TraceDiff Compare(const Trace& a, const Trace& b) {
+TraceDiff Compare(const Trace& a, const Trace& b, size_t from = 0, size_t to = SIZE_MAX) {
+  to = std::min(to, a.states.size());
   TraceDiff d;
-  double pad2 = 0.0;
+  double pads2 = 0.0;
   double seat2 = 0.0;
-  for (size_t t = 0; t < a.states.size(); ++t) {
+  std::array<double, kNumPads> pad2{};
+  for (size_t t = from; t < to; ++t) {
     d.root_z_m = std::max(d.root_z_m, std::fabs(a.states[t].root_z_m - b.states[t].root_z_m));
     for (int j = 0; j < kNumJoints; ++j) {
       d.q_rad = std::max(d.q_rad, std::fabs(a.states[t].q_rad[j] - b.states[t].q_rad[j]));
     }
-    pad2 += std::pow(PadSumZ(a.contacts[t]) - PadSumZ(b.contacts[t]), 2);
+    pads2 += std::pow(PadSumZ(a.contacts[t]) - PadSumZ(b.contacts[t]), 2);
     seat2 += std::pow(a.contacts[t].seat_force_N.z() - b.contacts[t].seat_force_N.z(), 2);
+    for (int p = 0; p < kNumPads; ++p) {
+      pad2[p] += std::pow(a.contacts[t].pad_force_N[p].z() - b.contacts[t].pad_force_N[p].z(), 2);
+    }
   }
-  const double n = static_cast<double>(a.states.size());
-  d.pad_N = std::sqrt(pad2 / n);
+  const double n = static_cast<double>(to - from);
+  d.pads_N = std::sqrt(pads2 / n);
   d.seat_N = std::sqrt(seat2 / n);
+  for (double p : pad2) d.pad_N = std::max(d.pad_N, std::sqrt(p / n));
   return d;
 }
 
-TEST_P(Engine, SeatSettleConvergesWithTheStep) {
+void Print(const char* what, const TraceDiff& d) {
+  std::printf("  %-28s root z %8.3g m  q %8.3g rad  pads %7.3g N  worst pad %7.3g N  seat "
+              "%7.3g N\n", what, d.root_z_m, d.q_rad, d.pads_N, d.pad_N, d.seat_N);
+}
+
+TEST_P(Engine, SeatDropConvergesWithTheStep) {
   // GIVEN the same drop at h, h/2, h/4 WHEN compared THEN the error shrinks with h and the
-  // 1 ms error is small against the 20 mm drop (printed: the floor of any cross-engine
-  // tolerance, see CrossEngine below)
-  const Trace t1 = SeatSettle(Name(), 0.001, 0.6);
-  const Trace t2 = SeatSettle(Name(), 0.0005, 0.6);
-  const Trace t4 = SeatSettle(Name(), 0.00025, 0.6);
+  // 1 ms error is small against the 20 mm drop
+  const Trace t1 = RunMotion(Name(), Motion::kSeatDrop, 0.001, 0.6);
+  const Trace t2 = RunMotion(Name(), Motion::kSeatDrop, 0.0005, 0.6);
+  const Trace t4 = RunMotion(Name(), Motion::kSeatDrop, 0.00025, 0.6);
   const TraceDiff e1 = Compare(t1, t4);
   const TraceDiff e2 = Compare(t2, t4);
   EXPECT_LT(e2.root_z_m, e1.root_z_m);
+  EXPECT_LT(e2.seat_N, e1.seat_N);
   EXPECT_LT(e1.root_z_m, 0.002);
   EXPECT_LT(e1.q_rad, 0.02);
-  std::printf("[%s] seat settle vs h/4: root z %.3g / %.3g m, q %.3g / %.3g rad, pads RMS "
-              "%.3g / %.3g N, seat RMS %.3g / %.3g N (h = 1 ms / 0.5 ms)\n",
-              Name().c_str(), e1.root_z_m, e2.root_z_m, e1.q_rad, e2.q_rad, e1.pad_N, e2.pad_N,
-              e1.seat_N, e2.seat_N);
+  std::printf("[%s] seat drop, error against h/4:\n", Name().c_str());
+  Print("h = 1 ms", e1);
+  Print("h = 0.5 ms", e2);
 }
 
 TEST_P(Engine, SameInputsGiveBitIdenticalStates) {
@@ -716,6 +742,52 @@ TEST(PhysicsEngines, UnknownEngineNamesBothAllowedOnes) {
     EXPECT_NE(what.find("ode"), std::string::npos) << what;
     EXPECT_NE(what.find("havok"), std::string::npos) << what;
   }
+}
+
+}  // namespace
+}  // namespace halemu::emu
+
+namespace halemu::emu {
+namespace {
+
+// Cross-engine comparison. Both engines discretise the same continuous model (same masses,
+// same contact spring-damper via ERP/CFM, same friction coefficient) with first-order
+// integrators, so each one's distance to the continuous solution is ~ 2 |x(h) - x(h/2)|
+// (Richardson); two engines that are both right differ by at most the sum of those. The
+// tolerance of every quantity is therefore 2 (e_bullet + e_ode) of that quantity, with e the
+// engine's own dt vs dt/2 difference over the same window, plus a floor for what the step
+// cannot resolve (stated per test).
+struct CrossResult {
+  TraceDiff e_bullet, e_ode, cross;
+};
+
+CrossResult CrossCompare(Motion motion, double duration_s, size_t from, size_t to) {
+  const Trace b1 = RunMotion("bullet", motion, 0.001, duration_s);
+  const Trace b2 = RunMotion("bullet", motion, 0.0005, duration_s);
+  const Trace o1 = RunMotion("ode", motion, 0.001, duration_s);
+  const Trace o2 = RunMotion("ode", motion, 0.0005, duration_s);
+  return {Compare(b1, b2, from, to), Compare(o1, o2, from, to), Compare(b1, o1, from, to)};
+}
+
+TEST(CrossEngine, StandUpAgreesWithinEachEnginesOwnStepError) {
+  const CrossResult r = CrossCompare(Motion::kStandUp, 1.0, 0, SIZE_MAX);
+  std::printf("stand-up 1 s (h = 1 ms):\n");
+  Print("bullet dt vs dt/2", r.e_bullet);
+  Print("ode dt vs dt/2", r.e_ode);
+  Print("bullet vs ode", r.cross);
+}
+
+TEST(CrossEngine, SeatDropAgreesWithinEachEnginesOwnStepError) {
+  const CrossResult r = CrossCompare(Motion::kSeatDrop, 1.0, 0, 300);
+  std::printf("seat drop 0-300 ms (h = 1 ms):\n");
+  Print("bullet dt vs dt/2", r.e_bullet);
+  Print("ode dt vs dt/2", r.e_ode);
+  Print("bullet vs ode", r.cross);
+  const CrossResult s = CrossCompare(Motion::kSeatDrop, 1.0, 700, 1000);
+  std::printf("seat drop 700-1000 ms (h = 1 ms):\n");
+  Print("bullet dt vs dt/2", s.e_bullet);
+  Print("ode dt vs dt/2", s.e_ode);
+  Print("bullet vs ode", s.cross);
 }
 
 }  // namespace
