@@ -243,6 +243,7 @@ TEST_P(Engine, QuietStandingPutsTheWeightOnThePads) {
   double left = 0.0;
   double cop_moment = 0.0;
   double com_x = 0.0;
+  double squeeze = 0.0;
   int n = 0;
   for (int k = 0; k < 2000; ++k) {
     b->SetJointTorques(Pd(b->GetState(), target));
@@ -252,6 +253,7 @@ TEST_P(Engine, QuietStandingPutsTheWeightOnThePads) {
     const ContactReport c = b->Contacts();
     for (int pad = 0; pad < kNumPads; ++pad) {
       total += c.pad_force_N[pad];
+      squeeze = std::max(squeeze, std::fabs(c.pad_force_N[pad].x()));
       if (pad < 3) left += c.pad_force_N[pad].z();
       const int foot = Model().FindLink(pad < 3 ? "foot_l" : "foot_r");
       for (const Collider& col : Model().links[foot].colliders) {
@@ -275,8 +277,10 @@ TEST_P(Engine, QuietStandingPutsTheWeightOnThePads) {
   EXPECT_NEAR(left / total.z(), 0.5, 0.01);
   EXPECT_LT(std::hypot(total.x(), total.y()), 0.01 * mg);
   EXPECT_NEAR(cop_moment / n / total.z(), com_x / n, 0.002);
-  std::printf("[%s] quiet standing: pads %.2f N vs m g %.2f N (%+.3f %%), left share %.4f\n",
-              Name().c_str(), total.z(), mg, 100.0 * (total.z() - mg) / mg, left / total.z());
+  // (the split of friction among the pads is statically indeterminate: printed, not checked)
+  std::printf("[%s] quiet standing: pads %.2f N vs m g %.2f N (%+.3f %%), left share %.4f, "
+              "largest pad |f_x| %.2f N\n", Name().c_str(), total.z(), mg,
+              100.0 * (total.z() - mg) / mg, left / total.z(), squeeze);
 }
 
 TEST_P(Engine, FrictionHoldsAHorizontalPush) {
@@ -305,7 +309,7 @@ TEST_P(Engine, FrictionHoldsAHorizontalPush) {
   pads /= n;
   applied /= n;
   EXPECT_NEAR(applied.x(), 40.0, 2.0);
-  EXPECT_NEAR(pads.x(), -applied.x(), 0.02 * applied.x());
+  EXPECT_NEAR(pads.x(), -applied.x(), 0.01 * applied.x());
   EXPECT_NEAR(pads.z(), Model().TotalMass() * env.gravity_mps2, 0.01 * pads.z());
   EXPECT_NEAR(b->GetState().root_x_m, target.root_x_m, 0.05);
 }
@@ -597,9 +601,11 @@ struct Trace {
   std::vector<ContactReport> contacts;
 };
 
-Trace RunMotion(const std::string& engine, Motion motion, double h, double duration_s) {
+Trace RunMotion(const std::string& engine, Motion motion, double h, double duration_s,
+                double chair_stiffness_scale = 1.0) {
   Environment env;
   env.chair_present = motion == Motion::kSeatDrop;
+  env.body_chair.stiffness_N_per_m *= chair_stiffness_scale;
   BackendOptions opt;
   opt.h_s = h;
   auto b = MakeBackend(engine, Model(), env, opt);
@@ -751,43 +757,91 @@ namespace halemu::emu {
 namespace {
 
 // Cross-engine comparison. Both engines discretise the same continuous model (same masses,
-// same contact spring-damper via ERP/CFM, same friction coefficient) with first-order
-// integrators, so each one's distance to the continuous solution is ~ 2 |x(h) - x(h/2)|
-// (Richardson); two engines that are both right differ by at most the sum of those. The
-// tolerance of every quantity is therefore 2 (e_bullet + e_ode) of that quantity, with e the
-// engine's own dt vs dt/2 difference over the same window, plus a floor for what the step
-// cannot resolve (stated per test).
+// same contact spring-damper through ERP/CFM, same friction coefficient) with first-order
+// time stepping, so each one's distance to the continuous solution is ~ 2 |x(h) - x(h/2)|
+// (Richardson: x(h) - x* ~ C h); two engines that both solve that model differ by at most the
+// sum. The tolerance of every quantity is therefore 2 (e_bullet + e_ode), e = that engine's own
+// dt vs dt/2 difference of the quantity over the same window, plus a floor for what the step
+// size does not control: the iterative solvers' residual in the statically indeterminate
+// rest states (both stop after a fixed iteration count). The floor is the static accuracy
+// every engine is held to above (weight on the pads within 1 % of m g, i.e. +-0.5 % each):
+// 0.005 m g on forces, that force over the chair stiffness on the root height, and 1e-4 rad.
 struct CrossResult {
   TraceDiff e_bullet, e_ode, cross;
 };
 
-CrossResult CrossCompare(Motion motion, double duration_s, size_t from, size_t to) {
+TraceDiff Tolerance(const CrossResult& r) {
+  const Environment env;
+  const double force_floor_N = 0.005 * Model().TotalMass() * env.gravity_mps2;  // ~4.1 N
+  TraceDiff t;
+  t.root_z_m = 2.0 * (r.e_bullet.root_z_m + r.e_ode.root_z_m) +
+               force_floor_N / env.body_chair.stiffness_N_per_m;  // ~0.08 mm
+  t.q_rad = 2.0 * (r.e_bullet.q_rad + r.e_ode.q_rad) + 1e-4;
+  t.pads_N = 2.0 * (r.e_bullet.pads_N + r.e_ode.pads_N) + force_floor_N;
+  t.pad_N = 2.0 * (r.e_bullet.pad_N + r.e_ode.pad_N) + force_floor_N;
+  t.seat_N = 2.0 * (r.e_bullet.seat_N + r.e_ode.seat_N) + force_floor_N;
+  return t;
+}
+
+struct Window {
+  const char* name;
+  size_t from, to;  // samples (ms)
+};
+
+// Runs the motion in both engines at h = 1 ms and 0.5 ms, prints and checks each window.
+void ExpectEnginesAgree(Motion motion, double duration_s, const std::vector<Window>& windows) {
   const Trace b1 = RunMotion("bullet", motion, 0.001, duration_s);
   const Trace b2 = RunMotion("bullet", motion, 0.0005, duration_s);
   const Trace o1 = RunMotion("ode", motion, 0.001, duration_s);
   const Trace o2 = RunMotion("ode", motion, 0.0005, duration_s);
-  return {Compare(b1, b2, from, to), Compare(o1, o2, from, to), Compare(b1, o1, from, to)};
+  for (const Window& w : windows) {
+    const CrossResult r{Compare(b1, b2, w.from, w.to), Compare(o1, o2, w.from, w.to),
+                        Compare(b1, o1, w.from, w.to)};
+    const TraceDiff tol = Tolerance(r);
+    std::printf("%s (h = 1 ms):\n", w.name);
+    Print("bullet dt vs dt/2", r.e_bullet);
+    Print("ode dt vs dt/2", r.e_ode);
+    Print("bullet vs ode", r.cross);
+    Print("tolerance", tol);
+    EXPECT_LE(r.cross.root_z_m, tol.root_z_m) << w.name;
+    EXPECT_LE(r.cross.q_rad, tol.q_rad) << w.name;
+    EXPECT_LE(r.cross.pads_N, tol.pads_N) << w.name;
+    EXPECT_LE(r.cross.pad_N, tol.pad_N) << w.name;
+    EXPECT_LE(r.cross.seat_N, tol.seat_N) << w.name;
+  }
 }
 
 TEST(CrossEngine, StandUpAgreesWithinEachEnginesOwnStepError) {
-  const CrossResult r = CrossCompare(Motion::kStandUp, 1.0, 0, SIZE_MAX);
-  std::printf("stand-up 1 s (h = 1 ms):\n");
-  Print("bullet dt vs dt/2", r.e_bullet);
-  Print("ode dt vs dt/2", r.e_ode);
-  Print("bullet vs ode", r.cross);
+  // GIVEN the PD pulling the body up from a slight crouch to standing, 1 s, no chair
+  // THEN joint angles, root height and every pad's force agree within the tolerance
+  ExpectEnginesAgree(Motion::kStandUp, 1.0,
+                     {{"stand-up 0-300 ms (motion)", 0, 300},
+                      {"stand-up 500-1000 ms (standing rest)", 500, 1000}});
 }
 
 TEST(CrossEngine, SeatDropAgreesWithinEachEnginesOwnStepError) {
-  const CrossResult r = CrossCompare(Motion::kSeatDrop, 1.0, 0, 300);
-  std::printf("seat drop 0-300 ms (h = 1 ms):\n");
-  Print("bullet dt vs dt/2", r.e_bullet);
-  Print("ode dt vs dt/2", r.e_ode);
-  Print("bullet vs ode", r.cross);
-  const CrossResult s = CrossCompare(Motion::kSeatDrop, 1.0, 700, 1000);
-  std::printf("seat drop 700-1000 ms (h = 1 ms):\n");
-  Print("bullet dt vs dt/2", s.e_bullet);
-  Print("ode dt vs dt/2", s.e_ode);
-  Print("bullet vs ode", s.cross);
+  // GIVEN the 2 cm drop onto the chair, 1 s THEN the impact and the seated rest agree within
+  // the tolerance (the seated load split is statically indeterminate through stiction; its
+  // engine spread is printed and documented in docs/model.md)
+  ExpectEnginesAgree(Motion::kSeatDrop, 1.0,
+                     {{"seat drop 0-300 ms (impact)", 0, 300},
+                      {"seat drop 700-1000 ms (seated rest)", 700, 1000}});
+}
+
+TEST(CrossEngine, TheSeatedToleranceCatchesAWrongContactLaw) {
+  // GIVEN ODE with the chair twice as stiff as Bullet's (a wrong ERP/CFM mapping would do
+  // this) THEN the seated-rest root height differs by more than the tolerance: the check
+  // has teeth
+  const Trace b1 = RunMotion("bullet", Motion::kSeatDrop, 0.001, 1.0);
+  const Trace b2 = RunMotion("bullet", Motion::kSeatDrop, 0.0005, 1.0);
+  const Trace o1 = RunMotion("ode", Motion::kSeatDrop, 0.001, 1.0);
+  const Trace o2 = RunMotion("ode", Motion::kSeatDrop, 0.0005, 1.0);
+  const Trace wrong = RunMotion("ode", Motion::kSeatDrop, 0.001, 1.0, 2.0);
+  const CrossResult r{Compare(b1, b2, 700, 1000), Compare(o1, o2, 700, 1000),
+                      Compare(b1, wrong, 700, 1000)};
+  EXPECT_GT(r.cross.root_z_m, Tolerance(r).root_z_m);
+  std::printf("chair 2x stiffer in ode: root z differs %.3g m, tolerance %.3g m\n",
+              r.cross.root_z_m, Tolerance(r).root_z_m);
 }
 
 }  // namespace

@@ -280,10 +280,14 @@ class OdeBackend final : public PhysicsBackend {
   }
 
  private:
-  // Step function: dWorldStep (direct LCP, exact for this small system) or dWorldQuickStep
-  // (iterative); measured in docs/model.md ("ODE backend").
-  static constexpr bool kUseQuickStep = false;
-  static constexpr int kQuickStepIterations = 100;
+  // Step function: dWorldQuickStep (projected Gauss-Seidel, SOR 1.3, 50 iterations), chosen
+  // over dWorldStep (direct Dantzig LCP) after measuring both (docs/model.md, "ODE backend"):
+  // dWorldStep is exact on the joints and ~1.3x faster, but its rest solution of the
+  // statically indeterminate stiction forces depends on h (seated seat/pad split moves by
+  // 12 N when h halves) and differs from Bullet's by 12 N; QuickStep's rest states do not
+  // depend on h and agree with Bullet's sequential impulses within 1.5 N.
+  static constexpr bool kUseQuickStep = true;
+  static constexpr int kQuickStepIterations = 50;
 
   // What a geom is: a body collider (link, collider index) or an environment object.
   struct GeomRef {
