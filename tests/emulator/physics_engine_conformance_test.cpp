@@ -117,19 +117,28 @@ Eigen::Vector3d Momentum(const PhysicsBackend& b, const BodyModel& model) {
   return p;
 }
 
-// Largest distance between a joint's position seen from the parent link (parent pose * joint
-// origin) and from the child link (its frame origin): zero in reduced coordinates, the
-// constraint drift in maximal coordinates.
-double JointSeparation(const PhysicsBackend& b, const BodyModel& model) {
-  double worst = 0.0;
+// Joint constraint error, worst over the six joints: the distance between a joint's position
+// seen from the parent link (parent pose * joint origin) and from the child link (its frame
+// origin), and the angle between the joint axis seen from both. Zero in reduced coordinates;
+// the constraint drift in maximal coordinates.
+struct JointError {
+  double separation_m = 0.0;
+  double tilt_rad = 0.0;
+};
+
+JointError JointErrors(const PhysicsBackend& b, const BodyModel& model) {
+  JointError e;
   for (size_t i = 1; i < model.links.size(); ++i) {
     const Link& l = model.links[i];
-    const Eigen::Vector3d from_parent =
-        (b.LinkPose(l.parent) * l.joint_origin).translation();
-    const Eigen::Vector3d from_child = b.LinkPose(static_cast<int>(i)).translation();
-    worst = std::max(worst, (from_parent - from_child).norm());
+    const Eigen::Isometry3d from_parent = b.LinkPose(l.parent) * l.joint_origin;
+    const Eigen::Isometry3d from_child = b.LinkPose(static_cast<int>(i));
+    e.separation_m = std::max(
+        e.separation_m, (from_parent.translation() - from_child.translation()).norm());
+    const Eigen::Vector3d axis_p = from_parent.linear() * l.axis;
+    const Eigen::Vector3d axis_c = from_child.linear() * l.axis;
+    e.tilt_rad = std::max(e.tilt_rad, std::atan2(axis_p.cross(axis_c).norm(), axis_p.dot(axis_c)));
   }
-  return worst;
+  return e;
 }
 
 class Engine : public ::testing::TestWithParam<const char*> {
@@ -568,25 +577,34 @@ TEST_P(Engine, ZeroGravityFreeBodyKeepsItsMomentum) {
 }
 
 TEST_P(Engine, JointsStayTogetherOverTenSeconds) {
-  // GIVEN 10 s of PD-held standing with a sinusoidal knee push and a passive free swing in
-  // zero gravity WHEN the joints are seen from both links THEN they stay within 0.1 mm
-  // (exact in reduced coordinates; ODE's maximal coordinates drift and are pulled back)
+  // GIVEN 10 s of PD-held standing with a 40 N m, 0.5 Hz push on the left knee only (asymmetric) WHEN each joint is seen from
+  // both of its links THEN they stay within 0.1 mm and 1e-4 rad (exact in reduced coordinates;
+  // ODE's maximal coordinates drift and its ERP pulls them back every step)
   const Environment env = NoChair();
   auto b = Make(env);
   const BodyState target = StandingState(Model(), env);
   b->SetState(target);
-  double worst = 0.0;
+  JointError worst;
+  JointError last_second;
   for (int k = 0; k < 10000; ++k) {
     std::array<double, kNumJoints> tau = Pd(b->GetState(), target);
     tau[1] += 40.0 * std::sin(2.0 * kPi * 0.5 * k * b->TimeStep());
     b->SetJointTorques(tau);
     SteadyPelvis(*b);
     b->Step();
-    worst = std::max(worst, JointSeparation(*b, Model()));
+    const JointError e = JointErrors(*b, Model());
+    worst.separation_m = std::max(worst.separation_m, e.separation_m);
+    worst.tilt_rad = std::max(worst.tilt_rad, e.tilt_rad);
+    if (k >= 9000) {
+      last_second.separation_m = std::max(last_second.separation_m, e.separation_m);
+      last_second.tilt_rad = std::max(last_second.tilt_rad, e.tilt_rad);
+    }
   }
-  EXPECT_LT(worst, 1e-4);
-  std::printf("[%s] 10 s standing with knee push: max joint separation %.3g m\n",
-              Name().c_str(), worst);
+  EXPECT_LT(worst.separation_m, 1e-4);
+  EXPECT_LT(worst.tilt_rad, 1e-4);
+  std::printf("[%s] 10 s standing with knee push: max joint separation %.3g m, axis tilt %.3g "
+              "rad (last second: %.3g m, %.3g rad)\n", Name().c_str(), worst.separation_m,
+              worst.tilt_rad, last_second.separation_m, last_second.tilt_rad);
 }
 
 // The two standard contact motions of the cross-engine comparison, joints PD-held towards the

@@ -176,14 +176,10 @@ class OdeBackend final : public PhysicsBackend {
         dBodySetAngularVel(h, 0.0, 0.0, 0.0);
       }
     }
-    // the body teleported: forget forces queued and contacts of the last step
-    for (dBodyID b : AllBodies()) {
-      dBodySetForce(b, 0.0, 0.0, 0.0);
-      dBodySetTorque(b, 0.0, 0.0, 0.0);
-    }
+    // the body teleported: forget the contacts of the last step (queued torques and external
+    // forces stay for the next Step(), as in the Bullet backend)
     dJointGroupEmpty(contact_group_.get());
     contacts_.clear();
-    tau_.fill(0.0);
     ClearReport();
   }
 
@@ -334,13 +330,6 @@ class OdeBackend final : public PhysicsBackend {
                                  "friction >= 0");
       }
     }
-  }
-
-  std::vector<dBodyID> AllBodies() const {
-    std::vector<dBodyID> all(bodies_.begin(), bodies_.end());
-    if (helper_x_) all.push_back(helper_x_);
-    if (helper_z_) all.push_back(helper_z_);
-    return all;
   }
 
   void BuildBodies() {
