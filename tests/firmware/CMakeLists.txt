@@ -21,3 +21,25 @@ add_test(NAME fw_core_host_symbols COMMAND ${_fw_check} host $<TARGET_FILE:halem
 add_test(NAME fw_core_symbol_checker_selftest COMMAND ${_fw_check} selftest)
 set_tests_properties(fw_core_arm_build fw_core_host_symbols fw_core_symbol_checker_selftest
   PROPERTIES LABELS firmware)
+
+# ---- hal-firmware: platform layer, parameter file, the process (owner: fwapp) ----
+add_executable(fw_platform_test
+  platform_input_collector_test.cpp
+  platform_output_scheduler_test.cpp
+)
+target_link_libraries(fw_platform_test PRIVATE halemu_fw_platform GTest::gtest_main)
+target_compile_options(fw_platform_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(fw_platform_test PROPERTIES LABELS firmware)
+
+add_executable(fw_app_test
+  app_params_file_test.cpp
+  app_process_test.cpp
+)
+target_link_libraries(fw_app_test PRIVATE halemu_fw_params_file halemu::transport
+  GTest::gtest_main)
+target_compile_options(fw_app_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(fw_app_test PRIVATE
+  HALEMU_PARAMS_HEADER="${PROJECT_SOURCE_DIR}/firmware/core/include/halemu/fw/params.hpp"
+  HALEMU_FIRMWARE_BINARY="$<TARGET_FILE:hal-firmware>")
+add_dependencies(fw_app_test hal-firmware)
+gtest_discover_tests(fw_app_test PROPERTIES LABELS firmware)

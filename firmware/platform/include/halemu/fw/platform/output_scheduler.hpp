@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "halemu/bridge/protocol.hpp"
+#include "halemu/fw/types.hpp"
+
+/// The transmit half of the platform layer: turns one period's fw::Outputs into the frames
+/// the controller sends (docs/protocol.md): EMCY_CONTROLLER when the fault bits changed (at
+/// most every 20 ms, the DBC's inhibit time; a change inside the inhibit time is sent when it
+/// ends), TORQUE_CMD_L and TORQUE_CMD_R every period, the three telemetry frames every 20 ms
+/// and the controller heartbeat every 100 ms. Alive counters per message, E2E by the codec.
+/// Pure: time comes in as an argument.
+namespace halemu::fw {
+
+/// Most frames BuildPeriod / BuildStop produce.
+inline constexpr size_t kMaxFramesPerPeriod = 8;
+
+/// Telemetry period (TELEMETRY_* cycle time in the DBC), us.
+inline constexpr uint64_t kTelemetryPeriodUs = 20000;
+/// Controller heartbeat period, us.
+inline constexpr uint64_t kHeartbeatPeriodUs = 100000;
+/// EMCY_CONTROLLER inhibit time, us.
+inline constexpr uint64_t kEmergencyInhibitUs = 20000;
+
+/// Stateful frame builder (alive counters, timers, last sent fault bits).
+class OutputScheduler {
+ public:
+  /// The frames of one period at `t_us` for `out`, in sending order, into out_payloads[0..n);
+  /// returns n (<= kMaxFramesPerPeriod). A non-finite torque is sent as 0 N m, disabled.
+  size_t BuildPeriod(uint64_t t_us, const Outputs& out, bridge::Payload* payloads);
+
+  /// The frames of a clean stop at `t_us`: both torque commands with every unit disabled
+  /// and 0 N m, the fault bits' emergency if they changed (inhibit ignored), and a heartbeat
+  /// STOPPED. Returns n.
+  size_t BuildStop(uint64_t t_us, uint32_t fault_bits, bridge::Payload* payloads);
+
+  /// Fault bits last sent in EMCY_CONTROLLER (0 before the first).
+  uint32_t SentFaultBits() const { return sent_fault_bits_; }
+  /// Torque command frames built so far.
+  uint64_t CommandFrames() const { return command_frames_; }
+
+ private:
+  void AddTorque(int side, const Outputs* out, bridge::Payload* payloads, size_t* n);
+  void AddEmergency(uint64_t t_us, uint32_t fault_bits, bridge::Payload* payloads, size_t* n);
+  void AddHeartbeat(bridge::NodeState state, bridge::Payload* payloads, size_t* n);
+
+  uint8_t torque_counter_[kNumSides] = {};
+  uint8_t emergency_counter_ = 0;
+  uint8_t heartbeat_counter_ = 0;
+  bool started_ = false;
+  uint64_t next_telemetry_us_ = 0;
+  uint64_t next_heartbeat_us_ = 0;
+  bool emergency_sent_ = false;
+  uint64_t last_emergency_us_ = 0;
+  uint32_t sent_fault_bits_ = 0;
+  uint64_t command_frames_ = 0;
+};
+
+}  // namespace halemu::fw

@@ -1,0 +1,470 @@
+// SPDX-License-Identifier: MIT
+// The real hal-firmware binary on a userspace bus, against a scripted fake suit in the test
+// (SYNC + measurement frames of a seated patient, ideal power units that echo their
+// command): torque commands every period with the right counters and E2E, telemetry and
+// heartbeat at their rates, exit 1 with a reason when the SYNC producer falls silent, exit 0
+// after disable commands on SIGTERM, exit 2 on a bad parameter file, exit 3 when the bus goes.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "halemu/bridge/bus_timing.hpp"
+#include "halemu/bridge/port.hpp"
+#include "halemu/bridge/protocol_frame.hpp"
+#include "halemu/bridge/userspace_bus.hpp"
+#include "halemu/fw/params.hpp"
+
+namespace halemu::fw {
+namespace {
+
+namespace br = halemu::bridge;
+
+// a temporary folder for the bus socket, config and stderr
+class TempDir {
+ public:
+  TempDir() {
+    char tmpl[] = "/tmp/hal-fw-test-XXXXXX";
+    const char* p = mkdtemp(tmpl);
+    path_ = p != nullptr ? p : "/tmp";
+  }
+  ~TempDir() { (void)!std::system(("rm -rf '" + path_ + "'").c_str()); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// hal-firmware as a child process, stderr to a file
+class FirmwareProcess {
+ public:
+  FirmwareProcess(const std::vector<std::string>& args, const std::string& stderr_path)
+      : stderr_path_(stderr_path) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      FILE* err = std::freopen(stderr_path.c_str(), "w", stderr);
+      (void)err;
+      std::vector<char*> argv;
+      std::string bin = HALEMU_FIRMWARE_BINARY;
+      argv.push_back(bin.data());
+      std::vector<std::string> copy = args;
+      for (std::string& a : copy) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(bin.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+  ~FirmwareProcess() {
+    if (pid_ > 0 && !exited_) {
+      kill(pid_, SIGKILL);
+      int st = 0;
+      waitpid(pid_, &st, 0);
+    }
+  }
+  // waits (bounded, so a broken binary fails the test instead of hanging it) for the exit
+  // code; -1 if it did not exit
+  int Wait(int max_ms = 10000) {
+    for (int i = 0; i < max_ms / 5; ++i) {
+      int st = 0;
+      const pid_t r = waitpid(pid_, &st, WNOHANG);
+      if (r == pid_) {
+        exited_ = true;
+        return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return -1;
+  }
+  void Signal(int sig) { kill(pid_, sig); }
+  std::string Stderr() const { return ReadFile(stderr_path_); }
+
+ private:
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  std::string stderr_path_;
+};
+
+// pot counts of an angle with the default calibration (theta = (counts - 2048) * scale)
+uint16_t Counts(float angle_rad) {
+  const Params p = DefaultParams();
+  return static_cast<uint16_t>(std::lround(p.pot_offset_counts[0] +
+                                           angle_rad / p.pot_scale_rad_per_count[0]));
+}
+
+// the emulator's side, scripted: a seated patient and ideal power units
+class FakeSuit {
+ public:
+  explicit FakeSuit(br::Port* port) : port_(port) {
+    rx_[0].max_step = 1;  // every period's command must arrive: no loss tolerated
+    rx_[1].max_step = 1;
+  }
+
+  // SYNC n and the measurements of period n (docs/protocol.md): power units every period,
+  // shoes and accelerometer on even n, the e-stop panel every 10th period (10 ms)
+  void SendPeriod(uint8_t n, bool send_sync = true) {
+    std::vector<br::Frame> frames;
+    br::Payload p;
+    if (send_sync) {
+      br::Sync sync;
+      sync.counter = n;
+      EXPECT_EQ(br::PackSync(sync, &p), br::PackStatus::kOk);
+      frames.push_back(Frame(p));
+    }
+    for (int j = 0; j < kNumJoints; ++j) frames.push_back(Frame(PowerUnit(j)));
+    if (n % 2 == 0) {
+      for (int s = 0; s < kNumSides; ++s) {
+        br::ShoeFrf shoe;
+        shoe.frf_N[kToe] = 10.0F;
+        shoe.frf_N[kBall] = 40.0F;
+        shoe.frf_N[kHeel] = 40.0F;
+        shoe.airbag_kg = 9.2F;
+        shoe.alive_counter = Next(&shoe_counter_[s]);
+        EXPECT_EQ(br::PackShoeFrf(s, shoe, &p), br::PackStatus::kOk);
+        frames.push_back(Frame(p));
+      }
+      br::Accelerometer acc;
+      acc.alive_counter = Next(&accel_counter_);
+      EXPECT_EQ(br::PackAccelerometer(acc, &p), br::PackStatus::kOk);
+      frames.push_back(Frame(p));
+    }
+    if (periods_ % 10 == 0) {
+      br::EstopStatus e;
+      e.alive_counter = Next(&estop_counter_);
+      EXPECT_EQ(br::PackEstop(e, &p), br::PackStatus::kOk);
+      frames.push_back(Frame(p));
+    }
+    ++periods_;
+    size_t sent = 0;
+    ASSERT_EQ(port_->SendBatch(frames.data(), frames.size(), &sent), br::PortStatus::kOk);
+  }
+
+  // receives until both torque commands of the period are in; false on timeout. Every
+  // command must pass E2E and advance its alive counter by exactly one.
+  bool AwaitCommands(int64_t timeout_us = 5000000) {
+    bool got[2] = {false, false};
+    while (!got[0] || !got[1]) {
+      br::Frame f;
+      const br::PortStatus st = port_->Receive(&f, timeout_us);
+      if (st != br::PortStatus::kOk) return false;
+      if (f.id == br::TorqueCommandId(0) || f.id == br::TorqueCommandId(1)) {
+        const int side = f.id == br::TorqueCommandId(0) ? 0 : 1;
+        br::TorqueCommand cmd;
+        int s = -1;
+        const br::DecodeStatus ds =
+            br::UnpackTorqueCommand(f.id, f.data, f.len, &cmd, &s, &rx_[side]);
+        EXPECT_EQ(ds, br::DecodeStatus::kOk) << "command " << commands_ << ": "
+                                              << br::ToString(ds);
+        EXPECT_FALSE(got[side]) << "two commands for one leg in one period";
+        got[side] = true;
+        last_cmd_[side] = cmd;
+        ++commands_;
+      } else {
+        Other(f);
+      }
+    }
+    return true;
+  }
+
+  // drains what arrives within timeout_us
+  void Drain(int64_t timeout_us) {
+    br::Frame f;
+    while (port_->Receive(&f, timeout_us) == br::PortStatus::kOk) {
+      if (f.id == br::TorqueCommandId(0) || f.id == br::TorqueCommandId(1)) {
+        const int side = f.id == br::TorqueCommandId(0) ? 0 : 1;
+        br::TorqueCommand cmd;
+        int s = -1;
+        EXPECT_EQ(br::UnpackTorqueCommand(f.id, f.data, f.len, &cmd, &s, &rx_[side]),
+                  br::DecodeStatus::kOk);
+        last_cmd_[side] = cmd;
+        ++commands_;
+        ++late_commands_;
+      } else {
+        Other(f);
+      }
+    }
+  }
+
+  const br::TorqueCommand& LastCommand(int side) const { return last_cmd_[side]; }
+  int Commands() const { return commands_; }
+  int LateCommands() const { return late_commands_; }
+  int TelemetryFrames() const { return telemetry_; }
+  int Heartbeats() const { return heartbeats_; }
+  uint32_t LastTelemetryFaults() const { return telemetry_faults_; }
+  bool HeardEmergency() const { return emergencies_ > 0; }
+  uint32_t LastEmergencyFaults() const { return emergency_faults_; }
+  br::NodeState LastHeartbeat() const { return heartbeat_state_; }
+  int Syncs() const { return syncs_; }
+  uint8_t LastSync() const { return last_sync_; }
+
+  // internal mode: waits for the firmware's SYNC; false on timeout
+  bool AwaitSync(uint8_t* counter, int64_t timeout_us = 5000000) {
+    const int before = syncs_;
+    while (syncs_ == before) {
+      br::Frame f;
+      if (port_->Receive(&f, timeout_us) != br::PortStatus::kOk) return false;
+      Other(f);
+    }
+    *counter = last_sync_;
+    return true;
+  }
+
+ private:
+  static uint8_t Next(uint8_t* c) {
+    const uint8_t v = *c;
+    *c = static_cast<uint8_t>((v + 1U) & 0xFU);
+    return v;
+  }
+  br::Frame Frame(const br::Payload& p) { return br::ToFrame(p, br::DefaultBusProfile()); }
+
+  // a seated wearer: hip and knee 90 deg, ankle 0; the unit echoes its last command
+  br::Payload PowerUnit(int j) {
+    static constexpr float kTorquePerCurrent[3] = {7.0F, 6.0F, 4.0F};
+    const int side = j / kJointsPerLeg;
+    const int joint = j % kJointsPerLeg;
+    br::PowerUnitStatus s;
+    s.pot_counts = Counts(joint == kAnkle ? 0.0F : 1.5708F);
+    s.enabled = last_cmd_[side].enable[joint];
+    s.current_A = s.enabled ? last_cmd_[side].torque_Nm[joint] / kTorquePerCurrent[joint] : 0.0F;
+    s.torque_estimate_Nm = s.enabled ? last_cmd_[side].torque_Nm[joint] : 0.0F;
+    s.alive_counter = Next(&pu_counter_[j]);
+    br::Payload p;
+    EXPECT_EQ(br::PackPowerUnitStatus(j, s, &p), br::PackStatus::kOk);
+    return p;
+  }
+
+  void Other(const br::Frame& f) {
+    if (f.id == br::kTelemetryStateId) {
+      br::TelemetryState st;
+      EXPECT_EQ(br::UnpackTelemetryState(f.id, f.data, f.len, &st), br::DecodeStatus::kOk);
+      telemetry_faults_ = st.fault_bits;
+      ++telemetry_;
+    } else if (f.id == br::HeartbeatId(br::Node::kController)) {
+      br::Heartbeat hb;
+      br::Node node{};
+      EXPECT_EQ(br::UnpackHeartbeat(f.id, f.data, f.len, &hb, &node, &hb_rx_),
+                br::DecodeStatus::kOk);
+      heartbeat_state_ = hb.state;
+      ++heartbeats_;
+    } else if (f.id == br::kControllerEmergencyId) {
+      br::ControllerEmergency e;
+      EXPECT_EQ(br::UnpackControllerEmergency(f.id, f.data, f.len, &e), br::DecodeStatus::kOk);
+      emergency_faults_ = e.fault_bits;
+      ++emergencies_;
+    } else if (f.id == br::kSyncId) {
+      br::Sync s;
+      EXPECT_EQ(br::UnpackSync(f.id, f.data, f.len, &s, &sync_rx_), br::DecodeStatus::kOk);
+      last_sync_ = s.counter;
+      ++syncs_;
+    }
+  }
+
+  br::Port* port_;
+  br::CounterTracker rx_[2];
+  br::CounterTracker hb_rx_;
+  br::CounterTracker sync_rx_;
+  br::TorqueCommand last_cmd_[2];
+  uint8_t pu_counter_[kNumJoints] = {};
+  uint8_t shoe_counter_[kNumSides] = {};
+  uint8_t accel_counter_ = 0;
+  uint8_t estop_counter_ = 0;
+  int periods_ = 0;
+  int commands_ = 0;
+  int late_commands_ = 0;
+  int telemetry_ = 0;
+  int heartbeats_ = 0;
+  int emergencies_ = 0;
+  int syncs_ = 0;
+  uint8_t last_sync_ = 0;
+  uint32_t telemetry_faults_ = 0xFFFFFFFF;
+  uint32_t emergency_faults_ = 0;
+  br::NodeState heartbeat_state_ = br::NodeState::kBoot;
+};
+
+// GIVEN a hub, our port on it, and hal-firmware started on it
+class ProcessTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    socket_ = dir_.path() + "/bus.sock";
+    hub_ = std::make_unique<br::UserspaceBusHub>(socket_);
+    std::string error;
+    ASSERT_TRUE(hub_->Start(&error)) << error;
+    br::OpenResult r = br::OpenPort("userspace:" + socket_);
+    ASSERT_TRUE(r.port) << r.error;
+    port_ = std::move(r.port);
+  }
+
+  void Start(std::vector<std::string> extra) {
+    std::vector<std::string> args = {"--can", "userspace:" + socket_};
+    args.insert(args.end(), extra.begin(), extra.end());
+    fw_ = std::make_unique<FirmwareProcess>(args, dir_.path() + "/stderr.txt");
+    // lockstep starts once the firmware is on the bus (frames before would be lost)
+    for (int i = 0; i < 1000 && hub_->Stats().members < 2; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_EQ(hub_->Stats().members, 2) << "hal-firmware did not join the bus: "
+                                        << fw_->Stderr();
+  }
+
+  TempDir dir_;
+  std::string socket_;
+  std::unique_ptr<br::UserspaceBusHub> hub_;
+  std::unique_ptr<br::Port> port_;
+  std::unique_ptr<FirmwareProcess> fw_;
+};
+
+TEST_F(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) {
+  ASSERT_NO_FATAL_FAILURE(Start({"--sync", "external", "--sync-timeout-ms", "2000"}));
+  FakeSuit suit(port_.get());
+  // 300 periods of a seated patient: each SYNC answered by both commands before the next
+  constexpr int kPeriods = 300;
+  for (int n = 0; n < kPeriods; ++n) {
+    suit.SendPeriod(static_cast<uint8_t>(n));
+    ASSERT_TRUE(suit.AwaitCommands()) << "no commands for period " << n << "\n" << fw_->Stderr();
+  }
+  EXPECT_EQ(suit.Commands(), 2 * kPeriods);
+  // telemetry every 20 ms (20 periods), heartbeat every 100 ms, from the first period on; they
+  // follow the commands of their period, so the last may still be in flight
+  suit.Drain(100000);
+  EXPECT_EQ(suit.TelemetryFrames(), kPeriods / 20);  // TELEMETRY_STATE frames
+  EXPECT_EQ(suit.Heartbeats(), kPeriods / 100);
+  EXPECT_EQ(suit.LateCommands(), 0);
+  // a seated patient with consistent sensors: no fault
+  EXPECT_EQ(suit.LastTelemetryFaults(), 0U) << fw_->Stderr();
+  EXPECT_FALSE(suit.HeardEmergency());
+  EXPECT_EQ(suit.LastHeartbeat(), br::NodeState::kOperational);
+
+  // WHEN SIGTERM: disable commands, heartbeat STOPPED, exit 0
+  fw_->Signal(SIGTERM);
+  const int rc = fw_->Wait();
+  suit.Drain(200000);
+  EXPECT_EQ(rc, 0) << fw_->Stderr();
+  EXPECT_EQ(suit.Commands(), 2 * kPeriods + 2);
+  for (int side = 0; side < kNumSides; ++side) {
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      EXPECT_FALSE(suit.LastCommand(side).enable[j]);
+      EXPECT_EQ(suit.LastCommand(side).torque_Nm[j], 0.0F);
+    }
+  }
+  EXPECT_EQ(suit.LastHeartbeat(), br::NodeState::kStopped);
+  const std::string err = fw_->Stderr();
+  EXPECT_NE(err.find("sync external"), std::string::npos) << err;
+  EXPECT_NE(err.find("userspace:" + socket_), std::string::npos) << err;
+  EXPECT_NE(err.find("stop requested"), std::string::npos) << err;
+}
+
+TEST_F(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
+  ASSERT_NO_FATAL_FAILURE(Start({"--sync", "external", "--sync-timeout-ms", "100"}));
+  FakeSuit suit(port_.get());
+  for (int n = 0; n < 50; ++n) {
+    suit.SendPeriod(static_cast<uint8_t>(n));
+    ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+  }
+  // WHEN the emulator falls silent
+  const int rc = fw_->Wait();
+  suit.Drain(200000);
+  EXPECT_EQ(rc, 1) << fw_->Stderr();
+  const std::string err = fw_->Stderr();
+  EXPECT_NE(err.find("no SYNC for 100 ms"), std::string::npos) << err;
+  // THEN its last period saw every node stale: the core latched the unit timeout and,
+  // seated, switched every unit off; the emergency said so
+  EXPECT_EQ(suit.LateCommands(), 2);
+  EXPECT_TRUE(suit.HeardEmergency());
+  EXPECT_NE(suit.LastEmergencyFaults() & kFaultUnitTimeout, 0U);
+  for (int side = 0; side < kNumSides; ++side) {
+    for (int j = 0; j < kJointsPerLeg; ++j) EXPECT_FALSE(suit.LastCommand(side).enable[j]);
+  }
+}
+
+TEST_F(ProcessTest, NoSyncAtAllAfterStartIsExitOneWithAReason) {
+  ASSERT_NO_FATAL_FAILURE(Start({"--startup-timeout-ms", "200"}));
+  EXPECT_EQ(fw_->Wait(), 1);
+  EXPECT_NE(fw_->Stderr().find("no SYNC within 200 ms of start"), std::string::npos)
+      << fw_->Stderr();
+}
+
+TEST_F(ProcessTest, BusGoneIsExitThree) {
+  ASSERT_NO_FATAL_FAILURE(Start({}));
+  FakeSuit suit(port_.get());
+  for (int n = 0; n < 10; ++n) {
+    suit.SendPeriod(static_cast<uint8_t>(n));
+    ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+  }
+  hub_->Stop();
+  EXPECT_EQ(fw_->Wait(), 3) << fw_->Stderr();
+  EXPECT_NE(fw_->Stderr().find("bus error"), std::string::npos) << fw_->Stderr();
+}
+
+TEST_F(ProcessTest, InternalSyncProducesSyncAndCommandsFollowEachPeriod) {
+  ASSERT_NO_FATAL_FAILURE(Start({"--sync", "internal", "--period-us", "2000"}));
+  FakeSuit suit(port_.get());
+  // answer each of our SYNCs with the period's measurements (no SYNC from us)
+  for (int k = 0; k < 100; ++k) {
+    uint8_t n = 0;
+    ASSERT_TRUE(suit.AwaitSync(&n)) << fw_->Stderr();
+    EXPECT_EQ(n, static_cast<uint8_t>(k));
+    suit.SendPeriod(n, false);
+    ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+  }
+  fw_->Signal(SIGINT);
+  EXPECT_EQ(fw_->Wait(), 0) << fw_->Stderr();
+  EXPECT_NE(fw_->Stderr().find("sync internal, period 2000 us"), std::string::npos)
+      << fw_->Stderr();
+}
+
+TEST(Process, BadParameterFileIsExitTwoNamingFileLineAndKey) {
+  TempDir dir;
+  const std::string cfg = dir.path() + "/fw.yaml";
+  std::ofstream(cfg) << "shank_mass_kg: 7\nshank_mas_kg: 7\n";
+  FirmwareProcess fw({"--can", "loopback:x", "--config", cfg}, dir.path() + "/err.txt");
+  EXPECT_EQ(fw.Wait(), 2);
+  EXPECT_NE(fw.Stderr().find(cfg + ":2:1: shank_mas_kg: unknown key"), std::string::npos)
+      << fw.Stderr();
+  // out of range: the core's validation names field and range
+  std::ofstream(cfg) << "torque_limit_Nm: [70, 60, 40, 70, 65, 40]\n";
+  FirmwareProcess fw2({"--can", "loopback:x", "--config", cfg}, dir.path() + "/err2.txt");
+  EXPECT_EQ(fw2.Wait(), 2);
+  EXPECT_NE(fw2.Stderr().find(cfg + ":1:35: torque_limit_Nm[4]: value 65 out of range "
+                                    "(allowed [1, 60])"),
+            std::string::npos)
+      << fw2.Stderr();
+}
+
+TEST(Process, BadArgumentsAreExitTwo) {
+  TempDir dir;
+  FirmwareProcess fw({"--can", "loopback:x", "--sync", "sometimes"}, dir.path() + "/err.txt");
+  EXPECT_EQ(fw.Wait(), 2);
+  FirmwareProcess fw2({"--sync", "external"}, dir.path() + "/err2.txt");
+  EXPECT_EQ(fw2.Wait(), 2);
+  EXPECT_NE(fw2.Stderr().find("--can"), std::string::npos) << fw2.Stderr();
+}
+
+TEST(Process, PrintConfigWritesAFileThatLoadsBack) {
+  TempDir dir;
+  const std::string cfg = dir.path() + "/defaults.yaml";
+  const std::string cmd = std::string(HALEMU_FIRMWARE_BINARY) + " --print-config > " + cfg;
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_NE(ReadFile(cfg).find("control_period_us: 1000\n"), std::string::npos);
+  // the printed file is accepted, and printing it again gives the same text
+  const std::string cmd2 = std::string(HALEMU_FIRMWARE_BINARY) + " --config " + cfg +
+                           " --print-config > " + cfg + ".2";
+  ASSERT_EQ(std::system(cmd2.c_str()), 0);
+  EXPECT_EQ(ReadFile(cfg), ReadFile(cfg + ".2"));
+}
+
+}  // namespace
+}  // namespace halemu::fw
