@@ -1,1 +1,22 @@
 # SPDX-License-Identifier: MIT
+# emulator/app: the `halemu` command (halemu run, docs/running.md): the emulated CAN nodes
+# around the plant's devices, the lockstep runner, the firmware child process and the run's
+# outputs (docs/outputs.md). Depends on the plant and the bridge, never on firmware code.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_library(halemu_emu_app
+  src/nodes.cpp
+  src/firmware_config.cpp
+  src/child_process.cpp
+  src/run.cpp
+)
+target_include_directories(halemu_emu_app PUBLIC include)
+target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu::transport halemu::bus
+                                            halemu::protocol PRIVATE yaml-cpp)
+target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERSION}")
+target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
+
+add_executable(halemu src/main.cpp)
+target_link_libraries(halemu PRIVATE halemu_emu_app CLI11::CLI11)
+target_compile_options(halemu PRIVATE ${HALEMU_WARNINGS})

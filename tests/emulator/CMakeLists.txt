@@ -39,3 +39,21 @@ add_executable(plant_world_test plant_world_test.cpp)
 target_link_libraries(plant_world_test PRIVATE halemu_emu_plant GTest::gtest_main)
 target_compile_options(plant_world_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(plant_world_test PROPERTIES LABELS emulator)
+
+# --- halemu run (emulator/app engineer) below this line ---
+# The emulated CAN nodes, the firmware config, and whole `halemu run`s against a stand-in
+# controller (run_fake_controller: bridge only, never the firmware core).
+add_executable(run_fake_controller run_fake_controller.cpp)
+target_link_libraries(run_fake_controller PRIVATE halemu::transport halemu::protocol)
+target_compile_options(run_fake_controller PRIVATE ${HALEMU_WARNINGS})
+
+add_executable(run_app_test run_nodes_test.cpp run_halemu_test.cpp)
+target_link_libraries(run_app_test PRIVATE halemu_emu_app GTest::gtest_main)
+target_compile_options(run_app_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(run_app_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FAKE_CONTROLLER="$<TARGET_FILE:run_fake_controller>"
+  HALEMU_RUN_SUMMARY_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py"
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+add_dependencies(run_app_test halemu run_fake_controller)
+gtest_discover_tests(run_app_test PROPERTIES LABELS emulator)

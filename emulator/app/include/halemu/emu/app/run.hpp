@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+/// `halemu run`: one scenario against the firmware over CAN (docs/running.md), leaving the
+/// outputs of docs/outputs.md in the run's folder.
+namespace halemu::emu {
+
+/// Exit codes of `halemu run`.
+inline constexpr int kExitPass = 0;      ///< every pass criterion held
+inline constexpr int kExitFail = 1;      ///< a criterion failed, the firmware died, deadline
+                                         ///< misses beyond the allowed, or interrupted
+inline constexpr int kExitBadInput = 2;  ///< bad input or broken setup; no summary.json
+
+/// How simulated time relates to the wall clock.
+enum class RunMode : uint8_t {
+  kLockstep,  ///< the emulator sends SYNC and waits for the commands of every period
+  kRealtime,  ///< paced by the wall clock; the firmware's own timer sends SYNC
+};
+
+/// Everything `halemu run` takes (docs/running.md lists the command-line options).
+struct RunOptions {
+  std::string scenario_path;       ///< worlds/*.yaml
+  std::string backend = "bullet";  ///< physics engine
+  std::string bus = "auto";        ///< auto | socketcan:IFACE | IFACE | userspace[:PATH]
+  RunMode mode = RunMode::kLockstep;
+  bool has_seed = false;           ///< seed given: replaces the scenario's
+  uint64_t seed = 0;
+  std::string out_dir;             ///< "" = runs/<scenario name>
+  std::string firmware_path;       ///< "" = $HALEMU_FIRMWARE, else next to halemu
+  std::string bus_profile = "default";  ///< default | fd:N:D[:HZ] | classic:B[:HZ]
+  double rtf = 0.0;                ///< lockstep pacing: X times real time, 0 = unpaced
+  uint64_t compute_latency_us = 200;  ///< modelled firmware compute time after its last
+                                      ///< measurement frame, us (0 .. control period)
+  int answer_timeout_ms = 2000;   ///< lockstep: wall time to wait for a period's commands
+  int startup_timeout_ms = 5000;  ///< wall time to wait for the firmware's first frame
+  int stop_grace_ms = 2000;       ///< SIGTERM to SIGKILL
+  uint64_t max_deadline_misses = 0;  ///< deadline misses allowed for a pass
+  std::string self_path;          ///< the halemu executable (default firmware path, replay)
+  bool progress = true;           ///< progress line on stderr
+};
+
+/// Runs one scenario; returns the exit code (kExitPass, kExitFail, kExitBadInput). Messages
+/// go to stdout (what was opened) and stderr (errors, progress).
+int Run(const RunOptions& options);
+
+/// The firmware executable `options` selects: --firmware, else $HALEMU_FIRMWARE, else
+/// ../../firmware/app/hal-firmware or ./hal-firmware next to self_path. "" if none is an
+/// executable file; *tried lists what was looked at.
+std::string ResolveFirmwarePath(const RunOptions& options, std::string* tried);
+
+/// The halemu version ("0.1.0").
+const char* HalemuVersion();
+
+}  // namespace halemu::emu

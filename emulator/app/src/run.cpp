@@ -1,0 +1,1151 @@
+// SPDX-License-Identifier: MIT
+#include "halemu/emu/app/run.hpp"
+
+#include <signal.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "halemu/bridge/bus_timing.hpp"
+#include "halemu/bridge/port.hpp"
+#include "halemu/bridge/protocol.hpp"
+#include "halemu/bridge/protocol_frame.hpp"
+#include "halemu/bridge/userspace_bus.hpp"
+#include "halemu/emu/app/child_process.hpp"
+#include "halemu/emu/app/firmware_config.hpp"
+#include "halemu/emu/app/nodes.hpp"
+#include "halemu/emu/oracle.hpp"
+#include "halemu/emu/plant.hpp"
+#include "halemu/emu/recorder.hpp"
+#include "halemu/emu/scenario.hpp"
+
+#ifndef HALEMU_VERSION
+#define HALEMU_VERSION "0.0.0"
+#endif
+
+namespace halemu::emu {
+
+const char* HalemuVersion() { return HALEMU_VERSION; }
+
+namespace {
+
+namespace br = halemu::bridge;
+
+// ---- signals: Ctrl-C / SIGTERM end the run in order ----
+
+std::atomic<int> g_signal{0};
+
+extern "C" void OnSignal(int signo) { g_signal.store(signo); }
+
+void InstallSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: a blocking wait returns at once
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+}
+
+// ---- small helpers ----
+
+uint64_t MonotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ULL + static_cast<uint64_t>(ts.tv_nsec);
+}
+
+void SleepUntilNs(uint64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000ULL);
+  ts.tv_nsec = static_cast<long>(t_ns % 1000000000ULL);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (g_signal.load() != 0) return;
+  }
+}
+
+bool IsExecutableFile(const std::string& path) {
+  struct stat st {};
+  return !path.empty() && stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+         access(path.c_str(), X_OK) == 0;
+}
+
+bool IsDirectory(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+std::string Dirname(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+std::string Absolute(const std::string& path) {
+  if (path.empty() || path[0] == '/') return path;
+  char cwd[4096];
+  if (getcwd(cwd, sizeof cwd) == nullptr) return path;
+  return std::string(cwd) + "/" + path;
+}
+
+// mkdir -p; returns false with *error
+bool MakeDirs(const std::string& path, std::string* error) {
+  std::string partial;
+  std::stringstream ss(path);
+  std::string part;
+  if (!path.empty() && path[0] == '/') partial = "/";
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    partial += part + "/";
+    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
+      *error = "cannot create output folder '" + partial + "': " + std::strerror(errno);
+      return false;
+    }
+  }
+  if (!IsDirectory(path)) {
+    *error = "output folder '" + path + "' is not a directory";
+    return false;
+  }
+  return true;
+}
+
+std::string ShellQuote(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                        "0123456789_-./:=,+@%") == std::string::npos) {
+    return s;
+  }
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      q += "'\\''";
+    } else {
+      q += c;
+    }
+  }
+  return q + "'";
+}
+
+// ---- JSON text ----
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string JsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string JsonBool(bool b) { return b ? "true" : "false"; }
+
+/// Builds one JSON object, key by key, in insertion order.
+class JsonObject {
+ public:
+  JsonObject& Raw(const std::string& key, const std::string& value) {
+    text_ += (first_ ? "" : ",") + std::string("\n") + indent_ + JsonString(key) + ": " + value;
+    first_ = false;
+    return *this;
+  }
+  JsonObject& Str(const std::string& key, const std::string& v) { return Raw(key, JsonString(v)); }
+  JsonObject& Num(const std::string& key, double v) { return Raw(key, JsonNumber(v)); }
+  JsonObject& Int(const std::string& key, long long v) { return Raw(key, std::to_string(v)); }
+  JsonObject& Bool(const std::string& key, bool v) { return Raw(key, JsonBool(v)); }
+  std::string Text(const std::string& close_indent) const {
+    return "{" + text_ + "\n" + close_indent + "}";
+  }
+  explicit JsonObject(std::string indent = "  ") : indent_(std::move(indent)) {}
+
+ private:
+  std::string text_;
+  std::string indent_;
+  bool first_ = true;
+};
+
+std::string JsonArray(const std::vector<std::string>& items, const std::string& indent) {
+  if (items.empty()) return "[]";
+  std::string s = "[";
+  for (size_t i = 0; i < items.size(); ++i) s += (i ? ",\n" : "\n") + indent + items[i];
+  return s + "\n" + indent.substr(0, indent.size() >= 2 ? indent.size() - 2 : 0) + "]";
+}
+
+// ---- bad input: an exception type carrying the message for exit 2 ----
+
+struct SetupError {
+  std::string message;
+};
+
+// ---- the run ----
+
+/// Transport kind for the summary: "socketcan", "userspace", "loopback".
+std::string TransportOf(const std::string& interface) {
+  const size_t colon = interface.find(':');
+  return colon == std::string::npos ? "socketcan" : interface.substr(0, colon);
+}
+
+/// One phase change shown by the firmware's telemetry.
+struct PhaseMark {
+  int phase = -1;
+  double t_s = 0.0;
+};
+
+/// A controller frame (or anything else heard on the bus) in a period.
+struct Heard {
+  br::Frame frame;
+};
+
+class Runner {
+ public:
+  explicit Runner(const RunOptions& options) : opt_(options) {}
+  int Execute();
+
+ private:
+  // setup (throws SetupError)
+  void Prepare();
+  void OpenBus();
+  void StartFirmware();
+  void WaitForFirmware();
+  // the loop
+  void RunLockstep();
+  bool Period(uint64_t k);
+  void SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns);
+  bool WaitForCommands(uint64_t k, uint64_t ready_ns);
+  void Drain(uint64_t ready_ns);
+  void HandleHeard(const br::Frame& frame, uint64_t ready_ns);
+  void RunModel();
+  void FinishPeriod(uint64_t sync_ns);
+  void Progress(bool final_line);
+  // end
+  bool CheckChild();
+  void Fail(const std::string& reason);
+  void StopFirmware();
+  void WriteOutputs();
+  void RemovePartial();
+  std::string ReplayCommand() const;
+
+  const RunOptions& opt_;
+  // inputs
+  Scenario scenario_;
+  br::BusProfile profile_;
+  std::string profile_text_;
+  std::string firmware_path_;
+  std::string firmware_yaml_;
+  std::unique_ptr<Plant> plant_;
+  // outputs
+  std::string dir_;
+  bool created_dir_ = false;
+  std::string trace_part_, can_part_, summary_part_;
+  std::FILE* trace_ = nullptr;
+  std::FILE* can_log_ = nullptr;
+  // bus
+  std::string interface_;       // what the firmware and we open
+  std::string bus_description_;
+  std::string socket_dir_;      // a short /tmp folder for the socket, if used
+  std::unique_ptr<br::UserspaceBusHub> hub_;
+  std::unique_ptr<br::Port> port_;
+  std::string log_iface_;
+  std::atomic<uint64_t> sim_now_us_{0};
+  std::unique_ptr<br::BusTimingModel> model_;
+  std::vector<br::Transmission> period_tx_;
+  // firmware
+  ChildProcess child_;
+  bool child_started_ = false;
+  bool child_died_ = false;
+  std::string firmware_stderr_path_;
+  // nodes
+  std::array<PowerUnitNodeAdapter, 6> pu_nodes_{PowerUnitNodeAdapter(0), PowerUnitNodeAdapter(1),
+                                                PowerUnitNodeAdapter(2), PowerUnitNodeAdapter(3),
+                                                PowerUnitNodeAdapter(4), PowerUnitNodeAdapter(5)};
+  std::array<ShoeNodeAdapter, 2> shoe_nodes_{ShoeNodeAdapter(0), ShoeNodeAdapter(1)};
+  AccelNodeAdapter accel_node_;
+  EstopPanel estop_;
+  std::vector<HeartbeatTimer> heartbeats_;
+  TorqueCommandReceiver commands_;
+  PatientMonitorNode monitor_;
+  std::unique_ptr<Oracle> oracle_;
+  // per period
+  std::array<bool, 2> got_command_{};
+  std::vector<uint64_t> command_seq_;  // model sequence numbers of this period's commands
+  // figures
+  uint64_t periods_ = 0;
+  uint64_t frames_ = 0;
+  uint64_t error_frames_ = 0;
+  uint64_t foreign_frames_ = 0;
+  uint64_t deadline_misses_ = 0;
+  uint64_t late_commands_ = 0;      // modelled arrival after the period's end
+  uint64_t unanswered_periods_ = 0;  // no commands within the wall timeout
+  double load_max_ = 0.0, load_sum_ = 0.0;
+  double arrival_max_us_ = 0.0, arrival_sum_us_ = 0.0;
+  uint64_t arrival_count_ = 0;
+  double frame_latency_max_us_ = 0.0;
+  std::vector<PhaseMark> phases_;
+  std::vector<OracleEvent> run_events_;  // run-level events (controller emergencies)
+  uint32_t last_controller_faults_ = 0;
+  uint64_t wall_start_ns_ = 0, wall_end_ns_ = 0;
+  uint64_t last_progress_ns_ = 0;
+  bool progress_tty_ = false;
+  // result
+  bool running_ = false;  // the first SYNC is out
+  bool interrupted_ = false;
+  int interrupt_signal_ = 0;
+  std::vector<std::string> failures_;
+  uint64_t trace_rows_ = 0;
+};
+
+// ---- setup ----
+
+void Runner::Prepare() {
+  // the bus profile
+  profile_text_ = opt_.bus_profile;
+  std::string error;
+  if (!br::ParseBusProfile(opt_.bus_profile, &profile_, &error)) {
+    throw SetupError{"--bus-profile " + opt_.bus_profile + ": " + error};
+  }
+  // the scenario (ScenarioError: file, line, key, range)
+  try {
+    scenario_ = LoadScenario(opt_.scenario_path);
+  } catch (const ScenarioError& e) {
+    throw SetupError{std::string("bad scenario: ") + e.what()};
+  } catch (const std::exception& e) {
+    throw SetupError{"cannot load scenario '" + opt_.scenario_path + "': " + e.what()};
+  }
+  if (opt_.has_seed) scenario_.seed = opt_.seed;
+  if (profile_.ControlPeriodUs() != scenario_.control_period_us) {
+    throw SetupError{"--bus-profile " + opt_.bus_profile + " runs the bus at " +
+                     std::to_string(profile_.control_rate_hz) + " Hz (" +
+                     std::to_string(profile_.ControlPeriodUs()) + " us) but scenario " +
+                     scenario_.source + " has control_period_us " +
+                     std::to_string(scenario_.control_period_us) +
+                     ": give a profile with the scenario's rate (e.g. fd:1M:5M:" +
+                     std::to_string(1000000 / scenario_.control_period_us) + ")"};
+  }
+  if (opt_.compute_latency_us >= scenario_.control_period_us) {
+    throw SetupError{"--latency-us " + std::to_string(opt_.compute_latency_us) +
+                     " must be below the control period (" +
+                     std::to_string(scenario_.control_period_us) + " us)"};
+  }
+  if (opt_.mode == RunMode::kRealtime) {
+    throw SetupError{"--mode realtime is not available yet (use lockstep, optionally --rtf)"};
+  }
+  if (opt_.rtf < 0.0 || !std::isfinite(opt_.rtf)) {
+    throw SetupError{"--rtf must be >= 0 (0: as fast as possible)"};
+  }
+  // the firmware
+  std::string tried;
+  firmware_path_ = ResolveFirmwarePath(opt_, &tried);
+  if (firmware_path_.empty()) {
+    throw SetupError{"firmware binary not found (tried " + tried +
+                     "); build it, or give --firmware PATH or $HALEMU_FIRMWARE"};
+  }
+  // its configuration
+  try {
+    firmware_yaml_ = FirmwareConfigYaml(scenario_);
+  } catch (const ScenarioError& e) {
+    throw SetupError{std::string("bad scenario: ") + e.what()};
+  }
+  // the world
+  try {
+    plant_ = std::make_unique<Plant>(scenario_, opt_.backend);
+  } catch (const std::exception& e) {
+    throw SetupError{"cannot build the world for " + scenario_.source + " with backend '" +
+                     opt_.backend + "': " + e.what()};
+  }
+  oracle_ = std::make_unique<Oracle>(*plant_);
+
+  // the output folder: stale results of an earlier run go first
+  dir_ = Absolute(opt_.out_dir.empty() ? "runs/" + scenario_.name : opt_.out_dir);
+  created_dir_ = !IsDirectory(dir_);
+  if (!MakeDirs(dir_, &error)) throw SetupError{error};
+  for (const char* name : {"summary.json", "trace.csv", "can.log", "firmware.yaml",
+                           "firmware.stderr", "summary.json.part", "trace.csv.part",
+                           "can.log.part", "firmware.yaml.part"}) {
+    std::remove((dir_ + "/" + name).c_str());
+  }
+  trace_part_ = dir_ + "/trace.csv.part";
+  can_part_ = dir_ + "/can.log.part";
+  summary_part_ = dir_ + "/summary.json.part";
+  firmware_stderr_path_ = dir_ + "/firmware.stderr";
+}
+
+void Runner::OpenBus() {
+  // which bus: auto = SocketCAN vcan0 if it exists, else our own userspace hub
+  std::string bus = opt_.bus;
+  std::string why;
+  if (bus == "auto" || bus.rfind("auto:", 0) == 0) {
+    const std::string iface = bus == "auto" ? "vcan0" : bus.substr(5);
+    if (br::SocketCanInterfaceExists(iface)) {
+      bus = "socketcan:" + iface;
+      why = "auto: SocketCAN interface " + iface + " exists";
+    } else {
+      bus = "userspace";
+      why = "auto: no SocketCAN interface '" + iface +
+            "' on this machine (no kernel CAN support or not created): userspace bus";
+    }
+  }
+  if (bus == "userspace" || bus.rfind("userspace:", 0) == 0) {
+    std::string path = bus == "userspace" ? dir_ + "/bus.sock" : bus.substr(10);
+    if (path.size() > 100) {
+      // sun_path is 108 bytes: a short private folder instead
+      char tmpl[] = "/tmp/halemu-bus-XXXXXX";
+      if (mkdtemp(tmpl) == nullptr) {
+        throw SetupError{std::string("cannot create a folder for the bus socket: ") +
+                         std::strerror(errno)};
+      }
+      socket_dir_ = tmpl;
+      path = socket_dir_ + "/bus.sock";
+    }
+    br::HubOptions hub_options;
+    hub_options.log_interface = "userspace";
+    hub_options.clock = [this] { return sim_now_us_.load(); };
+    hub_ = std::make_unique<br::UserspaceBusHub>(path, hub_options);
+    std::string error;
+    if (!hub_->Start(&error)) throw SetupError{"cannot start the userspace bus: " + error};
+    interface_ = "userspace:" + path;
+    log_iface_ = "userspace";
+    bus_description_ = (why.empty() ? std::string("userspace bus") : why) +
+                       " (hub started by halemu on " + path + ")";
+  } else if (bus.rfind("loopback:", 0) == 0) {
+    throw SetupError{"--bus " + bus + ": the loopback bus is in-process; the firmware runs as "
+                     "a separate process (use userspace or socketcan:IFACE)"};
+  } else {
+    const std::string iface = bus.rfind("socketcan:", 0) == 0 ? bus.substr(10) : bus;
+    if (!br::SocketCanInterfaceExists(iface)) {
+      throw SetupError{"--bus " + opt_.bus + ": no SocketCAN interface '" + iface +
+                       "' (create it: ip link add dev " + iface +
+                       " type vcan; ip link set up " + iface + "; or use --bus userspace)"};
+    }
+    interface_ = "socketcan:" + iface;
+    log_iface_ = iface;
+    bus_description_ = why.empty() ? "SocketCAN " + iface : why;
+  }
+  br::PortOptions port_options;
+  port_options.fd = profile_.fd;
+  port_options.receive_errors = true;
+  br::OpenResult r = br::OpenPort(interface_, port_options);
+  if (!r.port) throw SetupError{"cannot open the bus " + interface_ + ": " + r.error};
+  if (profile_.fd && !r.port->SupportsFd()) {
+    throw SetupError{"the bus " + interface_ + " does not carry CAN FD frames (MTU 16): set "
+                     "its MTU to 72 or use --bus-profile classic:1M:250 with a 250 Hz scenario"};
+  }
+  port_ = std::move(r.port);
+  std::cout << "halemu: bus " << interface_ << " (" << bus_description_ << "), "
+            << br::Describe(profile_) << std::endl;
+}
+
+void Runner::StartFirmware() {
+  // firmware.yaml first (complete before the firmware reads it)
+  const std::string yaml_part = dir_ + "/firmware.yaml.part";
+  {
+    std::ofstream out(yaml_part);
+    out << firmware_yaml_;
+    if (!out) throw SetupError{"cannot write " + yaml_part};
+  }
+  if (std::rename(yaml_part.c_str(), (dir_ + "/firmware.yaml").c_str()) != 0) {
+    throw SetupError{"cannot rename " + yaml_part + ": " + std::strerror(errno)};
+  }
+  std::vector<std::string> args{"--can", interface_, "--config", dir_ + "/firmware.yaml",
+                                "--sync", "external"};
+  std::string error;
+  if (!child_.Start(firmware_path_, args, firmware_stderr_path_, &error)) {
+    throw SetupError{"firmware: " + error};
+  }
+  child_started_ = true;
+  std::cout << "halemu: firmware " << firmware_path_ << " --can " << interface_
+            << " --config " << dir_ << "/firmware.yaml --sync external (pid " << child_.pid()
+            << ")" << std::endl;
+}
+
+void Runner::WaitForFirmware() {
+  // the firmware is ready when its first frame (its boot-up heartbeat) arrives; on the
+  // userspace bus, at least when it has connected
+  const uint64_t deadline = MonotonicNs() + static_cast<uint64_t>(opt_.startup_timeout_ms) * 1000000ULL;
+  while (MonotonicNs() < deadline) {
+    if (g_signal.load() != 0) return;
+    if (!child_.Running()) {
+      const std::string tail = FileTail(firmware_stderr_path_);
+      throw SetupError{"the firmware ended before the run started (" + child_.Describe() +
+                       "); its output:\n" + tail};
+    }
+    br::Frame f;
+    const br::PortStatus st = port_->Receive(&f, 20000);
+    if (st == br::PortStatus::kOk) {
+      HandleHeard(f, 0);
+      Drain(0);
+      return;
+    }
+    if (st == br::PortStatus::kClosed) throw SetupError{"the bus closed before the run started"};
+  }
+  if (hub_ && hub_->Stats().members < 2) {
+    throw SetupError{"the firmware did not connect to the bus " + interface_ + " within " +
+                     std::to_string(opt_.startup_timeout_ms) + " ms; its output:\n" +
+                     FileTail(firmware_stderr_path_)};
+  }
+  std::cerr << "halemu: no frame from the firmware within " << opt_.startup_timeout_ms
+            << " ms; starting anyway" << std::endl;
+}
+
+// ---- the lockstep loop ----
+
+void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
+  br::Frame frame = frame_in;
+  if (frame.IsError()) {
+    ++error_frames_;
+    frame.t_us = std::max<uint64_t>(ready_ns, model_->now_ns()) / 1000U;
+    if (can_log_) {
+      std::fprintf(can_log_, "%s\n", br::FormatCandumpLine(frame, log_iface_).c_str());
+    }
+    ++frames_;
+    return;
+  }
+  // everything heard goes through the timing model (it is on the bus); before the first
+  // SYNC straight into the log at t = 0
+  uint64_t seq = 0;
+  if (running_) {
+    const uint64_t ready = std::max(ready_ns, model_->now_ns());
+    seq = model_->Submit(frame, ready, static_cast<int>(br::Node::kController));
+  } else {
+    frame.t_us = 0;
+    std::fprintf(can_log_, "%s\n", br::FormatCandumpLine(frame, log_iface_).c_str());
+    ++frames_;
+  }
+  if (!br::IsProtocolCandidate(frame)) {
+    ++foreign_frames_;
+    return;
+  }
+  if (TorqueCommandReceiver::IsTorqueCommand(frame)) {
+    const int side = static_cast<int>(frame.id - br::kTorqueCommandBaseId);
+    got_command_[side] = true;
+    command_seq_.push_back(seq);
+    int decoded_side = side;
+    std::array<PowerUnitCommand, 3> cmds{};
+    if (commands_.Receive(frame, &decoded_side, &cmds) == br::DecodeStatus::kOk) {
+      for (int j = 0; j < 3; ++j) plant_->ApplyCommand(decoded_side * 3 + j, cmds[j]);
+    }
+    return;
+  }
+  if (PatientMonitorNode::IsTelemetry(frame)) {
+    (void)monitor_.Receive(frame);
+    return;
+  }
+  if (frame.id == br::kSyncId) {
+    Fail("another node sends SYNC (id 0x040) on " + interface_ +
+         ": in lockstep the emulator is the SYNC producer (is the firmware running with "
+         "--sync internal, or a second emulator on the bus?)");
+    return;
+  }
+  if (frame.id == br::kControllerEmergencyId) {
+    br::ControllerEmergency e;
+    if (br::UnpackControllerEmergency(frame.id, frame.data, frame.len, &e) ==
+            br::DecodeStatus::kOk &&
+        e.fault_bits != last_controller_faults_) {
+      char detail[64];
+      std::snprintf(detail, sizeof detail, "fault_bits 0x%08x", e.fault_bits);
+      run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_emergency", detail});
+      last_controller_faults_ = e.fault_bits;
+    }
+    return;
+  }
+  if (frame.id == br::HeartbeatId(br::Node::kController)) return;
+  // a frame no controller sends: another node on the bus
+  ++foreign_frames_;
+}
+
+void Runner::RunModel() {
+  while (model_->PendingCount() > 0) {
+    auto delivered = model_->AdvanceTo(model_->NextDeliveryNs());
+    for (auto& tx : delivered) {
+      frame_latency_max_us_ =
+          std::max(frame_latency_max_us_, static_cast<double>(tx.LatencyNs()) * 1e-3);
+      period_tx_.push_back(tx);
+    }
+  }
+}
+
+void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns) {
+  const uint64_t t_us = sync_ns / 1000U;
+  const br::Frame none;
+  auto submit = [&](const br::Payload& p, uint64_t ready_ns, br::Node node) {
+    return model_->Submit(br::ToFrame(p, profile_), std::max(ready_ns, model_->now_ns()),
+                          static_cast<int>(node));
+  };
+  // SYNC and the timer frames due now
+  br::Payload p;
+  br::Sync sync;
+  sync.counter = counter;
+  if (br::PackSync(sync, &p) != br::PackStatus::kOk) return;
+  const uint64_t sync_seq = submit(p, sync_ns, br::Node::kController);
+  if (estop_.Poll(t_us, &p)) submit(p, sync_ns, br::Node::kEstop);
+  for (auto& hb : heartbeats_) {
+    if (hb.Poll(t_us, &p)) submit(p, sync_ns, hb.node());
+  }
+  // the devices answer once the SYNC is delivered
+  const size_t first = period_tx_.size();
+  uint64_t sync_delivered_ns = sync_ns;
+  bool sync_seen = false;
+  while (!sync_seen && model_->PendingCount() > 0) {
+    auto delivered = model_->AdvanceTo(model_->NextDeliveryNs());
+    for (auto& tx : delivered) {
+      if (tx.sequence == sync_seq) {
+        sync_seen = true;
+        sync_delivered_ns = tx.delivered_ns;
+      }
+      period_tx_.push_back(tx);
+    }
+  }
+  constexpr uint64_t kDeviceResponseNs = 10000;  // SYNC received to frame queued, 10 us
+  const uint64_t answer_ns = sync_delivered_ns + kDeviceResponseNs;
+  const PlantMeasurements& m = plant_->Measurements();
+  std::vector<uint64_t> measurement_seqs;
+  for (int i = 0; i < 6; ++i) {
+    if (pu_nodes_[i].OnSync(m.power_units[i], &p)) {
+      measurement_seqs.push_back(submit(p, answer_ns, br::PowerUnitNode(i)));
+    }
+  }
+  for (int side = 0; side < 2; ++side) {
+    if (shoe_nodes_[side].OnSync(counter, m.shoes[side], &p)) {
+      measurement_seqs.push_back(submit(p, answer_ns, br::ShoeNode(side)));
+    }
+  }
+  if (accel_node_.OnSync(counter, m.accel, &p)) {
+    measurement_seqs.push_back(submit(p, answer_ns, br::Node::kAccel));
+  }
+  RunModel();
+  // the last measurement frame the controller waits for
+  *measurements_done_ns = sync_delivered_ns;
+  for (size_t i = first; i < period_tx_.size(); ++i) {
+    const auto& tx = period_tx_[i];
+    if (std::find(measurement_seqs.begin(), measurement_seqs.end(), tx.sequence) !=
+        measurement_seqs.end()) {
+      *measurements_done_ns = std::max(*measurements_done_ns, tx.delivered_ns);
+    }
+  }
+  // on the real transport, in the modelled bus order
+  std::vector<br::Frame> out;
+  for (size_t i = first; i < period_tx_.size(); ++i) out.push_back(period_tx_[i].frame);
+  size_t sent = 0;
+  const br::PortStatus st = port_->SendBatch(out.data(), out.size(), &sent);
+  if (st != br::PortStatus::kOk) {
+    Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
+         port_->LastError());
+  }
+  (void)none;
+}
+
+bool Runner::CheckChild() {
+  if (child_.Running()) return true;
+  if (!child_died_) {
+    child_died_ = true;
+    Fail("the firmware ended during the run (" + child_.Describe() + ") at t = " +
+         JsonNumber(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
+         FileTail(firmware_stderr_path_));
+  }
+  return false;
+}
+
+bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
+  const uint64_t deadline =
+      MonotonicNs() + static_cast<uint64_t>(opt_.answer_timeout_ms) * 1000000ULL;
+  std::array<br::Frame, 32> frames;
+  while (!(got_command_[0] && got_command_[1])) {
+    if (g_signal.load() != 0 || !failures_.empty()) return false;
+    const uint64_t now = MonotonicNs();
+    if (now >= deadline) {
+      ++deadline_misses_;
+      ++unanswered_periods_;
+      Fail("the firmware did not answer SYNC " + std::to_string(k & 0xFF) + " (period " +
+           std::to_string(k) + ", t = " + JsonNumber(plant_->TimeS()) + " s) within " +
+           std::to_string(opt_.answer_timeout_ms) + " ms: got TORQUE_CMD_L " +
+           (got_command_[0] ? "yes" : "no") + ", TORQUE_CMD_R " +
+           (got_command_[1] ? "yes" : "no"));
+      return false;
+    }
+    const int64_t slice_us =
+        std::min<int64_t>(50000, static_cast<int64_t>((deadline - now) / 1000U) + 1);
+    size_t n = 0;
+    const br::PortStatus st = port_->ReceiveBatch(frames.data(), frames.size(), &n, slice_us);
+    if (st == br::PortStatus::kOk) {
+      for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], ready_ns);
+    } else if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) {
+      Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
+      return false;
+    }
+    if (!CheckChild()) return false;
+  }
+  return true;
+}
+
+void Runner::Drain(uint64_t ready_ns) {
+  std::array<br::Frame, 32> frames;
+  for (;;) {
+    size_t n = 0;
+    if (port_->ReceiveBatch(frames.data(), frames.size(), &n, 0) != br::PortStatus::kOk) return;
+    for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], ready_ns);
+  }
+}
+
+void Runner::FinishPeriod(uint64_t sync_ns) {
+  // can.log: this period's frames in bus order, simulated time stamps
+  for (auto& tx : period_tx_) {
+    br::Frame f = tx.frame;
+    f.t_us = tx.delivered_ns / 1000U;
+    std::fprintf(can_log_, "%s\n", br::FormatCandumpLine(f, log_iface_).c_str());
+    ++frames_;
+  }
+  period_tx_.clear();
+  model_->ForgetBefore(sync_ns);
+}
+
+bool Runner::Period(uint64_t k) {
+  const uint64_t period_us = scenario_.control_period_us;
+  const uint64_t t_us = plant_->TimeUs();
+  const uint64_t sync_ns = t_us * 1000U;
+  const uint64_t period_ns = period_us * 1000U;
+  sim_now_us_.store(t_us);
+  got_command_ = {false, false};
+  command_seq_.clear();
+
+  // SYNC, the devices' measurements and the timers' frames
+  uint64_t measurements_done_ns = sync_ns;
+  SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+  if (!failures_.empty()) return false;
+
+  // the controller's answer; its compute time is modelled
+  const uint64_t command_ready_ns = measurements_done_ns + opt_.compute_latency_us * 1000U;
+  if (!WaitForCommands(k, command_ready_ns)) return false;
+  RunModel();
+  uint64_t arrival_ns = 0;
+  for (const auto& tx : period_tx_) {
+    if (std::find(command_seq_.begin(), command_seq_.end(), tx.sequence) != command_seq_.end()) {
+      arrival_ns = std::max(arrival_ns, tx.delivered_ns);
+    }
+  }
+  const double arrival_us = static_cast<double>(arrival_ns - sync_ns) * 1e-3;
+  arrival_max_us_ = std::max(arrival_max_us_, arrival_us);
+  arrival_sum_us_ += arrival_us;
+  ++arrival_count_;
+  if (arrival_ns > sync_ns + period_ns) {
+    ++late_commands_;
+    ++deadline_misses_;
+  }
+
+  // physics: one period with the commands in force (see docs/running.md, timing)
+  plant_->Advance();
+  ++periods_;
+
+  // what the controller sent after its commands (telemetry) belongs to this period
+  Drain(command_ready_ns);
+  RunModel();
+  const double load = model_->LoadInWindow(sync_ns, sync_ns + period_ns);
+  load_max_ = std::max(load_max_, load);
+  load_sum_ += load;
+  FinishPeriod(sync_ns);
+
+  // the monitor shows the telemetry from the next period on
+  plant_->SetMonitor(monitor_.Display());
+  const TelemetryView& view = monitor_.View();
+  if (view.has_state && (phases_.empty() || phases_.back().phase != view.phase)) {
+    phases_.push_back(PhaseMark{view.phase, plant_->TimeS()});
+  }
+
+  // trace row and oracle
+  ExternalSignals ext;
+  if (view.has_state) {
+    ext.phase = view.phase;
+    ext.x_cop_meas_m = view.x_cop_m;
+    ext.cop_pct = view.cop_pct;
+  }
+  ext.theta_meas_rad = view.theta_rad;
+  ext.bus_load = load;
+  const TraceRow row = MakeTraceRow(plant_->Truth(), plant_->Measurements(), ext);
+  std::fprintf(trace_, "%s\n", TraceCsvLine(row).c_str());
+  ++trace_rows_;
+  oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1);
+  if (trace_rows_ % 250 == 0) {
+    std::fflush(trace_);
+    std::fflush(can_log_);
+  }
+  return true;
+}
+
+void Runner::Progress(bool final_line) {
+  if (!opt_.progress) return;
+  const uint64_t now = MonotonicNs();
+  const uint64_t every = progress_tty_ ? 200000000ULL : 5000000000ULL;
+  if (!final_line && now - last_progress_ns_ < every) return;
+  last_progress_ns_ = now;
+  const double wall_s = static_cast<double>(now - wall_start_ns_) * 1e-9;
+  const double rtf = wall_s > 0 ? plant_->TimeS() / wall_s : 0.0;
+  const int phase = monitor_.View().phase;
+  char line[160];
+  std::snprintf(line, sizeof line, "halemu: t = %7.3f / %.3f s  phase %s  %.2fx real time",
+                plant_->TimeS(), scenario_.duration_s,
+                phase < 0 ? "?" : std::to_string(phase).c_str(), rtf);
+  if (progress_tty_) {
+    std::fprintf(stderr, "\r%s%s", line, final_line ? "\n" : "");
+  } else {
+    std::fprintf(stderr, "%s\n", line);
+  }
+  std::fflush(stderr);
+}
+
+void Runner::RunLockstep() {
+  wall_start_ns_ = MonotonicNs();
+  last_progress_ns_ = wall_start_ns_;
+  progress_tty_ = isatty(2) != 0;
+  uint64_t k = 0;
+  running_ = true;
+  while (!plant_->Finished()) {
+    if (g_signal.load() != 0) break;
+    // --rtf: simulated time t runs at rtf x the wall clock
+    if (opt_.rtf > 0.0) {
+      SleepUntilNs(wall_start_ns_ +
+                   static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) * 1000.0 / opt_.rtf));
+    }
+    if (!Period(k)) break;
+    ++k;
+    Progress(false);
+  }
+  Progress(true);
+  wall_end_ns_ = MonotonicNs();
+}
+
+// ---- end of the run ----
+
+void Runner::Fail(const std::string& reason) {
+  failures_.push_back(reason);
+  std::cerr << "halemu: " << reason << std::endl;
+}
+
+void Runner::StopFirmware() {
+  if (!child_started_) return;
+  const bool was_running = child_.Running();
+  const bool clean = child_.Stop(opt_.stop_grace_ms);
+  if (was_running && !clean) {
+    Fail("the firmware did not stop within " + std::to_string(opt_.stop_grace_ms) +
+         " ms of SIGTERM and was killed");
+  } else if (was_running && child_.Signal() == 0 && child_.ExitCode() != 0 && !child_died_) {
+    // the firmware's exit code after SIGTERM: 0 = clean stop, 1 = it was in a safe state
+    Fail("the firmware stopped with " + child_.Describe() + " after SIGTERM (0 = clean stop)");
+  } else if (was_running && child_.Signal() != 0) {
+    Fail("the firmware " + child_.Describe() + " after SIGTERM");
+  }
+}
+
+std::string Runner::ReplayCommand() const {
+  std::string self = opt_.self_path.empty() ? "halemu" : opt_.self_path;
+  std::string c = ShellQuote(self) + " run " + ShellQuote(Absolute(opt_.scenario_path));
+  c += " --backend " + ShellQuote(opt_.backend);
+  c += " --bus " + ShellQuote(opt_.bus);
+  c += std::string(" --mode ") + (opt_.mode == RunMode::kLockstep ? "lockstep" : "realtime");
+  c += " --seed " + std::to_string(scenario_.seed);
+  c += " --out " + ShellQuote(dir_);
+  c += " --firmware " + ShellQuote(firmware_path_);
+  c += " --bus-profile " + ShellQuote(profile_text_);
+  c += " --latency-us " + std::to_string(opt_.compute_latency_us);
+  c += " --answer-timeout-ms " + std::to_string(opt_.answer_timeout_ms);
+  c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
+  if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
+  return c;
+}
+
+void Runner::WriteOutputs() {
+  // trace.csv and can.log: complete, under their final names
+  if (trace_) {
+    std::fclose(trace_);
+    trace_ = nullptr;
+    std::rename(trace_part_.c_str(), (dir_ + "/trace.csv").c_str());
+  }
+  if (can_log_) {
+    std::fclose(can_log_);
+    can_log_ = nullptr;
+    std::rename(can_part_.c_str(), (dir_ + "/can.log").c_str());
+  }
+
+  // verdicts and the overall result
+  const std::vector<Verdict> verdicts = oracle_->Verdicts();
+  bool pass = failures_.empty() && !interrupted_;
+  for (const auto& v : verdicts) pass = pass && v.pass;
+  if (deadline_misses_ > opt_.max_deadline_misses) {
+    pass = false;
+    failures_.push_back(std::to_string(deadline_misses_) + " deadline misses (allowed " +
+                        std::to_string(opt_.max_deadline_misses) + ")");
+  }
+  for (const auto& v : verdicts) {
+    if (!v.pass) failures_.push_back("verdict " + v.name + " failed");
+  }
+  if (interrupted_) {
+    failures_.insert(failures_.begin(), std::string("interrupted by ") +
+                                            (interrupt_signal_ == SIGINT ? "SIGINT" : "SIGTERM") +
+                                            " at t = " + JsonNumber(plant_->TimeS()) + " s");
+  }
+  const double wall_s = static_cast<double>(wall_end_ns_ - wall_start_ns_) * 1e-9;
+
+  JsonObject bus("    ");
+  bus.Str("transport", TransportOf(interface_))
+      .Str("interface", interface_)
+      .Str("description", bus_description_)
+      .Str("profile", profile_text_)
+      .Str("profile_description", br::Describe(profile_))
+      .Bool("fd", profile_.fd)
+      .Int("bitrate_bps", profile_.nominal_bitrate_bps)
+      .Int("data_bitrate_bps", profile_.fd ? profile_.data_bitrate_bps : profile_.nominal_bitrate_bps)
+      .Num("load_max", load_max_)
+      .Num("load_mean", periods_ ? load_sum_ / static_cast<double>(periods_) : 0.0)
+      .Int("frames", static_cast<long long>(frames_))
+      .Int("error_frames", static_cast<long long>(error_frames_))
+      .Int("foreign_frames", static_cast<long long>(foreign_frames_))
+      .Num("frame_latency_max_us", frame_latency_max_us_)
+      .Num("command_arrival_max_us", arrival_max_us_)
+      .Num("command_arrival_mean_us",
+           arrival_count_ ? arrival_sum_us_ / static_cast<double>(arrival_count_) : 0.0)
+      .Int("receive_dropped", static_cast<long long>(port_ ? port_->DroppedCount() : 0));
+
+  std::vector<std::string> phase_items;
+  for (const auto& p : phases_) {
+    phase_items.push_back("{\"phase\": " + std::to_string(p.phase) + ", \"t\": " +
+                          JsonNumber(p.t_s) + "}");
+  }
+  std::vector<std::string> verdict_items;
+  for (const auto& v : verdicts) {
+    verdict_items.push_back("{\"name\": " + JsonString(v.name) + ", \"pass\": " +
+                            JsonBool(v.pass) + ", \"value\": " + JsonNumber(v.value) +
+                            ", \"limit\": " + JsonNumber(v.limit) + ", \"unit\": " +
+                            JsonString(v.unit) + "}");
+  }
+  std::vector<OracleEvent> events = oracle_->Events();
+  events.insert(events.end(), run_events_.begin(), run_events_.end());
+  std::stable_sort(events.begin(), events.end(),
+                   [](const OracleEvent& a, const OracleEvent& b) { return a.t_s < b.t_s; });
+  std::vector<std::string> event_items;
+  for (const auto& e : events) {
+    event_items.push_back("{\"t\": " + JsonNumber(e.t_s) + ", \"kind\": " + JsonString(e.kind) +
+                          ", \"detail\": " + JsonString(e.detail) + "}");
+  }
+  std::vector<std::string> failure_items;
+  for (const auto& f : failures_) failure_items.push_back(JsonString(f));
+
+  JsonObject cmds("    ");
+  for (int side = 0; side < 2; ++side) {
+    const CommandStats& s = commands_.Stats(side);
+    const std::string leg = side == 0 ? "left" : "right";
+    cmds.Int(leg + "_accepted", static_cast<long long>(s.accepted))
+        .Int(leg + "_dropped", static_cast<long long>(s.Dropped()))
+        .Int(leg + "_dropped_e2e", static_cast<long long>(s.dropped_e2e))
+        .Int(leg + "_dropped_counter", static_cast<long long>(s.dropped_counter))
+        .Int(leg + "_dropped_dlc", static_cast<long long>(s.dropped_dlc))
+        .Int(leg + "_dropped_range", static_cast<long long>(s.dropped_range));
+  }
+  cmds.Int("late", static_cast<long long>(late_commands_))
+      .Int("unanswered_periods", static_cast<long long>(unanswered_periods_))
+      .Int("telemetry_rejected", static_cast<long long>(monitor_.Rejected()));
+
+  JsonObject fw("    ");
+  fw.Str("path", firmware_path_)
+      .Str("args", "--can " + interface_ + " --config " + dir_ + "/firmware.yaml --sync external")
+      .Str("config", "firmware.yaml")
+      .Str("status", child_.Describe())
+      .Raw("exit_code", child_.Ended() && child_.Signal() == 0 ? std::to_string(child_.ExitCode())
+                                                                : "null")
+      .Raw("signal", child_.Signal() != 0 ? std::to_string(child_.Signal()) : "null")
+      .Bool("died_during_run", child_died_)
+      .Str("stderr_tail", FileTail(firmware_stderr_path_));
+
+  const OracleSummary& os = oracle_->Summary();
+  JsonObject osum("    ");
+  osum.Num("first_standing_s", os.first_standing_s)
+      .Num("transfer_started_s", os.transfer_started_s)
+      .Int("falls", os.falls)
+      .Num("max_hoist_N", os.max_hoist_N)
+      .Num("max_stop_excursion_rad", os.max_stop_excursion_rad)
+      .Num("max_seat_force_N", os.max_seat_force_N)
+      .Bool("seated_at_end", os.seated)
+      .Bool("standing_at_end", os.standing);
+
+  JsonObject s("  ");
+  s.Str("halemu_version", HalemuVersion())
+      .Str("scenario", scenario_.name)
+      .Str("scenario_file", Absolute(opt_.scenario_path))
+      .Str("backend", opt_.backend)
+      .Raw("bus", bus.Text("  "))
+      .Str("mode", opt_.mode == RunMode::kLockstep ? "lockstep" : "realtime")
+      .Int("seed", static_cast<long long>(scenario_.seed))
+      .Int("control_period_us", static_cast<long long>(scenario_.control_period_us))
+      .Int("compute_latency_us", static_cast<long long>(opt_.compute_latency_us))
+      .Num("rtf_target", opt_.rtf)
+      .Num("duration_s", scenario_.duration_s)
+      .Num("sim_time_s", plant_->TimeS())
+      .Num("wall_time_s", wall_s)
+      .Num("real_time_factor", wall_s > 0 ? plant_->TimeS() / wall_s : 0.0)
+      .Int("periods", static_cast<long long>(periods_))
+      .Raw("phases", JsonArray(phase_items, "    "))
+      .Raw("verdicts", JsonArray(verdict_items, "    "))
+      .Int("deadline_misses", static_cast<long long>(deadline_misses_))
+      .Int("max_deadline_misses", static_cast<long long>(opt_.max_deadline_misses))
+      .Raw("commands", cmds.Text("  "))
+      .Raw("firmware", fw.Text("  "))
+      .Raw("events", JsonArray(event_items, "    "))
+      .Raw("oracle", osum.Text("  "))
+      .Bool("interrupted", interrupted_)
+      .Raw("failures", JsonArray(failure_items, "    "))
+      .Bool("pass", pass)
+      .Str("command_line", ReplayCommand())
+      .Raw("outputs", "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
+                      "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
+  {
+    std::ofstream out(summary_part_);
+    out << s.Text("") << "\n";
+  }
+  std::rename(summary_part_.c_str(), (dir_ + "/summary.json").c_str());
+
+  std::cout << "halemu: " << (pass ? "PASS" : "FAIL") << " " << scenario_.name << " ("
+            << verdicts.size() << " verdicts, " << deadline_misses_ << " deadline misses, bus load max "
+            << JsonNumber(load_max_ * 100.0) << " %) -> " << dir_ << "/summary.json" << std::endl;
+  for (const auto& v : verdicts) {
+    std::cout << "  " << (v.pass ? "pass" : "FAIL") << "  " << v.name << ": " << JsonNumber(v.value)
+              << " (limit " << JsonNumber(v.limit) << (v.unit.empty() ? "" : " " + v.unit) << ")"
+              << std::endl;
+  }
+  for (const auto& f : failures_) std::cout << "  reason: " << f << std::endl;
+}
+
+void Runner::RemovePartial() {
+  // bad input: nothing that looks like a result stays behind
+  if (trace_) std::fclose(trace_);
+  if (can_log_) std::fclose(can_log_);
+  trace_ = can_log_ = nullptr;
+  if (!dir_.empty()) {
+    for (const std::string& p : {trace_part_, can_part_, summary_part_}) {
+      if (!p.empty()) std::remove(p.c_str());
+    }
+    // an empty folder we made goes too; firmware.yaml / firmware.stderr stay for diagnosis
+    if (created_dir_) rmdir(dir_.c_str());
+  }
+}
+
+int Runner::Execute() {
+  InstallSignalHandlers();
+  try {
+    Prepare();
+    model_ = std::make_unique<br::BusTimingModel>(profile_);
+    OpenBus();
+    // the nodes
+    for (auto& n : pu_nodes_) n.Reset();
+    for (auto& n : shoe_nodes_) n.Reset();
+    accel_node_.Reset();
+    estop_.Reset();
+    heartbeats_.clear();
+    for (int node = 1; node <= 10; ++node) {
+      // spread over the 100 ms cycle: one control period apart
+      heartbeats_.emplace_back(static_cast<br::Node>(node),
+                               (static_cast<uint64_t>(node) * scenario_.control_period_us) %
+                                   HeartbeatTimer::kCycleUs);
+      heartbeats_.back().Reset();
+    }
+    commands_.Reset();
+    monitor_.Reset();
+    // the outputs, written as the run goes
+    trace_ = std::fopen(trace_part_.c_str(), "w");
+    can_log_ = std::fopen(can_part_.c_str(), "w");
+    if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
+    std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
+    StartFirmware();
+    WaitForFirmware();
+  } catch (const SetupError& e) {
+    std::cerr << "halemu: " << e.message << std::endl;
+    if (child_started_) child_.Stop(opt_.stop_grace_ms);
+    RemovePartial();
+    port_.reset();
+    if (hub_) hub_->Stop();
+    if (!socket_dir_.empty()) rmdir(socket_dir_.c_str());
+    return kExitBadInput;
+  }
+  if (g_signal.load() == 0) RunLockstep();
+  if (g_signal.load() != 0) {
+    interrupted_ = true;
+    interrupt_signal_ = g_signal.load();
+  }
+  if (wall_end_ns_ == 0) wall_end_ns_ = MonotonicNs();
+  // a period cut short: what went on the bus is still logged
+  if (!period_tx_.empty() || model_->PendingCount() > 0) {
+    RunModel();
+    FinishPeriod(plant_->TimeUs() * 1000U);
+  }
+  StopFirmware();
+  WriteOutputs();
+  port_.reset();
+  if (hub_) hub_->Stop();
+  if (!socket_dir_.empty()) rmdir(socket_dir_.c_str());
+  const bool pass = failures_.empty();
+  return pass ? kExitPass : kExitFail;
+}
+
+}  // namespace
+
+std::string ResolveFirmwarePath(const RunOptions& options, std::string* tried) {
+  std::vector<std::string> candidates;
+  if (!options.firmware_path.empty()) {
+    candidates.push_back(Absolute(options.firmware_path));
+  } else {
+    const char* env = std::getenv("HALEMU_FIRMWARE");
+    if (env != nullptr && *env != '\0') {
+      candidates.push_back(Absolute(env));
+    } else if (!options.self_path.empty()) {
+      const std::string dir = Dirname(options.self_path);
+      candidates.push_back(dir + "/../../firmware/app/hal-firmware");
+      candidates.push_back(dir + "/hal-firmware");
+    }
+  }
+  tried->clear();
+  for (const auto& c : candidates) {
+    if (IsExecutableFile(c)) {
+      char resolved[4096];
+      return realpath(c.c_str(), resolved) ? std::string(resolved) : c;
+    }
+    *tried += (tried->empty() ? "" : ", ") + c;
+  }
+  if (tried->empty()) *tried = "nothing: no --firmware, no $HALEMU_FIRMWARE";
+  return "";
+}
+
+int Run(const RunOptions& options) {
+  Runner runner(options);
+  return runner.Execute();
+}
+
+}  // namespace halemu::emu

@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: MIT
+// A stand-in for hal-firmware in `--sync external` mode, for the `halemu run` tests only: it
+// takes the same arguments (--can IFACE --config FILE --sync external), checks every frame
+// it hears strictly with the codec (identifier, DLC, E2E, ranges, alive counters; any
+// failure: a message on stderr and exit 1), answers each SYNC with zero-torque, disabled
+// TORQUE_CMD_L / TORQUE_CMD_R, sends telemetry every 20 periods (phase 0, the joint angles
+// decoded from the pots with the nominal calibration, the COP from the FRF pads) and a
+// heartbeat every 100. Exit codes as the firmware's: 0 on SIGTERM/SIGINT, 1 after losing the
+// emulator (no SYNC for 100 ms), 2 on bad arguments. Misbehaviour on demand, by environment:
+//   HALEMU_FAKE_STOP_AFTER=N    stop answering after N SYNCs (keeps running)
+//   HALEMU_FAKE_EXIT_AFTER=N    exit 1 after N SYNCs ("safe-state exit")
+//   HALEMU_FAKE_CORRUPT_EVERY=N every N-th TORQUE_CMD_L goes out with a broken CRC
+// It links only the bridge (protocol codec + transport), never the firmware core.
+#include <signal.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "halemu/bridge/port.hpp"
+#include "halemu/bridge/protocol.hpp"
+#include "halemu/bridge/protocol_frame.hpp"
+
+namespace br = halemu::bridge;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnSignal(int) { g_stop.store(true); }
+
+long EnvNumber(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? std::atol(v) : 0;
+}
+
+uint64_t NowNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ULL + static_cast<uint64_t>(ts.tv_nsec);
+}
+
+[[noreturn]] void Die(const std::string& why) {
+  std::fprintf(stderr, "fake controller: %s\n", why.c_str());
+  std::exit(1);
+}
+
+struct Fake {
+  std::unique_ptr<br::Port> port;
+  br::BusProfile profile;
+  br::CounterTracker sync_tracker{1, 0, false};
+  br::CounterTracker pu_trackers[6]{};
+  br::CounterTracker shoe_trackers[2]{};
+  br::CounterTracker accel_tracker{};
+  br::CounterTracker estop_tracker{};
+  br::CounterTracker hb_trackers[11]{};
+  uint16_t pot[6] = {2048, 2048, 2048, 2048, 2048, 2048};
+  float frf[2][3] = {};
+  float accel[3] = {0.0F, 0.0F, 9.81F};
+  uint8_t cmd_alive[2] = {0, 0};
+  uint8_t hb_alive = 0;
+  int measurements = 0;
+
+  void Send(const br::Payload& p) {
+    if (port->Send(br::ToFrame(p, profile)) != br::PortStatus::kOk) {
+      Die("cannot send: " + port->LastError());
+    }
+  }
+  void Check(br::DecodeStatus st, const br::Frame& f) {
+    if (st != br::DecodeStatus::kOk) {
+      char id[16];
+      std::snprintf(id, sizeof id, "0x%03x", f.id);
+      Die(std::string("rejected frame ") + id + ": " + br::ToString(st));
+    }
+  }
+  // decodes one device frame strictly; true if it is a measurement frame of a period
+  bool Hear(const br::Frame& f) {
+    if (!br::IsProtocolCandidate(f)) Die("unexpected non-data frame");
+    if (f.id >= br::kPowerUnitStatusBaseId && f.id < br::kPowerUnitStatusBaseId + 6) {
+      br::PowerUnitStatus s;
+      int index = 0;
+      const int i = static_cast<int>(f.id - br::kPowerUnitStatusBaseId);
+      Check(br::UnpackPowerUnitStatus(f.id, f.data, f.len, &s, &index, &pu_trackers[i]), f);
+      pot[index] = s.pot_counts;
+      return true;
+    }
+    if (f.id == br::ShoeFrfId(0) || f.id == br::ShoeFrfId(1)) {
+      br::ShoeFrf s;
+      int side = 0;
+      const int i = static_cast<int>(f.id - br::kShoeFrfBaseId);
+      Check(br::UnpackShoeFrf(f.id, f.data, f.len, &s, &side, &shoe_trackers[i]), f);
+      for (int p = 0; p < 3; ++p) frf[side][p] = s.frf_N[p];
+      return true;
+    }
+    if (f.id == br::kAccelerometerId) {
+      br::Accelerometer a;
+      Check(br::UnpackAccelerometer(f.id, f.data, f.len, &a, &accel_tracker), f);
+      for (int i = 0; i < 3; ++i) accel[i] = a.specific_force_mps2[i];
+      return true;
+    }
+    if (f.id == br::kEstopId) {
+      br::EstopStatus e;
+      Check(br::UnpackEstop(f.id, f.data, f.len, &e, &estop_tracker), f);
+      return false;
+    }
+    if (f.id > br::kHeartbeatBaseId && f.id <= br::kHeartbeatBaseId + 10) {
+      br::Heartbeat h;
+      br::Node node{};
+      Check(br::UnpackHeartbeat(f.id, f.data, f.len, &h, &node,
+                                &hb_trackers[f.id - br::kHeartbeatBaseId]),
+            f);
+      if (h.state != br::NodeState::kOperational) Die("a device node is not operational");
+      return false;
+    }
+    char id[16];
+    std::snprintf(id, sizeof id, "0x%03x", f.id);
+    Die(std::string("a frame no device sends: ") + id);
+  }
+  void Heartbeat(br::NodeState state) {
+    br::Heartbeat h;
+    h.state = state;
+    h.alive_counter = hb_alive;
+    hb_alive = static_cast<uint8_t>((hb_alive + 1) & 0xF);
+    br::Payload p;
+    (void)br::PackHeartbeat(br::Node::kController, h, &p);
+    Send(p);
+  }
+  void Telemetry() {
+    // angles from the pots, nominal calibration; COP from the pads (toe, ball, heel)
+    static const float kPadX[3] = {0.18F, 0.13F, -0.05F};
+    float sum = 0.0F, moment = 0.0F;
+    for (int s = 0; s < 2; ++s) {
+      for (int p = 0; p < 3; ++p) {
+        sum += frf[s][p];
+        moment += frf[s][p] * kPadX[p];
+      }
+    }
+    br::TelemetryState st;
+    st.phase = 0;
+    st.cop_x_m = sum > 30.0F ? moment / sum : 0.0F;
+    st.cop_pct = (st.cop_x_m - kPadX[2]) / (kPadX[0] - kPadX[2]) * 100.0F;
+    br::TelemetryJointsLeft l;
+    br::TelemetryJointsRight r;
+    for (int j = 0; j < 3; ++j) {
+      l.joint_angle_rad[j] = (static_cast<float>(pot[j]) - 2048.0F) * 1.4490e-3F;
+      r.joint_angle_rad[j] = (static_cast<float>(pot[3 + j]) - 2048.0F) * 1.4490e-3F;
+    }
+    l.trunk_angle_rad = std::atan2(-accel[0], accel[2]);
+    br::Payload p;
+    (void)br::PackTelemetryState(st, &p);
+    Send(p);
+    (void)br::PackTelemetryJointsLeft(l, &p);
+    Send(p);
+    (void)br::PackTelemetryJointsRight(r, &p);
+    Send(p);
+  }
+  void Commands(bool corrupt_left) {
+    for (int side = 0; side < 2; ++side) {
+      br::TorqueCommand c;
+      c.alive_counter = cmd_alive[side];
+      cmd_alive[side] = static_cast<uint8_t>((cmd_alive[side] + 1) & 0xF);
+      br::Payload p;
+      (void)br::PackTorqueCommand(side, c, &p);
+      if (side == 0 && corrupt_left) p.data[0] ^= 0x01;
+      Send(p);
+    }
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string can, config, sync;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string key = argv[i];
+    if (key == "--can") {
+      can = argv[i + 1];
+    } else if (key == "--config") {
+      config = argv[i + 1];
+    } else if (key == "--sync") {
+      sync = argv[i + 1];
+    } else {
+      std::fprintf(stderr, "fake controller: unknown argument %s\n", argv[i]);
+      return 2;
+    }
+  }
+  if (can.empty() || config.empty() || sync != "external") {
+    std::fprintf(stderr, "fake controller: usage: --can IFACE --config FILE --sync external\n");
+    return 2;
+  }
+  if (access(config.c_str(), R_OK) != 0) {
+    std::fprintf(stderr, "fake controller: cannot read config %s\n", config.c_str());
+    return 2;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+
+  const long stop_after = EnvNumber("HALEMU_FAKE_STOP_AFTER");
+  const long exit_after = EnvNumber("HALEMU_FAKE_EXIT_AFTER");
+  const long corrupt_every = EnvNumber("HALEMU_FAKE_CORRUPT_EVERY");
+
+  Fake fake;
+  fake.profile = br::DefaultBusProfile();
+  br::OpenResult r = br::OpenPort(can);
+  if (!r.port) {
+    std::fprintf(stderr, "fake controller: %s\n", r.error.c_str());
+    return 3;
+  }
+  fake.port = std::move(r.port);
+  fake.Heartbeat(br::NodeState::kBoot);  // ready: the boot-up heartbeat
+
+  long syncs = 0;
+  long left_commands = 0;
+  uint64_t last_sync_ns = 0;
+  while (!g_stop.load()) {
+    br::Frame f;
+    const br::PortStatus st = fake.port->Receive(&f, 20000);
+    if (st == br::PortStatus::kTimeout) {
+      if (last_sync_ns != 0 && NowNs() - last_sync_ns > 100000000ULL) Die("emulator lost (no SYNC for 100 ms)");
+      continue;
+    }
+    if (st != br::PortStatus::kOk) {
+      if (g_stop.load()) break;
+      std::fprintf(stderr, "fake controller: bus: %s\n", br::ToString(st));
+      return 3;
+    }
+    if (f.id != br::kSyncId) {
+      (void)fake.Hear(f);
+      continue;
+    }
+    // a period: SYNC, then its measurement frames (or a 500 ms deadline)
+    br::Sync s;
+    fake.Check(br::UnpackSync(f.id, f.data, f.len, &s, &fake.sync_tracker), f);
+    last_sync_ns = NowNs();
+    const int expected = 6 + ((s.counter & 1U) == 0 ? 3 : 0);
+    int got = 0;
+    const uint64_t deadline = NowNs() + 500000000ULL;  // generous: a checker, not a timer
+    while (got < expected && NowNs() < deadline && !g_stop.load()) {
+      br::Frame m;
+      if (fake.port->Receive(&m, 1000) != br::PortStatus::kOk) continue;
+      if (m.id == br::kSyncId) Die("SYNC before the period's measurements were complete");
+      if (fake.Hear(m)) ++got;
+    }
+    // (at SYNC 0 the devices have no sample yet: the plant's first one arrives after latency)
+    if (got < expected && syncs > 0) {
+      Die("period " + std::to_string(syncs) + ": " + std::to_string(got) + " of " +
+          std::to_string(expected) + " measurement frames");
+    }
+    ++syncs;
+    if (exit_after > 0 && syncs >= exit_after) Die("safe-state exit after " + std::to_string(syncs) + " SYNCs");
+    if (stop_after > 0 && syncs > stop_after) continue;
+    // telemetry before the commands; heartbeat every 100 periods
+    if ((syncs - 1) % 20 == 0) fake.Telemetry();
+    if ((syncs - 1) % 100 == 50) fake.Heartbeat(br::NodeState::kOperational);
+    ++left_commands;
+    fake.Commands(corrupt_every > 0 && left_commands % corrupt_every == 0);
+  }
+  std::fprintf(stderr, "fake controller: stopped after %ld SYNCs\n", syncs);
+  return 0;
+}
