@@ -6,18 +6,18 @@
 // momentum in zero gravity, dt vs dt/2 convergence, joint drift, bit-identical determinism.
 // Then one cross-engine comparison whose tolerance is built from each engine's own dt vs
 // dt/2 error (docs/model.md, "ODE backend" and "Comparing engines").
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
-#include <gtest/gtest.h>
 
 #include "halemu/emu/body.hpp"
 #include "halemu/emu/physics_backend.hpp"
@@ -132,8 +132,8 @@ JointError JointErrors(const PhysicsBackend& b, const BodyModel& model) {
     const Link& l = model.links[i];
     const Eigen::Isometry3d from_parent = b.LinkPose(l.parent) * l.joint_origin;
     const Eigen::Isometry3d from_child = b.LinkPose(static_cast<int>(i));
-    e.separation_m = std::max(
-        e.separation_m, (from_parent.translation() - from_child.translation()).norm());
+    e.separation_m =
+        std::max(e.separation_m, (from_parent.translation() - from_child.translation()).norm());
     const Eigen::Vector3d axis_p = from_parent.linear() * l.axis;
     const Eigen::Vector3d axis_c = from_child.linear() * l.axis;
     e.tilt_rad = std::max(e.tilt_rad, std::atan2(axis_p.cross(axis_c).norm(), axis_p.dot(axis_c)));
@@ -287,9 +287,10 @@ TEST_P(Engine, QuietStandingPutsTheWeightOnThePads) {
   EXPECT_LT(std::hypot(total.x(), total.y()), 0.01 * mg);
   EXPECT_NEAR(cop_moment / n / total.z(), com_x / n, 0.002);
   // (the split of friction among the pads is statically indeterminate: printed, not checked)
-  std::printf("[%s] quiet standing: pads %.2f N vs m g %.2f N (%+.3f %%), left share %.4f, "
-              "largest pad |f_x| %.2f N\n", Name().c_str(), total.z(), mg,
-              100.0 * (total.z() - mg) / mg, left / total.z(), squeeze);
+  std::printf(
+      "[%s] quiet standing: pads %.2f N vs m g %.2f N (%+.3f %%), left share %.4f, "
+      "largest pad |f_x| %.2f N\n",
+      Name().c_str(), total.z(), mg, 100.0 * (total.z() - mg) / mg, left / total.z(), squeeze);
 }
 
 TEST_P(Engine, FrictionHoldsAHorizontalPush) {
@@ -540,9 +541,10 @@ TEST_P(Engine, UndampedSwingEnergyDriftIsBoundedAndShrinksWithTheStep) {
   const double swing = leg_mass * 9.81 * 0.3 * (1.0 - std::cos(0.6));  // ~ m g d (1 - cos)
   EXPECT_LT(e1, 0.02 * swing);
   EXPECT_LT(e2, 0.7 * e1);
-  std::printf("[%s] undamped swing 5 s: max |E - E0| = %.4g J at 1 ms (%.2f %% of %.2f J), "
-              "%.4g J at 0.5 ms (ratio %.2f)\n",
-              Name().c_str(), e1, 100.0 * e1 / swing, swing, e2, e2 / e1);
+  std::printf(
+      "[%s] undamped swing 5 s: max |E - E0| = %.4g J at 1 ms (%.2f %% of %.2f J), "
+      "%.4g J at 0.5 ms (ratio %.2f)\n",
+      Name().c_str(), e1, 100.0 * e1 / swing, swing, e2, e2 / e1);
 }
 
 TEST_P(Engine, ZeroGravityFreeBodyKeepsItsMomentum) {
@@ -577,9 +579,10 @@ TEST_P(Engine, ZeroGravityFreeBodyKeepsItsMomentum) {
 }
 
 TEST_P(Engine, JointsStayTogetherOverTenSeconds) {
-  // GIVEN 10 s of PD-held standing with a 40 N m, 0.5 Hz push on the left knee only (asymmetric) WHEN each joint is seen from
-  // both of its links THEN they stay within 0.1 mm and 1e-4 rad (exact in reduced coordinates;
-  // ODE's maximal coordinates drift and its ERP pulls them back every step)
+  // GIVEN 10 s of PD-held standing with a 40 N m, 0.5 Hz push on the left knee only
+  // (asymmetric) WHEN each joint is seen from both of its links THEN they stay within 0.1 mm
+  // and 1e-4 rad (exact in reduced coordinates; ODE's maximal coordinates drift and its ERP
+  // pulls them back every step)
   const Environment env = NoChair();
   auto b = Make(env);
   const BodyState target = StandingState(Model(), env);
@@ -602,9 +605,11 @@ TEST_P(Engine, JointsStayTogetherOverTenSeconds) {
   }
   EXPECT_LT(worst.separation_m, 1e-4);
   EXPECT_LT(worst.tilt_rad, 1e-4);
-  std::printf("[%s] 10 s standing with knee push: max joint separation %.3g m, axis tilt %.3g "
-              "rad (last second: %.3g m, %.3g rad)\n", Name().c_str(), worst.separation_m,
-              worst.tilt_rad, last_second.separation_m, last_second.tilt_rad);
+  std::printf(
+      "[%s] 10 s standing with knee push: max joint separation %.3g m, axis tilt %.3g "
+      "rad (last second: %.3g m, %.3g rad)\n",
+      Name().c_str(), worst.separation_m, worst.tilt_rad, last_second.separation_m,
+      last_second.tilt_rad);
 }
 
 // The two standard contact motions of the cross-engine comparison, joints PD-held towards the
@@ -696,8 +701,10 @@ TraceDiff Compare(const Trace& a, const Trace& b, size_t from = 0, size_t to = S
 }
 
 void Print(const char* what, const TraceDiff& d) {
-  std::printf("  %-28s root z %8.3g m  q %8.3g rad  pads %7.3g N  worst pad %7.3g N  seat "
-              "%7.3g N\n", what, d.root_z_m, d.q_rad, d.pads_N, d.pad_N, d.seat_N);
+  std::printf(
+      "  %-28s root z %8.3g m  q %8.3g rad  pads %7.3g N  worst pad %7.3g N  seat "
+      "%7.3g N\n",
+      what, d.root_z_m, d.q_rad, d.pads_N, d.pad_N, d.seat_N);
 }
 
 TEST_P(Engine, SeatDropConvergesWithTheStep) {

@@ -6,16 +6,15 @@
 // per-pad forces from dJointFeedback, self-collision filtered by category bits, determinism.
 #include "ode_backend.hpp"
 
+#include <ode/ode.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <ode/ode.h>
 
 #include "halemu/emu/body.hpp"
 
@@ -44,19 +43,12 @@ constexpr double kJointCfm = 1e-10;
 enum class EnvKind { kNone, kFloor, kChair };
 
 // Initialises ODE once per process (dInitODE2 has process-wide state) and the per-thread
-// collision data on each thread that steps a backend.
-void EnsureOdeReady() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    if (dInitODE2(0) == 0) throw std::runtime_error("ode backend: dInitODE2 failed");
-  });
+// collision data on each thread that steps a backend. Returns false if ODE refused.
+bool EnsureOdeReady() {
+  static const bool initialised = dInitODE2(0) != 0;  // thread-safe once (C++11 statics)
   thread_local bool thread_ready = false;
-  if (!thread_ready) {
-    if (dAllocateODEDataForThread(dAllocateMaskAll) == 0) {
-      throw std::runtime_error("ode backend: dAllocateODEDataForThread failed");
-    }
-    thread_ready = true;
-  }
+  if (initialised && !thread_ready) thread_ready = dAllocateODEDataForThread(dAllocateMaskAll) != 0;
+  return initialised && thread_ready;
 }
 
 Eigen::Vector3d Eg(const dReal* v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
@@ -93,10 +85,13 @@ class OdeBackend final : public PhysicsBackend {
   OdeBackend(const BodyModel& body, const Environment& env, const BackendOptions& opt)
       : model_(body), env_(env), opt_(opt) {
     Validate();
-    EnsureOdeReady();
+    if (!EnsureOdeReady()) {
+      throw std::runtime_error("ode backend: dInitODE2 / dAllocateODEDataForThread failed");
+    }
     if (dCheckConfiguration("ODE_double_precision") == 0) {
-      throw std::runtime_error("ode backend: the ODE library is not the double-precision "
-                               "build (dCheckConfiguration(\"ODE_double_precision\") failed)");
+      throw std::runtime_error(
+          "ode backend: the ODE library is not the double-precision "
+          "build (dCheckConfiguration(\"ODE_double_precision\") failed)");
     }
     // world: gravity along -z, no damping, no auto-disable, stiff joints
     world_.reset(dWorldCreate());
@@ -220,7 +215,8 @@ class OdeBackend final : public PhysicsBackend {
   }
 
   void Step() override {
-    EnsureOdeReady();
+    // a new stepping thread needs its collision data (never throws: the step loop must not)
+    if (!EnsureOdeReady()) return;
     // joint torques act on the distal body (body 1) about the flexion axis, the reaction on
     // the proximal one; ODE clears the accumulators after every step: apply them now
     for (size_t i = 1; i < model_.links.size(); ++i) {
@@ -326,8 +322,9 @@ class OdeBackend final : public PhysicsBackend {
     }
     for (const auto* c : {&env_.foot_floor, &env_.body_chair}) {
       if (!(c->stiffness_N_per_m > 0.0 && c->damping_Ns_per_m >= 0.0 && c->friction >= 0.0)) {
-        throw std::runtime_error("ode backend: ContactParams need stiffness > 0, damping >= 0, "
-                                 "friction >= 0");
+        throw std::runtime_error(
+            "ode backend: ContactParams need stiffness > 0, damping >= 0, "
+            "friction >= 0");
       }
     }
   }
@@ -440,6 +437,7 @@ class OdeBackend final : public PhysicsBackend {
     }
     // feedback slots for the worst case, allocated once: ODE keeps pointers to them
     feedback_.resize(n_colliders * n_env * kMaxContactsPerPair);
+    contacts_.reserve(feedback_.size());  // no allocation in the step loop
   }
 
   const GeomRef& RefOf(dGeomID g) const {
