@@ -4,13 +4,13 @@
 // contacts on, joints PD-held (the engine tests' PD), h = 1 ms. Prints a table and the
 // ode / bullet ratio. Not a test (no timed assertions):
 //   build/tests/emulator/physics_engine_bench [seconds_simulated] [repeats]
-// Each cell is the best of `repeats` runs (the machine is shared; the best run is the least
-// disturbed one).
+// Steps per CPU second of this process (std::clock: what the engine costs, less disturbed
+// than wall time on a shared machine); each cell is the best of `repeats` runs.
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
 #include "halemu/emu/body.hpp"
@@ -21,10 +21,10 @@ namespace {
 using halemu::emu::BodyState;
 using halemu::emu::kNumJoints;
 
-// Wall-clock steps per second of `steps` PD-held steps from `target`.
+// Steps per CPU second of `steps` PD-held steps from `target`.
 double StepsPerSecond(halemu::emu::PhysicsBackend& b, const BodyState& target, int steps) {
   b.SetState(target);
-  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t start = std::clock();
   for (int k = 0; k < steps; ++k) {
     // the same per-joint PD as the engine tests (a stand-in for the power units)
     const BodyState s = b.GetState();
@@ -38,9 +38,8 @@ double StepsPerSecond(halemu::emu::PhysicsBackend& b, const BodyState& target, i
     b.Step();
     (void)b.Contacts();
   }
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return steps / wall_s;
+  const double cpu_s = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+  return steps / cpu_s;
 }
 
 }  // namespace
@@ -71,7 +70,7 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("h = %.2f ms, %.1f s simulated, best of %d\n", opt.h_s * 1e3, simulated_s, repeats);
-  std::printf("%-8s %16s %16s\n", "engine", "standing step/s", "seated step/s");
+  std::printf("%-8s %16s %16s   (steps per CPU second)\n", "engine", "standing", "seated");
   for (int e = 0; e < 2; ++e) {
     std::printf("%-8s %16.0f %16.0f\n", engines[e], best[e][0], best[e][1]);
   }
