@@ -367,6 +367,32 @@ TEST_P(Engine, OtherBodyPartsOnTheFloorAreReported) {
   EXPECT_TRUE(b->Contacts().other_contacts.empty());
 }
 
+TEST_P(Engine, BodyPartsDoNotCollideWithEachOther) {
+  // GIVEN a body variant with a 0.3 m sphere on the left shank that overlaps the thigh, the
+  // foot and the other leg, high above the floor, no gravity, at rest WHEN stepped THEN
+  // nothing pushes the links apart and no contact is reported (self-collision filtered)
+  BodyModel model = Model();
+  Collider big;
+  big.shape = Collider::Shape::kSphere;
+  big.radius_m = 0.3;
+  big.role = ContactRole::kOther;
+  model.links[model.FindLink("shank_l")].colliders.push_back(big);
+  Environment env;
+  env.gravity_mps2 = 0.0;
+  auto b = MakeBackend(Name(), model, env, BackendOptions{});
+  BodyState s;
+  s.root_z_m = 3.0;
+  s.q_rad = {0.3, 0.5, 0.1, -0.2, 0.3, 0.0};
+  b->SetState(s);
+  for (int k = 0; k < 200; ++k) {
+    b->Step();
+    EXPECT_TRUE(b->Contacts().other_contacts.empty());
+  }
+  const BodyState got = b->GetState();
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(got.q_rad[j], s.q_rad[j], 1e-9) << j;
+  EXPECT_NEAR(got.root_z_m, s.root_z_m, 1e-9);
+}
+
 TEST_P(Engine, AnalyticGravityTorquesHoldRandomPosturesStill) {
   // GIVEN a pinned root, no contacts, random postures WHEN the hand-computed gravity torques
   // are applied THEN nothing moves; 2 % less torque visibly does (the check has teeth)
