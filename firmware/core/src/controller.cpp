@@ -576,10 +576,21 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
     // (8) hip
     (*tau)[h] = p.hip_kp_Nm_per_rad[side] * (s->hip_ref_rad[side] - q.hip_rad) -
                 p.hip_kd_Nms_per_rad[side] * d.speed_rad_s[h] + (*gravity)[h];
+    // standing: a bounded integral removes the knee's steady error (model mismatch); it
+    // holds its value during a protective stop and is released in the descent
+    const float knee_error = s->knee_ref_rad[side] - q.knee_rad;
+    if (s->phase == Phase::kStanding && !s->hold) {
+      s->knee_integral_Nm[side] = Clamp(s->knee_integral_Nm[side] +
+                                            p.knee_ki_Nm_per_rad_s * knee_error * dt_s,
+                                        -p.knee_integral_max_Nm, p.knee_integral_max_Nm);
+    } else if (s->phase != Phase::kStanding && !s->hold) {
+      s->knee_integral_Nm[side] = Slew(s->knee_integral_Nm[side], 0.0F, 10.0F * dt_s);
+    }
     // (9) knee, minus the part the suit's spring already supplies
-    (*tau)[k] = p.knee_kp_Nm_per_rad[side] * (s->knee_ref_rad[side] - q.knee_rad) -
+    (*tau)[k] = p.knee_kp_Nm_per_rad[side] * knee_error -
                 p.knee_kd_Nms_per_rad[side] * d.speed_rad_s[k] + (*gravity)[k] -
-                p.knee_spring_compensation_fraction * KneeSpringTorque(p, q.knee_rad);
+                p.knee_spring_compensation_fraction * KneeSpringTorque(p, q.knee_rad) +
+                s->knee_integral_Nm[side];
     // (7) ankle on the COP, or on its angle when the COP is lost
     if (!s->ankle_angle_mode) {
       // the feet carry only what is on them (seat, bars): the ankle's static torque is

@@ -142,6 +142,8 @@ ParamCheck ValidateParams(const Params& p) {
   }
   c.RangeAll("ankle_kd_Nms_per_m", p.ankle_kd_Nms_per_m, 0.0F, 2000.0F);
   c.Range("cop_limit_margin_m", p.cop_limit_margin_m, 0.0F, 0.05F);
+  c.Range("knee_ki_Nm_per_rad_s", p.knee_ki_Nm_per_rad_s, 0.0F, 1000.0F);
+  c.Range("knee_integral_max_Nm", p.knee_integral_max_Nm, 0.0F, 30.0F);
   c.Range("ankle_hold_kp_Nm_per_rad", p.ankle_hold_kp_Nm_per_rad, 0.0F, 1000.0F);
   c.Range("ankle_hold_kd_Nms_per_rad", p.ankle_hold_kd_Nms_per_rad, 0.0F, 50.0F);
   c.Range("gravity_compensation_fraction", p.gravity_compensation_fraction, 0.0F, 1.2F);

@@ -315,6 +315,34 @@ TEST(GravitySharing, UpperBodyShareFollowsTheFootLoadsWithinItsClamp) {
   EXPECT_NEAR(rig.tm().load_share[kRight], 1.0 - DefaultParams().load_share_min, 0.01);
 }
 
+TEST(StandingKnee, BoundedIntegralRemovesASteadyKneeErrorAndIsReleasedInTheDescent) {
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  const Params p = DefaultParams();
+  // the knees sag 0.1 rad below their reference and stay there
+  auto sag = [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) {
+      r.scene().angle_rad[JointIndex(s, kKnee)] = r.tm().knee_ref_rad[s] + 0.1;
+    }
+  };
+  rig.Run(200, sag);  // the synthetic knee gets there at 1.5 rad/s
+  const float before = rig.state().knee_integral_Nm[kLeft];
+  rig.Run(500, sag);
+  const float after = rig.state().knee_integral_Nm[kLeft];
+  // ki * error * t = 150 * 0.1 * 0.5 = 7.5 N m more extension
+  EXPECT_NEAR(after - before, -p.knee_ki_Nm_per_rad_s * 0.1 * 0.5, 0.2);
+  rig.Run(3000, sag);
+  EXPECT_NEAR(rig.state().knee_integral_Nm[kLeft], -p.knee_integral_max_Nm, 1e-3);
+  // descent: released towards zero
+  rig.Run(3000, [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.03;
+  });
+  ASSERT_NE(rig.phase(), Phase::kStanding);
+  EXPECT_NEAR(rig.state().knee_integral_Nm[kLeft], 0.0, 1e-3);
+}
+
 TEST(SeatedOutput, OnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {
   Rig rig;
   rig.Run(500);

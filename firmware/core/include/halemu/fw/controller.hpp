@@ -99,6 +99,7 @@ struct State {
   std::array<float, kNumSides> ankle_hold_ref_rad{};  ///< ankle angle held without a COP
   bool ankle_angle_mode = false;    ///< ankle law on the angle (COP lost)
   float decay = 1.0F;               ///< phase-4 torque weight
+  std::array<float, kNumSides> knee_integral_Nm{};  ///< standing knee integral term, N m
   // outputs of the previous period
   std::array<float, kNumJoints> last_cmd_Nm{};
   std::array<bool, kNumJoints> last_enable{};

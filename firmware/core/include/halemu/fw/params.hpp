@@ -108,6 +108,10 @@ struct Params {
   /// The ankle command keeps each foot's implied COP (-tau / F_foot) this far inside its
   /// heel and toe pads (foot-tipping limit), m.
   float cop_limit_margin_m = 0.02F;
+  /// Standing (phase 2): bounded integral on the knee error against the model mismatch,
+  /// N m/(rad s), and its bound, N m.
+  float knee_ki_Nm_per_rad_s = 150.0F;
+  float knee_integral_max_Nm = 20.0F;
   float ankle_hold_kp_Nm_per_rad = 200.0F;  ///< ankle angle hold when the COP is lost
   float ankle_hold_kd_Nms_per_rad = 5.0F;  ///< its damping
   float gravity_compensation_fraction = 1.0F;  ///< scales (15)-(17), [0, 1.2]
