@@ -29,6 +29,17 @@ float Slew(float x, float target, float step) {
   return x + Clamp(target - x, -step, step);
 }
 
+// Model hip height above the ankle axis, mean of the legs: l1 cos(phi1) + l2 cos(phi2).
+float HipHeight(const Params& p, const std::array<float, kNumJoints>& angle_rad) {
+  float sum = 0.0F;
+  for (int side = 0; side < kNumSides; ++side) {
+    const float ankle = angle_rad[JointIndex(side, kAnkle)];
+    const float knee = angle_rad[JointIndex(side, kKnee)];
+    sum += p.shank_length_m * std::cos(ankle) + p.thigh_length_m * std::cos(ankle - knee);
+  }
+  return 0.5F * sum;
+}
+
 // What the sensor stage derives for the rest of the period.
 struct Derived {
   std::array<float, kNumJoints> angle_rad{};    // substituted where a pot is lost
@@ -426,6 +437,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
         s->hip_ref_rad[side] = d.angle_rad[JointIndex(side, kHip)];
       }
       s->cop_ref_m = p.cop_ref_m;
+      s->hip_height_at_rise_start_m = HipHeight(p, d.angle_rad);
       break;
     case Phase::kStanding:
       break;
@@ -524,11 +536,14 @@ PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const Reac
   // (a latched fault that only inhibits starts does not stop him from sitting down)
   c.sit_intent = s->sit.Update(s->phase == Phase::kStanding && settled && out, dt_us,
                                p.sit_debounce_us);
-  // (6) the mean knee close to the seated angle of the rise start
+  // (6) the mean knee close to the seated angle of the rise start, or (6') the hip back
+  // near the height it had then (a shank tilted back reaches the seat at a smaller knee)
   const float th4 = 0.5F * (s->knee_plan[kLeft].end_rad + s->knee_plan[kRight].end_rad) -
                     p.seat_knee_margin_rad;
+  const bool low = HipHeight(p, d.angle_rad) < s->hip_height_at_rise_start_m + p.seat_height_margin_m;
   c.seat_reached = s->seat.Update(
-      s->phase == Phase::kStandToSit && 0.5F * (knee_l + knee_r) > th4, dt_us, p.seat_debounce_us);
+      s->phase == Phase::kStandToSit && (0.5F * (knee_l + knee_r) > th4 || low), dt_us,
+      p.seat_debounce_us);
   c.decay_done = s->phase == Phase::kSeating && s->time_in_phase_us >= p.seat_decay_us;
   return c;
 }

@@ -114,6 +114,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("stand_settle_us", Us(p.stand_settle_us), 0.0F, 5000000.0F);
   c.Range("sit_debounce_us", Us(p.sit_debounce_us), 100000.0F, 3000000.0F);
   c.Range("seat_knee_margin_rad", p.seat_knee_margin_rad, 0.05F, 0.50F);
+  c.Range("seat_height_margin_m", p.seat_height_margin_m, 0.01F, 0.15F);
   c.Range("seat_debounce_us", Us(p.seat_debounce_us), 0.0F, 500000.0F);
   c.Range("seat_decay_us", Us(p.seat_decay_us), 300000.0F, 5000000.0F);
 

@@ -279,9 +279,11 @@ struct RunResult {
   uint32_t faults = 0;
   int transitions = 0;
   double final_hip_z = 0;
+  double min_hip_z_in_hold = 1e9;
 };
 
-RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = false) {
+RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = false,
+                   double estop_after_rise_start_s = -1.0, double estop_hold_s = 3.0) {
   RunResult r;
   Noise noise;
   noise.on = noisy;
@@ -322,7 +324,15 @@ RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = f
                       now == Phase::kStanding;
     if (push && r.push_at < 0) r.push_at = t;
     pl.push_back_N = push ? 80.0 : 0.0;
-    const Inputs in = Measure(pl, out, t_us, p, &noise);
+    Inputs in = Measure(pl, out, t_us, p, &noise);
+    // optional: the therapist presses the E-stop during the rise, releases it, restarts
+    if (estop_after_rise_start_s >= 0.0 && r.t_phase1 > 0) {
+      const double since = t - r.t_phase1;
+      in.estop = since > estop_after_rise_start_s && since < estop_after_rise_start_s + estop_hold_s;
+      in.restart_request = since > estop_after_rise_start_s + estop_hold_s + 0.1 &&
+                           since < estop_after_rise_start_s + estop_hold_s + 0.2;
+      if (in.estop) r.min_hip_z_in_hold = std::fmin(r.min_hip_z_in_hold, Kinematics(pl, pl.q).p[3][1]);
+    }
     out = Step(p, in, &s);
     t_us += 1000;
     for (int k = 0; k < sub; ++k) PlantStep(pl, out, h);
@@ -349,7 +359,7 @@ RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = f
       r.cop_min = std::fmin(r.cop_min, pl.cop_x);
       r.cop_max = std::fmax(r.cop_max, pl.cop_x);
     }
-    r.faults |= out.telemetry.fault_bits;
+    r.faults |= out.telemetry.fault_bits & ~static_cast<uint32_t>(kFaultEstop);
   }
   r.final_hip_z = Kinematics(pl, pl.q).p[3][1];
   return r;
@@ -371,6 +381,19 @@ TEST(ClosedLoop, DefaultParamsStandAMismatchedPlantUpAndSitHimDown) {
   // the region and the descent may begin before he pushes: see docs/controller.md)
   ASSERT_GT(r.t_phase3, 0.0);
   EXPECT_GE(r.t_phase3 - r.t_phase2, 1.0);
+}
+
+TEST(ClosedLoop, EmergencyStopMidRiseHoldsHimAndARestartSitsHimDown) {
+  // E-stop 1.2 s into the rise (buttocks just off the seat), held 3 s, then a restart
+  const RunResult r = RunCycle(DefaultParams(), 2.0, false, 1.2, 3.0);
+  EXPECT_EQ(r.faults, 0U) << "no fault besides the E-stop";
+  // held: he did not sink back onto the seat while stopped
+  EXPECT_GT(r.min_hip_z_in_hold, Plant{}.seat_z + 0.03);
+  // the restart continues as a descent: 1 -> 3 -> 4 -> 0
+  EXPECT_LT(r.t_phase2, 0.0) << "no standing after a stop mid-rise";
+  EXPECT_GT(r.t_phase3, 0.0);
+  EXPECT_GT(r.t_seated, 0.0);
+  EXPECT_NEAR(r.final_hip_z, Plant{}.seat_z, 0.03);
 }
 
 TEST(ClosedLoop, SensorNoiseCausesNoFalseStopAndTheCycleCompletes) {

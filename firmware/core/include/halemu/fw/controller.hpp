@@ -89,6 +89,7 @@ struct State {
   bool armed = false;               ///< a start may be detected
   // references
   std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
+  float hip_height_at_rise_start_m = 0.0F;  ///< model hip height above the ankles then, m
   std::array<KneeTrajectory, kNumSides> knee_plan{};      ///< trajectory of phase 1 / 3
   uint32_t plan_time_us = 0;  ///< time along knee_plan (phases 1-2 rise, 3-4 descent), us
   std::array<float, kNumSides> knee_ref_rad{};

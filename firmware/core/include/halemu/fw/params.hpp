@@ -80,6 +80,9 @@ struct Params {
   float sit_cop_forth_m = 0.054F;       ///< (5) x_cop - x_ref above -> sit
   uint32_t sit_debounce_us = 500000;    ///< (5) held this long
   float seat_knee_margin_rad = 0.175F;  ///< (6) th4 = descent target - margin (10 deg)
+  /// (6') or the model hip height (l1 cos phi1 + l2 cos phi2) within this of its value
+  /// when phase 1 began (the buttocks about to touch whatever the shank does), m
+  float seat_height_margin_m = 0.05F;
   uint32_t seat_debounce_us = 50000;    ///< (6) held this long
   uint32_t seat_decay_us = 2000000;     ///< phase 4: torque decay duration
 
@@ -118,7 +121,7 @@ struct Params {
   /// Fraction of a leg's model weight its foot carries when standing at the bars; hip and
   /// knee compensation scale with measured foot load / (this x model weight), capped at 1.
   float standing_load_fraction = 0.8F;
-  float carried_time_constant_s = 0.3F;  ///< low-pass on that carried fraction, s
+  float carried_time_constant_s = 1.0F;  ///< low-pass on that carried fraction, s
   LoadShareRule load_share_rule = LoadShareRule::kMeasured;  ///< HAT weight sharing rule
   float load_share_min = 0.3F;  ///< clamp of the measured share, [0, 0.5]
   float load_share_time_constant_s = 0.2F;  ///< low-pass on the measured share, s
