@@ -800,7 +800,6 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   }
 
   // limits: rating, rate, supervisor switch-off
-  const float rate_step = p.torque_rate_limit_Nm_per_s * static_cast<float>(dt_us) * kUsToS;
   for (int j = 0; j < kNumJoints; ++j) {
     const bool off = (sup.joint_off_mask & Bit(j)) != 0 || !Finite(tau[j]);
     if (off || !enable[j]) {
@@ -810,6 +809,8 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
     }
     const float limited = Clamp(tau[j], -p.torque_limit_Nm[j], p.torque_limit_Nm[j]);
     const float previous = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
+    const float rate_step =
+        p.torque_rate_limit_Nm_per_s[j] * static_cast<float>(dt_us) * kUsToS;
     out.torque_cmd_Nm[j] = Slew(previous, limited, rate_step);
     out.enable[j] = true;
   }

@@ -165,7 +165,7 @@ ParamCheck ValidateParams(const Params& p) {
     c.Range("torque_limit_Nm", p.torque_limit_Nm[j], 1.0F, kPowerUnitRatingNm[j % kJointsPerLeg],
             j);
   }
-  c.Range("torque_rate_limit_Nm_per_s", p.torque_rate_limit_Nm_per_s, 10.0F, 1000.0F);
+  c.RangeAll("torque_rate_limit_Nm_per_s", p.torque_rate_limit_Nm_per_s, 10.0F, 1000.0F);
   for (int j = 0; j < kJointsPerLeg; ++j) {
     c.Range("joint_min_rad", p.joint_min_rad[j], -0.8F, 0.0F, j);
     c.Relation("joint_max_rad", p.joint_max_rad[j], p.joint_min_rad[j] + 0.3F, 2.6F, j);

@@ -231,7 +231,7 @@ TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
   // the decay weight falls monotonically from 1 to 0; commands move by at most the rate limit
   float last_decay = 1.0F;
   std::array<float, kNumJoints> last_cmd = rig.last().torque_cmd_Nm;
-  const float step = DefaultParams().torque_rate_limit_Nm_per_s * 1e-3F + 1e-4F;
+  const float step = DefaultParams().torque_rate_limit_Nm_per_s[0] * 1e-3F + 1e-4F;
   while (rig.phase() == Phase::kSeating) {
     rig.FollowReferences(3.0);
     rig.Step();

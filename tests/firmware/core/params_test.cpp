@@ -109,7 +109,8 @@ TEST(ValidateParams, RandomPerturbationsNeverPassWithALimitAboveTheHardware) {
   for (int i = 0; i < 2000; ++i) {
     Params p = DefaultParams();
     for (auto& t : p.torque_limit_Nm) t *= scale(rng);
-    p.torque_rate_limit_Nm_per_s *= scale(rng);
+    const float rate_scale = scale(rng);
+    for (auto& r : p.torque_rate_limit_Nm_per_s) r *= rate_scale;
     p.knee_ref_speed_max_rad_s *= scale(rng);
     p.stand_knee_rad *= scale(rng);
     p.cop_ref_m *= scale(rng);
@@ -118,7 +119,7 @@ TEST(ValidateParams, RandomPerturbationsNeverPassWithALimitAboveTheHardware) {
     for (int j = 0; j < kNumJoints; ++j) {
       ASSERT_LE(p.torque_limit_Nm[j], kPowerUnitRatingNm[j % 3]);
     }
-    ASSERT_LE(p.torque_rate_limit_Nm_per_s, 1000.0F);
+    for (float r : p.torque_rate_limit_Nm_per_s) ASSERT_LE(r, 1000.0F);
     ASSERT_LE(p.knee_ref_speed_max_rad_s, 0.5F * p.joint_speed_limit_rad_s);
     ASSERT_GT(p.stand_knee_rad, p.stand_knee_ref_rad);
   }

@@ -136,7 +136,9 @@ struct Params {
   // --- limits --------------------------------------------------------------------------------
   /// Command limit per unit, <= kPowerUnitRatingNm.
   std::array<float, kNumJoints> torque_limit_Nm{70.0F, 60.0F, 40.0F, 70.0F, 60.0F, 40.0F};
-  float torque_rate_limit_Nm_per_s = 800.0F;  ///< below the units' 1000 so they never clip
+  /// Command slew limit per unit, N m/s (below the units' 1000 so they never clip).
+  std::array<float, kNumJoints> torque_rate_limit_Nm_per_s{800.0F, 800.0F, 800.0F,
+                                                           800.0F, 800.0F, 800.0F};
   /// Joint range of motion per joint type (hip, knee, ankle), rad.
   std::array<float, kJointsPerLeg> joint_min_rad{-0.35F, -0.09F, -0.52F};
   std::array<float, kJointsPerLeg> joint_max_rad{2.45F, 2.00F, 0.52F};
