@@ -359,8 +359,7 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
   }
 }
 
-ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d) {
-  (void)p;
+ReactionPlan PlanReaction(const State& s, const Derived& d) {
   ReactionPlan r;
   const SupervisorState& sup = s.supervisor;
   const uint32_t bits = sup.fault_bits;
@@ -726,7 +725,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   sup.shoe_fault_mask |= d.active_shoe_mask;
 
   // reaction for this phase
-  const ReactionPlan plan = PlanReaction(p, *s, d);
+  const ReactionPlan plan = PlanReaction(*s, d);
   const bool hold_begins = plan.hold && !s->hold;
   s->hold = plan.hold;
   sup.joint_off_mask = plan.joint_off_mask;

@@ -169,13 +169,11 @@ void PlantStep(Plant& pl, const Outputs& out, double h) {
   }
   // external forces: seat under the hip, bars on the trunk
   const double hip_z = k.p[3][1];
-  Vec3 hip_v{};
   double hvx = 0, hvz = 0;
   for (int c = 0; c < 3; ++c) {
     hvx += k.j[3][0][c] * pl.qd[c];
     hvz += k.j[3][1][c] * pl.qd[c];
   }
-  (void)hip_v;
   tau[2] += trunk_torque;
   double seat_fz = 0.0, seat_fx = 0.0;
   if (hip_z < pl.seat_z) {

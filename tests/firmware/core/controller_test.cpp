@@ -346,7 +346,6 @@ TEST(StandingKnee, BoundedIntegralRemovesASteadyKneeErrorAndIsReleasedInTheDesce
 TEST(SeatedOutput, OnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {
   Rig rig;
   rig.Run(500);
-  const Params p = DefaultParams();
   for (int side = 0; side < kNumSides; ++side) {
     EXPECT_FALSE(rig.last().enable[JointIndex(side, kHip)]);
     EXPECT_FALSE(rig.last().enable[JointIndex(side, kAnkle)]);
@@ -356,7 +355,6 @@ TEST(SeatedOutput, OnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {
                 0.03 * (123.6 + 26480.0 * 0.03 * rig.tm().joint_angle_rad[JointIndex(side, kKnee)]),
                 0.05);
   }
-  (void)p;
 }
 
 }  // namespace

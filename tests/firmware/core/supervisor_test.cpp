@@ -337,14 +337,14 @@ TEST_F(StandingSupervisor, ControllerOverrunIsDetectedInThePeriodItHappens) {
 }
 
 TEST_F(StandingSupervisor, LeftRightMismatchIsDetected) {
-  const int n = PeriodsUntil(rig, kFaultAsymmetry, 2000, [](Inputs& in) {
+  // the left knee pot reads 0.33 rad at once: the first samples are a jump (rejected, then a
+  // jump fault); either way the mismatch is caught and the posture is held
+  const int n = PeriodsUntil(rig, kFaultAsymmetry | kFaultPotJump, 2000, [](Inputs& in) {
     in.power_unit[JointIndex(kLeft, kKnee)].pot_counts = test::PotCounts(0.33);
   });
-  // the first sample is a jump (rejected); a real drift arrives slowly, so the jump fault
-  // may come first: either way the posture is held
-  EXPECT_NE(rig.tm().fault_bits & (kFaultAsymmetry | kFaultPotJump), 0U);
+  EXPECT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().asymmetry_debounce_us) + 1);
   EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
-  (void)n;
 }
 
 TEST_F(StandingSupervisor, SlowDriftOfOneKneeIsCaughtAsAsymmetry) {
