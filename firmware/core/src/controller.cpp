@@ -29,6 +29,17 @@ float Slew(float x, float target, float step) {
   return x + Clamp(target - x, -step, step);
 }
 
+// Model hip height above the ankle axis, mean of the legs: l1 cos(phi1) + l2 cos(phi2).
+float HipHeight(const Params& p, const std::array<float, kNumJoints>& angle_rad) {
+  float sum = 0.0F;
+  for (int side = 0; side < kNumSides; ++side) {
+    const float ankle = angle_rad[JointIndex(side, kAnkle)];
+    const float knee = angle_rad[JointIndex(side, kKnee)];
+    sum += p.shank_length_m * std::cos(ankle) + p.thigh_length_m * std::cos(ankle - knee);
+  }
+  return 0.5F * sum;
+}
+
 // What the sensor stage derives for the rest of the period.
 struct Derived {
   std::array<float, kNumJoints> angle_rad{};    // substituted where a pot is lost
@@ -348,8 +359,7 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
   }
 }
 
-ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d) {
-  (void)p;
+ReactionPlan PlanReaction(const State& s, const Derived& d) {
   ReactionPlan r;
   const SupervisorState& sup = s.supervisor;
   const uint32_t bits = sup.fault_bits;
@@ -426,6 +436,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
         s->hip_ref_rad[side] = d.angle_rad[JointIndex(side, kHip)];
       }
       s->cop_ref_m = p.cop_ref_m;
+      s->hip_height_at_rise_start_m = HipHeight(p, d.angle_rad);
       break;
     case Phase::kStanding:
       break;
@@ -524,11 +535,14 @@ PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const Reac
   // (a latched fault that only inhibits starts does not stop him from sitting down)
   c.sit_intent = s->sit.Update(s->phase == Phase::kStanding && settled && out, dt_us,
                                p.sit_debounce_us);
-  // (6) the mean knee close to the seated angle of the rise start
+  // (6) the mean knee close to the seated angle of the rise start, or (6') the hip back
+  // near the height it had then (a shank tilted back reaches the seat at a smaller knee)
   const float th4 = 0.5F * (s->knee_plan[kLeft].end_rad + s->knee_plan[kRight].end_rad) -
                     p.seat_knee_margin_rad;
+  const bool low = HipHeight(p, d.angle_rad) < s->hip_height_at_rise_start_m + p.seat_height_margin_m;
   c.seat_reached = s->seat.Update(
-      s->phase == Phase::kStandToSit && 0.5F * (knee_l + knee_r) > th4, dt_us, p.seat_debounce_us);
+      s->phase == Phase::kStandToSit && (0.5F * (knee_l + knee_r) > th4 || low), dt_us,
+      p.seat_debounce_us);
   c.decay_done = s->phase == Phase::kSeating && s->time_in_phase_us >= p.seat_decay_us;
   return c;
 }
@@ -576,10 +590,21 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
     // (8) hip
     (*tau)[h] = p.hip_kp_Nm_per_rad[side] * (s->hip_ref_rad[side] - q.hip_rad) -
                 p.hip_kd_Nms_per_rad[side] * d.speed_rad_s[h] + (*gravity)[h];
+    // standing: a bounded integral removes the knee's steady error (model mismatch); it
+    // holds its value during a protective stop and is released in the descent
+    const float knee_error = s->knee_ref_rad[side] - q.knee_rad;
+    if (s->phase == Phase::kStanding && !s->hold) {
+      s->knee_integral_Nm[side] = Clamp(s->knee_integral_Nm[side] +
+                                            p.knee_ki_Nm_per_rad_s * knee_error * dt_s,
+                                        -p.knee_integral_max_Nm, p.knee_integral_max_Nm);
+    } else if (s->phase != Phase::kStanding && !s->hold) {
+      s->knee_integral_Nm[side] = Slew(s->knee_integral_Nm[side], 0.0F, 10.0F * dt_s);
+    }
     // (9) knee, minus the part the suit's spring already supplies
-    (*tau)[k] = p.knee_kp_Nm_per_rad[side] * (s->knee_ref_rad[side] - q.knee_rad) -
+    (*tau)[k] = p.knee_kp_Nm_per_rad[side] * knee_error -
                 p.knee_kd_Nms_per_rad[side] * d.speed_rad_s[k] + (*gravity)[k] -
-                p.knee_spring_compensation_fraction * KneeSpringTorque(p, q.knee_rad);
+                p.knee_spring_compensation_fraction * KneeSpringTorque(p, q.knee_rad) +
+                s->knee_integral_Nm[side];
     // (7) ankle on the COP, or on its angle when the COP is lost
     if (!s->ankle_angle_mode) {
       // the feet carry only what is on them (seat, bars): the ankle's static torque is
@@ -700,7 +725,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   sup.shoe_fault_mask |= d.active_shoe_mask;
 
   // reaction for this phase
-  const ReactionPlan plan = PlanReaction(p, *s, d);
+  const ReactionPlan plan = PlanReaction(*s, d);
   const bool hold_begins = plan.hold && !s->hold;
   s->hold = plan.hold;
   sup.joint_off_mask = plan.joint_off_mask;
@@ -774,7 +799,6 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   }
 
   // limits: rating, rate, supervisor switch-off
-  const float rate_step = p.torque_rate_limit_Nm_per_s * static_cast<float>(dt_us) * kUsToS;
   for (int j = 0; j < kNumJoints; ++j) {
     const bool off = (sup.joint_off_mask & Bit(j)) != 0 || !Finite(tau[j]);
     if (off || !enable[j]) {
@@ -784,6 +808,8 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
     }
     const float limited = Clamp(tau[j], -p.torque_limit_Nm[j], p.torque_limit_Nm[j]);
     const float previous = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
+    const float rate_step =
+        p.torque_rate_limit_Nm_per_s[j] * static_cast<float>(dt_us) * kUsToS;
     out.torque_cmd_Nm[j] = Slew(previous, limited, rate_step);
     out.enable[j] = true;
   }

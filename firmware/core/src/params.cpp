@@ -114,6 +114,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("stand_settle_us", Us(p.stand_settle_us), 0.0F, 5000000.0F);
   c.Range("sit_debounce_us", Us(p.sit_debounce_us), 100000.0F, 3000000.0F);
   c.Range("seat_knee_margin_rad", p.seat_knee_margin_rad, 0.05F, 0.50F);
+  c.Range("seat_height_margin_m", p.seat_height_margin_m, 0.01F, 0.15F);
   c.Range("seat_debounce_us", Us(p.seat_debounce_us), 0.0F, 500000.0F);
   c.Range("seat_decay_us", Us(p.seat_decay_us), 300000.0F, 5000000.0F);
 
@@ -142,6 +143,8 @@ ParamCheck ValidateParams(const Params& p) {
   }
   c.RangeAll("ankle_kd_Nms_per_m", p.ankle_kd_Nms_per_m, 0.0F, 2000.0F);
   c.Range("cop_limit_margin_m", p.cop_limit_margin_m, 0.0F, 0.05F);
+  c.Range("knee_ki_Nm_per_rad_s", p.knee_ki_Nm_per_rad_s, 0.0F, 1000.0F);
+  c.Range("knee_integral_max_Nm", p.knee_integral_max_Nm, 0.0F, 30.0F);
   c.Range("ankle_hold_kp_Nm_per_rad", p.ankle_hold_kp_Nm_per_rad, 0.0F, 1000.0F);
   c.Range("ankle_hold_kd_Nms_per_rad", p.ankle_hold_kd_Nms_per_rad, 0.0F, 50.0F);
   c.Range("gravity_compensation_fraction", p.gravity_compensation_fraction, 0.0F, 1.2F);
@@ -162,7 +165,7 @@ ParamCheck ValidateParams(const Params& p) {
     c.Range("torque_limit_Nm", p.torque_limit_Nm[j], 1.0F, kPowerUnitRatingNm[j % kJointsPerLeg],
             j);
   }
-  c.Range("torque_rate_limit_Nm_per_s", p.torque_rate_limit_Nm_per_s, 10.0F, 1000.0F);
+  c.RangeAll("torque_rate_limit_Nm_per_s", p.torque_rate_limit_Nm_per_s, 10.0F, 1000.0F);
   for (int j = 0; j < kJointsPerLeg; ++j) {
     c.Range("joint_min_rad", p.joint_min_rad[j], -0.8F, 0.0F, j);
     c.Relation("joint_max_rad", p.joint_max_rad[j], p.joint_min_rad[j] + 0.3F, 2.6F, j);

@@ -231,7 +231,7 @@ TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
   // the decay weight falls monotonically from 1 to 0; commands move by at most the rate limit
   float last_decay = 1.0F;
   std::array<float, kNumJoints> last_cmd = rig.last().torque_cmd_Nm;
-  const float step = DefaultParams().torque_rate_limit_Nm_per_s * 1e-3F + 1e-4F;
+  const float step = DefaultParams().torque_rate_limit_Nm_per_s[0] * 1e-3F + 1e-4F;
   while (rig.phase() == Phase::kSeating) {
     rig.FollowReferences(3.0);
     rig.Step();
@@ -315,10 +315,37 @@ TEST(GravitySharing, UpperBodyShareFollowsTheFootLoadsWithinItsClamp) {
   EXPECT_NEAR(rig.tm().load_share[kRight], 1.0 - DefaultParams().load_share_min, 0.01);
 }
 
+TEST(StandingKnee, BoundedIntegralRemovesASteadyKneeErrorAndIsReleasedInTheDescent) {
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  const Params p = DefaultParams();
+  // the knees sag 0.1 rad below their reference and stay there
+  auto sag = [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) {
+      r.scene().angle_rad[JointIndex(s, kKnee)] = r.tm().knee_ref_rad[s] + 0.1;
+    }
+  };
+  rig.Run(200, sag);  // the synthetic knee gets there at 1.5 rad/s
+  const float before = rig.state().knee_integral_Nm[kLeft];
+  rig.Run(500, sag);
+  const float after = rig.state().knee_integral_Nm[kLeft];
+  // ki * error * t = 150 * 0.1 * 0.5 = 7.5 N m more extension
+  EXPECT_NEAR(after - before, -p.knee_ki_Nm_per_rad_s * 0.1 * 0.5, 0.2);
+  rig.Run(3000, sag);
+  EXPECT_NEAR(rig.state().knee_integral_Nm[kLeft], -p.knee_integral_max_Nm, 1e-3);
+  // descent: released towards zero
+  rig.Run(3000, [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.03;
+  });
+  ASSERT_NE(rig.phase(), Phase::kStanding);
+  EXPECT_NEAR(rig.state().knee_integral_Nm[kLeft], 0.0, 1e-3);
+}
+
 TEST(SeatedOutput, OnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {
   Rig rig;
   rig.Run(500);
-  const Params p = DefaultParams();
   for (int side = 0; side < kNumSides; ++side) {
     EXPECT_FALSE(rig.last().enable[JointIndex(side, kHip)]);
     EXPECT_FALSE(rig.last().enable[JointIndex(side, kAnkle)]);
@@ -328,7 +355,6 @@ TEST(SeatedOutput, OnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {
                 0.03 * (123.6 + 26480.0 * 0.03 * rig.tm().joint_angle_rad[JointIndex(side, kKnee)]),
                 0.05);
   }
-  (void)p;
 }
 
 }  // namespace

@@ -89,6 +89,7 @@ struct State {
   bool armed = false;               ///< a start may be detected
   // references
   std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
+  float hip_height_at_rise_start_m = 0.0F;  ///< model hip height above the ankles then, m
   std::array<KneeTrajectory, kNumSides> knee_plan{};      ///< trajectory of phase 1 / 3
   uint32_t plan_time_us = 0;  ///< time along knee_plan (phases 1-2 rise, 3-4 descent), us
   std::array<float, kNumSides> knee_ref_rad{};
@@ -99,6 +100,7 @@ struct State {
   std::array<float, kNumSides> ankle_hold_ref_rad{};  ///< ankle angle held without a COP
   bool ankle_angle_mode = false;    ///< ankle law on the angle (COP lost)
   float decay = 1.0F;               ///< phase-4 torque weight
+  std::array<float, kNumSides> knee_integral_Nm{};  ///< standing knee integral term, N m
   // outputs of the previous period
   std::array<float, kNumJoints> last_cmd_Nm{};
   std::array<bool, kNumJoints> last_enable{};

@@ -80,6 +80,9 @@ struct Params {
   float sit_cop_forth_m = 0.054F;       ///< (5) x_cop - x_ref above -> sit
   uint32_t sit_debounce_us = 500000;    ///< (5) held this long
   float seat_knee_margin_rad = 0.175F;  ///< (6) th4 = descent target - margin (10 deg)
+  /// (6') or the model hip height (l1 cos phi1 + l2 cos phi2) within this of its value
+  /// when phase 1 began (the buttocks about to touch whatever the shank does), m
+  float seat_height_margin_m = 0.05F;
   uint32_t seat_debounce_us = 50000;    ///< (6) held this long
   uint32_t seat_decay_us = 2000000;     ///< phase 4: torque decay duration
 
@@ -108,13 +111,17 @@ struct Params {
   /// The ankle command keeps each foot's implied COP (-tau / F_foot) this far inside its
   /// heel and toe pads (foot-tipping limit), m.
   float cop_limit_margin_m = 0.02F;
+  /// Standing (phase 2): bounded integral on the knee error against the model mismatch,
+  /// N m/(rad s), and its bound, N m.
+  float knee_ki_Nm_per_rad_s = 150.0F;
+  float knee_integral_max_Nm = 20.0F;
   float ankle_hold_kp_Nm_per_rad = 200.0F;  ///< ankle angle hold when the COP is lost
   float ankle_hold_kd_Nms_per_rad = 5.0F;  ///< its damping
   float gravity_compensation_fraction = 1.0F;  ///< scales (15)-(17), [0, 1.2]
   /// Fraction of a leg's model weight its foot carries when standing at the bars; hip and
   /// knee compensation scale with measured foot load / (this x model weight), capped at 1.
   float standing_load_fraction = 0.8F;
-  float carried_time_constant_s = 0.3F;  ///< low-pass on that carried fraction, s
+  float carried_time_constant_s = 1.0F;  ///< low-pass on that carried fraction, s
   LoadShareRule load_share_rule = LoadShareRule::kMeasured;  ///< HAT weight sharing rule
   float load_share_min = 0.3F;  ///< clamp of the measured share, [0, 0.5]
   float load_share_time_constant_s = 0.2F;  ///< low-pass on the measured share, s
@@ -129,7 +136,9 @@ struct Params {
   // --- limits --------------------------------------------------------------------------------
   /// Command limit per unit, <= kPowerUnitRatingNm.
   std::array<float, kNumJoints> torque_limit_Nm{70.0F, 60.0F, 40.0F, 70.0F, 60.0F, 40.0F};
-  float torque_rate_limit_Nm_per_s = 800.0F;  ///< below the units' 1000 so they never clip
+  /// Command slew limit per unit, N m/s (below the units' 1000 so they never clip).
+  std::array<float, kNumJoints> torque_rate_limit_Nm_per_s{800.0F, 800.0F, 800.0F,
+                                                           800.0F, 800.0F, 800.0F};
   /// Joint range of motion per joint type (hip, knee, ankle), rad.
   std::array<float, kJointsPerLeg> joint_min_rad{-0.35F, -0.09F, -0.52F};
   std::array<float, kJointsPerLeg> joint_max_rad{2.45F, 2.00F, 0.52F};
