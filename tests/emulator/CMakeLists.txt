@@ -19,6 +19,19 @@ add_executable(physics_bench physics_bench.cpp)
 target_link_libraries(physics_bench PRIVATE halemu_emu_physics)
 target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
 
+# Engine conformance (ODE engineer): the same engine-truth checks for every engine
+# ("bullet", "ode"; value-parameterised) and the cross-engine comparison; and the
+# side-by-side steps/s bench of the engines (not a test; run by hand, see docs/model.md).
+add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp)
+target_link_libraries(halemu_emulator_physics_engine_test PRIVATE halemu_emu_physics
+  GTest::gtest_main)
+target_compile_options(halemu_emulator_physics_engine_test PRIVATE ${HALEMU_WARNINGS})
+gtest_add_tests(TARGET halemu_emulator_physics_engine_test TEST_LIST halemu_engine_tests)
+set_tests_properties(${halemu_engine_tests} PROPERTIES LABELS "emulator;physics")
+add_executable(physics_engine_bench physics_engine_bench.cpp)
+target_link_libraries(physics_engine_bench PRIVATE halemu_emu_physics)
+target_compile_options(physics_engine_bench PRIVATE ${HALEMU_WARNINGS})
+
 # --- plant tests (emulator/plant engineer) below this line ---
 # emulator/plant: models, scenario loader, Plant over the physics backend.
 add_executable(plant_models_test
@@ -41,3 +54,21 @@ target_compile_options(plant_world_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(plant_world_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_discover_tests(plant_world_test PROPERTIES LABELS emulator)
+
+# --- halemu run (emulator/app engineer) below this line ---
+# The emulated CAN nodes, the firmware config, and whole `halemu run`s against a stand-in
+# controller (run_fake_controller: bridge only, never the firmware core).
+add_executable(run_fake_controller run_fake_controller.cpp)
+target_link_libraries(run_fake_controller PRIVATE halemu::transport halemu::protocol)
+target_compile_options(run_fake_controller PRIVATE ${HALEMU_WARNINGS})
+
+add_executable(run_app_test run_nodes_test.cpp run_halemu_test.cpp)
+target_link_libraries(run_app_test PRIVATE halemu_emu_app GTest::gtest_main)
+target_compile_options(run_app_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(run_app_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FAKE_CONTROLLER="$<TARGET_FILE:run_fake_controller>"
+  HALEMU_RUN_SUMMARY_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py"
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+add_dependencies(run_app_test halemu run_fake_controller)
+gtest_discover_tests(run_app_test PROPERTIES LABELS emulator)

@@ -37,10 +37,11 @@ struct Derived {
   std::array<float, kNumJoints> speed_rad_s{};
   CopEstimate cop{};
   bool cop_ok = false;                          // both shoes healthy and enough load
-  float x_cop_speed_mps = 0.0F;
+  std::array<float, kNumSides> com_speed_mps{};  // model CoM velocity per leg's posture
   float pots_trunk_rad = 0.0F;
   uint32_t active_bits = 0;                     // conditions present this period (unlatched)
   uint8_t active_joint_mask = 0;
+  uint8_t active_unit_mask = 0;                 // of those, faults of the unit itself
   uint8_t active_shoe_mask = 0;
 };
 
@@ -66,6 +67,7 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
     if (js.comm_errors >= p.comm_error_limit) {
       d->active_bits |= kFaultCommIntegrity;
       d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
     }
     js.since_accept_us += dt_us;
     // a new sample: range, then plausibility of the step from the last accepted one
@@ -96,7 +98,10 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
     }
     // the unit fell silent
     if (u.age_us > p.unit_timeout_us || js.since_accept_us > p.unit_timeout_us) {
-      if (u.age_us > p.unit_timeout_us) d->active_bits |= kFaultUnitTimeout;
+      if (u.age_us > p.unit_timeout_us) {
+        d->active_bits |= kFaultUnitTimeout;
+        d->active_unit_mask |= Bit(j);
+      }
       d->active_joint_mask |= Bit(j);
     }
     d->own_angle[j] = js.has_angle && (d->active_joint_mask & Bit(j)) == 0 &&
@@ -179,14 +184,6 @@ void ProcessShoes(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
   const bool shoes_ok = s->shoe[kLeft].has_sample && s->shoe[kRight].has_sample &&
                         d->active_shoe_mask == 0 && s->supervisor.shoe_fault_mask == 0;
   d->cop_ok = shoes_ok && d->cop.valid;
-  const float dt_s = static_cast<float>(dt_us) * kUsToS;
-  if (d->cop_ok) {
-    d->x_cop_speed_mps =
-        s->cop_speed.Update(d->cop.x_cop_m, dt_s, TimeConstantFromCutoff(p.cop_speed_cutoff_Hz));
-  } else {
-    s->cop_speed.Reset();
-    d->x_cop_speed_mps = 0.0F;
-  }
 }
 
 void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
@@ -252,23 +249,27 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
     if (sample && u.status.fault_code != 0) {
       d->active_bits |= kFaultUnitReported;
       d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
     }
     const bool lost_enable = sample && s->last_enable[j] && !u.status.enabled;
     if (js.unit_disabled.Update(lost_enable, dt_us, p.unit_disabled_debounce_us)) {
       d->active_bits |= kFaultUnitReported;
       d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
     }
     // runaway: faster than any transfer needs
     const bool fast = d->own_angle[j] && Abs(d->speed_rad_s[j]) > p.joint_speed_limit_rad_s;
     if (js.over_speed.Update(fast, dt_us, p.speed_debounce_us)) {
       d->active_bits |= kFaultJointSpeed;
       d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
     }
     // measured torque vs what was commanded last period (0 when disabled)
     if (sample) {
       if (!Finite(u.current_A)) {
         d->active_bits |= kFaultUnitReported;
         d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
       } else {
         const float measured = u.current_A * p.torque_per_current_Nm_per_A[j];
         const float expected = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
@@ -276,11 +277,13 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
         if (js.torque_mismatch.Update(mismatch, dt_us, p.torque_tracking_debounce_us)) {
           d->active_bits |= kFaultTorqueTracking;
           d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
         }
         const bool over = Abs(measured) > p.overcurrent_fraction * rating;
         if (js.overcurrent.Update(over, dt_us, p.overcurrent_debounce_us)) {
           d->active_bits |= kFaultOvercurrent;
           d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
         }
       }
     }
@@ -354,14 +357,8 @@ ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d) {
   r.inhibit_start = true;
   r.reaction = Reaction::kInhibitStart;
   // a joint whose unit misbehaves is switched off; a lost pot with no substitute too
-  uint8_t off = 0;
+  uint8_t off = sup.unit_fault_mask;
   for (int j = 0; j < kNumJoints; ++j) {
-    if ((sup.joint_fault_mask & Bit(j)) != 0) {
-      const bool unit_fault = (bits & (kFaultUnitTimeout | kFaultUnitReported | kFaultJointSpeed |
-                                       kFaultTorqueTracking | kFaultOvercurrent |
-                                       kFaultCommIntegrity)) != 0;
-      if (unit_fault || !d.angle_ok[j]) off |= Bit(j);
-    }
     if (!d.angle_ok[j]) off |= Bit(j);
   }
   r.joint_off_mask = off;
@@ -397,7 +394,7 @@ void PlanDescent(const Params& p, const Derived& d, State* s) {
   for (int side = 0; side < kNumSides; ++side) {
     const float from = d.angle_rad[JointIndex(side, kKnee)];
     const float to = Clamp(s->knee_at_rise_start_rad[side] + p.descent_knee_extra_rad,
-                           p.stand_knee_rad, p.joint_max_rad[kKnee] - 0.05F);
+                           p.stand_knee_rad, p.joint_max_rad[kKnee] - p.ref_rom_margin_rad);
     s->knee_plan[side] = PlanKneeTrajectory(s->knee_ref_rad[side] < from ? from : s->knee_ref_rad[side],
                                             to, p.descent_period_s, p.knee_ref_speed_max_rad_s);
   }
@@ -418,6 +415,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
       break;
     case Phase::kSitToStand:
       // plan the rise from where the knees are; references start at the measured posture
+      s->plan_time_us = 0;
       for (int side = 0; side < kNumSides; ++side) {
         const float knee = d.angle_rad[JointIndex(side, kKnee)];
         s->knee_at_rise_start_rad[side] = knee;
@@ -432,6 +430,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
     case Phase::kStanding:
       break;
     case Phase::kStandToSit:
+      s->plan_time_us = 0;
       PlanDescent(p, d, s);
       break;
     case Phase::kSeating:
@@ -442,34 +441,27 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
 
 void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* s) {
   const float dt_s = static_cast<float>(dt_us) * kUsToS;
-  const float t_s = static_cast<float>(s->time_in_phase_us) * kUsToS;
+  const float t_s = static_cast<float>(s->plan_time_us) * kUsToS;
   const LinkModel body = WholeBodyModel(p);
   for (int side = 0; side < kNumSides; ++side) {
     // knee: the planned trajectory of phases 1 and 3, the standing angle in phase 2
     float knee_target = s->knee_ref_rad[side];
     float knee_speed = 0.0F;
+    // phases 2 and 4 finish the plan of phases 1 and 3 (it ends at the standing / seated
+    // angle), so the reference is continuous across the transitions
     switch (s->phase) {
       case Phase::kSitToStand:
+      case Phase::kStanding:
       case Phase::kStandToSit:
       case Phase::kSeating: {
-        const KneeSample k = SampleKneeTrajectory(
-            s->knee_plan[side],
-            s->phase == Phase::kSeating ? s->knee_plan[side].duration_s : t_s);
+        const KneeSample k = SampleKneeTrajectory(s->knee_plan[side], t_s);
         knee_target = k.angle_rad;
         knee_speed = k.speed_rad_s;
         break;
       }
-      case Phase::kStanding:
-        knee_target = p.stand_knee_ref_rad;
-        break;
       case Phase::kSitting:
         knee_target = d.angle_rad[JointIndex(side, kKnee)];
         break;
-    }
-    // phase 4 keeps following the rest of the descent plan at its own pace
-    if (s->phase == Phase::kSeating) {
-      knee_target = Slew(s->knee_ref_rad[side], s->knee_plan[side].end_rad,
-                         p.knee_ref_speed_max_rad_s * dt_s);
     }
     // backstop rate limit (the plan already respects it)
     const float step = 1.1F * p.knee_ref_speed_max_rad_s * dt_s;
@@ -484,11 +476,14 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
     if (s->phase == Phase::kSitting) {
       s->hip_ref_rad[side] = d.angle_rad[h];
       s->hip_ref_saturated[side] = false;
+    } else if (s->phase == Phase::kSeating) {
+      // landing: the seat takes the weight, the trunk stays where the descent left it
+      s->hip_ref_saturated[side] = false;
     } else {
-      const HipFromCop hip = HipForCop(body, d.angle_rad[a], d.angle_rad[k], s->cop_ref_m,
-                                       p.trunk_ref_min_rad, p.trunk_ref_max_rad);
-      const float target = Clamp(hip.hip_rad, p.joint_min_rad[kHip] + 0.05F,
-                                 p.joint_max_rad[kHip] - 0.05F);
+      const HipFromCop hip = HipForCop(body, d.angle_rad[a], d.angle_rad[k],
+                                       s->cop_ref_m, p.trunk_ref_min_rad, p.trunk_ref_max_rad);
+      const float target = Clamp(hip.hip_rad, p.joint_min_rad[kHip] + p.ref_rom_margin_rad,
+                                 p.joint_max_rad[kHip] - p.ref_rom_margin_rad);
       s->hip_ref_saturated[side] = hip.saturated || target != hip.hip_rad;
       s->hip_ref_rad[side] = Slew(s->hip_ref_rad[side], target, p.hip_ref_speed_max_rad_s * dt_s);
     }
@@ -551,8 +546,8 @@ void LoadShare(const Params& p, const Derived& d, uint32_t dt_us, State* s) {
 }
 
 // (7)-(9) with (15)-(17) and the knee spring, per leg, before limits.
-void ControlLaw(const Params& p, const Derived& d, State* s, std::array<float, kNumJoints>* tau,
-                std::array<float, kNumJoints>* gravity) {
+void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
+                std::array<float, kNumJoints>* tau, std::array<float, kNumJoints>* gravity) {
   for (int side = 0; side < kNumSides; ++side) {
     const int h = JointIndex(side, kHip);
     const int k = JointIndex(side, kKnee);
@@ -565,8 +560,18 @@ void ControlLaw(const Params& p, const Derived& d, State* s, std::array<float, k
     q.ankle_rad = d.angle_rad[a];
     const GravityTorque g = GravityCompensation(leg, q, p.gravity_mps2);
     const float gc = p.gravity_compensation_fraction;
-    (*gravity)[h] = gc * g.hip_Nm;
-    (*gravity)[k] = gc * g.knee_Nm;
+    // before seat-off the seat carries most of him: compensate only the fraction of the
+    // weight the foot carries, relative to what it carries standing with the bars
+    // (low-passed: the foot load reacts within a period to the knee torque itself)
+    float target = 1.0F;
+    if (!s->ankle_angle_mode) {
+      const float w_leg = p.gravity_mps2 * (leg.m1_kg + leg.m2_kg + leg.m3_kg);
+      target = Clamp(d.cop.foot_load_N[side] / (p.standing_load_fraction * w_leg), 0.0F, 1.0F);
+    }
+    s->carried[side] += LowPassAlpha(dt_s, p.carried_time_constant_s) * (target - s->carried[side]);
+    const float carried = s->carried[side];
+    (*gravity)[h] = gc * carried * g.hip_Nm;
+    (*gravity)[k] = gc * carried * g.knee_Nm;
     (*gravity)[a] = gc * g.ankle_Nm;
     // (8) hip
     (*tau)[h] = p.hip_kp_Nm_per_rad[side] * (s->hip_ref_rad[side] - q.hip_rad) -
@@ -577,8 +582,20 @@ void ControlLaw(const Params& p, const Derived& d, State* s, std::array<float, k
                 p.knee_spring_compensation_fraction * KneeSpringTorque(p, q.knee_rad);
     // (7) ankle on the COP, or on its angle when the COP is lost
     if (!s->ankle_angle_mode) {
-      (*tau)[a] = p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m - d.cop.x_cop_m) -
-                  p.ankle_kd_Nms_per_m[side] * d.x_cop_speed_mps + (*gravity)[a];
+      // the feet carry only what is on them (seat, bars): the ankle's static torque is
+      // -F_foot x, with x the model CoM kept inside the foot (it lies behind the heel
+      // before seat-off)
+      const float load = d.cop.foot_load_N[side];
+      const float heel = p.pad_x_m[side * kPadsPerShoe + kHeel] + p.cop_limit_margin_m;
+      const float toe = p.pad_x_m[side * kPadsPerShoe + kToe] - p.cop_limit_margin_m;
+      const LinkModel body = WholeBodyModel(p);
+      const float x_com = Clamp(ModelCop(body, q), heel, toe);
+      (*gravity)[a] = -gc * load * x_com;
+      float ankle = p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m - d.cop.x_cop_m) -
+                    p.ankle_kd_Nms_per_m[side] * d.com_speed_mps[side] + (*gravity)[a];
+      // foot-tipping limit: the implied COP -tau / F stays inside heel..toe
+      ankle = Clamp(ankle, -load * toe, -load * heel);
+      (*tau)[a] = ankle;
     } else {
       (*tau)[a] = p.ankle_hold_kp_Nm_per_rad * (s->ankle_hold_ref_rad[side] - q.ankle_rad) -
                   p.ankle_hold_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a];
@@ -641,6 +658,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   s->last_t_us = in.t_us;
   s->have_last_t = true;
   s->time_in_phase_us += dt_us;
+  if (!s->hold && s->plan_time_us < 0xF0000000U) s->plan_time_us += dt_us;
 
   // sensing and per-device checks
   ProcessJoints(p, in, dt_us, s, &d);
@@ -654,10 +672,12 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   const bool restart_edge = in.restart_request && !sup.restart_prev;
   sup.restart_prev = in.restart_request;
   if (restart_edge && sup.fault_bits != 0) {
-    if (d.active_bits == 0 && d.active_joint_mask == 0 && d.active_shoe_mask == 0) {
+    if (d.active_bits == 0 && d.active_joint_mask == 0 && d.active_unit_mask == 0 &&
+        d.active_shoe_mask == 0) {
       const bool was_held = s->hold;
       sup.fault_bits = 0;
       sup.joint_fault_mask = 0;
+      sup.unit_fault_mask = 0;
       sup.shoe_fault_mask = 0;
       sup.restart_refused = false;
       s->hold = false;
@@ -665,12 +685,18 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
       if (was_held && (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit)) {
         EnterPhase(p, Phase::kStandToSit, d, s);
       }
+      // seated: the start must re-arm (conditions absent for rearm_us) after a restart
+      if (s->phase == Phase::kSitting) {
+        s->armed = false;
+        s->rearm.held_us = 0;
+      }
     } else {
       sup.restart_refused = true;
     }
   }
   sup.fault_bits |= d.active_bits;
   sup.joint_fault_mask |= d.active_joint_mask;
+  sup.unit_fault_mask |= d.active_unit_mask;
   sup.shoe_fault_mask |= d.active_shoe_mask;
 
   // reaction for this phase
@@ -706,12 +732,26 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
     s->decay = 0.5F * (1.0F + std::cos(kPi * u));
   }
 
+  // model CoM velocity per leg posture, for the D term of (7)
+  {
+    const LinkModel body = WholeBodyModel(p);
+    const float dt_s = static_cast<float>(dt_us) * kUsToS;
+    const float tau_s = TimeConstantFromCutoff(p.cop_speed_cutoff_Hz);
+    for (int side = 0; side < kNumSides; ++side) {
+      LegAngles q;
+      q.hip_rad = d.angle_rad[JointIndex(side, kHip)];
+      q.knee_rad = d.angle_rad[JointIndex(side, kKnee)];
+      q.ankle_rad = d.angle_rad[JointIndex(side, kAnkle)];
+      d.com_speed_mps[side] = s->com_speed[side].Update(ModelCop(body, q), dt_s, tau_s);
+    }
+  }
+
   // control law, blended with the seated output in phases 0 and 4
   LoadShare(p, d, dt_us, s);
   std::array<float, kNumJoints> law{};
   std::array<float, kNumJoints> gravity{};
   std::array<float, kNumJoints> seated{};
-  ControlLaw(p, d, s, &law, &gravity);
+  ControlLaw(p, d, static_cast<float>(dt_us) * kUsToS, s, &law, &gravity);
   SeatedTorque(p, d, &seated);
   std::array<float, kNumJoints> tau{};
   std::array<bool, kNumJoints> enable{};

@@ -45,6 +45,7 @@ struct ShoeState {
 struct SupervisorState {
   uint32_t fault_bits = 0;         ///< latched FaultBit set
   uint8_t joint_fault_mask = 0;    ///< latched joint-specific faults (bit = joint index)
+  uint8_t unit_fault_mask = 0;     ///< latched faults of the power unit itself (bit = joint)
   uint8_t joint_off_mask = 0;      ///< joints whose power unit is switched off
   uint8_t shoe_fault_mask = 0;     ///< latched shoe faults (bit = side)
   bool restart_prev = false;       ///< previous restart_request (edge detection)
@@ -73,8 +74,12 @@ struct State {
   float accel_norm_mps2 = 9.81F;    ///< its |f|, m/s^2
   bool has_accel = false;           ///< a good accelerometer sample within its timeout
   TrunkFilter trunk{};              ///< fused trunk pitch
-  FilteredDerivative cop_speed{};   ///< filtered dx_cop/dt
+  /// Filtered velocity of the model CoM (13) per leg's posture: the D term of (7).
+  std::array<FilteredDerivative, kNumSides> com_speed{};
   float load_share_left = 0.5F;     ///< filtered upper-body share of the left leg
+  /// Filtered fraction of each leg's model weight its foot carries (0..1), scales the hip
+  /// and knee gravity compensation.
+  std::array<float, kNumSides> carried{1.0F, 1.0F};
   // phase machine
   Debouncer start{};                ///< (1)-(3)
   Debouncer standing{};             ///< (4)
@@ -85,6 +90,7 @@ struct State {
   // references
   std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
   std::array<KneeTrajectory, kNumSides> knee_plan{};      ///< trajectory of phase 1 / 3
+  uint32_t plan_time_us = 0;  ///< time along knee_plan (phases 1-2 rise, 3-4 descent), us
   std::array<float, kNumSides> knee_ref_rad{};
   std::array<float, kNumSides> knee_ref_speed_rad_s{};
   std::array<float, kNumSides> hip_ref_rad{};
