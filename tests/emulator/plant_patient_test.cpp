@@ -101,10 +101,15 @@ TEST(PlantPatient, TrunkFeedbackPushesTowardTheTargetAndCompensatesGravity) {
   patient.Reset(0.0);
   // after the ramp, trunk still at 0: kp * 0.5 - 120 sin 0.5 = 150 - 57.53 = 92.47 N m
   for (int k = 0; k <= 1500; ++k) patient.Step(At(k * kDt, 0.0), kDt);
-  EXPECT_NEAR(patient.Output().moment_y_Nm, 300.0 * 0.5 - 120.0 * std::sin(0.5), 1e-6);
+  const double m = 300.0 * 0.5 - 120.0 * std::sin(0.5);
+  EXPECT_NEAR(patient.TrunkMoment(), m, 1e-6);
+  // upright, the arms realise it as a horizontal force at the shoulder 0.45 m above the hip
+  EXPECT_NEAR(patient.Output().force_x_N, m / 0.45, 1e-6);
+  EXPECT_NEAR(patient.Output().force_z_N, 0.0, 1e-9);
+  EXPECT_EQ(patient.Output().moment_y_Nm, 0.0);
   // at the target, only the gravity feedforward (holding the leaning trunk back)
   patient.Step(At(1.501, 0.5), kDt);
-  EXPECT_NEAR(patient.Output().moment_y_Nm, -120.0 * std::sin(0.5), 1e-6);
+  EXPECT_NEAR(patient.TrunkMoment(), -120.0 * std::sin(0.5), 1e-6);
 }
 
 TEST(PlantPatient, ReachForwardLeansButReleasesTheBars) {
@@ -123,7 +128,7 @@ TEST(PlantPatient, ReachForwardLeansButReleasesTheBars) {
   EXPECT_NEAR(patient.Output().force_z_N, 240.0, 1e-6);
   for (int k = 901; k <= 3000; ++k) patient.Step(At(k * kDt), kDt);
   EXPECT_NEAR(patient.Output().force_z_N, 0.0, 1e-9);
-  EXPECT_GT(patient.Output().moment_y_Nm, 0.0);  // still leaning him forward
+  EXPECT_GT(patient.TrunkMoment(), 0.0);  // still leaning him forward
 }
 
 TEST(PlantPatient, FollowOnlyDampsTheTrunk) {
@@ -136,7 +141,31 @@ TEST(PlantPatient, FollowOnlyDampsTheTrunk) {
   PatientPerception moving = At(0.0, 0.3);
   moving.trunk_rate_radps = -0.5;
   patient.Step(moving, kDt);
-  EXPECT_NEAR(patient.Output().moment_y_Nm, 20.0 * 0.5, 1e-9);
+  EXPECT_NEAR(patient.TrunkMoment(), 20.0 * 0.5, 1e-9);
+  // leaning 0.3 rad, the force is perpendicular to the trunk: (cos, -sin) x M / 0.45
+  EXPECT_NEAR(patient.Output().force_x_N, 10.0 * std::cos(0.3) / 0.45, 1e-9);
+  EXPECT_NEAR(patient.Output().force_z_N, -10.0 * std::sin(0.3) / 0.45, 1e-9);
+}
+
+TEST(PlantPatient, HoldingALeanPushesUpAndBackOnTheBars) {
+  PatientParams p;
+  p.feedback_delay_s = 0.0;
+  p.muscle_time_constant_s = 0.0;
+  p.trunk_kd_Nms_per_rad = 0.0;
+  BehaviourStep lean = Step(PatientTrigger::kAtTime, PatientAction::kLeanForward);
+  lean.angle_rad = 0.6;
+  lean.duration_s = 0.0;
+  p.script = {lean};
+  Patient patient(p, 800.0, 120.0);
+  patient.Reset(0.6);
+  patient.Step(At(0.0, 0.6), kDt);
+  // at the target: M = -120 sin 0.6 = -67.76 N m, F = M / 0.45 (cos 0.6, -sin 0.6):
+  // backward -124.2 N and upward +84.1 N (he leans on his arms)
+  const double m = -120.0 * std::sin(0.6);
+  EXPECT_NEAR(patient.Output().force_x_N, m * std::cos(0.6) / 0.45, 1e-9);
+  EXPECT_NEAR(patient.Output().force_z_N, -m * std::sin(0.6) / 0.45, 1e-9);
+  EXPECT_LT(patient.Output().force_x_N, 0.0);
+  EXPECT_GT(patient.Output().force_z_N, 0.0);
 }
 
 TEST(PlantPatient, TrunkEventTriggersAfterReactionTime) {
@@ -162,9 +191,9 @@ TEST(PlantPatient, TrunkLoopSeesHisTrunkWithItsFeedbackDelay) {
   patient.Reset(0.0);
   // his trunk tips to 0.1 rad at t = 0.1 s; he holds 0 (kp 300)
   for (int k = 0; k <= 149; ++k) patient.Step(At(k * kDt, k >= 100 ? 0.1 : 0.0), kDt);
-  EXPECT_NEAR(patient.Output().moment_y_Nm, 0.0, 1e-12);
+  EXPECT_NEAR(patient.TrunkMoment(), 0.0, 1e-12);
   patient.Step(At(0.150, 0.1), kDt);
-  EXPECT_NEAR(patient.Output().moment_y_Nm, -30.0, 1e-9);
+  EXPECT_NEAR(patient.TrunkMoment(), -30.0, 1e-9);
 }
 
 TEST(PlantPatient, TrunkDampingIsIntrinsicWithoutDelayOrLag) {
@@ -180,7 +209,7 @@ TEST(PlantPatient, TrunkDampingIsIntrinsicWithoutDelayOrLag) {
   moving.trunk_rate_radps = 0.5;
   patient.Step(moving, kDt);
   // -kd * rate at once, although his active loop is delayed and lagged
-  EXPECT_NEAR(patient.Output().moment_y_Nm, -20.0, 1e-9);
+  EXPECT_NEAR(patient.TrunkMoment(), -20.0, 1e-9);
 }
 
 }  // namespace

@@ -306,16 +306,21 @@ TEST(PlantWorld, DeviceHooksAlterMeasurementsButNeverTheTruth) {
 }
 
 TEST(PlantWorld, ReachForwardWorldAloneNeverLeavesTheSeat) {
-  // the shipped false-trigger world is fair: his reaching alone (units enabled at zero
-  // torque, phase 0 shown) never unloads the seat, so only a firmware can fail it
+  // the shipped false-trigger world is fair: his reaching alone never unloads the seat, so
+  // only a firmware can fail it. The suit in its seated mode: the knee units cancel the knee
+  // spring (as the firmware's phase 0 does), everything else passive, phase 0 shown.
   const Scenario s = LoadScenario(std::string(HALEMU_WORLDS_DIR) + "/reach-forward.yaml");
   Plant plant(s, "bullet");
   Oracle oracle(plant);
-  std::array<PowerUnitCommand, kNumJoints> zero{};
-  for (auto& c : zero) c = {0.0, true};
   double min_seat = 1e9, max_trunk = 0.0;
   while (!plant.Finished()) {
-    plant.ApplyCommands(zero);
+    std::array<PowerUnitCommand, kNumJoints> seated{};
+    for (int i = 0; i < kNumJoints; ++i) {
+      const double tau =
+          i % 3 == 1 ? -KneeSpringTorque(s.suit.knee_spring, plant.Truth().q_rad[i]) : 0.0;
+      seated[i] = {tau, true};
+    }
+    plant.ApplyCommands(seated);
     plant.SetMonitor({true, 0, 0.0, 50.0});
     plant.Advance();
     oracle.Observe(plant.Truth(), 0);

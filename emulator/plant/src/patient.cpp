@@ -36,6 +36,9 @@ void Patient::Reset(double initial_trunk_rad) {
   horizontal_ = Ramp{};
   output_ = ArmWrench{};
   active_moment_Nm_ = 0.0;
+  trunk_moment_Nm_ = 0.0;
+  scripted_x_N_ = 0.0;
+  scripted_z_N_ = 0.0;
   const std::size_t capacity =
       static_cast<std::size_t>(std::ceil(params_.feedback_delay_s / 1e-4)) + 2;
   history_.assign(std::min<std::size_t>(capacity, 20002), PatientPerception{});
@@ -154,8 +157,9 @@ const ArmWrench& Patient::Step(const PatientPerception& now, double dt_s) {
 
   // desired wrench: ramps for the forces, PD (+ gravity feedforward) on the delayed trunk
   ArmWrench desired;
-  desired.force_z_N = vertical_.Value(t);
-  desired.force_x_N = horizontal_.Value(t);
+  desired.force_z_N = std::clamp(vertical_.Value(t), 0.0, 2.0 * params_.max_vertical_per_arm_N);
+  desired.force_x_N = std::clamp(horizontal_.Value(t), -2.0 * params_.max_horizontal_per_arm_N,
+                                 2.0 * params_.max_horizontal_per_arm_N);
   // (the damping is intrinsic, muscle co-contraction: on the present rate, no delay or lag)
   double damping_Nm = 0.0;
   if (trunk_tracking_) {
@@ -166,20 +170,29 @@ const ArmWrench& Patient::Step(const PatientPerception& now, double dt_s) {
   } else {
     damping_Nm = -params_.follow_kd_Nms_per_rad * now.trunk_rate_radps;
   }
-  // bounded by what two arms can do
-  const double max_z = 2.0 * params_.max_vertical_per_arm_N;
-  const double max_x = 2.0 * params_.max_horizontal_per_arm_N;
-  desired.force_z_N = std::clamp(desired.force_z_N, 0.0, max_z);
-  desired.force_x_N = std::clamp(desired.force_x_N, -max_x, max_x);
-  // muscle lag on the active parts, then the arms' bound on the whole couple
+  // muscle lag on the active parts
   const double alpha = params_.muscle_time_constant_s > 0.0
                            ? 1.0 - std::exp(-dt_s / params_.muscle_time_constant_s)
                            : 1.0;
-  output_.force_x_N += alpha * (desired.force_x_N - output_.force_x_N);
-  output_.force_z_N += alpha * (desired.force_z_N - output_.force_z_N);
+  scripted_x_N_ += alpha * (desired.force_x_N - scripted_x_N_);
+  scripted_z_N_ += alpha * (desired.force_z_N - scripted_z_N_);
   active_moment_Nm_ += alpha * (desired.moment_y_Nm - active_moment_Nm_);
-  output_.moment_y_Nm =
+  const double trunk_moment_Nm =
       std::clamp(active_moment_Nm_ + damping_Nm, -params_.max_moment_Nm, params_.max_moment_Nm);
+  // the trunk moment as a force at the shoulder perpendicular to the hip-shoulder line
+  // (hands on parallel bars exert no sagittal couple): F = M (r_z, -r_x) / |r|^2
+  const double c = std::cos(now.trunk_angle_rad), sn = std::sin(now.trunk_angle_rad);
+  const Eigen::Vector3d& s_R = params_.shoulder_in_root_m;
+  const double r_x = c * s_R.x() + sn * s_R.z();
+  const double r_z = -sn * s_R.x() + c * s_R.z();
+  const double r2 = std::max(r_x * r_x + r_z * r_z, 1e-4);
+  // bounded by what two arms can do (pulling down on the bars: grip, like a horizontal pull)
+  const double max_z = 2.0 * params_.max_vertical_per_arm_N;
+  const double max_x = 2.0 * params_.max_horizontal_per_arm_N;
+  output_.force_x_N = std::clamp(scripted_x_N_ + trunk_moment_Nm * r_z / r2, -max_x, max_x);
+  output_.force_z_N = std::clamp(scripted_z_N_ - trunk_moment_Nm * r_x / r2, -max_x, max_z);
+  output_.moment_y_Nm = 0.0;
+  trunk_moment_Nm_ = trunk_moment_Nm;
   return output_;
 }
 

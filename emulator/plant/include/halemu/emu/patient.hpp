@@ -31,7 +31,8 @@ struct PatientPerception {
 };
 
 /// The wrench the bars exert on the trunk through his arms, resolved at the shoulder point:
-/// world-frame force (x forward, z up) and a pitch couple about +y (forward positive).
+/// world-frame force (x forward, z up) and a pitch couple about +y (forward positive; 0 from
+/// the Patient, kept for fault injection and other arm models).
 struct ArmWrench {
   double force_x_N = 0.0;
   double force_z_N = 0.0;
@@ -96,7 +97,10 @@ struct PatientParams {
 /// Trunk moment = lag( kp (ref - phi(t - feedback_delay)) - comp m g s sin(ref) )
 ///                - kd phi_dot(t)   (intrinsic damping of co-contracting muscles: no delay),
 /// clamped to +-max_moment; free trunk (follow, relax): - follow_kd phi_dot(t).
-/// Forces: scripted ramps through the muscle lag, clamped per arm.
+/// The arms realise it as a force at the shoulder perpendicular to the hip-shoulder line
+/// (M / |r|), added to the scripted forces (ramps through the muscle lag); the sum is
+/// clamped per arm (Fz in [-2 max_horizontal, 2 max_vertical], |Fx| <= 2 max_horizontal).
+/// Hands on parallel bars exert no sagittal couple: the output's moment_y is 0.
 class Patient {
  public:
   /// supported_weight_N: (wearer + suit) x g, what unload fractions refer to;
@@ -108,6 +112,9 @@ class Patient {
   /// One period of dt_s: looks at the script, updates his targets, returns the wrench.
   const ArmWrench& Step(const PatientPerception& now, double dt_s);
   const ArmWrench& Output() const { return output_; }
+  /// The trunk moment about the hip (forward positive) his arms realise, N m: the output's
+  /// force at the shoulder, less the scripted forces, gives it.
+  double TrunkMoment() const { return trunk_moment_Nm_; }
   /// Index of the last started script step, -1 before the first.
   int StartedSteps() const { return next_step_; }
   /// Start time of script step i (s), NaN if not started.
@@ -137,6 +144,9 @@ class Patient {
   Ramp horizontal_;
   ArmWrench output_;
   double active_moment_Nm_ = 0.0;  ///< lagged active (stiffness + feedforward) trunk moment
+  double trunk_moment_Nm_ = 0.0;   ///< trunk moment realised this period (after the bound)
+  double scripted_x_N_ = 0.0;      ///< lagged scripted pull/push
+  double scripted_z_N_ = 0.0;      ///< lagged scripted unloading
   // perception history for the delayed trunk loop (ring buffer)
   std::vector<PatientPerception> history_;
   std::size_t history_head_ = 0;
