@@ -125,7 +125,9 @@ class FakeSuit {
       EXPECT_EQ(br::PackSync(sync, &p), br::PackStatus::kOk);
       frames.push_back(Frame(p));
     }
-    for (int j = 0; j < kNumJoints; ++j) frames.push_back(Frame(PowerUnit(j)));
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (j != silent_unit_) frames.push_back(Frame(PowerUnit(j)));
+    }
     if (n % 2 == 0) {
       for (int s = 0; s < kNumSides; ++s) {
         br::ShoeFrf shoe;
@@ -199,6 +201,8 @@ class FakeSuit {
     }
   }
 
+  /// Power unit `index` stops sending (-1: none).
+  void SilenceUnit(int index) { silent_unit_ = index; }
   const br::TorqueCommand& LastCommand(int side) const { return last_cmd_[side]; }
   int Commands() const { return commands_; }
   int LateCommands() const { return late_commands_; }
@@ -283,6 +287,7 @@ class FakeSuit {
   uint8_t accel_counter_ = 0;
   uint8_t estop_counter_ = 0;
   int periods_ = 0;
+  int silent_unit_ = -1;
   int commands_ = 0;
   int late_commands_ = 0;
   int telemetry_ = 0;
@@ -388,6 +393,31 @@ TEST_F(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
   for (int side = 0; side < kNumSides; ++side) {
     for (int j = 0; j < kJointsPerLeg; ++j) EXPECT_FALSE(suit.LastCommand(side).enable[j]);
   }
+}
+
+TEST_F(ProcessTest, SilentPowerUnitIsWaitedForOnceThenTheCoreLatchesItsTimeout) {
+  ASSERT_NO_FATAL_FAILURE(Start({"--collect-us", "50000"}));
+  FakeSuit suit(port_.get());
+  for (int n = 0; n < 20; ++n) {
+    suit.SendPeriod(static_cast<uint8_t>(n));
+    ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+  }
+  // WHEN the left knee unit falls silent: every period is still answered
+  suit.SilenceUnit(1);
+  for (int n = 20; n < 60; ++n) {
+    suit.SendPeriod(static_cast<uint8_t>(n));
+    ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+  }
+  suit.Drain(50000);
+  // THEN the core saw it age past unit_timeout_us (5 ms) and latched the fault
+  EXPECT_TRUE(suit.HeardEmergency());
+  EXPECT_NE(suit.LastEmergencyFaults() & kFaultUnitTimeout, 0U);
+  fw_->Signal(SIGTERM);
+  EXPECT_EQ(fw_->Wait(), 0);
+  const std::string err = fw_->Stderr();
+  // waited for once (the deadline), not every period
+  EXPECT_NE(err.find("without a frame from: PU_KNEE_L"), std::string::npos) << err;
+  EXPECT_NE(err.find("collections ended by deadline 1,"), std::string::npos) << err;
 }
 
 TEST_F(ProcessTest, NoSyncAtAllAfterStartIsExitOneWithAReason) {

@@ -270,6 +270,49 @@ TEST(Collector, ShoesAndAccelerometerAreExpectedOnEvenSyncOnly) {
   EXPECT_TRUE(c.SlowNodesExpected());
 }
 
+TEST(Collector, ASilentNodeIsWaitedForOnceThenNotUntilItSpeaksAgain) {
+  InputCollector c;
+  auto all_but_knee = [&c](uint8_t counter) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (j != 1) (void)c.OnFrame(PuFrame(j, counter), 0);
+    }
+  };
+  // period 1: unit 1 silent -> the period is incomplete (the loop waits for its deadline)
+  c.BeginPeriod(1000, 1);
+  all_but_knee(0);
+  EXPECT_FALSE(c.AllExpectedArrived());
+  EXPECT_EQ(c.MissingExpected(), br::NodeBit(br::PowerUnitNode(1)));
+  c.EndPeriod();
+  // period 3: it missed its last period, so it is no longer waited for
+  c.BeginPeriod(3000, 3);
+  all_but_knee(1);
+  EXPECT_TRUE(c.AllExpectedArrived());
+  // it speaks again (not waited for, but taken)
+  ASSERT_TRUE(c.OnFrame(PuFrame(1, 0), 3000).accepted);
+  c.EndPeriod();
+  // period 5: expected again
+  c.BeginPeriod(5000, 5);
+  all_but_knee(2);
+  EXPECT_FALSE(c.AllExpectedArrived());
+}
+
+TEST(Collector, AFrameBetweenPeriodsIsASampleButNotTheAnswerToTheNextSync) {
+  InputCollector c;
+  c.BeginPeriod(1000, 1);
+  for (int j = 0; j < kNumJoints; ++j) (void)c.OnFrame(PuFrame(j, 0), 1000);
+  c.EndPeriod();
+  // late frame of unit 0, after the Step of period 1
+  ASSERT_TRUE(c.OnFrame(PuFrame(0, 1, 3333), 1000).accepted);
+  c.BeginPeriod(2000, 3);
+  for (int j = 1; j < kNumJoints; ++j) (void)c.OnFrame(PuFrame(j, 1), 2000);
+  EXPECT_FALSE(c.AllExpectedArrived());
+  Inputs in;
+  c.Fill(2000, &in);
+  EXPECT_TRUE(in.power_unit[0].fresh);
+  EXPECT_EQ(in.power_unit[0].pot_counts, 3333);
+  EXPECT_EQ(in.power_unit[0].age_us, 1000U);
+}
+
 TEST(Collector, ShoeReportingItsOwnFaultGivesNoValidSample) {
   InputCollector c;
   c.BeginPeriod(2000, 2);

@@ -30,6 +30,18 @@ void InputCollector::BeginPeriod(uint64_t t_us, uint8_t sync_counter) {
     first_t_us_ = t_us;
   }
   slow_expected_ = (sync_counter % 2U) == 0U;
+  // what this period's SYNC schedules, and what is worth waiting for
+  // (a frame that came between periods is a sample for this period, but not its answer to
+  // this SYNC: it does not end the wait)
+  auto schedule = [](NodeRecord* rec, bool scheduled) {
+    rec->arrived = false;
+    rec->scheduled = scheduled;
+    rec->expected = scheduled && !rec->missed_last;
+  };
+  for (NodeRecord& rec : power_unit_) schedule(&rec, true);
+  for (NodeRecord& rec : shoe_) schedule(&rec, slow_expected_);
+  schedule(&accel_, slow_expected_);
+  schedule(&estop_, false);
 }
 
 void InputCollector::Reject(NodeRecord* rec, br::DecodeStatus status) {
@@ -182,17 +194,17 @@ FrameResult InputCollector::OnFrame(const br::Frame& frame, uint64_t arrival_t_u
   return r;
 }
 
-bool InputCollector::AllExpectedArrived() const {
-  for (const NodeRecord& rec : power_unit_) {
-    if (!rec.arrived) return false;
-  }
-  if (slow_expected_) {
-    for (const NodeRecord& rec : shoe_) {
-      if (!rec.arrived) return false;
-    }
-    if (!accel_.arrived) return false;
-  }
-  return true;
+bool InputCollector::AllExpectedArrived() const { return MissingExpected() == 0; }
+
+uint16_t InputCollector::MissingExpected() const {
+  uint16_t missing = 0;
+  auto check = [&missing](const NodeRecord& rec, br::Node node) {
+    if (rec.expected && !rec.arrived) missing = static_cast<uint16_t>(missing | br::NodeBit(node));
+  };
+  for (int j = 0; j < kNumJoints; ++j) check(power_unit_[j], br::PowerUnitNode(j));
+  for (int s = 0; s < kNumSides; ++s) check(shoe_[s], br::ShoeNode(s));
+  check(accel_, br::Node::kAccel);
+  return missing;
 }
 
 void InputCollector::Fill(uint64_t t_us, Inputs* in) const {
@@ -237,6 +249,9 @@ void InputCollector::Fill(uint64_t t_us, Inputs* in) const {
 void InputCollector::EndPeriod() {
   // fresh / comm_error / arrival describe one period only
   auto clear = [](NodeRecord* rec) {
+    if (rec->scheduled) rec->missed_last = !rec->arrived;
+    rec->scheduled = false;
+    rec->expected = false;
     rec->fresh = false;
     rec->comm_error = false;
     rec->arrived = false;

@@ -192,6 +192,23 @@ class Loop {
     }
   }
 
+  // a collection that ended by its deadline: say who was missing (when that changes)
+  void NoteDeadline() {
+    ++closed_by_deadline_;
+    const uint16_t missing = collector_.MissingExpected();
+    if (missing == logged_missing_) return;
+    logged_missing_ = missing;
+    std::string names;
+    for (int n = 0; n < br::kNodeCount; ++n) {
+      if ((missing & (1U << n)) == 0) continue;
+      names += ' ';
+      names += br::NodeName(static_cast<br::Node>(n));
+    }
+    Log(LogLevel::kWarn, "t=%.3f s: collection deadline (%u us) passed without a frame from:%s "
+        "(not waited for again until they send)", static_cast<double>(t_us_) * 1e-6,
+        options_.collect_us, names.c_str());
+  }
+
   // Step for the open period and send its frames; -1 or an exit code
   int ClosePeriod() {
     Inputs in;
@@ -262,6 +279,11 @@ class Loop {
       const br::PortStatus st = port_->ReceiveBatch(frames, kBatch, &got, wait);
       if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) return BusError(st);
       for (size_t i = 0; st == br::PortStatus::kOk && i < got; ++i) {
+        // before the first SYNC there is no time base: only a SYNC is taken
+        if (!have_sync && frames[i].id != br::kSyncId) {
+          ++early_frames_;
+          continue;
+        }
         bool sync = false;
         uint8_t counter = 0;
         Handle(frames[i], t_us_, &sync, &counter);
@@ -299,7 +321,7 @@ class Loop {
         }
       }
       if (period_open_ && MonotonicUs() >= deadline_wall) {
-        ++closed_by_deadline_;
+        NoteDeadline();
         const int rc = ClosePeriod();
         if (rc >= 0) return rc;
       }
@@ -356,7 +378,7 @@ class Loop {
         if (collector_.AllExpectedArrived()) break;
         const uint64_t now = MonotonicUs();
         if (now >= deadline) {
-          ++closed_by_deadline_;
+          NoteDeadline();
           break;
         }
         const int rc = ReceiveInto(frames, deadline - now, start);
@@ -453,6 +475,8 @@ class Loop {
   uint64_t rejected_sync_ = 0;
   uint64_t repeated_sync_ = 0;
   uint64_t foreign_sync_ = 0;
+  uint64_t early_frames_ = 0;
+  uint16_t logged_missing_ = 0;
   std::string reason_;
 };
 

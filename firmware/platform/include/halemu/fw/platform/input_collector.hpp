@@ -56,6 +56,9 @@ struct NodeRecord {
   bool fresh = false;             ///< a valid sample arrived since the last EndPeriod
   bool comm_error = false;        ///< a frame was rejected since the last EndPeriod
   bool arrived = false;           ///< any frame (valid or not) since the last EndPeriod
+  bool scheduled = false;         ///< the open period's SYNC schedules a frame of this node
+  bool expected = false;          ///< scheduled, and not missing in its last scheduled period
+  bool missed_last = false;       ///< no frame at all in its last scheduled period
   bridge::CounterTracker counter{};  ///< alive counter of this node's measurement stream
   bridge::DecodeStatus last_reject = bridge::DecodeStatus::kOk;  ///< last rejection
   uint32_t rejected_total = 0;    ///< rejected frames since start
@@ -69,8 +72,11 @@ class InputCollector {
   /// A collector with no samples; time starts at the first BeginPeriod.
   explicit InputCollector(CollectorOptions options = {});
 
-  /// Opens period `t_us` started by SYNC `sync_counter` (the expected frames: the six power
-  /// units always, the shoes and the accelerometer on an even counter).
+  /// Opens period `t_us` started by SYNC `sync_counter`. Scheduled: the six power units
+  /// always, the shoes and the accelerometer on an even counter. Expected (waited for): the
+  /// scheduled nodes except those that sent nothing in their previous scheduled period (a
+  /// silent node costs the collection deadline once, not every period; it is expected
+  /// again from the period after its next frame).
   void BeginPeriod(uint64_t t_us, uint8_t sync_counter);
 
   /// Decodes one received frame that arrived at `arrival_t_us` (platform time base).
@@ -81,6 +87,9 @@ class InputCollector {
 
   /// True when every frame expected in the open period has arrived (valid or rejected).
   bool AllExpectedArrived() const;
+
+  /// Bit set of the expected nodes still missing (bit = bridge::Node value), for the log.
+  uint16_t MissingExpected() const;
 
   /// Fills `inputs` for a Step at `t_us` (>= the open period's start): samples, fresh,
   /// comm_error, age_us (time since the last valid sample; never received: time since the
