@@ -26,6 +26,7 @@ set_tests_properties(fw_core_arm_build fw_core_host_symbols fw_core_symbol_check
 add_executable(fw_platform_test
   platform_input_collector_test.cpp
   platform_output_scheduler_test.cpp
+  platform_watchdog_test.cpp
 )
 target_link_libraries(fw_platform_test PRIVATE halemu_fw_platform GTest::gtest_main)
 target_compile_options(fw_platform_test PRIVATE ${HALEMU_WARNINGS})
@@ -43,3 +44,10 @@ target_compile_definitions(fw_app_test PRIVATE
   HALEMU_FIRMWARE_BINARY="$<TARGET_FILE:hal-firmware>")
 add_dependencies(fw_app_test hal-firmware)
 gtest_discover_tests(fw_app_test PROPERTIES LABELS firmware)
+# the same process tests on a real SocketCAN vcan0 (natively or in user-mode Linux)
+add_test(NAME fw_app.process_socketcan
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/bridge/run_with_vcan.sh
+                 $<TARGET_FILE:fw_app_test> --gtest_filter=Transports/ProcessTest.*/socketcan)
+set_tests_properties(fw_app.process_socketcan PROPERTIES LABELS firmware
+                     ENVIRONMENT HALEMU_SOCKETCAN=require SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                     TIMEOUT 300)

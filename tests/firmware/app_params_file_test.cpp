@@ -2,8 +2,6 @@
 // The parameter file: strict YAML over fw::Params (unknown key, wrong type, array length,
 // range -> messages naming file, line, key and the allowed range), the --print-config round
 // trip, and a check that the field table lists every member declared in params.hpp.
-#include "halemu/fw/app/params_file.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -12,6 +10,8 @@
 #include <set>
 #include <sstream>
 #include <string>
+
+#include "halemu/fw/app/params_file.hpp"
 
 namespace halemu::fw {
 namespace {
@@ -52,7 +52,8 @@ TEST(ParamsFile, FieldTableListsEveryMemberDeclaredInParamsHpp) {
   ASSERT_NE(end, std::string::npos);
   std::string body = text.substr(begin + 15, end - begin - 15);
   body = std::regex_replace(body, std::regex("//[^\n]*"), "");
-  const std::regex member(R"((?:^|\n)[ \t]*((?:std::)?[A-Za-z_][\w:]*(?:<[^>]*>)?)[ \t]+([A-Za-z_]\w*)[ \t]*(?:=|\{|;))");
+  const std::regex member(
+      R"((?:^|\n)[ \t]*((?:std::)?[A-Za-z_][\w:]*(?:<[^>]*>)?)[ \t]+([A-Za-z_]\w*)[ \t]*(?:=|\{|;))");
   std::set<std::string> declared;
   for (auto it = std::sregex_iterator(body.begin(), body.end(), member);
        it != std::sregex_iterator(); ++it) {
@@ -99,13 +100,14 @@ TEST(ParamsFile, EmptyFileKeepsEveryDefault) {
 TEST(ParamsFile, KeysSetTheirFieldsAndOthersKeepDefaults) {
   Params p;
   std::string error;
-  ASSERT_TRUE(Parse("shank_mass_kg: 7.5\n"
-                    "start_debounce_us: 350000\n"
-                    "pot_counts_min: 20\n"
-                    "airbag_check: false\n"
-                    "load_share_rule: half\n"
-                    "pad_x_m: [0.17, 0.12, -0.04, 0.17, 0.12, -0.04]\n",
-                    &p, &error))
+  ASSERT_TRUE(
+      Parse("shank_mass_kg: 7.5\n"
+            "start_debounce_us: 350000\n"
+            "pot_counts_min: 20\n"
+            "airbag_check: false\n"
+            "load_share_rule: half\n"
+            "pad_x_m: [0.17, 0.12, -0.04, 0.17, 0.12, -0.04]\n",
+            &p, &error))
       << error;
   EXPECT_EQ(p.shank_mass_kg, 7.5F);
   EXPECT_EQ(p.start_debounce_us, 350000U);
@@ -136,7 +138,8 @@ TEST(ParamsFile, WrongTypesAreRejectedWithTheExpectedType) {
   EXPECT_FALSE(Parse("shank_mass_kg: .inf\n", &p, &error));
   EXPECT_NE(error.find("expected a finite number"), std::string::npos) << error;
   EXPECT_FALSE(Parse("\n\nunit_timeout_us: -5\n", &p, &error));
-  EXPECT_EQ(error, "fw.yaml:3:18: unit_timeout_us: expected an integer in [0, 4294967295], got '-5'");
+  EXPECT_EQ(error,
+            "fw.yaml:3:18: unit_timeout_us: expected an integer in [0, 4294967295], got '-5'");
   EXPECT_FALSE(Parse("unit_timeout_us: 5.5\n", &p, &error));
   EXPECT_NE(error.find("expected an integer"), std::string::npos) << error;
   EXPECT_FALSE(Parse("pot_counts_max: 70000\n", &p, &error));
@@ -155,8 +158,9 @@ TEST(ParamsFile, ArrayOfTheWrongLengthNamesTheRequiredLength) {
   Params p;
   std::string error;
   EXPECT_FALSE(Parse("joint_min_rad: [-0.3, -0.1]\n", &p, &error));
-  EXPECT_EQ(error, "fw.yaml:1:16: joint_min_rad: expected a sequence of 3 numbers, got 2 "
-                   "(allowed: exactly 3 elements)");
+  EXPECT_EQ(error,
+            "fw.yaml:1:16: joint_min_rad: expected a sequence of 3 numbers, got 2 "
+            "(allowed: exactly 3 elements)");
   EXPECT_FALSE(Parse("joint_min_rad:\n  - -0.3\n  - x\n  - 0\n", &p, &error));
   EXPECT_EQ(error, "fw.yaml:3:5: joint_min_rad[1]: expected a finite number (float), got 'x'");
 }
@@ -178,9 +182,10 @@ TEST(ParamsFile, DefaultMadeInvalidByAnotherKeyIsNamedAsADefault) {
   std::string error;
   // unit_timeout_us (default 5000) must be at least two periods (params.cpp)
   EXPECT_FALSE(Parse("control_period_us: 4000\n", &p, &error));
-  EXPECT_EQ(error, "fw.yaml: unit_timeout_us: default value 5000 out of range (allowed "
-                   "[8000, 50000]); the key is not in the file, another key makes its default "
-                   "invalid");
+  EXPECT_EQ(error,
+            "fw.yaml: unit_timeout_us: default value 5000 out of range (allowed "
+            "[8000, 50000]); the key is not in the file, another key makes its default "
+            "invalid");
 }
 
 TEST(ParamsFile, DuplicateKeyIsAnError) {

@@ -102,8 +102,8 @@ class FirmwareProcess {
 // pot counts of an angle with the default calibration (theta = (counts - 2048) * scale)
 uint16_t Counts(float angle_rad) {
   const Params p = DefaultParams();
-  return static_cast<uint16_t>(std::lround(p.pot_offset_counts[0] +
-                                           angle_rad / p.pot_scale_rad_per_count[0]));
+  return static_cast<uint16_t>(
+      std::lround(p.pot_offset_counts[0] + angle_rad / p.pot_scale_rad_per_count[0]));
 }
 
 // the emulator's side, scripted: a seated patient and ideal power units
@@ -169,8 +169,7 @@ class FakeSuit {
         int s = -1;
         const br::DecodeStatus ds =
             br::UnpackTorqueCommand(f.id, f.data, f.len, &cmd, &s, &rx_[side]);
-        EXPECT_EQ(ds, br::DecodeStatus::kOk) << "command " << commands_ << ": "
-                                              << br::ToString(ds);
+        EXPECT_EQ(ds, br::DecodeStatus::kOk) << "command " << commands_ << ": " << br::ToString(ds);
         EXPECT_FALSE(got[side]) << "two commands for one leg in one period";
         got[side] = true;
         last_cmd_[side] = cmd;
@@ -300,39 +299,63 @@ class FakeSuit {
   br::NodeState heartbeat_state_ = br::NodeState::kBoot;
 };
 
-// GIVEN a hub, our port on it, and hal-firmware started on it
-class ProcessTest : public ::testing::Test {
+// GIVEN a bus (a userspace hub, or SocketCAN vcan0 when HALEMU_SOCKETCAN is set: ctest
+// fw_app.process_socketcan runs this binary through tools/with-vcan), our port on it, and
+// hal-firmware started on it
+class ProcessTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    socket_ = dir_.path() + "/bus.sock";
-    hub_ = std::make_unique<br::UserspaceBusHub>(socket_);
-    std::string error;
-    ASSERT_TRUE(hub_->Start(&error)) << error;
-    br::OpenResult r = br::OpenPort("userspace:" + socket_);
+    if (GetParam() == "socketcan") {
+      const char* mode = std::getenv("HALEMU_SOCKETCAN");
+      if (mode == nullptr) GTEST_SKIP() << "runs in ctest fw_app.process_socketcan (vcan0)";
+      if (!br::SocketCanInterfaceExists("vcan0")) {
+        if (std::string(mode) == "require") FAIL() << "HALEMU_SOCKETCAN=require but no vcan0";
+        GTEST_SKIP() << "no vcan0";
+      }
+      iface_ = "socketcan:vcan0";
+    } else {
+      const std::string socket = dir_.path() + "/bus.sock";
+      hub_ = std::make_unique<br::UserspaceBusHub>(socket);
+      std::string error;
+      ASSERT_TRUE(hub_->Start(&error)) << error;
+      iface_ = "userspace:" + socket;
+    }
+    br::OpenResult r = br::OpenPort(iface_);
     ASSERT_TRUE(r.port) << r.error;
     port_ = std::move(r.port);
   }
 
   void Start(std::vector<std::string> extra) {
-    std::vector<std::string> args = {"--can", "userspace:" + socket_};
+    std::vector<std::string> args = {"--can", iface_};
     args.insert(args.end(), extra.begin(), extra.end());
     fw_ = std::make_unique<FirmwareProcess>(args, dir_.path() + "/stderr.txt");
-    // lockstep starts once the firmware is on the bus (frames before would be lost)
-    for (int i = 0; i < 1000 && hub_->Stats().members < 2; ++i) {
+    // lockstep starts once the firmware is on the bus (frames before would be lost): its
+    // startup line is written after its port is open; the hub also counts its members
+    for (int i = 0; i < 2000 && fw_->Stderr().find("hal-firmware: can ") == std::string::npos;
+         ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    ASSERT_EQ(hub_->Stats().members, 2) << "hal-firmware did not join the bus: "
-                                        << fw_->Stderr();
+    ASSERT_NE(fw_->Stderr().find("hal-firmware: can "), std::string::npos)
+        << "no startup line: " << fw_->Stderr();
+    for (int i = 0; hub_ && i < 1000 && hub_->Stats().members < 2; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (hub_) {
+      ASSERT_EQ(hub_->Stats().members, 2) << "not on the bus: " << fw_->Stderr();
+    }
   }
 
   TempDir dir_;
-  std::string socket_;
+  std::string iface_;
   std::unique_ptr<br::UserspaceBusHub> hub_;
   std::unique_ptr<br::Port> port_;
   std::unique_ptr<FirmwareProcess> fw_;
 };
 
-TEST_F(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) {
+INSTANTIATE_TEST_SUITE_P(Transports, ProcessTest, ::testing::Values("userspace", "socketcan"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+TEST_P(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) {
   ASSERT_NO_FATAL_FAILURE(Start({"--sync", "external", "--sync-timeout-ms", "2000"}));
   FakeSuit suit(port_.get());
   // 300 periods of a seated patient: each SYNC answered by both commands before the next
@@ -368,11 +391,11 @@ TEST_F(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) 
   EXPECT_EQ(suit.LastHeartbeat(), br::NodeState::kStopped);
   const std::string err = fw_->Stderr();
   EXPECT_NE(err.find("sync external"), std::string::npos) << err;
-  EXPECT_NE(err.find("userspace:" + socket_), std::string::npos) << err;
+  EXPECT_NE(err.find(iface_), std::string::npos) << err;
   EXPECT_NE(err.find("stop requested"), std::string::npos) << err;
 }
 
-TEST_F(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
+TEST_P(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
   ASSERT_NO_FATAL_FAILURE(Start({"--sync", "external", "--sync-timeout-ms", "100"}));
   FakeSuit suit(port_.get());
   for (int n = 0; n < 50; ++n) {
@@ -395,7 +418,7 @@ TEST_F(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
   }
 }
 
-TEST_F(ProcessTest, SilentPowerUnitIsWaitedForOnceThenTheCoreLatchesItsTimeout) {
+TEST_P(ProcessTest, SilentPowerUnitIsWaitedForOnceThenTheCoreLatchesItsTimeout) {
   ASSERT_NO_FATAL_FAILURE(Start({"--collect-us", "50000"}));
   FakeSuit suit(port_.get());
   for (int n = 0; n < 20; ++n) {
@@ -420,14 +443,15 @@ TEST_F(ProcessTest, SilentPowerUnitIsWaitedForOnceThenTheCoreLatchesItsTimeout) 
   EXPECT_NE(err.find("collections ended by deadline 1,"), std::string::npos) << err;
 }
 
-TEST_F(ProcessTest, NoSyncAtAllAfterStartIsExitOneWithAReason) {
+TEST_P(ProcessTest, NoSyncAtAllAfterStartIsExitOneWithAReason) {
   ASSERT_NO_FATAL_FAILURE(Start({"--startup-timeout-ms", "200"}));
   EXPECT_EQ(fw_->Wait(), 1);
   EXPECT_NE(fw_->Stderr().find("no SYNC within 200 ms of start"), std::string::npos)
       << fw_->Stderr();
 }
 
-TEST_F(ProcessTest, BusGoneIsExitThree) {
+TEST_P(ProcessTest, BusGoneIsExitThree) {
+  if (!hub_) GTEST_SKIP() << "the userspace hub can be stopped; vcan0 stays";
   ASSERT_NO_FATAL_FAILURE(Start({}));
   FakeSuit suit(port_.get());
   for (int n = 0; n < 10; ++n) {
@@ -439,8 +463,22 @@ TEST_F(ProcessTest, BusGoneIsExitThree) {
   EXPECT_NE(fw_->Stderr().find("bus error"), std::string::npos) << fw_->Stderr();
 }
 
-TEST_F(ProcessTest, InternalSyncProducesSyncAndCommandsFollowEachPeriod) {
-  ASSERT_NO_FATAL_FAILURE(Start({"--sync", "internal", "--period-us", "2000"}));
+TEST_P(ProcessTest, InternalSyncProducesSyncAndCommandsFollowEachPeriod) {
+  // 10 ms periods under user-mode Linux (syscalls ~20x slower), with timeouts to match:
+  // only the parameter file differs
+  std::vector<std::string> args = {"--sync", "internal"};
+  std::string period = "2000";
+  if (!hub_) {
+    period = "10000";
+    const std::string cfg = dir_.path() + "/slow.yaml";
+    std::ofstream(cfg) << "control_period_us: 10000\nunit_timeout_us: 20000\n"
+                          "shoe_timeout_us: 20000\naccel_timeout_us: 20000\n"
+                          "deadline_max_us: 15000\n";
+    args.insert(args.end(), {"--config", cfg});
+  } else {
+    args.insert(args.end(), {"--period-us", period});
+  }
+  ASSERT_NO_FATAL_FAILURE(Start(args));
   FakeSuit suit(port_.get());
   // answer each of our SYNCs with the period's measurements (no SYNC from us)
   for (int k = 0; k < 100; ++k) {
@@ -452,7 +490,7 @@ TEST_F(ProcessTest, InternalSyncProducesSyncAndCommandsFollowEachPeriod) {
   }
   fw_->Signal(SIGINT);
   EXPECT_EQ(fw_->Wait(), 0) << fw_->Stderr();
-  EXPECT_NE(fw_->Stderr().find("sync internal, period 2000 us"), std::string::npos)
+  EXPECT_NE(fw_->Stderr().find("sync internal, period " + period + " us"), std::string::npos)
       << fw_->Stderr();
 }
 
@@ -490,8 +528,8 @@ TEST(Process, PrintConfigWritesAFileThatLoadsBack) {
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_NE(ReadFile(cfg).find("control_period_us: 1000\n"), std::string::npos);
   // the printed file is accepted, and printing it again gives the same text
-  const std::string cmd2 = std::string(HALEMU_FIRMWARE_BINARY) + " --config " + cfg +
-                           " --print-config > " + cfg + ".2";
+  const std::string cmd2 =
+      std::string(HALEMU_FIRMWARE_BINARY) + " --config " + cfg + " --print-config > " + cfg + ".2";
   ASSERT_EQ(std::system(cmd2.c_str()), 0);
   EXPECT_EQ(ReadFile(cfg), ReadFile(cfg + ".2"));
 }

@@ -2,14 +2,13 @@
 // The platform layer's decode path: every codec verdict becomes the node's comm_error for the
 // period (never a crash), fresh / age bookkeeping, the shoes' every-second-SYNC schedule and
 // the e-stop panel (button and silence).
-#include "halemu/fw/platform/input_collector.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "halemu/bridge/bus_timing.hpp"
 #include "halemu/bridge/protocol_frame.hpp"
+#include "halemu/fw/platform/input_collector.hpp"
 
 namespace halemu::fw {
 namespace {
@@ -376,8 +375,8 @@ TEST(Collector, RandomFramesNeverCrashAndNeverCountAsValidUnlessTheyAre) {
   std::mt19937 rng(12345);
   InputCollector c;
   c.BeginPeriod(1000, 2);
-  const uint32_t ids[] = {0x010, 0x021, 0x040, 0x050, 0x100, 0x105, 0x110, 0x111, 0x120,
-                          0x600, 0x701, 0x7FF, 0x000};
+  const uint32_t ids[] = {0x010, 0x021, 0x040, 0x050, 0x100, 0x105, 0x110,
+                          0x111, 0x120, 0x600, 0x701, 0x7FF, 0x000};
   int accepted = 0;
   for (int i = 0; i < 20000; ++i) {
     br::Frame f;

@@ -2,12 +2,12 @@
 // The frames the controller sends: torque commands every period (values, enables, alive
 // counters, E2E as a receiver checks them), telemetry every 20 ms, heartbeat every 100 ms,
 // EMCY_CONTROLLER on a fault change with its 20 ms inhibit time, and the clean-stop batch.
-#include "halemu/fw/platform/output_scheduler.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
+
+#include "halemu/fw/platform/output_scheduler.hpp"
 
 namespace halemu::fw {
 namespace {
@@ -140,8 +140,8 @@ TEST(OutputScheduler, EmergencyOnAFaultChangeRespectsThe20msInhibitTime) {
   std::vector<uint32_t> sent_bits;
   for (uint64_t t = 0; t < 100000; t += 1000) {
     // faults: none, then unit timeout at 10 ms, shoe timeout added at 15 ms
-    out.telemetry.fault_bits = (t >= 10000 ? kFaultUnitTimeout : 0U) |
-                               (t >= 15000 ? kFaultShoeTimeout : 0U);
+    out.telemetry.fault_bits =
+        (t >= 10000 ? kFaultUnitTimeout : 0U) | (t >= 15000 ? kFaultShoeTimeout : 0U);
     for (const br::Payload& p : Build(&s, t, out)) {
       if (p.id != br::kControllerEmergencyId) continue;
       br::ControllerEmergency e;

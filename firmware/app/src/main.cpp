@@ -3,7 +3,6 @@
 // the platform layer (firmware/platform): CAN port, clock, watchdog. Bench and suit differ
 // only in the command line and the parameter file. docs/firmware-process.md.
 #include <CLI/CLI.hpp>
-
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -104,8 +103,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (iface.empty()) {
-    std::fprintf(stderr, "hal-firmware: --can IFACE is required (e.g. --can vcan0, "
-                         "--can userspace:/run/halemu/bus.sock)\n");
+    std::fprintf(stderr,
+                 "hal-firmware: --can IFACE is required (e.g. --can vcan0, "
+                 "--can userspace:/run/halemu/bus.sock)\n");
     return fw::kExitUsage;
   }
 
@@ -121,9 +121,10 @@ int main(int argc, char** argv) {
   options.collect_us = collect_us >= 0 ? static_cast<uint32_t>(collect_us)
                                        : fw::DefaultCollectUs(options.sync, options.period_us);
   if (options.sync == fw::SyncMode::kInternal && options.collect_us >= options.period_us) {
-    std::fprintf(stderr, "hal-firmware: --collect-us %u: with --sync internal it must be "
-                 "shorter than the period (allowed [0, %u))\n", options.collect_us,
-                 options.period_us);
+    std::fprintf(stderr,
+                 "hal-firmware: --collect-us %u: with --sync internal it must be "
+                 "shorter than the period (allowed [0, %u))\n",
+                 options.collect_us, options.period_us);
     return fw::kExitUsage;
   }
   options.sync_timeout_us = sync_timeout_ms * 1000U;

@@ -211,12 +211,18 @@ std::string FormatValue(float v) {
 
 std::string TypeText(ParamType type) {
   switch (type) {
-    case ParamType::kFloat: return "a finite number (float)";
-    case ParamType::kUint32: return "an integer in [0, 4294967295]";
-    case ParamType::kUint16: return "an integer in [0, 65535]";
-    case ParamType::kBool: return "true or false";
-    case ParamType::kLoadShareRule: return "one of: half, measured";
-    case ParamType::kFloatArray: return "a sequence of finite numbers";
+    case ParamType::kFloat:
+      return "a finite number (float)";
+    case ParamType::kUint32:
+      return "an integer in [0, 4294967295]";
+    case ParamType::kUint16:
+      return "an integer in [0, 65535]";
+    case ParamType::kBool:
+      return "true or false";
+    case ParamType::kLoadShareRule:
+      return "one of: half, measured";
+    case ParamType::kFloatArray:
+      return "a sequence of finite numbers";
   }
   return "?";
 }
@@ -312,8 +318,8 @@ struct Marks {
 };
 
 // one key's value into the field; "" or the message after "FILE:LINE:COL: "
-bool SetField(const ParamField& f, const YAML::Node& value, const std::string& file,
-              Params* params, Marks* marks, std::string* error) {
+bool SetField(const ParamField& f, const YAML::Node& value, const std::string& file, Params* params,
+              Marks* marks, std::string* error) {
   char* base = reinterpret_cast<char*>(params) + f.offset;
   const YAML::Mark mark = value.Mark();
   auto fail = [&](const YAML::Mark& m, const std::string& key, const std::string& what) {
@@ -358,9 +364,9 @@ bool SetField(const ParamField& f, const YAML::Node& value, const std::string& f
         return fail(mark, f.name, "expected a sequence of " + n + " numbers, got " + Shown(value));
       }
       if (value.size() != f.count) {
-        return fail(mark, f.name, "expected a sequence of " + n + " numbers, got " +
-                                      std::to_string(value.size()) + " (allowed: exactly " + n +
-                                      " elements)");
+        return fail(mark, f.name,
+                    "expected a sequence of " + n + " numbers, got " +
+                        std::to_string(value.size()) + " (allowed: exactly " + n + " elements)");
       }
       float* dst = reinterpret_cast<float*>(base);
       std::vector<YAML::Mark>& em = marks->elements[f.name];
@@ -369,7 +375,8 @@ bool SetField(const ParamField& f, const YAML::Node& value, const std::string& f
         float v = 0.0F;
         const std::string key = std::string(f.name) + "[" + std::to_string(i) + "]";
         if (!ParseFloat(e, &v)) {
-          return fail(e.Mark(), key, "expected " + TypeText(ParamType::kFloat) + ", got " + Shown(e));
+          return fail(e.Mark(), key,
+                      "expected " + TypeText(ParamType::kFloat) + ", got " + Shown(e));
         }
         dst[i] = v;
         em.push_back(e.Mark());

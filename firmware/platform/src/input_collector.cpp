@@ -16,7 +16,7 @@ uint32_t AgeUs(const NodeRecord& rec, uint64_t t_us, uint64_t first_t_us) {
   if (t_us <= since) return 0;
   const uint64_t age = t_us - since;
   return age > std::numeric_limits<uint32_t>::max() ? std::numeric_limits<uint32_t>::max()
-                                                     : static_cast<uint32_t>(age);
+                                                    : static_cast<uint32_t>(age);
 }
 
 }  // namespace
@@ -82,8 +82,8 @@ FrameResult InputCollector::OnFrame(const br::Frame& frame, uint64_t arrival_t_u
       br::PowerUnitStatus msg;
       int index = 0;
       NodeRecord& rec = power_unit_[def->instance];
-      r.status = br::UnpackPowerUnitStatus(frame.id, frame.data, frame.len, &msg, &index,
-                                           &rec.counter);
+      r.status =
+          br::UnpackPowerUnitStatus(frame.id, frame.data, frame.len, &msg, &index, &rec.counter);
       if (r.status == br::DecodeStatus::kOk) {
         pu_sample_[def->instance] = msg;
         Accept(&rec, arrival_t_us);
@@ -234,14 +234,15 @@ void InputCollector::Fill(uint64_t t_us, Inputs* in) const {
     sh.age_us = AgeUs(rec, t_us, first_t_us_);
   }
   // accelerometer
-  for (int k = 0; k < 3; ++k) in->accel.specific_force_mps2[k] = accel_sample_.specific_force_mps2[k];
+  for (int k = 0; k < 3; ++k)
+    in->accel.specific_force_mps2[k] = accel_sample_.specific_force_mps2[k];
   in->accel.fresh = accel_.fresh;
   in->accel.comm_error = accel_.comm_error;
   in->accel.age_us = AgeUs(accel_, t_us, first_t_us_);
 
   // e-stop: the panel's button, or its silence (a lost safety input reads as pressed)
-  const bool panel_silent = options_.estop_timeout_us > 0 &&
-                            AgeUs(estop_, t_us, first_t_us_) > options_.estop_timeout_us;
+  const bool panel_silent =
+      options_.estop_timeout_us > 0 && AgeUs(estop_, t_us, first_t_us_) > options_.estop_timeout_us;
   in->estop = panel_silent || (estop_.has_sample && estop_sample_.pressed);
   in->restart_request = !panel_silent && estop_.has_sample && estop_sample_.restart_request;
 }

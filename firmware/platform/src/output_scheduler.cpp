@@ -63,7 +63,8 @@ size_t OutputScheduler::BuildPeriod(uint64_t t_us, const Outputs& out, br::Paylo
   }
   // emergency first (highest priority of ours): a change, once the inhibit time is over
   const bool inhibit_over = !emergency_sent_ || t_us >= last_emergency_us_ + kEmergencyInhibitUs;
-  if (tm.fault_bits != sent_fault_bits_ && inhibit_over) AddEmergency(t_us, tm.fault_bits, payloads, &n);
+  if (tm.fault_bits != sent_fault_bits_ && inhibit_over)
+    AddEmergency(t_us, tm.fault_bits, payloads, &n);
 
   // the commands of this period, left then right
   AddTorque(kLeft, &out, payloads, &n);
@@ -97,8 +98,8 @@ size_t OutputScheduler::BuildPeriod(uint64_t t_us, const Outputs& out, br::Paylo
   // heartbeat on its 100 ms timer: FAULT while a fault is latched
   if (t_us >= next_heartbeat_us_) {
     while (next_heartbeat_us_ <= t_us) next_heartbeat_us_ += kHeartbeatPeriodUs;
-    AddHeartbeat(tm.fault_bits != 0 ? br::NodeState::kFault : br::NodeState::kOperational,
-                 payloads, &n);
+    AddHeartbeat(tm.fault_bits != 0 ? br::NodeState::kFault : br::NodeState::kOperational, payloads,
+                 &n);
   }
   return n;
 }

@@ -65,21 +65,30 @@ std::string FaultList(uint32_t bits) {
 
 const char* PhaseName(Phase p) {
   switch (p) {
-    case Phase::kSitting: return "sitting";
-    case Phase::kSitToStand: return "sit_to_stand";
-    case Phase::kStanding: return "standing";
-    case Phase::kStandToSit: return "stand_to_sit";
-    case Phase::kSeating: return "seating";
+    case Phase::kSitting:
+      return "sitting";
+    case Phase::kSitToStand:
+      return "sit_to_stand";
+    case Phase::kStanding:
+      return "standing";
+    case Phase::kStandToSit:
+      return "stand_to_sit";
+    case Phase::kSeating:
+      return "seating";
   }
   return "?";
 }
 
 const char* ReactionName(Reaction r) {
   switch (r) {
-    case Reaction::kNone: return "none";
-    case Reaction::kInhibitStart: return "inhibit_start";
-    case Reaction::kHold: return "hold";
-    case Reaction::kTorqueOff: return "torque_off";
+    case Reaction::kNone:
+      return "none";
+    case Reaction::kInhibitStart:
+      return "inhibit_start";
+    case Reaction::kHold:
+      return "hold";
+    case Reaction::kTorqueOff:
+      return "torque_off";
   }
   return "?";
 }
@@ -137,8 +146,8 @@ class Loop {
     size_t sent = 0;
     const br::PortStatus st = port_->SendBatch(frames, n, &sent);
     if (st == br::PortStatus::kOk) return -1;
-    Reason("bus error: sending failed (%s: %s) after %zu of %zu frames; exit 3",
-        br::ToString(st), port_->LastError().c_str(), sent, n);
+    Reason("bus error: sending failed (%s: %s) after %zu of %zu frames; exit 3", br::ToString(st),
+           port_->LastError().c_str(), sent, n);
     return kExitBus;
   }
 
@@ -174,8 +183,10 @@ class Loop {
         return;
       case FrameSource::kForeign:
         if (collector_.ForeignFrames() == 1) {
-          Log(LogLevel::kWarn, "frame 0x%03X that only a controller sends: is another "
-              "controller on the bus?", static_cast<unsigned>(frame.id));
+          Log(LogLevel::kWarn,
+              "frame 0x%03X that only a controller sends: is another "
+              "controller on the bus?",
+              static_cast<unsigned>(frame.id));
         }
         return;
       case FrameSource::kErrorFrame:
@@ -204,9 +215,10 @@ class Loop {
       names += ' ';
       names += br::NodeName(static_cast<br::Node>(n));
     }
-    Log(LogLevel::kWarn, "t=%.3f s: collection deadline (%u us) passed without a frame from:%s "
-        "(not waited for again until they send)", static_cast<double>(t_us_) * 1e-6,
-        options_.collect_us, names.c_str());
+    Log(LogLevel::kWarn,
+        "t=%.3f s: collection deadline (%u us) passed without a frame from:%s "
+        "(not waited for again until they send)",
+        static_cast<double>(t_us_) * 1e-6, options_.collect_us, names.c_str());
   }
 
   // Step for the open period and send its frames; -1 or an exit code
@@ -253,7 +265,7 @@ class Loop {
   // a receive error ends the run
   int BusError(br::PortStatus st) {
     Reason("bus error: receive failed (%s: %s); exit 3", br::ToString(st),
-        port_->LastError().c_str());
+           port_->LastError().c_str());
     return kExitBus;
   }
 
@@ -334,8 +346,11 @@ class Loop {
       br::Payload payloads[kMaxFramesPerPeriod];
       const size_t n = scheduler_.BuildStop(t_us_, 0, payloads);
       const int rc = Send(payloads, n);
-      if (rc < 0) Reason("no SYNC within %llu ms of start: is the SYNC producer running? "
-          "(disable commands sent); exit 1", static_cast<unsigned long long>(limit_us / 1000U));
+      if (rc < 0)
+        Reason(
+            "no SYNC within %llu ms of start: is the SYNC producer running? "
+            "(disable commands sent); exit 1",
+            static_cast<unsigned long long>(limit_us / 1000U));
       return rc >= 0 ? rc : kExitSafeState;
     }
     // one more period at the time the loss is noticed: every sample is older than its timeout
@@ -345,7 +360,8 @@ class Loop {
     const int rc = ClosePeriod();
     if (rc >= 0) return rc;
     const Telemetry& tm = last_out_.telemetry;
-    Reason("no SYNC for %llu ms: emulator / SYNC producer lost; safe state "
+    Reason(
+        "no SYNC for %llu ms: emulator / SYNC producer lost; safe state "
         "commanded (reaction %s, faults 0x%08X %s, phase %s); exit 1",
         static_cast<unsigned long long>(limit_us / 1000U), ReactionName(tm.reaction),
         static_cast<unsigned>(tm.fault_bits), FaultList(tm.fault_bits).c_str(),
@@ -394,8 +410,9 @@ class Loop {
         const uint64_t missed = (now - next) / options_.period_us + 1;
         overruns_ += missed;
         next += missed * options_.period_us;
-        if (overruns_ == missed) Log(LogLevel::kWarn, "period overrun: %llu period(s) skipped",
-                                     static_cast<unsigned long long>(missed));
+        if (overruns_ == missed)
+          Log(LogLevel::kWarn, "period overrun: %llu period(s) skipped",
+              static_cast<unsigned long long>(missed));
       }
       // frames between periods (e-stop, late ones) go into the next period
       for (;;) {
@@ -411,8 +428,8 @@ class Loop {
   // internal mode: receive for up to wait_us and hand frames to the collector
   int ReceiveInto(br::Frame* frames, uint64_t wait_us, uint64_t start) {
     size_t got = 0;
-    const int64_t wait = wait_us > static_cast<uint64_t>(kMaxWaitUs) ? kMaxWaitUs
-                                                                      : static_cast<int64_t>(wait_us);
+    const int64_t wait =
+        wait_us > static_cast<uint64_t>(kMaxWaitUs) ? kMaxWaitUs : static_cast<int64_t>(wait_us);
     const br::PortStatus st = port_->ReceiveBatch(frames, kBatch, &got, wait);
     if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) return BusError(st);
     const uint64_t arrival = MonotonicUs() - start;
@@ -421,7 +438,8 @@ class Loop {
       uint8_t c = 0;
       Handle(frames[i], arrival, &sync, &c);
       if (sync && ++foreign_sync_ == 1) {
-        Log(LogLevel::kWarn, "another node sends SYNC while we produce it (--sync internal): "
+        Log(LogLevel::kWarn,
+            "another node sends SYNC while we produce it (--sync internal): "
             "two SYNC producers on the bus");
       }
     }
@@ -437,11 +455,13 @@ class Loop {
       rejected += '=';
       rejected += std::to_string(rec.rejected_total);
     };
-    for (int j = 0; j < kNumJoints; ++j) add(br::NodeName(br::PowerUnitNode(j)), collector_.PowerUnit(j));
+    for (int j = 0; j < kNumJoints; ++j)
+      add(br::NodeName(br::PowerUnitNode(j)), collector_.PowerUnit(j));
     for (int s = 0; s < kNumSides; ++s) add(br::NodeName(br::ShoeNode(s)), collector_.Shoe(s));
     add("ACCEL", collector_.Accel());
     add("ESTOP", collector_.Estop());
-    Log(LogLevel::kInfo, "%llu periods; collections ended by deadline %llu, by the next SYNC "
+    Log(LogLevel::kInfo,
+        "%llu periods; collections ended by deadline %llu, by the next SYNC "
         "%llu; overruns %llu; rejected frames:%s; SYNC rejected %llu, repeated %llu",
         static_cast<unsigned long long>(periods_),
         static_cast<unsigned long long>(closed_by_deadline_),

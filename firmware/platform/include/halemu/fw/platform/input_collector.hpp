@@ -18,16 +18,16 @@ namespace halemu::fw {
 
 /// What a received frame was, for the period loop and the log.
 enum class FrameSource : uint8_t {
-  kPowerUnit = 0,   ///< PU_*_STATUS (instance = unit index 0..5)
-  kShoe = 1,        ///< SHOE_*_FRF (instance = side)
-  kAccel = 2,       ///< ACCEL
-  kEstop = 3,       ///< ESTOP_STATUS
-  kSync = 4,        ///< SYNC (handled by the period loop: FrameResult::sync_counter)
+  kPowerUnit = 0,      ///< PU_*_STATUS (instance = unit index 0..5)
+  kShoe = 1,           ///< SHOE_*_FRF (instance = side)
+  kAccel = 2,          ///< ACCEL
+  kEstop = 3,          ///< ESTOP_STATUS
+  kSync = 4,           ///< SYNC (handled by the period loop: FrameResult::sync_counter)
   kNodeEmergency = 5,  ///< EMCY_<node> of a device node (instance = node ID)
-  kHeartbeat = 6,   ///< HEARTBEAT_<node> of a device node (instance = node ID)
-  kForeign = 7,     ///< a message only the controller sends (another controller on the bus?)
-  kUnknown = 8,     ///< no protocol message: unknown identifier, extended, remote
-  kErrorFrame = 9,  ///< a CAN error frame reported by the transport
+  kHeartbeat = 6,      ///< HEARTBEAT_<node> of a device node (instance = node ID)
+  kForeign = 7,        ///< a message only the controller sends (another controller on the bus?)
+  kUnknown = 8,        ///< no protocol message: unknown identifier, extended, remote
+  kErrorFrame = 9,     ///< a CAN error frame reported by the transport
 };
 
 /// Outcome of OnFrame.
@@ -35,7 +35,7 @@ struct FrameResult {
   FrameSource source = FrameSource::kUnknown;  ///< what the frame claimed to be
   int instance = 0;                            ///< unit index / side / node ID (see source)
   bridge::DecodeStatus status = bridge::DecodeStatus::kOk;  ///< codec verdict
-  uint8_t sync_counter = 0;   ///< SYNC only: the decoded counter (valid when status == kOk)
+  uint8_t sync_counter = 0;        ///< SYNC only: the decoded counter (valid when status == kOk)
   bool node_fault_active = false;  ///< kNodeEmergency with kOk: the node's FAULT_ACTIVE
   uint8_t node_fault_code = 0;     ///< kNodeEmergency with kOk: the node's FAULT_CODE
   bool accepted = false;           ///< a valid sample was stored (measurement frames, e-stop)
@@ -51,19 +51,19 @@ struct CollectorOptions {
 
 /// Receive-side bookkeeping of one node.
 struct NodeRecord {
-  bool has_sample = false;        ///< a valid sample was ever received
-  uint64_t sample_t_us = 0;       ///< arrival time of the last valid sample, us
-  bool fresh = false;             ///< a valid sample arrived since the last EndPeriod
-  bool comm_error = false;        ///< a frame was rejected since the last EndPeriod
-  bool arrived = false;           ///< any frame (valid or not) since the last EndPeriod
-  bool scheduled = false;         ///< the open period's SYNC schedules a frame of this node
-  bool expected = false;          ///< scheduled, and not missing in its last scheduled period
-  bool missed_last = false;       ///< no frame at all in its last scheduled period
+  bool has_sample = false;           ///< a valid sample was ever received
+  uint64_t sample_t_us = 0;          ///< arrival time of the last valid sample, us
+  bool fresh = false;                ///< a valid sample arrived since the last EndPeriod
+  bool comm_error = false;           ///< a frame was rejected since the last EndPeriod
+  bool arrived = false;              ///< any frame (valid or not) since the last EndPeriod
+  bool scheduled = false;            ///< the open period's SYNC schedules a frame of this node
+  bool expected = false;             ///< scheduled, and not missing in its last scheduled period
+  bool missed_last = false;          ///< no frame at all in its last scheduled period
   bridge::CounterTracker counter{};  ///< alive counter of this node's measurement stream
   bridge::DecodeStatus last_reject = bridge::DecodeStatus::kOk;  ///< last rejection
-  uint32_t rejected_total = 0;    ///< rejected frames since start
-  uint32_t accepted_total = 0;    ///< accepted frames since start
-  uint8_t fault_code = 0;         ///< shoe / accelerometer: FAULT_CODE of the last frame
+  uint32_t rejected_total = 0;                                   ///< rejected frames since start
+  uint32_t accepted_total = 0;                                   ///< accepted frames since start
+  uint8_t fault_code = 0;  ///< shoe / accelerometer: FAULT_CODE of the last frame
 };
 
 /// Per-node receive state and the last valid samples.

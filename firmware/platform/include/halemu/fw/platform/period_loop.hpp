@@ -39,12 +39,12 @@ struct LoopOptions {
   /// Collection deadline after the period's SYNC, us: Step runs when every expected frame is
   /// in or this much time has passed (external: also when the next SYNC arrives).
   uint32_t collect_us = 0;
-  uint32_t sync_timeout_us = 100000;     ///< external: no SYNC this long -> emulator lost
+  uint32_t sync_timeout_us = 100000;       ///< external: no SYNC this long -> emulator lost
   uint32_t startup_timeout_us = 10000000;  ///< external: wait this long for the first SYNC
-  uint64_t watchdog_us = 1000000;       ///< loop silent this long -> _exit(1) (0: off)
-  CollectorOptions collector{};         ///< e-stop panel silence
-  bool fd_frames = true;                ///< send CAN FD (BRS) frames if the port can
-  LogLevel log_level = LogLevel::kInfo; ///< stderr verbosity
+  uint64_t watchdog_us = 1000000;          ///< loop silent this long -> _exit(1) (0: off)
+  CollectorOptions collector{};            ///< e-stop panel silence
+  bool fd_frames = true;                   ///< send CAN FD (BRS) frames if the port can
+  LogLevel log_level = LogLevel::kInfo;    ///< stderr verbosity
 };
 
 /// Default collection deadline for a mode and period: external 20 ms (lockstep: normally
