@@ -9,7 +9,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -151,9 +154,25 @@ class FakeSuit {
       frames.push_back(Frame(p));
     }
     ++periods_;
-    size_t sent = 0;
-    ASSERT_EQ(port_->SendBatch(frames.data(), frames.size(), &sent), br::PortStatus::kOk);
+    if (jitter_max_us_ == 0) {
+      size_t sent = 0;
+      ASSERT_EQ(port_->SendBatch(frames.data(), frames.size(), &sent), br::PortStatus::kOk);
+      return;
+    }
+    // one by one with random wall-clock gaps (shorter than the collection deadline)
+    for (const br::Frame& f : frames) {
+      std::this_thread::sleep_for(std::chrono::microseconds(rng_() % jitter_max_us_));
+      ASSERT_EQ(port_->Send(f), br::PortStatus::kOk);
+    }
   }
+
+  /// Sends the frames of a period one by one with random gaps up to max_us (0: one batch).
+  void Jitter(uint32_t max_us, uint32_t seed) {
+    jitter_max_us_ = max_us;
+    rng_.seed(seed);
+  }
+  /// Every torque command received, as raw bytes, in order.
+  const std::vector<std::array<uint8_t, 8>>& CommandBytes() const { return command_bytes_; }
 
   // receives until both torque commands of the period are in; false on timeout. Every
   // command must pass E2E and advance its alive counter by exactly one.
@@ -172,6 +191,9 @@ class FakeSuit {
         EXPECT_EQ(ds, br::DecodeStatus::kOk) << "command " << commands_ << ": " << br::ToString(ds);
         EXPECT_FALSE(got[side]) << "two commands for one leg in one period";
         got[side] = true;
+        std::array<uint8_t, 8> bytes{};
+        std::copy(f.data, f.data + 8, bytes.begin());
+        command_bytes_.push_back(bytes);
         last_cmd_[side] = cmd;
         ++commands_;
       } else {
@@ -240,7 +262,10 @@ class FakeSuit {
     const int side = j / kJointsPerLeg;
     const int joint = j % kJointsPerLeg;
     br::PowerUnitStatus s;
-    s.pot_counts = Counts(joint == kAnkle ? 0.0F : 1.5708F);
+    // the knees move a little (a few degrees, inside the seated window) so the commands vary
+    const float wobble_rad = joint == kKnee ? 0.05F * std::sin(0.01F * static_cast<float>(periods_))
+                                            : 0.0F;
+    s.pot_counts = Counts(joint == kAnkle ? 0.0F : 1.5708F + wobble_rad);
     s.enabled = last_cmd_[side].enable[joint];
     s.current_A = s.enabled ? last_cmd_[side].torque_Nm[joint] / kTorquePerCurrent[joint] : 0.0F;
     s.torque_estimate_Nm = s.enabled ? last_cmd_[side].torque_Nm[joint] : 0.0F;
@@ -287,6 +312,9 @@ class FakeSuit {
   uint8_t estop_counter_ = 0;
   int periods_ = 0;
   int silent_unit_ = -1;
+  uint32_t jitter_max_us_ = 0;
+  std::mt19937 rng_;
+  std::vector<std::array<uint8_t, 8>> command_bytes_;
   int commands_ = 0;
   int late_commands_ = 0;
   int telemetry_ = 0;
@@ -328,7 +356,8 @@ class ProcessTest : public ::testing::TestWithParam<std::string> {
   void Start(std::vector<std::string> extra) {
     std::vector<std::string> args = {"--can", iface_};
     args.insert(args.end(), extra.begin(), extra.end());
-    fw_ = std::make_unique<FirmwareProcess>(args, dir_.path() + "/stderr.txt");
+    fw_ = std::make_unique<FirmwareProcess>(
+        args, dir_.path() + "/stderr" + std::to_string(++starts_) + ".txt");
     // lockstep starts once the firmware is on the bus (frames before would be lost): its
     // startup line is written after its port is open; the hub also counts its members
     for (int i = 0; i < 2000 && fw_->Stderr().find("hal-firmware: can ") == std::string::npos;
@@ -350,6 +379,7 @@ class ProcessTest : public ::testing::TestWithParam<std::string> {
   std::unique_ptr<br::UserspaceBusHub> hub_;
   std::unique_ptr<br::Port> port_;
   std::unique_ptr<FirmwareProcess> fw_;
+  int starts_ = 0;
 };
 
 INSTANTIATE_TEST_SUITE_P(Transports, ProcessTest, ::testing::Values("userspace", "socketcan"),
@@ -393,6 +423,37 @@ TEST_P(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) 
   EXPECT_NE(err.find("sync external"), std::string::npos) << err;
   EXPECT_NE(err.find(iface_), std::string::npos) << err;
   EXPECT_NE(err.find("stop requested"), std::string::npos) << err;
+}
+
+TEST_P(ProcessTest, LockstepCommandsDoNotDependOnWallClockTiming) {
+  // the same scripted run twice: once in one batch per period, once frame by frame with
+  // random gaps; time comes from the SYNC count, so the commands must be identical bytes
+  std::vector<std::array<uint8_t, 8>> runs[2];
+  for (int run = 0; run < 2; ++run) {
+    // (a long collection deadline: only a stall of the machine beyond it could change the
+    // period a frame lands in)
+    ASSERT_NO_FATAL_FAILURE(Start({"--sync-timeout-ms", "2000", "--collect-us", "500000"}));
+    FakeSuit suit(port_.get());
+    if (run == 1) suit.Jitter(500, 7);
+    for (int n = 0; n < 120; ++n) {
+      suit.SendPeriod(static_cast<uint8_t>(n));
+      ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+    }
+    fw_->Signal(SIGTERM);
+    EXPECT_EQ(fw_->Wait(), 0);
+    suit.Drain(50000);
+    runs[run] = suit.CommandBytes();
+    runs[run].resize(240);  // the stop batch is not part of the comparison
+    fw_.reset();
+  }
+  for (size_t i = 0; i < runs[0].size(); ++i) {
+    ASSERT_TRUE(runs[0][i] == runs[1][i]) << "command " << i << " (period " << i / 2 << ") differs\n" << ReadFile(dir_.path() + "/stderr2.txt");
+  }
+  // and the commands did vary (the comparison is not of constants)
+  std::vector<std::array<uint8_t, 8>> sorted = runs[0];
+  for (auto& b : sorted) b[0] = b[1] = 0;  // ignore CRC and counter
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_GT(std::unique(sorted.begin(), sorted.end()) - sorted.begin(), 10);
 }
 
 TEST_P(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {

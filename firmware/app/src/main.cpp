@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   app.add_option("--period-us", period_us,
                  "control period, us (overrides control_period_us of the file) [250, 10000]");
   app.add_option("--collect-us", collect_us,
-                 "collection deadline after SYNC, us (default: external 20000, internal 80 % "
+                 "collection deadline after SYNC, us (default: external 50000, internal 80 % "
                  "of the period)");
   app.add_option("--sync-timeout-ms", sync_timeout_ms,
                  "external: no SYNC this long -> safe state, exit 1")

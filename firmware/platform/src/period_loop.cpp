@@ -503,7 +503,7 @@ class Loop {
 }  // namespace
 
 uint32_t DefaultCollectUs(SyncMode mode, uint32_t period_us) {
-  return mode == SyncMode::kExternal ? 20000U : period_us / 10U * 8U;
+  return mode == SyncMode::kExternal ? 50000U : period_us / 10U * 8U;
 }
 
 int RunPeriodLoop(br::Port* port, const Params& params, const LoopOptions& options,

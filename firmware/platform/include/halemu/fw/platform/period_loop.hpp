@@ -47,7 +47,7 @@ struct LoopOptions {
   LogLevel log_level = LogLevel::kInfo;    ///< stderr verbosity
 };
 
-/// Default collection deadline for a mode and period: external 20 ms (lockstep: normally
+/// Default collection deadline for a mode and period: external 50 ms (lockstep: normally
 /// ended by "all frames in"), internal 80 % of the period.
 uint32_t DefaultCollectUs(SyncMode mode, uint32_t period_us);
 
