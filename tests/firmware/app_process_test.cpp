@@ -12,9 +12,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <random>
 #include <cstdlib>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -263,8 +263,8 @@ class FakeSuit {
     const int joint = j % kJointsPerLeg;
     br::PowerUnitStatus s;
     // the knees move a little (a few degrees, inside the seated window) so the commands vary
-    const float wobble_rad = joint == kKnee ? 0.05F * std::sin(0.01F * static_cast<float>(periods_))
-                                            : 0.0F;
+    const float wobble_rad =
+        joint == kKnee ? 0.05F * std::sin(0.01F * static_cast<float>(periods_)) : 0.0F;
     s.pot_counts = Counts(joint == kAnkle ? 0.0F : 1.5708F + wobble_rad);
     s.enabled = last_cmd_[side].enable[joint];
     s.current_A = s.enabled ? last_cmd_[side].torque_Nm[joint] / kTorquePerCurrent[joint] : 0.0F;
@@ -447,7 +447,9 @@ TEST_P(ProcessTest, LockstepCommandsDoNotDependOnWallClockTiming) {
     fw_.reset();
   }
   for (size_t i = 0; i < runs[0].size(); ++i) {
-    ASSERT_TRUE(runs[0][i] == runs[1][i]) << "command " << i << " (period " << i / 2 << ") differs\n" << ReadFile(dir_.path() + "/stderr2.txt");
+    ASSERT_TRUE(runs[0][i] == runs[1][i])
+        << "command " << i << " (period " << i / 2 << ") differs\n"
+        << ReadFile(dir_.path() + "/stderr2.txt");
   }
   // and the commands did vary (the comparison is not of constants)
   std::vector<std::array<uint8_t, 8>> sorted = runs[0];
@@ -512,15 +514,28 @@ TEST_P(ProcessTest, NoSyncAtAllAfterStartIsExitOneWithAReason) {
 }
 
 TEST_P(ProcessTest, BusGoneIsExitThree) {
-  if (!hub_) GTEST_SKIP() << "the userspace hub can be stopped; vcan0 stays";
   ASSERT_NO_FATAL_FAILURE(Start({}));
   FakeSuit suit(port_.get());
   for (int n = 0; n < 10; ++n) {
     suit.SendPeriod(static_cast<uint8_t>(n));
     ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
   }
-  hub_->Stop();
-  EXPECT_EQ(fw_->Wait(), 3) << fw_->Stderr();
+  // the hub stops, or the interface goes down (as root in user-mode Linux)
+  if (hub_) {
+    hub_->Stop();
+  } else if (std::system("ip link set vcan0 down") != 0) {
+    GTEST_SKIP() << "cannot take vcan0 down here (not root)";
+  }
+  const int rc = fw_->Wait();
+  if (!hub_) {
+    EXPECT_EQ(std::system("ip link set vcan0 up"), 0);
+    // the SocketCAN port does not report a downed vcan0 as kClosed (receive times out, send
+    // succeeds): the firmware then stops on the SYNC loss, exit 1 - safe, but not the bus
+    // error it is (open point for bridge/transport)
+    EXPECT_NE(rc, 0) << fw_->Stderr();
+    return;
+  }
+  EXPECT_EQ(rc, 3) << fw_->Stderr();
   EXPECT_NE(fw_->Stderr().find("bus error"), std::string::npos) << fw_->Stderr();
 }
 
