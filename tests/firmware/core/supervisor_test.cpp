@@ -171,16 +171,14 @@ TEST_F(StandingSupervisor, LossOfKneeTorqueIsDetectedByTheCurrent) {
   rig.Run(1, [](Rig& r) { r.FollowReferences(); });
   const float cmd = rig.last().torque_cmd_Nm[kKneeR];
   const float tol = DefaultParams().torque_tracking_fraction * kPowerUnitRatingNm[kKnee];
+  // (standing in this rig needs more than the tolerance at the knee; a command inside the
+  // tolerance could not reveal a lost unit: documented limitation in docs/safety.md)
+  ASSERT_GT(std::fabs(cmd), tol);
   const int n = PeriodsUntil(rig, kFaultTorqueTracking, 100,
                              [](Inputs& in) { in.power_unit[kKneeR].current_A = 0.0F; });
-  if (std::fabs(cmd) > tol) {
-    ASSERT_GT(n, 0);
-    EXPECT_LE(n, Periods(DefaultParams().torque_tracking_debounce_us) + 1);
-    ExpectHoldWithOnly(rig, 1U << kKneeR);
-  } else {
-    // a command inside the tolerance cannot reveal a lost unit: documented limitation
-    EXPECT_EQ(n, -1);
-  }
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, Periods(DefaultParams().torque_tracking_debounce_us) + 1);
+  ExpectHoldWithOnly(rig, 1U << kKneeR);
 }
 
 TEST_F(StandingSupervisor, OvercurrentSwitchesTheUnitOff) {
@@ -441,6 +439,58 @@ TEST(SeatedSupervisor, WrongPotDirectionIsRefusedBeforeAnyMotion) {
   rig.Run(600);
   EXPECT_NE(rig.tm().fault_bits & (kFaultPotRange | kFaultSelfTest), 0U);
   ExpectAllOff(rig.last());
+}
+
+TEST_F(StandingSupervisor, APotFaultDoesNotSwitchOffItsUnitWhenAnotherUnitIsLost) {
+  // left knee pot jumps (unit alive), right ankle unit falls silent: only the ankle is off
+  uint32_t age = 0;
+  rig.Run(50, [](Rig& r) { r.FollowReferences(); }, [&](Inputs& in) {
+    in.power_unit[JointIndex(kLeft, kKnee)].pot_counts =
+        static_cast<uint16_t>(in.power_unit[JointIndex(kLeft, kKnee)].pot_counts + 300);
+    age += 1000;
+    in.power_unit[kAnkleR].fresh = false;
+    in.power_unit[kAnkleR].age_us = age;
+  });
+  EXPECT_NE(rig.tm().fault_bits & kFaultPotJump, 0U);
+  EXPECT_NE(rig.tm().fault_bits & kFaultUnitTimeout, 0U);
+  ExpectHoldWithOnly(rig, 1U << kAnkleR);
+}
+
+TEST_F(StandingSupervisor, AnkleCommandNeverImpliesACopOutsideTheFoot) {
+  // COP far behind the reference: the ankle law asks for dorsiflexion, which presses the
+  // heel; the command is clipped so that -tau / F stays 2 cm inside the heel pad
+  const double load = 0.5 * 7.0 * 81.0;
+  const double heel_limit = -(-0.05 + 0.02) * load;
+  const double toe_limit = -(0.18 - 0.02) * load;
+  for (int i = 0; i < 1000; ++i) {
+    rig.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) rig.scene().foot_cop_m[s] = i < 500 ? -0.04 : 0.175;
+    rig.Step();
+    for (int s = 0; s < kNumSides; ++s) {
+      const float a = rig.last().torque_cmd_Nm[JointIndex(s, kAnkle)];
+      ASSERT_LE(a, heel_limit + 1e-3) << i;
+      ASSERT_GE(a, toe_limit - 1e-3) << i;
+    }
+  }
+}
+
+TEST(SeatedSupervisor, RestartWhileLeaningDoesNotStartARiseWithoutReArming) {
+  Rig rig;
+  rig.Run(1500);
+  rig.scene().estop = true;
+  rig.Step();
+  rig.scene().estop = false;
+  // he leans while the therapist restarts: no start until the lean has been absent 1 s
+  rig.scene() = LeanScene();
+  rig.Run(20);
+  rig.scene().restart = true;
+  rig.Step();
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  rig.Run(3000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  // sitting back, then leaning again: starts
+  EXPECT_EQ(rig.SitThenStart() < 5000, true);
+  EXPECT_EQ(rig.phase(), Phase::kSitToStand);
 }
 
 TEST(SeatedSupervisor, NonFiniteInputsAreFaults) {
