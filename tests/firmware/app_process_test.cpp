@@ -233,6 +233,7 @@ class FakeSuit {
   bool HeardEmergency() const { return emergencies_ > 0; }
   uint32_t LastEmergencyFaults() const { return emergency_faults_; }
   br::NodeState LastHeartbeat() const { return heartbeat_state_; }
+  br::NodeState FirstHeartbeat() const { return first_heartbeat_; }
   int Syncs() const { return syncs_; }
   uint8_t LastSync() const { return last_sync_; }
 
@@ -287,6 +288,7 @@ class FakeSuit {
       EXPECT_EQ(br::UnpackHeartbeat(f.id, f.data, f.len, &hb, &node, &hb_rx_),
                 br::DecodeStatus::kOk);
       heartbeat_state_ = hb.state;
+      if (heartbeats_ == 0) first_heartbeat_ = hb.state;
       ++heartbeats_;
     } else if (f.id == br::kControllerEmergencyId) {
       br::ControllerEmergency e;
@@ -325,6 +327,7 @@ class FakeSuit {
   uint32_t telemetry_faults_ = 0xFFFFFFFF;
   uint32_t emergency_faults_ = 0;
   br::NodeState heartbeat_state_ = br::NodeState::kBoot;
+  br::NodeState first_heartbeat_ = br::NodeState::kOperational;
 };
 
 // GIVEN a bus (a userspace hub, or SocketCAN vcan0 when HALEMU_SOCKETCAN is set: ctest
@@ -399,7 +402,8 @@ TEST_P(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) 
   // follow the commands of their period, so the last may still be in flight
   suit.Drain(100000);
   EXPECT_EQ(suit.TelemetryFrames(), kPeriods / 20);  // TELEMETRY_STATE frames
-  EXPECT_EQ(suit.Heartbeats(), kPeriods / 100);
+  EXPECT_EQ(suit.Heartbeats(), 1 + kPeriods / 100);  // the boot-up one first
+  EXPECT_EQ(suit.FirstHeartbeat(), br::NodeState::kBoot);
   EXPECT_EQ(suit.LateCommands(), 0);
   // a seated patient with consistent sensors: no fault
   EXPECT_EQ(suit.LastTelemetryFaults(), 0U) << fw_->Stderr();

@@ -119,6 +119,24 @@ TEST(OutputScheduler, TelemetryEvery20msAndHeartbeatEvery100msAt1kHz) {
   EXPECT_EQ(heartbeats, 10);
 }
 
+TEST(OutputScheduler, BootUpHeartbeatComesFirstAndTheCounterContinues) {
+  OutputScheduler s;
+  br::Payload boot[kMaxFramesPerPeriod];
+  ASSERT_EQ(s.BuildBoot(boot), 1U);
+  br::CounterTracker rx;
+  rx.max_step = 1;
+  br::Heartbeat hb;
+  br::Node node{};
+  ASSERT_EQ(br::UnpackHeartbeat(boot[0].id, boot[0].data, boot[0].dlc, &hb, &node, &rx),
+            br::DecodeStatus::kOk);
+  EXPECT_EQ(hb.state, br::NodeState::kBoot);
+  for (const br::Payload& p : Build(&s, 0, Outputs{})) {
+    if (p.id != br::HeartbeatId(br::Node::kController)) continue;
+    ASSERT_EQ(br::UnpackHeartbeat(p.id, p.data, p.dlc, &hb, &node, &rx), br::DecodeStatus::kOk);
+    EXPECT_EQ(hb.state, br::NodeState::kOperational);
+  }
+}
+
 TEST(OutputScheduler, HeartbeatSaysFaultWhileAFaultIsLatched) {
   OutputScheduler s;
   Outputs out;

@@ -104,6 +104,12 @@ size_t OutputScheduler::BuildPeriod(uint64_t t_us, const Outputs& out, br::Paylo
   return n;
 }
 
+size_t OutputScheduler::BuildBoot(br::Payload* payloads) {
+  size_t n = 0;
+  AddHeartbeat(br::NodeState::kBoot, payloads, &n);
+  return n;
+}
+
 size_t OutputScheduler::BuildStop(uint64_t t_us, uint32_t fault_bits, br::Payload* payloads) {
   size_t n = 0;
   if (fault_bits != sent_fault_bits_) AddEmergency(t_us, fault_bits, payloads, &n);

@@ -109,7 +109,10 @@ class Loop {
 
   int Run() {
     (void)Init(params_, &state_);
-    const int rc = options_.sync == SyncMode::kExternal ? RunExternal() : RunInternal();
+    // the boot-up heartbeat says we are on the bus (the SYNC producer may wait for it)
+    br::Payload boot[kMaxFramesPerPeriod];
+    int rc = Send(boot, scheduler_.BuildBoot(boot));
+    if (rc < 0) rc = options_.sync == SyncMode::kExternal ? RunExternal() : RunInternal();
     Summary();
     Log(rc == kExitStopped ? LogLevel::kInfo : LogLevel::kError, "%s", reason_.c_str());
     return rc;

@@ -37,6 +37,11 @@ class OutputScheduler {
   /// STOPPED. Returns n.
   size_t BuildStop(uint64_t t_us, uint32_t fault_bits, bridge::Payload* payloads);
 
+  /// The boot-up frame sent once the port is open, before the first period: a
+  /// HEARTBEAT_CONTROLLER with state BOOT (CANopen's boot-up message), so the other nodes (and
+  /// the emulator) know the controller is on the bus. Returns n (1).
+  size_t BuildBoot(bridge::Payload* payloads);
+
   /// Fault bits last sent in EMCY_CONTROLLER (0 before the first).
   uint32_t SentFaultBits() const { return sent_fault_bits_; }
   /// Torque command frames built so far.
