@@ -9,9 +9,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -102,8 +105,8 @@ class FirmwareProcess {
 // pot counts of an angle with the default calibration (theta = (counts - 2048) * scale)
 uint16_t Counts(float angle_rad) {
   const Params p = DefaultParams();
-  return static_cast<uint16_t>(std::lround(p.pot_offset_counts[0] +
-                                           angle_rad / p.pot_scale_rad_per_count[0]));
+  return static_cast<uint16_t>(
+      std::lround(p.pot_offset_counts[0] + angle_rad / p.pot_scale_rad_per_count[0]));
 }
 
 // the emulator's side, scripted: a seated patient and ideal power units
@@ -125,7 +128,9 @@ class FakeSuit {
       EXPECT_EQ(br::PackSync(sync, &p), br::PackStatus::kOk);
       frames.push_back(Frame(p));
     }
-    for (int j = 0; j < kNumJoints; ++j) frames.push_back(Frame(PowerUnit(j)));
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (j != silent_unit_) frames.push_back(Frame(PowerUnit(j)));
+    }
     if (n % 2 == 0) {
       for (int s = 0; s < kNumSides; ++s) {
         br::ShoeFrf shoe;
@@ -149,9 +154,25 @@ class FakeSuit {
       frames.push_back(Frame(p));
     }
     ++periods_;
-    size_t sent = 0;
-    ASSERT_EQ(port_->SendBatch(frames.data(), frames.size(), &sent), br::PortStatus::kOk);
+    if (jitter_max_us_ == 0) {
+      size_t sent = 0;
+      ASSERT_EQ(port_->SendBatch(frames.data(), frames.size(), &sent), br::PortStatus::kOk);
+      return;
+    }
+    // one by one with random wall-clock gaps (shorter than the collection deadline)
+    for (const br::Frame& f : frames) {
+      std::this_thread::sleep_for(std::chrono::microseconds(rng_() % jitter_max_us_));
+      ASSERT_EQ(port_->Send(f), br::PortStatus::kOk);
+    }
   }
+
+  /// Sends the frames of a period one by one with random gaps up to max_us (0: one batch).
+  void Jitter(uint32_t max_us, uint32_t seed) {
+    jitter_max_us_ = max_us;
+    rng_.seed(seed);
+  }
+  /// Every torque command received, as raw bytes, in order.
+  const std::vector<std::array<uint8_t, 8>>& CommandBytes() const { return command_bytes_; }
 
   // receives until both torque commands of the period are in; false on timeout. Every
   // command must pass E2E and advance its alive counter by exactly one.
@@ -167,10 +188,12 @@ class FakeSuit {
         int s = -1;
         const br::DecodeStatus ds =
             br::UnpackTorqueCommand(f.id, f.data, f.len, &cmd, &s, &rx_[side]);
-        EXPECT_EQ(ds, br::DecodeStatus::kOk) << "command " << commands_ << ": "
-                                              << br::ToString(ds);
+        EXPECT_EQ(ds, br::DecodeStatus::kOk) << "command " << commands_ << ": " << br::ToString(ds);
         EXPECT_FALSE(got[side]) << "two commands for one leg in one period";
         got[side] = true;
+        std::array<uint8_t, 8> bytes{};
+        std::copy(f.data, f.data + 8, bytes.begin());
+        command_bytes_.push_back(bytes);
         last_cmd_[side] = cmd;
         ++commands_;
       } else {
@@ -199,6 +222,8 @@ class FakeSuit {
     }
   }
 
+  /// Power unit `index` stops sending (-1: none).
+  void SilenceUnit(int index) { silent_unit_ = index; }
   const br::TorqueCommand& LastCommand(int side) const { return last_cmd_[side]; }
   int Commands() const { return commands_; }
   int LateCommands() const { return late_commands_; }
@@ -208,6 +233,7 @@ class FakeSuit {
   bool HeardEmergency() const { return emergencies_ > 0; }
   uint32_t LastEmergencyFaults() const { return emergency_faults_; }
   br::NodeState LastHeartbeat() const { return heartbeat_state_; }
+  br::NodeState FirstHeartbeat() const { return first_heartbeat_; }
   int Syncs() const { return syncs_; }
   uint8_t LastSync() const { return last_sync_; }
 
@@ -237,7 +263,10 @@ class FakeSuit {
     const int side = j / kJointsPerLeg;
     const int joint = j % kJointsPerLeg;
     br::PowerUnitStatus s;
-    s.pot_counts = Counts(joint == kAnkle ? 0.0F : 1.5708F);
+    // the knees move a little (a few degrees, inside the seated window) so the commands vary
+    const float wobble_rad =
+        joint == kKnee ? 0.05F * std::sin(0.01F * static_cast<float>(periods_)) : 0.0F;
+    s.pot_counts = Counts(joint == kAnkle ? 0.0F : 1.5708F + wobble_rad);
     s.enabled = last_cmd_[side].enable[joint];
     s.current_A = s.enabled ? last_cmd_[side].torque_Nm[joint] / kTorquePerCurrent[joint] : 0.0F;
     s.torque_estimate_Nm = s.enabled ? last_cmd_[side].torque_Nm[joint] : 0.0F;
@@ -259,6 +288,7 @@ class FakeSuit {
       EXPECT_EQ(br::UnpackHeartbeat(f.id, f.data, f.len, &hb, &node, &hb_rx_),
                 br::DecodeStatus::kOk);
       heartbeat_state_ = hb.state;
+      if (heartbeats_ == 0) first_heartbeat_ = hb.state;
       ++heartbeats_;
     } else if (f.id == br::kControllerEmergencyId) {
       br::ControllerEmergency e;
@@ -283,6 +313,10 @@ class FakeSuit {
   uint8_t accel_counter_ = 0;
   uint8_t estop_counter_ = 0;
   int periods_ = 0;
+  int silent_unit_ = -1;
+  uint32_t jitter_max_us_ = 0;
+  std::mt19937 rng_;
+  std::vector<std::array<uint8_t, 8>> command_bytes_;
   int commands_ = 0;
   int late_commands_ = 0;
   int telemetry_ = 0;
@@ -293,41 +327,68 @@ class FakeSuit {
   uint32_t telemetry_faults_ = 0xFFFFFFFF;
   uint32_t emergency_faults_ = 0;
   br::NodeState heartbeat_state_ = br::NodeState::kBoot;
+  br::NodeState first_heartbeat_ = br::NodeState::kOperational;
 };
 
-// GIVEN a hub, our port on it, and hal-firmware started on it
-class ProcessTest : public ::testing::Test {
+// GIVEN a bus (a userspace hub, or SocketCAN vcan0 when HALEMU_SOCKETCAN is set: ctest
+// fw_app.process_socketcan runs this binary through tools/with-vcan), our port on it, and
+// hal-firmware started on it
+class ProcessTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    socket_ = dir_.path() + "/bus.sock";
-    hub_ = std::make_unique<br::UserspaceBusHub>(socket_);
-    std::string error;
-    ASSERT_TRUE(hub_->Start(&error)) << error;
-    br::OpenResult r = br::OpenPort("userspace:" + socket_);
+    if (GetParam() == "socketcan") {
+      const char* mode = std::getenv("HALEMU_SOCKETCAN");
+      if (mode == nullptr) GTEST_SKIP() << "runs in ctest fw_app.process_socketcan (vcan0)";
+      if (!br::SocketCanInterfaceExists("vcan0")) {
+        if (std::string(mode) == "require") FAIL() << "HALEMU_SOCKETCAN=require but no vcan0";
+        GTEST_SKIP() << "no vcan0";
+      }
+      iface_ = "socketcan:vcan0";
+    } else {
+      const std::string socket = dir_.path() + "/bus.sock";
+      hub_ = std::make_unique<br::UserspaceBusHub>(socket);
+      std::string error;
+      ASSERT_TRUE(hub_->Start(&error)) << error;
+      iface_ = "userspace:" + socket;
+    }
+    br::OpenResult r = br::OpenPort(iface_);
     ASSERT_TRUE(r.port) << r.error;
     port_ = std::move(r.port);
   }
 
   void Start(std::vector<std::string> extra) {
-    std::vector<std::string> args = {"--can", "userspace:" + socket_};
+    std::vector<std::string> args = {"--can", iface_};
     args.insert(args.end(), extra.begin(), extra.end());
-    fw_ = std::make_unique<FirmwareProcess>(args, dir_.path() + "/stderr.txt");
-    // lockstep starts once the firmware is on the bus (frames before would be lost)
-    for (int i = 0; i < 1000 && hub_->Stats().members < 2; ++i) {
+    fw_ = std::make_unique<FirmwareProcess>(
+        args, dir_.path() + "/stderr" + std::to_string(++starts_) + ".txt");
+    // lockstep starts once the firmware is on the bus (frames before would be lost): its
+    // startup line is written after its port is open; the hub also counts its members
+    for (int i = 0; i < 2000 && fw_->Stderr().find("hal-firmware: can ") == std::string::npos;
+         ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    ASSERT_EQ(hub_->Stats().members, 2) << "hal-firmware did not join the bus: "
-                                        << fw_->Stderr();
+    ASSERT_NE(fw_->Stderr().find("hal-firmware: can "), std::string::npos)
+        << "no startup line: " << fw_->Stderr();
+    for (int i = 0; hub_ && i < 1000 && hub_->Stats().members < 2; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (hub_) {
+      ASSERT_EQ(hub_->Stats().members, 2) << "not on the bus: " << fw_->Stderr();
+    }
   }
 
   TempDir dir_;
-  std::string socket_;
+  std::string iface_;
   std::unique_ptr<br::UserspaceBusHub> hub_;
   std::unique_ptr<br::Port> port_;
   std::unique_ptr<FirmwareProcess> fw_;
+  int starts_ = 0;
 };
 
-TEST_F(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) {
+INSTANTIATE_TEST_SUITE_P(Transports, ProcessTest, ::testing::Values("userspace", "socketcan"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+TEST_P(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) {
   ASSERT_NO_FATAL_FAILURE(Start({"--sync", "external", "--sync-timeout-ms", "2000"}));
   FakeSuit suit(port_.get());
   // 300 periods of a seated patient: each SYNC answered by both commands before the next
@@ -341,7 +402,8 @@ TEST_F(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) 
   // follow the commands of their period, so the last may still be in flight
   suit.Drain(100000);
   EXPECT_EQ(suit.TelemetryFrames(), kPeriods / 20);  // TELEMETRY_STATE frames
-  EXPECT_EQ(suit.Heartbeats(), kPeriods / 100);
+  EXPECT_EQ(suit.Heartbeats(), 1 + kPeriods / 100);  // the boot-up one first
+  EXPECT_EQ(suit.FirstHeartbeat(), br::NodeState::kBoot);
   EXPECT_EQ(suit.LateCommands(), 0);
   // a seated patient with consistent sensors: no fault
   EXPECT_EQ(suit.LastTelemetryFaults(), 0U) << fw_->Stderr();
@@ -363,11 +425,44 @@ TEST_F(ProcessTest, LockstepCommandsEveryPeriodThenSigtermDisablesAndExitsZero) 
   EXPECT_EQ(suit.LastHeartbeat(), br::NodeState::kStopped);
   const std::string err = fw_->Stderr();
   EXPECT_NE(err.find("sync external"), std::string::npos) << err;
-  EXPECT_NE(err.find("userspace:" + socket_), std::string::npos) << err;
+  EXPECT_NE(err.find(iface_), std::string::npos) << err;
   EXPECT_NE(err.find("stop requested"), std::string::npos) << err;
 }
 
-TEST_F(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
+TEST_P(ProcessTest, LockstepCommandsDoNotDependOnWallClockTiming) {
+  // the same scripted run twice: once in one batch per period, once frame by frame with
+  // random gaps; time comes from the SYNC count, so the commands must be identical bytes
+  std::vector<std::array<uint8_t, 8>> runs[2];
+  for (int run = 0; run < 2; ++run) {
+    // (a long collection deadline: only a stall of the machine beyond it could change the
+    // period a frame lands in)
+    ASSERT_NO_FATAL_FAILURE(Start({"--sync-timeout-ms", "2000", "--collect-us", "500000"}));
+    FakeSuit suit(port_.get());
+    if (run == 1) suit.Jitter(500, 7);
+    for (int n = 0; n < 120; ++n) {
+      suit.SendPeriod(static_cast<uint8_t>(n));
+      ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+    }
+    fw_->Signal(SIGTERM);
+    EXPECT_EQ(fw_->Wait(), 0);
+    suit.Drain(50000);
+    runs[run] = suit.CommandBytes();
+    runs[run].resize(240);  // the stop batch is not part of the comparison
+    fw_.reset();
+  }
+  for (size_t i = 0; i < runs[0].size(); ++i) {
+    ASSERT_TRUE(runs[0][i] == runs[1][i])
+        << "command " << i << " (period " << i / 2 << ") differs\n"
+        << ReadFile(dir_.path() + "/stderr2.txt");
+  }
+  // and the commands did vary (the comparison is not of constants)
+  std::vector<std::array<uint8_t, 8>> sorted = runs[0];
+  for (auto& b : sorted) b[0] = b[1] = 0;  // ignore CRC and counter
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_GT(std::unique(sorted.begin(), sorted.end()) - sorted.begin(), 10);
+}
+
+TEST_P(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
   ASSERT_NO_FATAL_FAILURE(Start({"--sync", "external", "--sync-timeout-ms", "100"}));
   FakeSuit suit(port_.get());
   for (int n = 0; n < 50; ++n) {
@@ -390,27 +485,80 @@ TEST_F(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
   }
 }
 
-TEST_F(ProcessTest, NoSyncAtAllAfterStartIsExitOneWithAReason) {
+TEST_P(ProcessTest, SilentPowerUnitIsWaitedForOnceThenTheCoreLatchesItsTimeout) {
+  ASSERT_NO_FATAL_FAILURE(Start({"--collect-us", "50000"}));
+  FakeSuit suit(port_.get());
+  for (int n = 0; n < 20; ++n) {
+    suit.SendPeriod(static_cast<uint8_t>(n));
+    ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+  }
+  // WHEN the left knee unit falls silent: every period is still answered
+  suit.SilenceUnit(1);
+  for (int n = 20; n < 60; ++n) {
+    suit.SendPeriod(static_cast<uint8_t>(n));
+    ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
+  }
+  suit.Drain(50000);
+  // THEN the core saw it age past unit_timeout_us (5 ms) and latched the fault
+  EXPECT_TRUE(suit.HeardEmergency());
+  EXPECT_NE(suit.LastEmergencyFaults() & kFaultUnitTimeout, 0U);
+  fw_->Signal(SIGTERM);
+  EXPECT_EQ(fw_->Wait(), 0);
+  const std::string err = fw_->Stderr();
+  // waited for once (the deadline), not every period
+  EXPECT_NE(err.find("without a frame from: PU_KNEE_L"), std::string::npos) << err;
+  EXPECT_NE(err.find("collections ended by deadline 1,"), std::string::npos) << err;
+}
+
+TEST_P(ProcessTest, NoSyncAtAllAfterStartIsExitOneWithAReason) {
   ASSERT_NO_FATAL_FAILURE(Start({"--startup-timeout-ms", "200"}));
   EXPECT_EQ(fw_->Wait(), 1);
   EXPECT_NE(fw_->Stderr().find("no SYNC within 200 ms of start"), std::string::npos)
       << fw_->Stderr();
 }
 
-TEST_F(ProcessTest, BusGoneIsExitThree) {
+TEST_P(ProcessTest, BusGoneIsExitThree) {
   ASSERT_NO_FATAL_FAILURE(Start({}));
   FakeSuit suit(port_.get());
   for (int n = 0; n < 10; ++n) {
     suit.SendPeriod(static_cast<uint8_t>(n));
     ASSERT_TRUE(suit.AwaitCommands()) << fw_->Stderr();
   }
-  hub_->Stop();
-  EXPECT_EQ(fw_->Wait(), 3) << fw_->Stderr();
+  // the hub stops, or the interface goes down (as root in user-mode Linux)
+  if (hub_) {
+    hub_->Stop();
+  } else if (std::system("ip link set vcan0 down") != 0) {
+    GTEST_SKIP() << "cannot take vcan0 down here (not root)";
+  }
+  const int rc = fw_->Wait();
+  if (!hub_) {
+    EXPECT_EQ(std::system("ip link set vcan0 up"), 0);
+    // the SocketCAN port does not report a downed vcan0 as kClosed (receive times out, send
+    // succeeds): the firmware then stops on the SYNC loss, exit 1 - safe, but not the bus
+    // error it is (open point for bridge/transport)
+    EXPECT_NE(rc, 0) << fw_->Stderr();
+    return;
+  }
+  EXPECT_EQ(rc, 3) << fw_->Stderr();
   EXPECT_NE(fw_->Stderr().find("bus error"), std::string::npos) << fw_->Stderr();
 }
 
-TEST_F(ProcessTest, InternalSyncProducesSyncAndCommandsFollowEachPeriod) {
-  ASSERT_NO_FATAL_FAILURE(Start({"--sync", "internal", "--period-us", "2000"}));
+TEST_P(ProcessTest, InternalSyncProducesSyncAndCommandsFollowEachPeriod) {
+  // 10 ms periods under user-mode Linux (syscalls ~20x slower), with timeouts to match:
+  // only the parameter file differs
+  std::vector<std::string> args = {"--sync", "internal"};
+  std::string period = "2000";
+  if (!hub_) {
+    period = "10000";
+    const std::string cfg = dir_.path() + "/slow.yaml";
+    std::ofstream(cfg) << "control_period_us: 10000\nunit_timeout_us: 20000\n"
+                          "shoe_timeout_us: 20000\naccel_timeout_us: 20000\n"
+                          "deadline_max_us: 15000\n";
+    args.insert(args.end(), {"--config", cfg});
+  } else {
+    args.insert(args.end(), {"--period-us", period});
+  }
+  ASSERT_NO_FATAL_FAILURE(Start(args));
   FakeSuit suit(port_.get());
   // answer each of our SYNCs with the period's measurements (no SYNC from us)
   for (int k = 0; k < 100; ++k) {
@@ -422,7 +570,7 @@ TEST_F(ProcessTest, InternalSyncProducesSyncAndCommandsFollowEachPeriod) {
   }
   fw_->Signal(SIGINT);
   EXPECT_EQ(fw_->Wait(), 0) << fw_->Stderr();
-  EXPECT_NE(fw_->Stderr().find("sync internal, period 2000 us"), std::string::npos)
+  EXPECT_NE(fw_->Stderr().find("sync internal, period " + period + " us"), std::string::npos)
       << fw_->Stderr();
 }
 
@@ -460,8 +608,8 @@ TEST(Process, PrintConfigWritesAFileThatLoadsBack) {
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_NE(ReadFile(cfg).find("control_period_us: 1000\n"), std::string::npos);
   // the printed file is accepted, and printing it again gives the same text
-  const std::string cmd2 = std::string(HALEMU_FIRMWARE_BINARY) + " --config " + cfg +
-                           " --print-config > " + cfg + ".2";
+  const std::string cmd2 =
+      std::string(HALEMU_FIRMWARE_BINARY) + " --config " + cfg + " --print-config > " + cfg + ".2";
   ASSERT_EQ(std::system(cmd2.c_str()), 0);
   EXPECT_EQ(ReadFile(cfg), ReadFile(cfg + ".2"));
 }

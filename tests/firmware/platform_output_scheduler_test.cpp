@@ -2,12 +2,12 @@
 // The frames the controller sends: torque commands every period (values, enables, alive
 // counters, E2E as a receiver checks them), telemetry every 20 ms, heartbeat every 100 ms,
 // EMCY_CONTROLLER on a fault change with its 20 ms inhibit time, and the clean-stop batch.
-#include "halemu/fw/platform/output_scheduler.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
+
+#include "halemu/fw/platform/output_scheduler.hpp"
 
 namespace halemu::fw {
 namespace {
@@ -119,6 +119,24 @@ TEST(OutputScheduler, TelemetryEvery20msAndHeartbeatEvery100msAt1kHz) {
   EXPECT_EQ(heartbeats, 10);
 }
 
+TEST(OutputScheduler, BootUpHeartbeatComesFirstAndTheCounterContinues) {
+  OutputScheduler s;
+  br::Payload boot[kMaxFramesPerPeriod];
+  ASSERT_EQ(s.BuildBoot(boot), 1U);
+  br::CounterTracker rx;
+  rx.max_step = 1;
+  br::Heartbeat hb;
+  br::Node node{};
+  ASSERT_EQ(br::UnpackHeartbeat(boot[0].id, boot[0].data, boot[0].dlc, &hb, &node, &rx),
+            br::DecodeStatus::kOk);
+  EXPECT_EQ(hb.state, br::NodeState::kBoot);
+  for (const br::Payload& p : Build(&s, 0, Outputs{})) {
+    if (p.id != br::HeartbeatId(br::Node::kController)) continue;
+    ASSERT_EQ(br::UnpackHeartbeat(p.id, p.data, p.dlc, &hb, &node, &rx), br::DecodeStatus::kOk);
+    EXPECT_EQ(hb.state, br::NodeState::kOperational);
+  }
+}
+
 TEST(OutputScheduler, HeartbeatSaysFaultWhileAFaultIsLatched) {
   OutputScheduler s;
   Outputs out;
@@ -140,8 +158,8 @@ TEST(OutputScheduler, EmergencyOnAFaultChangeRespectsThe20msInhibitTime) {
   std::vector<uint32_t> sent_bits;
   for (uint64_t t = 0; t < 100000; t += 1000) {
     // faults: none, then unit timeout at 10 ms, shoe timeout added at 15 ms
-    out.telemetry.fault_bits = (t >= 10000 ? kFaultUnitTimeout : 0U) |
-                               (t >= 15000 ? kFaultShoeTimeout : 0U);
+    out.telemetry.fault_bits =
+        (t >= 10000 ? kFaultUnitTimeout : 0U) | (t >= 15000 ? kFaultShoeTimeout : 0U);
     for (const br::Payload& p : Build(&s, t, out)) {
       if (p.id != br::kControllerEmergencyId) continue;
       br::ControllerEmergency e;

@@ -3,7 +3,6 @@
 // the platform layer (firmware/platform): CAN port, clock, watchdog. Bench and suit differ
 // only in the command line and the parameter file. docs/firmware-process.md.
 #include <CLI/CLI.hpp>
-
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -52,7 +51,7 @@ int main(int argc, char** argv) {
   app.add_option("--period-us", period_us,
                  "control period, us (overrides control_period_us of the file) [250, 10000]");
   app.add_option("--collect-us", collect_us,
-                 "collection deadline after SYNC, us (default: external 20000, internal 80 % "
+                 "collection deadline after SYNC, us (default: external 50000, internal 80 % "
                  "of the period)");
   app.add_option("--sync-timeout-ms", sync_timeout_ms,
                  "external: no SYNC this long -> safe state, exit 1")
@@ -104,8 +103,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (iface.empty()) {
-    std::fprintf(stderr, "hal-firmware: --can IFACE is required (e.g. --can vcan0, "
-                         "--can userspace:/run/halemu/bus.sock)\n");
+    std::fprintf(stderr,
+                 "hal-firmware: --can IFACE is required (e.g. --can vcan0, "
+                 "--can userspace:/run/halemu/bus.sock)\n");
     return fw::kExitUsage;
   }
 
@@ -121,9 +121,10 @@ int main(int argc, char** argv) {
   options.collect_us = collect_us >= 0 ? static_cast<uint32_t>(collect_us)
                                        : fw::DefaultCollectUs(options.sync, options.period_us);
   if (options.sync == fw::SyncMode::kInternal && options.collect_us >= options.period_us) {
-    std::fprintf(stderr, "hal-firmware: --collect-us %u: with --sync internal it must be "
-                 "shorter than the period (allowed [0, %u))\n", options.collect_us,
-                 options.period_us);
+    std::fprintf(stderr,
+                 "hal-firmware: --collect-us %u: with --sync internal it must be "
+                 "shorter than the period (allowed [0, %u))\n",
+                 options.collect_us, options.period_us);
     return fw::kExitUsage;
   }
   options.sync_timeout_us = sync_timeout_ms * 1000U;

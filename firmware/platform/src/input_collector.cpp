@@ -16,7 +16,7 @@ uint32_t AgeUs(const NodeRecord& rec, uint64_t t_us, uint64_t first_t_us) {
   if (t_us <= since) return 0;
   const uint64_t age = t_us - since;
   return age > std::numeric_limits<uint32_t>::max() ? std::numeric_limits<uint32_t>::max()
-                                                     : static_cast<uint32_t>(age);
+                                                    : static_cast<uint32_t>(age);
 }
 
 }  // namespace
@@ -30,6 +30,18 @@ void InputCollector::BeginPeriod(uint64_t t_us, uint8_t sync_counter) {
     first_t_us_ = t_us;
   }
   slow_expected_ = (sync_counter % 2U) == 0U;
+  // what this period's SYNC schedules, and what is worth waiting for
+  // (a frame that came between periods is a sample for this period, but not its answer to
+  // this SYNC: it does not end the wait)
+  auto schedule = [](NodeRecord* rec, bool scheduled) {
+    rec->arrived = false;
+    rec->scheduled = scheduled;
+    rec->expected = scheduled && !rec->missed_last;
+  };
+  for (NodeRecord& rec : power_unit_) schedule(&rec, true);
+  for (NodeRecord& rec : shoe_) schedule(&rec, slow_expected_);
+  schedule(&accel_, slow_expected_);
+  schedule(&estop_, false);
 }
 
 void InputCollector::Reject(NodeRecord* rec, br::DecodeStatus status) {
@@ -70,8 +82,8 @@ FrameResult InputCollector::OnFrame(const br::Frame& frame, uint64_t arrival_t_u
       br::PowerUnitStatus msg;
       int index = 0;
       NodeRecord& rec = power_unit_[def->instance];
-      r.status = br::UnpackPowerUnitStatus(frame.id, frame.data, frame.len, &msg, &index,
-                                           &rec.counter);
+      r.status =
+          br::UnpackPowerUnitStatus(frame.id, frame.data, frame.len, &msg, &index, &rec.counter);
       if (r.status == br::DecodeStatus::kOk) {
         pu_sample_[def->instance] = msg;
         Accept(&rec, arrival_t_us);
@@ -182,17 +194,17 @@ FrameResult InputCollector::OnFrame(const br::Frame& frame, uint64_t arrival_t_u
   return r;
 }
 
-bool InputCollector::AllExpectedArrived() const {
-  for (const NodeRecord& rec : power_unit_) {
-    if (!rec.arrived) return false;
-  }
-  if (slow_expected_) {
-    for (const NodeRecord& rec : shoe_) {
-      if (!rec.arrived) return false;
-    }
-    if (!accel_.arrived) return false;
-  }
-  return true;
+bool InputCollector::AllExpectedArrived() const { return MissingExpected() == 0; }
+
+uint16_t InputCollector::MissingExpected() const {
+  uint16_t missing = 0;
+  auto check = [&missing](const NodeRecord& rec, br::Node node) {
+    if (rec.expected && !rec.arrived) missing = static_cast<uint16_t>(missing | br::NodeBit(node));
+  };
+  for (int j = 0; j < kNumJoints; ++j) check(power_unit_[j], br::PowerUnitNode(j));
+  for (int s = 0; s < kNumSides; ++s) check(shoe_[s], br::ShoeNode(s));
+  check(accel_, br::Node::kAccel);
+  return missing;
 }
 
 void InputCollector::Fill(uint64_t t_us, Inputs* in) const {
@@ -222,14 +234,15 @@ void InputCollector::Fill(uint64_t t_us, Inputs* in) const {
     sh.age_us = AgeUs(rec, t_us, first_t_us_);
   }
   // accelerometer
-  for (int k = 0; k < 3; ++k) in->accel.specific_force_mps2[k] = accel_sample_.specific_force_mps2[k];
+  for (int k = 0; k < 3; ++k)
+    in->accel.specific_force_mps2[k] = accel_sample_.specific_force_mps2[k];
   in->accel.fresh = accel_.fresh;
   in->accel.comm_error = accel_.comm_error;
   in->accel.age_us = AgeUs(accel_, t_us, first_t_us_);
 
   // e-stop: the panel's button, or its silence (a lost safety input reads as pressed)
-  const bool panel_silent = options_.estop_timeout_us > 0 &&
-                            AgeUs(estop_, t_us, first_t_us_) > options_.estop_timeout_us;
+  const bool panel_silent =
+      options_.estop_timeout_us > 0 && AgeUs(estop_, t_us, first_t_us_) > options_.estop_timeout_us;
   in->estop = panel_silent || (estop_.has_sample && estop_sample_.pressed);
   in->restart_request = !panel_silent && estop_.has_sample && estop_sample_.restart_request;
 }
@@ -237,6 +250,9 @@ void InputCollector::Fill(uint64_t t_us, Inputs* in) const {
 void InputCollector::EndPeriod() {
   // fresh / comm_error / arrival describe one period only
   auto clear = [](NodeRecord* rec) {
+    if (rec->scheduled) rec->missed_last = !rec->arrived;
+    rec->scheduled = false;
+    rec->expected = false;
     rec->fresh = false;
     rec->comm_error = false;
     rec->arrived = false;
