@@ -47,8 +47,9 @@ add_executable(run_fake_controller run_fake_controller.cpp)
 target_link_libraries(run_fake_controller PRIVATE halemu::transport halemu::protocol)
 target_compile_options(run_fake_controller PRIVATE ${HALEMU_WARNINGS})
 
+find_package(yaml-cpp REQUIRED)
 add_executable(run_app_test run_nodes_test.cpp run_halemu_test.cpp)
-target_link_libraries(run_app_test PRIVATE halemu_emu_app GTest::gtest_main)
+target_link_libraries(run_app_test PRIVATE halemu_emu_app yaml-cpp GTest::gtest_main)
 target_compile_options(run_app_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(run_app_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"

@@ -7,7 +7,7 @@
 // decoded from the pots with the nominal calibration, the COP from the FRF pads) and a
 // heartbeat every 100. Exit codes as the firmware's: 0 on SIGTERM/SIGINT, 1 after losing the
 // emulator (no SYNC for 100 ms), 2 on bad arguments. Misbehaviour on demand, by environment:
-//   HALEMU_FAKE_STOP_AFTER=N    stop answering after N SYNCs (keeps running)
+//   HALEMU_FAKE_STOP_AFTER=N    stop answering after N SYNCs (hangs: keeps running, silent)
 //   HALEMU_FAKE_EXIT_AFTER=N    exit 1 after N SYNCs ("safe-state exit")
 //   HALEMU_FAKE_CORRUPT_EVERY=N every N-th TORQUE_CMD_L goes out with a broken CRC
 // It links only the bridge (protocol codec + transport), never the firmware core.
@@ -222,7 +222,11 @@ int main(int argc, char** argv) {
     br::Frame f;
     const br::PortStatus st = fake.port->Receive(&f, 20000);
     if (st == br::PortStatus::kTimeout) {
-      if (last_sync_ns != 0 && NowNs() - last_sync_ns > 100000000ULL) Die("emulator lost (no SYNC for 100 ms)");
+      // a stopped (hung) controller does not notice anything
+      const bool hung = stop_after > 0 && syncs > stop_after;
+      if (!hung && last_sync_ns != 0 && NowNs() - last_sync_ns > 100000000ULL) {
+        Die("emulator lost (no SYNC for 100 ms)");
+      }
       continue;
     }
     if (st != br::PortStatus::kOk) {
@@ -240,7 +244,8 @@ int main(int argc, char** argv) {
     last_sync_ns = NowNs();
     const int expected = 6 + ((s.counter & 1U) == 0 ? 3 : 0);
     int got = 0;
-    const uint64_t deadline = NowNs() + 500000000ULL;  // generous: a checker, not a timer
+    // generous (a checker, not a timer), but short at SYNC 0, where no device has a sample yet
+    const uint64_t deadline = NowNs() + (syncs == 0 ? 20000000ULL : 500000000ULL);
     while (got < expected && NowNs() < deadline && !g_stop.load()) {
       br::Frame m;
       if (fake.port->Receive(&m, 1000) != br::PortStatus::kOk) continue;
@@ -253,7 +258,8 @@ int main(int argc, char** argv) {
           std::to_string(expected) + " measurement frames");
     }
     ++syncs;
-    if (exit_after > 0 && syncs >= exit_after) Die("safe-state exit after " + std::to_string(syncs) + " SYNCs");
+    if (exit_after > 0 && syncs >= exit_after)
+      Die("safe-state exit after " + std::to_string(syncs) + " SYNCs");
     if (stop_after > 0 && syncs > stop_after) continue;
     // telemetry before the commands; heartbeat every 100 periods
     if ((syncs - 1) % 20 == 0) fake.Telemetry();

@@ -1,1 +1,456 @@
 // SPDX-License-Identifier: MIT
+// Whole `halemu run`s in lockstep over the userspace bus against the stand-in controller
+// (run_fake_controller): the outputs' contract, SYNC then commands every period in can.log,
+// the bus load against the frames' own bit lengths, byte-for-byte determinism, and the
+// failure paths (firmware silent, firmware dies, corrupt commands, bad input, Ctrl-C).
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "halemu/bridge/bus_timing.hpp"
+#include "halemu/bridge/frame.hpp"
+#include "halemu/emu/recorder.hpp"
+
+extern char** environ;
+
+namespace halemu::emu {
+namespace {
+
+namespace br = halemu::bridge;
+
+constexpr char kShortScenario[] =
+    "name: run-test\n"
+    "duration_s: 0.4\n"
+    "seed: 5\n"
+    "start: {posture: seated, settle_s: 0.2}\n"
+    "pass: {no_fall: true, joints_within_stops: true, no_other_contact: true}\n";
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+bool Exists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream ss(text);
+  std::string line;
+  while (std::getline(ss, line)) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> Split(const std::string& line, char sep) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::stringstream ss(line);
+  while (std::getline(ss, field, sep)) fields.push_back(field);
+  if (!line.empty() && line.back() == sep) fields.emplace_back();
+  return fields;
+}
+
+/// What one halemu invocation did.
+struct Invocation {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+/// A fresh folder under /tmp (short: the bus socket lives in it).
+class RunTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/halemu-run-test-XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    root_ = tmpl;
+    scenario_ = root_ + "/short.yaml";
+    WriteFile(scenario_, kShortScenario);
+  }
+  void TearDown() override {
+    if (!root_.empty() && !HasFailure()) {
+      const std::string cmd = "rm -rf '" + root_ + "'";
+      (void)std::system(cmd.c_str());
+    }
+  }
+
+  /// Runs halemu with `args` and extra environment; if interrupt_after_ms > 0, sends it
+  /// SIGINT that long after the start.
+  Invocation Halemu(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
+                    int interrupt_after_ms = 0) {
+    Invocation inv;
+    const std::string out_path = root_ + "/stdout.txt", err_path = root_ + "/stderr.txt";
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    std::vector<std::string> argv_text{HALEMU_EXE};
+    argv_text.insert(argv_text.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_text) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env_text;
+    for (char** e = environ; *e != nullptr; ++e) {
+      if (std::string(*e).rfind("HALEMU_", 0) != 0) env_text.emplace_back(*e);
+    }
+    env_text.insert(env_text.end(), env.begin(), env.end());
+    std::vector<char*> envp;
+    for (auto& e : env_text) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, HALEMU_EXE, &actions, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) {
+      ADD_FAILURE() << "cannot start " << HALEMU_EXE;
+      return inv;
+    }
+    if (interrupt_after_ms > 0) {
+      timespec ts{interrupt_after_ms / 1000, (interrupt_after_ms % 1000) * 1000000L};
+      nanosleep(&ts, nullptr);
+      kill(pid, SIGINT);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    inv.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    inv.out = ReadFile(out_path);
+    inv.err = ReadFile(err_path);
+    return inv;
+  }
+
+  /// halemu run of the short scenario into `out` with the stand-in controller.
+  Invocation RunShort(const std::string& out, const std::vector<std::string>& extra = {},
+                      const std::vector<std::string>& env = {}, int interrupt_after_ms = 0) {
+    std::vector<std::string> args{"run",          scenario_, "--bus",      "userspace",
+                                  "--out",        out,       "--firmware", HALEMU_FAKE_CONTROLLER,
+                                  "--no-progress"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return Halemu(args, env, interrupt_after_ms);
+  }
+
+  /// summary.json checked against the contract by a real JSON parser; selected fields.
+  std::map<std::string, std::string> Summary(const std::string& dir) {
+    std::map<std::string, std::string> fields;
+    const std::string cmd = std::string("/usr/bin/python3 ") + HALEMU_RUN_SUMMARY_CHECK + " '" +
+                            dir + "/summary.json' > '" + root_ + "/fields.txt' 2>&1";
+    const int rc = std::system(cmd.c_str());
+    const std::string text = ReadFile(root_ + "/fields.txt");
+    EXPECT_EQ(rc, 0) << "summary.json breaks the contract: " << text;
+    for (const auto& line : Lines(text)) {
+      const size_t eq = line.find('=');
+      if (eq != std::string::npos) fields[line.substr(0, eq)] = line.substr(eq + 1);
+    }
+    return fields;
+  }
+
+  std::string root_;
+  std::string scenario_;
+};
+
+/// One can.log line: simulated time (us) and the frame.
+struct LoggedFrame {
+  uint64_t t_us = 0;
+  br::Frame frame;
+};
+
+std::vector<LoggedFrame> ParseCanLog(const std::string& path) {
+  std::vector<LoggedFrame> frames;
+  for (const auto& line : Lines(ReadFile(path))) {
+    LoggedFrame f;
+    std::string error;
+    // "(sec.usec) IFACE FRAME"
+    const auto parts = Split(line, ' ');
+    EXPECT_EQ(parts.size(), 3u) << line;
+    if (parts.size() != 3) continue;
+    EXPECT_TRUE(br::ParseCandump(parts[2], &f.frame, &error)) << line << ": " << error;
+    const std::string stamp = parts[0].substr(1, parts[0].size() - 2);
+    const size_t dot = stamp.find('.');
+    EXPECT_EQ(stamp.size() - dot - 1, 6u) << line;
+    f.t_us = std::stoull(stamp.substr(0, dot)) * 1000000ULL + std::stoull(stamp.substr(dot + 1));
+    EXPECT_EQ(parts[1], "userspace");
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+TEST_F(RunTest, LockstepRunLeavesTheContractedOutputs) {
+  const std::string out = root_ + "/out";
+  const Invocation inv = RunShort(out);
+  ASSERT_EQ(inv.exit_code, 0) << inv.out << inv.err;
+  EXPECT_NE(inv.out.find("userspace"), std::string::npos) << "the bus used is said on stdout";
+
+  // summary.json: the contract, a pass, 400 periods of 1 ms, no misses
+  auto s = Summary(out);
+  EXPECT_EQ(s["pass"], "true");
+  EXPECT_EQ(s["interrupted"], "false");
+  EXPECT_EQ(s["mode"], "lockstep");
+  EXPECT_EQ(s["transport"], "userspace");
+  EXPECT_EQ(s["seed"], "5");
+  EXPECT_EQ(s["periods"], "400");
+  EXPECT_NEAR(std::stod(s["sim_time_s"]), 0.4, 1e-9);
+  EXPECT_EQ(s["deadline_misses"], "0");
+  EXPECT_EQ(s["verdicts"], "3");
+  EXPECT_EQ(s["verdicts_pass"], "true");
+  EXPECT_EQ(s["firmware_exit_code"], "0");  // stopped cleanly by SIGTERM
+  EXPECT_EQ(s["left_accepted"], "400");
+  EXPECT_EQ(s["right_accepted"], "400");
+  EXPECT_EQ(s["phases"], "1");  // the stand-in stays in phase 0
+  EXPECT_NE(s["command_line"].find("--seed 5"), std::string::npos);
+  EXPECT_NE(s["command_line"].find("--firmware"), std::string::npos);
+
+  // firmware.yaml: the scenario's period
+  EXPECT_NE(ReadFile(out + "/firmware.yaml").find("control_period_us: 1000"), std::string::npos);
+  EXPECT_FALSE(Exists(out + "/trace.csv.part"));
+  EXPECT_FALSE(Exists(out + "/can.log.part"));
+  EXPECT_FALSE(Exists(out + "/bus.sock"));
+
+  // trace.csv: the recorder's header, one row per period at t = 1..400 ms
+  const auto trace = Lines(ReadFile(out + "/trace.csv"));
+  ASSERT_EQ(trace.size(), 401u);
+  EXPECT_EQ(trace[0], TraceCsvHeader());
+  const auto header = Split(trace[0], ',');
+  std::map<std::string, size_t> col;
+  for (size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  for (const char* name : {"t", "phase", "theta_knee_l_true", "theta_knee_l_meas", "x_cop_meas",
+                           "cop_pct", "bus_load"}) {
+    ASSERT_TRUE(col.count(name)) << name;
+  }
+  std::vector<double> loads;
+  for (size_t r = 1; r < trace.size(); ++r) {
+    const auto f = Split(trace[r], ',');
+    ASSERT_EQ(f.size(), header.size()) << "row " << r;
+    EXPECT_NEAR(std::stod(f[col["t"]]), static_cast<double>(r) * 1e-3, 1e-9);
+    // the phase shown by the controller's telemetry (sent from its first period on)
+    EXPECT_EQ(f[col["phase"]], "0") << "row " << r;
+    loads.push_back(std::stod(f[col["bus_load"]]));
+    // once the controller decoded real pot frames (telemetry at periods 20, 40, ...), its
+    // angles match the true ones within the pot's quantisation and noise
+    if (r > 25) {
+      for (const char* joint : {"hip_l", "knee_l", "ankle_l", "hip_r", "knee_r", "ankle_r"}) {
+        const double meas = std::stod(f[col[std::string("theta_") + joint + "_meas"]]);
+        const double truth = std::stod(f[col[std::string("theta_") + joint + "_true"]]);
+        EXPECT_NEAR(meas, truth, 0.01) << joint << " row " << r;
+      }
+    }
+  }
+
+  // summary's bus figures agree with the trace's bus_load column
+  double load_max = 0.0, load_sum = 0.0;
+  for (double l : loads) {
+    EXPECT_GT(l, 0.0);
+    EXPECT_LT(l, 1.0);
+    load_max = std::max(load_max, l);
+    load_sum += l;
+  }
+  EXPECT_NEAR(std::stod(s["load_max"]), load_max, 1e-7);
+  EXPECT_NEAR(std::stod(s["load_mean"]), load_sum / static_cast<double>(loads.size()), 1e-7);
+
+  // can.log: every period is SYNC(k), then both commands, before the next SYNC
+  const auto frames = ParseCanLog(out + "/can.log");
+  EXPECT_EQ(std::to_string(frames.size()), s["frames"]);
+  std::vector<size_t> sync_at;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GE(frames[i].t_us, frames[i - 1].t_us) << "time runs forward";
+    }
+    if (frames[i].frame.id == 0x040) sync_at.push_back(i);
+  }
+  ASSERT_EQ(sync_at.size(), 400u);
+  for (size_t k = 0; k < sync_at.size(); ++k) {
+    const auto& sync = frames[sync_at[k]];
+    EXPECT_EQ(sync.frame.data[1], static_cast<uint8_t>(k)) << "SYNC counter of period " << k;
+    // delivered inside its period, after at most the e-stop frame ahead of it
+    EXPECT_GE(sync.t_us, k * 1000);
+    EXPECT_LT(sync.t_us, k * 1000 + 200);
+    const size_t end = k + 1 < sync_at.size() ? sync_at[k + 1] : frames.size();
+    int left = 0, right = 0, units = 0;
+    for (size_t i = sync_at[k] + 1; i < end; ++i) {
+      left += frames[i].frame.id == 0x050;
+      right += frames[i].frame.id == 0x051;
+      units += frames[i].frame.id >= 0x100 && frames[i].frame.id <= 0x105;
+      // commands only after the power units of this period
+      if (frames[i].frame.id == 0x050) {
+        EXPECT_EQ(units, k == 0 ? 0 : 6) << "period " << k;
+      }
+    }
+    EXPECT_EQ(left, 1) << "period " << k;
+    EXPECT_EQ(right, 1) << "period " << k;
+  }
+
+  // the bus load of a period is its frames' bit-stuffed time on the wire: recompute it from
+  // the logged frames with the bridge's exact bit counts, in periods 102..119 (away from the
+  // controller's telemetry, which goes after its commands and may straddle the period's end)
+  const br::BusProfile profile = br::DefaultBusProfile();
+  for (size_t k = 102; k < 120; ++k) {
+    uint64_t busy_ns = 0;
+    for (const auto& f : frames) {
+      if (f.t_us >= k * 1000 && f.t_us < (k + 1) * 1000) {
+        busy_ns += br::DurationNs(br::ExactFrameBits(f.frame), profile);
+      }
+    }
+    // row k + 1 (t = k + 1 ms) holds period k
+    EXPECT_NEAR(loads[k], static_cast<double>(busy_ns) * 1e-6, 1e-6) << "period " << k;
+    // at least SYNC, six unit frames and two commands, the hand-checked minimum: 44.6 us
+    // worst case for SYNC is an upper bound, so use the 8-byte frames only: 8 x >= 50 us
+    EXPECT_GT(loads[k], 8 * 0.050);
+  }
+}
+
+TEST_F(RunTest, TheSameSeedGivesTheSameTraceAndBusLogByteForByte) {
+  ASSERT_EQ(RunShort(root_ + "/a").exit_code, 0);
+  ASSERT_EQ(RunShort(root_ + "/b").exit_code, 0);
+  const std::string trace_a = ReadFile(root_ + "/a/trace.csv");
+  ASSERT_GT(trace_a.size(), 1000u);
+  EXPECT_TRUE(trace_a == ReadFile(root_ + "/b/trace.csv"));
+  EXPECT_TRUE(ReadFile(root_ + "/a/can.log") == ReadFile(root_ + "/b/can.log"));
+  // another seed draws other sensor noise
+  ASSERT_EQ(RunShort(root_ + "/c", {"--seed", "6"}).exit_code, 0);
+  EXPECT_FALSE(trace_a == ReadFile(root_ + "/c/trace.csv"));
+  EXPECT_EQ(Summary(root_ + "/c")["seed"], "6");
+}
+
+TEST_F(RunTest, AControllerThatStopsAnsweringFailsTheRunWithAReason) {
+  const std::string out = root_ + "/out";
+  const Invocation inv =
+      RunShort(out, {"--answer-timeout-ms", "300"}, {"HALEMU_FAKE_STOP_AFTER=50"});
+  EXPECT_EQ(inv.exit_code, 1) << inv.err;
+  auto s = Summary(out);
+  EXPECT_EQ(s["pass"], "false");
+  EXPECT_EQ(s["deadline_misses"], "1");
+  EXPECT_NE(s["failures"].find("did not answer SYNC 50"), std::string::npos) << s["failures"];
+  EXPECT_EQ(s["periods"], "50");
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 51u);
+}
+
+TEST_F(RunTest, AFirmwareThatDiesFailsTheRunWithItsExitCodeAndStderr) {
+  const std::string out = root_ + "/out";
+  const Invocation inv = RunShort(out, {}, {"HALEMU_FAKE_EXIT_AFTER=30"});
+  EXPECT_EQ(inv.exit_code, 1) << inv.err;
+  auto s = Summary(out);
+  EXPECT_EQ(s["pass"], "false");
+  EXPECT_EQ(s["firmware_exit_code"], "1");
+  EXPECT_NE(s["firmware_stderr_tail"].find("safe-state exit after 30 SYNCs"), std::string::npos);
+  EXPECT_NE(s["failures"].find("the firmware ended during the run (exit code 1)"),
+            std::string::npos)
+      << s["failures"];
+  EXPECT_NE(inv.err.find("exit code 1"), std::string::npos);
+  // what was recorded stays: 29 answered periods
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 30u);
+}
+
+TEST_F(RunTest, CorruptCommandsAreDroppedAndCountedLikeARealDrive) {
+  const std::string out = root_ + "/out";
+  const Invocation inv = RunShort(out, {}, {"HALEMU_FAKE_CORRUPT_EVERY=10"});
+  EXPECT_EQ(inv.exit_code, 0) << inv.err;
+  auto s = Summary(out);
+  // every 10th of the 400 left commands had a broken CRC; the counter skip after each is
+  // within the tolerated step, so the rest are applied
+  EXPECT_EQ(s["left_dropped_e2e"], "40");
+  EXPECT_EQ(s["left_accepted"], "360");
+  EXPECT_EQ(s["right_accepted"], "400");
+  EXPECT_EQ(s["right_dropped"], "0");
+}
+
+TEST_F(RunTest, CtrlCStopsTheRunWithCompleteOutputsMarkedInterrupted) {
+  const std::string longer = root_ + "/long.yaml";
+  std::string text = kShortScenario;
+  text.replace(text.find("duration_s: 0.4"), 15, "duration_s: 30");
+  WriteFile(longer, text);
+  const std::string out = root_ + "/out";
+  const Invocation inv = Halemu({"run", longer, "--bus", "userspace", "--out", out, "--firmware",
+                                 HALEMU_FAKE_CONTROLLER, "--no-progress", "--rtf", "1"},
+                                {}, 1500);
+  EXPECT_EQ(inv.exit_code, 1) << inv.err;
+  auto s = Summary(out);
+  EXPECT_EQ(s["interrupted"], "true");
+  EXPECT_EQ(s["pass"], "false");
+  EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos);
+  EXPECT_EQ(s["firmware_exit_code"], "0");
+  // the trace is complete up to the last period run
+  const std::string trace = ReadFile(out + "/trace.csv");
+  ASSERT_FALSE(trace.empty());
+  EXPECT_EQ(trace.back(), '\n');
+  const size_t rows = Lines(trace).size() - 1;
+  EXPECT_EQ(std::to_string(rows), s["periods"]);
+  EXPECT_LT(rows, 30000u);
+}
+
+TEST_F(RunTest, ABadScenarioIsExitTwoNamingTheKeyAndLeavesNoSummary) {
+  const std::string bad = root_ + "/bad.yaml";
+  WriteFile(bad, "name: bad\nduration_s: 1\nwearer: {height_m: 1.6, mass_kg: 500}\n");
+  const std::string out = root_ + "/out";
+  // an earlier run's summary in the folder must not survive as if it were this run's
+  ASSERT_EQ(mkdir(out.c_str(), 0755), 0);
+  WriteFile(out + "/summary.json", "{\"pass\": true}\n");
+  const Invocation inv = Halemu({"run", bad, "--bus", "userspace", "--out", out, "--firmware",
+                                 HALEMU_FAKE_CONTROLLER, "--no-progress"});
+  EXPECT_EQ(inv.exit_code, 2);
+  EXPECT_NE(inv.err.find("wearer.mass_kg"), std::string::npos) << inv.err;
+  EXPECT_NE(inv.err.find("bad.yaml:3"), std::string::npos) << inv.err;
+  EXPECT_FALSE(Exists(out + "/summary.json"));
+  EXPECT_FALSE(Exists(out + "/trace.csv"));
+}
+
+TEST_F(RunTest, AMissingFirmwareBinaryIsExitTwo) {
+  const std::string out = root_ + "/out";
+  const Invocation inv = Halemu({"run", scenario_, "--bus", "userspace", "--out", out, "--firmware",
+                                 root_ + "/no-such-firmware", "--no-progress"});
+  EXPECT_EQ(inv.exit_code, 2);
+  EXPECT_NE(inv.err.find("firmware binary not found"), std::string::npos) << inv.err;
+  EXPECT_NE(inv.err.find("no-such-firmware"), std::string::npos) << inv.err;
+  EXPECT_FALSE(Exists(out + "/summary.json"));
+}
+
+TEST_F(RunTest, AFirmwareThatEndsBeforeTheFirstSyncIsABrokenSetup) {
+  const std::string out = root_ + "/out";
+  const Invocation inv = Halemu({"run", scenario_, "--bus", "userspace", "--out", out, "--firmware",
+                                 "/bin/false", "--no-progress"});
+  EXPECT_EQ(inv.exit_code, 2);
+  EXPECT_NE(inv.err.find("ended before the run started (exit code 1)"), std::string::npos)
+      << inv.err;
+  EXPECT_FALSE(Exists(out + "/summary.json"));
+  EXPECT_FALSE(Exists(out + "/trace.csv"));
+}
+
+TEST_F(RunTest, BadOptionsAreExitTwo) {
+  const std::string out = root_ + "/out";
+  // a bus profile at another rate than the scenario's control period
+  Invocation inv = RunShort(out, {"--bus-profile", "classic:1M:250"});
+  EXPECT_EQ(inv.exit_code, 2);
+  EXPECT_NE(inv.err.find("control_period_us"), std::string::npos) << inv.err;
+  // an interface that does not exist
+  inv = Halemu({"run", scenario_, "--bus", "socketcan:halemu-none0", "--out", out, "--firmware",
+                HALEMU_FAKE_CONTROLLER, "--no-progress"});
+  EXPECT_EQ(inv.exit_code, 2);
+  EXPECT_NE(inv.err.find("halemu-none0"), std::string::npos) << inv.err;
+  // an unknown option
+  inv = Halemu({"run", scenario_, "--no-such-option"});
+  EXPECT_EQ(inv.exit_code, 2);
+  EXPECT_FALSE(Exists(out + "/summary.json"));
+}
+
+}  // namespace
+}  // namespace halemu::emu

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/emu/app/firmware_config.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 namespace halemu::emu {
 namespace {
@@ -36,8 +36,9 @@ std::string FirmwareConfigYaml(const Scenario& sc) {
     }
     if (root && !root.IsNull()) {
       if (!root.IsMap()) {
-        throw ScenarioError(file + ": firmware.params_file: expected a map of parameter names "
-                                   "to values at the top level");
+        throw ScenarioError(file +
+                            ": firmware.params_file: expected a map of parameter names "
+                            "to values at the top level");
       }
       for (const auto& kv : root) entries.emplace_back(kv.first.Scalar(), kv.second);
     }
@@ -75,7 +76,8 @@ std::string FirmwareConfigYaml(const Scenario& sc) {
     if (!ok) {
       throw ScenarioError(Where(sc, "control_period_us") +
                           ": firmware control_period_us must equal the scenario's "
-                          "control_period_us (" + std::to_string(sc.control_period_us) +
+                          "control_period_us (" +
+                          std::to_string(sc.control_period_us) +
                           " us): the emulator's lockstep period");
     }
   }

@@ -3,11 +3,10 @@
 // runs one scenario against the firmware (docs/running.md).
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <climits>
 #include <iostream>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "halemu/emu/app/run.hpp"
 

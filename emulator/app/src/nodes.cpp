@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/emu/app/nodes.hpp"
 
-#include "halemu/bridge/protocol_frame.hpp"
-
 #include <cmath>
+
+#include "halemu/bridge/protocol_frame.hpp"
 
 namespace halemu::emu {
 namespace {
@@ -74,7 +74,8 @@ void AccelNodeAdapter::Reset() {
 bool AccelNodeAdapter::OnSync(uint8_t counter, const AccelMeasurement& m, bridge::Payload* out) {
   if ((counter & 1U) != 0 || m.seq == 0 || m.seq == last_seq_) return false;
   bridge::Accelerometer a;
-  for (int i = 0; i < 3; ++i) a.specific_force_mps2[i] = static_cast<float>(m.specific_force_mps2[i]);
+  for (int i = 0; i < 3; ++i)
+    a.specific_force_mps2[i] = static_cast<float>(m.specific_force_mps2[i]);
   a.fault_code = 0;
   a.alive_counter = alive_;
   if (!Sendable(bridge::PackAccelerometer(a, out))) return false;

@@ -148,11 +148,21 @@ std::string JsonString(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -274,9 +284,9 @@ class Runner {
   std::FILE* trace_ = nullptr;
   std::FILE* can_log_ = nullptr;
   // bus
-  std::string interface_;       // what the firmware and we open
+  std::string interface_;  // what the firmware and we open
   std::string bus_description_;
-  std::string socket_dir_;      // a short /tmp folder for the socket, if used
+  std::string socket_dir_;  // a short /tmp folder for the socket, if used
   std::unique_ptr<br::UserspaceBusHub> hub_;
   std::unique_ptr<br::Port> port_;
   std::string log_iface_;
@@ -308,7 +318,7 @@ class Runner {
   uint64_t error_frames_ = 0;
   uint64_t foreign_frames_ = 0;
   uint64_t deadline_misses_ = 0;
-  uint64_t late_commands_ = 0;      // modelled arrival after the period's end
+  uint64_t late_commands_ = 0;       // modelled arrival after the period's end
   uint64_t unanswered_periods_ = 0;  // no commands within the wall timeout
   double load_max_ = 0.0, load_sum_ = 0.0;
   double arrival_max_us_ = 0.0, arrival_sum_us_ = 0.0;
@@ -330,7 +340,18 @@ class Runner {
 
 // ---- setup ----
 
+// the run's outputs; an earlier run's must not pass for this one's
+const char* const kOutputNames[] = {"summary.json",   "trace.csv",       "can.log",
+                                    "firmware.yaml",  "firmware.stderr", "summary.json.part",
+                                    "trace.csv.part", "can.log.part",    "firmware.yaml.part"};
+
+void RemoveOutputs(const std::string& dir) {
+  for (const char* name : kOutputNames) std::remove((dir + "/" + name).c_str());
+}
+
 void Runner::Prepare() {
+  // stale results go before anything can fail
+  if (!opt_.out_dir.empty() && IsDirectory(opt_.out_dir)) RemoveOutputs(opt_.out_dir);
   // the bus profile
   profile_text_ = opt_.bus_profile;
   std::string error;
@@ -392,11 +413,7 @@ void Runner::Prepare() {
   dir_ = Absolute(opt_.out_dir.empty() ? "runs/" + scenario_.name : opt_.out_dir);
   created_dir_ = !IsDirectory(dir_);
   if (!MakeDirs(dir_, &error)) throw SetupError{error};
-  for (const char* name : {"summary.json", "trace.csv", "can.log", "firmware.yaml",
-                           "firmware.stderr", "summary.json.part", "trace.csv.part",
-                           "can.log.part", "firmware.yaml.part"}) {
-    std::remove((dir_ + "/" + name).c_str());
-  }
+  RemoveOutputs(dir_);
   trace_part_ = dir_ + "/trace.csv.part";
   can_part_ = dir_ + "/can.log.part";
   summary_part_ = dir_ + "/summary.json.part";
@@ -441,14 +458,15 @@ void Runner::OpenBus() {
     bus_description_ = (why.empty() ? std::string("userspace bus") : why) +
                        " (hub started by halemu on " + path + ")";
   } else if (bus.rfind("loopback:", 0) == 0) {
-    throw SetupError{"--bus " + bus + ": the loopback bus is in-process; the firmware runs as "
+    throw SetupError{"--bus " + bus +
+                     ": the loopback bus is in-process; the firmware runs as "
                      "a separate process (use userspace or socketcan:IFACE)"};
   } else {
     const std::string iface = bus.rfind("socketcan:", 0) == 0 ? bus.substr(10) : bus;
     if (!br::SocketCanInterfaceExists(iface)) {
       throw SetupError{"--bus " + opt_.bus + ": no SocketCAN interface '" + iface +
-                       "' (create it: ip link add dev " + iface +
-                       " type vcan; ip link set up " + iface + "; or use --bus userspace)"};
+                       "' (create it: ip link add dev " + iface + " type vcan; ip link set up " +
+                       iface + "; or use --bus userspace)"};
     }
     interface_ = "socketcan:" + iface;
     log_iface_ = iface;
@@ -460,7 +478,8 @@ void Runner::OpenBus() {
   br::OpenResult r = br::OpenPort(interface_, port_options);
   if (!r.port) throw SetupError{"cannot open the bus " + interface_ + ": " + r.error};
   if (profile_.fd && !r.port->SupportsFd()) {
-    throw SetupError{"the bus " + interface_ + " does not carry CAN FD frames (MTU 16): set "
+    throw SetupError{"the bus " + interface_ +
+                     " does not carry CAN FD frames (MTU 16): set "
                      "its MTU to 72 or use --bus-profile classic:1M:250 with a 250 Hz scenario"};
   }
   port_ = std::move(r.port);
@@ -479,22 +498,22 @@ void Runner::StartFirmware() {
   if (std::rename(yaml_part.c_str(), (dir_ + "/firmware.yaml").c_str()) != 0) {
     throw SetupError{"cannot rename " + yaml_part + ": " + std::strerror(errno)};
   }
-  std::vector<std::string> args{"--can", interface_, "--config", dir_ + "/firmware.yaml",
+  std::vector<std::string> args{"--can",  interface_, "--config", dir_ + "/firmware.yaml",
                                 "--sync", "external"};
   std::string error;
   if (!child_.Start(firmware_path_, args, firmware_stderr_path_, &error)) {
     throw SetupError{"firmware: " + error};
   }
   child_started_ = true;
-  std::cout << "halemu: firmware " << firmware_path_ << " --can " << interface_
-            << " --config " << dir_ << "/firmware.yaml --sync external (pid " << child_.pid()
-            << ")" << std::endl;
+  std::cout << "halemu: firmware " << firmware_path_ << " --can " << interface_ << " --config "
+            << dir_ << "/firmware.yaml --sync external (pid " << child_.pid() << ")" << std::endl;
 }
 
 void Runner::WaitForFirmware() {
   // the firmware is ready when its first frame (its boot-up heartbeat) arrives; on the
   // userspace bus, at least when it has connected
-  const uint64_t deadline = MonotonicNs() + static_cast<uint64_t>(opt_.startup_timeout_ms) * 1000000ULL;
+  const uint64_t deadline =
+      MonotonicNs() + static_cast<uint64_t>(opt_.startup_timeout_ms) * 1000000ULL;
   while (MonotonicNs() < deadline) {
     if (g_signal.load() != 0) return;
     if (!child_.Running()) {
@@ -671,8 +690,8 @@ bool Runner::CheckChild() {
   if (child_.Running()) return true;
   if (!child_died_) {
     child_died_ = true;
-    Fail("the firmware ended during the run (" + child_.Describe() + ") at t = " +
-         JsonNumber(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
+    Fail("the firmware ended during the run (" + child_.Describe() +
+         ") at t = " + JsonNumber(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
          FileTail(firmware_stderr_path_));
   }
   return false;
@@ -691,8 +710,7 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       Fail("the firmware did not answer SYNC " + std::to_string(k & 0xFF) + " (period " +
            std::to_string(k) + ", t = " + JsonNumber(plant_->TimeS()) + " s) within " +
            std::to_string(opt_.answer_timeout_ms) + " ms: got TORQUE_CMD_L " +
-           (got_command_[0] ? "yes" : "no") + ", TORQUE_CMD_R " +
-           (got_command_[1] ? "yes" : "no"));
+           (got_command_[0] ? "yes" : "no") + ", TORQUE_CMD_R " + (got_command_[1] ? "yes" : "no"));
       return false;
     }
     const int64_t slice_us =
@@ -705,7 +723,12 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
       return false;
     }
-    if (!CheckChild()) return false;
+    if (!CheckChild()) {
+      // it died without answering this period
+      ++deadline_misses_;
+      ++unanswered_periods_;
+      return false;
+    }
   }
   return true;
 }
@@ -834,8 +857,8 @@ void Runner::RunLockstep() {
     if (g_signal.load() != 0) break;
     // --rtf: simulated time t runs at rtf x the wall clock
     if (opt_.rtf > 0.0) {
-      SleepUntilNs(wall_start_ns_ +
-                   static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) * 1000.0 / opt_.rtf));
+      SleepUntilNs(wall_start_ns_ + static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) *
+                                                          1000.0 / opt_.rtf));
     }
     if (!Period(k)) break;
     ++k;
@@ -924,7 +947,8 @@ void Runner::WriteOutputs() {
       .Str("profile_description", br::Describe(profile_))
       .Bool("fd", profile_.fd)
       .Int("bitrate_bps", profile_.nominal_bitrate_bps)
-      .Int("data_bitrate_bps", profile_.fd ? profile_.data_bitrate_bps : profile_.nominal_bitrate_bps)
+      .Int("data_bitrate_bps",
+           profile_.fd ? profile_.data_bitrate_bps : profile_.nominal_bitrate_bps)
       .Num("load_max", load_max_)
       .Num("load_mean", periods_ ? load_sum_ / static_cast<double>(periods_) : 0.0)
       .Int("frames", static_cast<long long>(frames_))
@@ -938,15 +962,14 @@ void Runner::WriteOutputs() {
 
   std::vector<std::string> phase_items;
   for (const auto& p : phases_) {
-    phase_items.push_back("{\"phase\": " + std::to_string(p.phase) + ", \"t\": " +
-                          JsonNumber(p.t_s) + "}");
+    phase_items.push_back("{\"phase\": " + std::to_string(p.phase) +
+                          ", \"t\": " + JsonNumber(p.t_s) + "}");
   }
   std::vector<std::string> verdict_items;
   for (const auto& v : verdicts) {
-    verdict_items.push_back("{\"name\": " + JsonString(v.name) + ", \"pass\": " +
-                            JsonBool(v.pass) + ", \"value\": " + JsonNumber(v.value) +
-                            ", \"limit\": " + JsonNumber(v.limit) + ", \"unit\": " +
-                            JsonString(v.unit) + "}");
+    verdict_items.push_back("{\"name\": " + JsonString(v.name) + ", \"pass\": " + JsonBool(v.pass) +
+                            ", \"value\": " + JsonNumber(v.value) + ", \"limit\": " +
+                            JsonNumber(v.limit) + ", \"unit\": " + JsonString(v.unit) + "}");
   }
   std::vector<OracleEvent> events = oracle_->Events();
   events.insert(events.end(), run_events_.begin(), run_events_.end());
@@ -980,8 +1003,8 @@ void Runner::WriteOutputs() {
       .Str("args", "--can " + interface_ + " --config " + dir_ + "/firmware.yaml --sync external")
       .Str("config", "firmware.yaml")
       .Str("status", child_.Describe())
-      .Raw("exit_code", child_.Ended() && child_.Signal() == 0 ? std::to_string(child_.ExitCode())
-                                                                : "null")
+      .Raw("exit_code",
+           child_.Ended() && child_.Signal() == 0 ? std::to_string(child_.ExitCode()) : "null")
       .Raw("signal", child_.Signal() != 0 ? std::to_string(child_.Signal()) : "null")
       .Bool("died_during_run", child_died_)
       .Str("stderr_tail", FileTail(firmware_stderr_path_));
@@ -1025,8 +1048,9 @@ void Runner::WriteOutputs() {
       .Raw("failures", JsonArray(failure_items, "    "))
       .Bool("pass", pass)
       .Str("command_line", ReplayCommand())
-      .Raw("outputs", "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
-                      "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
+      .Raw("outputs",
+           "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
+           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
   {
     std::ofstream out(summary_part_);
     out << s.Text("") << "\n";
@@ -1034,8 +1058,9 @@ void Runner::WriteOutputs() {
   std::rename(summary_part_.c_str(), (dir_ + "/summary.json").c_str());
 
   std::cout << "halemu: " << (pass ? "PASS" : "FAIL") << " " << scenario_.name << " ("
-            << verdicts.size() << " verdicts, " << deadline_misses_ << " deadline misses, bus load max "
-            << JsonNumber(load_max_ * 100.0) << " %) -> " << dir_ << "/summary.json" << std::endl;
+            << verdicts.size() << " verdicts, " << deadline_misses_
+            << " deadline misses, bus load max " << JsonNumber(load_max_ * 100.0) << " %) -> "
+            << dir_ << "/summary.json" << std::endl;
   for (const auto& v : verdicts) {
     std::cout << "  " << (v.pass ? "pass" : "FAIL") << "  " << v.name << ": " << JsonNumber(v.value)
               << " (limit " << JsonNumber(v.limit) << (v.unit.empty() ? "" : " " + v.unit) << ")"
@@ -1072,9 +1097,9 @@ int Runner::Execute() {
     heartbeats_.clear();
     for (int node = 1; node <= 10; ++node) {
       // spread over the 100 ms cycle: one control period apart
-      heartbeats_.emplace_back(static_cast<br::Node>(node),
-                               (static_cast<uint64_t>(node) * scenario_.control_period_us) %
-                                   HeartbeatTimer::kCycleUs);
+      heartbeats_.emplace_back(
+          static_cast<br::Node>(node),
+          (static_cast<uint64_t>(node) * scenario_.control_period_us) % HeartbeatTimer::kCycleUs);
       heartbeats_.back().Reset();
     }
     commands_.Reset();

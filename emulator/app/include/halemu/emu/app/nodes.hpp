@@ -142,9 +142,9 @@ class TorqueCommandReceiver {
 /// What the patient's monitor shows, decoded from the controller's telemetry; NaN until
 /// the frame carrying a value arrived.
 struct TelemetryView {
-  bool has_state = false;  ///< a TELEMETRY_STATE frame arrived
-  int phase = -1;          ///< firmware phase (0 sitting .. 4 seating), -1 unknown
-  int reaction = -1;       ///< supervisor reaction, -1 unknown
+  bool has_state = false;   ///< a TELEMETRY_STATE frame arrived
+  int phase = -1;           ///< firmware phase (0 sitting .. 4 seating), -1 unknown
+  int reaction = -1;        ///< supervisor reaction, -1 unknown
   uint32_t fault_bits = 0;  ///< latched firmware fault bits
   double x_cop_m = std::numeric_limits<double>::quiet_NaN();  ///< COP from the ankle axis
   double cop_pct = std::numeric_limits<double>::quiet_NaN();  ///< COP, % heel..toe

@@ -26,20 +26,20 @@ struct RunOptions {
   std::string backend = "bullet";  ///< physics engine
   std::string bus = "auto";        ///< auto | socketcan:IFACE | IFACE | userspace[:PATH]
   RunMode mode = RunMode::kLockstep;
-  bool has_seed = false;           ///< seed given: replaces the scenario's
+  bool has_seed = false;  ///< seed given: replaces the scenario's
   uint64_t seed = 0;
-  std::string out_dir;             ///< "" = runs/<scenario name>
-  std::string firmware_path;       ///< "" = $HALEMU_FIRMWARE, else next to halemu
+  std::string out_dir;                  ///< "" = runs/<scenario name>
+  std::string firmware_path;            ///< "" = $HALEMU_FIRMWARE, else next to halemu
   std::string bus_profile = "default";  ///< default | fd:N:D[:HZ] | classic:B[:HZ]
-  double rtf = 0.0;                ///< lockstep pacing: X times real time, 0 = unpaced
-  uint64_t compute_latency_us = 200;  ///< modelled firmware compute time after its last
-                                      ///< measurement frame, us (0 .. control period)
-  int answer_timeout_ms = 2000;   ///< lockstep: wall time to wait for a period's commands
-  int startup_timeout_ms = 5000;  ///< wall time to wait for the firmware's first frame
-  int stop_grace_ms = 2000;       ///< SIGTERM to SIGKILL
-  uint64_t max_deadline_misses = 0;  ///< deadline misses allowed for a pass
-  std::string self_path;          ///< the halemu executable (default firmware path, replay)
-  bool progress = true;           ///< progress line on stderr
+  double rtf = 0.0;                     ///< lockstep pacing: X times real time, 0 = unpaced
+  uint64_t compute_latency_us = 200;    ///< modelled firmware compute time after its last
+                                        ///< measurement frame, us (0 .. control period)
+  int answer_timeout_ms = 2000;         ///< lockstep: wall time to wait for a period's commands
+  int startup_timeout_ms = 5000;        ///< wall time to wait for the firmware's first frame
+  int stop_grace_ms = 2000;             ///< SIGTERM to SIGKILL
+  uint64_t max_deadline_misses = 0;     ///< deadline misses allowed for a pass
+  std::string self_path;                ///< the halemu executable (default firmware path, replay)
+  bool progress = true;                 ///< progress line on stderr
 };
 
 /// Runs one scenario; returns the exit code (kExitPass, kExitFail, kExitBadInput). Messages
