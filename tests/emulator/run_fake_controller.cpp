@@ -188,8 +188,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (can.empty() || config.empty() || sync != "external") {
-    std::fprintf(stderr, "fake controller: usage: --can IFACE --config FILE --sync external\n");
+  if (can.empty() || config.empty() || (sync != "external" && sync != "internal")) {
+    std::fprintf(stderr,
+                 "fake controller: usage: --can IFACE --config FILE --sync external|internal\n");
     return 2;
   }
   if (access(config.c_str(), R_OK) != 0) {
@@ -218,6 +219,31 @@ int main(int argc, char** argv) {
   long syncs = 0;
   long left_commands = 0;
   uint64_t last_sync_ns = 0;
+  // --sync internal: its own 1 kHz timer sends SYNC; it takes what arrives within 600 us
+  if (sync == "internal") {
+    uint64_t next = NowNs() + 1000000ULL;
+    while (!g_stop.load()) {
+      timespec ts{static_cast<time_t>(next / 1000000000ULL),
+                  static_cast<long>(next % 1000000000ULL)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      br::Sync s;
+      s.counter = static_cast<uint8_t>(syncs);
+      br::Payload p;
+      (void)br::PackSync(s, &p);
+      fake.Send(p);
+      const uint64_t deadline = next + 600000ULL;
+      while (NowNs() < deadline && !g_stop.load()) {
+        br::Frame m;
+        if (fake.port->Receive(&m, 100) == br::PortStatus::kOk) (void)fake.Hear(m);
+      }
+      ++syncs;
+      fake.Commands(false);
+      next += 1000000ULL;
+      if (NowNs() > next) next = NowNs();  // overrun: no catch-up burst
+    }
+    std::fprintf(stderr, "fake controller: stopped after %ld SYNCs\n", syncs);
+    return 0;
+  }
   while (!g_stop.load()) {
     br::Frame f;
     const br::PortStatus st = fake.port->Receive(&f, 20000);

@@ -398,6 +398,31 @@ TEST_F(RunTest, CtrlCStopsTheRunWithCompleteOutputsMarkedInterrupted) {
   EXPECT_LT(rows, 30000u);
 }
 
+TEST_F(RunTest, RealtimeFollowsTheFirmwaresOwnSyncAndReportsItsTiming) {
+  // no timing is asserted (a loaded machine is slow): the mode, the sync source, the outputs
+  const std::string out = root_ + "/out";
+  const Invocation inv = RunShort(out, {"--mode", "realtime"});
+  EXPECT_TRUE(inv.exit_code == 0 || inv.exit_code == 1) << inv.err;
+  auto s = Summary(out);
+  EXPECT_EQ(s["mode"], "realtime");
+  EXPECT_NE(s["firmware_args"].find("--sync internal"), std::string::npos) << s["firmware_args"];
+  EXPECT_EQ(s["periods"], "400");
+  EXPECT_GT(std::stoi(s["realtime_syncs"]), 0);
+  EXPECT_EQ(s["firmware_exit_code"], "0");
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 401u);
+  // every SYNC in can.log is the firmware's, and the devices answered some of them
+  const auto frames = ParseCanLog(out + "/can.log");
+  int syncs = 0, units = 0;
+  for (const auto& f : frames) {
+    syncs += f.frame.id == 0x040;
+    units += f.frame.id >= 0x100 && f.frame.id <= 0x105;
+  }
+  // (a SYNC heard while the run was starting is logged but not timed)
+  EXPECT_GE(syncs, std::stoi(s["realtime_syncs"]));
+  EXPECT_LE(syncs, std::stoi(s["realtime_syncs"]) + 2);
+  EXPECT_GT(units, 0);
+}
+
 TEST_F(RunTest, ABadScenarioIsExitTwoNamingTheKeyAndLeavesNoSummary) {
   const std::string bad = root_ + "/bad.yaml";
   WriteFile(bad, "name: bad\nduration_s: 1\nwearer: {height_m: 1.6, mass_kg: 500}\n");

@@ -65,6 +65,8 @@ def main():
         "left_dropped_e2e": s["commands"]["left_dropped_e2e"],
         "right_accepted": s["commands"]["right_accepted"],
         "right_dropped": s["commands"]["right_dropped"],
+        "firmware_args": s["firmware"].get("args", ""),
+        "realtime_syncs": (s.get("realtime") or {}).get("syncs", ""),
     }
     for key, value in out.items():
         if isinstance(value, bool):

@@ -253,6 +253,14 @@ class Runner {
   void WaitForFirmware();
   // the loop
   void RunLockstep();
+  void RecordPeriod(double load);
+  void RunRealtime();
+  void RealtimeSync(const br::Frame& frame, uint64_t now_ns);
+  void SendDeviceFrames(uint8_t counter, uint64_t ready_ns, bool timers);
+  uint64_t RunNs() const { return MonotonicNs() - wall_start_ns_; }
+  const char* SyncArgument() const {
+    return opt_.mode == RunMode::kRealtime ? "internal" : "external";
+  }
   bool Period(uint64_t k);
   void SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns);
   bool WaitForCommands(uint64_t k, uint64_t ready_ns);
@@ -332,6 +340,16 @@ class Runner {
   bool progress_tty_ = false;
   // result
   bool running_ = false;  // the first SYNC is out
+  // realtime: the firmware's SYNCs on the wall clock (ns since the run's start)
+  bool rt_have_sync_ = false;
+  bool rt_answered_ = false;
+  uint64_t rt_sync_ns_ = 0;
+  uint64_t rt_syncs_ = 0;
+  br::CounterTracker rt_sync_tracker_{1, 0, false};
+  uint64_t rt_sync_counter_errors_ = 0;
+  double rt_jitter_max_us_ = 0.0, rt_jitter_sq_sum_ = 0.0, rt_interval_sum_us_ = 0.0;
+  uint64_t rt_intervals_ = 0;
+  uint64_t rt_overruns_ = 0;  // physics periods that started late (emulator behind)
   bool interrupted_ = false;
   int interrupt_signal_ = 0;
   std::vector<std::string> failures_;
@@ -381,8 +399,8 @@ void Runner::Prepare() {
                      " must be below the control period (" +
                      std::to_string(scenario_.control_period_us) + " us)"};
   }
-  if (opt_.mode == RunMode::kRealtime) {
-    throw SetupError{"--mode realtime is not available yet (use lockstep, optionally --rtf)"};
+  if (opt_.mode == RunMode::kRealtime && opt_.rtf != 0.0 && opt_.rtf != 1.0) {
+    throw SetupError{"--rtf applies to lockstep; --mode realtime runs at 1x real time"};
   }
   if (opt_.rtf < 0.0 || !std::isfinite(opt_.rtf)) {
     throw SetupError{"--rtf must be >= 0 (0: as fast as possible)"};
@@ -498,15 +516,16 @@ void Runner::StartFirmware() {
   if (std::rename(yaml_part.c_str(), (dir_ + "/firmware.yaml").c_str()) != 0) {
     throw SetupError{"cannot rename " + yaml_part + ": " + std::strerror(errno)};
   }
-  std::vector<std::string> args{"--can",  interface_, "--config", dir_ + "/firmware.yaml",
-                                "--sync", "external"};
+  std::vector<std::string> args{"--can",  interface_,    "--config", dir_ + "/firmware.yaml",
+                                "--sync", SyncArgument()};
   std::string error;
   if (!child_.Start(firmware_path_, args, firmware_stderr_path_, &error)) {
     throw SetupError{"firmware: " + error};
   }
   child_started_ = true;
   std::cout << "halemu: firmware " << firmware_path_ << " --can " << interface_ << " --config "
-            << dir_ << "/firmware.yaml --sync external (pid " << child_.pid() << ")" << std::endl;
+            << dir_ << "/firmware.yaml --sync " << SyncArgument() << " (pid " << child_.pid() << ")"
+            << std::endl;
 }
 
 void Runner::WaitForFirmware() {
@@ -571,6 +590,16 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
     const int side = static_cast<int>(frame.id - br::kTorqueCommandBaseId);
     got_command_[side] = true;
     command_seq_.push_back(seq);
+    if (opt_.mode == RunMode::kRealtime && running_ && rt_have_sync_ && !rt_answered_ &&
+        got_command_[0] && got_command_[1]) {
+      // the controller's answer to its last SYNC: latency on the wall clock
+      rt_answered_ = true;
+      const double latency_us = static_cast<double>(ready_ns - rt_sync_ns_) * 1e-3;
+      arrival_max_us_ = std::max(arrival_max_us_, latency_us);
+      arrival_sum_us_ += latency_us;
+      ++arrival_count_;
+      if (latency_us > static_cast<double>(scenario_.control_period_us)) ++late_commands_;
+    }
     int decoded_side = side;
     std::array<PowerUnitCommand, 3> cmds{};
     if (commands_.Receive(frame, &decoded_side, &cmds) == br::DecodeStatus::kOk) {
@@ -580,6 +609,10 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
   }
   if (PatientMonitorNode::IsTelemetry(frame)) {
     (void)monitor_.Receive(frame);
+    return;
+  }
+  if (frame.id == br::kSyncId && opt_.mode == RunMode::kRealtime) {
+    if (running_) RealtimeSync(frame, ready_ns);
     return;
   }
   if (frame.id == br::kSyncId) {
@@ -801,6 +834,11 @@ bool Runner::Period(uint64_t k) {
 
   // the monitor shows the telemetry from the next period on
   plant_->SetMonitor(monitor_.Display());
+  RecordPeriod(load);
+  return true;
+}
+
+void Runner::RecordPeriod(double load) {
   const TelemetryView& view = monitor_.View();
   if (view.has_state && (phases_.empty() || phases_.back().phase != view.phase)) {
     phases_.push_back(PhaseMark{view.phase, plant_->TimeS()});
@@ -823,7 +861,6 @@ bool Runner::Period(uint64_t k) {
     std::fflush(trace_);
     std::fflush(can_log_);
   }
-  return true;
 }
 
 void Runner::Progress(bool final_line) {
@@ -862,6 +899,127 @@ void Runner::RunLockstep() {
     }
     if (!Period(k)) break;
     ++k;
+    Progress(false);
+  }
+  Progress(true);
+  wall_end_ns_ = MonotonicNs();
+}
+
+// ---- the realtime loop ----
+
+void Runner::SendDeviceFrames(uint8_t counter, uint64_t ready_ns, bool timers) {
+  std::vector<br::Frame> out;
+  br::Payload p;
+  auto add = [&](br::Node node) {
+    br::Frame f = br::ToFrame(p, profile_);
+    model_->Submit(f, std::max(ready_ns, model_->now_ns()), static_cast<int>(node));
+    out.push_back(f);
+  };
+  if (timers) {
+    // the timer frames of the period starting now (simulated time)
+    const uint64_t t_us = plant_->TimeUs();
+    if (estop_.Poll(t_us, &p)) add(br::Node::kEstop);
+    for (auto& hb : heartbeats_) {
+      if (hb.Poll(t_us, &p)) add(hb.node());
+    }
+  } else {
+    // the devices' answer to a SYNC: their newest samples
+    const PlantMeasurements& m = plant_->Measurements();
+    for (int i = 0; i < 6; ++i) {
+      if (pu_nodes_[i].OnSync(m.power_units[i], &p)) add(br::PowerUnitNode(i));
+    }
+    for (int side = 0; side < 2; ++side) {
+      if (shoe_nodes_[side].OnSync(counter, m.shoes[side], &p)) add(br::ShoeNode(side));
+    }
+    if (accel_node_.OnSync(counter, m.accel, &p)) add(br::Node::kAccel);
+  }
+  if (out.empty()) return;
+  size_t sent = 0;
+  const br::PortStatus st = port_->SendBatch(out.data(), out.size(), &sent);
+  if (st != br::PortStatus::kOk) {
+    Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
+         port_->LastError());
+  }
+}
+
+void Runner::RealtimeSync(const br::Frame& frame, uint64_t now_ns) {
+  br::Sync sync;
+  const br::DecodeStatus st =
+      br::UnpackSync(frame.id, frame.data, frame.len, &sync, &rt_sync_tracker_);
+  if (st != br::DecodeStatus::kOk && st != br::DecodeStatus::kCounterJump) {
+    ++rt_sync_counter_errors_;
+    return;  // the devices ignore a SYNC that fails its checks
+  }
+  if (st == br::DecodeStatus::kCounterJump) ++rt_sync_counter_errors_;
+  // the previous SYNC unanswered before this one: a deadline miss
+  if (rt_have_sync_ && !rt_answered_) {
+    ++deadline_misses_;
+    ++unanswered_periods_;
+  }
+  // jitter: the interval's deviation from the control period
+  if (rt_have_sync_) {
+    const double interval_us = static_cast<double>(now_ns - rt_sync_ns_) * 1e-3;
+    const double dev = interval_us - static_cast<double>(scenario_.control_period_us);
+    rt_jitter_max_us_ = std::max(rt_jitter_max_us_, std::fabs(dev));
+    rt_jitter_sq_sum_ += dev * dev;
+    rt_interval_sum_us_ += interval_us;
+    ++rt_intervals_;
+  }
+  ++rt_syncs_;
+  rt_have_sync_ = true;
+  rt_answered_ = false;
+  rt_sync_ns_ = now_ns;
+  got_command_ = {false, false};
+  SendDeviceFrames(sync.counter, now_ns + 10000, false);
+}
+
+void Runner::RunRealtime() {
+  // simulated time runs with the wall clock: the period starting at t is stepped at wall
+  // time start + t + period, with the commands received by then; the firmware's own timer
+  // sends SYNC and the devices answer each one at once with their newest samples
+  progress_tty_ = isatty(2) != 0;
+  wall_start_ns_ = MonotonicNs();
+  last_progress_ns_ = wall_start_ns_;
+  running_ = true;
+  model_ = std::make_unique<br::BusTimingModel>(profile_);
+  const uint64_t period_ns = scenario_.control_period_us * 1000U;
+  std::array<br::Frame, 32> frames;
+  SendDeviceFrames(0, 0, true);
+  uint64_t boundary_ns = period_ns;
+  while (!plant_->Finished() && failures_.empty() && g_signal.load() == 0) {
+    // listen until the period's end
+    for (;;) {
+      const uint64_t now = RunNs();
+      if (now >= boundary_ns) break;
+      size_t n = 0;
+      const int64_t wait_us = static_cast<int64_t>((boundary_ns - now) / 1000U) + 1;
+      const br::PortStatus st = port_->ReceiveBatch(frames.data(), frames.size(), &n, wait_us);
+      if (st == br::PortStatus::kOk) {
+        const uint64_t at = RunNs();
+        for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], at);
+      } else if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) {
+        Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
+      }
+      if (g_signal.load() != 0 || !failures_.empty()) break;
+    }
+    if (g_signal.load() != 0 || !failures_.empty()) break;
+    if (!CheckChild()) break;
+    // one period of physics with the commands received so far
+    const uint64_t start_ns = boundary_ns - period_ns;
+    plant_->Advance();
+    ++periods_;
+    if (RunNs() > boundary_ns + period_ns) ++rt_overruns_;
+    for (auto& tx : model_->AdvanceTo(std::max(boundary_ns, model_->now_ns()))) {
+      period_tx_.push_back(tx);
+    }
+    const double load = model_->LoadInWindow(start_ns, boundary_ns);
+    load_max_ = std::max(load_max_, load);
+    load_sum_ += load;
+    FinishPeriod(start_ns);
+    plant_->SetMonitor(monitor_.Display());
+    RecordPeriod(load);
+    boundary_ns += period_ns;
+    SendDeviceFrames(0, RunNs(), true);
     Progress(false);
   }
   Progress(true);
@@ -998,9 +1156,25 @@ void Runner::WriteOutputs() {
       .Int("unanswered_periods", static_cast<long long>(unanswered_periods_))
       .Int("telemetry_rejected", static_cast<long long>(monitor_.Rejected()));
 
+  JsonObject rt("    ");
+  rt.Int("syncs", static_cast<long long>(rt_syncs_))
+      .Num("sync_interval_mean_us",
+           rt_intervals_ ? rt_interval_sum_us_ / static_cast<double>(rt_intervals_) : 0.0)
+      .Num("sync_jitter_max_us", rt_jitter_max_us_)
+      .Num("sync_jitter_rms_us",
+           rt_intervals_ ? std::sqrt(rt_jitter_sq_sum_ / static_cast<double>(rt_intervals_)) : 0.0)
+      .Int("sync_counter_errors", static_cast<long long>(rt_sync_counter_errors_))
+      .Num("command_latency_max_us", arrival_max_us_)
+      .Num("command_latency_mean_us",
+           arrival_count_ ? arrival_sum_us_ / static_cast<double>(arrival_count_) : 0.0)
+      .Int("late_commands", static_cast<long long>(late_commands_))
+      .Int("unanswered_syncs", static_cast<long long>(unanswered_periods_))
+      .Int("emulator_overruns", static_cast<long long>(rt_overruns_));
+
   JsonObject fw("    ");
   fw.Str("path", firmware_path_)
-      .Str("args", "--can " + interface_ + " --config " + dir_ + "/firmware.yaml --sync external")
+      .Str("args",
+           "--can " + interface_ + " --config " + dir_ + "/firmware.yaml --sync " + SyncArgument())
       .Str("config", "firmware.yaml")
       .Str("status", child_.Describe())
       .Raw("exit_code",
@@ -1041,6 +1215,7 @@ void Runner::WriteOutputs() {
       .Int("deadline_misses", static_cast<long long>(deadline_misses_))
       .Int("max_deadline_misses", static_cast<long long>(opt_.max_deadline_misses))
       .Raw("commands", cmds.Text("  "))
+      .Raw("realtime", opt_.mode == RunMode::kRealtime ? rt.Text("  ") : "null")
       .Raw("firmware", fw.Text("  "))
       .Raw("events", JsonArray(event_items, "    "))
       .Raw("oracle", osum.Text("  "))
@@ -1120,7 +1295,13 @@ int Runner::Execute() {
     if (!socket_dir_.empty()) rmdir(socket_dir_.c_str());
     return kExitBadInput;
   }
-  if (g_signal.load() == 0) RunLockstep();
+  if (g_signal.load() == 0) {
+    if (opt_.mode == RunMode::kRealtime) {
+      RunRealtime();
+    } else {
+      RunLockstep();
+    }
+  }
   if (g_signal.load() != 0) {
     interrupted_ = true;
     interrupt_signal_ = g_signal.load();
