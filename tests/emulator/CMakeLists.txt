@@ -58,3 +58,12 @@ target_compile_definitions(run_app_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 add_dependencies(run_app_test halemu run_fake_controller)
 gtest_discover_tests(run_app_test PROPERTIES LABELS emulator)
+
+# The same over SocketCAN on a real vcan0 (natively or in user-mode Linux via tools/with-vcan),
+# compared byte for byte with the userspace run. Fails, not skips, where UML exists.
+add_test(NAME emulator.run_socketcan
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_socketcan_test.sh $<TARGET_FILE:halemu>
+                 $<TARGET_FILE:run_fake_controller> ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py
+                 ${PROJECT_SOURCE_DIR}/tools/with-vcan)
+set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE TIMEOUT 300)

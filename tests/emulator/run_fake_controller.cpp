@@ -10,6 +10,8 @@
 //   HALEMU_FAKE_STOP_AFTER=N    stop answering after N SYNCs (hangs: keeps running, silent)
 //   HALEMU_FAKE_EXIT_AFTER=N    exit 1 after N SYNCs ("safe-state exit")
 //   HALEMU_FAKE_CORRUPT_EVERY=N every N-th TORQUE_CMD_L goes out with a broken CRC
+//   HALEMU_FAKE_LOSS_MS=N       emulator loss after N ms without SYNC (default 100; longer
+//                               under user-mode Linux, whose syscalls are ~20x slower)
 // It links only the bridge (protocol codec + transport), never the firmware core.
 #include <signal.h>
 #include <time.h>
@@ -205,6 +207,9 @@ int main(int argc, char** argv) {
   const long stop_after = EnvNumber("HALEMU_FAKE_STOP_AFTER");
   const long exit_after = EnvNumber("HALEMU_FAKE_EXIT_AFTER");
   const long corrupt_every = EnvNumber("HALEMU_FAKE_CORRUPT_EVERY");
+  const uint64_t loss_ms = EnvNumber("HALEMU_FAKE_LOSS_MS") > 0
+                               ? static_cast<uint64_t>(EnvNumber("HALEMU_FAKE_LOSS_MS"))
+                               : 100;
 
   Fake fake;
   fake.profile = br::DefaultBusProfile();
@@ -250,8 +255,8 @@ int main(int argc, char** argv) {
     if (st == br::PortStatus::kTimeout) {
       // a stopped (hung) controller does not notice anything
       const bool hung = stop_after > 0 && syncs > stop_after;
-      if (!hung && last_sync_ns != 0 && NowNs() - last_sync_ns > 100000000ULL) {
-        Die("emulator lost (no SYNC for 100 ms)");
+      if (!hung && last_sync_ns != 0 && NowNs() - last_sync_ns > loss_ms * 1000000ULL) {
+        Die("emulator lost (no SYNC for " + std::to_string(loss_ms) + " ms)");
       }
       continue;
     }
