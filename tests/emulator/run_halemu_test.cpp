@@ -23,6 +23,7 @@
 
 #include "halemu/bridge/bus_timing.hpp"
 #include "halemu/bridge/frame.hpp"
+#include "halemu/bridge/userspace_bus.hpp"
 #include "halemu/emu/recorder.hpp"
 
 extern char** environ;
@@ -471,6 +472,17 @@ TEST_F(RunTest, BadOptionsAreExitTwo) {
                 HALEMU_FAKE_CONTROLLER, "--no-progress"});
   EXPECT_EQ(inv.exit_code, 2);
   EXPECT_NE(inv.err.find("halemu-none0"), std::string::npos) << inv.err;
+  // a userspace bus socket another hub already serves
+  {
+    br::UserspaceBusHub other(root_ + "/busy.sock");
+    std::string error;
+    ASSERT_TRUE(other.Start(&error)) << error;
+    inv = Halemu({"run", scenario_, "--bus", "userspace:" + root_ + "/busy.sock", "--out", out,
+                  "--firmware", HALEMU_FAKE_CONTROLLER, "--no-progress"});
+    EXPECT_EQ(inv.exit_code, 2);
+    EXPECT_NE(inv.err.find("busy.sock"), std::string::npos) << inv.err;
+    other.Stop();
+  }
   // an unknown option
   inv = Halemu({"run", scenario_, "--no-such-option"});
   EXPECT_EQ(inv.exit_code, 2);

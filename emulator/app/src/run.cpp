@@ -530,9 +530,10 @@ void Runner::StartFirmware() {
 
 void Runner::WaitForFirmware() {
   // the firmware is ready when its first frame (its boot-up heartbeat) arrives; on the
-  // userspace bus, at least when it has connected
-  const uint64_t deadline =
-      MonotonicNs() + static_cast<uint64_t>(opt_.startup_timeout_ms) * 1000000ULL;
+  // userspace bus also 500 ms after it connected (its socket queues SYNC 0 from then on)
+  const uint64_t start = MonotonicNs();
+  const uint64_t deadline = start + static_cast<uint64_t>(opt_.startup_timeout_ms) * 1000000ULL;
+  uint64_t connected_ns = 0;
   while (MonotonicNs() < deadline) {
     if (g_signal.load() != 0) return;
     if (!child_.Running()) {
@@ -548,6 +549,14 @@ void Runner::WaitForFirmware() {
       return;
     }
     if (st == br::PortStatus::kClosed) throw SetupError{"the bus closed before the run started"};
+    if (hub_ && hub_->Stats().members >= 2) {
+      if (connected_ns == 0) connected_ns = MonotonicNs();
+      if (MonotonicNs() - connected_ns > 500000000ULL) {
+        std::cerr << "halemu: the firmware connected but sent no frame in 500 ms; starting"
+                  << std::endl;
+        return;
+      }
+    }
   }
   if (hub_ && hub_->Stats().members < 2) {
     throw SetupError{"the firmware did not connect to the bus " + interface_ + " within " +
@@ -651,7 +660,6 @@ void Runner::RunModel() {
 
 void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns) {
   const uint64_t t_us = sync_ns / 1000U;
-  const br::Frame none;
   auto submit = [&](const br::Payload& p, uint64_t ready_ns, br::Node node) {
     return model_->Submit(br::ToFrame(p, profile_), std::max(ready_ns, model_->now_ns()),
                           static_cast<int>(node));
@@ -716,7 +724,6 @@ void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measu
     Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
          port_->LastError());
   }
-  (void)none;
 }
 
 bool Runner::CheckChild() {
