@@ -424,6 +424,35 @@ TEST_F(RunTest, RealtimeFollowsTheFirmwaresOwnSyncAndReportsItsTiming) {
   EXPECT_GT(units, 0);
 }
 
+TEST_F(RunTest, TheTherapistsEstopIsSentPressedFromItsTimeOn) {
+  const std::string out = root_ + "/out";
+  ASSERT_EQ(RunShort(out, {"--estop-at", "0.1"}).exit_code, 0);
+  // ESTOP_STATUS: bit 12 = ESTOP_PRESSED; every 10 ms, and the press at once (>= 5 ms after
+  // the last frame): here the press and the timer fall together at 100 ms
+  const auto frames = ParseCanLog(out + "/can.log");
+  uint64_t last_us = 0;
+  int released = 0, pressed = 0;
+  uint64_t first_pressed_us = 0;
+  for (const auto& f : frames) {
+    if (f.frame.id != 0x010) continue;
+    const bool is_pressed = (f.frame.data[1] & 0x10) != 0;
+    if (is_pressed && pressed++ == 0) first_pressed_us = f.t_us;
+    if (!is_pressed) {
+      ++released;
+      EXPECT_LT(f.t_us, 100000u);
+    }
+    if (last_us != 0) {
+      EXPECT_NEAR(static_cast<double>(f.t_us - last_us), 10000.0, 100.0);
+    }
+    last_us = f.t_us;
+  }
+  EXPECT_EQ(released, 10);  // 0, 10, ..., 90 ms
+  EXPECT_EQ(pressed, 30);   // 100 .. 390 ms
+  EXPECT_GE(first_pressed_us, 100000u);
+  EXPECT_LT(first_pressed_us, 100200u);
+  EXPECT_NE(ReadFile(out + "/summary.json").find("estop_pressed"), std::string::npos);
+}
+
 TEST_F(RunTest, ABadScenarioIsExitTwoNamingTheKeyAndLeavesNoSummary) {
   const std::string bad = root_ + "/bad.yaml";
   WriteFile(bad, "name: bad\nduration_s: 1\nwearer: {height_m: 1.6, mass_kg: 500}\n");

@@ -73,6 +73,9 @@ int main(int argc, char** argv) {
   run->add_option("--max-deadline-misses", opt.max_deadline_misses,
                   "deadline misses allowed for a pass")
       ->capture_default_str();
+  run->add_option("--estop-at", opt.estop_at_s,
+                  "the therapist presses the e-stop at this simulated time, s (kept pressed)")
+      ->check(CLI::NonNegativeNumber);
   bool no_progress = false;
   run->add_flag("--no-progress", no_progress, "no progress line on stderr");
 

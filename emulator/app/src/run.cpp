@@ -254,6 +254,7 @@ class Runner {
   // the loop
   void RunLockstep();
   void RecordPeriod(double load);
+  void PressButtons();
   void RunRealtime();
   void RealtimeSync(const br::Frame& frame, uint64_t now_ns);
   void SendDeviceFrames(uint8_t counter, uint64_t ready_ns, bool timers);
@@ -340,6 +341,7 @@ class Runner {
   bool progress_tty_ = false;
   // result
   bool running_ = false;  // the first SYNC is out
+  bool estop_pressed_ = false;
   // realtime: the firmware's SYNCs on the wall clock (ns since the run's start)
   bool rt_have_sync_ = false;
   bool rt_answered_ = false;
@@ -805,6 +807,7 @@ bool Runner::Period(uint64_t k) {
 
   // SYNC, the devices' measurements and the timers' frames
   uint64_t measurements_done_ns = sync_ns;
+  PressButtons();
   SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
   if (!failures_.empty()) return false;
 
@@ -912,6 +915,14 @@ void Runner::RunLockstep() {
   wall_end_ns_ = MonotonicNs();
 }
 
+void Runner::PressButtons() {
+  // the therapist presses the e-stop at --estop-at (simulated time) and keeps it pressed
+  if (estop_pressed_ || opt_.estop_at_s < 0.0 || plant_->TimeS() < opt_.estop_at_s - 1e-9) return;
+  estop_pressed_ = true;
+  estop_.SetButtons(true, false);
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "estop_pressed", "therapist's e-stop panel"});
+}
+
 // ---- the realtime loop ----
 
 void Runner::SendDeviceFrames(uint8_t counter, uint64_t ready_ns, bool timers) {
@@ -991,6 +1002,7 @@ void Runner::RunRealtime() {
   model_ = std::make_unique<br::BusTimingModel>(profile_);
   const uint64_t period_ns = scenario_.control_period_us * 1000U;
   std::array<br::Frame, 32> frames;
+  PressButtons();
   SendDeviceFrames(0, 0, true);
   uint64_t boundary_ns = period_ns;
   while (!plant_->Finished() && failures_.empty() && g_signal.load() == 0) {
@@ -1026,6 +1038,7 @@ void Runner::RunRealtime() {
     plant_->SetMonitor(monitor_.Display());
     RecordPeriod(load);
     boundary_ns += period_ns;
+    PressButtons();
     SendDeviceFrames(0, RunNs(), true);
     Progress(false);
   }
@@ -1069,6 +1082,7 @@ std::string Runner::ReplayCommand() const {
   c += " --answer-timeout-ms " + std::to_string(opt_.answer_timeout_ms);
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
   if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
+  if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
   return c;
 }
 

@@ -38,8 +38,11 @@ struct RunOptions {
   int startup_timeout_ms = 5000;        ///< wall time to wait for the firmware's first frame
   int stop_grace_ms = 2000;             ///< SIGTERM to SIGKILL
   uint64_t max_deadline_misses = 0;     ///< deadline misses allowed for a pass
-  std::string self_path;                ///< the halemu executable (default firmware path, replay)
-  bool progress = true;                 ///< progress line on stderr
+  /// The therapist presses the e-stop at this simulated time, s, and keeps it pressed
+  /// (< 0: never).
+  double estop_at_s = -1.0;
+  std::string self_path;  ///< the halemu executable (default firmware path, replay)
+  bool progress = true;   ///< progress line on stderr
 };
 
 /// Runs one scenario; returns the exit code (kExitPass, kExitFail, kExitBadInput). Messages
