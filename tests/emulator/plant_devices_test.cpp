@@ -125,8 +125,8 @@ TEST(PlantAccelerometer, BiasAddsAndNoiseHasItsSpread) {
   EXPECT_NEAR(sum_x / n, 0.5, 0.005);
   EXPECT_NEAR(sum_z / n, 9.81 - 0.2, 0.005);
   const double lsb = 2.0 * p.range_mps2 / 4095.0;
-  EXPECT_NEAR(std::sqrt(sum2_x / n - (sum_x / n) * (sum_x / n)),
-              std::sqrt(0.01 + lsb * lsb / 12.0), 0.005);
+  EXPECT_NEAR(std::sqrt(sum2_x / n - (sum_x / n) * (sum_x / n)), std::sqrt(0.01 + lsb * lsb / 12.0),
+              0.005);
 }
 
 TEST(PlantHoist, SlackSeatedAndStandingTautBelowTheSeat) {

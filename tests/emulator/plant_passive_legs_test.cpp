@@ -105,7 +105,8 @@ TEST(PlantPassiveLegs, FormulaInputIsClampedToItsFittedRange) {
   PassiveLegParams legs;
   const KneeSpringParams no_spring{false, 0, 0, 0.03};
   // far past the knee's fitted range the elastic part stays at its edge value
-  const auto edge = PassiveLegTorques(legs, no_spring, {0, legs.formula_lower_rad[1], 0}, {0, 0, 0}, 0);
+  const auto edge =
+      PassiveLegTorques(legs, no_spring, {0, legs.formula_lower_rad[1], 0}, {0, 0, 0}, 0);
   const auto past = PassiveLegTorques(legs, no_spring, {0, -0.5, 0}, {0, 0, 0}, 0);
   EXPECT_DOUBLE_EQ(past[1].elastic_Nm, edge[1].elastic_Nm);
   // and the end stop takes over there: -0.5 is 0.413 rad past -5 deg

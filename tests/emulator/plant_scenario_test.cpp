@@ -39,8 +39,7 @@ TEST(PlantScenario, UnknownTopLevelKeyIsRejectedWithNameAndLine) {
 }
 
 TEST(PlantScenario, UnknownNestedKeyIsRejectedWithItsPath) {
-  const std::string e =
-      ErrorOf("wearer:\n  height_m: 1.6\n  passive:\n    dampin: {knee: 0.4}\n");
+  const std::string e = ErrorOf("wearer:\n  height_m: 1.6\n  passive:\n    dampin: {knee: 0.4}\n");
   EXPECT_NE(e.find(":4:5"), std::string::npos) << e;
   EXPECT_NE(e.find("wearer.passive.dampin"), std::string::npos) << e;
   // and says what is allowed there
@@ -92,21 +91,22 @@ TEST(PlantScenario, ScriptStepsNeedOneTriggerAndTheirActionsParameters) {
   EXPECT_NE(ErrorOf("patient:\n  script:\n    - {at_s: 1, on_phase: 2, action: hold}\n")
                 .find("exactly one"),
             std::string::npos);
-  const std::string missing = ErrorOf("patient:\n  script:\n    - {at_s: 1, action: lean_forward}\n");
+  const std::string missing =
+      ErrorOf("patient:\n  script:\n    - {at_s: 1, action: lean_forward}\n");
   EXPECT_NE(missing.find("patient.script[0].angle_deg"), std::string::npos) << missing;
   // a parameter another action takes is an unknown key here
   const std::string extra =
       ErrorOf("patient:\n  script:\n    - {at_s: 1, action: hold, force_N: 30}\n");
   EXPECT_NE(extra.find("patient.script[0].force_N"), std::string::npos) << extra;
-  const std::string bad =
-      ErrorOf("patient:\n  script:\n    - {at_s: 1, action: jump}\n");
+  const std::string bad = ErrorOf("patient:\n  script:\n    - {at_s: 1, action: jump}\n");
   EXPECT_NE(bad.find("lean_forward"), std::string::npos) << bad;
 }
 
 TEST(PlantScenario, DegreesInTheFileRadiansInside) {
   const Scenario s = ParseScenario(
       "start: {posture: seated, knee_deg: 100, trunk_deg: 10}\n"
-      "patient:\n  script:\n    - {on_phase: 2, action: lean_forward, angle_deg: 30, duration_s: 2}\n"
+      "patient:\n  script:\n    - {on_phase: 2, action: lean_forward, angle_deg: 30, duration_s: "
+      "2}\n"
       "suit:\n  power_units:\n    knee: {pot_offset_deg: 2}\n    knee_r: {torque_limit_Nm: 50}\n",
       "t.yaml");
   EXPECT_NEAR(s.start.knee_rad, 100 * M_PI / 180, 1e-12);

@@ -10,6 +10,7 @@
 //   HALEMU_FAKE_STOP_AFTER=N    stop answering after N SYNCs (hangs: keeps running, silent)
 //   HALEMU_FAKE_EXIT_AFTER=N    exit 1 after N SYNCs ("safe-state exit")
 //   HALEMU_FAKE_CORRUPT_EVERY=N every N-th TORQUE_CMD_L goes out with a broken CRC
+//   HALEMU_FAKE_CLASSIC=1       classic CAN frames (for a classic bus profile)
 //   HALEMU_FAKE_LOSS_MS=N       emulator loss after N ms without SYNC (default 100; longer
 //                               under user-mode Linux, whose syscalls are ~20x slower)
 // It links only the bridge (protocol codec + transport), never the firmware core.
@@ -213,6 +214,7 @@ int main(int argc, char** argv) {
 
   Fake fake;
   fake.profile = br::DefaultBusProfile();
+  fake.profile.fd = EnvNumber("HALEMU_FAKE_CLASSIC") == 0;
   br::OpenResult r = br::OpenPort(can);
   if (!r.port) {
     std::fprintf(stderr, "fake controller: %s\n", r.error.c_str());
@@ -272,6 +274,7 @@ int main(int argc, char** argv) {
     // a period: SYNC, then its measurement frames (or a 500 ms deadline)
     br::Sync s;
     fake.Check(br::UnpackSync(f.id, f.data, f.len, &s, &fake.sync_tracker), f);
+    fake.profile.fd = f.IsFd();  // answer in the frame kind the bus runs (classic or FD)
     last_sync_ns = NowNs();
     const int expected = 6 + ((s.counter & 1U) == 0 ? 3 : 0);
     int got = 0;

@@ -424,6 +424,38 @@ TEST_F(RunTest, RealtimeFollowsTheFirmwaresOwnSyncAndReportsItsTiming) {
   EXPECT_GT(units, 0);
 }
 
+TEST_F(RunTest, AClassicCanProfileAt250HzCarriesClassicFramesOnly) {
+  const std::string scenario = root_ + "/classic.yaml";
+  std::string text = kShortScenario;
+  text += "control_period_s: 0.004\n";
+  WriteFile(scenario, text);
+  const std::string out = root_ + "/out";
+  const Invocation inv =
+      Halemu({"run", scenario, "--bus", "userspace", "--out", out, "--firmware",
+              HALEMU_FAKE_CONTROLLER, "--no-progress", "--bus-profile", "classic:1M:250"},
+             {"HALEMU_FAKE_CLASSIC=1"});
+  ASSERT_EQ(inv.exit_code, 0) << inv.err;
+  auto s = Summary(out);
+  EXPECT_EQ(s["periods"], "100");  // 0.4 s at 4 ms
+  const auto frames = ParseCanLog(out + "/can.log");
+  ASSERT_FALSE(frames.empty());
+  int syncs = 0;
+  for (const auto& f : frames) {
+    EXPECT_FALSE(f.frame.IsFd()) << std::hex << f.frame.id;
+    syncs += f.frame.id == 0x040;
+  }
+  EXPECT_EQ(syncs, 100);
+  // 1 Mbit/s classic: an 8-byte frame takes >= 111 bits = 111 us; a period has at least
+  // SYNC + 6 unit frames + 2 commands, over 4 ms
+  EXPECT_GT(std::stod(s["load_mean"]), 8 * 111e-6 / 4e-3);
+  // a firmware sending FD frames on it is told, not unheard
+  const Invocation fd =
+      Halemu({"run", scenario, "--bus", "userspace", "--out", root_ + "/fd", "--firmware",
+              HALEMU_FAKE_CONTROLLER, "--no-progress", "--bus-profile", "classic:1M:250"});
+  EXPECT_EQ(fd.exit_code, 1);
+  EXPECT_NE(fd.err.find("is CAN FD but the bus profile is classic"), std::string::npos) << fd.err;
+}
+
 TEST_F(RunTest, TheTherapistsEstopIsSentPressedFromItsTimeOn) {
   const std::string out = root_ + "/out";
   ASSERT_EQ(RunShort(out, {"--estop-at", "0.1"}).exit_code, 0);

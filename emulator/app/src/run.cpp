@@ -492,8 +492,9 @@ void Runner::OpenBus() {
     log_iface_ = iface;
     bus_description_ = why.empty() ? "SocketCAN " + iface : why;
   }
+  // FD-capable even for a classic profile, so a firmware sending FD frames is told, not unheard
   br::PortOptions port_options;
-  port_options.fd = profile_.fd;
+  port_options.fd = true;
   port_options.receive_errors = true;
   br::OpenResult r = br::OpenPort(interface_, port_options);
   if (!r.port) throw SetupError{"cannot open the bus " + interface_ + ": " + r.error};
@@ -595,6 +596,14 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
   }
   if (!br::IsProtocolCandidate(frame)) {
     ++foreign_frames_;
+    return;
+  }
+  if (frame.IsFd() != profile_.fd) {
+    char id[16];
+    std::snprintf(id, sizeof id, "0x%03x", frame.id);
+    Fail(std::string("frame ") + id + " on the bus is " +
+         (frame.IsFd() ? "CAN FD" : "classic CAN") + " but the bus profile is " +
+         br::Describe(profile_) + ": the firmware and --bus-profile disagree");
     return;
   }
   if (TorqueCommandReceiver::IsTorqueCommand(frame)) {
