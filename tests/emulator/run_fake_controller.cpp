@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // A stand-in for hal-firmware in `--sync external` mode, for the `halemu run` tests only: it
-// takes the same arguments (--can IFACE --config FILE --sync external), checks every frame
+// takes the same arguments (--can IFACE --config FILE --sync external|internal
+// [--frame-format fd|classic]), checks every frame
 // it hears strictly with the codec (identifier, DLC, E2E, ranges, alive counters; any
 // failure: a message on stderr and exit 1), answers each SYNC with zero-torque, disabled
 // TORQUE_CMD_L / TORQUE_CMD_R, sends telemetry every 20 periods (phase 0, the joint angles
@@ -10,7 +11,9 @@
 //   HALEMU_FAKE_STOP_AFTER=N    stop answering after N SYNCs (hangs: keeps running, silent)
 //   HALEMU_FAKE_EXIT_AFTER=N    exit 1 after N SYNCs ("safe-state exit")
 //   HALEMU_FAKE_CORRUPT_EVERY=N every N-th TORQUE_CMD_L goes out with a broken CRC
-//   HALEMU_FAKE_CLASSIC=1       classic CAN frames (for a classic bus profile)
+//   HALEMU_FAKE_FORCE_FD=1      FD frames even with --frame-format classic
+//   HALEMU_FAKE_NO_BOOT=1       no boot-up heartbeat: silent until the first SYNC (as
+//                               hal-firmware, whose timers start with the first period)
 //   HALEMU_FAKE_LOSS_MS=N       emulator loss after N ms without SYNC (default 100; longer
 //                               under user-mode Linux, whose syscalls are ~20x slower)
 // It links only the bridge (protocol codec + transport), never the firmware core.
@@ -177,7 +180,7 @@ struct Fake {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string can, config, sync;
+  std::string can, config, sync, frame_format = "fd";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--can") {
@@ -186,6 +189,8 @@ int main(int argc, char** argv) {
       config = argv[i + 1];
     } else if (key == "--sync") {
       sync = argv[i + 1];
+    } else if (key == "--frame-format") {
+      frame_format = argv[i + 1];
     } else {
       std::fprintf(stderr, "fake controller: unknown argument %s\n", argv[i]);
       return 2;
@@ -214,14 +219,14 @@ int main(int argc, char** argv) {
 
   Fake fake;
   fake.profile = br::DefaultBusProfile();
-  fake.profile.fd = EnvNumber("HALEMU_FAKE_CLASSIC") == 0;
+  fake.profile.fd = frame_format != "classic" || EnvNumber("HALEMU_FAKE_FORCE_FD") != 0;
   br::OpenResult r = br::OpenPort(can);
   if (!r.port) {
     std::fprintf(stderr, "fake controller: %s\n", r.error.c_str());
     return 3;
   }
   fake.port = std::move(r.port);
-  fake.Heartbeat(br::NodeState::kBoot);  // ready: the boot-up heartbeat
+  if (EnvNumber("HALEMU_FAKE_NO_BOOT") == 0) fake.Heartbeat(br::NodeState::kBoot);  // ready
 
   long syncs = 0;
   long left_commands = 0;
@@ -274,7 +279,6 @@ int main(int argc, char** argv) {
     // a period: SYNC, then its measurement frames (or a 500 ms deadline)
     br::Sync s;
     fake.Check(br::UnpackSync(f.id, f.data, f.len, &s, &fake.sync_tracker), f);
-    fake.profile.fd = f.IsFd();  // answer in the frame kind the bus runs (classic or FD)
     last_sync_ns = NowNs();
     const int expected = 6 + ((s.counter & 1U) == 0 ? 3 : 0);
     int got = 0;

@@ -320,6 +320,20 @@ TEST_F(RunTest, LockstepRunLeavesTheContractedOutputs) {
   }
 }
 
+TEST_F(RunTest, AFirmwareSilentUntilTheFirstSyncIsStartedOnceItJoinedTheBus) {
+  const std::string out = root_ + "/out";
+  const Invocation inv = RunShort(out, {}, {"HALEMU_FAKE_NO_BOOT=1"});
+  ASSERT_EQ(inv.exit_code, 0) << inv.err;
+  EXPECT_NE(inv.err.find("connected but sent no frame"), std::string::npos) << inv.err;
+  auto s = Summary(out);
+  EXPECT_EQ(s["left_accepted"], "400");
+  // the log starts with the e-stop panel and SYNC 0
+  const auto frames = ParseCanLog(out + "/can.log");
+  ASSERT_GE(frames.size(), 2u);
+  EXPECT_EQ(frames[0].frame.id, 0x010u);
+  EXPECT_EQ(frames[1].frame.id, 0x040u);
+}
+
 TEST_F(RunTest, TheSameSeedGivesTheSameTraceAndBusLogByteForByte) {
   ASSERT_EQ(RunShort(root_ + "/a").exit_code, 0);
   ASSERT_EQ(RunShort(root_ + "/b").exit_code, 0);
@@ -432,11 +446,11 @@ TEST_F(RunTest, AClassicCanProfileAt250HzCarriesClassicFramesOnly) {
   const std::string out = root_ + "/out";
   const Invocation inv =
       Halemu({"run", scenario, "--bus", "userspace", "--out", out, "--firmware",
-              HALEMU_FAKE_CONTROLLER, "--no-progress", "--bus-profile", "classic:1M:250"},
-             {"HALEMU_FAKE_CLASSIC=1"});
+              HALEMU_FAKE_CONTROLLER, "--no-progress", "--bus-profile", "classic:1M:250"});
   ASSERT_EQ(inv.exit_code, 0) << inv.err;
   auto s = Summary(out);
   EXPECT_EQ(s["periods"], "100");  // 0.4 s at 4 ms
+  EXPECT_NE(s["firmware_args"].find("--frame-format classic"), std::string::npos);
   const auto frames = ParseCanLog(out + "/can.log");
   ASSERT_FALSE(frames.empty());
   int syncs = 0;
@@ -451,7 +465,8 @@ TEST_F(RunTest, AClassicCanProfileAt250HzCarriesClassicFramesOnly) {
   // a firmware sending FD frames on it is told, not unheard
   const Invocation fd =
       Halemu({"run", scenario, "--bus", "userspace", "--out", root_ + "/fd", "--firmware",
-              HALEMU_FAKE_CONTROLLER, "--no-progress", "--bus-profile", "classic:1M:250"});
+              HALEMU_FAKE_CONTROLLER, "--no-progress", "--bus-profile", "classic:1M:250"},
+             {"HALEMU_FAKE_FORCE_FD=1"});
   EXPECT_EQ(fd.exit_code, 1);
   EXPECT_NE(fd.err.find("is CAN FD but the bus profile is classic"), std::string::npos) << fd.err;
 }

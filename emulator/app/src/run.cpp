@@ -307,6 +307,7 @@ class Runner {
   bool child_started_ = false;
   bool child_died_ = false;
   std::string firmware_stderr_path_;
+  std::string firmware_args_;
   // nodes
   std::array<PowerUnitNodeAdapter, 6> pu_nodes_{PowerUnitNodeAdapter(0), PowerUnitNodeAdapter(1),
                                                 PowerUnitNodeAdapter(2), PowerUnitNodeAdapter(3),
@@ -521,19 +522,26 @@ void Runner::StartFirmware() {
   }
   std::vector<std::string> args{"--can",  interface_,    "--config", dir_ + "/firmware.yaml",
                                 "--sync", SyncArgument()};
+  // hal-firmware sends FD frames unless told otherwise
+  if (!profile_.fd) {
+    args.emplace_back("--frame-format");
+    args.emplace_back("classic");
+  }
+  firmware_args_.clear();
+  for (const auto& a : args) firmware_args_ += (firmware_args_.empty() ? "" : " ") + a;
   std::string error;
   if (!child_.Start(firmware_path_, args, firmware_stderr_path_, &error)) {
     throw SetupError{"firmware: " + error};
   }
   child_started_ = true;
-  std::cout << "halemu: firmware " << firmware_path_ << " --can " << interface_ << " --config "
-            << dir_ << "/firmware.yaml --sync " << SyncArgument() << " (pid " << child_.pid() << ")"
-            << std::endl;
+  std::cout << "halemu: firmware " << firmware_path_ << " " << firmware_args_ << " (pid "
+            << child_.pid() << ")" << std::endl;
 }
 
 void Runner::WaitForFirmware() {
-  // the firmware is ready when its first frame (its boot-up heartbeat) arrives; on the
-  // userspace bus also 500 ms after it connected (its socket queues SYNC 0 from then on)
+  // the firmware is ready when its first frame (a boot-up heartbeat) arrives; on the
+  // userspace bus also 500 ms after it connected (its socket queues SYNC 0 from then on); on
+  // SocketCAN, where a silent listener cannot be seen, after 1.5 s of it running
   const uint64_t start = MonotonicNs();
   const uint64_t deadline = start + static_cast<uint64_t>(opt_.startup_timeout_ms) * 1000000ULL;
   uint64_t connected_ns = 0;
@@ -552,6 +560,7 @@ void Runner::WaitForFirmware() {
       return;
     }
     if (st == br::PortStatus::kClosed) throw SetupError{"the bus closed before the run started"};
+    if (!hub_ && MonotonicNs() - start > 1500000000ULL) return;
     if (hub_ && hub_->Stats().members >= 2) {
       if (connected_ns == 0) connected_ns = MonotonicNs();
       if (MonotonicNs() - connected_ns > 500000000ULL) {
@@ -1203,8 +1212,7 @@ void Runner::WriteOutputs() {
 
   JsonObject fw("    ");
   fw.Str("path", firmware_path_)
-      .Str("args",
-           "--can " + interface_ + " --config " + dir_ + "/firmware.yaml --sync " + SyncArgument())
+      .Str("args", firmware_args_)
       .Str("config", "firmware.yaml")
       .Str("status", child_.Describe())
       .Raw("exit_code",
