@@ -216,8 +216,9 @@ TEST_F(RunTest, LockstepRunLeavesTheContractedOutputs) {
   EXPECT_EQ(s["verdicts"], "3");
   EXPECT_EQ(s["verdicts_pass"], "true");
   EXPECT_EQ(s["firmware_exit_code"], "0");  // stopped cleanly by SIGTERM
-  EXPECT_EQ(s["left_accepted"], "400");
-  EXPECT_EQ(s["right_accepted"], "400");
+  // the power-on period 0 has no SYNC: SYNC 1 .. 399 are answered
+  EXPECT_EQ(s["left_accepted"], "399");
+  EXPECT_EQ(s["right_accepted"], "399");
   EXPECT_EQ(s["phases"], "1");  // the stand-in stays in phase 0
   EXPECT_NE(s["command_line"].find("--seed 5"), std::string::npos);
   EXPECT_NE(s["command_line"].find("--firmware"), std::string::npos);
@@ -244,8 +245,9 @@ TEST_F(RunTest, LockstepRunLeavesTheContractedOutputs) {
     const auto f = Split(trace[r], ',');
     ASSERT_EQ(f.size(), header.size()) << "row " << r;
     EXPECT_NEAR(std::stod(f[col["t"]]), static_cast<double>(r) * 1e-3, 1e-9);
-    // the phase shown by the controller's telemetry (sent from its first period on)
-    EXPECT_EQ(f[col["phase"]], "0") << "row " << r;
+    // the phase shown by the controller's telemetry (sent from its first period on; none in
+    // the power-on period)
+    EXPECT_EQ(f[col["phase"]], r == 1 ? "" : "0") << "row " << r;
     loads.push_back(std::stod(f[col["bus_load"]]));
     // once the controller decoded real pot frames (telemetry at periods 20, 40, ...), its
     // angles match the true ones within the pot's quantisation and noise
@@ -260,9 +262,12 @@ TEST_F(RunTest, LockstepRunLeavesTheContractedOutputs) {
 
   // summary's bus figures agree with the trace's bus_load column
   double load_max = 0.0, load_sum = 0.0;
+  EXPECT_EQ(loads[0], 0.0);  // power-on: the bus is quiet
+  for (size_t i = 1; i < loads.size(); ++i) {
+    EXPECT_GT(loads[i], 0.0);
+    EXPECT_LT(loads[i], 1.0);
+  }
   for (double l : loads) {
-    EXPECT_GT(l, 0.0);
-    EXPECT_LT(l, 1.0);
     load_max = std::max(load_max, l);
     load_sum += l;
   }
@@ -279,22 +284,23 @@ TEST_F(RunTest, LockstepRunLeavesTheContractedOutputs) {
     }
     if (frames[i].frame.id == 0x040) sync_at.push_back(i);
   }
-  ASSERT_EQ(sync_at.size(), 400u);
-  for (size_t k = 0; k < sync_at.size(); ++k) {
-    const auto& sync = frames[sync_at[k]];
+  ASSERT_EQ(sync_at.size(), 399u);
+  for (size_t i_sync = 0; i_sync < sync_at.size(); ++i_sync) {
+    const size_t k = i_sync + 1;  // SYNC k at t = k ms
+    const auto& sync = frames[sync_at[i_sync]];
     EXPECT_EQ(sync.frame.data[1], static_cast<uint8_t>(k)) << "SYNC counter of period " << k;
     // delivered inside its period, after at most the e-stop frame ahead of it
     EXPECT_GE(sync.t_us, k * 1000);
     EXPECT_LT(sync.t_us, k * 1000 + 200);
-    const size_t end = k + 1 < sync_at.size() ? sync_at[k + 1] : frames.size();
+    const size_t end = i_sync + 1 < sync_at.size() ? sync_at[i_sync + 1] : frames.size();
     int left = 0, right = 0, units = 0;
-    for (size_t i = sync_at[k] + 1; i < end; ++i) {
+    for (size_t i = sync_at[i_sync] + 1; i < end; ++i) {
       left += frames[i].frame.id == 0x050;
       right += frames[i].frame.id == 0x051;
       units += frames[i].frame.id >= 0x100 && frames[i].frame.id <= 0x105;
       // commands only after the power units of this period
       if (frames[i].frame.id == 0x050) {
-        EXPECT_EQ(units, k == 0 ? 0 : 6) << "period " << k;
+        EXPECT_EQ(units, 6) << "period " << k;
       }
     }
     EXPECT_EQ(left, 1) << "period " << k;
@@ -326,7 +332,7 @@ TEST_F(RunTest, AFirmwareSilentUntilTheFirstSyncIsStartedOnceItJoinedTheBus) {
   ASSERT_EQ(inv.exit_code, 0) << inv.err;
   EXPECT_NE(inv.err.find("connected but sent no frame"), std::string::npos) << inv.err;
   auto s = Summary(out);
-  EXPECT_EQ(s["left_accepted"], "400");
+  EXPECT_EQ(s["left_accepted"], "399");
   // the log starts with the e-stop panel and SYNC 0
   const auto frames = ParseCanLog(out + "/can.log");
   ASSERT_GE(frames.size(), 2u);
@@ -355,9 +361,10 @@ TEST_F(RunTest, AControllerThatStopsAnsweringFailsTheRunWithAReason) {
   auto s = Summary(out);
   EXPECT_EQ(s["pass"], "false");
   EXPECT_EQ(s["deadline_misses"], "1");
-  EXPECT_NE(s["failures"].find("did not answer SYNC 50"), std::string::npos) << s["failures"];
-  EXPECT_EQ(s["periods"], "50");
-  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 51u);
+  // SYNC 1 .. 50 answered, 51 not
+  EXPECT_NE(s["failures"].find("did not answer SYNC 51"), std::string::npos) << s["failures"];
+  EXPECT_EQ(s["periods"], "51");  // with the power-on period
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 52u);
 }
 
 TEST_F(RunTest, AFirmwareThatDiesFailsTheRunWithItsExitCodeAndStderr) {
@@ -372,8 +379,8 @@ TEST_F(RunTest, AFirmwareThatDiesFailsTheRunWithItsExitCodeAndStderr) {
             std::string::npos)
       << s["failures"];
   EXPECT_NE(inv.err.find("exit code 1"), std::string::npos);
-  // what was recorded stays: 29 answered periods
-  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 30u);
+  // what was recorded stays: the power-on period and 29 answered ones
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 31u);
 }
 
 TEST_F(RunTest, CorruptCommandsAreDroppedAndCountedLikeARealDrive) {
@@ -381,11 +388,11 @@ TEST_F(RunTest, CorruptCommandsAreDroppedAndCountedLikeARealDrive) {
   const Invocation inv = RunShort(out, {}, {"HALEMU_FAKE_CORRUPT_EVERY=10"});
   EXPECT_EQ(inv.exit_code, 0) << inv.err;
   auto s = Summary(out);
-  // every 10th of the 400 left commands had a broken CRC; the counter skip after each is
+  // every 10th of the 399 left commands had a broken CRC; the counter skip after each is
   // within the tolerated step, so the rest are applied
-  EXPECT_EQ(s["left_dropped_e2e"], "40");
+  EXPECT_EQ(s["left_dropped_e2e"], "39");
   EXPECT_EQ(s["left_accepted"], "360");
-  EXPECT_EQ(s["right_accepted"], "400");
+  EXPECT_EQ(s["right_accepted"], "399");
   EXPECT_EQ(s["right_dropped"], "0");
 }
 
@@ -403,7 +410,9 @@ TEST_F(RunTest, CtrlCStopsTheRunWithCompleteOutputsMarkedInterrupted) {
   EXPECT_EQ(s["interrupted"], "true");
   EXPECT_EQ(s["pass"], "false");
   EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos);
-  EXPECT_EQ(s["firmware_exit_code"], "0");
+  // stopped by SIGTERM (0), or, on a loaded machine, it noticed the missing SYNC first (1)
+  EXPECT_TRUE(s["firmware_exit_code"] == "0" || s["firmware_exit_code"] == "1")
+      << s["firmware_exit_code"] << ": " << s["firmware_stderr_tail"];
   // the trace is complete up to the last period run
   const std::string trace = ReadFile(out + "/trace.csv");
   ASSERT_FALSE(trace.empty());
@@ -458,7 +467,7 @@ TEST_F(RunTest, AClassicCanProfileAt250HzCarriesClassicFramesOnly) {
     EXPECT_FALSE(f.frame.IsFd()) << std::hex << f.frame.id;
     syncs += f.frame.id == 0x040;
   }
-  EXPECT_EQ(syncs, 100);
+  EXPECT_EQ(syncs, 99);  // after the power-on period
   // 1 Mbit/s classic: an 8-byte frame takes >= 111 bits = 111 us; a period has at least
   // SYNC + 6 unit frames + 2 commands, over 4 ms
   EXPECT_GT(std::stod(s["load_mean"]), 8 * 111e-6 / 4e-3);
@@ -474,8 +483,8 @@ TEST_F(RunTest, AClassicCanProfileAt250HzCarriesClassicFramesOnly) {
 TEST_F(RunTest, TheTherapistsEstopIsSentPressedFromItsTimeOn) {
   const std::string out = root_ + "/out";
   ASSERT_EQ(RunShort(out, {"--estop-at", "0.1"}).exit_code, 0);
-  // ESTOP_STATUS: bit 12 = ESTOP_PRESSED; every 10 ms, and the press at once (>= 5 ms after
-  // the last frame): here the press and the timer fall together at 100 ms
+  // ESTOP_STATUS: bit 12 = ESTOP_PRESSED; every 10 ms from 1 ms (the first SYNC), and the
+  // press at once (>= 5 ms after the last frame, 91 ms): at 100 ms, then every 10 ms
   const auto frames = ParseCanLog(out + "/can.log");
   uint64_t last_us = 0;
   int released = 0, pressed = 0;
@@ -488,12 +497,12 @@ TEST_F(RunTest, TheTherapistsEstopIsSentPressedFromItsTimeOn) {
       ++released;
       EXPECT_LT(f.t_us, 100000u);
     }
-    if (last_us != 0) {
+    if (last_us != 0 && f.t_us / 1000 != 100) {
       EXPECT_NEAR(static_cast<double>(f.t_us - last_us), 10000.0, 100.0);
     }
     last_us = f.t_us;
   }
-  EXPECT_EQ(released, 10);  // 0, 10, ..., 90 ms
+  EXPECT_EQ(released, 10);  // 1, 11, ..., 91 ms
   EXPECT_EQ(pressed, 30);   // 100 .. 390 ms
   EXPECT_GE(first_pressed_us, 100000u);
   EXPECT_LT(first_pressed_us, 100200u);

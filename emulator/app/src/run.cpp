@@ -916,8 +916,14 @@ void Runner::RunLockstep() {
   wall_start_ns_ = MonotonicNs();
   last_progress_ns_ = wall_start_ns_;
   progress_tty_ = isatty(2) != 0;
-  uint64_t k = 0;
   running_ = true;
+  // power-on period: the devices sample for one period before the controller's first SYNC,
+  // so SYNC 1 finds a sample in every node, as on the suit (the plant's first samples become
+  // available only after their latency); the bus is quiet, the units get no command
+  plant_->Advance();
+  ++periods_;
+  RecordPeriod(0.0);
+  uint64_t k = 1;  // SYNC counter = period index: SYNC k at t = k periods
   while (!plant_->Finished()) {
     if (g_signal.load() != 0) break;
     // --rtf: simulated time t runs at rtf x the wall clock
