@@ -282,16 +282,17 @@ int main(int argc, char** argv) {
     last_sync_ns = NowNs();
     const int expected = 6 + ((s.counter & 1U) == 0 ? 3 : 0);
     int got = 0;
-    // generous (a checker, not a timer), but short at SYNC 0, where no device has a sample yet
-    const uint64_t deadline = NowNs() + (syncs == 0 ? 20000000ULL : 500000000ULL);
+    // generous: a checker, not a timer
+    const uint64_t deadline = NowNs() + 500000000ULL;
     while (got < expected && NowNs() < deadline && !g_stop.load()) {
       br::Frame m;
       if (fake.port->Receive(&m, 1000) != br::PortStatus::kOk) continue;
       if (m.id == br::kSyncId) Die("SYNC before the period's measurements were complete");
       if (fake.Hear(m)) ++got;
     }
-    // (at SYNC 0 the devices have no sample yet: the plant's first one arrives after latency)
-    if (got < expected && syncs > 0) {
+    // every expected frame, from the first SYNC on (halemu's power-on period gives every
+    // node a sample before it)
+    if (got < expected) {
       Die("period " + std::to_string(syncs) + ": " + std::to_string(got) + " of " +
           std::to_string(expected) + " measurement frames");
     }
