@@ -62,8 +62,9 @@ add_executable(run_fake_controller run_fake_controller.cpp)
 target_link_libraries(run_fake_controller PRIVATE halemu::transport halemu::protocol)
 target_compile_options(run_fake_controller PRIVATE ${HALEMU_WARNINGS})
 
+find_package(yaml-cpp REQUIRED)
 add_executable(run_app_test run_nodes_test.cpp run_halemu_test.cpp)
-target_link_libraries(run_app_test PRIVATE halemu_emu_app GTest::gtest_main)
+target_link_libraries(run_app_test PRIVATE halemu_emu_app yaml-cpp GTest::gtest_main)
 target_compile_options(run_app_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(run_app_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"
@@ -72,3 +73,12 @@ target_compile_definitions(run_app_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 add_dependencies(run_app_test halemu run_fake_controller)
 gtest_discover_tests(run_app_test PROPERTIES LABELS emulator)
+
+# The same over SocketCAN on a real vcan0 (natively or in user-mode Linux via tools/with-vcan),
+# compared byte for byte with the userspace run. Fails, not skips, where UML exists.
+add_test(NAME emulator.run_socketcan
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_socketcan_test.sh $<TARGET_FILE:halemu>
+                 $<TARGET_FILE:run_fake_controller> ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py
+                 ${PROJECT_SOURCE_DIR}/tools/with-vcan)
+set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE TIMEOUT 300)

@@ -1,15 +1,21 @@
 // SPDX-License-Identifier: MIT
 // A stand-in for hal-firmware in `--sync external` mode, for the `halemu run` tests only: it
-// takes the same arguments (--can IFACE --config FILE --sync external), checks every frame
+// takes the same arguments (--can IFACE --config FILE --sync external|internal
+// [--frame-format fd|classic]), checks every frame
 // it hears strictly with the codec (identifier, DLC, E2E, ranges, alive counters; any
 // failure: a message on stderr and exit 1), answers each SYNC with zero-torque, disabled
 // TORQUE_CMD_L / TORQUE_CMD_R, sends telemetry every 20 periods (phase 0, the joint angles
 // decoded from the pots with the nominal calibration, the COP from the FRF pads) and a
 // heartbeat every 100. Exit codes as the firmware's: 0 on SIGTERM/SIGINT, 1 after losing the
 // emulator (no SYNC for 100 ms), 2 on bad arguments. Misbehaviour on demand, by environment:
-//   HALEMU_FAKE_STOP_AFTER=N    stop answering after N SYNCs (keeps running)
+//   HALEMU_FAKE_STOP_AFTER=N    stop answering after N SYNCs (hangs: keeps running, silent)
 //   HALEMU_FAKE_EXIT_AFTER=N    exit 1 after N SYNCs ("safe-state exit")
 //   HALEMU_FAKE_CORRUPT_EVERY=N every N-th TORQUE_CMD_L goes out with a broken CRC
+//   HALEMU_FAKE_FORCE_FD=1      FD frames even with --frame-format classic
+//   HALEMU_FAKE_NO_BOOT=1       no boot-up heartbeat: silent until the first SYNC (as
+//                               hal-firmware, whose timers start with the first period)
+//   HALEMU_FAKE_LOSS_MS=N       emulator loss after N ms without SYNC (default 100; longer
+//                               under user-mode Linux, whose syscalls are ~20x slower)
 // It links only the bridge (protocol codec + transport), never the firmware core.
 #include <signal.h>
 #include <time.h>
@@ -174,7 +180,7 @@ struct Fake {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string can, config, sync;
+  std::string can, config, sync, frame_format = "fd";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--can") {
@@ -183,13 +189,16 @@ int main(int argc, char** argv) {
       config = argv[i + 1];
     } else if (key == "--sync") {
       sync = argv[i + 1];
+    } else if (key == "--frame-format") {
+      frame_format = argv[i + 1];
     } else {
       std::fprintf(stderr, "fake controller: unknown argument %s\n", argv[i]);
       return 2;
     }
   }
-  if (can.empty() || config.empty() || sync != "external") {
-    std::fprintf(stderr, "fake controller: usage: --can IFACE --config FILE --sync external\n");
+  if (can.empty() || config.empty() || (sync != "external" && sync != "internal")) {
+    std::fprintf(stderr,
+                 "fake controller: usage: --can IFACE --config FILE --sync external|internal\n");
     return 2;
   }
   if (access(config.c_str(), R_OK) != 0) {
@@ -204,25 +213,58 @@ int main(int argc, char** argv) {
   const long stop_after = EnvNumber("HALEMU_FAKE_STOP_AFTER");
   const long exit_after = EnvNumber("HALEMU_FAKE_EXIT_AFTER");
   const long corrupt_every = EnvNumber("HALEMU_FAKE_CORRUPT_EVERY");
+  const uint64_t loss_ms = EnvNumber("HALEMU_FAKE_LOSS_MS") > 0
+                               ? static_cast<uint64_t>(EnvNumber("HALEMU_FAKE_LOSS_MS"))
+                               : 100;
 
   Fake fake;
   fake.profile = br::DefaultBusProfile();
+  fake.profile.fd = frame_format != "classic" || EnvNumber("HALEMU_FAKE_FORCE_FD") != 0;
   br::OpenResult r = br::OpenPort(can);
   if (!r.port) {
     std::fprintf(stderr, "fake controller: %s\n", r.error.c_str());
     return 3;
   }
   fake.port = std::move(r.port);
-  fake.Heartbeat(br::NodeState::kBoot);  // ready: the boot-up heartbeat
+  if (EnvNumber("HALEMU_FAKE_NO_BOOT") == 0) fake.Heartbeat(br::NodeState::kBoot);  // ready
 
   long syncs = 0;
   long left_commands = 0;
   uint64_t last_sync_ns = 0;
+  // --sync internal: its own 1 kHz timer sends SYNC; it takes what arrives within 600 us
+  if (sync == "internal") {
+    uint64_t next = NowNs() + 1000000ULL;
+    while (!g_stop.load()) {
+      timespec ts{static_cast<time_t>(next / 1000000000ULL),
+                  static_cast<long>(next % 1000000000ULL)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      br::Sync s;
+      s.counter = static_cast<uint8_t>(syncs);
+      br::Payload p;
+      (void)br::PackSync(s, &p);
+      fake.Send(p);
+      const uint64_t deadline = next + 600000ULL;
+      while (NowNs() < deadline && !g_stop.load()) {
+        br::Frame m;
+        if (fake.port->Receive(&m, 100) == br::PortStatus::kOk) (void)fake.Hear(m);
+      }
+      ++syncs;
+      fake.Commands(false);
+      next += 1000000ULL;
+      if (NowNs() > next) next = NowNs();  // overrun: no catch-up burst
+    }
+    std::fprintf(stderr, "fake controller: stopped after %ld SYNCs\n", syncs);
+    return 0;
+  }
   while (!g_stop.load()) {
     br::Frame f;
     const br::PortStatus st = fake.port->Receive(&f, 20000);
     if (st == br::PortStatus::kTimeout) {
-      if (last_sync_ns != 0 && NowNs() - last_sync_ns > 100000000ULL) Die("emulator lost (no SYNC for 100 ms)");
+      // a stopped (hung) controller does not notice anything
+      const bool hung = stop_after > 0 && syncs > stop_after;
+      if (!hung && last_sync_ns != 0 && NowNs() - last_sync_ns > loss_ms * 1000000ULL) {
+        Die("emulator lost (no SYNC for " + std::to_string(loss_ms) + " ms)");
+      }
       continue;
     }
     if (st != br::PortStatus::kOk) {
@@ -240,20 +282,23 @@ int main(int argc, char** argv) {
     last_sync_ns = NowNs();
     const int expected = 6 + ((s.counter & 1U) == 0 ? 3 : 0);
     int got = 0;
-    const uint64_t deadline = NowNs() + 500000000ULL;  // generous: a checker, not a timer
+    // generous: a checker, not a timer
+    const uint64_t deadline = NowNs() + 500000000ULL;
     while (got < expected && NowNs() < deadline && !g_stop.load()) {
       br::Frame m;
       if (fake.port->Receive(&m, 1000) != br::PortStatus::kOk) continue;
       if (m.id == br::kSyncId) Die("SYNC before the period's measurements were complete");
       if (fake.Hear(m)) ++got;
     }
-    // (at SYNC 0 the devices have no sample yet: the plant's first one arrives after latency)
-    if (got < expected && syncs > 0) {
+    // every expected frame, from the first SYNC on (halemu's power-on period gives every
+    // node a sample before it)
+    if (got < expected) {
       Die("period " + std::to_string(syncs) + ": " + std::to_string(got) + " of " +
           std::to_string(expected) + " measurement frames");
     }
     ++syncs;
-    if (exit_after > 0 && syncs >= exit_after) Die("safe-state exit after " + std::to_string(syncs) + " SYNCs");
+    if (exit_after > 0 && syncs >= exit_after)
+      Die("safe-state exit after " + std::to_string(syncs) + " SYNCs");
     if (stop_after > 0 && syncs > stop_after) continue;
     // telemetry before the commands; heartbeat every 100 periods
     if ((syncs - 1) % 20 == 0) fake.Telemetry();

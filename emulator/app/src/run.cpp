@@ -148,11 +148,21 @@ std::string JsonString(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -243,6 +253,15 @@ class Runner {
   void WaitForFirmware();
   // the loop
   void RunLockstep();
+  void RecordPeriod(double load);
+  void PressButtons();
+  void RunRealtime();
+  void RealtimeSync(const br::Frame& frame, uint64_t now_ns);
+  void SendDeviceFrames(uint8_t counter, uint64_t ready_ns, bool timers);
+  uint64_t RunNs() const { return MonotonicNs() - wall_start_ns_; }
+  const char* SyncArgument() const {
+    return opt_.mode == RunMode::kRealtime ? "internal" : "external";
+  }
   bool Period(uint64_t k);
   void SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns);
   bool WaitForCommands(uint64_t k, uint64_t ready_ns);
@@ -274,9 +293,9 @@ class Runner {
   std::FILE* trace_ = nullptr;
   std::FILE* can_log_ = nullptr;
   // bus
-  std::string interface_;       // what the firmware and we open
+  std::string interface_;  // what the firmware and we open
   std::string bus_description_;
-  std::string socket_dir_;      // a short /tmp folder for the socket, if used
+  std::string socket_dir_;  // a short /tmp folder for the socket, if used
   std::unique_ptr<br::UserspaceBusHub> hub_;
   std::unique_ptr<br::Port> port_;
   std::string log_iface_;
@@ -288,6 +307,7 @@ class Runner {
   bool child_started_ = false;
   bool child_died_ = false;
   std::string firmware_stderr_path_;
+  std::string firmware_args_;
   // nodes
   std::array<PowerUnitNodeAdapter, 6> pu_nodes_{PowerUnitNodeAdapter(0), PowerUnitNodeAdapter(1),
                                                 PowerUnitNodeAdapter(2), PowerUnitNodeAdapter(3),
@@ -308,7 +328,7 @@ class Runner {
   uint64_t error_frames_ = 0;
   uint64_t foreign_frames_ = 0;
   uint64_t deadline_misses_ = 0;
-  uint64_t late_commands_ = 0;      // modelled arrival after the period's end
+  uint64_t late_commands_ = 0;       // modelled arrival after the period's end
   uint64_t unanswered_periods_ = 0;  // no commands within the wall timeout
   double load_max_ = 0.0, load_sum_ = 0.0;
   double arrival_max_us_ = 0.0, arrival_sum_us_ = 0.0;
@@ -322,6 +342,17 @@ class Runner {
   bool progress_tty_ = false;
   // result
   bool running_ = false;  // the first SYNC is out
+  bool estop_pressed_ = false;
+  // realtime: the firmware's SYNCs on the wall clock (ns since the run's start)
+  bool rt_have_sync_ = false;
+  bool rt_answered_ = false;
+  uint64_t rt_sync_ns_ = 0;
+  uint64_t rt_syncs_ = 0;
+  br::CounterTracker rt_sync_tracker_{1, 0, false};
+  uint64_t rt_sync_counter_errors_ = 0;
+  double rt_jitter_max_us_ = 0.0, rt_jitter_sq_sum_ = 0.0, rt_interval_sum_us_ = 0.0;
+  uint64_t rt_intervals_ = 0;
+  uint64_t rt_overruns_ = 0;  // physics periods that started late (emulator behind)
   bool interrupted_ = false;
   int interrupt_signal_ = 0;
   std::vector<std::string> failures_;
@@ -330,7 +361,18 @@ class Runner {
 
 // ---- setup ----
 
+// the run's outputs; an earlier run's must not pass for this one's
+const char* const kOutputNames[] = {"summary.json",   "trace.csv",       "can.log",
+                                    "firmware.yaml",  "firmware.stderr", "summary.json.part",
+                                    "trace.csv.part", "can.log.part",    "firmware.yaml.part"};
+
+void RemoveOutputs(const std::string& dir) {
+  for (const char* name : kOutputNames) std::remove((dir + "/" + name).c_str());
+}
+
 void Runner::Prepare() {
+  // stale results go before anything can fail
+  if (!opt_.out_dir.empty() && IsDirectory(opt_.out_dir)) RemoveOutputs(opt_.out_dir);
   // the bus profile
   profile_text_ = opt_.bus_profile;
   std::string error;
@@ -360,8 +402,8 @@ void Runner::Prepare() {
                      " must be below the control period (" +
                      std::to_string(scenario_.control_period_us) + " us)"};
   }
-  if (opt_.mode == RunMode::kRealtime) {
-    throw SetupError{"--mode realtime is not available yet (use lockstep, optionally --rtf)"};
+  if (opt_.mode == RunMode::kRealtime && opt_.rtf != 0.0 && opt_.rtf != 1.0) {
+    throw SetupError{"--rtf applies to lockstep; --mode realtime runs at 1x real time"};
   }
   if (opt_.rtf < 0.0 || !std::isfinite(opt_.rtf)) {
     throw SetupError{"--rtf must be >= 0 (0: as fast as possible)"};
@@ -392,11 +434,7 @@ void Runner::Prepare() {
   dir_ = Absolute(opt_.out_dir.empty() ? "runs/" + scenario_.name : opt_.out_dir);
   created_dir_ = !IsDirectory(dir_);
   if (!MakeDirs(dir_, &error)) throw SetupError{error};
-  for (const char* name : {"summary.json", "trace.csv", "can.log", "firmware.yaml",
-                           "firmware.stderr", "summary.json.part", "trace.csv.part",
-                           "can.log.part", "firmware.yaml.part"}) {
-    std::remove((dir_ + "/" + name).c_str());
-  }
+  RemoveOutputs(dir_);
   trace_part_ = dir_ + "/trace.csv.part";
   can_part_ = dir_ + "/can.log.part";
   summary_part_ = dir_ + "/summary.json.part";
@@ -441,26 +479,29 @@ void Runner::OpenBus() {
     bus_description_ = (why.empty() ? std::string("userspace bus") : why) +
                        " (hub started by halemu on " + path + ")";
   } else if (bus.rfind("loopback:", 0) == 0) {
-    throw SetupError{"--bus " + bus + ": the loopback bus is in-process; the firmware runs as "
+    throw SetupError{"--bus " + bus +
+                     ": the loopback bus is in-process; the firmware runs as "
                      "a separate process (use userspace or socketcan:IFACE)"};
   } else {
     const std::string iface = bus.rfind("socketcan:", 0) == 0 ? bus.substr(10) : bus;
     if (!br::SocketCanInterfaceExists(iface)) {
       throw SetupError{"--bus " + opt_.bus + ": no SocketCAN interface '" + iface +
-                       "' (create it: ip link add dev " + iface +
-                       " type vcan; ip link set up " + iface + "; or use --bus userspace)"};
+                       "' (create it: ip link add dev " + iface + " type vcan; ip link set up " +
+                       iface + "; or use --bus userspace)"};
     }
     interface_ = "socketcan:" + iface;
     log_iface_ = iface;
     bus_description_ = why.empty() ? "SocketCAN " + iface : why;
   }
+  // FD-capable even for a classic profile, so a firmware sending FD frames is told, not unheard
   br::PortOptions port_options;
-  port_options.fd = profile_.fd;
+  port_options.fd = true;
   port_options.receive_errors = true;
   br::OpenResult r = br::OpenPort(interface_, port_options);
   if (!r.port) throw SetupError{"cannot open the bus " + interface_ + ": " + r.error};
   if (profile_.fd && !r.port->SupportsFd()) {
-    throw SetupError{"the bus " + interface_ + " does not carry CAN FD frames (MTU 16): set "
+    throw SetupError{"the bus " + interface_ +
+                     " does not carry CAN FD frames (MTU 16): set "
                      "its MTU to 72 or use --bus-profile classic:1M:250 with a 250 Hz scenario"};
   }
   port_ = std::move(r.port);
@@ -479,22 +520,31 @@ void Runner::StartFirmware() {
   if (std::rename(yaml_part.c_str(), (dir_ + "/firmware.yaml").c_str()) != 0) {
     throw SetupError{"cannot rename " + yaml_part + ": " + std::strerror(errno)};
   }
-  std::vector<std::string> args{"--can", interface_, "--config", dir_ + "/firmware.yaml",
-                                "--sync", "external"};
+  std::vector<std::string> args{"--can",  interface_,    "--config", dir_ + "/firmware.yaml",
+                                "--sync", SyncArgument()};
+  // hal-firmware sends FD frames unless told otherwise
+  if (!profile_.fd) {
+    args.emplace_back("--frame-format");
+    args.emplace_back("classic");
+  }
+  firmware_args_.clear();
+  for (const auto& a : args) firmware_args_ += (firmware_args_.empty() ? "" : " ") + a;
   std::string error;
   if (!child_.Start(firmware_path_, args, firmware_stderr_path_, &error)) {
     throw SetupError{"firmware: " + error};
   }
   child_started_ = true;
-  std::cout << "halemu: firmware " << firmware_path_ << " --can " << interface_
-            << " --config " << dir_ << "/firmware.yaml --sync external (pid " << child_.pid()
-            << ")" << std::endl;
+  std::cout << "halemu: firmware " << firmware_path_ << " " << firmware_args_ << " (pid "
+            << child_.pid() << ")" << std::endl;
 }
 
 void Runner::WaitForFirmware() {
-  // the firmware is ready when its first frame (its boot-up heartbeat) arrives; on the
-  // userspace bus, at least when it has connected
-  const uint64_t deadline = MonotonicNs() + static_cast<uint64_t>(opt_.startup_timeout_ms) * 1000000ULL;
+  // the firmware is ready when its first frame (a boot-up heartbeat) arrives; on the
+  // userspace bus also 500 ms after it connected (its socket queues SYNC 0 from then on); on
+  // SocketCAN, where a silent listener cannot be seen, after 1.5 s of it running
+  const uint64_t start = MonotonicNs();
+  const uint64_t deadline = start + static_cast<uint64_t>(opt_.startup_timeout_ms) * 1000000ULL;
+  uint64_t connected_ns = 0;
   while (MonotonicNs() < deadline) {
     if (g_signal.load() != 0) return;
     if (!child_.Running()) {
@@ -510,6 +560,15 @@ void Runner::WaitForFirmware() {
       return;
     }
     if (st == br::PortStatus::kClosed) throw SetupError{"the bus closed before the run started"};
+    if (!hub_ && MonotonicNs() - start > 1500000000ULL) return;
+    if (hub_ && hub_->Stats().members >= 2) {
+      if (connected_ns == 0) connected_ns = MonotonicNs();
+      if (MonotonicNs() - connected_ns > 500000000ULL) {
+        std::cerr << "halemu: the firmware connected but sent no frame in 500 ms; starting"
+                  << std::endl;
+        return;
+      }
+    }
   }
   if (hub_ && hub_->Stats().members < 2) {
     throw SetupError{"the firmware did not connect to the bus " + interface_ + " within " +
@@ -548,10 +607,28 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
     ++foreign_frames_;
     return;
   }
+  if (frame.IsFd() != profile_.fd) {
+    char id[16];
+    std::snprintf(id, sizeof id, "0x%03x", frame.id);
+    Fail(std::string("frame ") + id + " on the bus is " +
+         (frame.IsFd() ? "CAN FD" : "classic CAN") + " but the bus profile is " +
+         br::Describe(profile_) + ": the firmware and --bus-profile disagree");
+    return;
+  }
   if (TorqueCommandReceiver::IsTorqueCommand(frame)) {
     const int side = static_cast<int>(frame.id - br::kTorqueCommandBaseId);
     got_command_[side] = true;
     command_seq_.push_back(seq);
+    if (opt_.mode == RunMode::kRealtime && running_ && rt_have_sync_ && !rt_answered_ &&
+        got_command_[0] && got_command_[1]) {
+      // the controller's answer to its last SYNC: latency on the wall clock
+      rt_answered_ = true;
+      const double latency_us = static_cast<double>(ready_ns - rt_sync_ns_) * 1e-3;
+      arrival_max_us_ = std::max(arrival_max_us_, latency_us);
+      arrival_sum_us_ += latency_us;
+      ++arrival_count_;
+      if (latency_us > static_cast<double>(scenario_.control_period_us)) ++late_commands_;
+    }
     int decoded_side = side;
     std::array<PowerUnitCommand, 3> cmds{};
     if (commands_.Receive(frame, &decoded_side, &cmds) == br::DecodeStatus::kOk) {
@@ -561,6 +638,10 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
   }
   if (PatientMonitorNode::IsTelemetry(frame)) {
     (void)monitor_.Receive(frame);
+    return;
+  }
+  if (frame.id == br::kSyncId && opt_.mode == RunMode::kRealtime) {
+    if (running_) RealtimeSync(frame, ready_ns);
     return;
   }
   if (frame.id == br::kSyncId) {
@@ -599,7 +680,6 @@ void Runner::RunModel() {
 
 void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns) {
   const uint64_t t_us = sync_ns / 1000U;
-  const br::Frame none;
   auto submit = [&](const br::Payload& p, uint64_t ready_ns, br::Node node) {
     return model_->Submit(br::ToFrame(p, profile_), std::max(ready_ns, model_->now_ns()),
                           static_cast<int>(node));
@@ -664,15 +744,14 @@ void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measu
     Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
          port_->LastError());
   }
-  (void)none;
 }
 
 bool Runner::CheckChild() {
   if (child_.Running()) return true;
   if (!child_died_) {
     child_died_ = true;
-    Fail("the firmware ended during the run (" + child_.Describe() + ") at t = " +
-         JsonNumber(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
+    Fail("the firmware ended during the run (" + child_.Describe() +
+         ") at t = " + JsonNumber(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
          FileTail(firmware_stderr_path_));
   }
   return false;
@@ -691,8 +770,7 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       Fail("the firmware did not answer SYNC " + std::to_string(k & 0xFF) + " (period " +
            std::to_string(k) + ", t = " + JsonNumber(plant_->TimeS()) + " s) within " +
            std::to_string(opt_.answer_timeout_ms) + " ms: got TORQUE_CMD_L " +
-           (got_command_[0] ? "yes" : "no") + ", TORQUE_CMD_R " +
-           (got_command_[1] ? "yes" : "no"));
+           (got_command_[0] ? "yes" : "no") + ", TORQUE_CMD_R " + (got_command_[1] ? "yes" : "no"));
       return false;
     }
     const int64_t slice_us =
@@ -705,7 +783,12 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
       return false;
     }
-    if (!CheckChild()) return false;
+    if (!CheckChild()) {
+      // it died without answering this period
+      ++deadline_misses_;
+      ++unanswered_periods_;
+      return false;
+    }
   }
   return true;
 }
@@ -742,6 +825,7 @@ bool Runner::Period(uint64_t k) {
 
   // SYNC, the devices' measurements and the timers' frames
   uint64_t measurements_done_ns = sync_ns;
+  PressButtons();
   SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
   if (!failures_.empty()) return false;
 
@@ -778,6 +862,11 @@ bool Runner::Period(uint64_t k) {
 
   // the monitor shows the telemetry from the next period on
   plant_->SetMonitor(monitor_.Display());
+  RecordPeriod(load);
+  return true;
+}
+
+void Runner::RecordPeriod(double load) {
   const TelemetryView& view = monitor_.View();
   if (view.has_state && (phases_.empty() || phases_.back().phase != view.phase)) {
     phases_.push_back(PhaseMark{view.phase, plant_->TimeS()});
@@ -800,7 +889,6 @@ bool Runner::Period(uint64_t k) {
     std::fflush(trace_);
     std::fflush(can_log_);
   }
-  return true;
 }
 
 void Runner::Progress(bool final_line) {
@@ -828,17 +916,154 @@ void Runner::RunLockstep() {
   wall_start_ns_ = MonotonicNs();
   last_progress_ns_ = wall_start_ns_;
   progress_tty_ = isatty(2) != 0;
-  uint64_t k = 0;
   running_ = true;
+  // power-on period: the devices sample for one period before the controller's first SYNC,
+  // so SYNC 1 finds a sample in every node, as on the suit (the plant's first samples become
+  // available only after their latency); the bus is quiet, the units get no command
+  plant_->Advance();
+  ++periods_;
+  RecordPeriod(0.0);
+  uint64_t k = 1;  // SYNC counter = period index: SYNC k at t = k periods
   while (!plant_->Finished()) {
     if (g_signal.load() != 0) break;
     // --rtf: simulated time t runs at rtf x the wall clock
     if (opt_.rtf > 0.0) {
-      SleepUntilNs(wall_start_ns_ +
-                   static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) * 1000.0 / opt_.rtf));
+      SleepUntilNs(wall_start_ns_ + static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) *
+                                                          1000.0 / opt_.rtf));
     }
     if (!Period(k)) break;
     ++k;
+    Progress(false);
+  }
+  Progress(true);
+  wall_end_ns_ = MonotonicNs();
+}
+
+void Runner::PressButtons() {
+  // the therapist presses the e-stop at --estop-at (simulated time) and keeps it pressed
+  if (estop_pressed_ || opt_.estop_at_s < 0.0 || plant_->TimeS() < opt_.estop_at_s - 1e-9) return;
+  estop_pressed_ = true;
+  estop_.SetButtons(true, false);
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "estop_pressed", "therapist's e-stop panel"});
+}
+
+// ---- the realtime loop ----
+
+void Runner::SendDeviceFrames(uint8_t counter, uint64_t ready_ns, bool timers) {
+  std::vector<br::Frame> out;
+  br::Payload p;
+  auto add = [&](br::Node node) {
+    br::Frame f = br::ToFrame(p, profile_);
+    model_->Submit(f, std::max(ready_ns, model_->now_ns()), static_cast<int>(node));
+    out.push_back(f);
+  };
+  if (timers) {
+    // the timer frames of the period starting now (simulated time)
+    const uint64_t t_us = plant_->TimeUs();
+    if (estop_.Poll(t_us, &p)) add(br::Node::kEstop);
+    for (auto& hb : heartbeats_) {
+      if (hb.Poll(t_us, &p)) add(hb.node());
+    }
+  } else {
+    // the devices' answer to a SYNC: their newest samples
+    const PlantMeasurements& m = plant_->Measurements();
+    for (int i = 0; i < 6; ++i) {
+      if (pu_nodes_[i].OnSync(m.power_units[i], &p)) add(br::PowerUnitNode(i));
+    }
+    for (int side = 0; side < 2; ++side) {
+      if (shoe_nodes_[side].OnSync(counter, m.shoes[side], &p)) add(br::ShoeNode(side));
+    }
+    if (accel_node_.OnSync(counter, m.accel, &p)) add(br::Node::kAccel);
+  }
+  if (out.empty()) return;
+  size_t sent = 0;
+  const br::PortStatus st = port_->SendBatch(out.data(), out.size(), &sent);
+  if (st != br::PortStatus::kOk) {
+    Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
+         port_->LastError());
+  }
+}
+
+void Runner::RealtimeSync(const br::Frame& frame, uint64_t now_ns) {
+  br::Sync sync;
+  const br::DecodeStatus st =
+      br::UnpackSync(frame.id, frame.data, frame.len, &sync, &rt_sync_tracker_);
+  if (st != br::DecodeStatus::kOk && st != br::DecodeStatus::kCounterJump) {
+    ++rt_sync_counter_errors_;
+    return;  // the devices ignore a SYNC that fails its checks
+  }
+  if (st == br::DecodeStatus::kCounterJump) ++rt_sync_counter_errors_;
+  // the previous SYNC unanswered before this one: a deadline miss
+  if (rt_have_sync_ && !rt_answered_) {
+    ++deadline_misses_;
+    ++unanswered_periods_;
+  }
+  // jitter: the interval's deviation from the control period
+  if (rt_have_sync_) {
+    const double interval_us = static_cast<double>(now_ns - rt_sync_ns_) * 1e-3;
+    const double dev = interval_us - static_cast<double>(scenario_.control_period_us);
+    rt_jitter_max_us_ = std::max(rt_jitter_max_us_, std::fabs(dev));
+    rt_jitter_sq_sum_ += dev * dev;
+    rt_interval_sum_us_ += interval_us;
+    ++rt_intervals_;
+  }
+  ++rt_syncs_;
+  rt_have_sync_ = true;
+  rt_answered_ = false;
+  rt_sync_ns_ = now_ns;
+  got_command_ = {false, false};
+  SendDeviceFrames(sync.counter, now_ns + 10000, false);
+}
+
+void Runner::RunRealtime() {
+  // simulated time runs with the wall clock: the period starting at t is stepped at wall
+  // time start + t + period, with the commands received by then; the firmware's own timer
+  // sends SYNC and the devices answer each one at once with their newest samples
+  progress_tty_ = isatty(2) != 0;
+  wall_start_ns_ = MonotonicNs();
+  last_progress_ns_ = wall_start_ns_;
+  running_ = true;
+  model_ = std::make_unique<br::BusTimingModel>(profile_);
+  const uint64_t period_ns = scenario_.control_period_us * 1000U;
+  std::array<br::Frame, 32> frames;
+  PressButtons();
+  SendDeviceFrames(0, 0, true);
+  uint64_t boundary_ns = period_ns;
+  while (!plant_->Finished() && failures_.empty() && g_signal.load() == 0) {
+    // listen until the period's end
+    for (;;) {
+      const uint64_t now = RunNs();
+      if (now >= boundary_ns) break;
+      size_t n = 0;
+      const int64_t wait_us = static_cast<int64_t>((boundary_ns - now) / 1000U) + 1;
+      const br::PortStatus st = port_->ReceiveBatch(frames.data(), frames.size(), &n, wait_us);
+      if (st == br::PortStatus::kOk) {
+        const uint64_t at = RunNs();
+        for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], at);
+      } else if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) {
+        Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
+      }
+      if (g_signal.load() != 0 || !failures_.empty()) break;
+    }
+    if (g_signal.load() != 0 || !failures_.empty()) break;
+    if (!CheckChild()) break;
+    // one period of physics with the commands received so far
+    const uint64_t start_ns = boundary_ns - period_ns;
+    plant_->Advance();
+    ++periods_;
+    if (RunNs() > boundary_ns + period_ns) ++rt_overruns_;
+    for (auto& tx : model_->AdvanceTo(std::max(boundary_ns, model_->now_ns()))) {
+      period_tx_.push_back(tx);
+    }
+    const double load = model_->LoadInWindow(start_ns, boundary_ns);
+    load_max_ = std::max(load_max_, load);
+    load_sum_ += load;
+    FinishPeriod(start_ns);
+    plant_->SetMonitor(monitor_.Display());
+    RecordPeriod(load);
+    boundary_ns += period_ns;
+    PressButtons();
+    SendDeviceFrames(0, RunNs(), true);
     Progress(false);
   }
   Progress(true);
@@ -881,6 +1106,7 @@ std::string Runner::ReplayCommand() const {
   c += " --answer-timeout-ms " + std::to_string(opt_.answer_timeout_ms);
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
   if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
+  if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
   return c;
 }
 
@@ -924,7 +1150,8 @@ void Runner::WriteOutputs() {
       .Str("profile_description", br::Describe(profile_))
       .Bool("fd", profile_.fd)
       .Int("bitrate_bps", profile_.nominal_bitrate_bps)
-      .Int("data_bitrate_bps", profile_.fd ? profile_.data_bitrate_bps : profile_.nominal_bitrate_bps)
+      .Int("data_bitrate_bps",
+           profile_.fd ? profile_.data_bitrate_bps : profile_.nominal_bitrate_bps)
       .Num("load_max", load_max_)
       .Num("load_mean", periods_ ? load_sum_ / static_cast<double>(periods_) : 0.0)
       .Int("frames", static_cast<long long>(frames_))
@@ -938,15 +1165,14 @@ void Runner::WriteOutputs() {
 
   std::vector<std::string> phase_items;
   for (const auto& p : phases_) {
-    phase_items.push_back("{\"phase\": " + std::to_string(p.phase) + ", \"t\": " +
-                          JsonNumber(p.t_s) + "}");
+    phase_items.push_back("{\"phase\": " + std::to_string(p.phase) +
+                          ", \"t\": " + JsonNumber(p.t_s) + "}");
   }
   std::vector<std::string> verdict_items;
   for (const auto& v : verdicts) {
-    verdict_items.push_back("{\"name\": " + JsonString(v.name) + ", \"pass\": " +
-                            JsonBool(v.pass) + ", \"value\": " + JsonNumber(v.value) +
-                            ", \"limit\": " + JsonNumber(v.limit) + ", \"unit\": " +
-                            JsonString(v.unit) + "}");
+    verdict_items.push_back("{\"name\": " + JsonString(v.name) + ", \"pass\": " + JsonBool(v.pass) +
+                            ", \"value\": " + JsonNumber(v.value) + ", \"limit\": " +
+                            JsonNumber(v.limit) + ", \"unit\": " + JsonString(v.unit) + "}");
   }
   std::vector<OracleEvent> events = oracle_->Events();
   events.insert(events.end(), run_events_.begin(), run_events_.end());
@@ -975,13 +1201,28 @@ void Runner::WriteOutputs() {
       .Int("unanswered_periods", static_cast<long long>(unanswered_periods_))
       .Int("telemetry_rejected", static_cast<long long>(monitor_.Rejected()));
 
+  JsonObject rt("    ");
+  rt.Int("syncs", static_cast<long long>(rt_syncs_))
+      .Num("sync_interval_mean_us",
+           rt_intervals_ ? rt_interval_sum_us_ / static_cast<double>(rt_intervals_) : 0.0)
+      .Num("sync_jitter_max_us", rt_jitter_max_us_)
+      .Num("sync_jitter_rms_us",
+           rt_intervals_ ? std::sqrt(rt_jitter_sq_sum_ / static_cast<double>(rt_intervals_)) : 0.0)
+      .Int("sync_counter_errors", static_cast<long long>(rt_sync_counter_errors_))
+      .Num("command_latency_max_us", arrival_max_us_)
+      .Num("command_latency_mean_us",
+           arrival_count_ ? arrival_sum_us_ / static_cast<double>(arrival_count_) : 0.0)
+      .Int("late_commands", static_cast<long long>(late_commands_))
+      .Int("unanswered_syncs", static_cast<long long>(unanswered_periods_))
+      .Int("emulator_overruns", static_cast<long long>(rt_overruns_));
+
   JsonObject fw("    ");
   fw.Str("path", firmware_path_)
-      .Str("args", "--can " + interface_ + " --config " + dir_ + "/firmware.yaml --sync external")
+      .Str("args", firmware_args_)
       .Str("config", "firmware.yaml")
       .Str("status", child_.Describe())
-      .Raw("exit_code", child_.Ended() && child_.Signal() == 0 ? std::to_string(child_.ExitCode())
-                                                                : "null")
+      .Raw("exit_code",
+           child_.Ended() && child_.Signal() == 0 ? std::to_string(child_.ExitCode()) : "null")
       .Raw("signal", child_.Signal() != 0 ? std::to_string(child_.Signal()) : "null")
       .Bool("died_during_run", child_died_)
       .Str("stderr_tail", FileTail(firmware_stderr_path_));
@@ -1018,6 +1259,7 @@ void Runner::WriteOutputs() {
       .Int("deadline_misses", static_cast<long long>(deadline_misses_))
       .Int("max_deadline_misses", static_cast<long long>(opt_.max_deadline_misses))
       .Raw("commands", cmds.Text("  "))
+      .Raw("realtime", opt_.mode == RunMode::kRealtime ? rt.Text("  ") : "null")
       .Raw("firmware", fw.Text("  "))
       .Raw("events", JsonArray(event_items, "    "))
       .Raw("oracle", osum.Text("  "))
@@ -1025,8 +1267,9 @@ void Runner::WriteOutputs() {
       .Raw("failures", JsonArray(failure_items, "    "))
       .Bool("pass", pass)
       .Str("command_line", ReplayCommand())
-      .Raw("outputs", "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
-                      "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
+      .Raw("outputs",
+           "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
+           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
   {
     std::ofstream out(summary_part_);
     out << s.Text("") << "\n";
@@ -1034,8 +1277,9 @@ void Runner::WriteOutputs() {
   std::rename(summary_part_.c_str(), (dir_ + "/summary.json").c_str());
 
   std::cout << "halemu: " << (pass ? "PASS" : "FAIL") << " " << scenario_.name << " ("
-            << verdicts.size() << " verdicts, " << deadline_misses_ << " deadline misses, bus load max "
-            << JsonNumber(load_max_ * 100.0) << " %) -> " << dir_ << "/summary.json" << std::endl;
+            << verdicts.size() << " verdicts, " << deadline_misses_
+            << " deadline misses, bus load max " << JsonNumber(load_max_ * 100.0) << " %) -> "
+            << dir_ << "/summary.json" << std::endl;
   for (const auto& v : verdicts) {
     std::cout << "  " << (v.pass ? "pass" : "FAIL") << "  " << v.name << ": " << JsonNumber(v.value)
               << " (limit " << JsonNumber(v.limit) << (v.unit.empty() ? "" : " " + v.unit) << ")"
@@ -1072,9 +1316,9 @@ int Runner::Execute() {
     heartbeats_.clear();
     for (int node = 1; node <= 10; ++node) {
       // spread over the 100 ms cycle: one control period apart
-      heartbeats_.emplace_back(static_cast<br::Node>(node),
-                               (static_cast<uint64_t>(node) * scenario_.control_period_us) %
-                                   HeartbeatTimer::kCycleUs);
+      heartbeats_.emplace_back(
+          static_cast<br::Node>(node),
+          (static_cast<uint64_t>(node) * scenario_.control_period_us) % HeartbeatTimer::kCycleUs);
       heartbeats_.back().Reset();
     }
     commands_.Reset();
@@ -1095,7 +1339,13 @@ int Runner::Execute() {
     if (!socket_dir_.empty()) rmdir(socket_dir_.c_str());
     return kExitBadInput;
   }
-  if (g_signal.load() == 0) RunLockstep();
+  if (g_signal.load() == 0) {
+    if (opt_.mode == RunMode::kRealtime) {
+      RunRealtime();
+    } else {
+      RunLockstep();
+    }
+  }
   if (g_signal.load() != 0) {
     interrupted_ = true;
     interrupt_signal_ = g_signal.load();
