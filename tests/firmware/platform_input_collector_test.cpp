@@ -295,6 +295,23 @@ TEST(Collector, ASilentNodeIsWaitedForOnceThenNotUntilItSpeaksAgain) {
   EXPECT_FALSE(c.AllExpectedArrived());
 }
 
+TEST(Collector, ANodeSpeakingAgainBetweenPeriodsIsExpectedFromTheNextPeriod) {
+  // the emulator's devices do not answer SYNC 0; from SYNC 1 on they answer, but period 1
+  // expects nobody and closes at once, so their frames come between periods
+  InputCollector c;
+  c.BeginPeriod(0, 0);
+  c.EndPeriod();
+  c.BeginPeriod(1000, 1);
+  EXPECT_TRUE(c.AllExpectedArrived());
+  c.EndPeriod();
+  for (int j = 0; j < kNumJoints; ++j) ASSERT_TRUE(c.OnFrame(PuFrame(j, 0), 1000).accepted);
+  // period 2 waits for them again (not one period behind for ever)
+  c.BeginPeriod(2000, 3);
+  EXPECT_FALSE(c.AllExpectedArrived());
+  for (int j = 0; j < kNumJoints; ++j) (void)c.OnFrame(PuFrame(j, 1), 2000);
+  EXPECT_TRUE(c.AllExpectedArrived());
+}
+
 TEST(Collector, AFrameBetweenPeriodsIsASampleButNotTheAnswerToTheNextSync) {
   InputCollector c;
   c.BeginPeriod(1000, 1);

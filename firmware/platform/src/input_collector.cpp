@@ -46,6 +46,7 @@ void InputCollector::BeginPeriod(uint64_t t_us, uint8_t sync_counter) {
 
 void InputCollector::Reject(NodeRecord* rec, br::DecodeStatus status) {
   rec->arrived = true;
+  rec->missed_last = false;
   rec->comm_error = true;
   rec->last_reject = status;
   ++rec->rejected_total;
@@ -53,6 +54,7 @@ void InputCollector::Reject(NodeRecord* rec, br::DecodeStatus status) {
 
 void InputCollector::Accept(NodeRecord* rec, uint64_t arrival_t_us) {
   rec->arrived = true;
+  rec->missed_last = false;
   rec->fresh = true;
   rec->has_sample = true;
   rec->sample_t_us = arrival_t_us;
@@ -108,6 +110,7 @@ FrameResult InputCollector::OnFrame(const br::Frame& frame, uint64_t arrival_t_u
           r.accepted = true;
         } else {
           rec.arrived = true;
+          rec.missed_last = false;
         }
       } else {
         Reject(&rec, r.status);
@@ -126,6 +129,7 @@ FrameResult InputCollector::OnFrame(const br::Frame& frame, uint64_t arrival_t_u
           r.accepted = true;
         } else {
           accel_.arrived = true;
+          accel_.missed_last = false;
         }
       } else {
         Reject(&accel_, r.status);

@@ -76,7 +76,7 @@ class InputCollector {
   /// always, the shoes and the accelerometer on an even counter. Expected (waited for): the
   /// scheduled nodes except those that sent nothing in their previous scheduled period (a
   /// silent node costs the collection deadline once, not every period; it is expected
-  /// again from the period after its next frame).
+  /// again from the period after its next frame, even one that came between periods).
   void BeginPeriod(uint64_t t_us, uint8_t sync_counter);
 
   /// Decodes one received frame that arrived at `arrival_t_us` (platform time base).
