@@ -9,6 +9,7 @@ add_executable(fw_core_test
   core/reference_test.cpp
   core/sensing_test.cpp
   core/supervisor_test.cpp
+  core/startup_test.cpp
 )
 target_link_libraries(fw_core_test PRIVATE halemu_fw_core GTest::gtest_main)
 target_compile_options(fw_core_test PRIVATE ${HALEMU_WARNINGS})
