@@ -101,8 +101,14 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
     }
     d->own_angle[j] = js.has_angle && (d->active_joint_mask & Bit(j)) == 0 &&
                       (s->supervisor.joint_fault_mask & Bit(j)) == 0;
-    // filtered speed of the accepted angle
-    d->speed_rad_s[j] = js.speed.Update(js.angle_rad, dt_s, speed_tau);
+    // filtered speed of the accepted angle (none before the first accepted sample: priming
+    // the filter on the initial 0 rad would read the first real angle as a huge speed)
+    if (js.has_angle) {
+      d->speed_rad_s[j] = js.speed.Update(js.angle_rad, dt_s, speed_tau);
+    } else {
+      js.speed.Reset();
+      d->speed_rad_s[j] = 0.0F;
+    }
   }
   // substitute a lost pot by the same joint of the other leg (the legs move together)
   for (int j = 0; j < kNumJoints; ++j) {
