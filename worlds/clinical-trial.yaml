@@ -6,7 +6,7 @@
 # Format: docs/scenarios.md.
 name: clinical-trial
 description: seated, stands up, stands ~10 s, sits down, as in the trial
-duration_s: 34
+duration_s: 36
 seed: 1
 control_period_s: 0.001
 physics_step_s: 0.001
@@ -29,23 +29,26 @@ patient:
   arms: {max_vertical_per_arm_N: 300, max_horizontal_per_arm_N: 150, max_moment_Nm: 100}
   script:
     # preliminary motion: lean, shift weight forward onto the feet with the arms
-    - {at_s: 2.0, action: lean_forward, angle_deg: 40, duration_s: 1.5}
+    - {at_s: 2.0, action: lean_forward, angle_deg: 38, duration_s: 1.5}
     - {at_s: 2.8, action: pull_forward, force_N: 120, duration_s: 0.6}
     - {at_s: 3.0, action: unload, fraction: 0.25, duration_s: 0.8}
     # the monitor shows sit-to-stand: let the suit move his trunk, keep helping with the arms
     - {on_phase: 1, action: follow}
-    # standing: straighten up and stand with light hands
-    - {on_phase: 2, action: pull_forward, force_N: 0, duration_s: 1.0}
-    - {after_s: 0.0, action: lean_forward, angle_deg: 0, duration_s: 1.5}
-    - {after_s: 1.5, action: unload, fraction: 0.10, duration_s: 1.0}
-    # after ~10 s standing he pushes his COP back to ask to sit
-    - {after_s: 8.5, action: push_cop_back, force_N: 80, duration_s: 0.5}
+    # halfway up he lets go of the pull (pulling at shoulder height while upright tips him
+    # forward over his toes: two 40 N m ankles cannot hold it)
+    - {after_s: 1.0, action: pull_forward, force_N: 0, duration_s: 1.0}
+    # standing: light hands, his trunk relaxed in the suit
+    - {on_phase: 2, action: follow}
+    - {after_s: 0.0, action: unload, fraction: 0.10, duration_s: 1.0}
+    # after ~10 s standing he pushes his COP back gently to ask to sit (40 N at shoulder
+    # height: ~7 cm of COP, out of the reference region and still within the ankles' reach)
+    - {after_s: 10.0, action: push_cop_back, force_N: 40, duration_s: 0.5}
     - {on_phase: 3, action: follow}
     - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.5}
     - {after_s: 0.0, action: unload, fraction: 0.15, duration_s: 0.5}
-    # on the chair again
-    - {on_phase: 4, action: relax, duration_s: 1.0}
-    - {after_s: 1.5, action: lean_forward, angle_deg: 0, duration_s: 1.0}
+    # on the chair again: he sits up himself while the suit's torques decay, lets go
+    - {on_phase: 4, action: lean_forward, angle_deg: 0, duration_s: 1.5}
+    - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 1.0}
 
 hoist: {present: true, anchor_x_m: -0.20, anchor_z_m: 2.20, engage_height_m: 0.40}
 

@@ -9,13 +9,13 @@ chair: {present: true, height_m: 0.45}
 start: {posture: seated, knee_deg: 90, settle_s: 1.0}
 patient:
   script:
-    - {at_s: 1.5, action: lean_forward, angle_deg: 40, duration_s: 1.5}
+    - {at_s: 1.5, action: lean_forward, angle_deg: 38, duration_s: 1.5}
     - {at_s: 2.3, action: pull_forward, force_N: 120, duration_s: 0.6}
     - {at_s: 2.5, action: unload, fraction: 0.25, duration_s: 0.8}
     - {on_phase: 1, action: follow}
-    - {on_phase: 2, action: pull_forward, force_N: 0, duration_s: 1.0}
-    - {after_s: 0.0, action: lean_forward, angle_deg: 0, duration_s: 1.5}
-    - {after_s: 1.5, action: unload, fraction: 0.10, duration_s: 1.0}
+    - {after_s: 1.0, action: pull_forward, force_N: 0, duration_s: 1.0}
+    - {on_phase: 2, action: follow}
+    - {after_s: 0.0, action: unload, fraction: 0.10, duration_s: 1.0}
 pass:
   standing_reached_by_s: 10.0
   no_fall: true

@@ -3,6 +3,7 @@
 // the emulator's oracle (ground truth only), never by what the firmware believes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -13,7 +14,7 @@ namespace {
 
 std::string World(const char* name) { return std::string(HALEMU_WORLDS_DIR) + "/" + name; }
 
-InProcessResult Run(const char* world) {
+InProcessResult RunWorld(const char* world) {
   return RunInProcess(emu::LoadScenario(World(world)), "bullet", fw::DefaultParams());
 }
 
@@ -28,7 +29,7 @@ double FirstPhase(const InProcessResult& r, int phase, double t_from_s = 0.0) {
 TEST(ClosedLoop, ClinicalTrialStandsUpHoldsAndSitsDown) {
   // GIVEN the trial patient seated, WHEN he leans and shifts his weight, stands ~10 s and
   // pushes his COP back, THEN the firmware stands him up and sits him down with no fall
-  const InProcessResult r = Run("clinical-trial.yaml");
+  const InProcessResult r = RunWorld("clinical-trial.yaml");
   SCOPED_TRACE(r.Describe());
   EXPECT_TRUE(r.AllPass());
   // the phase sequence 0-1-2-3-4-0, in order
@@ -57,7 +58,7 @@ TEST(ClosedLoop, ClinicalTrialStandsUpHoldsAndSitsDown) {
 TEST(ClosedLoop, ReachingForwardDoesNotStandHimUp) {
   // GIVEN a patient who leans forward to reach without shifting his weight, THEN the
   // firmware never starts a transfer and he stays seated
-  const InProcessResult r = Run("reach-forward.yaml");
+  const InProcessResult r = RunWorld("reach-forward.yaml");
   SCOPED_TRACE(r.Describe());
   EXPECT_TRUE(r.AllPass());
   ASSERT_EQ(r.phases.size(), 1U);
@@ -66,7 +67,7 @@ TEST(ClosedLoop, ReachingForwardDoesNotStandHimUp) {
 }
 
 TEST(ClosedLoop, SitToStandScenarioPasses) {
-  const InProcessResult r = Run("sit-to-stand.yaml");
+  const InProcessResult r = RunWorld("sit-to-stand.yaml");
   SCOPED_TRACE(r.Describe());
   EXPECT_TRUE(r.AllPass());
   EXPECT_GT(FirstPhase(r, 2), 0.0);

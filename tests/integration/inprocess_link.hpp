@@ -60,7 +60,9 @@ struct InProcessResult {
 };
 
 /// Runs a scenario to its end with the firmware core in the loop.
+/// `telemetry`, when given, receives the firmware's telemetry of every period (tuning).
 InProcessResult RunInProcess(const emu::Scenario& scenario, const std::string& engine,
-                             const fw::Params& params);
+                             const fw::Params& params,
+                             std::vector<fw::Telemetry>* telemetry = nullptr);
 
 }  // namespace halemu::test

@@ -164,7 +164,12 @@ void Plant::Reset(uint64_t seed) {
   }
   settling_ = false;
 
-  // t = 0: clean device timing, the first samples are taken now
+  // t = 0: clean device timing, the first samples are taken now (the accelerometer's filter
+  // starts at rest in the current pose: without a settling phase it would still read 0)
+  if (settle_periods == 0) {
+    accel_.Step(0.0, backend_->LinkPose(root_), backend_->LinkLinearVelocity(root_),
+                backend_->LinkAngularVelocity(root_));
+  }
   for (auto& c : unit_channels_) c.Reset();
   for (auto& c : shoe_channels_) c.Reset();
   accel_channel_.Reset();

@@ -374,11 +374,16 @@ void ParseSuit(StrictMap m, SuitSpec* s) {
     StrictMap all = pus.Sub("all");
     PowerUnitParams base = s->power_units[0];
     const double ratings[3] = {70.0, 60.0, 40.0};
+    // torque constants incl. gear, hip/knee/ankle: the suit's units differ per joint, and
+    // the firmware's current check (torque_per_current_Nm_per_A) assumes these values
+    const double torque_constants[3] = {7.0, 6.0, 4.0};
     const bool all_sets_limit = all.Has("torque_limit_Nm");
+    const bool all_sets_kt = all.Has("torque_constant_Nm_per_A");
     ParsePowerUnit(all, &base);
     for (int j = 0; j < 3; ++j) {
       PowerUnitParams p = base;
       if (!all_sets_limit) p.torque_limit_Nm = ratings[j];
+      if (!all_sets_kt) p.torque_constant_Nm_per_A = torque_constants[j];
       StrictMap joint = pus.Sub(JointName(j));
       ParsePowerUnit(joint, &p);
       for (int side = 0; side < 2; ++side) {

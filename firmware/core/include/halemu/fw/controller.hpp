@@ -39,6 +39,8 @@ struct ShoeState {
   uint32_t comm_errors = 0;                 ///< consecutive rejected frames
   Debouncer range;                          ///< pad out of range
   Debouncer airbag_mismatch;                ///< FRF sum vs air bag
+  float frf_sum_lagged_N = 0.0F;            ///< FRF sum through the air bag's lag, N
+  bool frf_sum_lag_primed = false;          ///< frf_sum_lagged_N holds a value
 };
 
 /// Supervisor state: latched faults and the detectors that are not per device.
@@ -74,6 +76,7 @@ struct State {
   bool has_accel = false;           ///< a good accelerometer sample within its timeout
   TrunkFilter trunk{};              ///< fused trunk pitch
   FilteredDerivative cop_speed{};   ///< filtered dx_cop/dt
+  std::array<FilteredDerivative, kNumSides> com_speed{};  ///< filtered d(model CoM)/dt per leg
   float load_share_left = 0.5F;     ///< filtered upper-body share of the left leg
   // phase machine
   Debouncer start{};                ///< (1)-(3)
@@ -84,12 +87,15 @@ struct State {
   bool armed = false;               ///< a start may be detected
   // references
   std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
+  std::array<float, kNumSides> hip_at_rise_start_rad{};   ///< hip when phase 1 began
   std::array<KneeTrajectory, kNumSides> knee_plan{};      ///< trajectory of phase 1 / 3
   std::array<float, kNumSides> knee_ref_rad{};
   std::array<float, kNumSides> knee_ref_speed_rad_s{};
   std::array<float, kNumSides> hip_ref_rad{};
   std::array<bool, kNumSides> hip_ref_saturated{};
   float cop_ref_m = 0.0F;
+  float cop_trim_m = 0.0F;          ///< measured-COP trim of the (14) target, m
+  float cop_ref_start_m = 0.0F;     ///< phase 1: COP reference at the rise start (measured)
   std::array<float, kNumSides> ankle_hold_ref_rad{};  ///< ankle angle held without a COP
   bool ankle_angle_mode = false;    ///< ankle law on the angle (COP lost)
   float decay = 1.0F;               ///< phase-4 torque weight
