@@ -40,12 +40,13 @@ TEST(ClosedLoop, ClinicalTrialStandsUpHoldsAndSitsDown) {
   ASSERT_GT(t3, t2);
   ASSERT_GT(t4, t3);
   ASSERT_GT(t0, t4);
-  // the transfers take about as long as in the trial (rise ~3 s, descent ~7 s)
+  // the transfers take about as long as in the trial (rise ~3 s, descent ~7 s; ours is
+  // planned at 9 s, see docs/validation.md)
   EXPECT_GT(t2 - t1, 2.0);
   EXPECT_LT(t2 - t1, 5.0);
   EXPECT_GT(t4 - t3, 4.0);
   EXPECT_LT(t4 - t3, 10.0);
-  // he stood ~10 s (the script waits 8.5 s after phase 2 before asking to sit)
+  // he stood ~10 s (the script waits 10 s after phase 2 before asking to sit)
   EXPECT_GT(t3 - t2, 8.0);
   // the truth agrees: he really stood (knees straight, seat unloaded) and ended seated
   EXPECT_TRUE(std::isfinite(r.summary.first_standing_s));
@@ -72,6 +73,20 @@ TEST(ClosedLoop, SitToStandScenarioPasses) {
   EXPECT_TRUE(r.AllPass());
   EXPECT_GT(FirstPhase(r, 2), 0.0);
   EXPECT_TRUE(std::isfinite(r.summary.first_standing_s));
+}
+
+TEST(ClosedLoop, StandToSitScenarioPasses) {
+  // GIVEN him standing in front of the chair, WHEN he pushes his COP back, THEN the
+  // firmware lowers him onto the chair (phases 2-3-4-0) with no fall
+  const InProcessResult r = RunWorld("stand-to-sit.yaml");
+  SCOPED_TRACE(r.Describe());
+  EXPECT_TRUE(r.AllPass());
+  const double t3 = FirstPhase(r, 3), t4 = FirstPhase(r, 4, t3), t0 = FirstPhase(r, 0, t4);
+  ASSERT_GT(t3, 3.0);  // not before he pushes
+  ASSERT_GT(t4, t3);
+  ASSERT_GT(t0, t4);
+  EXPECT_TRUE(r.summary.seated);
+  EXPECT_EQ(r.summary.falls, 0);
 }
 
 TEST(ClosedLoop, SameSeedGivesTheSameRunBitForBit) {
