@@ -125,10 +125,12 @@ TEST(PhaseSequence, FullCycleRepeats) {
     }
     for (int i = 0; i < 2000; ++i) { rig.FollowReferences(); rig.Step(); record(); }
     ASSERT_EQ(rig.phase(), Phase::kStanding) << "cycle " << cycle;
-    // he pushes on the bars: COP 5 cm behind the reference until the descent begins
-    for (int i = 0; i < 2000 && rig.phase() == Phase::kStanding; ++i) {
+    // he pushes on the bars: COP 2 cm beyond the back of the region until the descent begins
+    for (int i = 0; i < 5000 && rig.phase() == Phase::kStanding; ++i) {
       rig.FollowReferences();
-      for (int side = 0; side < kNumSides; ++side) rig.scene().foot_cop_m[side] = 0.05;
+      for (int side = 0; side < kNumSides; ++side) {
+        rig.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
+      }
       rig.Step();
       record();
     }
@@ -214,9 +216,14 @@ TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
   Rig rig;
   ASSERT_TRUE(rig.StandUp());
   const float knee_start = rig.state().knee_at_rise_start_rad[kLeft];
-  rig.Run(700, [](Rig& r) {
+  // COP 2 cm beyond the back of the region, past the standing settle time and the debounce
+  const uint32_t push_periods =
+      (DefaultParams().stand_settle_us + DefaultParams().sit_debounce_us) / 1000U;
+  rig.Run(static_cast<int>(push_periods), [](Rig& r) {
     r.FollowReferences();
-    for (int side = 0; side < kNumSides; ++side) r.scene().foot_cop_m[side] = 0.04;
+    for (int side = 0; side < kNumSides; ++side) {
+      r.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
+    }
   });
   ASSERT_EQ(rig.phase(), Phase::kStandToSit);
   while (rig.phase() == Phase::kStandToSit) {
@@ -249,9 +256,14 @@ TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
 TEST(PhaseSequence, NoNewStartRightAfterSittingDown) {
   Rig rig;
   ASSERT_TRUE(rig.StandUp());
-  rig.Run(700, [](Rig& r) {
+  // COP 2 cm beyond the back of the region, past the standing settle time and the debounce
+  const uint32_t push_periods =
+      (DefaultParams().stand_settle_us + DefaultParams().sit_debounce_us) / 1000U;
+  rig.Run(static_cast<int>(push_periods), [](Rig& r) {
     r.FollowReferences();
-    for (int side = 0; side < kNumSides; ++side) r.scene().foot_cop_m[side] = 0.04;
+    for (int side = 0; side < kNumSides; ++side) {
+      r.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
+    }
   });
   while (rig.phase() != Phase::kSitting) {
     rig.FollowReferences(3.0);
