@@ -45,7 +45,9 @@ target_compile_definitions(fw_app_test PRIVATE
   HALEMU_PARAMS_HEADER="${PROJECT_SOURCE_DIR}/firmware/core/include/halemu/fw/params.hpp"
   HALEMU_FIRMWARE_BINARY="$<TARGET_FILE:hal-firmware>")
 add_dependencies(fw_app_test hal-firmware)
-gtest_discover_tests(fw_app_test PROPERTIES LABELS firmware)
+# natively without the SocketCAN instances, which can only run where vcan0 exists (below)
+add_test(NAME fw_app.native COMMAND fw_app_test --gtest_filter=-Transports/ProcessTest.*/socketcan)
+set_tests_properties(fw_app.native PROPERTIES LABELS firmware TIMEOUT 300)
 # the same process tests on a real SocketCAN vcan0 (natively or in user-mode Linux)
 add_test(NAME fw_app.process_socketcan
          COMMAND ${PROJECT_SOURCE_DIR}/tests/bridge/run_with_vcan.sh
