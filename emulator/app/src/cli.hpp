@@ -1,0 +1,21 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+/// The `halemu` command line is one CLI11 app with a subcommand per job. Each subcommand
+/// lives in its own cli_<name>.cpp and is registered by an Add<Name>Command function that
+/// main() calls; the subcommand stores its exit code in the shared CliContext when it runs.
+namespace halemu::emu::cli {
+
+/// What every subcommand may read and must write.
+struct CliContext {
+  std::string self_path;  ///< the halemu executable (/proc/self/exe)
+  int exit_code = 0;      ///< set by the subcommand that ran
+};
+
+/// `halemu run SCENARIO ...` (docs/running.md).
+void AddRunCommand(CLI::App& app, CliContext& ctx);
+
+}  // namespace halemu::emu::cli
