@@ -48,7 +48,9 @@ struct Derived {
   std::array<float, kNumJoints> speed_rad_s{};
   CopEstimate cop{};
   bool cop_ok = false;                          // both shoes healthy and enough load
-  std::array<float, kNumSides> com_speed_mps{};  // model CoM velocity per leg's posture
+  float x_cop_speed_mps = 0.0F;
+  std::array<float, kNumSides> com_x_m{};        // model CoM (13) in each leg's posture, m
+  std::array<float, kNumSides> com_speed_mps{};  // its filtered rate, m/s
   float pots_trunk_rad = 0.0F;
   uint32_t active_bits = 0;                     // conditions present this period (unlatched)
   uint8_t active_joint_mask = 0;
@@ -181,10 +183,20 @@ void ProcessShoes(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
       d->active_shoe_mask |= Bit(side);
       ss.has_sample = false;
     }
-    // the pads' sum against this sole's air bag
+    // the pads' sum, through the air bag's own lag, against this sole's air bag
     const float sum = ss.frf_N[kToe] + ss.frf_N[kBall] + ss.frf_N[kHeel];
+    if (!ss.has_sample) {
+      ss.frf_sum_lag_primed = false;
+    } else if (!ss.frf_sum_lag_primed) {
+      ss.frf_sum_lagged_N = sum;
+      ss.frf_sum_lag_primed = true;
+    } else {
+      ss.frf_sum_lagged_N += LowPassAlpha(static_cast<float>(dt_us) * kUsToS,
+                                          p.airbag_time_constant_s) *
+                             (sum - ss.frf_sum_lagged_N);
+    }
     const bool mismatch = p.airbag_check && ss.has_sample &&
-                          Abs(sum - ss.airbag_kg * p.gravity_mps2) >
+                          Abs(ss.frf_sum_lagged_N - ss.airbag_kg * p.gravity_mps2) >
                               p.frf_airbag_tolerance_fraction * weight_N;
     if (ss.airbag_mismatch.Update(mismatch, dt_us, p.frf_plausibility_debounce_us)) {
       d->active_bits |= kFaultFrfPlausibility;
@@ -435,14 +447,27 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
       for (int side = 0; side < kNumSides; ++side) {
         const float knee = d.angle_rad[JointIndex(side, kKnee)];
         s->knee_at_rise_start_rad[side] = knee;
+        s->hip_at_rise_start_rad[side] = d.angle_rad[JointIndex(side, kHip)];
         s->knee_plan[side] =
             PlanKneeTrajectory(knee, p.stand_knee_ref_rad, p.rise_period_s,
                                p.knee_ref_speed_max_rad_s);
         s->knee_ref_rad[side] = knee;
         s->hip_ref_rad[side] = d.angle_rad[JointIndex(side, kHip)];
       }
-      s->cop_ref_m = p.cop_ref_m;
-      s->hip_height_at_rise_start_m = HipHeight(p, d.angle_rad);
+      // bumpless COP reference: from the model CoM of the posture he chose (kept 3 cm
+      // inside the heels, at most the reference) to the standing reference along the
+      // rise's progress, so (7) starts at no error and (14) at his posture
+      {
+        const float heel = p.pad_x_m[kHeel] > p.pad_x_m[kPadsPerShoe + kHeel]
+                               ? p.pad_x_m[kHeel]
+                               : p.pad_x_m[kPadsPerShoe + kHeel];
+        LegAngles q;
+        q.hip_rad = 0.5F * (d.angle_rad[JointIndex(kLeft, kHip)] + d.angle_rad[JointIndex(kRight, kHip)]);
+        q.knee_rad = 0.5F * (d.angle_rad[JointIndex(kLeft, kKnee)] + d.angle_rad[JointIndex(kRight, kKnee)]);
+        q.ankle_rad = 0.5F * (d.angle_rad[JointIndex(kLeft, kAnkle)] + d.angle_rad[JointIndex(kRight, kAnkle)]);
+        s->cop_ref_start_m = Clamp(ModelCop(WholeBodyModel(p), q), heel + 0.03F, p.cop_ref_m);
+      }
+      s->cop_ref_m = s->cop_ref_start_m;
       break;
     case Phase::kStanding:
       break;
@@ -460,6 +485,24 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
   const float dt_s = static_cast<float>(dt_us) * kUsToS;
   const float t_s = static_cast<float>(s->plan_time_us) * kUsToS;
   const LinkModel body = WholeBodyModel(p);
+  // measured-COP trim of the (14) target while the feet carry him (not seated, not held)
+  // (not during the rise: the COP of an accelerating body is not its CoM)
+  const bool on_feet = d.cop_ok &&
+                       (s->phase == Phase::kStanding || s->phase == Phase::kStandToSit) &&
+                       d.cop.total_N >= p.cop_trim_min_load_fraction * p.total_mass_kg *
+                                            p.gravity_mps2;
+  if (on_feet) {
+    s->cop_trim_m = Clamp(s->cop_trim_m + p.cop_trim_gain_per_s *
+                                              (s->cop_ref_m - d.cop.x_cop_m) * dt_s,
+                          -p.cop_trim_max_m, p.cop_trim_max_m);
+  } else if (s->phase == Phase::kSitting || s->phase == Phase::kSitToStand) {
+    s->cop_trim_m = 0.0F;
+  }
+  // phase 1: the COP reference moves with the rise's progress (the knee plan's profile)
+  if (s->phase == Phase::kSitToStand) {
+    const float u = t_s / s->knee_plan[kLeft].duration_s;
+    s->cop_ref_m = s->cop_ref_start_m + (p.cop_ref_m - s->cop_ref_start_m) * CogHeightProfile(u);
+  }
   for (int side = 0; side < kNumSides; ++side) {
     // knee: the planned trajectory of phases 1 and 3, the standing angle in phase 2
     float knee_target = s->knee_ref_rad[side];
@@ -494,13 +537,20 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
       s->hip_ref_rad[side] = d.angle_rad[h];
       s->hip_ref_saturated[side] = false;
     } else if (s->phase == Phase::kSeating) {
-      // landing: the seat takes the weight, the trunk stays where the descent left it
+      // landing: the seat takes his weight, the trunk stays where the descent left it
       s->hip_ref_saturated[side] = false;
     } else {
       const HipFromCop hip = HipForCop(body, d.angle_rad[a], d.angle_rad[k],
-                                       s->cop_ref_m, p.trunk_ref_min_rad, p.trunk_ref_max_rad);
-      const float target = Clamp(hip.hip_rad, p.joint_min_rad[kHip] + p.ref_rom_margin_rad,
-                                 p.joint_max_rad[kHip] - p.ref_rom_margin_rad);
+                                       s->cop_ref_m + s->cop_trim_m, p.trunk_ref_min_rad,
+                                       s->phase == Phase::kStanding ? p.stand_trunk_ref_max_rad
+                                                                    : p.trunk_ref_max_rad);
+      float target = Clamp(hip.hip_rad, p.joint_min_rad[kHip] + 0.05F, p.hip_ref_max_rad);
+      // rising: never flex the hip beyond what he chose at the start. While the chair
+      // still carries him a hip flexion torque lifts his light legs off the floor instead
+      // of tipping his heavy trunk forward; the lean is his (arms), the suit keeps it
+      if (s->phase == Phase::kSitToStand && target > s->hip_at_rise_start_rad[side]) {
+        target = s->hip_at_rise_start_rad[side];
+      }
       s->hip_ref_saturated[side] = hip.saturated || target != hip.hip_rad;
       s->hip_ref_rad[side] = Slew(s->hip_ref_rad[side], target, p.hip_ref_speed_max_rad_s * dt_s);
     }
@@ -580,19 +630,10 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
     q.ankle_rad = d.angle_rad[a];
     const GravityTorque g = GravityCompensation(leg, q, p.gravity_mps2);
     const float gc = p.gravity_compensation_fraction;
-    // before seat-off the seat carries most of him: compensate only the fraction of the
-    // weight the foot carries, relative to what it carries standing with the bars
-    // (low-passed: the foot load reacts within a period to the knee torque itself)
-    float target = 1.0F;
-    if (!s->ankle_angle_mode) {
-      const float w_leg = p.gravity_mps2 * (leg.m1_kg + leg.m2_kg + leg.m3_kg);
-      target = Clamp(d.cop.foot_load_N[side] / (p.standing_load_fraction * w_leg), 0.0F, 1.0F);
-    }
-    s->carried[side] += LowPassAlpha(dt_s, p.carried_time_constant_s) * (target - s->carried[side]);
-    const float carried = s->carried[side];
-    (*gravity)[h] = gc * carried * g.hip_Nm;
-    (*gravity)[k] = gc * carried * g.knee_Nm;
-    (*gravity)[a] = gc * g.ankle_Nm;
+    const auto& gj = p.gravity_compensation_joint_fraction;
+    (*gravity)[h] = gc * gj[kHip] * g.hip_Nm;
+    (*gravity)[k] = gc * gj[kKnee] * g.knee_Nm;
+    (*gravity)[a] = gc * gj[kAnkle] * g.ankle_Nm;
     // (8) hip
     (*tau)[h] = p.hip_kp_Nm_per_rad[side] * (s->hip_ref_rad[side] - q.hip_rad) -
                 p.hip_kd_Nms_per_rad[side] * d.speed_rad_s[h] + (*gravity)[h];
@@ -611,23 +652,31 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
                 p.knee_kd_Nms_per_rad[side] * d.speed_rad_s[k] + (*gravity)[k] -
                 p.knee_spring_compensation_fraction * KneeSpringTorque(p, q.knee_rad) +
                 s->knee_integral_Nm[side];
-    // (7) ankle on the COP, or on its angle when the COP is lost
+    // (7) ankle on the COP, or on its angle when the COP is lost.
+    // Foot statics: a foot at rest carries its load F where the ankle torque puts it,
+    // x_cop = -tau_ankle / F (tau dorsiflexion positive). Fed back through the measured
+    // COP, (7) as printed (dtau/dx_cop = -KPa, and -KDa on its rate) is therefore a
+    // positive feedback of loop gain KPa / F (1.8 standing at the default gains): the COP
+    // runs to the heel or the toe within milliseconds. Quasi-statically the COP is the
+    // ground projection of the CoM, so (7) regulates the CoM the model computes from the
+    // joint angles (13) instead: a dorsiflexion torque pushes a CoM that is behind the
+    // reference forward, the rate term damps it. The static part is what holds the links
+    // above the foot with the load the foot actually carries (before seat-off the chair
+    // takes most of it), -F_foot x_com; and the total never tips the foot.
     if (!s->ankle_angle_mode) {
-      // the feet carry only what is on them (seat, bars): the ankle's static torque is
-      // -F_foot x, with x the model CoM kept inside the foot (it lies behind the heel
-      // before seat-off)
-      const float load = d.cop.foot_load_N[side];
+      // (each foot's share of the measured load: the planar legs carry him side by side and
+      // a per-foot term would let one ankle pull the load onto its own foot)
+      const float load = 0.5F * d.cop.total_N;
       const float heel = p.pad_x_m[side * kPadsPerShoe + kHeel] + p.cop_limit_margin_m;
       const float toe = p.pad_x_m[side * kPadsPerShoe + kToe] - p.cop_limit_margin_m;
-      const LinkModel body = WholeBodyModel(p);
-      const float x_com = Clamp(ModelCop(body, q), heel, toe);
-      (*gravity)[a] = -gc * load * x_com;
-      float ankle = p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m - d.cop.x_cop_m) -
-                    p.ankle_kd_Nms_per_m[side] * d.com_speed_mps[side] + (*gravity)[a];
-      // foot-tipping limit: the implied COP -tau / F stays inside heel..toe
-      ankle = Clamp(ankle, -load * toe, -load * heel);
-      (*tau)[a] = ankle;
+      const float x_com = d.com_x_m[side];
+      (*gravity)[a] = -gc * gj[kAnkle] * load * Clamp(x_com, heel, toe);
+      const float ankle = p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m + s->cop_trim_m - x_com) -
+                          p.ankle_kd_Nms_per_m[side] * d.com_speed_mps[side] + (*gravity)[a];
+      (*tau)[a] = Clamp(ankle, -load * toe, -load * heel);
     } else {
+      // feet merely unloaded (seated, no sensor fault): nothing stands on the ankle
+      if ((s->supervisor.fault_bits & kCopFaults) == 0) (*gravity)[a] = 0.0F;
       (*tau)[a] = p.ankle_hold_kp_Nm_per_rad * (s->ankle_hold_ref_rad[side] - q.ankle_rad) -
                   p.ankle_hold_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a];
     }
@@ -763,17 +812,18 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
     s->decay = 0.5F * (1.0F + std::cos(kPi * u));
   }
 
-  // model CoM velocity per leg posture, for the D term of (7)
+  // the model CoM (13) in each leg's posture and its rate, for (7)
   {
     const LinkModel body = WholeBodyModel(p);
-    const float dt_s = static_cast<float>(dt_us) * kUsToS;
     const float tau_s = TimeConstantFromCutoff(p.cop_speed_cutoff_Hz);
     for (int side = 0; side < kNumSides; ++side) {
       LegAngles q;
       q.hip_rad = d.angle_rad[JointIndex(side, kHip)];
       q.knee_rad = d.angle_rad[JointIndex(side, kKnee)];
       q.ankle_rad = d.angle_rad[JointIndex(side, kAnkle)];
-      d.com_speed_mps[side] = s->com_speed[side].Update(ModelCop(body, q), dt_s, tau_s);
+      d.com_x_m[side] = ModelCop(body, q);
+      d.com_speed_mps[side] =
+          s->com_speed[side].Update(d.com_x_m[side], static_cast<float>(dt_us) * kUsToS, tau_s);
     }
   }
 
@@ -797,6 +847,18 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
         tau[j] = s->decay * law[j] + (1.0F - s->decay) * seated[j];
         enable[j] = true;
         break;
+      case Phase::kSitToStand: {
+        // bumpless start: a cosine blend from the seated output into the law
+        const float u = p.rise_ramp_in_us == 0
+                            ? 1.0F
+                            : Clamp(static_cast<float>(s->time_in_phase_us) /
+                                        static_cast<float>(p.rise_ramp_in_us),
+                                    0.0F, 1.0F);
+        const float w = 0.5F * (1.0F - std::cos(kPi * u));
+        tau[j] = w * law[j] + (1.0F - w) * seated[j];
+        enable[j] = true;
+        break;
+      }
       default:
         tau[j] = law[j];
         enable[j] = true;
@@ -848,6 +910,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   tm.hip_ref_rad = s->hip_ref_rad;
   tm.hip_ref_saturated = s->hip_ref_saturated;
   tm.cop_ref_m = s->cop_ref_m;
+  tm.cop_trim_m = s->cop_trim_m;
   tm.gravity_torque_Nm = gravity;
   tm.law_torque_Nm = tau;
   tm.decay = s->decay;

@@ -120,14 +120,21 @@ ParamCheck ValidateParams(const Params& p) {
 
   // references: transfers slow enough for a paralysed man, speed below the supervisor limit
   c.Range("rise_period_s", p.rise_period_s, 1.5F, 15.0F);
+  c.Range("rise_ramp_in_us", Us(p.rise_ramp_in_us), 0.0F, 2000000.0F);
   c.Range("descent_period_s", p.descent_period_s, 2.0F, 20.0F);
   c.Range("descent_knee_extra_rad", p.descent_knee_extra_rad, -0.3F, 0.2F);
   c.Relation("knee_ref_speed_max_rad_s", p.knee_ref_speed_max_rad_s, 0.1F,
              0.5F * p.joint_speed_limit_rad_s);
   c.Range("hip_ref_speed_max_rad_s", p.hip_ref_speed_max_rad_s, 0.05F, 1.5F);
   c.Range("ref_rom_margin_rad", p.ref_rom_margin_rad, 0.02F, 0.4F);
+  c.Range("cop_trim_gain_per_s", p.cop_trim_gain_per_s, 0.0F, 5.0F);
+  c.Range("cop_trim_max_m", p.cop_trim_max_m, 0.0F, 0.15F);
+  c.Range("cop_trim_min_load_fraction", p.cop_trim_min_load_fraction, 0.1F, 1.0F);
+  c.Relation("hip_ref_max_rad", p.hip_ref_max_rad, 1.2F, p.joint_max_rad[kHip] - 0.05F);
   c.Range("trunk_ref_min_rad", p.trunk_ref_min_rad, -0.3F, 0.2F);
   c.Relation("trunk_ref_max_rad", p.trunk_ref_max_rad, p.trunk_ref_min_rad + 0.1F, 1.0F);
+  c.Relation("stand_trunk_ref_max_rad", p.stand_trunk_ref_max_rad, p.trunk_ref_min_rad + 0.05F,
+             p.trunk_ref_max_rad);
 
   // gains: non-negative, bounded so a 0.1 rad / 1 cm error cannot command beyond a rating
   c.RangeAll("hip_kp_Nm_per_rad", p.hip_kp_Nm_per_rad, 0.0F, 700.0F);
@@ -135,12 +142,6 @@ ParamCheck ValidateParams(const Params& p) {
   c.RangeAll("knee_kp_Nm_per_rad", p.knee_kp_Nm_per_rad, 0.0F, 600.0F);
   c.RangeAll("knee_kd_Nms_per_rad", p.knee_kd_Nms_per_rad, 0.0F, 50.0F);
   c.RangeAll("ankle_kp_Nm_per_m", p.ankle_kp_Nm_per_m, 0.0F, 4000.0F);
-  // the COP loop through the ankle torque is algebraically stable only while the summed
-  // gain stays below the load on the feet; 0.3 m g per leg leaves margin for the bars
-  for (int side = 0; side < kNumSides; ++side) {
-    c.Relation("ankle_kp_Nm_per_m", p.ankle_kp_Nm_per_m[side], 0.0F,
-               0.3F * p.total_mass_kg * p.gravity_mps2, side);
-  }
   c.RangeAll("ankle_kd_Nms_per_m", p.ankle_kd_Nms_per_m, 0.0F, 2000.0F);
   c.Range("cop_limit_margin_m", p.cop_limit_margin_m, 0.0F, 0.05F);
   c.Range("knee_ki_Nm_per_rad_s", p.knee_ki_Nm_per_rad_s, 0.0F, 1000.0F);
@@ -148,8 +149,11 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("ankle_hold_kp_Nm_per_rad", p.ankle_hold_kp_Nm_per_rad, 0.0F, 1000.0F);
   c.Range("ankle_hold_kd_Nms_per_rad", p.ankle_hold_kd_Nms_per_rad, 0.0F, 50.0F);
   c.Range("gravity_compensation_fraction", p.gravity_compensation_fraction, 0.0F, 1.2F);
-  c.Range("standing_load_fraction", p.standing_load_fraction, 0.3F, 1.0F);
-  c.Range("carried_time_constant_s", p.carried_time_constant_s, 0.05F, 2.0F);
+  c.Range("ankle_hold_kp_Nm_per_rad", p.ankle_hold_kp_Nm_per_rad, 0.0F, 1000.0F);
+  c.Range("ankle_hold_kd_Nms_per_rad", p.ankle_hold_kd_Nms_per_rad, 0.0F, 50.0F);
+  c.Range("gravity_compensation_fraction", p.gravity_compensation_fraction, 0.0F, 1.2F);
+  c.RangeAll("gravity_compensation_joint_fraction", p.gravity_compensation_joint_fraction, 0.0F,
+             1.2F);
   c.Range("load_share_min", p.load_share_min, 0.0F, 0.5F);
   c.Range("load_share_time_constant_s", p.load_share_time_constant_s, 0.0F, 5.0F);
 
@@ -197,6 +201,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("frf_pad_min_N", p.frf_pad_min_N, -100.0F, 0.0F);
   c.Range("frf_range_debounce_us", Us(p.frf_range_debounce_us), 0.0F, 50000.0F);
   c.Range("frf_airbag_tolerance_fraction", p.frf_airbag_tolerance_fraction, 0.02F, 0.5F);
+  c.Range("airbag_time_constant_s", p.airbag_time_constant_s, 0.0F, 3.0F);
   c.Range("frf_total_max_fraction", p.frf_total_max_fraction, 1.05F, 3.0F);
   c.Range("frf_plausibility_debounce_us", Us(p.frf_plausibility_debounce_us), 0.0F, 2000000.0F);
   c.Range("accel_magnitude_tolerance_mps2", p.accel_magnitude_tolerance_mps2, 0.5F, 9.0F);

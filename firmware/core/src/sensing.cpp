@@ -83,8 +83,8 @@ void FilteredDerivative::Reset() {
 void TrunkFilter::Update(float pots_trunk_rad, float accel_pitch_rad, float accel_norm_mps2,
                          bool accel_ok, bool learn, float dt_s, const Params& p) {
   const bool quiet = std::fabs(accel_norm_mps2 - p.gravity_mps2) <= p.trunk_accel_gate_mps2;
-  // first good sample: start from the accelerometer directly
-  if (!primed && accel_ok) {
+  // first good sample at rest (|f| near g): start from the accelerometer directly
+  if (!primed && accel_ok && quiet) {
     bias_rad = accel_pitch_rad - pots_trunk_rad;
     primed = true;
   } else if (accel_ok && quiet && learn) {

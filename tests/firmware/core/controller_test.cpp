@@ -59,9 +59,10 @@ TEST(PhaseSequence, ForwardLeanWithoutWeightShiftDoesNotStart) {
   rig.scene() = reach;
   rig.Run(5000);
   EXPECT_EQ(rig.phase(), Phase::kSitting);
-  // lean plus load without the COP moving forward: no start
+  // lean plus load without the COP moving forward (2 cm short of the start threshold): no
+  // start
   for (int side = 0; side < kNumSides; ++side) {
-    reach.foot_cop_m[side] = 0.02;
+    reach.foot_cop_m[side] = DefaultParams().start_cop_m - 0.02;
     reach.foot_load_N[side] = 0.5 * 5.0 * 81.0;
   }
   rig.scene() = reach;
@@ -126,10 +127,12 @@ TEST(PhaseSequence, FullCycleRepeats) {
     }
     for (int i = 0; i < 2000; ++i) { rig.FollowReferences(); rig.Step(); record(); }
     ASSERT_EQ(rig.phase(), Phase::kStanding) << "cycle " << cycle;
-    // he pushes on the bars: COP 5 cm behind the reference until the descent begins
-    for (int i = 0; i < 2000 && rig.phase() == Phase::kStanding; ++i) {
+    // he pushes on the bars: COP 2 cm beyond the back of the region until the descent begins
+    for (int i = 0; i < 5000 && rig.phase() == Phase::kStanding; ++i) {
       rig.FollowReferences();
-      for (int side = 0; side < kNumSides; ++side) rig.scene().foot_cop_m[side] = 0.05;
+      for (int side = 0; side < kNumSides; ++side) {
+        rig.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
+      }
       rig.Step();
       record();
     }
@@ -215,9 +218,14 @@ TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
   Rig rig;
   ASSERT_TRUE(rig.StandUp());
   const float knee_start = rig.state().knee_at_rise_start_rad[kLeft];
-  rig.Run(700, [](Rig& r) {
+  // COP 2 cm beyond the back of the region, past the standing settle time and the debounce
+  const uint32_t push_periods =
+      (DefaultParams().stand_settle_us + DefaultParams().sit_debounce_us) / 1000U;
+  rig.Run(static_cast<int>(push_periods), [](Rig& r) {
     r.FollowReferences();
-    for (int side = 0; side < kNumSides; ++side) r.scene().foot_cop_m[side] = 0.04;
+    for (int side = 0; side < kNumSides; ++side) {
+      r.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
+    }
   });
   ASSERT_EQ(rig.phase(), Phase::kStandToSit);
   while (rig.phase() == Phase::kStandToSit) {
@@ -250,9 +258,14 @@ TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
 TEST(PhaseSequence, NoNewStartRightAfterSittingDown) {
   Rig rig;
   ASSERT_TRUE(rig.StandUp());
-  rig.Run(700, [](Rig& r) {
+  // COP 2 cm beyond the back of the region, past the standing settle time and the debounce
+  const uint32_t push_periods =
+      (DefaultParams().stand_settle_us + DefaultParams().sit_debounce_us) / 1000U;
+  rig.Run(static_cast<int>(push_periods), [](Rig& r) {
     r.FollowReferences();
-    for (int side = 0; side < kNumSides; ++side) r.scene().foot_cop_m[side] = 0.04;
+    for (int side = 0; side < kNumSides; ++side) {
+      r.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
+    }
   });
   while (rig.phase() != Phase::kSitting) {
     rig.FollowReferences(3.0);
@@ -334,10 +347,13 @@ TEST(StandingKnee, BoundedIntegralRemovesASteadyKneeErrorAndIsReleasedInTheDesce
   EXPECT_NEAR(after - before, -p.knee_ki_Nm_per_rad_s * 0.1 * 0.5, 0.2);
   rig.Run(3000, sag);
   EXPECT_NEAR(rig.state().knee_integral_Nm[kLeft], -p.knee_integral_max_Nm, 1e-3);
-  // descent: released towards zero
-  rig.Run(3000, [](Rig& r) {
+  // descent (he moves his COP 2 cm beyond the sit threshold behind the reference): released
+  // towards zero
+  rig.Run(3000, [&p](Rig& r) {
     r.FollowReferences();
-    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.03;
+    for (int s = 0; s < kNumSides; ++s) {
+      r.scene().foot_cop_m[s] = p.cop_ref_m - p.sit_cop_back_m - 0.02;
+    }
   });
   ASSERT_NE(rig.phase(), Phase::kStanding);
   EXPECT_NEAR(rig.state().knee_integral_Nm[kLeft], 0.0, 1e-3);

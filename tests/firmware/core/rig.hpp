@@ -85,7 +85,12 @@ class Rig {
     check_ = Init(params_, &state_);
     scene_ = SeatedScene(params_.total_mass_kg);
     shown_rad_ = scene_.angle_rad;
+    for (int side = 0; side < kNumSides; ++side) bag_kg_[side] = scene_.foot_load_N[side] / kG;
   }
+
+  /// The sole's air bag: a pneumatic load cell, first-order lag of this time constant, s
+  /// (the plant's default; the firmware compares the FRF sum through its own copy).
+  static constexpr double kAirBagTimeConstantS = 0.5;
 
   /// Builds this period's inputs from the scene (devices may be altered by `tamper`).
   Inputs MakeInputs() const {
@@ -103,7 +108,7 @@ class Rig {
     for (int side = 0; side < kNumSides; ++side) {
       ShoeInput& sh = in.shoe[side];
       sh.frf_N = PadForces(scene_.foot_load_N[side], scene_.foot_cop_m[side]);
-      sh.airbag_kg = static_cast<float>(scene_.foot_load_N[side] / kG);
+      sh.airbag_kg = static_cast<float>(bag_kg_[side]);
       sh.fresh = true;
       sh.age_us = 0;
     }
@@ -128,6 +133,12 @@ class Rig {
     const double step = kPostureSpeedRadS * 1e-6 * params_.control_period_us;
     for (int j = 0; j < kNumJoints; ++j) {
       shown_rad_[j] += std::fmin(std::fmax(scene_.angle_rad[j] - shown_rad_[j], -step), step);
+    }
+    // the air bags follow the true sole load with their lag
+    const double dt_s = 1e-6 * params_.control_period_us;
+    const double alpha = 1.0 - std::exp(-dt_s / kAirBagTimeConstantS);
+    for (int side = 0; side < kNumSides; ++side) {
+      bag_kg_[side] += alpha * (scene_.foot_load_N[side] / kG - bag_kg_[side]);
     }
     Inputs in = MakeInputs();
     if (tamper) tamper(in);
@@ -201,6 +212,7 @@ class Rig {
   State state_{};
   Scene scene_{};
   std::array<double, kNumJoints> shown_rad_{};
+  std::array<double, kNumSides> bag_kg_{};
   Outputs last_{};
   uint64_t t_us_ = 1000000;
   ParamCheck check_{};

@@ -31,7 +31,25 @@ int PeriodsUntil(Rig& rig, uint32_t bit, int max, const std::function<void(Input
   return -1;
 }
 
+/// A COP 2 cm further back than the sit condition (5) needs: he asks to sit.
+double AskToSitCop() {
+  const Params p = DefaultParams();
+  return p.cop_ref_m - p.sit_cop_back_m - 0.02;
+}
+
 int Periods(uint32_t us) { return static_cast<int>(us / DefaultParams().control_period_us); }
+
+/// Periods for the FRF / air-bag comparison to flag a step offset of offset_N on one shoe:
+/// the FRF sum passes the air bag's first-order lag (airbag_time_constant_s) first, so the
+/// difference reaches the tolerance after tau ln(offset / (offset - tol)), then the debounce.
+int AirbagDetectPeriods(double offset_N) {
+  const Params p = DefaultParams();
+  const double tol_N = p.frf_airbag_tolerance_fraction * p.total_mass_kg * p.gravity_mps2;
+  if (offset_N <= tol_N) return -1;
+  const double lag_s = p.airbag_time_constant_s * std::log(offset_N / (offset_N - tol_N));
+  const double period_s = p.control_period_us * 1e-6;
+  return Periods(p.frf_plausibility_debounce_us) + static_cast<int>(std::ceil(lag_s / period_s));
+}
 
 void ExpectAllOff(const Outputs& out) {
   for (int j = 0; j < kNumJoints; ++j) {
@@ -73,7 +91,7 @@ TEST_F(StandingSupervisor, EmergencyStopHoldsThePostureAndBlocksTheDescent) {
   // he pushes on the bars: no descent while held; the references do not move
   rig.Run(2000, [](Rig& r) {
     r.FollowReferences();
-    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.03;
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = AskToSitCop();
   });
   EXPECT_EQ(rig.phase(), Phase::kStanding);
   EXPECT_EQ(rig.tm().knee_ref_rad, knee_ref);
@@ -250,10 +268,14 @@ TEST(SeatedSupervisor, SaturatedPadIsDetectedAndNoTransferCanStart) {
 }
 
 TEST_F(StandingSupervisor, PadStuckAtZeroUnderLoadDisagreesWithTheAirBag) {
-  const int n = PeriodsUntil(rig, kFaultFrfPlausibility, 1000,
+  const double ball_N =
+      test::PadForces(rig.scene().foot_load_N[kLeft], rig.scene().foot_cop_m[kLeft])[kBall];
+  const int bound = AirbagDetectPeriods(ball_N);
+  ASSERT_GT(bound, 0) << "the ball pad carries " << ball_N << " N, within the tolerance";
+  const int n = PeriodsUntil(rig, kFaultFrfPlausibility, bound + 10,
                              [](Inputs& in) { in.shoe[kLeft].frf_N[kBall] = 0.0F; });
   ASSERT_GT(n, 0);
-  EXPECT_LE(n, Periods(DefaultParams().frf_plausibility_debounce_us) + 1);
+  EXPECT_LE(n, bound + 2);
   ExpectHoldWithOnly(rig, 0);
 }
 
@@ -264,9 +286,10 @@ TEST(SeatedSupervisor, FrfOffsetOfTenPercentBodyWeightBlocksTheStart) {
   const auto offset = [](Inputs& in) {
     for (float& f : in.shoe[kLeft].frf_N) f += 0.1F * 81.0F * 9.81F / 3.0F;
   };
-  const int n = PeriodsUntil(rig, kFaultFrfPlausibility, 1000, offset, false);
+  const int bound = AirbagDetectPeriods(0.1 * 81.0 * 9.81);
+  const int n = PeriodsUntil(rig, kFaultFrfPlausibility, bound + 10, offset, false);
   ASSERT_GT(n, 0);
-  EXPECT_LE(n, Periods(DefaultParams().frf_plausibility_debounce_us) + 1);
+  EXPECT_LE(n, bound + 2);
   rig.scene() = LeanScene();
   rig.Run(3000, nullptr, offset);
   EXPECT_EQ(rig.phase(), Phase::kSitting);
@@ -304,7 +327,7 @@ TEST_F(StandingSupervisor, LostAccelerometerOnlyBlocksTheNextStart) {
   EXPECT_EQ(rig.tm().reaction, Reaction::kInhibitStart);
   rig.Run(800, [](Rig& r) {
     r.FollowReferences();
-    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.03;
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = AskToSitCop();
   }, lost);
   EXPECT_EQ(rig.phase(), Phase::kStandToSit);
 }

@@ -39,6 +39,8 @@ struct ShoeState {
   uint32_t comm_errors = 0;                 ///< consecutive rejected frames
   Debouncer range;                          ///< pad out of range
   Debouncer airbag_mismatch;                ///< FRF sum vs air bag
+  float frf_sum_lagged_N = 0.0F;            ///< FRF sum through the air bag's lag, N
+  bool frf_sum_lag_primed = false;          ///< frf_sum_lagged_N holds a value
 };
 
 /// Supervisor state: latched faults and the detectors that are not per device.
@@ -74,12 +76,9 @@ struct State {
   float accel_norm_mps2 = 9.81F;    ///< its |f|, m/s^2
   bool has_accel = false;           ///< a good accelerometer sample within its timeout
   TrunkFilter trunk{};              ///< fused trunk pitch
-  /// Filtered velocity of the model CoM (13) per leg's posture: the D term of (7).
-  std::array<FilteredDerivative, kNumSides> com_speed{};
+  FilteredDerivative cop_speed{};   ///< filtered dx_cop/dt
+  std::array<FilteredDerivative, kNumSides> com_speed{};  ///< filtered d(model CoM)/dt per leg
   float load_share_left = 0.5F;     ///< filtered upper-body share of the left leg
-  /// Filtered fraction of each leg's model weight its foot carries (0..1), scales the hip
-  /// and knee gravity compensation.
-  std::array<float, kNumSides> carried{1.0F, 1.0F};
   // phase machine
   Debouncer start{};                ///< (1)-(3)
   Debouncer standing{};             ///< (4)
@@ -90,6 +89,7 @@ struct State {
   // references
   std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
   float hip_height_at_rise_start_m = 0.0F;  ///< model hip height above the ankles then, m
+  std::array<float, kNumSides> hip_at_rise_start_rad{};   ///< hip when phase 1 began
   std::array<KneeTrajectory, kNumSides> knee_plan{};      ///< trajectory of phase 1 / 3
   uint32_t plan_time_us = 0;  ///< time along knee_plan (phases 1-2 rise, 3-4 descent), us
   std::array<float, kNumSides> knee_ref_rad{};
@@ -97,6 +97,8 @@ struct State {
   std::array<float, kNumSides> hip_ref_rad{};
   std::array<bool, kNumSides> hip_ref_saturated{};
   float cop_ref_m = 0.0F;
+  float cop_trim_m = 0.0F;          ///< measured-COP trim of the (14) target, m
+  float cop_ref_start_m = 0.0F;     ///< phase 1: COP reference at the rise start (measured)
   std::array<float, kNumSides> ankle_hold_ref_rad{};  ///< ankle angle held without a COP
   bool ankle_angle_mode = false;    ///< ankle law on the angle (COP lost)
   float decay = 1.0F;               ///< phase-4 torque weight

@@ -69,13 +69,13 @@ struct Params {
   // --- phase conditions (1)-(6) and debounce -------------------------------------------------
   float start_hip_rad = 1.833F;         ///< (1) hip flexion above (105 deg)
   float start_trunk_rad = 0.175F;       ///< (1') fused trunk lean above (10 deg), cross-check
-  float start_cop_m = 0.03F;            ///< (2) system COP forward of, m
-  float start_frf_N_per_kg = 3.0F;      ///< (3) FRF sum / total mass above, N/kg
+  float start_cop_m = 0.0F;             ///< (2) system COP forward of, m
+  float start_frf_N_per_kg = 2.0F;      ///< (3) FRF sum / total mass above, N/kg
   uint32_t start_debounce_us = 400000;  ///< (1)-(3) all held this long
   uint32_t rearm_us = 1000000;          ///< in phase 0, start conditions false this long first
   float stand_knee_rad = 0.14F;         ///< (4) knee below (8 deg)
   uint32_t stand_debounce_us = 100000;  ///< (4) held this long
-  uint32_t stand_settle_us = 1000000;   ///< in phase 2, no sit detection before this
+  uint32_t stand_settle_us = 3000000;   ///< in phase 2, no sit detection before this
   float sit_cop_back_m = 0.0365F;       ///< (5) x_ref - x_cop above -> sit
   float sit_cop_forth_m = 0.054F;       ///< (5) x_cop - x_ref above -> sit
   uint32_t sit_debounce_us = 500000;    ///< (5) held this long
@@ -88,41 +88,53 @@ struct Params {
 
   // --- references -------------------------------------------------------------------------
   float rise_period_s = 3.0F;             ///< nominal sit-to-stand duration, s
-  float descent_period_s = 7.0F;          ///< nominal stand-to-sit duration, s
-  float stand_knee_ref_rad = 0.035F;      ///< knee reference when standing (2 deg)
+  /// phase 1 onset: the law's torques blend in from the seated output over this time (his
+  /// arms hold his trunk until he sees the phase change and lets the suit take it), us
+  uint32_t rise_ramp_in_us = 500000;
+  float descent_period_s = 9.0F;          ///< nominal stand-to-sit duration, s
+  float stand_knee_ref_rad = 0.0F;        ///< knee reference when standing (straight)
   float descent_knee_extra_rad = 0.0F;    ///< descent target = knee at rise start + this
   float knee_ref_speed_max_rad_s = 1.0F;  ///< knee reference speed limit (anti-spasm)
-  float cop_ref_m = 0.10F;                ///< COP reference from the ankle axis, m
-  float hip_ref_speed_max_rad_s = 0.8F;   ///< hip reference slew limit
-  float ref_rom_margin_rad = 0.20F;       ///< references stay this far inside the joint ROM
+  float cop_ref_m = 0.05F;                ///< COP reference from the ankle axis, m
+  float hip_ref_speed_max_rad_s = 1.5F;   ///< hip reference slew limit
+  /// Measured-COP trim of the (14) target while the feet carry him: the target moves by
+  /// gain x (x_ref - x_cop) per second, within +-max, so the trunk lean corrects what the
+  /// model (Table 1) and the unknown bar forces get wrong
+  float cop_trim_gain_per_s = 1.0F;
+  float cop_trim_max_m = 0.08F;             ///< trim bound, m
+  float cop_trim_min_load_fraction = 0.5F;  ///< active when the FRF sum exceeds this x m g
+  /// hip references stay below this (the wearer's anatomical stop is 120 deg), rad
+  float hip_ref_max_rad = 2.05F;
+  float ref_rom_margin_rad = 0.20F;       ///< knee references stay this far inside the ROM
   float trunk_ref_min_rad = -0.10F;       ///< hip reference keeps the trunk at/above this
   float trunk_ref_max_rad = 0.90F;        ///< and at/below this lean (52 deg)
+  /// standing (phase 2): the trunk stays nearly upright and the ankles place the CoM; the
+  /// legs and the trunk can otherwise trade lean for lean (same CoM) and drift into a
+  /// crouch with the shanks tilted back against the chair
+  float stand_trunk_ref_max_rad = 0.15F;
 
   // --- control law (7)-(9), per side (left 0, right 1) -------------------------------------
-  std::array<float, kNumSides> hip_kp_Nm_per_rad{100.0F, 100.0F};   ///< (8) KPh, paper
-  std::array<float, kNumSides> hip_kd_Nms_per_rad{3.5F, 3.5F};       ///< (8) KDh, paper
-  std::array<float, kNumSides> knee_kp_Nm_per_rad{130.0F, 130.0F};  ///< (9) KPk, paper
-  std::array<float, kNumSides> knee_kd_Nms_per_rad{3.5F, 3.5F};      ///< (9) KDk, paper
-  /// (7) P on the measured COP; both legs together must stay below the load on the feet
-  /// (direct feedthrough of the ankle torque into the COP, docs/controller.md).
-  std::array<float, kNumSides> ankle_kp_Nm_per_m{150.0F, 150.0F};
-  /// (7) D on the model CoM velocity (not the measured COP: feedthrough again).
-  std::array<float, kNumSides> ankle_kd_Nms_per_m{100.0F, 100.0F};
-  /// The ankle command keeps each foot's implied COP (-tau / F_foot) this far inside its
-  /// heel and toe pads (foot-tipping limit), m.
-  float cop_limit_margin_m = 0.02F;
+  std::array<float, kNumSides> hip_kp_Nm_per_rad{100.0F, 100.0F};
+  std::array<float, kNumSides> hip_kd_Nms_per_rad{3.5F, 3.5F};
+  std::array<float, kNumSides> knee_kp_Nm_per_rad{400.0F, 400.0F};
+  std::array<float, kNumSides> knee_kd_Nms_per_rad{10.0F, 10.0F};
+  std::array<float, kNumSides> ankle_kp_Nm_per_m{730.0F, 730.0F};  ///< 18 N m/(m kg) x 81/2
+  std::array<float, kNumSides> ankle_kd_Nms_per_m{324.0F, 324.0F}; ///< 8 N m s/(m kg) x 81/2
+  /// (7) never asks more of a foot than its measured load can give: the torque keeps the
+  /// implied COP -tau / F_foot this far inside the heel and toe pads, m
+  float cop_limit_margin_m = 0.0F;
   /// Standing (phase 2): bounded integral on the knee error against the model mismatch,
   /// N m/(rad s), and its bound, N m.
   float knee_ki_Nm_per_rad_s = 150.0F;
   float knee_integral_max_Nm = 20.0F;
-  float ankle_hold_kp_Nm_per_rad = 200.0F;  ///< ankle angle hold when the COP is lost
-  float ankle_hold_kd_Nms_per_rad = 5.0F;  ///< its damping
+  float ankle_hold_kp_Nm_per_rad = 50.0F;  ///< ankle angle hold when the COP is lost (an unloaded foot: 0.017 kg m^2, 200 limit-cycles)
+  float ankle_hold_kd_Nms_per_rad = 1.5F;
   float gravity_compensation_fraction = 1.0F;  ///< scales (15)-(17), [0, 1.2]
-  /// Fraction of a leg's model weight its foot carries when standing at the bars; hip and
-  /// knee compensation scale with measured foot load / (this x model weight), capped at 1.
-  float standing_load_fraction = 0.8F;
-  float carried_time_constant_s = 1.0F;  ///< low-pass on that carried fraction, s
-  LoadShareRule load_share_rule = LoadShareRule::kMeasured;  ///< HAT weight sharing rule
+  /// Per-wearer calibration of (15)-(17) per joint type (hip, knee, ankle), on top of the
+  /// overall fraction: Table 1's HAT (48 kg, CoM 0.45 m above the hip) holds the trunk
+  /// with ~1.8 times the moment the trial patient's trunk needs, [0, 1.2] each
+  std::array<float, kJointsPerLeg> gravity_compensation_joint_fraction{1.0F, 1.0F, 1.0F};
+  LoadShareRule load_share_rule = LoadShareRule::kMeasured;
   float load_share_min = 0.3F;  ///< clamp of the measured share, [0, 0.5]
   float load_share_time_constant_s = 0.2F;  ///< low-pass on the measured share, s
 
@@ -161,8 +173,12 @@ struct Params {
   uint32_t unit_disabled_debounce_us = 20000;  ///< enabled but reports disabled this long
   float frf_pad_max_N = 990.0F;          ///< a pad at/above this (sensor saturates at 1000)
   float frf_pad_min_N = -20.0F;          ///< a pad below this
-  uint32_t frf_range_debounce_us = 3000;  ///< held this long
-  float frf_airbag_tolerance_fraction = 0.08F;  ///< |sum - airbag g| > this x m g -> fault
+  uint32_t frf_range_debounce_us = 3000;
+  float frf_airbag_tolerance_fraction = 0.08F;  ///< |lagged sum - airbag g| > this x m g -> fault
+  /// The air bag is a slow pneumatic load cell: the FRF sum is passed through this
+  /// first-order lag before it is compared with it (a seat-off loads the feet by hundreds
+  /// of N within 0.1 s, which the bag shows only over ~1 s), s
+  float airbag_time_constant_s = 0.5F;
   float frf_total_max_fraction = 1.4F;   ///< FRF sum > this x m g -> fault
   uint32_t frf_plausibility_debounce_us = 300000;  ///< held this long
   bool airbag_check = true;              ///< compare each shoe's FRF sum with its air bag

@@ -145,6 +145,7 @@ struct Telemetry {
   std::array<float, kNumSides> hip_ref_rad{};   ///< hip reference per leg (14), rad
   std::array<bool, kNumSides> hip_ref_saturated{};  ///< (14) had no exact solution this period
   float cop_ref_m = 0.0F;               ///< COP reference, m
+  float cop_trim_m = 0.0F;              ///< measured-COP trim of the (14) target, m
   std::array<float, kNumJoints> gravity_torque_Nm{};  ///< gravity compensation (15)-(17), N m
   std::array<float, kNumJoints> law_torque_Nm{};  ///< control-law torque before limits, N m
   float decay = 1.0F;                   ///< phase-4 torque weight (1 -> 0)
