@@ -6,7 +6,7 @@
 # Format: docs/scenarios.md.
 name: clinical-trial
 description: seated, stands up, stands ~10 s, sits down, as in the trial
-duration_s: 34
+duration_s: 36
 seed: 1
 control_period_s: 0.001
 physics_step_s: 0.001
@@ -35,22 +35,30 @@ patient:
     # the monitor shows sit-to-stand: let the suit move his trunk, keep helping with the arms;
     # coming upright he stops pulling (pulling at shoulder height while standing tips him over)
     - {on_phase: 1, action: follow}
-    - {trunk_below_deg: 25, action: pull_forward, force_N: 0, duration_s: 0.8}
-    # standing: straighten up and stand with light hands
-    - {on_phase: 2, action: lean_forward, angle_deg: 0, duration_s: 1.5}
-    - {after_s: 1.5, action: unload, fraction: 0.10, duration_s: 1.0}
-    # after ~10 s standing he pushes his COP back to ask to sit
-    - {after_s: 8.5, action: push_cop_back, force_N: 80, duration_s: 0.5}
-    - {on_phase: 3, action: follow}
+    # halfway up he lets go of the pull (pulling at shoulder height while upright tips him
+    # forward over his toes: two 40 N m ankles cannot hold it)
+    - {after_s: 1.0, action: pull_forward, force_N: 0, duration_s: 1.0}
+    # standing: he braces his arms on the bars where he stands (light hands, trunk relaxed in
+    # the suit)
+    - {on_phase: 2, action: hold_bars}
+    - {after_s: 0.0, action: follow}
+    - {after_s: 0.0, action: unload, fraction: 0.10, duration_s: 1.0}
+    # after ~10 s standing he pushes his COP back gently to ask to sit (40 N at shoulder
+    # height: ~7 cm of COP, out of the reference region and still within the ankles' reach)
+    - {after_s: 10.0, action: push_cop_back, force_N: 40, duration_s: 0.5}
+    - {on_phase: 3, action: release_bars}
+    - {after_s: 0.0, action: follow}
     - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.5}
     - {after_s: 0.0, action: unload, fraction: 0.15, duration_s: 0.5}
-    # on the chair again
-    - {on_phase: 4, action: relax, duration_s: 1.0}
-    - {after_s: 1.5, action: lean_forward, angle_deg: 0, duration_s: 1.0}
+    # on the chair again: he sits up himself while the suit's torques decay, lets go
+    - {on_phase: 4, action: lean_forward, angle_deg: 0, duration_s: 1.5}
+    - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 1.0}
 
 hoist: {present: true, anchor_x_m: -0.20, anchor_z_m: 2.20, engage_height_m: 0.40}
 
 firmware:
+  # the suit fitted to this wearer: his segment figures, not the paper's Table 1
+  params_file: firmware/trial-patient.yaml
   overrides: {}
 
 faults: []

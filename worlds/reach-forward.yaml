@@ -14,6 +14,10 @@ patient:
     - {after_s: 3.5, action: lean_forward, angle_deg: 0, duration_s: 1.5}
     - {after_s: 2.5, action: reach_forward, angle_deg: 40, duration_s: 1.2}
     - {after_s: 3.0, action: lean_forward, angle_deg: 0, duration_s: 1.5}
+firmware:
+  # the suit fitted to this wearer: his segment figures, not the paper's Table 1
+  params_file: firmware/trial-patient.yaml
+
 pass:
   no_transfer_started: true
   no_fall: true

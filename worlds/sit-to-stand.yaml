@@ -13,9 +13,14 @@ patient:
     - {at_s: 2.3, action: pull_forward, force_N: 120, duration_s: 0.6}
     - {at_s: 2.5, action: unload, fraction: 0.25, duration_s: 0.8}
     - {on_phase: 1, action: follow}
-    - {trunk_below_deg: 25, action: pull_forward, force_N: 0, duration_s: 0.8}
-    - {on_phase: 2, action: lean_forward, angle_deg: 0, duration_s: 1.5}
-    - {after_s: 1.5, action: unload, fraction: 0.10, duration_s: 1.0}
+    - {after_s: 1.0, action: pull_forward, force_N: 0, duration_s: 1.0}
+    - {on_phase: 2, action: hold_bars}
+    - {after_s: 0.0, action: follow}
+    - {after_s: 0.0, action: unload, fraction: 0.10, duration_s: 1.0}
+firmware:
+  # the suit fitted to this wearer: his segment figures, not the paper's Table 1
+  params_file: firmware/trial-patient.yaml
+
 pass:
   standing_reached_by_s: 10.0
   no_fall: true

@@ -12,12 +12,21 @@ start: {posture: standing}
 patient:
   script:
     - {at_s: 0.0, action: unload, fraction: 0.10, duration_s: 0.5}
-    - {at_s: 3.0, action: push_cop_back, force_N: 80, duration_s: 0.5}
+    # light hands, his trunk relaxed in the suit; after 3 s he pushes his COP back gently
+    # (40 N at shoulder height moves the COP ~7 cm back: out of the reference region, and
+    # still inside what two 40 N m ankles can hold; 80 N would tip him over the heels)
+    - {at_s: 0.0, action: follow}
+    - {at_s: 3.0, action: push_cop_back, force_N: 40, duration_s: 0.5}
     - {on_phase: 3, action: follow}
     - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.5}
     - {after_s: 0.0, action: unload, fraction: 0.15, duration_s: 0.5}
-    - {on_phase: 4, action: relax, duration_s: 1.0}
-    - {after_s: 1.5, action: lean_forward, angle_deg: 0, duration_s: 1.0}
+    # on the chair: he sits up himself while the suit's torques decay, and lets go of the bars
+    - {on_phase: 4, action: lean_forward, angle_deg: 0, duration_s: 1.5}
+    - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 1.0}
+firmware:
+  # the suit fitted to this wearer: his segment figures, not the paper's Table 1
+  params_file: firmware/trial-patient.yaml
+
 pass:
   seated_at_end: true
   no_fall: true

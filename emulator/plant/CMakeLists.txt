@@ -7,6 +7,7 @@ find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 add_library(halemu_emu_plant
+  src/firmware_fit.cpp
   src/noise.cpp
   src/passive_legs.cpp
   src/power_unit.cpp

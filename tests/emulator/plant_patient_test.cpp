@@ -212,5 +212,54 @@ TEST(PlantPatient, TrunkDampingIsIntrinsicWithoutDelayOrLag) {
   EXPECT_NEAR(patient.TrunkMoment(), -20.0, 1e-9);
 }
 
+TEST(PlantPatient, BracedArmsResistSwayAroundWhereHeGrippedAndLetGoOnRelease) {
+  // GIVEN a patient with a trunk left free (follow) who grips the bars at t = 0
+  PatientParams p;
+  p.reaction_time_s = 0.0;
+  p.feedback_delay_s = 0.0;
+  p.muscle_time_constant_s = 0.0;
+  p.follow_kd_Nms_per_rad = 0.0;
+  p.grip_stiffness_N_per_m = 2000.0;
+  p.grip_damping_Ns_per_m = 300.0;
+  p.grip_follow_time_constant_s = 0.0;  // fixed grip point first
+  p.script = {Step(PatientTrigger::kAtTime, PatientAction::kFollow),
+              Step(PatientTrigger::kAtTime, PatientAction::kHoldBars)};
+  auto at = [](double t, double x, double vx) {
+    PatientPerception q = At(t);
+    q.shoulder_x_m = x;
+    q.shoulder_vx_mps = vx;
+    return q;
+  };
+  {
+    Patient patient(p, 800.0, 100.0);
+    patient.Reset(0.0);
+    patient.Step(at(0.0, 0.10, 0.0), kDt);  // grips with his shoulders at x = 0.10 m
+    // THEN his shoulders 2 cm behind, moving back at 0.1 m/s: k dx - d v = 40 + 30 N forward
+    const ArmWrench& w = patient.Step(at(kDt, 0.08, -0.1), kDt);
+    EXPECT_NEAR(w.force_x_N, 2000.0 * 0.02 + 300.0 * 0.1, 1e-9);
+    // and bounded by what two arms can do
+    EXPECT_NEAR(patient.Step(at(2 * kDt, -0.5, 0.0), kDt).force_x_N, 2.0 * p.max_horizontal_per_arm_N,
+                1e-9);
+  }
+  {
+    // WHEN the grip point follows his shoulders (tau 2 s): a held offset decays as exp(-t/tau)
+    p.grip_follow_time_constant_s = 2.0;
+    Patient patient(p, 800.0, 100.0);
+    patient.Reset(0.0);
+    patient.Step(at(0.0, 0.10, 0.0), kDt);
+    double t = kDt, fx = 0.0;
+    for (; t < 2.0 + 1e-9; t += kDt) fx = patient.Step(at(t, 0.08, 0.0), kDt).force_x_N;
+    EXPECT_NEAR(fx, 2000.0 * 0.02 * std::exp(-2.0 / 2.0), 0.2);
+    // release_bars ends the bracing: no force from the offset any more
+    p.script.push_back(Step(PatientTrigger::kAtTime, PatientAction::kReleaseBars));
+    p.script.back().time_s = 0.5;
+    Patient released(p, 800.0, 100.0);
+    released.Reset(0.0);
+    released.Step(at(0.0, 0.10, 0.0), kDt);
+    for (t = kDt; t < 0.6; t += kDt) fx = released.Step(at(t, 0.08, 0.0), kDt).force_x_N;
+    EXPECT_DOUBLE_EQ(fx, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace halemu::emu

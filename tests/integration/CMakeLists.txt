@@ -1,1 +1,22 @@
 # SPDX-License-Identifier: MIT
+# Integration: the firmware core in the loop with the plant, in one process (no bus).
+add_library(halemu_inprocess STATIC inprocess_link.cpp)
+target_include_directories(halemu_inprocess PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(halemu_inprocess PUBLIC halemu_emu_plant halemu_fw_core halemu_emu_app
+                                              halemu_fw_params_file)
+target_compile_options(halemu_inprocess PRIVATE ${HALEMU_WARNINGS})
+
+# tuning tool: inprocess_run SCENARIO [ENGINE] [TRACE.csv]
+add_executable(inprocess_run inprocess_run.cpp)
+target_link_libraries(inprocess_run PRIVATE halemu_inprocess)
+
+add_executable(closed_loop_test closed_loop_test.cpp)
+target_link_libraries(closed_loop_test PRIVATE halemu_inprocess GTest::gtest_main)
+target_compile_options(closed_loop_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(closed_loop_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+gtest_add_tests(TARGET closed_loop_test TEST_LIST halemu_closed_loop_tests)
+set_tests_properties(${halemu_closed_loop_tests} PROPERTIES LABELS "emulator;integration")
+# fit_firmware: regenerates worlds/firmware/trial-patient.yaml
+add_executable(fit_firmware fit_firmware.cpp)
+target_link_libraries(fit_firmware PRIVATE halemu_emu_plant)

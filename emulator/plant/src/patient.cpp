@@ -95,8 +95,16 @@ void Patient::StartStep(const BehaviourStep& step, double t_s, const PatientPerc
     case PatientAction::kPushCopBack:
       horizontal_ = Ramp{horizontal_.Value(t_s), -step.force_N, t_s, step.duration_s};
       break;
+    case PatientAction::kHoldBars:
+      gripping_ = true;
+      grip_x_m_ = delayed.shoulder_x_m;
+      break;
+    case PatientAction::kReleaseBars:
+      gripping_ = false;
+      break;
     case PatientAction::kRelax:
       trunk_tracking_ = false;
+      gripping_ = false;
       vertical_ = Ramp{vertical_.Value(t_s), 0.0, t_s, release_s};
       horizontal_ = Ramp{horizontal_.Value(t_s), 0.0, t_s, release_s};
       break;
@@ -189,7 +197,17 @@ const ArmWrench& Patient::Step(const PatientPerception& now, double dt_s) {
   // bounded by what two arms can do (pulling down on the bars: grip, like a horizontal pull)
   const double max_z = 2.0 * params_.max_vertical_per_arm_N;
   const double max_x = 2.0 * params_.max_horizontal_per_arm_N;
-  output_.force_x_N = std::clamp(scripted_x_N_ + trunk_moment_Nm * r_z / r2, -max_x, max_x);
+  // braced arms: a spring-damper between his shoulders and where he gripped the bars; the
+  // grip point follows his shoulders slowly
+  if (gripping_ && params_.grip_follow_time_constant_s > 0.0) {
+    grip_x_m_ += (1.0 - std::exp(-dt_s / params_.grip_follow_time_constant_s)) *
+                 (now.shoulder_x_m - grip_x_m_);
+  }
+  const double grip_N = gripping_ ? params_.grip_stiffness_N_per_m * (grip_x_m_ - now.shoulder_x_m) -
+                                        params_.grip_damping_Ns_per_m * now.shoulder_vx_mps
+                                  : 0.0;
+  output_.force_x_N =
+      std::clamp(scripted_x_N_ + grip_N + trunk_moment_Nm * r_z / r2, -max_x, max_x);
   output_.force_z_N = std::clamp(scripted_z_N_ - trunk_moment_Nm * r_x / r2, -max_x, max_z);
   output_.moment_y_Nm = 0.0;
   trunk_moment_Nm_ = trunk_moment_Nm;

@@ -166,7 +166,12 @@ void Plant::Reset(uint64_t seed) {
   }
   settling_ = false;
 
-  // t = 0: clean device timing, the first samples are taken now
+  // t = 0: clean device timing, the first samples are taken now (the accelerometer's filter
+  // starts at rest in the current pose: without a settling phase it would still read 0)
+  if (settle_periods == 0) {
+    accel_.Step(0.0, backend_->LinkPose(root_), backend_->LinkLinearVelocity(root_),
+                backend_->LinkAngularVelocity(root_));
+  }
   for (auto& c : unit_channels_) c.Reset();
   for (auto& c : shoe_channels_) c.Reset();
   accel_channel_.Reset();
@@ -201,6 +206,8 @@ PatientPerception Plant::Perceive() const {
   p.trunk_rate_radps = truth_.trunk_rate_radps;
   p.bar_vertical_N = arms_.force_z_N;
   p.bar_horizontal_N = arms_.force_x_N;
+  p.shoulder_x_m = truth_.shoulder_m.x();
+  p.shoulder_vx_mps = truth_.shoulder_velocity_mps.x();
   p.monitor = monitor_;
   return p;
 }
@@ -393,6 +400,13 @@ void Plant::UpdateTruth(double period_s) {
   tr.trunk_rate_radps = backend_->LinkAngularVelocity(root_).y();
   tr.pelvis_m = X_WR.translation();
   tr.pelvis_velocity_mps = backend_->LinkLinearVelocity(root_);
+  {
+    const Eigen::Vector3d shoulder = X_WR * scenario_.patient.shoulder_in_root_m;
+    // (rigid body: v_shoulder = v_pelvis + w x r)
+    const Eigen::Vector3d w(0.0, tr.trunk_rate_radps, 0.0);
+    tr.shoulder_velocity_mps = tr.pelvis_velocity_mps + w.cross(shoulder - tr.pelvis_m);
+    tr.shoulder_m = shoulder;
+  }
   // external loads and sensors' truth
   tr.seat_force_N = contacts_.seat_force_N.z();
   tr.hoist_force_N = hoist_.tension_N;

@@ -382,11 +382,16 @@ void ParseSuit(StrictMap m, SuitSpec* s) {
     StrictMap all = pus.Sub("all");
     PowerUnitParams base = s->power_units[0];
     const double ratings[3] = {70.0, 60.0, 40.0};
+    // torque constants incl. gear, hip/knee/ankle: the suit's units differ per joint, and
+    // the firmware's current check (torque_per_current_Nm_per_A) assumes these values
+    const double torque_constants[3] = {7.0, 6.0, 4.0};
     const bool all_sets_limit = all.Has("torque_limit_Nm");
+    const bool all_sets_kt = all.Has("torque_constant_Nm_per_A");
     ParsePowerUnit(all, &base);
     for (int j = 0; j < 3; ++j) {
       PowerUnitParams p = base;
       if (!all_sets_limit) p.torque_limit_Nm = ratings[j];
+      if (!all_sets_kt) p.torque_constant_Nm_per_A = torque_constants[j];
       StrictMap joint = pus.Sub(JointName(j));
       ParsePowerUnit(joint, &p);
       for (int side = 0; side < 2; ++side) {
@@ -409,6 +414,8 @@ PatientAction ActionFromName(const std::string& a) {
   if (a == "unload") return PatientAction::kUnload;
   if (a == "pull_forward") return PatientAction::kPullForward;
   if (a == "push_cop_back") return PatientAction::kPushCopBack;
+  if (a == "hold_bars") return PatientAction::kHoldBars;
+  if (a == "release_bars") return PatientAction::kReleaseBars;
   return PatientAction::kRelax;
 }
 
@@ -444,7 +451,8 @@ BehaviourStep ParseStep(const Source& src, StrictMap s) {
   // the action and only its own parameters
   const std::string action = s.Choice("action", "",
                                       {"lean_forward", "reach_forward", "hold", "follow", "unload",
-                                       "pull_forward", "push_cop_back", "relax"});
+                                       "pull_forward", "push_cop_back", "relax", "hold_bars",
+                                       "release_bars"});
   step.action = ActionFromName(action);
   auto required = [&](const char* key) {
     if (!s.Has(key)) Fail(src, s.Mark(), s.Key(key), "missing (required by action " + action + ")");
@@ -472,6 +480,8 @@ BehaviourStep ParseStep(const Source& src, StrictMap s) {
       break;
     case PatientAction::kHold:
     case PatientAction::kFollow:
+    case PatientAction::kHoldBars:
+    case PatientAction::kReleaseBars:
       break;
   }
   s.Done();
@@ -493,6 +503,12 @@ void ParsePatient(const Source& src, StrictMap m, PatientParams* p) {
     p->bar_height_m = a.Number("bar_height_m", p->bar_height_m, 0.6, 1.3, "m");
     p->shoulder_in_root_m.z() =
         a.Number("shoulder_height_m", p->shoulder_in_root_m.z(), 0.2, 0.8, "m above the pelvis");
+    p->grip_stiffness_N_per_m =
+        a.Number("grip_stiffness_N_per_m", p->grip_stiffness_N_per_m, 0.0, 10000.0, "N/m");
+    p->grip_damping_Ns_per_m =
+        a.Number("grip_damping_Ns_per_m", p->grip_damping_Ns_per_m, 0.0, 2000.0, "N s/m");
+    p->grip_follow_time_constant_s = a.Number(
+        "grip_follow_time_constant_s", p->grip_follow_time_constant_s, 0.0, 60.0, "s");
     a.Done();
   }
   {

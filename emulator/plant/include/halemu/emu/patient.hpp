@@ -27,6 +27,10 @@ struct PatientPerception {
   double trunk_rate_radps = 0.0;  ///< its rate
   double bar_vertical_N = 0.0;    ///< upward force his hands take off his body (both arms)
   double bar_horizontal_N = 0.0;  ///< forward force of the bars on his body (both arms)
+  /// Where his shoulders are along the bars and how fast they move (he feels it in his arms
+  /// and hands: the bars are fixed), world x, m and m/s.
+  double shoulder_x_m = 0.0;
+  double shoulder_vx_mps = 0.0;
   MonitorDisplay monitor;
 };
 
@@ -48,7 +52,11 @@ enum class PatientAction : uint8_t {
   kUnload,        ///< vertical bar support to fraction x supported weight over duration_s
   kPullForward,   ///< forward pull on the bars to force_N over duration_s
   kPushCopBack,   ///< backward push on the bars to force_N over duration_s (COP moves back)
-  kRelax,         ///< trunk free, unloading and pushes released over duration_s
+  kRelax,         ///< trunk free, unloading and pushes released over duration_s; lets go of
+                  ///< a grip
+  kHoldBars,      ///< grips the bars where his shoulders are now and braces his arms:
+                  ///< a horizontal spring-damper (grip_*) on the shoulders, plus any pull/push
+  kReleaseBars,   ///< stops bracing (hands stay on the bars for the scripted forces)
 };
 
 /// When a script step starts. Steps run in order; a step's trigger is looked at only once
@@ -87,6 +95,13 @@ struct PatientParams {
   double trunk_kd_Nms_per_rad = 50.0;
   double trunk_gravity_comp = 1.0;      ///< fraction of the trunk's gravity moment fed forward
   double follow_kd_Nms_per_rad = 20.0;  ///< trunk damping when free (follow / relax)
+  /// Braced arms on the bars (hold_bars): shoulder stiffness and damping along the bars,
+  /// both arms together (elbows locked, shoulders co-contracted: ~1-3 kN/m), >= 0.
+  double grip_stiffness_N_per_m = 2000.0;
+  double grip_damping_Ns_per_m = 300.0;
+  /// He steadies himself, he does not fight the suit: the grip point follows his shoulders
+  /// with this time constant (0: fixed where he gripped), s.
+  double grip_follow_time_constant_s = 2.0;
   double bar_height_m = 0.90;  ///< bar height (for the record; the wrench is not geometric)
   Eigen::Vector3d shoulder_in_root_m{0.0, 0.0, 0.45};  ///< where the wrench acts, root frame
   std::vector<BehaviourStep> script;
@@ -100,6 +115,10 @@ struct PatientParams {
 /// The arms realise it as a force at the shoulder perpendicular to the hip-shoulder line
 /// (M / |r|), added to the scripted forces (ramps through the muscle lag); the sum is
 /// clamped per arm (Fz in [-2 max_horizontal, 2 max_vertical], |Fx| <= 2 max_horizontal).
+/// Gripping (hold_bars) adds grip_k (x_grip - x_shoulder) - grip_d v_shoulder to Fx, on the
+/// present (felt) shoulder position: arm stiffness needs no reaction time. x_grip follows
+/// x_shoulder through a first-order lag (grip_follow_time_constant_s): the bars resist his
+/// sway, not a slow posture change.
 /// Hands on parallel bars exert no sagittal couple: the output's moment_y is 0.
 class Patient {
  public:
@@ -139,6 +158,8 @@ class Patient {
   std::vector<double> start_times_;
   // targets
   bool trunk_tracking_ = true;
+  bool gripping_ = false;
+  double grip_x_m_ = 0.0;  ///< shoulder position where he gripped, world x
   Ramp trunk_;
   Ramp vertical_;
   Ramp horizontal_;

@@ -62,6 +62,8 @@ struct PlantTruth {
   double trunk_rate_radps = 0.0;
   Eigen::Vector3d pelvis_m = Eigen::Vector3d::Zero();  ///< root link origin (mid-hip)
   Eigen::Vector3d pelvis_velocity_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d shoulder_m = Eigen::Vector3d::Zero();  ///< where the arms' wrench acts, world
+  Eigen::Vector3d shoulder_velocity_mps = Eigen::Vector3d::Zero();
   double seat_force_N = 0.0;   ///< vertical force of the chair on the body
   double hoist_force_N = 0.0;  ///< sling tension
   ArmWrench arms;              ///< the bars' wrench on the trunk

@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: MIT
+// The firmware core against the Bullet plant, in-process: the scenarios of worlds/ judged by
+// the emulator's oracle (ground truth only), never by what the firmware believes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "halemu/emu/body.hpp"
+#include "halemu/emu/firmware_fit.hpp"
+#include "halemu/fw/model.hpp"
+#include "inprocess_link.hpp"
+
+namespace halemu::test {
+namespace {
+
+std::string World(const char* name) { return std::string(HALEMU_WORLDS_DIR) + "/" + name; }
+
+InProcessResult RunWorld(const char* world) {
+  const emu::Scenario scenario = emu::LoadScenario(World(world));
+  return RunInProcess(scenario, "bullet", ScenarioFirmwareParams(scenario));
+}
+
+TEST(ClosedLoop, ReachingForwardDoesNotStandHimUp) {
+  // GIVEN a patient who leans forward to reach without shifting his weight, THEN the
+  // firmware never starts a transfer and he stays seated
+  const InProcessResult r = RunWorld("reach-forward.yaml");
+  SCOPED_TRACE(r.Describe());
+  EXPECT_TRUE(r.AllPass());
+  ASSERT_EQ(r.phases.size(), 1U);
+  EXPECT_EQ(r.phases[0].phase, 0);
+  EXPECT_TRUE(r.summary.seated);
+}
+
+TEST(ClosedLoop, SameSeedGivesTheSameRunBitForBit) {
+  // two runs of the same scenario and seed: every recorded value identical
+  const auto scenario = emu::LoadScenario(World("sit-to-stand.yaml"));
+  const InProcessResult a = RunInProcess(scenario, "bullet", ScenarioFirmwareParams(scenario));
+  const InProcessResult b = RunInProcess(scenario, "bullet", ScenarioFirmwareParams(scenario));
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (size_t i = 0; i < a.rows.size(); ++i) {
+    ASSERT_EQ(0, std::memcmp(&a.rows[i].theta_true_rad, &b.rows[i].theta_true_rad,
+                             sizeof a.rows[i].theta_true_rad))
+        << "row " << i;
+    ASSERT_EQ(0, std::memcmp(&a.rows[i].frf_N, &b.rows[i].frf_N, sizeof a.rows[i].frf_N))
+        << "row " << i;
+  }
+}
+
+/// CoM of everything above the ankles (both legs alike), from the ankle axis, forward
+/// positive: the plant's own kinematics, with the feet taken out.
+double PlantComAboveAnkles(const emu::BodyModel& body, const emu::BodyState& state) {
+  const auto poses = emu::ForwardKinematics(body, state);
+  double m = 0.0, mx = 0.0;
+  const int foot_l = body.FindLink("foot_l");
+  for (size_t i = 0; i < body.links.size(); ++i) {
+    const auto& l = body.links[i];
+    if (l.name.rfind("foot_", 0) == 0) continue;
+    m += l.mass_kg;
+    mx += l.mass_kg * (poses[i] * l.com_m).x();
+  }
+  return mx / m - poses[static_cast<size_t>(foot_l)].translation().x();
+}
+
+TEST(FirmwareFit, FittedModelPutsTheCoMWhereThePlantHasItTable1DoesNot) {
+  // GIVEN the trial patient's body and the firmware model fitted to it from worlds/
+  const emu::BodyModel body =
+      emu::LoadBodyModel(emu::BuildBodyUrdf(emu::DefaultBodyParams()), "trial patient");
+  const emu::Scenario scenario = emu::LoadScenario(World("clinical-trial.yaml"));
+  const fw::Params fitted = ScenarioFirmwareParams(scenario);
+  const fw::Params table1 = fw::DefaultParams();
+  const emu::Environment env;
+  // WHEN both models estimate the CoM over postures from seated to standing
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> hip(0.0, 2.0), knee(0.0, 1.7), ankle(-0.3, 0.4);
+  double worst_fit = 0.0, worst_table1 = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    const std::array<double, 3> q{hip(rng), knee(rng), ankle(rng)};
+    const emu::BodyState st = emu::FeetFlatState(body, env, q);
+    const double truth = PlantComAboveAnkles(body, st);
+    fw::LegAngles a;
+    a.hip_rad = static_cast<float>(q[0]);
+    a.knee_rad = static_cast<float>(q[1]);
+    a.ankle_rad = static_cast<float>(q[2]);
+    worst_fit = std::max(worst_fit,
+                         std::abs(fw::ModelCop(fw::WholeBodyModel(fitted), a) - truth));
+    worst_table1 = std::max(worst_table1,
+                            std::abs(fw::ModelCop(fw::WholeBodyModel(table1), a) - truth));
+  }
+  // THEN the fit is off by no more than what its point-on-axis form cannot represent (the
+  // HAT CoM lies ~12 mm off the trunk axis: at most that x HAT share of the mass above the
+  // ankles, + 0.5 mm), while Table 1 (HAT CoM 0.45 m above the hip, ours 0.26 m) is
+  // centimetres off
+  emu::FitResidual residual;
+  emu::FitFirmwareModel(body, &residual);
+  const double m_hat = fitted.hat_mass_kg;
+  const double m_above = m_hat + 2.0 * (fitted.shank_mass_kg + fitted.thigh_mass_kg);
+  EXPECT_LT(worst_fit, residual.max_off_axis_m * m_hat / m_above + 0.0005);
+  EXPECT_LT(worst_fit, 0.01);
+  EXPECT_GT(worst_table1, 0.03);
+}
+
+TEST(FirmwareFit, CommittedTrialPatientFileIsTheFitOfTheTrialPatient) {
+  // the file the worlds hand the firmware must not go stale when the body model changes
+  const emu::BodyModel body =
+      emu::LoadBodyModel(emu::BuildBodyUrdf(emu::DefaultBodyParams()), "trial patient");
+  const auto fit = emu::FitFirmwareModel(body);
+  std::ifstream in(World("firmware/trial-patient.yaml"));
+  ASSERT_TRUE(in) << "worlds/firmware/trial-patient.yaml";
+  std::string line;
+  std::size_t matched = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto colon = line.find(':');
+    ASSERT_NE(colon, std::string::npos) << line;
+    const std::string name = line.substr(0, colon);
+    const double value = std::stod(line.substr(colon + 1));
+    bool found = false;
+    for (const auto& [n, v] : fit) {
+      if (n == name) {
+        EXPECT_NEAR(value, v, 1e-4) << name << ": regenerate with tests/integration/fit_firmware";
+        found = true;
+      }
+    }
+    EXPECT_TRUE(found) << name << " is not part of the fit";
+    matched += found ? 1 : 0;
+  }
+  EXPECT_EQ(matched, fit.size());
+}
+
+}  // namespace
+}  // namespace halemu::test
