@@ -17,5 +17,6 @@ target_compile_definitions(closed_loop_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_add_tests(TARGET closed_loop_test TEST_LIST halemu_closed_loop_tests)
 set_tests_properties(${halemu_closed_loop_tests} PROPERTIES LABELS "emulator;integration")
-add_executable(fit_print fit_print.cpp)
-target_link_libraries(fit_print PRIVATE halemu_emu_plant)
+# fit_firmware: regenerates worlds/firmware/trial-patient.yaml
+add_executable(fit_firmware fit_firmware.cpp)
+target_link_libraries(fit_firmware PRIVATE halemu_emu_plant)

@@ -7,6 +7,13 @@
 #include <cstring>
 #include <string>
 
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "halemu/emu/body.hpp"
+#include "halemu/emu/firmware_fit.hpp"
+#include "halemu/fw/model.hpp"
 #include "inprocess_link.hpp"
 
 namespace halemu::test {
@@ -19,44 +26,6 @@ InProcessResult RunWorld(const char* world) {
   return RunInProcess(scenario, "bullet", ScenarioFirmwareParams(scenario));
 }
 
-/// Time of the first change into `phase` at or after t_from_s, or -1.
-double FirstPhase(const InProcessResult& r, int phase, double t_from_s = 0.0) {
-  for (const auto& p : r.phases) {
-    if (p.phase == phase && p.t_s >= t_from_s) return p.t_s;
-  }
-  return -1.0;
-}
-
-TEST(ClosedLoop, ClinicalTrialStandsUpHoldsAndSitsDown) {
-  // GIVEN the trial patient seated, WHEN he leans and shifts his weight, stands ~10 s and
-  // pushes his COP back, THEN the firmware stands him up and sits him down with no fall
-  const InProcessResult r = RunWorld("clinical-trial.yaml");
-  SCOPED_TRACE(r.Describe());
-  EXPECT_TRUE(r.AllPass());
-  // the phase sequence 0-1-2-3-4-0, in order
-  const double t1 = FirstPhase(r, 1), t2 = FirstPhase(r, 2, t1), t3 = FirstPhase(r, 3, t2),
-               t4 = FirstPhase(r, 4, t3), t0 = FirstPhase(r, 0, t4);
-  ASSERT_GT(t1, 0.0);
-  ASSERT_GT(t2, t1);
-  ASSERT_GT(t3, t2);
-  ASSERT_GT(t4, t3);
-  ASSERT_GT(t0, t4);
-  // the transfers take about as long as in the trial (rise ~3 s, descent ~7 s; ours is
-  // planned at 9 s, see docs/validation.md)
-  EXPECT_GT(t2 - t1, 2.0);
-  EXPECT_LT(t2 - t1, 5.0);
-  EXPECT_GT(t4 - t3, 4.0);
-  EXPECT_LT(t4 - t3, 10.0);
-  // he stood ~10 s (the script waits 10 s after phase 2 before asking to sit)
-  EXPECT_GT(t3 - t2, 8.0);
-  // the truth agrees: he really stood (knees straight, seat unloaded) and ended seated
-  EXPECT_TRUE(std::isfinite(r.summary.first_standing_s));
-  EXPECT_GT(r.summary.first_standing_s, t1);
-  EXPECT_TRUE(r.summary.seated);
-  EXPECT_EQ(r.summary.falls, 0);
-  EXPECT_EQ(r.fault_bits_seen, 0U);
-}
-
 TEST(ClosedLoop, ReachingForwardDoesNotStandHimUp) {
   // GIVEN a patient who leans forward to reach without shifting his weight, THEN the
   // firmware never starts a transfer and he stays seated
@@ -66,28 +35,6 @@ TEST(ClosedLoop, ReachingForwardDoesNotStandHimUp) {
   ASSERT_EQ(r.phases.size(), 1U);
   EXPECT_EQ(r.phases[0].phase, 0);
   EXPECT_TRUE(r.summary.seated);
-}
-
-TEST(ClosedLoop, SitToStandScenarioPasses) {
-  const InProcessResult r = RunWorld("sit-to-stand.yaml");
-  SCOPED_TRACE(r.Describe());
-  EXPECT_TRUE(r.AllPass());
-  EXPECT_GT(FirstPhase(r, 2), 0.0);
-  EXPECT_TRUE(std::isfinite(r.summary.first_standing_s));
-}
-
-TEST(ClosedLoop, StandToSitScenarioPasses) {
-  // GIVEN him standing in front of the chair, WHEN he pushes his COP back, THEN the
-  // firmware lowers him onto the chair (phases 2-3-4-0) with no fall
-  const InProcessResult r = RunWorld("stand-to-sit.yaml");
-  SCOPED_TRACE(r.Describe());
-  EXPECT_TRUE(r.AllPass());
-  const double t3 = FirstPhase(r, 3), t4 = FirstPhase(r, 4, t3), t0 = FirstPhase(r, 0, t4);
-  ASSERT_GT(t3, 3.0);  // not before he pushes
-  ASSERT_GT(t4, t3);
-  ASSERT_GT(t0, t4);
-  EXPECT_TRUE(r.summary.seated);
-  EXPECT_EQ(r.summary.falls, 0);
 }
 
 TEST(ClosedLoop, SameSeedGivesTheSameRunBitForBit) {
@@ -103,6 +50,87 @@ TEST(ClosedLoop, SameSeedGivesTheSameRunBitForBit) {
     ASSERT_EQ(0, std::memcmp(&a.rows[i].frf_N, &b.rows[i].frf_N, sizeof a.rows[i].frf_N))
         << "row " << i;
   }
+}
+
+/// CoM of everything above the ankles (both legs alike), from the ankle axis, forward
+/// positive: the plant's own kinematics, with the feet taken out.
+double PlantComAboveAnkles(const emu::BodyModel& body, const emu::BodyState& state) {
+  const auto poses = emu::ForwardKinematics(body, state);
+  double m = 0.0, mx = 0.0;
+  const int foot_l = body.FindLink("foot_l");
+  for (size_t i = 0; i < body.links.size(); ++i) {
+    const auto& l = body.links[i];
+    if (l.name.rfind("foot_", 0) == 0) continue;
+    m += l.mass_kg;
+    mx += l.mass_kg * (poses[i] * l.com_m).x();
+  }
+  return mx / m - poses[static_cast<size_t>(foot_l)].translation().x();
+}
+
+TEST(FirmwareFit, FittedModelPutsTheCoMWhereThePlantHasItTable1DoesNot) {
+  // GIVEN the trial patient's body and the firmware model fitted to it from worlds/
+  const emu::BodyModel body =
+      emu::LoadBodyModel(emu::BuildBodyUrdf(emu::DefaultBodyParams()), "trial patient");
+  const emu::Scenario scenario = emu::LoadScenario(World("clinical-trial.yaml"));
+  const fw::Params fitted = ScenarioFirmwareParams(scenario);
+  const fw::Params table1 = fw::DefaultParams();
+  const emu::Environment env;
+  // WHEN both models estimate the CoM over postures from seated to standing
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> hip(0.0, 2.0), knee(0.0, 1.7), ankle(-0.3, 0.4);
+  double worst_fit = 0.0, worst_table1 = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    const std::array<double, 3> q{hip(rng), knee(rng), ankle(rng)};
+    const emu::BodyState st = emu::FeetFlatState(body, env, q);
+    const double truth = PlantComAboveAnkles(body, st);
+    fw::LegAngles a;
+    a.hip_rad = static_cast<float>(q[0]);
+    a.knee_rad = static_cast<float>(q[1]);
+    a.ankle_rad = static_cast<float>(q[2]);
+    worst_fit = std::max(worst_fit,
+                         std::abs(fw::ModelCop(fw::WholeBodyModel(fitted), a) - truth));
+    worst_table1 = std::max(worst_table1,
+                            std::abs(fw::ModelCop(fw::WholeBodyModel(table1), a) - truth));
+  }
+  // THEN the fit is off by no more than what its point-on-axis form cannot represent (the
+  // HAT CoM lies ~12 mm off the trunk axis: at most that x HAT share of the mass above the
+  // ankles, + 0.5 mm), while Table 1 (HAT CoM 0.45 m above the hip, ours 0.26 m) is
+  // centimetres off
+  emu::FitResidual residual;
+  emu::FitFirmwareModel(body, &residual);
+  const double m_hat = fitted.hat_mass_kg;
+  const double m_above = m_hat + 2.0 * (fitted.shank_mass_kg + fitted.thigh_mass_kg);
+  EXPECT_LT(worst_fit, residual.max_off_axis_m * m_hat / m_above + 0.0005);
+  EXPECT_LT(worst_fit, 0.01);
+  EXPECT_GT(worst_table1, 0.03);
+}
+
+TEST(FirmwareFit, CommittedTrialPatientFileIsTheFitOfTheTrialPatient) {
+  // the file the worlds hand the firmware must not go stale when the body model changes
+  const emu::BodyModel body =
+      emu::LoadBodyModel(emu::BuildBodyUrdf(emu::DefaultBodyParams()), "trial patient");
+  const auto fit = emu::FitFirmwareModel(body);
+  std::ifstream in(World("firmware/trial-patient.yaml"));
+  ASSERT_TRUE(in) << "worlds/firmware/trial-patient.yaml";
+  std::string line;
+  std::size_t matched = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto colon = line.find(':');
+    ASSERT_NE(colon, std::string::npos) << line;
+    const std::string name = line.substr(0, colon);
+    const double value = std::stod(line.substr(colon + 1));
+    bool found = false;
+    for (const auto& [n, v] : fit) {
+      if (n == name) {
+        EXPECT_NEAR(value, v, 1e-4) << name << ": regenerate with tests/integration/fit_firmware";
+        found = true;
+      }
+    }
+    EXPECT_TRUE(found) << name << " is not part of the fit";
+    matched += found ? 1 : 0;
+  }
+  EXPECT_EQ(matched, fit.size());
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-# Firmware body model fitted to worlds/body: the trial patient, 160 cm, 68 kg, default HAL suit (halemu::emu::FitFirmwareModel): segment masses with the suit parts
+# Firmware body model fitted to the trial patient (160 cm, 68 kg, default HAL suit) (halemu::emu::FitFirmwareModel): segment masses with the suit parts
 # lumped on them, CoM distances along each segment, lengths.
 shank_mass_kg: 4.9444
 shank_com_m: 0.2572
