@@ -428,6 +428,21 @@ void PlanDescent(const Params& p, const Derived& d, State* s) {
   }
 }
 
+/// The COP reference a transfer starts from: the model CoM (13) of the current posture (mean
+/// of the legs), kept 3 cm inside the heels and at most the reference.
+float BumplessCopStart(const Params& p, const Derived& d) {
+  const float heel = p.pad_x_m[kHeel] > p.pad_x_m[kPadsPerShoe + kHeel]
+                         ? p.pad_x_m[kHeel]
+                         : p.pad_x_m[kPadsPerShoe + kHeel];
+  LegAngles q;
+  q.hip_rad = 0.5F * (d.angle_rad[JointIndex(kLeft, kHip)] + d.angle_rad[JointIndex(kRight, kHip)]);
+  q.knee_rad =
+      0.5F * (d.angle_rad[JointIndex(kLeft, kKnee)] + d.angle_rad[JointIndex(kRight, kKnee)]);
+  q.ankle_rad =
+      0.5F * (d.angle_rad[JointIndex(kLeft, kAnkle)] + d.angle_rad[JointIndex(kRight, kAnkle)]);
+  return Clamp(ModelCop(WholeBodyModel(p), q), heel + 0.03F, p.cop_ref_m);
+}
+
 void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
   s->phase = next;
   s->time_in_phase_us = 0;
@@ -457,16 +472,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
       // bumpless COP reference: from the model CoM of the posture he chose (kept 3 cm
       // inside the heels, at most the reference) to the standing reference along the
       // rise's progress, so (7) starts at no error and (14) at his posture
-      {
-        const float heel = p.pad_x_m[kHeel] > p.pad_x_m[kPadsPerShoe + kHeel]
-                               ? p.pad_x_m[kHeel]
-                               : p.pad_x_m[kPadsPerShoe + kHeel];
-        LegAngles q;
-        q.hip_rad = 0.5F * (d.angle_rad[JointIndex(kLeft, kHip)] + d.angle_rad[JointIndex(kRight, kHip)]);
-        q.knee_rad = 0.5F * (d.angle_rad[JointIndex(kLeft, kKnee)] + d.angle_rad[JointIndex(kRight, kKnee)]);
-        q.ankle_rad = 0.5F * (d.angle_rad[JointIndex(kLeft, kAnkle)] + d.angle_rad[JointIndex(kRight, kAnkle)]);
-        s->cop_ref_start_m = Clamp(ModelCop(WholeBodyModel(p), q), heel + 0.03F, p.cop_ref_m);
-      }
+      s->cop_ref_start_m = BumplessCopStart(p, d);
       s->cop_ref_m = s->cop_ref_start_m;
       break;
     case Phase::kStanding:
@@ -474,6 +480,12 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
     case Phase::kStandToSit:
       s->plan_time_us = 0;
       PlanDescent(p, d, s);
+      // bumpless again: he has just pushed his COP back to ask; (14) starts from the
+      // posture he stands in and returns to the reference along the descent's progress
+      // (a step to the reference leans his trunk forward at full hip speed, and the
+      // reaction on his legs tips the shanks back against the chair)
+      s->cop_ref_start_m = BumplessCopStart(p, d);
+      s->cop_ref_m = s->cop_ref_start_m;
       break;
     case Phase::kSeating:
       s->decay = 1.0F;
@@ -498,8 +510,9 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
   } else if (s->phase == Phase::kSitting || s->phase == Phase::kSitToStand) {
     s->cop_trim_m = 0.0F;
   }
-  // phase 1: the COP reference moves with the rise's progress (the knee plan's profile)
-  if (s->phase == Phase::kSitToStand) {
+  // phases 1 and 3: the COP reference moves with the transfer's progress (the knee plan's
+  // profile) from where it started to the reference
+  if (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit) {
     const float u = t_s / s->knee_plan[kLeft].duration_s;
     s->cop_ref_m = s->cop_ref_start_m + (p.cop_ref_m - s->cop_ref_start_m) * CogHeightProfile(u);
   }
