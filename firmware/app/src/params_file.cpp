@@ -112,6 +112,8 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(rise_period_s),
     HALEMU_PARAM_FIELD(rise_ramp_in_us),
     HALEMU_PARAM_FIELD(descent_period_s),
+    HALEMU_PARAM_FIELD(descent_lean_margin_m),
+    HALEMU_PARAM_FIELD(descent_lean_max_us),
     HALEMU_PARAM_FIELD(stand_knee_ref_rad),
     HALEMU_PARAM_FIELD(descent_knee_extra_rad),
     HALEMU_PARAM_FIELD(knee_ref_speed_max_rad_s),

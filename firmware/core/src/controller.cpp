@@ -428,19 +428,24 @@ void PlanDescent(const Params& p, const Derived& d, State* s) {
   }
 }
 
-/// The COP reference a transfer starts from: the model CoM (13) of the current posture (mean
-/// of the legs), kept 3 cm inside the heels and at most the reference.
-float BumplessCopStart(const Params& p, const Derived& d) {
-  const float heel = p.pad_x_m[kHeel] > p.pad_x_m[kPadsPerShoe + kHeel]
-                         ? p.pad_x_m[kHeel]
-                         : p.pad_x_m[kPadsPerShoe + kHeel];
+/// The model CoM (13) of the current posture (mean of the legs), from the ankle axis, m.
+float MeanModelCom(const Params& p, const Derived& d) {
   LegAngles q;
   q.hip_rad = 0.5F * (d.angle_rad[JointIndex(kLeft, kHip)] + d.angle_rad[JointIndex(kRight, kHip)]);
   q.knee_rad =
       0.5F * (d.angle_rad[JointIndex(kLeft, kKnee)] + d.angle_rad[JointIndex(kRight, kKnee)]);
   q.ankle_rad =
       0.5F * (d.angle_rad[JointIndex(kLeft, kAnkle)] + d.angle_rad[JointIndex(kRight, kAnkle)]);
-  return Clamp(ModelCop(WholeBodyModel(p), q), heel + 0.03F, p.cop_ref_m);
+  return ModelCop(WholeBodyModel(p), q);
+}
+
+/// The COP reference a transfer starts from: the model CoM of the current posture, kept 3 cm
+/// inside the heels and at most the reference.
+float BumplessCopStart(const Params& p, const Derived& d) {
+  const float heel = p.pad_x_m[kHeel] > p.pad_x_m[kPadsPerShoe + kHeel]
+                         ? p.pad_x_m[kHeel]
+                         : p.pad_x_m[kPadsPerShoe + kHeel];
+  return Clamp(MeanModelCom(p, d), heel + 0.03F, p.cop_ref_m);
 }
 
 void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
@@ -509,6 +514,14 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
                           -p.cop_trim_max_m, p.cop_trim_max_m);
   } else if (s->phase == Phase::kSitting || s->phase == Phase::kSitToStand) {
     s->cop_trim_m = 0.0F;
+  }
+  // descent, lean first: the knees wait (the plan's clock stands) until the trunk has
+  // brought the model CoM to within descent_lean_margin_m of the reference, for at most
+  // descent_lean_max_us. Bending the knees with the CoM over the ankles tips the shanks back
+  // (the heel-limited ankles cannot push the body forward), so the CoM goes first.
+  if (s->phase == Phase::kStandToSit && s->time_in_phase_us < p.descent_lean_max_us &&
+      MeanModelCom(p, d) < p.cop_ref_m - p.descent_lean_margin_m) {
+    s->plan_time_us = s->plan_time_us > dt_us ? s->plan_time_us - dt_us : 0;
   }
   // phases 1 and 3: the COP reference moves with the transfer's progress (the knee plan's
   // profile) from where it started to the reference

@@ -127,6 +127,8 @@ ParamCheck ValidateParams(const Params& p) {
              0.5F * p.joint_speed_limit_rad_s);
   c.Range("hip_ref_speed_max_rad_s", p.hip_ref_speed_max_rad_s, 0.05F, 1.5F);
   c.Range("ref_rom_margin_rad", p.ref_rom_margin_rad, 0.02F, 0.4F);
+  c.Range("descent_lean_margin_m", p.descent_lean_margin_m, 0.0F, 0.2F);
+  c.Range("descent_lean_max_us", Us(p.descent_lean_max_us), 0.0F, 5000000.0F);
   c.Range("cop_trim_gain_per_s", p.cop_trim_gain_per_s, 0.0F, 5.0F);
   c.Range("cop_trim_max_m", p.cop_trim_max_m, 0.0F, 0.15F);
   c.Range("cop_trim_min_load_fraction", p.cop_trim_min_load_fraction, 0.1F, 1.0F);

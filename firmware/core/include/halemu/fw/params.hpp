@@ -92,6 +92,10 @@ struct Params {
   /// arms hold his trunk until he sees the phase change and lets the suit take it), us
   uint32_t rise_ramp_in_us = 500000;
   float descent_period_s = 9.0F;          ///< nominal stand-to-sit duration, s
+  /// Descent, lean first: the knee plan waits until the model CoM is within this of the COP
+  /// reference, m (large: no waiting)
+  float descent_lean_margin_m = 0.01F;
+  uint32_t descent_lean_max_us = 2000000;  ///< and waits at most this long, us
   float stand_knee_ref_rad = 0.0F;        ///< knee reference when standing (straight)
   float descent_knee_extra_rad = 0.0F;    ///< descent target = knee at rise start + this
   float knee_ref_speed_max_rad_s = 1.0F;  ///< knee reference speed limit (anti-spasm)
