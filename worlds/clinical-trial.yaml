@@ -45,10 +45,10 @@ patient:
     - {after_s: 0.0, action: unload, fraction: 0.10, duration_s: 1.0}
     # after ~10 s standing he pushes his COP back gently to ask to sit (40 N at shoulder
     # height: ~7 cm of COP, out of the reference region and still within the ankles' reach)
-    - {after_s: 10.0, action: push_cop_back, force_N: 40, duration_s: 0.5}
-    - {on_phase: 3, action: release_bars}
-    - {after_s: 0.0, action: follow}
-    - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.5}
+    - {after_s: 10.0, action: release_bars}
+    - {after_s: 0.0, action: push_cop_back, force_N: 40, duration_s: 0.5}
+    - {on_phase: 3, action: follow}
+    - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.3}
     - {after_s: 0.0, action: unload, fraction: 0.15, duration_s: 0.5}
     # on the chair again: he sits up himself while the suit's torques decay, lets go
     - {on_phase: 4, action: lean_forward, angle_deg: 0, duration_s: 1.5}

@@ -222,6 +222,7 @@ TEST(PlantPatient, BracedArmsResistSwayAroundWhereHeGrippedAndLetGoOnRelease) {
   p.grip_stiffness_N_per_m = 2000.0;
   p.grip_damping_Ns_per_m = 300.0;
   p.grip_follow_time_constant_s = 0.0;  // fixed grip point first
+  p.grip_brace_back_only = false;       // a symmetric spring first
   p.script = {Step(PatientTrigger::kAtTime, PatientAction::kFollow),
               Step(PatientTrigger::kAtTime, PatientAction::kHoldBars)};
   auto at = [](double t, double x, double vx) {
@@ -259,6 +260,32 @@ TEST(PlantPatient, BracedArmsResistSwayAroundWhereHeGrippedAndLetGoOnRelease) {
     for (t = kDt; t < 0.6; t += kDt) fx = released.Step(at(t, 0.08, 0.0), kDt).force_x_N;
     EXPECT_DOUBLE_EQ(fx, 0.0);
   }
+}
+
+TEST(PlantPatient, BracingBackOnlyGoesWithTheSuitForwardAndHoldsHimBack) {
+  // GIVEN braced arms that resist falling back only (the default)
+  PatientParams p;
+  p.reaction_time_s = 0.0;
+  p.feedback_delay_s = 0.0;
+  p.muscle_time_constant_s = 0.0;
+  p.follow_kd_Nms_per_rad = 0.0;
+  p.grip_follow_time_constant_s = 0.0;
+  ASSERT_TRUE(p.grip_brace_back_only);
+  p.script = {Step(PatientTrigger::kAtTime, PatientAction::kFollow),
+              Step(PatientTrigger::kAtTime, PatientAction::kHoldBars)};
+  Patient patient(p, 800.0, 100.0);
+  patient.Reset(0.0);
+  auto at = [](double t, double x) {
+    PatientPerception q = At(t);
+    q.shoulder_x_m = x;
+    return q;
+  };
+  patient.Step(at(0.0, 0.10), kDt);
+  // WHEN the suit carries his shoulders 3 cm forward THEN the bars do not hold him back
+  EXPECT_DOUBLE_EQ(patient.Step(at(kDt, 0.13), kDt).force_x_N, 0.0);
+  // and the grip point went with him: 1 cm back from there is resisted by k x 1 cm
+  EXPECT_NEAR(patient.Step(at(2 * kDt, 0.12), kDt).force_x_N, p.grip_stiffness_N_per_m * 0.01,
+              1e-9);
 }
 
 }  // namespace

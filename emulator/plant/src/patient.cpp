@@ -199,9 +199,13 @@ const ArmWrench& Patient::Step(const PatientPerception& now, double dt_s) {
   const double max_x = 2.0 * params_.max_horizontal_per_arm_N;
   // braced arms: a spring-damper between his shoulders and where he gripped the bars; the
   // grip point follows his shoulders slowly
-  if (gripping_ && params_.grip_follow_time_constant_s > 0.0) {
-    grip_x_m_ += (1.0 - std::exp(-dt_s / params_.grip_follow_time_constant_s)) *
-                 (now.shoulder_x_m - grip_x_m_);
+  if (gripping_) {
+    if (params_.grip_brace_back_only && now.shoulder_x_m > grip_x_m_) {
+      grip_x_m_ = now.shoulder_x_m;  // he goes with the suit when it brings him forward
+    } else if (params_.grip_follow_time_constant_s > 0.0) {
+      grip_x_m_ += (1.0 - std::exp(-dt_s / params_.grip_follow_time_constant_s)) *
+                   (now.shoulder_x_m - grip_x_m_);
+    }
   }
   const double grip_N = gripping_ ? params_.grip_stiffness_N_per_m * (grip_x_m_ - now.shoulder_x_m) -
                                         params_.grip_damping_Ns_per_m * now.shoulder_vx_mps

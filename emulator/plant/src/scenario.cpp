@@ -507,6 +507,7 @@ void ParsePatient(const Source& src, StrictMap m, PatientParams* p) {
         a.Number("grip_stiffness_N_per_m", p->grip_stiffness_N_per_m, 0.0, 10000.0, "N/m");
     p->grip_damping_Ns_per_m =
         a.Number("grip_damping_Ns_per_m", p->grip_damping_Ns_per_m, 0.0, 2000.0, "N s/m");
+    p->grip_brace_back_only = a.Bool("grip_brace_back_only", p->grip_brace_back_only);
     p->grip_follow_time_constant_s = a.Number(
         "grip_follow_time_constant_s", p->grip_follow_time_constant_s, 0.0, 60.0, "s");
     a.Done();

@@ -102,6 +102,10 @@ struct PatientParams {
   /// He steadies himself, he does not fight the suit: the grip point follows his shoulders
   /// with this time constant (0: fixed where he gripped), s.
   double grip_follow_time_constant_s = 2.0;
+  /// He braces against falling back only: when the suit brings his shoulders forward of the
+  /// grip point he goes with it (the grip point moves with him), so the bars never hold him
+  /// back against the suit. false: a symmetric spring about the following grip point.
+  bool grip_brace_back_only = true;
   double bar_height_m = 0.90;  ///< bar height (for the record; the wrench is not geometric)
   Eigen::Vector3d shoulder_in_root_m{0.0, 0.0, 0.45};  ///< where the wrench acts, root frame
   std::vector<BehaviourStep> script;
