@@ -2,3 +2,4 @@
 add_subdirectory(physics)
 add_subdirectory(plant)
 add_subdirectory(app)
+add_subdirectory(compare)

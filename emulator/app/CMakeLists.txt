@@ -17,6 +17,8 @@ target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu::transport h
 target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERSION}")
 target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
 
-add_executable(halemu src/main.cpp src/cli_run.cpp)
-target_link_libraries(halemu PRIVATE halemu_emu_app CLI11::CLI11)
+add_executable(halemu src/main.cpp src/cli_run.cpp src/cli_compare.cpp)
+target_link_libraries(halemu PRIVATE halemu_emu_app halemu_emu_compare CLI11::CLI11)
+target_compile_definitions(halemu PRIVATE
+  HALEMU_DEFAULT_TOLERANCES="${PROJECT_SOURCE_DIR}/worlds/compare/tolerances.yaml")
 target_compile_options(halemu PRIVATE ${HALEMU_WARNINGS})

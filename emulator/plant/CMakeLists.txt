@@ -18,6 +18,7 @@ add_library(halemu_emu_plant
   src/plant.cpp
   src/oracle.cpp
   src/recorder.cpp
+  src/perturbation.cpp
 )
 target_include_directories(halemu_emu_plant PUBLIC include)
 target_link_libraries(halemu_emu_plant PUBLIC halemu_emu_physics Eigen3::Eigen PRIVATE yaml-cpp)

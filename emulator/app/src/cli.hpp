@@ -18,4 +18,7 @@ struct CliContext {
 /// `halemu run SCENARIO ...` (docs/running.md).
 void AddRunCommand(CLI::App& app, CliContext& ctx);
 
+/// `halemu compare SCENARIO ...` (docs/engines.md).
+void AddCompareCommand(CLI::App& app, CliContext& ctx);
+
 }  // namespace halemu::emu::cli

@@ -62,6 +62,13 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
   run->add_option("--estop-at", opt.estop_at_s,
                   "the therapist presses the e-stop at this simulated time, s (kept pressed)")
       ->check(CLI::NonNegativeNumber);
+  run->add_option("--perturb", opt.perturb,
+                  "repetition K of the seed's small perturbations of start posture and patient "
+                  "timing (0: none)")
+      ->capture_default_str();
+  run->add_option("--physics-step-us", opt.physics_step_us,
+                  "physics step, us, instead of the scenario's (must divide the control period)")
+      ->check(CLI::Range(50, 5000));
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
 
   run->callback([args, seed_opt, &ctx] {

@@ -31,6 +31,7 @@
 #include "halemu/emu/app/firmware_config.hpp"
 #include "halemu/emu/app/nodes.hpp"
 #include "halemu/emu/oracle.hpp"
+#include "halemu/emu/perturbation.hpp"
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/recorder.hpp"
 #include "halemu/emu/scenario.hpp"
@@ -370,6 +371,21 @@ void RemoveOutputs(const std::string& dir) {
   for (const char* name : kOutputNames) std::remove((dir + "/" + name).c_str());
 }
 
+// --perturb and --physics-step-us: a repetition of the scenario (halemu compare)
+void ApplyRepetitionOptions(const RunOptions& opt, Scenario* scenario) {
+  if (opt.physics_step_us != 0) {
+    if (opt.physics_step_us < 50 || opt.physics_step_us > 5000 ||
+        scenario->control_period_us % opt.physics_step_us != 0) {
+      throw SetupError{"--physics-step-us " + std::to_string(opt.physics_step_us) +
+                       ": must be in [50, 5000] us and divide the control period (" +
+                       std::to_string(scenario->control_period_us) + " us of " +
+                       scenario->source + ")"};
+    }
+    scenario->physics_step_us = opt.physics_step_us;
+  }
+  PerturbScenario(scenario, scenario->seed, opt.perturb);
+}
+
 void Runner::Prepare() {
   // stale results go before anything can fail
   if (!opt_.out_dir.empty() && IsDirectory(opt_.out_dir)) RemoveOutputs(opt_.out_dir);
@@ -388,6 +404,7 @@ void Runner::Prepare() {
     throw SetupError{"cannot load scenario '" + opt_.scenario_path + "': " + e.what()};
   }
   if (opt_.has_seed) scenario_.seed = opt_.seed;
+  ApplyRepetitionOptions(opt_, &scenario_);
   if (profile_.ControlPeriodUs() != scenario_.control_period_us) {
     throw SetupError{"--bus-profile " + opt_.bus_profile + " runs the bus at " +
                      std::to_string(profile_.control_rate_hz) + " Hz (" +
@@ -1107,6 +1124,8 @@ std::string Runner::ReplayCommand() const {
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
   if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
   if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
+  if (opt_.perturb != 0) c += " --perturb " + std::to_string(opt_.perturb);
+  if (opt_.physics_step_us != 0) c += " --physics-step-us " + std::to_string(opt_.physics_step_us);
   return c;
 }
 

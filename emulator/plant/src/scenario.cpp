@@ -696,6 +696,10 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
   }
   ParsePass(src, root.Sub("pass"), &sc.pass);
   ParseOracle(root.Sub("oracle"), &sc.oracle);
+  // compare: read by `halemu compare` (its tolerances, docs/engines.md), not by a run
+  if (const YAML::Node c = root.Raw("compare"); c && !c.IsNull() && !c.IsMap()) {
+    Fail(src, c.Mark(), "compare", std::string("expected a map, got ") + KindName(c));
+  }
   root.Done();
   return sc;
 }

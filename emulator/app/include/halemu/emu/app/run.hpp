@@ -41,6 +41,12 @@ struct RunOptions {
   /// The therapist presses the e-stop at this simulated time, s, and keeps it pressed
   /// (< 0: never).
   double estop_at_s = -1.0;
+  /// Repetition K of the seed's small perturbations of the start posture and the patient's
+  /// timing (PerturbScenario, docs/running.md); 0 = the scenario unchanged.
+  uint64_t perturb = 0;
+  /// Physics step override, us (0 = the scenario's physics_step_s); must divide the control
+  /// period, 50 .. 5000 us. `halemu compare` halves it for the convergence floor.
+  uint64_t physics_step_us = 0;
   std::string self_path;  ///< the halemu executable (default firmware path, replay)
   bool progress = true;   ///< progress line on stderr
 };

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+// `halemu compare SCENARIO ...`: the scenario on two physics engines, compared against
+// stated tolerances (docs/engines.md).
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "cli.hpp"
+#include "halemu/emu/compare/runner.hpp"
+
+namespace halemu::emu::cli {
+
+void AddCompareCommand(CLI::App& app, CliContext& ctx) {
+  // The options live as long as the app: the callback runs after parsing.
+  struct Args {
+    compare::CompareOptions opt;
+    std::string backends = "bullet,ode";
+    uint64_t seed = 0;
+    bool no_progress = false;
+  };
+  auto args = std::make_shared<Args>();
+  compare::CompareOptions& opt = args->opt;
+
+  CLI::App* cmd = app.add_subcommand(
+      "compare", "run a scenario on two physics engines and compare them against tolerances");
+  cmd->add_option("scenario", opt.scenario_path, "scenario file (worlds/*.yaml)")->required();
+  cmd->add_option("--backends", args->backends, "the two engines, comma-separated")
+      ->capture_default_str();
+  cmd->add_option("--runs", opt.runs, "perturbed repetitions per engine (besides the nominal run)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  CLI::Option* seed_opt =
+      cmd->add_option("--seed", args->seed, "seed of every run (default: the scenario's)");
+  cmd->add_option("--out", opt.out_dir, "output folder (default runs/compare-<scenario name>)");
+  cmd->add_option("--jobs", opt.jobs, "runs at once (default: the number of CPUs)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--retries", opt.retries,
+                  "restarts of a run whose firmware was lost mid-run (deterministic runs: a "
+                  "retry reproduces it)")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
+  cmd->add_option("--tolerances", opt.tolerances_path,
+                  "tolerance file applied over the default one and the scenario's compare: "
+                  "section");
+  cmd->add_option("--firmware", opt.firmware_path,
+                  "hal-firmware executable (default $HALEMU_FIRMWARE, else the build tree's)");
+  cmd->add_flag("--no-progress", args->no_progress, "no line per finished run on stderr");
+
+  cmd->callback([args, seed_opt, &ctx] {
+    compare::CompareOptions o = args->opt;
+    o.self_path = ctx.self_path;
+    o.has_seed = seed_opt->count() > 0;
+    o.seed = args->seed;
+    o.progress = !args->no_progress;
+    o.backends.clear();
+    std::stringstream list(args->backends);
+    for (std::string b; std::getline(list, b, ',');) o.backends.push_back(b);
+    o.default_tolerances_path = compare::DefaultTolerancesPath(o.scenario_path,
+                                                               HALEMU_DEFAULT_TOLERANCES);
+    ctx.exit_code = compare::RunCompare(o);
+  });
+}
+
+}  // namespace halemu::emu::cli
