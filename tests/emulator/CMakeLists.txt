@@ -82,3 +82,30 @@ add_test(NAME emulator.run_socketcan
                  ${PROJECT_SOURCE_DIR}/tools/with-vcan)
 set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 300)
+
+# --- halemu compare (compare engineer) below this line ---
+# The comparison arithmetic on synthetic traces, tolerance / trace / summary reading, the
+# seeded perturbations, and `halemu compare` end to end against the stand-in controller.
+add_executable(compare_test compare_test.cpp plant_perturbation_test.cpp compare_cli_test.cpp)
+target_link_libraries(compare_test PRIVATE halemu_emu_compare yaml-cpp GTest::gtest_main)
+target_compile_options(compare_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(compare_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FAKE_CONTROLLER="$<TARGET_FILE:run_fake_controller>"
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+add_dependencies(compare_test halemu run_fake_controller)
+gtest_discover_tests(compare_test PROPERTIES LABELS emulator)
+
+# Issue 5's cross-engine test: clinical-trial on Bullet and ODE with the real firmware
+# (8 runs of 34 s simulated, 2 at once: ~2 min on 2 cores).
+add_executable(compare_clinical_trial_test compare_clinical_trial_test.cpp)
+target_link_libraries(compare_clinical_trial_test PRIVATE yaml-cpp GTest::gtest_main)
+target_compile_options(compare_clinical_trial_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(compare_clinical_trial_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FIRMWARE="$<TARGET_FILE:hal-firmware>"
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+add_dependencies(compare_clinical_trial_test halemu hal-firmware)
+gtest_add_tests(TARGET compare_clinical_trial_test TEST_LIST halemu_compare_ct_tests)
+set_tests_properties(${halemu_compare_ct_tests} PROPERTIES LABELS "emulator;physics"
+                     TIMEOUT 900)

@@ -36,7 +36,11 @@ std::string Where(const std::string& source, const YAML::Mark& mark) {
 /// Checks that `node` is a map whose keys are all in `allowed`.
 void CheckMap(const std::string& source, const YAML::Node& node, const std::string& path,
               const std::set<std::string>& allowed) {
-  if (!node.IsMap()) Fail(source, node.Mark(), path, "expected a map");
+  if (!node.IsMap()) {
+    const std::string shown = !path.empty() && path.back() == '.' ? path.substr(0, path.size() - 1)
+                                                                  : path;
+    Fail(source, node.Mark(), shown.empty() ? "<top level>" : shown, "expected a map");
+  }
   std::set<std::string> seen;
   for (const auto& kv : node) {
     const std::string key = kv.first.Scalar();
