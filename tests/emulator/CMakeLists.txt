@@ -3,7 +3,6 @@
 # engine-truth tests of each backend, label "emulator" + "physics".
 add_executable(halemu_emulator_physics_test
   physics_body_test.cpp
-  physics_backend_test.cpp
 )
 target_link_libraries(halemu_emulator_physics_test PRIVATE halemu_emu_physics GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_test PRIVATE ${HALEMU_WARNINGS})
@@ -24,8 +23,10 @@ target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
 # side-by-side steps/s bench of the engines (not a test; run by hand, see docs/model.md).
 add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp)
 target_link_libraries(halemu_emulator_physics_engine_test PRIVATE halemu_emu_physics
-  GTest::gtest_main)
+  halemu_emu_plant GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_engine_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(halemu_emulator_physics_engine_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_add_tests(TARGET halemu_emulator_physics_engine_test TEST_LIST halemu_engine_tests)
 set_tests_properties(${halemu_engine_tests} PROPERTIES LABELS "emulator;physics")
 add_executable(physics_engine_bench physics_engine_bench.cpp)

@@ -3,7 +3,9 @@
 // (value-parameterised over {"bullet", "ode"}), each against an independent reference:
 // the model's kinematics, static equilibrium (weight on the pads), analytic gravity torques
 // by hand, the linearised compound pendulum of the hanging leg, energy with no damping,
-// momentum in zero gravity, dt vs dt/2 convergence, joint drift, bit-identical determinism.
+// momentum in zero gravity, a body on an incline sticking or sliding per its friction, forces
+// acting at their points, the COP following a lean, dt vs dt/2 convergence, joint drift,
+// bit-identical determinism, and the same seed giving the same plant trace.
 // Then one cross-engine comparison whose tolerance is built from each engine's own dt vs
 // dt/2 error (docs/model.md, "ODE backend" and "Comparing engines").
 #include <gtest/gtest.h>
@@ -21,6 +23,9 @@
 
 #include "halemu/emu/body.hpp"
 #include "halemu/emu/physics_backend.hpp"
+#include "halemu/emu/plant.hpp"
+#include "halemu/emu/recorder.hpp"
+#include "halemu/emu/scenario.hpp"
 
 namespace halemu::emu {
 namespace {
@@ -566,7 +571,7 @@ TEST_P(Engine, UndampedSwingEnergyDriftIsBoundedAndShrinksWithTheStep) {
       Model().links[1].mass_kg + Model().links[2].mass_kg + Model().links[3].mass_kg;
   const double swing = leg_mass * 9.81 * 0.3 * (1.0 - std::cos(0.6));  // ~ m g d (1 - cos)
   EXPECT_LT(e1, 0.02 * swing);
-  EXPECT_LT(e2, 0.7 * e1);
+  EXPECT_NEAR(e2 / e1, 0.5, 0.1);  // first order in h
   std::printf(
       "[%s] undamped swing 5 s: max |E - E0| = %.4g J at 1 ms (%.2f %% of %.2f J), "
       "%.4g J at 0.5 ms (ratio %.2f)\n",
@@ -782,6 +787,218 @@ TEST_P(Engine, SameInputsGiveBitIdenticalStates) {
   ASSERT_EQ(ta.size(), tb.size());
   EXPECT_EQ(0, std::memcmp(ta.data(), tb.data(), ta.size() * sizeof(double)));
   EXPECT_EQ(0, std::memcmp(ta.data(), ta2.data(), ta.size() * sizeof(double)));
+}
+
+// Quiet standing with the feet flat and the ankles at ankle_rad (a forward lean for > 0),
+// joints PD-held, no chair: per-pad forces and the COP averaged over the last 0.5 s of 2 s.
+struct StandingForces {
+  double total_z_N = 0.0;
+  std::array<double, kNumPads> pad_z_N{};
+  double cop_x_m = 0.0;  // from the pad forces and the pads' positions
+  double com_x_m = 0.0;
+};
+
+StandingForces Stand(const std::string& engine, double ankle_rad) {
+  const Environment env = NoChair();
+  auto b = MakeBackend(engine, Model(), env, BackendOptions{});
+  const BodyState target = FeetFlatState(Model(), env, {0.0, 0.0, ankle_rad});
+  b->SetState(target);
+  StandingForces out;
+  double cop_moment = 0.0;
+  int n = 0;
+  for (int k = 0; k < 2000; ++k) {
+    b->SetJointTorques(Pd(b->GetState(), target));
+    SteadyPelvis(*b);
+    b->Step();
+    if (k < 1500) continue;
+    const ContactReport c = b->Contacts();
+    for (int pad = 0; pad < kNumPads; ++pad) {
+      out.total_z_N += c.pad_force_N[pad].z();
+      out.pad_z_N[pad] += c.pad_force_N[pad].z();
+      const int foot = Model().FindLink(pad < 3 ? "foot_l" : "foot_r");
+      for (const Collider& col : Model().links[foot].colliders) {
+        if (col.pad_index == pad) {
+          cop_moment += c.pad_force_N[pad].z() * (b->LinkPose(foot) * col.position_m).x();
+        }
+      }
+    }
+    out.com_x_m += b->CenterOfMass().x();
+    ++n;
+  }
+  out.cop_x_m = cop_moment / out.total_z_N;
+  out.total_z_N /= n;
+  for (double& f : out.pad_z_N) f /= n;
+  out.com_x_m /= n;
+  return out;
+}
+
+TEST_P(Engine, LeaningForwardMovesTheLoadToTheToes) {
+  // GIVEN the whole body leaning forward 5 deg over the ankles WHEN settled THEN the COP
+  // follows the COM forward (moment balance) and the toe pads take load they had not upright
+  const StandingForces upright = Stand(Name(), 0.0);
+  const StandingForces lean = Stand(Name(), 5.0 * kPi / 180.0);
+  const double mg = Model().TotalMass() * 9.81;
+  EXPECT_NEAR(lean.total_z_N, mg, 0.01 * mg);
+  EXPECT_NEAR(lean.cop_x_m, lean.com_x_m, 0.002);
+  EXPECT_GT(lean.com_x_m, upright.com_x_m + 0.05);
+  for (int side = 0; side < 2; ++side) {
+    EXPECT_GT(lean.pad_z_N[side * 3 + 0], upright.pad_z_N[side * 3 + 0] + 20.0);  // toe
+    EXPECT_LT(lean.pad_z_N[side * 3 + 2], upright.pad_z_N[side * 3 + 2] - 50.0);  // heel
+  }
+  std::printf("[%s] 5 deg lean: COP %.4f m vs COM %.4f m (upright %.4f / %.4f)\n",
+              Name().c_str(), lean.cop_x_m, lean.com_x_m, upright.cop_x_m, upright.com_x_m);
+}
+
+TEST_P(Engine, ExternalForceActsAtItsPoint) {
+  // GIVEN zero gravity, a pinned root and a 30 N force on a point under the left toe (up and
+  // back) WHEN each joint of that leg supplies minus the force's moment about it, by hand
+  // THEN nothing moves (the force acts at its point, not at the link CoM); without the force
+  // the same torques move the leg (the check has teeth)
+  Environment env = NoChair();
+  env.gravity_mps2 = 0.0;
+  BackendOptions opt;
+  opt.fixed_root = true;
+  opt.contacts = false;
+  auto b = Make(env, opt);
+  BodyState s;
+  s.root_z_m = 1.2;
+  s.q_rad = {0.4, 0.7, 0.2, 0.0, 0.0, 0.0};
+  const std::vector<Eigen::Isometry3d> poses = ForwardKinematics(Model(), s);
+  const int foot = Model().FindLink("foot_l");
+  const Eigen::Vector3d point = poses[foot] * Eigen::Vector3d(0.18, 0.0, -0.06);
+  const Eigen::Vector3d force(-10.0, 0.0, 28.0);
+  std::array<double, kNumJoints> tau{};
+  for (const char* name : {"thigh_l", "shank_l", "foot_l"}) {  // the foot is distal to all
+    const int link = Model().FindLink(name);
+    const Eigen::Vector3d moment = (point - poses[link].translation()).cross(force);
+    const Eigen::Vector3d axis_W = poses[link].linear() * Model().links[link].axis;
+    tau[Model().links[link].joint_index] = -axis_W.dot(moment);
+  }
+  for (double scale : {1.0, 0.0}) {
+    b->SetState(s);
+    for (int k = 0; k < 300; ++k) {
+      b->SetJointTorques(tau);
+      b->AddExternalForce(foot, point, scale * force);
+      b->Step();
+    }
+    double drift = 0.0;
+    for (int j = 0; j < 3; ++j) {
+      drift = std::max(drift, std::fabs(b->GetState().q_rad[j] - s.q_rad[j]));
+    }
+    if (scale == 1.0) {
+      EXPECT_LT(drift, 1e-6);
+    } else {
+      EXPECT_GT(drift, 1e-2);
+    }
+  }
+}
+
+// The body lying on its back, joints PD-held, on a floor tilted by incline_rad (gravity
+// g cos(theta) into the floor and g sin(theta) along +x on every link's CoM: the incline in
+// its own frame). After 0.5 s of settling without the tilt, 1 s on the incline: the COM's
+// x velocity at 0.5 s and 1 s of it, and how far it moved.
+struct InclineRun {
+  double v_half_mps = 0.0;
+  double v_end_mps = 0.0;
+  double travel_m = 0.0;
+};
+
+InclineRun OnIncline(const std::string& engine, double incline_rad) {
+  const double g = 9.81;
+  Environment env = NoChair();
+  env.gravity_mps2 = g * std::cos(incline_rad);
+  auto b = MakeBackend(engine, Model(), env, BackendOptions{});
+  BodyState lying;
+  lying.root_pitch_rad = -kPi / 2;
+  lying.root_z_m = 0.20;  // the suit's box on the back just above the floor
+  b->SetState(lying);
+  const auto com_velocity_x = [&] {
+    double p = 0.0;
+    for (size_t i = 0; i < Model().links.size(); ++i) {
+      const int link = static_cast<int>(i);
+      const Eigen::Vector3d v =
+          b->LinkLinearVelocity(link) +
+          b->LinkAngularVelocity(link).cross(b->LinkPose(link).linear() * Model().links[i].com_m);
+      p += Model().links[i].mass_kg * v.x();
+    }
+    return p / Model().TotalMass();
+  };
+  InclineRun out;
+  double x0 = 0.0;
+  for (int k = 0; k < 1500; ++k) {
+    b->SetJointTorques(Pd(b->GetState(), lying));
+    if (k < 500) {
+      SteadyPelvis(*b, 500.0);  // settle onto the floor, then let go
+    } else {
+      for (size_t i = 0; i < Model().links.size(); ++i) {
+        const int link = static_cast<int>(i);
+        b->AddExternalForce(link, b->LinkPose(link) * Model().links[i].com_m,
+                            Eigen::Vector3d(Model().links[i].mass_kg * g * std::sin(incline_rad),
+                                            0.0, 0.0));
+      }
+    }
+    b->Step();
+    if (k == 499) x0 = b->CenterOfMass().x();
+    if (k == 999) out.v_half_mps = com_velocity_x();
+  }
+  out.v_end_mps = com_velocity_x();
+  out.travel_m = b->CenterOfMass().x() - x0;
+  return out;
+}
+
+TEST_P(Engine, ABodyOnAnInclineSticksOrSlidesPerItsFriction) {
+  // GIVEN mu = 0.6 (tan 31 deg) between every collider and the floor
+  const double mu = NoChair().foot_floor.friction;
+  const double g = 9.81;
+  // WHEN the floor is tilted 20 deg (tan 0.36 < mu) THEN the body stays where it lies (it
+  // shifts < 2 mm as the compliant contacts take the new load, then stands still)
+  const InclineRun stick = OnIncline(Name(), 20.0 * kPi / 180.0);
+  EXPECT_LT(std::fabs(stick.v_half_mps), 1e-3);
+  EXPECT_LT(std::fabs(stick.v_end_mps), 1e-3);
+  EXPECT_LT(std::fabs(stick.travel_m), 2e-3);
+  // WHEN tilted 40 deg (tan 0.84 > mu) THEN it slides with a = g (sin - mu cos), within 2 %
+  const double theta = 40.0 * kPi / 180.0;
+  const InclineRun slide = OnIncline(Name(), theta);
+  const double a_expected = g * (std::sin(theta) - mu * std::cos(theta));
+  const double a = (slide.v_end_mps - slide.v_half_mps) / 0.5;
+  EXPECT_NEAR(a, a_expected, 0.02 * a_expected);
+  EXPECT_GT(slide.travel_m, 0.5 * a_expected * 0.9 * 0.9);
+  std::printf(
+      "[%s] incline: 20 deg: v %.2g m/s, moved %.2g m; 40 deg: a %.4f m/s^2 vs g (sin - mu cos) "
+      "%.4f (%+.2f %%), moved %.3f m\n",
+      Name().c_str(), stick.v_end_mps, stick.travel_m, a, a_expected,
+      100.0 * (a - a_expected) / a_expected, slide.travel_m);
+}
+
+// One second of the clinical-trial plant (devices, noise, passive legs, patient) with the
+// motors off, recorded as trace rows, for a seed.
+std::vector<TraceRow> PlantTrace(const std::string& engine, uint64_t seed) {
+  Scenario sc = LoadScenario(HALEMU_WORLDS_DIR "/clinical-trial.yaml");
+  sc.seed = seed;
+  sc.start.settle_s = 0.2;
+  Plant plant(sc, engine);
+  std::vector<TraceRow> rows;
+  for (int k = 0; k < 1000; ++k) {
+    plant.Advance();
+    rows.push_back(MakeTraceRow(plant.Truth(), plant.Measurements(), ExternalSignals{}));
+  }
+  return rows;
+}
+
+TEST_P(Engine, SameSeedGivesTheSameTrace) {
+  // GIVEN the same scenario and seed twice WHEN run through the whole plant THEN every trace
+  // line is the same byte for byte; another seed draws other sensor noise over the same truth
+  const std::vector<TraceRow> a = PlantTrace(Name(), 1);
+  const std::vector<TraceRow> b = PlantTrace(Name(), 1);
+  const std::vector<TraceRow> c = PlantTrace(Name(), 2);
+  ASSERT_EQ(a.size(), b.size());
+  int noise_differs = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(TraceCsvLine(a[k]), TraceCsvLine(b[k])) << "row " << k;
+    EXPECT_EQ(a[k].theta_true_rad, c[k].theta_true_rad) << "row " << k;
+    if (a[k].frf_N != c[k].frf_N) ++noise_differs;
+  }
+  EXPECT_GT(noise_differs, 500);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllEngines, Engine, ::testing::Values("bullet", "ode"),
