@@ -93,6 +93,15 @@ TEST(CompareColumn, EmptyFieldsAreLeftOutAndCounted) {
   EXPECT_DOUBLE_EQ(d.max, 3.0);
 }
 
+TEST(CompareColumn, FirstExceedanceIsWhereTheRunsPart) {
+  // differences 0, 1, -2, 3 at 2..5 ms: first beyond 1.5 at 4 ms, beyond 5 never
+  const Trace a = T("t,x\n0.002,1\n0.003,2\n0.004,3\n0.005,9\n");
+  const Trace b = T("t,x\n0.002,1\n0.003,1\n0.004,5\n0.005,6\n");
+  EXPECT_NEAR(FirstExceedance(a, b, "x", 1.5), 0.004, 1e-12);
+  EXPECT_NEAR(FirstExceedance(a, b, "x", 0.5), 0.003, 1e-12);
+  EXPECT_TRUE(std::isnan(FirstExceedance(a, b, "x", 5.0)));
+}
+
 TEST(CompareColumn, AMissingColumnIsAnError) {
   const Trace a = T("t,x\n0.001,1\n");
   const Trace b = T("t,y\n0.001,1\n");

@@ -127,6 +127,28 @@ Difference CompareColumn(const Trace& a, const Trace& b, const std::string& colu
   return d;
 }
 
+double FirstExceedance(const Trace& a, const Trace& b, const std::string& column,
+                       double threshold) {
+  const std::vector<double>* ca = a.Column(column);
+  const std::vector<double>* cb = b.Column(column);
+  if (!ca) throw CompareError(a.path + ": no column '" + column + "'");
+  if (!cb) throw CompareError(b.path + ": no column '" + column + "'");
+  std::size_t i = 0, j = 0;
+  while (i < a.t_us.size() && j < b.t_us.size()) {
+    if (a.t_us[i] < b.t_us[j]) {
+      ++i;
+    } else if (b.t_us[j] < a.t_us[i]) {
+      ++j;
+    } else {
+      const double d = (*ca)[i] - (*cb)[j];
+      if (std::isfinite(d) && std::fabs(d) > threshold) return static_cast<double>(a.t_us[i]) * 1e-6;
+      ++i;
+      ++j;
+    }
+  }
+  return kNaN;
+}
+
 Distribution Distribute(const std::vector<double>& times) {
   Distribution d;
   d.runs = times.size();
@@ -220,6 +242,7 @@ Comparison Compare(const EngineRuns& a, const EngineRuns& b, const Tolerances& t
         continue;
       }
       s.nominal = CompareColumn(ta, tb, spec.column);
+      s.t_first_above_tolerance_s = FirstExceedance(ta, tb, spec.column, s.tolerance.max);
       for (int i = 0; i < 2; ++i) {
         const EngineRuns& e = *eng[static_cast<std::size_t>(i)];
         if (e.half.loaded && e.half.trace.Column(spec.column)) {

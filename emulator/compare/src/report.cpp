@@ -249,6 +249,7 @@ std::string ComparisonJson(const CompareSetup& setup, const EngineRuns& a, const
             .S("quantity", s.spec.quantity)
             .S("unit", s.unit)
             .Raw("difference", DiffJson(s.nominal))
+            .N("t_first_above_tolerance", s.t_first_above_tolerance_s)
             .Raw("convergence",
                  Pair(names, DiffJson(s.convergence[0]), DiffJson(s.convergence[1])))
             .Raw("perturbation_spread_rms", Pair(names, Num(s.spread_rms[0]), Num(s.spread_rms[1])))
@@ -364,13 +365,14 @@ std::string ComparisonMarkdown(const CompareSetup& setup, const EngineRuns& a,
   md << "\n## Signals (nominal runs, " << n0 << " - " << n1 << ", on the scenario clock)\n\n";
   md << "Limit = max(tolerance, " << Fmt(tol.floor_factor) << " x (" << n0 << " + " << n1
      << " dt vs dt/2 difference)), for the RMS and the max over time. Angles in rad.\n\n";
-  md << "| signal | unit | RMS | max | at t (s) | " << n0 << " dt/2 RMS | " << n1
-     << " dt/2 RMS | spread RMS " << n0 << " / " << n1 << " | limit RMS | limit max | within |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| signal | unit | RMS | max | at t (s) | first > tol. max (s) | " << n0 << " dt/2 RMS | "
+     << n1 << " dt/2 RMS | spread RMS " << n0 << " / " << n1
+     << " | limit RMS | limit max | within |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SignalResult& s : c.signals) {
     md << "| " << s.spec.column << " | " << s.unit << " | " << Fmt(s.nominal.rms) << " | "
        << Fmt(s.nominal.max) << " | " << Fmt(s.nominal.t_max_s, "%.3f") << " | "
-       << Fmt(s.convergence[0].rms) << " | " << Fmt(s.convergence[1].rms) << " | "
+       << Fmt(s.t_first_above_tolerance_s, "%.3f") << " | " << Fmt(s.convergence[0].rms) << " | " << Fmt(s.convergence[1].rms) << " | "
        << Fmt(s.spread_rms[0]) << " / " << Fmt(s.spread_rms[1]) << " | " << Fmt(s.limit.rms)
        << " | " << Fmt(s.limit.max) << " | " << (s.consistent ? s.within : "**" + s.within + "**")
        << " |\n";

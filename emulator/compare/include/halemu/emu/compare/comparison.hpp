@@ -170,6 +170,11 @@ struct Difference {
 /// ended early) are left out. A column missing from either trace: CompareError.
 Difference CompareColumn(const Trace& a, const Trace& b, const std::string& column);
 
+/// The first time on the common clock at which |a - b| of `column` exceeds threshold (NaN:
+/// never): where two runs start to part. A missing column: CompareError.
+double FirstExceedance(const Trace& a, const Trace& b, const std::string& column,
+                       double threshold);
+
 /// Event times of one engine over its repetitions.
 struct Distribution {
   std::size_t runs = 0;     ///< repetitions looked at
@@ -215,6 +220,7 @@ struct SignalResult {
   SignalSpec spec;
   std::string unit;
   Difference nominal;                   ///< engine 0 - engine 1, nominal runs
+  double t_first_above_tolerance_s = kNaN;  ///< first |difference| > tolerance.max (NaN: never)
   std::array<Difference, 2> convergence;  ///< each engine: h vs h/2 (nominal)
   std::array<double, 2> spread_rms{kNaN, kNaN};  ///< each engine: max RMS of rep k vs nominal
   std::vector<Difference> pairs;        ///< engine 0 rep k - engine 1 rep k, k = 1..

@@ -34,7 +34,7 @@ struct CompareOptions {
   /// Restarts of a run whose firmware was lost mid-run (or that could not start): lockstep
   /// runs are deterministic, so a retry reproduces the run a stalled host cut short and
   /// cannot hide a real result (a firmware that dies by itself dies again).
-  unsigned retries = 2;
+  unsigned retries = 3;
   std::string tolerances_path;  ///< applied last, over the default file and the scenario's
   std::string default_tolerances_path;  ///< "" = next to the scenario, else the source tree's
   std::string firmware_path;    ///< passed to every run ("" = halemu run's lookup)
