@@ -3,7 +3,6 @@
 # engine-truth tests of each backend, label "emulator" + "physics".
 add_executable(halemu_emulator_physics_test
   physics_body_test.cpp
-  physics_backend_test.cpp
 )
 target_link_libraries(halemu_emulator_physics_test PRIVATE halemu_emu_physics GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_test PRIVATE ${HALEMU_WARNINGS})
@@ -24,8 +23,10 @@ target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
 # side-by-side steps/s bench of the engines (not a test; run by hand, see docs/model.md).
 add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp)
 target_link_libraries(halemu_emulator_physics_engine_test PRIVATE halemu_emu_physics
-  GTest::gtest_main)
+  halemu_emu_plant GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_engine_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(halemu_emulator_physics_engine_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_add_tests(TARGET halemu_emulator_physics_engine_test TEST_LIST halemu_engine_tests)
 set_tests_properties(${halemu_engine_tests} PROPERTIES LABELS "emulator;physics")
 add_executable(physics_engine_bench physics_engine_bench.cpp)
@@ -82,3 +83,30 @@ add_test(NAME emulator.run_socketcan
                  ${PROJECT_SOURCE_DIR}/tools/with-vcan)
 set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 300)
+
+# --- halemu compare (compare engineer) below this line ---
+# The comparison arithmetic on synthetic traces, tolerance / trace / summary reading, the
+# seeded perturbations, and `halemu compare` end to end against the stand-in controller.
+add_executable(compare_test compare_test.cpp plant_perturbation_test.cpp compare_cli_test.cpp)
+target_link_libraries(compare_test PRIVATE halemu_emu_compare yaml-cpp GTest::gtest_main)
+target_compile_options(compare_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(compare_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FAKE_CONTROLLER="$<TARGET_FILE:run_fake_controller>"
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+add_dependencies(compare_test halemu run_fake_controller)
+gtest_discover_tests(compare_test PROPERTIES LABELS emulator)
+
+# Issue 5's cross-engine test: clinical-trial on Bullet and ODE with the real firmware
+# (8 runs of 34 s simulated, 2 at once: ~2 min on 2 cores).
+add_executable(compare_clinical_trial_test compare_clinical_trial_test.cpp)
+target_link_libraries(compare_clinical_trial_test PRIVATE yaml-cpp GTest::gtest_main)
+target_compile_options(compare_clinical_trial_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(compare_clinical_trial_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FIRMWARE="$<TARGET_FILE:hal-firmware>"
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+add_dependencies(compare_clinical_trial_test halemu hal-firmware)
+gtest_add_tests(TARGET compare_clinical_trial_test TEST_LIST halemu_compare_ct_tests)
+set_tests_properties(${halemu_compare_ct_tests} PROPERTIES LABELS "emulator;physics"
+                     TIMEOUT 900)
