@@ -18,4 +18,7 @@ struct CliContext {
 /// `halemu run SCENARIO ...` (docs/running.md).
 void AddRunCommand(CLI::App& app, CliContext& ctx);
 
+/// `halemu view DIR ...` (docs/report.md): a finished run in the monitor page.
+void AddViewCommand(CLI::App& app, CliContext& ctx);
+
 }  // namespace halemu::emu::cli

@@ -15,6 +15,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     std::string mode = "lockstep";
     uint64_t seed = 0;
     bool no_progress = false;
+    int monitor_port = 8088;
   };
   auto args = std::make_shared<Args>();
   RunOptions& opt = args->opt;
@@ -63,14 +64,21 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
                   "the therapist presses the e-stop at this simulated time, s (kept pressed)")
       ->check(CLI::NonNegativeNumber);
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
+  CLI::Option* monitor_opt = run->add_flag("--monitor{8088}", args->monitor_port,
+                "serve the live patient monitor on http://127.0.0.1:PORT/ (--monitor: 8088, "
+                "--monitor=PORT; 0: any free port)");
+  run->add_option("--monitor-bind", opt.monitor_bind,
+                  "the monitor's listen address (default loopback only)")
+      ->capture_default_str();
 
-  run->callback([args, seed_opt, &ctx] {
+  run->callback([args, seed_opt, monitor_opt, &ctx] {
     RunOptions o = args->opt;
     o.self_path = ctx.self_path;
     o.mode = args->mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep;
     o.has_seed = seed_opt->count() > 0;
     o.seed = args->seed;
     o.progress = !args->no_progress;
+    o.monitor_port = monitor_opt->count() > 0 ? args->monitor_port : -1;
     ctx.exit_code = Run(o);
   });
 }

@@ -33,6 +33,8 @@
 #include "halemu/emu/oracle.hpp"
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/recorder.hpp"
+#include "halemu/emu/report/live_monitor.hpp"
+#include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
 
 #ifndef HALEMU_VERSION
@@ -277,6 +279,8 @@ class Runner {
   void WriteOutputs();
   void RemovePartial();
   std::string ReplayCommand() const;
+  void StartLiveMonitor();
+  void WriteReport();
 
   const RunOptions& opt_;
   // inputs
@@ -357,6 +361,9 @@ class Runner {
   int interrupt_signal_ = 0;
   std::vector<std::string> failures_;
   uint64_t trace_rows_ = 0;
+  // the live patient monitor (--monitor), fed the newest trace row
+  std::unique_ptr<report::LiveMonitor> live_;
+  TraceRow last_row_;
 };
 
 // ---- setup ----
@@ -364,7 +371,8 @@ class Runner {
 // the run's outputs; an earlier run's must not pass for this one's
 const char* const kOutputNames[] = {"summary.json",   "trace.csv",       "can.log",
                                     "firmware.yaml",  "firmware.stderr", "summary.json.part",
-                                    "trace.csv.part", "can.log.part",    "firmware.yaml.part"};
+                                    "trace.csv.part", "can.log.part",    "firmware.yaml.part",
+                                    "report.html",    "report.html.part"};
 
 void RemoveOutputs(const std::string& dir) {
   for (const char* name : kOutputNames) std::remove((dir + "/" + name).c_str());
@@ -881,7 +889,17 @@ void Runner::RecordPeriod(double load) {
   }
   ext.theta_meas_rad = view.theta_rad;
   ext.bus_load = load;
+  ext.trunk_angle_meas_rad = view.trunk_angle_rad;
+  ext.cop_ref_x_meas_m = view.cop_ref_x_m;
+  if (view.has_state) {
+    ext.fault_bits = view.fault_bits;
+    ext.reaction = view.reaction;
+  }
   const TraceRow row = MakeTraceRow(plant_->Truth(), plant_->Measurements(), ext);
+  if (live_) {
+    live_->Publish(row);
+    last_row_ = row;
+  }
   std::fprintf(trace_, "%s\n", TraceCsvLine(row).c_str());
   ++trace_rows_;
   oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1);
@@ -1288,6 +1306,31 @@ void Runner::WriteOutputs() {
   for (const auto& f : failures_) std::cout << "  reason: " << f << std::endl;
 }
 
+void Runner::StartLiveMonitor() {
+  if (opt_.monitor_port < 0) return;
+  report::LiveMonitorOptions options;
+  options.bind = opt_.monitor_bind;
+  options.port = opt_.monitor_port;
+  live_ = std::make_unique<report::LiveMonitor>();
+  std::string error;
+  if (!live_->Start(options, report::GeometryOf(scenario_, firmware_yaml_), &error)) {
+    live_.reset();
+    throw SetupError{error};
+  }
+  std::cout << "halemu: monitor on http://" << opt_.monitor_bind << ":" << live_->Port() << "/"
+            << std::endl;
+}
+
+void Runner::WriteReport() {
+  // report.html from the outputs just written; a report that fails leaves the verdicts as they are
+  try {
+    report::WriteRunReport(dir_);
+    std::cout << "halemu: report " << dir_ << "/report.html" << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << "halemu: no report.html: " << e.what() << std::endl;
+  }
+}
+
 void Runner::RemovePartial() {
   // bad input: nothing that looks like a result stays behind
   if (trace_) std::fclose(trace_);
@@ -1328,6 +1371,7 @@ int Runner::Execute() {
     can_log_ = std::fopen(can_part_.c_str(), "w");
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
     std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
+    StartLiveMonitor();
     StartFirmware();
     WaitForFirmware();
   } catch (const SetupError& e) {
@@ -1358,6 +1402,8 @@ int Runner::Execute() {
   }
   StopFirmware();
   WriteOutputs();
+  WriteReport();
+  if (live_) live_->Finish(&last_row_);
   port_.reset();
   if (hub_) hub_->Stop();
   if (!socket_dir_.empty()) rmdir(socket_dir_.c_str());

@@ -58,6 +58,10 @@ TraceRow MakeTraceRow(const PlantTruth& truth, const PlantMeasurements& meas,
   const bool accel = meas.accel.seq > 0;
   r.accel_x_meas_mps2 = accel ? meas.accel.specific_force_mps2[0] : std::nan("");
   r.accel_z_meas_mps2 = accel ? meas.accel.specific_force_mps2[2] : std::nan("");
+  r.trunk_angle_meas_rad = external.trunk_angle_meas_rad;
+  r.cop_ref_x_meas_m = external.cop_ref_x_meas_m;
+  r.fault_bits = external.fault_bits;
+  r.reaction = external.reaction;
   return r;
 }
 
@@ -84,6 +88,7 @@ std::string TraceCsvHeader() {
     for (int p = 0; p < 3; ++p) h += std::string(",frf_") + kPad[p] + "_" + kSide[side] + "_true";
   }
   h += ",cop_pct_true,pelvis_z,arm_fx,arm_fz,arm_my,accel_x_meas,accel_z_meas,airbag_l,airbag_r";
+  h += ",trunk_angle_meas,cop_ref_x_meas,fault_bits,reaction";
   return h;
 }
 
@@ -123,6 +128,16 @@ std::string TraceCsvLine(const TraceRow& r) {
   Field(&line, r.accel_z_meas_mps2);
   Field(&line, r.airbag_meas_kg[0]);
   Field(&line, r.airbag_meas_kg[1]);
+  Field(&line, r.trunk_angle_meas_rad);
+  Field(&line, r.cop_ref_x_meas_m);
+  // fault bits exactly (%.9g would round a 10-digit word)
+  line.push_back(',');
+  if (!std::isnan(r.fault_bits)) {
+    char bits[24];
+    std::snprintf(bits, sizeof bits, "%.0f", r.fault_bits);
+    line.append(bits);
+  }
+  Field(&line, r.reaction);
   return line;
 }
 

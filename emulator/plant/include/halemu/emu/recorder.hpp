@@ -26,6 +26,14 @@ struct ExternalSignals {
   double x_cop_meas_m = std::numeric_limits<double>::quiet_NaN();  ///< firmware COP, m
   double cop_pct = std::numeric_limits<double>::quiet_NaN();       ///< firmware COP, %
   double bus_load = std::numeric_limits<double>::quiet_NaN();      ///< 0..1
+  /// the firmware's trunk angle (TELEMETRY_JOINTS_L.TRUNK_ANGLE), rad
+  double trunk_angle_meas_rad = std::numeric_limits<double>::quiet_NaN();
+  /// the firmware's COP reference (TELEMETRY_JOINTS_R.COP_REF_X), m from the ankle axis
+  double cop_ref_x_meas_m = std::numeric_limits<double>::quiet_NaN();
+  /// the firmware's latched fault bits (TELEMETRY_STATE.FAULT_BITS, docs/safety.md)
+  double fault_bits = std::numeric_limits<double>::quiet_NaN();
+  /// the firmware's supervisor reaction (TELEMETRY_STATE.REACTION)
+  double reaction = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// One row of the trace (SI). Arrays are indexed side * 3 + joint (joints) and
@@ -45,6 +53,10 @@ struct TraceRow {
   double arm_fx_N = 0.0, arm_fz_N = 0.0, arm_my_Nm = 0.0;
   double accel_x_meas_mps2 = 0.0, accel_z_meas_mps2 = 0.0;
   std::array<double, 2> airbag_meas_kg{};
+  // the firmware's telemetry beyond the contract columns (NaN before the first frame)
+  double trunk_angle_meas_rad = 0.0, cop_ref_x_meas_m = 0.0;
+  double fault_bits = 0.0;  ///< integer 0 .. 2^32-1, written as an integer
+  double reaction = 0.0;
 };
 
 /// Fills a row from the plant's truth and measurements and the outside signals.

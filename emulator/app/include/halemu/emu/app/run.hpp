@@ -43,6 +43,10 @@ struct RunOptions {
   double estop_at_s = -1.0;
   std::string self_path;  ///< the halemu executable (default firmware path, replay)
   bool progress = true;   ///< progress line on stderr
+  /// Live patient monitor (docs/report.md): serve it on this TCP port (0 = any free port),
+  /// < 0 = no monitor.
+  int monitor_port = -1;
+  std::string monitor_bind = "127.0.0.1";  ///< the monitor's listen address (loopback)
 };
 
 /// Runs one scenario; returns the exit code (kExitPass, kExitFail, kExitBadInput). Messages

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+// `halemu view DIR`: replays a finished run in the patient monitor's page with a time slider
+// (docs/report.md), served on loopback, or written to a self-contained HTML file.
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli.hpp"
+#include "halemu/emu/app/run.hpp"
+#include "halemu/emu/report/live_monitor.hpp"
+#include "halemu/emu/report/report.hpp"
+
+namespace halemu::emu::cli {
+
+void AddViewCommand(CLI::App& app, CliContext& ctx) {
+  struct Args {
+    std::string dir;
+    std::string bind = "127.0.0.1";
+    int port = 8090;
+    std::string write;
+    double frame_interval_s = 0.02;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* view = app.add_subcommand(
+      "view", "replay a finished run (its folder) in the monitor page with a time slider");
+  view->add_option("dir", args->dir, "a run's output folder (summary.json, trace.csv)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  view->add_option("--port", args->port, "TCP port to serve the page on (0: any free port)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  view->add_option("--bind", args->bind, "listen address (loopback unless told otherwise)")
+      ->capture_default_str();
+  view->add_option("--write", args->write,
+                   "write the page to this HTML file (self-contained, opens offline) and exit");
+  view->add_option("--frame-interval", args->frame_interval_s, "replay frame spacing, s")
+      ->check(CLI::Range(0.001, 1.0))
+      ->capture_default_str();
+
+  view->callback([args, &ctx] {
+    // the run's data (bad or missing outputs: exit 2 naming the file)
+    std::string html;
+    try {
+      const report::RunFolder run = report::LoadRunFolder(args->dir);
+      for (const auto& note : run.notes) std::cerr << "halemu view: " << note << std::endl;
+      html = report::MonitorHtml(report::ReplayDataJson(run, args->frame_interval_s),
+                                 "halemu view: " + run.geometry.scenario);
+    } catch (const report::ReportError& e) {
+      std::cerr << "halemu view: " << e.what() << std::endl;
+      ctx.exit_code = kExitBadInput;
+      return;
+    }
+    // a file, or the page served until Ctrl-C
+    if (!args->write.empty()) {
+      std::ofstream out(args->write, std::ios::binary);
+      out << html;
+      if (!out) {
+        std::cerr << "halemu view: cannot write " << args->write << std::endl;
+        ctx.exit_code = kExitBadInput;
+        return;
+      }
+      std::cout << "halemu view: wrote " << args->write << std::endl;
+      ctx.exit_code = 0;
+      return;
+    }
+    std::string error;
+    const bool ok = report::ServePageUntilSignal(
+        args->bind, args->port, html,
+        [&](int port) {
+          std::cout << "halemu view: http://" << args->bind << ":" << port
+                    << "/ (Ctrl-C to stop)" << std::endl;
+        },
+        &error);
+    if (!ok) std::cerr << "halemu view: " << error << std::endl;
+    ctx.exit_code = ok ? 0 : kExitBadInput;
+  });
+}
+
+}  // namespace halemu::emu::cli

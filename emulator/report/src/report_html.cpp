@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: MIT
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+#include "halemu/emu/report/report.hpp"
+#include "web_assets.hpp"
+
+namespace halemu::emu::report {
+
+namespace {
+
+std::string HtmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// one page: styles, the data object, the script, all inline (opens offline)
+std::string Page(const std::string& title, const char* css, const std::string& data_json,
+                 const char* js) {
+  std::string page;
+  page.reserve(data_json.size() + std::strlen(js) + std::strlen(css) + 512);
+  page += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+  page += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
+  page += "<meta name=\"generator\" content=\"halemu\">\n";
+  page += "<title>" + HtmlEscape(title) + "</title>\n<style>\n";
+  page += css;
+  page += "</style>\n</head>\n<body>\n<div id=\"app\"></div>\n";
+  page += "<script id=\"halemu-data\" type=\"application/json\">";
+  page += data_json;
+  page += "</script>\n<script>\n";
+  page += js;
+  page += "\n</script>\n</body>\n</html>\n";
+  return page;
+}
+
+}  // namespace
+
+std::string ReportHtml(const std::string& data_json, const std::string& title) {
+  return Page(title, assets::kReportCss, data_json, assets::kReportJs);
+}
+
+std::string MonitorHtml(const std::string& data_json, const std::string& title) {
+  return Page(title, assets::kMonitorCss, data_json, assets::kMonitorJs);
+}
+
+void WriteRunReport(const std::string& dir) {
+  const RunFolder run = LoadRunFolder(dir);
+  const std::string html =
+      ReportHtml(ReportDataJson(run), "halemu report: " + run.geometry.scenario);
+  // complete under its final name or not at all
+  const std::string part = dir + "/report.html.part";
+  {
+    std::ofstream out(part, std::ios::binary);
+    out << html;
+    if (!out) throw ReportError(part + ": cannot write (" + std::strerror(errno) + ")");
+  }
+  if (std::rename(part.c_str(), (dir + "/report.html").c_str()) != 0) {
+    throw ReportError(part + ": cannot rename to report.html (" + std::strerror(errno) + ")");
+  }
+}
+
+}  // namespace halemu::emu::report

@@ -1,0 +1,13 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+/// The web/ bundles (esbuild output), embedded at build time by embed_assets.cmake into the
+/// generated web_assets.cpp (internal).
+namespace halemu::emu::report::assets {
+
+extern const char kReportJs[];    ///< web/src/report.js bundled with ECharts
+extern const char kReportCss[];   ///< its styles
+extern const char kMonitorJs[];   ///< web/src/monitor.js bundled
+extern const char kMonitorCss[];  ///< its styles
+
+}  // namespace halemu::emu::report::assets

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: MIT
+// Shared by the browser tests: Debian's headless Chromium through playwright-core (no
+// browser download), with the flags this machine's closed network needs, and a page that
+// records every console error and page error.
+import { createRequire } from 'node:module';
+import fs from 'node:fs';
+import path from 'node:path';
+
+// playwright-core from the build tree's web/node_modules (CMake's npm ci)
+const modules = process.env.HALEMU_WEB_NODE_MODULES;
+if (!modules) throw new Error('set HALEMU_WEB_NODE_MODULES to build/web/node_modules');
+const { chromium } = createRequire(path.join(modules, 'x.js'))('playwright-core');
+
+/** Launches headless Chromium ($HALEMU_CHROMIUM or /usr/bin/chromium). */
+export async function launch() {
+  const browser = await chromium.launch({
+    executablePath: process.env.HALEMU_CHROMIUM || '/usr/bin/chromium',
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  // (playwright gives every launch a new empty profile of its own)
+  return { browser };
+}
+
+/** A new page whose console errors, page errors and failed requests land in `errors`. */
+export async function openPage(browser, viewport = { width: 1400, height: 1000 }) {
+  const page = await browser.newPage({ viewport });
+  const errors = [];
+  page.on('console', (msg) => { if (msg.type() === 'error') errors.push('console: ' + msg.text()); });
+  page.on('pageerror', (err) => errors.push('pageerror: ' + err.message));
+  page.on('requestfailed', (req) => errors.push('requestfailed: ' + req.url()));
+  return { page, errors };
+}
+
+/** Minimal assertion helpers: a failed check throws with its message. */
+export function check(cond, message) {
+  if (!cond) throw new Error('check failed: ' + message);
+}
+
+/** trace.csv as {names, rows (arrays of numbers, NaN for empty)}. */
+export function readTrace(file) {
+  const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
+  const names = lines[0].split(',');
+  const rows = lines.slice(1).map((l) => l.split(',').map((f) => (f === '' ? NaN : Number(f))));
+  return { names, rows, col: (n) => names.indexOf(n) };
+}
+
+/** Runs fn(); prints PASS / FAIL and sets the exit code. */
+export async function main(name, fn) {
+  try {
+    await fn();
+    console.log(`PASS ${name}`);
+  } catch (e) {
+    console.error(`FAIL ${name}: ${e.stack || e}`);
+    process.exitCode = 1;
+  }
+}

@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: MIT
+// Bundles the report and the monitor pages (esbuild): node build.mjs [--out DIR]
+// [--node-modules DIR]. CMake runs it at build time with node_modules in the build tree;
+// halemu embeds the outputs (report.js, report.css, monitor.js, monitor.css).
+import { createRequire } from 'node:module';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const arg = (name, dflt) => {
+  const i = process.argv.indexOf(name);
+  return i > 0 ? process.argv[i + 1] : dflt;
+};
+const out = path.resolve(arg('--out', path.join(here, 'dist')));
+const nodeModules = path.resolve(arg('--node-modules', path.join(here, 'node_modules')));
+// esbuild from that node_modules (the build tree's, not the source tree's)
+const esbuild = createRequire(path.join(nodeModules, 'x.js'))('esbuild');
+
+await esbuild.build({
+  entryPoints: { report: path.join(here, 'src/report.js'), monitor: path.join(here, 'src/monitor.js') },
+  bundle: true,
+  minify: true,
+  format: 'iife',
+  target: ['chrome100', 'firefox100', 'safari15'],
+  outdir: out,
+  nodePaths: [nodeModules],
+  legalComments: 'eof',  // ECharts' Apache-2.0 notice stays in the page
+  logLevel: 'warning',
+});
+console.log('web: bundled into ' + out);

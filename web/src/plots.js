@@ -1,0 +1,260 @@
+// SPDX-License-Identifier: MIT
+// Reusable plot building blocks of halemu's reports (run report now, compare and campaign
+// reports later): time charts with the phases shaded and the events marked, an X-Y chart, the
+// verdict table. Everything takes plain data; nothing here knows where the data came from.
+import * as echarts from 'echarts/core';
+import { LineChart, ScatterChart } from 'echarts/charts';
+import {
+  GridComponent, TooltipComponent, LegendComponent, DataZoomComponent, MarkAreaComponent,
+  MarkLineComponent, TitleComponent, ToolboxComponent,
+} from 'echarts/components';
+import { CanvasRenderer } from 'echarts/renderers';
+
+echarts.use([LineChart, ScatterChart, GridComponent, TooltipComponent, LegendComponent,
+  DataZoomComponent, MarkAreaComponent, MarkLineComponent, TitleComponent, ToolboxComponent,
+  CanvasRenderer]);
+
+export { echarts };
+
+/** Firmware phases (TELEMETRY_STATE.PHASE) and their shading colours. */
+export const PHASES = [
+  { name: 'sitting', color: 'rgba(120,120,120,0.10)' },
+  { name: 'sit-to-stand', color: 'rgba(255,170,0,0.16)' },
+  { name: 'standing', color: 'rgba(40,170,80,0.13)' },
+  { name: 'stand-to-sit', color: 'rgba(60,120,230,0.15)' },
+  { name: 'seating', color: 'rgba(160,90,200,0.14)' },
+];
+
+/** Name of a phase number (-1 or unknown: "no telemetry"). */
+export function phaseName(p) {
+  return p >= 0 && p < PHASES.length ? PHASES[p].name : 'no telemetry';
+}
+
+/** Colour of an event kind: faults and falls red, the rest grey-blue. */
+export function eventColor(kind) {
+  if (/fall|emergency|estop|fault|past_stop|unsupported|other_contact|hoist/.test(kind)) {
+    return '#d62728';
+  }
+  return '#4a6fa5';
+}
+
+/** [[x, y], ...] from two columns; null y (unknown) stays a gap. */
+export function pairs(xs, ys, scale = 1, offset = 0) {
+  const out = new Array(xs.length);
+  for (let i = 0; i < xs.length; i++) {
+    const y = ys ? ys[i] : null;
+    out[i] = [xs[i], y === null || y === undefined ? null : y * scale + offset];
+  }
+  return out;
+}
+
+let groupCounter = 0;
+const charts = [];
+
+/** Every chart made so far (tests and resizing). */
+export function allCharts() {
+  return charts;
+}
+
+function makeBox(parent, title, cls) {
+  const box = document.createElement('section');
+  box.className = 'plot ' + (cls || '');
+  const h = document.createElement('h3');
+  h.textContent = title;
+  const el = document.createElement('div');
+  el.className = 'chart';
+  box.append(h, el);
+  parent.append(box);
+  return el;
+}
+
+/**
+ * A time chart. cfg: {title, yName, series: [{name, data: [[t, y]...], color, dashed, hidden,
+ * limits: [y...]}], phases: [{phase, t0, t1}], events: [{t, kind, detail}], yMin, yMax,
+ * group: charts sharing zoom and cursor, bands: [{y0, y1, color, name}]}.
+ * Returns the ECharts instance.
+ */
+export function timeChart(parent, cfg) {
+  const el = makeBox(parent, cfg.title, 'time');
+  const chart = echarts.init(el, null, { renderer: 'canvas' });
+  const selected = {};
+  const series = cfg.series.map((s) => {
+    if (s.hidden) selected[s.name] = false;
+    const out = {
+      name: s.name, type: 'line', data: s.data, showSymbol: false, connectNulls: false,
+      lineStyle: { width: s.width || 1.4, type: s.dashed ? 'dashed' : 'solid' },
+      emphasis: { disabled: true },
+      sampling: 'lttb',
+    };
+    if (s.color) { out.color = s.color; out.itemStyle = { color: s.color }; }
+    if (s.limits && s.limits.length) {
+      out.markLine = {
+        silent: true, symbol: 'none',
+        lineStyle: { type: 'dotted', width: 1.2, color: s.color || '#a00' },
+        label: { formatter: s.limitLabel || 'limit', position: 'insideEndTop', fontSize: 10 },
+        data: s.limits.map((y) => ({ yAxis: y })),
+      };
+    }
+    return out;
+  });
+  // phases shaded, fault intervals, events marked: on a series of their own (no data)
+  const areas = (cfg.phases || []).filter((p) => p.phase >= 0).map((p) => [
+    { xAxis: p.t0, name: phaseName(p.phase), itemStyle: { color: PHASES[p.phase].color } },
+    { xAxis: p.t1 },
+  ]);
+  for (const b of cfg.bands || []) {
+    areas.push([{ yAxis: b.y0, name: b.name || '', itemStyle: { color: b.color } }, { yAxis: b.y1 }]);
+  }
+  const marks = (cfg.events || []).map((e) => ({
+    xAxis: e.t, name: e.kind,
+    lineStyle: { color: eventColor(e.kind), type: 'solid', width: 1 },
+    label: { formatter: e.kind, color: eventColor(e.kind), fontSize: 9, position: 'insideEndTop' },
+  }));
+  series.push({
+    name: 'phases / events', type: 'line', data: [], silent: true,
+    markArea: { silent: true, label: { show: true, position: 'insideTop', fontSize: 9, color: '#555' }, data: areas },
+    markLine: { silent: true, symbol: 'none', data: marks },
+    tooltip: { show: false },
+  });
+  chart.setOption({
+    animation: false,
+    grid: { left: 60, right: 20, top: 36, bottom: 52 },
+    legend: { top: 0, type: 'scroll', selected },
+    tooltip: {
+      trigger: 'axis', axisPointer: { type: 'line' },
+      valueFormatter: (v) => (v === null || v === undefined ? '-' : Number(v).toFixed(cfg.digits ?? 3)),
+    },
+    toolbox: { right: 0, top: 18, feature: { dataZoom: { yAxisIndex: 'none' }, restore: {}, saveAsImage: {} } },
+    xAxis: { type: 'value', name: 't, s', nameLocation: 'end', min: cfg.xMin, max: cfg.xMax, nameGap: 4 },
+    yAxis: { type: 'value', name: cfg.yName, min: cfg.yMin, max: cfg.yMax, scale: true, nameGap: 8 },
+    dataZoom: [{ type: 'inside', xAxisIndex: 0, filterMode: 'none' },
+      { type: 'slider', xAxisIndex: 0, height: 16, bottom: 6, filterMode: 'none' }],
+    series,
+  });
+  if (cfg.group) chart.group = cfg.group;
+  el.dataset.points = String(cfg.series.reduce((n, s) => n + s.data.filter((p) => p[1] !== null).length, 0));
+  charts.push(chart);
+  return chart;
+}
+
+/**
+ * An X-Y chart (paths in data order). cfg: {title, xName, yName, xMin, xMax, yMin, yMax,
+ * xInverse, series: [{name, data: [[x, y]...], color, dashed, width, symbol}], bands, aspect}.
+ */
+export function xyChart(parent, cfg) {
+  const el = makeBox(parent, cfg.title, 'xy');
+  if (cfg.height) el.style.height = cfg.height + 'px';
+  const chart = echarts.init(el, null, { renderer: 'canvas' });
+  const series = cfg.series.map((s) => ({
+    name: s.name, type: s.scatter ? 'scatter' : 'line', data: s.data,
+    showSymbol: !!s.symbol, symbolSize: s.symbolSize || 4, symbol: s.symbol || 'circle',
+    color: s.color, itemStyle: { color: s.color },
+    lineStyle: { width: s.width || 1.2, type: s.dashed ? 'dashed' : 'solid', color: s.color },
+    areaStyle: s.fill ? { color: s.fill, origin: 'auto' } : undefined,
+    emphasis: { disabled: true }, silent: !!s.silent,
+  }));
+  if (cfg.bands && cfg.bands.length) {
+    series.push({
+      name: cfg.bandName || 'region', type: 'line', data: [], silent: true,
+      markArea: {
+        silent: true, label: { show: true, position: 'insideTopLeft', fontSize: 9, color: '#555' },
+        data: cfg.bands.map((b) => [{ yAxis: b.y0, name: b.name || '', itemStyle: { color: b.color } }, { yAxis: b.y1 }]),
+      },
+    });
+  }
+  chart.setOption({
+    animation: false,
+    grid: { left: 60, right: 20, top: 36, bottom: 40 },
+    legend: { top: 0, type: 'scroll' },
+    tooltip: { trigger: 'item', valueFormatter: (v) => Number(v).toFixed(3) },
+    toolbox: { right: 0, top: 18, feature: { dataZoom: {}, restore: {}, saveAsImage: {} } },
+    xAxis: { type: 'value', name: cfg.xName, min: cfg.xMin, max: cfg.xMax, inverse: !!cfg.xInverse, nameLocation: 'middle', nameGap: 24 },
+    yAxis: { type: 'value', name: cfg.yName, min: cfg.yMin, max: cfg.yMax, nameGap: 8 },
+    dataZoom: [{ type: 'inside', xAxisIndex: 0, filterMode: 'none' }, { type: 'inside', yAxisIndex: 0, filterMode: 'none' }],
+    series,
+  });
+  el.dataset.points = String(cfg.series.filter((s) => !s.outline).reduce((n, s) => n + s.data.length, 0));
+  charts.push(chart);
+  return chart;
+}
+
+function fmt(v, unit) {
+  if (v === null || v === undefined) return 'never observed';
+  if (typeof v === 'boolean') return v ? 'true' : 'false';
+  const n = Number(v);
+  const s = Math.abs(n) >= 1000 || Number.isInteger(n) ? String(Math.round(n * 1000) / 1000) : n.toPrecision(4);
+  return unit ? s + ' ' + unit : s;
+}
+
+/**
+ * The verdict table: one row per verdict {name, pass, value, limit, unit}, red or green,
+ * under an overall PASS / FAIL line with the failures. summary: the run's summary.json.
+ */
+export function verdictTable(parent, summary) {
+  const box = document.createElement('section');
+  box.className = 'verdicts';
+  const pass = !!summary.pass;
+  const head = document.createElement('div');
+  head.className = 'overall ' + (pass ? 'pass' : 'fail');
+  head.id = 'overall';
+  head.textContent = (pass ? 'PASS' : 'FAIL') + '  ' + (summary.scenario || '');
+  box.append(head);
+  const table = document.createElement('table');
+  table.id = 'verdict-table';
+  table.innerHTML = '<thead><tr><th>verdict</th><th>result</th><th>value</th><th>limit</th></tr></thead>';
+  const body = document.createElement('tbody');
+  const rows = (summary.verdicts || []).slice();
+  rows.push({ name: 'deadline_misses', pass: summary.deadline_misses <= summary.max_deadline_misses,
+    value: summary.deadline_misses, limit: summary.max_deadline_misses, unit: 'periods' });
+  for (const v of rows) {
+    const tr = document.createElement('tr');
+    tr.className = v.pass ? 'pass' : 'fail';
+    tr.dataset.name = v.name;
+    tr.dataset.pass = String(!!v.pass);
+    const cells = [v.name, v.pass ? 'pass' : 'FAIL', fmt(v.value, v.unit), fmt(v.limit, v.unit)];
+    for (const c of cells) {
+      const td = document.createElement('td');
+      td.textContent = c;
+      tr.append(td);
+    }
+    body.append(tr);
+  }
+  table.append(body);
+  box.append(table);
+  if ((summary.failures || []).length) {
+    const ul = document.createElement('ul');
+    ul.className = 'failures';
+    for (const f of summary.failures) {
+      const li = document.createElement('li');
+      li.textContent = f;
+      ul.append(li);
+    }
+    box.append(ul);
+  }
+  parent.append(box);
+  return box;
+}
+
+/** Legend of the phase colours, as a row of chips. */
+export function phaseLegend(parent) {
+  const div = document.createElement('div');
+  div.className = 'phase-legend';
+  PHASES.forEach((p, i) => {
+    const span = document.createElement('span');
+    span.className = 'chip';
+    span.style.background = p.color.replace(/0\.1\d\)/, '0.45)');
+    span.textContent = i + ' ' + p.name;
+    div.append(span);
+  });
+  parent.append(div);
+}
+
+/** Connects charts so that zoom and the cursor move together; returns the group id. */
+export function connectGroup(list) {
+  const id = 'halemu-group-' + (++groupCounter);
+  for (const c of list) c.group = id;
+  echarts.connect(id);
+  return id;
+}
+
+window.addEventListener('resize', () => charts.forEach((c) => c.resize()));
