@@ -3,7 +3,7 @@
 # replay viewer and the live patient monitor: data extraction from a run's outputs in C++,
 # the drawing in web/ (ECharts, bundled with esbuild at build time and embedded here).
 find_package(yaml-cpp REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_program(HALEMU_NODE node REQUIRED)
 find_program(HALEMU_NPM npm REQUIRED)
 

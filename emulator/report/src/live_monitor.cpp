@@ -12,6 +12,27 @@
 
 namespace halemu::emu::report {
 
+namespace {
+// SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, which would let a second halemu
+// share the port silently (the kernel would split the clients between the two)
+void ExclusivePort(httplib::Server* server) {
+  server->set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
+}
+
+// listen_after_bind on its own thread; returns once the server runs (stop() before that
+// would be lost and the thread never end)
+std::thread ListenInBackground(httplib::Server* server) {
+  std::thread t([server] { server->listen_after_bind(); });
+  for (int i = 0; i < 2000 && !server->is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return t;
+}
+}  // namespace
+
 std::string MonitorFrameJson(const TraceRow& r, const RunGeometry& g) {
   using json::Num;
   auto arr = [](const std::array<double, 6>& v) {
@@ -59,6 +80,7 @@ bool LiveMonitor::Start(const LiveMonitorOptions& options, const RunGeometry& ge
   page_ = MonitorHtml("{\"schema\":\"halemu-live/1\",\"config\":" + GeometryJson(geometry) + "}",
                       "halemu monitor: " + geometry.scenario);
   server_ = std::make_unique<httplib::Server>();
+  ExclusivePort(server_.get());
   // the page
   server_->Get("/", [this](const httplib::Request&, httplib::Response& res) {
     res.set_content(page_, "text/html; charset=utf-8");
@@ -113,7 +135,7 @@ bool LiveMonitor::Start(const LiveMonitorOptions& options, const RunGeometry& ge
     server_.reset();
     return false;
   }
-  thread_ = std::thread([this] { server_->listen_after_bind(); });
+  thread_ = ListenInBackground(server_.get());
   return true;
 }
 
@@ -166,6 +188,7 @@ extern "C" void OnViewSignal(int signo) { g_view_signal.store(signo); }
 bool ServePageUntilSignal(const std::string& bind, int port, const std::string& html,
                           const std::function<void(int)>& on_listening, std::string* error) {
   httplib::Server server;
+  ExclusivePort(&server);
   server.Get("/", [&html](const httplib::Request&, httplib::Response& res) {
     res.set_content(html, "text/html; charset=utf-8");
   });
