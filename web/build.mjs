@@ -16,15 +16,20 @@ const nodeModules = path.resolve(arg('--node-modules', path.join(here, 'node_mod
 // esbuild from that node_modules (the build tree's, not the source tree's)
 const esbuild = createRequire(path.join(nodeModules, 'x.js'))('esbuild');
 
-await esbuild.build({
-  entryPoints: { report: path.join(here, 'src/report.js'), monitor: path.join(here, 'src/monitor.js') },
-  bundle: true,
-  minify: true,
-  format: 'iife',
-  target: ['chrome100', 'firefox100', 'safari15'],
-  outdir: out,
-  nodePaths: [nodeModules],
-  legalComments: 'eof',  // ECharts' Apache-2.0 notice stays in the page
-  logLevel: 'warning',
-});
+// one IIFE per page; its exports as a global (HalemuReport.renderRunReport, HalemuReport.plots,
+// HalemuMonitor.renderReplay ...) so other pages (halemu compare, campaign) can reuse them
+for (const [entry, globalName] of [['report', 'HalemuReport'], ['monitor', 'HalemuMonitor']]) {
+  await esbuild.build({
+    entryPoints: { [entry]: path.join(here, `src/${entry}.js`) },
+    bundle: true,
+    minify: true,
+    format: 'iife',
+    globalName,
+    target: ['chrome100', 'firefox100', 'safari15'],
+    outdir: out,
+    nodePaths: [nodeModules],
+    legalComments: 'eof',  // ECharts' Apache-2.0 notice stays in the page
+    logLevel: 'warning',
+  });
+}
 console.log('web: bundled into ' + out);

@@ -5,6 +5,7 @@
 import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import path from 'node:path';
+import { spawn } from 'node:child_process';
 
 // playwright-core from the build tree's web/node_modules (CMake's npm ci)
 const modules = process.env.HALEMU_WEB_NODE_MODULES;
@@ -55,4 +56,36 @@ export async function main(name, fn) {
     console.error(`FAIL ${name}: ${e.stack || e}`);
     process.exitCode = 1;
   }
+}
+
+/** Index of the trace row whose t is within 1e-6 s of t_s, or -1. */
+export function rowAt(trace, t_s) {
+  const ti = trace.col('t');
+  let lo = 0, hi = trace.rows.length - 1;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if (trace.rows[mid][ti] < t_s - 1e-7) lo = mid + 1; else hi = mid;
+  }
+  return Math.abs(trace.rows[lo][ti] - t_s) < 1e-6 ? lo : -1;
+}
+
+/**
+ * Starts a halemu subcommand; resolves with {child, match} once a stdout line matches `re`
+ * (the URL it serves), rejects if it exits first or after timeout_ms.
+ */
+export function startHalemu(args, re, timeout_ms = 30000) {
+  return new Promise((resolve, reject) => {
+    const child = spawn(process.env.HALEMU, args, { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    let err = '';
+    child.exited = new Promise((res) => child.on('exit', (code, signal) => res({ code, signal })));
+    const timer = setTimeout(() => reject(new Error('no match for ' + re + ' in:\n' + out + err)), timeout_ms);
+    child.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(re);
+      if (m) { clearTimeout(timer); resolve({ child, match: m }); }
+    });
+    child.stderr.on('data', (d) => { err += d; });
+    child.on('exit', (code) => { clearTimeout(timer); reject(new Error(`halemu ${args.join(' ')} exited ${code}:\n${out}${err}`)); });
+  });
 }

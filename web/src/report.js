@@ -225,6 +225,8 @@ export function renderRunReport(root, data) {
 }
 
 export { echarts };
+/** The building blocks, for other report pages (compare, campaign). */
+export * as plots from './plots.js';
 
 // the page: render the embedded data
 const el = document.getElementById('halemu-data');

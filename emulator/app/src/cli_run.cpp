@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `halemu run SCENARIO ...`: one scenario against the firmware (docs/running.md).
+#include <cstdlib>
+#include <iostream>
 #include <memory>
 #include <string>
 
@@ -15,7 +17,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     std::string mode = "lockstep";
     uint64_t seed = 0;
     bool no_progress = false;
-    int monitor_port = 8088;
+    std::string monitor_port = "8088";  // text: CLI11 reads a flag's "0" as false
   };
   auto args = std::make_shared<Args>();
   RunOptions& opt = args->opt;
@@ -78,7 +80,18 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     o.has_seed = seed_opt->count() > 0;
     o.seed = args->seed;
     o.progress = !args->no_progress;
-    o.monitor_port = monitor_opt->count() > 0 ? args->monitor_port : -1;
+    o.monitor_port = -1;
+    if (monitor_opt->count() > 0) {
+      char* end = nullptr;
+      const long port = std::strtol(args->monitor_port.c_str(), &end, 10);
+      if (args->monitor_port.empty() || *end != '\0' || port < 0 || port > 65535) {
+        std::cerr << "halemu run: --monitor=" << args->monitor_port
+                  << ": PORT must be a TCP port 0..65535 (0: any free port)" << std::endl;
+        ctx.exit_code = kExitBadInput;
+        return;
+      }
+      o.monitor_port = static_cast<int>(port);
+    }
     ctx.exit_code = Run(o);
   });
 }

@@ -16,6 +16,8 @@ namespace {
 // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, which would let a second halemu
 // share the port silently (the kernel would split the clients between the two)
 void ExclusivePort(httplib::Server* server) {
+  // and no favicon: 204 rather than a 404 in the browser's console
+  server->Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
   server->set_socket_options([](socket_t sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
