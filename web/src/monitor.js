@@ -5,17 +5,14 @@
 // /events) and replay (`halemu view DIR`, every frame embedded, a time slider). Read-only:
 // the page never sends anything but GET requests.
 import './style.css';
+import { FAULT_NAMES } from './faults.js';
+
+export { FAULT_NAMES };
 
 const NS = 'http://www.w3.org/2000/svg';
 const DEG = 180 / Math.PI;
 const PHASE_NAMES = ['sitting', 'sit-to-stand', 'standing', 'stand-to-sit', 'seating'];
 const PHASE_COLORS = ['#777', '#e69500', '#1b7f3b', '#2f6fd6', '#8e44ad'];
-/** Firmware fault bits (docs/safety.md, "Fault bits"). */
-export const FAULT_NAMES = ['estop', 'unit timeout', 'unit reported', 'pot range', 'pot jump',
-  'joint speed', 'torque tracking', 'overcurrent', 'shoe timeout', 'FRF range', 'FRF plausibility',
-  'accel timeout', 'accel magnitude', 'trunk consistency', 'comm integrity', 'asymmetry',
-  'tracking error', 'deadline', 'self test', 'params', 'descent overrun', 'transfer timeout'];
-
 /** Names of the bits set in a fault word. */
 export function faultList(bits) {
   const out = [];

@@ -105,21 +105,23 @@ export function timeChart(parent, cfg) {
   for (const b of cfg.bands || []) {
     areas.push([{ yAxis: b.y0, name: b.name || '', itemStyle: { color: b.color } }, { yAxis: b.y1 }]);
   }
+  // events: thin lines, their names on hover (many events close together stay readable)
   const marks = (cfg.events || []).map((e) => ({
-    xAxis: e.t, name: e.kind,
-    lineStyle: { color: eventColor(e.kind), type: 'solid', width: 1 },
-    label: { formatter: e.kind, color: eventColor(e.kind), fontSize: 9, position: 'insideEndTop' },
+    xAxis: e.t, name: e.kind + (e.detail ? ': ' + e.detail : ''),
+    lineStyle: { color: eventColor(e.kind), type: 'solid', width: 1, opacity: 0.8 },
+    label: { show: false },
+    emphasis: { label: { show: true, formatter: '{b}', fontSize: 10, position: 'insideEndTop' } },
   }));
   series.push({
     name: 'phases / events', type: 'line', data: [], silent: true,
     markArea: { silent: true, label: { show: true, position: 'insideTop', fontSize: 9, color: '#555' }, data: areas },
-    markLine: { silent: true, symbol: 'none', data: marks },
+    markLine: { silent: false, symbol: 'none', data: marks },
     tooltip: { show: false },
   });
   chart.setOption({
     animation: false,
     grid: { left: 60, right: 20, top: 36, bottom: 52 },
-    legend: { top: 0, type: 'scroll', selected },
+    legend: { top: 0, type: 'scroll', selected, itemWidth: 14, itemGap: 6, textStyle: { fontSize: 11 } },
     tooltip: {
       trigger: 'axis', axisPointer: { type: 'line' },
       valueFormatter: (v) => (v === null || v === undefined ? '-' : Number(v).toFixed(cfg.digits ?? 3)),
@@ -231,6 +233,51 @@ export function verdictTable(parent, summary) {
     }
     box.append(ul);
   }
+  parent.append(box);
+  return box;
+}
+
+/**
+ * The events table: time, kind, detail; fault words named with `faultNames` (bit -> name).
+ */
+export function eventTable(parent, events, faultNames) {
+  const box = document.createElement('section');
+  box.className = 'events';
+  const h = document.createElement('h2');
+  h.textContent = `Events (${events.length})`;
+  box.append(h);
+  if (!events.length) {
+    const p = document.createElement('p');
+    p.className = 'note';
+    p.textContent = 'none: no oracle event, no e-stop, no controller emergency';
+    box.append(p);
+    parent.append(box);
+    return box;
+  }
+  const table = document.createElement('table');
+  table.id = 'event-table';
+  table.innerHTML = '<thead><tr><th>t, s</th><th>event</th><th>detail</th></tr></thead>';
+  const body = document.createElement('tbody');
+  for (const e of events) {
+    const tr = document.createElement('tr');
+    let detail = e.detail || '';
+    const m = /fault_bits 0x([0-9a-f]+)/i.exec(detail);
+    if (m && faultNames) {
+      const bits = parseInt(m[1], 16);
+      const names = [];
+      for (let b = 0; b < 32; b++) if ((bits >>> b) & 1) names.push(faultNames[b] || 'bit ' + b);
+      detail += names.length ? ' (' + names.join(', ') + ')' : ' (cleared)';
+    }
+    for (const [c, color] of [[Number(e.t).toFixed(3)], [e.kind, eventColor(e.kind)], [detail]]) {
+      const td = document.createElement('td');
+      td.textContent = c;
+      if (color) td.style.color = color;
+      tr.append(td);
+    }
+    body.append(tr);
+  }
+  table.append(body);
+  box.append(table);
   parent.append(box);
   return box;
 }

@@ -3,9 +3,10 @@
 // verdict table and every plot from one data object (docs/report.md, "The data object").
 // The page embeds that object as JSON in <script id="halemu-data">; this bundle renders it.
 import {
-  timeChart, xyChart, verdictTable, phaseLegend, connectGroup, pairs, allCharts, phaseName,
-  echarts,
+  timeChart, xyChart, verdictTable, eventTable, phaseLegend, connectGroup, pairs, allCharts,
+  phaseName, echarts,
 } from './plots.js';
+import { FAULT_NAMES } from './faults.js';
 import './style.css';
 
 const DEG = 180 / Math.PI;
@@ -98,6 +99,7 @@ export function renderRunReport(root, data) {
 
   header(root, data);
   verdictTable(root, data.summary || {});
+  eventTable(root, common.events, FAULT_NAMES);
   phaseLegend(root);
   if (m.decimation && m.decimation.bucket_periods > 1) {
     const p = document.createElement('p');

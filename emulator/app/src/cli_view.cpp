@@ -20,6 +20,7 @@ void AddViewCommand(CLI::App& app, CliContext& ctx) {
     int port = 8090;
     std::string write;
     double frame_interval_s = 0.02;
+    bool report = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* view = app.add_subcommand(
@@ -34,11 +35,25 @@ void AddViewCommand(CLI::App& app, CliContext& ctx) {
       ->capture_default_str();
   view->add_option("--write", args->write,
                    "write the page to this HTML file (self-contained, opens offline) and exit");
+  view->add_flag("--report", args->report,
+                 "(re)write DIR/report.html from DIR's outputs instead, and exit");
   view->add_option("--frame-interval", args->frame_interval_s, "replay frame spacing, s")
       ->check(CLI::Range(0.001, 1.0))
       ->capture_default_str();
 
   view->callback([args, &ctx] {
+    // --report: the run report again (e.g. after a halemu upgrade)
+    if (args->report) {
+      try {
+        report::WriteRunReport(args->dir);
+        std::cout << "halemu view: wrote " << args->dir << "/report.html" << std::endl;
+        ctx.exit_code = 0;
+      } catch (const report::ReportError& e) {
+        std::cerr << "halemu view: " << e.what() << std::endl;
+        ctx.exit_code = kExitBadInput;
+      }
+      return;
+    }
     // the run's data (bad or missing outputs: exit 2 naming the file)
     std::string html;
     try {
