@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `halemu run --monitor` in headless Chromium: the page updates live while the run goes
-// (paced --rtf 4), every frame shown is a row of the run's trace.csv (knee angle and time),
+// (paced --rtf 2), every frame shown is a row of the run's trace.csv (knee angle and time),
 // the page hears the end of the run; the server listens on loopback.
 import fs from 'node:fs';
 import os from 'node:os';
@@ -10,10 +10,11 @@ import { launch, openPage, check, readTrace, rowAt, startHalemu, main } from './
 main('live monitor', async () => {
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'halemu-monitor-'));
   const scenario = path.join(process.env.HALEMU_WORLDS, 'sit-to-stand.yaml');
-  const { child, match } = await startHalemu(
-    ['run', scenario, '--out', dir, '--no-progress', '--monitor=0', '--rtf', '4'],
-    /monitor on (http:\/\/127\.0\.0\.1:\d+\/)/);
+  // the browser first: the paced run (16 s at 2x: 8 s) must not be over before it looks
   const { browser } = await launch();
+  const { child, match } = await startHalemu(
+    ['run', scenario, '--out', dir, '--no-progress', '--monitor=0', '--rtf', '2'],
+    /monitor on (http:\/\/127\.0\.0\.1:\d+\/)/);
   const samples = [];
   let finished = false;
   try {
@@ -21,13 +22,13 @@ main('live monitor', async () => {
     await page.goto(match[1]);
     await page.waitForFunction(() => window.halemuMonitor && window.halemuMonitor.frames > 0, null, { timeout: 20000 });
     // sample what the page shows until the run ends
-    for (let i = 0; i < 200 && !finished; i++) {
+    for (let i = 0; i < 800 && !finished; i++) {
       const s = await page.evaluate(() => ({ t: Number(document.getElementById('stick').dataset.t),
         knee: Number(document.getElementById('stick').dataset.kneeDeg), frames: window.halemuMonitor.frames,
         finished: window.halemuMonitor.finished, phase: document.querySelector('.phase').textContent }));
       samples.push(s);
       finished = s.finished;
-      await page.waitForTimeout(150);
+      await page.waitForTimeout(50);
     }
     if (process.env.HALEMU_MONITOR_SCREENSHOT) await page.screenshot({ path: process.env.HALEMU_MONITOR_SCREENSHOT, fullPage: true });
     check(errors.filter((e) => !/events/.test(e)).length === 0, 'console / page errors:\n' + errors.join('\n'));

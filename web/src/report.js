@@ -25,8 +25,7 @@ function hasData(col) {
 }
 
 function meta(data) {
-  const m = data.meta || {};
-  return m;
+  return data.meta || {};
 }
 
 function header(root, data) {
@@ -101,6 +100,12 @@ export function renderRunReport(root, data) {
   verdictTable(root, data.summary || {});
   eventTable(root, common.events, FAULT_NAMES);
   phaseLegend(root);
+  for (const n of m.notes || []) {
+    const p = document.createElement('p');
+    p.className = 'note';
+    p.textContent = 'Note: ' + n;
+    root.append(p);
+  }
   if (m.decimation && m.decimation.bucket_periods > 1) {
     const p = document.createElement('p');
     p.className = 'note';
@@ -166,7 +171,10 @@ export function renderRunReport(root, data) {
   if (hasData(copRef) && m.pad_x_m) {
     copSeries.push({ name: 'reference', data: t.map((tt, i) => [tt, copRef[i] === null ? null : pct(copRef[i])]), color: '#2ca02c', dashed: true });
   }
-  if (m.cop_pct_within) copSeries[1].limits = m.cop_pct_within, copSeries[1].limitLabel = 'pass range';
+  if (m.cop_pct_within) {
+    copSeries[1].limits = m.cop_pct_within;
+    copSeries[1].limitLabel = 'pass range';
+  }
   add(cop, { title: 'COP A-P, % of the support polygon', yName: '%', series: copSeries, bands, yMin: -20, yMax: 120, digits: 1 });
 
   if (data.cop_path && m.pad_x_m) {
