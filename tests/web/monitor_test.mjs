@@ -9,14 +9,17 @@ import { launch, openPage, check, readTrace, rowAt, startHalemu, main } from './
 
 main('live monitor', async () => {
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'halemu-monitor-'));
-  const scenario = path.join(process.env.HALEMU_WORLDS, 'sit-to-stand.yaml');
+  const scenario = path.join(process.env.HALEMU_WORLDS, process.env.HALEMU_MONITOR_SCENARIO || 'sit-to-stand.yaml');
+  const rtf = process.env.HALEMU_MONITOR_RTF || '2';
+  const shotAt = Number(process.env.HALEMU_MONITOR_SCREENSHOT_AT || 6);  // s of simulated time
   // the browser first: the paced run (16 s at 2x: 8 s) must not be over before it looks
   const { browser } = await launch();
   const { child, match } = await startHalemu(
-    ['run', scenario, '--out', dir, '--no-progress', '--monitor=0', '--rtf', '2'],
+    ['run', scenario, '--out', dir, '--no-progress', '--monitor=0', '--rtf', rtf],
     /monitor on (http:\/\/127\.0\.0\.1:\d+\/)/);
   const samples = [];
   let finished = false;
+  let shot = false;
   try {
     const { page, errors } = await openPage(browser);
     await page.goto(match[1]);
@@ -28,9 +31,12 @@ main('live monitor', async () => {
         finished: window.halemuMonitor.finished, phase: document.querySelector('.phase').textContent }));
       samples.push(s);
       finished = s.finished;
+      if (process.env.HALEMU_MONITOR_SCREENSHOT && !shot && s.t >= shotAt) {
+        shot = true;
+        await page.screenshot({ path: process.env.HALEMU_MONITOR_SCREENSHOT, fullPage: true });
+      }
       await page.waitForTimeout(50);
     }
-    if (process.env.HALEMU_MONITOR_SCREENSHOT) await page.screenshot({ path: process.env.HALEMU_MONITOR_SCREENSHOT, fullPage: true });
     check(errors.filter((e) => !/events/.test(e)).length === 0, 'console / page errors:\n' + errors.join('\n'));
   } finally {
     await browser.close();

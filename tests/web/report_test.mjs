@@ -71,7 +71,9 @@ main('report of a real run', async () => {
 
     check(errors.length === 0, 'console / page errors:\n' + errors.join('\n'));
     if (process.env.HALEMU_SCREENSHOT) {
-      await page.screenshot({ path: process.env.HALEMU_SCREENSHOT, fullPage: true });
+      // the top: header, verdicts, events, joint angles and torques
+      await page.screenshot({ path: process.env.HALEMU_SCREENSHOT, fullPage: true,
+        clip: { x: 0, y: 0, width: 1400, height: Number(process.env.HALEMU_SCREENSHOT_HEIGHT || 2000) } });
     }
   } finally {
     await browser.close();

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// CTest fixture of the browser tests: one real `halemu run` (sit-to-stand) into
+// CTest fixture of the browser tests: one real `halemu run` (sit-to-stand, or
+// $HALEMU_FIXTURE_SCENARIO from worlds/) into
 // $HALEMU_RUN_DIR. A finished run passes (exit 0) or fails its verdicts (exit 1): both leave
 // a report; exit 2 (broken setup) fails the fixture.
 import { spawnSync } from 'node:child_process';
@@ -7,7 +8,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 
 const dir = process.env.HALEMU_RUN_DIR;
-const scenario = path.join(process.env.HALEMU_WORLDS, 'sit-to-stand.yaml');
+const scenario = path.join(process.env.HALEMU_WORLDS, process.env.HALEMU_FIXTURE_SCENARIO || 'sit-to-stand.yaml');
 fs.rmSync(dir, { recursive: true, force: true });
 const r = spawnSync(process.env.HALEMU, ['run', scenario, '--out', dir, '--no-progress'], { stdio: 'inherit' });
 if (r.status !== 0 && r.status !== 1) {

@@ -39,13 +39,14 @@ main('halemu view slider', async () => {
       seen.push({ t, knee: Number(d.kneeDeg), kx, kz });
     }
     check(seen[0].t < seen[1].t && seen[1].t < seen[2].t, 'slider times increase');
-    // play advances the slider
+    // play advances the slider (from a quarter of the run)
+    await page.$eval('#slider', (s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }, String(Math.floor(0.25 * (frames - 1))));
     const before = Number(await page.$eval('#slider', (s) => s.value));
     await page.click('#play');
     await page.waitForTimeout(600);
     await page.click('#play');
     const after = Number(await page.$eval('#slider', (s) => s.value));
-    check(after > before || before === frames - 1, `play: slider ${before} -> ${after}`);
+    check(after > before, `play: slider ${before} -> ${after}`);
     check(errors.length === 0, 'console / page errors:\n' + errors.join('\n'));
     if (process.env.HALEMU_VIEW_SCREENSHOT) {
       await page.$eval('#slider', (s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }, String(Math.floor(0.5 * frames)));
