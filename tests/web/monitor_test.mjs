@@ -7,8 +7,30 @@ import os from 'node:os';
 import path from 'node:path';
 import { launch, openPage, check, readTrace, rowAt, startHalemu, main } from './browser.mjs';
 
+// One paced run watched by the page. On a loaded machine the emulator can stall past the
+// firmware's SYNC timeout (100 ms) and the firmware stops the run early: that is not what
+// this test is about, so such a run (summary.json: firmware died during the run) is retried,
+// at most three times; every other failure fails at once.
 main('live monitor', async () => {
-  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'halemu-monitor-'));
+  for (let attempt = 1; ; attempt++) {
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'halemu-monitor-'));
+    try {
+      await watchOneRun(dir);
+      fs.rmSync(dir, { recursive: true, force: true });
+      return;
+    } catch (e) {
+      let died = false;
+      try {
+        died = JSON.parse(fs.readFileSync(path.join(dir, 'summary.json'), 'utf8')).firmware.died_during_run;
+      } catch (_) { /* no summary: not that case */ }
+      if (!died || attempt >= 3) throw e;
+      console.log(`attempt ${attempt}: the firmware stopped the run early (machine too loaded?), again: ${e.message}`);
+      fs.rmSync(dir, { recursive: true, force: true });
+    }
+  }
+});
+
+async function watchOneRun(dir) {
   const scenario = path.join(process.env.HALEMU_WORLDS, process.env.HALEMU_MONITOR_SCENARIO || 'sit-to-stand.yaml');
   const rtf = process.env.HALEMU_MONITOR_RTF || '2';
   const shotAt = Number(process.env.HALEMU_MONITOR_SCREENSHOT_AT || 6);  // s of simulated time
@@ -59,5 +81,4 @@ main('live monitor', async () => {
   // the last frame is the run's last row
   const lastT = trace.rows[trace.rows.length - 1][trace.col('t')];
   check(Math.abs(samples[samples.length - 1].t - lastT) < 1e-6, `last frame t=${samples[samples.length - 1].t} vs ${lastT}`);
-  fs.rmSync(dir, { recursive: true, force: true });
-});
+}

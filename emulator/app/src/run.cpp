@@ -279,8 +279,6 @@ class Runner {
   void WriteOutputs();
   void RemovePartial();
   std::string ReplayCommand() const;
-  void StartLiveMonitor();
-  void WriteReport();
 
   const RunOptions& opt_;
   // inputs
@@ -1306,31 +1304,6 @@ void Runner::WriteOutputs() {
   for (const auto& f : failures_) std::cout << "  reason: " << f << std::endl;
 }
 
-void Runner::StartLiveMonitor() {
-  if (opt_.monitor_port < 0) return;
-  report::LiveMonitorOptions options;
-  options.bind = opt_.monitor_bind;
-  options.port = opt_.monitor_port;
-  live_ = std::make_unique<report::LiveMonitor>();
-  std::string error;
-  if (!live_->Start(options, report::GeometryOf(scenario_, firmware_yaml_), &error)) {
-    live_.reset();
-    throw SetupError{error};
-  }
-  std::cout << "halemu: monitor on http://" << opt_.monitor_bind << ":" << live_->Port() << "/"
-            << std::endl;
-}
-
-void Runner::WriteReport() {
-  // report.html from the outputs just written; a report that fails leaves the verdicts as they are
-  try {
-    report::WriteRunReport(dir_);
-    std::cout << "halemu: report " << dir_ << "/report.html" << std::endl;
-  } catch (const std::exception& e) {
-    std::cerr << "halemu: no report.html: " << e.what() << std::endl;
-  }
-}
-
 void Runner::RemovePartial() {
   // bad input: nothing that looks like a result stays behind
   if (trace_) std::fclose(trace_);
@@ -1371,7 +1344,14 @@ int Runner::Execute() {
     can_log_ = std::fopen(can_part_.c_str(), "w");
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
     std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
-    StartLiveMonitor();
+    if (opt_.monitor_port >= 0) {
+      try {
+        live_ = report::StartLiveMonitor({opt_.monitor_bind, opt_.monitor_port, 30.0}, scenario_,
+                                         firmware_yaml_, std::cout);
+      } catch (const report::ReportError& e) {
+        throw SetupError{e.what()};
+      }
+    }
     StartFirmware();
     WaitForFirmware();
   } catch (const SetupError& e) {
@@ -1402,7 +1382,7 @@ int Runner::Execute() {
   }
   StopFirmware();
   WriteOutputs();
-  WriteReport();
+  report::WriteRunReport(dir_, std::cout, std::cerr);
   if (live_) live_->Finish(&last_row_);
   port_.reset();
   if (hub_) hub_->Stop();

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <ostream>
 
 #include "json_text.hpp"
 
@@ -139,6 +140,20 @@ bool LiveMonitor::Start(const LiveMonitorOptions& options, const RunGeometry& ge
   }
   thread_ = ListenInBackground(server_.get());
   return true;
+}
+
+std::unique_ptr<LiveMonitor> StartLiveMonitor(const LiveMonitorOptions& options,
+                                              const Scenario& scenario,
+                                              const std::string& firmware_yaml,
+                                              std::ostream& out) {
+  auto monitor = std::make_unique<LiveMonitor>();
+  std::string error;
+  if (!monitor->Start(options, GeometryOf(scenario, firmware_yaml), &error)) {
+    throw ReportError(error);
+  }
+  out << "halemu: monitor on http://" << options.bind << ":" << monitor->Port() << "/"
+      << std::endl;
+  return monitor;
 }
 
 void LiveMonitor::Publish(const TraceRow& row) {

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <ostream>
 #include <string>
 
 #include "halemu/emu/report/report.hpp"
@@ -68,6 +69,17 @@ void WriteRunReport(const std::string& dir) {
   }
   if (std::rename(part.c_str(), (dir + "/report.html").c_str()) != 0) {
     throw ReportError(part + ": cannot rename to report.html (" + std::strerror(errno) + ")");
+  }
+}
+
+bool WriteRunReport(const std::string& dir, std::ostream& out, std::ostream& err) {
+  try {
+    WriteRunReport(dir);
+    out << "halemu: report " << dir << "/report.html" << std::endl;
+    return true;
+  } catch (const std::exception& e) {
+    err << "halemu: no report.html: " << e.what() << std::endl;
+    return false;
   }
 }
 

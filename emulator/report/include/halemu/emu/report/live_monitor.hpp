@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <ostream>
 #include <string>
 #include <thread>
 
@@ -74,6 +75,12 @@ class LiveMonitor {
   int clients_ = 0;
   std::chrono::steady_clock::time_point last_publish_{};
 };
+
+/// For `halemu run --monitor`: a started monitor for this scenario and firmware.yaml text,
+/// its URL printed on `out`. Throws ReportError (address, port, why) if it cannot listen.
+std::unique_ptr<LiveMonitor> StartLiveMonitor(const LiveMonitorOptions& options,
+                                              const Scenario& scenario,
+                                              const std::string& firmware_yaml, std::ostream& out);
 
 /// Serves one page at / (GET only) on bind:port until SIGINT or SIGTERM (`halemu view`).
 /// Calls on_listening(port) once listening (port 0 = any free port). Returns false with

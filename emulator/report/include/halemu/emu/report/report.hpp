@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <istream>
 #include <optional>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -131,5 +132,8 @@ std::string MonitorHtml(const std::string& data_json, const std::string& title);
 /// Writes DIR/report.html from DIR's outputs (via report.html.part, renamed when complete).
 /// Throws ReportError naming the file.
 void WriteRunReport(const std::string& dir);
+/// WriteRunReport for `halemu run`: says where on `out`, or why not on `err`; never throws
+/// (a report that cannot be made leaves the run's result as it is). True if written.
+bool WriteRunReport(const std::string& dir, std::ostream& out, std::ostream& err);
 
 }  // namespace halemu::emu::report
