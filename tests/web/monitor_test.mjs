@@ -5,12 +5,11 @@
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { launch, openPage, check, readTrace, rowAt, startHalemu, main } from './browser.mjs';
+import { launch, openPage, check, readTrace, rowAt, startHalemu, patientFirmware, main } from './browser.mjs';
 
-// One paced run watched by the page. On a loaded machine the emulator can stall past the
-// firmware's SYNC timeout (100 ms) and the firmware stops the run early: that is not what
-// this test is about, so such a run (summary.json: firmware died during the run) is retried,
-// at most three times; every other failure fails at once.
+// One paced run watched by the page, with the firmware's bus-silence timeouts relaxed
+// (patientFirmware). Should the firmware still stop the run early (summary.json: died
+// during the run), the run is retried, at most three times; every other failure fails at once.
 main('live monitor', async () => {
   for (let attempt = 1; ; attempt++) {
     const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'halemu-monitor-'));
@@ -37,7 +36,8 @@ async function watchOneRun(dir) {
   // the browser first: the paced run (16 s at 2x: 8 s) must not be over before it looks
   const { browser } = await launch();
   const { child, match } = await startHalemu(
-    ['run', scenario, '--out', dir, '--no-progress', '--monitor=0', '--rtf', rtf],
+    ['run', scenario, '--out', dir, '--no-progress', '--monitor=0', '--rtf', rtf,
+      '--firmware', patientFirmware(path.dirname(dir))],
     /monitor on (http:\/\/127\.0\.0\.1:\d+\/)/);
   const samples = [];
   let finished = false;

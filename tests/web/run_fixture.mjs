@@ -6,11 +6,15 @@
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
+import { patientFirmware } from './browser.mjs';
 
 const dir = process.env.HALEMU_RUN_DIR;
 const scenario = path.join(process.env.HALEMU_WORLDS, process.env.HALEMU_FIXTURE_SCENARIO || 'sit-to-stand.yaml');
 fs.rmSync(dir, { recursive: true, force: true });
-const r = spawnSync(process.env.HALEMU, ['run', scenario, '--out', dir, '--no-progress'], { stdio: 'inherit' });
+fs.mkdirSync(dir, { recursive: true });
+// the firmware with relaxed bus-silence timeouts (a loaded machine; see browser.mjs)
+const firmware = patientFirmware(path.dirname(dir));
+const r = spawnSync(process.env.HALEMU, ['run', scenario, '--out', dir, '--no-progress', '--firmware', firmware], { stdio: 'inherit' });
 if (r.status !== 0 && r.status !== 1) {
   console.error(`FAIL run fixture: halemu exited ${r.status}`);
   process.exit(1);
