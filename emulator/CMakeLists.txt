@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
 add_subdirectory(physics)
 add_subdirectory(plant)
+add_subdirectory(report)
 add_subdirectory(app)
 add_subdirectory(compare)

@@ -110,3 +110,4 @@ add_dependencies(compare_clinical_trial_test halemu hal-firmware)
 gtest_add_tests(TARGET compare_clinical_trial_test TEST_LIST halemu_compare_ct_tests)
 set_tests_properties(${halemu_compare_ct_tests} PROPERTIES LABELS "emulator;physics"
                      TIMEOUT 900)
+add_subdirectory(report)

@@ -20,5 +20,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx);
 
 /// `halemu compare SCENARIO ...` (docs/engines.md).
 void AddCompareCommand(CLI::App& app, CliContext& ctx);
+/// `halemu view DIR ...` (docs/report.md): a finished run in the monitor page.
+void AddViewCommand(CLI::App& app, CliContext& ctx);
 
 }  // namespace halemu::emu::cli

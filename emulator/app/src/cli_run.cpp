@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `halemu run SCENARIO ...`: one scenario against the firmware (docs/running.md).
+#include <cstdlib>
+#include <iostream>
 #include <memory>
 #include <string>
 
@@ -15,6 +17,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     std::string mode = "lockstep";
     uint64_t seed = 0;
     bool no_progress = false;
+    std::string monitor_port = "8088";  // text: CLI11 reads a flag's "0" as false
   };
   auto args = std::make_shared<Args>();
   RunOptions& opt = args->opt;
@@ -70,14 +73,32 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
                   "physics step, us, instead of the scenario's (must divide the control period)")
       ->check(CLI::Range(50, 5000));
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
+  CLI::Option* monitor_opt = run->add_flag("--monitor{8088}", args->monitor_port,
+                "serve the live patient monitor on http://127.0.0.1:PORT/ (--monitor: 8088, "
+                "--monitor=PORT; 0: any free port)");
+  run->add_option("--monitor-bind", opt.monitor_bind,
+                  "the monitor's listen address (default loopback only)")
+      ->capture_default_str();
 
-  run->callback([args, seed_opt, &ctx] {
+  run->callback([args, seed_opt, monitor_opt, &ctx] {
     RunOptions o = args->opt;
     o.self_path = ctx.self_path;
     o.mode = args->mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep;
     o.has_seed = seed_opt->count() > 0;
     o.seed = args->seed;
     o.progress = !args->no_progress;
+    o.monitor_port = -1;
+    if (monitor_opt->count() > 0) {
+      char* end = nullptr;
+      const long port = std::strtol(args->monitor_port.c_str(), &end, 10);
+      if (args->monitor_port.empty() || *end != '\0' || port < 0 || port > 65535) {
+        std::cerr << "halemu run: --monitor=" << args->monitor_port
+                  << ": PORT must be a TCP port 0..65535 (0: any free port)" << std::endl;
+        ctx.exit_code = kExitBadInput;
+        return;
+      }
+      o.monitor_port = static_cast<int>(port);
+    }
     ctx.exit_code = Run(o);
   });
 }

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   cli::AddRunCommand(app, ctx);
   cli::AddCompareCommand(app, ctx);
+  cli::AddViewCommand(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -34,6 +34,8 @@
 #include "halemu/emu/perturbation.hpp"
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/recorder.hpp"
+#include "halemu/emu/report/live_monitor.hpp"
+#include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
 
 #ifndef HALEMU_VERSION
@@ -358,6 +360,9 @@ class Runner {
   int interrupt_signal_ = 0;
   std::vector<std::string> failures_;
   uint64_t trace_rows_ = 0;
+  // the live patient monitor (--monitor), fed the newest trace row
+  std::unique_ptr<report::LiveMonitor> live_;
+  TraceRow last_row_;
 };
 
 // ---- setup ----
@@ -365,7 +370,8 @@ class Runner {
 // the run's outputs; an earlier run's must not pass for this one's
 const char* const kOutputNames[] = {"summary.json",   "trace.csv",       "can.log",
                                     "firmware.yaml",  "firmware.stderr", "summary.json.part",
-                                    "trace.csv.part", "can.log.part",    "firmware.yaml.part"};
+                                    "trace.csv.part", "can.log.part",    "firmware.yaml.part",
+                                    "report.html",    "report.html.part"};
 
 void RemoveOutputs(const std::string& dir) {
   for (const char* name : kOutputNames) std::remove((dir + "/" + name).c_str());
@@ -898,7 +904,17 @@ void Runner::RecordPeriod(double load) {
   }
   ext.theta_meas_rad = view.theta_rad;
   ext.bus_load = load;
+  ext.trunk_angle_meas_rad = view.trunk_angle_rad;
+  ext.cop_ref_x_meas_m = view.cop_ref_x_m;
+  if (view.has_state) {
+    ext.fault_bits = view.fault_bits;
+    ext.reaction = view.reaction;
+  }
   const TraceRow row = MakeTraceRow(plant_->Truth(), plant_->Measurements(), ext);
+  if (live_) {
+    live_->Publish(row);
+    last_row_ = row;
+  }
   std::fprintf(trace_, "%s\n", TraceCsvLine(row).c_str());
   ++trace_rows_;
   oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1);
@@ -1347,6 +1363,14 @@ int Runner::Execute() {
     can_log_ = std::fopen(can_part_.c_str(), "w");
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
     std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
+    if (opt_.monitor_port >= 0) {
+      try {
+        live_ = report::StartLiveMonitor({opt_.monitor_bind, opt_.monitor_port, 30.0}, scenario_,
+                                         firmware_yaml_, std::cout);
+      } catch (const report::ReportError& e) {
+        throw SetupError{e.what()};
+      }
+    }
     StartFirmware();
     WaitForFirmware();
   } catch (const SetupError& e) {
@@ -1377,6 +1401,8 @@ int Runner::Execute() {
   }
   StopFirmware();
   WriteOutputs();
+  report::WriteRunReport(dir_, std::cout, std::cerr);
+  if (live_) live_->Finish(&last_row_);
   port_.reset();
   if (hub_) hub_->Stop();
   if (!socket_dir_.empty()) rmdir(socket_dir_.c_str());
