@@ -55,7 +55,9 @@ class TransportConformance : public ::testing::TestWithParam<std::string> {
     if (kind == "loopback") {
       static int counter = 0;
       spec_ = "loopback:conformance" + std::to_string(++counter);
-    } else if (kind == "userspace") {
+    } else if (kind == "userspace" || kind == "userspace_local") {
+      // userspace_local: the first member is the hub's own local port (the emulator's)
+      local_ = kind == "userspace_local";
       dir_ = TempDir();
       hub_ = std::make_unique<UserspaceBusHub>(dir_ + "/bus.sock");
       std::string error;
@@ -85,7 +87,12 @@ class TransportConformance : public ::testing::TestWithParam<std::string> {
 
   // a new member of the bus
   Port* Open(PortOptions options = {}) {
-    OpenResult r = OpenPort(spec_, options);
+    OpenResult r;
+    if (local_ && ports_.empty()) {
+      r.port = hub_->OpenLocalPort(options, &r.error);
+    } else {
+      r = OpenPort(spec_, options);
+    }
     EXPECT_NE(r.port, nullptr) << r.error;
     if (!r.port) return nullptr;
     ports_.push_back(std::move(r.port));
@@ -99,6 +106,7 @@ class TransportConformance : public ::testing::TestWithParam<std::string> {
   }
 
   std::string spec_;
+  bool local_ = false;
   std::string dir_;
   std::unique_ptr<UserspaceBusHub> hub_;
   std::vector<std::unique_ptr<Port>> ports_;
@@ -334,7 +342,8 @@ TEST_P(TransportConformance, ErrorFramesReachOnlyPortsThatAskForThem) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, TransportConformance,
-                         ::testing::Values("loopback", "userspace", "socketcan"),
+                         ::testing::Values("loopback", "userspace", "userspace_local",
+                                           "socketcan"),
                          [](const ::testing::TestParamInfo<std::string>& param) {
                            return param.param;
                          });

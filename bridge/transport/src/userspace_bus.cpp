@@ -2,6 +2,8 @@
 #include "halemu/bridge/userspace_bus.hpp"
 
 #include <poll.h>
+#include <signal.h>
+#include <time.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -13,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <vector>
 
 #include "internal.hpp"
@@ -20,7 +23,8 @@
 namespace halemu::bridge {
 namespace {
 
-// One frame per SOCK_SEQPACKET packet.
+// One SOCK_SEQPACKET packet carries one batch: 1..kBatch frames of 88 bytes each, so what a
+// sender gives to one SendBatch reaches every receiver at once (never half a batch).
 struct WireFrame {
   uint32_t magic;
   uint32_t id;
@@ -32,7 +36,10 @@ struct WireFrame {
 };
 static_assert(sizeof(WireFrame) == 88, "wire format is fixed");
 constexpr uint32_t kWireMagic = 0x314C4148;  // "HAL1"
-constexpr size_t kBatch = 64;
+constexpr size_t kBatch = 64;                // frames per packet at most
+constexpr size_t kPacketMax = kBatch * sizeof(WireFrame);
+// with a local port open, the hub's thread looks at the members' sockets this often, ms
+constexpr int kSweepMs = 2;
 
 std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
 
@@ -46,8 +53,8 @@ void ToWire(const Frame& f, WireFrame* w) {
   std::memcpy(w->data, f.data, f.len > kFdMaxLen ? kFdMaxLen : f.len);
 }
 
-bool FromWire(const WireFrame& w, size_t bytes, Frame* f) {
-  if (bytes != sizeof(WireFrame) || w.magic != kWireMagic || w.len > kFdMaxLen) return false;
+bool FromWire(const WireFrame& w, Frame* f) {
+  if (w.magic != kWireMagic || w.len > kFdMaxLen) return false;
   *f = Frame{};
   f->id = w.id;
   f->flags = w.flags;
@@ -55,6 +62,15 @@ bool FromWire(const WireFrame& w, size_t bytes, Frame* f) {
   f->t_us = w.t_us;
   std::memcpy(f->data, w.data, w.len);
   return true;
+}
+
+// Frames in a packet of `bytes` bytes (0: not a packet of whole frames).
+size_t PacketFrames(ssize_t bytes) {
+  if (bytes <= 0 || static_cast<size_t>(bytes) > kPacketMax ||
+      static_cast<size_t>(bytes) % sizeof(WireFrame) != 0) {
+    return 0;
+  }
+  return static_cast<size_t>(bytes) / sizeof(WireFrame);
 }
 
 bool MakeAddress(const std::string& path, sockaddr_un* addr, std::string* error) {
@@ -82,12 +98,10 @@ class UserspacePort final : public Port {
     return SendBatch(&frame, 1, &sent);
   }
 
+  // one packet (one syscall) per kBatch frames
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
     *sent = 0;
     while (*sent < count) {
-      WireFrame wire[kBatch];
-      iovec iov[kBatch];
-      mmsghdr msgs[kBatch];
       size_t n = 0;
       PortStatus stop = PortStatus::kOk;
       for (; n < kBatch && *sent + n < count; ++n) {
@@ -103,22 +117,14 @@ class UserspacePort final : public Port {
           stop = PortStatus::kUnsupported;
           break;
         }
-        ToWire(f, &wire[n]);
-        iov[n] = {&wire[n], sizeof(WireFrame)};
-        std::memset(&msgs[n], 0, sizeof msgs[n]);
-        msgs[n].msg_hdr.msg_iov = &iov[n];
-        msgs[n].msg_hdr.msg_iovlen = 1;
+        ToWire(f, &tx_[n]);
       }
-      size_t done = 0;
-      while (done < n) {
-        const int r = sendmmsg(fd_, msgs + done, static_cast<unsigned>(n - done), MSG_NOSIGNAL);
-        if (r < 0) {
-          if (errno == EINTR) continue;
-          last_error_ = Errno(Name() + ": send");
-          *sent += done;
-          return errno == EPIPE || errno == ECONNRESET ? PortStatus::kClosed : PortStatus::kIoError;
-        }
-        done += static_cast<size_t>(r);
+      while (n > 0) {
+        const ssize_t r = send(fd_, tx_, n * sizeof(WireFrame), MSG_NOSIGNAL);
+        if (r >= 0) break;
+        if (errno == EINTR) continue;
+        last_error_ = Errno(Name() + ": send");
+        return errno == EPIPE || errno == ECONNRESET ? PortStatus::kClosed : PortStatus::kIoError;
       }
       *sent += n;
       if (stop != PortStatus::kOk) return stop;
@@ -135,6 +141,9 @@ class UserspacePort final : public Port {
                           int64_t timeout_us) override {
     *received = 0;
     if (max == 0) return PortStatus::kOk;
+    // the rest of a packet taken earlier comes first, without waiting
+    TakePending(frames, max, received);
+    if (*received > 0) return Drain(frames, max, received);
     const detail::Deadline deadline(timeout_us);
     while (true) {
       const int w = detail::WaitReadable(fd_, deadline.RemainingUs());
@@ -160,20 +169,17 @@ class UserspacePort final : public Port {
   uint64_t DroppedCount() const override { return 0; }
 
  private:
-  // takes the queued packets (up to max accepted frames) without waiting
+  void TakePending(Frame* frames, size_t max, size_t* received) {
+    while (*received < max && pending_head_ < pending_count_) {
+      frames[(*received)++] = pending_[pending_head_++];
+    }
+  }
+
+  // takes the queued packets (up to max accepted frames) without waiting; the frames of a
+  // packet beyond max wait in pending_ for the next call
   PortStatus Drain(Frame* frames, size_t max, size_t* received) {
     while (*received < max) {
-      WireFrame wire[kBatch];
-      iovec iov[kBatch];
-      mmsghdr msgs[kBatch];
-      const size_t n = max - *received < kBatch ? max - *received : kBatch;
-      for (size_t i = 0; i < n; ++i) {
-        iov[i] = {&wire[i], sizeof(WireFrame)};
-        std::memset(&msgs[i], 0, sizeof msgs[i]);
-        msgs[i].msg_hdr.msg_iov = &iov[i];
-        msgs[i].msg_hdr.msg_iovlen = 1;
-      }
-      const int r = recvmmsg(fd_, msgs, static_cast<unsigned>(n), MSG_DONTWAIT, nullptr);
+      const ssize_t r = recv(fd_, rx_, sizeof rx_, MSG_DONTWAIT | MSG_TRUNC);
       if (r < 0) {
         if (errno == EINTR) continue;
         if (errno == EAGAIN || errno == EWOULDBLOCK) break;
@@ -181,18 +187,22 @@ class UserspacePort final : public Port {
         return *received > 0 ? PortStatus::kOk : PortStatus::kIoError;
       }
       // an orderly shutdown of the hub reads as a zero-length packet
-      if (r >= 1 && msgs[0].msg_len == 0) {
+      if (r == 0) {
         last_error_ = Name() + ": the bus hub closed the connection";
         return *received > 0 ? PortStatus::kOk : PortStatus::kClosed;
       }
-      for (int i = 0; i < r; ++i) {
-        if (msgs[i].msg_len == 0) break;
-        Frame& out = frames[*received];
-        if (!FromWire(wire[i], msgs[i].msg_len, &out)) continue;
-        if (!detail::Accepts(options_, filters_, out)) continue;
-        ++*received;
+      const size_t n = PacketFrames(r);
+      pending_head_ = pending_count_ = 0;
+      for (size_t i = 0; i < n; ++i) {
+        Frame f;
+        if (!FromWire(rx_[i], &f)) continue;
+        if (!detail::Accepts(options_, filters_, f)) continue;
+        if (*received < max) {
+          frames[(*received)++] = f;
+        } else {
+          pending_[pending_count_++] = f;
+        }
       }
-      if (static_cast<size_t>(r) < n) break;
     }
     return PortStatus::kOk;
   }
@@ -201,11 +211,295 @@ class UserspacePort final : public Port {
   std::string path_;
   PortOptions options_;
   std::vector<Filter> filters_;
+  WireFrame tx_[kBatch];
+  WireFrame rx_[kBatch];
+  Frame pending_[kBatch];  // accepted frames of the last packet not yet returned
+  size_t pending_head_ = 0, pending_count_ = 0;
 };
 
 }  // namespace
 
 // ---- the hub ----
+
+namespace detail {
+
+/// A fixed-capacity FIFO of frames (allocated once).
+class FrameRing {
+ public:
+  FrameRing() : slots_(4096) {}
+  bool Push(const Frame& f) {
+    if (count_ == slots_.size()) return false;
+    slots_[(head_ + count_) % slots_.size()] = f;
+    ++count_;
+    return true;
+  }
+  bool Pop(Frame* f) {
+    if (count_ == 0) return false;
+    *f = slots_[head_];
+    head_ = (head_ + 1) % slots_.size();
+    --count_;
+    return true;
+  }
+  size_t size() const { return count_; }
+  void clear() { head_ = count_ = 0; }
+
+ private:
+  std::vector<Frame> slots_;
+  size_t head_ = 0, count_ = 0;
+};
+
+/// What the hub's thread and a local port share: the members' sockets, the local port's
+/// inbox and the counters. Every relay happens under `mutex`, so there is one bus order.
+struct HubCore {
+  std::mutex mutex;
+  std::vector<int> members;        // hub-side sockets of the socket members
+  bool local_attached = false;     // a local port is open (the thread then only accepts)
+  FrameRing local_inbox;           // frames for the local port, in bus order
+  uint64_t local_dropped = 0;      // inbox overflows
+  bool stopped = false;            // Stop() ran: the sockets are closed
+  std::FILE* log = nullptr;
+  std::string log_interface;
+  std::function<uint64_t()> clock;
+  int changed_fd = -1;  // eventfd: the member list changed (wakes a local port's wait)
+  int wake_fd = -1;     // eventfd: the hub's thread re-reads its configuration
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> frames{0};
+  std::atomic<uint64_t> dropped{0};
+  std::atomic<int> member_count{0};
+  WireFrame rx[kBatch];  // receive buffer of ReadAndRelay (under `mutex`)
+
+  ~HubCore() {
+    if (changed_fd >= 0) close(changed_fd);
+    if (wake_fd >= 0) close(wake_fd);
+  }
+
+  void CountMembers() {
+    member_count.store(static_cast<int>(members.size()) + (local_attached ? 1 : 0));
+  }
+
+  // Stamps the batch wire[0..n) with the hub's clock and sends it as one packet to every
+  // socket member but `from` (-1: the local port sent it), and into the local inbox unless
+  // the local port sent it. Caller holds `mutex`.
+  void Relay(int from, WireFrame* wire, size_t n) {
+    if (n == 0) return;
+    for (size_t i = 0; i < n; ++i) wire[i].t_us = clock();
+    frames.fetch_add(n);
+    for (int to : members) {
+      if (to == from) continue;
+      // a full queue loses the batch for that member (a receive overflow)
+      while (send(to, wire, n * sizeof(WireFrame), MSG_DONTWAIT | MSG_NOSIGNAL) < 0) {
+        if (errno == EINTR) continue;
+        dropped.fetch_add(n);
+        break;
+      }
+    }
+    if (local_attached && from != -1) {
+      for (size_t i = 0; i < n; ++i) {
+        Frame f;
+        (void)FromWire(wire[i], &f);
+        if (!local_inbox.Push(f)) {
+          ++local_dropped;
+          dropped.fetch_add(1);
+        }
+      }
+    }
+    if (log != nullptr) {
+      for (size_t i = 0; i < n; ++i) {
+        Frame f;
+        (void)FromWire(wire[i], &f);
+        std::fprintf(log, "%s\n", FormatCandumpLine(f, log_interface).c_str());
+      }
+    }
+  }
+
+  // Reads the packets socket member `from` has queued (up to 16) and relays each as it came;
+  // false when the member is gone (it is then closed and removed). Caller holds `mutex`.
+  bool ReadAndRelay(int from) {
+    for (int round = 0; round < 16; ++round) {
+      const ssize_t r = recv(from, rx, sizeof rx, MSG_DONTWAIT | MSG_TRUNC);
+      if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) return true;
+      // an orderly shutdown reads as a zero-length packet
+      if (r <= 0) {
+        RemoveMember(from);
+        return false;
+      }
+      // keep the valid frames of the packet, in order (a malformed packet is dropped)
+      const size_t count = PacketFrames(r);
+      size_t n = 0;
+      for (size_t i = 0; i < count; ++i) {
+        Frame f;
+        if (!FromWire(rx[i], &f) || !ValidateFrame(f).empty()) continue;
+        if (i != n) rx[n] = rx[i];
+        ++n;
+      }
+      Relay(from, rx, n);
+    }
+    return true;
+  }
+
+  void AddMember(int fd) {
+    members.push_back(fd);
+    CountMembers();
+    Signal(changed_fd);
+  }
+
+  void RemoveMember(int fd) {
+    close(fd);
+    members.erase(std::remove(members.begin(), members.end(), fd), members.end());
+    CountMembers();
+    Signal(changed_fd);
+  }
+
+  static void Signal(int event_fd) {
+    const uint64_t one = 1;
+    if (event_fd >= 0 && write(event_fd, &one, sizeof one) < 0) { /* counter saturated: set */
+    }
+  }
+};
+
+namespace {
+
+// ---- the hub's own member: no socket, relays in the caller's thread ----
+
+class LocalHubPort final : public Port {
+ public:
+  LocalHubPort(std::shared_ptr<HubCore> core, std::string path, PortOptions options)
+      : core_(std::move(core)), path_(std::move(path)), options_(std::move(options)) {}
+
+  ~LocalHubPort() override {
+    const std::lock_guard<std::mutex> lock(core_->mutex);
+    core_->local_attached = false;
+    core_->local_inbox.clear();
+    core_->CountMembers();
+    // the hub's thread takes the socket members' relaying back
+    HubCore::Signal(core_->wake_fd);
+  }
+
+  PortStatus Send(const Frame& frame) override {
+    size_t sent = 0;
+    return SendBatch(&frame, 1, &sent);
+  }
+
+  PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
+    *sent = 0;
+    while (*sent < count) {
+      WireFrame wire[kBatch];
+      size_t n = 0;
+      PortStatus stop = PortStatus::kOk;
+      for (; n < kBatch && *sent + n < count; ++n) {
+        const Frame& f = frames[*sent + n];
+        const std::string problem = ValidateFrame(f);
+        if (!problem.empty()) {
+          last_error_ = problem;
+          stop = PortStatus::kInvalidFrame;
+          break;
+        }
+        if (f.IsFd() && !options_.fd) {
+          last_error_ = Name() + ": FD frame on a port opened with options.fd = false";
+          stop = PortStatus::kUnsupported;
+          break;
+        }
+        ToWire(f, &wire[n]);
+      }
+      {
+        const std::lock_guard<std::mutex> lock(core_->mutex);
+        if (core_->stopped) {
+          last_error_ = Name() + ": the bus hub stopped";
+          return PortStatus::kClosed;
+        }
+        core_->Relay(-1, wire, n);
+      }
+      *sent += n;
+      if (stop != PortStatus::kOk) return stop;
+    }
+    return PortStatus::kOk;
+  }
+
+  PortStatus Receive(Frame* frame, int64_t timeout_us) override {
+    size_t got = 0;
+    return ReceiveBatch(frame, 1, &got, timeout_us);
+  }
+
+  PortStatus ReceiveBatch(Frame* frames, size_t max, size_t* received,
+                          int64_t timeout_us) override {
+    *received = 0;
+    if (max == 0) return PortStatus::kOk;
+    const Deadline deadline(timeout_us);
+    std::vector<pollfd>& fds = poll_fds_;
+    while (true) {
+      // what has been relayed to us already
+      {
+        const std::lock_guard<std::mutex> lock(core_->mutex);
+        if (core_->stopped) {
+          last_error_ = Name() + ": the bus hub stopped";
+          return PortStatus::kClosed;
+        }
+        Frame f;
+        while (*received < max && core_->local_inbox.Pop(&f)) {
+          if (Accepts(options_, filters_, f)) frames[(*received)++] = f;
+        }
+        if (*received > 0) return PortStatus::kOk;
+        fds.clear();
+        fds.push_back({core_->changed_fd, POLLIN, 0});
+        for (int m : core_->members) fds.push_back({m, POLLIN, 0});
+      }
+      // wait for a member's frames (or a change of members), then relay them
+      const int64_t left_us = deadline.RemainingUs();
+      timespec ts{};
+      if (left_us >= 0) {
+        ts.tv_sec = static_cast<time_t>(left_us / 1000000);
+        ts.tv_nsec = static_cast<long>(left_us % 1000000) * 1000L;
+      }
+      const int r = ppoll(fds.data(), fds.size(), left_us < 0 ? nullptr : &ts, nullptr);
+      if (r < 0 && errno != EINTR) {
+        last_error_ = Errno(Name() + ": poll");
+        return PortStatus::kIoError;
+      }
+      if (r > 0) {
+        if ((fds[0].revents & POLLIN) != 0) {
+          uint64_t value = 0;
+          if (read(core_->changed_fd, &value, sizeof value) < 0) { /* already reset */
+          }
+        }
+        const std::lock_guard<std::mutex> lock(core_->mutex);
+        for (size_t i = 1; i < fds.size(); ++i) {
+          if (fds[i].revents == 0) continue;
+          // still a member (not removed since the list was taken)?
+          if (std::find(core_->members.begin(), core_->members.end(), fds[i].fd) ==
+              core_->members.end()) {
+            continue;
+          }
+          (void)core_->ReadAndRelay(fds[i].fd);
+        }
+        continue;
+      }
+      if (deadline.RemainingUs() == 0) return PortStatus::kTimeout;
+    }
+  }
+
+  PortStatus SetFilters(const std::vector<Filter>& filters) override {
+    filters_ = filters;
+    return PortStatus::kOk;
+  }
+
+  std::string Name() const override { return "userspace:" + path_; }
+  bool SupportsFd() const override { return options_.fd; }
+  bool CanSendErrorFrames() const override { return true; }
+  uint64_t DroppedCount() const override {
+    const std::lock_guard<std::mutex> lock(core_->mutex);
+    return core_->local_dropped;
+  }
+
+ private:
+  std::shared_ptr<HubCore> core_;
+  std::string path_;
+  PortOptions options_;
+  std::vector<Filter> filters_;
+  std::vector<pollfd> poll_fds_;
+};
+
+}  // namespace
+}  // namespace detail
 
 UserspaceBusHub::UserspaceBusHub(std::string path, HubOptions options)
     : path_(std::move(path)), options_(std::move(options)) {}
@@ -240,91 +534,114 @@ bool UserspaceBusHub::Start(std::string* error) {
     listen_fd_ = -1;
     return false;
   }
-  wake_fd_ = eventfd(0, EFD_CLOEXEC);
-  if (!options_.clock) options_.clock = detail::RealtimeUs;
+  core_ = std::make_shared<detail::HubCore>();
+  core_->wake_fd = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  core_->changed_fd = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  core_->clock = options_.clock ? options_.clock : detail::RealtimeUs;
+  core_->log_interface = options_.log_interface;
+  core_->log = options_.log_path.empty() ? nullptr : std::fopen(options_.log_path.c_str(), "a");
   thread_ = std::thread([this] { Run(); });
   return true;
 }
 
 void UserspaceBusHub::Stop() {
   if (!thread_.joinable()) return;
-  const uint64_t one = 1;
-  if (write(wake_fd_, &one, sizeof one) < 0) { /* the thread also ends on close */
-  }
+  core_->stop.store(true);
+  detail::HubCore::Signal(core_->wake_fd);
   thread_.join();
   close(listen_fd_);
-  close(wake_fd_);
-  listen_fd_ = wake_fd_ = -1;
+  listen_fd_ = -1;
+  {
+    const std::lock_guard<std::mutex> lock(core_->mutex);
+    for (int m : core_->members) close(m);
+    core_->members.clear();
+    core_->stopped = true;
+    core_->member_count.store(0);
+    if (core_->log != nullptr) std::fclose(core_->log);
+    core_->log = nullptr;
+  }
+  detail::HubCore::Signal(core_->changed_fd);
   unlink(path_.c_str());
 }
 
 HubStats UserspaceBusHub::Stats() const {
-  return HubStats{frames_.load(), dropped_.load(), members_.load()};
+  if (!core_) return HubStats{};
+  return HubStats{core_->frames.load(), core_->dropped.load(), core_->member_count.load()};
+}
+
+std::unique_ptr<Port> UserspaceBusHub::OpenLocalPort(const PortOptions& options,
+                                                     std::string* error) {
+  if (!core_ || core_->stopped) {
+    *error = "userspace bus " + path_ + ": the hub is not running";
+    return nullptr;
+  }
+  const std::lock_guard<std::mutex> lock(core_->mutex);
+  if (core_->local_attached) {
+    *error = "userspace bus " + path_ + ": a local port is already open";
+    return nullptr;
+  }
+  core_->local_attached = true;
+  core_->local_inbox.clear();
+  core_->CountMembers();
+  // the hub's thread stops polling the members (the local port relays from now on)
+  detail::HubCore::Signal(core_->wake_fd);
+  return std::make_unique<detail::LocalHubPort>(core_, path_, options);
 }
 
 void UserspaceBusHub::Run() {
-  std::vector<int> members;
-  std::FILE* log = options_.log_path.empty() ? nullptr : std::fopen(options_.log_path.c_str(), "a");
+  detail::HubCore& core = *core_;
   std::vector<pollfd> fds;
-  while (true) {
-    // wait for the stop signal, a new member or frames
+  while (!core.stop.load()) {
+    // the stop / reconfigure signal, new members, and (without a local port) their frames
     fds.clear();
-    fds.push_back({wake_fd_, POLLIN, 0});
+    fds.push_back({core.wake_fd, POLLIN, 0});
     fds.push_back({listen_fd_, POLLIN, 0});
-    for (int m : members) fds.push_back({m, POLLIN, 0});
-    if (poll(fds.data(), fds.size(), -1) < 0) {
+    {
+      const std::lock_guard<std::mutex> lock(core.mutex);
+      if (!core.local_attached) {
+        for (int m : core.members) fds.push_back({m, POLLIN, 0});
+      }
+    }
+    // with a local port the members' sockets are swept every kSweepMs only, for frames
+    // between socket members while the local port is not receiving
+    const int timeout_ms = fds.size() == 2 ? kSweepMs : -1;
+    if (poll(fds.data(), fds.size(), timeout_ms) < 0) {
       if (errno == EINTR) continue;
       break;
     }
-    if ((fds[0].revents & POLLIN) != 0) break;
+    if ((fds[0].revents & POLLIN) != 0) {
+      uint64_t value = 0;
+      if (read(core.wake_fd, &value, sizeof value) < 0) { /* already reset */
+      }
+      continue;
+    }
     if ((fds[1].revents & POLLIN) != 0) {
       const int m = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
       if (m >= 0) {
         const int bytes = options_.socket_buffer_bytes;
         setsockopt(m, SOL_SOCKET, SO_SNDBUF, &bytes, sizeof bytes);
-        members.push_back(m);
-        members_.store(static_cast<int>(members.size()));
+        const std::lock_guard<std::mutex> lock(core.mutex);
+        core.AddMember(m);
       }
     }
-    std::vector<int> gone;
+    // relay what each member sent, batch by batch, to every other member
+    const std::lock_guard<std::mutex> lock(core.mutex);
+    if (core.local_attached) {
+      const size_t before = core.local_inbox.size();
+      const std::vector<int> members = core.members;
+      for (int m : members) (void)core.ReadAndRelay(m);
+      // frames for a local port waiting on the sockets we just emptied: wake it
+      if (core.local_inbox.size() != before) detail::HubCore::Signal(core.changed_fd);
+      continue;
+    }
     for (size_t i = 2; i < fds.size(); ++i) {
       if (fds[i].revents == 0) continue;
-      const int from = fds[i].fd;
-      // relay what this member sent, frame by frame, to every other member
-      for (int k = 0; k < 256; ++k) {
-        WireFrame w{};
-        const ssize_t r = recv(from, &w, sizeof w, MSG_DONTWAIT);
-        if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) break;
-        if (r <= 0) {
-          gone.push_back(from);
-          break;
-        }
-        Frame f;
-        if (!FromWire(w, static_cast<size_t>(r), &f) || !ValidateFrame(f).empty()) continue;
-        w.t_us = options_.clock();
-        f.t_us = w.t_us;
-        frames_.fetch_add(1);
-        for (int to : members) {
-          if (to == from) continue;
-          if (send(to, &w, sizeof w, MSG_DONTWAIT | MSG_NOSIGNAL) < 0) {
-            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS) {
-              dropped_.fetch_add(1);
-            }
-          }
-        }
-        if (log != nullptr)
-          std::fprintf(log, "%s\n", FormatCandumpLine(f, options_.log_interface).c_str());
+      if (std::find(core.members.begin(), core.members.end(), fds[i].fd) == core.members.end()) {
+        continue;
       }
+      (void)core.ReadAndRelay(fds[i].fd);
     }
-    for (int g : gone) {
-      close(g);
-      members.erase(std::remove(members.begin(), members.end(), g), members.end());
-    }
-    if (!gone.empty()) members_.store(static_cast<int>(members.size()));
   }
-  for (int m : members) close(m);
-  members_.store(0);
-  if (log != nullptr) std::fclose(log);
 }
 
 namespace detail {

@@ -497,7 +497,13 @@ void Runner::OpenBus() {
   br::PortOptions port_options;
   port_options.fd = true;
   port_options.receive_errors = true;
-  br::OpenResult r = br::OpenPort(interface_, port_options);
+  // on our own hub our port is the hub's local member: no socket, no hub-thread hop
+  br::OpenResult r;
+  if (hub_) {
+    r.port = hub_->OpenLocalPort(port_options, &r.error);
+  } else {
+    r = br::OpenPort(interface_, port_options);
+  }
   if (!r.port) throw SetupError{"cannot open the bus " + interface_ + ": " + r.error};
   if (profile_.fd && !r.port->SupportsFd()) {
     throw SetupError{"the bus " + interface_ +
