@@ -596,15 +596,18 @@ void UserspaceBusHub::Run() {
     fds.clear();
     fds.push_back({core.wake_fd, POLLIN, 0});
     fds.push_back({listen_fd_, POLLIN, 0});
+    bool sweep = false;
     {
       const std::lock_guard<std::mutex> lock(core.mutex);
       if (!core.local_attached) {
         for (int m : core.members) fds.push_back({m, POLLIN, 0});
       }
+      // with a local port the members' sockets are swept every kSweepMs only, for frames
+      // between two socket members while the local port is not receiving (with one socket
+      // member, as in a halemu run, there is nothing to sweep: the local port reads it)
+      sweep = core.local_attached && core.members.size() >= 2;
     }
-    // with a local port the members' sockets are swept every kSweepMs only, for frames
-    // between socket members while the local port is not receiving
-    const int timeout_ms = fds.size() == 2 ? kSweepMs : -1;
+    const int timeout_ms = sweep ? kSweepMs : -1;
     if (poll(fds.data(), fds.size(), timeout_ms) < 0) {
       if (errno == EINTR) continue;
       break;
@@ -627,6 +630,7 @@ void UserspaceBusHub::Run() {
     // relay what each member sent, batch by batch, to every other member
     const std::lock_guard<std::mutex> lock(core.mutex);
     if (core.local_attached) {
+      if (core.members.size() < 2) continue;
       const size_t before = core.local_inbox.size();
       const std::vector<int> members = core.members;
       for (int m : members) (void)core.ReadAndRelay(m);

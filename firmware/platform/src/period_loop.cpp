@@ -286,13 +286,16 @@ class Loop {
       // wait for the next frame: until the collection deadline, or the SYNC timeout
       const uint64_t now = MonotonicUs();
       const uint64_t limit = have_sync ? options_.sync_timeout_us : options_.startup_timeout_us;
-      if (!period_open_ && now - last_sync_wall > limit) return EmulatorLost(have_sync, limit);
+      // past the SYNC timeout: one last look without waiting (this process may have been
+      // descheduled while a SYNC came in), and only then is the emulator lost
+      const bool expired = !period_open_ && now - last_sync_wall > limit;
       const uint64_t until = period_open_ ? deadline_wall : last_sync_wall + limit + 1;
-      int64_t wait = until > now ? static_cast<int64_t>(until - now) : 0;
+      int64_t wait = until > now && !expired ? static_cast<int64_t>(until - now) : 0;
       if (wait > kMaxWaitUs) wait = kMaxWaitUs;
       size_t got = 0;
       const br::PortStatus st = port_->ReceiveBatch(frames, kBatch, &got, wait);
       if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) return BusError(st);
+      if (expired && (st != br::PortStatus::kOk || got == 0)) return EmulatorLost(have_sync, limit);
       for (size_t i = 0; st == br::PortStatus::kOk && i < got; ++i) {
         // before the first SYNC there is no time base: only a SYNC is taken
         if (!have_sync && frames[i].id != br::kSyncId) {
