@@ -34,6 +34,7 @@
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/recorder.hpp"
 #include "halemu/emu/scenario.hpp"
+#include "loop_profile.hpp"
 
 #ifndef HALEMU_VERSION
 #define HALEMU_VERSION "0.0.0"
@@ -268,6 +269,11 @@ class Runner {
   void Drain(uint64_t ready_ns);
   void HandleHeard(const br::Frame& frame, uint64_t ready_ns);
   void RunModel();
+  /// Plant::Advance, its wall time counted as physics.
+  void AdvancePlant() {
+    const ScopedProfile timed(&profile_ns_.physics_ns);
+    plant_->Advance();
+  }
   void FinishPeriod(uint64_t sync_ns);
   void Progress(bool final_line);
   // end
@@ -275,6 +281,7 @@ class Runner {
   void Fail(const std::string& reason);
   void StopFirmware();
   void WriteOutputs();
+  std::string PerformanceJson(double wall_s) const;
   void RemovePartial();
   std::string ReplayCommand() const;
 
@@ -357,6 +364,9 @@ class Runner {
   int interrupt_signal_ = 0;
   std::vector<std::string> failures_;
   uint64_t trace_rows_ = 0;
+  // performance (summary.json "performance")
+  LoopProfile profile_ns_;
+  ProcessResources firmware_resources_;
 };
 
 // ---- setup ----
@@ -831,13 +841,20 @@ bool Runner::Period(uint64_t k) {
 
   // SYNC, the devices' measurements and the timers' frames
   uint64_t measurements_done_ns = sync_ns;
-  PressButtons();
-  SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+  {
+    const ScopedProfile timed(&profile_ns_.bus_ns);
+    PressButtons();
+    SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+  }
   if (!failures_.empty()) return false;
 
   // the controller's answer; its compute time is modelled
   const uint64_t command_ready_ns = measurements_done_ns + opt_.compute_latency_us * 1000U;
-  if (!WaitForCommands(k, command_ready_ns)) return false;
+  {
+    const ScopedProfile timed(&profile_ns_.answer_ns);
+    if (!WaitForCommands(k, command_ready_ns)) return false;
+  }
+  uint64_t bus_start_ns = ProfileNowNs();
   RunModel();
   uint64_t arrival_ns = 0;
   for (const auto& tx : period_tx_) {
@@ -854,21 +871,27 @@ bool Runner::Period(uint64_t k) {
     ++deadline_misses_;
   }
 
+  profile_ns_.bus_ns += ProfileNowNs() - bus_start_ns;
+
   // physics: one period with the commands in force (see docs/running.md, timing)
-  plant_->Advance();
+  AdvancePlant();
   ++periods_;
 
   // what the controller sent after its commands (telemetry) belongs to this period
+  bus_start_ns = ProfileNowNs();
   Drain(command_ready_ns);
   RunModel();
   const double load = model_->LoadInWindow(sync_ns, sync_ns + period_ns);
   load_max_ = std::max(load_max_, load);
   load_sum_ += load;
-  FinishPeriod(sync_ns);
-
-  // the monitor shows the telemetry from the next period on
-  plant_->SetMonitor(monitor_.Display());
-  RecordPeriod(load);
+  profile_ns_.bus_ns += ProfileNowNs() - bus_start_ns;
+  {
+    const ScopedProfile timed(&profile_ns_.record_ns);
+    FinishPeriod(sync_ns);
+    // the monitor shows the telemetry from the next period on
+    plant_->SetMonitor(monitor_.Display());
+    RecordPeriod(load);
+  }
   return true;
 }
 
@@ -926,7 +949,7 @@ void Runner::RunLockstep() {
   // power-on period: the devices sample for one period before the controller's first SYNC,
   // so SYNC 1 finds a sample in every node, as on the suit (the plant's first samples become
   // available only after their latency); the bus is quiet, the units get no command
-  plant_->Advance();
+  AdvancePlant();
   ++periods_;
   RecordPeriod(0.0);
   uint64_t k = 1;  // SYNC counter = period index: SYNC k at t = k periods
@@ -937,7 +960,10 @@ void Runner::RunLockstep() {
       SleepUntilNs(wall_start_ns_ + static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) *
                                                           1000.0 / opt_.rtf));
     }
+    const uint64_t period_start_ns = ProfileNowNs();
     if (!Period(k)) break;
+    profile_ns_.period_max_ns =
+        std::max(profile_ns_.period_max_ns, ProfileNowNs() - period_start_ns);
     ++k;
     Progress(false);
   }
@@ -1055,7 +1081,7 @@ void Runner::RunRealtime() {
     if (!CheckChild()) break;
     // one period of physics with the commands received so far
     const uint64_t start_ns = boundary_ns - period_ns;
-    plant_->Advance();
+    AdvancePlant();
     ++periods_;
     if (RunNs() > boundary_ns + period_ns) ++rt_overruns_;
     for (auto& tx : model_->AdvanceTo(std::max(boundary_ns, model_->now_ns()))) {
@@ -1085,6 +1111,8 @@ void Runner::Fail(const std::string& reason) {
 
 void Runner::StopFirmware() {
   if (!child_started_) return;
+  // its CPU time and peak memory, while /proc still has them
+  if (child_.Running()) firmware_resources_ = ChildResources(child_.pid());
   const bool was_running = child_.Running();
   const bool clean = child_.Stop(opt_.stop_grace_ms);
   if (was_running && !clean) {
@@ -1275,7 +1303,8 @@ void Runner::WriteOutputs() {
       .Str("command_line", ReplayCommand())
       .Raw("outputs",
            "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
-           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
+           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}")
+      .Raw("performance", PerformanceJson(wall_s));
   {
     std::ofstream out(summary_part_);
     out << s.Text("") << "\n";
@@ -1292,6 +1321,29 @@ void Runner::WriteOutputs() {
               << std::endl;
   }
   for (const auto& f : failures_) std::cout << "  reason: " << f << std::endl;
+}
+
+std::string Runner::PerformanceJson(double wall_s) const {
+  // docs/outputs.md "performance": the run's own cost split, for docs/performance.md
+  const ProcessResources self = SelfResources();
+  const double physics_s = static_cast<double>(profile_ns_.physics_ns) * 1e-9;
+  auto or_null = [](bool known, double v) { return known ? JsonNumber(v) : std::string("null"); };
+  JsonObject p("    ");
+  p.Num("physics_s", physics_s)
+      .Num("answer_wait_s", static_cast<double>(profile_ns_.answer_ns) * 1e-9)
+      .Num("bus_s", static_cast<double>(profile_ns_.bus_ns) * 1e-9)
+      .Num("record_s", static_cast<double>(profile_ns_.record_ns) * 1e-9)
+      .Num("period_wall_max_ms", static_cast<double>(profile_ns_.period_max_ns) * 1e-6)
+      .Num("loop_over_physics", physics_s > 0.0 ? wall_s / physics_s : 0.0)
+      .Num("physics_us_per_period",
+           periods_ ? physics_s * 1e6 / static_cast<double>(periods_) : 0.0)
+      .Num("loop_us_per_period", periods_ ? wall_s * 1e6 / static_cast<double>(periods_) : 0.0)
+      .Raw("emulator_cpu_s", or_null(self.known, self.cpu_s))
+      .Raw("emulator_peak_rss_kB", or_null(self.known, static_cast<double>(self.peak_rss_kB)))
+      .Raw("firmware_cpu_s", or_null(firmware_resources_.known, firmware_resources_.cpu_s))
+      .Raw("firmware_peak_rss_kB", or_null(firmware_resources_.known,
+                                           static_cast<double>(firmware_resources_.peak_rss_kB)));
+  return p.Text("  ");
 }
 
 void Runner::RemovePartial() {
