@@ -52,38 +52,81 @@ std::string ValidateFrame(const Frame& frame) {
   return "";
 }
 
-std::string FormatCandump(const Frame& frame) {
-  char buf[8 + 3 + 2 * kFdMaxLen + 8];
-  int n = 0;
+namespace {
+
+// upper-case hex digits of the low `digits` nibbles of v, most significant first
+char* PutHex(char* out, uint32_t v, int digits) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  for (int i = digits - 1; i >= 0; --i) out[digits - 1 - i] = kHex[(v >> (4 * i)) & 0xFU];
+  return out + digits;
+}
+
+// the frame part of a candump line into out (room for 8 + 3 + 2 * kFdMaxLen); returns end
+char* PutCandump(const Frame& frame, char* out) {
   // identifier: 3 hex digits (standard) or 8 (extended, error frames with CAN_ERR_FLAG)
   if (frame.IsError()) {
-    n = std::snprintf(buf, sizeof buf, "%08X#", frame.id | kCanErrFlag);
+    out = PutHex(out, frame.id | kCanErrFlag, 8);
   } else if (frame.IsExtended()) {
-    n = std::snprintf(buf, sizeof buf, "%08X#", frame.id);
+    out = PutHex(out, frame.id, 8);
   } else {
-    n = std::snprintf(buf, sizeof buf, "%03X#", frame.id);
+    out = PutHex(out, frame.id, 3);
   }
+  *out++ = '#';
   if (frame.IsFd()) {
     const int fd_flags =
         ((frame.flags & kFrameBrs) != 0 ? 1 : 0) | ((frame.flags & kFrameEsi) != 0 ? 2 : 0);
-    n += std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), "#%X", fd_flags);
+    *out++ = '#';
+    out = PutHex(out, static_cast<uint32_t>(fd_flags), 1);
   } else if ((frame.flags & kFrameRemote) != 0) {
-    n += std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), "R");
-    return std::string(buf, static_cast<size_t>(n));
+    *out++ = 'R';
+    return out;
   }
   const uint8_t len = frame.len > kFdMaxLen ? kFdMaxLen : frame.len;
-  for (uint8_t i = 0; i < len; ++i) {
-    n += std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), "%02X", frame.data[i]);
-  }
-  return std::string(buf, static_cast<size_t>(n));
+  for (uint8_t i = 0; i < len; ++i) out = PutHex(out, frame.data[i], 2);
+  return out;
+}
+
+// decimal digits of v (at least min_digits, zero-padded)
+char* PutDecimal(char* out, unsigned long long v, int min_digits) {
+  char tmp[24];
+  int n = 0;
+  do {
+    tmp[n++] = static_cast<char>('0' + v % 10U);
+    v /= 10U;
+  } while (v != 0U);
+  while (n < min_digits) tmp[n++] = '0';
+  while (n > 0) *out++ = tmp[--n];
+  return out;
+}
+
+}  // namespace
+
+std::string FormatCandump(const Frame& frame) {
+  char buf[8 + 3 + 2 * kFdMaxLen + 8];
+  const char* end = PutCandump(frame, buf);
+  return std::string(buf, static_cast<size_t>(end - buf));
 }
 
 std::string FormatCandumpLine(const Frame& frame, const std::string& iface) {
-  char stamp[40];
-  std::snprintf(stamp, sizeof stamp, "(%llu.%06llu) ",
-                static_cast<unsigned long long>(frame.t_us / 1000000U),
-                static_cast<unsigned long long>(frame.t_us % 1000000U));
-  return stamp + iface + " " + FormatCandump(frame);
+  // "(SECONDS.MICROS) IFACE FRAME", built in one buffer (a lockstep run writes ~17 a period)
+  char head[48];
+  char* p = head;
+  *p++ = '(';
+  p = PutDecimal(p, frame.t_us / 1000000U, 1);
+  *p++ = '.';
+  p = PutDecimal(p, frame.t_us % 1000000U, 6);
+  *p++ = ')';
+  *p++ = ' ';
+  char body[8 + 3 + 2 * kFdMaxLen + 8];
+  const char* body_end = PutCandump(frame, body);
+  std::string line;
+  line.reserve(static_cast<size_t>(p - head) + iface.size() + 1 +
+               static_cast<size_t>(body_end - body));
+  line.append(head, static_cast<size_t>(p - head));
+  line.append(iface);
+  line.push_back(' ');
+  line.append(body, static_cast<size_t>(body_end - body));
+  return line;
 }
 
 bool ParseCandump(const std::string& text, Frame* frame, std::string* error) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/emu/recorder.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -16,9 +17,12 @@ const char* const kPad[3] = {"toe", "ball", "heel"};
 void Field(std::string* line, double v) {
   line->push_back(',');
   if (std::isnan(v)) return;
+  // "%.9g" exactly (std::to_chars with a precision is specified as printf's %g), without
+  // printf's multi-precision path: a run formats ~75 numbers per period
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  line->append(buf);
+  const std::to_chars_result r =
+      std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
+  line->append(buf, static_cast<size_t>(r.ptr - buf));
 }
 }  // namespace
 
