@@ -17,6 +17,6 @@ target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu::transport h
 target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERSION}")
 target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
 
-add_executable(halemu src/main.cpp src/cli_run.cpp)
-target_link_libraries(halemu PRIVATE halemu_emu_app CLI11::CLI11)
+add_executable(halemu src/main.cpp src/cli_run.cpp src/cli_bench.cpp)
+target_link_libraries(halemu PRIVATE halemu_emu_app CLI11::CLI11 yaml-cpp)
 target_compile_options(halemu PRIVATE ${HALEMU_WARNINGS})

@@ -73,6 +73,36 @@ size_t PacketFrames(ssize_t bytes) {
   return static_cast<size_t>(bytes) / sizeof(WireFrame);
 }
 
+// Up to kPackets queued packets in one recvmmsg (one syscall, not one per packet).
+struct PacketReader {
+  static constexpr size_t kPackets = 8;
+  WireFrame buffers[kPackets][kBatch];
+  iovec iov[kPackets];
+  mmsghdr msgs[kPackets];
+
+  PacketReader() {
+    for (size_t i = 0; i < kPackets; ++i) {
+      iov[i] = {buffers[i], sizeof buffers[i]};
+      std::memset(&msgs[i], 0, sizeof msgs[i]);
+      msgs[i].msg_hdr.msg_iov = &iov[i];
+      msgs[i].msg_hdr.msg_iovlen = 1;
+    }
+  }
+  // Reads what is queued on fd without waiting, at most `max_packets`: the number of packets
+  // (their sizes in msgs[i].msg_len; a 0 means the peer closed), 0 if none, -1 on error
+  // (errno; EAGAIN is 0).
+  int Read(int fd, size_t max_packets = kPackets) {
+    for (;;) {
+      const int r = recvmmsg(fd, msgs, static_cast<unsigned>(std::min(max_packets, kPackets)),
+                             MSG_DONTWAIT, nullptr);
+      if (r >= 0) return r;
+      if (errno == EINTR) continue;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
+      return -1;
+    }
+  }
+};
+
 bool MakeAddress(const std::string& path, sockaddr_un* addr, std::string* error) {
   std::memset(addr, 0, sizeof *addr);
   addr->sun_family = AF_UNIX;
@@ -175,27 +205,26 @@ class UserspacePort final : public Port {
     }
   }
 
-  // takes the queued packets (up to max accepted frames) without waiting; the frames of a
-  // packet beyond max wait in pending_ for the next call
+  // takes the queued packets (up to max accepted frames) without waiting, all of them with
+  // one syscall; the frames beyond max wait in pending_ for the next call
   PortStatus Drain(Frame* frames, size_t max, size_t* received) {
-    while (*received < max) {
-      const ssize_t r = recv(fd_, rx_, sizeof rx_, MSG_DONTWAIT | MSG_TRUNC);
-      if (r < 0) {
-        if (errno == EINTR) continue;
-        if (errno == EAGAIN || errno == EWOULDBLOCK) break;
-        last_error_ = Errno(Name() + ": recv");
-        return *received > 0 ? PortStatus::kOk : PortStatus::kIoError;
-      }
+    if (*received >= max) return PortStatus::kOk;
+    const int r = rx_.Read(fd_);
+    if (r < 0) {
+      last_error_ = Errno(Name() + ": recv");
+      return *received > 0 ? PortStatus::kOk : PortStatus::kIoError;
+    }
+    pending_head_ = pending_count_ = 0;
+    for (int k = 0; k < r; ++k) {
       // an orderly shutdown of the hub reads as a zero-length packet
-      if (r == 0) {
+      if (rx_.msgs[k].msg_len == 0) {
         last_error_ = Name() + ": the bus hub closed the connection";
         return *received > 0 ? PortStatus::kOk : PortStatus::kClosed;
       }
-      const size_t n = PacketFrames(r);
-      pending_head_ = pending_count_ = 0;
+      const size_t n = PacketFrames(static_cast<ssize_t>(rx_.msgs[k].msg_len));
       for (size_t i = 0; i < n; ++i) {
         Frame f;
-        if (!FromWire(rx_[i], &f)) continue;
+        if (!FromWire(rx_.buffers[k][i], &f)) continue;
         if (!detail::Accepts(options_, filters_, f)) continue;
         if (*received < max) {
           frames[(*received)++] = f;
@@ -212,8 +241,8 @@ class UserspacePort final : public Port {
   PortOptions options_;
   std::vector<Filter> filters_;
   WireFrame tx_[kBatch];
-  WireFrame rx_[kBatch];
-  Frame pending_[kBatch];  // accepted frames of the last packet not yet returned
+  PacketReader rx_;
+  Frame pending_[PacketReader::kPackets * kBatch];  // accepted frames not yet returned
   size_t pending_head_ = 0, pending_count_ = 0;
 };
 
@@ -266,7 +295,7 @@ struct HubCore {
   std::atomic<uint64_t> frames{0};
   std::atomic<uint64_t> dropped{0};
   std::atomic<int> member_count{0};
-  WireFrame rx[kBatch];  // receive buffer of ReadAndRelay (under `mutex`)
+  PacketReader reader;  // receive buffers of ReadAndRelay (under `mutex`)
 
   ~HubCore() {
     if (changed_fd >= 0) close(changed_fd);
@@ -312,27 +341,35 @@ struct HubCore {
     }
   }
 
-  // Reads the packets socket member `from` has queued (up to 16) and relays each as it came;
-  // false when the member is gone (it is then closed and removed). Caller holds `mutex`.
+  // Reads the packets socket member `from` has queued (up to 2 x 8, one recvmmsg each) and
+  // relays each as it came; false when the member is gone (it is then closed and removed).
+  // Caller holds `mutex`.
   bool ReadAndRelay(int from) {
-    for (int round = 0; round < 16; ++round) {
-      const ssize_t r = recv(from, rx, sizeof rx, MSG_DONTWAIT | MSG_TRUNC);
-      if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) return true;
-      // an orderly shutdown reads as a zero-length packet
-      if (r <= 0) {
+    for (int round = 0; round < 2; ++round) {
+      const int r = reader.Read(from);
+      if (r < 0) {
         RemoveMember(from);
         return false;
       }
-      // keep the valid frames of the packet, in order (a malformed packet is dropped)
-      const size_t count = PacketFrames(r);
-      size_t n = 0;
-      for (size_t i = 0; i < count; ++i) {
-        Frame f;
-        if (!FromWire(rx[i], &f) || !ValidateFrame(f).empty()) continue;
-        if (i != n) rx[n] = rx[i];
-        ++n;
+      for (int k = 0; k < r; ++k) {
+        // an orderly shutdown reads as a zero-length packet
+        if (reader.msgs[k].msg_len == 0) {
+          RemoveMember(from);
+          return false;
+        }
+        // keep the valid frames of the packet, in order (a malformed packet is dropped)
+        WireFrame* wire = reader.buffers[k];
+        const size_t count = PacketFrames(static_cast<ssize_t>(reader.msgs[k].msg_len));
+        size_t n = 0;
+        for (size_t i = 0; i < count; ++i) {
+          Frame f;
+          if (!FromWire(wire[i], &f) || !ValidateFrame(f).empty()) continue;
+          if (i != n) wire[n] = wire[i];
+          ++n;
+        }
+        Relay(from, wire, n);
       }
-      Relay(from, rx, n);
+      if (static_cast<size_t>(r) < PacketReader::kPackets) return true;
     }
     return true;
   }

@@ -18,4 +18,7 @@ struct CliContext {
 /// `halemu run SCENARIO ...` (docs/running.md).
 void AddRunCommand(CLI::App& app, CliContext& ctx);
 
+/// `halemu bench [SCENARIO] ...` (docs/performance.md).
+void AddBenchCommand(CLI::App& app, CliContext& ctx);
+
 }  // namespace halemu::emu::cli

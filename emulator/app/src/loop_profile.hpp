@@ -30,7 +30,15 @@ struct LoopProfile {
   uint64_t bus_ns = 0;      ///< node adapters, timing model, sending, draining
   uint64_t record_ns = 0;   ///< trace.csv row, oracle, can.log lines
   uint64_t period_max_ns = 0;  ///< longest wall time of one period (a stall shows here)
+  uint64_t physics_cpu_sampled_ns = 0;  ///< thread CPU time of the sampled Plant::Advance calls
 };
+
+/// This thread's CPU time, ns (a syscall on most kernels: use sparingly).
+inline uint64_t ThreadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ULL + static_cast<uint64_t>(ts.tv_nsec);
+}
 
 /// Adds the wall time of its scope to *sum_ns.
 class ScopedProfile {

@@ -271,9 +271,15 @@ class Runner {
   void RunModel();
   /// Plant::Advance, its wall time counted as physics.
   void AdvancePlant() {
+    // the thread's CPU clock is a syscall here: read on every 16th period only (an estimate)
+    const bool sample_cpu = (physics_calls_++ % kCpuSampleEvery) == 0;
+    const uint64_t cpu0 = sample_cpu ? ThreadCpuNs() : 0;
     const ScopedProfile timed(&profile_ns_.physics_ns);
     plant_->Advance();
+    if (sample_cpu) profile_ns_.physics_cpu_sampled_ns += ThreadCpuNs() - cpu0;
   }
+  static constexpr uint64_t kCpuSampleEvery = 16;
+  uint64_t physics_calls_ = 0;
   void FinishPeriod(uint64_t sync_ns);
   void Progress(bool final_line);
   // end
@@ -799,7 +805,8 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
       return false;
     }
-    if (!CheckChild()) {
+    // (a syscall: only while the answer is still incomplete)
+    if (!(got_command_[0] && got_command_[1]) && !CheckChild()) {
       // it died without answering this period
       ++deadline_misses_;
       ++unanswered_periods_;
@@ -1329,7 +1336,11 @@ std::string Runner::PerformanceJson(double wall_s) const {
   const double physics_s = static_cast<double>(profile_ns_.physics_ns) * 1e-9;
   auto or_null = [](bool known, double v) { return known ? JsonNumber(v) : std::string("null"); };
   JsonObject p("    ");
+  const double physics_cpu_s =
+      static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
+  const double all_cpu_s = self.cpu_s + firmware_resources_.cpu_s;
   p.Num("physics_s", physics_s)
+      .Num("physics_cpu_s", physics_cpu_s)
       .Num("answer_wait_s", static_cast<double>(profile_ns_.answer_ns) * 1e-9)
       .Num("bus_s", static_cast<double>(profile_ns_.bus_ns) * 1e-9)
       .Num("record_s", static_cast<double>(profile_ns_.record_ns) * 1e-9)
@@ -1342,7 +1353,12 @@ std::string Runner::PerformanceJson(double wall_s) const {
       .Raw("emulator_peak_rss_kB", or_null(self.known, static_cast<double>(self.peak_rss_kB)))
       .Raw("firmware_cpu_s", or_null(firmware_resources_.known, firmware_resources_.cpu_s))
       .Raw("firmware_peak_rss_kB", or_null(firmware_resources_.known,
-                                           static_cast<double>(firmware_resources_.peak_rss_kB)));
+                                           static_cast<double>(firmware_resources_.peak_rss_kB)))
+      .Raw("cpu_over_physics_cpu",
+           or_null(self.known && firmware_resources_.known && physics_cpu_s > 0.0,
+                   all_cpu_s / physics_cpu_s))
+      .Raw("cpu_real_time_factor", or_null(self.known && firmware_resources_.known && all_cpu_s > 0,
+                                           plant_->TimeS() / all_cpu_s));
   return p.Text("  ");
 }
 
@@ -1385,6 +1401,9 @@ int Runner::Execute() {
     trace_ = std::fopen(trace_part_.c_str(), "w");
     can_log_ = std::fopen(can_part_.c_str(), "w");
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
+    // buffers that hold the 250 periods between two flushes: a write per flush, not per 4 kB
+    std::setvbuf(trace_, nullptr, _IOFBF, 1 << 18);
+    std::setvbuf(can_log_, nullptr, _IOFBF, 1 << 18);
     std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
     StartFirmware();
     WaitForFirmware();
