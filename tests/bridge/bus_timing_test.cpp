@@ -264,10 +264,27 @@ TEST(BusProfile, ParsesAndRejectsWithTheAllowedRange) {
 // ---- the budget (docs/protocol.md) ----
 
 TEST(BusBudget, DefaultProfileStaysWithinSeventyPercentWorstCase) {
+  // the long-run load (every message at its highest rate, worst-case stuffing) <= 70 %
   const BusBudget budget = ComputeBudget(DefaultBusProfile());
   EXPECT_LE(budget.total_load, kMaxBusLoad) << FormatBudgetMarkdown(budget);
-  // every SYNC-driven frame of a period fits the period with room for the controller
-  EXPECT_LT(budget.period_busy_us, 0.7 * DefaultBusProfile().ControlPeriodUs());
+  // every SYNC-driven frame of a period plus the controller's modelled compute time (halemu
+  // run --latency-us 200) fits the period: the commands arrive before the next SYNC
+  EXPECT_LT(budget.period_busy_us + 200.0, DefaultBusProfile().ControlPeriodUs());
+}
+
+TEST(BusBudget, BusiestPeriodAddsTheTimerFramesThatFallIntoIt) {
+  // a single 1 ms window is not the long-run average: in the busiest fault-free period the
+  // SYNC-driven frames (SYNC 44.6 + 11 eight-byte frames x 56.6 = 667.2 us) share the bus
+  // with the three telemetry frames (3 x 56.6), the controller's and one device's heartbeat
+  // and the e-stop panel's frame (3 x 44.6): 970.8 us, by hand
+  const BusBudget budget = ComputeBudget(DefaultBusProfile());
+  EXPECT_NEAR(budget.period_busy_us, 667.2, 1e-9);
+  EXPECT_NEAR(budget.peak_period_us, 667.2 + 3 * 56.6 + 3 * 44.6, 1e-9);
+  // it still fits one period with worst-case stuffing (its lowest-priority frames may end
+  // after the controller's compute time pushed them late: they delay the next SYNC by at
+  // most one frame, never the commands, which win arbitration)
+  EXPECT_LE(budget.peak_period_us, DefaultBusProfile().ControlPeriodUs());
+  EXPECT_GT(budget.peak_period_us / DefaultBusProfile().ControlPeriodUs(), kMaxBusLoad);
 }
 
 TEST(BusBudget, RowsFollowTheHandFormula) {

@@ -8,6 +8,7 @@ namespace halemu::bridge {
 BusBudget ComputeBudget(const BusProfile& profile) {
   BusBudget budget;
   budget.profile = profile;
+  double timers_us = 0.0, device_heartbeat_us = 0.0;
   for (size_t i = 0; i < kMessageCount; ++i) {
     const MessageDef& m = kMessages[i];
     BudgetRow row;
@@ -27,14 +28,25 @@ BusBudget ComputeBudget(const BusProfile& profile) {
     budget.total_load += row.load;
     if (m.cycle_sync_ticks == 1) budget.cycle_load += row.load;
     if (m.cycle_sync_ticks != 0) budget.period_busy_us += row.frame_us;
+    // the busiest fault-free period: controller timers coincide, one e-stop frame, one
+    // device heartbeat (the longest); emergencies are fault traffic
+    if (m.cycle_sync_ticks == 0 && m.cycle_time_us != 0) {
+      if (m.kind == MessageKind::kHeartbeat && m.sender != Node::kController) {
+        device_heartbeat_us = row.frame_us > device_heartbeat_us ? row.frame_us : device_heartbeat_us;
+      } else if (m.kind != MessageKind::kNodeEmergency &&
+                 m.kind != MessageKind::kControllerEmergency) {
+        timers_us += row.frame_us;
+      }
+    }
     budget.rows.push_back(row);
   }
+  budget.peak_period_us = budget.period_busy_us + timers_us + device_heartbeat_us;
   return budget;
 }
 
 std::string FormatBudgetMarkdown(const BusBudget& b) {
   std::string out;
-  char line[256];
+  char line[512];
   out +=
       "| message | id | sender | rate (Hz) | DLC | worst-case bits (nominal + data) | "
       "time (us) | load (%) |\n";
@@ -48,9 +60,11 @@ std::string FormatBudgetMarkdown(const BusBudget& b) {
   }
   std::snprintf(line, sizeof line,
                 "| **total** | | | | | | | **%.2f** |\n\nProfile: %s. Every-period messages: "
-                "%.2f %%; SYNC-driven frames of one period: %.1f us of %u us.\n",
+                "%.2f %%; SYNC-driven frames of one period: %.1f us of %u us; busiest period "
+                "(SYNC-driven + the timer frames that fall into it): %.1f us (%.1f %%).\n",
                 100.0 * b.total_load, Describe(b.profile).c_str(), 100.0 * b.cycle_load,
-                b.period_busy_us, b.profile.ControlPeriodUs());
+                b.period_busy_us, b.profile.ControlPeriodUs(), b.peak_period_us,
+                100.0 * b.peak_period_us / b.profile.ControlPeriodUs());
   out += line;
   return out;
 }

@@ -34,6 +34,13 @@ struct BusBudget {
   double cycle_load = 0.0;      ///< the messages sent every control period only
   double period_busy_us = 0.0;  ///< worst-case bus time of one control period's SYNC-driven
                                 ///< frames (in the period where every SYNC-driven message is due)
+  /// Worst-case bus time of the busiest control period without faults: the SYNC-driven
+  /// frames of period_busy_us plus the timer frames that can fall into the same period:
+  /// every controller timer message (its timers all run on the period time stamps, so the
+  /// telemetry and its heartbeat coincide), one ESTOP_STATUS and one device heartbeat (the
+  /// device nodes' heartbeats are spread one period apart). This is the window the trace's
+  /// bus_load measures (its max), with exact instead of worst-case bit stuffing.
+  double peak_period_us = 0.0;
 };
 
 /// Computes the budget of the protocol (kMessages) under `profile`. In the FD profile every
