@@ -14,23 +14,21 @@ target_compile_definitions(halemu_emulator_physics_test PRIVATE
 gtest_add_tests(TARGET halemu_emulator_physics_test TEST_LIST halemu_physics_tests)
 set_tests_properties(${halemu_physics_tests} PROPERTIES LABELS "emulator;physics")
 
-# Steps per second of the plant alone (not a test; run by hand, see docs/model.md).
+# Physics alone, both engines side by side (Google Benchmark; not a test; docs/performance.md).
+find_package(benchmark REQUIRED)
 add_executable(physics_bench physics_bench.cpp)
-target_link_libraries(physics_bench PRIVATE halemu_emu_physics)
+target_link_libraries(physics_bench PRIVATE halemu_emu_physics benchmark::benchmark)
 target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
 
 # Engine conformance (ODE engineer): the same engine-truth checks for every engine
-# ("bullet", "ode"; value-parameterised) and the cross-engine comparison; and the
-# side-by-side steps/s bench of the engines (not a test; run by hand, see docs/model.md).
+# ("bullet", "ode"; value-parameterised) and the cross-engine comparison (the side-by-side
+# speed of the engines is physics_bench above).
 add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp)
 target_link_libraries(halemu_emulator_physics_engine_test PRIVATE halemu_emu_physics
   GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_engine_test PRIVATE ${HALEMU_WARNINGS})
 gtest_add_tests(TARGET halemu_emulator_physics_engine_test TEST_LIST halemu_engine_tests)
 set_tests_properties(${halemu_engine_tests} PROPERTIES LABELS "emulator;physics")
-add_executable(physics_engine_bench physics_engine_bench.cpp)
-target_link_libraries(physics_engine_bench PRIVATE halemu_emu_physics)
-target_compile_options(physics_engine_bench PRIVATE ${HALEMU_WARNINGS})
 
 # --- plant tests (emulator/plant engineer) below this line ---
 # emulator/plant: models, scenario loader, Plant over the physics backend.

@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: MIT
-// Steps per second of the plant physics alone: the trial patient standing on his pads
-// (contacts on, joints PD-held), and seated on the chair. Not a test (no timed assertions):
-//   build/tests/emulator/physics_bench [seconds_simulated]
+// Physics alone, both engines, same model, same motion, same run (Google Benchmark): the
+// standard wearer PD-held standing on his pads and seated on the chair, contacts on, at the
+// physics steps given (default 1 ms). One iteration = one control period of 1 ms simulated
+// (1 / h engine steps): the CPU column is the cost of one period (a shared machine distorts
+// wall time). Counters: steps_per_s and real_time_x (simulated / CPU time), per CPU second. Not a test (no timed assertions):
+//   build/tests/emulator/physics_bench [--benchmark_filter=ode] [--benchmark_repetitions=3]
+// Engines interleave per posture, so a change of machine load hits both alike.
+#include <benchmark/benchmark.h>
+
 #include <array>
-#include <chrono>
-#include <ctime>
-#include <cstdio>
-#include <cstdlib>
+#include <memory>
+#include <string>
 
 #include "halemu/emu/body.hpp"
 #include "halemu/emu/physics_backend.hpp"
@@ -16,53 +20,57 @@ namespace {
 using halemu::emu::BodyState;
 using halemu::emu::kNumJoints;
 
-// Steps per wall-clock second and per CPU second of this process (the latter is what a
-// loaded shared machine does not distort).
-struct Rate {
-  double wall;
-  double cpu;
-};
+const char* const kEngines[] = {"bullet", "ode"};
 
-Rate StepsPerSecond(halemu::emu::PhysicsBackend& b, const BodyState& target, int steps) {
-  b.SetState(target);
-  const auto start = std::chrono::steady_clock::now();
-  const std::clock_t cpu_start = std::clock();
-  for (int k = 0; k < steps; ++k) {
-    // the same per-joint PD as the engine tests (a stand-in for the power units)
-    const BodyState s = b.GetState();
-    std::array<double, kNumJoints> tau{};
-    const double kp[3] = {4000.0, 4000.0, 2000.0};
-    const double kd[3] = {200.0, 80.0, 15.0};
-    for (int j = 0; j < kNumJoints; ++j) {
-      tau[j] = -kp[j % 3] * (s.q_rad[j] - target.q_rad[j]) - kd[j % 3] * s.qd_radps[j];
+// state.range(0): engine index; range(1): 0 standing, 1 seated; range(2): h in us
+void BM_PhysicsPeriod(benchmark::State& state) {
+  const std::string engine = kEngines[state.range(0)];
+  const bool seated = state.range(1) != 0;
+  const double h_s = static_cast<double>(state.range(2)) * 1e-6;
+  const halemu::emu::BodyModel model = halemu::emu::LoadBodyModel(
+      halemu::emu::BuildBodyUrdf(halemu::emu::DefaultBodyParams()), "standard wearer");
+  const halemu::emu::Environment env;
+  halemu::emu::BackendOptions opt;
+  opt.h_s = h_s;
+  auto b = halemu::emu::MakeBackend(engine, model, env, opt);
+  const BodyState target =
+      seated ? halemu::emu::SeatedState(model, env) : halemu::emu::StandingState(model, env);
+  b->SetState(target);
+  const int steps_per_period = static_cast<int>(1e-3 / h_s + 0.5);
+  // the engine tests' per-joint PD (a stand-in for the power units)
+  const double kp[3] = {4000.0, 4000.0, 2000.0};
+  const double kd[3] = {200.0, 80.0, 15.0};
+  for (auto _ : state) {
+    for (int k = 0; k < steps_per_period; ++k) {
+      const BodyState s = b->GetState();
+      std::array<double, kNumJoints> tau{};
+      for (int j = 0; j < kNumJoints; ++j) {
+        tau[j] = -kp[j % 3] * (s.q_rad[j] - target.q_rad[j]) - kd[j % 3] * s.qd_radps[j];
+      }
+      b->SetJointTorques(tau);
+      b->Step();
+      benchmark::DoNotOptimize(b->Contacts());
     }
-    b.SetJointTorques(tau);
-    b.Step();
-    (void)b.Contacts();
   }
-  const double cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return {steps / wall_s, steps / cpu_s};
+  state.SetLabel(engine + (seated ? " seated" : " standing"));
+  state.counters["steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * steps_per_period, benchmark::Counter::kIsRate);
+  state.counters["real_time_x"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * 1e-3, benchmark::Counter::kIsRate);
 }
+
+void PhysicsArgs(benchmark::internal::Benchmark* b) {
+  for (int64_t h_us : {1000, 500, 250}) {
+    for (int64_t posture : {0, 1}) {
+      for (int64_t engine : {0, 1}) b->Args({engine, posture, h_us});
+    }
+  }
+  b->ArgNames({"engine", "seated", "h_us"});
+}
+
+// CPU time (the default): what the engine costs, not what the other users of the machine do
+BENCHMARK(BM_PhysicsPeriod)->Apply(PhysicsArgs)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const double simulated_s = argc > 1 ? std::atof(argv[1]) : 10.0;
-  const halemu::emu::BodyModel model = halemu::emu::LoadBodyModel(
-      halemu::emu::BuildBodyUrdf(halemu::emu::DefaultBodyParams()), "trial patient");
-  halemu::emu::Environment env;
-  for (double h : {0.001, 0.0005}) {
-    halemu::emu::BackendOptions opt;
-    opt.h_s = h;
-    auto b = halemu::emu::MakeBackend("bullet", model, env, opt);
-    const int steps = static_cast<int>(simulated_s / h);
-    const Rate standing = StepsPerSecond(*b, halemu::emu::StandingState(model, env), steps);
-    const Rate seated = StepsPerSecond(*b, halemu::emu::SeatedState(model, env), steps);
-    std::printf("bullet h = %.2f ms: standing %.0f steps/s per CPU s (%.0f wall, %.1fx real "
-                "time per CPU), seated %.0f per CPU s (%.0f wall)\n",
-                h * 1e3, standing.cpu, standing.wall, standing.cpu * h, seated.cpu, seated.wall);
-  }
-  return 0;
-}
+BENCHMARK_MAIN();

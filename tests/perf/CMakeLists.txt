@@ -8,3 +8,14 @@ target_link_libraries(perf_firmware_alloc_test PRIVATE halemu_fw_platform halemu
   GTest::gtest_main)
 target_compile_options(perf_firmware_alloc_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(perf_firmware_alloc_test PROPERTIES LABELS firmware)
+
+# fw::Step per call over a recorded cycle (Google Benchmark; not a test)
+find_package(benchmark REQUIRED)
+add_executable(firmware_step_bench firmware_step_bench.cpp)
+target_link_libraries(firmware_step_bench PRIVATE halemu_fw_core benchmark::benchmark)
+target_compile_options(firmware_step_bench PRIVATE ${HALEMU_WARNINGS})
+
+# the same cycle under callgrind: instructions per Step call (tools/bench-callgrind)
+add_executable(firmware_step_count firmware_step_count.cpp)
+target_link_libraries(firmware_step_count PRIVATE halemu_fw_core)
+target_compile_options(firmware_step_count PRIVATE ${HALEMU_WARNINGS})
