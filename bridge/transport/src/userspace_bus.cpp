@@ -38,6 +38,8 @@ static_assert(sizeof(WireFrame) == 88, "wire format is fixed");
 constexpr uint32_t kWireMagic = 0x314C4148;  // "HAL1"
 constexpr size_t kBatch = 64;                // frames per packet at most
 constexpr size_t kPacketMax = kBatch * sizeof(WireFrame);
+// waits at least this long block in the receive call itself (one syscall), us
+constexpr int64_t kBlockingReceiveMinUs = 5000;
 // with a local port open, the hub's thread looks at the members' sockets this often, ms
 constexpr int kSweepMs = 2;
 
@@ -91,6 +93,14 @@ struct PacketReader {
   // Reads what is queued on fd without waiting, at most `max_packets`: the number of packets
   // (their sizes in msgs[i].msg_len; a 0 means the peer closed), 0 if none, -1 on error
   // (errno; EAGAIN is 0).
+  // Waits for the first packet (the socket's SO_RCVTIMEO bounds the wait), then takes what
+  // else is queued: one syscall for wait and read. Packets as Read; 0 on timeout or signal.
+  int ReadBlocking(int fd) {
+    const int r = recvmmsg(fd, msgs, static_cast<unsigned>(kPackets), MSG_WAITFORONE, nullptr);
+    if (r >= 0) return r;
+    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return 0;
+    return -1;
+  }
   int Read(int fd, size_t max_packets = kPackets) {
     for (;;) {
       const int r = recvmmsg(fd, msgs, static_cast<unsigned>(std::min(max_packets, kPackets)),
@@ -175,6 +185,25 @@ class UserspacePort final : public Port {
     TakePending(frames, max, received);
     if (*received > 0) return Drain(frames, max, received);
     const detail::Deadline deadline(timeout_us);
+    // a long wait (the lockstep firmware waiting for its next SYNC) blocks in the receive
+    // itself: one syscall instead of poll + receive; SO_RCVTIMEO is kernel ticks coarse, so
+    // shorter waits (deadlines inside a period) take the poll path
+    while (timeout_us < 0 || deadline.RemainingUs() >= kBlockingReceiveMinUs) {
+      const int64_t left = deadline.RemainingUs();
+      if (!SetReceiveTimeout(left < 0 ? 0 : left)) break;
+      const int r = rx_.ReadBlocking(fd_);
+      if (r < 0) {
+        last_error_ = Errno(Name() + ": recv");
+        return PortStatus::kIoError;
+      }
+      if (r == 0) {
+        if (timeout_us >= 0 && deadline.RemainingUs() == 0) return PortStatus::kTimeout;
+        if (errno == EINTR) return PortStatus::kTimeout;  // a signal: the caller looks
+        continue;
+      }
+      const PortStatus st = TakePackets(r, frames, max, received);
+      if (st != PortStatus::kOk || *received > 0) return st;
+    }
     while (true) {
       const int w = detail::WaitReadable(fd_, deadline.RemainingUs());
       if (w == 0) return PortStatus::kTimeout;
@@ -205,6 +234,17 @@ class UserspacePort final : public Port {
     }
   }
 
+  // the socket's receive timeout, set only when it changes (0 = none)
+  bool SetReceiveTimeout(int64_t timeout_us) {
+    if (timeout_us == rcvtimeo_us_) return true;
+    timeval tv{};
+    tv.tv_sec = static_cast<time_t>(timeout_us / 1000000);
+    tv.tv_usec = static_cast<suseconds_t>(timeout_us % 1000000);
+    if (setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) != 0) return false;
+    rcvtimeo_us_ = timeout_us;
+    return true;
+  }
+
   // takes the queued packets (up to max accepted frames) without waiting, all of them with
   // one syscall; the frames beyond max wait in pending_ for the next call
   PortStatus Drain(Frame* frames, size_t max, size_t* received) {
@@ -214,6 +254,11 @@ class UserspacePort final : public Port {
       last_error_ = Errno(Name() + ": recv");
       return *received > 0 ? PortStatus::kOk : PortStatus::kIoError;
     }
+    return TakePackets(r, frames, max, received);
+  }
+
+  // the frames of the r packets just read, in order
+  PortStatus TakePackets(int r, Frame* frames, size_t max, size_t* received) {
     pending_head_ = pending_count_ = 0;
     for (int k = 0; k < r; ++k) {
       // an orderly shutdown of the hub reads as a zero-length packet
@@ -244,6 +289,7 @@ class UserspacePort final : public Port {
   PacketReader rx_;
   Frame pending_[PacketReader::kPackets * kBatch];  // accepted frames not yet returned
   size_t pending_head_ = 0, pending_count_ = 0;
+  int64_t rcvtimeo_us_ = 0;  // SO_RCVTIMEO now (0: none)
 };
 
 }  // namespace

@@ -305,6 +305,7 @@ class Runner {
   std::string trace_part_, can_part_, summary_part_;
   std::FILE* trace_ = nullptr;
   std::FILE* can_log_ = nullptr;
+  std::vector<char> trace_buffer_, can_buffer_;  // stdio buffers of trace_ and can_log_
   // bus
   std::string interface_;  // what the firmware and we open
   std::string bus_description_;
@@ -1402,8 +1403,11 @@ int Runner::Execute() {
     can_log_ = std::fopen(can_part_.c_str(), "w");
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
     // buffers that hold the 250 periods between two flushes: a write per flush, not per 4 kB
-    std::setvbuf(trace_, nullptr, _IOFBF, 1 << 18);
-    std::setvbuf(can_log_, nullptr, _IOFBF, 1 << 18);
+    // (glibc ignores the size without a buffer of ours)
+    trace_buffer_.resize(1 << 18);
+    can_buffer_.resize(1 << 18);
+    std::setvbuf(trace_, trace_buffer_.data(), _IOFBF, trace_buffer_.size());
+    std::setvbuf(can_log_, can_buffer_.data(), _IOFBF, can_buffer_.size());
     std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
     StartFirmware();
     WaitForFirmware();
