@@ -135,6 +135,7 @@ struct RunFigure {
   double load_max = 0.0, load_mean = 0.0, period_max_ms = 0.0;
   double emu_cpu_s = 0.0, fw_cpu_s = 0.0, emu_rss_kB = 0.0, fw_rss_kB = 0.0, sim_s = 0.0;
   double wall_s = 0.0;
+  double physics_cpu_s = 0.0, cpu_over_physics = 0.0, cpu_rtf = 0.0, periods = 0.0;
   std::string note;
 };
 
@@ -201,10 +202,14 @@ RunFigure FullRun(const CliContext& ctx, const BenchArgs& a, const std::string& 
     f.physics_us = Num(p["physics_us_per_period"]);
     f.loop_us = Num(p["loop_us_per_period"]);
     f.period_max_ms = Num(p["period_wall_max_ms"]);
-    f.emu_cpu_s = Num(p["emulator_cpu_s"]);
+    f.emu_cpu_s = Num(p["emulator_cpu_s"]) - Num(p["emulator_setup_cpu_s"]);
     f.fw_cpu_s = Num(p["firmware_cpu_s"]);
     f.emu_rss_kB = Num(p["emulator_peak_rss_kB"]);
     f.fw_rss_kB = Num(p["firmware_peak_rss_kB"]);
+    f.physics_cpu_s = Num(p["physics_cpu_s"]);
+    f.cpu_over_physics = Num(p["cpu_over_physics_cpu"]);
+    f.cpu_rtf = Num(p["cpu_real_time_factor"]);
+    f.periods = Num(s["periods"]);
     if (!f.complete) f.note = "ended early (see " + dir + "/summary.json failures)";
   } catch (const std::exception& e) {
     f.note = std::string("no summary: ") + e.what();
@@ -318,14 +323,17 @@ int RunBench(const CliContext& ctx, BenchArgs a) {
     std::printf(
         "\nWhole loop (halemu run, lockstep; physics = Plant::Advance in the same run)\n");
     std::printf(
-        "| engine | transport | step (ms) | real-time factor | loop/physics | physics us/period "
-        "| loop us/period | longest period (ms) | bus load max / mean | emulator CPU s, peak "
+        "| engine | transport | step (ms) | real-time factor (wall) | loop/physics (wall) | "
+        "CPU real-time factor | CPU loop/physics | physics us/period "
+        "| loop us/period | longest period (ms) | bus load max / mean | emulator loop CPU s, peak "
         "RSS MB | firmware CPU s, peak RSS MB | note |\n");
-    std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
     for (const auto& f : runs) {
-      std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s, %s | %s, %s | %s |\n",
+      std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s, %s | %s, %s "
+                  "| %s |\n",
                   f.engine.c_str(), f.transport.c_str(), Fmt(f.physics_step_s * 1e3, "%.3g").c_str(),
                   Fmt(f.rtf, "%.2f").c_str(), Fmt(f.loop_over_physics, "%.2f").c_str(),
+                  Fmt(f.cpu_rtf, "%.2f").c_str(), Fmt(f.cpu_over_physics, "%.2f").c_str(),
                   Fmt(f.physics_us, "%.1f").c_str(), Fmt(f.loop_us, "%.1f").c_str(),
                   Fmt(f.period_max_ms, "%.1f").c_str(), Fmt(f.load_max * 100.0, "%.1f%%").c_str(),
                   Fmt(f.load_mean * 100.0, "%.1f%%").c_str(), Fmt(f.emu_cpu_s, "%.2f").c_str(),
@@ -360,6 +368,9 @@ int RunBench(const CliContext& ctx, BenchArgs a) {
           << ", \"load_max\": " << num(f.load_max) << ", \"load_mean\": " << num(f.load_mean)
           << ", \"emulator_cpu_s\": " << num(f.emu_cpu_s)
           << ", \"firmware_cpu_s\": " << num(f.fw_cpu_s) << ", \"wall_s\": " << num(f.wall_s)
+          << ", \"physics_cpu_s\": " << num(f.physics_cpu_s)
+          << ", \"cpu_over_physics_cpu\": " << num(f.cpu_over_physics)
+          << ", \"cpu_real_time_factor\": " << num(f.cpu_rtf) << ", \"periods\": " << num(f.periods)
           << ", \"emulator_peak_rss_kB\": " << num(f.emu_rss_kB)
           << ", \"firmware_peak_rss_kB\": " << num(f.fw_rss_kB) << "}";
     }

@@ -374,6 +374,7 @@ class Runner {
   // performance (summary.json "performance")
   LoopProfile profile_ns_;
   ProcessResources firmware_resources_;
+  double setup_cpu_s_ = 0.0;  // the emulator's CPU time before the first period
 };
 
 // ---- setup ----
@@ -950,6 +951,7 @@ void Runner::Progress(bool final_line) {
 }
 
 void Runner::RunLockstep() {
+  setup_cpu_s_ = SelfResources().cpu_s;
   wall_start_ns_ = MonotonicNs();
   last_progress_ns_ = wall_start_ns_;
   progress_tty_ = isatty(2) != 0;
@@ -1339,7 +1341,7 @@ std::string Runner::PerformanceJson(double wall_s) const {
   JsonObject p("    ");
   const double physics_cpu_s =
       static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
-  const double all_cpu_s = self.cpu_s + firmware_resources_.cpu_s;
+  const double all_cpu_s = self.cpu_s - setup_cpu_s_ + firmware_resources_.cpu_s;
   p.Num("physics_s", physics_s)
       .Num("physics_cpu_s", physics_cpu_s)
       .Num("answer_wait_s", static_cast<double>(profile_ns_.answer_ns) * 1e-9)
@@ -1351,6 +1353,7 @@ std::string Runner::PerformanceJson(double wall_s) const {
            periods_ ? physics_s * 1e6 / static_cast<double>(periods_) : 0.0)
       .Num("loop_us_per_period", periods_ ? wall_s * 1e6 / static_cast<double>(periods_) : 0.0)
       .Raw("emulator_cpu_s", or_null(self.known, self.cpu_s))
+      .Num("emulator_setup_cpu_s", setup_cpu_s_)
       .Raw("emulator_peak_rss_kB", or_null(self.known, static_cast<double>(self.peak_rss_kB)))
       .Raw("firmware_cpu_s", or_null(firmware_resources_.known, firmware_resources_.cpu_s))
       .Raw("firmware_peak_rss_kB", or_null(firmware_resources_.known,
