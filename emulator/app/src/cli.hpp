@@ -22,5 +22,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx);
 void AddCompareCommand(CLI::App& app, CliContext& ctx);
 /// `halemu view DIR ...` (docs/report.md): a finished run in the monitor page.
 void AddViewCommand(CLI::App& app, CliContext& ctx);
+/// `halemu bench [SCENARIO] ...` (docs/performance.md).
+void AddBenchCommand(CLI::App& app, CliContext& ctx);
 
 }  // namespace halemu::emu::cli

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   cli::AddRunCommand(app, ctx);
   cli::AddCompareCommand(app, ctx);
   cli::AddViewCommand(app, ctx);
+  cli::AddBenchCommand(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -37,6 +37,7 @@
 #include "halemu/emu/report/live_monitor.hpp"
 #include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
+#include "loop_profile.hpp"
 
 #ifndef HALEMU_VERSION
 #define HALEMU_VERSION "0.0.0"
@@ -271,6 +272,17 @@ class Runner {
   void Drain(uint64_t ready_ns);
   void HandleHeard(const br::Frame& frame, uint64_t ready_ns);
   void RunModel();
+  /// Plant::Advance, its wall time counted as physics.
+  void AdvancePlant() {
+    // the thread's CPU clock is a syscall here: read on every 16th period only (an estimate)
+    const bool sample_cpu = (physics_calls_++ % kCpuSampleEvery) == 0;
+    const uint64_t cpu0 = sample_cpu ? ThreadCpuNs() : 0;
+    const ScopedProfile timed(&profile_ns_.physics_ns);
+    plant_->Advance();
+    if (sample_cpu) profile_ns_.physics_cpu_sampled_ns += ThreadCpuNs() - cpu0;
+  }
+  static constexpr uint64_t kCpuSampleEvery = 16;
+  uint64_t physics_calls_ = 0;
   void FinishPeriod(uint64_t sync_ns);
   void Progress(bool final_line);
   // end
@@ -278,6 +290,7 @@ class Runner {
   void Fail(const std::string& reason);
   void StopFirmware();
   void WriteOutputs();
+  std::string PerformanceJson(double wall_s) const;
   void RemovePartial();
   std::string ReplayCommand() const;
 
@@ -295,6 +308,7 @@ class Runner {
   std::string trace_part_, can_part_, summary_part_;
   std::FILE* trace_ = nullptr;
   std::FILE* can_log_ = nullptr;
+  std::vector<char> trace_buffer_, can_buffer_;  // stdio buffers of trace_ and can_log_
   // bus
   std::string interface_;  // what the firmware and we open
   std::string bus_description_;
@@ -363,6 +377,10 @@ class Runner {
   // the live patient monitor (--monitor), fed the newest trace row
   std::unique_ptr<report::LiveMonitor> live_;
   TraceRow last_row_;
+  // performance (summary.json "performance")
+  LoopProfile profile_ns_;
+  ProcessResources firmware_resources_;
+  double setup_cpu_s_ = 0.0;  // the emulator's CPU time before the first period
 };
 
 // ---- setup ----
@@ -520,7 +538,13 @@ void Runner::OpenBus() {
   br::PortOptions port_options;
   port_options.fd = true;
   port_options.receive_errors = true;
-  br::OpenResult r = br::OpenPort(interface_, port_options);
+  // on our own hub our port is the hub's local member: no socket, no hub-thread hop
+  br::OpenResult r;
+  if (hub_) {
+    r.port = hub_->OpenLocalPort(port_options, &r.error);
+  } else {
+    r = br::OpenPort(interface_, port_options);
+  }
   if (!r.port) throw SetupError{"cannot open the bus " + interface_ + ": " + r.error};
   if (profile_.fd && !r.port->SupportsFd()) {
     throw SetupError{"the bus " + interface_ +
@@ -806,7 +830,8 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
       return false;
     }
-    if (!CheckChild()) {
+    // (a syscall: only while the answer is still incomplete)
+    if (!(got_command_[0] && got_command_[1]) && !CheckChild()) {
       // it died without answering this period
       ++deadline_misses_;
       ++unanswered_periods_;
@@ -848,13 +873,20 @@ bool Runner::Period(uint64_t k) {
 
   // SYNC, the devices' measurements and the timers' frames
   uint64_t measurements_done_ns = sync_ns;
-  PressButtons();
-  SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+  {
+    const ScopedProfile timed(&profile_ns_.bus_ns);
+    PressButtons();
+    SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+  }
   if (!failures_.empty()) return false;
 
   // the controller's answer; its compute time is modelled
   const uint64_t command_ready_ns = measurements_done_ns + opt_.compute_latency_us * 1000U;
-  if (!WaitForCommands(k, command_ready_ns)) return false;
+  {
+    const ScopedProfile timed(&profile_ns_.answer_ns);
+    if (!WaitForCommands(k, command_ready_ns)) return false;
+  }
+  uint64_t bus_start_ns = ProfileNowNs();
   RunModel();
   uint64_t arrival_ns = 0;
   for (const auto& tx : period_tx_) {
@@ -871,21 +903,27 @@ bool Runner::Period(uint64_t k) {
     ++deadline_misses_;
   }
 
+  profile_ns_.bus_ns += ProfileNowNs() - bus_start_ns;
+
   // physics: one period with the commands in force (see docs/running.md, timing)
-  plant_->Advance();
+  AdvancePlant();
   ++periods_;
 
   // what the controller sent after its commands (telemetry) belongs to this period
+  bus_start_ns = ProfileNowNs();
   Drain(command_ready_ns);
   RunModel();
   const double load = model_->LoadInWindow(sync_ns, sync_ns + period_ns);
   load_max_ = std::max(load_max_, load);
   load_sum_ += load;
-  FinishPeriod(sync_ns);
-
-  // the monitor shows the telemetry from the next period on
-  plant_->SetMonitor(monitor_.Display());
-  RecordPeriod(load);
+  profile_ns_.bus_ns += ProfileNowNs() - bus_start_ns;
+  {
+    const ScopedProfile timed(&profile_ns_.record_ns);
+    FinishPeriod(sync_ns);
+    // the monitor shows the telemetry from the next period on
+    plant_->SetMonitor(monitor_.Display());
+    RecordPeriod(load);
+  }
   return true;
 }
 
@@ -946,6 +984,7 @@ void Runner::Progress(bool final_line) {
 }
 
 void Runner::RunLockstep() {
+  setup_cpu_s_ = SelfResources().cpu_s;
   wall_start_ns_ = MonotonicNs();
   last_progress_ns_ = wall_start_ns_;
   progress_tty_ = isatty(2) != 0;
@@ -953,7 +992,7 @@ void Runner::RunLockstep() {
   // power-on period: the devices sample for one period before the controller's first SYNC,
   // so SYNC 1 finds a sample in every node, as on the suit (the plant's first samples become
   // available only after their latency); the bus is quiet, the units get no command
-  plant_->Advance();
+  AdvancePlant();
   ++periods_;
   RecordPeriod(0.0);
   uint64_t k = 1;  // SYNC counter = period index: SYNC k at t = k periods
@@ -964,7 +1003,10 @@ void Runner::RunLockstep() {
       SleepUntilNs(wall_start_ns_ + static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) *
                                                           1000.0 / opt_.rtf));
     }
+    const uint64_t period_start_ns = ProfileNowNs();
     if (!Period(k)) break;
+    profile_ns_.period_max_ns =
+        std::max(profile_ns_.period_max_ns, ProfileNowNs() - period_start_ns);
     ++k;
     Progress(false);
   }
@@ -1082,7 +1124,7 @@ void Runner::RunRealtime() {
     if (!CheckChild()) break;
     // one period of physics with the commands received so far
     const uint64_t start_ns = boundary_ns - period_ns;
-    plant_->Advance();
+    AdvancePlant();
     ++periods_;
     if (RunNs() > boundary_ns + period_ns) ++rt_overruns_;
     for (auto& tx : model_->AdvanceTo(std::max(boundary_ns, model_->now_ns()))) {
@@ -1112,6 +1154,8 @@ void Runner::Fail(const std::string& reason) {
 
 void Runner::StopFirmware() {
   if (!child_started_) return;
+  // its CPU time and peak memory, while /proc still has them
+  if (child_.Running()) firmware_resources_ = ChildResources(child_.pid());
   const bool was_running = child_.Running();
   const bool clean = child_.Stop(opt_.stop_grace_ms);
   if (was_running && !clean) {
@@ -1304,7 +1348,8 @@ void Runner::WriteOutputs() {
       .Str("command_line", ReplayCommand())
       .Raw("outputs",
            "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
-           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
+           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}")
+      .Raw("performance", PerformanceJson(wall_s));
   {
     std::ofstream out(summary_part_);
     out << s.Text("") << "\n";
@@ -1321,6 +1366,39 @@ void Runner::WriteOutputs() {
               << std::endl;
   }
   for (const auto& f : failures_) std::cout << "  reason: " << f << std::endl;
+}
+
+std::string Runner::PerformanceJson(double wall_s) const {
+  // docs/outputs.md "performance": the run's own cost split, for docs/performance.md
+  const ProcessResources self = SelfResources();
+  const double physics_s = static_cast<double>(profile_ns_.physics_ns) * 1e-9;
+  auto or_null = [](bool known, double v) { return known ? JsonNumber(v) : std::string("null"); };
+  JsonObject p("    ");
+  const double physics_cpu_s =
+      static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
+  const double all_cpu_s = self.cpu_s - setup_cpu_s_ + firmware_resources_.cpu_s;
+  p.Num("physics_s", physics_s)
+      .Num("physics_cpu_s", physics_cpu_s)
+      .Num("answer_wait_s", static_cast<double>(profile_ns_.answer_ns) * 1e-9)
+      .Num("bus_s", static_cast<double>(profile_ns_.bus_ns) * 1e-9)
+      .Num("record_s", static_cast<double>(profile_ns_.record_ns) * 1e-9)
+      .Num("period_wall_max_ms", static_cast<double>(profile_ns_.period_max_ns) * 1e-6)
+      .Num("loop_over_physics", physics_s > 0.0 ? wall_s / physics_s : 0.0)
+      .Num("physics_us_per_period",
+           periods_ ? physics_s * 1e6 / static_cast<double>(periods_) : 0.0)
+      .Num("loop_us_per_period", periods_ ? wall_s * 1e6 / static_cast<double>(periods_) : 0.0)
+      .Raw("emulator_cpu_s", or_null(self.known, self.cpu_s))
+      .Num("emulator_setup_cpu_s", setup_cpu_s_)
+      .Raw("emulator_peak_rss_kB", or_null(self.known, static_cast<double>(self.peak_rss_kB)))
+      .Raw("firmware_cpu_s", or_null(firmware_resources_.known, firmware_resources_.cpu_s))
+      .Raw("firmware_peak_rss_kB", or_null(firmware_resources_.known,
+                                           static_cast<double>(firmware_resources_.peak_rss_kB)))
+      .Raw("cpu_over_physics_cpu",
+           or_null(self.known && firmware_resources_.known && physics_cpu_s > 0.0,
+                   all_cpu_s / physics_cpu_s))
+      .Raw("cpu_real_time_factor", or_null(self.known && firmware_resources_.known && all_cpu_s > 0,
+                                           plant_->TimeS() / all_cpu_s));
+  return p.Text("  ");
 }
 
 void Runner::RemovePartial() {
@@ -1362,6 +1440,12 @@ int Runner::Execute() {
     trace_ = std::fopen(trace_part_.c_str(), "w");
     can_log_ = std::fopen(can_part_.c_str(), "w");
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
+    // buffers that hold the 250 periods between two flushes: a write per flush, not per 4 kB
+    // (glibc ignores the size without a buffer of ours)
+    trace_buffer_.resize(1 << 18);
+    can_buffer_.resize(1 << 18);
+    std::setvbuf(trace_, trace_buffer_.data(), _IOFBF, trace_buffer_.size());
+    std::setvbuf(can_log_, can_buffer_.data(), _IOFBF, can_buffer_.size());
     std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
     if (opt_.monitor_port >= 0) {
       try {
