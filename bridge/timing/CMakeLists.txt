@@ -2,7 +2,8 @@
 # Pure host C++ (no I/O, no clock): the bridge's frame type, candump text format, bus
 # profiles, frame lengths on the wire, the bus timing model and the protocol's bus budget.
 add_library(halemu_bus STATIC src/frame.cpp src/bus_timing.cpp src/bus_budget.cpp
-                              src/error_confinement.cpp)
+                              src/error_confinement.cpp
+                              src/bus_faults.cpp)
 target_include_directories(halemu_bus PUBLIC include)
 target_link_libraries(halemu_bus PUBLIC halemu::protocol)
 target_compile_options(halemu_bus PRIVATE ${HALEMU_WARNINGS} ${HALEMU_WERROR})

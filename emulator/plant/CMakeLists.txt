@@ -14,6 +14,7 @@ add_library(halemu_emu_plant
   src/accelerometer.cpp
   src/hoist.cpp
   src/patient.cpp
+  src/fault_spec.cpp
   src/scenario.cpp
   src/plant.cpp
   src/oracle.cpp

@@ -69,11 +69,11 @@ TEST(PlantScenario, DuplicateKeyIsAnError) {
   EXPECT_NE(ErrorOf("seed: 1\nseed: 2\n").find("duplicate key"), std::string::npos);
 }
 
-TEST(PlantScenario, FaultsAreRejectedUntilInjectionExists) {
+TEST(PlantScenario, AFaultEntryIsParsedStrictlyWithItsLine) {
+  // an unknown key of a fault entry names the entry's line and the allowed keys
   const std::string e = ErrorOf("name: x\nfaults:\n  - {id: S1, unit: knee_l}\n");
-  EXPECT_NE(e.find(":3:5"), std::string::npos) << e;
-  EXPECT_NE(e.find("'S1'"), std::string::npos) << e;
-  EXPECT_NE(e.find("not supported yet"), std::string::npos) << e;
+  EXPECT_NE(e.find(":3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("faults[0]"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf("faults: []\n"), "");
 }
 

@@ -62,6 +62,11 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
   run->add_option("--estop-at", opt.estop_at_s,
                   "the therapist presses the e-stop at this simulated time, s (kept pressed)")
       ->check(CLI::NonNegativeNumber);
+  run->add_option("--fault", opt.faults,
+                  "inject a fault (repeatable): id=S2,target=knee_l,at_s=2,offset_deg=15 "
+                  "(docs/faults.md)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
 
   run->callback([args, seed_opt, &ctx] {

@@ -30,6 +30,7 @@
 #include "halemu/emu/app/child_process.hpp"
 #include "halemu/emu/app/firmware_config.hpp"
 #include "halemu/emu/app/nodes.hpp"
+#include "halemu/emu/fault_injector.hpp"
 #include "halemu/emu/oracle.hpp"
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/recorder.hpp"
@@ -277,6 +278,14 @@ class Runner {
   void WriteOutputs();
   void RemovePartial();
   std::string ReplayCommand() const;
+  // fault injection (docs/faults.md): separate so the loop above stays as it was
+  void PrepareFaults();
+  void InstallFaults();
+  void UpdateFaults(uint64_t t_us);
+  uint64_t SubmitDeviceFrame(const br::Frame& frame, uint64_t ready_ns, br::Node node);
+  void DeliverCommand(const br::Frame& frame);
+  void ObserveFaults();
+  std::string FaultsJson() const;
 
   const RunOptions& opt_;
   // inputs
@@ -319,6 +328,10 @@ class Runner {
   TorqueCommandReceiver commands_;
   PatientMonitorNode monitor_;
   std::unique_ptr<Oracle> oracle_;
+  std::unique_ptr<FaultInjector> injector_;  // null without faults
+  std::unique_ptr<FaultJudge> judge_;
+  bool fault_estop_ = false;
+  uint32_t telemetry_fault_bits_ = 0;
   // per period
   std::array<bool, 2> got_command_{};
   std::vector<uint64_t> command_seq_;  // model sequence numbers of this period's commands
@@ -388,6 +401,7 @@ void Runner::Prepare() {
     throw SetupError{"cannot load scenario '" + opt_.scenario_path + "': " + e.what()};
   }
   if (opt_.has_seed) scenario_.seed = opt_.seed;
+  PrepareFaults();
   if (profile_.ControlPeriodUs() != scenario_.control_period_us) {
     throw SetupError{"--bus-profile " + opt_.bus_profile + " runs the bus at " +
                      std::to_string(profile_.control_rate_hz) + " Hz (" +
@@ -429,6 +443,7 @@ void Runner::Prepare() {
                      opt_.backend + "': " + e.what()};
   }
   oracle_ = std::make_unique<Oracle>(*plant_);
+  InstallFaults();
 
   // the output folder: stale results of an earlier run go first
   dir_ = Absolute(opt_.out_dir.empty() ? "runs/" + scenario_.name : opt_.out_dir);
@@ -629,11 +644,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
       ++arrival_count_;
       if (latency_us > static_cast<double>(scenario_.control_period_us)) ++late_commands_;
     }
-    int decoded_side = side;
-    std::array<PowerUnitCommand, 3> cmds{};
-    if (commands_.Receive(frame, &decoded_side, &cmds) == br::DecodeStatus::kOk) {
-      for (int j = 0; j < 3; ++j) plant_->ApplyCommand(decoded_side * 3 + j, cmds[j]);
-    }
+    DeliverCommand(frame);
     return;
   }
   if (PatientMonitorNode::IsTelemetry(frame)) {
@@ -659,6 +670,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
       std::snprintf(detail, sizeof detail, "fault_bits 0x%08x", e.fault_bits);
       run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_emergency", detail});
       last_controller_faults_ = e.fault_bits;
+      if (judge_) judge_->ObserveFaultBits(plant_->TimeS(), e.fault_bits);
     }
     return;
   }
@@ -681,15 +693,16 @@ void Runner::RunModel() {
 void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns) {
   const uint64_t t_us = sync_ns / 1000U;
   auto submit = [&](const br::Payload& p, uint64_t ready_ns, br::Node node) {
-    return model_->Submit(br::ToFrame(p, profile_), std::max(ready_ns, model_->now_ns()),
-                          static_cast<int>(node));
+    return SubmitDeviceFrame(br::ToFrame(p, profile_), ready_ns, node);
   };
-  // SYNC and the timer frames due now
+  // SYNC (the controller's timer: never faulted) and the timer frames due now
   br::Payload p;
   br::Sync sync;
   sync.counter = counter;
   if (br::PackSync(sync, &p) != br::PackStatus::kOk) return;
-  const uint64_t sync_seq = submit(p, sync_ns, br::Node::kController);
+  const uint64_t sync_seq = model_->Submit(br::ToFrame(p, profile_),
+                                           std::max(sync_ns, model_->now_ns()),
+                                           static_cast<int>(br::Node::kController));
   if (estop_.Poll(t_us, &p)) submit(p, sync_ns, br::Node::kEstop);
   for (auto& hb : heartbeats_) {
     if (hb.Poll(t_us, &p)) submit(p, sync_ns, hb.node());
@@ -822,6 +835,7 @@ bool Runner::Period(uint64_t k) {
   sim_now_us_.store(t_us);
   got_command_ = {false, false};
   command_seq_.clear();
+  UpdateFaults(t_us);
 
   // SYNC, the devices' measurements and the timers' frames
   uint64_t measurements_done_ns = sync_ns;
@@ -885,6 +899,7 @@ void Runner::RecordPeriod(double load) {
   std::fprintf(trace_, "%s\n", TraceCsvLine(row).c_str());
   ++trace_rows_;
   oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1);
+  ObserveFaults();
   if (trace_rows_ % 250 == 0) {
     std::fflush(trace_);
     std::fflush(can_log_);
@@ -940,6 +955,11 @@ void Runner::RunLockstep() {
 }
 
 void Runner::PressButtons() {
+  // W3: the e-stop pressed for the fault's duration
+  if (injector_ && injector_->EstopPressed() != fault_estop_) {
+    fault_estop_ = injector_->EstopPressed();
+    estop_.SetButtons(fault_estop_ || estop_pressed_, false);
+  }
   // the therapist presses the e-stop at --estop-at (simulated time) and keeps it pressed
   if (estop_pressed_ || opt_.estop_at_s < 0.0 || plant_->TimeS() < opt_.estop_at_s - 1e-9) return;
   estop_pressed_ = true;
@@ -1107,6 +1127,7 @@ std::string Runner::ReplayCommand() const {
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
   if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
   if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
+  for (const std::string& f : opt_.faults) c += " --fault " + ShellQuote(f);
   return c;
 }
 
@@ -1124,7 +1145,11 @@ void Runner::WriteOutputs() {
   }
 
   // verdicts and the overall result
-  const std::vector<Verdict> verdicts = oracle_->Verdicts();
+  std::vector<Verdict> verdicts = oracle_->Verdicts();
+  if (judge_) {
+    const auto more = judge_->Verdicts(*injector_, oracle_->Summary(), scenario_.pass);
+    verdicts.insert(verdicts.end(), more.begin(), more.end());
+  }
   bool pass = failures_.empty() && !interrupted_;
   for (const auto& v : verdicts) pass = pass && v.pass;
   if (deadline_misses_ > opt_.max_deadline_misses) {
@@ -1263,6 +1288,7 @@ void Runner::WriteOutputs() {
       .Raw("firmware", fw.Text("  "))
       .Raw("events", JsonArray(event_items, "    "))
       .Raw("oracle", osum.Text("  "))
+      .Raw("faults", FaultsJson())
       .Bool("interrupted", interrupted_)
       .Raw("failures", JsonArray(failure_items, "    "))
       .Bool("pass", pass)
@@ -1300,6 +1326,180 @@ void Runner::RemovePartial() {
     // an empty folder we made goes too; firmware.yaml / firmware.stderr stay for diagnosis
     if (created_dir_) rmdir(dir_.c_str());
   }
+}
+
+// ---- fault injection (docs/faults.md) ----
+
+void Runner::PrepareFaults() {
+  // --fault arguments join the scenario's list; every one is checked before anything runs
+  for (size_t i = 0; i < opt_.faults.size(); ++i) {
+    try {
+      FaultSpec f = ParseFaultArgument(opt_.faults[i], "--fault " + std::to_string(i + 1));
+      CheckFaultApplicable(scenario_, f);
+      scenario_.faults.push_back(f);
+    } catch (const ScenarioError& e) {
+      throw SetupError{std::string("bad fault: ") + e.what()};
+    }
+  }
+  if (scenario_.faults.empty()) return;
+  if (opt_.mode == RunMode::kRealtime) {
+    throw SetupError{"fault injection needs --mode lockstep (faults are applied period by "
+                     "period on simulated time)"};
+  }
+  try {
+    FaultInjector::ApplyWorldFaults(&scenario_);
+  } catch (const ScenarioError& e) {
+    throw SetupError{std::string("bad fault: ") + e.what()};
+  }
+}
+
+void Runner::InstallFaults() {
+  if (scenario_.faults.empty()) return;
+  try {
+    injector_ = std::make_unique<FaultInjector>(scenario_, scenario_.seed,
+                                                profile_.nominal_bitrate_bps);
+  } catch (const ScenarioError& e) {
+    throw SetupError{std::string("bad fault: ") + e.what()};
+  }
+  plant_->SetDeviceHooks(injector_.get());
+  judge_ = std::make_unique<FaultJudge>(scenario_, plant_->TotalMassKg());
+  // faults at t = 0 act from power-on (the samples of the quiet first period)
+  injector_->Update(0, plant_->Truth(), -1);
+}
+
+void Runner::UpdateFaults(uint64_t t_us) {
+  if (!injector_) return;
+  const TelemetryView& view = monitor_.View();
+  injector_->Update(t_us, plant_->Truth(), view.has_state ? view.phase : -1);
+  // delayed device frames go on the bus with this period's SYNC; delayed commands arrive now
+  std::vector<br::Frame> held;
+  injector_->DeviceBus().Release(t_us, &held);
+  for (const br::Frame& f : held) {
+    model_->Submit(f, std::max(t_us * 1000U, model_->now_ns()), 0);
+  }
+  held.clear();
+  injector_->CommandBus().Release(t_us, &held);
+  for (const br::Frame& f : held) {
+    int side = 0;
+    std::array<PowerUnitCommand, 3> cmds{};
+    if (commands_.Receive(f, &side, &cmds) == br::DecodeStatus::kOk) {
+      for (int j = 0; j < 3; ++j) plant_->ApplyCommand(side * 3 + j, cmds[j]);
+    }
+  }
+}
+
+uint64_t Runner::SubmitDeviceFrame(const br::Frame& frame, uint64_t ready_ns, br::Node node) {
+  const uint64_t ready = std::max(ready_ns, model_->now_ns());
+  if (!injector_) return model_->Submit(frame, ready, static_cast<int>(node));
+  // the node's frame through the bus faults: lost, changed, repeated, error frames first
+  std::vector<br::Frame> out;
+  injector_->DeviceBus().Offer(frame, plant_->TimeUs(), &out);
+  uint64_t seq = UINT64_MAX;
+  for (const br::Frame& f : out) seq = model_->Submit(f, ready, static_cast<int>(node));
+  return seq;
+}
+
+void Runner::DeliverCommand(const br::Frame& frame) {
+  // what the firmware commanded (judged before the bus can change it)
+  if (judge_) {
+    br::TorqueCommand c;
+    int sent_side = 0;
+    if (br::UnpackTorqueCommand(frame.id, frame.data, frame.len, &c, &sent_side) ==
+        br::DecodeStatus::kOk) {
+      judge_->ObserveCommand(sent_side,
+                             {static_cast<double>(c.torque_Nm[0]),
+                              static_cast<double>(c.torque_Nm[1]),
+                              static_cast<double>(c.torque_Nm[2])},
+                             {c.enable[0], c.enable[1], c.enable[2]});
+    }
+  }
+  // what the units of a leg receive: the command frame through the bus faults
+  std::vector<br::Frame> frames;
+  if (injector_) {
+    injector_->CommandBus().Offer(frame, plant_->TimeUs(), &frames);
+  } else {
+    frames.push_back(frame);
+  }
+  for (const br::Frame& f : frames) {
+    if (f.IsError()) continue;
+    int side = 0;
+    std::array<PowerUnitCommand, 3> cmds{};
+    if (commands_.Receive(f, &side, &cmds) == br::DecodeStatus::kOk) {
+      for (int j = 0; j < 3; ++j) plant_->ApplyCommand(side * 3 + j, cmds[j]);
+    }
+  }
+}
+
+void Runner::ObserveFaults() {
+  if (!judge_) return;
+  const TelemetryView& view = monitor_.View();
+  // a telemetry frame's bits when they change (a held, older frame is not news)
+  if (view.has_state && view.fault_bits != telemetry_fault_bits_) {
+    telemetry_fault_bits_ = view.fault_bits;
+    judge_->ObserveFaultBits(plant_->TimeS(), view.fault_bits);
+  }
+  judge_->Observe(*injector_, plant_->Truth(), view.has_state ? view.phase : -1);
+}
+
+std::string Runner::FaultsJson() const {
+  if (!injector_) return "[]";
+  std::vector<std::string> items;
+  const auto& records = injector_->Records();
+  auto hex = [](uint32_t v) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "0x%08x", v);
+    return std::string(buf);
+  };
+  const char* const kStates[] = {"error_active", "error_passive", "bus_off"};
+  for (size_t k = 0; k < records.size(); ++k) {
+    const FaultRecord& r = records[k];
+    const FaultJudge::Seen& seen = judge_->SeenBy()[k];
+    const FaultExpectation& e = judge_->Expectations()[k];
+    const double applied = r.started ? static_cast<double>(r.applied_us) * 1e-6 : NAN;
+    // bus rules: frames they acted on, and B8's confinement states
+    long long matched = 0, affected = 0, error_frames = 0;
+    std::vector<std::string> states;
+    for (int rule : injector_->DeviceRules(static_cast<int>(k))) {
+      const auto& st = injector_->DeviceBus().Stats(rule);
+      matched += static_cast<long long>(st.matched);
+      affected += static_cast<long long>(st.affected);
+      error_frames += static_cast<long long>(st.error_frames);
+      for (const auto& c : injector_->DeviceBus().StateChanges()) {
+        if (c.rule != rule) continue;
+        states.push_back("{\"t\": " + JsonNumber(static_cast<double>(c.t_us) * 1e-6) +
+                         ", \"state\": " + JsonString(kStates[static_cast<int>(c.state)]) +
+                         ", \"tec\": " + std::to_string(c.tec) + "}");
+      }
+    }
+    JsonObject o("      ");
+    o.Str("label", r.spec.Label())
+        .Str("id", r.spec.id)
+        .Str("mode", r.spec.mode)
+        .Str("target", r.spec.target)
+        .Str("spec", r.spec.text)
+        .Str("source", r.spec.source)
+        .Int("line", r.spec.line)
+        .Bool("applied", r.started)
+        .Num("t_applied", applied)
+        .Num("t_ended", r.ended ? static_cast<double>(r.ended_us) * 1e-6 : NAN)
+        .Raw("phase_at_onset", r.started && r.phase_at_onset >= 0
+                                   ? std::to_string(r.phase_at_onset)
+                                   : "null")
+        .Num("t_first_seen", seen.first_seen_s)
+        .Str("first_seen_bits", hex(seen.first_bits))
+        .Num("first_seen_latency_s", seen.first_seen_s - applied)
+        .Str("expected_bits", hex(e.bits))
+        .Str("expected", e.why)
+        .Num("detection_limit_s", e.limit_s)
+        .Num("t_detected", seen.detected_s)
+        .Num("detection_latency_s", seen.detected_s - applied)
+        .Int("bus_frames_matched", matched)
+        .Int("bus_frames_affected", affected)
+        .Int("bus_error_frames", error_frames)
+        .Raw("bus_states", JsonArray(states, "        "));
+    items.push_back(o.Text("    "));
+  }
+  return JsonArray(items, "    ");
 }
 
 int Runner::Execute() {

@@ -210,6 +210,7 @@ void Plant::Advance() {
   const double period_s = static_cast<double>(period_us) * 1e-6;
   // the patient acts on what he perceives now
   arms_ = patient_.Step(Perceive(), period_s);
+  if (hooks_) hooks_->OnArmWrench(t_us_, &arms_);
   // physics sub-steps, devices sampled on their own clocks
   period_other_contacts_.clear();
   for (uint64_t n = 0; n < period_us / h_us_; ++n) PhysicsStep(true);
@@ -231,7 +232,8 @@ void Plant::PhysicsStep(bool sample_devices) {
       q[j] = s.q_rad[side * 3 + j];
       qd[j] = s.qd_radps[side * 3 + j];
     }
-    const double spasm = settling_ ? 0.0 : SpasmTorque(spasms_, side, t_s);
+    double spasm = settling_ ? 0.0 : SpasmTorque(spasms_, side, t_s);
+    if (hooks_ && !settling_) hooks_->OnWearerTorque(side * 3 + 1, t_us_, &spasm);
     const auto p = PassiveLegTorques(passive_, scenario_.suit.knee_spring, q, qd, spasm);
     for (int j = 0; j < 3; ++j) {
       passive_now_[side * 3 + j] = p[j];

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/emu/scenario.hpp"
 
+#include "halemu/emu/fault_spec.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -8,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -584,6 +587,151 @@ void ParseOracle(StrictMap m, OracleSpec* o) {
   m.Done();
 }
 
+// ---- faults (docs/faults.md) ----
+
+std::string FaultNum(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+/// One entry of the faults list (or a --fault argument): the row, its mode and target, one
+/// trigger, the duration and only the mode's parameters (in range; file units -> SI).
+FaultSpec ParseFault(const Source& src, StrictMap m) {
+  FaultSpec f;
+  f.source = src.name;
+  f.line = m.Mark().is_null() ? 0 : m.Mark().line + 1;
+  // the row
+  const YAML::Node id_node = m.Raw("id");
+  if (!id_node) Fail(src, m.Mark(), m.Key("id"), "missing (a catalogue row such as S2, B5)");
+  f.id = m.String("id", "");
+  const FaultRowDef* row = FindFaultRow(f.id);
+  if (row == nullptr) {
+    const auto& unsupported = UnsupportedFaultRows();
+    const auto it = unsupported.find(f.id);
+    if (it != unsupported.end()) {
+      Fail(src, id_node.Mark(), m.Key("id"),
+           "fault '" + f.id + "' cannot be injected by this emulator (" + it->second +
+               "); an unsupported fault is an error, never a silent no-op");
+    }
+    std::string ids;
+    for (const FaultRowDef& r : FaultCatalogue()) ids += (ids.empty() ? "" : ", ") + std::string(r.id);
+    Fail(src, id_node.Mark(), m.Key("id"), "unknown fault '" + f.id + "' (known: " + ids + ")");
+  }
+  // its form
+  std::string modes;
+  for (const FaultModeDef& md : row->modes) {
+    if (*md.mode) modes += (modes.empty() ? "" : ", ") + std::string(md.mode);
+  }
+  const FaultModeDef* mode = &row->modes.front();
+  if (m.Has("mode")) {
+    const YAML::Node n = m.Raw("mode");
+    const std::string text = m.String("mode", "");
+    mode = nullptr;
+    for (const FaultModeDef& md : row->modes) {
+      if (*md.mode && text == md.mode) mode = &md;
+    }
+    if (mode == nullptr) {
+      Fail(src, n.Mark(), m.Key("mode"),
+           "fault " + f.id + " has " +
+               (modes.empty() ? std::string("no modes") : "modes " + modes) + "; got '" + text +
+               "'");
+    }
+  }
+  f.mode = mode->mode;
+  // its target
+  const std::string targets = FaultTargetNames(row->targets);
+  if (!m.Has("target")) {
+    if (row->targets.size() == 1 && FaultTargetNames(row->targets).find(',') == std::string::npos) {
+      f.target = targets;  // one possible target: implied
+    } else {
+      Fail(src, m.Mark(), m.Key("target"), "missing; fault " + f.id + " acts on one of: " + targets);
+    }
+  } else {
+    f.target = m.String("target", "");
+  }
+  if (!ResolveFaultTarget(f.target, row->targets, &f.target_kind, &f.target_index)) {
+    const YAML::Node n = m.Raw("target");
+    Fail(src, n ? n.Mark() : m.Mark(), m.Key("target"),
+         "fault " + f.id + " cannot act on '" + f.target + "' (allowed: " + targets + ")");
+  }
+  // one trigger
+  const int triggers = (m.Has("at_s") ? 1 : 0) + (m.Has("on_phase") ? 1 : 0) +
+                       (m.Has("below_deg") ? 1 : 0) + (m.Has("above_deg") ? 1 : 0);
+  if (triggers > 1) {
+    Fail(src, m.Mark(), m.Key("trigger"),
+         "give one trigger: at_s, on_phase, or joint with below_deg or above_deg");
+  }
+  std::string text = "id=" + f.id + (f.mode.empty() ? "" : ",mode=" + f.mode) + ",target=" + f.target;
+  FaultTrigger& t = f.trigger;
+  if (m.Has("on_phase")) {
+    t.kind = FaultTriggerKind::kOnPhase;
+    t.phase = static_cast<int>(m.Unsigned("on_phase", 0, 0, 15));
+    text += ",on_phase=" + std::to_string(t.phase);
+  } else if (m.Has("below_deg") || m.Has("above_deg")) {
+    const bool below = m.Has("below_deg");
+    t.kind = below ? FaultTriggerKind::kJointBelow : FaultTriggerKind::kJointAbove;
+    const char* key = below ? "below_deg" : "above_deg";
+    t.angle_rad = m.Number(key, 0.0, -90.0, 180.0, "deg") * kRadPerDeg;
+    if (!m.Has("joint")) Fail(src, m.Mark(), m.Key("joint"), std::string("missing (required by ") + key + ")");
+    const std::string joint = m.String("joint", "");
+    FaultTargetKind kind = FaultTargetKind::kUnit;
+    if (!ResolveFaultTarget(joint, {FaultTargetKind::kUnit}, &kind, &t.joint)) {
+      Fail(src, m.Raw("joint").Mark(), m.Key("joint"),
+           "'" + joint + "' is not a joint (allowed: " + FaultTargetNames({FaultTargetKind::kUnit}) + ")");
+    }
+    text += ",joint=" + joint + "," + key + "=" + FaultNum(t.angle_rad / kRadPerDeg);
+  } else {
+    t.kind = FaultTriggerKind::kAtTime;
+    t.at_s = m.Number("at_s", 0.0, 0.0, 3600.0, "s");
+    text += ",at_s=" + FaultNum(t.at_s);
+  }
+  if (m.Has("joint") && t.kind != FaultTriggerKind::kJointBelow &&
+      t.kind != FaultTriggerKind::kJointAbove) {
+    Fail(src, m.Raw("joint").Mark(), m.Key("joint"), "only with below_deg or above_deg");
+  }
+  if (m.Has("after_s")) {
+    if (t.kind == FaultTriggerKind::kAtTime) {
+      Fail(src, m.Raw("after_s").Mark(), m.Key("after_s"),
+           "only with on_phase or a joint trigger (at_s is already a time)");
+    }
+    t.after_s = m.Number("after_s", 0.0, 0.0, 3600.0, "s");
+    text += ",after_s=" + FaultNum(t.after_s);
+  }
+  if (m.Has("duration_s")) {
+    f.duration_s = m.Number("duration_s", 0.0, 0.001, 3600.0, "s");
+    text += ",duration_s=" + FaultNum(f.duration_s);
+  }
+  // the mode's parameters
+  for (const FaultParamDef& p : mode->params) {
+    double value = p.def;
+    if (!p.words.empty()) {
+      if (m.Has(p.name)) {
+        const YAML::Node n = m.Raw(p.name);
+        const std::string word = m.String(p.name, "");
+        std::string list;
+        value = -1.0;
+        for (std::size_t i = 0; i < p.words.size(); ++i) {
+          list += (i ? ", " : "") + std::string(p.words[i]);
+          if (word == p.words[i]) value = static_cast<double>(i);
+        }
+        if (value < 0.0) Fail(src, n.Mark(), m.Key(p.name), "expected one of: " + list + "; got '" + word + "'");
+      }
+      text += "," + std::string(p.name) + "=" + p.words[static_cast<std::size_t>(value)];
+      f.params[p.name] = value;
+      continue;
+    }
+    if (m.Has(p.name)) {
+      value = m.Number(p.name, 0.0, p.lo, p.hi, p.unit);
+      text += "," + std::string(p.name) + "=" + FaultNum(value);
+    }
+    f.params[p.name] = std::isnan(value) ? value : (value < p.lo ? value : value * p.to_si);
+  }
+  m.Done();
+  f.text = text;
+  return f;
+}
+
 Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
   Scenario sc;
   sc.source = src.name;
@@ -681,22 +829,20 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
     h.Done();
   }
   ParseFirmware(src, root.Sub("firmware"), &sc.firmware);
-  // faults: parsed so each can be named, and rejected until injection exists
+  // faults: each parsed strictly against the catalogue, then checked against the world
   {
     const YAML::Node list = root.List("faults");
-    if (list && list.size() > 0) {
-      const YAML::Node first = list[0];
-      std::string id = "?";
-      if (first.IsMap() && first["id"] && first["id"].IsScalar()) id = first["id"].Scalar();
-      Fail(src, first.Mark(), "faults[0]",
-           "fault '" + id +
-               "' is not supported yet (fault injection is a later issue); an unsupported fault "
-               "is an error, never a silent no-op: remove it or use a build that injects it");
+    if (list) {
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string key = "faults[" + std::to_string(i) + "]";
+        sc.faults.push_back(ParseFault(src, StrictMap(src, list[i], key, list[i].Mark())));
+      }
     }
   }
   ParsePass(src, root.Sub("pass"), &sc.pass);
   ParseOracle(root.Sub("oracle"), &sc.oracle);
   root.Done();
+  for (const FaultSpec& f : sc.faults) CheckFaultApplicable(sc, f);
   return sc;
 }
 
@@ -709,6 +855,65 @@ const char* JointName(int joint) {
 
 std::string UnitName(int index) {
   return std::string(JointName(index % 3)) + (index / 3 == 0 ? "_l" : "_r");
+}
+
+void CheckFaultApplicable(const Scenario& sc, const FaultSpec& f) {
+  const std::string where = f.source + (f.line > 0 ? ":" + std::to_string(f.line) : "") + ": " +
+                            f.Label() + ": ";
+  const bool at_start = f.trigger.kind == FaultTriggerKind::kAtTime && f.trigger.at_s == 0.0;
+  if (f.id == "A4" && !at_start) {
+    throw ScenarioError(where +
+                        "A4 is a configuration fault (wrong direction or gear ratio): it exists "
+                        "from power-on, give at_s: 0");
+  }
+  if (f.id == "W5") {
+    if (!at_start || sc.start.posture != StartSpec::Posture::kStanding) {
+      throw ScenarioError(where +
+                          "the physics backends cannot move or remove the chair during a run: W5 "
+                          "needs a standing start (start.posture: standing) and at_s: 0, so the "
+                          "chair is changed before he first reaches for it");
+    }
+    if (!sc.chair.present) throw ScenarioError(where + "the scenario has no chair (chair.present: false)");
+  }
+  if (f.id == "B6" && f.target_kind == FaultTargetKind::kCommand) {
+    throw ScenarioError(where + "B6 (masquerade) applies to device nodes, not to command frames");
+  }
+  if (f.id == "B6" && static_cast<int>(f.Param("as")) ==
+                          (f.target_kind == FaultTargetKind::kUnit    ? f.target_index
+                           : f.target_kind == FaultTargetKind::kShoe  ? 6 + f.target_index
+                           : f.target_kind == FaultTargetKind::kAccel ? 8
+                                                                      : 9)) {
+    throw ScenarioError(where + "B6: 'as' must be another node than the target");
+  }
+  if (f.duration_s < std::numeric_limits<double>::infinity() && f.id == "P4") {
+    throw ScenarioError(where + "P4 restores power after off_ms; it takes no duration_s");
+  }
+}
+
+FaultSpec ParseFaultArgument(const std::string& text, const std::string& source_name) {
+  // key=value,key=value -> a YAML flow map, parsed like a faults list entry
+  std::string yaml = "{";
+  std::stringstream ss(text);
+  std::string item;
+  bool first = true;
+  while (std::getline(ss, item, ',')) {
+    const size_t eq = item.find('=');
+    if (item.empty() || eq == std::string::npos || eq == 0) {
+      throw ScenarioError(source_name + ": '" + item +
+                          "' is not key=value (e.g. id=S2,target=knee_l,at_s=2,offset_deg=15)");
+    }
+    yaml += (first ? "" : ", ") + item.substr(0, eq) + ": " + item.substr(eq + 1);
+    first = false;
+  }
+  yaml += "}";
+  Source src{source_name, std::filesystem::current_path()};
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source_name + ": cannot read '" + text + "': " + e.msg);
+  }
+  return ParseFault(src, StrictMap(src, doc, "fault", YAML::Mark::null_mark()));
 }
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source_name) {

@@ -89,6 +89,12 @@ class DeviceHooks {
   virtual bool OnPowerUnitSample(int /*unit*/, PowerUnitMeasurement* /*sample*/) { return true; }
   virtual bool OnShoeSample(int /*side*/, ShoeMeasurement* /*sample*/) { return true; }
   virtual bool OnAccelSample(AccelMeasurement* /*sample*/) { return true; }
+  /// Wearer faults: an extra knee torque of the wearer's own (a spasm) on joint `joint`
+  /// (side * 3 + 1) during the physics step starting at t_us, N m, flexion positive; the
+  /// truth records it as the joint's spasm torque.
+  virtual void OnWearerTorque(int /*joint*/, uint64_t /*t_us*/, double* /*spasm_Nm*/) {}
+  /// Wearer faults: the bars' wrench on his trunk this period (he leans back, lets go).
+  virtual void OnArmWrench(uint64_t /*t_us*/, ArmWrench* /*arms*/) {}
 };
 
 /// The world runner. Construction throws (ScenarioError / std::runtime_error /

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "halemu/emu/accelerometer.hpp"
+#include "halemu/emu/fault_spec.hpp"
 #include "halemu/emu/hoist.hpp"
 #include "halemu/emu/passive_legs.hpp"
 #include "halemu/emu/patient.hpp"
@@ -78,12 +79,6 @@ struct FirmwareSpec {
   std::map<std::string, int> override_lines;
 };
 
-/// One requested fault injection (parsed so it can be rejected with its line).
-struct FaultSpec {
-  std::string id;  ///< e.g. "S1"
-  int line = 0;
-};
-
 /// Pass criteria: each present one becomes a verdict.
 struct PassCriteria {
   std::optional<double> standing_reached_by_s;  ///< truth says standing by then, s
@@ -130,18 +125,26 @@ struct Scenario {
   PatientParams patient;
   HoistParams hoist;
   FirmwareSpec firmware;
-  std::vector<FaultSpec> faults;  ///< always empty after a successful load (for now)
+  std::vector<FaultSpec> faults;  ///< faults to inject (docs/faults.md), checked applicable
   PassCriteria pass;
   OracleSpec oracle;
 };
 
 /// Parses a scenario file. Throws ScenarioError (file, line, key, allowed range) on any
-/// unknown key, wrong type, out-of-range value, or a fault (not supported yet).
+/// unknown key, wrong type, out-of-range value, or a fault the emulator cannot apply.
 Scenario LoadScenario(const std::string& path);
 
 /// Parses scenario text; source_name is used in messages and to resolve relative paths
 /// (relative to its directory).
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source_name);
+
+/// Parses one `halemu run --fault` argument ("id=S2,target=knee_l,at_s=2,offset_deg=15"),
+/// with the checks of a scenario's faults entry; messages start with source_name.
+FaultSpec ParseFaultArgument(const std::string& text, const std::string& source_name);
+
+/// Throws ScenarioError when fault `f` cannot be applied in scenario `sc` (e.g. a chair
+/// fault with a seated start, a configuration fault after power-on).
+void CheckFaultApplicable(const Scenario& sc, const FaultSpec& f);
 
 /// Names used in files: joint names hip/knee/ankle, unit names hip_l .. ankle_r.
 const char* JointName(int joint);

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 /// `halemu run`: one scenario against the firmware over CAN (docs/running.md), leaving the
 /// outputs of docs/outputs.md in the run's folder.
@@ -41,6 +42,8 @@ struct RunOptions {
   /// The therapist presses the e-stop at this simulated time, s, and keeps it pressed
   /// (< 0: never).
   double estop_at_s = -1.0;
+  /// Faults to inject besides the scenario's (`--fault`, docs/faults.md: key=value,...).
+  std::vector<std::string> faults;
   std::string self_path;  ///< the halemu executable (default firmware path, replay)
   bool progress = true;   ///< progress line on stderr
 };
