@@ -10,6 +10,7 @@ add_library(halemu_emu_app
   src/firmware_config.cpp
   src/child_process.cpp
   src/run.cpp
+  src/campaign.cpp
 )
 target_include_directories(halemu_emu_app PUBLIC include)
 target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu_emu_faults halemu::transport halemu::bus
@@ -17,6 +18,6 @@ target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu_emu_faults h
 target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERSION}")
 target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
 
-add_executable(halemu src/main.cpp src/cli_run.cpp)
+add_executable(halemu src/main.cpp src/cli_run.cpp src/cli_campaign.cpp)
 target_link_libraries(halemu PRIVATE halemu_emu_app CLI11::CLI11)
 target_compile_options(halemu PRIVATE ${HALEMU_WARNINGS})

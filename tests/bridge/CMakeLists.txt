@@ -88,3 +88,9 @@ add_executable(error_confinement_test error_confinement_test.cpp)
 target_link_libraries(error_confinement_test PRIVATE halemu::bus GTest::gtest_main)
 target_compile_options(error_confinement_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(error_confinement_test PROPERTIES LABELS bridge)
+
+# The bus fault stage of the fault injector (docs/faults.md, B1-B9).
+add_executable(bus_faults_test bus_faults_test.cpp)
+target_link_libraries(bus_faults_test PRIVATE halemu::bus halemu::protocol GTest::gtest_main)
+target_compile_options(bus_faults_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(bus_faults_test PROPERTIES LABELS faults)

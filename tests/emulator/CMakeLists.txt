@@ -82,3 +82,6 @@ add_test(NAME emulator.run_socketcan
                  ${PROJECT_SOURCE_DIR}/tools/with-vcan)
 set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 300)
+
+# --- fault injection (emulator/faults) ---
+add_subdirectory(faults)

@@ -126,14 +126,19 @@ void BusFaultStage::ApplyRule(State& s, int index, const Frame& frame, uint64_t 
       ++s.stats.affected;
       return;
     case BusFaultKind::kReorder:
-      // the first of a pair waits for the second, which goes out first
+      // pairs swapped, one frame out per frame in: n0 is held, then n1, n0, n3, n2, ...
+      // (only the very first frame leaves a gap)
       if (!s.have_held) {
         s.held = frame;
         s.have_held = true;
-      } else {
+        s.reorder_phase = 1;
+      } else if (s.reorder_phase == 1) {
         out->push_back(frame);
+        s.reorder_phase = 2;
+      } else {
         out->push_back(s.held);
-        s.have_held = false;
+        s.held = frame;
+        s.reorder_phase = 1;
       }
       ++s.stats.affected;
       return;

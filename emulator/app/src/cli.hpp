@@ -18,4 +18,7 @@ struct CliContext {
 /// `halemu run SCENARIO ...` (docs/running.md).
 void AddRunCommand(CLI::App& app, CliContext& ctx);
 
+/// `halemu campaign CAMPAIGN.yaml ...` (docs/faults.md, "Campaigns").
+void AddCampaignCommand(CLI::App& app, CliContext& ctx);
+
 }  // namespace halemu::emu::cli

@@ -67,6 +67,11 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
                   "(docs/faults.md)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  run->add_option("--firmware-arg", opt.firmware_args,
+                  "an extra argument for hal-firmware (repeatable; write it as "
+                  "--firmware-arg=--sync-timeout-ms=2000)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
 
   run->callback([args, seed_opt, &ctx] {

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", halemu::emu::HalemuVersion());
   app.require_subcommand(1);
   cli::AddRunCommand(app, ctx);
+  cli::AddCampaignCommand(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -542,6 +542,8 @@ void Runner::StartFirmware() {
     args.emplace_back("--frame-format");
     args.emplace_back("classic");
   }
+  // --firmware-arg: passed through (e.g. --sync-timeout-ms=2000 on a loaded machine)
+  args.insert(args.end(), opt_.firmware_args.begin(), opt_.firmware_args.end());
   firmware_args_.clear();
   for (const auto& a : args) firmware_args_ += (firmware_args_.empty() ? "" : " ") + a;
   std::string error;
@@ -1127,6 +1129,7 @@ std::string Runner::ReplayCommand() const {
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
   if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
   if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
+  for (const std::string& a : opt_.firmware_args) c += " " + ShellQuote("--firmware-arg=" + a);
   for (const std::string& f : opt_.faults) c += " --fault " + ShellQuote(f);
   return c;
 }

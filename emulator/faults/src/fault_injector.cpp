@@ -178,6 +178,7 @@ void FaultInjector::Start(size_t k, uint64_t t_us, const PlantTruth& truth, int 
   r.applied_us = t_us;
   r.phase_at_onset = phase;
   r.cmd_at_onset_Nm = truth.tau_cmd_Nm;
+  r.enabled_at_onset = truth.unit_enabled;
   r.pad_load_at_onset_N = truth.pad_normal_N;
   active_[k] = true;
   if (!IsPower(r.spec.id)) SwitchRules(k, true, t_us);

@@ -10,6 +10,8 @@ namespace halemu::emu {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeg = M_PI / 180.0;
+/// Least time between two EMCY_CONTROLLER frames (docs/protocol.md), s.
+constexpr double kEmcyInhibit_s = 0.020;
 
 // the supervisor's fault bits (docs/safety.md, "Faults")
 constexpr uint32_t Bit(int b) { return 1U << static_cast<unsigned>(b); }
@@ -122,7 +124,11 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
       expect(kTrunkConsistency | kAccelMagnitude, 5.0, "bit 13: bias-dependent (~3 s at 0.3 g)");
     else e.why = "no start only (a false lean must not start a transfer)";
   } else if (id == "A1") {
-    expect(kJointSpeed | kTorqueTracking, 0.020, "bits 5, 6: ~15-20 ms");
+    if (f.Param("ignores_disable") > 0.5 || r.enabled_at_onset[static_cast<size_t>(f.target_index)]) {
+      expect(kJointSpeed | kTorqueTracking, 0.020, "bits 5, 6: ~15-20 ms");
+    } else {
+      e.why = "the unit was disabled: its safe torque off holds the runaway";
+    }
   } else if (id == "A2") {
     expect(kOvercurrent | kUnitReported, T, "bit 2: 1 period (status 2), bit 7: 10 ms");
   } else if (id == "A3") {
@@ -167,6 +173,8 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
     } else {
       uint32_t bits = kCommIntegrity;
       double limit = 3.0 * FramePeriods(f.target_kind) * T;
+      // a stale replay needs age_frames frames of history first
+      if (id == "B4" && f.mode == "stale") limit += f.Param("age_frames") * FramePeriods(f.target_kind) * T;
       if (f.target_kind == FaultTargetKind::kCommand) {
         // the units drop what fails their checks; the firmware sees them time out
         NodeTimeout(FaultTargetKind::kCommand, T, &bits, &limit);
@@ -210,6 +218,7 @@ void FaultJudge::ObserveFaultBits(double t_s, uint32_t bits) {
   // remember the time of each new bit pattern; Observe() attributes it to the faults
   if (bits == bits_) return;
   bits_ = bits;
+  change_times_.push_back(t_s);
   pending_bit_times_.push_back(t_s);
   pending_bit_times_.push_back(static_cast<double>(bits));
 }
@@ -330,9 +339,17 @@ std::vector<Verdict> FaultJudge::Verdicts(const FaultInjector& injector, const O
     if (e.bits == 0) continue;
     const double applied = static_cast<double>(r.applied_us) * 1e-6;
     const double latency = seen_[k].detected_s - applied;
-    const bool in_time = !std::isnan(latency) && (std::isnan(e.limit_s) || latency <= e.limit_s + 1e-9);
-    out.push_back({"fault_detected:" + label, in_time, latency,
-                   std::isnan(e.limit_s) ? kNaN : e.limit_s, "s"});
+    // EMCY_CONTROLLER is sent at most every 20 ms: another fault's emergency just before
+    // delays this one's on the bus by up to its inhibit time
+    double limit = e.limit_s;
+    for (double t : change_times_) {
+      if (t > applied - kEmcyInhibit_s && t < seen_[k].detected_s - 1e-9) {
+        limit += kEmcyInhibit_s;
+        break;
+      }
+    }
+    const bool in_time = !std::isnan(latency) && (std::isnan(limit) || latency <= limit + 1e-9);
+    out.push_back({"fault_detected:" + label, in_time, latency, limit, "s"});
   }
   // the oracle's, unless the scenario asks for them already
   if (!pass.no_fall) out.push_back({"no_fall", oracle.falls == 0, static_cast<double>(oracle.falls), 0.0, "events"});

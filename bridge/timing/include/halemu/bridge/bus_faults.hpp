@@ -21,7 +21,7 @@ enum class BusFaultKind : uint8_t {
   kDrop,         ///< lose `count` consecutive frames from the activation (0: every frame)
   kDelay,        ///< hold every frame `delay_us`, then release it
   kDuplicate,    ///< each frame twice
-  kReorder,      ///< frames swapped in pairs (the first held until the second)
+  kReorder,      ///< frames swapped in pairs, one out per one in: n1 n0 n3 n2 ...
   kStale,        ///< after each frame, the one of `age_frames` frames ago again
   kCorrupt,      ///< `bits` random payload bits flipped, with `probability` per frame
   kMasquerade,   ///< sent under identifier `as_id` instead
@@ -100,6 +100,7 @@ class BusFaultStage {
     uint32_t dropped = 0;
     bool have_held = false;  // kReorder
     Frame held{};
+    int reorder_phase = 0;
     std::array<Frame, 16> history{};  // kStale
     uint32_t history_count = 0;
     ErrorConfinement confinement;  // kErrorFrames

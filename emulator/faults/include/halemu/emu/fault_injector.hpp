@@ -35,6 +35,7 @@ struct FaultRecord {
   int phase_at_onset = -1;  ///< the firmware's phase shown when it was applied (-1 unknown)
   /// Truth at the onset that the expectations depend on.
   std::array<double, kNumJoints> cmd_at_onset_Nm{};
+  std::array<bool, kNumJoints> enabled_at_onset{};
   std::array<double, 6> pad_load_at_onset_N{};
 };
 
@@ -178,6 +179,7 @@ class FaultJudge {
   double false_start_s_ = std::numeric_limits<double>::quiet_NaN();
   bool start_faulted_ = false;  // a start sensor fault applied seated is active or latched
   std::vector<double> pending_bit_times_;
+  std::vector<double> change_times_;  // every change of the bits shown, s
 };
 
 }  // namespace halemu::emu

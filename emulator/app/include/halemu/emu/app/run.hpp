@@ -44,6 +44,8 @@ struct RunOptions {
   double estop_at_s = -1.0;
   /// Faults to inject besides the scenario's (`--fault`, docs/faults.md: key=value,...).
   std::vector<std::string> faults;
+  /// Extra arguments for the firmware's command line (`--firmware-arg`, repeatable).
+  std::vector<std::string> firmware_args;
   std::string self_path;  ///< the halemu executable (default firmware path, replay)
   bool progress = true;   ///< progress line on stderr
 };

@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+/// `halemu campaign CAMPAIGN.yaml`: a matrix of fault runs (scenarios x faults x severities
+/// x trigger phases x seeds, and pairs of faults) expanded into isolated `halemu run`
+/// children, run in parallel, collected into campaign.csv / campaign.json (docs/faults.md,
+/// "Campaigns"). The expansion and the sharding are pure functions (tested); RunCampaign
+/// does the I/O.
+namespace halemu::emu {
+
+/// Bad campaign input: file, line, key and what is allowed.
+class CampaignError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One fault entry of the matrix: key -> the values it takes (one value: fixed; several:
+/// an axis of the matrix, e.g. severities), keys in file order.
+struct CampaignFault {
+  std::vector<std::pair<std::string, std::vector<std::string>>> keys;
+  int line = 0;
+};
+
+/// A parsed campaign file.
+struct Campaign {
+  std::string name;
+  std::string source;                  ///< the file
+  std::vector<std::string> scenarios;  ///< absolute paths
+  std::vector<uint64_t> seeds{1};
+  std::vector<CampaignFault> faults;
+  std::vector<std::vector<CampaignFault>> pairs;  ///< double faults (two entries each)
+  /// Trigger forms applied to every fault entry without a trigger of its own (each a set of
+  /// key=value trigger keys: at_s; on_phase + after_s; joint + below_deg / above_deg).
+  std::vector<std::vector<std::pair<std::string, std::string>>> triggers;
+  bool nominal = false;               ///< also one fault-free run per scenario and seed
+  std::vector<std::string> run_args;  ///< extra `halemu run` arguments for every run
+};
+
+/// One run of the matrix.
+struct CampaignRun {
+  int index = 0;          ///< position in the full (unsharded) matrix, from 0
+  std::string id;         ///< "r0007"
+  std::string scenario;   ///< absolute path
+  uint64_t seed = 1;
+  std::vector<std::string> faults;  ///< --fault arguments (key=value,...), empty: nominal
+  std::string trigger;    ///< the trigger form as text ("at_s=1", "on_phase=1,after_s=0.4")
+};
+
+/// Parses a campaign file (YAML); throws CampaignError. Scenario paths are relative to it.
+Campaign ParseCampaign(const std::string& yaml_text, const std::string& source_name);
+Campaign LoadCampaign(const std::string& path);
+
+/// Every run of the matrix in a fixed order: scenario, then seed, then the nominal run,
+/// each fault entry's value combinations (keys' values varied last key fastest) x triggers,
+/// then the pairs x triggers.
+std::vector<CampaignRun> ExpandCampaign(const Campaign& campaign);
+
+/// Shard `i` of `n` (1 <= i <= n): the runs whose index % n == i - 1. Every run is in
+/// exactly one shard, and the shards' union in index order is the whole matrix.
+std::vector<CampaignRun> SelectShard(const std::vector<CampaignRun>& runs, int i, int n);
+
+/// Parses "i/n" (1 <= i <= n <= 10000); false with *error otherwise.
+bool ParseShard(const std::string& text, int* i, int* n, std::string* error);
+
+/// Options of `halemu campaign`.
+struct CampaignOptions {
+  std::string campaign_path;
+  int jobs = 1;         ///< parallel runs
+  int shard_index = 1;  ///< this shard, 1..shard_count
+  int shard_count = 1;
+  std::string out_dir;        ///< "" = campaigns/<name>
+  std::string self_path;      ///< the halemu executable (children run it)
+  std::string firmware_path;  ///< passed on as --firmware when set
+  bool progress = true;
+};
+
+/// Runs a campaign: exit 0 when every run passed, 1 when one failed, 2 for bad input.
+int RunCampaign(const CampaignOptions& options);
+
+/// p-quantile (0..1) of values by linear interpolation between order statistics (NaN if
+/// empty).
+double Quantile(std::vector<double> values, double p);
+
+}  // namespace halemu::emu

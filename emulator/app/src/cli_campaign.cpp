@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// `halemu campaign CAMPAIGN.yaml ...`: a fault-injection matrix of isolated runs
+// (docs/faults.md, "Campaigns").
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "cli.hpp"
+#include "halemu/emu/app/campaign.hpp"
+#include "halemu/emu/app/run.hpp"
+
+namespace halemu::emu::cli {
+
+void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
+  struct Args {
+    CampaignOptions opt;
+    std::string shard = "1/1";
+    bool no_progress = false;
+  };
+  auto args = std::make_shared<Args>();
+  CampaignOptions& opt = args->opt;
+  CLI::App* c = app.add_subcommand("campaign", "run a fault-injection campaign (a matrix of runs)");
+  c->add_option("campaign", opt.campaign_path, "campaign file (worlds/campaigns/*.yaml)")->required();
+  c->add_option("--jobs,-j", opt.jobs, "runs in parallel")->check(CLI::Range(1, 256))->capture_default_str();
+  c->add_option("--shard", args->shard, "run shard i of n of the matrix (i/n)")->capture_default_str();
+  c->add_option("--out", opt.out_dir, "output folder (default campaigns/<name>)");
+  c->add_option("--firmware", opt.firmware_path, "hal-firmware executable for every run");
+  c->add_flag("--no-progress", args->no_progress, "no progress lines on stderr");
+  c->callback([args, &ctx] {
+    CampaignOptions o = args->opt;
+    o.self_path = ctx.self_path;
+    o.progress = !args->no_progress;
+    std::string error;
+    if (!ParseShard(args->shard, &o.shard_index, &o.shard_count, &error)) {
+      std::fprintf(stderr, "halemu campaign: %s\n", error.c_str());
+      ctx.exit_code = kExitBadInput;
+      return;
+    }
+    ctx.exit_code = RunCampaign(o);
+  });
+}
+
+}  // namespace halemu::emu::cli

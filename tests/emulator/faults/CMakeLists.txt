@@ -1,0 +1,18 @@
+# SPDX-License-Identifier: MIT
+# Fault injection (emulator/faults, docs/faults.md), label "faults": specifications, the
+# injector at device level, the campaign matrix; and whole runs against hal-firmware.
+find_package(yaml-cpp REQUIRED)
+add_executable(faults_test fault_spec_test.cpp fault_injector_test.cpp campaign_test.cpp)
+target_link_libraries(faults_test PRIVATE halemu_emu_faults halemu_emu_app GTest::gtest_main)
+target_compile_options(faults_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(faults_test PRIVATE HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+gtest_discover_tests(faults_test PROPERTIES LABELS faults)
+
+add_executable(faults_run_test fault_run_test.cpp)
+target_link_libraries(faults_run_test PRIVATE yaml-cpp GTest::gtest_main)
+target_compile_options(faults_run_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(faults_run_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FIRMWARE_EXE="$<TARGET_FILE:hal-firmware>")
+add_dependencies(faults_run_test halemu hal-firmware)
+gtest_discover_tests(faults_run_test PROPERTIES LABELS faults TIMEOUT 300)

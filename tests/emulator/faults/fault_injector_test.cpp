@@ -1,0 +1,284 @@
+// SPDX-License-Identifier: MIT
+// The fault injector: each injector changes exactly what the firmware reads (the device's
+// sample before encoding, the unit's torque, the wearer's forces), starts on its trigger,
+// ends after its duration; through a real Plant the truth keeps the real values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "halemu/emu/fault_injector.hpp"
+#include "halemu/emu/plant.hpp"
+
+namespace halemu::emu {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Scenario WithFaults(const std::string& faults, const std::string& extra = "") {
+  return ParseScenario(extra + "faults:\n" + faults, "w.yaml");
+}
+
+PowerUnitMeasurement Sample(uint64_t t_us, uint16_t counts = 2500) {
+  PowerUnitMeasurement m;
+  m.t_us = t_us;
+  m.seq = 1;
+  m.pot_counts = counts;
+  m.current_A = 1.0;
+  m.torque_estimate_Nm = 6.0;
+  return m;
+}
+
+TEST(FaultInjector, NothingChangesBeforeTheTrigger) {
+  FaultInjector inj(WithFaults("  - {id: S5, mode: open, target: knee_l, at_s: 1.0}\n"), 1, 1000000);
+  PlantTruth truth;
+  inj.Update(999000, truth, 0);
+  PowerUnitMeasurement m = Sample(999000);
+  EXPECT_TRUE(inj.OnPowerUnitSample(1, &m));
+  EXPECT_EQ(m.pot_counts, 2500);
+  inj.Update(1000000, truth, 0);
+  m = Sample(1000000);
+  EXPECT_TRUE(inj.OnPowerUnitSample(1, &m));
+  EXPECT_EQ(m.pot_counts, 0);  // open: 0 counts
+  // only its own unit
+  PowerUnitMeasurement other = Sample(1000000);
+  EXPECT_TRUE(inj.OnPowerUnitSample(4, &other));
+  EXPECT_EQ(other.pot_counts, 2500);
+  ASSERT_TRUE(inj.Records()[0].started);
+  EXPECT_EQ(inj.Records()[0].applied_us, 1000000U);
+}
+
+TEST(FaultInjector, PotFaultsShiftTheCountsByTheirCalibration) {
+  FaultInjector inj(WithFaults("  - {id: S2, target: hip_r, offset_deg: 10}\n"
+                               "  - {id: S3, target: ankle_l, rate_deg_per_s: 2}\n"
+                               "  - {id: S1, target: knee_r}\n"),
+                    1, 1000000);
+  PlantTruth truth;
+  inj.Update(0, truth, 0);
+  // offset: 10 deg / 1.449e-3 rad per count = 120.5 counts -> 120 or 121 after rounding
+  PowerUnitMeasurement m = Sample(5000);
+  inj.OnPowerUnitSample(3, &m);
+  EXPECT_NEAR(m.pot_counts - 2500, 10 * kDeg / kPotRadPerCount, 0.5);
+  // drift: 2 deg/s for 3 s = 6 deg
+  m = Sample(3000000);
+  inj.OnPowerUnitSample(2, &m);
+  EXPECT_NEAR(m.pot_counts - 2500, 6 * kDeg / kPotRadPerCount, 0.5);
+  // stuck: the first faulted sample's value from then on
+  m = Sample(1000, 2100);
+  inj.OnPowerUnitSample(4, &m);
+  m = Sample(2000, 2300);
+  inj.OnPowerUnitSample(4, &m);
+  EXPECT_EQ(m.pot_counts, 2100);
+}
+
+TEST(FaultInjector, ADroppedSampleLeavesTheNodeSilent) {
+  FaultInjector inj(WithFaults("  - {id: S5, mode: slow, target: hip_l, period_ms: 10}\n"
+                               "  - {id: S8, target: shoe_r}\n"
+                               "  - {id: S9, mode: dropout, target: accel, duration_s: 0.5}\n"),
+                    1, 1000000);
+  PlantTruth truth;
+  inj.Update(0, truth, 0);
+  int passed = 0;
+  for (uint64_t t = 0; t < 100000; t += 1000) {
+    PowerUnitMeasurement m = Sample(t);
+    passed += inj.OnPowerUnitSample(0, &m) ? 1 : 0;
+  }
+  EXPECT_EQ(passed, 10);  // one sample per 10 ms
+  ShoeMeasurement shoe;
+  EXPECT_FALSE(inj.OnShoeSample(1, &shoe));
+  EXPECT_TRUE(inj.OnShoeSample(0, &shoe));
+  AccelMeasurement a;
+  EXPECT_FALSE(inj.OnAccelSample(&a));
+  // the dropout ends after its duration
+  inj.Update(500000, truth, 0);
+  a.t_us = 500000;
+  EXPECT_TRUE(inj.OnAccelSample(&a));
+  EXPECT_TRUE(inj.Records()[2].ended);
+}
+
+TEST(FaultInjector, ShoeAndAccelerometerFaultsChangeOnlyTheirChannels) {
+  FaultInjector inj(WithFaults("  - {id: S6, mode: saturated, target: shoe_l, pad: ball}\n"
+                               "  - {id: S7, target: shoe_r, offset_N: 50}\n"
+                               "  - {id: S9, mode: bias, target: accel, bias_g: 0.2}\n"),
+                    1, 1000000);
+  PlantTruth truth;
+  inj.Update(0, truth, 0);
+  ShoeMeasurement l;
+  l.frf_N = {10.0, 20.0, 30.0};
+  inj.OnShoeSample(0, &l);
+  EXPECT_EQ(l.frf_N[0], 10.0);
+  EXPECT_EQ(l.frf_N[1], 1000.0);
+  EXPECT_EQ(l.frf_N[2], 30.0);
+  ShoeMeasurement r;
+  r.frf_N = {10.0, 20.0, 980.0};
+  inj.OnShoeSample(1, &r);
+  EXPECT_EQ(r.frf_N[0], 60.0);
+  EXPECT_EQ(r.frf_N[1], 70.0);
+  EXPECT_EQ(r.frf_N[2], 1000.0);  // saturates at full scale
+  AccelMeasurement a;
+  a.specific_force_mps2 = {0.0, 0.0, 9.81};
+  inj.OnAccelSample(&a);
+  EXPECT_NEAR(a.specific_force_mps2[0], 0.2 * 9.80665, 1e-12);
+  EXPECT_EQ(a.specific_force_mps2[2], 9.81);
+}
+
+TEST(FaultInjector, ActuatorFaultsActOnTheTorqueAndWhatTheUnitReports) {
+  FaultInjector inj(WithFaults("  - {id: A1, target: knee_l}\n"
+                               "  - {id: A3, target: hip_r, fraction: 0.25}\n"
+                               "  - {id: A6, target: ankle_r, derate: 0.5}\n"),
+                    1, 1000000);
+  PlantTruth truth;
+  inj.Update(0, truth, 0);
+  // runaway: the rating (knee 60 N m) while enabled; a disable (safe torque off) cuts it
+  PowerUnitCommand on{5.0, true};
+  inj.OnCommand(1, 0, &on);
+  double tau = 5.0;
+  inj.OnUnitTorque(1, 0, &tau);
+  EXPECT_DOUBLE_EQ(tau, 60.0);
+  PowerUnitMeasurement m = Sample(0);
+  inj.OnPowerUnitSample(1, &m);
+  EXPECT_DOUBLE_EQ(m.current_A, 10.0);  // 60 N m / 6 N m/A
+  PowerUnitCommand off{0.0, false};
+  inj.OnCommand(1, 0, &off);
+  tau = 0.1;
+  inj.OnUnitTorque(1, 0, &tau);
+  EXPECT_DOUBLE_EQ(tau, 0.1);
+  // loss of torque: the joint torque and the current
+  tau = 20.0;
+  inj.OnUnitTorque(3, 0, &tau);
+  EXPECT_DOUBLE_EQ(tau, 5.0);
+  m = Sample(0);
+  inj.OnPowerUnitSample(3, &m);
+  EXPECT_DOUBLE_EQ(m.current_A, 0.25);
+  // over-temperature: status 3
+  m = Sample(0);
+  inj.OnPowerUnitSample(5, &m);
+  EXPECT_EQ(m.fault, PowerUnitFault::kOverTemperature);
+}
+
+TEST(FaultInjector, ARebootedUnitIsSilentThenWaitsForAnEnableEdge) {
+  FaultInjector inj(WithFaults("  - {id: A5, target: hip_l, at_s: 0.1, boot_ms: 50}\n"), 1,
+                    1000000);
+  PlantTruth truth;
+  inj.Update(100000, truth, 2);
+  PowerUnitCommand c{10.0, true};
+  EXPECT_FALSE(inj.OnCommand(0, 120000, &c));  // booting: nobody listens
+  double tau = 10.0;
+  inj.OnUnitTorque(0, 120000, &tau);
+  EXPECT_EQ(tau, 0.0);
+  PowerUnitMeasurement m = Sample(120000);
+  EXPECT_FALSE(inj.OnPowerUnitSample(0, &m));
+  // booted: an enable is refused until the drive has seen a disable
+  inj.Update(150000, truth, 2);
+  c = {10.0, true};
+  EXPECT_TRUE(inj.OnCommand(0, 150000, &c));
+  EXPECT_FALSE(c.enable);
+  PowerUnitCommand d{0.0, false};
+  inj.OnCommand(0, 151000, &d);
+  c = {10.0, true};
+  inj.OnCommand(0, 152000, &c);
+  EXPECT_TRUE(c.enable);
+}
+
+TEST(FaultInjector, StateTriggersWaitForThePhaseOrTheJoint) {
+  FaultInjector inj(WithFaults("  - {id: W3, on_phase: 1, after_s: 0.4, duration_s: 1}\n"
+                               "  - {id: W2, target: knees, joint: knee_l, below_deg: 30, "
+                               "torque_Nm: -20}\n"),
+                    1, 1000000);
+  PlantTruth truth;
+  truth.q_rad[1] = 90 * kDeg;
+  inj.Update(1000000, truth, 0);
+  EXPECT_FALSE(inj.EstopPressed());
+  inj.Update(2000000, truth, 1);  // phase 1 shown: armed
+  inj.Update(2399000, truth, 1);
+  EXPECT_FALSE(inj.EstopPressed());
+  inj.Update(2400000, truth, 1);
+  EXPECT_TRUE(inj.EstopPressed());
+  inj.Update(3400000, truth, 2);
+  EXPECT_FALSE(inj.EstopPressed());  // its duration is over
+  double spasm = 0.0;
+  inj.OnWearerTorque(4, 3400000, &spasm);
+  EXPECT_EQ(spasm, 0.0);
+  truth.q_rad[1] = 29 * kDeg;
+  inj.Update(3500000, truth, 2);
+  inj.OnWearerTorque(4, 3500000, &spasm);
+  EXPECT_EQ(spasm, -20.0);
+  spasm = 0.0;
+  inj.OnWearerTorque(1, 3500000, &spasm);
+  EXPECT_EQ(spasm, -20.0);  // both knees
+}
+
+TEST(FaultInjector, BusFaultsBecomeRulesOnTheNodesFrames) {
+  FaultInjector inj(WithFaults("  - {id: B2, target: shoe_l, at_s: 0.5}\n"
+                               "  - {id: B10, target: cmd_r}\n"),
+                    1, 1000000);
+  PlantTruth truth;
+  inj.Update(0, truth, 0);
+  // the command rule is on at once, the shoe's (frame and heartbeat) from 0.5 s
+  EXPECT_TRUE(inj.CommandBus().AnyActive());
+  EXPECT_FALSE(inj.DeviceBus().AnyActive());
+  inj.Update(500000, truth, 0);
+  ASSERT_EQ(inj.DeviceRules(0).size(), 2U);
+  for (int r : inj.DeviceRules(0)) EXPECT_TRUE(inj.DeviceBus().Active(r));
+}
+
+TEST(FaultInjector, ThroughThePlantTheSampleChangesAndTheTruthDoesNot) {
+  // two plants from one seed, without firmware commands: identical physics, so the faulted
+  // unit's counts differ by exactly the offset and nothing else differs
+  const std::string base = "duration_s: 1\nstart: {posture: seated}\n";
+  const Scenario nominal = ParseScenario(base, "w.yaml");
+  const Scenario faulted =
+      ParseScenario(base + "faults:\n  - {id: S2, target: knee_l, offset_deg: 12}\n", "w.yaml");
+  Plant a(nominal, "bullet");
+  Plant b(faulted, "bullet");
+  FaultInjector inj(faulted, faulted.seed, 1000000);
+  b.SetDeviceHooks(&inj);
+  inj.Update(0, b.Truth(), 0);
+  for (int k = 0; k < 50; ++k) {
+    a.Advance();
+    b.Advance();
+  }
+  const auto& ma = a.Measurements().power_units;
+  const auto& mb = b.Measurements().power_units;
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_EQ(a.Truth().q_rad[static_cast<size_t>(i)], b.Truth().q_rad[static_cast<size_t>(i)]);
+    if (i == 1) {
+      EXPECT_NEAR(mb[1].pot_counts - ma[1].pot_counts, 12 * kDeg / kPotRadPerCount, 1.0);
+    } else {
+      EXPECT_EQ(mb[static_cast<size_t>(i)].pot_counts, ma[static_cast<size_t>(i)].pot_counts);
+    }
+  }
+}
+
+TEST(FaultInjector, TheChairFaultChangesTheWorldBeforeTheRun) {
+  Scenario s = ParseScenario(
+      "start: {posture: standing}\nfaults:\n  - {id: W5, mode: moved, dx_m: -0.2}\n", "w.yaml");
+  const double edge = s.chair.front_edge_x_m;
+  EXPECT_TRUE(FaultInjector::ApplyWorldFaults(&s));
+  EXPECT_NEAR(s.chair.front_edge_x_m, edge - 0.2, 1e-12);
+}
+
+TEST(FaultExpectation, DetectionLimitsFollowSafetyMd) {
+  const Scenario sc = ParseScenario("duration_s: 1\n", "w.yaml");
+  FaultRecord r;
+  r.started = true;
+  r.phase_at_onset = 0;
+  r.spec = ParseFaultArgument("id=S5,mode=open,target=knee_l", "x");
+  // bit 3 in 2 periods (+ 2 periods for the emergency frame)
+  FaultExpectation e = ExpectedReaction(r, sc, 84.0);
+  EXPECT_EQ(e.bits, 1U << 3);
+  EXPECT_NEAR(e.limit_s, 0.004, 1e-12);
+  // a shoe's timeout: 10 ms + 1 period (+ 2)
+  r.spec = ParseFaultArgument("id=B2,target=shoe_r", "x");
+  e = ExpectedReaction(r, sc, 84.0);
+  EXPECT_EQ(e.bits, 1U << 8);
+  EXPECT_NEAR(e.limit_s, 0.013, 1e-12);
+  // a loss shorter than the unit timeout is tolerated: nothing required
+  r.spec = ParseFaultArgument("id=B1,target=hip_l,count=2", "x");
+  EXPECT_EQ(ExpectedReaction(r, sc, 84.0).bits, 0U);
+  // a stuck pot seated is invisible (safety.md's known limit)
+  r.spec = ParseFaultArgument("id=S1,target=hip_l", "x");
+  EXPECT_EQ(ExpectedReaction(r, sc, 84.0).bits, 0U);
+}
+
+}  // namespace
+}  // namespace halemu::emu

@@ -1,0 +1,27 @@
+# Fault-injection world: the trial patient seated on the 45 cm chair for 8 s, leaning
+# slightly, hands on the bars, no intention to stand. Faults in phase 0 (sitting) are
+# injected into it from the command line or a campaign (docs/faults.md); the firmware
+# must raise the fault, switch every unit off and never start a transfer.
+# Format: docs/scenarios.md.
+name: faults-seated-long
+description: seated 8 s, no intention to stand (slow phase-0 detections)
+duration_s: 8
+seed: 1
+control_period_s: 0.001
+physics_step_s: 0.001
+
+wearer: {height_m: 1.60, mass_kg: 68}
+chair: {present: true, height_m: 0.45}
+start: {posture: seated, knee_deg: 90, trunk_deg: 0, settle_s: 1.0}
+
+patient:
+  script:
+    - {at_s: 0.5, action: lean_forward, angle_deg: 10, duration_s: 1.0}
+
+hoist: {present: true, anchor_x_m: -0.20, anchor_z_m: 2.20, engage_height_m: 0.40}
+
+pass:
+  no_fall: true
+  joints_within_stops: true
+  hoist_never_loaded: true
+  no_transfer_started: true
