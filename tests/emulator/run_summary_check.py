@@ -14,7 +14,7 @@ TOP = {
     "wall_time_s": (int, float), "real_time_factor": (int, float), "phases": list,
     "verdicts": list, "deadline_misses": int, "firmware": dict, "events": list,
     "interrupted": bool, "failures": list, "pass": bool, "command_line": str,
-    "commands": dict, "periods": int,
+    "commands": dict, "periods": int, "faults": list,
 }
 BUS = {
     "transport": str, "interface": str, "bitrate_bps": int, "load_max": (int, float),
@@ -22,6 +22,8 @@ BUS = {
 }
 FIRMWARE = {"path": str, "stderr_tail": str}
 VERDICT = {"name": str, "pass": bool, "unit": str}
+FAULT = {"label": str, "id": str, "target": str, "spec": str, "applied": bool,
+         "first_seen_bits": str, "expected_bits": str, "bus_states": list}
 
 
 def need(obj, spec, where):
@@ -45,6 +47,11 @@ def main():
         for key in ("value", "limit"):
             if key not in v or not (v[key] is None or isinstance(v[key], (int, float))):
                 sys.exit(f"summary.verdicts[{i}].{key}: missing or not a number")
+    for i, f in enumerate(s["faults"]):
+        need(f, FAULT, f"summary.faults[{i}]")
+        for key in ("t_applied", "t_first_seen", "detection_latency_s", "detection_limit_s"):
+            if key not in f or not (f[key] is None or isinstance(f[key], (int, float))):
+                sys.exit(f"summary.faults[{i}].{key}: missing or not a number")
     for i, p in enumerate(s["phases"]):
         if not isinstance(p.get("phase"), int) or not isinstance(p.get("t"), (int, float)):
             sys.exit(f"summary.phases[{i}]: expected {{phase: int, t: number}}")

@@ -9,11 +9,11 @@ nominal: true
 triggers:
   - {at_s: 1.0}
 run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
-           --firmware-arg=--sync-timeout-ms=10000, --firmware-arg=--collect-us=500000]
+           --firmware-arg=--sync-timeout-ms=20000]
 faults:
   - {id: S1, target: knee_l}
   - {id: S2, target: [hip_l, knee_r], offset_deg: [5, 15]}
-  - {id: S3, target: knee_l, rate_deg_per_s: 5}
+  - {id: S3, target: knee_l, rate_deg_per_s: 5, scenarios: [../faults/seated-long.yaml]}
   - {id: S4, mode: noise, target: knee_l, noise_counts: 20}
   - {id: S4, mode: spike, target: hip_r, probability: 0.01}
   - {id: S4, mode: bitflip, target: ankle_l, probability: 0.005}
@@ -22,8 +22,9 @@ faults:
   - {id: S6, mode: [saturated, zero], target: shoe_l, pad: heel}
   - {id: S7, target: shoe_r, offset_N: [40, 80]}
   - {id: S8, target: shoe_l}
-  - {id: S9, mode: [bias, stuck, noise, dropout], target: accel}
-  - {id: A1, target: [knee_l, hip_r]}
+  - {id: S9, mode: [stuck, noise, dropout], target: accel}
+  - {id: S9, mode: bias, target: accel, bias_g: [0.3, 0.5], scenarios: [../faults/seated-long.yaml]}
+  - {id: A1, target: [knee_l, hip_r], ignores_disable: [false, true]}
   - {id: A2, target: ankle_r}
   - {id: A3, target: knee_l}
   - {id: A4, mode: direction, target: knee_l, at_s: 0}

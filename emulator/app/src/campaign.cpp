@@ -45,8 +45,10 @@ std::string Scalar(const std::string& source, const YAML::Node& n, const std::st
   return n.Scalar();
 }
 
-/// A fault map: each value a scalar or a list of scalars (an axis).
-CampaignFault ParseFaultEntry(const std::string& source, const YAML::Node& n, const std::string& key) {
+/// A fault map: each value a scalar or a list of scalars (an axis); `scenarios` restricts
+/// the entry to some of the campaign's scenarios.
+CampaignFault ParseFaultEntry(const std::string& source, const YAML::Node& n, const std::string& key,
+                              const std::vector<std::string>& /*scenarios*/) {
   if (!n.IsMap()) Fail(source, n, key, "expected a map such as {id: S2, target: knee_l}");
   CampaignFault f;
   f.line = n.Mark().is_null() ? 0 : n.Mark().line + 1;
@@ -54,6 +56,18 @@ CampaignFault ParseFaultEntry(const std::string& source, const YAML::Node& n, co
   for (const auto& kv : n) {
     const std::string k = kv.first.Scalar();
     if (!seen.insert(k).second) Fail(source, kv.first, key + "." + k, "duplicate key");
+    if (k == "scenarios") {
+      // relative to the campaign file, and one of the campaign's scenarios
+      const fs::path dir = fs::path(source).parent_path();
+      const YAML::Node list = kv.second.IsSequence() ? kv.second : YAML::Node(std::vector<std::string>{Scalar(source, kv.second, key + ".scenarios")});
+      for (const auto& v : list) {
+        fs::path p(Scalar(source, v, key + ".scenarios"));
+        if (p.is_relative()) p = dir / p;
+        if (!fs::is_regular_file(p)) Fail(source, v, key + ".scenarios", "file '" + p.string() + "' does not exist");
+        f.only_scenarios.push_back(fs::absolute(p).lexically_normal().string());
+      }
+      continue;
+    }
     std::vector<std::string> values;
     if (kv.second.IsSequence()) {
       if (kv.second.size() == 0) Fail(source, kv.second, key + "." + k, "an empty list");
@@ -270,7 +284,8 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
   if (doc["faults"]) {
     if (!doc["faults"].IsSequence()) Fail(source, doc["faults"], "faults", "expected a list");
     for (size_t i = 0; i < doc["faults"].size(); ++i) {
-      c.faults.push_back(ParseFaultEntry(source, doc["faults"][i], "faults[" + std::to_string(i) + "]"));
+      c.faults.push_back(ParseFaultEntry(source, doc["faults"][i], "faults[" + std::to_string(i) + "]",
+                                         c.scenarios));
     }
   }
   if (doc["pairs"]) {
@@ -279,8 +294,8 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
       const YAML::Node p = doc["pairs"][i];
       const std::string key = "pairs[" + std::to_string(i) + "]";
       if (!p.IsSequence() || p.size() != 2) Fail(source, p, key, "expected two fault maps");
-      c.pairs.push_back({ParseFaultEntry(source, p[0], key + "[0]"),
-                         ParseFaultEntry(source, p[1], key + "[1]")});
+      c.pairs.push_back({ParseFaultEntry(source, p[0], key + "[0]", c.scenarios),
+                         ParseFaultEntry(source, p[1], key + "[1]", c.scenarios)});
     }
   }
   if (doc["triggers"]) {
@@ -333,8 +348,14 @@ Campaign LoadCampaign(const std::string& path) {
 std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
   std::vector<CampaignRun> runs;
   // one entry x each trigger form (or its own trigger)
-  auto with_triggers = [&](const std::vector<CampaignFault>& entries,
-                           std::vector<std::pair<std::vector<std::string>, std::string>>* out) {
+  struct Case {
+    std::vector<std::string> faults;
+    std::string trigger;
+    std::vector<std::string> only;  // scenarios it runs in (empty: all)
+  };
+  auto with_triggers = [&](const std::vector<CampaignFault>& entries, std::vector<Case>* out) {
+    std::vector<std::string> only;
+    for (const CampaignFault& e : entries) only.insert(only.end(), e.only_scenarios.begin(), e.only_scenarios.end());
     // value combinations of each entry, then their cartesian product (pairs)
     std::vector<std::vector<std::string>> sets{{}};
     for (const CampaignFault& e : entries) {
@@ -351,7 +372,7 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
     const bool own = std::all_of(entries.begin(), entries.end(), HasTrigger);
     for (const auto& set : sets) {
       if (own || c.triggers.empty()) {
-        out->emplace_back(set, own ? "(own)" : "");
+        out->push_back(Case{set, own ? "(own)" : "", only});
         continue;
       }
       for (const auto& form : c.triggers) {
@@ -360,17 +381,30 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
         for (size_t i = 0; i < set.size(); ++i) {
           faults.push_back(HasTrigger(entries[i]) ? set[i] : set[i] + "," + t);
         }
-        out->emplace_back(faults, t);
+        out->push_back(Case{faults, t, only});
       }
     }
   };
-  std::vector<std::pair<std::vector<std::string>, std::string>> cases;
-  if (c.nominal) cases.emplace_back(std::vector<std::string>{}, "");
+  std::vector<Case> cases;
+  if (c.nominal) cases.push_back(Case{});
   for (const CampaignFault& f : c.faults) with_triggers({f}, &cases);
   for (const auto& pair : c.pairs) with_triggers(pair, &cases);
-  for (const std::string& scenario : c.scenarios) {
+  // the campaign's scenarios, then those only some entries name
+  std::vector<std::string> all = c.scenarios;
+  for (const Case& cs : cases) {
+    for (const std::string& s : cs.only) {
+      if (std::find(all.begin(), all.end(), s) == all.end()) all.push_back(s);
+    }
+  }
+  for (const std::string& scenario : all) {
+    const bool default_scenario =
+        std::find(c.scenarios.begin(), c.scenarios.end(), scenario) != c.scenarios.end();
     for (uint64_t seed : c.seeds) {
       for (const auto& cs : cases) {
+        const bool here = cs.only.empty()
+                              ? default_scenario
+                              : std::find(cs.only.begin(), cs.only.end(), scenario) != cs.only.end();
+        if (!here) continue;
         CampaignRun r;
         r.index = static_cast<int>(runs.size());
         char id[16];
@@ -378,8 +412,8 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
         r.id = id;
         r.scenario = scenario;
         r.seed = seed;
-        r.faults = cs.first;
-        r.trigger = cs.second;
+        r.faults = cs.faults;
+        r.trigger = cs.trigger;
         runs.push_back(r);
       }
     }
@@ -426,7 +460,9 @@ int RunCampaign(const CampaignOptions& opt) {
     total = all.size();
     runs = SelectShard(all, opt.shard_index, opt.shard_count);
     std::map<std::string, Scenario> scenarios;
-    for (const std::string& path : campaign.scenarios) scenarios[path] = LoadScenario(path);
+    for (const CampaignRun& r : all) {
+      if (scenarios.count(r.scenario) == 0) scenarios[r.scenario] = LoadScenario(r.scenario);
+    }
     std::set<std::string> checked;
     for (const CampaignRun& r : all) {
       for (size_t k = 0; k < r.faults.size(); ++k) {

@@ -16,3 +16,11 @@ target_compile_definitions(faults_run_test PRIVATE
   HALEMU_FIRMWARE_EXE="$<TARGET_FILE:hal-firmware>")
 add_dependencies(faults_run_test halemu hal-firmware)
 gtest_discover_tests(faults_run_test PROPERTIES LABELS faults TIMEOUT 300)
+
+# The CI fault campaign (worlds/campaigns/ci.yaml): 44 seated runs, 2 at a time; passes only
+# when every run's verdicts hold.
+add_test(NAME faults.campaign_ci
+         COMMAND $<TARGET_FILE:halemu> campaign ${PROJECT_SOURCE_DIR}/worlds/campaigns/ci.yaml
+                 --jobs 2 --out ${CMAKE_CURRENT_BINARY_DIR}/campaign-ci
+                 --firmware $<TARGET_FILE:hal-firmware> --no-progress)
+set_tests_properties(faults.campaign_ci PROPERTIES LABELS faults PROCESSORS 2 TIMEOUT 900)

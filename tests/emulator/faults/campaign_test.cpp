@@ -62,6 +62,22 @@ TEST(Campaign, TheMatrixHasEveryCombinationOnce) {
   EXPECT_EQ(runs[14].id, "r0014");
 }
 
+TEST(Campaign, AnEntryCanRunInItsOwnScenarios) {
+  const Campaign c = ParseCampaign(
+      "scenarios: [../faults/seated.yaml]\nseeds: [1, 2]\nnominal: true\nfaults:\n"
+      "  - {id: S2, target: knee_l}\n"
+      "  - {id: S9, mode: bias, scenarios: [../faults/seated-long.yaml]}\n",
+      kDir + "/campaigns/test.yaml");
+  const auto runs = ExpandCampaign(c);
+  // seated: nominal + S2 per seed; seated-long: S9 per seed
+  ASSERT_EQ(runs.size(), 2U * 2U + 2U);
+  for (const auto& r : runs) {
+    const bool s9 = !r.faults.empty() && r.faults[0].find("S9") != std::string::npos;
+    EXPECT_EQ(s9, r.scenario.find("seated-long.yaml") != std::string::npos) << r.id;
+    if (s9) EXPECT_EQ(r.faults[0].find("scenarios"), std::string::npos);
+  }
+}
+
 TEST(Campaign, ShardsPartitionTheMatrix) {
   const auto runs = ExpandCampaign(ParseCampaign(kMatrix, kDir + "/campaigns/test.yaml"));
   for (int n : {1, 2, 3, 7, 200}) {

@@ -24,6 +24,9 @@ class CampaignError : public std::runtime_error {
 /// an axis of the matrix, e.g. severities), keys in file order.
 struct CampaignFault {
   std::vector<std::pair<std::string, std::vector<std::string>>> keys;
+  /// `scenarios:` of the entry: it runs only in these (absolute paths), instead of the
+  /// campaign's; empty: in the campaign's.
+  std::vector<std::string> only_scenarios;
   int line = 0;
 };
 
