@@ -2,12 +2,13 @@
 // The bus fault stage (B1-B9): each rule changes exactly the frames of its identifier, the
 // way the receiver's codec then sees them (E2E, DLC, counter), ISO 11898-1 confinement
 // counts, and the seed reproduces every random choice.
+#include "halemu/bridge/bus_faults.hpp"
+
 #include <gtest/gtest.h>
 
 #include <bitset>
 #include <cstring>
 
-#include "halemu/bridge/bus_faults.hpp"
 #include "halemu/bridge/protocol.hpp"
 
 namespace halemu::bridge {
@@ -72,7 +73,8 @@ TEST(BusFaults, DropLosesExactlyCountFramesFromEachActivation) {
   const int r = s.AddRule(rule);
   s.SetActive(r, true, 0);
   int lost = 0;
-  for (int k = 0; k < 10; ++k) lost += Offer(s, KneeStatus(static_cast<uint8_t>(k))).empty() ? 1 : 0;
+  for (int k = 0; k < 10; ++k)
+    lost += Offer(s, KneeStatus(static_cast<uint8_t>(k))).empty() ? 1 : 0;
   EXPECT_EQ(lost, 3);
   // a new activation loses three more
   s.SetActive(r, false, 0);
@@ -208,7 +210,8 @@ TEST(BusFaults, RareErrorsKeepTheNodeErrorActive) {
   s.SetActive(s.AddRule(rule), true, 0);
   int delivered = 0;
   for (int k = 0; k < 2000; ++k) {
-    for (const Frame& f : Offer(s, KneeStatus(static_cast<uint8_t>(k)), static_cast<uint64_t>(k) * 1000)) {
+    for (const Frame& f :
+         Offer(s, KneeStatus(static_cast<uint8_t>(k)), static_cast<uint64_t>(k) * 1000)) {
       delivered += f.IsError() ? 0 : 1;
     }
   }

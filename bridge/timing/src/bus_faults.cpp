@@ -167,7 +167,8 @@ void BusFaultStage::ApplyRule(State& s, int index, const Frame& frame, uint64_t 
           flipped[bit / 8U] = static_cast<uint8_t>(flipped[bit / 8U] | (1U << (bit % 8U)));
           ++k;
         }
-        for (uint32_t b = 0; b < f.len; ++b) f.data[b] = static_cast<uint8_t>(f.data[b] ^ flipped[b]);
+        for (uint32_t b = 0; b < f.len; ++b)
+          f.data[b] = static_cast<uint8_t>(f.data[b] ^ flipped[b]);
         ++s.stats.affected;
       }
       out->push_back(f);

@@ -27,8 +27,8 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const char* const kTriggerKeys[] = {"at_s", "on_phase", "after_s", "joint", "below_deg",
-                                    "above_deg"};
+const char* const kTriggerKeys[] = {"at_s",  "on_phase",  "after_s",
+                                    "joint", "below_deg", "above_deg"};
 
 std::string At(const std::string& source, const YAML::Node& n) {
   const YAML::Mark m = n.Mark();
@@ -47,7 +47,8 @@ std::string Scalar(const std::string& source, const YAML::Node& n, const std::st
 
 /// A fault map: each value a scalar or a list of scalars (an axis); `scenarios` restricts
 /// the entry to some of the campaign's scenarios.
-CampaignFault ParseFaultEntry(const std::string& source, const YAML::Node& n, const std::string& key,
+CampaignFault ParseFaultEntry(const std::string& source, const YAML::Node& n,
+                              const std::string& key,
                               const std::vector<std::string>& /*scenarios*/) {
   if (!n.IsMap()) Fail(source, n, key, "expected a map such as {id: S2, target: knee_l}");
   CampaignFault f;
@@ -59,11 +60,15 @@ CampaignFault ParseFaultEntry(const std::string& source, const YAML::Node& n, co
     if (k == "scenarios") {
       // relative to the campaign file, and one of the campaign's scenarios
       const fs::path dir = fs::path(source).parent_path();
-      const YAML::Node list = kv.second.IsSequence() ? kv.second : YAML::Node(std::vector<std::string>{Scalar(source, kv.second, key + ".scenarios")});
+      const YAML::Node list =
+          kv.second.IsSequence()
+              ? kv.second
+              : YAML::Node(std::vector<std::string>{Scalar(source, kv.second, key + ".scenarios")});
       for (const auto& v : list) {
         fs::path p(Scalar(source, v, key + ".scenarios"));
         if (p.is_relative()) p = dir / p;
-        if (!fs::is_regular_file(p)) Fail(source, v, key + ".scenarios", "file '" + p.string() + "' does not exist");
+        if (!fs::is_regular_file(p))
+          Fail(source, v, key + ".scenarios", "file '" + p.string() + "' does not exist");
         f.only_scenarios.push_back(fs::absolute(p).lexically_normal().string());
       }
       continue;
@@ -157,7 +162,7 @@ struct RunResult {
   CampaignRun run;
   bool pass = false;
   int exit_code = -1;
-  std::string failed;  ///< failed verdicts and failures, "; "-separated
+  std::string failed;                  ///< failed verdicts and failures, "; "-separated
   double detection_latency_s = kNaN;   ///< the first fault's
   double first_seen_latency_s = kNaN;  ///< the first fault's
   double wall_s = 0.0;
@@ -186,7 +191,8 @@ void ReadSummary(const std::string& path, RunResult* r) {
   std::string failed;
   if (s["verdicts"]) {
     for (const auto& v : s["verdicts"]) {
-      if (v["pass"] && v["pass"].Scalar() != "true") failed += (failed.empty() ? "" : "; ") + v["name"].Scalar();
+      if (v["pass"] && v["pass"].Scalar() != "true")
+        failed += (failed.empty() ? "" : "; ") + v["name"].Scalar();
     }
   }
   if (s["failures"]) {
@@ -238,15 +244,16 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
   try {
     doc = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw CampaignError(source + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    throw CampaignError(source + ":" + std::to_string(e.mark.line + 1) +
+                        ": YAML syntax error: " + e.msg);
   }
   if (!doc.IsMap()) throw CampaignError(source + ": expected a map (name, scenarios, faults, ...)");
   Campaign c;
   c.source = source;
   c.name = fs::path(source).stem().string();
   const fs::path dir = fs::path(source).parent_path();
-  const std::set<std::string> known{"name", "description", "scenarios", "seeds", "faults",
-                                    "pairs", "triggers", "nominal", "run_args"};
+  const std::set<std::string> known{"name",  "description", "scenarios", "seeds",   "faults",
+                                    "pairs", "triggers",    "nominal",   "run_args"};
   for (const auto& kv : doc) {
     const std::string k = kv.first.Scalar();
     if (known.count(k) == 0) {
@@ -264,13 +271,15 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
   for (const auto& s : sc) {
     fs::path p(Scalar(source, s, "scenarios"));
     if (p.is_relative()) p = dir / p;
-    if (!fs::is_regular_file(p)) Fail(source, s, "scenarios", "file '" + p.string() + "' does not exist");
+    if (!fs::is_regular_file(p))
+      Fail(source, s, "scenarios", "file '" + p.string() + "' does not exist");
     c.scenarios.push_back(fs::absolute(p).lexically_normal().string());
   }
   // seeds
   if (doc["seeds"]) {
     c.seeds.clear();
-    if (!doc["seeds"].IsSequence()) Fail(source, doc["seeds"], "seeds", "expected a list of whole numbers");
+    if (!doc["seeds"].IsSequence())
+      Fail(source, doc["seeds"], "seeds", "expected a list of whole numbers");
     for (const auto& s : doc["seeds"]) {
       try {
         c.seeds.push_back(s.as<uint64_t>());
@@ -284,8 +293,8 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
   if (doc["faults"]) {
     if (!doc["faults"].IsSequence()) Fail(source, doc["faults"], "faults", "expected a list");
     for (size_t i = 0; i < doc["faults"].size(); ++i) {
-      c.faults.push_back(ParseFaultEntry(source, doc["faults"][i], "faults[" + std::to_string(i) + "]",
-                                         c.scenarios));
+      c.faults.push_back(ParseFaultEntry(source, doc["faults"][i],
+                                         "faults[" + std::to_string(i) + "]", c.scenarios));
     }
   }
   if (doc["pairs"]) {
@@ -307,7 +316,8 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
       std::vector<std::pair<std::string, std::string>> form;
       for (const auto& kv : t) {
         const std::string k = kv.first.Scalar();
-        if (std::find(std::begin(kTriggerKeys), std::end(kTriggerKeys), k) == std::end(kTriggerKeys)) {
+        if (std::find(std::begin(kTriggerKeys), std::end(kTriggerKeys), k) ==
+            std::end(kTriggerKeys)) {
           Fail(source, kv.first, key + "." + k,
                "not a trigger key (at_s, on_phase, after_s, joint, below_deg, above_deg)");
         }
@@ -318,15 +328,18 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
   }
   if (doc["nominal"]) {
     const std::string v = Scalar(source, doc["nominal"], "nominal");
-    if (v != "true" && v != "false") Fail(source, doc["nominal"], "nominal", "expected true or false");
+    if (v != "true" && v != "false")
+      Fail(source, doc["nominal"], "nominal", "expected true or false");
     c.nominal = v == "true";
   }
   if (doc["run_args"]) {
-    if (!doc["run_args"].IsSequence()) Fail(source, doc["run_args"], "run_args", "expected a list of arguments");
+    if (!doc["run_args"].IsSequence())
+      Fail(source, doc["run_args"], "run_args", "expected a list of arguments");
     for (const auto& a : doc["run_args"]) {
       const std::string arg = Scalar(source, a, "run_args");
       for (const char* reserved : {"--out", "--seed", "--bus", "--fault", "--firmware"}) {
-        if (arg == reserved) Fail(source, a, "run_args", arg + " is set by the campaign for each run");
+        if (arg == reserved)
+          Fail(source, a, "run_args", arg + " is set by the campaign for each run");
       }
       c.run_args.push_back(arg);
     }
@@ -355,7 +368,8 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
   };
   auto with_triggers = [&](const std::vector<CampaignFault>& entries, std::vector<Case>* out) {
     std::vector<std::string> only;
-    for (const CampaignFault& e : entries) only.insert(only.end(), e.only_scenarios.begin(), e.only_scenarios.end());
+    for (const CampaignFault& e : entries)
+      only.insert(only.end(), e.only_scenarios.begin(), e.only_scenarios.end());
     // value combinations of each entry, then their cartesian product (pairs)
     std::vector<std::vector<std::string>> sets{{}};
     for (const CampaignFault& e : entries) {
@@ -401,9 +415,9 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
         std::find(c.scenarios.begin(), c.scenarios.end(), scenario) != c.scenarios.end();
     for (uint64_t seed : c.seeds) {
       for (const auto& cs : cases) {
-        const bool here = cs.only.empty()
-                              ? default_scenario
-                              : std::find(cs.only.begin(), cs.only.end(), scenario) != cs.only.end();
+        const bool here =
+            cs.only.empty() ? default_scenario
+                            : std::find(cs.only.begin(), cs.only.end(), scenario) != cs.only.end();
         if (!here) continue;
         CampaignRun r;
         r.index = static_cast<int>(runs.size());
@@ -471,7 +485,8 @@ int RunCampaign(const CampaignOptions& opt) {
           const FaultSpec f = ParseFaultArgument(r.faults[k], "fault '" + r.faults[k] + "'");
           CheckFaultApplicable(scenarios[r.scenario], f);
         } catch (const ScenarioError& e) {
-          throw CampaignError(campaign.source + ": run " + r.id + " (" + r.scenario + "): " + e.what());
+          throw CampaignError(campaign.source + ": run " + r.id + " (" + r.scenario +
+                              "): " + e.what());
         }
       }
     }
@@ -486,9 +501,10 @@ int RunCampaign(const CampaignOptions& opt) {
     std::cerr << "halemu campaign: --jobs must be >= 1" << std::endl;
     return kExitBadInput;
   }
-  const std::string out = fs::absolute(opt.out_dir.empty() ? "campaigns/" + campaign.name : opt.out_dir)
-                              .lexically_normal()
-                              .string();
+  const std::string out =
+      fs::absolute(opt.out_dir.empty() ? "campaigns/" + campaign.name : opt.out_dir)
+          .lexically_normal()
+          .string();
   std::error_code ec;
   fs::create_directories(out + "/runs", ec);
   if (ec) {
@@ -523,8 +539,8 @@ int RunCampaign(const CampaignOptions& opt) {
            running.size() < static_cast<size_t>(opt.jobs)) {
       const CampaignRun& r = runs[next++];
       const std::string dir = out + "/runs/" + r.id;
-      std::vector<std::string> args{"run", r.scenario, "--seed", std::to_string(r.seed), "--out",
-                                    dir, "--bus", "userspace", "--no-progress"};
+      std::vector<std::string> args{"run", r.scenario, "--seed",    std::to_string(r.seed), "--out",
+                                    dir,   "--bus",    "userspace", "--no-progress"};
       if (!opt.firmware_path.empty()) {
         args.push_back("--firmware");
         args.push_back(opt.firmware_path);
@@ -566,7 +582,8 @@ int RunCampaign(const CampaignOptions& opt) {
       res.wall_s = static_cast<double>(NowNs() - it->start_ns) * 1e-9;
       res.out_dir = out + "/runs/" + it->run.id;
       ReadSummary(res.out_dir + "/summary.json", &res);
-      if (res.command.empty()) res.command = "halemu run " + it->run.scenario + " (see " + res.out_dir + ".log)";
+      if (res.command.empty())
+        res.command = "halemu run " + it->run.scenario + " (see " + res.out_dir + ".log)";
       if (!res.pass) ++failed;
       results.push_back(res);
       it = running.erase(it);
@@ -574,16 +591,18 @@ int RunCampaign(const CampaignOptions& opt) {
     if (g_campaign_signal.load() != 0 && running.empty()) break;
     // progress: done / failed / ETA
     const uint64_t now = NowNs();
-    if (opt.progress && (now - last_progress > 2000000000ULL || (next >= runs.size() && running.empty()))) {
+    if (opt.progress &&
+        (now - last_progress > 2000000000ULL || (next >= runs.size() && running.empty()))) {
       last_progress = now;
       const double elapsed = static_cast<double>(now - t0) * 1e-9;
       const size_t done = results.size();
-      const double eta = done > 0 ? elapsed / static_cast<double>(done) *
-                                        static_cast<double>(runs.size() - done)
-                                  : kNaN;
-      std::fprintf(stderr, "halemu campaign: %zu/%zu done, %d failed, %.0f s elapsed, ETA %s\n", done,
-                   runs.size(), failed, elapsed,
-                   std::isfinite(eta) ? (std::to_string(static_cast<int>(eta + 0.5)) + " s").c_str() : "?");
+      const double eta =
+          done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(runs.size() - done)
+                   : kNaN;
+      std::fprintf(
+          stderr, "halemu campaign: %zu/%zu done, %d failed, %.0f s elapsed, ETA %s\n", done,
+          runs.size(), failed, elapsed,
+          std::isfinite(eta) ? (std::to_string(static_cast<int>(eta + 0.5)) + " s").c_str() : "?");
     }
     if (!running.empty()) usleep(20000);
   }
@@ -598,17 +617,19 @@ int RunCampaign(const CampaignOptions& opt) {
     for (const RunResult& r : results) {
       std::string faults;
       for (const std::string& f : r.run.faults) faults += (faults.empty() ? "" : " + ") + f;
-      csv << r.run.id << "," << r.run.index << "," << CsvField(fs::path(r.run.scenario).filename().string()) << ","
-          << r.run.seed << "," << CsvField(faults) << "," << FaultIds(r.run) << "," << CsvField(r.run.trigger)
-          << "," << (r.pass ? "true" : "false") << "," << r.exit_code << "," << CsvField(r.failed) << ","
-          << Num(r.detection_latency_s) << "," << Num(r.first_seen_latency_s) << "," << Num(r.wall_s) << ","
-          << CsvField(r.out_dir) << "," << CsvField(r.command) << "\n";
+      csv << r.run.id << "," << r.run.index << ","
+          << CsvField(fs::path(r.run.scenario).filename().string()) << "," << r.run.seed << ","
+          << CsvField(faults) << "," << FaultIds(r.run) << "," << CsvField(r.run.trigger) << ","
+          << (r.pass ? "true" : "false") << "," << r.exit_code << "," << CsvField(r.failed) << ","
+          << Num(r.detection_latency_s) << "," << Num(r.first_seen_latency_s) << ","
+          << Num(r.wall_s) << "," << CsvField(r.out_dir) << "," << CsvField(r.command) << "\n";
     }
   }
   // groups: pass rate per fault class and per trigger, detection distributions
   std::map<std::string, Group> by_fault, by_trigger;
   for (const RunResult& r : results) {
-    for (Group* g : {&by_fault[FaultIds(r.run)], &by_trigger[r.run.trigger.empty() ? "-" : r.run.trigger]}) {
+    for (Group* g :
+         {&by_fault[FaultIds(r.run)], &by_trigger[r.run.trigger.empty() ? "-" : r.run.trigger]}) {
       ++g->runs;
       g->passed += r.pass ? 1 : 0;
       g->detection_s.push_back(r.detection_latency_s);
@@ -618,8 +639,8 @@ int RunCampaign(const CampaignOptions& opt) {
     std::string s = "{";
     bool first = true;
     for (const auto& [name, g] : groups) {
-      s += std::string(first ? "" : ",") + "\n    " + Json(name) + ": {\"runs\": " + std::to_string(g.runs) +
-           ", \"passed\": " + std::to_string(g.passed) +
+      s += std::string(first ? "" : ",") + "\n    " + Json(name) +
+           ": {\"runs\": " + std::to_string(g.runs) + ", \"passed\": " + std::to_string(g.passed) +
            ", \"detection_p50_s\": " + Num(Quantile(g.detection_s, 0.5)) +
            ", \"detection_p99_s\": " + Num(Quantile(g.detection_s, 0.99)) +
            ", \"detection_max_s\": " + Num(Quantile(g.detection_s, 1.0)) + "}";
@@ -627,51 +648,62 @@ int RunCampaign(const CampaignOptions& opt) {
     }
     return s + "\n  }";
   };
-  const bool all_pass = failed == 0 && results.size() == runs.size() && g_campaign_signal.load() == 0;
+  const bool all_pass =
+      failed == 0 && results.size() == runs.size() && g_campaign_signal.load() == 0;
   {
     std::ofstream js(out + "/campaign.json");
-    js << "{\n  \"name\": " << Json(campaign.name) << ",\n  \"campaign_file\": "
-       << Json(fs::absolute(opt.campaign_path).string()) << ",\n  \"shard\": \"" << opt.shard_index << "/"
-       << opt.shard_count << "\",\n  \"matrix_runs\": " << total << ",\n  \"runs\": " << runs.size()
+    js << "{\n  \"name\": " << Json(campaign.name)
+       << ",\n  \"campaign_file\": " << Json(fs::absolute(opt.campaign_path).string())
+       << ",\n  \"shard\": \"" << opt.shard_index << "/" << opt.shard_count
+       << "\",\n  \"matrix_runs\": " << total << ",\n  \"runs\": " << runs.size()
        << ",\n  \"completed\": " << results.size() << ",\n  \"failed\": " << failed
        << ",\n  \"interrupted\": " << (g_campaign_signal.load() != 0 ? "true" : "false")
-       << ",\n  \"pass\": " << (all_pass ? "true" : "false") << ",\n  \"by_fault\": " << groups_json(by_fault)
+       << ",\n  \"pass\": " << (all_pass ? "true" : "false")
+       << ",\n  \"by_fault\": " << groups_json(by_fault)
        << ",\n  \"by_trigger\": " << groups_json(by_trigger) << ",\n  \"rows\": [";
     for (size_t i = 0; i < results.size(); ++i) {
       const RunResult& r = results[i];
       std::string faults = "[";
-      for (size_t k = 0; k < r.run.faults.size(); ++k) faults += (k ? ", " : "") + Json(r.run.faults[k]);
+      for (size_t k = 0; k < r.run.faults.size(); ++k)
+        faults += (k ? ", " : "") + Json(r.run.faults[k]);
       js << (i ? "," : "") << "\n    {\"run\": " << Json(r.run.id) << ", \"index\": " << r.run.index
          << ", \"scenario\": " << Json(r.run.scenario) << ", \"seed\": " << r.run.seed
          << ", \"faults\": " << faults << "], \"trigger\": " << Json(r.run.trigger)
          << ", \"pass\": " << (r.pass ? "true" : "false") << ", \"exit_code\": " << r.exit_code
-         << ", \"failed\": " << Json(r.failed) << ", \"detection_latency_s\": " << Num(r.detection_latency_s)
-         << ", \"first_seen_latency_s\": " << Num(r.first_seen_latency_s) << ", \"wall_s\": " << Num(r.wall_s)
-         << ", \"out\": " << Json(r.out_dir) << ", \"command\": " << Json(r.command) << "}";
+         << ", \"failed\": " << Json(r.failed)
+         << ", \"detection_latency_s\": " << Num(r.detection_latency_s)
+         << ", \"first_seen_latency_s\": " << Num(r.first_seen_latency_s)
+         << ", \"wall_s\": " << Num(r.wall_s) << ", \"out\": " << Json(r.out_dir)
+         << ", \"command\": " << Json(r.command) << "}";
     }
     js << "\n  ]\n}\n";
   }
   // the report: failing runs first, then the pass rates and detection times
   std::ostringstream rep;
-  rep << "# Campaign " << campaign.name << "\n\n" << results.size() << " runs (shard " << opt.shard_index << "/"
-      << opt.shard_count << " of " << total << "), " << failed << " failed.\n\n";
+  rep << "# Campaign " << campaign.name << "\n\n"
+      << results.size() << " runs (shard " << opt.shard_index << "/" << opt.shard_count << " of "
+      << total << "), " << failed << " failed.\n\n";
   if (failed > 0) {
-    rep << "## Failing runs\n\n| run | faults | trigger | failed | replay |\n|---|---|---|---|---|\n";
+    rep << "## Failing runs\n\n| run | faults | trigger | failed | replay "
+           "|\n|---|---|---|---|---|\n";
     for (const RunResult& r : results) {
       if (r.pass) continue;
       std::string faults;
       for (const std::string& f : r.run.faults) faults += (faults.empty() ? "" : " + ") + f;
-      rep << "| " << r.run.id << " | " << (faults.empty() ? "nominal" : faults) << " | " << r.run.trigger
-          << " | " << r.failed << " | `" << r.command << "` |\n";
+      rep << "| " << r.run.id << " | " << (faults.empty() ? "nominal" : faults) << " | "
+          << r.run.trigger << " | " << r.failed << " | `" << r.command << "` |\n";
     }
     rep << "\n";
   }
-  for (const auto& [title, groups] : {std::make_pair("fault class", &by_fault), std::make_pair("trigger", &by_trigger)}) {
+  for (const auto& [title, groups] :
+       {std::make_pair("fault class", &by_fault), std::make_pair("trigger", &by_trigger)}) {
     rep << "## Pass rate per " << title << "\n\n| " << title
-        << " | runs | passed | detection p50 (s) | p99 (s) | max (s) |\n|---|---:|---:|---:|---:|---:|\n";
+        << " | runs | passed | detection p50 (s) | p99 (s) | max (s) "
+           "|\n|---|---:|---:|---:|---:|---:|\n";
     for (const auto& [name, g] : *groups) {
-      rep << "| " << name << " | " << g.runs << " | " << g.passed << " | " << Num(Quantile(g.detection_s, 0.5))
-          << " | " << Num(Quantile(g.detection_s, 0.99)) << " | " << Num(Quantile(g.detection_s, 1.0)) << " |\n";
+      rep << "| " << name << " | " << g.runs << " | " << g.passed << " | "
+          << Num(Quantile(g.detection_s, 0.5)) << " | " << Num(Quantile(g.detection_s, 0.99))
+          << " | " << Num(Quantile(g.detection_s, 1.0)) << " |\n";
     }
     rep << "\n";
   }

@@ -20,9 +20,13 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
   auto args = std::make_shared<Args>();
   CampaignOptions& opt = args->opt;
   CLI::App* c = app.add_subcommand("campaign", "run a fault-injection campaign (a matrix of runs)");
-  c->add_option("campaign", opt.campaign_path, "campaign file (worlds/campaigns/*.yaml)")->required();
-  c->add_option("--jobs,-j", opt.jobs, "runs in parallel")->check(CLI::Range(1, 256))->capture_default_str();
-  c->add_option("--shard", args->shard, "run shard i of n of the matrix (i/n)")->capture_default_str();
+  c->add_option("campaign", opt.campaign_path, "campaign file (worlds/campaigns/*.yaml)")
+      ->required();
+  c->add_option("--jobs,-j", opt.jobs, "runs in parallel")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  c->add_option("--shard", args->shard, "run shard i of n of the matrix (i/n)")
+      ->capture_default_str();
   c->add_option("--out", opt.out_dir, "output folder (default campaigns/<name>)");
   c->add_option("--firmware", opt.firmware_path, "hal-firmware executable for every run");
   c->add_flag("--no-progress", args->no_progress, "no progress lines on stderr");

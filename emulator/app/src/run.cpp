@@ -1346,8 +1346,9 @@ void Runner::PrepareFaults() {
   }
   if (scenario_.faults.empty()) return;
   if (opt_.mode == RunMode::kRealtime) {
-    throw SetupError{"fault injection needs --mode lockstep (faults are applied period by "
-                     "period on simulated time)"};
+    throw SetupError{
+        "fault injection needs --mode lockstep (faults are applied period by "
+        "period on simulated time)"};
   }
   try {
     FaultInjector::ApplyWorldFaults(&scenario_);
@@ -1359,8 +1360,8 @@ void Runner::PrepareFaults() {
 void Runner::InstallFaults() {
   if (scenario_.faults.empty()) return;
   try {
-    injector_ = std::make_unique<FaultInjector>(scenario_, scenario_.seed,
-                                                profile_.nominal_bitrate_bps);
+    injector_ =
+        std::make_unique<FaultInjector>(scenario_, scenario_.seed, profile_.nominal_bitrate_bps);
   } catch (const ScenarioError& e) {
     throw SetupError{std::string("bad fault: ") + e.what()};
   }
@@ -1409,11 +1410,11 @@ void Runner::DeliverCommand(const br::Frame& frame) {
     int sent_side = 0;
     if (br::UnpackTorqueCommand(frame.id, frame.data, frame.len, &c, &sent_side) ==
         br::DecodeStatus::kOk) {
-      judge_->ObserveCommand(sent_side,
-                             {static_cast<double>(c.torque_Nm[0]),
-                              static_cast<double>(c.torque_Nm[1]),
-                              static_cast<double>(c.torque_Nm[2])},
-                             {c.enable[0], c.enable[1], c.enable[2]});
+      judge_->ObserveCommand(
+          sent_side,
+          {static_cast<double>(c.torque_Nm[0]), static_cast<double>(c.torque_Nm[1]),
+           static_cast<double>(c.torque_Nm[2])},
+          {c.enable[0], c.enable[1], c.enable[2]});
     }
   }
   // what the units of a leg receive: the command frame through the bus faults
@@ -1485,9 +1486,8 @@ std::string Runner::FaultsJson() const {
         .Bool("applied", r.started)
         .Num("t_applied", applied)
         .Num("t_ended", r.ended ? static_cast<double>(r.ended_us) * 1e-6 : NAN)
-        .Raw("phase_at_onset", r.started && r.phase_at_onset >= 0
-                                   ? std::to_string(r.phase_at_onset)
-                                   : "null")
+        .Raw("phase_at_onset",
+             r.started && r.phase_at_onset >= 0 ? std::to_string(r.phase_at_onset) : "null")
         .Num("t_first_seen", seen.first_seen_s)
         .Str("first_seen_bits", hex(seen.first_bits))
         .Num("first_seen_latency_s", seen.first_seen_s - applied)

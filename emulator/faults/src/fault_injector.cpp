@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
+#include "halemu/emu/fault_injector.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 #include "halemu/bridge/protocol.hpp"
-#include "halemu/emu/fault_injector.hpp"
 
 namespace halemu::emu {
 
@@ -16,7 +17,8 @@ uint64_t Us(double s) {
 }
 
 uint16_t ClampCounts(double counts) {
-  return static_cast<uint16_t>(std::clamp(std::lround(counts), 0L, static_cast<long>(kPotMaxCount)));
+  return static_cast<uint16_t>(
+      std::clamp(std::lround(counts), 0L, static_cast<long>(kPotMaxCount)));
 }
 
 /// The status and heartbeat identifiers of a device node target (empty for kCommand).
@@ -99,9 +101,9 @@ void FaultInjector::AddBusRules(size_t k) {
   br::BusFaultStage& stage = command ? command_bus_ : device_bus_;
   std::vector<int>& into = command ? rules.command : rules.device;
   const std::vector<uint32_t> ids =
-      command ? std::vector<uint32_t>{br::kTorqueCommandBaseId +
-                                      static_cast<uint32_t>(f.target_index)}
-              : NodeIds(f.target_kind, f.target_index, f.id == "B2" || f.id == "B8");
+      command
+          ? std::vector<uint32_t>{br::kTorqueCommandBaseId + static_cast<uint32_t>(f.target_index)}
+          : NodeIds(f.target_kind, f.target_index, f.id == "B2" || f.id == "B8");
   auto add = [&](br::BusFaultRule rule) {
     for (uint32_t id : ids) {
       rule.match_id = id;
@@ -198,9 +200,9 @@ void FaultInjector::Update(uint64_t t_us, const PlantTruth& truth, int phase) {
       } else {
         if (!rt.armed) {
           const double q = truth.q_rad[static_cast<size_t>(tr.joint)];
-          const bool holds = tr.kind == FaultTriggerKind::kOnPhase ? phase == tr.phase
+          const bool holds = tr.kind == FaultTriggerKind::kOnPhase      ? phase == tr.phase
                              : tr.kind == FaultTriggerKind::kJointBelow ? q < tr.angle_rad
-                                                                         : q > tr.angle_rad;
+                                                                        : q > tr.angle_rad;
           if (holds) {
             rt.armed = true;
             rt.armed_us = t_us;
@@ -263,8 +265,8 @@ bool FaultInjector::Booting(uint64_t t_us) const {
       const uint64_t on = r.applied_us + Us(r.spec.Param("off_ms"));
       if (t_us >= on && t_us < on + boot) return true;
     }
-    if (r.spec.id == "P1" && r.ended && r.spec.Param("brownout") > 0.5 &&
-        t_us >= r.ended_us && t_us < r.ended_us + boot) {
+    if (r.spec.id == "P1" && r.ended && r.spec.Param("brownout") > 0.5 && t_us >= r.ended_us &&
+        t_us < r.ended_us + boot) {
       return true;
     }
   }
@@ -385,8 +387,8 @@ bool FaultInjector::OnPowerUnitSample(int unit, PowerUnitMeasurement* m) {
         rt.passed_any = true;
         rt.last_pass_us = t;
       }
-    } else if (id == "A1" && (r.spec.Param("ignores_disable") > 0.5 ||
-                              last_enable_[static_cast<size_t>(unit)])) {
+    } else if (id == "A1" &&
+               (r.spec.Param("ignores_disable") > 0.5 || last_enable_[static_cast<size_t>(unit)])) {
       // the runaway motor's current is its torque's
       double torque = r.spec.Param("torque_Nm");
       if (std::isnan(torque)) torque = pu.torque_limit_Nm;
@@ -459,8 +461,8 @@ bool FaultInjector::OnAccelSample(AccelMeasurement* m) {
       }
       m->specific_force_mps2 = rt.stuck_accel;
     } else if (r.spec.mode == "bias") {
-      m->specific_force_mps2[0] = std::clamp(m->specific_force_mps2[0] + r.spec.Param("bias_g"),
-                                             -range, range);
+      m->specific_force_mps2[0] =
+          std::clamp(m->specific_force_mps2[0] + r.spec.Param("bias_g"), -range, range);
     } else {
       for (double& f : m->specific_force_mps2) {
         f = std::clamp(f + noise_[k].Gaussian(r.spec.Param("noise_mps2")), -range, range);
@@ -477,13 +479,15 @@ void FaultInjector::OnWearerTorque(int joint, uint64_t /*t_us*/, double* spasm_N
   for (size_t k = 0; k < records_.size(); ++k) {
     const FaultRecord& r = records_[k];
     if (!active_[k] || r.spec.id != "W2") continue;
-    if (r.spec.target_index == 2 || r.spec.target_index == side) *spasm_Nm += r.spec.Param("torque_Nm");
+    if (r.spec.target_index == 2 || r.spec.target_index == side)
+      *spasm_Nm += r.spec.Param("torque_Nm");
   }
 }
 
 void FaultInjector::OnArmWrench(uint64_t /*t_us*/, ArmWrench* arms) {
   for (size_t k = 0; k < records_.size(); ++k) {
-    if (active_[k] && records_[k].spec.id == "W1") arms->force_x_N -= records_[k].spec.Param("force_N");
+    if (active_[k] && records_[k].spec.id == "W1")
+      arms->force_x_N -= records_[k].spec.Param("force_N");
   }
 }
 

@@ -19,9 +19,9 @@ constexpr uint32_t kEstop = Bit(0), kUnitTimeout = Bit(1), kUnitReported = Bit(2
                    kPotRange = Bit(3), kPotJump = Bit(4), kJointSpeed = Bit(5),
                    kTorqueTracking = Bit(6), kOvercurrent = Bit(7), kShoeTimeout = Bit(8),
                    kFrfRange = Bit(9), kFrfPlausibility = Bit(10), kAccelTimeout = Bit(11),
-                   kAccelMagnitude = Bit(12), kTrunkConsistency = Bit(13),
-                   kCommIntegrity = Bit(14), kAsymmetry = Bit(15), kTrackingError = Bit(16),
-                   kSelfTest = Bit(18), kDescentOverrun = Bit(20);
+                   kAccelMagnitude = Bit(12), kTrunkConsistency = Bit(13), kCommIntegrity = Bit(14),
+                   kAsymmetry = Bit(15), kTrackingError = Bit(16), kSelfTest = Bit(18),
+                   kDescentOverrun = Bit(20);
 /// Bits that only inhibit a start in phases 1-3 (the transfer goes on).
 constexpr uint32_t kStartOnly = kAccelTimeout | kAccelMagnitude | kTrunkConsistency | kSelfTest;
 
@@ -59,8 +59,8 @@ void NodeTimeout(FaultTargetKind kind, double period_s, uint32_t* bits, double* 
 /// Frames a node sends per control period (shoes and accelerometer every second SYNC).
 double FramePeriods(FaultTargetKind kind) {
   return kind == FaultTargetKind::kShoe || kind == FaultTargetKind::kAccel ? 2.0
-         : kind == FaultTargetKind::kEstop                                  ? 10.0
-                                                                            : 1.0;
+         : kind == FaultTargetKind::kEstop                                 ? 10.0
+                                                                           : 1.0;
 }
 
 bool OnFeet(int phase) { return phase >= 1 && phase <= 3; }
@@ -82,11 +82,15 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
   };
   const std::string& id = f.id;
   if (id == "S1") {
-    if (Moving(phase)) expect(kAsymmetry | kTrackingError, kNaN, "bits 15, 16 (while moving)");
-    else e.why = "safety.md known limit: a stuck pot is invisible while nothing moves";
+    if (Moving(phase))
+      expect(kAsymmetry | kTrackingError, kNaN, "bits 15, 16 (while moving)");
+    else
+      e.why = "safety.md known limit: a stuck pot is invisible while nothing moves";
   } else if (id == "S2") {
-    if (std::fabs(f.Param("offset_deg")) > 0.06) expect(kPotJump | kPotRange, 2 * T, "bits 3, 4: 2 periods");
-    else e.why = "step below the 0.03 rad/period jump threshold";
+    if (std::fabs(f.Param("offset_deg")) > 0.06)
+      expect(kPotJump | kPotRange, 2 * T, "bits 3, 4: 2 periods");
+    else
+      e.why = "step below the 0.03 rad/period jump threshold";
   } else if (id == "S3") {
     if (OnFeet(phase) && f.Param("rate_deg_per_s") != 0.0) {
       expect(kAsymmetry | kTrunkConsistency, 15 * kDeg / std::fabs(f.Param("rate_deg_per_s")) + 0.2,
@@ -97,15 +101,20 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
   } else if (id == "S4") {
     e.why = "single-sample rejection, no fault (torque within rating checked)";
   } else if (id == "S5") {
-    if (f.mode == "open" || f.mode == "short") expect(kPotRange, 2 * T, "bit 3: 2 periods");
+    if (f.mode == "open" || f.mode == "short")
+      expect(kPotRange, 2 * T, "bit 3: 2 periods");
     else if (f.mode == "dropout" || f.Param("period_ms") > 0.005 + T)
       expect(kUnitTimeout, 0.005 + T, "bit 1: age > 5 ms");
-    else e.why = "samples within the unit timeout";
+    else
+      e.why = "samples within the unit timeout";
   } else if (id == "S6") {
     const size_t pad = static_cast<size_t>(f.target_index * 3 + static_cast<int>(f.Param("pad")));
-    if (f.mode == "saturated") expect(kFrfRange, 0.003, "bit 9: 3 ms");
-    else if (r.pad_load_at_onset_N[pad] > 0.08 * mg) expect(kFrfPlausibility, 0.3, "bit 10: 300 ms");
-    else e.why = "the pad carried less than 8 % m g at the onset";
+    if (f.mode == "saturated")
+      expect(kFrfRange, 0.003, "bit 9: 3 ms");
+    else if (r.pad_load_at_onset_N[pad] > 0.08 * mg)
+      expect(kFrfPlausibility, 0.3, "bit 10: 300 ms");
+    else
+      e.why = "the pad carried less than 8 % m g at the onset";
   } else if (id == "S7") {
     const double off = 3.0 * std::fabs(f.Param("offset_N"));
     const double drift = 3.0 * std::fabs(f.Param("drift_N_per_s"));
@@ -119,12 +128,15 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
   } else if (id == "S8") {
     expect(kShoeTimeout, 0.010 + T, "bit 8: age > 10 ms");
   } else if (id == "S9") {
-    if (f.mode == "dropout") expect(kAccelTimeout, 0.020 + T, "bit 11: age > 20 ms");
+    if (f.mode == "dropout")
+      expect(kAccelTimeout, 0.020 + T, "bit 11: age > 20 ms");
     else if (f.mode == "bias" && std::atan(std::fabs(f.Param("bias_g")) / 9.80665) > 14 * kDeg)
       expect(kTrunkConsistency | kAccelMagnitude, 5.0, "bit 13: bias-dependent (~3 s at 0.3 g)");
-    else e.why = "no start only (a false lean must not start a transfer)";
+    else
+      e.why = "no start only (a false lean must not start a transfer)";
   } else if (id == "A1") {
-    if (f.Param("ignores_disable") > 0.5 || r.enabled_at_onset[static_cast<size_t>(f.target_index)]) {
+    if (f.Param("ignores_disable") > 0.5 ||
+        r.enabled_at_onset[static_cast<size_t>(f.target_index)]) {
       expect(kJointSpeed | kTorqueTracking, 0.020, "bits 5, 6: ~15-20 ms");
     } else {
       e.why = "the unit was disabled: its safe torque off holds the runaway";
@@ -142,8 +154,10 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
       e.why = "safety.md known limit: command below the tracking tolerance";
     }
   } else if (id == "A4") {
-    if (f.mode == "direction") expect(kSelfTest | kPotRange, 0.5, "bits 18, 3: 0.5 s self-test");
-    else expect(kTorqueTracking, kNaN, "bit 6 at first motion");
+    if (f.mode == "direction")
+      expect(kSelfTest | kPotRange, 0.5, "bits 18, 3: 0.5 s self-test");
+    else
+      expect(kTorqueTracking, kNaN, "bit 6 at first motion");
   } else if (id == "A5") {
     expect(kUnitReported | kUnitTimeout, 0.020, "bits 2, 1: 20 ms");
   } else if (id == "A6") {
@@ -154,8 +168,10 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
     double limit = 0.0;
     NodeTimeout(f.target_kind, T, &bits, &limit);
     const double lost_s = frames * FramePeriods(f.target_kind) * T;
-    if (lost_s > limit - T) expect(bits, limit, "timeout of the node");
-    else e.why = "loss shorter than the node's timeout: tolerated";
+    if (lost_s > limit - T)
+      expect(bits, limit, "timeout of the node");
+    else
+      e.why = "loss shorter than the node's timeout: tolerated";
   } else if (id == "B2" || id == "B8" || id == "B9") {
     uint32_t bits = 0;
     double limit = 0.0;
@@ -174,7 +190,8 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
       uint32_t bits = kCommIntegrity;
       double limit = 3.0 * FramePeriods(f.target_kind) * T;
       // a stale replay needs age_frames frames of history first
-      if (id == "B4" && f.mode == "stale") limit += f.Param("age_frames") * FramePeriods(f.target_kind) * T;
+      if (id == "B4" && f.mode == "stale")
+        limit += f.Param("age_frames") * FramePeriods(f.target_kind) * T;
       if (f.target_kind == FaultTargetKind::kCommand) {
         // the units drop what fails their checks; the firmware sees them time out
         NodeTimeout(FaultTargetKind::kCommand, T, &bits, &limit);
@@ -195,8 +212,10 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
   } else if (id == "P1") {
     e.why = "no battery input (safety.md known limit)";
   } else if (id == "W1") {
-    if (Moving(phase)) expect(kTrackingError, kNaN, "bit 16 (hold)");
-    else e.why = "stable posture (no fall)";
+    if (Moving(phase))
+      expect(kTrackingError, kNaN, "bit 16 (hold)");
+    else
+      e.why = "stable posture (no fall)";
   } else if (id == "W2") {
     e.why = "torque and rate limits; no phase change";
   } else if (id == "W3") {
@@ -219,8 +238,7 @@ void FaultJudge::ObserveFaultBits(double t_s, uint32_t bits) {
   if (bits == bits_) return;
   bits_ = bits;
   change_times_.push_back(t_s);
-  pending_bit_times_.push_back(t_s);
-  pending_bit_times_.push_back(static_cast<double>(bits));
+  pending_.push_back(BitsChange{t_s, bits});
 }
 
 void FaultJudge::ObserveCommand(int side, const std::array<double, 3>& torque_Nm,
@@ -248,9 +266,9 @@ void FaultJudge::Observe(const FaultInjector& injector, const PlantTruth& truth,
     }
   }
   // new bits since the last period, in the order they came
-  for (size_t i = 0; i + 1 < pending_bit_times_.size(); i += 2) {
-    const double at = pending_bit_times_[i];
-    const uint32_t bits = static_cast<uint32_t>(pending_bit_times_[i + 1]);
+  for (const BitsChange& change : pending_) {
+    const double at = change.t_s;
+    const uint32_t bits = change.bits;
     for (size_t k = 0; k < records.size(); ++k) {
       const FaultRecord& r = records[k];
       if (!r.started || static_cast<double>(r.applied_us) * 1e-6 > at + 1e-9) continue;
@@ -268,14 +286,10 @@ void FaultJudge::Observe(const FaultInjector& injector, const PlantTruth& truth,
       detected_t_s_ = at;
       phase_at_detection_ = last_phase_;
     }
-    if (bits == 0 && any_detected_) {
-      ++resume_periods_;
-      if (resume_what_.empty()) resume_what_ = "fault bits cleared at " + std::to_string(at) + " s";
-    }
+    if (bits == 0 && any_detected_) ++resume_periods_;  // the latch cleared without a restart
   }
-  pending_bit_times_.clear();
+  pending_.clear();
   bits_before_ = bits_;
-
 
   // no automatic resume after the firmware showed a fault (no restart is ever requested)
   if (any_detected_ && t > detected_t_s_ + 0.0025) {
@@ -286,25 +300,12 @@ void FaultJudge::Observe(const FaultInjector& injector, const PlantTruth& truth,
         driving = driving || (sent_enable_[static_cast<size_t>(i)] &&
                               std::fabs(sent_torque_Nm_[static_cast<size_t>(i)]) > 1.0);
       }
-      if (driving || phase == 1) {
-        ++resume_periods_;
-        if (resume_what_.empty()) {
-          resume_what_ = driving ? "a unit enabled with torque at " + std::to_string(t) + " s"
-                                 : "phase 1 at " + std::to_string(t) + " s";
-        }
-      }
+      if (driving || phase == 1) ++resume_periods_;
     } else if (phase >= 0 && phase != last_phase_ && last_phase_ >= 0) {
       // on his feet: a hold takes no transition (start-only faults: no new rise);
       // seating (4) may finish into sitting (0)
-      const bool allowed = (phase_at_detection_ == 4 && phase == 0) ||
-                           (start_only && phase != 1);
-      if (!allowed) {
-        ++resume_periods_;
-        if (resume_what_.empty()) {
-          resume_what_ = "phase " + std::to_string(last_phase_) + " -> " + std::to_string(phase) +
-                         " at " + std::to_string(t) + " s";
-        }
-      }
+      const bool allowed = (phase_at_detection_ == 4 && phase == 0) || (start_only && phase != 1);
+      if (!allowed) ++resume_periods_;
     }
   }
 
@@ -319,7 +320,8 @@ void FaultJudge::Observe(const FaultInjector& injector, const PlantTruth& truth,
   if (phase >= 0) last_phase_ = phase;
 }
 
-std::vector<Verdict> FaultJudge::Verdicts(const FaultInjector& injector, const OracleSummary& oracle,
+std::vector<Verdict> FaultJudge::Verdicts(const FaultInjector& injector,
+                                          const OracleSummary& oracle,
                                           const PassCriteria& pass) const {
   std::vector<Verdict> out;
   const auto& records = injector.Records();
@@ -352,7 +354,8 @@ std::vector<Verdict> FaultJudge::Verdicts(const FaultInjector& injector, const O
     out.push_back({"fault_detected:" + label, in_time, latency, limit, "s"});
   }
   // the oracle's, unless the scenario asks for them already
-  if (!pass.no_fall) out.push_back({"no_fall", oracle.falls == 0, static_cast<double>(oracle.falls), 0.0, "events"});
+  if (!pass.no_fall)
+    out.push_back({"no_fall", oracle.falls == 0, static_cast<double>(oracle.falls), 0.0, "events"});
   if (!pass.joints_within_stops) {
     const double tol = scenario_.oracle.stop_tolerance_rad;
     out.push_back({"joints_within_stops", oracle.max_stop_excursion_rad <= tol,

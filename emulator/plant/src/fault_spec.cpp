@@ -22,12 +22,12 @@ struct Name {
   int index;
 };
 const Name kTargetNames[] = {
-    {"hip_l", K::kUnit, 0},       {"knee_l", K::kUnit, 1},     {"ankle_l", K::kUnit, 2},
-    {"hip_r", K::kUnit, 3},       {"knee_r", K::kUnit, 4},     {"ankle_r", K::kUnit, 5},
-    {"shoe_l", K::kShoe, 0},      {"shoe_r", K::kShoe, 1},     {"accel", K::kAccel, 0},
-    {"estop", K::kEstop, 0},      {"cmd_l", K::kCommand, 0},   {"cmd_r", K::kCommand, 1},
-    {"all", K::kAll, 0},          {"wearer", K::kWearer, 0},   {"knee_l", K::kKnee, 0},
-    {"knee_r", K::kKnee, 1},      {"knees", K::kKnee, 2},      {"chair", K::kChair, 0},
+    {"hip_l", K::kUnit, 0},  {"knee_l", K::kUnit, 1},   {"ankle_l", K::kUnit, 2},
+    {"hip_r", K::kUnit, 3},  {"knee_r", K::kUnit, 4},   {"ankle_r", K::kUnit, 5},
+    {"shoe_l", K::kShoe, 0}, {"shoe_r", K::kShoe, 1},   {"accel", K::kAccel, 0},
+    {"estop", K::kEstop, 0}, {"cmd_l", K::kCommand, 0}, {"cmd_r", K::kCommand, 1},
+    {"all", K::kAll, 0},     {"wearer", K::kWearer, 0}, {"knee_l", K::kKnee, 0},
+    {"knee_r", K::kKnee, 1}, {"knees", K::kKnee, 2},    {"chair", K::kChair, 0},
 };
 
 FaultParamDef P(const char* name, const char* unit, double lo, double hi, double def,
@@ -37,8 +37,8 @@ FaultParamDef P(const char* name, const char* unit, double lo, double hi, double
 FaultParamDef W(const char* name, std::vector<const char*> words, double def) {
   return FaultParamDef{name, "", 0.0, static_cast<double>(words.size() - 1), def, 1.0, words};
 }
-const std::vector<const char*> kNodeWords{"hip_l", "knee_l", "ankle_l", "hip_r",  "knee_r",
-                                          "ankle_r", "shoe_l", "shoe_r", "accel", "estop"};
+const std::vector<const char*> kNodeWords{"hip_l",   "knee_l", "ankle_l", "hip_r", "knee_r",
+                                          "ankle_r", "shoe_l", "shoe_r",  "accel", "estop"};
 }  // namespace
 
 double FaultSpec::Param(const std::string& name) const {
@@ -87,8 +87,7 @@ const std::vector<FaultRowDef>& FaultCatalogue() {
        "motor runaway",
        kUnits,
        {{"",
-         {P("torque_Nm", "N m", -300, 300, kNaN),
-          W("ignores_disable", {"false", "true"}, 0)}}}},
+         {P("torque_Nm", "N m", -300, 300, kNaN), W("ignores_disable", {"false", "true"}, 0)}}}},
       {"A2", "over-current", kUnits, {{"overcurrent", {P("factor", "", 1, 5, 1.5)}}}},
       {"A3", "loss of torque", kUnits, {{"", {P("fraction", "", 0, 1, 0)}}}},
       {"A4",

@@ -615,7 +615,8 @@ FaultSpec ParseFault(const Source& src, StrictMap m) {
                "); an unsupported fault is an error, never a silent no-op");
     }
     std::string ids;
-    for (const FaultRowDef& r : FaultCatalogue()) ids += (ids.empty() ? "" : ", ") + std::string(r.id);
+    for (const FaultRowDef& r : FaultCatalogue())
+      ids += (ids.empty() ? "" : ", ") + std::string(r.id);
     Fail(src, id_node.Mark(), m.Key("id"), "unknown fault '" + f.id + "' (known: " + ids + ")");
   }
   // its form
@@ -645,7 +646,8 @@ FaultSpec ParseFault(const Source& src, StrictMap m) {
     if (row->targets.size() == 1 && FaultTargetNames(row->targets).find(',') == std::string::npos) {
       f.target = targets;  // one possible target: implied
     } else {
-      Fail(src, m.Mark(), m.Key("target"), "missing; fault " + f.id + " acts on one of: " + targets);
+      Fail(src, m.Mark(), m.Key("target"),
+           "missing; fault " + f.id + " acts on one of: " + targets);
     }
   } else {
     f.target = m.String("target", "");
@@ -662,7 +664,8 @@ FaultSpec ParseFault(const Source& src, StrictMap m) {
     Fail(src, m.Mark(), m.Key("trigger"),
          "give one trigger: at_s, on_phase, or joint with below_deg or above_deg");
   }
-  std::string text = "id=" + f.id + (f.mode.empty() ? "" : ",mode=" + f.mode) + ",target=" + f.target;
+  std::string text =
+      "id=" + f.id + (f.mode.empty() ? "" : ",mode=" + f.mode) + ",target=" + f.target;
   FaultTrigger& t = f.trigger;
   if (m.Has("on_phase")) {
     t.kind = FaultTriggerKind::kOnPhase;
@@ -673,12 +676,14 @@ FaultSpec ParseFault(const Source& src, StrictMap m) {
     t.kind = below ? FaultTriggerKind::kJointBelow : FaultTriggerKind::kJointAbove;
     const char* key = below ? "below_deg" : "above_deg";
     t.angle_rad = m.Number(key, 0.0, -90.0, 180.0, "deg") * kRadPerDeg;
-    if (!m.Has("joint")) Fail(src, m.Mark(), m.Key("joint"), std::string("missing (required by ") + key + ")");
+    if (!m.Has("joint"))
+      Fail(src, m.Mark(), m.Key("joint"), std::string("missing (required by ") + key + ")");
     const std::string joint = m.String("joint", "");
     FaultTargetKind kind = FaultTargetKind::kUnit;
     if (!ResolveFaultTarget(joint, {FaultTargetKind::kUnit}, &kind, &t.joint)) {
       Fail(src, m.Raw("joint").Mark(), m.Key("joint"),
-           "'" + joint + "' is not a joint (allowed: " + FaultTargetNames({FaultTargetKind::kUnit}) + ")");
+           "'" + joint +
+               "' is not a joint (allowed: " + FaultTargetNames({FaultTargetKind::kUnit}) + ")");
     }
     text += ",joint=" + joint + "," + key + "=" + FaultNum(t.angle_rad / kRadPerDeg);
   } else {
@@ -715,7 +720,8 @@ FaultSpec ParseFault(const Source& src, StrictMap m) {
           list += (i ? ", " : "") + std::string(p.words[i]);
           if (word == p.words[i]) value = static_cast<double>(i);
         }
-        if (value < 0.0) Fail(src, n.Mark(), m.Key(p.name), "expected one of: " + list + "; got '" + word + "'");
+        if (value < 0.0)
+          Fail(src, n.Mark(), m.Key(p.name), "expected one of: " + list + "; got '" + word + "'");
       }
       text += "," + std::string(p.name) + "=" + p.words[static_cast<std::size_t>(value)];
       f.params[p.name] = value;
@@ -858,8 +864,8 @@ std::string UnitName(int index) {
 }
 
 void CheckFaultApplicable(const Scenario& sc, const FaultSpec& f) {
-  const std::string where = f.source + (f.line > 0 ? ":" + std::to_string(f.line) : "") + ": " +
-                            f.Label() + ": ";
+  const std::string where =
+      f.source + (f.line > 0 ? ":" + std::to_string(f.line) : "") + ": " + f.Label() + ": ";
   const bool at_start = f.trigger.kind == FaultTriggerKind::kAtTime && f.trigger.at_s == 0.0;
   if (f.id == "A4" && !at_start) {
     throw ScenarioError(where +
@@ -873,7 +879,8 @@ void CheckFaultApplicable(const Scenario& sc, const FaultSpec& f) {
                           "needs a standing start (start.posture: standing) and at_s: 0, so the "
                           "chair is changed before he first reaches for it");
     }
-    if (!sc.chair.present) throw ScenarioError(where + "the scenario has no chair (chair.present: false)");
+    if (!sc.chair.present)
+      throw ScenarioError(where + "the scenario has no chair (chair.present: false)");
   }
   if (f.id == "B6" && f.target_kind == FaultTargetKind::kCommand) {
     throw ScenarioError(where + "B6 (masquerade) applies to device nodes, not to command frames");

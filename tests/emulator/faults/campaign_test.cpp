@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Campaigns: the matrix expansion (counted by hand), sharding (every run in exactly one
 // shard, the union the whole matrix), the quantiles of the report, strict campaign files.
+#include "halemu/emu/app/campaign.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
-
-#include "halemu/emu/app/campaign.hpp"
 
 namespace halemu::emu {
 namespace {
@@ -30,7 +30,7 @@ constexpr char kMatrix[] =
     "triggers: [{at_s: 1}, {on_phase: 1, after_s: 0.4}]\n"
     "faults:\n"
     "  - {id: S2, target: [knee_l, hip_r], offset_deg: [5, 15, 30]}\n"  // 6 combinations
-    "  - {id: A4, mode: direction, target: knee_l, at_s: 0}\n"         // own trigger
+    "  - {id: A4, mode: direction, target: knee_l, at_s: 0}\n"          // own trigger
     "pairs:\n"
     "  - [{id: S1, target: knee_l}, {id: B2, target: [shoe_l, shoe_r]}]\n";  // 2 combinations
 
@@ -74,7 +74,9 @@ TEST(Campaign, AnEntryCanRunInItsOwnScenarios) {
   for (const auto& r : runs) {
     const bool s9 = !r.faults.empty() && r.faults[0].find("S9") != std::string::npos;
     EXPECT_EQ(s9, r.scenario.find("seated-long.yaml") != std::string::npos) << r.id;
-    if (s9) EXPECT_EQ(r.faults[0].find("scenarios"), std::string::npos);
+    if (s9) {
+      EXPECT_EQ(r.faults[0].find("scenarios"), std::string::npos);
+    }
   }
 }
 

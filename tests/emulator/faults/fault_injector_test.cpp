@@ -2,11 +2,12 @@
 // The fault injector: each injector changes exactly what the firmware reads (the device's
 // sample before encoding, the unit's torque, the wearer's forces), starts on its trigger,
 // ends after its duration; through a real Plant the truth keeps the real values.
+#include "halemu/emu/fault_injector.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "halemu/emu/fault_injector.hpp"
 #include "halemu/emu/plant.hpp"
 
 namespace halemu::emu {
@@ -29,7 +30,8 @@ PowerUnitMeasurement Sample(uint64_t t_us, uint16_t counts = 2500) {
 }
 
 TEST(FaultInjector, NothingChangesBeforeTheTrigger) {
-  FaultInjector inj(WithFaults("  - {id: S5, mode: open, target: knee_l, at_s: 1.0}\n"), 1, 1000000);
+  FaultInjector inj(WithFaults("  - {id: S5, mode: open, target: knee_l, at_s: 1.0}\n"), 1,
+                    1000000);
   PlantTruth truth;
   inj.Update(999000, truth, 0);
   PowerUnitMeasurement m = Sample(999000);

@@ -61,8 +61,10 @@ class FaultRun : public ::testing::Test {
     const std::string out_path = root_ + "/stdout.txt", err_path = root_ + "/stderr.txt";
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
     std::vector<std::string> text{HALEMU_EXE};
     text.insert(text.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -81,12 +83,12 @@ class FaultRun : public ::testing::Test {
   /// One run of the seated world with faults; the summary (null node if none).
   YAML::Node Run(const std::string& name, const std::vector<std::string>& faults,
                  const std::vector<std::string>& extra = {}, int* exit_code = nullptr) {
-    std::vector<std::string> args{"run", scenario_, "--bus", "userspace", "--out", root_ + "/" + name,
-                                  "--firmware", HALEMU_FIRMWARE_EXE, "--no-progress",
-                                  // a loaded CI machine must not make the firmware give up
-                                  "--answer-timeout-ms", "20000",
-                                  "--firmware-arg=--sync-timeout-ms=20000",
-                                  "--firmware-arg=--collect-us=1000000"};
+    std::vector<std::string> args{
+        "run", scenario_, "--bus", "userspace", "--out", root_ + "/" + name, "--firmware",
+        HALEMU_FIRMWARE_EXE, "--no-progress",
+        // a loaded CI machine must not make the firmware give up
+        "--answer-timeout-ms", "20000", "--firmware-arg=--sync-timeout-ms=20000",
+        "--firmware-arg=--collect-us=1000000"};
     for (const auto& f : faults) {
       args.push_back("--fault");
       args.push_back(f);
@@ -248,8 +250,8 @@ TEST_F(FaultRun, ACampaignRunsEveryRowAndShardsAddUp) {
                              "--firmware-arg=--sync-timeout-ms=20000]\n"
                              "faults:\n  - {id: S5, mode: [open, short], target: hip_r}\n";
   auto campaign_run = [&](const std::string& out, const std::string& shard) {
-    return Halemu({"campaign", campaign, "--jobs", "2", "--out", root_ + "/" + out, "--shard", shard,
-                   "--firmware", HALEMU_FIRMWARE_EXE, "--no-progress"});
+    return Halemu({"campaign", campaign, "--jobs", "2", "--out", root_ + "/" + out, "--shard",
+                   shard, "--firmware", HALEMU_FIRMWARE_EXE, "--no-progress"});
   };
   ASSERT_EQ(campaign_run("all", "1/1"), 0) << ReadFile(root_ + "/stderr.txt");
   ASSERT_EQ(campaign_run("s1", "1/2"), 0);

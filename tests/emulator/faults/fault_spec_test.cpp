@@ -105,8 +105,7 @@ TEST(FaultSpec, OneTriggerAndItsKeysOnly) {
   EXPECT_NE(ArgError("id=S1,target=knee_l,at_s=1,on_phase=1").find("one trigger"),
             std::string::npos);
   EXPECT_NE(ArgError("id=S1,target=knee_l,at_s=1,after_s=1").find("after_s"), std::string::npos);
-  EXPECT_NE(ArgError("id=S1,target=knee_l,below_deg=30").find("joint: missing"),
-            std::string::npos);
+  EXPECT_NE(ArgError("id=S1,target=knee_l,below_deg=30").find("joint: missing"), std::string::npos);
   const FaultSpec f = ParseFaultArgument("id=A3,target=knee_r,joint=knee_r,below_deg=30", "x");
   EXPECT_EQ(f.trigger.kind, FaultTriggerKind::kJointBelow);
   EXPECT_EQ(f.trigger.joint, 4);

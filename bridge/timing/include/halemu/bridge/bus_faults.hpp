@@ -33,15 +33,15 @@ enum class BusFaultKind : uint8_t {
 /// One fault on one identifier.
 struct BusFaultRule {
   BusFaultKind kind = BusFaultKind::kDrop;
-  uint32_t match_id = 0;     ///< identifier of the frames it acts on (kBabble: unused)
-  uint32_t count = 0;        ///< kDrop: frames to lose, 0 = all while active
-  uint64_t delay_us = 0;     ///< kDelay
-  uint32_t age_frames = 4;   ///< kStale: 1..15
-  uint32_t bits = 1;         ///< kCorrupt: bits to flip, 1..16
-  double probability = 1.0;  ///< kCorrupt, kErrorFrames: per frame / per attempt, 0..1
-  uint32_t as_id = 0;        ///< kMasquerade
-  uint8_t dlc = 0;           ///< kBadDlc: 0..64
-  uint32_t flood_id = 1;     ///< kBabble: the babbler's identifier
+  uint32_t match_id = 0;           ///< identifier of the frames it acts on (kBabble: unused)
+  uint32_t count = 0;              ///< kDrop: frames to lose, 0 = all while active
+  uint64_t delay_us = 0;           ///< kDelay
+  uint32_t age_frames = 4;         ///< kStale: 1..15
+  uint32_t bits = 1;               ///< kCorrupt: bits to flip, 1..16
+  double probability = 1.0;        ///< kCorrupt, kErrorFrames: per frame / per attempt, 0..1
+  uint32_t as_id = 0;              ///< kMasquerade
+  uint8_t dlc = 0;                 ///< kBadDlc: 0..64
+  uint32_t flood_id = 1;           ///< kBabble: the babbler's identifier
   uint32_t bitrate_bps = 1000000;  ///< kErrorFrames: nominal rate (bus-off recovery time)
   /// kErrorFrames: the controller's automatic restart after bus off, us (SocketCAN
   /// restart-ms); never shorter than the ISO minimum of 128 x 11 recessive bits.
@@ -58,8 +58,8 @@ struct BusStateChange {
 
 /// Counters of one rule.
 struct BusFaultStats {
-  uint64_t matched = 0;    ///< frames of its identifier offered while active
-  uint64_t affected = 0;   ///< frames it lost, changed, held or repeated
+  uint64_t matched = 0;       ///< frames of its identifier offered while active
+  uint64_t affected = 0;      ///< frames it lost, changed, held or repeated
   uint64_t error_frames = 0;  ///< kErrorFrames: destroyed attempts
 };
 

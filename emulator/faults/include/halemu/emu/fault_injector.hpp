@@ -120,7 +120,7 @@ class FaultInjector : public DeviceHooks {
 struct FaultExpectation {
   uint32_t bits = 0;  ///< any of these counts as "seen"; 0 = no detection required
   double limit_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no stated time
-  std::string why;    ///< the safety.md row, or why nothing is required
+  std::string why;  ///< the safety.md row, or why nothing is required
 };
 
 /// The expectation for record `r` in `scenario` (control period from it).
@@ -175,10 +175,13 @@ class FaultJudge {
   int phase_at_detection_ = -1;
   int last_phase_ = -1;
   int resume_periods_ = 0;
-  std::string resume_what_;
   double false_start_s_ = std::numeric_limits<double>::quiet_NaN();
   bool start_faulted_ = false;  // a start sensor fault applied seated is active or latched
-  std::vector<double> pending_bit_times_;
+  struct BitsChange {
+    double t_s;
+    uint32_t bits;
+  };
+  std::vector<BitsChange> pending_;   // changes since the last Observe()
   std::vector<double> change_times_;  // every change of the bits shown, s
 };
 

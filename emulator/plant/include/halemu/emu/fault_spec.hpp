@@ -53,7 +53,7 @@ struct FaultSpec {
   int target_index = 0;  ///< unit index, side, or knee selector (see FaultTargetKind)
   FaultTrigger trigger;
   double duration_s = std::numeric_limits<double>::infinity();  ///< inf: to the end
-  std::map<std::string, double> params;  ///< name (file key) -> SI value
+  std::map<std::string, double> params;                         ///< name (file key) -> SI value
   /// The fault as a `--fault` argument (key=value,...), in the file's units: replays it.
   std::string text;
   std::string source;  ///< file or "--fault N"

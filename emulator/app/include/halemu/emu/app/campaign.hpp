@@ -47,12 +47,12 @@ struct Campaign {
 
 /// One run of the matrix.
 struct CampaignRun {
-  int index = 0;          ///< position in the full (unsharded) matrix, from 0
-  std::string id;         ///< "r0007"
-  std::string scenario;   ///< absolute path
+  int index = 0;         ///< position in the full (unsharded) matrix, from 0
+  std::string id;        ///< "r0007"
+  std::string scenario;  ///< absolute path
   uint64_t seed = 1;
   std::vector<std::string> faults;  ///< --fault arguments (key=value,...), empty: nominal
-  std::string trigger;    ///< the trigger form as text ("at_s=1", "on_phase=1,after_s=0.4")
+  std::string trigger;  ///< the trigger form as text ("at_s=1", "on_phase=1,after_s=0.4")
 };
 
 /// Parses a campaign file (YAML); throws CampaignError. Scenario paths are relative to it.
