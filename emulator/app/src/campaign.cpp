@@ -227,6 +227,127 @@ std::string FaultIds(const CampaignRun& run) {
   return ids.empty() ? "nominal" : ids;
 }
 
+/// What campaign.json says about the campaign besides its rows.
+struct CampaignInfo {
+  std::string name;
+  std::string file;   ///< the campaign file, absolute
+  std::string shard;  ///< "i/n", or "merged"
+  size_t total = 0;   ///< runs in the whole matrix
+  size_t runs = 0;    ///< runs this table should have
+  bool interrupted = false;
+};
+
+/// campaign.csv, campaign.json and report.md for `results` (sorted by index) in `out`;
+/// prints the report; returns true when every run passed and none is missing.
+bool WriteCampaignOutputs(const std::string& out, const CampaignInfo& info,
+                          const std::vector<RunResult>& results) {
+  // campaign.csv: one row per run
+  {
+    std::ofstream csv(out + "/campaign.csv");
+    csv << "run,index,scenario,seed,faults,fault_ids,trigger,pass,exit_code,failed_verdicts,"
+           "detection_latency_s,first_seen_latency_s,wall_s,out,command\n";
+    for (const RunResult& r : results) {
+      std::string faults;
+      for (const std::string& f : r.run.faults) faults += (faults.empty() ? "" : " + ") + f;
+      csv << r.run.id << "," << r.run.index << ","
+          << CsvField(fs::path(r.run.scenario).filename().string()) << "," << r.run.seed << ","
+          << CsvField(faults) << "," << FaultIds(r.run) << "," << CsvField(r.run.trigger) << ","
+          << (r.pass ? "true" : "false") << "," << r.exit_code << "," << CsvField(r.failed) << ","
+          << Num(r.detection_latency_s) << "," << Num(r.first_seen_latency_s) << ","
+          << Num(r.wall_s) << "," << CsvField(r.out_dir) << "," << CsvField(r.command) << "\n";
+    }
+  }
+  // groups: pass rate per fault class and per trigger, detection distributions
+  std::map<std::string, Group> by_fault, by_trigger;
+  for (const RunResult& r : results) {
+    for (Group* g :
+         {&by_fault[FaultIds(r.run)], &by_trigger[r.run.trigger.empty() ? "-" : r.run.trigger]}) {
+      ++g->runs;
+      g->passed += r.pass ? 1 : 0;
+      g->detection_s.push_back(r.detection_latency_s);
+    }
+  }
+  auto groups_json = [](const std::map<std::string, Group>& groups) {
+    std::string s = "{";
+    bool first = true;
+    for (const auto& [name, g] : groups) {
+      s += std::string(first ? "" : ",") + "\n    " + Json(name) +
+           ": {\"runs\": " + std::to_string(g.runs) + ", \"passed\": " + std::to_string(g.passed) +
+           ", \"detection_p50_s\": " + Num(Quantile(g.detection_s, 0.5)) +
+           ", \"detection_p99_s\": " + Num(Quantile(g.detection_s, 0.99)) +
+           ", \"detection_max_s\": " + Num(Quantile(g.detection_s, 1.0)) + "}";
+      first = false;
+    }
+    return s + "\n  }";
+  };
+  int failed = 0;
+  for (const RunResult& r : results) failed += r.pass ? 0 : 1;
+  const bool all_pass = failed == 0 && results.size() == info.runs && !info.interrupted;
+  {
+    std::ofstream js(out + "/campaign.json");
+    js << "{\n  \"name\": " << Json(info.name) << ",\n  \"campaign_file\": " << Json(info.file)
+       << ",\n  \"shard\": " << Json(info.shard) << ",\n  \"matrix_runs\": " << info.total
+       << ",\n  \"runs\": " << info.runs << ",\n  \"completed\": " << results.size()
+       << ",\n  \"failed\": " << failed
+       << ",\n  \"interrupted\": " << (info.interrupted ? "true" : "false")
+       << ",\n  \"pass\": " << (all_pass ? "true" : "false")
+       << ",\n  \"by_fault\": " << groups_json(by_fault)
+       << ",\n  \"by_trigger\": " << groups_json(by_trigger) << ",\n  \"rows\": [";
+    for (size_t i = 0; i < results.size(); ++i) {
+      const RunResult& r = results[i];
+      std::string faults = "[";
+      for (size_t k = 0; k < r.run.faults.size(); ++k)
+        faults += (k ? ", " : "") + Json(r.run.faults[k]);
+      js << (i ? "," : "") << "\n    {\"run\": " << Json(r.run.id) << ", \"index\": " << r.run.index
+         << ", \"scenario\": " << Json(r.run.scenario) << ", \"seed\": " << r.run.seed
+         << ", \"faults\": " << faults << "], \"trigger\": " << Json(r.run.trigger)
+         << ", \"pass\": " << (r.pass ? "true" : "false") << ", \"exit_code\": " << r.exit_code
+         << ", \"failed\": " << Json(r.failed)
+         << ", \"detection_latency_s\": " << Num(r.detection_latency_s)
+         << ", \"first_seen_latency_s\": " << Num(r.first_seen_latency_s)
+         << ", \"wall_s\": " << Num(r.wall_s) << ", \"out\": " << Json(r.out_dir)
+         << ", \"command\": " << Json(r.command) << "}";
+    }
+    js << "\n  ]\n}\n";
+  }
+  // the report: failing runs first, then the pass rates and detection times
+  std::ostringstream rep;
+  rep << "# Campaign " << info.name << "\n\n"
+      << results.size() << " runs (shard " << info.shard << " of " << info.total << "), " << failed
+      << " failed.\n\n";
+  if (failed > 0) {
+    rep << "## Failing runs\n\n| run | faults | trigger | failed | replay "
+           "|\n|---|---|---|---|---|\n";
+    for (const RunResult& r : results) {
+      if (r.pass) continue;
+      std::string faults;
+      for (const std::string& f : r.run.faults) faults += (faults.empty() ? "" : " + ") + f;
+      rep << "| " << r.run.id << " | " << (faults.empty() ? "nominal" : faults) << " | "
+          << r.run.trigger << " | " << r.failed << " | `" << r.command << "` |\n";
+    }
+    rep << "\n";
+  }
+  for (const auto& [title, groups] :
+       {std::make_pair("fault class", &by_fault), std::make_pair("trigger", &by_trigger)}) {
+    rep << "## Pass rate per " << title << "\n\n| " << title
+        << " | runs | passed | detection p50 (s) | p99 (s) | max (s) "
+           "|\n|---|---:|---:|---:|---:|---:|\n";
+    for (const auto& [name, g] : *groups) {
+      rep << "| " << name << " | " << g.runs << " | " << g.passed << " | "
+          << Num(Quantile(g.detection_s, 0.5)) << " | " << Num(Quantile(g.detection_s, 0.99))
+          << " | " << Num(Quantile(g.detection_s, 1.0)) << " |\n";
+    }
+    rep << "\n";
+  }
+  {
+    std::ofstream md(out + "/report.md");
+    md << rep.str();
+  }
+  std::cout << rep.str() << "halemu campaign: " << (all_pass ? "PASS" : "FAIL") << " -> " << out
+            << "/campaign.csv, campaign.json, report.md" << std::endl;
+  return all_pass;
+}
+
 }  // namespace
 
 double Quantile(std::vector<double> v, double p) {
@@ -609,111 +730,82 @@ int RunCampaign(const CampaignOptions& opt) {
   std::sort(results.begin(), results.end(),
             [](const RunResult& a, const RunResult& b) { return a.run.index < b.run.index; });
 
-  // campaign.csv: one row per run
-  {
-    std::ofstream csv(out + "/campaign.csv");
-    csv << "run,index,scenario,seed,faults,fault_ids,trigger,pass,exit_code,failed_verdicts,"
-           "detection_latency_s,first_seen_latency_s,wall_s,out,command\n";
-    for (const RunResult& r : results) {
-      std::string faults;
-      for (const std::string& f : r.run.faults) faults += (faults.empty() ? "" : " + ") + f;
-      csv << r.run.id << "," << r.run.index << ","
-          << CsvField(fs::path(r.run.scenario).filename().string()) << "," << r.run.seed << ","
-          << CsvField(faults) << "," << FaultIds(r.run) << "," << CsvField(r.run.trigger) << ","
-          << (r.pass ? "true" : "false") << "," << r.exit_code << "," << CsvField(r.failed) << ","
-          << Num(r.detection_latency_s) << "," << Num(r.first_seen_latency_s) << ","
-          << Num(r.wall_s) << "," << CsvField(r.out_dir) << "," << CsvField(r.command) << "\n";
-    }
-  }
-  // groups: pass rate per fault class and per trigger, detection distributions
-  std::map<std::string, Group> by_fault, by_trigger;
-  for (const RunResult& r : results) {
-    for (Group* g :
-         {&by_fault[FaultIds(r.run)], &by_trigger[r.run.trigger.empty() ? "-" : r.run.trigger]}) {
-      ++g->runs;
-      g->passed += r.pass ? 1 : 0;
-      g->detection_s.push_back(r.detection_latency_s);
-    }
-  }
-  auto groups_json = [](const std::map<std::string, Group>& groups) {
-    std::string s = "{";
-    bool first = true;
-    for (const auto& [name, g] : groups) {
-      s += std::string(first ? "" : ",") + "\n    " + Json(name) +
-           ": {\"runs\": " + std::to_string(g.runs) + ", \"passed\": " + std::to_string(g.passed) +
-           ", \"detection_p50_s\": " + Num(Quantile(g.detection_s, 0.5)) +
-           ", \"detection_p99_s\": " + Num(Quantile(g.detection_s, 0.99)) +
-           ", \"detection_max_s\": " + Num(Quantile(g.detection_s, 1.0)) + "}";
-      first = false;
-    }
-    return s + "\n  }";
-  };
-  const bool all_pass =
-      failed == 0 && results.size() == runs.size() && g_campaign_signal.load() == 0;
-  {
-    std::ofstream js(out + "/campaign.json");
-    js << "{\n  \"name\": " << Json(campaign.name)
-       << ",\n  \"campaign_file\": " << Json(fs::absolute(opt.campaign_path).string())
-       << ",\n  \"shard\": \"" << opt.shard_index << "/" << opt.shard_count
-       << "\",\n  \"matrix_runs\": " << total << ",\n  \"runs\": " << runs.size()
-       << ",\n  \"completed\": " << results.size() << ",\n  \"failed\": " << failed
-       << ",\n  \"interrupted\": " << (g_campaign_signal.load() != 0 ? "true" : "false")
-       << ",\n  \"pass\": " << (all_pass ? "true" : "false")
-       << ",\n  \"by_fault\": " << groups_json(by_fault)
-       << ",\n  \"by_trigger\": " << groups_json(by_trigger) << ",\n  \"rows\": [";
-    for (size_t i = 0; i < results.size(); ++i) {
-      const RunResult& r = results[i];
-      std::string faults = "[";
-      for (size_t k = 0; k < r.run.faults.size(); ++k)
-        faults += (k ? ", " : "") + Json(r.run.faults[k]);
-      js << (i ? "," : "") << "\n    {\"run\": " << Json(r.run.id) << ", \"index\": " << r.run.index
-         << ", \"scenario\": " << Json(r.run.scenario) << ", \"seed\": " << r.run.seed
-         << ", \"faults\": " << faults << "], \"trigger\": " << Json(r.run.trigger)
-         << ", \"pass\": " << (r.pass ? "true" : "false") << ", \"exit_code\": " << r.exit_code
-         << ", \"failed\": " << Json(r.failed)
-         << ", \"detection_latency_s\": " << Num(r.detection_latency_s)
-         << ", \"first_seen_latency_s\": " << Num(r.first_seen_latency_s)
-         << ", \"wall_s\": " << Num(r.wall_s) << ", \"out\": " << Json(r.out_dir)
-         << ", \"command\": " << Json(r.command) << "}";
-    }
-    js << "\n  ]\n}\n";
-  }
-  // the report: failing runs first, then the pass rates and detection times
-  std::ostringstream rep;
-  rep << "# Campaign " << campaign.name << "\n\n"
-      << results.size() << " runs (shard " << opt.shard_index << "/" << opt.shard_count << " of "
-      << total << "), " << failed << " failed.\n\n";
-  if (failed > 0) {
-    rep << "## Failing runs\n\n| run | faults | trigger | failed | replay "
-           "|\n|---|---|---|---|---|\n";
-    for (const RunResult& r : results) {
-      if (r.pass) continue;
-      std::string faults;
-      for (const std::string& f : r.run.faults) faults += (faults.empty() ? "" : " + ") + f;
-      rep << "| " << r.run.id << " | " << (faults.empty() ? "nominal" : faults) << " | "
-          << r.run.trigger << " | " << r.failed << " | `" << r.command << "` |\n";
-    }
-    rep << "\n";
-  }
-  for (const auto& [title, groups] :
-       {std::make_pair("fault class", &by_fault), std::make_pair("trigger", &by_trigger)}) {
-    rep << "## Pass rate per " << title << "\n\n| " << title
-        << " | runs | passed | detection p50 (s) | p99 (s) | max (s) "
-           "|\n|---|---:|---:|---:|---:|---:|\n";
-    for (const auto& [name, g] : *groups) {
-      rep << "| " << name << " | " << g.runs << " | " << g.passed << " | "
-          << Num(Quantile(g.detection_s, 0.5)) << " | " << Num(Quantile(g.detection_s, 0.99))
-          << " | " << Num(Quantile(g.detection_s, 1.0)) << " |\n";
-    }
-    rep << "\n";
-  }
-  {
-    std::ofstream md(out + "/report.md");
-    md << rep.str();
-  }
-  std::cout << rep.str() << "halemu campaign: " << (all_pass ? "PASS" : "FAIL") << " -> " << out
-            << "/campaign.csv, campaign.json, report.md" << std::endl;
+  CampaignInfo info;
+  info.name = campaign.name;
+  info.file = fs::absolute(opt.campaign_path).string();
+  info.shard = std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
+  info.total = total;
+  info.runs = runs.size();
+  info.interrupted = g_campaign_signal.load() != 0;
+  const bool all_pass = WriteCampaignOutputs(out, info, results);
   return all_pass ? kExitPass : kExitFail;
+}
+
+int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& dirs) {
+  // every shard's rows, checked to come from one matrix, each run once
+  CampaignInfo info;
+  info.shard = "merged";
+  std::vector<RunResult> results;
+  std::set<int> seen;
+  try {
+    for (const std::string& dir : dirs) {
+      const std::string path = dir + "/campaign.json";
+      YAML::Node j;
+      try {
+        j = YAML::LoadFile(path);
+      } catch (const std::exception& e) {
+        throw CampaignError(path + ": cannot read: " + e.what());
+      }
+      const std::string name = j["name"].Scalar(), file = j["campaign_file"].Scalar();
+      const size_t total = j["matrix_runs"].as<size_t>();
+      if (info.name.empty()) {
+        info.name = name;
+        info.file = file;
+        info.total = total;
+      } else if (name != info.name || file != info.file || total != info.total) {
+        throw CampaignError(path + ": another campaign (" + name + ", " + file + ", " +
+                            std::to_string(total) + " runs) than " + dirs.front() + "'s");
+      }
+      info.interrupted = info.interrupted || j["interrupted"].Scalar() == "true";
+      for (const auto& row : j["rows"]) {
+        RunResult r;
+        r.run.id = row["run"].Scalar();
+        r.run.index = row["index"].as<int>();
+        r.run.scenario = row["scenario"].Scalar();
+        r.run.seed = row["seed"].as<uint64_t>();
+        for (const auto& f : row["faults"]) r.run.faults.push_back(f.Scalar());
+        r.run.trigger = row["trigger"].Scalar();
+        r.pass = row["pass"].Scalar() == "true";
+        r.exit_code = row["exit_code"].as<int>();
+        r.failed = row["failed"].Scalar();
+        r.detection_latency_s = NodeNumber(row["detection_latency_s"]);
+        r.first_seen_latency_s = NodeNumber(row["first_seen_latency_s"]);
+        r.wall_s = NodeNumber(row["wall_s"]);
+        r.out_dir = row["out"].Scalar();
+        r.command = row["command"].Scalar();
+        if (!seen.insert(r.run.index).second) {
+          throw CampaignError(path + ": run " + r.run.id + " is in two of the shards");
+        }
+        results.push_back(r);
+      }
+    }
+  } catch (const CampaignError& e) {
+    std::cerr << "halemu campaign merge: " << e.what() << std::endl;
+    return kExitBadInput;
+  } catch (const YAML::Exception& e) {
+    std::cerr << "halemu campaign merge: not a campaign.json: " << e.what() << std::endl;
+    return kExitBadInput;
+  }
+  std::sort(results.begin(), results.end(),
+            [](const RunResult& a, const RunResult& b) { return a.run.index < b.run.index; });
+  info.runs = info.total;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (results.size() < info.total) {
+    std::cerr << "halemu campaign merge: " << info.total - results.size() << " of " << info.total
+              << " runs are in none of the shards" << std::endl;
+  }
+  return WriteCampaignOutputs(out_dir, info, results) ? kExitPass : kExitFail;
 }
 
 }  // namespace halemu::emu

@@ -20,8 +20,7 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
   auto args = std::make_shared<Args>();
   CampaignOptions& opt = args->opt;
   CLI::App* c = app.add_subcommand("campaign", "run a fault-injection campaign (a matrix of runs)");
-  c->add_option("campaign", opt.campaign_path, "campaign file (worlds/campaigns/*.yaml)")
-      ->required();
+  c->add_option("campaign", opt.campaign_path, "campaign file (worlds/campaigns/*.yaml)");
   c->add_option("--jobs,-j", opt.jobs, "runs in parallel")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
@@ -30,7 +29,24 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
   c->add_option("--out", opt.out_dir, "output folder (default campaigns/<name>)");
   c->add_option("--firmware", opt.firmware_path, "hal-firmware executable for every run");
   c->add_flag("--no-progress", args->no_progress, "no progress lines on stderr");
-  c->callback([args, &ctx] {
+  // halemu campaign merge --out DIR SHARD_DIR...: the shards' tables as one
+  struct MergeArgs {
+    std::string out;
+    std::vector<std::string> dirs;
+  };
+  auto merge_args = std::make_shared<MergeArgs>();
+  CLI::App* merge = c->add_subcommand("merge", "merge the tables of campaign shards (--shard i/n)");
+  merge->add_option("--out", merge_args->out, "output folder of the merged table")->required();
+  merge->add_option("shards", merge_args->dirs, "the shards' output folders")->required();
+  merge->callback(
+      [merge_args, &ctx] { ctx.exit_code = MergeCampaigns(merge_args->out, merge_args->dirs); });
+  c->callback([args, c, merge, &ctx] {
+    if (merge->parsed()) return;
+    if (args->opt.campaign_path.empty()) {
+      std::fprintf(stderr, "halemu campaign: a campaign file is required\n%s", c->help().c_str());
+      ctx.exit_code = kExitBadInput;
+      return;
+    }
     CampaignOptions o = args->opt;
     o.self_path = ctx.self_path;
     o.progress = !args->no_progress;

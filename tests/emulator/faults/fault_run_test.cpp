@@ -267,13 +267,15 @@ TEST_F(FaultRun, ACampaignRunsEveryRowAndShardsAddUp) {
   };
   const auto all = rows("all");
   ASSERT_EQ(all.size(), 3U);
-  auto merged = rows("s1");
-  const auto second = rows("s2");
-  merged.insert(merged.end(), second.begin(), second.end());
-  std::sort(merged.begin(), merged.end());
-  auto sorted = all;
-  std::sort(sorted.begin(), sorted.end());
-  EXPECT_EQ(merged, sorted);
+  // the shards hold two and one runs; merged they are the unsharded table, row for row
+  EXPECT_EQ(rows("s1").size(), 2U);
+  EXPECT_EQ(rows("s2").size(), 1U);
+  ASSERT_EQ(Halemu({"campaign", "merge", "--out", root_ + "/merged", root_ + "/s2", root_ + "/s1"}),
+            0);
+  EXPECT_EQ(rows("merged"), all);
+  // a shard twice is refused
+  EXPECT_EQ(Halemu({"campaign", "merge", "--out", root_ + "/bad", root_ + "/s1", root_ + "/s1"}),
+            2);
   const YAML::Node j = YAML::LoadFile(root_ + "/all/campaign.json");
   EXPECT_EQ(j["pass"].Scalar(), "true");
   EXPECT_EQ(j["by_fault"]["S5"]["runs"].as<int>(), 2);

@@ -86,6 +86,11 @@ struct CampaignOptions {
 /// Runs a campaign: exit 0 when every run passed, 1 when one failed, 2 for bad input.
 int RunCampaign(const CampaignOptions& options);
 
+/// `halemu campaign merge`: the rows of the shards' campaign.json files (dirs) into one
+/// table in out_dir, as one unsharded run would have written it. Exit 0 when every run of
+/// the matrix is there and passed, 1 otherwise, 2 when the shards are not of one matrix.
+int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& dirs);
+
 /// p-quantile (0..1) of values by linear interpolation between order statistics (NaN if
 /// empty).
 double Quantile(std::vector<double> values, double p);
