@@ -2,5 +2,6 @@
 add_subdirectory(physics)
 add_subdirectory(plant)
 add_subdirectory(report)
+add_subdirectory(faults)
 add_subdirectory(app)
 add_subdirectory(compare)

@@ -109,3 +109,5 @@ gtest_add_tests(TARGET compare_clinical_trial_test TEST_LIST halemu_compare_ct_t
 set_tests_properties(${halemu_compare_ct_tests} PROPERTIES LABELS "emulator;physics"
                      TIMEOUT 900)
 add_subdirectory(report)
+# --- fault injection (emulator/faults) ---
+add_subdirectory(faults)

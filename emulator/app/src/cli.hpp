@@ -24,5 +24,7 @@ void AddCompareCommand(CLI::App& app, CliContext& ctx);
 void AddViewCommand(CLI::App& app, CliContext& ctx);
 /// `halemu bench [SCENARIO] ...` (docs/performance.md).
 void AddBenchCommand(CLI::App& app, CliContext& ctx);
+/// `halemu campaign CAMPAIGN.yaml ...` (docs/faults.md, "Campaigns").
+void AddCampaignCommand(CLI::App& app, CliContext& ctx);
 
 }  // namespace halemu::emu::cli

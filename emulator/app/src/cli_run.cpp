@@ -72,6 +72,16 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
   run->add_option("--physics-step-us", opt.physics_step_us,
                   "physics step, us, instead of the scenario's (must divide the control period)")
       ->check(CLI::Range(50, 5000));
+  run->add_option("--fault", opt.faults,
+                  "inject a fault (repeatable): id=S2,target=knee_l,at_s=2,offset_deg=15 "
+                  "(docs/faults.md)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  run->add_option("--firmware-arg", opt.firmware_args,
+                  "an extra argument for hal-firmware (repeatable; write it as "
+                  "--firmware-arg=--sync-timeout-ms=2000)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
   CLI::Option* monitor_opt = run->add_flag("--monitor{8088}", args->monitor_port,
                 "serve the live patient monitor on http://127.0.0.1:PORT/ (--monitor: 8088, "

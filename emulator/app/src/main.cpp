@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   cli::AddCompareCommand(app, ctx);
   cli::AddViewCommand(app, ctx);
   cli::AddBenchCommand(app, ctx);
+  cli::AddCampaignCommand(app, ctx);
 
   try {
     app.parse(argc, argv);

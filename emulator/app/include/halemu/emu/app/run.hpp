@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 /// `halemu run`: one scenario against the firmware over CAN (docs/running.md), leaving the
 /// outputs of docs/outputs.md in the run's folder.
@@ -47,6 +48,10 @@ struct RunOptions {
   /// Physics step override, us (0 = the scenario's physics_step_s); must divide the control
   /// period, 50 .. 5000 us. `halemu compare` halves it for the convergence floor.
   uint64_t physics_step_us = 0;
+  /// Faults to inject besides the scenario's (`--fault`, docs/faults.md: key=value,...).
+  std::vector<std::string> faults;
+  /// Extra arguments for the firmware's command line (`--firmware-arg`, repeatable).
+  std::vector<std::string> firmware_args;
   std::string self_path;  ///< the halemu executable (default firmware path, replay)
   bool progress = true;   ///< progress line on stderr
   /// Live patient monitor (docs/report.md): serve it on this TCP port (0 = any free port),
