@@ -15,6 +15,12 @@ if(HALEMU_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer harnesses of tests/fuzz (clang only; tools/build makes them in build-san/ with
+# HALEMU_SANITIZE, docs/robustness.md). Their replay tests build in every tree.
+option(HALEMU_FUZZ "Build the libFuzzer harnesses (tests/fuzz; needs clang)" OFF)
+if(HALEMU_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "HALEMU_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+endif()
 
 # Strict warnings everywhere; firmware and bridge targets add -Werror on top (see their CMakeLists).
 set(HALEMU_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -31,3 +37,23 @@ add_subdirectory(bridge)
 add_subdirectory(firmware)
 add_subdirectory(emulator)
 add_subdirectory(tests)
+
+# The sanitized tree: sanitizer reports end a process with exit code 86 (not 1, which the
+# tests expect of a failing run or a safe-state exit), so a report in any child process fails
+# its test; and the tests that cannot run under ASan are not run (docs/robustness.md):
+# the symbol check of the core (ASan adds its own symbols), the ARM cross-build (the same
+# in every tree) and the SocketCAN tests in user-mode Linux (ASan's shadow memory does not
+# fit UML's address space).
+if(HALEMU_SANITIZE)
+  file(WRITE ${CMAKE_BINARY_DIR}/CTestCustom.cmake [=[
+set(CTEST_CUSTOM_TESTS_IGNORE fw_core_host_symbols fw_core_arm_build
+    fw_core_symbol_checker_selftest fw_app.process_socketcan emulator.run_socketcan
+    bridge.transport_socketcan bridge.with_vcan_tool)
+if(NOT DEFINED ENV{ASAN_OPTIONS})
+  set(ENV{ASAN_OPTIONS} "exitcode=86:detect_leaks=1:strict_string_checks=1")
+endif()
+if(NOT DEFINED ENV{UBSAN_OPTIONS})
+  set(ENV{UBSAN_OPTIONS} "exitcode=86:print_stacktrace=1:halt_on_error=1")
+endif()
+]=])
+endif()

@@ -144,6 +144,17 @@ TEST(PlantScenario, MissingFileIsAnError) {
   EXPECT_THROW(LoadScenario("/nonexistent/x.yaml"), ScenarioError);
 }
 
+TEST(PlantScenario, AFolderIsNotAnEmptyScenario) {
+  // a folder opens like a file and reads as nothing: it must not load as the defaults
+  try {
+    (void)LoadScenario(HALEMU_WORLDS_DIR);
+    ADD_FAILURE() << "a folder loaded as a scenario";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              std::string(HALEMU_WORLDS_DIR) + ": cannot read the scenario file: it is a directory");
+  }
+}
+
 class PlantShippedWorld : public testing::TestWithParam<const char*> {};
 
 TEST_P(PlantShippedWorld, Loads) {

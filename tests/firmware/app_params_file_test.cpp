@@ -212,6 +212,14 @@ TEST(ParamsFile, MissingFileNamesThePath) {
   EXPECT_EQ(error.rfind("/nonexistent/fw.yaml: cannot open", 0), 0U) << error;
 }
 
+TEST(ParamsFile, AFolderIsNotAnEmptyFile) {
+  // a folder opens like a file and reads as nothing: it must not load as "all defaults"
+  Params p = DefaultParams();
+  std::string error;
+  EXPECT_FALSE(LoadParamsFile("/tmp", &p, &error));
+  EXPECT_EQ(error, "/tmp: cannot read the parameter file: it is a directory");
+}
+
 TEST(ParamsFile, PrintedConfigReadsBackBitForBit) {
   // defaults, and a set with awkward values (many digits, negative, a changed enum / bool)
   Params changed = DefaultParams();

@@ -723,10 +723,16 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source_n
 }
 
 Scenario LoadScenario(const std::string& path) {
+  // a folder opens like a file but reads as nothing: it must not pass for an empty scenario
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ScenarioError(path + ": cannot read the scenario file: it is a directory");
+  }
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open the scenario file");
   std::stringstream text;
   text << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path + ": cannot read the scenario file");
   return ParseScenario(text.str(), path);
 }
 

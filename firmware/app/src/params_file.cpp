@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/fw/app/params_file.hpp"
 
+#include <sys/stat.h>
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -210,9 +212,15 @@ std::string FormatFloat(float v) {
   return buf;
 }
 
+// a value or bound in a message: whole numbers in full (30000000, not 3e+07), others %g
 std::string FormatValue(float v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", static_cast<double>(v));
+  const double d = static_cast<double>(v);
+  if (std::isfinite(d) && std::fabs(d) < 1e12 && d == std::floor(d)) {
+    std::snprintf(buf, sizeof buf, "%.0f", d);
+  } else {
+    std::snprintf(buf, sizeof buf, "%g", d);
+  }
   return buf;
 }
 
@@ -396,7 +404,7 @@ bool SetField(const ParamField& f, const YAML::Node& value, const std::string& f
 
 // fw::ValidateParams's verdict as a message naming field, element, value and range
 std::string ValidationMessage(const ParamCheck& check, const std::string& file,
-                              const Marks& marks) {
+                              const Marks& marks, const Params& params) {
   std::string key = check.field;
   YAML::Mark mark = YAML::Mark::null_mark();
   bool in_file = false;
@@ -412,8 +420,24 @@ std::string ValidationMessage(const ParamCheck& check, const std::string& file,
   }
   if (check.index >= 0) key += "[" + std::to_string(check.index) + "]";
   const std::string range = "[" + FormatValue(check.min) + ", " + FormatValue(check.max) + "]";
-  std::string msg = Where(file, mark) + key + ": " + (in_file ? "" : "default ") + "value " +
-                    FormatValue(check.value);
+  // an integer field's value as read (ParamCheck's float holds integers exactly only up
+  // to 2^24: 30000001 would show as 3e+07)
+  std::string value = FormatValue(check.value);
+  const ParamField* f = FindParamField(check.field);
+  if (f != nullptr && (f->type == ParamType::kUint32 || f->type == ParamType::kUint16)) {
+    const char* at = reinterpret_cast<const char*>(&params) + f->offset;
+    uint32_t v = 0;
+    if (f->type == ParamType::kUint32) {
+      std::memcpy(&v, at, sizeof(uint32_t));
+    } else {
+      uint16_t v16 = 0;
+      std::memcpy(&v16, at, sizeof v16);
+      v = v16;
+    }
+    value = std::to_string(v);
+  }
+  std::string msg =
+      Where(file, mark) + key + ": " + (in_file ? "" : "default ") + "value " + value;
   if (check.status == ParamStatus::kInconsistent) {
     msg += " inconsistent with the other parameters (allowed " + range + " given them)";
   } else {
@@ -489,7 +513,7 @@ bool ParseParamsYaml(const std::string& text, const std::string& file, Params* p
   // the set as a whole must pass the core's own validation
   const ParamCheck check = ValidateParams(p);
   if (check.status != ParamStatus::kOk) {
-    *error = ValidationMessage(check, file, marks);
+    *error = ValidationMessage(check, file, marks, p);
     return false;
   }
   *params = p;
@@ -497,6 +521,12 @@ bool ParseParamsYaml(const std::string& text, const std::string& file, Params* p
 }
 
 bool LoadParamsFile(const std::string& path, Params* params, std::string* error) {
+  // a folder opens like a file but reads as nothing: it must not pass for an empty file
+  struct stat st {};
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+    *error = path + ": cannot read the parameter file: it is a directory";
+    return false;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *error = path + ": cannot open the parameter file (" + std::string(std::strerror(errno)) + ")";
@@ -504,6 +534,10 @@ bool LoadParamsFile(const std::string& path, Params* params, std::string* error)
   }
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) {
+    *error = path + ": cannot read the parameter file (" + std::string(std::strerror(errno)) + ")";
+    return false;
+  }
   return ParseParamsYaml(ss.str(), path, params, error);
 }
 
