@@ -184,7 +184,10 @@ RunFigure FullRun(const CliContext& ctx, const BenchArgs& a, const std::string& 
   }
   for (const std::string& s :
        {ctx.self_path, std::string("run"), scenario_file, std::string("--backend"), engine,
-        std::string("--bus"), bus, std::string("--out"), dir, std::string("--no-progress")}) {
+        std::string("--bus"), bus, std::string("--out"), dir, std::string("--no-progress"),
+        // a shared machine may stall a process for seconds: no run ends on a wall-clock wait
+        std::string("--answer-timeout-ms"), std::string("120000"),
+        std::string("--firmware-sync-timeout-ms"), std::string("60000")}) {
     argv.push_back(s);
   }
   mkdir(a.out_dir.c_str(), 0755);

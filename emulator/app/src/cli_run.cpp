@@ -56,6 +56,10 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
   run->add_option("--stop-grace-ms", opt.stop_grace_ms, "SIGTERM to SIGKILL, ms")
       ->check(CLI::Range(1, 600000))
       ->capture_default_str();
+  run->add_option("--firmware-sync-timeout-ms", opt.firmware_sync_timeout_ms,
+                  "lockstep: the firmware's --sync-timeout-ms (0: its default, 100 ms)")
+      ->check(CLI::Range(0, 60000))
+      ->capture_default_str();
   run->add_option("--max-deadline-misses", opt.max_deadline_misses,
                   "deadline misses allowed for a pass")
       ->capture_default_str();

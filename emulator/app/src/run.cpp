@@ -546,6 +546,10 @@ void Runner::StartFirmware() {
   }
   std::vector<std::string> args{"--can",  interface_,    "--config", dir_ + "/firmware.yaml",
                                 "--sync", SyncArgument()};
+  if (opt_.firmware_sync_timeout_ms > 0 && opt_.mode == RunMode::kLockstep) {
+    args.emplace_back("--sync-timeout-ms");
+    args.emplace_back(std::to_string(opt_.firmware_sync_timeout_ms));
+  }
   // hal-firmware sends FD frames unless told otherwise
   if (!profile_.fd) {
     args.emplace_back("--frame-format");
@@ -1149,6 +1153,9 @@ std::string Runner::ReplayCommand() const {
   c += " --latency-us " + std::to_string(opt_.compute_latency_us);
   c += " --answer-timeout-ms " + std::to_string(opt_.answer_timeout_ms);
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
+  if (opt_.firmware_sync_timeout_ms > 0) {
+    c += " --firmware-sync-timeout-ms " + std::to_string(opt_.firmware_sync_timeout_ms);
+  }
   if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
   if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
   return c;
