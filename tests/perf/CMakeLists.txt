@@ -19,3 +19,8 @@ target_compile_options(firmware_step_bench PRIVATE ${HALEMU_WARNINGS})
 add_executable(firmware_step_count firmware_step_count.cpp)
 target_link_libraries(firmware_step_count PRIVATE halemu_fw_core)
 target_compile_options(firmware_step_count PRIVATE ${HALEMU_WARNINGS})
+
+# the loop with no bus: firmware core in-process against the plant (not a test)
+add_executable(inprocess_bench inprocess_bench.cpp)
+target_link_libraries(inprocess_bench PRIVATE halemu_inprocess)
+target_compile_options(inprocess_bench PRIVATE ${HALEMU_WARNINGS})

@@ -40,6 +40,8 @@ constexpr size_t kBatch = 64;                // frames per packet at most
 constexpr size_t kPacketMax = kBatch * sizeof(WireFrame);
 // waits at least this long block in the receive call itself (one syscall), us
 constexpr int64_t kBlockingReceiveMinUs = 5000;
+// a local port blocked on its only member looks at the member list this often, us
+constexpr int64_t kLocalSliceUs = 20000;
 // with a local port open, the hub's thread looks at the members' sockets this often, ms
 constexpr int kSweepMs = 2;
 
@@ -336,6 +338,7 @@ struct HubCore {
   std::string log_interface;
   std::function<uint64_t()> clock;
   int changed_fd = -1;  // eventfd: the member list changed (wakes a local port's wait)
+  int local_blocking_fd = -1;  // the member socket a local port blocks on (the sweep skips it)
   int wake_fd = -1;     // eventfd: the hub's thread re-reads its configuration
   std::atomic<bool> stop{false};
   std::atomic<uint64_t> frames{0};
@@ -397,25 +400,31 @@ struct HubCore {
         RemoveMember(from);
         return false;
       }
-      for (int k = 0; k < r; ++k) {
-        // an orderly shutdown reads as a zero-length packet
-        if (reader.msgs[k].msg_len == 0) {
-          RemoveMember(from);
-          return false;
-        }
-        // keep the valid frames of the packet, in order (a malformed packet is dropped)
-        WireFrame* wire = reader.buffers[k];
-        const size_t count = PacketFrames(static_cast<ssize_t>(reader.msgs[k].msg_len));
-        size_t n = 0;
-        for (size_t i = 0; i < count; ++i) {
-          Frame f;
-          if (!FromWire(wire[i], &f) || !ValidateFrame(f).empty()) continue;
-          if (i != n) wire[n] = wire[i];
-          ++n;
-        }
-        Relay(from, wire, n);
-      }
+      if (!RelayPackets(from, reader, r)) return false;
       if (static_cast<size_t>(r) < PacketReader::kPackets) return true;
+    }
+    return true;
+  }
+
+  // Relays the r packets `in` holds from member `from`, each as it came; false (member
+  // removed) at a zero-length packet, the end of its connection. Caller holds `mutex`.
+  bool RelayPackets(int from, PacketReader& in, int r) {
+    for (int k = 0; k < r; ++k) {
+      if (in.msgs[k].msg_len == 0) {
+        RemoveMember(from);
+        return false;
+      }
+      // keep the valid frames of the packet, in order (a malformed packet is dropped)
+      WireFrame* wire = in.buffers[k];
+      const size_t count = PacketFrames(static_cast<ssize_t>(in.msgs[k].msg_len));
+      size_t n = 0;
+      for (size_t i = 0; i < count; ++i) {
+        Frame f;
+        if (!FromWire(wire[i], &f) || !ValidateFrame(f).empty()) continue;
+        if (i != n) wire[n] = wire[i];
+        ++n;
+      }
+      Relay(from, wire, n);
     }
     return true;
   }
@@ -525,6 +534,18 @@ class LocalHubPort final : public Port {
         fds.clear();
         fds.push_back({core_->changed_fd, POLLIN, 0});
         for (int m : core_->members) fds.push_back({m, POLLIN, 0});
+        // one socket member (a halemu run: the firmware) and a long wait: block in its
+        // receive itself, one syscall instead of ppoll + recvmmsg; the hub's thread leaves
+        // that socket alone meanwhile (a member joining is seen within kLocalSliceUs)
+        const int64_t left = deadline.RemainingUs();
+        if (core_->members.size() == 1 && (left < 0 || left >= kBlockingReceiveMinUs)) {
+          core_->local_blocking_fd = core_->members.front();
+        }
+      }
+      if (core_->local_blocking_fd >= 0) {
+        const PortStatus st = BlockingReceive(deadline);
+        if (st != PortStatus::kOk) return st;
+        continue;
       }
       // wait for a member's frames (or a change of members), then relay them
       const int64_t left_us = deadline.RemainingUs();
@@ -565,6 +586,39 @@ class LocalHubPort final : public Port {
     return PortStatus::kOk;
   }
 
+  // Waits in recvmmsg on core_->local_blocking_fd (set under the mutex by the caller) for at
+  // most kLocalSliceUs and relays what came in; kOk to look at the inbox again, kTimeout
+  // when the deadline passed.
+  PortStatus BlockingReceive(const Deadline& deadline) {
+    const int fd = core_->local_blocking_fd;
+    const int64_t left = deadline.RemainingUs();
+    const int64_t slice = left < 0 || left > kLocalSliceUs ? kLocalSliceUs : left;
+    int r = 0;
+    if (fd != blocking_fd_ || slice != blocking_timeout_us_) {
+      timeval tv{};
+      tv.tv_sec = static_cast<time_t>(slice / 1000000);
+      tv.tv_usec = static_cast<suseconds_t>(slice % 1000000);
+      if (setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) == 0) {
+        blocking_fd_ = fd;
+        blocking_timeout_us_ = slice;
+      }
+    }
+    r = reader_.ReadBlocking(fd);
+    const std::lock_guard<std::mutex> lock(core_->mutex);
+    core_->local_blocking_fd = -1;
+    if (r < 0) {
+      core_->RemoveMember(fd);
+      return PortStatus::kOk;
+    }
+    // relay what came in (to the inbox, the log), as ReadAndRelay would have
+    if (r > 0 && std::find(core_->members.begin(), core_->members.end(), fd) !=
+                     core_->members.end()) {
+      if (!core_->RelayPackets(fd, reader_, r)) return PortStatus::kOk;
+    }
+    if (r == 0 && deadline.RemainingUs() == 0) return PortStatus::kTimeout;
+    return PortStatus::kOk;
+  }
+
   std::string Name() const override { return "userspace:" + path_; }
   bool SupportsFd() const override { return options_.fd; }
   bool CanSendErrorFrames() const override { return true; }
@@ -579,6 +633,9 @@ class LocalHubPort final : public Port {
   PortOptions options_;
   std::vector<Filter> filters_;
   std::vector<pollfd> poll_fds_;
+  PacketReader reader_;              // BlockingReceive's buffers
+  int blocking_fd_ = -1;             // the socket whose SO_RCVTIMEO we set
+  int64_t blocking_timeout_us_ = 0;  // and its value
 };
 
 }  // namespace
@@ -716,7 +773,9 @@ void UserspaceBusHub::Run() {
       if (core.members.size() < 2) continue;
       const size_t before = core.local_inbox.size();
       const std::vector<int> members = core.members;
-      for (int m : members) (void)core.ReadAndRelay(m);
+      for (int m : members) {
+        if (m != core.local_blocking_fd) (void)core.ReadAndRelay(m);
+      }
       // frames for a local port waiting on the sockets we just emptied: wake it
       if (core.local_inbox.size() != before) detail::HubCore::Signal(core.changed_fd);
       continue;
