@@ -235,6 +235,21 @@ std::string ScenarioWithStep(const BenchArgs& a, double step_s) {
     const size_t end = s.find('\n', at + 1);
     s.replace(at, end - at, line);
   }
+  // a relative params_file is relative to the scenario's folder: make it absolute
+  const std::string dir = a.scenario.find('/') == std::string::npos
+                              ? std::string(".")
+                              : a.scenario.substr(0, a.scenario.rfind('/'));
+  const size_t key = s.find("params_file:");
+  if (key != std::string::npos) {
+    size_t value = s.find_first_not_of(" \t", key + 12);
+    if (value != std::string::npos && s[value] != '/' && s[value] != '\n') {
+      char cwd[4096];
+      const std::string base = dir[0] == '/' || getcwd(cwd, sizeof cwd) == nullptr
+                                   ? dir
+                                   : std::string(cwd) + "/" + dir;
+      s.insert(value, base + "/");
+    }
+  }
   char name[64];
   std::snprintf(name, sizeof name, "/scenario-h%gms.yaml", step_s * 1e3);
   const std::string path = a.out_dir + name;
