@@ -24,3 +24,9 @@ target_compile_options(firmware_step_count PRIVATE ${HALEMU_WARNINGS})
 add_executable(inprocess_bench inprocess_bench.cpp)
 target_link_libraries(inprocess_bench PRIVATE halemu_inprocess)
 target_compile_options(inprocess_bench PRIVATE ${HALEMU_WARNINGS})
+
+# the printf-free formatters of can.log and trace.csv write what printf writes
+add_executable(perf_format_equivalence_test format_equivalence_test.cpp)
+target_link_libraries(perf_format_equivalence_test PRIVATE halemu::bus GTest::gtest_main)
+target_compile_options(perf_format_equivalence_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(perf_format_equivalence_test PROPERTIES LABELS emulator)

@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+// The printf-free formatters of the run's outputs write exactly what printf writes: can.log
+// lines (candump -l, hex by hand) against a snprintf rendering of the same format, and the
+// trace's numbers (std::to_chars general, precision 9) against snprintf "%.9g", over seeded
+// random inputs and the edge cases. trace.csv and can.log must not change by a byte.
+#include <gtest/gtest.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "halemu/bridge/frame.hpp"
+
+namespace halemu::bridge {
+namespace {
+
+// candump -l as printf writes it: "(%llu.%06llu) IFACE ", "%03X#" / "%08X#", "#%X", "%02X"...
+std::string PrintfCandumpLine(const Frame& f, const std::string& iface) {
+  char buf[256];
+  int n = std::snprintf(buf, sizeof buf, "(%llu.%06llu) %s ",
+                        static_cast<unsigned long long>(f.t_us / 1000000U),
+                        static_cast<unsigned long long>(f.t_us % 1000000U), iface.c_str());
+  if (f.IsError()) {
+    n += std::snprintf(buf + n, sizeof buf - n, "%08X#", f.id | 0x20000000U);
+  } else if (f.IsExtended()) {
+    n += std::snprintf(buf + n, sizeof buf - n, "%08X#", f.id);
+  } else {
+    n += std::snprintf(buf + n, sizeof buf - n, "%03X#", f.id);
+  }
+  if (f.IsFd()) {
+    n += std::snprintf(buf + n, sizeof buf - n, "#%X",
+                       ((f.flags & kFrameBrs) != 0 ? 1 : 0) | ((f.flags & kFrameEsi) != 0 ? 2 : 0));
+  } else if ((f.flags & kFrameRemote) != 0) {
+    n += std::snprintf(buf + n, sizeof buf - n, "R");
+    return std::string(buf, n);
+  }
+  for (int i = 0; i < f.len; ++i) n += std::snprintf(buf + n, sizeof buf - n, "%02X", f.data[i]);
+  return std::string(buf, n);
+}
+
+TEST(FormatEquivalence, CandumpLinesAreWhatPrintfWrites) {
+  std::mt19937_64 rng(8);
+  const uint8_t fd_lengths[] = {0, 1, 2, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+  for (int k = 0; k < 20000; ++k) {
+    Frame f;
+    const int kind = static_cast<int>(rng() % 5);
+    f.flags = kind == 0   ? 0
+              : kind == 1 ? kFrameExtended
+              : kind == 2 ? static_cast<uint8_t>(kFrameFd | (rng() % 2 ? kFrameBrs : 0) |
+                                                 (rng() % 2 ? kFrameEsi : 0))
+              : kind == 3 ? kFrameRemote
+                          : kFrameError;
+    f.id = static_cast<uint32_t>(rng() & ((f.flags & kFrameExtended) != 0 ? 0x1FFFFFFFU : 0x7FFU));
+    f.len = static_cast<uint8_t>(kind == 2 ? fd_lengths[rng() % 12] : rng() % 9);
+    for (int i = 0; i < f.len; ++i) f.data[i] = static_cast<uint8_t>(rng());
+    f.t_us = k % 3 == 0 ? rng() % 100000000ULL : rng() % 4000000000000000ULL;
+    ASSERT_EQ(FormatCandumpLine(f, "userspace"), PrintfCandumpLine(f, "userspace"))
+        << "frame " << k;
+  }
+}
+
+std::string ToChars9(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
+  return std::string(buf, static_cast<size_t>(r.ptr - buf));
+}
+
+std::string Printf9(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+TEST(FormatEquivalence, TraceNumbersAreWhatPrintfPercentNineGWrites) {
+  // edge cases: zero signs, integers, rounding ties at the 9th digit, exponent switches,
+  // denormals, the extremes, infinities
+  const double edges[] = {0.0, -0.0, 1.0, -1.0, 0.1, 1e-5, 1e-4, 123456789.0, 1234567890.0,
+                          999999999.5, 0.000123456789, 1.5e-308, 5e-324, 1.7976931348623157e308,
+                          -2.5e-7, 1e16, 74.0, 0.74, 0.5474, 3.14159265358979,
+                          std::numeric_limits<double>::infinity(),
+                          -std::numeric_limits<double>::infinity()};
+  for (double v : edges) EXPECT_EQ(ToChars9(v), Printf9(v)) << v;
+  // random doubles over every exponent, and the magnitudes a trace holds
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> physical(-2000.0, 2000.0);
+  for (int k = 0; k < 200000; ++k) {
+    uint64_t bits = rng();
+    double any;
+    std::memcpy(&any, &bits, sizeof any);
+    if (!std::isnan(any)) {
+      ASSERT_EQ(ToChars9(any), Printf9(any)) << k;
+    }
+    const double v = physical(rng) * std::pow(10.0, static_cast<double>(rng() % 9) - 6.0);
+    ASSERT_EQ(ToChars9(v), Printf9(v)) << k;
+  }
+}
+
+}  // namespace
+}  // namespace halemu::bridge
