@@ -184,7 +184,10 @@ RunFigure FullRun(const CliContext& ctx, const BenchArgs& a, const std::string& 
   }
   for (const std::string& s :
        {ctx.self_path, std::string("run"), scenario_file, std::string("--backend"), engine,
-        std::string("--bus"), bus, std::string("--out"), dir, std::string("--no-progress")}) {
+        std::string("--bus"), bus, std::string("--out"), dir, std::string("--no-progress"),
+        // a shared machine may stall a process for seconds: no run ends on a wall-clock wait
+        std::string("--answer-timeout-ms"), std::string("120000"),
+        std::string("--firmware-sync-timeout-ms"), std::string("60000")}) {
     argv.push_back(s);
   }
   mkdir(a.out_dir.c_str(), 0755);
@@ -231,6 +234,21 @@ std::string ScenarioWithStep(const BenchArgs& a, double step_s) {
   } else {
     const size_t end = s.find('\n', at + 1);
     s.replace(at, end - at, line);
+  }
+  // a relative params_file is relative to the scenario's folder: make it absolute
+  const std::string dir = a.scenario.find('/') == std::string::npos
+                              ? std::string(".")
+                              : a.scenario.substr(0, a.scenario.rfind('/'));
+  const size_t key = s.find("params_file:");
+  if (key != std::string::npos) {
+    size_t value = s.find_first_not_of(" \t", key + 12);
+    if (value != std::string::npos && s[value] != '/' && s[value] != '\n') {
+      char cwd[4096];
+      const std::string base = dir[0] == '/' || getcwd(cwd, sizeof cwd) == nullptr
+                                   ? dir
+                                   : std::string(cwd) + "/" + dir;
+      s.insert(value, base + "/");
+    }
   }
   char name[64];
   std::snprintf(name, sizeof name, "/scenario-h%gms.yaml", step_s * 1e3);
