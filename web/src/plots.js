@@ -121,14 +121,16 @@ export function timeChart(parent, cfg) {
   chart.setOption({
     animation: false,
     grid: { left: 60, right: 20, top: 36, bottom: 52 },
-    legend: { top: 0, type: 'scroll', selected, itemWidth: 14, itemGap: 6, textStyle: { fontSize: 11 } },
+    legend: { top: 0, type: 'scroll', selected, itemWidth: 14, itemGap: 6, textStyle: { fontSize: 11 },
+      data: cfg.series.map((x) => x.name) },
     tooltip: {
       trigger: 'axis', axisPointer: { type: 'line' },
       valueFormatter: (v) => (v === null || v === undefined ? '-' : Number(v).toFixed(cfg.digits ?? 3)),
     },
     toolbox: { right: 0, top: 18, feature: { dataZoom: { yAxisIndex: 'none' }, restore: {}, saveAsImage: {} } },
     xAxis: { type: 'value', name: 't, s', nameLocation: 'end', min: cfg.xMin, max: cfg.xMax, nameGap: 4 },
-    yAxis: { type: 'value', name: cfg.yName, min: cfg.yMin, max: cfg.yMax, scale: true, nameGap: 8 },
+    yAxis: { type: 'value', name: cfg.yName, min: cfg.yMin, max: cfg.yMax, scale: true, nameGap: 8,
+      axisLabel: { formatter: (v) => String(Number(v.toPrecision(4))) } },
     dataZoom: [{ type: 'inside', xAxisIndex: 0, filterMode: 'none' },
       { type: 'slider', xAxisIndex: 0, height: 16, bottom: 6, filterMode: 'none' }],
     series,

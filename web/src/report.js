@@ -151,7 +151,7 @@ export function renderRunReport(root, data) {
     // the axis spans the rating: how close to its limit each unit works
     const lim = m.torque_limit_Nm ? Math.max(m.torque_limit_Nm[ji], m.torque_limit_Nm[3 + ji]) / mass : null;
     add(torque, { title: `${j} torque`, yName: 'N m/kg', series,
-      yMin: lim ? -1.1 * lim : undefined, yMax: lim ? 1.1 * lim : undefined });
+      yMin: lim ? -Math.ceil(11 * lim) / 10 : undefined, yMax: lim ? Math.ceil(11 * lim) / 10 : undefined });
   });
 
   // COP in % of the support polygon, the reference region, the path on the feet
