@@ -49,7 +49,7 @@ main('halemu view slider', async () => {
     check(after > before, `play: slider ${before} -> ${after}`);
     check(errors.length === 0, 'console / page errors:\n' + errors.join('\n'));
     if (process.env.HALEMU_VIEW_SCREENSHOT) {
-      await page.$eval('#slider', (s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }, String(Math.floor(0.5 * frames)));
+      await page.$eval('#slider', (s, v) => { s.value = v; s.dispatchEvent(new Event('input')); }, String(Math.floor(Number(process.env.HALEMU_VIEW_SCREENSHOT_AT || 0.5) * (frames - 1))));
       await page.screenshot({ path: process.env.HALEMU_VIEW_SCREENSHOT, fullPage: true });
     }
   } finally {
