@@ -66,9 +66,10 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
                   "the therapist presses the e-stop at this simulated time, s (kept pressed)")
       ->check(CLI::NonNegativeNumber);
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
-  CLI::Option* monitor_opt = run->add_flag("--monitor{8088}", args->monitor_port,
-                "serve the live patient monitor on http://127.0.0.1:PORT/ (--monitor: 8088, "
-                "--monitor=PORT; 0: any free port)");
+  CLI::Option* monitor_opt =
+      run->add_flag("--monitor{8088}", args->monitor_port,
+                    "serve the live patient monitor on http://127.0.0.1:PORT/ (--monitor: 8088, "
+                    "--monitor=PORT; 0: any free port)");
   run->add_option("--monitor-bind", opt.monitor_bind,
                   "the monitor's listen address (default loopback only)")
       ->capture_default_str();

@@ -83,8 +83,8 @@ void AddViewCommand(CLI::App& app, CliContext& ctx) {
     const bool ok = report::ServePageUntilSignal(
         args->bind, args->port, html,
         [&](int port) {
-          std::cout << "halemu view: http://" << args->bind << ":" << port
-                    << "/ (Ctrl-C to stop)" << std::endl;
+          std::cout << "halemu view: http://" << args->bind << ":" << port << "/ (Ctrl-C to stop)"
+                    << std::endl;
         },
         &error);
     if (!ok) std::cerr << "halemu view: " << error << std::endl;

@@ -18,12 +18,24 @@ inline std::string Str(std::string_view s) {
   for (char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      case '/': out += prev == '<' ? "\\/" : "/"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '/':
+        out += prev == '<' ? "\\/" : "/";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -68,7 +80,9 @@ class Object {
     first_ = false;
     return *this;
   }
-  Object& Number(std::string_view key, double v, int digits = 9) { return Raw(key, Num(v, digits)); }
+  Object& Number(std::string_view key, double v, int digits = 9) {
+    return Raw(key, Num(v, digits));
+  }
   Object& String(std::string_view key, std::string_view v) { return Raw(key, Str(v)); }
   Object& Bool(std::string_view key, bool v) { return Raw(key, v ? "true" : "false"); }
   std::string Text() const { return first_ ? "{}" : text_ + "}"; }

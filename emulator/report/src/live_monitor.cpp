@@ -2,7 +2,6 @@
 #include "halemu/emu/report/live_monitor.hpp"
 
 #include <httplib.h>
-
 #include <signal.h>
 
 #include <atomic>
@@ -18,7 +17,8 @@ namespace {
 // share the port silently (the kernel would split the clients between the two)
 void ExclusivePort(httplib::Server* server) {
   // and no favicon: 204 rather than a 404 in the browser's console
-  server->Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
+  server->Get("/favicon.ico",
+              [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
   server->set_socket_options([](socket_t sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
@@ -144,15 +144,13 @@ bool LiveMonitor::Start(const LiveMonitorOptions& options, const RunGeometry& ge
 
 std::unique_ptr<LiveMonitor> StartLiveMonitor(const LiveMonitorOptions& options,
                                               const Scenario& scenario,
-                                              const std::string& firmware_yaml,
-                                              std::ostream& out) {
+                                              const std::string& firmware_yaml, std::ostream& out) {
   auto monitor = std::make_unique<LiveMonitor>();
   std::string error;
   if (!monitor->Start(options, GeometryOf(scenario, firmware_yaml), &error)) {
     throw ReportError(error);
   }
-  out << "halemu: monitor on http://" << options.bind << ":" << monitor->Port() << "/"
-      << std::endl;
+  out << "halemu: monitor on http://" << options.bind << ":" << monitor->Port() << "/" << std::endl;
   return monitor;
 }
 
@@ -209,8 +207,8 @@ bool ServePageUntilSignal(const std::string& bind, int port, const std::string& 
   server.Get("/", [&html](const httplib::Request&, httplib::Response& res) {
     res.set_content(html, "text/html; charset=utf-8");
   });
-  const int bound = port == 0 ? server.bind_to_any_port(bind)
-                              : (server.bind_to_port(bind, port) ? port : -1);
+  const int bound =
+      port == 0 ? server.bind_to_any_port(bind) : (server.bind_to_port(bind, port) ? port : -1);
   if (bound < 0) {
     *error = "cannot listen on " + bind + ":" + std::to_string(port) +
              " (port in use, or not an address of this machine): give another --port";

@@ -88,8 +88,8 @@ TraceTable ParseTraceCsv(std::istream& in, const std::string& source) {
       }
       double v = kNaN;
       if (!ParseField(field, &v)) {
-        throw ReportError(source + ":" + std::to_string(line_no) + ": column '" +
-                          table.names[col] + "': '" + field + "' is not a number");
+        throw ReportError(source + ":" + std::to_string(line_no) + ": column '" + table.names[col] +
+                          "': '" + field + "' is not a number");
       }
       table.columns[col].push_back(v);
       ++col;
@@ -322,9 +322,8 @@ std::array<double, 2> SoleLoads(const TraceTable& trace, std::size_t i, bool tru
   std::array<double, 2> load{0.0, 0.0};
   for (int s = 0; s < 2; ++s) {
     for (const char* p : kPads) {
-      const double v = At(trace.Column(std::string("frf_") + p + "_" + kSides[s] +
-                                       (truth ? "_true" : "")),
-                          i);
+      const double v =
+          At(trace.Column(std::string("frf_") + p + "_" + kSides[s] + (truth ? "_true" : "")), i);
       if (std::isfinite(v)) load[s] += v;
     }
   }
@@ -347,11 +346,8 @@ std::string PhasesJson(const TraceTable& trace) {
   std::vector<std::string> items;
   if (phase) {
     for (const auto& p : PhaseIntervals(*trace.Column("t"), *phase)) {
-      items.push_back(json::Object()
-                          .Number("phase", p.phase)
-                          .Number("t0", p.t0_s)
-                          .Number("t1", p.t1_s)
-                          .Text());
+      items.push_back(
+          json::Object().Number("phase", p.phase).Number("t0", p.t0_s).Number("t1", p.t1_s).Text());
     }
   }
   std::string out = "[";
@@ -427,9 +423,9 @@ std::string ReportDataJson(const RunFolder& run, std::size_t max_points) {
       .Number("foot_width_m", g.foot_width_m)
       .Number("foot_y_m", g.foot_y_m)
       .Raw("cop_region_m", json::NumArray({g.cop_region_m.begin(), g.cop_region_m.end()}))
-      .Raw("cop_pct_within", g.cop_pct_within ? json::NumArray({(*g.cop_pct_within)[0],
-                                                                 (*g.cop_pct_within)[1]})
-                                               : "null")
+      .Raw("cop_pct_within", g.cop_pct_within
+                                 ? json::NumArray({(*g.cop_pct_within)[0], (*g.cop_pct_within)[1]})
+                                 : "null")
       .Raw("decimation", decimation.Text())
       .Raw("notes", notes)
       .Raw("config", GeometryJson(g));
@@ -473,10 +469,11 @@ std::string ReplayDataJson(const RunFolder& run, double frame_interval_s) {
   std::string theta = "[";
   for (int s = 0; s < 2; ++s) {
     for (int j = 0; j < 3; ++j) {
-      theta += (s + j ? "," : "") +
-               json::NumArray(pick(trace.Column(std::string("theta_") + kJoints[j] + "_" +
-                                                kSides[s] + "_true")),
-                              6);
+      theta +=
+          (s + j ? "," : "") +
+          json::NumArray(
+              pick(trace.Column(std::string("theta_") + kJoints[j] + "_" + kSides[s] + "_true")),
+              6);
     }
   }
   theta += "]";

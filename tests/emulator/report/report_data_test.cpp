@@ -50,8 +50,7 @@ TEST(ReportTrace, BadInputNamesFileLineAndColumn) {
             std::string::npos);
   EXPECT_NE(ErrorOf("t,x\n0.001\n").find("trace.csv:2: 1 fields, the header has 2"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("t,x\n0.001,1,2\n").find("trace.csv:2: more than 2 fields"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf("t,x\n0.001,1,2\n").find("trace.csv:2: more than 2 fields"), std::string::npos);
   EXPECT_NE(ErrorOf("time,x\n").find("first column must be 't'"), std::string::npos);
   EXPECT_NE(ErrorOf("").find("empty"), std::string::npos);
 }
@@ -142,7 +141,8 @@ TEST(ReportGeometry, CopRegionFromFirmwareYamlOrTheDocumentedDefaults) {
   EXPECT_NEAR(d.cop_region_m[1], 0.154, 1e-12);   // 0.10 + 0.054
   EXPECT_EQ(d.body_mass_kg, 80.0);
   EXPECT_EQ(d.torque_limit_Nm[1], 55.0);
-  const RunGeometry g = GeometryOf(s, "cop_ref_m: 0.12\nsit_cop_back_m: 0.02\nsit_cop_forth_m: 0.03\n");
+  const RunGeometry g =
+      GeometryOf(s, "cop_ref_m: 0.12\nsit_cop_back_m: 0.02\nsit_cop_forth_m: 0.03\n");
   EXPECT_NEAR(g.cop_region_m[0], 0.10, 1e-12);
   EXPECT_NEAR(g.cop_region_m[1], 0.15, 1e-12);
   EXPECT_THROW(GeometryOf(s, "cop_ref_m: [1, 2"), ReportError);
