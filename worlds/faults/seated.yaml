@@ -20,6 +20,10 @@ patient:
 
 hoist: {present: true, anchor_x_m: -0.20, anchor_z_m: 2.20, engage_height_m: 0.40}
 
+firmware:
+  # the suit fitted to this wearer: his segment figures, not the paper's Table 1
+  params_file: ../firmware/trial-patient.yaml
+
 pass:
   no_fall: true
   joints_within_stops: true

@@ -45,6 +45,32 @@ std::string Scalar(const std::string& source, const YAML::Node& n, const std::st
   return n.Scalar();
 }
 
+using TriggerForms = std::vector<std::vector<std::pair<std::string, std::string>>>;
+
+/// A list of trigger forms, each a map of trigger keys.
+TriggerForms ParseTriggers(const std::string& source, const YAML::Node& list,
+                           const std::string& at) {
+  if (!list.IsSequence()) Fail(source, list, at, "expected a list");
+  TriggerForms forms;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node t = list[i];
+    const std::string key = at + "[" + std::to_string(i) + "]";
+    if (!t.IsMap()) Fail(source, t, key, "expected a map such as {on_phase: 1, after_s: 0.4}");
+    std::vector<std::pair<std::string, std::string>> form;
+    for (const auto& kv : t) {
+      const std::string k = kv.first.Scalar();
+      if (std::find(std::begin(kTriggerKeys), std::end(kTriggerKeys), k) ==
+          std::end(kTriggerKeys)) {
+        Fail(source, kv.first, key + "." + k,
+             "not a trigger key (at_s, on_phase, after_s, joint, below_deg, above_deg)");
+      }
+      form.emplace_back(k, Scalar(source, kv.second, key + "." + k));
+    }
+    forms.push_back(form);
+  }
+  return forms;
+}
+
 /// A fault map: each value a scalar or a list of scalars (an axis); `scenarios` restricts
 /// the entry to some of the campaign's scenarios.
 CampaignFault ParseFaultEntry(const std::string& source, const YAML::Node& n,
@@ -390,11 +416,27 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
     throw CampaignError(source + ": scenarios: required, a list of scenario files");
   }
   for (const auto& s : sc) {
-    fs::path p(Scalar(source, s, "scenarios"));
+    // a file, or {file: F, triggers: [...]}: that scenario's own trigger phases
+    const bool with_triggers = s.IsMap();
+    if (with_triggers) {
+      for (const auto& kv : s) {
+        if (kv.first.Scalar() != "file" && kv.first.Scalar() != "triggers") {
+          Fail(source, kv.first, "scenarios." + kv.first.Scalar(),
+               "unknown key (allowed: file, triggers)");
+        }
+      }
+      if (!s["file"]) Fail(source, s, "scenarios.file", "missing");
+    }
+    const YAML::Node file = with_triggers ? s["file"] : s;
+    fs::path p(Scalar(source, file, "scenarios"));
     if (p.is_relative()) p = dir / p;
     if (!fs::is_regular_file(p))
-      Fail(source, s, "scenarios", "file '" + p.string() + "' does not exist");
+      Fail(source, file, "scenarios", "file '" + p.string() + "' does not exist");
     c.scenarios.push_back(fs::absolute(p).lexically_normal().string());
+    if (with_triggers && s["triggers"]) {
+      c.scenario_triggers[c.scenarios.back()] =
+          ParseTriggers(source, s["triggers"], "scenarios.triggers");
+    }
   }
   // seeds
   if (doc["seeds"]) {
@@ -428,25 +470,7 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
                          ParseFaultEntry(source, p[1], key + "[1]", c.scenarios)});
     }
   }
-  if (doc["triggers"]) {
-    if (!doc["triggers"].IsSequence()) Fail(source, doc["triggers"], "triggers", "expected a list");
-    for (size_t i = 0; i < doc["triggers"].size(); ++i) {
-      const YAML::Node t = doc["triggers"][i];
-      const std::string key = "triggers[" + std::to_string(i) + "]";
-      if (!t.IsMap()) Fail(source, t, key, "expected a map such as {on_phase: 1, after_s: 0.4}");
-      std::vector<std::pair<std::string, std::string>> form;
-      for (const auto& kv : t) {
-        const std::string k = kv.first.Scalar();
-        if (std::find(std::begin(kTriggerKeys), std::end(kTriggerKeys), k) ==
-            std::end(kTriggerKeys)) {
-          Fail(source, kv.first, key + "." + k,
-               "not a trigger key (at_s, on_phase, after_s, joint, below_deg, above_deg)");
-        }
-        form.emplace_back(k, Scalar(source, kv.second, key + "." + k));
-      }
-      c.triggers.push_back(form);
-    }
-  }
+  if (doc["triggers"]) c.triggers = ParseTriggers(source, doc["triggers"], "triggers");
   if (doc["nominal"]) {
     const std::string v = Scalar(source, doc["nominal"], "nominal");
     if (v != "true" && v != "false")
@@ -487,7 +511,8 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
     std::string trigger;
     std::vector<std::string> only;  // scenarios it runs in (empty: all)
   };
-  auto with_triggers = [&](const std::vector<CampaignFault>& entries, std::vector<Case>* out) {
+  auto with_triggers = [&](const std::vector<CampaignFault>& entries, const TriggerForms& triggers,
+                           std::vector<Case>* out) {
     std::vector<std::string> only;
     for (const CampaignFault& e : entries)
       only.insert(only.end(), e.only_scenarios.begin(), e.only_scenarios.end());
@@ -506,11 +531,11 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
     }
     const bool own = std::all_of(entries.begin(), entries.end(), HasTrigger);
     for (const auto& set : sets) {
-      if (own || c.triggers.empty()) {
+      if (own || triggers.empty()) {
         out->push_back(Case{set, own ? "(own)" : "", only});
         continue;
       }
-      for (const auto& form : c.triggers) {
+      for (const auto& form : triggers) {
         const std::string t = TriggerText(form);
         std::vector<std::string> faults;
         for (size_t i = 0; i < set.size(); ++i) {
@@ -520,13 +545,19 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
       }
     }
   };
-  std::vector<Case> cases;
-  if (c.nominal) cases.push_back(Case{});
-  for (const CampaignFault& f : c.faults) with_triggers({f}, &cases);
-  for (const auto& pair : c.pairs) with_triggers(pair, &cases);
+  // the cases with a scenario's trigger forms (its own, else the campaign's)
+  auto cases_for = [&](const std::string& scenario) {
+    const auto it = c.scenario_triggers.find(scenario);
+    const TriggerForms& triggers = it != c.scenario_triggers.end() ? it->second : c.triggers;
+    std::vector<Case> cases;
+    if (c.nominal) cases.push_back(Case{});
+    for (const CampaignFault& f : c.faults) with_triggers({f}, triggers, &cases);
+    for (const auto& pair : c.pairs) with_triggers(pair, triggers, &cases);
+    return cases;
+  };
   // the campaign's scenarios, then those only some entries name
   std::vector<std::string> all = c.scenarios;
-  for (const Case& cs : cases) {
+  for (const Case& cs : cases_for("")) {
     for (const std::string& s : cs.only) {
       if (std::find(all.begin(), all.end(), s) == all.end()) all.push_back(s);
     }
@@ -534,6 +565,7 @@ std::vector<CampaignRun> ExpandCampaign(const Campaign& c) {
   for (const std::string& scenario : all) {
     const bool default_scenario =
         std::find(c.scenarios.begin(), c.scenarios.end(), scenario) != c.scenarios.end();
+    const std::vector<Case> cases = cases_for(scenario);
     for (uint64_t seed : c.seeds) {
       for (const auto& cs : cases) {
         const bool here =

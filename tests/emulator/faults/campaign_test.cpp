@@ -80,6 +80,21 @@ TEST(Campaign, AnEntryCanRunInItsOwnScenarios) {
   }
 }
 
+TEST(Campaign, AScenarioCanHaveItsOwnTriggerPhases) {
+  // seated: at 1 s; the rise world: in phase 1 and phase 2
+  const Campaign c = ParseCampaign(
+      "scenarios:\n  - ../faults/seated.yaml\n"
+      "  - {file: ../sit-to-stand.yaml, triggers: [{on_phase: 1, after_s: 0.4}, {on_phase: 2}]}\n"
+      "triggers: [{at_s: 1}]\nfaults:\n  - {id: W3}\n",
+      kDir + "/campaigns/test.yaml");
+  const auto runs = ExpandCampaign(c);
+  ASSERT_EQ(runs.size(), 3U);
+  EXPECT_EQ(runs[0].faults[0], "id=W3,at_s=1");
+  EXPECT_EQ(runs[1].faults[0], "id=W3,on_phase=1,after_s=0.4");
+  EXPECT_EQ(runs[2].faults[0], "id=W3,on_phase=2");
+  EXPECT_NE(runs[2].scenario.find("sit-to-stand.yaml"), std::string::npos);
+}
+
 TEST(Campaign, ShardsPartitionTheMatrix) {
   const auto runs = ExpandCampaign(ParseCampaign(kMatrix, kDir + "/campaigns/test.yaml"));
   for (int n : {1, 2, 3, 7, 200}) {

@@ -88,7 +88,7 @@ class FaultRun : public ::testing::Test {
         HALEMU_FIRMWARE_EXE, "--no-progress",
         // a loaded CI machine must not make the firmware give up
         "--answer-timeout-ms", "20000", "--firmware-arg=--sync-timeout-ms=20000",
-        "--firmware-arg=--collect-us=1000000"};
+        "--firmware-arg=--collect-us=1000000", "--firmware-arg=--watchdog-ms=20000"};
     for (const auto& f : faults) {
       args.push_back("--fault");
       args.push_back(f);
@@ -247,7 +247,7 @@ TEST_F(FaultRun, ACampaignRunsEveryRowAndShardsAddUp) {
   std::ofstream(campaign) << "name: c\nscenarios: [seated.yaml]\nseeds: [1]\nnominal: true\n"
                              "triggers: [{at_s: 0.5}]\n"
                              "run_args: [--answer-timeout-ms, \"20000\", "
-                             "--firmware-arg=--sync-timeout-ms=20000]\n"
+                             "--firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]\n"
                              "faults:\n  - {id: S5, mode: [open, short], target: hip_r}\n";
   auto campaign_run = [&](const std::string& out, const std::string& shard) {
     return Halemu({"campaign", campaign, "--jobs", "2", "--out", root_ + "/" + out, "--shard",

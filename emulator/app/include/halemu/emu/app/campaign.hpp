@@ -41,6 +41,10 @@ struct Campaign {
   /// Trigger forms applied to every fault entry without a trigger of its own (each a set of
   /// key=value trigger keys: at_s; on_phase + after_s; joint + below_deg / above_deg).
   std::vector<std::vector<std::pair<std::string, std::string>>> triggers;
+  /// A scenario's own trigger forms (scenarios: [{file: F, triggers: [...]}]), instead of
+  /// `triggers` (key: absolute path).
+  std::map<std::string, std::vector<std::vector<std::pair<std::string, std::string>>>>
+      scenario_triggers;
   bool nominal = false;               ///< also one fault-free run per scenario and seed
   std::vector<std::string> run_args;  ///< extra `halemu run` arguments for every run
 };
