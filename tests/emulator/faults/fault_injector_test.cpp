@@ -251,6 +251,25 @@ TEST(FaultInjector, ThroughThePlantTheSampleChangesAndTheTruthDoesNot) {
   }
 }
 
+TEST(FaultInjector, ThroughThePlantASpasmIsTheWearersTorqueAndALeanBackHisArms) {
+  const Scenario sc = ParseScenario(
+      "duration_s: 1\nstart: {posture: seated}\nfaults:\n"
+      "  - {id: W2, target: knee_r, torque_Nm: -25}\n  - {id: W1, force_N: 120}\n",
+      "w.yaml");
+  Plant plant(sc, "bullet");
+  FaultInjector inj(sc, sc.seed, 1000000);
+  plant.SetDeviceHooks(&inj);
+  inj.Update(0, plant.Truth(), 0);
+  plant.Advance();
+  // the right knee carries the spasm, the left none
+  EXPECT_DOUBLE_EQ(plant.Truth().passive[4].spasm_Nm, -25.0);
+  EXPECT_DOUBLE_EQ(plant.Truth().passive[1].spasm_Nm, 0.0);
+  // the bars push him back by the fault's force on top of what he does himself
+  Plant reference(ParseScenario("duration_s: 1\nstart: {posture: seated}\n", "w.yaml"), "bullet");
+  reference.Advance();
+  EXPECT_NEAR(plant.Truth().arms.force_x_N - reference.Truth().arms.force_x_N, -120.0, 1e-9);
+}
+
 TEST(FaultInjector, TheChairFaultChangesTheWorldBeforeTheRun) {
   Scenario s = ParseScenario(
       "start: {posture: standing}\nfaults:\n  - {id: W5, mode: moved, dx_m: -0.2}\n", "w.yaml");
