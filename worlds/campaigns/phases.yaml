@@ -7,7 +7,7 @@
 name: phases
 description: faults while rising, standing and sitting down
 scenarios:
-  - {file: ../sit-to-stand.yaml, triggers: [{on_phase: 1, after_s: 0.4}, {on_phase: 2, after_s: 2.0}]}
+  - {file: ../faults/rise.yaml, triggers: [{on_phase: 1, after_s: 0.4}, {on_phase: 2, after_s: 2.0}]}
   - {file: ../clinical-trial.yaml, triggers: [{on_phase: 3, after_s: 1.0}]}
 seeds: [1]
 nominal: true
