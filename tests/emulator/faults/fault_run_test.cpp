@@ -244,11 +244,12 @@ TEST_F(FaultRun, OneSeedReplaysBitForBit) {
 
 TEST_F(FaultRun, ACampaignRunsEveryRowAndShardsAddUp) {
   const std::string campaign = root_ + "/c.yaml";
-  std::ofstream(campaign) << "name: c\nscenarios: [seated.yaml]\nseeds: [1]\nnominal: true\n"
-                             "triggers: [{at_s: 0.5}]\n"
-                             "run_args: [--answer-timeout-ms, \"20000\", "
-                             "--firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]\n"
-                             "faults:\n  - {id: S5, mode: [open, short], target: hip_r}\n";
+  std::ofstream(campaign)
+      << "name: c\nscenarios: [seated.yaml]\nseeds: [1]\nnominal: true\n"
+         "triggers: [{at_s: 0.5}]\n"
+         "run_args: [--answer-timeout-ms, \"20000\", "
+         "--firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]\n"
+         "faults:\n  - {id: S5, mode: [open, short], target: hip_r}\n";
   auto campaign_run = [&](const std::string& out, const std::string& shard) {
     return Halemu({"campaign", campaign, "--jobs", "2", "--out", root_ + "/" + out, "--shard",
                    shard, "--firmware", HALEMU_FIRMWARE_EXE, "--no-progress"});
