@@ -16,6 +16,8 @@
 //                               hal-firmware, whose timers start with the first period)
 //   HALEMU_FAKE_LOSS_MS=N       emulator loss after N ms without SYNC (default 100; longer
 //                               under user-mode Linux, whose syscalls are ~20x slower)
+//   HALEMU_FAKE_KNEE_NM=N       both knee units enabled with N N m (extension: negative)
+//   HALEMU_FAKE_KILL_AFTER=N    SIGKILL itself after N SYNCs (a crash: no last words)
 // It links only the bridge (protocol codec + transport), never the firmware core.
 #include <signal.h>
 #include <time.h>
@@ -56,6 +58,7 @@ uint64_t NowNs() {
 }
 
 struct Fake {
+  long knee_Nm = 0;  // HALEMU_FAKE_KNEE_NM
   std::unique_ptr<br::Port> port;
   br::BusProfile profile;
   br::CounterTracker sync_tracker{1, 0, false};
@@ -167,6 +170,10 @@ struct Fake {
   void Commands(bool corrupt_left) {
     for (int side = 0; side < 2; ++side) {
       br::TorqueCommand c;
+      if (knee_Nm != 0) {
+        c.torque_Nm[1] = static_cast<float>(knee_Nm);
+        c.enable[1] = true;
+      }
       c.alive_counter = cmd_alive[side];
       cmd_alive[side] = static_cast<uint8_t>((cmd_alive[side] + 1) & 0xF);
       br::Payload p;
@@ -217,7 +224,9 @@ int main(int argc, char** argv) {
                                ? static_cast<uint64_t>(EnvNumber("HALEMU_FAKE_LOSS_MS"))
                                : 100;
 
+  const long kill_after = EnvNumber("HALEMU_FAKE_KILL_AFTER");
   Fake fake;
+  fake.knee_Nm = EnvNumber("HALEMU_FAKE_KNEE_NM");
   fake.profile = br::DefaultBusProfile();
   fake.profile.fd = frame_format != "classic" || EnvNumber("HALEMU_FAKE_FORCE_FD") != 0;
   br::OpenResult r = br::OpenPort(can);
@@ -297,6 +306,7 @@ int main(int argc, char** argv) {
           std::to_string(expected) + " measurement frames");
     }
     ++syncs;
+    if (kill_after > 0 && syncs >= kill_after) raise(SIGKILL);
     if (exit_after > 0 && syncs >= exit_after)
       Die("safe-state exit after " + std::to_string(syncs) + " SYNCs");
     if (stop_after > 0 && syncs > stop_after) continue;

@@ -12,6 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -379,8 +380,75 @@ TEST_F(RunTest, AFirmwareThatDiesFailsTheRunWithItsExitCodeAndStderr) {
             std::string::npos)
       << s["failures"];
   EXPECT_NE(inv.err.find("exit code 1"), std::string::npos);
-  // what was recorded stays: the power-on period and 29 answered ones
-  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 31u);
+  // what was recorded stays, and the world went on without it to the scenario's end (0.4 s,
+  // within the 3 s watched after a controller loss): header + 400 periods
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 401u);
+}
+
+TEST_F(RunTest, AFirmwareKilledMidRunLeavesTheUnitsToDropTorqueAfterTheirTimeout) {
+  // GIVEN a controller holding both knees at -20 N m that is SIGKILLed at SYNC 100
+  const std::string longer = root_ + "/long.yaml";
+  std::string text = kShortScenario;
+  text.replace(text.find("duration_s: 0.4"), 15, "duration_s: 5");
+  WriteFile(longer, text);
+  const std::string out = root_ + "/out";
+  const Invocation inv =
+      Halemu({"run", longer, "--bus", "userspace", "--out", out, "--firmware",
+              HALEMU_FAKE_CONTROLLER, "--no-progress"},
+             {"HALEMU_FAKE_KNEE_NM=-20", "HALEMU_FAKE_KILL_AFTER=100"});
+  // THEN the run fails, naming the kill
+  EXPECT_EQ(inv.exit_code, 1) << inv.err;
+  auto s = Summary(out);
+  EXPECT_EQ(s["pass"], "false");
+  EXPECT_NE(ReadFile(out + "/summary.json").find("\"signal\": 9"), std::string::npos);
+  EXPECT_NE(s["failures"].find("the firmware ended during the run (killed by signal 9"),
+            std::string::npos)
+      << s["failures"];
+  EXPECT_NE(ReadFile(out + "/summary.json").find("\"controller_lost\""), std::string::npos);
+  // the last command in can.log, and nothing commanded after it
+  const auto frames = ParseCanLog(out + "/can.log");
+  uint64_t last_cmd_us = 0;
+  int syncs_after = 0;
+  for (const auto& f : frames) {
+    if (f.frame.id == 0x050 || f.frame.id == 0x051) last_cmd_us = f.t_us;
+  }
+  for (const auto& f : frames) syncs_after += f.frame.id == 0x040 && f.t_us > last_cmd_us;
+  ASSERT_GT(last_cmd_us, 90000u);
+  ASSERT_LT(last_cmd_us, 110000u);
+  // SYNC and the devices went on for the 3 s watched after the loss (to ~3.1 s)
+  EXPECT_GT(syncs_after, 2900);
+  EXPECT_LT(syncs_after, 3100);
+  // the units hold the last command until their 50 ms timeout (docs/conventions.md), then
+  // drop it: the trace's applied knee torque, read against the last command's time. Off,
+  // the joint still feels the gear's friction (0.3 N m Coulomb + 0.05 N m s/rad, the plant's
+  // power unit defaults) and the current loop's 1.5 ms lag: < 0.5 N m 12 ms after the timeout
+  const auto lines = Lines(ReadFile(out + "/trace.csv"));
+  ASSERT_GT(lines.size(), 3000u);
+  EXPECT_EQ(std::to_string(lines.size() - 1), s["periods"]);
+  const auto header = Split(lines[0], ',');
+  size_t t_col = 0, knee_col = 0;
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "t") t_col = i;
+    if (header[i] == "tau_knee_l_applied") knee_col = i;
+  }
+  ASSERT_GT(knee_col, 0u);
+  double held_Nm = 0.0, dropped_max_Nm = 0.0;
+  for (size_t r = 1; r < lines.size(); ++r) {
+    const auto row = Split(lines[r], ',');
+    const double t_us = std::stod(row[t_col]) * 1e6;
+    const double tau = std::stod(row[knee_col]);
+    // 45 ms after the last command: still the commanded torque (less friction)
+    if (std::fabs(t_us - (static_cast<double>(last_cmd_us) + 45000.0)) < 500.0) held_Nm = tau;
+    // from 12 ms after the timeout on: off
+    if (t_us > static_cast<double>(last_cmd_us) + 62000.0) {
+      dropped_max_Nm = std::max(dropped_max_Nm, std::fabs(tau));
+    }
+  }
+  EXPECT_NEAR(held_Nm, -20.0, 1.0);
+  EXPECT_LT(dropped_max_Nm, 0.5);
+  // the files are final and complete (no .part left)
+  EXPECT_FALSE(Exists(out + "/trace.csv.part"));
+  EXPECT_FALSE(Exists(out + "/can.log.part"));
 }
 
 TEST_F(RunTest, CorruptCommandsAreDroppedAndCountedLikeARealDrive) {

@@ -253,6 +253,7 @@ class Runner {
   void WaitForFirmware();
   // the loop
   void RunLockstep();
+  void ObserveAfterControllerLoss(uint64_t k);
   void RecordPeriod(double load);
   void PressButtons();
   void RunRealtime();
@@ -935,8 +936,52 @@ void Runner::RunLockstep() {
     ++k;
     Progress(false);
   }
+  if (child_died_ && g_signal.load() == 0) ObserveAfterControllerLoss(k);
   Progress(true);
   wall_end_ns_ = MonotonicNs();
+}
+
+// The firmware died during period k (its SYNC and the devices' frames are out): the world
+// goes on without it for up to kAfterLossS of simulated time (or to the scenario's end), as
+// the suit would: SYNC keeps coming (the emulator produces it), the devices answer, nobody
+// commands, each power unit drops its torque after its own command timeout, and the oracle
+// records what happens to the patient (a fall, the hoist taking his weight). The run has
+// already failed; this makes the record of the failure complete.
+void Runner::ObserveAfterControllerLoss(uint64_t k) {
+  constexpr double kAfterLossS = 3.0;
+  const uint64_t period_us = scenario_.control_period_us;
+  const uint64_t period_ns = period_us * 1000U;
+  const uint64_t end_us =
+      plant_->TimeUs() + static_cast<uint64_t>(kAfterLossS * 1e6 + 0.5);
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_lost", child_.Describe()});
+  bool period_open = true;  // period k was cut short: its frames are out, its physics not
+  while (!plant_->Finished() && plant_->TimeUs() < end_us && g_signal.load() == 0) {
+    const uint64_t sync_ns = plant_->TimeUs() * 1000U;
+    if (!period_open) {
+      sim_now_us_.store(plant_->TimeUs());
+      got_command_ = {false, false};
+      command_seq_.clear();
+      uint64_t measurements_done_ns = sync_ns;
+      const size_t failures_before = failures_.size();
+      PressButtons();
+      SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+      if (failures_.size() != failures_before) break;  // the bus is gone too
+    }
+    period_open = false;
+    // anything still heard (nothing from a dead controller) and the period's physics
+    Drain(sync_ns);
+    RunModel();
+    plant_->Advance();
+    ++periods_;
+    const double load = model_->LoadInWindow(sync_ns, sync_ns + period_ns);
+    load_max_ = std::max(load_max_, load);
+    load_sum_ += load;
+    FinishPeriod(sync_ns);
+    plant_->SetMonitor(monitor_.Display());
+    RecordPeriod(load);
+    ++k;
+    Progress(false);
+  }
 }
 
 void Runner::PressButtons() {
