@@ -167,7 +167,7 @@ TEST_P(PlantShippedWorld, Loads) {
 
 INSTANTIATE_TEST_SUITE_P(Worlds, PlantShippedWorld,
                          testing::Values("clinical-trial.yaml", "sit-to-stand.yaml",
-                                         "stand-to-sit.yaml", "reach-forward.yaml"));
+                                         "stand-to-sit.yaml", "reach-forward.yaml", "soak.yaml"));
 
 TEST(PlantScenario, CrossFieldChecksNameTheirKeys) {
   EXPECT_NE(ErrorOf("chair: {present: false}\nstart: {posture: seated}\n").find("start.posture"),

@@ -6,7 +6,7 @@
 //   - never a crash, a hang or undefined behaviour, whatever the YAML;
 //   - bad input is a ScenarioError whose message starts with the file's name (file, line,
 //     key, allowed range follow); no other exception escapes;
-//   - an accepted scenario holds every documented limit: duration 0.01 .. 3600 s, control
+//   - an accepted scenario holds every documented limit: duration 0.01 .. 86400 s, control
 //     period 100 .. 20000 us, physics step 50 .. 5000 us dividing it, wearer 1.2 .. 2.2 m and
 //     30 .. 150 kg, chair height 0.30 .. 0.70 m, front edge -0.5 .. 0.3 m, depth 0.2 .. 0.8 m,
 //     width 0.2 .. 1.0 m, settle 0 .. 5 s, no fault requested (injection is not built yet),
@@ -35,7 +35,7 @@ void InRange(const char* what, double v, double lo, double hi) {
 }
 
 void CheckAccepted(const emu::Scenario& s) {
-  InRange("duration_s", s.duration_s, 0.01, 3600.0);
+  InRange("duration_s", s.duration_s, 0.01, 86400.0);
   InRange("control_period_us", static_cast<double>(s.control_period_us), 100.0, 20000.0);
   InRange("physics_step_us", static_cast<double>(s.physics_step_us), 50.0, 5000.0);
   FUZZ_CHECK(s.physics_step_us > 0 && s.control_period_us % s.physics_step_us == 0,

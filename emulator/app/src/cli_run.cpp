@@ -15,6 +15,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     std::string mode = "lockstep";
     uint64_t seed = 0;
     bool no_progress = false;
+    bool no_recording = false;
   };
   auto args = std::make_shared<Args>();
   RunOptions& opt = args->opt;
@@ -63,6 +64,8 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
                   "the therapist presses the e-stop at this simulated time, s (kept pressed)")
       ->check(CLI::NonNegativeNumber);
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
+  run->add_flag("--no-recording", args->no_recording,
+                "no trace.csv and can.log (long soak runs; summary.json as always)");
 
   run->callback([args, seed_opt, &ctx] {
     RunOptions o = args->opt;
@@ -71,6 +74,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     o.has_seed = seed_opt->count() > 0;
     o.seed = args->seed;
     o.progress = !args->no_progress;
+    o.recording = !args->no_recording;
     ctx.exit_code = Run(o);
   });
 }

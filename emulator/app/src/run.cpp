@@ -251,6 +251,7 @@ class Runner {
   void OpenBus();
   void StartFirmware();
   void WaitForFirmware();
+  void OpenRecording();
   // the loop
   void RunLockstep();
   void ObserveAfterControllerLoss(uint64_t k);
@@ -369,6 +370,12 @@ const char* const kOutputNames[] = {"summary.json",   "trace.csv",       "can.lo
 
 void RemoveOutputs(const std::string& dir) {
   for (const char* name : kOutputNames) std::remove((dir + "/" + name).c_str());
+}
+
+void Runner::OpenRecording() {
+  // --no-recording (a long soak): the rows and frames go nowhere, the summary says so
+  trace_ = std::fopen(opt_.recording ? trace_part_.c_str() : "/dev/null", "w");
+  can_log_ = std::fopen(opt_.recording ? can_part_.c_str() : "/dev/null", "w");
 }
 
 void Runner::Prepare() {
@@ -1152,6 +1159,7 @@ std::string Runner::ReplayCommand() const {
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
   if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
   if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
+  if (!opt_.recording) c += " --no-recording";
   return c;
 }
 
@@ -1160,12 +1168,12 @@ void Runner::WriteOutputs() {
   if (trace_) {
     std::fclose(trace_);
     trace_ = nullptr;
-    std::rename(trace_part_.c_str(), (dir_ + "/trace.csv").c_str());
+    if (opt_.recording) std::rename(trace_part_.c_str(), (dir_ + "/trace.csv").c_str());
   }
   if (can_log_) {
     std::fclose(can_log_);
     can_log_ = nullptr;
-    std::rename(can_part_.c_str(), (dir_ + "/can.log").c_str());
+    if (opt_.recording) std::rename(can_part_.c_str(), (dir_ + "/can.log").c_str());
   }
 
   // verdicts and the overall result
@@ -1312,9 +1320,12 @@ void Runner::WriteOutputs() {
       .Raw("failures", JsonArray(failure_items, "    "))
       .Bool("pass", pass)
       .Str("command_line", ReplayCommand())
-      .Raw("outputs",
-           "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
-           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
+      .Raw("outputs", opt_.recording
+                          ? "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", "
+                            "\"firmware_config\": \"firmware.yaml\", \"firmware_stderr\": "
+                            "\"firmware.stderr\"}"
+                          : "{\"trace\": null, \"can_log\": null, \"firmware_config\": "
+                            "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
   {
     std::ofstream out(summary_part_);
     out << s.Text("") << "\n";
@@ -1369,8 +1380,7 @@ int Runner::Execute() {
     commands_.Reset();
     monitor_.Reset();
     // the outputs, written as the run goes
-    trace_ = std::fopen(trace_part_.c_str(), "w");
-    can_log_ = std::fopen(can_part_.c_str(), "w");
+    OpenRecording();
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
     std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
     StartFirmware();

@@ -608,7 +608,7 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
   if (!doc || doc.IsNull()) Fail(src, doc.Mark(), "<top level>", "empty scenario");
   sc.name = root.String("name", std::filesystem::path(src.name).stem().string());
   sc.description = root.String("description", "");
-  sc.duration_s = root.Number("duration_s", sc.duration_s, 0.01, 3600.0, "s");
+  sc.duration_s = root.Number("duration_s", sc.duration_s, 0.01, 86400.0, "s");
   sc.seed = root.Unsigned("seed", sc.seed, 0, UINT64_MAX);
   // time base: the physics step must divide the control period
   {

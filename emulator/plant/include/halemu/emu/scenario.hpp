@@ -116,7 +116,7 @@ struct Scenario {
   std::string name;
   std::string description;
   std::string source;        ///< file it came from ("<string>" for ParseScenario without a name)
-  double duration_s = 30.0;  ///< 0.01 .. 3600
+  double duration_s = 30.0;  ///< 0.01 .. 86400 (24 h: soak runs)
   uint64_t seed = 1;
   uint64_t control_period_us = 1000;  ///< 100 .. 20000 us
   uint64_t physics_step_us = 1000;    ///< divides the control period, 50 .. 5000 us

@@ -43,6 +43,9 @@ struct RunOptions {
   double estop_at_s = -1.0;
   std::string self_path;  ///< the halemu executable (default firmware path, replay)
   bool progress = true;   ///< progress line on stderr
+  /// Write trace.csv and can.log (false: a long soak, where 1 kHz for hours would be tens of
+  /// GB; summary.json is written as always and says so in `outputs`).
+  bool recording = true;
 };
 
 /// Runs one scenario; returns the exit code (kExitPass, kExitFail, kExitBadInput). Messages
