@@ -71,7 +71,7 @@ bool Packed(br::PackStatus st, const br::Payload& p, bool expect_packed) {
 void EncodeOne(FuzzInput& in) {
   br::Payload p;
   const int kind = in.Byte() % 12;
-  const int index = static_cast<int8_t>(in.Byte());  // mostly valid after % below
+  const int index = static_cast<int>(in.Byte()) - 128;  // any sign; mostly valid after %
   const int unit = (in.Byte() & 0x80U) != 0 ? index : ((index % 6) + 6) % 6;
   const int side = (in.Byte() & 0x80U) != 0 ? index : ((index % 2) + 2) % 2;
   const uint8_t counter = in.Byte();

@@ -118,7 +118,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         f.id = static_cast<uint32_t>(input.Uint(4));
         f.len = input.Byte();
         input.Bytes(f.data, f.len < br::kFdMaxLen ? f.len : br::kFdMaxLen);
-        const uint64_t arrival = t_us + 4U * input.Byte();
+        const uint64_t arrival = t_us + 4ULL * input.Byte();
         f.t_us = arrival;
         const fw::FrameResult r = collector.OnFrame(f, arrival);
         FUZZ_CHECK(!r.accepted || r.status == br::DecodeStatus::kOk, "accepted a rejected frame");

@@ -30,7 +30,9 @@ std::vector<std::string> FilesOf(const std::string& path) {
   while (dirent* e = readdir(dir)) {
     const std::string name = e->d_name;
     if (name == "." || name == ".." || name[0] == '.') continue;
-    const std::string full = path + "/" + name;
+    std::string full = path;
+    full += "/";
+    full += name;
     if (stat(full.c_str(), &st) == 0 && S_ISREG(st.st_mode)) files.push_back(full);
   }
   closedir(dir);

@@ -959,7 +959,7 @@ void Runner::ObserveAfterControllerLoss(uint64_t k) {
   const uint64_t period_us = scenario_.control_period_us;
   const uint64_t period_ns = period_us * 1000U;
   const uint64_t end_us =
-      plant_->TimeUs() + static_cast<uint64_t>(kAfterLossS * 1e6 + 0.5);
+      plant_->TimeUs() + static_cast<uint64_t>(std::llround(kAfterLossS * 1e6));
   run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_lost", child_.Describe()});
   bool period_open = true;  // period k was cut short: its frames are out, its physics not
   while (!plant_->Finished() && plant_->TimeUs() < end_us && g_signal.load() == 0) {
