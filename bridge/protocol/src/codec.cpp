@@ -45,9 +45,14 @@ class Packer {
       status_ = PackStatus::kNonFinite;
       return;
     }
+    // saturate to the range; within half a count of it the value is in range, as the decoder
+    // reads it (raw * factor in float can land just beyond a bound: 2047 * 0.0005F > 1.0235F),
+    // so what was decoded packs back as kOk
     if (value < sig.minimum || value > sig.maximum) {
+      const float slack = 0.5F * sig.factor;
+      const bool beyond = value < sig.minimum - slack || value > sig.maximum + slack;
       value = value < sig.minimum ? sig.minimum : sig.maximum;
-      if (status_ == PackStatus::kOk) status_ = PackStatus::kClamped;
+      if (beyond && status_ == PackStatus::kOk) status_ = PackStatus::kClamped;
     }
     // round to the nearest count (at most half a count beyond the range, which the decoder
     // accepts); the table's ranges lie inside the raw fields, so nothing wraps
