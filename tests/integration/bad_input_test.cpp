@@ -77,6 +77,7 @@ Result RunProgram(const std::vector<std::string>& args, const std::string& tmp) 
                                    0644);
   std::vector<std::string> argv_text = args;
   std::vector<char*> argv;
+  argv.reserve(argv_text.size() + 1);
   for (auto& a : argv_text) argv.push_back(a.data());
   argv.push_back(nullptr);
   std::vector<std::string> env_text;
@@ -84,6 +85,7 @@ Result RunProgram(const std::vector<std::string>& args, const std::string& tmp) 
     if (std::string(*e).rfind("HALEMU_", 0) != 0) env_text.emplace_back(*e);
   }
   std::vector<char*> envp;
+  envp.reserve(env_text.size() + 1);
   for (auto& e : env_text) envp.push_back(e.data());
   envp.push_back(nullptr);
   pid_t pid = -1;
