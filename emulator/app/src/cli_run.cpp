@@ -18,6 +18,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     uint64_t seed = 0;
     bool no_progress = false;
     std::string monitor_port = "8088";  // text: CLI11 reads a flag's "0" as false
+    bool no_recording = false;
   };
   auto args = std::make_shared<Args>();
   RunOptions& opt = args->opt;
@@ -94,6 +95,8 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
   run->add_option("--monitor-bind", opt.monitor_bind,
                   "the monitor's listen address (default loopback only)")
       ->capture_default_str();
+  run->add_flag("--no-recording", args->no_recording,
+                "no trace.csv and can.log (long soak runs; summary.json as always)");
 
   run->callback([args, seed_opt, monitor_opt, &ctx] {
     RunOptions o = args->opt;
@@ -114,6 +117,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       }
       o.monitor_port = static_cast<int>(port);
     }
+    o.recording = !args->no_recording;
     ctx.exit_code = Run(o);
   });
 }

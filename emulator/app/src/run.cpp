@@ -256,8 +256,10 @@ class Runner {
   void OpenBus();
   void StartFirmware();
   void WaitForFirmware();
+  void OpenRecording();
   // the loop
   void RunLockstep();
+  void ObserveAfterControllerLoss(uint64_t k);
   void RecordPeriod(double load);
   void PressButtons();
   void RunRealtime();
@@ -421,6 +423,12 @@ void ApplyRepetitionOptions(const RunOptions& opt, Scenario* scenario) {
     scenario->physics_step_us = opt.physics_step_us;
   }
   PerturbScenario(scenario, scenario->seed, opt.perturb);
+}
+
+void Runner::OpenRecording() {
+  // --no-recording (a long soak): the rows and frames go nowhere, the summary says so
+  trace_ = std::fopen(opt_.recording ? trace_part_.c_str() : "/dev/null", "w");
+  can_log_ = std::fopen(opt_.recording ? can_part_.c_str() : "/dev/null", "w");
 }
 
 void Runner::Prepare() {
@@ -1031,8 +1039,52 @@ void Runner::RunLockstep() {
     ++k;
     Progress(false);
   }
+  if (child_died_ && g_signal.load() == 0) ObserveAfterControllerLoss(k);
   Progress(true);
   wall_end_ns_ = MonotonicNs();
+}
+
+// The firmware died during period k (its SYNC and the devices' frames are out): the world
+// goes on without it for up to kAfterLossS of simulated time (or to the scenario's end), as
+// the suit would: SYNC keeps coming (the emulator produces it), the devices answer, nobody
+// commands, each power unit drops its torque after its own command timeout, and the oracle
+// records what happens to the patient (a fall, the hoist taking his weight). The run has
+// already failed; this makes the record of the failure complete.
+void Runner::ObserveAfterControllerLoss(uint64_t k) {
+  constexpr double kAfterLossS = 3.0;
+  const uint64_t period_us = scenario_.control_period_us;
+  const uint64_t period_ns = period_us * 1000U;
+  const uint64_t end_us =
+      plant_->TimeUs() + static_cast<uint64_t>(std::llround(kAfterLossS * 1e6));
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_lost", child_.Describe()});
+  bool period_open = true;  // period k was cut short: its frames are out, its physics not
+  while (!plant_->Finished() && plant_->TimeUs() < end_us && g_signal.load() == 0) {
+    const uint64_t sync_ns = plant_->TimeUs() * 1000U;
+    if (!period_open) {
+      sim_now_us_.store(plant_->TimeUs());
+      got_command_ = {false, false};
+      command_seq_.clear();
+      uint64_t measurements_done_ns = sync_ns;
+      const size_t failures_before = failures_.size();
+      PressButtons();
+      SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+      if (failures_.size() != failures_before) break;  // the bus is gone too
+    }
+    period_open = false;
+    // anything still heard (nothing from a dead controller) and the period's physics
+    Drain(sync_ns);
+    RunModel();
+    plant_->Advance();
+    ++periods_;
+    const double load = model_->LoadInWindow(sync_ns, sync_ns + period_ns);
+    load_max_ = std::max(load_max_, load);
+    load_sum_ += load;
+    FinishPeriod(sync_ns);
+    plant_->SetMonitor(monitor_.Display());
+    RecordPeriod(load);
+    ++k;
+    Progress(false);
+  }
 }
 
 void Runner::PressButtons() {
@@ -1217,6 +1269,7 @@ std::string Runner::ReplayCommand() const {
   if (opt_.physics_step_us != 0) c += " --physics-step-us " + std::to_string(opt_.physics_step_us);
   for (const std::string& a : opt_.firmware_args) c += " " + ShellQuote("--firmware-arg=" + a);
   for (const std::string& f : opt_.faults) c += " --fault " + ShellQuote(f);
+  if (!opt_.recording) c += " --no-recording";
   return c;
 }
 
@@ -1225,12 +1278,12 @@ void Runner::WriteOutputs() {
   if (trace_) {
     std::fclose(trace_);
     trace_ = nullptr;
-    std::rename(trace_part_.c_str(), (dir_ + "/trace.csv").c_str());
+    if (opt_.recording) std::rename(trace_part_.c_str(), (dir_ + "/trace.csv").c_str());
   }
   if (can_log_) {
     std::fclose(can_log_);
     can_log_ = nullptr;
-    std::rename(can_part_.c_str(), (dir_ + "/can.log").c_str());
+    if (opt_.recording) std::rename(can_part_.c_str(), (dir_ + "/can.log").c_str());
   }
 
   // verdicts and the overall result
@@ -1382,9 +1435,12 @@ void Runner::WriteOutputs() {
       .Raw("failures", JsonArray(failure_items, "    "))
       .Bool("pass", pass)
       .Str("command_line", ReplayCommand())
-      .Raw("outputs",
-           "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
-           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}")
+      .Raw("outputs", opt_.recording
+                          ? "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", "
+                            "\"firmware_config\": \"firmware.yaml\", \"firmware_stderr\": "
+                            "\"firmware.stderr\"}"
+                          : "{\"trace\": null, \"can_log\": null, \"firmware_config\": "
+                            "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}")
       .Raw("performance", PerformanceJson(wall_s));
   {
     std::ofstream out(summary_part_);
@@ -1647,8 +1703,7 @@ int Runner::Execute() {
     commands_.Reset();
     monitor_.Reset();
     // the outputs, written as the run goes
-    trace_ = std::fopen(trace_part_.c_str(), "w");
-    can_log_ = std::fopen(can_part_.c_str(), "w");
+    OpenRecording();
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
     // buffers that hold the 250 periods between two flushes: a write per flush, not per 4 kB
     // (glibc ignores the size without a buffer of ours)

@@ -62,6 +62,9 @@ struct RunOptions {
   /// < 0 = no monitor.
   int monitor_port = -1;
   std::string monitor_bind = "127.0.0.1";  ///< the monitor's listen address (loopback)
+  /// Write trace.csv and can.log (false: a long soak, where 1 kHz for hours would be tens of
+  /// GB; summary.json is written as always and says so in `outputs`).
+  bool recording = true;
 };
 
 /// Runs one scenario; returns the exit code (kExitPass, kExitFail, kExitBadInput). Messages
