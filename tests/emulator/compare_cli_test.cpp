@@ -91,6 +91,11 @@ TEST_F(CompareCli, BadInputIsExit2BeforeAnyRun) {
   r = Halemu({"compare", scenario_, "--backends", "bullet,havok", "--out", root_ + "/c"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("unknown engine 'havok' (allowed: bullet, ode)"), std::string::npos);
+  // a run argument compare sets itself
+  r = Halemu({"compare", scenario_, "--run-arg=--seed=3", "--out", root_ + "/c"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--run-arg --seed=3: --seed is set by compare itself"), std::string::npos)
+      << r.err;
   // an option out of range (CLI11)
   EXPECT_EQ(Halemu({"compare", scenario_, "--runs", "-1"}).exit_code, 2);
   // a bad tolerance override: file, line, key, range
@@ -128,7 +133,8 @@ TEST_F(CompareCli, AWholeComparisonLeavesEveryRunAndAResultMatchingTheExitCode) 
   const std::string dir = root_ + "/c";
   // WHEN compared with one perturbed repetition per engine against the stand-in controller
   const Result r = Halemu({"compare", scenario_, "--runs", "1", "--jobs", "2", "--out", dir,
-                           "--firmware", HALEMU_FAKE_CONTROLLER, "--no-progress"});
+                           "--firmware", HALEMU_FAKE_CONTROLLER, "--run-arg=--latency-us=300",
+                           "--no-progress"});
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err << r.out;
   ASSERT_TRUE(Exists(dir + "/comparison.md"));
   const YAML::Node c = YAML::LoadFile(dir + "/comparison.json");
@@ -148,6 +154,7 @@ TEST_F(CompareCli, AWholeComparisonLeavesEveryRunAndAResultMatchingTheExitCode) 
     const std::string cmd = run["command_line"].as<std::string>();
     EXPECT_NE(cmd.find("--bus userspace"), std::string::npos) << cmd;
     EXPECT_NE(cmd.find("--seed 5"), std::string::npos) << cmd;
+    EXPECT_NE(cmd.find("--latency-us 300"), std::string::npos) << cmd;  // --run-arg
     EXPECT_EQ(cmd.find("--perturb 1") != std::string::npos, id.back() == '1') << cmd;
     EXPECT_EQ(cmd.find("--physics-step-us 500") != std::string::npos,
               id.find("half") != std::string::npos)

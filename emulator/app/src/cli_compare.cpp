@@ -42,6 +42,9 @@ void AddCompareCommand(CLI::App& app, CliContext& ctx) {
   cmd->add_option("--tolerances", opt.tolerances_path,
                   "tolerance file applied over the default one and the scenario's compare: "
                   "section");
+  cmd->add_option("--run-arg", opt.run_args,
+                  "one more argument for every halemu run (repeatable; use --run-arg=ARG)")
+      ->allow_extra_args(false);
   cmd->add_option("--firmware", opt.firmware_path,
                   "hal-firmware executable (default $HALEMU_FIRMWARE, else the build tree's)");
   cmd->add_flag("--no-progress", args->no_progress, "no line per finished run on stderr");

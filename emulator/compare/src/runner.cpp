@@ -170,6 +170,17 @@ int RunCompare(const CompareOptions& opt) {
     std::cerr << "halemu compare: cannot run the halemu executable '" << opt.self_path << "'\n";
     return kExitBadInput;
   }
+  for (const std::string& a : opt.run_args) {
+    const std::string name = a.substr(0, a.find('='));
+    for (const char* own : {"--backend", "--seed", "--out", "--bus", "--firmware", "--perturb",
+                            "--physics-step-us", "--mode"}) {
+      if (name == own) {
+        std::cerr << "halemu compare: --run-arg " << a << ": " << own
+                  << " is set by compare itself for every run\n";
+        return kExitBadInput;
+      }
+    }
+  }
   RunOptions lookup;
   lookup.firmware_path = opt.firmware_path;
   lookup.self_path = opt.self_path;
@@ -241,6 +252,7 @@ int RunCompare(const CompareOptions& opt) {
       j.args.push_back("--physics-step-us");
       j.args.push_back(std::to_string(half_us));
     }
+    j.args.insert(j.args.end(), opt.run_args.begin(), opt.run_args.end());
     plan.push_back(std::move(j));
   };
   for (auto& e : engines) add(&e.reps[0]);
@@ -373,6 +385,7 @@ int RunCompare(const CompareOptions& opt) {
                        (opt.tolerances_path.empty()
                             ? std::string()
                             : " --tolerances " + ShellQuote(Absolute(opt.tolerances_path)));
+  for (const std::string& a : opt.run_args) setup.command_line += " " + ShellQuote("--run-arg=" + a);
   Comparison c;
   try {
     c = Compare(engines[0], engines[1], tol);

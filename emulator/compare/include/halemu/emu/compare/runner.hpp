@@ -38,6 +38,10 @@ struct CompareOptions {
   std::string tolerances_path;  ///< applied last, over the default file and the scenario's
   std::string default_tolerances_path;  ///< "" = next to the scenario, else the source tree's
   std::string firmware_path;    ///< passed to every run ("" = halemu run's lookup)
+  /// More arguments for every `halemu run` (e.g. --latency-us=300); the ones compare sets
+  /// itself (--backend, --seed, --out, --bus, --firmware, --perturb, --physics-step-us,
+  /// --mode) are refused.
+  std::vector<std::string> run_args;
   std::string self_path;        ///< the halemu executable the runs are started with
   bool progress = true;         ///< a line per finished run on stderr
 };
