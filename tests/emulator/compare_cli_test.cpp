@@ -106,8 +106,8 @@ TEST_F(CompareCli, BadInputIsExit2BeforeAnyRun) {
             std::string::npos)
       << r.err;
   // a bad compare section in the scenario
-  WriteFile(root_ + "/s2.yaml", std::string(kShortScenario) +
-                                    "compare: {tolerances: {events: {time_s: -2}}}\n");
+  WriteFile(root_ + "/s2.yaml",
+            std::string(kShortScenario) + "compare: {tolerances: {events: {time_s: -2}}}\n");
   r = Halemu({"compare", root_ + "/s2.yaml", "--out", root_ + "/c"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("s2.yaml:9:41: compare.tolerances.events.time_s: -2 out of range [0, 60] s"),
@@ -132,9 +132,9 @@ TEST_F(CompareCli, RunRejectsAPhysicsStepThatDoesNotDivideThePeriod) {
 TEST_F(CompareCli, AWholeComparisonLeavesEveryRunAndAResultMatchingTheExitCode) {
   const std::string dir = root_ + "/c";
   // WHEN compared with one perturbed repetition per engine against the stand-in controller
-  const Result r = Halemu({"compare", scenario_, "--runs", "1", "--jobs", "2", "--out", dir,
-                           "--firmware", HALEMU_FAKE_CONTROLLER, "--run-arg=--latency-us=300",
-                           "--no-progress"});
+  const Result r =
+      Halemu({"compare", scenario_, "--runs", "1", "--jobs", "2", "--out", dir, "--firmware",
+              HALEMU_FAKE_CONTROLLER, "--run-arg=--latency-us=300", "--no-progress"});
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err << r.out;
   ASSERT_TRUE(Exists(dir + "/comparison.md"));
   const YAML::Node c = YAML::LoadFile(dir + "/comparison.json");

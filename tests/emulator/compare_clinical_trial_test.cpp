@@ -20,7 +20,8 @@ TEST(CrossEngineClinicalTrial, ConsistentWithinTheDefaultTolerancesAndBothEngine
   // GIVEN the scenario on both engines, same seed and firmware, 2 perturbed runs each (up to
   // 8 restarts of a run whose firmware a loaded host stalled past its 100 ms wall-clock SYNC
   // timeout: lockstep runs are deterministic, a restart reproduces the run)
-  const std::string cmd = std::string("'") + HALEMU_EXE + "' compare '" HALEMU_WORLDS_DIR
+  const std::string cmd = std::string("'") + HALEMU_EXE +
+                          "' compare '" HALEMU_WORLDS_DIR
                           "/clinical-trial.yaml' --runs 2 --jobs 2 --retries 8 --firmware '" +
                           HALEMU_FIRMWARE + "' --out '" + dir + "' --no-progress > '" + dir +
                           "/out.txt' 2>&1";

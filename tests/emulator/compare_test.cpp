@@ -152,9 +152,10 @@ EngineRuns SeatOffRuns(const std::string& backend, const std::vector<double>& ti
   e.backend = backend;
   const std::string csv = FullTrace({{0.001, 0.0}, {0.002, 0.0}});
   for (std::size_t k = 0; k < times.size(); ++k) {
-    const std::string ev = "{\"t\": " + std::to_string(times[k]) +
-                           ", \"kind\": \"seat_off\", \"detail\": \"\"}";
-    e.reps.push_back(MakeRun(backend + "-" + std::to_string(k), csv, SummaryJson(true, "", "", ev)));
+    const std::string ev =
+        "{\"t\": " + std::to_string(times[k]) + ", \"kind\": \"seat_off\", \"detail\": \"\"}";
+    e.reps.push_back(
+        MakeRun(backend + "-" + std::to_string(k), csv, SummaryJson(true, "", "", ev)));
   }
   const std::string ev = "{\"t\": " + std::to_string(half) + ", \"kind\": \"seat_off\"}";
   e.half = MakeRun(backend + "-half", csv, SummaryJson(true, "", "", ev));
@@ -281,14 +282,13 @@ const VerdictResult& Find(const Comparison& c, const std::string& name) {
 
 TEST(CompareVerdicts, AgreementNeedsTheSameNominalOutcomeAndTheSameAllSomeNone) {
   // both fail everywhere: they agree (a failing scenario compares like a passing one)
-  EXPECT_TRUE(Find(Compare(VerdictRuns("bullet", {false, false}), VerdictRuns("ode", {false, false}),
-                           Loose()),
+  EXPECT_TRUE(Find(Compare(VerdictRuns("bullet", {false, false}),
+                           VerdictRuns("ode", {false, false}), Loose()),
                    "standing_reached_by_s")
                   .agree);
   // nominal pass on both, but one perturbed repetition fails on ode only: disagree
-  const Comparison c =
-      Compare(VerdictRuns("bullet", {true, true, true}), VerdictRuns("ode", {true, false, true}),
-              Loose());
+  const Comparison c = Compare(VerdictRuns("bullet", {true, true, true}),
+                               VerdictRuns("ode", {true, false, true}), Loose());
   const VerdictResult& v = Find(c, "standing_reached_by_s");
   EXPECT_EQ(v.passes[0], 3u);
   EXPECT_EQ(v.passes[1], 2u);

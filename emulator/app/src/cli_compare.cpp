@@ -58,8 +58,8 @@ void AddCompareCommand(CLI::App& app, CliContext& ctx) {
     o.backends.clear();
     std::stringstream list(args->backends);
     for (std::string b; std::getline(list, b, ',');) o.backends.push_back(b);
-    o.default_tolerances_path = compare::DefaultTolerancesPath(o.scenario_path,
-                                                               HALEMU_DEFAULT_TOLERANCES);
+    o.default_tolerances_path =
+        compare::DefaultTolerancesPath(o.scenario_path, HALEMU_DEFAULT_TOLERANCES);
     ctx.exit_code = compare::RunCompare(o);
   });
 }

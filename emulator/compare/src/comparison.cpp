@@ -44,9 +44,7 @@ std::vector<const RunRecord*> AllRuns(const EngineRuns& e) {
   return out;
 }
 
-std::string OptBool(const std::optional<bool>& b) {
-  return b ? (*b ? "pass" : "fail") : "absent";
-}
+std::string OptBool(const std::optional<bool>& b) { return b ? (*b ? "pass" : "fail") : "absent"; }
 
 }  // namespace
 
@@ -141,7 +139,8 @@ double FirstExceedance(const Trace& a, const Trace& b, const std::string& column
       ++j;
     } else {
       const double d = (*ca)[i] - (*cb)[j];
-      if (std::isfinite(d) && std::fabs(d) > threshold) return static_cast<double>(a.t_us[i]) * 1e-6;
+      if (std::isfinite(d) && std::fabs(d) > threshold)
+        return static_cast<double>(a.t_us[i]) * 1e-6;
       ++i;
       ++j;
     }
@@ -283,8 +282,8 @@ Comparison Compare(const EngineRuns& a, const EngineRuns& b, const Tolerances& t
         s.within = "exceeds";
         s.consistent = false;
         out.reasons.push_back("signal " + spec.column + ": RMS " + Fmt(s.nominal.rms) + " / max " +
-                              Fmt(s.nominal.max) + " " + s.unit + " (at t = " +
-                              Fmt(s.nominal.t_max_s) + " s) above the limit " +
+                              Fmt(s.nominal.max) + " " + s.unit +
+                              " (at t = " + Fmt(s.nominal.t_max_s) + " s) above the limit " +
                               Fmt(s.limit.rms) + " / " + Fmt(s.limit.max));
       }
       out.signals.push_back(s);
@@ -351,13 +350,14 @@ Comparison Compare(const EngineRuns& a, const EngineRuns& b, const Tolerances& t
     const Distribution& d1 = ev.distribution[1];
     if (d0.present > 0 && d1.present > 0) {
       ev.mean_difference_s = d0.mean - d1.mean;
-      const double v0 = std::isfinite(d0.std) ? d0.std * d0.std / static_cast<double>(d0.present)
-                                              : 0.0;
-      const double v1 = std::isfinite(d1.std) ? d1.std * d1.std / static_cast<double>(d1.present)
-                                              : 0.0;
+      const double v0 =
+          std::isfinite(d0.std) ? d0.std * d0.std / static_cast<double>(d0.present) : 0.0;
+      const double v1 =
+          std::isfinite(d1.std) ? d1.std * d1.std / static_cast<double>(d1.present) : 0.0;
       ev.standard_error_s = std::sqrt(v0 + v1);
     }
-    ev.limit_s = std::max(ev.tolerance_s, ev.floor_s) + tol.spread_sigmas * Or0(ev.standard_error_s);
+    ev.limit_s =
+        std::max(ev.tolerance_s, ev.floor_s) + tol.spread_sigmas * Or0(ev.standard_error_s);
     // consistent: happens in all / some / none of both engines' runs, at the same mean time
     ev.consistent = ev.presence[0] == ev.presence[1];
     if (!ev.consistent) {
@@ -406,10 +406,10 @@ Comparison Compare(const EngineRuns& a, const EngineRuns& b, const Tolerances& t
               PresenceOf(v.passes[0], v.runs[0]) == PresenceOf(v.passes[1], v.runs[1]);
     if (!v.agree) {
       out.reasons.push_back("verdict " + name + ": nominal " + a.backend + " " +
-                            OptBool(v.nominal[0]) + ", " + b.backend + " " +
-                            OptBool(v.nominal[1]) + "; passes " + std::to_string(v.passes[0]) +
-                            "/" + std::to_string(v.runs[0]) + " vs " +
-                            std::to_string(v.passes[1]) + "/" + std::to_string(v.runs[1]));
+                            OptBool(v.nominal[0]) + ", " + b.backend + " " + OptBool(v.nominal[1]) +
+                            "; passes " + std::to_string(v.passes[0]) + "/" +
+                            std::to_string(v.runs[0]) + " vs " + std::to_string(v.passes[1]) + "/" +
+                            std::to_string(v.runs[1]));
     }
     out.verdicts.push_back(v);
   }

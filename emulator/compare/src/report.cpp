@@ -143,11 +143,12 @@ std::string RunJson(const RunRecord& r, const std::string& indent) {
       .S("summary", r.dir + "/summary.json")
       .I("exit_code", r.exit_code)
       .I("attempts", r.attempts)
-      .Raw("retried_because", [&] {
-        std::vector<std::string> v;
-        for (const auto& w : r.retried_because) v.push_back(Str(w));
-        return Arr(v, indent + "  ");
-      }())
+      .Raw("retried_because",
+           [&] {
+             std::vector<std::string> v;
+             for (const auto& w : r.retried_because) v.push_back(Str(w));
+             return Arr(v, indent + "  ");
+           }())
       .B("loaded", r.loaded)
       .Raw("error", r.error.empty() ? "null" : Str(r.error))
       .Raw("perturbation", PerturbationJson(r.perturbation));
@@ -202,7 +203,8 @@ std::string ComparisonJson(const CompareSetup& setup, const EngineRuns& a, const
       const auto o = tol.origin.find(key);
       return o == tol.origin.end() ? std::string("?") : o->second;
     };
-    quantities.Raw(q.name, Obj().S("unit", q.unit)
+    quantities.Raw(q.name, Obj()
+                               .S("unit", q.unit)
                                .N("rms", t.rms)
                                .N("max", t.max)
                                .S("rms_from", origin(q.name + ".rms"))
@@ -250,8 +252,7 @@ std::string ComparisonJson(const CompareSetup& setup, const EngineRuns& a, const
             .S("unit", s.unit)
             .Raw("difference", DiffJson(s.nominal))
             .N("t_first_above_tolerance", s.t_first_above_tolerance_s)
-            .Raw("convergence",
-                 Pair(names, DiffJson(s.convergence[0]), DiffJson(s.convergence[1])))
+            .Raw("convergence", Pair(names, DiffJson(s.convergence[0]), DiffJson(s.convergence[1])))
             .Raw("perturbation_spread_rms", Pair(names, Num(s.spread_rms[0]), Num(s.spread_rms[1])))
             .Raw("pairs", Arr(pairs, "      "))
             .Raw("tolerance", TolJson(s.tolerance))
@@ -271,8 +272,8 @@ std::string ComparisonJson(const CompareSetup& setup, const EngineRuns& a, const
             .N("nominal_difference_s", e.nominal_difference_s)
             .Raw("distribution",
                  Pair(names, DistJson(e.distribution[0]), DistJson(e.distribution[1])))
-            .Raw("presence", Pair(names, Str(PresenceName(e.presence[0])),
-                                  Str(PresenceName(e.presence[1]))))
+            .Raw("presence",
+                 Pair(names, Str(PresenceName(e.presence[0])), Str(PresenceName(e.presence[1]))))
             .Raw("convergence_s", Pair(names, Num(e.convergence_s[0]), Num(e.convergence_s[1])))
             .N("mean_difference_s", e.mean_difference_s)
             .N("standard_error_s", e.standard_error_s)
@@ -286,17 +287,15 @@ std::string ComparisonJson(const CompareSetup& setup, const EngineRuns& a, const
   // verdicts
   std::vector<std::string> verdicts;
   for (const VerdictResult& v : c.verdicts) {
-    verdicts.push_back(Obj()
-                           .S("name", v.name)
-                           .Raw("nominal", Pair(names, OptBool(v.nominal[0]), OptBool(v.nominal[1])))
-                           .Raw("half_step",
-                                Pair(names, OptBool(v.half_step[0]), OptBool(v.half_step[1])))
-                           .Raw("passes", Pair(names, std::to_string(v.passes[0]),
-                                               std::to_string(v.passes[1])))
-                           .Raw("runs", Pair(names, std::to_string(v.runs[0]),
-                                             std::to_string(v.runs[1])))
-                           .B("agree", v.agree)
-                           .Line());
+    verdicts.push_back(
+        Obj()
+            .S("name", v.name)
+            .Raw("nominal", Pair(names, OptBool(v.nominal[0]), OptBool(v.nominal[1])))
+            .Raw("half_step", Pair(names, OptBool(v.half_step[0]), OptBool(v.half_step[1])))
+            .Raw("passes", Pair(names, std::to_string(v.passes[0]), std::to_string(v.passes[1])))
+            .Raw("runs", Pair(names, std::to_string(v.runs[0]), std::to_string(v.runs[1])))
+            .B("agree", v.agree)
+            .Line());
   }
   std::vector<std::string> reasons;
   for (const auto& r : c.reasons) reasons.push_back(Str(r));
@@ -332,8 +331,8 @@ std::string ComparisonJson(const CompareSetup& setup, const EngineRuns& a, const
   return top.Block("") + "\n";
 }
 
-std::string ComparisonMarkdown(const CompareSetup& setup, const EngineRuns& a,
-                               const EngineRuns& b, const Tolerances& tol, const Comparison& c) {
+std::string ComparisonMarkdown(const CompareSetup& setup, const EngineRuns& a, const EngineRuns& b,
+                               const Tolerances& tol, const Comparison& c) {
   std::ostringstream md;
   const std::string& n0 = setup.backends[0];
   const std::string& n1 = setup.backends[1];
@@ -372,10 +371,10 @@ std::string ComparisonMarkdown(const CompareSetup& setup, const EngineRuns& a,
   for (const SignalResult& s : c.signals) {
     md << "| " << s.spec.column << " | " << s.unit << " | " << Fmt(s.nominal.rms) << " | "
        << Fmt(s.nominal.max) << " | " << Fmt(s.nominal.t_max_s, "%.3f") << " | "
-       << Fmt(s.t_first_above_tolerance_s, "%.3f") << " | " << Fmt(s.convergence[0].rms) << " | " << Fmt(s.convergence[1].rms) << " | "
-       << Fmt(s.spread_rms[0]) << " / " << Fmt(s.spread_rms[1]) << " | " << Fmt(s.limit.rms)
-       << " | " << Fmt(s.limit.max) << " | " << (s.consistent ? s.within : "**" + s.within + "**")
-       << " |\n";
+       << Fmt(s.t_first_above_tolerance_s, "%.3f") << " | " << Fmt(s.convergence[0].rms) << " | "
+       << Fmt(s.convergence[1].rms) << " | " << Fmt(s.spread_rms[0]) << " / "
+       << Fmt(s.spread_rms[1]) << " | " << Fmt(s.limit.rms) << " | " << Fmt(s.limit.max) << " | "
+       << (s.consistent ? s.within : "**" + s.within + "**") << " |\n";
   }
 
   // events
@@ -384,8 +383,8 @@ std::string ComparisonMarkdown(const CompareSetup& setup, const EngineRuns& a,
   md << "|---|---|---|---|---|---|---|---|---|\n";
   for (const EventResult& e : c.events) {
     const auto dist = [](const Distribution& d) {
-      return Fmt(d.mean, "%.3f") + " +- " + Fmt(d.std, "%.3f") + " (" +
-             std::to_string(d.present) + "/" + std::to_string(d.runs) + ")";
+      return Fmt(d.mean, "%.3f") + " +- " + Fmt(d.std, "%.3f") + " (" + std::to_string(d.present) +
+             "/" + std::to_string(d.runs) + ")";
     };
     md << "| " << e.name << " | " << Fmt(e.nominal_t_s[0], "%.3f") << " | "
        << Fmt(e.nominal_t_s[1], "%.3f") << " | " << dist(e.distribution[0]) << " | "

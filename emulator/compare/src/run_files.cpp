@@ -86,8 +86,8 @@ Trace ParseTrace(std::istream& in, const std::string& source_name) {
       ++p;  // the comma
     }
     if (col != n) {
-      throw CompareError(source_name + ":" + std::to_string(line_no) + ": " +
-                         std::to_string(col) + " fields, the header has " + std::to_string(n));
+      throw CompareError(source_name + ":" + std::to_string(line_no) + ": " + std::to_string(col) +
+                         " fields, the header has " + std::to_string(n));
     }
     const double t = tr.data[0].back();
     if (!std::isfinite(t)) {

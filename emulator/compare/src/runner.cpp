@@ -191,18 +191,17 @@ int RunCompare(const CompareOptions& opt) {
               << "); give --firmware PATH or $HALEMU_FIRMWARE\n";
     return kExitBadInput;
   }
-  const std::string dir = Absolute(opt.out_dir.empty() ? "runs/compare-" + scenario.name
-                                                       : opt.out_dir);
+  const std::string dir =
+      Absolute(opt.out_dir.empty() ? "runs/compare-" + scenario.name : opt.out_dir);
   if (!MakeDirs(dir + "/runs")) {
     std::cerr << "halemu compare: cannot create " << dir << "/runs\n";
     return kExitBadInput;
   }
-  for (const char* name : {"comparison.json", "comparison.md", "comparison.json.part",
-                           "comparison.md.part"}) {
+  for (const char* name :
+       {"comparison.json", "comparison.md", "comparison.json.part", "comparison.md.part"}) {
     std::remove((dir + "/" + name).c_str());
   }
-  const unsigned jobs =
-      opt.jobs > 0 ? opt.jobs : std::max(1U, std::thread::hardware_concurrency());
+  const unsigned jobs = opt.jobs > 0 ? opt.jobs : std::max(1U, std::thread::hardware_concurrency());
 
   // ---- the plan: per engine the nominal run, the h/2 run, the perturbed repetitions ----
   std::array<EngineRuns, 2> engines;
@@ -237,12 +236,12 @@ int RunCompare(const CompareOptions& opt) {
     Job j;
     j.record = r;
     j.log_path = dir + "/" + r->dir + "/halemu.log";
-    j.args = {"run",           Absolute(opt.scenario_path),
-              "--backend",     r->backend,
-              "--bus",         "userspace",
-              "--seed",        std::to_string(seed),
-              "--out",         dir + "/" + r->dir,
-              "--firmware",    firmware,
+    j.args = {"run",          Absolute(opt.scenario_path),
+              "--backend",    r->backend,
+              "--bus",        "userspace",
+              "--seed",       std::to_string(seed),
+              "--out",        dir + "/" + r->dir,
+              "--firmware",   firmware,
               "--no-progress"};
     if (r->perturb != 0) {
       j.args.push_back("--perturb");
@@ -265,7 +264,8 @@ int RunCompare(const CompareOptions& opt) {
   struct sigaction sa {};
   sa.sa_handler = OnCompareSignal;
   sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {}, old_term {};
+  struct sigaction old_int {
+  }, old_term{};
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
   if (opt.progress) {
@@ -326,8 +326,8 @@ int RunCompare(const CompareOptions& opt) {
         char buf[64];
         std::snprintf(buf, sizeof buf, "%.1f",
                       static_cast<double>(MonotonicNs() - j.start_ns) * 1e-9);
-        std::cerr << "halemu compare: [" << finished + (retry ? 0 : 1) << "/" << plan.size()
-                  << "] " << j.record->id << ": " << j.child->Describe() << ", " << buf << " s"
+        std::cerr << "halemu compare: [" << finished + (retry ? 0 : 1) << "/" << plan.size() << "] "
+                  << j.record->id << ": " << j.child->Describe() << ", " << buf << " s"
                   << (retry ? " (" + why + "; started again)" : std::string()) << "\n";
       }
       if (retry) {
@@ -378,14 +378,14 @@ int RunCompare(const CompareOptions& opt) {
   setup.duration_s = scenario.duration_s;
   setup.jobs = jobs;
   setup.retries = opt.retries;
-  setup.command_line = ShellQuote(opt.self_path) + " compare " + ShellQuote(setup.scenario_file) +
-                       " --backends " + opt.backends[0] + "," + opt.backends[1] + " --runs " +
-                       std::to_string(opt.runs) + " --seed " + std::to_string(seed) + " --out " +
-                       ShellQuote(dir) + " --firmware " + ShellQuote(firmware) +
-                       (opt.tolerances_path.empty()
-                            ? std::string()
-                            : " --tolerances " + ShellQuote(Absolute(opt.tolerances_path)));
-  for (const std::string& a : opt.run_args) setup.command_line += " " + ShellQuote("--run-arg=" + a);
+  setup.command_line =
+      ShellQuote(opt.self_path) + " compare " + ShellQuote(setup.scenario_file) + " --backends " +
+      opt.backends[0] + "," + opt.backends[1] + " --runs " + std::to_string(opt.runs) + " --seed " +
+      std::to_string(seed) + " --out " + ShellQuote(dir) + " --firmware " + ShellQuote(firmware) +
+      (opt.tolerances_path.empty() ? std::string()
+                                   : " --tolerances " + ShellQuote(Absolute(opt.tolerances_path)));
+  for (const std::string& a : opt.run_args)
+    setup.command_line += " " + ShellQuote("--run-arg=" + a);
   Comparison c;
   try {
     c = Compare(engines[0], engines[1], tol);
@@ -394,7 +394,7 @@ int RunCompare(const CompareOptions& opt) {
     return kExitBadInput;
   }
   if (interrupted) c.reasons.insert(c.reasons.begin(), "interrupted");
-  const int code = (setup_broken && !interrupted) ? kExitBadInput
+  const int code = (setup_broken && !interrupted)   ? kExitBadInput
                    : (c.consistent && !interrupted) ? kExitConsistent
                                                     : kExitInconsistent;
   setup.wall_time_s = static_cast<double>(MonotonicNs() - wall_start_ns) * 1e-9;
@@ -405,8 +405,8 @@ int RunCompare(const CompareOptions& opt) {
     std::cerr << "halemu compare: cannot write the comparison in " << dir << "\n";
     return kExitBadInput;
   }
-  std::cout << "halemu compare: " << scenario.name << ": " << ResultName(c) << " ("
-            << dir << "/comparison.json, comparison.md)\n";
+  std::cout << "halemu compare: " << scenario.name << ": " << ResultName(c) << " (" << dir
+            << "/comparison.json, comparison.md)\n";
   for (const auto& r : c.reasons) std::cout << "  " << r << "\n";
   return code;
 }

@@ -37,8 +37,8 @@ std::string Where(const std::string& source, const YAML::Mark& mark) {
 void CheckMap(const std::string& source, const YAML::Node& node, const std::string& path,
               const std::set<std::string>& allowed) {
   if (!node.IsMap()) {
-    const std::string shown = !path.empty() && path.back() == '.' ? path.substr(0, path.size() - 1)
-                                                                  : path;
+    const std::string shown =
+        !path.empty() && path.back() == '.' ? path.substr(0, path.size() - 1) : path;
     Fail(source, node.Mark(), shown.empty() ? "<top level>" : shown, "expected a map");
   }
   std::set<std::string> seen;
@@ -55,8 +55,8 @@ void CheckMap(const std::string& source, const YAML::Node& node, const std::stri
 
 /// A number in [lo, hi] at map[key]; absent: nullopt, or an error if required.
 std::optional<double> Number(const std::string& source, const YAML::Node& map,
-                             const std::string& key, const std::string& path, double lo,
-                             double hi, const std::string& unit, bool required) {
+                             const std::string& key, const std::string& path, double lo, double hi,
+                             const std::string& unit, bool required) {
   const YAML::Node n = map[key];
   if (!n) {
     if (required) Fail(source, map.Mark(), path + key, "missing (every key is required here)");

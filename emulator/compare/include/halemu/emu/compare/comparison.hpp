@@ -36,9 +36,9 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// trace.csv: one row per control period, columns by name; an empty field is NaN.
 struct Trace {
   std::string path;
-  std::vector<std::string> columns;        ///< header order, "t" first
-  std::vector<int64_t> t_us;               ///< each row's t, rounded to us (the alignment key)
-  std::vector<std::vector<double>> data;   ///< data[column][row], SI as written
+  std::vector<std::string> columns;       ///< header order, "t" first
+  std::vector<int64_t> t_us;              ///< each row's t, rounded to us (the alignment key)
+  std::vector<std::vector<double>> data;  ///< data[column][row], SI as written
   /// The column named `name`, or nullptr.
   const std::vector<double>* Column(const std::string& name) const;
 };
@@ -106,11 +106,11 @@ struct Tolerance {
 
 /// A quantity: a class of signals sharing a tolerance.
 struct QuantitySpec {
-  std::string name;       ///< "joint_angle"
-  std::string file_key;   ///< key in tolerance files: "joint_angle_deg"
-  std::string unit;       ///< SI unit of the trace and comparison.json: "rad"
-  double file_scale;      ///< SI value = file value * file_scale
-  double file_max;        ///< largest value a file may give, file units
+  std::string name;      ///< "joint_angle"
+  std::string file_key;  ///< key in tolerance files: "joint_angle_deg"
+  std::string unit;      ///< SI unit of the trace and comparison.json: "rad"
+  double file_scale;     ///< SI value = file value * file_scale
+  double file_max;       ///< largest value a file may give, file units
 };
 
 /// Every quantity compared, in report order: joint_angle, torque, cop, pad_force,
@@ -156,9 +156,9 @@ const std::vector<SignalSpec>& ComparedSignals();
 
 /// The difference a - b of one column over the rows both traces have (same t).
 struct Difference {
-  double rms = kNaN;      ///< over samples where both are finite
-  double max = kNaN;      ///< largest |a - b|
-  double t_max_s = kNaN;  ///< when
+  double rms = kNaN;               ///< over samples where both are finite
+  double max = kNaN;               ///< largest |a - b|
+  double t_max_s = kNaN;           ///< when
   std::size_t samples = 0;         ///< rows with both values finite
   std::size_t defined_in_one = 0;  ///< rows where exactly one is finite (e.g. COP, feet unloaded)
   double t_begin_s = kNaN;         ///< first common row
@@ -172,8 +172,7 @@ Difference CompareColumn(const Trace& a, const Trace& b, const std::string& colu
 
 /// The first time on the common clock at which |a - b| of `column` exceeds threshold (NaN:
 /// never): where two runs start to part. A missing column: CompareError.
-double FirstExceedance(const Trace& a, const Trace& b, const std::string& column,
-                       double threshold);
+double FirstExceedance(const Trace& a, const Trace& b, const std::string& column, double threshold);
 
 /// Event times of one engine over its repetitions.
 struct Distribution {
@@ -192,18 +191,18 @@ const char* PresenceName(Presence p);
 
 /// One run as the comparison sees it.
 struct RunRecord {
-  std::string id;            ///< "bullet-0", "ode-3", "bullet-half"
+  std::string id;  ///< "bullet-0", "ode-3", "bullet-half"
   std::string backend;
-  std::string dir;           ///< relative to the comparison folder: "runs/bullet-0"
-  uint64_t perturb = 0;      ///< repetition K (0: nominal)
-  bool half_step = false;    ///< run at half the scenario's physics step
+  std::string dir;         ///< relative to the comparison folder: "runs/bullet-0"
+  uint64_t perturb = 0;    ///< repetition K (0: nominal)
+  bool half_step = false;  ///< run at half the scenario's physics step
   uint64_t physics_step_us = 0;
   Perturbation perturbation;
-  int exit_code = -1;        ///< of `halemu run` (-1: not run or killed)
-  int attempts = 0;          ///< times it was started (retries after a lost firmware)
+  int exit_code = -1;  ///< of `halemu run` (-1: not run or killed)
+  int attempts = 0;    ///< times it was started (retries after a lost firmware)
   std::vector<std::string> retried_because;  ///< why each earlier attempt was not kept
-  std::string error;         ///< why its results could not be read ("" = read)
-  bool loaded = false;       ///< summary and trace read
+  std::string error;                         ///< why its results could not be read ("" = read)
+  bool loaded = false;                       ///< summary and trace read
   RunSummary summary;
   Trace trace;
 };
@@ -219,14 +218,14 @@ struct EngineRuns {
 struct SignalResult {
   SignalSpec spec;
   std::string unit;
-  Difference nominal;                   ///< engine 0 - engine 1, nominal runs
+  Difference nominal;                       ///< engine 0 - engine 1, nominal runs
   double t_first_above_tolerance_s = kNaN;  ///< first |difference| > tolerance.max (NaN: never)
-  std::array<Difference, 2> convergence;  ///< each engine: h vs h/2 (nominal)
+  std::array<Difference, 2> convergence;    ///< each engine: h vs h/2 (nominal)
   std::array<double, 2> spread_rms{kNaN, kNaN};  ///< each engine: max RMS of rep k vs nominal
-  std::vector<Difference> pairs;        ///< engine 0 rep k - engine 1 rep k, k = 1..
-  Tolerance tolerance;                  ///< stated
-  Tolerance floor;                      ///< floor_factor x (conv 0 + conv 1)
-  Tolerance limit;                      ///< max(tolerance, floor), per bound
+  std::vector<Difference> pairs;                 ///< engine 0 rep k - engine 1 rep k, k = 1..
+  Tolerance tolerance;                           ///< stated
+  Tolerance floor;                               ///< floor_factor x (conv 0 + conv 1)
+  Tolerance limit;                               ///< max(tolerance, floor), per bound
   bool consistent = false;
   std::string within;  ///< "tolerance", "floor" (above the tolerance, below the floor),
                        ///< "exceeds", or "no data"
@@ -235,7 +234,7 @@ struct SignalResult {
 /// The comparison of one event.
 struct EventResult {
   std::string name;
-  std::array<double, 2> nominal_t_s{kNaN, kNaN};  ///< NaN: absent
+  std::array<double, 2> nominal_t_s{kNaN, kNaN};    ///< NaN: absent
   double nominal_difference_s = kNaN;               ///< engine 0 - engine 1
   std::array<Distribution, 2> distribution;         ///< over each engine's repetitions
   std::array<double, 2> convergence_s{kNaN, kNaN};  ///< |t(h) - t(h/2)|, NaN: absent in one
@@ -243,8 +242,8 @@ struct EventResult {
   double mean_difference_s = kNaN;  ///< mean 0 - mean 1
   double standard_error_s = kNaN;   ///< sqrt(s0^2/n0 + s1^2/n1)
   double tolerance_s = 0.0;
-  double floor_s = 0.0;   ///< floor_factor x (conv 0 + conv 1) (0 where unknown)
-  double limit_s = 0.0;   ///< max(tolerance, floor) + spread_sigmas x standard error
+  double floor_s = 0.0;  ///< floor_factor x (conv 0 + conv 1) (0 where unknown)
+  double limit_s = 0.0;  ///< max(tolerance, floor) + spread_sigmas x standard error
   bool consistent = false;
   std::string note;
 };
@@ -252,9 +251,9 @@ struct EventResult {
 /// Pass / fail of one verdict (or "pass", the run's overall result) on both engines.
 struct VerdictResult {
   std::string name;
-  std::array<std::optional<bool>, 2> nominal;    ///< nullopt: not in that run
+  std::array<std::optional<bool>, 2> nominal;  ///< nullopt: not in that run
   std::array<std::optional<bool>, 2> half_step;
-  std::array<std::size_t, 2> passes{};   ///< over the repetitions at h
+  std::array<std::size_t, 2> passes{};  ///< over the repetitions at h
   std::array<std::size_t, 2> runs{};
   bool agree = false;  ///< same nominal outcome and same all / some / none over repetitions
 };
@@ -264,8 +263,8 @@ struct Comparison {
   std::vector<SignalResult> signals;
   std::vector<EventResult> events;
   std::vector<VerdictResult> verdicts;
-  bool complete = false;    ///< every run produced its results
-  bool consistent = false;  ///< complete, and every signal, event and verdict agrees
+  bool complete = false;             ///< every run produced its results
+  bool consistent = false;           ///< complete, and every signal, event and verdict agrees
   std::vector<std::string> reasons;  ///< why not consistent (empty when consistent)
 };
 
