@@ -61,7 +61,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       ->check(CLI::Range(1, 600000))
       ->capture_default_str();
   run->add_option("--firmware-sync-timeout-ms", opt.firmware_sync_timeout_ms,
-                  "lockstep: the firmware's --sync-timeout-ms (0: its default, 100 ms)")
+                  "lockstep: the firmware's --sync-timeout-ms (0: its own default, 100 ms)")
       ->check(CLI::Range(0, 60000))
       ->capture_default_str();
   run->add_option("--max-deadline-misses", opt.max_deadline_misses,

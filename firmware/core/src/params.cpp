@@ -29,6 +29,21 @@ struct Checker {
   void Relation(const char* field, float value, float lo, float hi, int index = -1) {
     Check(ParamStatus::kInconsistent, field, value, lo, hi, index);
   }
+  // an integer field against integer bounds, compared exactly (a float holds integers only
+  // up to 2^24: 30000001 us would compare as 30000000 and pass a 30000000 limit)
+  void RangeInt(const char* field, uint64_t value, uint64_t lo, uint64_t hi) {
+    ++count;
+    if (result.status != ParamStatus::kOk) return;
+    if (value < lo || value > hi) {
+      result.status = ParamStatus::kOutOfRange;
+      result.field = field;
+      result.index = -1;
+      result.value = static_cast<float>(value);
+      result.min = static_cast<float>(lo);
+      result.max = static_cast<float>(hi);
+      result.field_number = count;
+    }
+  }
   template <typename T, std::size_t N>
   void RangeAll(const char* field, const std::array<T, N>& values, float lo, float hi) {
     for (std::size_t i = 0; i < N; ++i) {
@@ -37,8 +52,6 @@ struct Checker {
   }
 };
 
-float Us(uint32_t us) { return static_cast<float>(us); }
-
 }  // namespace
 
 Params DefaultParams() { return Params{}; }
@@ -46,7 +59,7 @@ Params DefaultParams() { return Params{}; }
 ParamCheck ValidateParams(const Params& p) {
   Checker c;
   // timing
-  c.Range("control_period_us", Us(p.control_period_us), 250.0F, 10000.0F);
+  c.RangeInt("control_period_us", p.control_period_us, 250, 10000);
 
   // model: plausible human + suit segment values
   c.Range("shank_mass_kg", p.shank_mass_kg, 1.0F, 20.0F);
@@ -106,17 +119,17 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("start_trunk_rad", p.start_trunk_rad, 0.05F, 0.70F);
   c.Relation("start_cop_m", p.start_cop_m, heel_max + 0.05F, toe_min - 0.02F);
   c.Range("start_frf_N_per_kg", p.start_frf_N_per_kg, 1.5F, 9.0F);
-  c.Range("start_debounce_us", Us(p.start_debounce_us), 100000.0F, 3000000.0F);
-  c.Range("rearm_us", Us(p.rearm_us), 200000.0F, 10000000.0F);
+  c.RangeInt("start_debounce_us", p.start_debounce_us, 100000, 3000000);
+  c.RangeInt("rearm_us", p.rearm_us, 200000, 10000000);
   c.Range("stand_knee_ref_rad", p.stand_knee_ref_rad, 0.0F, 0.20F);
   c.Relation("stand_knee_rad", p.stand_knee_rad, p.stand_knee_ref_rad + 0.03F, 0.35F);
-  c.Range("stand_debounce_us", Us(p.stand_debounce_us), 10000.0F, 1000000.0F);
-  c.Range("stand_settle_us", Us(p.stand_settle_us), 0.0F, 5000000.0F);
-  c.Range("sit_debounce_us", Us(p.sit_debounce_us), 100000.0F, 3000000.0F);
+  c.RangeInt("stand_debounce_us", p.stand_debounce_us, 10000, 1000000);
+  c.RangeInt("stand_settle_us", p.stand_settle_us, 0, 5000000);
+  c.RangeInt("sit_debounce_us", p.sit_debounce_us, 100000, 3000000);
   c.Range("seat_knee_margin_rad", p.seat_knee_margin_rad, 0.05F, 0.50F);
   c.Range("seat_height_margin_m", p.seat_height_margin_m, 0.01F, 0.15F);
-  c.Range("seat_debounce_us", Us(p.seat_debounce_us), 0.0F, 500000.0F);
-  c.Range("seat_decay_us", Us(p.seat_decay_us), 300000.0F, 5000000.0F);
+  c.RangeInt("seat_debounce_us", p.seat_debounce_us, 0, 500000);
+  c.RangeInt("seat_decay_us", p.seat_decay_us, 300000, 5000000);
 
   // references: transfers slow enough for a paralysed man, speed below the supervisor limit
   c.Range("rise_period_s", p.rise_period_s, 1.5F, 15.0F);
@@ -178,42 +191,40 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("joint_speed_limit_rad_s", p.joint_speed_limit_rad_s, 0.5F, 6.0F);
 
   // supervisor: detection fast enough for a fall (fault-tolerant time ~200 ms)
-  c.Range("unit_timeout_us", Us(p.unit_timeout_us), 2.0F * Us(p.control_period_us), 50000.0F);
-  c.Range("shoe_timeout_us", Us(p.shoe_timeout_us), 2.0F * Us(p.control_period_us), 100000.0F);
-  c.Range("accel_timeout_us", Us(p.accel_timeout_us), 2.0F * Us(p.control_period_us),
-          200000.0F);
-  c.Range("comm_error_limit", Us(p.comm_error_limit), 1.0F, 20.0F);
-  c.Range("pot_counts_min", Us(p.pot_counts_min), 0.0F, 200.0F);
-  c.Range("pot_counts_max", Us(p.pot_counts_max), 3895.0F, 4095.0F);
+  const uint64_t period_us = p.control_period_us;
+  c.RangeInt("unit_timeout_us", p.unit_timeout_us, 2 * period_us, 50000);
+  c.RangeInt("shoe_timeout_us", p.shoe_timeout_us, 2 * period_us, 100000);
+  c.RangeInt("accel_timeout_us", p.accel_timeout_us, 2 * period_us, 200000);
+  c.RangeInt("comm_error_limit", p.comm_error_limit, 1, 20);
+  c.RangeInt("pot_counts_min", p.pot_counts_min, 0, 200);
+  c.RangeInt("pot_counts_max", p.pot_counts_max, 3895, 4095);
   c.Range("pot_jump_max_rad", p.pot_jump_max_rad, 0.005F, 0.2F);
-  c.Range("pot_reject_limit", Us(p.pot_reject_limit), 1.0F, 20.0F);
-  c.Range("speed_debounce_us", Us(p.speed_debounce_us), 0.0F, 50000.0F);
+  c.RangeInt("pot_reject_limit", p.pot_reject_limit, 1, 20);
+  c.RangeInt("speed_debounce_us", p.speed_debounce_us, 0, 50000);
   c.Range("torque_tracking_fraction", p.torque_tracking_fraction, 0.05F, 2.0F);
-  c.Range("torque_tracking_debounce_us", Us(p.torque_tracking_debounce_us), 0.0F, 100000.0F);
+  c.RangeInt("torque_tracking_debounce_us", p.torque_tracking_debounce_us, 0, 100000);
   c.Range("overcurrent_fraction", p.overcurrent_fraction, 1.0F, 2.0F);
-  c.Range("overcurrent_debounce_us", Us(p.overcurrent_debounce_us), 0.0F, 100000.0F);
-  c.Range("unit_disabled_debounce_us", Us(p.unit_disabled_debounce_us), 0.0F, 100000.0F);
+  c.RangeInt("overcurrent_debounce_us", p.overcurrent_debounce_us, 0, 100000);
+  c.RangeInt("unit_disabled_debounce_us", p.unit_disabled_debounce_us, 0, 100000);
   c.Range("frf_pad_max_N", p.frf_pad_max_N, 200.0F, 1000.0F);
   c.Range("frf_pad_min_N", p.frf_pad_min_N, -100.0F, 0.0F);
-  c.Range("frf_range_debounce_us", Us(p.frf_range_debounce_us), 0.0F, 50000.0F);
+  c.RangeInt("frf_range_debounce_us", p.frf_range_debounce_us, 0, 50000);
   c.Range("frf_airbag_tolerance_fraction", p.frf_airbag_tolerance_fraction, 0.02F, 0.5F);
   c.Range("frf_total_max_fraction", p.frf_total_max_fraction, 1.05F, 3.0F);
-  c.Range("frf_plausibility_debounce_us", Us(p.frf_plausibility_debounce_us), 0.0F, 2000000.0F);
+  c.RangeInt("frf_plausibility_debounce_us", p.frf_plausibility_debounce_us, 0, 2000000);
   c.Range("accel_magnitude_tolerance_mps2", p.accel_magnitude_tolerance_mps2, 0.5F, 9.0F);
-  c.Range("accel_magnitude_debounce_us", Us(p.accel_magnitude_debounce_us), 0.0F, 2000000.0F);
+  c.RangeInt("accel_magnitude_debounce_us", p.accel_magnitude_debounce_us, 0, 2000000);
   c.Range("trunk_consistency_max_rad", p.trunk_consistency_max_rad, 0.05F, 0.6F);
-  c.Range("trunk_consistency_debounce_us", Us(p.trunk_consistency_debounce_us), 0.0F,
-          5000000.0F);
+  c.RangeInt("trunk_consistency_debounce_us", p.trunk_consistency_debounce_us, 0, 5000000);
   c.Range("asymmetry_max_rad", p.asymmetry_max_rad, 0.05F, 0.8F);
-  c.Range("asymmetry_debounce_us", Us(p.asymmetry_debounce_us), 0.0F, 2000000.0F);
+  c.RangeInt("asymmetry_debounce_us", p.asymmetry_debounce_us, 0, 2000000);
   c.Range("tracking_error_max_rad", p.tracking_error_max_rad, 0.05F, 1.0F);
-  c.Range("tracking_error_debounce_us", Us(p.tracking_error_debounce_us), 0.0F, 5000000.0F);
-  c.Range("deadline_max_us", Us(p.deadline_max_us), 1.5F * Us(p.control_period_us),
-          20.0F * Us(p.control_period_us));
-  c.Range("transfer_timeout_margin_us", Us(p.transfer_timeout_margin_us), 500000.0F,
-          30000000.0F);
+  c.RangeInt("tracking_error_debounce_us", p.tracking_error_debounce_us, 0, 5000000);
+  // 1.5 periods, rounded up to a whole us
+  c.RangeInt("deadline_max_us", p.deadline_max_us, (3 * period_us + 1) / 2, 20 * period_us);
+  c.RangeInt("transfer_timeout_margin_us", p.transfer_timeout_margin_us, 500000, 30000000);
   c.Range("descent_overrun_rad", p.descent_overrun_rad, 0.05F, 0.5F);
-  c.Range("self_test_us", Us(p.self_test_us), Us(p.control_period_us), 10000000.0F);
+  c.RangeInt("self_test_us", p.self_test_us, period_us, 10000000);
   return c.result;
 }
 

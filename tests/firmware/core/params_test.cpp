@@ -31,6 +31,24 @@ TEST(ValidateParams, TorqueLimitAboveTheRatingNamesFieldElementAndRange) {
   EXPECT_GT(c.field_number, 0U);
 }
 
+TEST(ValidateParams, IntegerFieldsAreComparedExactlyBeyondFloatPrecision) {
+  // 30000001 us is one above the 30 s limit; as a float it would be 30000000 and pass
+  Params p = DefaultParams();
+  p.transfer_timeout_margin_us = 30000001;
+  const ParamCheck c = ValidateParams(p);
+  EXPECT_EQ(c.status, ParamStatus::kOutOfRange);
+  EXPECT_STREQ(c.field, "transfer_timeout_margin_us");
+  p.transfer_timeout_margin_us = 30000000;
+  EXPECT_EQ(ValidateParams(p).status, ParamStatus::kOk);
+  // 1.5 periods of an odd period, 1001 us: 1501.5, so 1501 is too short and 1502 enough
+  p = DefaultParams();
+  p.control_period_us = 1001;
+  p.deadline_max_us = 1501;
+  EXPECT_STREQ(ValidateParams(p).field, "deadline_max_us");
+  p.deadline_max_us = 1502;
+  EXPECT_EQ(ValidateParams(p).status, ParamStatus::kOk) << ValidateParams(p).field;
+}
+
 TEST(ValidateParams, NotANumberIsRejected) {
   Params p = DefaultParams();
   p.knee_kp_Nm_per_rad[0] = std::nanf("");

@@ -1,0 +1,1 @@
+transfer_timeout_margin_us: 30000001
