@@ -39,10 +39,10 @@ struct RunOptions {
   int startup_timeout_ms = 5000;        ///< wall time to wait for the firmware's first frame
   int stop_grace_ms = 2000;             ///< SIGTERM to SIGKILL
   /// Lockstep: the firmware's --sync-timeout-ms (wall time without a SYNC before it declares
-  /// the emulator lost), 0 = the firmware's default (100 ms, meant for a real bus in real
-  /// time). In lockstep the emulator owns time and a shared host can stall it for seconds,
-  /// so halemu asks for 2 s, the same as its own answer timeout.
-  int firmware_sync_timeout_ms = 2000;
+  /// the emulator lost), 0 = the firmware's default (100 ms). A loaded machine that stalls
+  /// the emulator longer ends the run; benchmarks on shared machines raise it. (Not passed
+  /// by default: another firmware binary need not know the option.)
+  int firmware_sync_timeout_ms = 0;
   uint64_t max_deadline_misses = 0;     ///< deadline misses allowed for a pass
   /// The therapist presses the e-stop at this simulated time, s, and keeps it pressed
   /// (< 0: never).
