@@ -43,12 +43,16 @@ add_subdirectory(tests)
 # its test; and the tests that cannot run under ASan are not run (docs/robustness.md):
 # the symbol check of the core (ASan adds its own symbols), the ARM cross-build (the same
 # in every tree) and the SocketCAN tests in user-mode Linux (ASan's shadow memory does not
-# fit UML's address space).
+# fit UML's address space), and the heap-allocation counting tests (ASan replaces malloc,
+# so the counter would see nothing and a zero would mean nothing; they run in build/).
 if(HALEMU_SANITIZE)
   file(WRITE ${CMAKE_BINARY_DIR}/CTestCustom.cmake [=[
 set(CTEST_CUSTOM_TESTS_IGNORE fw_core_host_symbols fw_core_arm_build
     fw_core_symbol_checker_selftest fw_app.process_socketcan emulator.run_socketcan
-    bridge.transport_socketcan bridge.with_vcan_tool)
+    bridge.transport_socketcan bridge.with_vcan_tool
+    AllocationCounter.SeesNewMallocAndStandardContainers
+    FirmwareCoreAllocations.StepAllocatesNothingAfterInitOverAWholeCycle
+    FirmwareLoopAllocations.SteadyStateLockstepLoopAllocatesNothing)
 if(NOT DEFINED ENV{ASAN_OPTIONS})
   set(ENV{ASAN_OPTIONS} "exitcode=86:detect_leaks=1:strict_string_checks=1")
 endif()

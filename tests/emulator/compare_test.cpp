@@ -190,7 +190,8 @@ TEST(CompareEvents, MeanDifferenceAgainstToleranceFloorAndStandardErrorByHand) {
   // a floor above the tolerance takes its place: h/2 0.2 s off on one engine -> floor 0.42
   const EngineRuns b_slow = SeatOffRuns("ode", {1.3, 1.4, 1.5}, 1.5);
   tol.event_time_s = 0.1;
-  const EventResult& e3 = Compare(a, b_slow, tol).events[0];
+  const Comparison c3 = Compare(a, b_slow, tol);  // (a reference into a temporary dangles)
+  const EventResult& e3 = c3.events[0];
   EXPECT_NEAR(e3.floor_s, 2.0 * (0.02 + 0.2), 1e-9);
   EXPECT_NEAR(e3.limit_s, 0.44 + 2.0 * se, 1e-9);
   EXPECT_TRUE(e3.consistent);
