@@ -15,10 +15,12 @@ add_library(halemu_emu_plant
   src/accelerometer.cpp
   src/hoist.cpp
   src/patient.cpp
+  src/fault_spec.cpp
   src/scenario.cpp
   src/plant.cpp
   src/oracle.cpp
   src/recorder.cpp
+  src/perturbation.cpp
 )
 target_include_directories(halemu_emu_plant PUBLIC include)
 target_link_libraries(halemu_emu_plant PUBLIC halemu_emu_physics Eigen3::Eigen PRIVATE yaml-cpp)

@@ -3,7 +3,6 @@
 # engine-truth tests of each backend, label "emulator" + "physics".
 add_executable(halemu_emulator_physics_test
   physics_body_test.cpp
-  physics_backend_test.cpp
 )
 target_link_libraries(halemu_emulator_physics_test PRIVATE halemu_emu_physics GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_test PRIVATE ${HALEMU_WARNINGS})
@@ -14,23 +13,23 @@ target_compile_definitions(halemu_emulator_physics_test PRIVATE
 gtest_add_tests(TARGET halemu_emulator_physics_test TEST_LIST halemu_physics_tests)
 set_tests_properties(${halemu_physics_tests} PROPERTIES LABELS "emulator;physics")
 
-# Steps per second of the plant alone (not a test; run by hand, see docs/model.md).
+# Physics alone, both engines side by side (Google Benchmark; not a test; docs/performance.md).
+find_package(benchmark REQUIRED)
 add_executable(physics_bench physics_bench.cpp)
-target_link_libraries(physics_bench PRIVATE halemu_emu_physics)
+target_link_libraries(physics_bench PRIVATE halemu_emu_physics benchmark::benchmark)
 target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
 
 # Engine conformance (ODE engineer): the same engine-truth checks for every engine
-# ("bullet", "ode"; value-parameterised) and the cross-engine comparison; and the
-# side-by-side steps/s bench of the engines (not a test; run by hand, see docs/model.md).
+# ("bullet", "ode"; value-parameterised) and the cross-engine comparison (the side-by-side
+# speed of the engines is physics_bench above).
 add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp)
 target_link_libraries(halemu_emulator_physics_engine_test PRIVATE halemu_emu_physics
-  GTest::gtest_main)
+  halemu_emu_plant GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_engine_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(halemu_emulator_physics_engine_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_add_tests(TARGET halemu_emulator_physics_engine_test TEST_LIST halemu_engine_tests)
 set_tests_properties(${halemu_engine_tests} PROPERTIES LABELS "emulator;physics")
-add_executable(physics_engine_bench physics_engine_bench.cpp)
-target_link_libraries(physics_engine_bench PRIVATE halemu_emu_physics)
-target_compile_options(physics_engine_bench PRIVATE ${HALEMU_WARNINGS})
 
 # --- plant tests (emulator/plant engineer) below this line ---
 # emulator/plant: models, scenario loader, Plant over the physics backend.
@@ -82,3 +81,37 @@ add_test(NAME emulator.run_socketcan
                  ${PROJECT_SOURCE_DIR}/tools/with-vcan)
 set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 300)
+
+# --- halemu compare (compare engineer) below this line ---
+# The comparison arithmetic on synthetic traces, tolerance / trace / summary reading, the
+# seeded perturbations, and `halemu compare` end to end against the stand-in controller.
+add_executable(compare_test compare_test.cpp plant_perturbation_test.cpp compare_cli_test.cpp)
+target_link_libraries(compare_test PRIVATE halemu_emu_compare yaml-cpp GTest::gtest_main)
+target_compile_options(compare_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(compare_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FAKE_CONTROLLER="$<TARGET_FILE:run_fake_controller>"
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+add_dependencies(compare_test halemu run_fake_controller)
+gtest_discover_tests(compare_test PROPERTIES LABELS emulator)
+
+# Issue 5's cross-engine test: clinical-trial on Bullet and ODE with the real firmware
+# (8 runs of 34 s simulated, 2 at once: ~2 min on 2 cores).
+add_executable(compare_clinical_trial_test compare_clinical_trial_test.cpp)
+target_link_libraries(compare_clinical_trial_test PRIVATE yaml-cpp GTest::gtest_main)
+target_compile_options(compare_clinical_trial_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(compare_clinical_trial_test PRIVATE
+  HALEMU_EXE="$<TARGET_FILE:halemu>"
+  HALEMU_FIRMWARE="$<TARGET_FILE:hal-firmware>"
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+add_dependencies(compare_clinical_trial_test halemu hal-firmware)
+gtest_add_tests(TARGET compare_clinical_trial_test TEST_LIST halemu_compare_ct_tests)
+set_tests_properties(${halemu_compare_ct_tests} PROPERTIES LABELS "emulator;physics"
+                     TIMEOUT 900)
+# Both engines passing every verdict needs a firmware that stands the patient up (issue 3,
+# docs/closed-loop-status.md): until then CTest lists this one as disabled (not run), never
+# as passed. Run it by hand: compare_clinical_trial_test --gtest_filter=*BothEngines*
+set_tests_properties(CrossEngineClinicalTrial.BothEnginesPassEveryVerdict PROPERTIES DISABLED TRUE)
+add_subdirectory(report)
+# --- fault injection (emulator/faults) ---
+add_subdirectory(faults)

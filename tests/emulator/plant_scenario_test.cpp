@@ -69,11 +69,11 @@ TEST(PlantScenario, DuplicateKeyIsAnError) {
   EXPECT_NE(ErrorOf("seed: 1\nseed: 2\n").find("duplicate key"), std::string::npos);
 }
 
-TEST(PlantScenario, FaultsAreRejectedUntilInjectionExists) {
+TEST(PlantScenario, AFaultEntryIsParsedStrictlyWithItsLine) {
+  // an unknown key of a fault entry names the entry's line and the allowed keys
   const std::string e = ErrorOf("name: x\nfaults:\n  - {id: S1, unit: knee_l}\n");
-  EXPECT_NE(e.find(":3:5"), std::string::npos) << e;
-  EXPECT_NE(e.find("'S1'"), std::string::npos) << e;
-  EXPECT_NE(e.find("not supported yet"), std::string::npos) << e;
+  EXPECT_NE(e.find(":3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("faults[0]"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf("faults: []\n"), "");
 }
 
@@ -144,6 +144,17 @@ TEST(PlantScenario, MissingFileIsAnError) {
   EXPECT_THROW(LoadScenario("/nonexistent/x.yaml"), ScenarioError);
 }
 
+TEST(PlantScenario, AFolderIsNotAnEmptyScenario) {
+  // a folder opens like a file and reads as nothing: it must not load as the defaults
+  try {
+    (void)LoadScenario(HALEMU_WORLDS_DIR);
+    ADD_FAILURE() << "a folder loaded as a scenario";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              std::string(HALEMU_WORLDS_DIR) + ": cannot read the scenario file: it is a directory");
+  }
+}
+
 class PlantShippedWorld : public testing::TestWithParam<const char*> {};
 
 TEST_P(PlantShippedWorld, Loads) {
@@ -156,7 +167,7 @@ TEST_P(PlantShippedWorld, Loads) {
 
 INSTANTIATE_TEST_SUITE_P(Worlds, PlantShippedWorld,
                          testing::Values("clinical-trial.yaml", "sit-to-stand.yaml",
-                                         "stand-to-sit.yaml", "reach-forward.yaml"));
+                                         "stand-to-sit.yaml", "reach-forward.yaml", "soak.yaml"));
 
 TEST(PlantScenario, CrossFieldChecksNameTheirKeys) {
   EXPECT_NE(ErrorOf("chair: {present: false}\nstart: {posture: seated}\n").find("start.posture"),

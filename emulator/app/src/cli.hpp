@@ -18,4 +18,13 @@ struct CliContext {
 /// `halemu run SCENARIO ...` (docs/running.md).
 void AddRunCommand(CLI::App& app, CliContext& ctx);
 
+/// `halemu compare SCENARIO ...` (docs/engines.md).
+void AddCompareCommand(CLI::App& app, CliContext& ctx);
+/// `halemu view DIR ...` (docs/report.md): a finished run in the monitor page.
+void AddViewCommand(CLI::App& app, CliContext& ctx);
+/// `halemu bench [SCENARIO] ...` (docs/performance.md).
+void AddBenchCommand(CLI::App& app, CliContext& ctx);
+/// `halemu campaign CAMPAIGN.yaml ...` (docs/faults.md, "Campaigns").
+void AddCampaignCommand(CLI::App& app, CliContext& ctx);
+
 }  // namespace halemu::emu::cli

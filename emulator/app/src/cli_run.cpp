@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `halemu run SCENARIO ...`: one scenario against the firmware (docs/running.md).
+#include <cstdlib>
+#include <iostream>
 #include <memory>
 #include <string>
 
@@ -15,6 +17,8 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     std::string mode = "lockstep";
     uint64_t seed = 0;
     bool no_progress = false;
+    std::string monitor_port = "8088";  // text: CLI11 reads a flag's "0" as false
+    bool no_recording = false;
   };
   auto args = std::make_shared<Args>();
   RunOptions& opt = args->opt;
@@ -56,21 +60,64 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
   run->add_option("--stop-grace-ms", opt.stop_grace_ms, "SIGTERM to SIGKILL, ms")
       ->check(CLI::Range(1, 600000))
       ->capture_default_str();
+  run->add_option("--firmware-sync-timeout-ms", opt.firmware_sync_timeout_ms,
+                  "lockstep: the firmware's --sync-timeout-ms (0: its own default, 100 ms)")
+      ->check(CLI::Range(0, 60000))
+      ->capture_default_str();
   run->add_option("--max-deadline-misses", opt.max_deadline_misses,
                   "deadline misses allowed for a pass")
       ->capture_default_str();
   run->add_option("--estop-at", opt.estop_at_s,
                   "the therapist presses the e-stop at this simulated time, s (kept pressed)")
       ->check(CLI::NonNegativeNumber);
+  run->add_option("--perturb", opt.perturb,
+                  "repetition K of the seed's small perturbations of start posture and patient "
+                  "timing (0: none)")
+      ->capture_default_str();
+  run->add_option("--physics-step-us", opt.physics_step_us,
+                  "physics step, us, instead of the scenario's (must divide the control period)")
+      ->check(CLI::Range(50, 5000));
+  run->add_option("--fault", opt.faults,
+                  "inject a fault (repeatable): id=S2,target=knee_l,at_s=2,offset_deg=15 "
+                  "(docs/faults.md)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  run->add_option("--firmware-arg", opt.firmware_args,
+                  "an extra argument for hal-firmware (repeatable; write it as "
+                  "--firmware-arg=--sync-timeout-ms=2000)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
+  CLI::Option* monitor_opt =
+      run->add_flag("--monitor{8088}", args->monitor_port,
+                    "serve the live patient monitor on http://127.0.0.1:PORT/ (--monitor: 8088, "
+                    "--monitor=PORT; 0: any free port)");
+  run->add_option("--monitor-bind", opt.monitor_bind,
+                  "the monitor's listen address (default loopback only)")
+      ->capture_default_str();
+  run->add_flag("--no-recording", args->no_recording,
+                "no trace.csv and can.log (long soak runs; summary.json as always)");
 
-  run->callback([args, seed_opt, &ctx] {
+  run->callback([args, seed_opt, monitor_opt, &ctx] {
     RunOptions o = args->opt;
     o.self_path = ctx.self_path;
     o.mode = args->mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep;
     o.has_seed = seed_opt->count() > 0;
     o.seed = args->seed;
     o.progress = !args->no_progress;
+    o.monitor_port = -1;
+    if (monitor_opt->count() > 0) {
+      char* end = nullptr;
+      const long port = std::strtol(args->monitor_port.c_str(), &end, 10);
+      if (args->monitor_port.empty() || *end != '\0' || port < 0 || port > 65535) {
+        std::cerr << "halemu run: --monitor=" << args->monitor_port
+                  << ": PORT must be a TCP port 0..65535 (0: any free port)" << std::endl;
+        ctx.exit_code = kExitBadInput;
+        return;
+      }
+      o.monitor_port = static_cast<int>(port);
+    }
+    o.recording = !args->no_recording;
     ctx.exit_code = Run(o);
   });
 }

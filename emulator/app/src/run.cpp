@@ -30,10 +30,15 @@
 #include "halemu/emu/app/child_process.hpp"
 #include "halemu/emu/app/firmware_config.hpp"
 #include "halemu/emu/app/nodes.hpp"
+#include "halemu/emu/fault_injector.hpp"
 #include "halemu/emu/oracle.hpp"
+#include "halemu/emu/perturbation.hpp"
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/recorder.hpp"
+#include "halemu/emu/report/live_monitor.hpp"
+#include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
+#include "loop_profile.hpp"
 
 #ifndef HALEMU_VERSION
 #define HALEMU_VERSION "0.0.0"
@@ -251,8 +256,10 @@ class Runner {
   void OpenBus();
   void StartFirmware();
   void WaitForFirmware();
+  void OpenRecording();
   // the loop
   void RunLockstep();
+  void ObserveAfterControllerLoss(uint64_t k);
   void RecordPeriod(double load);
   void PressButtons();
   void RunRealtime();
@@ -268,6 +275,17 @@ class Runner {
   void Drain(uint64_t ready_ns);
   void HandleHeard(const br::Frame& frame, uint64_t ready_ns);
   void RunModel();
+  /// Plant::Advance, its wall time counted as physics.
+  void AdvancePlant() {
+    // the thread's CPU clock is a syscall here: read on every 16th period only (an estimate)
+    const bool sample_cpu = (physics_calls_++ % kCpuSampleEvery) == 0;
+    const uint64_t cpu0 = sample_cpu ? ThreadCpuNs() : 0;
+    const ScopedProfile timed(&profile_ns_.physics_ns);
+    plant_->Advance();
+    if (sample_cpu) profile_ns_.physics_cpu_sampled_ns += ThreadCpuNs() - cpu0;
+  }
+  static constexpr uint64_t kCpuSampleEvery = 16;
+  uint64_t physics_calls_ = 0;
   void FinishPeriod(uint64_t sync_ns);
   void Progress(bool final_line);
   // end
@@ -275,8 +293,17 @@ class Runner {
   void Fail(const std::string& reason);
   void StopFirmware();
   void WriteOutputs();
+  std::string PerformanceJson(double wall_s) const;
   void RemovePartial();
   std::string ReplayCommand() const;
+  // fault injection (docs/faults.md): separate so the loop above stays as it was
+  void PrepareFaults();
+  void InstallFaults();
+  void UpdateFaults(uint64_t t_us);
+  uint64_t SubmitDeviceFrame(const br::Frame& frame, uint64_t ready_ns, br::Node node);
+  void DeliverCommand(const br::Frame& frame);
+  void ObserveFaults();
+  std::string FaultsJson() const;
 
   const RunOptions& opt_;
   // inputs
@@ -292,6 +319,7 @@ class Runner {
   std::string trace_part_, can_part_, summary_part_;
   std::FILE* trace_ = nullptr;
   std::FILE* can_log_ = nullptr;
+  std::vector<char> trace_buffer_, can_buffer_;  // stdio buffers of trace_ and can_log_
   // bus
   std::string interface_;  // what the firmware and we open
   std::string bus_description_;
@@ -319,6 +347,10 @@ class Runner {
   TorqueCommandReceiver commands_;
   PatientMonitorNode monitor_;
   std::unique_ptr<Oracle> oracle_;
+  std::unique_ptr<FaultInjector> injector_;  // null without faults
+  std::unique_ptr<FaultJudge> judge_;
+  bool fault_estop_ = false;
+  uint32_t telemetry_fault_bits_ = 0;
   // per period
   std::array<bool, 2> got_command_{};
   std::vector<uint64_t> command_seq_;  // model sequence numbers of this period's commands
@@ -357,6 +389,13 @@ class Runner {
   int interrupt_signal_ = 0;
   std::vector<std::string> failures_;
   uint64_t trace_rows_ = 0;
+  // the live patient monitor (--monitor), fed the newest trace row
+  std::unique_ptr<report::LiveMonitor> live_;
+  TraceRow last_row_;
+  // performance (summary.json "performance")
+  LoopProfile profile_ns_;
+  ProcessResources firmware_resources_;
+  double setup_cpu_s_ = 0.0;  // the emulator's CPU time before the first period
 };
 
 // ---- setup ----
@@ -364,10 +403,32 @@ class Runner {
 // the run's outputs; an earlier run's must not pass for this one's
 const char* const kOutputNames[] = {"summary.json",   "trace.csv",       "can.log",
                                     "firmware.yaml",  "firmware.stderr", "summary.json.part",
-                                    "trace.csv.part", "can.log.part",    "firmware.yaml.part"};
+                                    "trace.csv.part", "can.log.part",    "firmware.yaml.part",
+                                    "report.html",    "report.html.part"};
 
 void RemoveOutputs(const std::string& dir) {
   for (const char* name : kOutputNames) std::remove((dir + "/" + name).c_str());
+}
+
+// --perturb and --physics-step-us: a repetition of the scenario (halemu compare)
+void ApplyRepetitionOptions(const RunOptions& opt, Scenario* scenario) {
+  if (opt.physics_step_us != 0) {
+    if (opt.physics_step_us < 50 || opt.physics_step_us > 5000 ||
+        scenario->control_period_us % opt.physics_step_us != 0) {
+      throw SetupError{"--physics-step-us " + std::to_string(opt.physics_step_us) +
+                       ": must be in [50, 5000] us and divide the control period (" +
+                       std::to_string(scenario->control_period_us) + " us of " +
+                       scenario->source + ")"};
+    }
+    scenario->physics_step_us = opt.physics_step_us;
+  }
+  PerturbScenario(scenario, scenario->seed, opt.perturb);
+}
+
+void Runner::OpenRecording() {
+  // --no-recording (a long soak): the rows and frames go nowhere, the summary says so
+  trace_ = std::fopen(opt_.recording ? trace_part_.c_str() : "/dev/null", "w");
+  can_log_ = std::fopen(opt_.recording ? can_part_.c_str() : "/dev/null", "w");
 }
 
 void Runner::Prepare() {
@@ -388,6 +449,8 @@ void Runner::Prepare() {
     throw SetupError{"cannot load scenario '" + opt_.scenario_path + "': " + e.what()};
   }
   if (opt_.has_seed) scenario_.seed = opt_.seed;
+  ApplyRepetitionOptions(opt_, &scenario_);
+  PrepareFaults();
   if (profile_.ControlPeriodUs() != scenario_.control_period_us) {
     throw SetupError{"--bus-profile " + opt_.bus_profile + " runs the bus at " +
                      std::to_string(profile_.control_rate_hz) + " Hz (" +
@@ -429,6 +492,7 @@ void Runner::Prepare() {
                      opt_.backend + "': " + e.what()};
   }
   oracle_ = std::make_unique<Oracle>(*plant_);
+  InstallFaults();
 
   // the output folder: stale results of an earlier run go first
   dir_ = Absolute(opt_.out_dir.empty() ? "runs/" + scenario_.name : opt_.out_dir);
@@ -497,7 +561,13 @@ void Runner::OpenBus() {
   br::PortOptions port_options;
   port_options.fd = true;
   port_options.receive_errors = true;
-  br::OpenResult r = br::OpenPort(interface_, port_options);
+  // on our own hub our port is the hub's local member: no socket, no hub-thread hop
+  br::OpenResult r;
+  if (hub_) {
+    r.port = hub_->OpenLocalPort(port_options, &r.error);
+  } else {
+    r = br::OpenPort(interface_, port_options);
+  }
   if (!r.port) throw SetupError{"cannot open the bus " + interface_ + ": " + r.error};
   if (profile_.fd && !r.port->SupportsFd()) {
     throw SetupError{"the bus " + interface_ +
@@ -522,11 +592,17 @@ void Runner::StartFirmware() {
   }
   std::vector<std::string> args{"--can",  interface_,    "--config", dir_ + "/firmware.yaml",
                                 "--sync", SyncArgument()};
+  if (opt_.firmware_sync_timeout_ms > 0 && opt_.mode == RunMode::kLockstep) {
+    args.emplace_back("--sync-timeout-ms");
+    args.emplace_back(std::to_string(opt_.firmware_sync_timeout_ms));
+  }
   // hal-firmware sends FD frames unless told otherwise
   if (!profile_.fd) {
     args.emplace_back("--frame-format");
     args.emplace_back("classic");
   }
+  // --firmware-arg: passed through (e.g. --sync-timeout-ms=2000 on a loaded machine)
+  args.insert(args.end(), opt_.firmware_args.begin(), opt_.firmware_args.end());
   firmware_args_.clear();
   for (const auto& a : args) firmware_args_ += (firmware_args_.empty() ? "" : " ") + a;
   std::string error;
@@ -629,11 +705,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
       ++arrival_count_;
       if (latency_us > static_cast<double>(scenario_.control_period_us)) ++late_commands_;
     }
-    int decoded_side = side;
-    std::array<PowerUnitCommand, 3> cmds{};
-    if (commands_.Receive(frame, &decoded_side, &cmds) == br::DecodeStatus::kOk) {
-      for (int j = 0; j < 3; ++j) plant_->ApplyCommand(decoded_side * 3 + j, cmds[j]);
-    }
+    DeliverCommand(frame);
     return;
   }
   if (PatientMonitorNode::IsTelemetry(frame)) {
@@ -659,6 +731,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
       std::snprintf(detail, sizeof detail, "fault_bits 0x%08x", e.fault_bits);
       run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_emergency", detail});
       last_controller_faults_ = e.fault_bits;
+      if (judge_) judge_->ObserveFaultBits(plant_->TimeS(), e.fault_bits);
     }
     return;
   }
@@ -681,15 +754,16 @@ void Runner::RunModel() {
 void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns) {
   const uint64_t t_us = sync_ns / 1000U;
   auto submit = [&](const br::Payload& p, uint64_t ready_ns, br::Node node) {
-    return model_->Submit(br::ToFrame(p, profile_), std::max(ready_ns, model_->now_ns()),
-                          static_cast<int>(node));
+    return SubmitDeviceFrame(br::ToFrame(p, profile_), ready_ns, node);
   };
-  // SYNC and the timer frames due now
+  // SYNC (the controller's timer: never faulted) and the timer frames due now
   br::Payload p;
   br::Sync sync;
   sync.counter = counter;
   if (br::PackSync(sync, &p) != br::PackStatus::kOk) return;
-  const uint64_t sync_seq = submit(p, sync_ns, br::Node::kController);
+  const uint64_t sync_seq = model_->Submit(br::ToFrame(p, profile_),
+                                           std::max(sync_ns, model_->now_ns()),
+                                           static_cast<int>(br::Node::kController));
   if (estop_.Poll(t_us, &p)) submit(p, sync_ns, br::Node::kEstop);
   for (auto& hb : heartbeats_) {
     if (hb.Poll(t_us, &p)) submit(p, sync_ns, hb.node());
@@ -783,7 +857,8 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
       return false;
     }
-    if (!CheckChild()) {
+    // (a syscall: only while the answer is still incomplete)
+    if (!(got_command_[0] && got_command_[1]) && !CheckChild()) {
       // it died without answering this period
       ++deadline_misses_;
       ++unanswered_periods_;
@@ -822,16 +897,24 @@ bool Runner::Period(uint64_t k) {
   sim_now_us_.store(t_us);
   got_command_ = {false, false};
   command_seq_.clear();
+  UpdateFaults(t_us);
 
   // SYNC, the devices' measurements and the timers' frames
   uint64_t measurements_done_ns = sync_ns;
-  PressButtons();
-  SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+  {
+    const ScopedProfile timed(&profile_ns_.bus_ns);
+    PressButtons();
+    SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+  }
   if (!failures_.empty()) return false;
 
   // the controller's answer; its compute time is modelled
   const uint64_t command_ready_ns = measurements_done_ns + opt_.compute_latency_us * 1000U;
-  if (!WaitForCommands(k, command_ready_ns)) return false;
+  {
+    const ScopedProfile timed(&profile_ns_.answer_ns);
+    if (!WaitForCommands(k, command_ready_ns)) return false;
+  }
+  uint64_t bus_start_ns = ProfileNowNs();
   RunModel();
   uint64_t arrival_ns = 0;
   for (const auto& tx : period_tx_) {
@@ -848,21 +931,27 @@ bool Runner::Period(uint64_t k) {
     ++deadline_misses_;
   }
 
+  profile_ns_.bus_ns += ProfileNowNs() - bus_start_ns;
+
   // physics: one period with the commands in force (see docs/running.md, timing)
-  plant_->Advance();
+  AdvancePlant();
   ++periods_;
 
   // what the controller sent after its commands (telemetry) belongs to this period
+  bus_start_ns = ProfileNowNs();
   Drain(command_ready_ns);
   RunModel();
   const double load = model_->LoadInWindow(sync_ns, sync_ns + period_ns);
   load_max_ = std::max(load_max_, load);
   load_sum_ += load;
-  FinishPeriod(sync_ns);
-
-  // the monitor shows the telemetry from the next period on
-  plant_->SetMonitor(monitor_.Display());
-  RecordPeriod(load);
+  profile_ns_.bus_ns += ProfileNowNs() - bus_start_ns;
+  {
+    const ScopedProfile timed(&profile_ns_.record_ns);
+    FinishPeriod(sync_ns);
+    // the monitor shows the telemetry from the next period on
+    plant_->SetMonitor(monitor_.Display());
+    RecordPeriod(load);
+  }
   return true;
 }
 
@@ -881,10 +970,21 @@ void Runner::RecordPeriod(double load) {
   }
   ext.theta_meas_rad = view.theta_rad;
   ext.bus_load = load;
+  ext.trunk_angle_meas_rad = view.trunk_angle_rad;
+  ext.cop_ref_x_meas_m = view.cop_ref_x_m;
+  if (view.has_state) {
+    ext.fault_bits = view.fault_bits;
+    ext.reaction = view.reaction;
+  }
   const TraceRow row = MakeTraceRow(plant_->Truth(), plant_->Measurements(), ext);
+  if (live_) {
+    live_->Publish(row);
+    last_row_ = row;
+  }
   std::fprintf(trace_, "%s\n", TraceCsvLine(row).c_str());
   ++trace_rows_;
   oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1);
+  ObserveFaults();
   if (trace_rows_ % 250 == 0) {
     std::fflush(trace_);
     std::fflush(can_log_);
@@ -913,6 +1013,7 @@ void Runner::Progress(bool final_line) {
 }
 
 void Runner::RunLockstep() {
+  setup_cpu_s_ = SelfResources().cpu_s;
   wall_start_ns_ = MonotonicNs();
   last_progress_ns_ = wall_start_ns_;
   progress_tty_ = isatty(2) != 0;
@@ -920,7 +1021,7 @@ void Runner::RunLockstep() {
   // power-on period: the devices sample for one period before the controller's first SYNC,
   // so SYNC 1 finds a sample in every node, as on the suit (the plant's first samples become
   // available only after their latency); the bus is quiet, the units get no command
-  plant_->Advance();
+  AdvancePlant();
   ++periods_;
   RecordPeriod(0.0);
   uint64_t k = 1;  // SYNC counter = period index: SYNC k at t = k periods
@@ -931,15 +1032,67 @@ void Runner::RunLockstep() {
       SleepUntilNs(wall_start_ns_ + static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) *
                                                           1000.0 / opt_.rtf));
     }
+    const uint64_t period_start_ns = ProfileNowNs();
     if (!Period(k)) break;
+    profile_ns_.period_max_ns =
+        std::max(profile_ns_.period_max_ns, ProfileNowNs() - period_start_ns);
     ++k;
     Progress(false);
   }
+  if (child_died_ && g_signal.load() == 0) ObserveAfterControllerLoss(k);
   Progress(true);
   wall_end_ns_ = MonotonicNs();
 }
 
+// The firmware died during period k (its SYNC and the devices' frames are out): the world
+// goes on without it for up to kAfterLossS of simulated time (or to the scenario's end), as
+// the suit would: SYNC keeps coming (the emulator produces it), the devices answer, nobody
+// commands, each power unit drops its torque after its own command timeout, and the oracle
+// records what happens to the patient (a fall, the hoist taking his weight). The run has
+// already failed; this makes the record of the failure complete.
+void Runner::ObserveAfterControllerLoss(uint64_t k) {
+  constexpr double kAfterLossS = 3.0;
+  const uint64_t period_us = scenario_.control_period_us;
+  const uint64_t period_ns = period_us * 1000U;
+  const uint64_t end_us =
+      plant_->TimeUs() + static_cast<uint64_t>(std::llround(kAfterLossS * 1e6));
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_lost", child_.Describe()});
+  bool period_open = true;  // period k was cut short: its frames are out, its physics not
+  while (!plant_->Finished() && plant_->TimeUs() < end_us && g_signal.load() == 0) {
+    const uint64_t sync_ns = plant_->TimeUs() * 1000U;
+    if (!period_open) {
+      sim_now_us_.store(plant_->TimeUs());
+      got_command_ = {false, false};
+      command_seq_.clear();
+      uint64_t measurements_done_ns = sync_ns;
+      const size_t failures_before = failures_.size();
+      PressButtons();
+      SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+      if (failures_.size() != failures_before) break;  // the bus is gone too
+    }
+    period_open = false;
+    // anything still heard (nothing from a dead controller) and the period's physics
+    Drain(sync_ns);
+    RunModel();
+    plant_->Advance();
+    ++periods_;
+    const double load = model_->LoadInWindow(sync_ns, sync_ns + period_ns);
+    load_max_ = std::max(load_max_, load);
+    load_sum_ += load;
+    FinishPeriod(sync_ns);
+    plant_->SetMonitor(monitor_.Display());
+    RecordPeriod(load);
+    ++k;
+    Progress(false);
+  }
+}
+
 void Runner::PressButtons() {
+  // W3: the e-stop pressed for the fault's duration
+  if (injector_ && injector_->EstopPressed() != fault_estop_) {
+    fault_estop_ = injector_->EstopPressed();
+    estop_.SetButtons(fault_estop_ || estop_pressed_, false);
+  }
   // the therapist presses the e-stop at --estop-at (simulated time) and keeps it pressed
   if (estop_pressed_ || opt_.estop_at_s < 0.0 || plant_->TimeS() < opt_.estop_at_s - 1e-9) return;
   estop_pressed_ = true;
@@ -1049,7 +1202,7 @@ void Runner::RunRealtime() {
     if (!CheckChild()) break;
     // one period of physics with the commands received so far
     const uint64_t start_ns = boundary_ns - period_ns;
-    plant_->Advance();
+    AdvancePlant();
     ++periods_;
     if (RunNs() > boundary_ns + period_ns) ++rt_overruns_;
     for (auto& tx : model_->AdvanceTo(std::max(boundary_ns, model_->now_ns()))) {
@@ -1079,6 +1232,8 @@ void Runner::Fail(const std::string& reason) {
 
 void Runner::StopFirmware() {
   if (!child_started_) return;
+  // its CPU time and peak memory, while /proc still has them
+  if (child_.Running()) firmware_resources_ = ChildResources(child_.pid());
   const bool was_running = child_.Running();
   const bool clean = child_.Stop(opt_.stop_grace_ms);
   if (was_running && !clean) {
@@ -1105,8 +1260,16 @@ std::string Runner::ReplayCommand() const {
   c += " --latency-us " + std::to_string(opt_.compute_latency_us);
   c += " --answer-timeout-ms " + std::to_string(opt_.answer_timeout_ms);
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
+  if (opt_.firmware_sync_timeout_ms > 0) {
+    c += " --firmware-sync-timeout-ms " + std::to_string(opt_.firmware_sync_timeout_ms);
+  }
   if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
   if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
+  if (opt_.perturb != 0) c += " --perturb " + std::to_string(opt_.perturb);
+  if (opt_.physics_step_us != 0) c += " --physics-step-us " + std::to_string(opt_.physics_step_us);
+  for (const std::string& a : opt_.firmware_args) c += " " + ShellQuote("--firmware-arg=" + a);
+  for (const std::string& f : opt_.faults) c += " --fault " + ShellQuote(f);
+  if (!opt_.recording) c += " --no-recording";
   return c;
 }
 
@@ -1115,16 +1278,20 @@ void Runner::WriteOutputs() {
   if (trace_) {
     std::fclose(trace_);
     trace_ = nullptr;
-    std::rename(trace_part_.c_str(), (dir_ + "/trace.csv").c_str());
+    if (opt_.recording) std::rename(trace_part_.c_str(), (dir_ + "/trace.csv").c_str());
   }
   if (can_log_) {
     std::fclose(can_log_);
     can_log_ = nullptr;
-    std::rename(can_part_.c_str(), (dir_ + "/can.log").c_str());
+    if (opt_.recording) std::rename(can_part_.c_str(), (dir_ + "/can.log").c_str());
   }
 
   // verdicts and the overall result
-  const std::vector<Verdict> verdicts = oracle_->Verdicts();
+  std::vector<Verdict> verdicts = oracle_->Verdicts();
+  if (judge_) {
+    const auto more = judge_->Verdicts(*injector_, oracle_->Summary(), scenario_.pass);
+    verdicts.insert(verdicts.end(), more.begin(), more.end());
+  }
   bool pass = failures_.empty() && !interrupted_;
   for (const auto& v : verdicts) pass = pass && v.pass;
   if (deadline_misses_ > opt_.max_deadline_misses) {
@@ -1263,13 +1430,18 @@ void Runner::WriteOutputs() {
       .Raw("firmware", fw.Text("  "))
       .Raw("events", JsonArray(event_items, "    "))
       .Raw("oracle", osum.Text("  "))
+      .Raw("faults", FaultsJson())
       .Bool("interrupted", interrupted_)
       .Raw("failures", JsonArray(failure_items, "    "))
       .Bool("pass", pass)
       .Str("command_line", ReplayCommand())
-      .Raw("outputs",
-           "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", \"firmware_config\": "
-           "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}");
+      .Raw("outputs", opt_.recording
+                          ? "{\"trace\": \"trace.csv\", \"can_log\": \"can.log\", "
+                            "\"firmware_config\": \"firmware.yaml\", \"firmware_stderr\": "
+                            "\"firmware.stderr\"}"
+                          : "{\"trace\": null, \"can_log\": null, \"firmware_config\": "
+                            "\"firmware.yaml\", \"firmware_stderr\": \"firmware.stderr\"}")
+      .Raw("performance", PerformanceJson(wall_s));
   {
     std::ofstream out(summary_part_);
     out << s.Text("") << "\n";
@@ -1288,6 +1460,39 @@ void Runner::WriteOutputs() {
   for (const auto& f : failures_) std::cout << "  reason: " << f << std::endl;
 }
 
+std::string Runner::PerformanceJson(double wall_s) const {
+  // docs/outputs.md "performance": the run's own cost split, for docs/performance.md
+  const ProcessResources self = SelfResources();
+  const double physics_s = static_cast<double>(profile_ns_.physics_ns) * 1e-9;
+  auto or_null = [](bool known, double v) { return known ? JsonNumber(v) : std::string("null"); };
+  JsonObject p("    ");
+  const double physics_cpu_s =
+      static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
+  const double all_cpu_s = self.cpu_s - setup_cpu_s_ + firmware_resources_.cpu_s;
+  p.Num("physics_s", physics_s)
+      .Num("physics_cpu_s", physics_cpu_s)
+      .Num("answer_wait_s", static_cast<double>(profile_ns_.answer_ns) * 1e-9)
+      .Num("bus_s", static_cast<double>(profile_ns_.bus_ns) * 1e-9)
+      .Num("record_s", static_cast<double>(profile_ns_.record_ns) * 1e-9)
+      .Num("period_wall_max_ms", static_cast<double>(profile_ns_.period_max_ns) * 1e-6)
+      .Num("loop_over_physics", physics_s > 0.0 ? wall_s / physics_s : 0.0)
+      .Num("physics_us_per_period",
+           periods_ ? physics_s * 1e6 / static_cast<double>(periods_) : 0.0)
+      .Num("loop_us_per_period", periods_ ? wall_s * 1e6 / static_cast<double>(periods_) : 0.0)
+      .Raw("emulator_cpu_s", or_null(self.known, self.cpu_s))
+      .Num("emulator_setup_cpu_s", setup_cpu_s_)
+      .Raw("emulator_peak_rss_kB", or_null(self.known, static_cast<double>(self.peak_rss_kB)))
+      .Raw("firmware_cpu_s", or_null(firmware_resources_.known, firmware_resources_.cpu_s))
+      .Raw("firmware_peak_rss_kB", or_null(firmware_resources_.known,
+                                           static_cast<double>(firmware_resources_.peak_rss_kB)))
+      .Raw("cpu_over_physics_cpu",
+           or_null(self.known && firmware_resources_.known && physics_cpu_s > 0.0,
+                   all_cpu_s / physics_cpu_s))
+      .Raw("cpu_real_time_factor", or_null(self.known && firmware_resources_.known && all_cpu_s > 0,
+                                           plant_->TimeS() / all_cpu_s));
+  return p.Text("  ");
+}
+
 void Runner::RemovePartial() {
   // bad input: nothing that looks like a result stays behind
   if (trace_) std::fclose(trace_);
@@ -1300,6 +1505,180 @@ void Runner::RemovePartial() {
     // an empty folder we made goes too; firmware.yaml / firmware.stderr stay for diagnosis
     if (created_dir_) rmdir(dir_.c_str());
   }
+}
+
+// ---- fault injection (docs/faults.md) ----
+
+void Runner::PrepareFaults() {
+  // --fault arguments join the scenario's list; every one is checked before anything runs
+  for (size_t i = 0; i < opt_.faults.size(); ++i) {
+    try {
+      FaultSpec f = ParseFaultArgument(opt_.faults[i], "--fault " + std::to_string(i + 1));
+      CheckFaultApplicable(scenario_, f);
+      scenario_.faults.push_back(f);
+    } catch (const ScenarioError& e) {
+      throw SetupError{std::string("bad fault: ") + e.what()};
+    }
+  }
+  if (scenario_.faults.empty()) return;
+  if (opt_.mode == RunMode::kRealtime) {
+    throw SetupError{
+        "fault injection needs --mode lockstep (faults are applied period by "
+        "period on simulated time)"};
+  }
+  try {
+    FaultInjector::ApplyWorldFaults(&scenario_);
+  } catch (const ScenarioError& e) {
+    throw SetupError{std::string("bad fault: ") + e.what()};
+  }
+}
+
+void Runner::InstallFaults() {
+  if (scenario_.faults.empty()) return;
+  try {
+    injector_ =
+        std::make_unique<FaultInjector>(scenario_, scenario_.seed, profile_.nominal_bitrate_bps);
+  } catch (const ScenarioError& e) {
+    throw SetupError{std::string("bad fault: ") + e.what()};
+  }
+  plant_->SetDeviceHooks(injector_.get());
+  judge_ = std::make_unique<FaultJudge>(scenario_, plant_->TotalMassKg());
+  // faults at t = 0 act from power-on (the samples of the quiet first period)
+  injector_->Update(0, plant_->Truth(), -1);
+}
+
+void Runner::UpdateFaults(uint64_t t_us) {
+  if (!injector_) return;
+  const TelemetryView& view = monitor_.View();
+  injector_->Update(t_us, plant_->Truth(), view.has_state ? view.phase : -1);
+  // delayed device frames go on the bus with this period's SYNC; delayed commands arrive now
+  std::vector<br::Frame> held;
+  injector_->DeviceBus().Release(t_us, &held);
+  for (const br::Frame& f : held) {
+    model_->Submit(f, std::max(t_us * 1000U, model_->now_ns()), 0);
+  }
+  held.clear();
+  injector_->CommandBus().Release(t_us, &held);
+  for (const br::Frame& f : held) {
+    int side = 0;
+    std::array<PowerUnitCommand, 3> cmds{};
+    if (commands_.Receive(f, &side, &cmds) == br::DecodeStatus::kOk) {
+      for (int j = 0; j < 3; ++j) plant_->ApplyCommand(side * 3 + j, cmds[j]);
+    }
+  }
+}
+
+uint64_t Runner::SubmitDeviceFrame(const br::Frame& frame, uint64_t ready_ns, br::Node node) {
+  const uint64_t ready = std::max(ready_ns, model_->now_ns());
+  if (!injector_) return model_->Submit(frame, ready, static_cast<int>(node));
+  // the node's frame through the bus faults: lost, changed, repeated, error frames first
+  std::vector<br::Frame> out;
+  injector_->DeviceBus().Offer(frame, plant_->TimeUs(), &out);
+  uint64_t seq = UINT64_MAX;
+  for (const br::Frame& f : out) seq = model_->Submit(f, ready, static_cast<int>(node));
+  return seq;
+}
+
+void Runner::DeliverCommand(const br::Frame& frame) {
+  // what the firmware commanded (judged before the bus can change it)
+  if (judge_) {
+    br::TorqueCommand c;
+    int sent_side = 0;
+    if (br::UnpackTorqueCommand(frame.id, frame.data, frame.len, &c, &sent_side) ==
+        br::DecodeStatus::kOk) {
+      judge_->ObserveCommand(
+          sent_side,
+          {static_cast<double>(c.torque_Nm[0]), static_cast<double>(c.torque_Nm[1]),
+           static_cast<double>(c.torque_Nm[2])},
+          {c.enable[0], c.enable[1], c.enable[2]});
+    }
+  }
+  // what the units of a leg receive: the command frame through the bus faults
+  std::vector<br::Frame> frames;
+  if (injector_) {
+    injector_->CommandBus().Offer(frame, plant_->TimeUs(), &frames);
+  } else {
+    frames.push_back(frame);
+  }
+  for (const br::Frame& f : frames) {
+    if (f.IsError()) continue;
+    int side = 0;
+    std::array<PowerUnitCommand, 3> cmds{};
+    if (commands_.Receive(f, &side, &cmds) == br::DecodeStatus::kOk) {
+      for (int j = 0; j < 3; ++j) plant_->ApplyCommand(side * 3 + j, cmds[j]);
+    }
+  }
+}
+
+void Runner::ObserveFaults() {
+  if (!judge_) return;
+  const TelemetryView& view = monitor_.View();
+  // a telemetry frame's bits when they change (a held, older frame is not news)
+  if (view.has_state && view.fault_bits != telemetry_fault_bits_) {
+    telemetry_fault_bits_ = view.fault_bits;
+    judge_->ObserveFaultBits(plant_->TimeS(), view.fault_bits);
+  }
+  judge_->Observe(*injector_, plant_->Truth(), view.has_state ? view.phase : -1);
+}
+
+std::string Runner::FaultsJson() const {
+  if (!injector_) return "[]";
+  std::vector<std::string> items;
+  const auto& records = injector_->Records();
+  auto hex = [](uint32_t v) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "0x%08x", v);
+    return std::string(buf);
+  };
+  const char* const kStates[] = {"error_active", "error_passive", "bus_off"};
+  for (size_t k = 0; k < records.size(); ++k) {
+    const FaultRecord& r = records[k];
+    const FaultJudge::Seen& seen = judge_->SeenBy()[k];
+    const FaultExpectation& e = judge_->Expectations()[k];
+    const double applied = r.started ? static_cast<double>(r.applied_us) * 1e-6 : NAN;
+    // bus rules: frames they acted on, and B8's confinement states
+    long long matched = 0, affected = 0, error_frames = 0;
+    std::vector<std::string> states;
+    for (int rule : injector_->DeviceRules(static_cast<int>(k))) {
+      const auto& st = injector_->DeviceBus().Stats(rule);
+      matched += static_cast<long long>(st.matched);
+      affected += static_cast<long long>(st.affected);
+      error_frames += static_cast<long long>(st.error_frames);
+      for (const auto& c : injector_->DeviceBus().StateChanges()) {
+        if (c.rule != rule) continue;
+        states.push_back("{\"t\": " + JsonNumber(static_cast<double>(c.t_us) * 1e-6) +
+                         ", \"state\": " + JsonString(kStates[static_cast<int>(c.state)]) +
+                         ", \"tec\": " + std::to_string(c.tec) + "}");
+      }
+    }
+    JsonObject o("      ");
+    o.Str("label", r.spec.Label())
+        .Str("id", r.spec.id)
+        .Str("mode", r.spec.mode)
+        .Str("target", r.spec.target)
+        .Str("spec", r.spec.text)
+        .Str("source", r.spec.source)
+        .Int("line", r.spec.line)
+        .Bool("applied", r.started)
+        .Num("t_applied", applied)
+        .Num("t_ended", r.ended ? static_cast<double>(r.ended_us) * 1e-6 : NAN)
+        .Raw("phase_at_onset",
+             r.started && r.phase_at_onset >= 0 ? std::to_string(r.phase_at_onset) : "null")
+        .Num("t_first_seen", seen.first_seen_s)
+        .Str("first_seen_bits", hex(seen.first_bits))
+        .Num("first_seen_latency_s", seen.first_seen_s - applied)
+        .Str("expected_bits", hex(e.bits))
+        .Str("expected", e.why)
+        .Num("detection_limit_s", e.limit_s)
+        .Num("t_detected", seen.detected_s)
+        .Num("detection_latency_s", seen.detected_s - applied)
+        .Int("bus_frames_matched", matched)
+        .Int("bus_frames_affected", affected)
+        .Int("bus_error_frames", error_frames)
+        .Raw("bus_states", JsonArray(states, "        "));
+    items.push_back(o.Text("    "));
+  }
+  return JsonArray(items, "    ");
 }
 
 int Runner::Execute() {
@@ -1324,10 +1703,23 @@ int Runner::Execute() {
     commands_.Reset();
     monitor_.Reset();
     // the outputs, written as the run goes
-    trace_ = std::fopen(trace_part_.c_str(), "w");
-    can_log_ = std::fopen(can_part_.c_str(), "w");
+    OpenRecording();
     if (!trace_ || !can_log_) throw SetupError{"cannot write in " + dir_};
+    // buffers that hold the 250 periods between two flushes: a write per flush, not per 4 kB
+    // (glibc ignores the size without a buffer of ours)
+    trace_buffer_.resize(1 << 18);
+    can_buffer_.resize(1 << 18);
+    std::setvbuf(trace_, trace_buffer_.data(), _IOFBF, trace_buffer_.size());
+    std::setvbuf(can_log_, can_buffer_.data(), _IOFBF, can_buffer_.size());
     std::fprintf(trace_, "%s\n", TraceCsvHeader().c_str());
+    if (opt_.monitor_port >= 0) {
+      try {
+        live_ = report::StartLiveMonitor({opt_.monitor_bind, opt_.monitor_port, 30.0}, scenario_,
+                                         firmware_yaml_, std::cout);
+      } catch (const report::ReportError& e) {
+        throw SetupError{e.what()};
+      }
+    }
     StartFirmware();
     WaitForFirmware();
   } catch (const SetupError& e) {
@@ -1358,6 +1750,8 @@ int Runner::Execute() {
   }
   StopFirmware();
   WriteOutputs();
+  report::WriteRunReport(dir_, std::cout, std::cerr);
+  if (live_) live_->Finish(&last_row_);
   port_.reset();
   if (hub_) hub_->Stop();
   if (!socket_dir_.empty()) rmdir(socket_dir_.c_str());

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 /// `halemu run`: one scenario against the firmware over CAN (docs/running.md), leaving the
 /// outputs of docs/outputs.md in the run's folder.
@@ -37,12 +38,34 @@ struct RunOptions {
   int answer_timeout_ms = 2000;         ///< lockstep: wall time to wait for a period's commands
   int startup_timeout_ms = 5000;        ///< wall time to wait for the firmware's first frame
   int stop_grace_ms = 2000;             ///< SIGTERM to SIGKILL
+  /// Lockstep: the firmware's --sync-timeout-ms (wall time without a SYNC before it declares
+  /// the emulator lost), 0 = the firmware's default (100 ms). A loaded machine that stalls
+  /// the emulator longer ends the run; benchmarks on shared machines raise it. (Not passed
+  /// by default: another firmware binary need not know the option.)
+  int firmware_sync_timeout_ms = 0;
   uint64_t max_deadline_misses = 0;     ///< deadline misses allowed for a pass
   /// The therapist presses the e-stop at this simulated time, s, and keeps it pressed
   /// (< 0: never).
   double estop_at_s = -1.0;
+  /// Repetition K of the seed's small perturbations of the start posture and the patient's
+  /// timing (PerturbScenario, docs/running.md); 0 = the scenario unchanged.
+  uint64_t perturb = 0;
+  /// Physics step override, us (0 = the scenario's physics_step_s); must divide the control
+  /// period, 50 .. 5000 us. `halemu compare` halves it for the convergence floor.
+  uint64_t physics_step_us = 0;
+  /// Faults to inject besides the scenario's (`--fault`, docs/faults.md: key=value,...).
+  std::vector<std::string> faults;
+  /// Extra arguments for the firmware's command line (`--firmware-arg`, repeatable).
+  std::vector<std::string> firmware_args;
   std::string self_path;  ///< the halemu executable (default firmware path, replay)
   bool progress = true;   ///< progress line on stderr
+  /// Live patient monitor (docs/report.md): serve it on this TCP port (0 = any free port),
+  /// < 0 = no monitor.
+  int monitor_port = -1;
+  std::string monitor_bind = "127.0.0.1";  ///< the monitor's listen address (loopback)
+  /// Write trace.csv and can.log (false: a long soak, where 1 kHz for hours would be tens of
+  /// GB; summary.json is written as always and says so in `outputs`).
+  bool recording = true;
 };
 
 /// Runs one scenario; returns the exit code (kExitPass, kExitFail, kExitBadInput). Messages

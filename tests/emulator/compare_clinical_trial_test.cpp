@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: MIT
+// Issue 5's cross-engine test: the clinical-trial scenario (worlds/clinical-trial.yaml) run
+// by `halemu compare` on Bullet and ODE with the real firmware, two perturbed repetitions
+// each plus the dt/2 runs, is consistent within the default tolerances
+// (worlds/compare/tolerances.yaml), and both engines pass all its verdicts (the second
+// test: disabled in CTest until the firmware stands him up, see tests/emulator/CMakeLists.txt).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cstdlib>
+#include <string>
+
+namespace {
+
+/// One `halemu compare` of clinical-trial, shared by the tests of this binary.
+struct Comparison {
+  std::string dir;
+  int status = -1;
+  YAML::Node c;
+};
+
+const Comparison& RunComparison() {
+  static Comparison cmp = [] {
+    Comparison r;
+    char tmpl[] = "/tmp/halemu-compare-ct-XXXXXX";
+    if (mkdtemp(tmpl) == nullptr) return r;
+    r.dir = tmpl;
+    // the scenario on both engines, same seed and firmware, 2 perturbed runs each (up to 8
+    // restarts of a run whose firmware a loaded host stalled past its wall-clock SYNC
+    // timeout: lockstep runs are deterministic, a restart reproduces the run)
+    const std::string cmd = std::string("'") + HALEMU_EXE +
+                            "' compare '" HALEMU_WORLDS_DIR
+                            "/clinical-trial.yaml' --runs 2 --jobs 2 --retries 8 --firmware '" +
+                            HALEMU_FIRMWARE + "' --out '" + r.dir + "' --no-progress > '" + r.dir +
+                            "/out.txt' 2>&1";
+    r.status = std::system(cmd.c_str());
+    r.c = YAML::LoadFile(r.dir + "/comparison.json");
+    return r;
+  }();
+  return cmp;
+}
+
+TEST(CrossEngineClinicalTrial, ConsistentWithinTheDefaultTolerances) {
+  const Comparison& r = RunComparison();
+  ASSERT_FALSE(r.dir.empty());
+  ASSERT_TRUE(WIFEXITED(r.status));
+  // every run completed and the comparison is consistent (exit 0)
+  EXPECT_TRUE(r.c["complete"].as<bool>());
+  std::string reasons;
+  for (const auto& x : r.c["reasons"]) reasons += "\n  " + x.as<std::string>();
+  EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.c["result"].as<std::string>() << reasons;
+  EXPECT_EQ(r.c["result"].as<std::string>(), "consistent") << reasons;
+}
+
+// Issue 5's second half. Registered in CTest as DISABLED (ctest lists it as not run, never
+// as passed) until the firmware stands the patient up (issue 3, docs/closed-loop-status.md).
+TEST(CrossEngineClinicalTrial, BothEnginesPassEveryVerdict) {
+  const Comparison& r = RunComparison();
+  ASSERT_FALSE(r.dir.empty());
+  for (const auto& run : r.c["runs"]) {
+    std::string failures;
+    for (const auto& f : run["failures"]) failures += "\n  " + f.as<std::string>();
+    EXPECT_TRUE(run["pass"].as<bool>()) << run["id"].as<std::string>() << failures;
+  }
+}
+
+}  // namespace
