@@ -49,7 +49,11 @@ patient:
     - {after_s: 0.0, action: push_cop_back, force_N: 15, duration_s: 0.5}
     - {on_phase: 3, action: follow}
     - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.3}
-    - {after_s: 0.0, action: unload, fraction: 0.15, duration_s: 0.5}
+    # he braces on the bars again while the suit lowers him (his arms keep him from falling
+    # back, they do not lift him: pushing up at the shoulders of a leaning trunk takes its
+    # weight off the front of his feet and tips him back)
+    - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 0.5}
+    - {after_s: 0.0, action: hold_bars}
     # on the chair again: he sits up himself while the suit's torques decay, lets go
     - {on_phase: 4, action: lean_forward, angle_deg: 0, duration_s: 1.5}
     - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 1.0}

@@ -207,9 +207,11 @@ const ArmWrench& Patient::Step(const PatientPerception& now, double dt_s) {
                    (now.shoulder_x_m - grip_x_m_);
     }
   }
-  const double grip_N = gripping_ ? params_.grip_stiffness_N_per_m * (grip_x_m_ - now.shoulder_x_m) -
-                                        params_.grip_damping_Ns_per_m * now.shoulder_vx_mps
-                                  : 0.0;
+  double grip_N = gripping_ ? params_.grip_stiffness_N_per_m * (grip_x_m_ - now.shoulder_x_m) -
+                                  params_.grip_damping_Ns_per_m * now.shoulder_vx_mps
+                            : 0.0;
+  // bracing against falling back only: his arms push him forward, never hold him back
+  if (params_.grip_brace_back_only && grip_N < 0.0) grip_N = 0.0;
   output_.force_x_N =
       std::clamp(scripted_x_N_ + grip_N + trunk_moment_Nm * r_z / r2, -max_x, max_x);
   output_.force_z_N = std::clamp(scripted_z_N_ - trunk_moment_Nm * r_x / r2, -max_x, max_z);

@@ -468,6 +468,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
         const float knee = d.angle_rad[JointIndex(side, kKnee)];
         s->knee_at_rise_start_rad[side] = knee;
         s->hip_at_rise_start_rad[side] = d.angle_rad[JointIndex(side, kHip)];
+        s->ankle_at_rise_start_rad[side] = d.angle_rad[JointIndex(side, kAnkle)];
         s->knee_plan[side] =
             PlanKneeTrajectory(knee, p.stand_knee_ref_rad, p.rise_period_s,
                                p.knee_ref_speed_max_rad_s);
@@ -479,12 +480,25 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
       // rise's progress, so (7) starts at no error and (14) at his posture
       s->cop_ref_start_m = BumplessCopStart(p, d);
       s->cop_ref_m = s->cop_ref_start_m;
+      s->hip_height_at_rise_start_m = HipHeight(p, d.angle_rad);
+      s->rise_seen = true;
       break;
     case Phase::kStanding:
       break;
     case Phase::kStandToSit:
       s->plan_time_us = 0;
       PlanDescent(p, d, s);
+      s->descent_lean_done = p.descent_lean_max_us == 0;
+      for (int side = 0; side < kNumSides; ++side) {
+        const float ankle = d.angle_rad[JointIndex(side, kAnkle)];
+        s->ankle_plan_start_rad[side] = ankle;
+        s->ankle_ref_rad[side] = ankle;
+        s->ankle_plan_end_rad[side] = Clamp(
+            (s->rise_seen ? s->ankle_at_rise_start_rad[side] : p.descent_ankle_end_default_rad) +
+                p.descent_ankle_extra_rad,
+            p.joint_min_rad[kAnkle] + p.ref_rom_margin_rad,
+            p.joint_max_rad[kAnkle] - p.ref_rom_margin_rad);
+      }
       // bumpless again: he has just pushed his COP back to ask; (14) starts from the
       // posture he stands in and returns to the reference along the descent's progress
       // (a step to the reference leans his trunk forward at full hip speed, and the
@@ -519,13 +533,23 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
   // brought the model CoM to within descent_lean_margin_m of the reference, for at most
   // descent_lean_max_us. Bending the knees with the CoM over the ankles tips the shanks back
   // (the heel-limited ankles cannot push the body forward), so the CoM goes first.
-  if (s->phase == Phase::kStandToSit && s->time_in_phase_us < p.descent_lean_max_us &&
-      MeanModelCom(p, d) < p.cop_ref_m - p.descent_lean_margin_m) {
-    s->plan_time_us = s->plan_time_us > dt_us ? s->plan_time_us - dt_us : 0;
+  // While it waits, the COP reference of (14) moves from where he stood towards the
+  // reference at descent_lean_cop_speed_mps, so the trunk leans the CoM forward; the knee
+  // plan then starts from there.
+  if (s->phase == Phase::kStandToSit && !s->descent_lean_done) {
+    if (s->time_in_phase_us >= p.descent_lean_max_us ||
+        MeanModelCom(p, d) >= p.cop_ref_m - p.descent_lean_margin_m) {
+      s->descent_lean_done = true;
+      s->cop_ref_start_m = s->cop_ref_m;
+    } else {
+      s->plan_time_us = s->plan_time_us > dt_us ? s->plan_time_us - dt_us : 0;
+      s->cop_ref_m = Slew(s->cop_ref_m, p.cop_ref_m, p.descent_lean_cop_speed_mps * dt_s);
+    }
   }
   // phases 1 and 3: the COP reference moves with the transfer's progress (the knee plan's
   // profile) from where it started to the reference
-  if (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit) {
+  if (s->phase == Phase::kSitToStand ||
+      (s->phase == Phase::kStandToSit && s->descent_lean_done)) {
     const float u = t_s / s->knee_plan[kLeft].duration_s;
     s->cop_ref_m = s->cop_ref_start_m + (p.cop_ref_m - s->cop_ref_start_m) * CogHeightProfile(u);
   }
@@ -555,6 +579,13 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
                                 ? knee_target
                                 : Slew(s->knee_ref_rad[side], knee_target, step);
     s->knee_ref_speed_rad_s[side] = knee_speed;
+    // descent: the shank's planned angle along the knee plan's progress
+    if (s->phase == Phase::kStandToSit) {
+      const float u = t_s / s->knee_plan[side].duration_s;
+      s->ankle_ref_rad[side] =
+          s->ankle_plan_start_rad[side] +
+          (s->ankle_plan_end_rad[side] - s->ankle_plan_start_rad[side]) * CogHeightProfile(u);
+    }
     // hip: (14) for the COP reference, from this leg's ankle and knee, slewed
     const int a = JointIndex(side, kAnkle);
     const int k = JointIndex(side, kKnee);
@@ -578,7 +609,9 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
         target = s->hip_at_rise_start_rad[side];
       }
       s->hip_ref_saturated[side] = hip.saturated || target != hip.hip_rad;
-      s->hip_ref_rad[side] = Slew(s->hip_ref_rad[side], target, p.hip_ref_speed_max_rad_s * dt_s);
+      const float hip_speed = s->phase == Phase::kStandToSit ? p.descent_hip_ref_speed_max_rad_s
+                                                             : p.hip_ref_speed_max_rad_s;
+      s->hip_ref_rad[side] = Slew(s->hip_ref_rad[side], target, hip_speed * dt_s);
     }
   }
 }
@@ -697,8 +730,13 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
       const float toe = p.pad_x_m[side * kPadsPerShoe + kToe] - p.cop_limit_margin_m;
       const float x_com = d.com_x_m[side];
       (*gravity)[a] = -gc * gj[kAnkle] * load * Clamp(x_com, heel, toe);
-      const float ankle = p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m + s->cop_trim_m - x_com) -
-                          p.ankle_kd_Nms_per_m[side] * d.com_speed_mps[side] + (*gravity)[a];
+      // in the descent the shank follows its planned angle (the hip places the CoM)
+      const float ankle =
+          s->phase == Phase::kStandToSit
+              ? p.descent_ankle_kp_Nm_per_rad * (s->ankle_ref_rad[side] - q.ankle_rad) -
+                    p.descent_ankle_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a]
+              : p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m + s->cop_trim_m - x_com) -
+                    p.ankle_kd_Nms_per_m[side] * d.com_speed_mps[side] + (*gravity)[a];
       (*tau)[a] = Clamp(ankle, -load * toe, -load * heel);
     } else {
       // feet merely unloaded (seated, no sensor fault): nothing stands on the ankle

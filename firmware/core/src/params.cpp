@@ -133,7 +133,7 @@ ParamCheck ValidateParams(const Params& p) {
 
   // references: transfers slow enough for a paralysed man, speed below the supervisor limit
   c.Range("rise_period_s", p.rise_period_s, 1.5F, 15.0F);
-  c.Range("rise_ramp_in_us", Us(p.rise_ramp_in_us), 0.0F, 2000000.0F);
+  c.RangeInt("rise_ramp_in_us", p.rise_ramp_in_us, 0, 2000000);
   c.Range("descent_period_s", p.descent_period_s, 2.0F, 20.0F);
   c.Range("descent_knee_extra_rad", p.descent_knee_extra_rad, -0.3F, 0.2F);
   c.Relation("knee_ref_speed_max_rad_s", p.knee_ref_speed_max_rad_s, 0.1F,
@@ -141,7 +141,15 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("hip_ref_speed_max_rad_s", p.hip_ref_speed_max_rad_s, 0.05F, 1.5F);
   c.Range("ref_rom_margin_rad", p.ref_rom_margin_rad, 0.02F, 0.4F);
   c.Range("descent_lean_margin_m", p.descent_lean_margin_m, 0.0F, 0.2F);
-  c.Range("descent_lean_max_us", Us(p.descent_lean_max_us), 0.0F, 5000000.0F);
+  c.RangeInt("descent_lean_max_us", p.descent_lean_max_us, 0, 5000000);
+  c.Range("descent_ankle_kp_Nm_per_rad", p.descent_ankle_kp_Nm_per_rad, 0.0F, 1500.0F);
+  c.Range("descent_ankle_kd_Nms_per_rad", p.descent_ankle_kd_Nms_per_rad, 0.0F, 100.0F);
+  c.Relation("descent_ankle_end_default_rad", p.descent_ankle_end_default_rad,
+             p.joint_min_rad[kAnkle] + p.ref_rom_margin_rad,
+             p.joint_max_rad[kAnkle] - p.ref_rom_margin_rad);
+  c.Range("descent_ankle_extra_rad", p.descent_ankle_extra_rad, -0.2F, 0.3F);
+  c.Range("descent_lean_cop_speed_mps", p.descent_lean_cop_speed_mps, 0.005F, 0.5F);
+  c.Range("descent_hip_ref_speed_max_rad_s", p.descent_hip_ref_speed_max_rad_s, 0.05F, 1.5F);
   c.Range("cop_trim_gain_per_s", p.cop_trim_gain_per_s, 0.0F, 5.0F);
   c.Range("cop_trim_max_m", p.cop_trim_max_m, 0.0F, 0.15F);
   c.Range("cop_trim_min_load_fraction", p.cop_trim_min_load_fraction, 0.1F, 1.0F);
@@ -161,9 +169,6 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("cop_limit_margin_m", p.cop_limit_margin_m, 0.0F, 0.05F);
   c.Range("knee_ki_Nm_per_rad_s", p.knee_ki_Nm_per_rad_s, 0.0F, 1000.0F);
   c.Range("knee_integral_max_Nm", p.knee_integral_max_Nm, 0.0F, 30.0F);
-  c.Range("ankle_hold_kp_Nm_per_rad", p.ankle_hold_kp_Nm_per_rad, 0.0F, 1000.0F);
-  c.Range("ankle_hold_kd_Nms_per_rad", p.ankle_hold_kd_Nms_per_rad, 0.0F, 50.0F);
-  c.Range("gravity_compensation_fraction", p.gravity_compensation_fraction, 0.0F, 1.2F);
   c.Range("ankle_hold_kp_Nm_per_rad", p.ankle_hold_kp_Nm_per_rad, 0.0F, 1000.0F);
   c.Range("ankle_hold_kd_Nms_per_rad", p.ankle_hold_kd_Nms_per_rad, 0.0F, 50.0F);
   c.Range("gravity_compensation_fraction", p.gravity_compensation_fraction, 0.0F, 1.2F);

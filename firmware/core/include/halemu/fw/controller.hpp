@@ -90,6 +90,12 @@ struct State {
   std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
   float hip_height_at_rise_start_m = 0.0F;  ///< model hip height above the ankles then, m
   std::array<float, kNumSides> hip_at_rise_start_rad{};   ///< hip when phase 1 began
+  std::array<float, kNumSides> ankle_at_rise_start_rad{};  ///< ankle when phase 1 began
+  bool rise_seen = false;  ///< a rise began since start-up (its start posture is known)
+  std::array<float, kNumSides> ankle_plan_start_rad{};  ///< ankle when phase 3 began
+  std::array<float, kNumSides> ankle_plan_end_rad{};    ///< planned ankle at the seat
+  std::array<float, kNumSides> ankle_ref_rad{};         ///< descent shank reference (ankle)
+  bool descent_lean_done = false;  ///< phase 3: the lean-first stage is over
   std::array<KneeTrajectory, kNumSides> knee_plan{};      ///< trajectory of phase 1 / 3
   uint32_t plan_time_us = 0;  ///< time along knee_plan (phases 1-2 rise, 3-4 descent), us
   std::array<float, kNumSides> knee_ref_rad{};

@@ -96,6 +96,21 @@ struct Params {
   /// reference, m (large: no waiting)
   float descent_lean_margin_m = 0.01F;
   uint32_t descent_lean_max_us = 2000000;  ///< and waits at most this long, us
+  /// Descent: each shank follows a planned angle (ankle position loop) from where it stands
+  /// to where it was when the rise began (the feet have not moved), along the knee plan's
+  /// profile, so the hip's (14) has one free joint to place the CoM with and the knees go
+  /// forward, away from the chair's front edge, N m/rad and N m s/rad per ankle
+  float descent_ankle_kp_Nm_per_rad = 300.0F;
+  float descent_ankle_kd_Nms_per_rad = 15.0F;
+  /// the shank's end angle when no rise preceded the descent (started standing), rad
+  float descent_ankle_end_default_rad = 0.24F;
+  /// the shank ends this much further forward than at the rise start: the knees forward
+  /// keep the CoM over the feet until the seat takes him (feet where they were), rad
+  float descent_ankle_extra_rad = 0.10F;
+  float descent_lean_cop_speed_mps = 0.05F;  ///< COP reference speed while leaning first
+  /// hip reference slew limit in the descent: a fast lean's reaction tips the shanks back
+  /// past what the heel-limited ankles hold, rad/s
+  float descent_hip_ref_speed_max_rad_s = 0.25F;
   float stand_knee_ref_rad = 0.0F;        ///< knee reference when standing (straight)
   float descent_knee_extra_rad = 0.0F;    ///< descent target = knee at rise start + this
   float knee_ref_speed_max_rad_s = 1.0F;  ///< knee reference speed limit (anti-spasm)
@@ -103,8 +118,11 @@ struct Params {
   float hip_ref_speed_max_rad_s = 1.5F;   ///< hip reference slew limit
   /// Measured-COP trim of the (14) target while the feet carry him: the target moves by
   /// gain x (x_ref - x_cop) per second, within +-max, so the trunk lean corrects what the
-  /// model (Table 1) and the unknown bar forces get wrong
-  float cop_trim_gain_per_s = 1.0F;
+  /// model (Table 1) and the unknown bar forces get wrong. Off by default: with the suit
+  /// fitted to its wearer the model is right, and braced on the bars his measured COP is
+  /// not his CoM: the trim then leans him against his own arms until (5) reads a request
+  /// to sit
+  float cop_trim_gain_per_s = 0.0F;
   float cop_trim_max_m = 0.08F;             ///< trim bound, m
   float cop_trim_min_load_fraction = 0.5F;  ///< active when the FRF sum exceeds this x m g
   /// hip references stay below this (the wearer's anatomical stop is 120 deg), rad
