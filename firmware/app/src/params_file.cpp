@@ -128,6 +128,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(cop_ref_m),
     HALEMU_PARAM_FIELD(hip_ref_speed_max_rad_s),
     HALEMU_PARAM_FIELD(cop_trim_gain_per_s),
+    HALEMU_PARAM_FIELD(cop_trim_descent_gain_per_s),
     HALEMU_PARAM_FIELD(cop_trim_max_m),
     HALEMU_PARAM_FIELD(cop_trim_min_load_fraction),
     HALEMU_PARAM_FIELD(hip_ref_max_rad),

@@ -523,7 +523,9 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
                        d.cop.total_N >= p.cop_trim_min_load_fraction * p.total_mass_kg *
                                             p.gravity_mps2;
   if (on_feet) {
-    s->cop_trim_m = Clamp(s->cop_trim_m + p.cop_trim_gain_per_s *
+    const float gain = s->phase == Phase::kStandToSit ? p.cop_trim_descent_gain_per_s
+                                                      : p.cop_trim_gain_per_s;
+    s->cop_trim_m = Clamp(s->cop_trim_m + gain *
                                               (s->cop_ref_m - d.cop.x_cop_m) * dt_s,
                           -p.cop_trim_max_m, p.cop_trim_max_m);
   } else if (s->phase == Phase::kSitting || s->phase == Phase::kSitToStand) {
@@ -609,8 +611,11 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
         target = s->hip_at_rise_start_rad[side];
       }
       s->hip_ref_saturated[side] = hip.saturated || target != hip.hip_rad;
-      const float hip_speed = s->phase == Phase::kStandToSit ? p.descent_hip_ref_speed_max_rad_s
-                                                             : p.hip_ref_speed_max_rad_s;
+      // (descent: the limit is on the trunk's lean rate; the hip also follows the knee plan,
+      // which turns the thigh under a trunk that keeps its angle)
+      const float hip_speed = s->phase == Phase::kStandToSit
+                                  ? p.descent_hip_ref_speed_max_rad_s + Abs(knee_speed)
+                                  : p.hip_ref_speed_max_rad_s;
       s->hip_ref_rad[side] = Slew(s->hip_ref_rad[side], target, hip_speed * dt_s);
     }
   }

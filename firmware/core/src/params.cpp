@@ -151,6 +151,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("descent_lean_cop_speed_mps", p.descent_lean_cop_speed_mps, 0.005F, 0.5F);
   c.Range("descent_hip_ref_speed_max_rad_s", p.descent_hip_ref_speed_max_rad_s, 0.05F, 1.5F);
   c.Range("cop_trim_gain_per_s", p.cop_trim_gain_per_s, 0.0F, 5.0F);
+  c.Range("cop_trim_descent_gain_per_s", p.cop_trim_descent_gain_per_s, 0.0F, 5.0F);
   c.Range("cop_trim_max_m", p.cop_trim_max_m, 0.0F, 0.15F);
   c.Range("cop_trim_min_load_fraction", p.cop_trim_min_load_fraction, 0.1F, 1.0F);
   c.Relation("hip_ref_max_rad", p.hip_ref_max_rad, 1.2F, p.joint_max_rad[kHip] - 0.05F);

@@ -3,6 +3,8 @@
 // its stated time (docs/safety.md) and produces the stated reaction for the phase.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 
 #include "halemu/fw/controller.hpp"
@@ -186,14 +188,20 @@ TEST_F(StandingSupervisor, UnitIgnoringItsCommandIsDetectedByTheCurrent) {
 
 TEST_F(StandingSupervisor, LossOfKneeTorqueIsDetectedByTheCurrent) {
   // the right knee unit stops producing torque; force a demanding command by leaning
-  rig.Run(1, [](Rig& r) { r.FollowReferences(); });
+  // (his right knee sags 0.08 rad below its reference: the knee must push)
+  rig.Run(50, [](Rig& r) {
+    r.FollowReferences();
+    r.scene().angle_rad[kKneeR] += 0.08;
+  });
   const float cmd = rig.last().torque_cmd_Nm[kKneeR];
   const float tol = DefaultParams().torque_tracking_fraction * kPowerUnitRatingNm[kKnee];
   // (standing in this rig needs more than the tolerance at the knee; a command inside the
   // tolerance could not reveal a lost unit: documented limitation in docs/safety.md)
   ASSERT_GT(std::fabs(cmd), tol);
-  const int n = PeriodsUntil(rig, kFaultTorqueTracking, 100,
-                             [](Inputs& in) { in.power_unit[kKneeR].current_A = 0.0F; });
+  // (the sag stays: the scene is not moved back to the references)
+  const int n = PeriodsUntil(
+      rig, kFaultTorqueTracking, 100,
+      [](Inputs& in) { in.power_unit[kKneeR].current_A = 0.0F; }, /*follow=*/false);
   ASSERT_GT(n, 0);
   EXPECT_LE(n, Periods(DefaultParams().torque_tracking_debounce_us) + 1);
   ExpectHoldWithOnly(rig, 1U << kKneeR);
@@ -424,16 +432,21 @@ TEST(TransferSupervisor, DescentPastTheSeatHolds) {
   ASSERT_TRUE(rig.StandUp());
   rig.Run(700, [](Rig& r) {
     r.FollowReferences();
-    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = 0.04;
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = AskToSitCop();
   });
   ASSERT_EQ(rig.phase(), Phase::kStandToSit);
-  // the chair is gone: the knees keep flexing beyond the seated angle
+  // the chair is gone: the knees lag 0.2 rad behind their references while he descends,
+  // and once the torques begin to decay (phase 4: the firmware believes the seat has him)
+  // nothing catches him and they buckle at 0.5 rad/s
   Rig* r = &rig;
+  std::array<double, kNumSides> knee{};
   for (int i = 0; i < 20000 && (r->tm().fault_bits & kFaultDescentOverrun) == 0; ++i) {
     r->FollowReferences(3.0);
     for (int s = 0; s < kNumSides; ++s) {
       const int k = JointIndex(s, kKnee);
-      r->scene().angle_rad[k] = r->tm().knee_ref_rad[s] + 0.2;
+      knee[s] = r->phase() == Phase::kStandToSit ? r->tm().knee_ref_rad[s] + 0.2
+                                                 : knee[s] + 0.5e-3;
+      r->scene().angle_rad[k] = knee[s];
     }
     r->Step();
   }

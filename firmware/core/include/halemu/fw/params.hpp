@@ -75,7 +75,7 @@ struct Params {
   uint32_t rearm_us = 1000000;          ///< in phase 0, start conditions false this long first
   float stand_knee_rad = 0.14F;         ///< (4) knee below (8 deg)
   uint32_t stand_debounce_us = 100000;  ///< (4) held this long
-  uint32_t stand_settle_us = 3000000;   ///< in phase 2, no sit detection before this
+  uint32_t stand_settle_us = 1000000;   ///< in phase 2, no sit detection before this
   float sit_cop_back_m = 0.0365F;       ///< (5) x_ref - x_cop above -> sit
   float sit_cop_forth_m = 0.054F;       ///< (5) x_cop - x_ref above -> sit
   uint32_t sit_debounce_us = 500000;    ///< (5) held this long
@@ -123,7 +123,10 @@ struct Params {
   /// not his CoM: the trim then leans him against his own arms until (5) reads a request
   /// to sit
   float cop_trim_gain_per_s = 0.0F;
-  float cop_trim_max_m = 0.08F;             ///< trim bound, m
+  /// the same trim in the descent, where a model that puts the trunk's CoM too high leans
+  /// him too little and the knees bring his CoM behind the heels, 1/s
+  float cop_trim_descent_gain_per_s = 1.0F;
+  float cop_trim_max_m = 0.12F;             ///< trim bound, m
   float cop_trim_min_load_fraction = 0.5F;  ///< active when the FRF sum exceeds this x m g
   /// hip references stay below this (the wearer's anatomical stop is 120 deg), rad
   float hip_ref_max_rad = 2.05F;
