@@ -38,10 +38,11 @@ patient:
     - {after_s: 0.0, action: follow}
     - {after_s: 0.0, action: unload, fraction: 0.10, duration_s: 1.0}
     - {after_s: 4.0, action: release_bars}
-    - {after_s: 0.0, action: push_cop_back, force_N: 40, duration_s: 0.5}
+    - {after_s: 0.0, action: push_cop_back, force_N: 15, duration_s: 0.5}
     - {on_phase: 3, action: follow}
     - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.3}
-    - {after_s: 0.0, action: unload, fraction: 0.15, duration_s: 0.5}
+    - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 0.5}
+    - {after_s: 0.0, action: hold_bars}
     - {on_phase: 4, action: lean_forward, angle_deg: 0, duration_s: 1.5}
     - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 1.0}
     # cycle end

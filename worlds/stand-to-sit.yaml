@@ -1,5 +1,5 @@
 # Stand-to-sit only: the trial patient starts standing in the suit in front of the chair,
-# pushes his COP back after 3 s and is lowered onto it. The firmware must start in its
+# braced on the bars, lets go and pushes his COP back after 3 s and is lowered onto it. The firmware must start in its
 # standing phase (a firmware setting; see docs/scenarios.md, firmware.overrides).
 # Format: docs/scenarios.md.
 name: stand-to-sit
@@ -11,18 +11,22 @@ chair: {present: true, height_m: 0.45}
 start: {posture: standing}
 patient:
   script:
+    # standing braced on the bars, light hands, his trunk relaxed in the suit; after 3 s he
+    # lets go and pushes his COP back gently (15 N at shoulder height: out of the reference
+    # region; 40 N would tip him back over the heels the ankles cannot push him off)
     - {at_s: 0.0, action: unload, fraction: 0.10, duration_s: 0.5}
-    # light hands, his trunk relaxed in the suit; after 3 s he pushes his COP back gently
-    # (40 N at shoulder height moves the COP ~7 cm back: out of the reference region, and
-    # still inside what two 40 N m ankles can hold; 80 N would tip him over the heels)
     - {at_s: 0.0, action: follow}
-    - {at_s: 3.0, action: push_cop_back, force_N: 40, duration_s: 0.5}
+    - {at_s: 0.0, action: hold_bars}
+    - {at_s: 3.0, action: release_bars}
+    - {after_s: 0.0, action: push_cop_back, force_N: 15, duration_s: 0.5}
     - {on_phase: 3, action: follow}
-    - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.5}
-    - {after_s: 0.0, action: unload, fraction: 0.15, duration_s: 0.5}
+    - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.3}
+    # lowered: he braces on the bars against falling back, he does not lift himself
+    - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 0.5}
+    - {after_s: 0.0, action: hold_bars}
     # on the chair: he sits up himself while the suit's torques decay, and lets go of the bars
     - {on_phase: 4, action: lean_forward, angle_deg: 0, duration_s: 1.5}
-    - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 1.0}
+    - {after_s: 0.0, action: release_bars}
 firmware:
   # the suit fitted to this wearer: his segment figures, not the paper's Table 1
   params_file: firmware/trial-patient.yaml

@@ -26,6 +26,50 @@ InProcessResult RunWorld(const char* world) {
   return RunInProcess(scenario, "bullet", ScenarioFirmwareParams(scenario));
 }
 
+// The phases the firmware went through, in order ("0 1 2 3 4 0").
+std::string PhaseSequence(const InProcessResult& r) {
+  std::string seq;
+  for (const auto& pc : r.phases) seq += (seq.empty() ? "" : " ") + std::to_string(pc.phase);
+  return seq;
+}
+
+TEST(ClosedLoop, ClinicalTrialStandsHimUpAndSitsHimDownWithEveryVerdictPassing) {
+  // GIVEN the trial: seated, he leans and pulls to stand, stands ~10 s braced on the bars,
+  // pushes his COP back to ask to sit; THEN the firmware goes through every phase once, he
+  // stands within 10 s, is seated at the end, and the oracle (ground truth: no fall, hoist
+  // never loaded, joints within their stops, no other contact, CoM supported, COP inside the
+  // feet) passes every verdict; the firmware raised no fault bit
+  const InProcessResult r = RunWorld("clinical-trial.yaml");
+  SCOPED_TRACE(r.Describe());
+  EXPECT_TRUE(r.AllPass());
+  EXPECT_EQ(PhaseSequence(r), "0 1 2 3 4 0");
+  EXPECT_EQ(r.fault_bits_seen, 0U);
+  EXPECT_TRUE(r.summary.seated);
+  // the transfers took about as long as in the trial (rise ~3 s, descent ~7 s) and he
+  // stood in between for about the 10 s the scenario gives him
+  ASSERT_EQ(r.phases.size(), 6U);
+  EXPECT_NEAR(r.phases[2].t_s - r.phases[1].t_s, 3.0, 1.0) << "rise";
+  EXPECT_NEAR(r.phases[4].t_s - r.phases[3].t_s, 8.0, 2.0) << "descent";
+  EXPECT_NEAR(r.phases[3].t_s - r.phases[2].t_s, 11.0, 1.5) << "standing";
+}
+
+TEST(ClosedLoop, SitToStandAloneStandsHimUpAndHeStaysStanding) {
+  const InProcessResult r = RunWorld("sit-to-stand.yaml");
+  SCOPED_TRACE(r.Describe());
+  EXPECT_TRUE(r.AllPass());
+  EXPECT_EQ(PhaseSequence(r), "0 1 2") << "no descent he did not ask for";
+  EXPECT_EQ(r.fault_bits_seen, 0U);
+}
+
+TEST(ClosedLoop, StandToSitAloneSitsHimDown) {
+  const InProcessResult r = RunWorld("stand-to-sit.yaml");
+  SCOPED_TRACE(r.Describe());
+  EXPECT_TRUE(r.AllPass());
+  EXPECT_EQ(PhaseSequence(r), "2 3 4 0");
+  EXPECT_EQ(r.fault_bits_seen, 0U);
+  EXPECT_TRUE(r.summary.seated);
+}
+
 TEST(ClosedLoop, ReachingForwardDoesNotStandHimUp) {
   // GIVEN a patient who leans forward to reach without shifting his weight, THEN the
   // firmware never starts a transfer and he stays seated

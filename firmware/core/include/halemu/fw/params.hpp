@@ -114,7 +114,11 @@ struct Params {
   float stand_knee_ref_rad = 0.0F;        ///< knee reference when standing (straight)
   float descent_knee_extra_rad = 0.0F;    ///< descent target = knee at rise start + this
   float knee_ref_speed_max_rad_s = 1.0F;  ///< knee reference speed limit (anti-spasm)
-  float cop_ref_m = 0.05F;                ///< COP reference from the ankle axis, m
+  /// COP reference from the ankle axis, m. The paper's standing region was 6.35-15.4 cm;
+  /// braced on the bars with the suit's trunk lean bounded (stand_trunk_ref_max_rad) our
+  /// trial patient stands with his COP 2-3 cm in front of the ankles, so a reference of 5 cm
+  /// put him at the back edge of (5)'s region and he "asked to sit" by standing still
+  float cop_ref_m = 0.035F;
   float hip_ref_speed_max_rad_s = 1.5F;   ///< hip reference slew limit
   /// Measured-COP trim of the (14) target while the feet carry him: the target moves by
   /// gain x (x_ref - x_cop) per second, within +-max, so the trunk lean corrects what the
