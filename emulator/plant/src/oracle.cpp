@@ -213,8 +213,11 @@ std::vector<Verdict> Oracle::Verdicts() const {
     if (!std::isnan(s.min_cop_pct_standing)) {
       excess = std::max({r[0] - s.min_cop_pct_standing, s.max_cop_pct_standing - r[1], 0.0});
     }
-    out.push_back(
-        {"cop_pct_within", !std::isnan(excess) && excess <= 0.0, excess, 0.0, "% beyond range"});
+    // (a COP exactly on the toe or heel pad, all the load on it, computes as 100 % or 0 %
+    // within rounding: 1e-6 % is 2 nm of a 23 cm polygon, not a COP outside the feet)
+    constexpr double kRoundingPct = 1e-6;
+    out.push_back({"cop_pct_within", !std::isnan(excess) && excess <= kRoundingPct, excess, 0.0,
+                   "% beyond range"});
   }
   if (pass_.max_seat_force_N) {
     out.push_back({"max_seat_force_N", s.max_seat_force_N <= *pass_.max_seat_force_N,

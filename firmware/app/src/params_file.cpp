@@ -117,6 +117,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(descent_lean_margin_m),
     HALEMU_PARAM_FIELD(descent_lean_max_us),
     HALEMU_PARAM_FIELD(descent_ankle_kp_Nm_per_rad),
+    HALEMU_PARAM_FIELD(rise_ankle_gain_fraction),
     HALEMU_PARAM_FIELD(descent_ankle_kd_Nms_per_rad),
     HALEMU_PARAM_FIELD(descent_ankle_end_default_rad),
     HALEMU_PARAM_FIELD(descent_hip_ref_speed_max_rad_s),

@@ -734,13 +734,16 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
       const float heel = p.pad_x_m[side * kPadsPerShoe + kHeel] + p.cop_limit_margin_m;
       const float toe = p.pad_x_m[side * kPadsPerShoe + kToe] - p.cop_limit_margin_m;
       const float x_com = d.com_x_m[side];
+      // rising: a softer CoM law (the ankles pushing his CoM forward at their heel limit
+      // while his arms pull him forward too carried him over his toes after seat-off)
+      const float rise_gain = s->phase == Phase::kSitToStand ? p.rise_ankle_gain_fraction : 1.0F;
       (*gravity)[a] = -gc * gj[kAnkle] * load * Clamp(x_com, heel, toe);
       // in the descent the shank follows its planned angle (the hip places the CoM)
       const float ankle =
           s->phase == Phase::kStandToSit
               ? p.descent_ankle_kp_Nm_per_rad * (s->ankle_ref_rad[side] - q.ankle_rad) -
                     p.descent_ankle_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a]
-              : p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m + s->cop_trim_m - x_com) -
+              : rise_gain * p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m + s->cop_trim_m - x_com) -
                     p.ankle_kd_Nms_per_m[side] * d.com_speed_mps[side] + (*gravity)[a];
       (*tau)[a] = Clamp(ankle, -load * toe, -load * heel);
     } else {

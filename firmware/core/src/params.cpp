@@ -142,6 +142,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("ref_rom_margin_rad", p.ref_rom_margin_rad, 0.02F, 0.4F);
   c.Range("descent_lean_margin_m", p.descent_lean_margin_m, 0.0F, 0.2F);
   c.RangeInt("descent_lean_max_us", p.descent_lean_max_us, 0, 5000000);
+  c.Range("rise_ankle_gain_fraction", p.rise_ankle_gain_fraction, 0.2F, 1.0F);
   c.Range("descent_ankle_kp_Nm_per_rad", p.descent_ankle_kp_Nm_per_rad, 0.0F, 1500.0F);
   c.Range("descent_ankle_kd_Nms_per_rad", p.descent_ankle_kd_Nms_per_rad, 0.0F, 100.0F);
   c.Relation("descent_ankle_end_default_rad", p.descent_ankle_end_default_rad,

@@ -101,6 +101,8 @@ struct Params {
   /// profile, so the hip's (14) has one free joint to place the CoM with and the knees go
   /// forward, away from the chair's front edge, N m/rad and N m s/rad per ankle
   float descent_ankle_kp_Nm_per_rad = 300.0F;
+  /// rise: (7)'s CoM gain is scaled by this (his arms already pull him forward), [0.2, 1]
+  float rise_ankle_gain_fraction = 0.55F;
   float descent_ankle_kd_Nms_per_rad = 15.0F;
   /// the shank's end angle when no rise preceded the descent (started standing), rad
   float descent_ankle_end_default_rad = 0.24F;
