@@ -13,7 +13,7 @@
 //     feet, start COP not trivially true, standing threshold above the standing reference,
 //     reference speed at most half the supervisor limit, command limits at or below the
 //     ratings 70 / 60 / 40 N m of docs/conventions.md, ROM containing the seated window,
-//     timeouts at least two periods, ankle gain at most 0.3 m g), params.hpp (control period
+//     timeouts at least two periods, ankle CoM gain at most the rating per cm), params.hpp (control period
 //     250 .. 10000 us, torque rate at most the units' 1000 N m/s, gravity compensation
 //     0 .. 1.2, load share 0 .. 0.5), every float finite, and every integer field inside the
 //     range its error message states (allowed [min, max]), exactly.
@@ -96,9 +96,9 @@ void CheckDocumentedLimits(const fw::Params& p) {
                  0.5 * static_cast<double>(p.joint_speed_limit_rad_s) * (1.0 + 1e-6),
              "knee reference speed above half the supervisor limit");
   for (int s = 0; s < fw::kNumSides; ++s) {
+    // (7) regulates the model CoM: 1 cm of CoM error commands at most the ankle's rating
     Within("ankle_kp_Nm_per_m", s, p.ankle_kp_Nm_per_m[s], 0.0,
-           0.3 * static_cast<double>(p.total_mass_kg) * static_cast<double>(p.gravity_mps2) *
-               (1.0 + 1e-6));
+           static_cast<double>(fw::kPowerUnitRatingNm[fw::kAnkle]) / 0.01 * (1.0 + 1e-6));
   }
   // the ROM contains the seated window
   for (int j = 0; j < fw::kJointsPerLeg; ++j) {

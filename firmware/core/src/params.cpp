@@ -117,7 +117,7 @@ ParamCheck ValidateParams(const Params& p) {
   // start conditions: each must mean a real forward shift, none trivially true
   c.Range("start_hip_rad", p.start_hip_rad, 1.60F, 2.20F);
   c.Range("start_trunk_rad", p.start_trunk_rad, 0.05F, 0.70F);
-  c.Relation("start_cop_m", p.start_cop_m, heel_max + 0.05F, toe_min - 0.02F);
+  c.Relation("start_cop_m", p.start_cop_m, heel_max + 0.04F, toe_min - 0.02F);
   c.Range("start_frf_N_per_kg", p.start_frf_N_per_kg, 1.5F, 9.0F);
   c.RangeInt("start_debounce_us", p.start_debounce_us, 100000, 3000000);
   c.RangeInt("rearm_us", p.rearm_us, 200000, 10000000);

@@ -69,8 +69,8 @@ TEST(ValidateParams, InconsistentSetsAreRejectedWithTheRangeGivenTheOtherFields)
       {"stand_knee_rad", [](Params& p) { p.stand_knee_rad = p.stand_knee_ref_rad + 0.02F; }, ParamStatus::kInconsistent},
       // COP reference behind the heel pad
       {"cop_ref_m", [](Params& p) { p.cop_ref_m = -0.06F; }, ParamStatus::kInconsistent},
-      // the sit region reaching past the toe (reference 0.05 m, toe pads 0.18 m)
-      {"sit_cop_forth_m", [](Params& p) { p.sit_cop_forth_m = 0.14F; }, ParamStatus::kInconsistent},
+      // the sit region reaching past the toe (reference 0.035 m, toe pads 0.18 m)
+      {"sit_cop_forth_m", [](Params& p) { p.sit_cop_forth_m = 0.148F; }, ParamStatus::kInconsistent},
       // a start COP threshold at the heel: trivially true
       {"start_cop_m", [](Params& p) { p.start_cop_m = -0.04F; }, ParamStatus::kInconsistent},
       // knee reference faster than half the supervisor's speed limit

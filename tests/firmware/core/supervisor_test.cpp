@@ -494,10 +494,11 @@ TEST_F(StandingSupervisor, APotFaultDoesNotSwitchOffItsUnitWhenAnotherUnitIsLost
 
 TEST_F(StandingSupervisor, AnkleCommandNeverImpliesACopOutsideTheFoot) {
   // COP far behind the reference: the ankle law asks for dorsiflexion, which presses the
-  // heel; the command is clipped so that -tau / F stays 2 cm inside the heel pad
+  // heel; the command is clipped so that -tau / F stays cop_limit_margin_m inside the pads
   const double load = 0.5 * 7.0 * 81.0;
-  const double heel_limit = -(-0.05 + 0.02) * load;
-  const double toe_limit = -(0.18 - 0.02) * load;
+  const double margin = DefaultParams().cop_limit_margin_m;
+  const double heel_limit = -(-0.05 + margin) * load;
+  const double toe_limit = -(0.18 - margin) * load;
   for (int i = 0; i < 1000; ++i) {
     rig.FollowReferences();
     for (int s = 0; s < kNumSides; ++s) rig.scene().foot_cop_m[s] = i < 500 ? -0.04 : 0.175;
