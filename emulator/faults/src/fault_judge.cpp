@@ -118,8 +118,15 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
   } else if (id == "S7") {
     const double off = 3.0 * std::fabs(f.Param("offset_N"));
     const double drift = 3.0 * std::fabs(f.Param("drift_N_per_s"));
+    // the firmware compares the pad sum through its model of the bag's lag (a bag reading
+    // behind a real load change is not a fault): a step offset is seen when that lagged
+    // copy has moved 8 % m g, tau ln(off / (off - 8 % m g)) after the step, then 300 ms;
+    // allowed: 2 % m g more, the pads' and the bag's own disagreement before the step
+    const double tau =
+        sc.devices.shoes[static_cast<size_t>(f.target_index)].airbag.time_constant_s;
     if (off > 0.08 * mg) {
-      expect(kFrfPlausibility, 0.3, "bit 10: 300 ms");
+      expect(kFrfPlausibility, tau * std::log(off / std::max(off - 0.10 * mg, 1e-3)) + 0.3,
+             "bit 10: the lagged pad sum 8 % m g off + 300 ms");
     } else if (drift > 0.0) {
       expect(kFrfPlausibility, (0.08 * mg - off) / drift + 0.3, "bit 10: 8 % m g + 300 ms");
     } else {
