@@ -3,7 +3,7 @@
 // by `halemu compare` on Bullet and ODE with the real firmware, two perturbed repetitions
 // each plus the dt/2 runs, is consistent within the default tolerances
 // (worlds/compare/tolerances.yaml), and both engines pass all its verdicts (the second
-// test: disabled in CTest until the firmware stands him up, see tests/emulator/CMakeLists.txt).
+// test; both disabled in CTest while the engines disagree, see tests/emulator/CMakeLists.txt).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -54,8 +54,9 @@ TEST(CrossEngineClinicalTrial, ConsistentWithinTheDefaultTolerances) {
   EXPECT_EQ(r.c["result"].as<std::string>(), "consistent") << reasons;
 }
 
-// Issue 5's second half. Registered in CTest as DISABLED (ctest lists it as not run, never
-// as passed) until the firmware stands the patient up (issue 3, docs/closed-loop-status.md).
+// Issue 5's second half. Both tests are registered in CTest as DISABLED (listed as not run,
+// never as passed) while ODE's QuickStep lets his knees collapse at the end of the descent
+// where Bullet and ODE's dWorldStep do not (tests/emulator/CMakeLists.txt).
 TEST(CrossEngineClinicalTrial, BothEnginesPassEveryVerdict) {
   const Comparison& r = RunComparison();
   ASSERT_FALSE(r.dir.empty());
