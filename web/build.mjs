@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Bundles the report and the monitor pages (esbuild): node build.mjs [--out DIR]
 // [--node-modules DIR]. CMake runs it at build time with node_modules in the build tree;
-// halemu embeds the outputs (report.js, report.css, monitor.js, monitor.css).
+// halemu embeds the outputs (report, monitor, compare, campaign: a .js and a .css each).
 import { createRequire } from 'node:module';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -18,7 +18,8 @@ const esbuild = createRequire(path.join(nodeModules, 'x.js'))('esbuild');
 
 // one IIFE per page; its exports as a global (HalemuReport.renderRunReport, HalemuReport.plots,
 // HalemuMonitor.renderReplay ...) so other pages (halemu compare, campaign) can reuse them
-for (const [entry, globalName] of [['report', 'HalemuReport'], ['monitor', 'HalemuMonitor']]) {
+for (const [entry, globalName] of [['report', 'HalemuReport'], ['monitor', 'HalemuMonitor'],
+  ['compare', 'HalemuCompare'], ['campaign', 'HalemuCampaign']]) {
   await esbuild.build({
     entryPoints: { [entry]: path.join(here, `src/${entry}.js`) },
     bundle: true,

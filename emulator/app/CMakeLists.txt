@@ -19,7 +19,7 @@ target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu_emu_report h
 target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERSION}")
 target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
 
-add_executable(halemu src/main.cpp src/cli_run.cpp src/cli_compare.cpp src/cli_view.cpp
+add_executable(halemu src/main.cpp src/output_mode.cpp src/cli_run.cpp src/cli_compare.cpp src/cli_view.cpp
                       src/cli_bench.cpp src/cli_campaign.cpp)
 target_link_libraries(halemu PRIVATE halemu_emu_app halemu_emu_compare CLI11::CLI11 yaml-cpp)
 target_compile_definitions(halemu PRIVATE

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # emulator/compare: `halemu compare` (docs/engines.md). Runs a scenario on two physics engines
 # as real `halemu run` child processes, reads their trace.csv and summary.json back and
-# writes comparison.json / comparison.md. The arithmetic (comparison.cpp) is pure.
+# writes comparison.json / comparison.md and the report page (emulator/report). The arithmetic (comparison.cpp) is pure.
 find_package(yaml-cpp REQUIRED)
 
 add_library(halemu_emu_compare
@@ -12,5 +12,5 @@ add_library(halemu_emu_compare
   src/runner.cpp
 )
 target_include_directories(halemu_emu_compare PUBLIC include)
-target_link_libraries(halemu_emu_compare PUBLIC halemu_emu_plant PRIVATE halemu_emu_app yaml-cpp)
+target_link_libraries(halemu_emu_compare PUBLIC halemu_emu_plant PRIVATE halemu_emu_app halemu_emu_report yaml-cpp)
 target_compile_options(halemu_emu_compare PRIVATE ${HALEMU_WARNINGS})

@@ -25,9 +25,10 @@ add_custom_command(
   VERBATIM)
 add_custom_command(
   OUTPUT ${web_dist}/report.js ${web_dist}/report.css ${web_dist}/monitor.js ${web_dist}/monitor.css
+         ${web_dist}/compare.js ${web_dist}/compare.css ${web_dist}/campaign.js ${web_dist}/campaign.css
   COMMAND ${HALEMU_NODE} ${web_src}/build.mjs --out ${web_dist} --node-modules ${web_bin}/node_modules
   DEPENDS ${web_bin}/node_modules/.halemu-npm-ci ${web_src}/build.mjs ${web_sources}
-  COMMENT "web: esbuild bundle of the report and monitor pages"
+  COMMENT "web: esbuild bundle of the report, monitor, compare and campaign pages"
   VERBATIM)
 set(web_assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
 add_custom_command(
@@ -35,7 +36,8 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DOUT=${web_assets_cpp} -DDIST=${web_dist}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   DEPENDS ${web_dist}/report.js ${web_dist}/report.css ${web_dist}/monitor.js
-          ${web_dist}/monitor.css ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
+          ${web_dist}/monitor.css ${web_dist}/compare.js ${web_dist}/compare.css
+          ${web_dist}/campaign.js ${web_dist}/campaign.css ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   COMMENT "web: embedding the bundles"
   VERBATIM)
 add_custom_target(halemu_web_bundle DEPENDS ${web_dist}/report.js)
@@ -44,6 +46,7 @@ add_library(halemu_emu_report
   src/report_data.cpp
   src/report_html.cpp
   src/live_monitor.cpp
+  src/aggregate_reports.cpp
   ${web_assets_cpp}
 )
 target_include_directories(halemu_emu_report PUBLIC include PRIVATE src)

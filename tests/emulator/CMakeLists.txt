@@ -112,6 +112,13 @@ set_tests_properties(${halemu_compare_ct_tests} PROPERTIES LABELS "emulator;phys
 # docs/closed-loop-status.md): until then CTest lists this one as disabled (not run), never
 # as passed. Run it by hand: compare_clinical_trial_test --gtest_filter=*BothEngines*
 set_tests_properties(CrossEngineClinicalTrial.BothEnginesPassEveryVerdict PROPERTIES DISABLED TRUE)
+# --- the command line's output modes (issue 7): --json parses and matches the files, --quiet
+# prints nothing on success, every option's default in the help (process level, Python's
+# strict JSON parser; against the stand-in controller)
+add_test(NAME emulator.cli_output_modes
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_check.py
+                 $<TARGET_FILE:halemu> $<TARGET_FILE:run_fake_controller>)
+set_tests_properties(emulator.cli_output_modes PROPERTIES LABELS "emulator;report" TIMEOUT 300)
 add_subdirectory(report)
 # --- fault injection (emulator/faults) ---
 add_subdirectory(faults)

@@ -3,14 +3,14 @@
 // reports later): time charts with the phases shaded and the events marked, an X-Y chart, the
 // verdict table. Everything takes plain data; nothing here knows where the data came from.
 import * as echarts from 'echarts/core';
-import { LineChart, ScatterChart } from 'echarts/charts';
+import { LineChart, ScatterChart, BarChart } from 'echarts/charts';
 import {
   GridComponent, TooltipComponent, LegendComponent, DataZoomComponent, MarkAreaComponent,
   MarkLineComponent, TitleComponent, ToolboxComponent,
 } from 'echarts/components';
 import { CanvasRenderer } from 'echarts/renderers';
 
-echarts.use([LineChart, ScatterChart, GridComponent, TooltipComponent, LegendComponent,
+echarts.use([LineChart, ScatterChart, BarChart, GridComponent, TooltipComponent, LegendComponent,
   DataZoomComponent, MarkAreaComponent, MarkLineComponent, TitleComponent, ToolboxComponent,
   CanvasRenderer]);
 
@@ -282,6 +282,141 @@ export function eventTable(parent, events, faultNames) {
   box.append(table);
   parent.append(box);
   return box;
+}
+
+/**
+ * A plain table. cfg: {id, columns: [header text...], rows: [{cells: [cell...], cls, data}]}
+ * where a cell is text or {text, cls, href, title, code}; `data` becomes the row's data-*
+ * attributes (tests read them). Returns the table.
+ */
+export function dataTable(parent, cfg) {
+  const table = document.createElement('table');
+  if (cfg.id) table.id = cfg.id;
+  if (cfg.cls) table.className = cfg.cls;
+  const head = document.createElement('thead');
+  const htr = document.createElement('tr');
+  for (const c of cfg.columns) {
+    const th = document.createElement('th');
+    th.textContent = c;
+    htr.append(th);
+  }
+  head.append(htr);
+  const body = document.createElement('tbody');
+  for (const r of cfg.rows) {
+    const tr = document.createElement('tr');
+    if (r.cls) tr.className = r.cls;
+    for (const [k, v] of Object.entries(r.data || {})) tr.dataset[k] = String(v);
+    for (const cell of r.cells) {
+      const td = document.createElement('td');
+      const c = cell !== null && typeof cell === 'object' ? cell : { text: cell };
+      if (c.cls) td.className = c.cls;
+      if (c.title) td.title = c.title;
+      if (c.node) {
+        td.append(c.node);
+      } else if (c.href) {
+        const a = document.createElement('a');
+        a.href = c.href;
+        a.textContent = c.text;
+        td.append(a);
+      } else if (c.code) {
+        const code = document.createElement('code');
+        code.textContent = c.text;
+        td.append(code);
+      } else {
+        td.textContent = c.text === null || c.text === undefined ? '-' : String(c.text);
+      }
+      tr.append(td);
+    }
+    body.append(tr);
+  }
+  table.append(head, body);
+  parent.append(table);
+  return table;
+}
+
+/**
+ * Values per category as points (one row per category, a series per group): cfg: {title,
+ * xName, categories: [name...], series: [{name, color, symbol, symbolSize, data: [[x,
+ * categoryIndex]...]}], height, marks: [{x, name}]}. E.g. event times of each engine's runs.
+ */
+export function stripChart(parent, cfg) {
+  const el = makeBox(parent, cfg.title, 'xy');
+  el.style.height = (cfg.height || Math.max(160, 60 + 34 * cfg.categories.length)) + 'px';
+  const chart = echarts.init(el, null, { renderer: 'canvas' });
+  const series = cfg.series.map((s) => ({
+    name: s.name, type: 'scatter', data: s.data, color: s.color, itemStyle: { color: s.color, opacity: s.opacity ?? 0.85 },
+    symbol: s.symbol || 'circle', symbolSize: s.symbolSize || 8, emphasis: { disabled: true },
+    markLine: s.marks && s.marks.length ? { silent: true, symbol: 'none', lineStyle: { type: 'dotted', color: s.color },
+      data: s.marks.map((m) => ({ xAxis: m.x, name: m.name })) } : undefined,
+  }));
+  chart.setOption({
+    animation: false,
+    grid: { left: Math.min(260, 20 + 7 * Math.max(...cfg.categories.map((c) => c.length), 4)), right: 24, top: 30, bottom: 36 },
+    legend: { top: 0, type: 'scroll' },
+    tooltip: { trigger: 'item', formatter: (p) => `${p.seriesName}<br>${cfg.categories[Math.round(p.value[1])]}: ${Number(p.value[0]).toFixed(4)}` },
+    toolbox: { right: 0, top: 0, feature: { dataZoom: {}, restore: {}, saveAsImage: {} } },
+    xAxis: { type: 'value', name: cfg.xName, nameLocation: 'middle', nameGap: 22, scale: true, min: cfg.xMin, max: cfg.xMax },
+    // integer ticks are the categories (min -1, max n: the ends stay unlabelled)
+    yAxis: { type: 'value', min: -1, max: cfg.categories.length, interval: 1, inverse: true,
+      axisLabel: { formatter: (v) => (Number.isInteger(v) && cfg.categories[v] !== undefined ? cfg.categories[v] : '') },
+      axisTick: { show: false },
+      splitLine: { show: false } },
+    series,
+  });
+  el.dataset.points = String(cfg.series.reduce((n, s) => n + s.data.length, 0));
+  charts.push(chart);
+  return chart;
+}
+
+/**
+ * Horizontal bars per category: cfg: {title, xName, categories, series: [{name, color,
+ * data: [value...]}], refLine: x (e.g. 1 = at the limit), refName, height, xMax}.
+ */
+export function barChart(parent, cfg) {
+  const el = makeBox(parent, cfg.title, 'xy');
+  el.style.height = (cfg.height || Math.max(180, 70 + 18 * cfg.categories.length * Math.max(1, cfg.series.length / 1.5))) + 'px';
+  const chart = echarts.init(el, null, { renderer: 'canvas' });
+  const series = cfg.series.map((s, i) => ({
+    name: s.name, type: 'bar', data: s.data.map((v) => (v === null || v === undefined || !Number.isFinite(v) ? null : v)),
+    color: s.color, itemStyle: { color: s.color }, emphasis: { disabled: true }, barMaxWidth: 14,
+    markLine: i === 0 && cfg.refLine !== undefined ? { silent: true, symbol: 'none',
+      lineStyle: { color: '#c62828', type: 'dashed', width: 1.5 },
+      label: { formatter: cfg.refName || '', position: 'end', fontSize: 10 }, data: [{ xAxis: cfg.refLine }] } : undefined,
+  }));
+  chart.setOption({
+    animation: false,
+    grid: { left: Math.min(280, 20 + 7 * Math.max(...cfg.categories.map((c) => c.length), 4)), right: 40, top: 30, bottom: 36 },
+    legend: { top: 0, type: 'scroll' },
+    tooltip: { trigger: 'axis', axisPointer: { type: 'shadow' },
+      valueFormatter: (v) => (v === null || v === undefined ? '-' : Number(v).toPrecision(3)) },
+    toolbox: { right: 0, top: 0, feature: { saveAsImage: {} } },
+    xAxis: { type: 'value', name: cfg.xName, nameLocation: 'middle', nameGap: 22, min: 0, max: cfg.xMax },
+    yAxis: { type: 'category', data: cfg.categories, inverse: true, axisLabel: { fontSize: 11 } },
+    series,
+  });
+  el.dataset.points = String(cfg.series.reduce((n, s) => n + s.data.filter((v) => v !== null && Number.isFinite(v)).length, 0));
+  charts.push(chart);
+  return chart;
+}
+
+/** A titled group of plots (with an optional note); returns its grid to put plots in. */
+export function section(root, title, note) {
+  const sec = document.createElement('div');
+  sec.className = 'group';
+  const h = document.createElement('h2');
+  h.textContent = title;
+  sec.append(h);
+  if (note) {
+    const p = document.createElement('p');
+    p.className = 'note';
+    p.textContent = note;
+    sec.append(p);
+  }
+  const grid = document.createElement('div');
+  grid.className = 'grid';
+  sec.append(grid);
+  root.append(sec);
+  return grid;
 }
 
 /** Legend of the phase colours, as a row of chips. */

@@ -4,7 +4,7 @@
 // The page embeds that object as JSON in <script id="halemu-data">; this bundle renders it.
 import {
   timeChart, xyChart, verdictTable, eventTable, phaseLegend, connectGroup, pairs, allCharts,
-  phaseName, echarts,
+  phaseName, echarts, section,
 } from './plots.js';
 import { FAULT_NAMES } from './faults.js';
 import './style.css';
@@ -58,25 +58,6 @@ function header(root, data) {
     h.append(code);
   }
   root.append(h);
-}
-
-function section(root, title, note) {
-  const sec = document.createElement('div');
-  sec.className = 'group';
-  const h = document.createElement('h2');
-  h.textContent = title;
-  sec.append(h);
-  if (note) {
-    const p = document.createElement('p');
-    p.className = 'note';
-    p.textContent = note;
-    sec.append(p);
-  }
-  const grid = document.createElement('div');
-  grid.className = 'grid';
-  sec.append(grid);
-  root.append(sec);
-  return grid;
 }
 
 /** Renders the whole report into root from the data object (see docs/report.md). */

@@ -19,6 +19,7 @@
 
 #include "halemu/emu/app/child_process.hpp"
 #include "halemu/emu/app/run.hpp"
+#include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
 
 namespace halemu::emu {
@@ -369,8 +370,12 @@ bool WriteCampaignOutputs(const std::string& out, const CampaignInfo& info,
     std::ofstream md(out + "/report.md");
     md << rep.str();
   }
-  std::cout << rep.str() << "halemu campaign: " << (all_pass ? "PASS" : "FAIL") << " -> " << out
-            << "/campaign.csv, campaign.json, report.md" << std::endl;
+  // the page: the pass-rate matrix with links to each run's report (from campaign.json)
+  std::cout << rep.str();
+  const bool page = report::WriteCampaignReport(out, std::cout, std::cerr);
+  std::cout << "halemu campaign: " << (all_pass ? "PASS" : "FAIL") << " -> " << out
+            << "/campaign.csv, campaign.json, report.md" << (page ? ", report.html" : "")
+            << std::endl;
   return all_pass;
 }
 
@@ -658,6 +663,7 @@ int RunCampaign(const CampaignOptions& opt) {
       fs::absolute(opt.out_dir.empty() ? "campaigns/" + campaign.name : opt.out_dir)
           .lexically_normal()
           .string();
+  if (opt.out_dir_result != nullptr) *opt.out_dir_result = out;
   std::error_code ec;
   fs::create_directories(out + "/runs", ec);
   if (ec) {

@@ -427,14 +427,15 @@ void AddBenchCommand(CLI::App& app, CliContext& ctx) {
                     "user-mode Linux, tools/with-vcan), vcan (native vcan0)")
       ->capture_default_str();
   bench->add_option("--physics-steps", args->steps,
-                    "comma-separated extra physics steps, s (e.g. 0.0005,0.00025): cost growth");
+                    "comma-separated extra physics steps, s (e.g. 0.0005,0.00025): cost growth "
+                    "(default: none)");
   bench->add_option("--physics-seconds", args->bench.physics_seconds,
                     "simulated seconds per physics-alone figure")
       ->check(CLI::Range(0.1, 600.0))
       ->capture_default_str();
   bench->add_option("--out", args->bench.out_dir, "folder for the runs")->capture_default_str();
-  bench->add_option("--json", args->bench.json_path, "also write the figures as JSON");
-  bench->add_option("--with-vcan", args->bench.with_vcan, "tools/with-vcan (for --transports uml)");
+  bench->add_option("--json", args->bench.json_path, "also write the figures as JSON to this file (default: none)");
+  bench->add_option("--with-vcan", args->bench.with_vcan, "tools/with-vcan (for --transports uml; default: the source tree's)");
   bench->add_flag("--no-runs", args->bench.no_runs, "physics alone only");
   bench->callback([args, &ctx] {
     BenchArgs a = args->bench;

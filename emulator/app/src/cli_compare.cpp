@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: MIT
 // `halemu compare SCENARIO ...`: the scenario on two physics engines, compared against
 // stated tolerances (docs/engines.md).
+#include <unistd.h>
+
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
+#include "output_mode.hpp"
 #include "halemu/emu/compare/runner.hpp"
 
 namespace halemu::emu::cli {
@@ -17,6 +21,7 @@ void AddCompareCommand(CLI::App& app, CliContext& ctx) {
     std::string backends = "bullet,ode";
     uint64_t seed = 0;
     bool no_progress = false;
+    OutputMode output;
   };
   auto args = std::make_shared<Args>();
   compare::CompareOptions& opt = args->opt;
@@ -41,26 +46,55 @@ void AddCompareCommand(CLI::App& app, CliContext& ctx) {
       ->capture_default_str();
   cmd->add_option("--tolerances", opt.tolerances_path,
                   "tolerance file applied over the default one and the scenario's compare: "
-                  "section");
+                  "section (default: none)");
   cmd->add_option("--run-arg", opt.run_args,
-                  "one more argument for every halemu run (repeatable; use --run-arg=ARG)")
+                  "one more argument for every halemu run (repeatable; use --run-arg=ARG; default: "
+                  "none)")
       ->allow_extra_args(false);
   cmd->add_option("--firmware", opt.firmware_path,
                   "hal-firmware executable (default $HALEMU_FIRMWARE, else the build tree's)");
   cmd->add_flag("--no-progress", args->no_progress, "no line per finished run on stderr");
+  AddOutputFlags(cmd, &args->output);
 
   cmd->callback([args, seed_opt, &ctx] {
     compare::CompareOptions o = args->opt;
     o.self_path = ctx.self_path;
     o.has_seed = seed_opt->count() > 0;
     o.seed = args->seed;
-    o.progress = !args->no_progress;
+    o.progress = !args->no_progress && !args->output.Silent();
     o.backends.clear();
     std::stringstream list(args->backends);
     for (std::string b; std::getline(list, b, ',');) o.backends.push_back(b);
     o.default_tolerances_path =
         compare::DefaultTolerancesPath(o.scenario_path, HALEMU_DEFAULT_TOLERANCES);
-    ctx.exit_code = compare::RunCompare(o);
+    std::string dir;
+    o.out_dir_result = &dir;
+    {
+      const SilenceStdout silence(args->output.Silent());
+      ctx.exit_code = compare::RunCompare(o);
+    }
+    if (!args->output.json) return;
+    // --json: the folder, the result, the verdict agreement, as comparison.json has them
+    std::vector<std::string> m{"\"command\": \"compare\"",
+                               "\"exit_code\": " + std::to_string(ctx.exit_code),
+                               "\"out_dir\": " + (dir.empty() ? "null" : JsonString(dir))};
+    const std::string file = dir + "/comparison.json";
+    std::string error;
+    std::vector<std::string> from;
+    if (!dir.empty() && access(file.c_str(), R_OK) == 0) {
+      from = JsonMembersOf(file,
+                           {"scenario", "backends", "result", "complete", "consistent",
+                            "verdicts_agree", "verdicts", "reasons", "command_line"},
+                           false, &error);
+    }
+    m.push_back("\"comparison\": " + (from.empty() ? "null" : JsonString(file)));
+    const std::string report = dir + "/report.html";
+    m.push_back("\"report\": " +
+                (!dir.empty() && access(report.c_str(), R_OK) == 0 ? JsonString(report) : "null"));
+    m.push_back(std::string("\"pass\": ") + (ctx.exit_code == 0 ? "true" : "false"));
+    m.insert(m.end(), from.begin(), from.end());
+    if (!error.empty()) m.push_back("\"error\": " + JsonString(error));
+    PrintJsonObject(m);
   });
 }
 

@@ -1,14 +1,46 @@
 // SPDX-License-Identifier: MIT
 // `halemu run SCENARIO ...`: one scenario against the firmware (docs/running.md).
+#include <unistd.h>
+
 #include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
+#include "output_mode.hpp"
 #include "halemu/emu/app/run.hpp"
 
 namespace halemu::emu::cli {
+
+namespace {
+
+// --json: the run's folder, result and verdicts, as summary.json has them
+void PrintRunJson(const std::string& dir, int exit_code) {
+  std::vector<std::string> m{"\"command\": \"run\"", "\"exit_code\": " + std::to_string(exit_code),
+                             "\"out_dir\": " + (dir.empty() ? "null" : JsonString(dir))};
+  const std::string summary = dir + "/summary.json";
+  std::string error;
+  std::vector<std::string> from;
+  if (!dir.empty() && access(summary.c_str(), R_OK) == 0) {
+    from = JsonMembersOf(summary,
+                         {"scenario", "backend", "mode", "seed", "sim_time_s", "real_time_factor",
+                          "pass", "verdicts", "failures", "deadline_misses", "interrupted",
+                          "command_line"},
+                         false, &error);
+  }
+  m.push_back("\"summary\": " + (from.empty() ? "null" : JsonString(summary)));
+  const std::string report = dir + "/report.html";
+  m.push_back("\"report\": " +
+              (!dir.empty() && access(report.c_str(), R_OK) == 0 ? JsonString(report) : "null"));
+  if (from.empty()) m.push_back("\"pass\": false");
+  m.insert(m.end(), from.begin(), from.end());
+  if (!error.empty()) m.push_back("\"error\": " + JsonString(error));
+  PrintJsonObject(m);
+}
+
+}  // namespace
 
 void AddRunCommand(CLI::App& app, CliContext& ctx) {
   // The options live as long as the app: the callback runs after parsing.
@@ -19,6 +51,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     bool no_progress = false;
     std::string monitor_port = "8088";  // text: CLI11 reads a flag's "0" as false
     bool no_recording = false;
+    OutputMode output;
   };
   auto args = std::make_shared<Args>();
   RunOptions& opt = args->opt;
@@ -68,23 +101,25 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
                   "deadline misses allowed for a pass")
       ->capture_default_str();
   run->add_option("--estop-at", opt.estop_at_s,
-                  "the therapist presses the e-stop at this simulated time, s (kept pressed)")
+                  "the therapist presses the e-stop at this simulated time, s (kept pressed; default: "
+                  "never)")
       ->check(CLI::NonNegativeNumber);
   run->add_option("--perturb", opt.perturb,
                   "repetition K of the seed's small perturbations of start posture and patient "
                   "timing (0: none)")
       ->capture_default_str();
   run->add_option("--physics-step-us", opt.physics_step_us,
-                  "physics step, us, instead of the scenario's (must divide the control period)")
+                  "physics step, us, instead of the scenario's (must divide the control period; "
+                  "default: the scenario's physics_step_s)")
       ->check(CLI::Range(50, 5000));
   run->add_option("--fault", opt.faults,
                   "inject a fault (repeatable): id=S2,target=knee_l,at_s=2,offset_deg=15 "
-                  "(docs/faults.md)")
+                  "(docs/faults.md; default: the scenario's faults only)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_option("--firmware-arg", opt.firmware_args,
                   "an extra argument for hal-firmware (repeatable; write it as "
-                  "--firmware-arg=--sync-timeout-ms=2000)")
+                  "--firmware-arg=--sync-timeout-ms=2000; default: none)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_flag("--no-progress", args->no_progress, "no progress line on stderr");
@@ -97,6 +132,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       ->capture_default_str();
   run->add_flag("--no-recording", args->no_recording,
                 "no trace.csv and can.log (long soak runs; summary.json as always)");
+  AddOutputFlags(run, &args->output);
 
   run->callback([args, seed_opt, monitor_opt, &ctx] {
     RunOptions o = args->opt;
@@ -104,7 +140,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     o.mode = args->mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep;
     o.has_seed = seed_opt->count() > 0;
     o.seed = args->seed;
-    o.progress = !args->no_progress;
+    o.progress = !args->no_progress && !args->output.Silent();
     o.monitor_port = -1;
     if (monitor_opt->count() > 0) {
       char* end = nullptr;
@@ -118,7 +154,13 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       o.monitor_port = static_cast<int>(port);
     }
     o.recording = !args->no_recording;
-    ctx.exit_code = Run(o);
+    std::string dir;
+    o.out_dir_result = &dir;
+    {
+      const SilenceStdout silence(args->output.Silent());
+      ctx.exit_code = Run(o);
+    }
+    if (args->output.json) PrintRunJson(dir, ctx.exit_code);
   });
 }
 

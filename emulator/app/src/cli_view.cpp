@@ -34,18 +34,27 @@ void AddViewCommand(CLI::App& app, CliContext& ctx) {
   view->add_option("--bind", args->bind, "listen address (loopback unless told otherwise)")
       ->capture_default_str();
   view->add_option("--write", args->write,
-                   "write the page to this HTML file (self-contained, opens offline) and exit");
+                   "write the page to this HTML file (self-contained, opens offline) and exit "
+                   "(default: serve it)");
   view->add_flag("--report", args->report,
-                 "(re)write DIR/report.html from DIR's outputs instead, and exit");
+                 "(re)write DIR/report.html from DIR's outputs instead, and exit (a run's, a "
+                 "comparison's or a campaign's folder)");
   view->add_option("--frame-interval", args->frame_interval_s, "replay frame spacing, s")
       ->check(CLI::Range(0.001, 1.0))
       ->capture_default_str();
 
   view->callback([args, &ctx] {
-    // --report: the run report again (e.g. after a halemu upgrade)
+    // --report: the report again (e.g. after a halemu upgrade), of whatever DIR holds
     if (args->report) {
       try {
-        report::WriteRunReport(args->dir);
+        const std::string kind = report::FolderKind(args->dir);
+        if (kind == "compare") {
+          report::WriteCompareReport(args->dir);
+        } else if (kind == "campaign") {
+          report::WriteCampaignReport(args->dir);
+        } else {
+          report::WriteRunReport(args->dir);
+        }
         std::cout << "halemu view: wrote " << args->dir << "/report.html" << std::endl;
         ctx.exit_code = 0;
       } catch (const report::ReportError& e) {

@@ -496,6 +496,7 @@ void Runner::Prepare() {
 
   // the output folder: stale results of an earlier run go first
   dir_ = Absolute(opt_.out_dir.empty() ? "runs/" + scenario_.name : opt_.out_dir);
+  if (opt_.out_dir_result != nullptr) *opt_.out_dir_result = dir_;
   created_dir_ = !IsDirectory(dir_);
   if (!MakeDirs(dir_, &error)) throw SetupError{error};
   RemoveOutputs(dir_);

@@ -19,6 +19,7 @@
 
 #include "halemu/emu/app/child_process.hpp"
 #include "halemu/emu/app/run.hpp"
+#include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
 
 namespace halemu::emu::compare {
@@ -193,12 +194,14 @@ int RunCompare(const CompareOptions& opt) {
   }
   const std::string dir =
       Absolute(opt.out_dir.empty() ? "runs/compare-" + scenario.name : opt.out_dir);
+  if (opt.out_dir_result != nullptr) *opt.out_dir_result = dir;
   if (!MakeDirs(dir + "/runs")) {
     std::cerr << "halemu compare: cannot create " << dir << "/runs\n";
     return kExitBadInput;
   }
   for (const char* name :
-       {"comparison.json", "comparison.md", "comparison.json.part", "comparison.md.part"}) {
+       {"comparison.json", "comparison.md", "comparison.json.part", "comparison.md.part",
+        "report.html", "report.html.part"}) {
     std::remove((dir + "/" + name).c_str());
   }
   const unsigned jobs = opt.jobs > 0 ? opt.jobs : std::max(1U, std::thread::hardware_concurrency());
@@ -405,8 +408,11 @@ int RunCompare(const CompareOptions& opt) {
     std::cerr << "halemu compare: cannot write the comparison in " << dir << "\n";
     return kExitBadInput;
   }
+  // the report page (both engines on the same axes); one that cannot be made is said on
+  // stderr and leaves the result as it is
+  const bool page = report::WriteCompareReport(dir, std::cout, std::cerr);
   std::cout << "halemu compare: " << scenario.name << ": " << ResultName(c) << " (" << dir
-            << "/comparison.json, comparison.md)\n";
+            << "/comparison.json, comparison.md" << (page ? ", report.html" : "") << ")\n";
   for (const auto& r : c.reasons) std::cout << "  " << r << "\n";
   return code;
 }

@@ -71,6 +71,18 @@ inline std::string NumArray(const std::vector<double>& v, int digits = 9) {
   return out;
 }
 
+/// JSON text (e.g. a file as written) made safe inside <script>: "</" never appears outside
+/// a JSON string; inside one "<\/" means the same.
+inline std::string ScriptSafe(const std::string& json_text) {
+  std::string out;
+  out.reserve(json_text.size());
+  for (std::size_t i = 0; i < json_text.size(); ++i) {
+    out += json_text[i];
+    if (json_text[i] == '<' && i + 1 < json_text.size() && json_text[i + 1] == '/') out += '\\';
+  }
+  return out;
+}
+
 /// Builds an object key by key, in insertion order.
 class Object {
  public:

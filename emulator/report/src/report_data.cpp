@@ -355,17 +355,6 @@ std::string PhasesJson(const TraceTable& trace) {
   return out + "]";
 }
 
-// "</" never appears outside a JSON string; inside one "<\/" means the same
-std::string ScriptSafe(const std::string& json_text) {
-  std::string out;
-  out.reserve(json_text.size());
-  for (std::size_t i = 0; i < json_text.size(); ++i) {
-    out += json_text[i];
-    if (json_text[i] == '<' && i + 1 < json_text.size() && json_text[i + 1] == '/') out += '\\';
-  }
-  return out;
-}
-
 constexpr double kMinCopLoadN = 20.0;  // below this the feet's COP is not drawn
 
 }  // namespace
@@ -431,7 +420,7 @@ std::string ReportDataJson(const RunFolder& run, std::size_t max_points) {
       .Raw("config", GeometryJson(g));
   json::Object data;
   data.String("schema", "halemu-report/1")
-      .Raw("summary", ScriptSafe(run.summary_json))
+      .Raw("summary", json::ScriptSafe(run.summary_json))
       .Raw("meta", meta.Text())
       .Raw("phases", PhasesJson(trace))
       .Raw("series", series.Text())
@@ -496,7 +485,7 @@ std::string ReplayDataJson(const RunFolder& run, double frame_interval_s) {
   json::Object data;
   data.String("schema", "halemu-replay/1")
       .Raw("config", GeometryJson(run.geometry))
-      .Raw("summary", ScriptSafe(run.summary_json))
+      .Raw("summary", json::ScriptSafe(run.summary_json))
       .Raw("frames", frames.Text());
   return data.Text();
 }

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <ostream>
 #include <string>
 
@@ -65,11 +66,18 @@ std::string MonitorHtml(const std::string& data_json, const std::string& title) 
   return Page(title, assets::kMonitorCss, data_json, assets::kMonitorJs);
 }
 
-void WriteRunReport(const std::string& dir) {
-  const RunFolder run = LoadRunFolder(dir);
-  const std::string html =
-      ReportHtml(ReportDataJson(run), "halemu report: " + run.geometry.scenario);
-  // complete under its final name or not at all
+std::string CompareReportHtml(const std::string& data_json, const std::string& title) {
+  return Page(title, assets::kCompareCss, data_json, assets::kCompareJs);
+}
+
+std::string CampaignReportHtml(const std::string& data_json, const std::string& title) {
+  return Page(title, assets::kCampaignCss, data_json, assets::kCampaignJs);
+}
+
+namespace {
+
+// DIR/report.html complete under its final name or not at all
+void WriteReportFile(const std::string& dir, const std::string& html) {
   const std::string part = dir + "/report.html.part";
   {
     std::ofstream out(part, std::ios::binary);
@@ -81,15 +89,56 @@ void WriteRunReport(const std::string& dir) {
   }
 }
 
-bool WriteRunReport(const std::string& dir, std::ostream& out, std::ostream& err) {
+// a writer for the commands: where on out, why not on err, never throws
+bool Announce(const std::function<void()>& write, const std::string& dir, std::ostream& out,
+              std::ostream& err) {
   try {
-    WriteRunReport(dir);
+    write();
     out << "halemu: report " << dir << "/report.html" << std::endl;
     return true;
   } catch (const std::exception& e) {
     err << "halemu: no report.html: " << e.what() << std::endl;
     return false;
   }
+}
+
+// the "name" (campaign) or "scenario" (compare) of the command's JSON file, for the title
+std::string TitleField(const std::string& data_json, const std::string& key) {
+  const std::string pattern = "\"" + key + "\": \"";
+  const std::size_t at = data_json.find(pattern);
+  if (at == std::string::npos) return "?";
+  const std::size_t begin = at + pattern.size();
+  const std::size_t end = data_json.find('"', begin);
+  return end == std::string::npos ? "?" : data_json.substr(begin, end - begin);
+}
+
+}  // namespace
+
+void WriteRunReport(const std::string& dir) {
+  const RunFolder run = LoadRunFolder(dir);
+  WriteReportFile(dir, ReportHtml(ReportDataJson(run), "halemu report: " + run.geometry.scenario));
+}
+
+bool WriteRunReport(const std::string& dir, std::ostream& out, std::ostream& err) {
+  return Announce([&] { WriteRunReport(dir); }, dir, out, err);
+}
+
+void WriteCompareReport(const std::string& dir) {
+  const std::string data = CompareReportDataJson(dir);
+  WriteReportFile(dir, CompareReportHtml(data, "halemu compare: " + TitleField(data, "scenario")));
+}
+
+bool WriteCompareReport(const std::string& dir, std::ostream& out, std::ostream& err) {
+  return Announce([&] { WriteCompareReport(dir); }, dir, out, err);
+}
+
+void WriteCampaignReport(const std::string& dir) {
+  const std::string data = CampaignReportDataJson(dir);
+  WriteReportFile(dir, CampaignReportHtml(data, "halemu campaign: " + TitleField(data, "name")));
+}
+
+bool WriteCampaignReport(const std::string& dir, std::ostream& out, std::ostream& err) {
+  return Announce([&] { WriteCampaignReport(dir); }, dir, out, err);
 }
 
 }  // namespace halemu::emu::report

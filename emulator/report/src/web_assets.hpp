@@ -9,5 +9,9 @@ extern const char kReportJs[];    ///< web/src/report.js bundled with ECharts
 extern const char kReportCss[];   ///< its styles
 extern const char kMonitorJs[];   ///< web/src/monitor.js bundled
 extern const char kMonitorCss[];  ///< its styles
+extern const char kCompareJs[];   ///< web/src/compare.js bundled (halemu compare's report)
+extern const char kCompareCss[];  ///< its styles
+extern const char kCampaignJs[];  ///< web/src/campaign.js bundled (halemu campaign's report)
+extern const char kCampaignCss[]; ///< its styles
 
 }  // namespace halemu::emu::report::assets

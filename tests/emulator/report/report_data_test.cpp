@@ -5,7 +5,11 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <stdlib.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -210,6 +214,124 @@ TEST(ReportHtml, SelfContainedPageWithTheDataInline) {
   EXPECT_EQ(html.find("<script src"), std::string::npos);
   EXPECT_EQ(html.find("<link "), std::string::npos);
   EXPECT_GT(html.size(), 100000u);  // the bundle with ECharts is inline
+}
+
+// ---- the compare and campaign reports' data objects ----
+
+class AggregateFolder : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/halemu-aggregate-test-XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    root_ = tmpl;
+  }
+  void TearDown() override {
+    if (!HasFailure()) std::filesystem::remove_all(root_);
+  }
+  void Write(const std::string& rel, const std::string& text) {
+    const std::filesystem::path p = std::filesystem::path(root_) / rel;
+    std::filesystem::create_directories(p.parent_path());
+    std::ofstream(p) << text;
+  }
+  // a run folder the report can read: summary.json (scenario file absent: default geometry)
+  // and a 3-row trace whose knee goes 1, 2, 3
+  void WriteRun(const std::string& rel) {
+    Write(rel + "/summary.json",
+          "{\"scenario\": \"s\", \"scenario_file\": \"/nowhere.yaml\", \"pass\": true, "
+          "\"verdicts\": [], \"events\": []}");
+    Write(rel + "/trace.csv", "t,phase,theta_knee_l_true\n0.001,0,1\n0.002,0,2\n0.003,1,3\n");
+    Write(rel + "/report.html", "<!DOCTYPE html>");
+  }
+  std::string root_;
+};
+
+constexpr char kComparison[] =
+    "{\n  \"halemu_compare\": \"1\",\n  \"scenario\": \"s </script>\",\n"
+    "  \"backends\": [\"bullet\", \"ode\"],\n  \"runs\": [\n"
+    "    {\"id\": \"bullet-0\", \"backend\": \"bullet\", \"kind\": \"nominal\", \"perturb\": 0, "
+    "\"dir\": \"runs/bullet-0\"},\n"
+    "    {\"id\": \"bullet-half\", \"backend\": \"bullet\", \"kind\": \"half_step\", \"perturb\": 0, "
+    "\"dir\": \"runs/bullet-half\"},\n"
+    "    {\"id\": \"ode-0\", \"backend\": \"ode\", \"kind\": \"nominal\", \"perturb\": 0, "
+    "\"dir\": \"runs/ode-0\"}\n  ],\n  \"verdicts\": []\n}\n";
+
+TEST_F(AggregateFolder, CompareDataHoldsTheComparisonBothNominalRunsAndRelativeLinks) {
+  Write("comparison.json", kComparison);
+  WriteRun("runs/bullet-0");
+  WriteRun("runs/bullet-half");
+  Write("runs/ode-0/halemu.log", "died");  // ode's nominal run left no results
+  EXPECT_EQ(FolderKind(root_), "compare");
+  const std::string text = CompareReportDataJson(root_);
+  EXPECT_EQ(text.find("</"), std::string::npos);
+  const YAML::Node d = YAML::Load(text);
+  EXPECT_EQ(d["schema"].as<std::string>(), "halemu-compare-report/1");
+  EXPECT_EQ(d["comparison"]["scenario"].as<std::string>(), "s </script>");
+  ASSERT_EQ(d["engines"].size(), 2u);
+  // bullet's nominal run: its series (the knee as written) and its report, relative
+  EXPECT_EQ(d["engines"][0]["backend"].as<std::string>(), "bullet");
+  EXPECT_EQ(d["engines"][0]["report"].as<std::string>(), "runs/bullet-0/report.html");
+  EXPECT_EQ(d["engines"][0]["data"]["series"]["theta_knee_l_true"][2].as<double>(), 3.0);
+  EXPECT_TRUE(d["engines"][0]["error"].IsNull());
+  // ode's: no data, an error naming the missing file, no report link
+  EXPECT_TRUE(d["engines"][1]["data"].IsNull());
+  EXPECT_NE(d["engines"][1]["error"].as<std::string>().find("runs/ode-0/summary.json"),
+            std::string::npos);
+  EXPECT_TRUE(d["engines"][1]["report"].IsNull());
+  // every run, with its report where it has one
+  ASSERT_EQ(d["runs"].size(), 3u);
+  EXPECT_EQ(d["runs"][1]["report"].as<std::string>(), "runs/bullet-half/report.html");
+  EXPECT_TRUE(d["runs"][2]["report"].IsNull());
+}
+
+TEST_F(AggregateFolder, CompareDataNamesAMissingOrBadComparison) {
+  try {
+    CompareReportDataJson(root_);
+    FAIL() << "no comparison.json accepted";
+  } catch (const ReportError& e) {
+    EXPECT_NE(std::string(e.what()).find(root_ + "/comparison.json"), std::string::npos);
+  }
+  Write("comparison.json", "{\"backends\": [\"bullet\"], \"runs\": []}");
+  try {
+    CompareReportDataJson(root_);
+    FAIL() << "one backend accepted";
+  } catch (const ReportError& e) {
+    EXPECT_NE(std::string(e.what()).find("two engines"), std::string::npos);
+  }
+}
+
+TEST_F(AggregateFolder, CampaignLinksAreRelativeToTheCampaignAndNullWhereMissing) {
+  // a merged campaign: its rows' folders are in the shards' folders next to it
+  WriteRun("shard1/runs/r0000");
+  Write("shard1/runs/r0000.log", "log");
+  Write("shard2/runs/r0001.log", "log");  // a run that left only its log
+  Write("merged/campaign.json",
+        "{\"name\": \"c\", \"rows\": [\n"
+        "  {\"run\": \"r0000\", \"pass\": true, \"out\": \"" + root_ + "/shard1/runs/r0000\"},\n"
+        "  {\"run\": \"r0001\", \"pass\": false, \"out\": \"" + root_ + "/shard2/runs/r0001\"},\n"
+        "  {\"run\": \"r0002\", \"pass\": false, \"out\": \"\"}\n]}\n");
+  EXPECT_EQ(FolderKind(root_ + "/merged"), "campaign");
+  const YAML::Node d = YAML::Load(CampaignReportDataJson(root_ + "/merged"));
+  EXPECT_EQ(d["schema"].as<std::string>(), "halemu-campaign-report/1");
+  EXPECT_EQ(d["campaign"]["rows"].size(), 3u);
+  EXPECT_EQ(d["links"]["r0000"]["report"].as<std::string>(), "../shard1/runs/r0000/report.html");
+  EXPECT_EQ(d["links"]["r0000"]["log"].as<std::string>(), "../shard1/runs/r0000.log");
+  EXPECT_TRUE(d["links"]["r0001"]["report"].IsNull());
+  EXPECT_EQ(d["links"]["r0001"]["log"].as<std::string>(), "../shard2/runs/r0001.log");
+  EXPECT_TRUE(d["links"]["r0002"]["report"].IsNull());
+  EXPECT_EQ(FolderKind(root_), "");
+}
+
+TEST(ReportHtml, CompareAndCampaignPagesAreSelfContained) {
+  for (const std::string& html :
+       {CompareReportHtml("{\"b\":2}", "c"), CampaignReportHtml("{\"b\":2}", "k")}) {
+    EXPECT_NE(html.find("<script id=\"halemu-data\" type=\"application/json\">{\"b\":2}</script>"),
+              std::string::npos);
+    EXPECT_EQ(html.find("<script src"), std::string::npos);
+    EXPECT_EQ(html.find("<link "), std::string::npos);
+    EXPECT_GT(html.size(), 100000u);
+  }
+  EXPECT_NE(CompareReportHtml("{}", "c").find("renderCompareReport"), std::string::npos);
+  EXPECT_NE(CampaignReportHtml("{}", "k").find("renderCampaignReport"), std::string::npos);
 }
 
 TraceRow Row() {

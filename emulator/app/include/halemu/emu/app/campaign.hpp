@@ -85,6 +85,8 @@ struct CampaignOptions {
   std::string self_path;      ///< the halemu executable (children run it)
   std::string firmware_path;  ///< passed on as --firmware when set
   bool progress = true;
+  /// If set: receives the absolute output folder once it is known (`--json`).
+  std::string* out_dir_result = nullptr;
 };
 
 /// Runs a campaign: exit 0 when every run passed, 1 when one failed, 2 for bad input.

@@ -66,6 +66,8 @@ struct RunOptions {
   /// Write trace.csv and can.log (false: a long soak, where 1 kHz for hours would be tens of
   /// GB; summary.json is written as always and says so in `outputs`).
   bool recording = true;
+  /// If set: receives the absolute output folder once it is known (`--json`).
+  std::string* out_dir_result = nullptr;
 };
 
 /// Runs one scenario; returns the exit code (kExitPass, kExitFail, kExitBadInput). Messages

@@ -44,6 +44,8 @@ struct CompareOptions {
   std::vector<std::string> run_args;
   std::string self_path;  ///< the halemu executable the runs are started with
   bool progress = true;   ///< a line per finished run on stderr
+  /// If set: receives the absolute output folder once it is known (`--json`).
+  std::string* out_dir_result = nullptr;
 };
 
 /// What a comparison was run with (the header of comparison.json).

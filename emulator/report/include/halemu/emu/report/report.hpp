@@ -136,4 +136,38 @@ void WriteRunReport(const std::string& dir);
 /// (a report that cannot be made leaves the run's result as it is). True if written.
 bool WriteRunReport(const std::string& dir, std::ostream& out, std::ostream& err);
 
+// ---- the reports of `halemu compare` and `halemu campaign` (docs/report.md) ----
+
+/// The compare report's data object (schema `halemu-compare-report/1`): `comparison`
+/// (DIR/comparison.json as written), `engines` (per backend, in comparison.json's order:
+/// `backend`, `dir` and `report` relative to DIR, `data` = the nominal run's ReportDataJson in
+/// at most max_points points, or null with `error` when that run cannot be read) and `runs`
+/// (every run's `id`, `backend`, `kind`, `perturb`, `report`: its report.html relative to DIR,
+/// null if it has none). Throws ReportError naming DIR/comparison.json if that is missing or
+/// malformed.
+std::string CompareReportDataJson(const std::string& dir, std::size_t max_points = 3000);
+
+/// The campaign report's data object (schema `halemu-campaign-report/1`): `campaign`
+/// (DIR/campaign.json as written) and `links` (per run id: `report` and `log` relative to
+/// DIR, null where the file does not exist). Throws ReportError naming DIR/campaign.json.
+std::string CampaignReportDataJson(const std::string& dir);
+
+/// The compare report page (self-contained, like ReportHtml).
+std::string CompareReportHtml(const std::string& data_json, const std::string& title);
+/// The campaign report page (self-contained, like ReportHtml).
+std::string CampaignReportHtml(const std::string& data_json, const std::string& title);
+
+/// Writes DIR/report.html of a comparison (from DIR/comparison.json and its runs' folders),
+/// via report.html.part. Throws ReportError naming the file.
+void WriteCompareReport(const std::string& dir);
+/// Writes DIR/report.html of a campaign (from DIR/campaign.json). Throws ReportError.
+void WriteCampaignReport(const std::string& dir);
+/// The two for the commands: say where on `out`, or why not on `err`; never throw; true if
+/// written.
+bool WriteCompareReport(const std::string& dir, std::ostream& out, std::ostream& err);
+bool WriteCampaignReport(const std::string& dir, std::ostream& out, std::ostream& err);
+/// Which report DIR holds the outputs for: "run" (summary.json), "compare"
+/// (comparison.json), "campaign" (campaign.json), "" (none of them).
+std::string FolderKind(const std::string& dir);
+
 }  // namespace halemu::emu::report

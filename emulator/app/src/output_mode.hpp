@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <iosfwd>
+#include <streambuf>
+#include <string>
+#include <vector>
+
+/// `--quiet` and `--json` of the long-running subcommands (run, compare, campaign;
+/// docs/running.md): quiet prints nothing but errors (stderr); json prints nothing but one
+/// JSON object on stdout at the end (errors still on stderr).
+namespace halemu::emu::cli {
+
+/// How a subcommand reports.
+struct OutputMode {
+  bool quiet = false;  ///< no progress, no messages; errors only
+  bool json = false;   ///< quiet, then one JSON object on stdout at the end
+  /// Nothing but errors on the way (progress off, std::cout silenced).
+  bool Silent() const { return quiet || json; }
+};
+
+/// Adds --quiet and --json to cmd.
+void AddOutputFlags(CLI::App* cmd, OutputMode* mode);
+
+/// While alive and `silent`: whatever goes to std::cout is dropped (what was opened, the
+/// verdict lines, "report ..."); the destructor puts std::cout back.
+class SilenceStdout {
+ public:
+  explicit SilenceStdout(bool silent);
+  ~SilenceStdout();
+  SilenceStdout(const SilenceStdout&) = delete;
+  SilenceStdout& operator=(const SilenceStdout&) = delete;
+
+ private:
+  std::streambuf* saved_ = nullptr;
+};
+
+/// A JSON string literal.
+std::string JsonString(const std::string& s);
+
+/// Some keys of a JSON object file (the command's own summary.json / comparison.json /
+/// campaign.json), re-emitted as JSON members `"key": value` (values exactly as in the file:
+/// quoted scalars stay strings, numbers, booleans and null stay as written); keys the file
+/// does not have are left out. `rows_failed`: also "failures" = the file's `rows` whose
+/// `pass` is false (campaign.json). Empty on an unreadable file (*error says why).
+std::vector<std::string> JsonMembersOf(const std::string& path, const std::vector<std::string>& keys,
+                                       bool rows_failed, std::string* error);
+
+/// One JSON object on stdout from members ("\"key\": value" texts), one line.
+void PrintJsonObject(const std::vector<std::string>& members);
+
+}  // namespace halemu::emu::cli

@@ -1,0 +1,165 @@
+// SPDX-License-Identifier: MIT
+// The data objects of the compare and campaign reports (docs/report.md): the command's own
+// JSON file as written, plus what the page needs from the runs' folders (the nominal runs'
+// plotted series, relative links to every run's report.html).
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "halemu/emu/report/report.hpp"
+#include "json_text.hpp"
+
+namespace halemu::emu::report {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ReportError(path + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// JSON is YAML: the command's own file read back with yaml-cpp, errors naming it
+YAML::Node LoadJson(const std::string& text, const std::string& path) {
+  try {
+    YAML::Node n = YAML::Load(text);
+    if (!n.IsMap()) throw ReportError(path + ": not a JSON object");
+    return n;
+  } catch (const YAML::Exception& e) {
+    throw ReportError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+std::string Scalar(const YAML::Node& n, const char* key, const std::string& path) {
+  if (!n[key] || !n[key].IsScalar()) throw ReportError(path + ": missing key '" + key + "'");
+  return n[key].Scalar();
+}
+
+// `file` relative to `dir` if it exists ("runs/bullet-0/report.html"), else null
+std::string RelativeLinkOrNull(const std::string& dir, const std::string& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return "null";
+  const fs::path rel = fs::path(file).lexically_normal().lexically_relative(
+      fs::absolute(dir, ec).lexically_normal());
+  return json::Str(rel.empty() ? file : rel.generic_string());
+}
+
+std::string Array(const std::vector<std::string>& items) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? "," : "") + items[i];
+  return s + "]";
+}
+
+bool IsFile(const std::string& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
+}  // namespace
+
+std::string CompareReportDataJson(const std::string& dir, std::size_t max_points) {
+  const std::string path = dir + "/comparison.json";
+  const std::string text = ReadText(path);
+  const YAML::Node c = LoadJson(text, path);
+  const YAML::Node backends = c["backends"];
+  if (!backends || !backends.IsSequence() || backends.size() != 2) {
+    throw ReportError(path + ": 'backends' must list two engines");
+  }
+  const YAML::Node runs = c["runs"];
+  if (!runs || !runs.IsSequence()) throw ReportError(path + ": missing key 'runs'");
+  const std::string abs_dir = fs::absolute(dir).lexically_normal().string();
+  // every run's own report, relative to the comparison's folder
+  std::vector<std::string> run_items;
+  for (const YAML::Node& r : runs) {
+    const std::string run_dir = Scalar(r, "dir", path);
+    run_items.push_back(json::Object()
+                            .String("id", Scalar(r, "id", path))
+                            .String("backend", Scalar(r, "backend", path))
+                            .String("kind", Scalar(r, "kind", path))
+                            .Raw("perturb", json::Num(r["perturb"] ? r["perturb"].as<double>() : 0))
+                            .Raw("report", RelativeLinkOrNull(abs_dir, abs_dir + "/" + run_dir +
+                                                                           "/report.html"))
+                            .Text());
+  }
+  // each engine's nominal run, plotted on the same axes by the page
+  std::vector<std::string> engines;
+  for (const YAML::Node& b : backends) {
+    const std::string backend = b.Scalar();
+    std::string run_dir;
+    for (const YAML::Node& r : runs) {
+      if (Scalar(r, "backend", path) == backend && Scalar(r, "kind", path) == "nominal") {
+        run_dir = Scalar(r, "dir", path);
+      }
+    }
+    json::Object e;
+    e.String("backend", backend).String("dir", run_dir);
+    e.Raw("report", run_dir.empty()
+                        ? "null"
+                        : RelativeLinkOrNull(abs_dir, abs_dir + "/" + run_dir + "/report.html"));
+    std::string data = "null", error;
+    if (run_dir.empty()) {
+      error = "no nominal run of " + backend + " in " + path;
+    } else {
+      try {
+        data = ReportDataJson(LoadRunFolder(abs_dir + "/" + run_dir), max_points);
+      } catch (const std::exception& ex) {
+        error = ex.what();
+      }
+    }
+    e.Raw("data", data).Raw("error", error.empty() ? "null" : json::Str(error));
+    engines.push_back(e.Text());
+  }
+  return json::Object()
+      .String("schema", "halemu-compare-report/1")
+      .Raw("comparison", json::ScriptSafe(text))
+      .Raw("engines", Array(engines))
+      .Raw("runs", Array(run_items))
+      .Text();
+}
+
+std::string CampaignReportDataJson(const std::string& dir) {
+  const std::string path = dir + "/campaign.json";
+  const std::string text = ReadText(path);
+  const YAML::Node c = LoadJson(text, path);
+  const YAML::Node rows = c["rows"];
+  if (!rows || !rows.IsSequence()) throw ReportError(path + ": missing key 'rows'");
+  const std::string abs_dir = fs::absolute(dir).lexically_normal().string();
+  // each run's report and log, relative to the campaign's folder (merged shards: wherever
+  // their folders are)
+  json::Object links;
+  for (const YAML::Node& r : rows) {
+    const std::string out = Scalar(r, "out", path);
+    if (out.empty()) {
+      links.Raw(Scalar(r, "run", path), "{\"report\":null,\"log\":null}");
+      continue;
+    }
+    const std::string run_dir = fs::path(out).is_absolute() ? out : abs_dir + "/" + out;
+    links.Raw(Scalar(r, "run", path),
+              json::Object()
+                  .Raw("report", RelativeLinkOrNull(abs_dir, run_dir + "/report.html"))
+                  .Raw("log", RelativeLinkOrNull(abs_dir, run_dir + ".log"))
+                  .Text());
+  }
+  return json::Object()
+      .String("schema", "halemu-campaign-report/1")
+      .Raw("campaign", json::ScriptSafe(text))
+      .Raw("links", links.Text())
+      .Text();
+}
+
+std::string FolderKind(const std::string& dir) {
+  if (IsFile(dir + "/comparison.json")) return "compare";
+  if (IsFile(dir + "/campaign.json")) return "campaign";
+  if (IsFile(dir + "/summary.json")) return "run";
+  return "";
+}
+
+}  // namespace halemu::emu::report
