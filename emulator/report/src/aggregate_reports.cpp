@@ -58,6 +58,18 @@ std::string Array(const std::vector<std::string>& items) {
   return s + "]";
 }
 
+// dir/rel[/file]
+std::string Under(const std::string& dir, const std::string& rel, const char* file = nullptr) {
+  std::string p = dir;
+  p += '/';
+  p += rel;
+  if (file != nullptr) {
+    p += '/';
+    p += file;
+  }
+  return p;
+}
+
 bool IsFile(const std::string& path) {
   std::error_code ec;
   return fs::is_regular_file(path, ec);
@@ -85,8 +97,7 @@ std::string CompareReportDataJson(const std::string& dir, std::size_t max_points
                             .String("backend", Scalar(r, "backend", path))
                             .String("kind", Scalar(r, "kind", path))
                             .Raw("perturb", json::Num(r["perturb"] ? r["perturb"].as<double>() : 0))
-                            .Raw("report", RelativeLinkOrNull(abs_dir, abs_dir + "/" + run_dir +
-                                                                           "/report.html"))
+                            .Raw("report", RelativeLinkOrNull(abs_dir, Under(abs_dir, run_dir, "report.html")))
                             .Text());
   }
   // each engine's nominal run, plotted on the same axes by the page
@@ -103,13 +114,16 @@ std::string CompareReportDataJson(const std::string& dir, std::size_t max_points
     e.String("backend", backend).String("dir", run_dir);
     e.Raw("report", run_dir.empty()
                         ? "null"
-                        : RelativeLinkOrNull(abs_dir, abs_dir + "/" + run_dir + "/report.html"));
+                        : RelativeLinkOrNull(abs_dir, Under(abs_dir, run_dir, "report.html")));
     std::string data = "null", error;
     if (run_dir.empty()) {
-      error = "no nominal run of " + backend + " in " + path;
+      error = "no nominal run of ";
+      error += backend;
+      error += " in ";
+      error += path;
     } else {
       try {
-        data = ReportDataJson(LoadRunFolder(abs_dir + "/" + run_dir), max_points);
+        data = ReportDataJson(LoadRunFolder(Under(abs_dir, run_dir)), max_points);
       } catch (const std::exception& ex) {
         error = ex.what();
       }
@@ -141,7 +155,7 @@ std::string CampaignReportDataJson(const std::string& dir) {
       links.Raw(Scalar(r, "run", path), "{\"report\":null,\"log\":null}");
       continue;
     }
-    const std::string run_dir = fs::path(out).is_absolute() ? out : abs_dir + "/" + out;
+    const std::string run_dir = fs::path(out).is_absolute() ? out : Under(abs_dir, out);
     links.Raw(Scalar(r, "run", path),
               json::Object()
                   .Raw("report", RelativeLinkOrNull(abs_dir, run_dir + "/report.html"))
