@@ -82,6 +82,19 @@ add_test(NAME emulator.run_socketcan
 set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 300)
 
+# Issue 4's acceptance: the clinical trial with the real hal-firmware process, all verdicts
+# passing, over the userspace bus and over SocketCAN (vcan0 in user-mode Linux here: ~3 min)
+foreach(mode userspace socketcan)
+  add_test(NAME emulator.clinical_trial_${mode}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/clinical_trial_run_test.sh ${mode}
+                   $<TARGET_FILE:halemu> $<TARGET_FILE:hal-firmware> ${PROJECT_SOURCE_DIR}/worlds
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py ${PROJECT_SOURCE_DIR}/tools/with-vcan)
+endforeach()
+set_tests_properties(emulator.clinical_trial_userspace PROPERTIES LABELS "emulator;acceptance"
+                     TIMEOUT 300)
+set_tests_properties(emulator.clinical_trial_socketcan PROPERTIES LABELS "emulator;acceptance"
+                     SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 900)
+
 # --- halemu compare (compare engineer) below this line ---
 # The comparison arithmetic on synthetic traces, tolerance / trace / summary reading, the
 # seeded perturbations, and `halemu compare` end to end against the stand-in controller.

@@ -1,0 +1,51 @@
+#!/bin/sh
+# SPDX-License-Identifier: MIT
+# Issue 4's acceptance: `halemu run worlds/clinical-trial.yaml` with the real hal-firmware as
+# a separate process stands the patient up and sits him down with every verdict passing,
+#   userspace:  over the userspace bus (what a machine without kernel CAN uses);
+#   socketcan:  over SocketCAN on vcan0, natively or inside user-mode Linux (tools/with-vcan),
+#               with candump recording the bus beside the run: the frames candump saw are the
+#               frames halemu logged (same count per CAN ID).
+# Usage: clinical_trial_run_test.sh userspace|socketcan HALEMU FIRMWARE WORLDS SUMMARY_CHECK WITH_VCAN
+# Exit 77 (skip) only where no vcan0 can be had and user-mode Linux is not installed.
+set -u
+mode=$1 halemu=$2 firmware=$3 worlds=$4 check=$5 with_vcan=$6
+dir=$(mktemp -d /tmp/halemu-ct-run-XXXXXX) || exit 1
+fail() { echo "clinical_trial_run_test ($mode): $*" >&2; [ -f "$dir/out/summary.json" ] && cat "$dir/out/summary.json" >&2; exit 1; }
+if [ "$mode" = userspace ]; then
+  "$halemu" run "$worlds/clinical-trial.yaml" --bus userspace --firmware "$firmware" \
+    --out "$dir/out" --no-progress > "$dir/stdout.txt" 2>&1
+  rc=$?
+else
+  # syscalls inside user-mode Linux are ~20x slower: the firmware's wall-clock monitors
+  # (SYNC timeout, watchdog) are widened there; lockstep keeps the run itself deterministic
+  "$with_vcan" sh -c "candump -L vcan0 > '$dir/candump.log' & cpid=\$!; sleep 0.5;
+    '$halemu' run '$worlds/clinical-trial.yaml' --bus socketcan:vcan0 --firmware '$firmware' \
+      --out '$dir/out' --no-progress --firmware-arg=--sync-timeout-ms=20000 \
+      --firmware-arg=--watchdog-ms=20000 > '$dir/stdout.txt' 2>&1; rc=\$?;
+    sleep 0.5; kill \$cpid; wait \$cpid 2>/dev/null; exit \$rc" </dev/null
+  rc=$?
+  if [ "$rc" -eq 125 ]; then
+    if command -v linux.uml >/dev/null 2>&1; then
+      fail "user-mode Linux is installed but no vcan0 could be provided"
+    fi
+    echo "clinical_trial_run_test: no vcan0 and no user-mode Linux: skipped" >&2
+    exit 77
+  fi
+fi
+cat "$dir/stdout.txt"
+[ "$rc" -eq 0 ] || fail "halemu run exited $rc"
+/usr/bin/python3 "$check" "$dir/out/summary.json" > "$dir/fields.txt" || fail "summary.json: $(cat "$dir/fields.txt")"
+grep -qx 'pass=true' "$dir/fields.txt" || fail "a verdict failed"
+grep -qx "transport=$mode" "$dir/fields.txt" || fail "summary.json does not say $mode"
+if [ "$mode" = socketcan ]; then
+  # candump's view of the bus against halemu's can.log: the same frames per CAN ID
+  count() { awk '{ split($3, f, "#"); n[f[1]]++ } END { for (k in n) print k, n[k] }' "$1" | sort; }
+  count "$dir/candump.log" > "$dir/candump.ids"
+  count "$dir/out/can.log" > "$dir/halemu.ids"
+  [ -s "$dir/candump.ids" ] || fail "candump saw no frame"
+  cmp -s "$dir/candump.ids" "$dir/halemu.ids" ||
+    fail "candump and can.log disagree: $(diff "$dir/candump.ids" "$dir/halemu.ids" | head -5)"
+fi
+rm -rf "$dir"
+echo "clinical_trial_run_test ($mode): every verdict passed"
