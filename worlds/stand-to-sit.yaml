@@ -1,6 +1,6 @@
 # Stand-to-sit only: the trial patient starts standing in the suit in front of the chair,
-# braced on the bars, lets go and pushes his COP back after 3 s and is lowered onto it. The firmware must start in its
-# standing phase (a firmware setting; see docs/scenarios.md, firmware.overrides).
+# braced on the bars; after 3 s he lets go, pushes his COP back and is lowered onto it. The
+# firmware starts in its standing phase (firmware setting start_standing, below).
 # Format: docs/scenarios.md.
 name: stand-to-sit
 description: starts standing, pushes his COP back, is lowered onto the 45 cm chair
@@ -30,6 +30,8 @@ patient:
 firmware:
   # the suit fitted to this wearer: his segment figures, not the paper's Table 1
   params_file: firmware/trial-patient.yaml
+  # switched on with him standing in the bars: the firmware starts in its standing phase
+  overrides: {start_standing: true}
 
 pass:
   seated_at_end: true

@@ -145,16 +145,6 @@ InProcessResult RunInProcess(const emu::Scenario& scenario, const std::string& e
   emu::Oracle oracle(plant);
   fw::State state{};
   (void)fw::Init(params, &state);  // an invalid set shows as a fault bit and no enable
-  if (scenario.start.posture == emu::StartSpec::Posture::kStanding) {
-    // he was stood up before the run began: the core is in its standing phase, as after a
-    // rise from the scenario's seated knee angle (the descent's target), self-test passed
-    state.phase = fw::Phase::kStanding;
-    state.supervisor.self_test_done = true;
-    for (int side = 0; side < fw::kNumSides; ++side) {
-      state.knee_at_rise_start_rad[side] = static_cast<float>(scenario.start.knee_rad);
-      state.knee_ref_rad[side] = params.stand_knee_ref_rad;
-    }
-  }
   InProcessLink link;
   InProcessResult result;
   result.rows.reserve(static_cast<size_t>(scenario.duration_s * 1e6 /

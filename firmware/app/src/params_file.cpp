@@ -199,6 +199,10 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(self_test_us),
     HALEMU_PARAM_FIELD(seated_min_rad),
     HALEMU_PARAM_FIELD(seated_max_rad),
+    HALEMU_PARAM_FIELD(start_standing),
+    HALEMU_PARAM_FIELD(standing_min_rad),
+    HALEMU_PARAM_FIELD(standing_max_rad),
+    HALEMU_PARAM_FIELD(start_standing_seat_knee_rad),
 };
 #undef HALEMU_PARAM_FIELD
 

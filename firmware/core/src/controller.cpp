@@ -363,17 +363,20 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
       }
     }
   }
-  // start-up self-test: seated, every pot inside the seated window
+  // start-up self-test: seated (or standing, when switched on standing), every pot inside
+  // that posture's window
   sup.since_init_us += dt_us;
   if (!sup.self_test_done && sup.since_init_us >= p.self_test_us) {
     sup.self_test_done = true;
-    bool seated = true;
+    const auto& lo = p.start_standing ? p.standing_min_rad : p.seated_min_rad;
+    const auto& hi = p.start_standing ? p.standing_max_rad : p.seated_max_rad;
+    bool in_window = true;
     for (int j = 0; j < kNumJoints; ++j) {
       const int type = j % kJointsPerLeg;
-      seated = seated && d->own_angle[j] && d->angle_rad[j] >= p.seated_min_rad[type] &&
-               d->angle_rad[j] <= p.seated_max_rad[type];
+      in_window = in_window && d->own_angle[j] && d->angle_rad[j] >= lo[type] &&
+                  d->angle_rad[j] <= hi[type];
     }
-    if (!seated) d->active_bits |= kFaultSelfTest;
+    if (!in_window) d->active_bits |= kFaultSelfTest;
   }
 }
 
@@ -773,6 +776,13 @@ ParamCheck Init(const Params& params, State* state) {
   state->cop_ref_m = params.cop_ref_m;
   if (state->params_check.status != ParamStatus::kOk) {
     state->supervisor.fault_bits |= kFaultParams;
+  } else if (params.start_standing) {
+    // switched on standing: phase 2 as after a rise from his chair's seated knee angle
+    state->phase = Phase::kStanding;
+    for (int side = 0; side < kNumSides; ++side) {
+      state->knee_at_rise_start_rad[side] = params.start_standing_seat_knee_rad;
+      state->knee_ref_rad[side] = params.stand_knee_ref_rad;
+    }
   }
   return state->params_check;
 }

@@ -141,6 +141,8 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("hip_ref_speed_max_rad_s", p.hip_ref_speed_max_rad_s, 0.05F, 1.5F);
   c.Range("ref_rom_margin_rad", p.ref_rom_margin_rad, 0.02F, 0.4F);
   c.Range("descent_lean_margin_m", p.descent_lean_margin_m, 0.0F, 0.2F);
+  c.Relation("start_standing_seat_knee_rad", p.start_standing_seat_knee_rad, 0.9F,
+             p.joint_max_rad[kKnee] - p.ref_rom_margin_rad);
   c.RangeInt("descent_lean_max_us", p.descent_lean_max_us, 0, 5000000);
   c.Range("rise_ankle_gain_fraction", p.rise_ankle_gain_fraction, 0.2F, 1.0F);
   c.Range("descent_ankle_kp_Nm_per_rad", p.descent_ankle_kp_Nm_per_rad, 0.0F, 1500.0F);
@@ -197,6 +199,8 @@ ParamCheck ValidateParams(const Params& p) {
     c.Relation("joint_max_rad", p.joint_max_rad[j], p.joint_min_rad[j] + 0.3F, 2.6F, j);
     c.Relation("seated_min_rad", p.seated_min_rad[j], p.joint_min_rad[j], p.joint_max_rad[j], j);
     c.Relation("seated_max_rad", p.seated_max_rad[j], p.seated_min_rad[j], p.joint_max_rad[j], j);
+    c.Relation("standing_min_rad", p.standing_min_rad[j], p.joint_min_rad[j], p.joint_max_rad[j], j);
+    c.Relation("standing_max_rad", p.standing_max_rad[j], p.standing_min_rad[j], p.joint_max_rad[j], j);
   }
   c.Relation("start_hip_rad", p.start_hip_rad, p.joint_min_rad[kHip], p.joint_max_rad[kHip]);
   c.Relation("stand_knee_ref_rad", p.stand_knee_ref_rad, p.joint_min_rad[kKnee],

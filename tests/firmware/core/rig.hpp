@@ -199,6 +199,8 @@ class Rig {
   Scene& scene() { return scene_; }
   /// The joint angles the pots currently see.
   const std::array<double, kNumJoints>& shown() const { return shown_rad_; }
+  /// Puts the synthetic body at the scene's posture at once (a start in another posture).
+  void Teleport() { shown_rad_ = scene_.angle_rad; }
   State& state() { return state_; }
   const Params& params() const { return params_; }
   const Outputs& last() const { return last_; }

@@ -468,6 +468,37 @@ TEST(SeatedSupervisor, StartUpSelfTestRefusesAnUnseatedPosture) {
   EXPECT_EQ(rig.phase(), Phase::kSitting);
 }
 
+TEST(StartStanding, SwitchedOnStandingStartsInPhaseTwoAndTestsTheStandingWindow) {
+  // the suit switched on with him standing in the bars (start_standing): phase 2 at once,
+  // the self-test passes on a standing posture and refuses a seated one
+  Params p = DefaultParams();
+  p.start_standing = true;
+  {
+    Rig rig(p);
+    Scene s = rig.scene();
+    for (int j = 0; j < kNumJoints; ++j) s.angle_rad[j] = 0.02;
+    for (int side = 0; side < kNumSides; ++side) s.foot_load_N[side] = 0.5 * 9.81 * 81.0;
+    rig.scene() = s;
+    rig.Teleport();
+    rig.Run(1000, [](Rig& r) { r.FollowReferences(); });
+    EXPECT_EQ(rig.phase(), Phase::kStanding);
+    EXPECT_EQ(rig.tm().fault_bits & kFaultSelfTest, 0U);
+  }
+  {
+    // seated pots while the firmware believes he stands: the self-test fault latches and
+    // blocks any new rise; the suit is not switched off (that could drop a man who does
+    // stand) and he can still be sat down, as for every start-inhibiting fault
+    Rig rig(p);
+    rig.Run(1000);
+    EXPECT_NE(rig.tm().fault_bits & kFaultSelfTest, 0U);
+    EXPECT_EQ(rig.tm().reaction, Reaction::kInhibitStart);
+  }
+  // the default starts seated
+  Rig seated;
+  seated.Step();
+  EXPECT_EQ(seated.phase(), Phase::kSitting);
+}
+
 TEST(SeatedSupervisor, WrongPotDirectionIsRefusedBeforeAnyMotion) {
   Params p = DefaultParams();
   p.pot_scale_rad_per_count[JointIndex(kRight, kKnee)] *= -1.0F;

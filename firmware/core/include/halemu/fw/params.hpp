@@ -228,6 +228,13 @@ struct Params {
   /// Seated posture window for the start-up self-test, per joint type, rad.
   std::array<float, kJointsPerLeg> seated_min_rad{1.05F, 1.05F, -0.35F};
   std::array<float, kJointsPerLeg> seated_max_rad{2.10F, 1.95F, 0.35F};
+  /// Start-up in the standing phase (the suit put on and switched on with the wearer
+  /// standing in the bars, held by the therapists): the self-test then checks the standing
+  /// window below, and the first descent returns the knees to start_standing_seat_knee_rad.
+  bool start_standing = false;
+  std::array<float, kJointsPerLeg> standing_min_rad{-0.30F, -0.05F, -0.30F};
+  std::array<float, kJointsPerLeg> standing_max_rad{0.60F, 0.30F, 0.30F};
+  float start_standing_seat_knee_rad = 1.5708F;  ///< the seated knee of his chair, rad
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).
