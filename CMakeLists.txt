@@ -49,6 +49,7 @@ if(HALEMU_SANITIZE)
   file(WRITE ${CMAKE_BINARY_DIR}/CTestCustom.cmake [=[
 set(CTEST_CUSTOM_TESTS_IGNORE fw_core_host_symbols fw_core_arm_build
     fw_core_symbol_checker_selftest fw_app.process_socketcan emulator.run_socketcan
+    emulator.clinical_trial_socketcan
     bridge.transport_socketcan bridge.with_vcan_tool
     AllocationCounter.SeesNewMallocAndStandardContainers
     FirmwareCoreAllocations.StepAllocatesNothingAfterInitOverAWholeCycle

@@ -4,11 +4,13 @@
 # a separate process stands the patient up and sits him down with every verdict passing,
 #   userspace:  over the userspace bus (what a machine without kernel CAN uses);
 #   socketcan:  over SocketCAN on vcan0, natively or inside user-mode Linux (tools/with-vcan),
-#               with candump recording the bus beside the run: the frames candump saw are the
-#               frames halemu logged (same count per CAN ID).
+#               with candump recording the bus beside the run: every frame halemu logged
+#               was seen by candump or counted in its socket's drop counter (candump -d:
+#               under user-mode Linux its receive queue can overflow), and it saw no other.
 # Usage: clinical_trial_run_test.sh userspace|socketcan HALEMU FIRMWARE WORLDS SUMMARY_CHECK WITH_VCAN
 # Exit 77 (skip) only where no vcan0 can be had and user-mode Linux is not installed.
 set -u
+export LC_ALL=C
 mode=$1 halemu=$2 firmware=$3 worlds=$4 check=$5 with_vcan=$6
 dir=$(mktemp -d /tmp/halemu-ct-run-XXXXXX) || exit 1
 fail() { echo "clinical_trial_run_test ($mode): $*" >&2; [ -f "$dir/out/summary.json" ] && cat "$dir/out/summary.json" >&2; exit 1; }
@@ -19,7 +21,8 @@ if [ "$mode" = userspace ]; then
 else
   # syscalls inside user-mode Linux are ~20x slower: the firmware's wall-clock monitors
   # (SYNC timeout, watchdog) are widened there; lockstep keeps the run itself deterministic
-  "$with_vcan" sh -c "candump -L vcan0 > '$dir/candump.log' & cpid=\$!; sleep 0.5;
+  "$with_vcan" sh -c "sysctl -qw net.core.rmem_max=16777216 2>/dev/null;
+    candump -d -r 16777216 -L vcan0 > '$dir/candump.log' & cpid=\$!; sleep 0.5;
     '$halemu' run '$worlds/clinical-trial.yaml' --bus socketcan:vcan0 --firmware '$firmware' \
       --out '$dir/out' --no-progress --firmware-arg=--sync-timeout-ms=20000 \
       --firmware-arg=--watchdog-ms=20000 > '$dir/stdout.txt' 2>&1; rc=\$?;
@@ -39,13 +42,21 @@ cat "$dir/stdout.txt"
 grep -qx 'pass=true' "$dir/fields.txt" || fail "a verdict failed"
 grep -qx "transport=$mode" "$dir/fields.txt" || fail "summary.json does not say $mode"
 if [ "$mode" = socketcan ]; then
-  # candump's view of the bus against halemu's can.log: the same frames per CAN ID
-  count() { awk '{ split($3, f, "#"); n[f[1]]++ } END { for (k in n) print k, n[k] }' "$1" | sort; }
+  # candump's view of the bus against halemu's can.log: per CAN ID never more frames than
+  # logged, none of an ID halemu did not log, and seen + dropped = logged in total
+  count() { awk '/^\(/ { split($3, f, "#"); n[f[1]]++ } END { for (k in n) print k, n[k] }' "$1" | sort; }
   count "$dir/candump.log" > "$dir/candump.ids"
   count "$dir/out/can.log" > "$dir/halemu.ids"
   [ -s "$dir/candump.ids" ] || fail "candump saw no frame"
-  cmp -s "$dir/candump.ids" "$dir/halemu.ids" ||
-    fail "candump and can.log disagree: $(diff "$dir/candump.ids" "$dir/halemu.ids" | head -5)"
+  join -a 1 -e 0 -o 0,1.2,2.2 "$dir/candump.ids" "$dir/halemu.ids" | awk '$2 > $3 { exit 1 }' ||
+    fail "candump saw frames halemu did not log: $(paste "$dir/candump.ids" "$dir/halemu.ids" | head -5)"
+  seen=$(grep -c '^(' "$dir/candump.log")
+  logged=$(grep -c '^(' "$dir/out/can.log")
+  dropped=$(sed -n 's/.*(total drops \([0-9]*\)).*/\1/p' "$dir/candump.log" | tail -n 1)
+  dropped=${dropped:-0}
+  echo "clinical_trial_run_test: candump saw $seen frames, dropped $dropped; halemu logged $logged"
+  [ $((seen + dropped)) -eq "$logged" ] ||
+    fail "candump saw $seen + dropped $dropped frames, halemu logged $logged"
 fi
 rm -rf "$dir"
 echo "clinical_trial_run_test ($mode): every verdict passed"
