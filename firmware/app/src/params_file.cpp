@@ -183,6 +183,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(self_test_us),
     HALEMU_PARAM_FIELD(seated_min_rad),
     HALEMU_PARAM_FIELD(seated_max_rad),
+    HALEMU_PARAM_FIELD(comm_error_window_frames),
 };
 #undef HALEMU_PARAM_FIELD
 

@@ -73,9 +73,9 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
   for (int j = 0; j < kNumJoints; ++j) {
     const PowerUnitInput& u = in.power_unit[j];
     JointState& js = s->joint[j];
-    // rejected frames reported by the platform layer
-    js.comm_errors = u.comm_error ? js.comm_errors + 1 : 0;
-    if (js.comm_errors >= p.comm_error_limit) {
+    // rejected frames reported by the platform layer, counted over the unit's last frames
+    if (js.comm.Update(u.fresh || u.comm_error, u.comm_error, p.comm_error_window_frames,
+                       p.comm_error_limit)) {
       d->active_bits |= kFaultCommIntegrity;
       d->active_joint_mask |= Bit(j);
       d->active_unit_mask |= Bit(j);
@@ -149,14 +149,17 @@ void ProcessShoes(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
   for (int side = 0; side < kNumSides; ++side) {
     const ShoeInput& sh = in.shoe[side];
     ShoeState& ss = s->shoe[side];
-    ss.comm_errors = sh.comm_error ? ss.comm_errors + 1 : 0;
-    if (ss.comm_errors >= p.comm_error_limit) {
+    // rejected frames over the shoe's last frames (it reports every second period: a
+    // period without a frame is not a good frame)
+    if (ss.comm.Update(sh.fresh || sh.comm_error, sh.comm_error, p.comm_error_window_frames,
+                       p.comm_error_limit)) {
       d->active_bits |= kFaultCommIntegrity;
       d->active_shoe_mask |= Bit(side);
     }
     // range check of a new sample; a good one replaces the held sample
     bool range_bad = false;
-    if (sh.fresh && !sh.comm_error && sh.age_us <= p.shoe_timeout_us) {
+    const bool sample = sh.fresh && !sh.comm_error && sh.age_us <= p.shoe_timeout_us;
+    if (sample) {
       for (int pad = 0; pad < kPadsPerShoe; ++pad) {
         const float f = sh.frf_N[pad];
         if (!Finite(f) || f < p.frf_pad_min_N || f >= p.frf_pad_max_N) range_bad = true;
@@ -172,7 +175,8 @@ void ProcessShoes(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
         ss.has_sample = true;
       }
     }
-    if (ss.range.Update(range_bad, dt_us, p.frf_range_debounce_us)) {
+    // the verdict of the last sample stands until the next one (500 Hz shoe, 1 kHz loop)
+    if (ss.range.Update(sample, range_bad, dt_us, p.frf_range_debounce_us)) {
       d->active_bits |= kFaultFrfRange;
       d->active_shoe_mask |= Bit(side);
     }
@@ -180,6 +184,7 @@ void ProcessShoes(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
       d->active_bits |= kFaultShoeTimeout;
       d->active_shoe_mask |= Bit(side);
       ss.has_sample = false;
+      ss.range.Forget();
     }
     // the pads' sum against this sole's air bag
     const float sum = ss.frf_N[kToe] + ss.frf_N[kBall] + ss.frf_N[kHeel];
@@ -206,11 +211,15 @@ void ProcessShoes(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
 void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
   const AccelInput& a = in.accel;
   SupervisorState& sup = s->supervisor;
-  sup.accel_comm_errors = a.comm_error ? sup.accel_comm_errors + 1 : 0;
-  if (sup.accel_comm_errors >= p.comm_error_limit) d->active_bits |= kFaultCommIntegrity;
+  // rejected frames over the accelerometer's last frames (every second period)
+  if (sup.accel_comm.Update(a.fresh || a.comm_error, a.comm_error, p.comm_error_window_frames,
+                            p.comm_error_limit)) {
+    d->active_bits |= kFaultCommIntegrity;
+  }
   bool fresh_ok = false;
   bool magnitude_bad = false;
-  if (a.fresh && !a.comm_error && a.age_us <= p.accel_timeout_us) {
+  const bool sample = a.fresh && !a.comm_error && a.age_us <= p.accel_timeout_us;
+  if (sample) {
     const auto& f = a.specific_force_mps2;
     if (Finite(f[0]) && Finite(f[1]) && Finite(f[2])) {
       s->accel_norm_mps2 = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
@@ -221,16 +230,17 @@ void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
       magnitude_bad = true;
     }
   }
+  // |f| far from g (or not finite) for longer than any transfer acceleration lasts, judged
+  // per sample; the verdict of the last sample stands until the next one
+  if (fresh_ok && Abs(s->accel_norm_mps2 - p.gravity_mps2) > p.accel_magnitude_tolerance_mps2) {
+    magnitude_bad = true;
+  }
   if (a.age_us > p.accel_timeout_us) {
     d->active_bits |= kFaultAccelTimeout;
     s->has_accel = false;
+    sup.accel_magnitude.Forget();
   }
-  // |f| far from g for longer than any transfer acceleration lasts
-  if (s->has_accel &&
-      Abs(s->accel_norm_mps2 - p.gravity_mps2) > p.accel_magnitude_tolerance_mps2) {
-    magnitude_bad = true;
-  }
-  if (sup.accel_magnitude.Update(magnitude_bad, dt_us, p.accel_magnitude_debounce_us)) {
+  if (sup.accel_magnitude.Update(sample, magnitude_bad, dt_us, p.accel_magnitude_debounce_us)) {
     d->active_bits |= kFaultAccelMagnitude;
   }
   // pot chain trunk angle (foot flat), mean of the legs
@@ -268,8 +278,15 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
       d->active_joint_mask |= Bit(j);
       d->active_unit_mask |= Bit(j);
     }
-    const bool lost_enable = sample && s->last_enable[j] && !u.status.enabled;
-    if (js.unit_disabled.Update(lost_enable, dt_us, p.unit_disabled_debounce_us)) {
+    // per-sample verdicts stand until the next sample (a lost frame neither restarts nor
+    // skips a debounce); a unit past its timeout is the timeout fault's
+    if (u.age_us > p.unit_timeout_us) {
+      js.unit_disabled.Forget();
+      js.torque_mismatch.Forget();
+      js.overcurrent.Forget();
+    }
+    const bool lost_enable = s->last_enable[j] && !u.status.enabled;
+    if (js.unit_disabled.Update(sample, lost_enable, dt_us, p.unit_disabled_debounce_us)) {
       d->active_bits |= kFaultUnitReported;
       d->active_joint_mask |= Bit(j);
       d->active_unit_mask |= Bit(j);
@@ -282,27 +299,26 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
       d->active_unit_mask |= Bit(j);
     }
     // measured torque vs what was commanded last period (0 when disabled)
-    if (sample) {
-      if (!Finite(u.current_A)) {
-        d->active_bits |= kFaultUnitReported;
-        d->active_joint_mask |= Bit(j);
+    const bool finite = Finite(u.current_A);
+    if (sample && !finite) {
+      d->active_bits |= kFaultUnitReported;
+      d->active_joint_mask |= Bit(j);
       d->active_unit_mask |= Bit(j);
-      } else {
-        const float measured = u.current_A * p.torque_per_current_Nm_per_A[j];
-        const float expected = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
-        const bool mismatch = Abs(measured - expected) > p.torque_tracking_fraction * rating;
-        if (js.torque_mismatch.Update(mismatch, dt_us, p.torque_tracking_debounce_us)) {
-          d->active_bits |= kFaultTorqueTracking;
-          d->active_joint_mask |= Bit(j);
+    }
+    const bool judged = sample && finite;
+    const float measured = judged ? u.current_A * p.torque_per_current_Nm_per_A[j] : 0.0F;
+    const float expected = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
+    const bool mismatch = Abs(measured - expected) > p.torque_tracking_fraction * rating;
+    if (js.torque_mismatch.Update(judged, mismatch, dt_us, p.torque_tracking_debounce_us)) {
+      d->active_bits |= kFaultTorqueTracking;
+      d->active_joint_mask |= Bit(j);
       d->active_unit_mask |= Bit(j);
-        }
-        const bool over = Abs(measured) > p.overcurrent_fraction * rating;
-        if (js.overcurrent.Update(over, dt_us, p.overcurrent_debounce_us)) {
-          d->active_bits |= kFaultOvercurrent;
-          d->active_joint_mask |= Bit(j);
+    }
+    const bool over = Abs(measured) > p.overcurrent_fraction * rating;
+    if (js.overcurrent.Update(judged, over, dt_us, p.overcurrent_debounce_us)) {
+      d->active_bits |= kFaultOvercurrent;
+      d->active_joint_mask |= Bit(j);
       d->active_unit_mask |= Bit(j);
-        }
-      }
     }
   }
 }

@@ -225,6 +225,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.RangeInt("transfer_timeout_margin_us", p.transfer_timeout_margin_us, 500000, 30000000);
   c.Range("descent_overrun_rad", p.descent_overrun_rad, 0.05F, 0.5F);
   c.RangeInt("self_test_us", p.self_test_us, period_us, 10000000);
+  c.RangeInt("comm_error_window_frames", p.comm_error_window_frames, p.comm_error_limit, 16);
   return c.result;
 }
 

@@ -8,6 +8,9 @@ namespace {
 constexpr float kTwoPi = 6.28318530718F;
 // a foot with less load than this has no COP of its own
 constexpr float kFootMinLoadN = 1.0F;
+// longest sample gap the trunk filter integrates over in one step, s (the accelerometer
+// timeout is 20 ms; beyond that the sample is a new start, not a continuation)
+constexpr float kMaxSampleGapS = 0.05F;
 }  // namespace
 
 float DecodePot(uint16_t counts, float offset_counts, float scale_rad_per_count) {
@@ -83,15 +86,20 @@ void FilteredDerivative::Reset() {
 void TrunkFilter::Update(float pots_trunk_rad, float accel_pitch_rad, float accel_norm_mps2,
                          bool accel_ok, bool learn, float dt_s, const Params& p) {
   const bool quiet = std::fabs(accel_norm_mps2 - p.gravity_mps2) <= p.trunk_accel_gate_mps2;
+  // time since the previous sample (capped: a sample after a long silence is one step of at
+  // most kMaxSampleGapS, not a jump to the accelerometer)
+  since_sample_s += dt_s;
+  if (since_sample_s > kMaxSampleGapS) since_sample_s = kMaxSampleGapS;
   // first good sample: start from the accelerometer directly
   if (!primed && accel_ok) {
     bias_rad = accel_pitch_rad - pots_trunk_rad;
     primed = true;
   } else if (accel_ok && quiet && learn) {
-    // slow correction towards the accelerometer
-    const float alpha = LowPassAlpha(dt_s, p.trunk_time_constant_s);
+    // slow correction towards the accelerometer, over the time this sample stands for
+    const float alpha = LowPassAlpha(since_sample_s, p.trunk_time_constant_s);
     bias_rad += alpha * ((accel_pitch_rad - pots_trunk_rad) - bias_rad);
   }
+  if (accel_ok) since_sample_s = 0.0F;
   trunk_rad = pots_trunk_rad + bias_rad;
 }
 
@@ -103,6 +111,38 @@ bool Debouncer::Update(bool condition, uint32_t dt_us, uint32_t debounce_us) {
     held_us += dt_us;
   }
   return condition && held_us >= debounce_us;
+}
+
+bool SampleDebouncer::Update(bool sample, bool bad, uint32_t dt_us, uint32_t debounce_us) {
+  // a new sample replaces the verdict; without one the last verdict stands for this period
+  if (sample) last_bad = bad;
+  return time.Update(last_bad, dt_us, debounce_us);
+}
+
+void SampleDebouncer::Forget() {
+  last_bad = false;
+  time.held_us = 0;
+}
+
+bool FrameWindow::Update(bool frame, bool rejected, uint32_t window, uint32_t limit) {
+  // a period without a frame of this node leaves the window as it is
+  if (frame) {
+    history = static_cast<uint16_t>((history << 1U) | (rejected ? 1U : 0U));
+    if (frames < 16U) ++frames;
+  }
+  return limit > 0U && Rejected(window) >= limit;
+}
+
+uint32_t FrameWindow::Rejected(uint32_t window) const {
+  // popcount of the newest `window` bits
+  const uint32_t w = window > 16U ? 16U : window;
+  uint32_t bits = history & static_cast<uint32_t>((1UL << w) - 1UL);
+  uint32_t n = 0;
+  while (bits != 0U) {
+    bits &= bits - 1U;
+    ++n;
+  }
+  return n;
 }
 
 }  // namespace halemu::fw

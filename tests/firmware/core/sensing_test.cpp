@@ -148,5 +148,52 @@ TEST(Debouncer, FiresOnlyAfterTheConditionHeldTheWholeTime) {
   EXPECT_TRUE(db2.Update(true, 1000, 5000));
 }
 
+TEST(SampleDebouncer, CountsTimeBetweenSamplesAndKeepsTheLastVerdict) {
+  // a bad sample every second 1 ms period: 5 ms of debounce are 5 periods, not 10
+  SampleDebouncer db;
+  int fired_at = -1;
+  for (int i = 1; i <= 20 && fired_at < 0; ++i) {
+    if (db.Update(i % 2 == 1, true, 1000, 5000)) fired_at = i;
+  }
+  EXPECT_EQ(fired_at, 5);
+  // a good sample clears it, the periods after it stay good without a sample
+  EXPECT_FALSE(db.Update(true, false, 1000, 5000));
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(db.Update(false, true, 1000, 5000));
+  // forgetting (device timed out) drops a bad verdict
+  SampleDebouncer db2;
+  EXPECT_FALSE(db2.Update(true, true, 1000, 3000));
+  db2.Forget();
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(db2.Update(false, false, 1000, 3000));
+}
+
+TEST(FrameWindow, CountsRejectedFramesAmongTheLastOnes) {
+  // frames only: periods without a frame neither count as good nor age the window
+  FrameWindow w;
+  EXPECT_FALSE(w.Update(true, true, 8, 3));
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(w.Update(false, false, 8, 3));
+  EXPECT_FALSE(w.Update(true, true, 8, 3));
+  EXPECT_EQ(w.Rejected(8), 2U);
+  EXPECT_TRUE(w.Update(true, true, 8, 3));
+  // two rejections, then six good frames fill a window of 8; each further good frame
+  // pushes one rejection out
+  FrameWindow v;
+  v.Update(true, true, 8, 3);
+  v.Update(true, true, 8, 3);
+  for (int i = 0; i < 6; ++i) v.Update(true, false, 8, 3);
+  EXPECT_EQ(v.Rejected(8), 2U);
+  v.Update(true, false, 8, 3);
+  EXPECT_EQ(v.Rejected(8), 1U);
+  v.Update(true, false, 8, 3);
+  EXPECT_EQ(v.Rejected(8), 0U);
+  // a window of 3 with a limit of 3 is "three in a row"
+  FrameWindow u;
+  u.Update(true, true, 3, 3);
+  u.Update(true, true, 3, 3);
+  EXPECT_FALSE(u.Update(true, false, 3, 3));
+  u.Update(true, true, 3, 3);
+  EXPECT_FALSE(u.Update(true, true, 3, 3));
+  EXPECT_TRUE(u.Update(true, true, 3, 3));
+}
+
 }  // namespace
 }  // namespace halemu::fw

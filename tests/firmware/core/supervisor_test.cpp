@@ -312,11 +312,13 @@ TEST_F(StandingSupervisor, LostAccelerometerOnlyBlocksTheNextStart) {
 TEST(SeatedSupervisor, RepeatedRejectedFramesAreACommunicationFault) {
   Rig rig;
   rig.Run(500);
-  // two rejected frames in a row are tolerated, the limit-th is a fault
+  // two rejected frames in a row are tolerated while no more than two fall within the
+  // window of frames; then eight good ones, so the window is clean again
+  const int window = static_cast<int>(DefaultParams().comm_error_window_frames);
   int i = 0;
-  rig.Run(51, nullptr, [&](Inputs& in) {
+  rig.Run(6 * window + window, nullptr, [&](Inputs& in) {
+    const bool bad = i < 6 * window && (i % window) < 2;  // 2 bad, window - 2 good
     ++i;
-    const bool bad = (i % 3) != 0;  // 2 bad, 1 good, ending on a good one
     in.shoe[kLeft].comm_error = bad;
     in.shoe[kLeft].fresh = !bad;
   });

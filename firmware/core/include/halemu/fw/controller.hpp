@@ -22,12 +22,12 @@ struct JointState {
   uint32_t since_accept_us = 0;    ///< time since the last accepted sample, us
   uint32_t rejected = 0;           ///< consecutive rejected (out-of-range or jumping) samples
   bool last_reject_range = false;  ///< the last rejection was an out-of-range sample
-  uint32_t comm_errors = 0;        ///< consecutive rejected frames reported by the platform
+  FrameWindow comm;                ///< frames the platform rejected among the last ones
   FilteredDerivative speed;        ///< filtered angular speed
   Debouncer over_speed;            ///< speed above the limit
-  Debouncer torque_mismatch;       ///< measured torque far from the command
-  Debouncer overcurrent;           ///< current above its limit
-  Debouncer unit_disabled;         ///< unit reports disabled while commanded enabled
+  SampleDebouncer torque_mismatch;  ///< measured torque far from the command
+  SampleDebouncer overcurrent;     ///< current above its limit
+  SampleDebouncer unit_disabled;   ///< unit reports disabled while commanded enabled
   Debouncer tracking;              ///< angle far from the reference (hip, knee)
 };
 
@@ -36,8 +36,8 @@ struct ShoeState {
   std::array<float, kPadsPerShoe> frf_N{};  ///< last good pad forces, N
   float airbag_kg = 0.0F;                   ///< last good air bag reading, kg
   bool has_sample = false;                  ///< a good sample exists within its timeout
-  uint32_t comm_errors = 0;                 ///< consecutive rejected frames
-  Debouncer range;                          ///< pad out of range
+  FrameWindow comm;                         ///< rejected frames among the last ones
+  SampleDebouncer range;                    ///< pad out of range (judged per sample)
   Debouncer airbag_mismatch;                ///< FRF sum vs air bag
 };
 
@@ -50,8 +50,8 @@ struct SupervisorState {
   uint8_t shoe_fault_mask = 0;     ///< latched shoe faults (bit = side)
   bool restart_prev = false;       ///< previous restart_request (edge detection)
   bool restart_refused = false;    ///< the last restart request was refused
-  uint32_t accel_comm_errors = 0;  ///< consecutive rejected accelerometer frames
-  Debouncer accel_magnitude;       ///< | |f| - g | too large
+  FrameWindow accel_comm;          ///< rejected accelerometer frames among the last ones
+  SampleDebouncer accel_magnitude;  ///< | |f| - g | too large, or a non-finite sample
   Debouncer trunk_consistency;     ///< accelerometer vs pot trunk angle
   Debouncer frf_total;             ///< FRF sum above the weight
   std::array<Debouncer, 2> asymmetry;  ///< hip, knee left vs right

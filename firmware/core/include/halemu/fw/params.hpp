@@ -181,6 +181,13 @@ struct Params {
   /// Seated posture window for the start-up self-test, per joint type, rad.
   std::array<float, kJointsPerLeg> seated_min_rad{1.05F, 1.05F, -0.35F};
   std::array<float, kJointsPerLeg> seated_max_rad{2.10F, 1.95F, 0.35F};
+
+  // --- supervisor, added after the first campaign (docs/safety.md) -----------------------
+  /// comm_error_limit rejected frames among a node's last this many frames -> fault
+  /// (frames, not periods: the shoes and the accelerometer report every second period),
+  /// [comm_error_limit, 16]. 8: three rejections in a row, and every other frame rejected
+  /// (reorder, stale replay) both latch; two isolated rejections are tolerated.
+  uint32_t comm_error_window_frames = 8;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).

@@ -57,12 +57,17 @@ struct FilteredDerivative {
 /// bias += alpha (phi_accel - phi_pots), trunk = phi_pots + bias. The bias absorbs a foot
 /// tilt and the accelerometer's mounting; it is frozen while | |f| - g | exceeds the gate,
 /// so the suit's own accelerations do not pull it.
+/// The bias learns once per accelerometer sample with the time elapsed since the previous
+/// sample (the accelerometer reports at 500 Hz, the loop runs at 1 kHz), so its time
+/// constant is trunk_time_constant_s whatever the sample rate.
 struct TrunkFilter {
   float bias_rad = 0.0F;   ///< low-passed (accel - pots) difference, rad
   float trunk_rad = 0.0F;  ///< fused trunk pitch, rad
   bool primed = false;     ///< initialised from a first accelerometer sample
-  /// One update. `accel_ok`: a valid fresh accelerometer sample is available; `learn`: the
-  /// bias may adapt (the controller allows it only while seated or standing still).
+  float since_sample_s = 0.0F;  ///< time since the last accelerometer sample, s (capped)
+  /// One update per control period of `dt_s`. `accel_ok`: a valid fresh accelerometer
+  /// sample arrived this period; `learn`: the bias may adapt (the controller allows it only
+  /// while seated or standing still).
   void Update(float pots_trunk_rad, float accel_pitch_rad, float accel_norm_mps2, bool accel_ok,
               bool learn, float dt_s, const Params& params);
 };
@@ -72,6 +77,36 @@ struct Debouncer {
   uint32_t held_us = 0;  ///< time the condition has been continuously true, us
   /// Adds one period: returns true when `condition` has held for at least `debounce_us`.
   bool Update(bool condition, uint32_t dt_us, uint32_t debounce_us);
+};
+
+/// Debounce of a condition judged on a device's samples, for a device slower than the loop
+/// (shoes and accelerometer report every second period): between samples the verdict of
+/// the last sample stands, so the debounce counts time, not periods with a sample. A
+/// period without a sample neither restarts nor skips the debounce.
+struct SampleDebouncer {
+  Debouncer time;            ///< time the last samples' verdict has been continuously bad
+  bool last_bad = false;     ///< verdict of the last judged sample
+  /// Adds one period of `dt_us`. `sample`: a sample was judged this period and `bad` is its
+  /// verdict; otherwise `bad` is ignored and the last verdict persists. Returns true when
+  /// the verdict has been bad for at least `debounce_us`.
+  bool Update(bool sample, bool bad, uint32_t dt_us, uint32_t debounce_us);
+  /// Forgets the last verdict (the device timed out: its timeout fault takes over).
+  void Forget();
+};
+
+/// Rejected frames of one node among its last frames (an AUTOSAR-E2E-style window): counts
+/// frames, not control periods, so a node reporting every second period is judged on the
+/// same frames as one reporting every period, and a rejection pattern that alternates with
+/// good frames (reorder, stale replay, intermittent corruption) is still seen.
+struct FrameWindow {
+  uint16_t history = 0;  ///< bit i: the i-th last frame was rejected (bit 0 newest)
+  uint16_t frames = 0;   ///< frames seen, saturating at 16
+  /// Adds one period: `frame` when the node delivered a frame this period (accepted or
+  /// rejected), `rejected` when one was rejected. Returns true when at least `limit` of the
+  /// last `window` frames (1..16) were rejected.
+  bool Update(bool frame, bool rejected, uint32_t window, uint32_t limit);
+  /// Rejected frames among the last `window` (1..16).
+  uint32_t Rejected(uint32_t window) const;
 };
 
 }  // namespace halemu::fw
