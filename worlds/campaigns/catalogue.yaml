@@ -24,10 +24,12 @@ faults:
   - {id: S8, target: shoe_l}
   - {id: S9, mode: [stuck, noise, dropout], target: accel}
   - {id: S9, mode: bias, target: accel, bias_g: [0.3, 0.5], scenarios: [../faults/seated-long.yaml]}
+  # ignores_disable: true is a known gap (docs/safety.md limits: needs a hardware STO)
   - {id: A1, target: [knee_l, hip_r], ignores_disable: [false, true]}
   - {id: A2, target: ankle_r}
   - {id: A3, target: knee_l}
   - {id: A4, mode: direction, target: knee_l, at_s: 0}
+  # known gap: a wrong gear ratio is invisible seated (docs/safety.md limits, residual risk)
   - {id: A4, mode: gear, target: knee_r, at_s: 0}
   - {id: A5, target: hip_l, boot_ms: 200}
   - {id: A6, target: knee_r}

@@ -192,6 +192,9 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
       // a stale replay needs age_frames frames of history first
       if (id == "B4" && f.mode == "stale")
         limit += f.Param("age_frames") * FramePeriods(f.target_kind) * T;
+      // reordered pairs: every other frame is rejected (its counter goes back by one), so
+      // the third rejection among the last 8 frames is the sixth frame (safety.md, bit 14)
+      if (id == "B4" && f.mode == "reorder") limit *= 2.0;
       if (f.target_kind == FaultTargetKind::kCommand) {
         // the units drop what fails their checks; the firmware sees them time out
         NodeTimeout(FaultTargetKind::kCommand, T, &bits, &limit);

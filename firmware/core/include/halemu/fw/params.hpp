@@ -148,7 +148,7 @@ struct Params {
   uint32_t unit_timeout_us = 5000;       ///< power unit silent this long
   uint32_t shoe_timeout_us = 10000;      ///< shoe silent this long
   uint32_t accel_timeout_us = 20000;     ///< accelerometer silent this long
-  uint32_t comm_error_limit = 3;         ///< consecutive rejected frames -> fault
+  uint32_t comm_error_limit = 3;  ///< rejected frames among comm_error_window_frames -> fault
   uint16_t pot_counts_min = 16;          ///< below: open / short circuit
   uint16_t pot_counts_max = 4079;        ///< above: open / short circuit
   float pot_jump_max_rad = 0.03F;        ///< sample-to-sample step above this is rejected
