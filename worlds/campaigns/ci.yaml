@@ -21,7 +21,10 @@ faults:
   - {id: A5, target: hip_l}
   - {id: B1, target: knee_l, count: [2, 10]}
   - {id: B2, target: [hip_r, estop]}
-  - {id: B5, target: ankle_l}
+  - {id: B5, target: [ankle_l, shoe_r]}
+  - {id: S6, mode: saturated, target: shoe_l, pad: heel}
+  - {id: B4, mode: reorder, target: knee_r}
+  - {id: B7, target: accel, dlc: 0}
   - {id: B10, target: cmd_l}
   - {id: P2}
   - {id: W2, target: knees, torque_Nm: -30, duration_s: 0.5}

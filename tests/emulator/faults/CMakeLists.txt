@@ -17,7 +17,7 @@ target_compile_definitions(faults_run_test PRIVATE
 add_dependencies(faults_run_test halemu hal-firmware)
 gtest_discover_tests(faults_run_test PROPERTIES LABELS faults TIMEOUT 300)
 
-# The CI fault campaign (worlds/campaigns/ci.yaml): 44 seated runs, 2 at a time; passes only
+# The CI fault campaign (worlds/campaigns/ci.yaml): 52 seated runs, 2 at a time; passes only
 # when every run's verdicts hold.
 add_test(NAME faults.campaign_ci
          COMMAND $<TARGET_FILE:halemu> campaign ${PROJECT_SOURCE_DIR}/worlds/campaigns/ci.yaml

@@ -149,7 +149,7 @@ TEST(Campaign, BadCampaignFilesNameTheKey) {
 }
 
 TEST(Campaign, TheShippedCampaignsExpand) {
-  for (const char* name : {"catalogue.yaml", "ci.yaml", "phases.yaml", "phases-quick.yaml"}) {
+  for (const char* name : {"bench.yaml", "catalogue.yaml", "ci.yaml", "phases.yaml", "phases-quick.yaml"}) {
     const Campaign c = LoadCampaign(kDir + "/campaigns/" + name);
     EXPECT_FALSE(ExpandCampaign(c).empty()) << name;
   }
