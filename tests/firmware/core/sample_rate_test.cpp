@@ -197,8 +197,8 @@ TEST_F(SeatedAtRealRates, AccelerometerBiasIsFlaggedInTheStatedTimeAt500Hz) {
   Scene s = rig.scene();
   s.accel_bias_mps2 = {-0.3 * 9.81, 0.0, 0.0};
   rig.scene() = s;
-  const int n = PeriodsUntil(rig, kFaultTrunkConsistency, 8000,
-                             [this](Inputs& in) { nodes.Apply(in); });
+  const int n =
+      PeriodsUntil(rig, kFaultTrunkConsistency, 8000, [this](Inputs& in) { nodes.Apply(in); });
   ASSERT_GT(n, 0);
   EXPECT_EQ(rig.phase(), Phase::kSitting);
   // the bias estimate (time constant tau in seconds, whatever the sample rate) reaches
