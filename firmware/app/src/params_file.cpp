@@ -203,6 +203,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(standing_min_rad),
     HALEMU_PARAM_FIELD(standing_max_rad),
     HALEMU_PARAM_FIELD(start_standing_seat_knee_rad),
+    HALEMU_PARAM_FIELD(comm_error_window_frames),
 };
 #undef HALEMU_PARAM_FIELD
 

@@ -191,7 +191,7 @@ struct Params {
   uint32_t unit_timeout_us = 5000;       ///< power unit silent this long
   uint32_t shoe_timeout_us = 10000;      ///< shoe silent this long
   uint32_t accel_timeout_us = 20000;     ///< accelerometer silent this long
-  uint32_t comm_error_limit = 3;         ///< consecutive rejected frames -> fault
+  uint32_t comm_error_limit = 3;  ///< rejected frames among comm_error_window_frames -> fault
   uint16_t pot_counts_min = 16;          ///< below: open / short circuit
   uint16_t pot_counts_max = 4079;        ///< above: open / short circuit
   float pot_jump_max_rad = 0.03F;        ///< sample-to-sample step above this is rejected
@@ -235,6 +235,13 @@ struct Params {
   std::array<float, kJointsPerLeg> standing_min_rad{-0.30F, -0.05F, -0.30F};
   std::array<float, kJointsPerLeg> standing_max_rad{0.60F, 0.30F, 0.30F};
   float start_standing_seat_knee_rad = 1.5708F;  ///< the seated knee of his chair, rad
+
+  // --- supervisor, added after the first campaign (docs/safety.md) -----------------------
+  /// comm_error_limit rejected frames among a node's last this many frames -> fault
+  /// (frames, not periods: the shoes and the accelerometer report every second period),
+  /// [comm_error_limit, 16]. 8: three rejections in a row, and every other frame rejected
+  /// (reorder, stale replay) both latch; two isolated rejections are tolerated.
+  uint32_t comm_error_window_frames = 8;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).
