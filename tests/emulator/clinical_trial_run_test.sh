@@ -16,9 +16,15 @@ export LC_ALL=C
 mode=$1 halemu=$2 firmware=$3 worlds=$4 check=$5 with_vcan=$6
 dir=$(mktemp -d /tmp/halemu-ct-run-XXXXXX) || exit 1
 fail() { echo "clinical_trial_run_test ($mode): $*" >&2; [ -f "$dir/out/summary.json" ] && cat "$dir/out/summary.json" >&2; exit 1; }
+# The firmware's wall-clock monitors (100 ms SYNC timeout, 1 s watchdog) are widened for the
+# test: on a loaded 2-core CI host running other tests beside it, a stall of the emulator
+# process is not the emulator gone (those monitors have their own tests: fw_app, RunTest).
+# Lockstep keeps the run itself deterministic, so the verdicts are the same as with them.
+monitors="--firmware-sync-timeout-ms=2000 --firmware-arg=--watchdog-ms=5000"
 if [ "$mode" = userspace ]; then
+  # shellcheck disable=SC2086
   "$halemu" run "$worlds/clinical-trial.yaml" --bus userspace --firmware "$firmware" \
-    --out "$dir/out" --no-progress > "$dir/stdout.txt" 2>&1
+    --out "$dir/out" --no-progress $monitors > "$dir/stdout.txt" 2>&1
   rc=$?
 else
   # syscalls inside user-mode Linux are ~20x slower: the firmware's wall-clock monitors
