@@ -71,6 +71,13 @@ add_test(NAME bridge.transport_native
                  --gtest_filter=-*/socketcan:OpenPort.AutoPicks*:SocketCanInterop.*)
 set_tests_properties(bridge.transport_native PROPERTIES LABELS bridge TIMEOUT 120)
 
+# How the transports report a bus that goes away, without CAN (fakes and the userspace bus);
+# white box: it includes the transports' internal header.
+add_executable(transport_errors_test transport_errors_test.cpp)
+target_link_libraries(transport_errors_test PRIVATE halemu::transport GTest::gtest_main)
+target_compile_options(transport_errors_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(transport_errors_test PROPERTIES LABELS bridge)
+
 # The SocketCAN instance of the same suite, on a real vcan0: natively if the kernel can make
 # one, else inside user-mode Linux (tools/with-vcan). Fails, not skips, where UML exists.
 add_test(NAME bridge.transport_socketcan

@@ -546,5 +546,39 @@ TEST(SocketCanInterop, CanUtilsAndOurPortsSeeEachOthersFrames) {
   for (int i = 0; i < 3; ++i) ExpectSameFrame(logged[i], sent.at(static_cast<size_t>(first + i)));
 }
 
+// ---- SocketCAN: the interface goes down and comes back (root: user-mode Linux) ----
+
+TEST(SocketCanInterop, AnInterfaceDownIsClosedOnReceiveAndSendAndThePortsWorkAgainWhenUp) {
+  if (std::getenv("HALEMU_SOCKETCAN") == nullptr || !SocketCanInterfaceExists("vcan0")) {
+    GTEST_SKIP() << "needs vcan0 (runs in bridge.transport_socketcan)";
+  }
+  OpenResult a = OpenPort("socketcan:vcan0");
+  OpenResult b = OpenPort("socketcan:vcan0");
+  ASSERT_NE(a.port, nullptr) << a.error;
+  ASSERT_NE(b.port, nullptr) << b.error;
+  ASSERT_EQ(a.port->Send(Data(0x123, {1})), PortStatus::kOk);
+  Frame got;
+  ASSERT_EQ(b.port->Receive(&got, kWaitUs), PortStatus::kOk);
+  // WHEN the interface goes down
+  if (std::system("ip link set vcan0 down") != 0) GTEST_SKIP() << "cannot take vcan0 down here";
+  struct Up {
+    ~Up() { (void)std::system("ip link set vcan0 up"); }
+  } up_again;
+  // THEN a waiting receiver is told (not a timeout), and so is a sender, with the errno text
+  const PortStatus rx = b.port->Receive(&got, kWaitUs);
+  EXPECT_EQ(rx, PortStatus::kClosed) << ToString(rx) << ": " << b.port->LastError();
+  EXPECT_NE(b.port->LastError().find("Network is down"), std::string::npos)
+      << b.port->LastError();
+  const PortStatus tx = a.port->Send(Data(0x124, {2}));
+  EXPECT_EQ(tx, PortStatus::kClosed) << ToString(tx) << ": " << a.port->LastError();
+  EXPECT_NE(a.port->LastError().find("socketcan:vcan0: send"), std::string::npos)
+      << a.port->LastError();
+  // WHEN it is back up: the same ports carry frames again (nothing reopened)
+  ASSERT_EQ(std::system("ip link set vcan0 up"), 0);
+  ASSERT_EQ(a.port->Send(Data(0x125, {3})), PortStatus::kOk) << a.port->LastError();
+  ASSERT_EQ(b.port->Receive(&got, kWaitUs), PortStatus::kOk) << b.port->LastError();
+  EXPECT_EQ(got.id, 0x125u);
+}
+
 }  // namespace
 }  // namespace halemu::bridge

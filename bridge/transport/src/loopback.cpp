@@ -55,25 +55,17 @@ class LoopbackPort final : public Port {
   ~LoopbackPort() override { bus_->Leave(this); }
 
   PortStatus Send(const Frame& frame) override {
-    const std::string problem = ValidateFrame(frame);
-    if (!problem.empty()) {
-      last_error_ = problem;
-      return PortStatus::kInvalidFrame;
-    }
-    if (frame.IsFd() && !options_.fd) {
-      last_error_ = Name() + ": FD frame on a port opened with options.fd = false";
-      return PortStatus::kUnsupported;
-    }
-    bus_->Broadcast(this, frame);
-    return PortStatus::kOk;
+    size_t sent = 0;
+    return SendBatch(&frame, 1, &sent);
   }
 
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
-    for (*sent = 0; *sent < count; ++*sent) {
-      const PortStatus s = Send(frames[*sent]);
-      if (s != PortStatus::kOk) return s;
-    }
-    return PortStatus::kOk;
+    return SendInChunks(*this, frames, count, count, options_.fd,
+                        "FD frame on a port opened with options.fd = false", &last_error_, sent,
+                        [this](const Frame* chunk, size_t n, size_t* done) {
+                          for (*done = 0; *done < n; ++*done) bus_->Broadcast(this, chunk[*done]);
+                          return PortStatus::kOk;
+                        });
   }
 
   PortStatus Receive(Frame* frame, int64_t timeout_us) override {

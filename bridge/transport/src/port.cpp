@@ -27,6 +27,19 @@ uint64_t RealtimeUs() {
   return static_cast<uint64_t>(ts.tv_sec) * 1000000ULL + static_cast<uint64_t>(ts.tv_nsec) / 1000U;
 }
 
+PortStatus StatusOfErrno(int err) {
+  switch (err) {
+    case ENETDOWN:
+    case ENODEV:
+    case ENXIO:
+    case EPIPE:
+    case ECONNRESET:
+      return PortStatus::kClosed;
+    default:
+      return PortStatus::kIoError;
+  }
+}
+
 namespace {
 uint64_t MonotonicNs() {
   timespec ts{};

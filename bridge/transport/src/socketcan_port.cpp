@@ -34,7 +34,13 @@ static_assert(kFdMaxLen == CANFD_MAX_DLEN && kClassicMaxLen == CAN_MAX_DLEN);
 constexpr size_t kBatch = 64;
 constexpr size_t kControlBytes = CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t)) + 64;
 
-std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
+std::string ErrnoText(const std::string& what, int err) {
+  std::string text = what + ": " + std::strerror(err);
+  if (err == ENETDOWN) text += " (interface down)";
+  return text;
+}
+
+std::string Errno(const std::string& what) { return ErrnoText(what, errno); }
 
 void ToKernel(const Frame& f, canfd_frame* k) {
   std::memset(k, 0, sizeof *k);
@@ -93,58 +99,39 @@ class SocketCanPort final : public Port {
   }
 
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
-    *sent = 0;
-    while (*sent < count) {
-      // convert a chunk, stopping before an invalid frame
-      canfd_frame kernel[kBatch];
-      iovec iov[kBatch];
-      mmsghdr msgs[kBatch];
-      size_t n = 0;
-      PortStatus stop = PortStatus::kOk;
-      for (; n < kBatch && *sent + n < count; ++n) {
-        const Frame& f = frames[*sent + n];
-        const std::string problem = ValidateFrame(f);
-        if (!problem.empty()) {
-          last_error_ = problem;
-          stop = PortStatus::kInvalidFrame;
-          break;
-        }
-        if (f.IsFd() && !fd_enabled_) {
-          last_error_ = "socketcan:" + iface_ + ": FD frame on a classic-only socket (MTU " +
-                        "or options.fd)";
-          stop = PortStatus::kUnsupported;
-          break;
-        }
-        ToKernel(f, &kernel[n]);
-        iov[n] = {&kernel[n], f.IsFd() ? CANFD_MTU : CAN_MTU};
-        std::memset(&msgs[n], 0, sizeof msgs[n]);
-        msgs[n].msg_hdr.msg_iov = &iov[n];
-        msgs[n].msg_hdr.msg_iovlen = 1;
-      }
-      // sendmmsg may send fewer than asked (queue full): keep going
-      size_t done = 0;
-      while (done < n) {
-        const int r = sendmmsg(fd_, msgs + done, static_cast<unsigned>(n - done), 0);
-        if (r < 0) {
-          if (errno == EINTR) continue;
-          if (errno == ENOBUFS || errno == EAGAIN) {
-            WaitWritable();
-            continue;
+    return SendInChunks(
+        *this, frames, count, kBatch, fd_enabled_, "FD frame on a classic-only socket (MTU or options.fd)",
+        &last_error_, sent, [this](const Frame* chunk, size_t n, size_t* done) {
+          // to the kernel's layout, one message per frame
+          canfd_frame kernel[kBatch];
+          iovec iov[kBatch];
+          mmsghdr msgs[kBatch];
+          for (size_t i = 0; i < n; ++i) {
+            ToKernel(chunk[i], &kernel[i]);
+            iov[i] = {&kernel[i], chunk[i].IsFd() ? CANFD_MTU : CAN_MTU};
+            std::memset(&msgs[i], 0, sizeof msgs[i]);
+            msgs[i].msg_hdr.msg_iov = &iov[i];
+            msgs[i].msg_hdr.msg_iovlen = 1;
           }
-          const bool error_frame = frames[*sent + done].IsError();
-          last_error_ = Errno("socketcan:" + iface_ + ": send");
-          *sent += done;
-          return error_frame && errno == EINVAL
-                     ? PortStatus::kUnsupported
-                     : (errno == ENETDOWN || errno == ENODEV ? PortStatus::kClosed
-                                                             : PortStatus::kIoError);
-        }
-        done += static_cast<size_t>(r);
-      }
-      *sent += n;
-      if (stop != PortStatus::kOk) return stop;
-    }
-    return PortStatus::kOk;
+          // sendmmsg may send fewer than asked (queue full): keep going, for a while
+          int err = 0;
+          const PortStatus st = SendRetrying(
+              n, done, static_cast<int64_t>(options_.send_full_timeout_ms) * 1000, &err,
+              [&](size_t from) -> long {
+                return sendmmsg(fd_, msgs + from, static_cast<unsigned>(n - from), 0);
+              },
+              [this] { WaitWritable(); });
+          if (st == PortStatus::kOk) return st;
+          last_error_ = ErrnoText("socketcan:" + iface_ + ": send", err);
+          if (err == ENOBUFS || err == EAGAIN) {
+            last_error_ += " (the transmit queue stayed full for " +
+                           std::to_string(options_.send_full_timeout_ms) +
+                           " ms: bus off, or no node acknowledging?)";
+          }
+          // the kernel refuses error frames on a real interface
+          if (err == EINVAL && chunk[*done].IsError()) return PortStatus::kUnsupported;
+          return st;
+        });
   }
 
   PortStatus Receive(Frame* frame, int64_t timeout_us) override {
@@ -190,10 +177,10 @@ class SocketCanPort final : public Port {
       if (r < 0) {
         if (errno == EINTR) continue;
         if (errno == EAGAIN || errno == EWOULDBLOCK) break;
-        last_error_ = Errno("socketcan:" + iface_ + ": recv");
-        return *received > 0 ? PortStatus::kOk
-                             : (errno == ENETDOWN || errno == ENODEV ? PortStatus::kClosed
-                                                                     : PortStatus::kIoError);
+        // (the interface going down is reported once, by the first receive after it)
+        const int err = errno;
+        last_error_ = ErrnoText("socketcan:" + iface_ + ": recv", err);
+        return *received > 0 ? PortStatus::kOk : StatusOfErrno(err);
       }
       for (int i = 0; i < r; ++i) {
         const size_t bytes = msgs[i].msg_len;

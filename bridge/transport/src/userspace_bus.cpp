@@ -38,6 +38,7 @@ static_assert(sizeof(WireFrame) == 88, "wire format is fixed");
 constexpr uint32_t kWireMagic = 0x314C4148;  // "HAL1"
 constexpr size_t kBatch = 64;                // frames per packet at most
 constexpr size_t kPacketMax = kBatch * sizeof(WireFrame);
+constexpr char kFdRefusal[] = "FD frame on a port opened with options.fd = false";
 // waits at least this long block in the receive call itself (one syscall), us
 constexpr int64_t kBlockingReceiveMinUs = 5000;
 // a local port blocked on its only member looks at the member list this often, us
@@ -142,36 +143,18 @@ class UserspacePort final : public Port {
 
   // one packet (one syscall) per kBatch frames
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
-    *sent = 0;
-    while (*sent < count) {
-      size_t n = 0;
-      PortStatus stop = PortStatus::kOk;
-      for (; n < kBatch && *sent + n < count; ++n) {
-        const Frame& f = frames[*sent + n];
-        const std::string problem = ValidateFrame(f);
-        if (!problem.empty()) {
-          last_error_ = problem;
-          stop = PortStatus::kInvalidFrame;
-          break;
-        }
-        if (f.IsFd() && !options_.fd) {
-          last_error_ = Name() + ": FD frame on a port opened with options.fd = false";
-          stop = PortStatus::kUnsupported;
-          break;
-        }
-        ToWire(f, &tx_[n]);
-      }
-      while (n > 0) {
-        const ssize_t r = send(fd_, tx_, n * sizeof(WireFrame), MSG_NOSIGNAL);
-        if (r >= 0) break;
-        if (errno == EINTR) continue;
-        last_error_ = Errno(Name() + ": send");
-        return errno == EPIPE || errno == ECONNRESET ? PortStatus::kClosed : PortStatus::kIoError;
-      }
-      *sent += n;
-      if (stop != PortStatus::kOk) return stop;
-    }
-    return PortStatus::kOk;
+    return detail::SendInChunks(*this, frames, count, kBatch, options_.fd, kFdRefusal, &last_error_, sent,
+                        [this](const Frame* chunk, size_t n, size_t* done) {
+                          for (size_t i = 0; i < n; ++i) ToWire(chunk[i], &tx_[i]);
+                          while (send(fd_, tx_, n * sizeof(WireFrame), MSG_NOSIGNAL) < 0) {
+                            if (errno == EINTR) continue;
+                            const int err = errno;
+                            last_error_ = Errno(Name() + ": send");
+                            return detail::StatusOfErrno(err);
+                          }
+                          *done = n;
+                          return PortStatus::kOk;
+                        });
   }
 
   PortStatus Receive(Frame* frame, int64_t timeout_us) override {
@@ -473,38 +456,19 @@ class LocalHubPort final : public Port {
   }
 
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
-    *sent = 0;
-    while (*sent < count) {
-      WireFrame wire[kBatch];
-      size_t n = 0;
-      PortStatus stop = PortStatus::kOk;
-      for (; n < kBatch && *sent + n < count; ++n) {
-        const Frame& f = frames[*sent + n];
-        const std::string problem = ValidateFrame(f);
-        if (!problem.empty()) {
-          last_error_ = problem;
-          stop = PortStatus::kInvalidFrame;
-          break;
-        }
-        if (f.IsFd() && !options_.fd) {
-          last_error_ = Name() + ": FD frame on a port opened with options.fd = false";
-          stop = PortStatus::kUnsupported;
-          break;
-        }
-        ToWire(f, &wire[n]);
-      }
-      {
-        const std::lock_guard<std::mutex> lock(core_->mutex);
-        if (core_->stopped) {
-          last_error_ = Name() + ": the bus hub stopped";
-          return PortStatus::kClosed;
-        }
-        core_->Relay(-1, wire, n);
-      }
-      *sent += n;
-      if (stop != PortStatus::kOk) return stop;
-    }
-    return PortStatus::kOk;
+    return SendInChunks(*this, frames, count, kBatch, options_.fd, kFdRefusal, &last_error_, sent,
+                        [this](const Frame* chunk, size_t n, size_t* done) {
+                          WireFrame wire[kBatch];
+                          for (size_t i = 0; i < n; ++i) ToWire(chunk[i], &wire[i]);
+                          const std::lock_guard<std::mutex> lock(core_->mutex);
+                          if (core_->stopped) {
+                            last_error_ = Name() + ": the bus hub stopped";
+                            return PortStatus::kClosed;
+                          }
+                          core_->Relay(-1, wire, n);
+                          *done = n;
+                          return PortStatus::kOk;
+                        });
   }
 
   PortStatus Receive(Frame* frame, int64_t timeout_us) override {

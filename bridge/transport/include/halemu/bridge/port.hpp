@@ -24,7 +24,8 @@ enum class [[nodiscard]] PortStatus : uint8_t{
     kInvalidFrame = 2,  ///< ValidateFrame failed (see LastError), nothing sent
     kUnsupported = 3,   ///< e.g. an FD frame on a classic-only interface, or sending an error
                         ///< frame where the transport cannot
-    kClosed = 4,        ///< the bus is gone (userspace hub stopped, interface removed)
+    kClosed = 4,        ///< the bus is gone (userspace hub stopped; SocketCAN interface down or
+                        ///< removed: a port on an interface that comes back up works again)
     kIoError = 5,       ///< any other system error (see LastError)
 };
 
@@ -48,6 +49,8 @@ struct PortOptions {
   int connect_timeout_ms = 5000;  ///< userspace: how long to wait for the hub to listen
   std::string default_interface = "vcan0";  ///< SocketCAN interface "auto" tries
   int receive_buffer_bytes = 1 << 20;       ///< SocketCAN: socket receive buffer (burst room)
+  int send_full_timeout_ms = 100;  ///< SocketCAN: how long a send waits on a full transmit
+                                   ///< queue (ENOBUFS) before it reports kIoError, ms (>= 0)
 };
 
 /// A connection to a CAN bus. Not thread-safe: one thread sends and receives (a port may be
