@@ -40,7 +40,7 @@ add_subdirectory(tests)
 
 # The sanitized tree: sanitizer reports end a process with exit code 86 (not 1, which the
 # tests expect of a failing run or a safe-state exit), so a report in any child process fails
-# its test; and the tests that cannot run under ASan are not run (docs/robustness.md):
+# its test; and the tests that cannot run under ASan are not run (docs/reliability.md):
 # the symbol check of the core (ASan adds its own symbols), the ARM cross-build (the same
 # in every tree) and the SocketCAN tests in user-mode Linux (ASan's shadow memory does not
 # fit UML's address space), and the heap-allocation counting tests (ASan replaces malloc,
@@ -49,6 +49,7 @@ if(HALEMU_SANITIZE)
   file(WRITE ${CMAKE_BINARY_DIR}/CTestCustom.cmake [=[
 set(CTEST_CUSTOM_TESTS_IGNORE fw_core_host_symbols fw_core_arm_build
     fw_core_symbol_checker_selftest fw_app.process_socketcan emulator.run_socketcan
+    emulator.run_bus_down
     bridge.transport_socketcan bridge.with_vcan_tool
     AllocationCounter.SeesNewMallocAndStandardContainers
     FirmwareCoreAllocations.StepAllocatesNothingAfterInitOverAWholeCycle

@@ -82,6 +82,16 @@ add_test(NAME emulator.run_socketcan
 set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 300)
 
+# The bus goes away and comes back (issue 9): vcan0 down for 1 s and up again during a lockstep
+# run with hal-firmware, in user-mode Linux (root there); both sides report it, no motion
+# resumes, outputs complete (run_bus_down_test.sh, bus_down_check.py). ~30 s.
+add_test(NAME emulator.run_bus_down
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bus_down_test.sh $<TARGET_FILE:halemu>
+                 $<TARGET_FILE:hal-firmware> ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/bus_down_check.py ${PROJECT_SOURCE_DIR}/tools/with-vcan)
+set_tests_properties(emulator.run_bus_down PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE TIMEOUT 300)
+
 # --- halemu compare (compare engineer) below this line ---
 # The comparison arithmetic on synthetic traces, tolerance / trace / summary reading, the
 # seeded perturbations, and `halemu compare` end to end against the stand-in controller.

@@ -518,7 +518,9 @@ TEST_P(ProcessTest, NoSyncAtAllAfterStartIsExitOneWithAReason) {
 }
 
 TEST_P(ProcessTest, BusGoneIsExitThree) {
-  ASSERT_NO_FATAL_FAILURE(Start({}));
+  // a SYNC timeout far beyond the time `ip link` takes (fork + exec: > 100 ms in user-mode
+  // Linux), so that the bus error, not the SYNC loss, is what the firmware sees first
+  ASSERT_NO_FATAL_FAILURE(Start({"--sync-timeout-ms", "5000"}));
   FakeSuit suit(port_.get());
   for (int n = 0; n < 10; ++n) {
     suit.SendPeriod(static_cast<uint8_t>(n));
@@ -531,16 +533,16 @@ TEST_P(ProcessTest, BusGoneIsExitThree) {
     GTEST_SKIP() << "cannot take vcan0 down here (not root)";
   }
   const int rc = fw_->Wait();
-  if (!hub_) {
-    EXPECT_EQ(std::system("ip link set vcan0 up"), 0);
-    // the SocketCAN port does not report a downed vcan0 as kClosed (receive times out, send
-    // succeeds): the firmware then stops on the SYNC loss, exit 1 - safe, but not the bus
-    // error it is (open point for bridge/transport)
-    EXPECT_NE(rc, 0) << fw_->Stderr();
-    return;
-  }
+  // (the interface back up: the firmware has ended and stays ended)
+  if (!hub_) EXPECT_EQ(std::system("ip link set vcan0 up"), 0);
+  // the bus error it is, named (a downed vcan0: ENETDOWN on the next receive), after one try
+  // to disable the units, which a bus that is gone does not take
   EXPECT_EQ(rc, 3) << fw_->Stderr();
-  EXPECT_NE(fw_->Stderr().find("bus error"), std::string::npos) << fw_->Stderr();
+  EXPECT_NE(fw_->Stderr().find("bus error: receive failed"), std::string::npos) << fw_->Stderr();
+  EXPECT_NE(fw_->Stderr().find(hub_ ? "the bus hub closed the connection" : "Network is down"),
+            std::string::npos)
+      << fw_->Stderr();
+  EXPECT_NE(fw_->Stderr().find("disable commands not sent"), std::string::npos) << fw_->Stderr();
 }
 
 TEST_P(ProcessTest, InternalSyncProducesSyncAndCommandsFollowEachPeriod) {

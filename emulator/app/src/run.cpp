@@ -259,7 +259,10 @@ class Runner {
   void OpenRecording();
   // the loop
   void RunLockstep();
-  void ObserveAfterControllerLoss(uint64_t k);
+  void ObserveAfterLoss(uint64_t k);
+  void BusLost(const std::string& what);
+  void BusSendResult(br::PortStatus st);
+  void CommandAfterBusLoss(const br::Frame& frame);
   void RecordPeriod(double load);
   void PressButtons();
   void RunRealtime();
@@ -385,6 +388,13 @@ class Runner {
   double rt_jitter_max_us_ = 0.0, rt_jitter_sq_sum_ = 0.0, rt_interval_sum_us_ = 0.0;
   uint64_t rt_intervals_ = 0;
   uint64_t rt_overruns_ = 0;  // physics periods that started late (emulator behind)
+  // the bus lost during the run (a send or receive error), and whether it came back
+  bool bus_lost_ = false;
+  bool bus_down_ = false;  // lost, and sending still fails
+  uint64_t bus_lost_us_ = 0, bus_back_us_ = 0;
+  uint64_t bus_down_periods_ = 0;  // periods whose frames could not be sent
+  uint64_t commands_after_bus_loss_ = 0;
+  bool motion_resumed_ = false;
   bool interrupted_ = false;
   int interrupt_signal_ = 0;
   std::vector<std::string> failures_;
@@ -692,6 +702,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
     return;
   }
   if (TorqueCommandReceiver::IsTorqueCommand(frame)) {
+    if (bus_lost_) CommandAfterBusLoss(frame);
     const int side = static_cast<int>(frame.id - br::kTorqueCommandBaseId);
     got_command_[side] = true;
     command_seq_.push_back(seq);
@@ -813,11 +824,62 @@ void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measu
   std::vector<br::Frame> out;
   for (size_t i = first; i < period_tx_.size(); ++i) out.push_back(period_tx_[i].frame);
   size_t sent = 0;
-  const br::PortStatus st = port_->SendBatch(out.data(), out.size(), &sent);
+  BusSendResult(port_->SendBatch(out.data(), out.size(), &sent));
+}
+
+// A send's outcome: the first failure loses the bus (the run fails, the world goes on); while
+// it is lost, a failure only counts and the first success brings it back.
+void Runner::BusSendResult(br::PortStatus st) {
   if (st != br::PortStatus::kOk) {
-    Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
-         port_->LastError());
+    if (bus_down_) {
+      ++bus_down_periods_;
+    } else {
+      BusLost(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
+              port_->LastError());
+    }
+    return;
   }
+  if (!bus_down_) return;
+  bus_down_ = false;
+  bus_back_us_ = plant_->TimeUs();
+  run_events_.push_back(OracleEvent{
+      plant_->TimeS(), "bus_back",
+      "frames go out on " + interface_ + " again, after " + std::to_string(bus_down_periods_) +
+          " periods without (" + JsonNumber(static_cast<double>(bus_back_us_ - bus_lost_us_) * 1e-6) +
+          " s)"});
+  std::cerr << "halemu: the bus " << interface_ << " is back at t = " << plant_->TimeS()
+            << " s; watching that no motion resumes" << std::endl;
+}
+
+// The bus failed (interface down, hub gone): the run fails with the reason, once.
+void Runner::BusLost(const std::string& what) {
+  if (bus_lost_) return;
+  bus_lost_ = true;
+  bus_down_ = true;
+  bus_lost_us_ = plant_->TimeUs();
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "bus_lost", what});
+  Fail(what);
+}
+
+// A torque command heard after the bus was lost: enabled torque means the controller resumed
+// motion by itself (it must stop, and move again only after a restart).
+void Runner::CommandAfterBusLoss(const br::Frame& frame) {
+  ++commands_after_bus_loss_;
+  br::TorqueCommand c;
+  int side = 0;
+  if (br::UnpackTorqueCommand(frame.id, frame.data, frame.len, &c, &side) !=
+      br::DecodeStatus::kOk) {
+    return;
+  }
+  if (motion_resumed_ || !(c.enable[0] || c.enable[1] || c.enable[2])) return;
+  motion_resumed_ = true;
+  const std::string what = std::string("TORQUE_CMD_") + (side == 0 ? "L" : "R") +
+                           " enabled torque at t = " + JsonNumber(plant_->TimeS()) +
+                           " s after the bus loss at t = " +
+                           JsonNumber(static_cast<double>(bus_lost_us_) * 1e-6) +
+                           " s: motion resumed without a restart";
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "motion_resumed", what});
+  Fail(what);
 }
 
 bool Runner::CheckChild() {
@@ -854,7 +916,7 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
     if (st == br::PortStatus::kOk) {
       for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], ready_ns);
     } else if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) {
-      Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
+      BusLost("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
       return false;
     }
     // (a syscall: only while the answer is still incomplete)
@@ -1039,40 +1101,63 @@ void Runner::RunLockstep() {
     ++k;
     Progress(false);
   }
-  if (child_died_ && g_signal.load() == 0) ObserveAfterControllerLoss(k);
+  if ((child_died_ || bus_lost_) && g_signal.load() == 0) ObserveAfterLoss(k);
   Progress(true);
   wall_end_ns_ = MonotonicNs();
 }
 
-// The firmware died during period k (its SYNC and the devices' frames are out): the world
-// goes on without it for up to kAfterLossS of simulated time (or to the scenario's end), as
-// the suit would: SYNC keeps coming (the emulator produces it), the devices answer, nobody
-// commands, each power unit drops its torque after its own command timeout, and the oracle
-// records what happens to the patient (a fall, the hoist taking his weight). The run has
-// already failed; this makes the record of the failure complete.
-void Runner::ObserveAfterControllerLoss(uint64_t k) {
-  constexpr double kAfterLossS = 3.0;
+// The firmware died, or the bus went away, during period k (its frames are out, its physics
+// not): the world goes on without them, as the suit would. After a firmware death: for
+// kAfterLossS of simulated time, SYNC keeps coming (the emulator produces it), the devices
+// answer, nobody commands, each power unit drops its torque after its own command timeout, and
+// the oracle records what happens to the patient (a fall, the hoist taking his weight). After
+// a bus loss the same, with the frames sent as long as the bus takes them: while it is down
+// for at most kBusDownMaxS, then for kAfterLossS from when it is back, paced no faster than
+// the wall clock (the outage is wall-clock time), watching that no command enables torque
+// again (CommandAfterBusLoss) and that the firmware ends (CheckChild). Stops at the
+// scenario's end or a signal. The run has already failed; this makes its record complete.
+void Runner::ObserveAfterLoss(uint64_t k) {
+  constexpr uint64_t kAfterLossUs = 3000000;
+  constexpr uint64_t kBusDownMaxUs = 10000000;
   const uint64_t period_us = scenario_.control_period_us;
   const uint64_t period_ns = period_us * 1000U;
-  const uint64_t end_us =
-      plant_->TimeUs() + static_cast<uint64_t>(std::llround(kAfterLossS * 1e6));
-  run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_lost", child_.Describe()});
+  const uint64_t start_us = plant_->TimeUs();
+  const uint64_t start_wall_ns = MonotonicNs();
+  bool controller_noted = false;
+  // a controller_lost event when the firmware's end is first seen
+  auto note_controller = [&] {
+    if (!child_died_ || controller_noted) return;
+    controller_noted = true;
+    run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_lost", child_.Describe()});
+  };
+  note_controller();
+  // how long to go on: after a bus loss, while it is down, then from its return
+  auto end_us = [&] {
+    uint64_t end = start_us + kAfterLossUs;
+    if (bus_lost_) {
+      end = std::max(end, bus_down_ ? bus_lost_us_ + kBusDownMaxUs : bus_back_us_ + kAfterLossUs);
+    }
+    return end;
+  };
   bool period_open = true;  // period k was cut short: its frames are out, its physics not
-  while (!plant_->Finished() && plant_->TimeUs() < end_us && g_signal.load() == 0) {
+  while (!plant_->Finished() && plant_->TimeUs() < end_us() && g_signal.load() == 0) {
     const uint64_t sync_ns = plant_->TimeUs() * 1000U;
     if (!period_open) {
+      // after a bus loss, no faster than the wall clock
+      if (bus_lost_) SleepUntilNs(start_wall_ns + (plant_->TimeUs() - start_us) * 1000U);
       sim_now_us_.store(plant_->TimeUs());
       got_command_ = {false, false};
       command_seq_.clear();
       uint64_t measurements_done_ns = sync_ns;
-      const size_t failures_before = failures_.size();
       PressButtons();
+      // (a send failure loses the bus, or counts while it is lost: BusSendResult)
       SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
-      if (failures_.size() != failures_before) break;  // the bus is gone too
     }
     period_open = false;
     // anything still heard (nothing from a dead controller) and the period's physics
     Drain(sync_ns);
+    if (!child_died_) (void)CheckChild();
+    note_controller();
     RunModel();
     plant_->Advance();
     ++periods_;
@@ -1084,6 +1169,10 @@ void Runner::ObserveAfterControllerLoss(uint64_t k) {
     RecordPeriod(load);
     ++k;
     Progress(false);
+  }
+  if (bus_lost_ && bus_down_) {
+    std::cerr << "halemu: the bus " << interface_ << " did not come back within "
+              << static_cast<double>(kBusDownMaxUs) * 1e-6 << " s" << std::endl;
   }
 }
 
@@ -1130,11 +1219,7 @@ void Runner::SendDeviceFrames(uint8_t counter, uint64_t ready_ns, bool timers) {
   }
   if (out.empty()) return;
   size_t sent = 0;
-  const br::PortStatus st = port_->SendBatch(out.data(), out.size(), &sent);
-  if (st != br::PortStatus::kOk) {
-    Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
-         port_->LastError());
-  }
+  BusSendResult(port_->SendBatch(out.data(), out.size(), &sent));
 }
 
 void Runner::RealtimeSync(const br::Frame& frame, uint64_t now_ns) {
@@ -1194,7 +1279,7 @@ void Runner::RunRealtime() {
         const uint64_t at = RunNs();
         for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], at);
       } else if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) {
-        Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
+        BusLost("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
       }
       if (g_signal.load() != 0 || !failures_.empty()) break;
     }

@@ -265,10 +265,18 @@ class Loop {
     return kExitStopped;
   }
 
-  // a receive error ends the run
+  // a receive error ends the run (a restart is needed to move again), after one try to
+  // disable every unit: a bus that is down does not take it, and the units then drop their
+  // torque after their own command timeout
   int BusError(br::PortStatus st) {
-    Reason("bus error: receive failed (%s: %s); exit 3", br::ToString(st),
-           port_->LastError().c_str());
+    const std::string error = port_->LastError();
+    br::Payload payloads[kMaxFramesPerPeriod];
+    const uint32_t faults = have_out_ ? last_out_.telemetry.fault_bits : 0;
+    const size_t n = scheduler_.BuildStop(t_us_, faults, payloads);
+    const bool disabled = Send(payloads, n) < 0;
+    Reason("bus error: receive failed (%s: %s); disable commands %s; exit 3", br::ToString(st),
+           error.c_str(),
+           disabled ? "sent" : "not sent (the units drop their torque after their timeout)");
     return kExitBus;
   }
 

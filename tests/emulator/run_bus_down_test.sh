@@ -1,0 +1,69 @@
+#!/bin/sh
+# SPDX-License-Identifier: MIT
+# The bus goes away and comes back (issue 9): a lockstep `halemu run` with hal-firmware over
+# SocketCAN vcan0 (natively as root, or inside user-mode Linux through tools/with-vcan); once
+# the run is under way `ip link set vcan0 down`, 1 s later `ip link set vcan0 up`, and
+# candump records what is on the bus once it is back. Checked (bus_down_check.py): both
+# sides report the loss (halemu's failure and bus_lost event name the interface down; the
+# firmware exits 3 naming it), halemu sees the bus come back (bus_back) and keeps the world
+# going, no torque command is heard after the loss (neither in can.log nor by candump: no
+# motion resumes without a restart), the run fails, and every output is complete and valid.
+# Usage: run_bus_down_test.sh HALEMU FIRMWARE SUMMARY_CHECK BUS_DOWN_CHECK WITH_VCAN
+# Exit 77 (skip) only where no vcan0 can be had and user-mode Linux is not installed, or
+# vcan0 cannot be taken down (not root).
+set -u
+halemu=$1 firmware=$2 check=$3 bus_check=$4 with_vcan=$5
+dir=$(mktemp -d /tmp/halemu-bus-down-XXXXXX) || exit 1
+cat > "$dir/seated.yaml" <<'YAML'
+name: bus-down
+duration_s: 30
+seed: 5
+start: {posture: seated, settle_s: 0.5}
+pass: {no_fall: true}
+YAML
+# what runs where vcan0 is (root in user-mode Linux): the run, the outage, candump
+cat > "$dir/inside.sh" <<EOF
+#!/bin/sh
+'$halemu' run '$dir/seated.yaml' --bus socketcan:vcan0 --out '$dir/out' --firmware '$firmware' \
+  --no-progress > '$dir/halemu.stdout' 2> '$dir/halemu.stderr' &
+pid=\$!
+# under way: the trace has been flushed once (every 250 periods)
+n=0
+while [ ! -s '$dir/out/trace.csv.part' ] && kill -0 \$pid 2>/dev/null && [ \$n -lt 600 ]; do
+  sleep 0.1; n=\$((n + 1))
+done
+if ! ip link set vcan0 down; then kill -INT \$pid; wait \$pid; exit 77; fi
+sleep 1
+ip link set vcan0 up || exit 1
+candump -L vcan0 > '$dir/after.log' &
+dump=\$!
+wait \$pid
+echo \$? > '$dir/halemu.rc'
+kill \$dump
+wait \$dump 2>/dev/null
+exit 0
+EOF
+chmod +x "$dir/inside.sh"
+"$with_vcan" "$dir/inside.sh" </dev/null
+rc=$?
+if [ "$rc" -eq 125 ]; then
+  if command -v linux.uml >/dev/null 2>&1; then
+    echo "run_bus_down_test: user-mode Linux is installed but no vcan0 could be provided" >&2
+    exit 1
+  fi
+  echo "run_bus_down_test: no vcan0 and no user-mode Linux: skipped" >&2
+  exit 77
+fi
+if [ "$rc" -eq 77 ]; then
+  echo "run_bus_down_test: cannot take vcan0 down here (not root): skipped" >&2
+  exit 77
+fi
+[ "$rc" -eq 0 ] || { echo "run_bus_down_test: the run inside with-vcan failed ($rc)" >&2; exit 1; }
+/usr/bin/python3 "$check" "$dir/out/summary.json" > "$dir/fields.txt" ||
+  { echo "run_bus_down_test: summary.json: $(cat "$dir/fields.txt")" >&2; exit 1; }
+if ! /usr/bin/python3 "$bus_check" "$dir"; then
+  echo "--- halemu stderr" >&2; cat "$dir/halemu.stderr" >&2
+  echo "--- firmware.stderr" >&2; tail -5 "$dir/out/firmware.stderr" >&2
+  exit 1
+fi
+rm -rf "$dir"
