@@ -18,6 +18,8 @@
 //                               under user-mode Linux, whose syscalls are ~20x slower)
 //   HALEMU_FAKE_KNEE_NM=N       both knee units enabled with N N m (extension: negative)
 //   HALEMU_FAKE_KILL_AFTER=N    SIGKILL itself after N SYNCs (a crash: no last words)
+//   HALEMU_FAKE_BOOT_DELAY_MS=N N ms before it opens the bus (a slow boot: halemu is still
+//                               waiting for it; SIGTERM / SIGINT meanwhile: exit 0)
 // It links only the bridge (protocol codec + transport), never the firmware core.
 #include <signal.h>
 #include <time.h>
@@ -229,6 +231,13 @@ int main(int argc, char** argv) {
   fake.knee_Nm = EnvNumber("HALEMU_FAKE_KNEE_NM");
   fake.profile = br::DefaultBusProfile();
   fake.profile.fd = frame_format != "classic" || EnvNumber("HALEMU_FAKE_FORCE_FD") != 0;
+  // a slow boot, cut short by a stop request
+  const uint64_t boot_end_ns = NowNs() + static_cast<uint64_t>(EnvNumber("HALEMU_FAKE_BOOT_DELAY_MS")) * 1000000ULL;
+  while (NowNs() < boot_end_ns && !g_stop.load()) {
+    const timespec slice{0, 10000000L};
+    nanosleep(&slice, nullptr);
+  }
+  if (g_stop.load()) return 0;
   br::OpenResult r = br::OpenPort(can);
   if (!r.port) {
     std::fprintf(stderr, "fake controller: %s\n", r.error.c_str());

@@ -3,6 +3,7 @@
 // (run_fake_controller): the outputs' contract, SYNC then commands every period in can.log,
 // the bus load against the frames' own bit lengths, byte-for-byte determinism, and the
 // failure paths (firmware silent, firmware dies, corrupt commands, bad input, Ctrl-C).
+#include <errno.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -75,6 +76,26 @@ std::vector<std::string> Split(const std::string& line, char sep) {
   return fields;
 }
 
+/// Halemu(): SIGINT once the firmware has been started.
+constexpr int kInterruptOnFirmwareStart = -1;
+
+/// The firmware's pid from halemu's "halemu: firmware PATH ARGS (pid N)" line; -1 if none.
+pid_t FirmwarePid(const std::string& halemu_stdout) {
+  const size_t at = halemu_stdout.find("(pid ");
+  return at == std::string::npos ? -1 : static_cast<pid_t>(std::atoi(halemu_stdout.c_str() + at + 5));
+}
+
+/// True once no process `pid` exists (halemu reaped its child; an orphan's reaping by init may
+/// take a moment, so this looks for up to 2 s).
+bool ProcessGone(pid_t pid) {
+  for (int i = 0; i < 200; ++i) {
+    if (kill(pid, 0) != 0 && errno == ESRCH) return true;
+    const timespec slice{0, 10000000L};
+    nanosleep(&slice, nullptr);
+  }
+  return false;
+}
+
 /// What one halemu invocation did.
 struct Invocation {
   int exit_code = -1;
@@ -99,7 +120,8 @@ class RunTest : public ::testing::Test {
   }
 
   /// Runs halemu with `args` and extra environment; if interrupt_after_ms > 0, sends it
-  /// SIGINT that long after the start.
+  /// SIGINT that long after the start; if kInterruptOnFirmwareStart, as soon as its stdout
+  /// says the firmware runs ("(pid N)").
   Invocation Halemu(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
                     int interrupt_after_ms = 0) {
     Invocation inv;
@@ -133,6 +155,14 @@ class RunTest : public ::testing::Test {
     if (interrupt_after_ms > 0) {
       timespec ts{interrupt_after_ms / 1000, (interrupt_after_ms % 1000) * 1000000L};
       nanosleep(&ts, nullptr);
+      kill(pid, SIGINT);
+    } else if (interrupt_after_ms == kInterruptOnFirmwareStart) {
+      // (halemu flushes that line; it ends if halemu does)
+      while (ReadFile(out_path).find("(pid ") == std::string::npos &&
+             waitpid(pid, nullptr, WNOHANG) == 0) {
+        const timespec slice{0, 2000000L};
+        nanosleep(&slice, nullptr);
+      }
       kill(pid, SIGINT);
     }
     int status = 0;
@@ -474,6 +504,9 @@ TEST_F(RunTest, CtrlCStopsTheRunWithCompleteOutputsMarkedInterrupted) {
                                  HALEMU_FAKE_CONTROLLER, "--no-progress", "--rtf", "1"},
                                 {}, 1500);
   EXPECT_EQ(inv.exit_code, 1) << inv.err;
+  const pid_t fw = FirmwarePid(inv.out);
+  ASSERT_GT(fw, 0) << inv.out;
+  EXPECT_TRUE(ProcessGone(fw)) << "the firmware " << fw << " outlived halemu";
   auto s = Summary(out);
   EXPECT_EQ(s["interrupted"], "true");
   EXPECT_EQ(s["pass"], "false");
@@ -488,6 +521,57 @@ TEST_F(RunTest, CtrlCStopsTheRunWithCompleteOutputsMarkedInterrupted) {
   const size_t rows = Lines(trace).size() - 1;
   EXPECT_EQ(std::to_string(rows), s["periods"]);
   EXPECT_LT(rows, 30000u);
+}
+
+TEST_F(RunTest, CtrlCWhileWaitingForTheFirmwareEndsItAndLeavesAValidEmptyRun) {
+  // a firmware that takes 5 s to come up: halemu is still waiting for it when Ctrl-C comes
+  const std::string out = root_ + "/out";
+  const Invocation inv =
+      RunShort(out, {}, {"HALEMU_FAKE_BOOT_DELAY_MS=5000"}, kInterruptOnFirmwareStart);
+  EXPECT_EQ(inv.exit_code, 1) << inv.err;
+  const pid_t fw = FirmwarePid(inv.out);
+  ASSERT_GT(fw, 0) << inv.out;
+  EXPECT_TRUE(ProcessGone(fw)) << "the firmware " << fw << " outlived halemu";
+  auto s = Summary(out);
+  EXPECT_EQ(s["interrupted"], "true");
+  EXPECT_EQ(s["pass"], "false");
+  EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos) << s["failures"];
+  // not one period ran: a trace of its header alone, an empty bus log, the stand-in stopped
+  // by SIGTERM in its boot (exit 0)
+  EXPECT_EQ(s["periods"], "0");
+  EXPECT_EQ(s["firmware_exit_code"], "0") << s["firmware_stderr_tail"];
+  const std::string trace = ReadFile(out + "/trace.csv");
+  EXPECT_EQ(Lines(trace).size(), 1u);
+  EXPECT_EQ(trace.back(), '\n');
+  EXPECT_TRUE(Exists(out + "/can.log"));
+  EXPECT_FALSE(Exists(out + "/trace.csv.part"));
+  EXPECT_FALSE(Exists(out + "/summary.json.part"));
+}
+
+TEST_F(RunTest, CtrlCWhileTheOutputsAreWrittenLeavesThemCompleteAndTheRunAsItWas) {
+  // the run is over (firmware stopped) when Ctrl-C comes: before anything is written, and
+  // between summary.json and report.html; either way every output is written in full
+  for (const char* moment : {"outputs", "report"}) {
+    SCOPED_TRACE(moment);
+    const std::string out = root_ + "/out-" + moment;
+    const Invocation inv =
+        RunShort(out, {}, {std::string("HALEMU_TEST_SIGINT_AT=") + moment});
+    EXPECT_EQ(inv.exit_code, 0) << inv.err;
+    const pid_t fw = FirmwarePid(inv.out);
+    ASSERT_GT(fw, 0) << inv.out;
+    EXPECT_TRUE(ProcessGone(fw));
+    auto s = Summary(out);
+    EXPECT_EQ(s["interrupted"], "false");
+    EXPECT_EQ(s["pass"], "true");
+    EXPECT_EQ(s["periods"], "400");
+    EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 401u);
+    const std::string report = ReadFile(out + "/report.html");
+    EXPECT_NE(report.find("</html>"), std::string::npos) << "report.html incomplete";
+    for (const char* part : {"/trace.csv.part", "/can.log.part", "/summary.json.part",
+                             "/report.html.part"}) {
+      EXPECT_FALSE(Exists(out + part)) << part;
+    }
+  }
 }
 
 TEST_F(RunTest, RealtimeFollowsTheFirmwaresOwnSyncAndReportsItsTiming) {

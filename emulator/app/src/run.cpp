@@ -68,6 +68,15 @@ void InstallSignalHandlers() {
   signal(SIGPIPE, SIG_IGN);
 }
 
+// Test hook: HALEMU_TEST_SIGINT_AT=<moment> sends this process SIGINT at that moment of the
+// run's end ("outputs": the firmware stopped, nothing written yet; "report": summary.json
+// written, report.html not yet), so that a test can put a Ctrl-C exactly there
+// (tests/emulator/run_halemu_test.cpp). Unset: nothing.
+void SigintForTest(const char* moment) {
+  const char* at = std::getenv("HALEMU_TEST_SIGINT_AT");
+  if (at != nullptr && std::strcmp(at, moment) == 0) raise(SIGINT);
+}
+
 // ---- small helpers ----
 
 uint64_t MonotonicNs() {
@@ -1834,7 +1843,10 @@ int Runner::Execute() {
     FinishPeriod(plant_->TimeUs() * 1000U);
   }
   StopFirmware();
+  // (a signal from here on ends nothing: the outputs are written in full)
+  SigintForTest("outputs");
   WriteOutputs();
+  SigintForTest("report");
   report::WriteRunReport(dir_, std::cout, std::cerr);
   if (live_) live_->Finish(&last_row_);
   port_.reset();
