@@ -16,7 +16,7 @@ if(HALEMU_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # libFuzzer harnesses of tests/fuzz (clang only; tools/build makes them in build-san/ with
-# HALEMU_SANITIZE, docs/robustness.md). Their replay tests build in every tree.
+# HALEMU_SANITIZE, docs/reliability.md). Their replay tests build in every tree.
 option(HALEMU_FUZZ "Build the libFuzzer harnesses (tests/fuzz; needs clang)" OFF)
 if(HALEMU_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "HALEMU_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
@@ -43,13 +43,14 @@ add_subdirectory(tests)
 # its test; and the tests that cannot run under ASan are not run (docs/reliability.md):
 # the symbol check of the core (ASan adds its own symbols), the ARM cross-build (the same
 # in every tree) and the SocketCAN tests in user-mode Linux (ASan's shadow memory does not
-# fit UML's address space), and the heap-allocation counting tests (ASan replaces malloc,
-# so the counter would see nothing and a zero would mean nothing; they run in build/).
+# fit UML's address space), the heap-allocation counting tests (ASan replaces malloc,
+# so the counter would see nothing and a zero would mean nothing; they run in build/) and the
+# soak's short version (its RSS check means nothing under ASan's quarantine).
 if(HALEMU_SANITIZE)
   file(WRITE ${CMAKE_BINARY_DIR}/CTestCustom.cmake [=[
 set(CTEST_CUSTOM_TESTS_IGNORE fw_core_host_symbols fw_core_arm_build
     fw_core_symbol_checker_selftest fw_app.process_socketcan emulator.run_socketcan
-    emulator.run_bus_down
+    emulator.run_bus_down tools.soak_smoke
     bridge.transport_socketcan bridge.with_vcan_tool
     AllocationCounter.SeesNewMallocAndStandardContainers
     FirmwareCoreAllocations.StepAllocatesNothingAfterInitOverAWholeCycle

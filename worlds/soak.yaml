@@ -2,7 +2,7 @@
 # stand (4 s) and a rest on the chair, as one cycle. tools/soak repeats the script's cycle
 # (between the "cycle" marks) N times into one scenario and runs it in lockstep, checking
 # deadline misses, fault codes, the drift of the phase timings and the memory of halemu and
-# hal-firmware (docs/robustness.md). Alone, this file is one cycle. Format: docs/scenarios.md.
+# hal-firmware (docs/reliability.md). Alone, this file is one cycle. Format: docs/scenarios.md.
 name: soak
 description: repeated sit-stand-sit cycles (one here; tools/soak makes N)
 duration_s: 32

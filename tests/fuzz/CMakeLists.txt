@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-# Fuzz harnesses (docs/robustness.md). Each fuzz_<name>.cpp defines LLVMFuzzerTestOneInput
+# Fuzz harnesses (docs/reliability.md). Each fuzz_<name>.cpp defines LLVMFuzzerTestOneInput
 # and checks its properties by aborting. In every tree, fuzz_<name>_replay (with
 # replay_main.cpp) runs the committed seeds and the regression inputs (crashes found, kept as
 # tests): ctest fuzz.<name>. With HALEMU_FUZZ (clang, tools/build's build-san/), fuzz_<name>

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 
-/// Helpers shared by the fuzz harnesses of tests/fuzz (docs/robustness.md).
+/// Helpers shared by the fuzz harnesses of tests/fuzz (docs/reliability.md).
 namespace halemu::fuzz {
 
 /// Reads values off the fuzzer's bytes; past the end every read gives zeros.

@@ -21,7 +21,7 @@ set_tests_properties(${halemu_closed_loop_tests} PROPERTIES LABELS "emulator;int
 add_executable(fit_firmware fit_firmware.cpp)
 target_link_libraries(fit_firmware PRIVATE halemu_emu_plant)
 # Cross-cutting tests of the executables (label integration): bad input of every class
-# against the real halemu and hal-firmware (docs/robustness.md).
+# against the real halemu and hal-firmware (docs/reliability.md).
 add_executable(bad_input_test bad_input_test.cpp)
 target_link_libraries(bad_input_test PRIVATE halemu::transport GTest::gtest_main)
 target_compile_options(bad_input_test PRIVATE ${HALEMU_WARNINGS})
@@ -33,3 +33,13 @@ target_compile_definitions(bad_input_test PRIVATE
   HALEMU_TABLE_DUMP="$<TARGET_FILE:protocol_table_dump>")
 add_dependencies(bad_input_test halemu hal-firmware protocol_table_dump)
 gtest_discover_tests(bad_input_test PROPERTIES LABELS integration)
+
+# The soak's short version (issue 9): two sit-stand-sit cycles of worlds/soak.yaml (66 s
+# simulated, ~15 s here) in one lockstep run with hal-firmware, asserting what holds before
+# the firmware stands the patient up: summary.json valid, no crash, no deadline miss, no fault
+# report, RSS of both processes flat within 10 % (tools/soak --smoke). Not in the sanitized
+# tree: ASan's allocator keeps freed memory in quarantine, so RSS there says nothing.
+add_test(NAME tools.soak_smoke
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/soak 2 --smoke --out ${CMAKE_CURRENT_BINARY_DIR}/soak-smoke
+                 --halemu $<TARGET_FILE:halemu>)
+set_tests_properties(tools.soak_smoke PROPERTIES LABELS integration TIMEOUT 240)
