@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: MIT
+add_subdirectory(json)
 add_subdirectory(physics)
 add_subdirectory(plant)
 add_subdirectory(report)

@@ -12,5 +12,6 @@ add_library(halemu_emu_compare
   src/runner.cpp
 )
 target_include_directories(halemu_emu_compare PUBLIC include)
-target_link_libraries(halemu_emu_compare PUBLIC halemu_emu_plant PRIVATE halemu_emu_app yaml-cpp)
+target_link_libraries(halemu_emu_compare PUBLIC halemu_emu_plant PRIVATE halemu_emu_app halemu_emu_json
+                      yaml-cpp)
 target_compile_options(halemu_emu_compare PRIVATE ${HALEMU_WARNINGS})

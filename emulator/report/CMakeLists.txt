@@ -47,7 +47,8 @@ add_library(halemu_emu_report
   ${web_assets_cpp}
 )
 target_include_directories(halemu_emu_report PUBLIC include PRIVATE src)
-target_link_libraries(halemu_emu_report PUBLIC halemu_emu_plant PRIVATE yaml-cpp PkgConfig::HTTPLIB)
+target_link_libraries(halemu_emu_report PUBLIC halemu_emu_plant PRIVATE halemu_emu_json yaml-cpp
+                      PkgConfig::HTTPLIB)
 target_compile_options(halemu_emu_report PRIVATE ${HALEMU_WARNINGS})
 # a raw string of a few hundred kB is beyond ISO C++'s minimum, fine for GCC and Clang
 set_source_files_properties(${web_assets_cpp} PROPERTIES COMPILE_OPTIONS "-Wno-overlength-strings")

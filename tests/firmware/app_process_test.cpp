@@ -534,7 +534,9 @@ TEST_P(ProcessTest, BusGoneIsExitThree) {
   }
   const int rc = fw_->Wait();
   // (the interface back up: the firmware has ended and stays ended)
-  if (!hub_) EXPECT_EQ(std::system("ip link set vcan0 up"), 0);
+  if (!hub_) {
+    EXPECT_EQ(std::system("ip link set vcan0 up"), 0);
+  }
   // the bus error it is, named (a downed vcan0: ENETDOWN on the next receive), after one try
   // to disable the units, which a bus that is gone does not take
   EXPECT_EQ(rc, 3) << fw_->Stderr();

@@ -54,11 +54,6 @@ class LoopbackPort final : public Port {
   }
   ~LoopbackPort() override { bus_->Leave(this); }
 
-  PortStatus Send(const Frame& frame) override {
-    size_t sent = 0;
-    return SendBatch(&frame, 1, &sent);
-  }
-
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
     return SendInChunks(*this, frames, count, count, options_.fd,
                         "FD frame on a port opened with options.fd = false", &last_error_, sent,
@@ -66,11 +61,6 @@ class LoopbackPort final : public Port {
                           for (*done = 0; *done < n; ++*done) bus_->Broadcast(this, chunk[*done]);
                           return PortStatus::kOk;
                         });
-  }
-
-  PortStatus Receive(Frame* frame, int64_t timeout_us) override {
-    size_t got = 0;
-    return ReceiveBatch(frame, 1, &got, timeout_us);
   }
 
   PortStatus ReceiveBatch(Frame* frames, size_t max, size_t* received,

@@ -75,6 +75,16 @@ int WaitReadable(int fd, int64_t timeout_us) {
 
 }  // namespace detail
 
+PortStatus Port::Send(const Frame& frame) {
+  size_t sent = 0;
+  return SendBatch(&frame, 1, &sent);
+}
+
+PortStatus Port::Receive(Frame* frame, int64_t timeout_us) {
+  size_t got = 0;
+  return ReceiveBatch(frame, 1, &got, timeout_us);
+}
+
 const char* ToString(PortStatus status) {
   switch (status) {
     case PortStatus::kOk:

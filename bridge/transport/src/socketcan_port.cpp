@@ -93,11 +93,6 @@ class SocketCanPort final : public Port {
         options_(std::move(options)) {}
   ~SocketCanPort() override { close(fd_); }
 
-  PortStatus Send(const Frame& frame) override {
-    size_t sent = 0;
-    return SendBatch(&frame, 1, &sent);
-  }
-
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
     return SendInChunks(
         *this, frames, count, kBatch, fd_enabled_, "FD frame on a classic-only socket (MTU or options.fd)",
@@ -132,11 +127,6 @@ class SocketCanPort final : public Port {
           if (err == EINVAL && chunk[*done].IsError()) return PortStatus::kUnsupported;
           return st;
         });
-  }
-
-  PortStatus Receive(Frame* frame, int64_t timeout_us) override {
-    size_t got = 0;
-    return ReceiveBatch(frame, 1, &got, timeout_us);
   }
 
   PortStatus ReceiveBatch(Frame* frames, size_t max, size_t* received,

@@ -136,11 +136,6 @@ class UserspacePort final : public Port {
       : fd_(fd), path_(std::move(path)), options_(std::move(options)) {}
   ~UserspacePort() override { close(fd_); }
 
-  PortStatus Send(const Frame& frame) override {
-    size_t sent = 0;
-    return SendBatch(&frame, 1, &sent);
-  }
-
   // one packet (one syscall) per kBatch frames
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
     return detail::SendInChunks(*this, frames, count, kBatch, options_.fd, kFdRefusal, &last_error_, sent,
@@ -155,11 +150,6 @@ class UserspacePort final : public Port {
                           *done = n;
                           return PortStatus::kOk;
                         });
-  }
-
-  PortStatus Receive(Frame* frame, int64_t timeout_us) override {
-    size_t got = 0;
-    return ReceiveBatch(frame, 1, &got, timeout_us);
   }
 
   PortStatus ReceiveBatch(Frame* frames, size_t max, size_t* received,
@@ -450,11 +440,6 @@ class LocalHubPort final : public Port {
     HubCore::Signal(core_->wake_fd);
   }
 
-  PortStatus Send(const Frame& frame) override {
-    size_t sent = 0;
-    return SendBatch(&frame, 1, &sent);
-  }
-
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
     return SendInChunks(*this, frames, count, kBatch, options_.fd, kFdRefusal, &last_error_, sent,
                         [this](const Frame* chunk, size_t n, size_t* done) {
@@ -469,11 +454,6 @@ class LocalHubPort final : public Port {
                           *done = n;
                           return PortStatus::kOk;
                         });
-  }
-
-  PortStatus Receive(Frame* frame, int64_t timeout_us) override {
-    size_t got = 0;
-    return ReceiveBatch(frame, 1, &got, timeout_us);
   }
 
   PortStatus ReceiveBatch(Frame* frames, size_t max, size_t* received,

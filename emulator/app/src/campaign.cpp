@@ -19,6 +19,7 @@
 
 #include "halemu/emu/app/child_process.hpp"
 #include "halemu/emu/app/run.hpp"
+#include "halemu/emu/json_text.hpp"
 #include "halemu/emu/scenario.hpp"
 
 namespace halemu::emu {
@@ -148,31 +149,9 @@ std::string CsvField(const std::string& s) {
   return q + "\"";
 }
 
-std::string Json(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
-
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+// the shared JSON text (emulator/json); the campaign's figures have 6 significant digits
+std::string Json(const std::string& s) { return json::Str(s); }
+std::string Num(double v) { return json::Num(v, 6); }
 
 uint64_t NowNs() {
   timespec ts{};

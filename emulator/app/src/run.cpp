@@ -38,6 +38,7 @@
 #include "halemu/emu/report/live_monitor.hpp"
 #include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
+#include "halemu/emu/json_text.hpp"
 #include "loop_profile.hpp"
 
 #ifndef HALEMU_VERSION
@@ -156,61 +157,20 @@ std::string ShellQuote(const std::string& s) {
   return q + "'";
 }
 
-// ---- JSON text ----
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
-}
-
-std::string JsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-std::string JsonBool(bool b) { return b ? "true" : "false"; }
+// ---- JSON text (json::Str, json::Num: emulator/json) ----
 
 /// Builds one JSON object, key by key, in insertion order.
 class JsonObject {
  public:
   JsonObject& Raw(const std::string& key, const std::string& value) {
-    text_ += (first_ ? "" : ",") + std::string("\n") + indent_ + JsonString(key) + ": " + value;
+    text_ += (first_ ? "" : ",") + std::string("\n") + indent_ + json::Str(key) + ": " + value;
     first_ = false;
     return *this;
   }
-  JsonObject& Str(const std::string& key, const std::string& v) { return Raw(key, JsonString(v)); }
-  JsonObject& Num(const std::string& key, double v) { return Raw(key, JsonNumber(v)); }
+  JsonObject& Str(const std::string& key, const std::string& v) { return Raw(key, json::Str(v)); }
+  JsonObject& Num(const std::string& key, double v) { return Raw(key, json::Num(v)); }
   JsonObject& Int(const std::string& key, long long v) { return Raw(key, std::to_string(v)); }
-  JsonObject& Bool(const std::string& key, bool v) { return Raw(key, JsonBool(v)); }
+  JsonObject& Bool(const std::string& key, bool v) { return Raw(key, json::Bool(v)); }
   std::string Text(const std::string& close_indent) const {
     return "{" + text_ + "\n" + close_indent + "}";
   }
@@ -854,7 +814,7 @@ void Runner::BusSendResult(br::PortStatus st) {
   run_events_.push_back(OracleEvent{
       plant_->TimeS(), "bus_back",
       "frames go out on " + interface_ + " again, after " + std::to_string(bus_down_periods_) +
-          " periods without (" + JsonNumber(static_cast<double>(bus_back_us_ - bus_lost_us_) * 1e-6) +
+          " periods without (" + json::Num(static_cast<double>(bus_back_us_ - bus_lost_us_) * 1e-6) +
           " s)"});
   std::cerr << "halemu: the bus " << interface_ << " is back at t = " << plant_->TimeS()
             << " s; watching that no motion resumes" << std::endl;
@@ -883,9 +843,9 @@ void Runner::CommandAfterBusLoss(const br::Frame& frame) {
   if (motion_resumed_ || !(c.enable[0] || c.enable[1] || c.enable[2])) return;
   motion_resumed_ = true;
   const std::string what = std::string("TORQUE_CMD_") + (side == 0 ? "L" : "R") +
-                           " enabled torque at t = " + JsonNumber(plant_->TimeS()) +
+                           " enabled torque at t = " + json::Num(plant_->TimeS()) +
                            " s after the bus loss at t = " +
-                           JsonNumber(static_cast<double>(bus_lost_us_) * 1e-6) +
+                           json::Num(static_cast<double>(bus_lost_us_) * 1e-6) +
                            " s: motion resumed without a restart";
   run_events_.push_back(OracleEvent{plant_->TimeS(), "motion_resumed", what});
   Fail(what);
@@ -896,7 +856,7 @@ bool Runner::CheckChild() {
   if (!child_died_) {
     child_died_ = true;
     Fail("the firmware ended during the run (" + child_.Describe() +
-         ") at t = " + JsonNumber(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
+         ") at t = " + json::Num(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
          FileTail(firmware_stderr_path_));
   }
   return false;
@@ -913,7 +873,7 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       ++deadline_misses_;
       ++unanswered_periods_;
       Fail("the firmware did not answer SYNC " + std::to_string(k & 0xFF) + " (period " +
-           std::to_string(k) + ", t = " + JsonNumber(plant_->TimeS()) + " s) within " +
+           std::to_string(k) + ", t = " + json::Num(plant_->TimeS()) + " s) within " +
            std::to_string(opt_.answer_timeout_ms) + " ms: got TORQUE_CMD_L " +
            (got_command_[0] ? "yes" : "no") + ", TORQUE_CMD_R " + (got_command_[1] ? "yes" : "no"));
       return false;
@@ -1357,8 +1317,8 @@ std::string Runner::ReplayCommand() const {
   if (opt_.firmware_sync_timeout_ms > 0) {
     c += " --firmware-sync-timeout-ms " + std::to_string(opt_.firmware_sync_timeout_ms);
   }
-  if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
-  if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
+  if (opt_.rtf > 0.0) c += " --rtf " + json::Num(opt_.rtf);
+  if (opt_.estop_at_s >= 0.0) c += " --estop-at " + json::Num(opt_.estop_at_s);
   if (opt_.perturb != 0) c += " --perturb " + std::to_string(opt_.perturb);
   if (opt_.physics_step_us != 0) c += " --physics-step-us " + std::to_string(opt_.physics_step_us);
   for (const std::string& a : opt_.firmware_args) c += " " + ShellQuote("--firmware-arg=" + a);
@@ -1399,7 +1359,7 @@ void Runner::WriteOutputs() {
   if (interrupted_) {
     failures_.insert(failures_.begin(), std::string("interrupted by ") +
                                             (interrupt_signal_ == SIGINT ? "SIGINT" : "SIGTERM") +
-                                            " at t = " + JsonNumber(plant_->TimeS()) + " s");
+                                            " at t = " + json::Num(plant_->TimeS()) + " s");
   }
   const double wall_s = static_cast<double>(wall_end_ns_ - wall_start_ns_) * 1e-9;
 
@@ -1427,13 +1387,13 @@ void Runner::WriteOutputs() {
   std::vector<std::string> phase_items;
   for (const auto& p : phases_) {
     phase_items.push_back("{\"phase\": " + std::to_string(p.phase) +
-                          ", \"t\": " + JsonNumber(p.t_s) + "}");
+                          ", \"t\": " + json::Num(p.t_s) + "}");
   }
   std::vector<std::string> verdict_items;
   for (const auto& v : verdicts) {
-    verdict_items.push_back("{\"name\": " + JsonString(v.name) + ", \"pass\": " + JsonBool(v.pass) +
-                            ", \"value\": " + JsonNumber(v.value) + ", \"limit\": " +
-                            JsonNumber(v.limit) + ", \"unit\": " + JsonString(v.unit) + "}");
+    verdict_items.push_back("{\"name\": " + json::Str(v.name) + ", \"pass\": " + json::Bool(v.pass) +
+                            ", \"value\": " + json::Num(v.value) + ", \"limit\": " +
+                            json::Num(v.limit) + ", \"unit\": " + json::Str(v.unit) + "}");
   }
   std::vector<OracleEvent> events = oracle_->Events();
   events.insert(events.end(), run_events_.begin(), run_events_.end());
@@ -1441,11 +1401,11 @@ void Runner::WriteOutputs() {
                    [](const OracleEvent& a, const OracleEvent& b) { return a.t_s < b.t_s; });
   std::vector<std::string> event_items;
   for (const auto& e : events) {
-    event_items.push_back("{\"t\": " + JsonNumber(e.t_s) + ", \"kind\": " + JsonString(e.kind) +
-                          ", \"detail\": " + JsonString(e.detail) + "}");
+    event_items.push_back("{\"t\": " + json::Num(e.t_s) + ", \"kind\": " + json::Str(e.kind) +
+                          ", \"detail\": " + json::Str(e.detail) + "}");
   }
   std::vector<std::string> failure_items;
-  for (const auto& f : failures_) failure_items.push_back(JsonString(f));
+  for (const auto& f : failures_) failure_items.push_back(json::Str(f));
 
   JsonObject cmds("    ");
   for (int side = 0; side < 2; ++side) {
@@ -1544,11 +1504,11 @@ void Runner::WriteOutputs() {
 
   std::cout << "halemu: " << (pass ? "PASS" : "FAIL") << " " << scenario_.name << " ("
             << verdicts.size() << " verdicts, " << deadline_misses_
-            << " deadline misses, bus load max " << JsonNumber(load_max_ * 100.0) << " %) -> "
+            << " deadline misses, bus load max " << json::Num(load_max_ * 100.0) << " %) -> "
             << dir_ << "/summary.json" << std::endl;
   for (const auto& v : verdicts) {
-    std::cout << "  " << (v.pass ? "pass" : "FAIL") << "  " << v.name << ": " << JsonNumber(v.value)
-              << " (limit " << JsonNumber(v.limit) << (v.unit.empty() ? "" : " " + v.unit) << ")"
+    std::cout << "  " << (v.pass ? "pass" : "FAIL") << "  " << v.name << ": " << json::Num(v.value)
+              << " (limit " << json::Num(v.limit) << (v.unit.empty() ? "" : " " + v.unit) << ")"
               << std::endl;
   }
   for (const auto& f : failures_) std::cout << "  reason: " << f << std::endl;
@@ -1558,7 +1518,7 @@ std::string Runner::PerformanceJson(double wall_s) const {
   // docs/outputs.md "performance": the run's own cost split, for docs/performance.md
   const ProcessResources self = SelfResources();
   const double physics_s = static_cast<double>(profile_ns_.physics_ns) * 1e-9;
-  auto or_null = [](bool known, double v) { return known ? JsonNumber(v) : std::string("null"); };
+  auto or_null = [](bool known, double v) { return known ? json::Num(v) : std::string("null"); };
   JsonObject p("    ");
   const double physics_cpu_s =
       static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
@@ -1740,8 +1700,8 @@ std::string Runner::FaultsJson() const {
       error_frames += static_cast<long long>(st.error_frames);
       for (const auto& c : injector_->DeviceBus().StateChanges()) {
         if (c.rule != rule) continue;
-        states.push_back("{\"t\": " + JsonNumber(static_cast<double>(c.t_us) * 1e-6) +
-                         ", \"state\": " + JsonString(kStates[static_cast<int>(c.state)]) +
+        states.push_back("{\"t\": " + json::Num(static_cast<double>(c.t_us) * 1e-6) +
+                         ", \"state\": " + json::Str(kStates[static_cast<int>(c.state)]) +
                          ", \"tec\": " + std::to_string(c.tec) + "}");
       }
     }

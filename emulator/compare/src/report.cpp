@@ -6,51 +6,15 @@
 #include <sstream>
 
 #include "halemu/emu/compare/runner.hpp"
+#include "halemu/emu/json_text.hpp"
 
 namespace halemu::emu::compare {
 
 namespace {
 
-std::string Str(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
-}
-
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-std::string Bool(bool b) { return b ? "true" : "false"; }
+using json::Bool;
+using json::Num;
+using json::Str;
 std::string OptBool(const std::optional<bool>& b) { return b ? Bool(*b) : "null"; }
 
 /// One JSON object, keys in insertion order, on one line or indented.
@@ -88,11 +52,7 @@ std::string Arr(const std::vector<std::string>& items, const std::string& indent
   return s + "\n" + indent + "]";
 }
 
-std::string NumArr(const std::vector<double>& v) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v[i]);
-  return s + "]";
-}
+std::string NumArr(const std::vector<double>& v) { return json::NumArray(v, 9, ", "); }
 
 std::string DiffJson(const Difference& d) {
   return Obj()

@@ -59,15 +59,17 @@ class Port {
  public:
   virtual ~Port() = default;
 
-  /// Sends one frame. kInvalidFrame / kUnsupported leave the bus untouched.
-  virtual PortStatus Send(const Frame& frame) = 0;
+  /// Sends one frame. kInvalidFrame / kUnsupported leave the bus untouched. (By default a
+  /// batch of one.)
+  virtual PortStatus Send(const Frame& frame);
 
   /// Sends frames[0..count) in order; *sent = how many went out (all of them on kOk; on an
   /// error the frames before the failing one were sent).
   virtual PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) = 0;
 
-  /// Receives one frame: waits up to timeout_us (0: do not wait; < 0: forever).
-  virtual PortStatus Receive(Frame* frame, int64_t timeout_us) = 0;
+  /// Receives one frame: waits up to timeout_us (0: do not wait; < 0: forever). (By default
+  /// a batch of at most one.)
+  virtual PortStatus Receive(Frame* frame, int64_t timeout_us);
 
   /// Receives up to `max` frames: waits up to timeout_us for the first, then takes what is
   /// already queued without waiting. *received = count (>= 1 on kOk).
