@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: MIT
+add_subdirectory(common)
 add_subdirectory(firmware)
 add_subdirectory(emulator)
 add_subdirectory(bridge)

@@ -63,7 +63,8 @@ target_compile_options(run_fake_controller PRIVATE ${HALEMU_WARNINGS})
 
 find_package(yaml-cpp REQUIRED)
 add_executable(run_app_test run_nodes_test.cpp run_halemu_test.cpp)
-target_link_libraries(run_app_test PRIVATE halemu_emu_app yaml-cpp GTest::gtest_main)
+target_link_libraries(run_app_test PRIVATE halemu_emu_app halemu_test_common yaml-cpp
+                      GTest::gtest_main)
 target_compile_options(run_app_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(run_app_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"
@@ -96,7 +97,8 @@ set_tests_properties(emulator.run_bus_down PROPERTIES LABELS emulator SKIP_RETUR
 # The comparison arithmetic on synthetic traces, tolerance / trace / summary reading, the
 # seeded perturbations, and `halemu compare` end to end against the stand-in controller.
 add_executable(compare_test compare_test.cpp plant_perturbation_test.cpp compare_cli_test.cpp)
-target_link_libraries(compare_test PRIVATE halemu_emu_compare yaml-cpp GTest::gtest_main)
+target_link_libraries(compare_test PRIVATE halemu_emu_compare halemu_test_common yaml-cpp
+                      GTest::gtest_main)
 target_compile_options(compare_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(compare_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"

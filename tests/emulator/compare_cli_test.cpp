@@ -6,7 +6,6 @@
 // And `halemu run --perturb / --physics-step-us`: replayable, rejected when out of range.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -15,6 +14,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "process.hpp"
 
 namespace {
 
@@ -28,27 +29,10 @@ constexpr char kShortScenario[] =
     "    - {at_s: 0.05, action: lean_forward, angle_deg: 10, duration_s: 0.2}\n"
     "pass: {no_fall: true, joints_within_stops: true}\n";
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-bool Exists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0;
-}
-
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
+using halemu::test::Exists;
+using halemu::test::ReadFile;
+using halemu::test::WriteFile;
+using Result = halemu::test::ProcessResult;
 
 class CompareCli : public ::testing::Test {
  protected:
@@ -64,17 +48,11 @@ class CompareCli : public ::testing::Test {
       (void)std::system(("rm -rf '" + root_ + "'").c_str());
     }
   }
-  /// halemu with args (each single-quoted), HALEMU_* cleared.
+  /// halemu with args, HALEMU_* cleared.
   Result Halemu(const std::vector<std::string>& args) {
-    std::string cmd = "env -u HALEMU_FIRMWARE '" HALEMU_EXE "'";
-    for (const auto& a : args) cmd += " '" + a + "'";
-    cmd += " > '" + root_ + "/out.txt' 2> '" + root_ + "/err.txt'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = ReadFile(root_ + "/out.txt");
-    r.err = ReadFile(root_ + "/err.txt");
-    return r;
+    std::vector<std::string> argv{HALEMU_EXE};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return halemu::test::RunProcess(argv, root_);
   }
   std::string root_, scenario_;
 };

@@ -4,12 +4,9 @@
 // the bus load against the frames' own bit lengths, byte-for-byte determinism, and the
 // failure paths (firmware silent, firmware dies, corrupt commands, bad input, Ctrl-C).
 #include <errno.h>
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -27,8 +24,8 @@
 #include "halemu/bridge/frame.hpp"
 #include "halemu/bridge/userspace_bus.hpp"
 #include "halemu/emu/recorder.hpp"
+#include "process.hpp"
 
-extern char** environ;
 
 namespace halemu::emu {
 namespace {
@@ -42,22 +39,9 @@ constexpr char kShortScenario[] =
     "start: {posture: seated, settle_s: 0.2}\n"
     "pass: {no_fall: true, joints_within_stops: true, no_other_contact: true}\n";
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-bool Exists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0;
-}
+using test::Exists;
+using test::ReadFile;
+using test::WriteFile;
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;
@@ -106,9 +90,8 @@ struct Invocation {
 class RunTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/halemu-run-test-XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    root_ = tmpl;
+    root_ = test::MakeTempDir("halemu-run-test");
+    ASSERT_FALSE(root_.empty());
     scenario_ = root_ + "/short.yaml";
     WriteFile(scenario_, kShortScenario);
   }
@@ -124,53 +107,14 @@ class RunTest : public ::testing::Test {
   /// says the firmware runs ("(pid N)").
   Invocation Halemu(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
                     int interrupt_after_ms = 0) {
-    Invocation inv;
-    const std::string out_path = root_ + "/stdout.txt", err_path = root_ + "/stderr.txt";
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    std::vector<std::string> argv_text{HALEMU_EXE};
-    argv_text.insert(argv_text.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_text) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    std::vector<std::string> env_text;
-    for (char** e = environ; *e != nullptr; ++e) {
-      if (std::string(*e).rfind("HALEMU_", 0) != 0) env_text.emplace_back(*e);
-    }
-    env_text.insert(env_text.end(), env.begin(), env.end());
-    std::vector<char*> envp;
-    for (auto& e : env_text) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, HALEMU_EXE, &actions, nullptr, argv.data(), envp.data());
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      ADD_FAILURE() << "cannot start " << HALEMU_EXE;
-      return inv;
-    }
-    if (interrupt_after_ms > 0) {
-      timespec ts{interrupt_after_ms / 1000, (interrupt_after_ms % 1000) * 1000000L};
-      nanosleep(&ts, nullptr);
-      kill(pid, SIGINT);
-    } else if (interrupt_after_ms == kInterruptOnFirmwareStart) {
-      // (halemu flushes that line; it ends if halemu does)
-      while (ReadFile(out_path).find("(pid ") == std::string::npos &&
-             waitpid(pid, nullptr, WNOHANG) == 0) {
-        const timespec slice{0, 2000000L};
-        nanosleep(&slice, nullptr);
-      }
-      kill(pid, SIGINT);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    inv.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    inv.out = ReadFile(out_path);
-    inv.err = ReadFile(err_path);
-    return inv;
+    std::vector<std::string> argv{HALEMU_EXE};
+    argv.insert(argv.end(), args.begin(), args.end());
+    test::ProcessOptions options;
+    options.env = env;
+    if (interrupt_after_ms > 0) options.interrupt_after_ms = interrupt_after_ms;
+    if (interrupt_after_ms == kInterruptOnFirmwareStart) options.interrupt_when_stdout_has = "(pid ";
+    const test::ProcessResult r = test::RunProcess(argv, root_, options);
+    return Invocation{r.exit_code, r.out, r.err};
   }
 
   /// halemu run of the short scenario into `out` with the stand-in controller.

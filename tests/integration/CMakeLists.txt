@@ -23,7 +23,8 @@ target_link_libraries(fit_firmware PRIVATE halemu_emu_plant)
 # Cross-cutting tests of the executables (label integration): bad input of every class
 # against the real halemu and hal-firmware (docs/reliability.md).
 add_executable(bad_input_test bad_input_test.cpp)
-target_link_libraries(bad_input_test PRIVATE halemu::transport GTest::gtest_main)
+target_link_libraries(bad_input_test PRIVATE halemu::transport halemu_test_common
+                      GTest::gtest_main)
 target_compile_options(bad_input_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(bad_input_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"

@@ -8,11 +8,8 @@
 // and no file left in the output folder that looks like a result (summary.json, trace.csv,
 // can.log or their .part).
 #include <dirent.h>
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -25,27 +22,14 @@
 #include <vector>
 
 #include "halemu/bridge/userspace_bus.hpp"
+#include "process.hpp"
 
-extern char** environ;
 
 namespace {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-bool Exists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0;
-}
+using halemu::test::Exists;
+using halemu::test::ReadFile;
+using halemu::test::WriteFile;
 
 // the files of a folder ("" entries skipped)
 std::vector<std::string> Listing(const std::string& dir) {
@@ -60,47 +44,9 @@ std::vector<std::string> Listing(const std::string& dir) {
   return names;
 }
 
-struct Result {
-  int exit_code = -1;
-  std::string err;
-};
-
-// runs argv[0] with argv, stdout and stderr to files, environment without HALEMU_*
-Result RunProgram(const std::vector<std::string>& args, const std::string& tmp) {
-  Result r;
-  const std::string out_path = tmp + "/stdout.txt", err_path = tmp + "/stderr.txt";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  std::vector<std::string> argv_text = args;
-  std::vector<char*> argv;
-  argv.reserve(argv_text.size() + 1);
-  for (auto& a : argv_text) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::vector<std::string> env_text;
-  for (char** e = environ; *e != nullptr; ++e) {
-    if (std::string(*e).rfind("HALEMU_", 0) != 0) env_text.emplace_back(*e);
-  }
-  std::vector<char*> envp;
-  envp.reserve(env_text.size() + 1);
-  for (auto& e : env_text) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    ADD_FAILURE() << "cannot start " << args[0];
-    return r;
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.err = ReadFile(err_path);
-  return r;
-}
+// runs argv[0] with argv, stdout and stderr to files in tmp, environment without HALEMU_*
+using Result = halemu::test::ProcessResult;
+using halemu::test::RunProcess;
 
 /// One class of bad input.
 struct BadInput {
@@ -210,7 +156,7 @@ TEST_P(BadInputTest, IsExitTwoNamingFileFieldAndRangeWithNoResultLeft) {
     if (!own_bus) args.insert(args.end(), {"--can", "loopback:bad-input"});
   }
   args.insert(args.end(), c.extra.begin(), c.extra.end());
-  const Result r = RunProgram(args, root_);
+  const Result r = RunProcess(args, root_);
 
   EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
   for (std::string m : c.messages) {
@@ -245,7 +191,7 @@ TEST(BadInput, ABusSocketAlreadyInUseIsExitTwoNamingIt) {
   halemu::bridge::UserspaceBusHub other(root + "/busy.sock");
   std::string error;
   ASSERT_TRUE(other.Start(&error)) << error;
-  const Result r = RunProgram({HALEMU_EXE, "run", root + "/s.yaml", "--bus", "userspace:" + root +
+  const Result r = RunProcess({HALEMU_EXE, "run", root + "/s.yaml", "--bus", "userspace:" + root +
                         "/busy.sock", "--out", root + "/out", "--firmware",
                         HALEMU_FIRMWARE_BINARY, "--no-progress"},
                        root);
@@ -272,7 +218,7 @@ TEST(BadInput, ADbcThatDisagreesWithTheCodecIsNamedSignalBySignal) {
   dbc.replace(at, from.size(), " SG_ TORQUE_KNEE : 32|16@1- (0.02,0) [-100|100]");
   WriteFile(root + "/bad.dbc", dbc);
   const Result r =
-      RunProgram({"/usr/bin/python3", HALEMU_DBC_CHECK, root + "/bad.dbc", HALEMU_TABLE_DUMP}, root);
+      RunProcess({"/usr/bin/python3", HALEMU_DBC_CHECK, root + "/bad.dbc", HALEMU_TABLE_DUMP}, root);
   EXPECT_NE(r.exit_code, 0);
   const std::string out = ReadFile(root + "/stdout.txt") + r.err;
   EXPECT_NE(out.find("TORQUE_KNEE"), std::string::npos) << out;

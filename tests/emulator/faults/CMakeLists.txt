@@ -9,7 +9,7 @@ target_compile_definitions(faults_test PRIVATE HALEMU_WORLDS_DIR="${PROJECT_SOUR
 gtest_discover_tests(faults_test PROPERTIES LABELS faults)
 
 add_executable(faults_run_test fault_run_test.cpp)
-target_link_libraries(faults_run_test PRIVATE yaml-cpp GTest::gtest_main)
+target_link_libraries(faults_run_test PRIVATE halemu_test_common yaml-cpp GTest::gtest_main)
 target_compile_options(faults_run_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(faults_run_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"

@@ -4,11 +4,8 @@
 // firmware's reaction is checked from summary.json and trace.csv against docs/safety.md
 // (detected within the row's time, every unit off, latched); a fault the emulator cannot
 // apply is refused before the run; one seed replays bit for bit; shards add up.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -19,7 +16,8 @@
 #include <string>
 #include <vector>
 
-extern char** environ;
+#include "process.hpp"
+
 
 namespace {
 
@@ -31,17 +29,8 @@ constexpr char kSeated[] =
     "start: {posture: seated, settle_s: 0.3}\n"
     "pass: {no_fall: true, no_transfer_started: true}\n";
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool Exists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0;
-}
+using halemu::test::Exists;
+using halemu::test::ReadFile;
 
 class FaultRun : public ::testing::Test {
  protected:
@@ -58,26 +47,11 @@ class FaultRun : public ::testing::Test {
 
   /// halemu with args; returns its exit code, stderr in *err.
   int Halemu(const std::vector<std::string>& args, std::string* err = nullptr) {
-    const std::string out_path = root_ + "/stdout.txt", err_path = root_ + "/stderr.txt";
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    std::vector<std::string> text{HALEMU_EXE};
-    text.insert(text.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : text) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, HALEMU_EXE, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) return -1;
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (err) *err = ReadFile(err_path);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::vector<std::string> argv{HALEMU_EXE};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const halemu::test::ProcessResult r = halemu::test::RunProcess(argv, root_);
+    if (err) *err = r.err;
+    return r.exit_code;
   }
 
   /// One run of the seated world with faults; the summary (null node if none).
