@@ -89,7 +89,8 @@ set_tests_properties(emulator.run_socketcan PROPERTIES LABELS emulator SKIP_RETU
 add_test(NAME emulator.run_bus_down
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bus_down_test.sh $<TARGET_FILE:halemu>
                  $<TARGET_FILE:hal-firmware> ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py
-                 ${CMAKE_CURRENT_SOURCE_DIR}/bus_down_check.py ${PROJECT_SOURCE_DIR}/tools/with-vcan)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/bus_down_check.py
+                 ${PROJECT_SOURCE_DIR}/tests/bridge/run_with_vcan.sh)
 set_tests_properties(emulator.run_bus_down PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 300)
 

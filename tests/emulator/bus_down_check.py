@@ -86,6 +86,8 @@ def main():
     print("bus_down_check: lost at %.3f s, back at %.3f s, run to %.3f s; firmware exit 3; "
           "%d frames on vcan0 after its return, no torque command"
           % (ev["bus_lost"]["t"], ev["bus_back"]["t"], s["sim_time_s"], len(after)))
+    print("bus_down_check: halemu: %s" % failures[0])
+    print("bus_down_check: hal-firmware: %s" % tail.strip().splitlines()[-1])
 
 
 if __name__ == "__main__":

@@ -8,11 +8,11 @@
 # firmware exits 3 naming it), halemu sees the bus come back (bus_back) and keeps the world
 # going, no torque command is heard after the loss (neither in can.log nor by candump: no
 # motion resumes without a restart), the run fails, and every output is complete and valid.
-# Usage: run_bus_down_test.sh HALEMU FIRMWARE SUMMARY_CHECK BUS_DOWN_CHECK WITH_VCAN
-# Exit 77 (skip) only where no vcan0 can be had and user-mode Linux is not installed, or
-# vcan0 cannot be taken down (not root).
+# Usage: run_bus_down_test.sh HALEMU FIRMWARE SUMMARY_CHECK BUS_DOWN_CHECK RUN_WITH_VCAN
+# (tests/bridge/run_with_vcan.sh). Exit 77 (skip) only where no vcan0 can be had and
+# user-mode Linux is not installed, or vcan0 cannot be taken down (not root).
 set -u
-halemu=$1 firmware=$2 check=$3 bus_check=$4 with_vcan=$5
+halemu=$1 firmware=$2 check=$3 bus_check=$4 run_with_vcan=$5
 dir=$(mktemp -d /tmp/halemu-bus-down-XXXXXX) || exit 1
 cat > "$dir/seated.yaml" <<'YAML'
 name: bus-down
@@ -44,18 +44,10 @@ wait \$dump 2>/dev/null
 exit 0
 EOF
 chmod +x "$dir/inside.sh"
-"$with_vcan" "$dir/inside.sh" </dev/null
+"$run_with_vcan" "$dir/inside.sh"
 rc=$?
-if [ "$rc" -eq 125 ]; then
-  if command -v linux.uml >/dev/null 2>&1; then
-    echo "run_bus_down_test: user-mode Linux is installed but no vcan0 could be provided" >&2
-    exit 1
-  fi
-  echo "run_bus_down_test: no vcan0 and no user-mode Linux: skipped" >&2
-  exit 77
-fi
 if [ "$rc" -eq 77 ]; then
-  echo "run_bus_down_test: cannot take vcan0 down here (not root): skipped" >&2
+  echo "run_bus_down_test: no vcan0 here, or it cannot be taken down (not root): skipped" >&2
   exit 77
 fi
 [ "$rc" -eq 0 ] || { echo "run_bus_down_test: the run inside with-vcan failed ($rc)" >&2; exit 1; }
