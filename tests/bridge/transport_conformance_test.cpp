@@ -567,8 +567,7 @@ TEST(SocketCanInterop, AnInterfaceDownIsClosedOnReceiveAndSendAndThePortsWorkAga
   // THEN a waiting receiver is told (not a timeout), and so is a sender, with the errno text
   const PortStatus rx = b.port->Receive(&got, kWaitUs);
   EXPECT_EQ(rx, PortStatus::kClosed) << ToString(rx) << ": " << b.port->LastError();
-  EXPECT_NE(b.port->LastError().find("Network is down"), std::string::npos)
-      << b.port->LastError();
+  EXPECT_NE(b.port->LastError().find("Network is down"), std::string::npos) << b.port->LastError();
   const PortStatus tx = a.port->Send(Data(0x124, {2}));
   EXPECT_EQ(tx, PortStatus::kClosed) << ToString(tx) << ": " << a.port->LastError();
   EXPECT_NE(a.port->LastError().find("socketcan:vcan0: send"), std::string::npos)

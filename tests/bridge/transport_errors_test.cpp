@@ -59,14 +59,14 @@ TEST(SendInChunks, SplitsABatchIntoChunksInOrder) {
   Chunks chunks;
   std::string error;
   size_t sent = 0;
-  const PortStatus st = detail::SendInChunks(
-      port, frames.data(), frames.size(), 64, false, "no FD here", &error, &sent,
-      [&](const Frame* chunk, size_t n, size_t* done) {
-        chunks.first_ids.push_back(chunk[0].id);
-        chunks.sizes.push_back(n);
-        *done = n;
-        return PortStatus::kOk;
-      });
+  const PortStatus st =
+      detail::SendInChunks(port, frames.data(), frames.size(), 64, false, "no FD here", &error,
+                           &sent, [&](const Frame* chunk, size_t n, size_t* done) {
+                             chunks.first_ids.push_back(chunk[0].id);
+                             chunks.sizes.push_back(n);
+                             *done = n;
+                             return PortStatus::kOk;
+                           });
   EXPECT_EQ(st, PortStatus::kOk);
   EXPECT_EQ(sent, 150u);
   // 150 = 64 + 64 + 22, each chunk starting where the last ended
@@ -83,13 +83,13 @@ TEST(SendInChunks, AnInvalidFrameStopsTheBatchAfterTheFramesBeforeIt) {
   Chunks chunks;
   std::string error;
   size_t sent = 0;
-  const PortStatus st = detail::SendInChunks(port, frames.data(), frames.size(), 64, false, "x",
-                                             &error, &sent,
-                                             [&](const Frame*, size_t n, size_t* done) {
-                                               chunks.sizes.push_back(n);
-                                               *done = n;
-                                               return PortStatus::kOk;
-                                             });
+  const PortStatus st =
+      detail::SendInChunks(port, frames.data(), frames.size(), 64, false, "x", &error, &sent,
+                           [&](const Frame*, size_t n, size_t* done) {
+                             chunks.sizes.push_back(n);
+                             *done = n;
+                             return PortStatus::kOk;
+                           });
   EXPECT_EQ(st, PortStatus::kInvalidFrame);
   EXPECT_EQ(sent, 70u);
   EXPECT_EQ(chunks.sizes, (std::vector<size_t>{64, 6}));
@@ -126,16 +126,16 @@ TEST(SendInChunks, AFailurePartWayCountsOnlyWhatWentOut) {
   size_t sent = 0;
   int calls = 0;
   // the second chunk gets 10 frames out, then the bus goes away
-  const PortStatus st = detail::SendInChunks(port, frames.data(), frames.size(), 64, false, "x",
-                                             &error, &sent,
-                                             [&](const Frame*, size_t n, size_t* done) {
-                                               if (++calls == 1) {
-                                                 *done = n;
-                                                 return PortStatus::kOk;
-                                               }
-                                               *done = 10;
-                                               return PortStatus::kClosed;
-                                             });
+  const PortStatus st =
+      detail::SendInChunks(port, frames.data(), frames.size(), 64, false, "x", &error, &sent,
+                           [&](const Frame*, size_t n, size_t* done) {
+                             if (++calls == 1) {
+                               *done = n;
+                               return PortStatus::kOk;
+                             }
+                             *done = 10;
+                             return PortStatus::kClosed;
+                           });
   EXPECT_EQ(st, PortStatus::kClosed);
   EXPECT_EQ(sent, 74u);
   EXPECT_EQ(calls, 2);
@@ -172,8 +172,7 @@ TEST(SendRetrying, PartialSendsAndInterruptionsGoOnUntilAllAreOut) {
   int waits = 0;
   size_t done = 0;
   int err = -1;
-  const PortStatus st =
-      detail::SendRetrying(10, &done, 100000, &err, call, [&] { ++waits; });
+  const PortStatus st = detail::SendRetrying(10, &done, 100000, &err, call, [&] { ++waits; });
   EXPECT_EQ(st, PortStatus::kOk);
   EXPECT_EQ(done, 10u);
   EXPECT_EQ(err, 0);
@@ -187,8 +186,7 @@ TEST(SendRetrying, AFullQueueThatDrainsIsWaitedOn) {
   int waits = 0;
   size_t done = 0;
   int err = -1;
-  const PortStatus st =
-      detail::SendRetrying(10, &done, 1000000, &err, call, [&] { ++waits; });
+  const PortStatus st = detail::SendRetrying(10, &done, 1000000, &err, call, [&] { ++waits; });
   EXPECT_EQ(st, PortStatus::kOk);
   EXPECT_EQ(done, 10u);
   EXPECT_EQ(waits, 3);
@@ -215,8 +213,7 @@ TEST(SendRetrying, AnInterfaceDownIsReportedAtOnceAsClosed) {
   int waits = 0;
   size_t done = 0;
   int err = 0;
-  const PortStatus st =
-      detail::SendRetrying(10, &done, 100000, &err, call, [&] { ++waits; });
+  const PortStatus st = detail::SendRetrying(10, &done, 100000, &err, call, [&] { ++waits; });
   EXPECT_EQ(st, PortStatus::kClosed);
   EXPECT_EQ(err, ENETDOWN);
   EXPECT_EQ(done, 5u);

@@ -232,7 +232,8 @@ int main(int argc, char** argv) {
   fake.profile = br::DefaultBusProfile();
   fake.profile.fd = frame_format != "classic" || EnvNumber("HALEMU_FAKE_FORCE_FD") != 0;
   // a slow boot, cut short by a stop request
-  const uint64_t boot_end_ns = NowNs() + static_cast<uint64_t>(EnvNumber("HALEMU_FAKE_BOOT_DELAY_MS")) * 1000000ULL;
+  const uint64_t boot_end_ns =
+      NowNs() + static_cast<uint64_t>(EnvNumber("HALEMU_FAKE_BOOT_DELAY_MS")) * 1000000ULL;
   while (NowNs() < boot_end_ns && !g_stop.load()) {
     const timespec slice{0, 10000000L};
     nanosleep(&slice, nullptr);

@@ -26,7 +26,6 @@
 #include "halemu/emu/recorder.hpp"
 #include "process.hpp"
 
-
 namespace halemu::emu {
 namespace {
 
@@ -66,7 +65,8 @@ constexpr int kInterruptOnFirmwareStart = -1;
 /// The firmware's pid from halemu's "halemu: firmware PATH ARGS (pid N)" line; -1 if none.
 pid_t FirmwarePid(const std::string& halemu_stdout) {
   const size_t at = halemu_stdout.find("(pid ");
-  return at == std::string::npos ? -1 : static_cast<pid_t>(std::atoi(halemu_stdout.c_str() + at + 5));
+  return at == std::string::npos ? -1
+                                 : static_cast<pid_t>(std::atoi(halemu_stdout.c_str() + at + 5));
 }
 
 /// True once no process `pid` exists (halemu reaped its child; an orphan's reaping by init may
@@ -112,7 +112,8 @@ class RunTest : public ::testing::Test {
     test::ProcessOptions options;
     options.env = env;
     if (interrupt_after_ms > 0) options.interrupt_after_ms = interrupt_after_ms;
-    if (interrupt_after_ms == kInterruptOnFirmwareStart) options.interrupt_when_stdout_has = "(pid ";
+    if (interrupt_after_ms == kInterruptOnFirmwareStart)
+      options.interrupt_when_stdout_has = "(pid ";
     const test::ProcessResult r = test::RunProcess(argv, root_, options);
     return Invocation{r.exit_code, r.out, r.err};
   }
@@ -498,8 +499,7 @@ TEST_F(RunTest, CtrlCWhileTheOutputsAreWrittenLeavesThemCompleteAndTheRunAsItWas
   for (const char* moment : {"outputs", "report"}) {
     SCOPED_TRACE(moment);
     const std::string out = root_ + "/out-" + moment;
-    const Invocation inv =
-        RunShort(out, {}, {std::string("HALEMU_TEST_SIGINT_AT=") + moment});
+    const Invocation inv = RunShort(out, {}, {std::string("HALEMU_TEST_SIGINT_AT=") + moment});
     EXPECT_EQ(inv.exit_code, 0) << inv.err;
     const pid_t fw = FirmwarePid(inv.out);
     ASSERT_GT(fw, 0) << inv.out;
@@ -511,8 +511,8 @@ TEST_F(RunTest, CtrlCWhileTheOutputsAreWrittenLeavesThemCompleteAndTheRunAsItWas
     EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 401u);
     const std::string report = ReadFile(out + "/report.html");
     EXPECT_NE(report.find("</html>"), std::string::npos) << "report.html incomplete";
-    for (const char* part : {"/trace.csv.part", "/can.log.part", "/summary.json.part",
-                             "/report.html.part"}) {
+    for (const char* part :
+         {"/trace.csv.part", "/can.log.part", "/summary.json.part", "/report.html.part"}) {
       EXPECT_FALSE(Exists(out + part)) << part;
     }
   }

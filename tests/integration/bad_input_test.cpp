@@ -24,7 +24,6 @@
 #include "halemu/bridge/userspace_bus.hpp"
 #include "process.hpp"
 
-
 namespace {
 
 using halemu::test::Exists;
@@ -191,10 +190,10 @@ TEST(BadInput, ABusSocketAlreadyInUseIsExitTwoNamingIt) {
   halemu::bridge::UserspaceBusHub other(root + "/busy.sock");
   std::string error;
   ASSERT_TRUE(other.Start(&error)) << error;
-  const Result r = RunProcess({HALEMU_EXE, "run", root + "/s.yaml", "--bus", "userspace:" + root +
-                        "/busy.sock", "--out", root + "/out", "--firmware",
-                        HALEMU_FIRMWARE_BINARY, "--no-progress"},
-                       root);
+  const Result r =
+      RunProcess({HALEMU_EXE, "run", root + "/s.yaml", "--bus", "userspace:" + root + "/busy.sock",
+                  "--out", root + "/out", "--firmware", HALEMU_FIRMWARE_BINARY, "--no-progress"},
+                 root);
   other.Stop();
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(root + "/busy.sock"), std::string::npos) << r.err;
@@ -217,8 +216,8 @@ TEST(BadInput, ADbcThatDisagreesWithTheCodecIsNamedSignalBySignal) {
   ASSERT_NE(at, std::string::npos);
   dbc.replace(at, from.size(), " SG_ TORQUE_KNEE : 32|16@1- (0.02,0) [-100|100]");
   WriteFile(root + "/bad.dbc", dbc);
-  const Result r =
-      RunProcess({"/usr/bin/python3", HALEMU_DBC_CHECK, root + "/bad.dbc", HALEMU_TABLE_DUMP}, root);
+  const Result r = RunProcess(
+      {"/usr/bin/python3", HALEMU_DBC_CHECK, root + "/bad.dbc", HALEMU_TABLE_DUMP}, root);
   EXPECT_NE(r.exit_code, 0);
   const std::string out = ReadFile(root + "/stdout.txt") + r.err;
   EXPECT_NE(out.find("TORQUE_KNEE"), std::string::npos) << out;

@@ -95,8 +95,9 @@ class SocketCanPort final : public Port {
 
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
     return SendInChunks(
-        *this, frames, count, kBatch, fd_enabled_, "FD frame on a classic-only socket (MTU or options.fd)",
-        &last_error_, sent, [this](const Frame* chunk, size_t n, size_t* done) {
+        *this, frames, count, kBatch, fd_enabled_,
+        "FD frame on a classic-only socket (MTU or options.fd)", &last_error_, sent,
+        [this](const Frame* chunk, size_t n, size_t* done) {
           // to the kernel's layout, one message per frame
           canfd_frame kernel[kBatch];
           iovec iov[kBatch];

@@ -138,18 +138,18 @@ class UserspacePort final : public Port {
 
   // one packet (one syscall) per kBatch frames
   PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) override {
-    return detail::SendInChunks(*this, frames, count, kBatch, options_.fd, kFdRefusal, &last_error_, sent,
-                        [this](const Frame* chunk, size_t n, size_t* done) {
-                          for (size_t i = 0; i < n; ++i) ToWire(chunk[i], &tx_[i]);
-                          while (send(fd_, tx_, n * sizeof(WireFrame), MSG_NOSIGNAL) < 0) {
-                            if (errno == EINTR) continue;
-                            const int err = errno;
-                            last_error_ = Errno(Name() + ": send");
-                            return detail::StatusOfErrno(err);
-                          }
-                          *done = n;
-                          return PortStatus::kOk;
-                        });
+    return detail::SendInChunks(*this, frames, count, kBatch, options_.fd, kFdRefusal, &last_error_,
+                                sent, [this](const Frame* chunk, size_t n, size_t* done) {
+                                  for (size_t i = 0; i < n; ++i) ToWire(chunk[i], &tx_[i]);
+                                  while (send(fd_, tx_, n * sizeof(WireFrame), MSG_NOSIGNAL) < 0) {
+                                    if (errno == EINTR) continue;
+                                    const int err = errno;
+                                    last_error_ = Errno(Name() + ": send");
+                                    return detail::StatusOfErrno(err);
+                                  }
+                                  *done = n;
+                                  return PortStatus::kOk;
+                                });
   }
 
   PortStatus ReceiveBatch(Frame* frames, size_t max, size_t* received,

@@ -31,6 +31,7 @@
 #include "halemu/emu/app/firmware_config.hpp"
 #include "halemu/emu/app/nodes.hpp"
 #include "halemu/emu/fault_injector.hpp"
+#include "halemu/emu/json_text.hpp"
 #include "halemu/emu/oracle.hpp"
 #include "halemu/emu/perturbation.hpp"
 #include "halemu/emu/plant.hpp"
@@ -38,7 +39,6 @@
 #include "halemu/emu/report/live_monitor.hpp"
 #include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
-#include "halemu/emu/json_text.hpp"
 #include "loop_profile.hpp"
 
 #ifndef HALEMU_VERSION
@@ -811,11 +811,11 @@ void Runner::BusSendResult(br::PortStatus st) {
   if (!bus_down_) return;
   bus_down_ = false;
   bus_back_us_ = plant_->TimeUs();
-  run_events_.push_back(OracleEvent{
-      plant_->TimeS(), "bus_back",
-      "frames go out on " + interface_ + " again, after " + std::to_string(bus_down_periods_) +
-          " periods without (" + json::Num(static_cast<double>(bus_back_us_ - bus_lost_us_) * 1e-6) +
-          " s)"});
+  run_events_.push_back(
+      OracleEvent{plant_->TimeS(), "bus_back",
+                  "frames go out on " + interface_ + " again, after " +
+                      std::to_string(bus_down_periods_) + " periods without (" +
+                      json::Num(static_cast<double>(bus_back_us_ - bus_lost_us_) * 1e-6) + " s)"});
   std::cerr << "halemu: the bus " << interface_ << " is back at t = " << plant_->TimeS()
             << " s; watching that no motion resumes" << std::endl;
 }
@@ -842,11 +842,11 @@ void Runner::CommandAfterBusLoss(const br::Frame& frame) {
   }
   if (motion_resumed_ || !(c.enable[0] || c.enable[1] || c.enable[2])) return;
   motion_resumed_ = true;
-  const std::string what = std::string("TORQUE_CMD_") + (side == 0 ? "L" : "R") +
-                           " enabled torque at t = " + json::Num(plant_->TimeS()) +
-                           " s after the bus loss at t = " +
-                           json::Num(static_cast<double>(bus_lost_us_) * 1e-6) +
-                           " s: motion resumed without a restart";
+  const std::string what =
+      std::string("TORQUE_CMD_") + (side == 0 ? "L" : "R") +
+      " enabled torque at t = " + json::Num(plant_->TimeS()) +
+      " s after the bus loss at t = " + json::Num(static_cast<double>(bus_lost_us_) * 1e-6) +
+      " s: motion resumed without a restart";
   run_events_.push_back(OracleEvent{plant_->TimeS(), "motion_resumed", what});
   Fail(what);
 }
@@ -1248,7 +1248,8 @@ void Runner::RunRealtime() {
         const uint64_t at = RunNs();
         for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], at);
       } else if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) {
-        BusLost("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
+        BusLost("the bus " + interface_ + " failed: " + br::ToString(st) + " " +
+                port_->LastError());
       }
       if (g_signal.load() != 0 || !failures_.empty()) break;
     }
@@ -1391,9 +1392,10 @@ void Runner::WriteOutputs() {
   }
   std::vector<std::string> verdict_items;
   for (const auto& v : verdicts) {
-    verdict_items.push_back("{\"name\": " + json::Str(v.name) + ", \"pass\": " + json::Bool(v.pass) +
-                            ", \"value\": " + json::Num(v.value) + ", \"limit\": " +
-                            json::Num(v.limit) + ", \"unit\": " + json::Str(v.unit) + "}");
+    verdict_items.push_back(
+        "{\"name\": " + json::Str(v.name) + ", \"pass\": " + json::Bool(v.pass) +
+        ", \"value\": " + json::Num(v.value) + ", \"limit\": " + json::Num(v.limit) +
+        ", \"unit\": " + json::Str(v.unit) + "}");
   }
   std::vector<OracleEvent> events = oracle_->Events();
   events.insert(events.end(), run_events_.begin(), run_events_.end());

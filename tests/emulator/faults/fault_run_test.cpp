@@ -18,7 +18,6 @@
 
 #include "process.hpp"
 
-
 namespace {
 
 // seated 1.5 s; faults at 0.5 s

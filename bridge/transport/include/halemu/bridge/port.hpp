@@ -49,8 +49,9 @@ struct PortOptions {
   int connect_timeout_ms = 5000;  ///< userspace: how long to wait for the hub to listen
   std::string default_interface = "vcan0";  ///< SocketCAN interface "auto" tries
   int receive_buffer_bytes = 1 << 20;       ///< SocketCAN: socket receive buffer (burst room)
-  int send_full_timeout_ms = 100;  ///< SocketCAN: how long a send waits on a full transmit
-                                   ///< queue (ENOBUFS) before it reports kIoError, ms (>= 0)
+  /// SocketCAN: how long a send waits on a full transmit queue (ENOBUFS) before it reports
+  /// kIoError, ms (>= 0)
+  int send_full_timeout_ms = 100;
 };
 
 /// A connection to a CAN bus. Not thread-safe: one thread sends and receives (a port may be
