@@ -50,7 +50,7 @@ if(HALEMU_SANITIZE)
   file(WRITE ${CMAKE_BINARY_DIR}/CTestCustom.cmake [=[
 set(CTEST_CUSTOM_TESTS_IGNORE fw_core_host_symbols fw_core_arm_build
     fw_core_symbol_checker_selftest fw_app.process_socketcan emulator.run_socketcan
-    emulator.run_bus_down tools.soak_smoke
+    emulator.run_bus_down emulator.run_bus_down_resuming tools.soak_smoke
     bridge.transport_socketcan bridge.with_vcan_tool
     AllocationCounter.SeesNewMallocAndStandardContainers
     FirmwareCoreAllocations.StepAllocatesNothingAfterInitOverAWholeCycle

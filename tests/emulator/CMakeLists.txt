@@ -91,8 +91,15 @@ add_test(NAME emulator.run_bus_down
                  $<TARGET_FILE:hal-firmware> ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py
                  ${CMAKE_CURRENT_SOURCE_DIR}/bus_down_check.py
                  ${PROJECT_SOURCE_DIR}/tests/bridge/run_with_vcan.sh)
-set_tests_properties(emulator.run_bus_down PROPERTIES LABELS emulator SKIP_RETURN_CODE 77
-                     RUN_SERIAL TRUE TIMEOUT 300)
+# The check's other side: a stand-in controller that carries on through the loss and commands
+# torque once the bus is back is caught (motion_resumed).
+add_test(NAME emulator.run_bus_down_resuming
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bus_down_test.sh $<TARGET_FILE:halemu>
+                 $<TARGET_FILE:run_fake_controller> ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/bus_down_check.py
+                 ${PROJECT_SOURCE_DIR}/tests/bridge/run_with_vcan.sh resuming)
+set_tests_properties(emulator.run_bus_down emulator.run_bus_down_resuming PROPERTIES
+                     LABELS emulator SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 300)
 
 # --- halemu compare (compare engineer) below this line ---
 # The comparison arithmetic on synthetic traces, tolerance / trace / summary reading, the

@@ -1,8 +1,11 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
-"""bus_down_check.py DIR: the checks of run_bus_down_test.sh on what it left in DIR (out/ of
-a `halemu run` over vcan0 with hal-firmware, vcan0 taken down and up during it; after.log,
-candump -L of vcan0 from its return). Exit 1 with the first broken expectation."""
+"""bus_down_check.py DIR [--resuming]: the checks of run_bus_down_test.sh on what it left in
+DIR (out/ of a `halemu run` over vcan0, vcan0 taken down and up during it; after.log, candump
+-L of vcan0 from its return). Without --resuming the controller is hal-firmware, which must
+end on the loss and never command again; with it, the stand-in controller told to carry on
+(HALEMU_FAKE_RESUME_AFTER_BUS_LOSS): halemu must catch it commanding torque again
+(motion_resumed). Exit 1 with the first broken expectation."""
 import json
 import os
 import sys
@@ -30,6 +33,7 @@ def frames(path):
 
 def main():
     d = sys.argv[1]
+    resuming = "--resuming" in sys.argv[2:]
     out = os.path.join(d, "out")
     rc = int(open(os.path.join(d, "halemu.rc")).read())
     if rc != 1:
@@ -43,9 +47,22 @@ def main():
         fail("the first failure does not name vcan0 down: %r" % failures)
     kinds = [e["kind"] for e in s["events"]]
     ev = {e["kind"]: e for e in s["events"]}
-    for kind in ("bus_lost", "bus_back", "controller_lost"):
+    for kind in ("bus_lost", "bus_back") + (("motion_resumed",) if resuming else
+                                            ("controller_lost",)):
         if kind not in ev:
             fail("no %s event: %r" % (kind, kinds))
+    if resuming:
+        # the stand-in commanded torque again once the bus was back: caught, named, failed
+        what = ev["motion_resumed"]["detail"]
+        if "motion resumed without a restart" not in what or what not in failures:
+            fail("motion_resumed not among the failures as such: %r / %r" % (what, failures))
+        if not ev["bus_back"]["t"] <= ev["motion_resumed"]["t"]:
+            fail("motion_resumed before bus_back")
+        log = frames(os.path.join(out, "can.log"))
+        if not any(i in TORQUE_CMD_IDS and t > ev["bus_back"]["t"] for t, i in log):
+            fail("no torque command in can.log after the bus came back")
+        print("bus_down_check: caught: %s" % what)
+        return
     if "motion_resumed" in ev:
         fail("motion resumed: %s" % ev["motion_resumed"]["detail"])
     if not ev["bus_lost"]["t"] <= ev["bus_back"]["t"]:

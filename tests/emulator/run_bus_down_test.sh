@@ -8,11 +8,18 @@
 # firmware exits 3 naming it), halemu sees the bus come back (bus_back) and keeps the world
 # going, no torque command is heard after the loss (neither in can.log nor by candump: no
 # motion resumes without a restart), the run fails, and every output is complete and valid.
-# Usage: run_bus_down_test.sh HALEMU FIRMWARE SUMMARY_CHECK BUS_DOWN_CHECK RUN_WITH_VCAN
-# (tests/bridge/run_with_vcan.sh). Exit 77 (skip) only where no vcan0 can be had and
+# Usage: run_bus_down_test.sh HALEMU FIRMWARE SUMMARY_CHECK BUS_DOWN_CHECK RUN_WITH_VCAN [MODE]
+# (RUN_WITH_VCAN: tests/bridge/run_with_vcan.sh). MODE "resuming": FIRMWARE is the stand-in
+# controller told to carry on through the loss with the knees enabled (the wrong behaviour):
+# the check is then that halemu catches the torque commanded after the return. Exit 77 (skip) only where no vcan0 can be had and
 # user-mode Linux is not installed, or vcan0 cannot be taken down (not root).
 set -u
-halemu=$1 firmware=$2 check=$3 bus_check=$4 run_with_vcan=$5
+halemu=$1 firmware=$2 check=$3 bus_check=$4 run_with_vcan=$5 mode=${6:-firmware}
+env_of_controller="" check_flag=""
+if [ "$mode" = resuming ]; then
+  env_of_controller="HALEMU_FAKE_RESUME_AFTER_BUS_LOSS=1 HALEMU_FAKE_KNEE_NM=-5 HALEMU_FAKE_LOSS_MS=60000"
+  check_flag=--resuming
+fi
 dir=$(mktemp -d /tmp/halemu-bus-down-XXXXXX) || exit 1
 cat > "$dir/seated.yaml" <<'YAML'
 name: bus-down
@@ -24,7 +31,7 @@ YAML
 # what runs where vcan0 is (root in user-mode Linux): the run, the outage, candump
 cat > "$dir/inside.sh" <<EOF
 #!/bin/sh
-'$halemu' run '$dir/seated.yaml' --bus socketcan:vcan0 --out '$dir/out' --firmware '$firmware' \
+env $env_of_controller '$halemu' run '$dir/seated.yaml' --bus socketcan:vcan0 --out '$dir/out' --firmware '$firmware' \
   --no-progress > '$dir/halemu.stdout' 2> '$dir/halemu.stderr' &
 pid=\$!
 # under way: the trace has been flushed once (every 250 periods)
@@ -53,7 +60,7 @@ fi
 [ "$rc" -eq 0 ] || { echo "run_bus_down_test: the run inside with-vcan failed ($rc)" >&2; exit 1; }
 /usr/bin/python3 "$check" "$dir/out/summary.json" > "$dir/fields.txt" ||
   { echo "run_bus_down_test: summary.json: $(cat "$dir/fields.txt")" >&2; exit 1; }
-if ! /usr/bin/python3 "$bus_check" "$dir"; then
+if ! /usr/bin/python3 "$bus_check" "$dir" $check_flag; then
   echo "--- halemu stderr" >&2; cat "$dir/halemu.stderr" >&2
   echo "--- firmware.stderr" >&2; tail -5 "$dir/out/firmware.stderr" >&2
   exit 1

@@ -18,6 +18,9 @@
 //                               under user-mode Linux, whose syscalls are ~20x slower)
 //   HALEMU_FAKE_KNEE_NM=N       both knee units enabled with N N m (extension: negative)
 //   HALEMU_FAKE_KILL_AFTER=N    SIGKILL itself after N SYNCs (a crash: no last words)
+//   HALEMU_FAKE_RESUME_AFTER_BUS_LOSS=1  a bus error (send or receive) is shrugged off: it
+//                               carries on and answers again once the bus is back (what a
+//                               controller must not do: tests/emulator/run_bus_down_test.sh)
 //   HALEMU_FAKE_BOOT_DELAY_MS=N N ms before it opens the bus (a slow boot: halemu is still
 //                               waiting for it; SIGTERM / SIGINT meanwhile: exit 0)
 // It links only the bridge (protocol codec + transport), never the firmware core.
@@ -63,6 +66,7 @@ struct Fake {
   long knee_Nm = 0;  // HALEMU_FAKE_KNEE_NM
   std::unique_ptr<br::Port> port;
   br::BusProfile profile;
+  bool resume_after_bus_loss = false;  // HALEMU_FAKE_RESUME_AFTER_BUS_LOSS
   br::CounterTracker sync_tracker{1, 0, false};
   br::CounterTracker pu_trackers[6]{};
   br::CounterTracker shoe_trackers[2]{};
@@ -78,8 +82,19 @@ struct Fake {
 
   void Send(const br::Payload& p) {
     if (port->Send(br::ToFrame(p, profile)) != br::PortStatus::kOk) {
-      Die("cannot send: " + port->LastError());
+      if (!resume_after_bus_loss) Die("cannot send: " + port->LastError());
+      std::fprintf(stderr, "fake controller: cannot send: %s (carrying on)\n",
+                   port->LastError().c_str());
     }
+  }
+  // after a bus loss: every counter starts again (the frames in between are gone)
+  void ForgetCounters() {
+    sync_tracker = br::CounterTracker{1, 0, false};
+    for (auto& t : pu_trackers) t = br::CounterTracker{};
+    for (auto& t : shoe_trackers) t = br::CounterTracker{};
+    accel_tracker = br::CounterTracker{};
+    estop_tracker = br::CounterTracker{};
+    for (auto& t : hb_trackers) t = br::CounterTracker{};
   }
   void Check(br::DecodeStatus st, const br::Frame& f) {
     if (st != br::DecodeStatus::kOk) {
@@ -229,6 +244,7 @@ int main(int argc, char** argv) {
   const long kill_after = EnvNumber("HALEMU_FAKE_KILL_AFTER");
   Fake fake;
   fake.knee_Nm = EnvNumber("HALEMU_FAKE_KNEE_NM");
+  fake.resume_after_bus_loss = EnvNumber("HALEMU_FAKE_RESUME_AFTER_BUS_LOSS") != 0;
   fake.profile = br::DefaultBusProfile();
   fake.profile.fd = frame_format != "classic" || EnvNumber("HALEMU_FAKE_FORCE_FD") != 0;
   // a slow boot, cut short by a stop request
@@ -288,8 +304,13 @@ int main(int argc, char** argv) {
     }
     if (st != br::PortStatus::kOk) {
       if (g_stop.load()) break;
-      std::fprintf(stderr, "fake controller: bus: %s\n", br::ToString(st));
-      return 3;
+      std::fprintf(stderr, "fake controller: bus: %s: %s%s\n", br::ToString(st),
+                   fake.port->LastError().c_str(),
+                   fake.resume_after_bus_loss ? " (carrying on)" : "");
+      if (!fake.resume_after_bus_loss) return 3;
+      fake.ForgetCounters();
+      last_sync_ns = 0;
+      continue;
     }
     if (f.id != br::kSyncId) {
       (void)fake.Hear(f);
