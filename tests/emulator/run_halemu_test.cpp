@@ -482,9 +482,12 @@ TEST_F(RunTest, CtrlCWhileWaitingForTheFirmwareEndsItAndLeavesAValidEmptyRun) {
   EXPECT_EQ(s["pass"], "false");
   EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos) << s["failures"];
   // not one period ran: a trace of its header alone, an empty bus log, the stand-in stopped
-  // by SIGTERM in its boot (exit 0)
+  // by halemu's SIGTERM: in its boot (its handler: exit 0), or, on a slow machine (the
+  // sanitized tree), before its handler was even installed (the signal's default action)
   EXPECT_EQ(s["periods"], "0");
-  EXPECT_EQ(s["firmware_exit_code"], "0") << s["firmware_stderr_tail"];
+  EXPECT_TRUE(s["firmware_status"] == "exit code 0" ||
+              s["firmware_status"].rfind("killed by signal 15", 0) == 0)
+      << s["firmware_status"] << ": " << s["firmware_stderr_tail"];
   const std::string trace = ReadFile(out + "/trace.csv");
   EXPECT_EQ(Lines(trace).size(), 1u);
   EXPECT_EQ(trace.back(), '\n');

@@ -65,6 +65,7 @@ def main():
         "phase0_t": s["phases"][0]["t"] if s["phases"] else "",
         "phases": len(s["phases"]),
         "firmware_exit_code": s["firmware"]["exit_code"],
+        "firmware_status": s["firmware"].get("status", ""),
         "firmware_stderr_tail": s["firmware"]["stderr_tail"],
         "failures": " | ".join(s["failures"]),
         "command_line": s["command_line"],
