@@ -15,8 +15,12 @@
 # user-mode Linux is not installed, or vcan0 cannot be taken down (not root).
 set -u
 halemu=$1 firmware=$2 check=$3 bus_check=$4 run_with_vcan=$5 mode=${6:-firmware}
-env_of_controller="" check_flag=""
+# hal-firmware: a SYNC timeout well beyond a stall of user-mode Linux on a busy machine, so
+# that what it sees is the bus going away, not a slow emulator (its receive reports the
+# interface down at once, whatever this timeout)
+env_of_controller="" check_flag="" run_args="--firmware-sync-timeout-ms 3000"
 if [ "$mode" = resuming ]; then
+  run_args=""
   env_of_controller="HALEMU_FAKE_RESUME_AFTER_BUS_LOSS=1 HALEMU_FAKE_KNEE_NM=-5 HALEMU_FAKE_LOSS_MS=60000"
   check_flag=--resuming
 fi
@@ -32,7 +36,7 @@ YAML
 cat > "$dir/inside.sh" <<EOF
 #!/bin/sh
 env $env_of_controller '$halemu' run '$dir/seated.yaml' --bus socketcan:vcan0 --out '$dir/out' --firmware '$firmware' \
-  --no-progress > '$dir/halemu.stdout' 2> '$dir/halemu.stderr' &
+  --no-progress $run_args > '$dir/halemu.stdout' 2> '$dir/halemu.stderr' &
 pid=\$!
 # under way: the trace has been flushed once (every 250 periods)
 n=0

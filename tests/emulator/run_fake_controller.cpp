@@ -18,9 +18,10 @@
 //                               under user-mode Linux, whose syscalls are ~20x slower)
 //   HALEMU_FAKE_KNEE_NM=N       both knee units enabled with N N m (extension: negative)
 //   HALEMU_FAKE_KILL_AFTER=N    SIGKILL itself after N SYNCs (a crash: no last words)
-//   HALEMU_FAKE_RESUME_AFTER_BUS_LOSS=1  a bus error (send or receive) is shrugged off: it
-//                               carries on and answers again once the bus is back (what a
-//                               controller must not do: tests/emulator/run_bus_down_test.sh)
+//   HALEMU_FAKE_RESUME_AFTER_BUS_LOSS=1  a bus error (send or receive), a rejected frame or an
+//                               incomplete period is shrugged off: it carries on and answers
+//                               again once the bus is back (what a controller must not do:
+//                               tests/emulator/run_bus_down_test.sh)
 //   HALEMU_FAKE_BOOT_DELAY_MS=N N ms before it opens the bus (a slow boot: halemu is still
 //                               waiting for it; SIGTERM / SIGINT meanwhile: exit 0)
 // It links only the bridge (protocol codec + transport), never the firmware core.
@@ -85,6 +86,8 @@ struct Fake {
       if (!resume_after_bus_loss) Die("cannot send: " + port->LastError());
       std::fprintf(stderr, "fake controller: cannot send: %s (carrying on)\n",
                    port->LastError().c_str());
+      // (the loss may be seen here first: then the receive sees no error)
+      ForgetCounters();
     }
   }
   // after a bus loss: every counter starts again (the frames in between are gone)
@@ -100,6 +103,12 @@ struct Fake {
     if (st != br::DecodeStatus::kOk) {
       char id[16];
       std::snprintf(id, sizeof id, "0x%03x", f.id);
+      // carrying on through a bus loss, the frames around it are no reason to stop either
+      if (resume_after_bus_loss) {
+        std::fprintf(stderr, "fake controller: frame %s: %s (carrying on)\n", id,
+                     br::ToString(st));
+        return;
+      }
       Die(std::string("rejected frame ") + id + ": " + br::ToString(st));
     }
   }
@@ -324,15 +333,31 @@ int main(int argc, char** argv) {
     int got = 0;
     // generous: a checker, not a timer
     const uint64_t deadline = NowNs() + 500000000ULL;
+    bool lost = false;  // the bus failed in the period (HALEMU_FAKE_RESUME_AFTER_BUS_LOSS)
     while (got < expected && NowNs() < deadline && !g_stop.load()) {
       br::Frame m;
-      if (fake.port->Receive(&m, 1000) != br::PortStatus::kOk) continue;
+      const br::PortStatus mst = fake.port->Receive(&m, 1000);
+      if (mst != br::PortStatus::kOk) {
+        if (fake.resume_after_bus_loss && mst != br::PortStatus::kTimeout) {
+          lost = true;
+          break;
+        }
+        continue;
+      }
       if (m.id == br::kSyncId) Die("SYNC before the period's measurements were complete");
       if (fake.Hear(m)) ++got;
     }
+    // (carrying on: the period is abandoned, every counter starts again)
+    if (lost) {
+      std::fprintf(stderr, "fake controller: bus: %s (carrying on)\n",
+                   fake.port->LastError().c_str());
+      fake.ForgetCounters();
+      last_sync_ns = 0;
+      continue;
+    }
     // every expected frame, from the first SYNC on (halemu's power-on period gives every
     // node a sample before it)
-    if (got < expected) {
+    if (got < expected && !fake.resume_after_bus_loss) {
       Die("period " + std::to_string(syncs) + ": " + std::to_string(got) + " of " +
           std::to_string(expected) + " measurement frames");
     }

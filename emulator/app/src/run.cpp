@@ -671,7 +671,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
     return;
   }
   if (TorqueCommandReceiver::IsTorqueCommand(frame)) {
-    if (bus_lost_) CommandAfterBusLoss(frame);
+    if (bus_lost_ && !bus_down_) CommandAfterBusLoss(frame);
     const int side = static_cast<int>(frame.id - br::kTorqueCommandBaseId);
     got_command_[side] = true;
     command_seq_.push_back(seq);
@@ -830,8 +830,9 @@ void Runner::BusLost(const std::string& what) {
   Fail(what);
 }
 
-// A torque command heard after the bus was lost: enabled torque means the controller resumed
-// motion by itself (it must stop, and move again only after a restart).
+// A torque command heard once the lost bus is back: enabled torque means the controller
+// resumed motion by itself (it must stop, and move again only after a restart). (What is heard
+// while the bus is still down was sent before it went down: a down interface carries nothing.)
 void Runner::CommandAfterBusLoss(const br::Frame& frame) {
   ++commands_after_bus_loss_;
   br::TorqueCommand c;
@@ -843,10 +844,10 @@ void Runner::CommandAfterBusLoss(const br::Frame& frame) {
   if (motion_resumed_ || !(c.enable[0] || c.enable[1] || c.enable[2])) return;
   motion_resumed_ = true;
   const std::string what =
-      std::string("TORQUE_CMD_") + (side == 0 ? "L" : "R") +
-      " enabled torque at t = " + json::Num(plant_->TimeS()) +
-      " s after the bus loss at t = " + json::Num(static_cast<double>(bus_lost_us_) * 1e-6) +
-      " s: motion resumed without a restart";
+      std::string("TORQUE_CMD_") + (side == 0 ? "L" : "R") + " enabled torque at t = " +
+      json::Num(plant_->TimeS()) + " s, after the bus loss at t = " +
+      json::Num(static_cast<double>(bus_lost_us_) * 1e-6) + " s and its return at t = " +
+      json::Num(static_cast<double>(bus_back_us_) * 1e-6) + " s: motion resumed without a restart";
   run_events_.push_back(OracleEvent{plant_->TimeS(), "motion_resumed", what});
   Fail(what);
 }
@@ -1391,6 +1392,7 @@ void Runner::WriteOutputs() {
                           ", \"t\": " + json::Num(p.t_s) + "}");
   }
   std::vector<std::string> verdict_items;
+  verdict_items.reserve(verdicts.size());
   for (const auto& v : verdicts) {
     verdict_items.push_back(
         "{\"name\": " + json::Str(v.name) + ", \"pass\": " + json::Bool(v.pass) +
@@ -1402,6 +1404,7 @@ void Runner::WriteOutputs() {
   std::stable_sort(events.begin(), events.end(),
                    [](const OracleEvent& a, const OracleEvent& b) { return a.t_s < b.t_s; });
   std::vector<std::string> event_items;
+  event_items.reserve(events.size());
   for (const auto& e : events) {
     event_items.push_back("{\"t\": " + json::Num(e.t_s) + ", \"kind\": " + json::Str(e.kind) +
                           ", \"detail\": " + json::Str(e.detail) + "}");
