@@ -143,6 +143,23 @@ class RunTest : public ::testing::Test {
     return fields;
   }
 
+  /// A run that SIGINT cut short: exit 1, the firmware process gone afterwards, summary.json
+  /// valid, failed and marked interrupted. Returns its fields.
+  std::map<std::string, std::string> ExpectInterrupted(const Invocation& inv,
+                                                       const std::string& out) {
+    EXPECT_EQ(inv.exit_code, 1) << inv.err;
+    const pid_t fw = FirmwarePid(inv.out);
+    EXPECT_GT(fw, 0) << inv.out;
+    if (fw > 0) {
+      EXPECT_TRUE(ProcessGone(fw)) << "the firmware " << fw << " outlived halemu";
+    }
+    auto s = Summary(out);
+    EXPECT_EQ(s["interrupted"], "true");
+    EXPECT_EQ(s["pass"], "false");
+    EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos) << s["failures"];
+    return s;
+  }
+
   std::string root_;
   std::string scenario_;
 };
@@ -448,14 +465,7 @@ TEST_F(RunTest, CtrlCStopsTheRunWithCompleteOutputsMarkedInterrupted) {
   const Invocation inv = Halemu({"run", longer, "--bus", "userspace", "--out", out, "--firmware",
                                  HALEMU_FAKE_CONTROLLER, "--no-progress", "--rtf", "1"},
                                 {}, 1500);
-  EXPECT_EQ(inv.exit_code, 1) << inv.err;
-  const pid_t fw = FirmwarePid(inv.out);
-  ASSERT_GT(fw, 0) << inv.out;
-  EXPECT_TRUE(ProcessGone(fw)) << "the firmware " << fw << " outlived halemu";
-  auto s = Summary(out);
-  EXPECT_EQ(s["interrupted"], "true");
-  EXPECT_EQ(s["pass"], "false");
-  EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos);
+  auto s = ExpectInterrupted(inv, out);
   // stopped by SIGTERM (0), or, on a loaded machine, it noticed the missing SYNC first (1)
   EXPECT_TRUE(s["firmware_exit_code"] == "0" || s["firmware_exit_code"] == "1")
       << s["firmware_exit_code"] << ": " << s["firmware_stderr_tail"];
@@ -473,14 +483,7 @@ TEST_F(RunTest, CtrlCWhileWaitingForTheFirmwareEndsItAndLeavesAValidEmptyRun) {
   const std::string out = root_ + "/out";
   const Invocation inv =
       RunShort(out, {}, {"HALEMU_FAKE_BOOT_DELAY_MS=5000"}, kInterruptOnFirmwareStart);
-  EXPECT_EQ(inv.exit_code, 1) << inv.err;
-  const pid_t fw = FirmwarePid(inv.out);
-  ASSERT_GT(fw, 0) << inv.out;
-  EXPECT_TRUE(ProcessGone(fw)) << "the firmware " << fw << " outlived halemu";
-  auto s = Summary(out);
-  EXPECT_EQ(s["interrupted"], "true");
-  EXPECT_EQ(s["pass"], "false");
-  EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos) << s["failures"];
+  auto s = ExpectInterrupted(inv, out);
   // not one period ran: a trace of its header alone, an empty bus log, the stand-in stopped
   // by halemu's SIGTERM: in its boot (its handler: exit 0), or, on a slow machine (the
   // sanitized tree), before its handler was even installed (the signal's default action)
