@@ -63,7 +63,8 @@ target_compile_options(run_fake_controller PRIVATE ${HALEMU_WARNINGS})
 
 find_package(yaml-cpp REQUIRED)
 add_executable(run_app_test run_nodes_test.cpp run_halemu_test.cpp)
-target_link_libraries(run_app_test PRIVATE halemu_emu_app yaml-cpp GTest::gtest_main)
+target_link_libraries(run_app_test PRIVATE halemu_emu_app halemu_test_common yaml-cpp
+                      GTest::gtest_main)
 target_compile_options(run_app_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(run_app_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"
@@ -94,12 +95,30 @@ set_tests_properties(emulator.clinical_trial_userspace PROPERTIES LABELS "emulat
                      TIMEOUT 300)
 set_tests_properties(emulator.clinical_trial_socketcan PROPERTIES LABELS "emulator;acceptance"
                      SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 900)
+# The bus goes away and comes back (issue 9): vcan0 down for 1 s and up again during a lockstep
+# run with hal-firmware, in user-mode Linux (root there); both sides report it, no motion
+# resumes, outputs complete (run_bus_down_test.sh, bus_down_check.py). ~30 s.
+add_test(NAME emulator.run_bus_down
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bus_down_test.sh $<TARGET_FILE:halemu>
+                 $<TARGET_FILE:hal-firmware> ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/bus_down_check.py
+                 ${PROJECT_SOURCE_DIR}/tests/bridge/run_with_vcan.sh)
+# The check's other side: a stand-in controller that carries on through the loss and commands
+# torque once the bus is back is caught (motion_resumed).
+add_test(NAME emulator.run_bus_down_resuming
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bus_down_test.sh $<TARGET_FILE:halemu>
+                 $<TARGET_FILE:run_fake_controller> ${CMAKE_CURRENT_SOURCE_DIR}/run_summary_check.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/bus_down_check.py
+                 ${PROJECT_SOURCE_DIR}/tests/bridge/run_with_vcan.sh resuming)
+set_tests_properties(emulator.run_bus_down emulator.run_bus_down_resuming PROPERTIES
+                     LABELS emulator SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 300)
 
 # --- halemu compare (compare engineer) below this line ---
 # The comparison arithmetic on synthetic traces, tolerance / trace / summary reading, the
 # seeded perturbations, and `halemu compare` end to end against the stand-in controller.
 add_executable(compare_test compare_test.cpp plant_perturbation_test.cpp compare_cli_test.cpp)
-target_link_libraries(compare_test PRIVATE halemu_emu_compare yaml-cpp GTest::gtest_main)
+target_link_libraries(compare_test PRIVATE halemu_emu_compare halemu_test_common yaml-cpp
+                      GTest::gtest_main)
 target_compile_options(compare_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(compare_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"

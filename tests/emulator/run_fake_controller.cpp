@@ -18,6 +18,12 @@
 //                               under user-mode Linux, whose syscalls are ~20x slower)
 //   HALEMU_FAKE_KNEE_NM=N       both knee units enabled with N N m (extension: negative)
 //   HALEMU_FAKE_KILL_AFTER=N    SIGKILL itself after N SYNCs (a crash: no last words)
+//   HALEMU_FAKE_RESUME_AFTER_BUS_LOSS=1  a bus error (send or receive), a rejected frame or an
+//                               incomplete period is shrugged off: it carries on and answers
+//                               again once the bus is back (what a controller must not do:
+//                               tests/emulator/run_bus_down_test.sh)
+//   HALEMU_FAKE_BOOT_DELAY_MS=N N ms before it opens the bus (a slow boot: halemu is still
+//                               waiting for it; SIGTERM / SIGINT meanwhile: exit 0)
 // It links only the bridge (protocol codec + transport), never the firmware core.
 #include <signal.h>
 #include <time.h>
@@ -61,6 +67,7 @@ struct Fake {
   long knee_Nm = 0;  // HALEMU_FAKE_KNEE_NM
   std::unique_ptr<br::Port> port;
   br::BusProfile profile;
+  bool resume_after_bus_loss = false;  // HALEMU_FAKE_RESUME_AFTER_BUS_LOSS
   br::CounterTracker sync_tracker{1, 0, false};
   br::CounterTracker pu_trackers[6]{};
   br::CounterTracker shoe_trackers[2]{};
@@ -76,13 +83,32 @@ struct Fake {
 
   void Send(const br::Payload& p) {
     if (port->Send(br::ToFrame(p, profile)) != br::PortStatus::kOk) {
-      Die("cannot send: " + port->LastError());
+      if (!resume_after_bus_loss) Die("cannot send: " + port->LastError());
+      std::fprintf(stderr, "fake controller: cannot send: %s (carrying on)\n",
+                   port->LastError().c_str());
+      // (the loss may be seen here first: then the receive sees no error)
+      ForgetCounters();
     }
+  }
+  // after a bus loss: every counter starts again (the frames in between are gone)
+  void ForgetCounters() {
+    sync_tracker = br::CounterTracker{1, 0, false};
+    for (auto& t : pu_trackers) t = br::CounterTracker{};
+    for (auto& t : shoe_trackers) t = br::CounterTracker{};
+    accel_tracker = br::CounterTracker{};
+    estop_tracker = br::CounterTracker{};
+    for (auto& t : hb_trackers) t = br::CounterTracker{};
   }
   void Check(br::DecodeStatus st, const br::Frame& f) {
     if (st != br::DecodeStatus::kOk) {
       char id[16];
       std::snprintf(id, sizeof id, "0x%03x", f.id);
+      // carrying on through a bus loss, the frames around it are no reason to stop either
+      if (resume_after_bus_loss) {
+        std::fprintf(stderr, "fake controller: frame %s: %s (carrying on)\n", id,
+                     br::ToString(st));
+        return;
+      }
       Die(std::string("rejected frame ") + id + ": " + br::ToString(st));
     }
   }
@@ -227,8 +253,17 @@ int main(int argc, char** argv) {
   const long kill_after = EnvNumber("HALEMU_FAKE_KILL_AFTER");
   Fake fake;
   fake.knee_Nm = EnvNumber("HALEMU_FAKE_KNEE_NM");
+  fake.resume_after_bus_loss = EnvNumber("HALEMU_FAKE_RESUME_AFTER_BUS_LOSS") != 0;
   fake.profile = br::DefaultBusProfile();
   fake.profile.fd = frame_format != "classic" || EnvNumber("HALEMU_FAKE_FORCE_FD") != 0;
+  // a slow boot, cut short by a stop request
+  const uint64_t boot_end_ns =
+      NowNs() + static_cast<uint64_t>(EnvNumber("HALEMU_FAKE_BOOT_DELAY_MS")) * 1000000ULL;
+  while (NowNs() < boot_end_ns && !g_stop.load()) {
+    const timespec slice{0, 10000000L};
+    nanosleep(&slice, nullptr);
+  }
+  if (g_stop.load()) return 0;
   br::OpenResult r = br::OpenPort(can);
   if (!r.port) {
     std::fprintf(stderr, "fake controller: %s\n", r.error.c_str());
@@ -278,8 +313,13 @@ int main(int argc, char** argv) {
     }
     if (st != br::PortStatus::kOk) {
       if (g_stop.load()) break;
-      std::fprintf(stderr, "fake controller: bus: %s\n", br::ToString(st));
-      return 3;
+      std::fprintf(stderr, "fake controller: bus: %s: %s%s\n", br::ToString(st),
+                   fake.port->LastError().c_str(),
+                   fake.resume_after_bus_loss ? " (carrying on)" : "");
+      if (!fake.resume_after_bus_loss) return 3;
+      fake.ForgetCounters();
+      last_sync_ns = 0;
+      continue;
     }
     if (f.id != br::kSyncId) {
       (void)fake.Hear(f);
@@ -293,15 +333,31 @@ int main(int argc, char** argv) {
     int got = 0;
     // generous: a checker, not a timer
     const uint64_t deadline = NowNs() + 500000000ULL;
+    bool lost = false;  // the bus failed in the period (HALEMU_FAKE_RESUME_AFTER_BUS_LOSS)
     while (got < expected && NowNs() < deadline && !g_stop.load()) {
       br::Frame m;
-      if (fake.port->Receive(&m, 1000) != br::PortStatus::kOk) continue;
+      const br::PortStatus mst = fake.port->Receive(&m, 1000);
+      if (mst != br::PortStatus::kOk) {
+        if (fake.resume_after_bus_loss && mst != br::PortStatus::kTimeout) {
+          lost = true;
+          break;
+        }
+        continue;
+      }
       if (m.id == br::kSyncId) Die("SYNC before the period's measurements were complete");
       if (fake.Hear(m)) ++got;
     }
+    // (carrying on: the period is abandoned, every counter starts again)
+    if (lost) {
+      std::fprintf(stderr, "fake controller: bus: %s (carrying on)\n",
+                   fake.port->LastError().c_str());
+      fake.ForgetCounters();
+      last_sync_ns = 0;
+      continue;
+    }
     // every expected frame, from the first SYNC on (halemu's power-on period gives every
     // node a sample before it)
-    if (got < expected) {
+    if (got < expected && !fake.resume_after_bus_loss) {
       Die("period " + std::to_string(syncs) + ": " + std::to_string(got) + " of " +
           std::to_string(expected) + " measurement frames");
     }

@@ -3,12 +3,10 @@
 // (run_fake_controller): the outputs' contract, SYNC then commands every period in can.log,
 // the bus load against the frames' own bit lengths, byte-for-byte determinism, and the
 // failure paths (firmware silent, firmware dies, corrupt commands, bad input, Ctrl-C).
-#include <fcntl.h>
+#include <errno.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -26,8 +24,7 @@
 #include "halemu/bridge/frame.hpp"
 #include "halemu/bridge/userspace_bus.hpp"
 #include "halemu/emu/recorder.hpp"
-
-extern char** environ;
+#include "process.hpp"
 
 namespace halemu::emu {
 namespace {
@@ -41,22 +38,9 @@ constexpr char kShortScenario[] =
     "start: {posture: seated, settle_s: 0.2}\n"
     "pass: {no_fall: true, joints_within_stops: true, no_other_contact: true}\n";
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-bool Exists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0;
-}
+using test::Exists;
+using test::ReadFile;
+using test::WriteFile;
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;
@@ -75,6 +59,27 @@ std::vector<std::string> Split(const std::string& line, char sep) {
   return fields;
 }
 
+/// Halemu(): SIGINT once the firmware has been started.
+constexpr int kInterruptOnFirmwareStart = -1;
+
+/// The firmware's pid from halemu's "halemu: firmware PATH ARGS (pid N)" line; -1 if none.
+pid_t FirmwarePid(const std::string& halemu_stdout) {
+  const size_t at = halemu_stdout.find("(pid ");
+  return at == std::string::npos ? -1
+                                 : static_cast<pid_t>(std::atoi(halemu_stdout.c_str() + at + 5));
+}
+
+/// True once no process `pid` exists (halemu reaped its child; an orphan's reaping by init may
+/// take a moment, so this looks for up to 2 s).
+bool ProcessGone(pid_t pid) {
+  for (int i = 0; i < 200; ++i) {
+    if (kill(pid, 0) != 0 && errno == ESRCH) return true;
+    const timespec slice{0, 10000000L};
+    nanosleep(&slice, nullptr);
+  }
+  return false;
+}
+
 /// What one halemu invocation did.
 struct Invocation {
   int exit_code = -1;
@@ -85,9 +90,8 @@ struct Invocation {
 class RunTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/halemu-run-test-XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    root_ = tmpl;
+    root_ = test::MakeTempDir("halemu-run-test");
+    ASSERT_FALSE(root_.empty());
     scenario_ = root_ + "/short.yaml";
     WriteFile(scenario_, kShortScenario);
   }
@@ -99,48 +103,19 @@ class RunTest : public ::testing::Test {
   }
 
   /// Runs halemu with `args` and extra environment; if interrupt_after_ms > 0, sends it
-  /// SIGINT that long after the start.
+  /// SIGINT that long after the start; if kInterruptOnFirmwareStart, as soon as its stdout
+  /// says the firmware runs ("(pid N)").
   Invocation Halemu(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
                     int interrupt_after_ms = 0) {
-    Invocation inv;
-    const std::string out_path = root_ + "/stdout.txt", err_path = root_ + "/stderr.txt";
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    std::vector<std::string> argv_text{HALEMU_EXE};
-    argv_text.insert(argv_text.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_text) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    std::vector<std::string> env_text;
-    for (char** e = environ; *e != nullptr; ++e) {
-      if (std::string(*e).rfind("HALEMU_", 0) != 0) env_text.emplace_back(*e);
-    }
-    env_text.insert(env_text.end(), env.begin(), env.end());
-    std::vector<char*> envp;
-    for (auto& e : env_text) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, HALEMU_EXE, &actions, nullptr, argv.data(), envp.data());
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      ADD_FAILURE() << "cannot start " << HALEMU_EXE;
-      return inv;
-    }
-    if (interrupt_after_ms > 0) {
-      timespec ts{interrupt_after_ms / 1000, (interrupt_after_ms % 1000) * 1000000L};
-      nanosleep(&ts, nullptr);
-      kill(pid, SIGINT);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    inv.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    inv.out = ReadFile(out_path);
-    inv.err = ReadFile(err_path);
-    return inv;
+    std::vector<std::string> argv{HALEMU_EXE};
+    argv.insert(argv.end(), args.begin(), args.end());
+    test::ProcessOptions options;
+    options.env = env;
+    if (interrupt_after_ms > 0) options.interrupt_after_ms = interrupt_after_ms;
+    if (interrupt_after_ms == kInterruptOnFirmwareStart)
+      options.interrupt_when_stdout_has = "(pid ";
+    const test::ProcessResult r = test::RunProcess(argv, root_, options);
+    return Invocation{r.exit_code, r.out, r.err};
   }
 
   /// halemu run of the short scenario into `out` with the stand-in controller.
@@ -166,6 +141,23 @@ class RunTest : public ::testing::Test {
       if (eq != std::string::npos) fields[line.substr(0, eq)] = line.substr(eq + 1);
     }
     return fields;
+  }
+
+  /// A run that SIGINT cut short: exit 1, the firmware process gone afterwards, summary.json
+  /// valid, failed and marked interrupted. Returns its fields.
+  std::map<std::string, std::string> ExpectInterrupted(const Invocation& inv,
+                                                       const std::string& out) {
+    EXPECT_EQ(inv.exit_code, 1) << inv.err;
+    const pid_t fw = FirmwarePid(inv.out);
+    EXPECT_GT(fw, 0) << inv.out;
+    if (fw > 0) {
+      EXPECT_TRUE(ProcessGone(fw)) << "the firmware " << fw << " outlived halemu";
+    }
+    auto s = Summary(out);
+    EXPECT_EQ(s["interrupted"], "true");
+    EXPECT_EQ(s["pass"], "false");
+    EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos) << s["failures"];
+    return s;
   }
 
   std::string root_;
@@ -473,11 +465,7 @@ TEST_F(RunTest, CtrlCStopsTheRunWithCompleteOutputsMarkedInterrupted) {
   const Invocation inv = Halemu({"run", longer, "--bus", "userspace", "--out", out, "--firmware",
                                  HALEMU_FAKE_CONTROLLER, "--no-progress", "--rtf", "1"},
                                 {}, 1500);
-  EXPECT_EQ(inv.exit_code, 1) << inv.err;
-  auto s = Summary(out);
-  EXPECT_EQ(s["interrupted"], "true");
-  EXPECT_EQ(s["pass"], "false");
-  EXPECT_NE(s["failures"].find("interrupted by SIGINT"), std::string::npos);
+  auto s = ExpectInterrupted(inv, out);
   // stopped by SIGTERM (0), or, on a loaded machine, it noticed the missing SYNC first (1)
   EXPECT_TRUE(s["firmware_exit_code"] == "0" || s["firmware_exit_code"] == "1")
       << s["firmware_exit_code"] << ": " << s["firmware_stderr_tail"];
@@ -488,6 +476,52 @@ TEST_F(RunTest, CtrlCStopsTheRunWithCompleteOutputsMarkedInterrupted) {
   const size_t rows = Lines(trace).size() - 1;
   EXPECT_EQ(std::to_string(rows), s["periods"]);
   EXPECT_LT(rows, 30000u);
+}
+
+TEST_F(RunTest, CtrlCWhileWaitingForTheFirmwareEndsItAndLeavesAValidEmptyRun) {
+  // a firmware that takes 5 s to come up: halemu is still waiting for it when Ctrl-C comes
+  const std::string out = root_ + "/out";
+  const Invocation inv =
+      RunShort(out, {}, {"HALEMU_FAKE_BOOT_DELAY_MS=5000"}, kInterruptOnFirmwareStart);
+  auto s = ExpectInterrupted(inv, out);
+  // not one period ran: a trace of its header alone, an empty bus log, the stand-in stopped
+  // by halemu's SIGTERM: in its boot (its handler: exit 0), or, on a slow machine (the
+  // sanitized tree), before its handler was even installed (the signal's default action)
+  EXPECT_EQ(s["periods"], "0");
+  EXPECT_TRUE(s["firmware_status"] == "exit code 0" ||
+              s["firmware_status"].rfind("killed by signal 15", 0) == 0)
+      << s["firmware_status"] << ": " << s["firmware_stderr_tail"];
+  const std::string trace = ReadFile(out + "/trace.csv");
+  EXPECT_EQ(Lines(trace).size(), 1u);
+  EXPECT_EQ(trace.back(), '\n');
+  EXPECT_TRUE(Exists(out + "/can.log"));
+  EXPECT_FALSE(Exists(out + "/trace.csv.part"));
+  EXPECT_FALSE(Exists(out + "/summary.json.part"));
+}
+
+TEST_F(RunTest, CtrlCWhileTheOutputsAreWrittenLeavesThemCompleteAndTheRunAsItWas) {
+  // the run is over (firmware stopped) when Ctrl-C comes: before anything is written, and
+  // between summary.json and report.html; either way every output is written in full
+  for (const char* moment : {"outputs", "report"}) {
+    SCOPED_TRACE(moment);
+    const std::string out = root_ + "/out-" + moment;
+    const Invocation inv = RunShort(out, {}, {std::string("HALEMU_TEST_SIGINT_AT=") + moment});
+    EXPECT_EQ(inv.exit_code, 0) << inv.err;
+    const pid_t fw = FirmwarePid(inv.out);
+    ASSERT_GT(fw, 0) << inv.out;
+    EXPECT_TRUE(ProcessGone(fw));
+    auto s = Summary(out);
+    EXPECT_EQ(s["interrupted"], "false");
+    EXPECT_EQ(s["pass"], "true");
+    EXPECT_EQ(s["periods"], "400");
+    EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 401u);
+    const std::string report = ReadFile(out + "/report.html");
+    EXPECT_NE(report.find("</html>"), std::string::npos) << "report.html incomplete";
+    for (const char* part :
+         {"/trace.csv.part", "/can.log.part", "/summary.json.part", "/report.html.part"}) {
+      EXPECT_FALSE(Exists(out + part)) << part;
+    }
+  }
 }
 
 TEST_F(RunTest, RealtimeFollowsTheFirmwaresOwnSyncAndReportsItsTiming) {

@@ -27,6 +27,19 @@ uint64_t RealtimeUs() {
   return static_cast<uint64_t>(ts.tv_sec) * 1000000ULL + static_cast<uint64_t>(ts.tv_nsec) / 1000U;
 }
 
+PortStatus StatusOfErrno(int err) {
+  switch (err) {
+    case ENETDOWN:
+    case ENODEV:
+    case ENXIO:
+    case EPIPE:
+    case ECONNRESET:
+      return PortStatus::kClosed;
+    default:
+      return PortStatus::kIoError;
+  }
+}
+
 namespace {
 uint64_t MonotonicNs() {
   timespec ts{};
@@ -61,6 +74,16 @@ int WaitReadable(int fd, int64_t timeout_us) {
 }
 
 }  // namespace detail
+
+PortStatus Port::Send(const Frame& frame) {
+  size_t sent = 0;
+  return SendBatch(&frame, 1, &sent);
+}
+
+PortStatus Port::Receive(Frame* frame, int64_t timeout_us) {
+  size_t got = 0;
+  return ReceiveBatch(frame, 1, &got, timeout_us);
+}
 
 const char* ToString(PortStatus status) {
   switch (status) {

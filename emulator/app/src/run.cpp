@@ -31,6 +31,7 @@
 #include "halemu/emu/app/firmware_config.hpp"
 #include "halemu/emu/app/nodes.hpp"
 #include "halemu/emu/fault_injector.hpp"
+#include "halemu/emu/json_text.hpp"
 #include "halemu/emu/oracle.hpp"
 #include "halemu/emu/perturbation.hpp"
 #include "halemu/emu/plant.hpp"
@@ -66,6 +67,15 @@ void InstallSignalHandlers() {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
+}
+
+// Test hook: HALEMU_TEST_SIGINT_AT=<moment> sends this process SIGINT at that moment of the
+// run's end ("outputs": the firmware stopped, nothing written yet; "report": summary.json
+// written, report.html not yet), so that a test can put a Ctrl-C exactly there
+// (tests/emulator/run_halemu_test.cpp). Unset: nothing.
+void SigintForTest(const char* moment) {
+  const char* at = std::getenv("HALEMU_TEST_SIGINT_AT");
+  if (at != nullptr && std::strcmp(at, moment) == 0) raise(SIGINT);
 }
 
 // ---- small helpers ----
@@ -147,61 +157,20 @@ std::string ShellQuote(const std::string& s) {
   return q + "'";
 }
 
-// ---- JSON text ----
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
-}
-
-std::string JsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-std::string JsonBool(bool b) { return b ? "true" : "false"; }
+// ---- JSON text (json::Str, json::Num: emulator/json) ----
 
 /// Builds one JSON object, key by key, in insertion order.
 class JsonObject {
  public:
   JsonObject& Raw(const std::string& key, const std::string& value) {
-    text_ += (first_ ? "" : ",") + std::string("\n") + indent_ + JsonString(key) + ": " + value;
+    text_ += (first_ ? "" : ",") + std::string("\n") + indent_ + json::Str(key) + ": " + value;
     first_ = false;
     return *this;
   }
-  JsonObject& Str(const std::string& key, const std::string& v) { return Raw(key, JsonString(v)); }
-  JsonObject& Num(const std::string& key, double v) { return Raw(key, JsonNumber(v)); }
+  JsonObject& Str(const std::string& key, const std::string& v) { return Raw(key, json::Str(v)); }
+  JsonObject& Num(const std::string& key, double v) { return Raw(key, json::Num(v)); }
   JsonObject& Int(const std::string& key, long long v) { return Raw(key, std::to_string(v)); }
-  JsonObject& Bool(const std::string& key, bool v) { return Raw(key, JsonBool(v)); }
+  JsonObject& Bool(const std::string& key, bool v) { return Raw(key, json::Bool(v)); }
   std::string Text(const std::string& close_indent) const {
     return "{" + text_ + "\n" + close_indent + "}";
   }
@@ -259,7 +228,10 @@ class Runner {
   void OpenRecording();
   // the loop
   void RunLockstep();
-  void ObserveAfterControllerLoss(uint64_t k);
+  void ObserveAfterLoss(uint64_t k);
+  void BusLost(const std::string& what);
+  void BusSendResult(br::PortStatus st);
+  void CommandAfterBusLoss(const br::Frame& frame);
   void RecordPeriod(double load);
   void PressButtons();
   void RunRealtime();
@@ -385,6 +357,13 @@ class Runner {
   double rt_jitter_max_us_ = 0.0, rt_jitter_sq_sum_ = 0.0, rt_interval_sum_us_ = 0.0;
   uint64_t rt_intervals_ = 0;
   uint64_t rt_overruns_ = 0;  // physics periods that started late (emulator behind)
+  // the bus lost during the run (a send or receive error), and whether it came back
+  bool bus_lost_ = false;
+  bool bus_down_ = false;  // lost, and sending still fails
+  uint64_t bus_lost_us_ = 0, bus_back_us_ = 0;
+  uint64_t bus_down_periods_ = 0;  // periods whose frames could not be sent
+  uint64_t commands_after_bus_loss_ = 0;
+  bool motion_resumed_ = false;
   bool interrupted_ = false;
   int interrupt_signal_ = 0;
   std::vector<std::string> failures_;
@@ -693,6 +672,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
     return;
   }
   if (TorqueCommandReceiver::IsTorqueCommand(frame)) {
+    if (bus_lost_ && !bus_down_) CommandAfterBusLoss(frame);
     const int side = static_cast<int>(frame.id - br::kTorqueCommandBaseId);
     got_command_[side] = true;
     command_seq_.push_back(seq);
@@ -814,11 +794,63 @@ void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measu
   std::vector<br::Frame> out;
   for (size_t i = first; i < period_tx_.size(); ++i) out.push_back(period_tx_[i].frame);
   size_t sent = 0;
-  const br::PortStatus st = port_->SendBatch(out.data(), out.size(), &sent);
+  BusSendResult(port_->SendBatch(out.data(), out.size(), &sent));
+}
+
+// A send's outcome: the first failure loses the bus (the run fails, the world goes on); while
+// it is lost, a failure only counts and the first success brings it back.
+void Runner::BusSendResult(br::PortStatus st) {
   if (st != br::PortStatus::kOk) {
-    Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
-         port_->LastError());
+    if (bus_down_) {
+      ++bus_down_periods_;
+    } else {
+      BusLost(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
+              port_->LastError());
+    }
+    return;
   }
+  if (!bus_down_) return;
+  bus_down_ = false;
+  bus_back_us_ = plant_->TimeUs();
+  run_events_.push_back(
+      OracleEvent{plant_->TimeS(), "bus_back",
+                  "frames go out on " + interface_ + " again, after " +
+                      std::to_string(bus_down_periods_) + " periods without (" +
+                      json::Num(static_cast<double>(bus_back_us_ - bus_lost_us_) * 1e-6) + " s)"});
+  std::cerr << "halemu: the bus " << interface_ << " is back at t = " << plant_->TimeS()
+            << " s; watching that no motion resumes" << std::endl;
+}
+
+// The bus failed (interface down, hub gone): the run fails with the reason, once.
+void Runner::BusLost(const std::string& what) {
+  if (bus_lost_) return;
+  bus_lost_ = true;
+  bus_down_ = true;
+  bus_lost_us_ = plant_->TimeUs();
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "bus_lost", what});
+  Fail(what);
+}
+
+// A torque command heard once the lost bus is back: enabled torque means the controller
+// resumed motion by itself (it must stop, and move again only after a restart). (What is heard
+// while the bus is still down was sent before it went down: a down interface carries nothing.)
+void Runner::CommandAfterBusLoss(const br::Frame& frame) {
+  ++commands_after_bus_loss_;
+  br::TorqueCommand c;
+  int side = 0;
+  if (br::UnpackTorqueCommand(frame.id, frame.data, frame.len, &c, &side) !=
+      br::DecodeStatus::kOk) {
+    return;
+  }
+  if (motion_resumed_ || !(c.enable[0] || c.enable[1] || c.enable[2])) return;
+  motion_resumed_ = true;
+  const std::string what =
+      std::string("TORQUE_CMD_") + (side == 0 ? "L" : "R") + " enabled torque at t = " +
+      json::Num(plant_->TimeS()) + " s, after the bus loss at t = " +
+      json::Num(static_cast<double>(bus_lost_us_) * 1e-6) + " s and its return at t = " +
+      json::Num(static_cast<double>(bus_back_us_) * 1e-6) + " s: motion resumed without a restart";
+  run_events_.push_back(OracleEvent{plant_->TimeS(), "motion_resumed", what});
+  Fail(what);
 }
 
 bool Runner::CheckChild() {
@@ -826,7 +858,7 @@ bool Runner::CheckChild() {
   if (!child_died_) {
     child_died_ = true;
     Fail("the firmware ended during the run (" + child_.Describe() +
-         ") at t = " + JsonNumber(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
+         ") at t = " + json::Num(plant_->TimeS()) + " s; last lines of firmware.stderr:\n" +
          FileTail(firmware_stderr_path_));
   }
   return false;
@@ -843,7 +875,7 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
       ++deadline_misses_;
       ++unanswered_periods_;
       Fail("the firmware did not answer SYNC " + std::to_string(k & 0xFF) + " (period " +
-           std::to_string(k) + ", t = " + JsonNumber(plant_->TimeS()) + " s) within " +
+           std::to_string(k) + ", t = " + json::Num(plant_->TimeS()) + " s) within " +
            std::to_string(opt_.answer_timeout_ms) + " ms: got TORQUE_CMD_L " +
            (got_command_[0] ? "yes" : "no") + ", TORQUE_CMD_R " + (got_command_[1] ? "yes" : "no"));
       return false;
@@ -855,7 +887,7 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
     if (st == br::PortStatus::kOk) {
       for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], ready_ns);
     } else if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) {
-      Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
+      BusLost("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
       return false;
     }
     // (a syscall: only while the answer is still incomplete)
@@ -1040,40 +1072,63 @@ void Runner::RunLockstep() {
     ++k;
     Progress(false);
   }
-  if (child_died_ && g_signal.load() == 0) ObserveAfterControllerLoss(k);
+  if ((child_died_ || bus_lost_) && g_signal.load() == 0) ObserveAfterLoss(k);
   Progress(true);
   wall_end_ns_ = MonotonicNs();
 }
 
-// The firmware died during period k (its SYNC and the devices' frames are out): the world
-// goes on without it for up to kAfterLossS of simulated time (or to the scenario's end), as
-// the suit would: SYNC keeps coming (the emulator produces it), the devices answer, nobody
-// commands, each power unit drops its torque after its own command timeout, and the oracle
-// records what happens to the patient (a fall, the hoist taking his weight). The run has
-// already failed; this makes the record of the failure complete.
-void Runner::ObserveAfterControllerLoss(uint64_t k) {
-  constexpr double kAfterLossS = 3.0;
+// The firmware died, or the bus went away, during period k (its frames are out, its physics
+// not): the world goes on without them, as the suit would. After a firmware death: for
+// kAfterLossS of simulated time, SYNC keeps coming (the emulator produces it), the devices
+// answer, nobody commands, each power unit drops its torque after its own command timeout, and
+// the oracle records what happens to the patient (a fall, the hoist taking his weight). After
+// a bus loss the same, with the frames sent as long as the bus takes them: while it is down
+// for at most kBusDownMaxS, then for kAfterLossS from when it is back, paced no faster than
+// the wall clock (the outage is wall-clock time), watching that no command enables torque
+// again (CommandAfterBusLoss) and that the firmware ends (CheckChild). Stops at the
+// scenario's end or a signal. The run has already failed; this makes its record complete.
+void Runner::ObserveAfterLoss(uint64_t k) {
+  constexpr uint64_t kAfterLossUs = 3000000;
+  constexpr uint64_t kBusDownMaxUs = 10000000;
   const uint64_t period_us = scenario_.control_period_us;
   const uint64_t period_ns = period_us * 1000U;
-  const uint64_t end_us =
-      plant_->TimeUs() + static_cast<uint64_t>(std::llround(kAfterLossS * 1e6));
-  run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_lost", child_.Describe()});
+  const uint64_t start_us = plant_->TimeUs();
+  const uint64_t start_wall_ns = MonotonicNs();
+  bool controller_noted = false;
+  // a controller_lost event when the firmware's end is first seen
+  auto note_controller = [&] {
+    if (!child_died_ || controller_noted) return;
+    controller_noted = true;
+    run_events_.push_back(OracleEvent{plant_->TimeS(), "controller_lost", child_.Describe()});
+  };
+  note_controller();
+  // how long to go on: after a bus loss, while it is down, then from its return
+  auto end_us = [&] {
+    uint64_t end = start_us + kAfterLossUs;
+    if (bus_lost_) {
+      end = std::max(end, bus_down_ ? bus_lost_us_ + kBusDownMaxUs : bus_back_us_ + kAfterLossUs);
+    }
+    return end;
+  };
   bool period_open = true;  // period k was cut short: its frames are out, its physics not
-  while (!plant_->Finished() && plant_->TimeUs() < end_us && g_signal.load() == 0) {
+  while (!plant_->Finished() && plant_->TimeUs() < end_us() && g_signal.load() == 0) {
     const uint64_t sync_ns = plant_->TimeUs() * 1000U;
     if (!period_open) {
+      // after a bus loss, no faster than the wall clock
+      if (bus_lost_) SleepUntilNs(start_wall_ns + (plant_->TimeUs() - start_us) * 1000U);
       sim_now_us_.store(plant_->TimeUs());
       got_command_ = {false, false};
       command_seq_.clear();
       uint64_t measurements_done_ns = sync_ns;
-      const size_t failures_before = failures_.size();
       PressButtons();
+      // (a send failure loses the bus, or counts while it is lost: BusSendResult)
       SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
-      if (failures_.size() != failures_before) break;  // the bus is gone too
     }
     period_open = false;
     // anything still heard (nothing from a dead controller) and the period's physics
     Drain(sync_ns);
+    if (!child_died_) (void)CheckChild();
+    note_controller();
     RunModel();
     plant_->Advance();
     ++periods_;
@@ -1085,6 +1140,10 @@ void Runner::ObserveAfterControllerLoss(uint64_t k) {
     RecordPeriod(load);
     ++k;
     Progress(false);
+  }
+  if (bus_lost_ && bus_down_) {
+    std::cerr << "halemu: the bus " << interface_ << " did not come back within "
+              << static_cast<double>(kBusDownMaxUs) * 1e-6 << " s" << std::endl;
   }
 }
 
@@ -1131,11 +1190,7 @@ void Runner::SendDeviceFrames(uint8_t counter, uint64_t ready_ns, bool timers) {
   }
   if (out.empty()) return;
   size_t sent = 0;
-  const br::PortStatus st = port_->SendBatch(out.data(), out.size(), &sent);
-  if (st != br::PortStatus::kOk) {
-    Fail(std::string("cannot send on ") + interface_ + ": " + br::ToString(st) + " " +
-         port_->LastError());
-  }
+  BusSendResult(port_->SendBatch(out.data(), out.size(), &sent));
 }
 
 void Runner::RealtimeSync(const br::Frame& frame, uint64_t now_ns) {
@@ -1195,7 +1250,8 @@ void Runner::RunRealtime() {
         const uint64_t at = RunNs();
         for (size_t i = 0; i < n; ++i) HandleHeard(frames[i], at);
       } else if (st == br::PortStatus::kClosed || st == br::PortStatus::kIoError) {
-        Fail("the bus " + interface_ + " failed: " + br::ToString(st) + " " + port_->LastError());
+        BusLost("the bus " + interface_ + " failed: " + br::ToString(st) + " " +
+                port_->LastError());
       }
       if (g_signal.load() != 0 || !failures_.empty()) break;
     }
@@ -1264,8 +1320,8 @@ std::string Runner::ReplayCommand() const {
   if (opt_.firmware_sync_timeout_ms > 0) {
     c += " --firmware-sync-timeout-ms " + std::to_string(opt_.firmware_sync_timeout_ms);
   }
-  if (opt_.rtf > 0.0) c += " --rtf " + JsonNumber(opt_.rtf);
-  if (opt_.estop_at_s >= 0.0) c += " --estop-at " + JsonNumber(opt_.estop_at_s);
+  if (opt_.rtf > 0.0) c += " --rtf " + json::Num(opt_.rtf);
+  if (opt_.estop_at_s >= 0.0) c += " --estop-at " + json::Num(opt_.estop_at_s);
   if (opt_.perturb != 0) c += " --perturb " + std::to_string(opt_.perturb);
   if (opt_.physics_step_us != 0) c += " --physics-step-us " + std::to_string(opt_.physics_step_us);
   for (const std::string& a : opt_.firmware_args) c += " " + ShellQuote("--firmware-arg=" + a);
@@ -1306,7 +1362,7 @@ void Runner::WriteOutputs() {
   if (interrupted_) {
     failures_.insert(failures_.begin(), std::string("interrupted by ") +
                                             (interrupt_signal_ == SIGINT ? "SIGINT" : "SIGTERM") +
-                                            " at t = " + JsonNumber(plant_->TimeS()) + " s");
+                                            " at t = " + json::Num(plant_->TimeS()) + " s");
   }
   const double wall_s = static_cast<double>(wall_end_ns_ - wall_start_ns_) * 1e-9;
 
@@ -1334,25 +1390,28 @@ void Runner::WriteOutputs() {
   std::vector<std::string> phase_items;
   for (const auto& p : phases_) {
     phase_items.push_back("{\"phase\": " + std::to_string(p.phase) +
-                          ", \"t\": " + JsonNumber(p.t_s) + "}");
+                          ", \"t\": " + json::Num(p.t_s) + "}");
   }
   std::vector<std::string> verdict_items;
+  verdict_items.reserve(verdicts.size());
   for (const auto& v : verdicts) {
-    verdict_items.push_back("{\"name\": " + JsonString(v.name) + ", \"pass\": " + JsonBool(v.pass) +
-                            ", \"value\": " + JsonNumber(v.value) + ", \"limit\": " +
-                            JsonNumber(v.limit) + ", \"unit\": " + JsonString(v.unit) + "}");
+    verdict_items.push_back(
+        "{\"name\": " + json::Str(v.name) + ", \"pass\": " + json::Bool(v.pass) +
+        ", \"value\": " + json::Num(v.value) + ", \"limit\": " + json::Num(v.limit) +
+        ", \"unit\": " + json::Str(v.unit) + "}");
   }
   std::vector<OracleEvent> events = oracle_->Events();
   events.insert(events.end(), run_events_.begin(), run_events_.end());
   std::stable_sort(events.begin(), events.end(),
                    [](const OracleEvent& a, const OracleEvent& b) { return a.t_s < b.t_s; });
   std::vector<std::string> event_items;
+  event_items.reserve(events.size());
   for (const auto& e : events) {
-    event_items.push_back("{\"t\": " + JsonNumber(e.t_s) + ", \"kind\": " + JsonString(e.kind) +
-                          ", \"detail\": " + JsonString(e.detail) + "}");
+    event_items.push_back("{\"t\": " + json::Num(e.t_s) + ", \"kind\": " + json::Str(e.kind) +
+                          ", \"detail\": " + json::Str(e.detail) + "}");
   }
   std::vector<std::string> failure_items;
-  for (const auto& f : failures_) failure_items.push_back(JsonString(f));
+  for (const auto& f : failures_) failure_items.push_back(json::Str(f));
 
   JsonObject cmds("    ");
   for (int side = 0; side < 2; ++side) {
@@ -1451,11 +1510,11 @@ void Runner::WriteOutputs() {
 
   std::cout << "halemu: " << (pass ? "PASS" : "FAIL") << " " << scenario_.name << " ("
             << verdicts.size() << " verdicts, " << deadline_misses_
-            << " deadline misses, bus load max " << JsonNumber(load_max_ * 100.0) << " %) -> "
+            << " deadline misses, bus load max " << json::Num(load_max_ * 100.0) << " %) -> "
             << dir_ << "/summary.json" << std::endl;
   for (const auto& v : verdicts) {
-    std::cout << "  " << (v.pass ? "pass" : "FAIL") << "  " << v.name << ": " << JsonNumber(v.value)
-              << " (limit " << JsonNumber(v.limit) << (v.unit.empty() ? "" : " " + v.unit) << ")"
+    std::cout << "  " << (v.pass ? "pass" : "FAIL") << "  " << v.name << ": " << json::Num(v.value)
+              << " (limit " << json::Num(v.limit) << (v.unit.empty() ? "" : " " + v.unit) << ")"
               << std::endl;
   }
   for (const auto& f : failures_) std::cout << "  reason: " << f << std::endl;
@@ -1465,7 +1524,7 @@ std::string Runner::PerformanceJson(double wall_s) const {
   // docs/outputs.md "performance": the run's own cost split, for docs/performance.md
   const ProcessResources self = SelfResources();
   const double physics_s = static_cast<double>(profile_ns_.physics_ns) * 1e-9;
-  auto or_null = [](bool known, double v) { return known ? JsonNumber(v) : std::string("null"); };
+  auto or_null = [](bool known, double v) { return known ? json::Num(v) : std::string("null"); };
   JsonObject p("    ");
   const double physics_cpu_s =
       static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
@@ -1647,8 +1706,8 @@ std::string Runner::FaultsJson() const {
       error_frames += static_cast<long long>(st.error_frames);
       for (const auto& c : injector_->DeviceBus().StateChanges()) {
         if (c.rule != rule) continue;
-        states.push_back("{\"t\": " + JsonNumber(static_cast<double>(c.t_us) * 1e-6) +
-                         ", \"state\": " + JsonString(kStates[static_cast<int>(c.state)]) +
+        states.push_back("{\"t\": " + json::Num(static_cast<double>(c.t_us) * 1e-6) +
+                         ", \"state\": " + json::Str(kStates[static_cast<int>(c.state)]) +
                          ", \"tec\": " + std::to_string(c.tec) + "}");
       }
     }
@@ -1750,7 +1809,10 @@ int Runner::Execute() {
     FinishPeriod(plant_->TimeUs() * 1000U);
   }
   StopFirmware();
+  // (a signal from here on ends nothing: the outputs are written in full)
+  SigintForTest("outputs");
   WriteOutputs();
+  SigintForTest("report");
   report::WriteRunReport(dir_, std::cout, std::cerr);
   if (live_) live_->Finish(&last_row_);
   port_.reset();

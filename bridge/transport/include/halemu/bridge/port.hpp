@@ -24,7 +24,8 @@ enum class [[nodiscard]] PortStatus : uint8_t{
     kInvalidFrame = 2,  ///< ValidateFrame failed (see LastError), nothing sent
     kUnsupported = 3,   ///< e.g. an FD frame on a classic-only interface, or sending an error
                         ///< frame where the transport cannot
-    kClosed = 4,        ///< the bus is gone (userspace hub stopped, interface removed)
+    kClosed = 4,        ///< the bus is gone (userspace hub stopped; SocketCAN interface down or
+                        ///< removed: a port on an interface that comes back up works again)
     kIoError = 5,       ///< any other system error (see LastError)
 };
 
@@ -48,6 +49,9 @@ struct PortOptions {
   int connect_timeout_ms = 5000;  ///< userspace: how long to wait for the hub to listen
   std::string default_interface = "vcan0";  ///< SocketCAN interface "auto" tries
   int receive_buffer_bytes = 1 << 20;       ///< SocketCAN: socket receive buffer (burst room)
+  /// SocketCAN: how long a send waits on a full transmit queue (ENOBUFS) before it reports
+  /// kIoError, ms (>= 0)
+  int send_full_timeout_ms = 100;
 };
 
 /// A connection to a CAN bus. Not thread-safe: one thread sends and receives (a port may be
@@ -56,15 +60,17 @@ class Port {
  public:
   virtual ~Port() = default;
 
-  /// Sends one frame. kInvalidFrame / kUnsupported leave the bus untouched.
-  virtual PortStatus Send(const Frame& frame) = 0;
+  /// Sends one frame. kInvalidFrame / kUnsupported leave the bus untouched. (By default a
+  /// batch of one.)
+  virtual PortStatus Send(const Frame& frame);
 
   /// Sends frames[0..count) in order; *sent = how many went out (all of them on kOk; on an
   /// error the frames before the failing one were sent).
   virtual PortStatus SendBatch(const Frame* frames, size_t count, size_t* sent) = 0;
 
-  /// Receives one frame: waits up to timeout_us (0: do not wait; < 0: forever).
-  virtual PortStatus Receive(Frame* frame, int64_t timeout_us) = 0;
+  /// Receives one frame: waits up to timeout_us (0: do not wait; < 0: forever). (By default
+  /// a batch of at most one.)
+  virtual PortStatus Receive(Frame* frame, int64_t timeout_us);
 
   /// Receives up to `max` frames: waits up to timeout_us for the first, then takes what is
   /// already queued without waiting. *received = count (>= 1 on kOk).
