@@ -227,14 +227,17 @@ export function renderReplay(root, data) {
   }
   const display = new Display(root, data.config);
   const show = () => display.show(frameAt(data.frames, Number(slider.value)));
-  slider.addEventListener('input', show);
   let timer = null;
   let last = 0;
+  // the playback time, kept between animation frames (frames may be further apart than one
+  // animation frame: restarting from the frame's own time each time would never reach the next)
+  let tPlay = 0;
+  slider.addEventListener('input', () => { tPlay = data.frames.t[Number(slider.value)]; show(); });
   const step = (now) => {
     if (timer === null) return;
-    const dt = (now - last) / 1000 * Number(speed.value);
+    tPlay += (now - last) / 1000 * Number(speed.value);
     last = now;
-    const t = data.frames.t[Number(slider.value)] + dt;
+    const t = tPlay;
     let i = Number(slider.value);
     while (i < data.frames.t.length - 1 && data.frames.t[i + 1] <= t) i++;
     slider.value = String(i);
@@ -246,6 +249,7 @@ export function renderReplay(root, data) {
     if (timer !== null) { cancelAnimationFrame(timer); timer = null; play.textContent = 'play'; return; }
     if (Number(slider.value) >= data.frames.t.length - 1) slider.value = '0';
     play.textContent = 'pause';
+    tPlay = data.frames.t[Number(slider.value)];
     last = performance.now();
     timer = requestAnimationFrame(step);
   });
