@@ -9,8 +9,9 @@
 //   - an accepted scenario holds every documented limit: duration 0.01 .. 86400 s, control
 //     period 100 .. 20000 us, physics step 50 .. 5000 us dividing it, wearer 1.2 .. 2.2 m and
 //     30 .. 150 kg, chair height 0.30 .. 0.70 m, front edge -0.5 .. 0.3 m, depth 0.2 .. 0.8 m,
-//     width 0.2 .. 1.0 m, settle 0 .. 5 s, no fault requested (injection is not built yet),
-//     every number finite.
+//     width 0.2 .. 1.0 m, settle 0 .. 5 s, every number finite; every fault a catalogue row
+//     the emulator implements, on one of its targets, in one of its modes, each parameter of
+//     the mode present and inside its documented range (docs/faults.md).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -20,6 +21,7 @@
 
 #include "fuzz_input.hpp"
 #include "halemu/emu/app/firmware_config.hpp"
+#include "halemu/emu/fault_spec.hpp"
 #include "halemu/emu/scenario.hpp"
 
 namespace {
@@ -51,7 +53,38 @@ void CheckAccepted(const emu::Scenario& s) {
   InRange("start.settle_s", s.start.settle_s, 0.0, 5.0);
   FUZZ_CHECK(std::isfinite(s.start.knee_rad) && std::isfinite(s.start.trunk_rad),
              "start angles not finite");
-  FUZZ_CHECK(s.faults.empty(), "a fault was accepted before injection exists");
+  // every accepted fault is a catalogue row the emulator implements, on one of that row's
+  // target kinds, in one of its modes, with every parameter of that mode present and inside
+  // its documented range (converted to SI), and a duration that is positive or "to the end"
+  for (const emu::FaultSpec& f : s.faults) {
+    const emu::FaultRowDef* row = emu::FindFaultRow(f.id);
+    FUZZ_CHECK(row != nullptr, "accepted fault id '%s' is not in the catalogue", f.id.c_str());
+    bool kind_ok = false;
+    for (const emu::FaultTargetKind k : row->targets) kind_ok = kind_ok || k == f.target_kind;
+    FUZZ_CHECK(kind_ok, "accepted fault %s on a target kind its row does not have", f.id.c_str());
+    const emu::FaultModeDef* mode = nullptr;
+    for (const emu::FaultModeDef& m : row->modes) {
+      if (f.mode == m.mode) mode = &m;
+    }
+    FUZZ_CHECK(mode != nullptr, "accepted fault %s in mode '%s' its row does not have",
+               f.id.c_str(), f.mode.c_str());
+    for (const emu::FaultParamDef& d : mode->params) {
+      const auto it = f.params.find(d.name);
+      FUZZ_CHECK(it != f.params.end(), "accepted fault %s without its parameter %s",
+                 f.id.c_str(), d.name);
+      // (a parameter whose default depends on the target is resolved at injection)
+      if (std::isnan(it->second) && std::isnan(d.def)) continue;
+      if (!d.words.empty()) {
+        InRange(d.name, it->second, 0.0, static_cast<double>(d.words.size() - 1));
+      } else if (std::isfinite(d.lo) && std::isfinite(d.hi)) {
+        const double lo = d.lo * d.to_si, hi = d.hi * d.to_si;
+        InRange(d.name, it->second, std::fmin(lo, hi) * (1 + 1e-9) - 1e-12,
+                std::fmax(lo, hi) * (1 + 1e-9) + 1e-12);
+      }
+    }
+    FUZZ_CHECK(f.duration_s > 0.0, "accepted fault %s with duration %g", f.id.c_str(),
+               f.duration_s);
+  }
 }
 
 }  // namespace
