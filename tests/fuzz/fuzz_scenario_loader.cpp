@@ -77,9 +77,11 @@ void CheckAccepted(const emu::Scenario& s) {
       if (!d.words.empty()) {
         InRange(d.name, it->second, 0.0, static_cast<double>(d.words.size() - 1));
       } else if (std::isfinite(d.lo) && std::isfinite(d.hi)) {
-        const double lo = d.lo * d.to_si, hi = d.hi * d.to_si;
-        InRange(d.name, it->second, std::fmin(lo, hi) * (1 + 1e-9) - 1e-12,
-                std::fmax(lo, hi) * (1 + 1e-9) + 1e-12);
+        // (the file-unit range converted to SI, with the conversion's rounding allowed)
+        const double lo = std::fmin(d.lo * d.to_si, d.hi * d.to_si);
+        const double hi = std::fmax(d.lo * d.to_si, d.hi * d.to_si);
+        const double tol = 1e-9 * std::fmax(1.0, std::fmax(std::fabs(lo), std::fabs(hi)));
+        InRange(d.name, it->second, lo - tol, hi + tol);
       }
     }
     FUZZ_CHECK(f.duration_s > 0.0, "accepted fault %s with duration %g", f.id.c_str(),
