@@ -444,7 +444,19 @@ void PlanDescent(const Params& p, const Derived& d, State* s) {
                            p.stand_knee_rad, p.joint_max_rad[kKnee] - p.ref_rom_margin_rad);
     s->knee_plan[side] = PlanKneeTrajectory(s->knee_ref_rad[side] < from ? from : s->knee_ref_rad[side],
                                             to, p.descent_period_s, p.knee_ref_speed_max_rad_s);
+    // the shank's plan: from where it stands to where it was when the rise began (the feet
+    // have not moved) + descent_ankle_extra_rad, inside the ROM margin
+    const float ankle = d.angle_rad[JointIndex(side, kAnkle)];
+    s->ankle_plan_start_rad[side] = ankle;
+    s->ankle_ref_rad[side] = ankle;
+    s->ankle_plan_end_rad[side] = Clamp(
+        (s->rise_seen ? s->ankle_at_rise_start_rad[side] : p.descent_ankle_end_default_rad) +
+            p.descent_ankle_extra_rad,
+        p.joint_min_rad[kAnkle] + p.ref_rom_margin_rad,
+        p.joint_max_rad[kAnkle] - p.ref_rom_margin_rad);
   }
+  // the lean-first stage begins (it ends at once when descent_lean_max_us is 0)
+  s->descent_lean_done = false;
 }
 
 /// The model CoM (13) of the current posture (mean of the legs), from the ankle axis, m.
@@ -507,17 +519,6 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
     case Phase::kStandToSit:
       s->plan_time_us = 0;
       PlanDescent(p, d, s);
-      s->descent_lean_done = p.descent_lean_max_us == 0;
-      for (int side = 0; side < kNumSides; ++side) {
-        const float ankle = d.angle_rad[JointIndex(side, kAnkle)];
-        s->ankle_plan_start_rad[side] = ankle;
-        s->ankle_ref_rad[side] = ankle;
-        s->ankle_plan_end_rad[side] = Clamp(
-            (s->rise_seen ? s->ankle_at_rise_start_rad[side] : p.descent_ankle_end_default_rad) +
-                p.descent_ankle_extra_rad,
-            p.joint_min_rad[kAnkle] + p.ref_rom_margin_rad,
-            p.joint_max_rad[kAnkle] - p.ref_rom_margin_rad);
-      }
       // bumpless again: he has just pushed his COP back to ask; (14) starts from the
       // posture he stands in and returns to the reference along the descent's progress
       // (a step to the reference leans his trunk forward at full hip speed, and the
