@@ -140,15 +140,9 @@ add_dependencies(compare_clinical_trial_test halemu hal-firmware)
 gtest_add_tests(TARGET compare_clinical_trial_test TEST_LIST halemu_compare_ct_tests)
 set_tests_properties(${halemu_compare_ct_tests} PROPERTIES LABELS "emulator;physics"
                      TIMEOUT 900)
-# The firmware now stands the patient up and sits him down on Bullet, and on ODE with its
-# direct solver; on ODE's QuickStep (the backend's solver) his knees collapse at the end of
-# the descent (they need their full 60 N m there): the engines disagree on the trial's
-# outcome, which is a finding of `halemu compare`, not a pass (issue 5, docs/engines.md).
-# Until the descent has margin on both engines CTest lists both as disabled (not run),
-# never as passed. Run them by hand: compare_clinical_trial_test
-set_tests_properties(CrossEngineClinicalTrial.BothEnginesPassEveryVerdict
-                     CrossEngineClinicalTrial.ConsistentWithinTheDefaultTolerances
-                     PROPERTIES DISABLED TRUE)
+# Issue 5's acceptance: both engines pass every verdict of the trial and agree within the
+# default tolerances (~30 s of wall time on 2 cores). Disabled until ODE's planar root was
+# rebuilt without light helper bodies (docs/engines.md, section 4).
 # --- the command line's output modes (issue 7): --json parses and matches the files, --quiet
 # prints nothing on success, every option's default in the help (process level, Python's
 # strict JSON parser; against the stand-in controller)

@@ -2,8 +2,7 @@
 // Issue 5's cross-engine test: the clinical-trial scenario (worlds/clinical-trial.yaml) run
 // by `halemu compare` on Bullet and ODE with the real firmware, two perturbed repetitions
 // each plus the dt/2 runs, is consistent within the default tolerances
-// (worlds/compare/tolerances.yaml), and both engines pass all its verdicts (the second
-// test; both disabled in CTest while the engines disagree, see tests/emulator/CMakeLists.txt).
+// (worlds/compare/tolerances.yaml), and both engines pass all its verdicts (the second test).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -54,9 +53,7 @@ TEST(CrossEngineClinicalTrial, ConsistentWithinTheDefaultTolerances) {
   EXPECT_EQ(r.c["result"].as<std::string>(), "consistent") << reasons;
 }
 
-// Issue 5's second half. Both tests are registered in CTest as DISABLED (listed as not run,
-// never as passed) while ODE's QuickStep lets his knees collapse at the end of the descent
-// where Bullet and ODE's dWorldStep do not (tests/emulator/CMakeLists.txt).
+// Issue 5's second half: every run of both engines (nominal, perturbed, h/2) passes.
 TEST(CrossEngineClinicalTrial, BothEnginesPassEveryVerdict) {
   const Comparison& r = RunComparison();
   ASSERT_FALSE(r.dir.empty());

@@ -256,6 +256,53 @@ TEST(CompareSignals, AboveTheToleranceButBelowTheStepErrorFloorCounts) {
   EXPECT_FALSE(c2.consistent);
 }
 
+TEST(CompareSignals, ANominalPairAboveTheLimitCountsWhenTheMedianPairIsWithin) {
+  // GIVEN converged engines (h/2 = h: no floor) and a hip tolerance of 0.05 RMS / 0.08 max;
+  // the nominal pair 0.10 rad apart at one of two rows (RMS 0.0707, max 0.10: above it)
+  EngineRuns a, b;
+  a.backend = "bullet";
+  b.backend = "ode";
+  const std::string s = SummaryJson(true, "", "", "");
+  const auto trace = [](double x) { return FullTrace({{0.001, 0.0}, {0.002, x}}); };
+  a.reps.push_back(MakeRun("bullet-0", trace(0.10), s));
+  b.reps.push_back(MakeRun("ode-0", trace(0.0), s));
+  a.half = MakeRun("bullet-half", trace(0.10), s);
+  b.half = MakeRun("ode-half", trace(0.0), s);
+  // and two perturbed pairs 0.02 and 0.04 rad apart (both within the tolerance)
+  a.reps.push_back(MakeRun("bullet-1", trace(0.02), s));
+  b.reps.push_back(MakeRun("ode-1", trace(0.0), s));
+  a.reps.push_back(MakeRun("bullet-2", trace(0.04), s));
+  b.reps.push_back(MakeRun("ode-2", trace(0.0), s));
+  Tolerances tol = Loose();
+  tol.signals["joint_angle"] = {0.05, 0.08};
+  const auto hip = [](const Comparison& c) {
+    for (const SignalResult& r : c.signals) {
+      if (r.spec.column == "theta_hip_l_true") return r;
+    }
+    return SignalResult{};
+  };
+  // WHEN compared THEN the median pair (RMS 0.04 / sqrt 2, max 0.04) is within: "spread"
+  const SignalResult r = hip(Compare(a, b, tol));
+  EXPECT_NEAR(r.nominal.max, 0.10, 1e-9);
+  EXPECT_NEAR(r.pair_median.rms, 0.04 / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(r.pair_median.max, 0.04, 1e-9);
+  EXPECT_EQ(r.within, "spread");
+  EXPECT_TRUE(r.consistent);
+  // WHEN a second pair is as far apart as the nominal one THEN the median is too: "exceeds"
+  a.reps[2] = MakeRun("bullet-2", trace(0.10), s);
+  const SignalResult r2 = hip(Compare(a, b, tol));
+  EXPECT_NEAR(r2.pair_median.max, 0.10, 1e-9);
+  EXPECT_EQ(r2.within, "exceeds");
+  EXPECT_FALSE(r2.consistent);
+  // WHEN only one perturbed pair exists (2 pairs) THEN there is no median and the nominal
+  // pair decides alone
+  a.reps.pop_back();
+  b.reps.pop_back();
+  const SignalResult r3 = hip(Compare(a, b, tol));
+  EXPECT_TRUE(std::isnan(r3.pair_median.rms));
+  EXPECT_EQ(r3.within, "exceeds");
+}
+
 // ---- verdicts and completeness ----
 
 EngineRuns VerdictRuns(const std::string& backend, const std::vector<bool>& standing_passes) {

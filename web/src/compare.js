@@ -180,13 +180,14 @@ function signalTable(root, c) {
   const grid = section(root, 'Signals: measured difference vs tolerance and floor',
     `RMS and max of ${a} - ${b} (nominal runs, common clock). Floor: ${c.tolerances.floor_factor} x the sum of ` +
     `both engines' dt vs dt/2 differences (what neither engine resolves); limit: the larger of tolerance and ` +
-    'floor. Tolerances from ' + (c.tolerances.sources || []).join(', ') + '.');
+    'floor; within "spread": the nominal pair exceeds the limit but the median over the nominal and perturbed ' +
+    'pairs does not. Tolerances from ' + (c.tolerances.sources || []).join(', ') + '.');
   const wrap = el('div', undefined, 'wide');
   grid.append(wrap);
   dataTable(wrap, {
     id: 'signal-table',
     columns: ['signal', 'quantity', 'unit', 'RMS diff', 'max diff', 'at t, s', 'tolerance RMS / max',
-      `conv. ${a} RMS`, `conv. ${b} RMS`, 'floor RMS / max', 'limit RMS / max', 'within', 'consistent'],
+      `conv. ${a} RMS`, `conv. ${b} RMS`, 'floor RMS / max', 'limit RMS / max', 'median pair RMS / max', 'within', 'consistent'],
     rows: c.signals.map((s) => {
       const d = display(s.unit);
       const f = (v) => num(v === null ? null : v * d.scale);
@@ -195,7 +196,8 @@ function signalTable(root, c) {
         data: { column: s.column, consistent: s.consistent, within: s.within },
         cells: [s.column, s.quantity, d.unit, f(s.difference.rms), f(s.difference.max), num(s.difference.t_max),
           `${f(s.tolerance.rms)} / ${f(s.tolerance.max)}`, f(s.convergence[a].rms), f(s.convergence[b].rms),
-          `${f(s.floor.rms)} / ${f(s.floor.max)}`, `${f(s.limit.rms)} / ${f(s.limit.max)}`, s.within,
+          `${f(s.floor.rms)} / ${f(s.floor.max)}`, `${f(s.limit.rms)} / ${f(s.limit.max)}`,
+          s.pair_median ? `${f(s.pair_median.rms)} / ${f(s.pair_median.max)}` : '-', s.within,
           okCell(s.consistent)],
       };
     }),

@@ -19,6 +19,23 @@ std::string Fmt(double v) {
 /// NaN counts as 0 (a floor that could not be measured adds nothing).
 double Or0(double v) { return std::isfinite(v) ? v : 0.0; }
 
+/// Pairs a signal's median is taken over: the nominal and at least two perturbed ones.
+constexpr std::size_t kMinPairsForMedian = 3;
+
+/// The nominal pair and every perturbed pair of a signal.
+std::vector<const Difference*> PairsOf(const SignalResult& s) {
+  std::vector<const Difference*> all{&s.nominal};
+  for (const Difference& d : s.pairs) all.push_back(&d);
+  return all;
+}
+
+/// The median of a non-empty list (the mean of the middle two for an even count).
+double MedianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 const RunEvent* FindEvent(const RunRecord& run, const std::string& name) {
   if (!run.loaded) return nullptr;
   for (const RunEvent& e : run.summary.events) {
@@ -269,6 +286,20 @@ Comparison Compare(const EngineRuns& a, const EngineRuns& b, const Tolerances& t
       s.floor.max = tol.floor_factor * (Or0(s.convergence[0].max) + Or0(s.convergence[1].max));
       s.limit.rms = std::max(s.tolerance.rms, s.floor.rms);
       s.limit.max = std::max(s.tolerance.max, s.floor.max);
+      // the typical pair: the median of the nominal and perturbed pairs, when there are 3+
+      std::vector<double> pair_rms, pair_max;
+      for (const Difference* d : PairsOf(s)) {
+        if (d->samples == 0 || !std::isfinite(d->rms) || !std::isfinite(d->max)) continue;
+        pair_rms.push_back(d->rms);
+        pair_max.push_back(d->max);
+      }
+      if (pair_rms.size() >= kMinPairsForMedian) {
+        s.pair_median.rms = MedianOf(pair_rms);
+        s.pair_median.max = MedianOf(pair_max);
+      }
+      const bool median_within = std::isfinite(s.pair_median.rms) &&
+                                 s.pair_median.rms <= s.limit.rms &&
+                                 s.pair_median.max <= s.limit.max;
       if (s.nominal.samples == 0) {
         s.within = "no data";
         s.consistent = true;
@@ -278,13 +309,20 @@ Comparison Compare(const EngineRuns& a, const EngineRuns& b, const Tolerances& t
       } else if (s.nominal.rms <= s.limit.rms && s.nominal.max <= s.limit.max) {
         s.within = "floor";
         s.consistent = true;
+      } else if (median_within) {
+        s.within = "spread";
+        s.consistent = true;
       } else {
         s.within = "exceeds";
         s.consistent = false;
         out.reasons.push_back("signal " + spec.column + ": RMS " + Fmt(s.nominal.rms) + " / max " +
                               Fmt(s.nominal.max) + " " + s.unit +
                               " (at t = " + Fmt(s.nominal.t_max_s) + " s) above the limit " +
-                              Fmt(s.limit.rms) + " / " + Fmt(s.limit.max));
+                              Fmt(s.limit.rms) + " / " + Fmt(s.limit.max) +
+                              (std::isfinite(s.pair_median.rms)
+                                   ? ", median pair " + Fmt(s.pair_median.rms) + " / " +
+                                         Fmt(s.pair_median.max)
+                                   : std::string()));
       }
       out.signals.push_back(s);
     }

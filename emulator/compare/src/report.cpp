@@ -218,6 +218,7 @@ std::string ComparisonJson(const CompareSetup& setup, const EngineRuns& a, const
             .Raw("tolerance", TolJson(s.tolerance))
             .Raw("floor", TolJson(s.floor))
             .Raw("limit", TolJson(s.limit))
+            .Raw("pair_median", TolJson(s.pair_median))
             .S("within", s.within)
             .B("consistent", s.consistent)
             .Block("    "));
@@ -323,17 +324,20 @@ std::string ComparisonMarkdown(const CompareSetup& setup, const EngineRuns& a, c
   // signals
   md << "\n## Signals (nominal runs, " << n0 << " - " << n1 << ", on the scenario clock)\n\n";
   md << "Limit = max(tolerance, " << Fmt(tol.floor_factor) << " x (" << n0 << " + " << n1
-     << " dt vs dt/2 difference)), for the RMS and the max over time. Angles in rad.\n\n";
+     << " dt vs dt/2 difference)), for the RMS and the max over time. Angles in rad. "
+        "Within `spread`: the nominal pair exceeds the limit but the median over the nominal "
+        "and perturbed pairs does not (one pair is one draw from the scenario's chaos).\n\n";
   md << "| signal | unit | RMS | max | at t (s) | first > tol. max (s) | " << n0 << " dt/2 RMS | "
      << n1 << " dt/2 RMS | spread RMS " << n0 << " / " << n1
-     << " | limit RMS | limit max | within |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << " | limit RMS | limit max | median pair RMS / max | within |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SignalResult& s : c.signals) {
     md << "| " << s.spec.column << " | " << s.unit << " | " << Fmt(s.nominal.rms) << " | "
        << Fmt(s.nominal.max) << " | " << Fmt(s.nominal.t_max_s, "%.3f") << " | "
        << Fmt(s.t_first_above_tolerance_s, "%.3f") << " | " << Fmt(s.convergence[0].rms) << " | "
        << Fmt(s.convergence[1].rms) << " | " << Fmt(s.spread_rms[0]) << " / "
        << Fmt(s.spread_rms[1]) << " | " << Fmt(s.limit.rms) << " | " << Fmt(s.limit.max) << " | "
+       << Fmt(s.pair_median.rms) << " / " << Fmt(s.pair_median.max) << " | "
        << (s.consistent ? s.within : "**" + s.within + "**") << " |\n";
   }
 

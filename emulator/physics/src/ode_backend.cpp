@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // ODE 0.16 backend (double precision, maximal coordinates). Built from the same BodyModel and
 // Environment as the Bullet backend; the choices and the pitfalls it handles are listed in
-// docs/model.md ("ODE backend"): precision check, planar root as a slider-slider-hinge chain,
+// docs/model.md ("ODE backend"): precision check, the sagittal plane kept by projection after each step,
 // per-step torques, the shared contact law as ERP/CFM, pyramid friction aligned with x,
 // per-pad forces from dJointFeedback, self-collision filtered by category bits, determinism.
 #include "ode_backend.hpp"
@@ -30,10 +30,8 @@ constexpr unsigned long kBodyCategory = 1u << 0;
 constexpr unsigned long kEnvCategory = 1u << 1;
 // Contact points asked from dCollide per geom pair (box-box gives up to 8).
 constexpr int kMaxContactsPerPair = 8;
-// Root helper bodies of the planar chain (slider x, slider z): tiny, no gravity (their
-// rotation is locked by the sliders, so their inertia never enters).
-constexpr double kHelperMass_kg = 1e-3;
-constexpr double kHelperInertia = 1e-6;
+// (The planar model: every body is projected back onto the sagittal plane after each step;
+// see OdeBackend::ProjectOntoPlane.)
 // Joint constraint stabilisation (world ERP/CFM, ODE defaults for double precision): joint
 // drift is pulled back by 20 % per step; the joints are stiff (CFM 1e-10).
 constexpr double kJointErp = 0.2;
@@ -159,18 +157,6 @@ class OdeBackend final : public PhysicsBackend {
       dBodySetLinearVel(bodies_[i], v_com.x(), v_com.y(), v_com.z());
       dBodySetAngularVel(bodies_[i], omega[i].x(), omega[i].y(), omega[i].z());
     }
-    // planar root chain: helper x at (x, 0, 0), helper z at the root frame origin
-    if (!opt_.fixed_root) {
-      dBodySetPosition(helper_x_, state.root_x_m, 0.0, 0.0);
-      dBodySetLinearVel(helper_x_, state.root_vx_mps, 0.0, 0.0);
-      dBodySetPosition(helper_z_, state.root_x_m, 0.0, state.root_z_m);
-      dBodySetLinearVel(helper_z_, state.root_vx_mps, 0.0, state.root_vz_mps);
-      const dQuaternion identity = {1.0, 0.0, 0.0, 0.0};
-      for (dBodyID h : {helper_x_, helper_z_}) {
-        dBodySetQuaternion(h, identity);
-        dBodySetAngularVel(h, 0.0, 0.0, 0.0);
-      }
-    }
     // the body teleported: forget the contacts of the last step (queued torques and external
     // forces stay for the next Step(), as in the Bullet backend)
     dJointGroupEmpty(contact_group_.get());
@@ -232,6 +218,7 @@ class OdeBackend final : public PhysicsBackend {
     const int ok = kUseQuickStep ? dWorldQuickStep(world_.get(), opt_.h_s)
                                  : dWorldStep(world_.get(), opt_.h_s);
     (void)ok;  // 0 only when ODE runs out of memory; the step loop never throws
+    ProjectOntoPlane();
     CollectContacts();
   }
 
@@ -272,14 +259,16 @@ class OdeBackend final : public PhysicsBackend {
   }
 
  private:
-  // Step function: dWorldQuickStep (projected Gauss-Seidel, SOR 1.3, 50 iterations), chosen
+  // Step function: dWorldQuickStep (projected Gauss-Seidel, SOR 1.3, 30 iterations), chosen
   // over dWorldStep (direct Dantzig LCP) after measuring both (docs/model.md, "ODE backend"):
-  // dWorldStep is exact on the joints and ~1.3x faster, but its rest solution of the
-  // statically indeterminate stiction forces depends on h (seated seat/pad split moves by
-  // 12 N when h halves) and differs from Bullet's by 12 N; QuickStep's rest states do not
-  // depend on h and agree with Bullet's sequential impulses within 1.5 N.
+  // dWorldStep is exact on the joints, but its rest solution of the statically indeterminate
+  // stiction forces depends on h (seated seat/pad split moves by 12 N when h halves) and
+  // differs from Bullet's by 12 N; QuickStep's rest states do not depend on h and agree with
+  // Bullet's sequential impulses. 30 iterations: with the planar projection (no light root
+  // helpers) every conformance check and the clinical trial pass at 30, 50 and 100; 30 is
+  // the cheapest (docs/model.md, "Iterations").
   static constexpr bool kUseQuickStep = true;
-  static constexpr int kQuickStepIterations = 50;
+  static constexpr int kQuickStepIterations = 30;
 
   // What a geom is: a body collider (link, collider index) or an environment object.
   struct GeomRef {
@@ -356,6 +345,9 @@ class OdeBackend final : public PhysicsBackend {
       dBodySetGyroscopicMode(b, 1);
       dBodySetFiniteRotationMode(b, 0);
       bodies_[i] = b;
+      // the plane this body keeps: its CoM's y and its orientation at the zero posture
+      planar_y_m_.push_back(com_W.y());
+      planar_rest_rotation_.push_back(poses[i].linear());
     }
     // the six hinges: body 1 = distal link, body 2 = parent; the axis in the world is the
     // link's flexion axis, so angle, rate and torque are flexion positive (conventions)
@@ -369,32 +361,40 @@ class OdeBackend final : public PhysicsBackend {
       dJointSetHingeAxis(j, axis.x(), axis.y(), axis.z());
       hinges_[i] = j;
     }
-    // the root: pinned (kinematic body: infinite mass, zero velocity) or the planar chain
-    // world -slider x- helper_x -slider z- helper_z -hinge y- pelvis
-    if (opt_.fixed_root) {
-      dBodySetKinematic(bodies_[0]);
-      return;
+    // the root: pinned (kinematic body: infinite mass, zero velocity) or free; planar
+    // either way, by ProjectOntoPlane after every step (no root joints)
+    if (opt_.fixed_root) dBodySetKinematic(bodies_[0]);
+  }
+
+  // The sagittal model in maximal coordinates: after every step each body is put back on
+  // its plane: its CoM at the y the model gives it, its orientation a pure pitch (about y)
+  // of its zero-posture orientation, no y velocity, no roll or yaw rate. This is Bullet's
+  // reduced-coordinate planarity (prismatic x, z and a y hinge at the root) done as a
+  // projection: there are no out-of-plane constraint rows for the iterative solver to leave
+  // unconverged, and no light root helper bodies (a 1 g helper behind the 45 kg pelvis, a
+  // mass ratio of 4e4, made QuickStep leak momentum and let the feet unload in the trial;
+  // velocity motors on the pelvis instead let an out-of-plane roll grow: docs/model.md).
+  void ProjectOntoPlane() {
+    for (size_t i = 0; i < bodies_.size(); ++i) {
+      dBodyID b = bodies_[i];
+      if (dBodyIsKinematic(b) != 0) continue;
+      // orientation: the pitch of R R0^T, re-applied to R0
+      const Eigen::Matrix3d r = EgRotation(dBodyGetRotation(b));
+      const Eigen::Matrix3d rel = r * planar_rest_rotation_[i].transpose();
+      const double pitch = std::atan2(rel(0, 2) - rel(2, 0), rel(0, 0) + rel(2, 2));
+      const Eigen::Matrix3d projected =
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+          planar_rest_rotation_[i];
+      dMatrix3 out;
+      OdeRotation(projected, out);
+      dBodySetRotation(b, out);
+      const dReal* p = dBodyGetPosition(b);
+      dBodySetPosition(b, p[0], planar_y_m_[i], p[2]);
+      const dReal* v = dBodyGetLinearVel(b);
+      dBodySetLinearVel(b, v[0], 0.0, v[2]);
+      const dReal* w = dBodyGetAngularVel(b);
+      dBodySetAngularVel(b, 0.0, w[1], 0.0);
     }
-    dMass helper;
-    dMassSetParameters(&helper, kHelperMass_kg, 0.0, 0.0, 0.0, kHelperInertia, kHelperInertia,
-                       kHelperInertia, 0.0, 0.0, 0.0);
-    helper_x_ = dBodyCreate(world_.get());
-    helper_z_ = dBodyCreate(world_.get());
-    for (dBodyID h : {helper_x_, helper_z_}) {
-      dBodySetMass(h, &helper);
-      dBodySetGravityMode(h, 0);
-      dBodySetPosition(h, 0.0, 0.0, 0.0);
-    }
-    dJointID slider_x = dJointCreateSlider(world_.get(), nullptr);
-    dJointAttach(slider_x, helper_x_, nullptr);
-    dJointSetSliderAxis(slider_x, 1.0, 0.0, 0.0);
-    dJointID slider_z = dJointCreateSlider(world_.get(), nullptr);
-    dJointAttach(slider_z, helper_z_, helper_x_);
-    dJointSetSliderAxis(slider_z, 0.0, 0.0, 1.0);
-    dJointID pitch = dJointCreateHinge(world_.get(), nullptr);
-    dJointAttach(pitch, bodies_[0], helper_z_);
-    dJointSetHingeAnchor(pitch, 0.0, 0.0, 0.0);
-    dJointSetHingeAxis(pitch, 0.0, 1.0, 0.0);
   }
 
   void AddGeom(dGeomID g, unsigned long category, unsigned long collide, const GeomRef& ref) {
@@ -524,8 +524,8 @@ class OdeBackend final : public PhysicsBackend {
   std::unique_ptr<dxJointGroup, JointGroupDeleter> contact_group_;
   std::vector<dBodyID> bodies_;   // per model link, owned by the world
   std::vector<dJointID> hinges_;  // per model link (index 0 unused), owned by the world
-  dBodyID helper_x_ = nullptr;
-  dBodyID helper_z_ = nullptr;
+  std::vector<double> planar_y_m_;                      // per body: the CoM's y in the plane
+  std::vector<Eigen::Matrix3d> planar_rest_rotation_;   // per body: zero-posture orientation
   std::vector<GeomRef> geom_refs_;
   std::vector<dJointFeedback> feedback_;  // fixed size: ODE holds pointers into it
   std::vector<ContactRecord> contacts_;

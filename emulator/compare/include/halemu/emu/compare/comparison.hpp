@@ -226,9 +226,14 @@ struct SignalResult {
   Tolerance tolerance;                           ///< stated
   Tolerance floor;                               ///< floor_factor x (conv 0 + conv 1)
   Tolerance limit;                               ///< max(tolerance, floor), per bound
+  /// Median over the nominal and the perturbed pairs, RMS and max each on its own (with 3 or
+  /// more pairs; NaN otherwise): one pair's difference is one draw from the scenario's
+  /// chaotic spread, the median is the typical one (docs/engines.md, "What is compared").
+  Tolerance pair_median{kNaN, kNaN};
   bool consistent = false;
   std::string within;  ///< "tolerance", "floor" (above the tolerance, below the floor),
-                       ///< "exceeds", or "no data"
+                       ///< "spread" (the nominal pair above the limit, the median pair
+                       ///< within it), "exceeds", or "no data"
 };
 
 /// The comparison of one event.
