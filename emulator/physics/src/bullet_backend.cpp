@@ -31,9 +31,13 @@ namespace {
 // Collision groups: the body only collides with the environment (no self-collision).
 constexpr int kBodyGroup = 1 << 6;
 constexpr int kEnvGroup = 1 << 7;
-// Sequential-impulse iterations: 30 already gives the same quiet-standing and seat-drop
-// figures to 1e-5; 50 keeps a margin for changing contact sets (docs/model.md).
-constexpr int kSolverIterations = 50;
+// Sequential-impulse iterations: 30 gives the same quiet-standing and seat-drop figures as 50
+// to 1e-5, passes every conformance check, and runs the clinical trial with the same phases
+// (within 13 ms) and verdicts; the solver is ~80 % of a step, so 30 costs 0.73x (standing)
+// and 0.66x (seated) the instructions of 50 (docs/model.md, docs/performance.md). The
+// residual never falls below a useful early-exit threshold within 50 iterations (1e-9:
+// no gain; 1e-7: 18 % seated), so the count is fixed and every iteration runs.
+constexpr int kSolverIterations = 30;
 // Collision margin of boxes (Bullet rounds box edges by the margin; keep it small).
 constexpr double kBoxMargin_m = 0.001;
 // The root's prismatic x and z helper links carry no mass (the articulated inertia of the
