@@ -45,13 +45,18 @@ add_subdirectory(tests)
 # in every tree) and the SocketCAN tests in user-mode Linux (ASan's shadow memory does not
 # fit UML's address space), the heap-allocation counting tests (ASan replaces malloc,
 # so the counter would see nothing and a zero would mean nothing; they run in build/) and the
-# soak's short version (its RSS check means nothing under ASan's quarantine).
+# soak's short version (its RSS check means nothing under ASan's quarantine) and the
+# cross-engine trial (8 whole trial runs: ~15 min under ASan on 2 cores, past CI's budget;
+# the same paths run sanitized in the engines' conformance suite and the trial's
+# userspace run).
 if(HALEMU_SANITIZE)
   file(WRITE ${CMAKE_BINARY_DIR}/CTestCustom.cmake [=[
 set(CTEST_CUSTOM_TESTS_IGNORE fw_core_host_symbols fw_core_arm_build
     fw_core_symbol_checker_selftest fw_app.process_socketcan emulator.run_socketcan
     emulator.clinical_trial_socketcan
     emulator.run_bus_down emulator.run_bus_down_resuming tools.soak_smoke
+    CrossEngineClinicalTrial.ConsistentWithinTheDefaultTolerances
+    CrossEngineClinicalTrial.BothEnginesPassEveryVerdict
     bridge.transport_socketcan bridge.with_vcan_tool
     AllocationCounter.SeesNewMallocAndStandardContainers
     FirmwareCoreAllocations.StepAllocatesNothingAfterInitOverAWholeCycle

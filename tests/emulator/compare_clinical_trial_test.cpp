@@ -26,12 +26,16 @@ const Comparison& RunComparison() {
     char tmpl[] = "/tmp/halemu-compare-ct-XXXXXX";
     if (mkdtemp(tmpl) == nullptr) return r;
     r.dir = tmpl;
-    // the scenario on both engines, same seed and firmware, 2 perturbed runs each (up to 8
-    // restarts of a run whose firmware a loaded host stalled past its wall-clock SYNC
-    // timeout: lockstep runs are deterministic, a restart reproduces the run)
+    // the scenario on both engines, same seed and firmware, 2 perturbed runs each. The
+    // firmware's wall-clock monitors (100 ms SYNC timeout, 1 s watchdog) are widened as in
+    // emulator.clinical_trial_userspace: on a loaded 2-core host a stalled emulator is not a
+    // lost one (those monitors have their own tests); lockstep keeps every run deterministic,
+    // so the verdicts are the same. Up to 8 restarts of a run that is still cut short.
     const std::string cmd = std::string("'") + HALEMU_EXE +
                             "' compare '" HALEMU_WORLDS_DIR
-                            "/clinical-trial.yaml' --runs 2 --jobs 2 --retries 8 --firmware '" +
+                            "/clinical-trial.yaml' --runs 2 --jobs 2 --retries 8 "
+                            "--run-arg=--firmware-sync-timeout-ms=2000 "
+                            "--run-arg=--firmware-arg=--watchdog-ms=5000 --firmware '" +
                             HALEMU_FIRMWARE + "' --out '" + r.dir + "' --no-progress > '" + r.dir +
                             "/out.txt' 2>&1";
     r.status = std::system(cmd.c_str());
