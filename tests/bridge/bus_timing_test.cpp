@@ -275,16 +275,81 @@ TEST(BusBudget, DefaultProfileStaysWithinSeventyPercentWorstCase) {
 TEST(BusBudget, BusiestPeriodAddsTheTimerFramesThatFallIntoIt) {
   // a single 1 ms window is not the long-run average: in the busiest fault-free period the
   // SYNC-driven frames (SYNC 44.6 + 11 eight-byte frames x 56.6 = 667.2 us) share the bus
-  // with the three telemetry frames (3 x 56.6), the controller's and one device's heartbeat
-  // and the e-stop panel's frame (3 x 44.6): 970.8 us, by hand
+  // with the controller's timer frames due in that period (at offset 0 of its 20 ms and
+  // 100 ms timers: the three telemetry frames 3 x 56.6 and its heartbeat 44.6 = 214.4 us;
+  // the joint references, +10 ms, are in another period), one device heartbeat and the
+  // e-stop panel's frame (2 x 44.6): 970.8 us, by hand
   const BusBudget budget = ComputeBudget(DefaultBusProfile());
   EXPECT_NEAR(budget.period_busy_us, 667.2, 1e-9);
+  EXPECT_NEAR(budget.controller_timer_peak_us, 3 * 56.6 + 44.6, 1e-9);
+  EXPECT_EQ(budget.timer_hyperperiod_periods, 100U);  // lcm(20 ms, 100 ms) / 1 ms
   EXPECT_NEAR(budget.peak_period_us, 667.2 + 3 * 56.6 + 3 * 44.6, 1e-9);
   // it still fits one period with worst-case stuffing (its lowest-priority frames may end
   // after the controller's compute time pushed them late: they delay the next SYNC by at
   // most one frame, never the commands, which win arbitration)
   EXPECT_LE(budget.peak_period_us, DefaultBusProfile().ControlPeriodUs());
   EXPECT_GT(budget.peak_period_us / DefaultBusProfile().ControlPeriodUs(), kMaxBusLoad);
+}
+
+TEST(BusBudget, TheJointReferencesNeedTheirTimerOffset) {
+  // the same protocol with every timer offset 0: TELEMETRY_JOINT_REFS joins the other three
+  // telemetry frames and the busiest period is 970.8 + 56.6 = 1027.4 us, over the 1000 us
+  // period; the long-run load is the same either way (offsets move frames, not add them)
+  const MessageDef* refs = FindMessage(kTelemetryJointRefsId);
+  ASSERT_NE(refs, nullptr);
+  EXPECT_EQ(refs->cycle_time_us, 20000U);
+  EXPECT_EQ(refs->cycle_offset_us, 10000U);
+  std::vector<MessageDef> no_offsets(kMessages, kMessages + kMessageCount);
+  for (MessageDef& m : no_offsets) m.cycle_offset_us = 0;
+  const BusBudget with = ComputeBudget(DefaultBusProfile());
+  const BusBudget without = ComputeBudget(DefaultBusProfile(), no_offsets.data(), no_offsets.size());
+  EXPECT_NEAR(without.controller_timer_peak_us, 4 * 56.6 + 44.6, 1e-9);
+  EXPECT_NEAR(without.peak_period_us, 1027.4, 1e-9);
+  EXPECT_GT(without.peak_period_us, DefaultBusProfile().ControlPeriodUs());
+  EXPECT_LE(with.peak_period_us, DefaultBusProfile().ControlPeriodUs());
+  EXPECT_DOUBLE_EQ(with.total_load, without.total_load);
+  // what the fourth telemetry frame costs in the long run: 50 Hz x 56.6 us = 0.283 %
+  std::vector<MessageDef> three;
+  for (size_t i = 0; i < kMessageCount; ++i) {
+    if (kMessages[i].id != kTelemetryJointRefsId) three.push_back(kMessages[i]);
+  }
+  const BusBudget before = ComputeBudget(DefaultBusProfile(), three.data(), three.size());
+  EXPECT_NEAR(with.total_load - before.total_load, 50 * 56.6e-6, 1e-12);
+  EXPECT_NEAR(before.peak_period_us, with.peak_period_us, 1e-9);
+}
+
+TEST(BusBudget, ControllerTimerOffsetsPlaceFramesInTheFirstPeriodAtOrAfterTheirDueTime) {
+  // a made-up controller with four timers at 1 kHz (hand calculation, 8-byte frames 56.6 us,
+  // 2-byte 44.6 us): A 20 ms +0, B 20 ms +10 ms, C 100 ms +0 (2 bytes), D 30 ms +offset.
+  // Periods (1 ms) of the common 300 ms cycle: A in 0, 20, 40 ..; B in 10, 30, ..; C in 0,
+  // 100, 200; D in ceil(offset / 1 ms) + 30 n.
+  const MessageDef& model = *FindMessage(kTelemetryStateId);
+  auto timer = [&](uint32_t id, uint8_t dlc, uint32_t cycle_us, uint32_t offset_us) {
+    MessageDef m = model;
+    m.id = id;
+    m.dlc = dlc;
+    m.cycle_time_us = cycle_us;
+    m.cycle_offset_us = offset_us;
+    return m;
+  };
+  auto peak = [&](uint32_t d_offset_us) {
+    const MessageDef table[] = {timer(0x600, 8, 20000, 0), timer(0x601, 8, 20000, 10000),
+                                timer(0x602, 2, 100000, 0), timer(0x603, 8, 30000, d_offset_us)};
+    const BusBudget b = ComputeBudget(DefaultBusProfile(), table, 4);
+    EXPECT_EQ(b.timer_hyperperiod_periods, 300U);
+    EXPECT_DOUBLE_EQ(b.period_busy_us, 0.0);  // nothing SYNC-driven, no device frames
+    EXPECT_DOUBLE_EQ(b.peak_period_us, b.controller_timer_peak_us);
+    return b.controller_timer_peak_us;
+  };
+  // D at +0 joins A and C in period 0
+  EXPECT_NEAR(peak(0), 56.6 + 44.6 + 56.6, 1e-9);
+  // D at +1.5 ms goes out in period 2, 32, 62 ..: never with A (even multiples of 10 ..
+  // 2 + 30 n is never 0 mod 20) nor B (never 10 mod 20): the busiest is A + C
+  EXPECT_NEAR(peak(1500), 56.6 + 44.6, 1e-9);
+  // D at +9.5 ms is due inside period 9 and goes out in period 10 + 30 n: in period 10 with
+  // B, and in period 100 with A and C (had it gone out in period 9 + 30 n, odd periods, it
+  // would never meet A, B or C, all in even ones)
+  EXPECT_NEAR(peak(9500), 56.6 + 44.6 + 56.6, 1e-9);
 }
 
 TEST(BusBudget, RowsFollowTheHandFormula) {

@@ -4,7 +4,7 @@
 
 usage: dbc_check.py DBC TABLE_DUMP_EXE
 Every message and signal must agree: id, DLC, sender, receivers, cycle time, send type,
-inhibit time, SYNC ticks, E2E data id; per signal start bit, length, byte order, signedness,
+inhibit time, timer offset (GenMsgStartDelayTime), SYNC ticks, E2E data id; per signal start bit, length, byte order, signedness,
 factor, offset, min, max, unit. Exits 1 with one line per difference.
 """
 import json
@@ -64,6 +64,8 @@ def main():
         expect("GenMsgSendType", send_type, want_type)
         expect("GenMsgDelayTime", int(frame.attribute("GenMsgDelayTime", db) or 0),
                int(m["min_interval_ms"]))
+        expect("GenMsgStartDelayTime",
+               int(frame.attribute("GenMsgStartDelayTime", db) or 0), int(m["cycle_offset_ms"]))
         expect("HalemuSyncTicks", int(frame.attribute("HalemuSyncTicks", db) or 0),
                m["sync_ticks"])
         expect("HalemuE2EDataId", int(frame.attribute("HalemuE2EDataId", db) or 0),

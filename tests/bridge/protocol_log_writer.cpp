@@ -123,6 +123,21 @@ int main(int argc, char** argv) {
        {"TRUNK_ANGLE", 0.523}});
   Add(&frames, hb::PackTelemetryJointsRight({{1.2F, 1.5F, -0.1F}, 0.1234F}, &p), p,
       {{"HIP_ANGLE", 1.2}, {"KNEE_ANGLE", 1.5}, {"ANKLE_ANGLE", -0.1}, {"COP_REF_X", 0.1234}});
+  // the references: unsigned fields with an offset, a signed ankle, one ankle without one
+  hb::TelemetryJointRefs refs;
+  const float ref_rad[6] = {1.402F, 1.718F, 0.214F, -0.3F, 0.05F, 0.0F};
+  for (int j = 0; j < 6; ++j) refs.ref_rad[j] = ref_rad[j];
+  refs.ankle_valid[0] = true;
+  refs.ankle_valid[1] = false;
+  Add(&frames, hb::PackTelemetryJointRefs(refs, &p), p,
+      {{"HIP_REF_L", 1.402},
+       {"KNEE_REF_L", 1.718},
+       {"ANKLE_REF_L", 0.214},
+       {"ANKLE_REF_L_VALID", 1},
+       {"HIP_REF_R", -0.3},
+       {"KNEE_REF_R", 0.05},
+       {"ANKLE_REF_R", 0.0},
+       {"ANKLE_REF_R_VALID", 0}});
 
   std::FILE* log = std::fopen(argv[1], "w");
   std::FILE* json = std::fopen(argv[2], "w");

@@ -30,10 +30,11 @@ int main() {
       first = false;
     }
     std::printf(
-        "], \"cycle_time_ms\": %g, \"sync_ticks\": %u, \"min_interval_ms\": %g, "
+        "], \"cycle_time_ms\": %g, \"cycle_offset_ms\": %g, \"sync_ticks\": %u, "
+        "\"min_interval_ms\": %g, "
         "\"e2e\": %s, \"e2e_data_id\": %u, \"signals\": [\n",
-        cycle_us / 1000.0, d.cycle_sync_ticks, d.min_interval_us / 1000.0, d.e2e ? "true" : "false",
-        d.e2e_data_id);
+        cycle_us / 1000.0, d.cycle_offset_us / 1000.0, d.cycle_sync_ticks,
+        d.min_interval_us / 1000.0, d.e2e ? "true" : "false", d.e2e_data_id);
     for (uint8_t i = 0; i < d.signal_count; ++i) {
       const auto& s = d.signals[i];
       std::printf(

@@ -254,6 +254,74 @@ TEST(RoundTrip, EveryMessageReturnsItsValuesWithinHalfACount) {
   ASSERT_EQ(UnpackTelemetryJointsRight(p.id, p.data, p.dlc, &tr), DecodeStatus::kOk);
   EXPECT_NEAR(tr.joint_angle_rad[1], 1.6F, 0.0005F);
   EXPECT_NEAR(tr.cop_ref_x_m, 0.15F, 0.00005F);
+  // the joint references: both legs, one ankle without a reference
+  TelemetryJointRefs refs;
+  const float want[6] = {1.4021F, 1.7177F, -0.2139F, -0.3F, 0.0501F, 0.3F};
+  for (int i = 0; i < 6; ++i) refs.ref_rad[i] = want[i];
+  refs.ankle_valid[0] = true;
+  refs.ankle_valid[1] = false;
+  ASSERT_EQ(PackTelemetryJointRefs(refs, &p), PackStatus::kOk);
+  EXPECT_EQ(p.id, 0x603U);
+  EXPECT_EQ(p.dlc, 8);
+  TelemetryJointRefs back;
+  ASSERT_EQ(UnpackTelemetryJointRefs(p.id, p.data, p.dlc, &back), DecodeStatus::kOk);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(back.ref_rad[i], want[i], 0.001F + 1e-6F) << i;
+  EXPECT_TRUE(back.ankle_valid[0]);
+  EXPECT_FALSE(back.ankle_valid[1]);
+  EXPECT_TRUE(std::isnan(back.ref_rad[5]));
+}
+
+TEST(PackTelemetryJointRefs, PutsEachReferenceAtItsDbcBitsWithTheOffset) {
+  // hip / knee: raw = (ref + 1 rad) / 2 mrad, 11 bits unsigned; ankle: ref / 2 mrad, 9 bits
+  // two's complement; hand-computed raw values
+  TelemetryJointRefs refs;
+  refs.ref_rad[0] = 1.5F;     // hip_l   raw 1250
+  refs.ref_rad[1] = -1.0F;    // knee_l  raw 0 (the lowest)
+  refs.ref_rad[2] = -0.1F;    // ankle_l raw -50 = 512 - 50 = 462
+  refs.ref_rad[3] = 3.094F;   // hip_r   raw 2047 (the highest)
+  refs.ref_rad[4] = 0.0F;     // knee_r  raw 500
+  refs.ref_rad[5] = 0.51F;    // ankle_r raw 255
+  refs.ankle_valid[0] = true;
+  refs.ankle_valid[1] = true;
+  Payload p;
+  ASSERT_EQ(PackTelemetryJointRefs(refs, &p), PackStatus::kOk);
+  uint64_t w = 0;
+  for (int i = 7; i >= 0; --i) w = (w << 8) | p.data[i];
+  EXPECT_EQ(w & 0x7FF, 1250U);
+  EXPECT_EQ((w >> 11) & 0x7FF, 0U);
+  EXPECT_EQ((w >> 22) & 0x1FF, 462U);
+  EXPECT_EQ((w >> 31) & 1, 1U);
+  EXPECT_EQ((w >> 32) & 0x7FF, 2047U);
+  EXPECT_EQ((w >> 43) & 0x7FF, 500U);
+  EXPECT_EQ((w >> 54) & 0x1FF, 255U);
+  EXPECT_EQ((w >> 63) & 1, 1U);
+  // beyond the range: saturated and said so; an invalid ankle's NaN is not looked at
+  refs.ref_rad[4] = 3.5F;
+  refs.ref_rad[5] = std::nanf("");
+  refs.ankle_valid[1] = false;
+  ASSERT_EQ(PackTelemetryJointRefs(refs, &p), PackStatus::kClamped);
+  w = 0;
+  for (int i = 7; i >= 0; --i) w = (w << 8) | p.data[i];
+  EXPECT_EQ((w >> 43) & 0x7FF, 2047U);
+  EXPECT_EQ((w >> 54) & 0x1FF, 0U);
+  EXPECT_EQ((w >> 63) & 1, 0U);
+  // a NaN hip or knee packs nothing
+  refs.ref_rad[0] = std::nanf("");
+  EXPECT_EQ(PackTelemetryJointRefs(refs, &p), PackStatus::kNonFinite);
+  EXPECT_EQ(p.dlc, 0);
+}
+
+TEST(ProtocolTable, TimerOffsetsLieInsideTheirCycle) {
+  // an offset is a phase within the cycle; only timer messages have one
+  for (size_t m = 0; m < kMessageCount; ++m) {
+    const MessageDef& def = kMessages[m];
+    if (def.cycle_time_us == 0) {
+      EXPECT_EQ(def.cycle_offset_us, 0U) << def.name;
+    } else {
+      EXPECT_LT(def.cycle_offset_us, def.cycle_time_us) << def.name;
+    }
+  }
+  EXPECT_EQ(FindMessage(kTelemetryJointRefsId)->cycle_offset_us, 10000U);
 }
 
 // ---- unpack rejects ----

@@ -290,6 +290,30 @@ TEST(RunNodes, MonitorShowsTheFirmwareTelemetry) {
   EXPECT_EQ(monitor.Display().phase, 2);
 }
 
+TEST(RunNodes, MonitorKeepsTheLastJointReferencesAndNoneBeforeTheFirst) {
+  PatientMonitorNode monitor;
+  monitor.Reset();
+  // before the first TELEMETRY_JOINT_REFS: no reference (the trace's empty field)
+  for (double r : monitor.View().theta_ref_rad) EXPECT_TRUE(std::isnan(r));
+  br::TelemetryJointRefs refs;
+  const float want[6] = {1.301F, 1.499F, 0.213F, 1.2F, 0.4F, 0.0F};
+  for (int i = 0; i < 6; ++i) refs.ref_rad[i] = want[i];
+  refs.ankle_valid[0] = true;  // left ankle in a position loop, right one on the COP
+  br::Payload p;
+  ASSERT_EQ(br::PackTelemetryJointRefs(refs, &p), br::PackStatus::kOk);
+  EXPECT_TRUE(PatientMonitorNode::IsTelemetry(AsFrame(p)));
+  ASSERT_EQ(monitor.Receive(AsFrame(p)), br::DecodeStatus::kOk);
+  // within half a count of 2 mrad
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(monitor.View().theta_ref_rad[i], want[i], 0.001 + 1e-6) << i;
+  EXPECT_TRUE(std::isnan(monitor.View().theta_ref_rad[5]));
+  // the references alone do not light the display, and a bad frame keeps the last ones
+  EXPECT_FALSE(monitor.Display().valid);
+  br::Frame bad = AsFrame(p);
+  bad.len = 7;
+  EXPECT_EQ(monitor.Receive(bad), br::DecodeStatus::kWrongDlc);
+  EXPECT_NEAR(monitor.View().theta_ref_rad[1], 1.499, 0.001 + 1e-6);
+}
+
 // ---- firmware.yaml ----
 
 TEST(RunFirmwareConfig, ParamsFileMergedWithOverridesAndTheScenariosPeriod) {

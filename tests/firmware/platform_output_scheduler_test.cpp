@@ -119,6 +119,64 @@ TEST(OutputScheduler, TelemetryEvery20msAndHeartbeatEvery100msAt1kHz) {
   EXPECT_EQ(heartbeats, 10);
 }
 
+TEST(OutputScheduler, JointReferencesGoOutAtTheirOffsetHalfwayBetweenTheOtherTelemetry) {
+  // timers start at the first period t0 = 5 ms; TELEMETRY_JOINT_REFS (cycle 20 ms, offset
+  // 10 ms in the DBC) goes out in the periods t - t0 = 10, 30, 50 .. ms, the other telemetry
+  // frames at 0, 20, 40 .. ms and the heartbeat at 0, 100, ..: never two telemetry groups in
+  // one period
+  OutputScheduler s;
+  Outputs out;
+  out.telemetry.hip_ref_rad = {1.25F, 0.75F};
+  out.telemetry.knee_ref_rad = {1.5F, 0.1234F};
+  out.telemetry.ankle_ref_rad = {0.25F, std::nanf("")};
+  std::vector<int> refs_at_ms, state_at_ms, heartbeat_at_ms;
+  for (int k = 0; k < 1000; ++k) {
+    const std::vector<br::Payload> f = Build(&s, 5000U + 1000U * static_cast<uint64_t>(k), out);
+    if (CountId(f, br::kTelemetryJointRefsId) == 1) refs_at_ms.push_back(k);
+    if (CountId(f, br::kTelemetryStateId) == 1) state_at_ms.push_back(k);
+    if (CountId(f, br::HeartbeatId(br::Node::kController)) == 1) heartbeat_at_ms.push_back(k);
+    EXPECT_LE(CountId(f, br::kTelemetryJointRefsId), 1);
+    for (const br::Payload& p : f) {
+      if (p.id != br::kTelemetryJointRefsId) continue;
+      br::TelemetryJointRefs r;
+      ASSERT_EQ(br::UnpackTelemetryJointRefs(p.id, p.data, p.dlc, &r), br::DecodeStatus::kOk);
+      // the core's references within half a count of 2 mrad
+      EXPECT_NEAR(r.ref_rad[JointIndex(kLeft, kHip)], 1.25F, 0.001F);
+      EXPECT_NEAR(r.ref_rad[JointIndex(kLeft, kKnee)], 1.5F, 0.001F);
+      EXPECT_NEAR(r.ref_rad[JointIndex(kLeft, kAnkle)], 0.25F, 0.001F);
+      EXPECT_NEAR(r.ref_rad[JointIndex(kRight, kHip)], 0.75F, 0.001F);
+      EXPECT_NEAR(r.ref_rad[JointIndex(kRight, kKnee)], 0.1234F, 0.001F);
+      EXPECT_TRUE(r.ankle_valid[kLeft]);
+      EXPECT_FALSE(r.ankle_valid[kRight]);  // NaN in the core: the ankle follows the COP
+      EXPECT_TRUE(std::isnan(r.ref_rad[JointIndex(kRight, kAnkle)]));
+    }
+  }
+  ASSERT_EQ(refs_at_ms.size(), 50U);
+  ASSERT_EQ(state_at_ms.size(), 50U);
+  for (size_t n = 0; n < 50; ++n) {
+    EXPECT_EQ(refs_at_ms[n], 10 + 20 * static_cast<int>(n));
+    EXPECT_EQ(state_at_ms[n], 20 * static_cast<int>(n));
+  }
+  EXPECT_EQ(heartbeat_at_ms, (std::vector<int>{0, 100, 200, 300, 400, 500, 600, 700, 800, 900}));
+}
+
+TEST(OutputScheduler, ATimerDueInASkippedPeriodGoesOutOnceInTheNextPeriod) {
+  // periods at t0 = 0, then 2.5 ms steps: a 10 ms offset falls between periods (due at
+  // 10 ms, period 7.5 is before, 10.0 on it); a jump over two cycles sends it once
+  OutputScheduler s;
+  std::vector<uint64_t> sent_us;
+  std::vector<uint64_t> times;
+  for (uint64_t t = 0; t <= 50000; t += 2500) times.push_back(t);
+  times.push_back(120000);  // 70 ms with no period (a stall)
+  times.push_back(121000);
+  times.push_back(130000);
+  for (uint64_t t : times) {
+    if (CountId(Build(&s, t, Outputs{}), br::kTelemetryJointRefsId) == 1) sent_us.push_back(t);
+  }
+  // due 10, 30, 50 ms -> sent then; 70, 90, 110 ms missed -> once at 120 ms; next due 130 ms
+  EXPECT_EQ(sent_us, (std::vector<uint64_t>{10000, 30000, 50000, 120000, 130000}));
+}
+
 TEST(OutputScheduler, BootUpHeartbeatComesFirstAndTheCounterContinues) {
   OutputScheduler s;
   br::Payload boot[kMaxFramesPerPeriod];

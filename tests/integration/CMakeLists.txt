@@ -11,7 +11,7 @@ add_executable(inprocess_run inprocess_run.cpp)
 target_link_libraries(inprocess_run PRIVATE halemu_inprocess)
 
 add_executable(closed_loop_test closed_loop_test.cpp)
-target_link_libraries(closed_loop_test PRIVATE halemu_inprocess GTest::gtest_main)
+target_link_libraries(closed_loop_test PRIVATE halemu_inprocess halemu_fw_platform GTest::gtest_main)
 target_compile_options(closed_loop_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(closed_loop_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")

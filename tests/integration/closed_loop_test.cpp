@@ -3,17 +3,22 @@
 // the emulator's oracle (ground truth only), never by what the firmware believes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include <fstream>
 #include <random>
 #include <sstream>
 
+#include "halemu/bridge/protocol_frame.hpp"
+#include "halemu/emu/app/nodes.hpp"
 #include "halemu/emu/body.hpp"
 #include "halemu/emu/firmware_fit.hpp"
 #include "halemu/fw/model.hpp"
+#include "halemu/fw/platform/output_scheduler.hpp"
 #include "inprocess_link.hpp"
 
 namespace halemu::test {
@@ -51,6 +56,93 @@ TEST(ClosedLoop, ClinicalTrialStandsHimUpAndSitsHimDownWithEveryVerdictPassing) 
   EXPECT_NEAR(r.phases[2].t_s - r.phases[1].t_s, 3.0, 1.0) << "rise";
   EXPECT_NEAR(r.phases[4].t_s - r.phases[3].t_s, 8.0, 2.0) << "descent";
   EXPECT_NEAR(r.phases[3].t_s - r.phases[2].t_s, 11.0, 1.5) << "standing";
+}
+
+// The fields of one CSV line.
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> f;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) f.push_back(cell);
+  if (!line.empty() && line.back() == ',') f.emplace_back();
+  return f;
+}
+
+TEST(ClosedLoop, TheTraceShowsTheCoresJointReferencesAsTheBusCarriesThem) {
+  // GIVEN the descent (stand, sit down, seated) with the core in the loop and its telemetry
+  // of every period
+  const emu::Scenario scenario = emu::LoadScenario(World("stand-to-sit.yaml"));
+  std::vector<fw::Telemetry> tm;
+  const InProcessResult r =
+      RunInProcess(scenario, "bullet", ScenarioFirmwareParams(scenario), &tm);
+  ASSERT_EQ(tm.size(), r.rows.size());
+  // the in-process trace has the core's references as they are
+  for (size_t k = 0; k < tm.size(); k += 97) {
+    EXPECT_EQ(r.rows[k].theta_ref_rad[1], static_cast<double>(tm[k].knee_ref_rad[0])) << k;
+    EXPECT_EQ(r.rows[k].theta_ref_rad[3], static_cast<double>(tm[k].hip_ref_rad[1])) << k;
+  }
+  // WHEN each period's telemetry goes through the firmware's output scheduler onto the bus
+  // (FD frames), into the emulator's monitor node and into the trace line halemu run writes
+  const std::vector<std::string> header = SplitCsv(emu::TraceCsvHeader());
+  const char* const names[6] = {"theta_hip_l_ref", "theta_knee_l_ref", "theta_ankle_l_ref",
+                                "theta_hip_r_ref", "theta_knee_r_ref", "theta_ankle_r_ref"};
+  size_t col[6];
+  for (int i = 0; i < 6; ++i) {
+    col[i] = static_cast<size_t>(std::find(header.begin(), header.end(), names[i]) - header.begin());
+    ASSERT_LT(col[i], header.size()) << names[i];
+  }
+  fw::OutputScheduler scheduler;
+  emu::PatientMonitorNode monitor;
+  monitor.Reset();
+  const fw::Telemetry* shown = nullptr;  // the telemetry of the last reference frame sent
+  int frames = 0, ankle_rows = 0, empty_ankle_rows_standing = 0, standing_rows = 0;
+  for (size_t k = 0; k < tm.size(); ++k) {
+    fw::Outputs out;
+    out.telemetry = tm[k];
+    bridge::Payload payloads[fw::kMaxFramesPerPeriod];
+    const size_t n = scheduler.BuildPeriod(1000U * k, out, payloads);
+    for (size_t i = 0; i < n; ++i) {
+      const bridge::Frame frame = bridge::ToFrame(payloads[i], bridge::DefaultBusProfile());
+      if (!emu::PatientMonitorNode::IsTelemetry(frame)) continue;
+      ASSERT_EQ(monitor.Receive(frame), bridge::DecodeStatus::kOk) << "period " << k;
+      if (frame.id == bridge::kTelemetryJointRefsId) {
+        // 10 ms after the first period, then every 20 ms
+        EXPECT_EQ(k % 20, 10U) << "period " << k;
+        shown = &tm[k];
+        ++frames;
+      }
+    }
+    emu::TraceRow row = r.rows[k];
+    row.theta_ref_rad = monitor.View().theta_ref_rad;
+    const std::vector<std::string> f = SplitCsv(emu::TraceCsvLine(row));
+    ASSERT_EQ(f.size(), header.size());
+    // THEN empty before the first frame, afterwards the core's references of the period
+    // the frame was built in, within half a count (1 mrad) of the frame's 2 mrad
+    if (shown == nullptr) {
+      for (size_t c : col) EXPECT_TRUE(f[c].empty()) << "period " << k;
+      continue;
+    }
+    const float core[6] = {shown->hip_ref_rad[0], shown->knee_ref_rad[0], shown->ankle_ref_rad[0],
+                           shown->hip_ref_rad[1], shown->knee_ref_rad[1], shown->ankle_ref_rad[1]};
+    for (int i = 0; i < 6; ++i) {
+      if (std::isnan(core[i])) {
+        EXPECT_TRUE(f[col[i]].empty()) << names[i] << " period " << k;
+        continue;
+      }
+      ASSERT_FALSE(f[col[i]].empty()) << names[i] << " period " << k;
+      EXPECT_NEAR(std::stod(f[col[i]]), core[i], 0.001 + 1e-6) << names[i] << " period " << k;
+    }
+    if (!f[col[2]].empty()) ++ankle_rows;
+    if (shown->phase == fw::Phase::kStanding) {
+      ++standing_rows;
+      if (f[col[2]].empty() && f[col[5]].empty()) ++empty_ankle_rows_standing;
+    }
+  }
+  EXPECT_EQ(frames, static_cast<int>((tm.size() + 9) / 20));
+  // standing, the ankles follow the COP (no angle reference); the descent plans them
+  EXPECT_GT(standing_rows, 1000);
+  EXPECT_EQ(empty_ankle_rows_standing, standing_rows);
+  EXPECT_GT(ankle_rows, 3000) << "the descent's planned ankle angle is shown";
 }
 
 TEST(ClosedLoop, SitToStandAloneStandsHimUpAndHeStaysStanding) {

@@ -101,6 +101,12 @@ emu::ExternalSignals InProcessLink::External(const fw::Telemetry& telemetry) {
     e.x_cop_meas_m = telemetry.x_cop_m;
     e.cop_pct = telemetry.cop_pct;
   }
+  // the references as the core has them (NaN: the ankle follows the COP)
+  for (int side = 0; side < 2; ++side) {
+    e.theta_ref_rad[side * 3 + 0] = telemetry.hip_ref_rad[side];
+    e.theta_ref_rad[side * 3 + 1] = telemetry.knee_ref_rad[side];
+    e.theta_ref_rad[side * 3 + 2] = telemetry.ankle_ref_rad[side];
+  }
   return e;
 }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/bridge/protocol.hpp"
 
+#include <limits>
+
 namespace halemu::bridge {
 namespace {
 
@@ -363,6 +365,19 @@ PackStatus PackTelemetryJointsRight(const TelemetryJointsRight& msg, Payload* ou
   return p.Finish(0);
 }
 
+PackStatus PackTelemetryJointRefs(const TelemetryJointRefs& msg, Payload* out) {
+  Packer p(kTelemetryJointRefsId, out);
+  // per leg: hip, knee, ankle (0 when it has no reference), the ankle's valid bit
+  for (int side = 0; side < 2; ++side) {
+    const int base = side * 4;
+    p.Put(base + 0, msg.ref_rad[side * kJointsPerLeg + 0]);
+    p.Put(base + 1, msg.ref_rad[side * kJointsPerLeg + 1]);
+    p.Put(base + 2, msg.ankle_valid[side] ? msg.ref_rad[side * kJointsPerLeg + 2] : 0.0F);
+    p.PutInt(base + 3, msg.ankle_valid[side] ? 1U : 0U);
+  }
+  return p.Finish(0);
+}
+
 // ---- typed unpack ----
 
 DecodeStatus UnpackSync(uint32_t id, const uint8_t* data, uint8_t dlc, Sync* out,
@@ -513,6 +528,23 @@ DecodeStatus UnpackTelemetryJointsRight(uint32_t id, const uint8_t* data, uint8_
   const Reader r(def, data);
   for (int j = 0; j < kJointsPerLeg; ++j) out->joint_angle_rad[j] = r.Get(j);
   out->cop_ref_x_m = r.Get(3);
+  return s;
+}
+
+DecodeStatus UnpackTelemetryJointRefs(uint32_t id, const uint8_t* data, uint8_t dlc,
+                                      TelemetryJointRefs* out) {
+  const MessageDef* def = nullptr;
+  const DecodeStatus s = Begin(id, data, dlc, MessageKind::kTelemetryJointRefs, &def);
+  if (!Decoded(s)) return s;
+  const Reader r(def, data);
+  for (int side = 0; side < 2; ++side) {
+    const int base = side * 4;
+    out->ankle_valid[side] = r.GetBool(base + 3);
+    out->ref_rad[side * kJointsPerLeg + 0] = r.Get(base + 0);
+    out->ref_rad[side * kJointsPerLeg + 1] = r.Get(base + 1);
+    out->ref_rad[side * kJointsPerLeg + 2] =
+        out->ankle_valid[side] ? r.Get(base + 2) : std::numeric_limits<float>::quiet_NaN();
+  }
   return s;
 }
 

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The one table of messages and signal scalings. Must match bridge/protocol/halemu.dbc
 // signal for signal: tests/bridge/dbc_check.py compares them (ids, DLC, bits, byte order,
-// signedness, factor, offset, range, unit, sender, receivers, cycle times, E2E data IDs).
+// signedness, factor, offset, range, unit, sender, receivers, cycle times and offsets, E2E
+// data IDs).
 #include "halemu/bridge/protocol.hpp"
 
 namespace halemu::bridge {
@@ -98,6 +99,20 @@ constexpr SignalDef kTelemetryJointsRightSignals[] = {
     {"COP_REF_X", 48, 16, true, 0.0001F, 0.0F, -3.2768F, 3.2767F, "m"},
 };
 
+// the references per leg in 32 bits: hip and knee 11 bits (2 mrad, -1 rad offset: the
+// joints' whole allowed range -0.8..2.6 rad and more), ankle 9 bits signed (2 mrad), and
+// whether the ankle has a reference (it follows the COP outside its position loops)
+constexpr SignalDef kTelemetryJointRefsSignals[] = {
+    {"HIP_REF_L", 0, 11, false, 0.002F, -1.0F, -1.0F, 3.094F, "rad"},
+    {"KNEE_REF_L", 11, 11, false, 0.002F, -1.0F, -1.0F, 3.094F, "rad"},
+    {"ANKLE_REF_L", 22, 9, true, 0.002F, 0.0F, -0.512F, 0.510F, "rad"},
+    {"ANKLE_REF_L_VALID", 31, 1, false, 1.0F, 0.0F, 0.0F, 1.0F, ""},
+    {"HIP_REF_R", 32, 11, false, 0.002F, -1.0F, -1.0F, 3.094F, "rad"},
+    {"KNEE_REF_R", 43, 11, false, 0.002F, -1.0F, -1.0F, 3.094F, "rad"},
+    {"ANKLE_REF_R", 54, 9, true, 0.002F, 0.0F, -0.512F, 0.510F, "rad"},
+    {"ANKLE_REF_R_VALID", 63, 1, false, 1.0F, 0.0F, 0.0F, 1.0F, ""},
+};
+
 constexpr SignalDef kHeartbeatSignals[] = {
     kCrc,
     kCounter,
@@ -123,20 +138,29 @@ constexpr uint16_t kDevices = kLeftUnits | kRightUnits | kSensorNodes | NodeBit(
 // timing
 constexpr uint32_t kHeartbeatUs = 100000;    // 10 Hz
 constexpr uint32_t kTelemetryUs = 20000;     // 50 Hz: a display
+// the joint references go half a telemetry period after the other three telemetry frames:
+// all four in one control period would take 1027 us of the 1000 us (docs/protocol.md)
+constexpr uint32_t kTelemetryRefsOffsetUs = 10000;
 constexpr uint32_t kEstopUs = 10000;         // 100 Hz cyclic + on change
 constexpr uint32_t kEstopMinUs = 5000;       // on-change frames at most every 5 ms
 constexpr uint32_t kEmergencyMinUs = 20000;  // inhibit time of emergency messages
 
 constexpr uint16_t DataId(uint32_t id) { return static_cast<uint16_t>(0x4000U + id); }
 
-// one row per message; a helper keeps the rows short
+// one row per message; a helper keeps the rows short (timer offset 0 unless OffsetRow)
 constexpr MessageDef Row(const char* name, uint32_t id, uint8_t dlc, MessageKind kind,
                          uint8_t instance, Node sender, uint16_t receivers, uint8_t ticks,
                          uint32_t cycle_us, uint32_t min_us, bool e2e, const SignalDef* sigs,
                          uint8_t n) {
-  return MessageDef{name,      id,    dlc,      kind,   instance, sender,
-                    receivers, ticks, cycle_us, min_us, e2e,      e2e ? DataId(id) : uint16_t{0},
-                    sigs,      n};
+  return MessageDef{name,     id,     dlc,   kind,
+                    instance, sender, receivers, ticks,
+                    cycle_us, 0,      min_us,    e2e,
+                    e2e ? DataId(id) : uint16_t{0}, sigs, n};
+}
+// a timer message sent offset_us after its timer's start, then every cycle_us
+constexpr MessageDef OffsetRow(MessageDef row, uint32_t offset_us) {
+  row.cycle_offset_us = offset_us;
+  return row;
 }
 
 #define HALEMU_SIGS(a) a, Count(a)
@@ -202,6 +226,10 @@ const MessageDef kMessages[] = {
     Row("TELEMETRY_JOINTS_R", kTelemetryJointsRightId, 8, K::kTelemetryJointsRight, 0,
         N::kController, kMonitor, 0, kTelemetryUs, 0, false,
         HALEMU_SIGS(kTelemetryJointsRightSignals)),
+    OffsetRow(Row("TELEMETRY_JOINT_REFS", kTelemetryJointRefsId, 8, K::kTelemetryJointRefs, 0,
+                  N::kController, kMonitor, 0, kTelemetryUs, 0, false,
+                  HALEMU_SIGS(kTelemetryJointRefsSignals)),
+              kTelemetryRefsOffsetUs),
     Row("HEARTBEAT_CONTROLLER", 0x700, 2, K::kHeartbeat, 0, N::kController, kDevices, 0,
         kHeartbeatUs, 0, true, HALEMU_SIGS(kHeartbeatSignals)),
     Row("HEARTBEAT_PU_HIP_L", 0x701, 2, K::kHeartbeat, 1, N::kPuHipL, kController, 0, kHeartbeatUs,

@@ -198,7 +198,7 @@ void PatientMonitorNode::Reset() {
 
 bool PatientMonitorNode::IsTelemetry(const bridge::Frame& frame) {
   return bridge::IsProtocolCandidate(frame) && frame.id >= bridge::kTelemetryStateId &&
-         frame.id <= bridge::kTelemetryJointsRightId;
+         frame.id <= bridge::kTelemetryJointRefsId;
 }
 
 bridge::DecodeStatus PatientMonitorNode::Receive(const bridge::Frame& frame) {
@@ -229,6 +229,12 @@ bridge::DecodeStatus PatientMonitorNode::Receive(const bridge::Frame& frame) {
         view_.theta_rad[3 + j] = static_cast<double>(r.joint_angle_rad[j]);
       }
       view_.cop_ref_x_m = static_cast<double>(r.cop_ref_x_m);
+    }
+  } else if (frame.id == bridge::kTelemetryJointRefsId) {
+    bridge::TelemetryJointRefs refs;
+    status = bridge::UnpackTelemetryJointRefs(frame.id, frame.data, frame.len, &refs);
+    if (status == bridge::DecodeStatus::kOk) {
+      for (int i = 0; i < 6; ++i) view_.theta_ref_rad[i] = static_cast<double>(refs.ref_rad[i]);
     }
   }
   if (status != bridge::DecodeStatus::kOk) ++rejected_;

@@ -1005,6 +1005,7 @@ void Runner::RecordPeriod(double load) {
   ext.bus_load = load;
   ext.trunk_angle_meas_rad = view.trunk_angle_rad;
   ext.cop_ref_x_meas_m = view.cop_ref_x_m;
+  ext.theta_ref_rad = view.theta_ref_rad;
   if (view.has_state) {
     ext.fault_bits = view.fault_bits;
     ext.reaction = view.reaction;

@@ -66,6 +66,7 @@ TraceRow MakeTraceRow(const PlantTruth& truth, const PlantMeasurements& meas,
   r.cop_ref_x_meas_m = external.cop_ref_x_meas_m;
   r.fault_bits = external.fault_bits;
   r.reaction = external.reaction;
+  r.theta_ref_rad = external.theta_ref_rad;
   return r;
 }
 
@@ -93,6 +94,12 @@ std::string TraceCsvHeader() {
   }
   h += ",cop_pct_true,pelvis_z,arm_fx,arm_fz,arm_my,accel_x_meas,accel_z_meas,airbag_l,airbag_r";
   h += ",trunk_angle_meas,cop_ref_x_meas,fault_bits,reaction";
+  // the firmware's joint references, in the order of the joint columns above
+  for (int j = 0; j < 3; ++j) {
+    for (int side = 0; side < 2; ++side) {
+      h += std::string(",theta_") + JointName(j) + "_" + kSide[side] + "_ref";
+    }
+  }
   return h;
 }
 
@@ -142,6 +149,9 @@ std::string TraceCsvLine(const TraceRow& r) {
     line.append(bits);
   }
   Field(&line, r.reaction);
+  for (int j = 0; j < 3; ++j) {
+    for (int side = 0; side < 2; ++side) Field(&line, r.theta_ref_rad[side * 3 + j]);
+  }
   return line;
 }
 

@@ -1008,6 +1008,13 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   tm.knee_ref_rad = s->knee_ref_rad;
   tm.hip_ref_rad = s->hip_ref_rad;
   tm.hip_ref_saturated = s->hip_ref_saturated;
+  // telemetry only: the ankle's angle reference where ControlLaw runs a position loop on it
+  for (int side = 0; side < kNumSides; ++side) {
+    const bool angle_loop = s->phase != Phase::kSitting &&
+                            (s->ankle_angle_mode || s->phase == Phase::kStandToSit);
+    const float ref = s->ankle_angle_mode ? s->ankle_hold_ref_rad[side] : s->ankle_ref_rad[side];
+    tm.ankle_ref_rad[side] = angle_loop ? ref : std::nanf("");
+  }
   tm.cop_ref_m = s->cop_ref_m;
   tm.cop_trim_m = s->cop_trim_m;
   tm.gravity_torque_Nm = gravity;

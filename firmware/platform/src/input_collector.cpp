@@ -188,6 +188,7 @@ FrameResult InputCollector::OnFrame(const br::Frame& frame, uint64_t arrival_t_u
     case br::MessageKind::kTelemetryState:
     case br::MessageKind::kTelemetryJointsLeft:
     case br::MessageKind::kTelemetryJointsRight:
+    case br::MessageKind::kTelemetryJointRefs:
       r.source = FrameSource::kForeign;
       ++foreign_frames_;
       return r;

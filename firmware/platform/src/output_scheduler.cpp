@@ -53,13 +53,70 @@ void OutputScheduler::AddHeartbeat(br::NodeState state, br::Payload* payloads, s
   ++*n;
 }
 
+void OutputScheduler::AddTelemetry(uint32_t id, const Telemetry& tm, br::Payload* payloads,
+                                   size_t* n) {
+  switch (id) {
+    case br::kTelemetryStateId: {
+      br::TelemetryState st;
+      st.phase = static_cast<uint8_t>(tm.phase);
+      st.reaction = static_cast<uint8_t>(tm.reaction);
+      st.fault_bits = tm.fault_bits;
+      st.cop_x_m = tm.x_cop_m;
+      st.cop_pct = tm.cop_pct;
+      (void)br::PackTelemetryState(st, &payloads[*n]);
+      break;
+    }
+    case br::kTelemetryJointsLeftId: {
+      br::TelemetryJointsLeft jl;
+      for (int j = 0; j < kJointsPerLeg; ++j) jl.joint_angle_rad[j] = tm.joint_angle_rad[JointIndex(kLeft, j)];
+      jl.trunk_angle_rad = tm.trunk_angle_rad;
+      (void)br::PackTelemetryJointsLeft(jl, &payloads[*n]);
+      break;
+    }
+    case br::kTelemetryJointsRightId: {
+      br::TelemetryJointsRight jr;
+      for (int j = 0; j < kJointsPerLeg; ++j) jr.joint_angle_rad[j] = tm.joint_angle_rad[JointIndex(kRight, j)];
+      jr.cop_ref_x_m = tm.cop_ref_m;
+      (void)br::PackTelemetryJointsRight(jr, &payloads[*n]);
+      break;
+    }
+    case br::kTelemetryJointRefsId: {
+      // the core's references; an ankle without one (NaN: it follows the COP) is marked so
+      br::TelemetryJointRefs refs;
+      for (int side = 0; side < kNumSides; ++side) {
+        refs.ref_rad[JointIndex(side, kHip)] = tm.hip_ref_rad[side];
+        refs.ref_rad[JointIndex(side, kKnee)] = tm.knee_ref_rad[side];
+        refs.ankle_valid[side] = std::isfinite(tm.ankle_ref_rad[side]);
+        refs.ref_rad[JointIndex(side, kAnkle)] = refs.ankle_valid[side] ? tm.ankle_ref_rad[side] : 0.0F;
+      }
+      (void)br::PackTelemetryJointRefs(refs, &payloads[*n]);
+      break;
+    }
+    default:
+      return;
+  }
+  // a non-finite value packs nothing (dlc 0): the frame is skipped this time
+  if (payloads[*n].dlc != 0) ++*n;
+}
+
+bool OutputScheduler::Due(size_t timer, uint64_t t_us) {
+  const br::MessageDef* def = br::FindMessage(kTimerMessageIds[timer]);
+  if (def == nullptr || def->cycle_time_us == 0 || t_us < next_due_us_[timer]) return false;
+  // the next due time after this period (skipped periods are not made up)
+  while (next_due_us_[timer] <= t_us) next_due_us_[timer] += def->cycle_time_us;
+  return true;
+}
+
 size_t OutputScheduler::BuildPeriod(uint64_t t_us, const Outputs& out, br::Payload* payloads) {
   size_t n = 0;
   const Telemetry& tm = out.telemetry;
+  // the timers start now: each first due at its offset
   if (!started_) {
     started_ = true;
-    next_telemetry_us_ = t_us;
-    next_heartbeat_us_ = t_us;
+    for (size_t i = 0; i < kTimerMessageCount; ++i) {
+      const br::MessageDef* def = br::FindMessage(kTimerMessageIds[i]);
+      next_due_us_[i] = t_us + (def != nullptr ? def->cycle_offset_us : 0U);
+    }
   }
   // emergency first (highest priority of ours): a change, once the inhibit time is over
   const bool inhibit_over = !emergency_sent_ || t_us >= last_emergency_us_ + kEmergencyInhibitUs;
@@ -70,36 +127,16 @@ size_t OutputScheduler::BuildPeriod(uint64_t t_us, const Outputs& out, br::Paylo
   AddTorque(kLeft, &out, payloads, &n);
   AddTorque(kRight, &out, payloads, &n);
 
-  // telemetry for the monitor on its 20 ms timer
-  if (t_us >= next_telemetry_us_) {
-    while (next_telemetry_us_ <= t_us) next_telemetry_us_ += kTelemetryPeriodUs;
-    br::TelemetryState st;
-    st.phase = static_cast<uint8_t>(tm.phase);
-    st.reaction = static_cast<uint8_t>(tm.reaction);
-    st.fault_bits = tm.fault_bits;
-    st.cop_x_m = tm.x_cop_m;
-    st.cop_pct = tm.cop_pct;
-    (void)br::PackTelemetryState(st, &payloads[n]);
-    if (payloads[n].dlc != 0) ++n;
-    br::TelemetryJointsLeft jl;
-    br::TelemetryJointsRight jr;
-    for (int j = 0; j < kJointsPerLeg; ++j) {
-      jl.joint_angle_rad[j] = tm.joint_angle_rad[JointIndex(kLeft, j)];
-      jr.joint_angle_rad[j] = tm.joint_angle_rad[JointIndex(kRight, j)];
+  // the timer messages due: telemetry for the monitor, the heartbeat (FAULT while a fault
+  // is latched)
+  for (size_t i = 0; i < kTimerMessageCount; ++i) {
+    if (!Due(i, t_us)) continue;
+    if (kTimerMessageIds[i] == br::HeartbeatId(br::Node::kController)) {
+      AddHeartbeat(tm.fault_bits != 0 ? br::NodeState::kFault : br::NodeState::kOperational,
+                   payloads, &n);
+    } else {
+      AddTelemetry(kTimerMessageIds[i], tm, payloads, &n);
     }
-    jl.trunk_angle_rad = tm.trunk_angle_rad;
-    jr.cop_ref_x_m = tm.cop_ref_m;
-    (void)br::PackTelemetryJointsLeft(jl, &payloads[n]);
-    if (payloads[n].dlc != 0) ++n;
-    (void)br::PackTelemetryJointsRight(jr, &payloads[n]);
-    if (payloads[n].dlc != 0) ++n;
-  }
-
-  // heartbeat on its 100 ms timer: FAULT while a fault is latched
-  if (t_us >= next_heartbeat_us_) {
-    while (next_heartbeat_us_ <= t_us) next_heartbeat_us_ += kHeartbeatPeriodUs;
-    AddHeartbeat(tm.fault_bits != 0 ? br::NodeState::kFault : br::NodeState::kOperational, payloads,
-                 &n);
   }
   return n;
 }

@@ -64,6 +64,7 @@ inline constexpr uint32_t kAccelerometerId = 0x120;         ///< waist accelerom
 inline constexpr uint32_t kTelemetryStateId = 0x600;        ///< phase, faults, COP (monitor)
 inline constexpr uint32_t kTelemetryJointsLeftId = 0x601;   ///< left joint angles + trunk
 inline constexpr uint32_t kTelemetryJointsRightId = 0x602;  ///< right joint angles + COP ref
+inline constexpr uint32_t kTelemetryJointRefsId = 0x603;    ///< the joint references, both legs
 inline constexpr uint32_t kHeartbeatBaseId = 0x700;         ///< + node (0..10): heartbeat
 
 /// Identifier of node `n`'s emergency message (n = 1..10; the controller uses
@@ -97,6 +98,7 @@ enum class MessageKind : uint8_t {
   kTelemetryState,
   kTelemetryJointsLeft,
   kTelemetryJointsRight,
+  kTelemetryJointRefs,
   kHeartbeat,
 };
 
@@ -125,6 +127,10 @@ struct MessageDef {
   uint16_t receivers;        ///< NodeBit() set of the nodes that consume it
   uint8_t cycle_sync_ticks;  ///< sent every N-th SYNC (0 = not SYNC-driven)
   uint32_t cycle_time_us;    ///< timer period, us (0 = not timer-driven)
+  uint32_t cycle_offset_us;  ///< timer phase, us (DBC GenMsgStartDelayTime, 0..cycle_time_us):
+                             ///< sent when (t - t0) mod cycle_time_us == cycle_offset_us, t0
+                             ///< the sender's timer start (the controller's first period); 0
+                             ///< for messages not timer-driven
   uint32_t min_interval_us;  ///< event messages: least time between two frames, us (0 = none)
   bool e2e;                  ///< CRC in byte 0 and alive counter at bit 8
   uint16_t e2e_data_id;      ///< data ID mixed into the CRC (0 if !e2e)
@@ -309,6 +315,18 @@ struct TelemetryJointsRight {
   float cop_ref_x_m = 0.0F;                   ///< COP reference, m, +-3.2768 (0.1 mm)
 };
 
+/// Controller telemetry: the joint references the control law tracks, both legs (index
+/// side * 3 + joint, docs/conventions.md). Hip and knee always have one; the ankle only while
+/// it runs a position loop (the descent's planned shank angle, or the angle hold when the COP
+/// is unusable); otherwise it follows the COP reference and `ankle_valid` is false.
+struct TelemetryJointRefs {
+  /// References, rad, flexion positive: hip and knee -1.0..3.094 (2 mrad), ankle
+  /// -0.512..0.510 (2 mrad); saturated at the bounds. An ankle without a reference
+  /// (ankle_valid false) is sent as 0 and unpacked as NaN.
+  float ref_rad[2 * kJointsPerLeg] = {};
+  bool ankle_valid[2] = {};  ///< per side: the ankle has an angle reference
+};
+
 // ---- pack: struct -> payload (zeroes unused bits, fills CRC) ----
 
 /// Packs SYNC.
@@ -335,6 +353,8 @@ PackStatus PackTelemetryState(const TelemetryState& msg, Payload* out);
 PackStatus PackTelemetryJointsLeft(const TelemetryJointsLeft& msg, Payload* out);
 /// Packs the right telemetry joint frame.
 PackStatus PackTelemetryJointsRight(const TelemetryJointsRight& msg, Payload* out);
+/// Packs the joint reference frame (an invalid ankle's value is ignored, even if NaN).
+PackStatus PackTelemetryJointRefs(const TelemetryJointRefs& msg, Payload* out);
 
 // ---- unpack: (id, data, dlc) -> struct. Never reads more than the message's DLC; checks
 // identifier, DLC, E2E CRC, ranges and (when tracker != nullptr) the alive counter. The
@@ -377,5 +397,8 @@ DecodeStatus UnpackTelemetryJointsLeft(uint32_t id, const uint8_t* data, uint8_t
 /// Unpacks the right telemetry joint frame.
 DecodeStatus UnpackTelemetryJointsRight(uint32_t id, const uint8_t* data, uint8_t dlc,
                                         TelemetryJointsRight* out);
+/// Unpacks the joint reference frame (an ankle without a reference comes out NaN).
+DecodeStatus UnpackTelemetryJointRefs(uint32_t id, const uint8_t* data, uint8_t dlc,
+                                      TelemetryJointRefs* out);
 
 }  // namespace halemu::bridge

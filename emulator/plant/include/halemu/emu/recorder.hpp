@@ -34,6 +34,12 @@ struct ExternalSignals {
   double fault_bits = std::numeric_limits<double>::quiet_NaN();
   /// the firmware's supervisor reaction (TELEMETRY_STATE.REACTION)
   double reaction = std::numeric_limits<double>::quiet_NaN();
+  /// the firmware's joint references (TELEMETRY_JOINT_REFS), rad, index side * 3 + joint; an
+  /// ankle without an angle reference (it follows the COP) is NaN
+  std::array<double, kNumJoints> theta_ref_rad{
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// One row of the trace (SI). Arrays are indexed side * 3 + joint (joints) and
@@ -57,6 +63,9 @@ struct TraceRow {
   double trunk_angle_meas_rad = 0.0, cop_ref_x_meas_m = 0.0;
   double fault_bits = 0.0;  ///< integer 0 .. 2^32-1, written as an integer
   double reaction = 0.0;
+  /// the firmware's joint references, rad, side * 3 + joint (NaN: none shown yet / the ankle
+  /// follows the COP); columns theta_<joint>_<side>_ref
+  std::array<double, kNumJoints> theta_ref_rad{};
 };
 
 /// Fills a row from the plant's truth and measurements and the outside signals.

@@ -144,6 +144,10 @@ struct Telemetry {
   std::array<float, kNumSides> knee_ref_rad{};  ///< knee reference per leg, rad
   std::array<float, kNumSides> hip_ref_rad{};   ///< hip reference per leg (14), rad
   std::array<bool, kNumSides> hip_ref_saturated{};  ///< (14) had no exact solution this period
+  /// Ankle angle reference per leg, rad, where the ankle runs a position loop (the descent's
+  /// planned shank angle; the angle hold while the COP is unusable); NaN where it follows
+  /// the COP reference (cop_ref_m) or is not driven (seated). For the telemetry.
+  std::array<float, kNumSides> ankle_ref_rad{};
   float cop_ref_m = 0.0F;               ///< COP reference, m
   float cop_trim_m = 0.0F;              ///< measured-COP trim of the (14) target, m
   std::array<float, kNumJoints> gravity_torque_Nm{};  ///< gravity compensation (15)-(17), N m

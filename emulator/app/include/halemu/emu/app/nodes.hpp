@@ -155,13 +155,19 @@ struct TelemetryView {
       std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
   double trunk_angle_rad = std::numeric_limits<double>::quiet_NaN();  ///< firmware trunk
   double cop_ref_x_m = std::numeric_limits<double>::quiet_NaN();      ///< COP reference
+  /// Firmware joint references (TELEMETRY_JOINT_REFS), rad, index side * 3 + joint; NaN
+  /// before the first frame, and for an ankle that has none (it follows the COP).
+  std::array<double, 6> theta_ref_rad{
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// The patient's monitor display (node MONITOR): receives the telemetry, sends nothing.
 class PatientMonitorNode {
  public:
   void Reset();
-  /// True if `frame` is a telemetry frame (0x600..0x602), whatever its content.
+  /// True if `frame` is a telemetry frame (0x600..0x603), whatever its content.
   static bool IsTelemetry(const bridge::Frame& frame);
   /// Decodes a telemetry frame into the view; returns its decode status (a frame that does
   /// not decode is ignored and counted).

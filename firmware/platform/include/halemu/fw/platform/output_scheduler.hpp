@@ -10,18 +10,24 @@
 /// The transmit half of the platform layer: turns one period's fw::Outputs into the frames
 /// the controller sends (docs/protocol.md): EMCY_CONTROLLER when the fault bits changed (at
 /// most every 20 ms, the DBC's inhibit time; a change inside the inhibit time is sent when it
-/// ends), TORQUE_CMD_L and TORQUE_CMD_R every period, the three telemetry frames every 20 ms
-/// and the controller heartbeat every 100 ms. Alive counters per message, E2E by the codec.
-/// Pure: time comes in as an argument.
+/// ends), TORQUE_CMD_L and TORQUE_CMD_R every period, and the timer messages at the cycle
+/// time and offset of the codec's table (the DBC's GenMsgCycleTime / GenMsgStartDelayTime):
+/// the telemetry every 20 ms (TELEMETRY_STATE, _JOINTS_L, _JOINTS_R at +0, TELEMETRY_JOINT_REFS
+/// at +10 ms) and the controller heartbeat every 100 ms (+0). The timers start at the first
+/// period t0: a message of cycle T and offset O goes out in the first period with
+/// t - t0 >= O + n T (n = 0, 1, ..), once however many periods were skipped. Alive counters
+/// per message, E2E by the codec. Pure: time comes in as an argument.
 namespace halemu::fw {
 
 /// Most frames BuildPeriod / BuildStop produce.
 inline constexpr size_t kMaxFramesPerPeriod = 8;
 
-/// Telemetry period (TELEMETRY_* cycle time in the DBC), us.
-inline constexpr uint64_t kTelemetryPeriodUs = 20000;
-/// Controller heartbeat period, us.
-inline constexpr uint64_t kHeartbeatPeriodUs = 100000;
+/// The controller's timer messages, in sending order within one period.
+inline constexpr uint32_t kTimerMessageIds[] = {
+    bridge::kTelemetryStateId, bridge::kTelemetryJointsLeftId, bridge::kTelemetryJointsRightId,
+    bridge::kTelemetryJointRefsId, bridge::HeartbeatId(bridge::Node::kController)};
+/// Number of kTimerMessageIds.
+inline constexpr size_t kTimerMessageCount = sizeof(kTimerMessageIds) / sizeof(kTimerMessageIds[0]);
 /// EMCY_CONTROLLER inhibit time, us.
 inline constexpr uint64_t kEmergencyInhibitUs = 20000;
 
@@ -51,13 +57,14 @@ class OutputScheduler {
   void AddTorque(int side, const Outputs* out, bridge::Payload* payloads, size_t* n);
   void AddEmergency(uint64_t t_us, uint32_t fault_bits, bridge::Payload* payloads, size_t* n);
   void AddHeartbeat(bridge::NodeState state, bridge::Payload* payloads, size_t* n);
+  void AddTelemetry(uint32_t id, const Telemetry& tm, bridge::Payload* payloads, size_t* n);
+  bool Due(size_t timer, uint64_t t_us);
 
   uint8_t torque_counter_[kNumSides] = {};
   uint8_t emergency_counter_ = 0;
   uint8_t heartbeat_counter_ = 0;
   bool started_ = false;
-  uint64_t next_telemetry_us_ = 0;
-  uint64_t next_heartbeat_us_ = 0;
+  uint64_t next_due_us_[kTimerMessageCount] = {};  ///< per kTimerMessageIds entry
   bool emergency_sent_ = false;
   uint64_t last_emergency_us_ = 0;
   uint32_t sent_fault_bits_ = 0;
