@@ -396,6 +396,25 @@ void DecodeOne(FuzzInput& in) {
   (void)br::UnpackTelemetryJointsLeft(id, data, len, &tl);
   br::TelemetryJointsRight tr;
   (void)br::UnpackTelemetryJointsRight(id, data, len, &tr);
+  br::TelemetryJointRefs refs;
+  if (br::UnpackTelemetryJointRefs(id, data, len, &refs) == br::DecodeStatus::kOk) {
+    FixedPoint(
+        "telemetry joint refs", refs,
+        [](const br::TelemetryJointRefs& m, br::Payload* p) {
+          return br::PackTelemetryJointRefs(m, p);
+        },
+        [](const br::Payload& p, br::TelemetryJointRefs* m) {
+          return br::UnpackTelemetryJointRefs(p.id, p.data, p.dlc, m);
+        },
+        [](const br::TelemetryJointRefs& a, const br::TelemetryJointRefs& b) {
+          // an ankle without a reference is NaN on both sides
+          for (int i = 0; i < 6; ++i) {
+            const bool none = i % 3 == 2 && !a.ankle_valid[i / 3];
+            if (none ? !std::isnan(b.ref_rad[i]) : a.ref_rad[i] != b.ref_rad[i]) return false;
+          }
+          return a.ankle_valid[0] == b.ankle_valid[0] && a.ankle_valid[1] == b.ankle_valid[1];
+        });
+  }
 }
 
 // ---- candump text ----

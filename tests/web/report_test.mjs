@@ -58,6 +58,33 @@ main('report of a real run', async () => {
     check(near(Math.max(...knee), Math.max(...kneeTrace)), `knee max ${Math.max(...knee)} vs ${Math.max(...kneeTrace)}`);
     check(near(Math.min(...knee), Math.min(...kneeTrace)), `knee min ${Math.min(...knee)} vs ${Math.min(...kneeTrace)}`);
 
+    // the firmware's references (TELEMETRY_JOINT_REFS): per leg, a dashed series for every
+    // joint whose theta_<joint>_<side>_ref column has a value, with the trace's extremes; the
+    // hip and the knee always have one (the ankle only in the descent or a COP loss)
+    for (const [s, leg] of [['l', 'left'], ['r', 'right']]) {
+      const chart = charts.find((c) => c.title.startsWith(`${leg} leg`));
+      for (const j of ['hip', 'knee', 'ankle']) {
+        const rc = trace.col(`theta_${j}_${s}_ref`);
+        check(rc >= 0, `trace.csv has theta_${j}_${s}_ref`);
+        const refTrace = trace.rows.map((r) => r[rc] * 180 / Math.PI).filter((v) => !Number.isNaN(v));
+        const series = chart.series.find((x) => x.name === `${j} reference`);
+        if (j !== 'ankle') check(refTrace.length > trace.rows.length / 2, `${j}_${s} reference in most rows of trace.csv`);
+        if (refTrace.length === 0) {
+          check(!series, `${leg} ${j}: a reference series without a reference in trace.csv`);
+          continue;
+        }
+        check(series, `${leg} leg: no '${j} reference' series`);
+        const plotted = series.data.filter((y) => y !== null && y !== undefined);
+        check(plotted.length > 0, `${leg} ${j} reference has no data`);
+        check(near(Math.max(...plotted), Math.max(...refTrace)), `${leg} ${j} reference max ${Math.max(...plotted)} vs ${Math.max(...refTrace)}`);
+        check(near(Math.min(...plotted), Math.min(...refTrace)), `${leg} ${j} reference min ${Math.min(...plotted)} vs ${Math.min(...refTrace)}`);
+        // and where the trace has none, neither has the plot (before the first frame)
+        const firstTrace = trace.rows.find((r) => !Number.isNaN(r[rc]))[trace.col('t')];
+        const firstPlot = series.x[series.data.findIndex((y) => y !== null && y !== undefined)];
+        check(firstPlot >= firstTrace - 0.05, `${leg} ${j} reference plotted from ${firstPlot} s, trace from ${firstTrace} s`);
+      }
+    }
+
     // the phases shaded: one area per stretch of a known phase in trace.csv
     const pc = trace.col('phase');
     let stretches = 0;

@@ -69,8 +69,8 @@ function makeBox(parent, title, cls) {
 }
 
 /**
- * A time chart. cfg: {title, yName, series: [{name, data: [[t, y]...], color, dashed, hidden,
- * limits: [y...]}], phases: [{phase, t0, t1}], events: [{t, kind, detail}], yMin, yMax,
+ * A time chart. cfg: {title, yName, series: [{name, data: [[t, y]...], color, dashed, dotted,
+ * width, opacity, hidden, limits: [y...]}], phases: [{phase, t0, t1}], events: [{t, kind, detail}], yMin, yMax,
  * group: charts sharing zoom and cursor, bands: [{y0, y1, color, name}]}.
  * Returns the ECharts instance.
  */
@@ -82,7 +82,8 @@ export function timeChart(parent, cfg) {
     if (s.hidden) selected[s.name] = false;
     const out = {
       name: s.name, type: 'line', data: s.data, showSymbol: false, connectNulls: false,
-      lineStyle: { width: s.width || 1.4, type: s.dashed ? 'dashed' : 'solid' },
+      lineStyle: { width: s.width || 1.4, type: s.dotted ? 'dotted' : s.dashed ? 'dashed' : 'solid',
+        opacity: s.opacity ?? 1 },
       emphasis: { disabled: true },
       sampling: 'lttb',
     };

@@ -96,19 +96,21 @@ export function renderRunReport(root, data) {
     root.append(p);
   }
 
-  // joint angles per leg: true (solid) vs the firmware's (dashed), reference if recorded
+  // joint angles per leg: true (solid), the firmware's measurement (dotted) and its
+  // reference (dashed, TELEMETRY_JOINT_REFS) where the trace has one
   const angles = section(root, 'Joint angles',
-    'Solid: ground truth; dashed: what the firmware measured (TELEMETRY_JOINTS); dotted: the ' +
-    'firmware\'s reference where the trace has it. Flexion positive, degrees.');
+    'Solid: ground truth; dotted: what the firmware measured (TELEMETRY_JOINTS); dashed: the ' +
+    'firmware\'s reference (TELEMETRY_JOINT_REFS; the ankle has one only while it holds an angle, ' +
+    'in the descent and when the COP is lost, and follows the COP otherwise). Flexion positive, degrees.');
   for (const [s, leg] of SIDES) {
     const series = [];
     for (const j of JOINTS) {
       const base = `theta_${j}_${s}`;
       series.push({ name: `${j} true`, data: pairs(t, column(data, base + '_true'), DEG), color: JOINT_COLORS[j] });
-      series.push({ name: `${j} measured`, data: pairs(t, column(data, base + '_meas'), DEG), color: JOINT_COLORS[j], dashed: true });
+      series.push({ name: `${j} measured`, data: pairs(t, column(data, base + '_meas'), DEG), color: JOINT_COLORS[j], dotted: true });
       const ref = column(data, base + '_ref');
       if (hasData(ref)) {
-        series.push({ name: `${j} reference`, data: pairs(t, ref, DEG), color: '#000', dashed: true, width: 1 });
+        series.push({ name: `${j} reference`, data: pairs(t, ref, DEG), color: JOINT_COLORS[j], dashed: true, width: 2, opacity: 0.6 });
       }
     }
     add(angles, { title: `${leg} leg: hip, knee, ankle`, yName: 'deg', series, digits: 1 });
