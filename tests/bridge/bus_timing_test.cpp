@@ -302,7 +302,8 @@ TEST(BusBudget, TheJointReferencesNeedTheirTimerOffset) {
   std::vector<MessageDef> no_offsets(kMessages, kMessages + kMessageCount);
   for (MessageDef& m : no_offsets) m.cycle_offset_us = 0;
   const BusBudget with = ComputeBudget(DefaultBusProfile());
-  const BusBudget without = ComputeBudget(DefaultBusProfile(), no_offsets.data(), no_offsets.size());
+  const BusBudget without =
+      ComputeBudget(DefaultBusProfile(), no_offsets.data(), no_offsets.size());
   EXPECT_NEAR(without.controller_timer_peak_us, 4 * 56.6 + 44.6, 1e-9);
   EXPECT_NEAR(without.peak_period_us, 1027.4, 1e-9);
   EXPECT_GT(without.peak_period_us, DefaultBusProfile().ControlPeriodUs());

@@ -275,12 +275,12 @@ TEST(PackTelemetryJointRefs, PutsEachReferenceAtItsDbcBitsWithTheOffset) {
   // hip / knee: raw = (ref + 1 rad) / 2 mrad, 11 bits unsigned; ankle: ref / 2 mrad, 9 bits
   // two's complement; hand-computed raw values
   TelemetryJointRefs refs;
-  refs.ref_rad[0] = 1.5F;     // hip_l   raw 1250
-  refs.ref_rad[1] = -1.0F;    // knee_l  raw 0 (the lowest)
-  refs.ref_rad[2] = -0.1F;    // ankle_l raw -50 = 512 - 50 = 462
-  refs.ref_rad[3] = 3.094F;   // hip_r   raw 2047 (the highest)
-  refs.ref_rad[4] = 0.0F;     // knee_r  raw 500
-  refs.ref_rad[5] = 0.51F;    // ankle_r raw 255
+  refs.ref_rad[0] = 1.5F;    // hip_l   raw 1250
+  refs.ref_rad[1] = -1.0F;   // knee_l  raw 0 (the lowest)
+  refs.ref_rad[2] = -0.1F;   // ankle_l raw -50 = 512 - 50 = 462
+  refs.ref_rad[3] = 3.094F;  // hip_r   raw 2047 (the highest)
+  refs.ref_rad[4] = 0.0F;    // knee_r  raw 500
+  refs.ref_rad[5] = 0.51F;   // ankle_r raw 255
   refs.ankle_valid[0] = true;
   refs.ankle_valid[1] = true;
   Payload p;

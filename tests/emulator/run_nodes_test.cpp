@@ -304,7 +304,8 @@ TEST(RunNodes, MonitorKeepsTheLastJointReferencesAndNoneBeforeTheFirst) {
   EXPECT_TRUE(PatientMonitorNode::IsTelemetry(AsFrame(p)));
   ASSERT_EQ(monitor.Receive(AsFrame(p)), br::DecodeStatus::kOk);
   // within half a count of 2 mrad
-  for (int i = 0; i < 5; ++i) EXPECT_NEAR(monitor.View().theta_ref_rad[i], want[i], 0.001 + 1e-6) << i;
+  for (int i = 0; i < 5; ++i)
+    EXPECT_NEAR(monitor.View().theta_ref_rad[i], want[i], 0.001 + 1e-6) << i;
   EXPECT_TRUE(std::isnan(monitor.View().theta_ref_rad[5]));
   // the references alone do not light the display, and a bad frame keeps the last ones
   EXPECT_FALSE(monitor.Display().valid);

@@ -6,12 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <string>
-#include <vector>
-
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "halemu/bridge/protocol_frame.hpp"
 #include "halemu/emu/app/nodes.hpp"
@@ -73,8 +72,7 @@ TEST(ClosedLoop, TheTraceShowsTheCoresJointReferencesAsTheBusCarriesThem) {
   // of every period
   const emu::Scenario scenario = emu::LoadScenario(World("stand-to-sit.yaml"));
   std::vector<fw::Telemetry> tm;
-  const InProcessResult r =
-      RunInProcess(scenario, "bullet", ScenarioFirmwareParams(scenario), &tm);
+  const InProcessResult r = RunInProcess(scenario, "bullet", ScenarioFirmwareParams(scenario), &tm);
   ASSERT_EQ(tm.size(), r.rows.size());
   // the in-process trace has the core's references as they are
   for (size_t k = 0; k < tm.size(); k += 97) {
@@ -88,7 +86,8 @@ TEST(ClosedLoop, TheTraceShowsTheCoresJointReferencesAsTheBusCarriesThem) {
                                 "theta_hip_r_ref", "theta_knee_r_ref", "theta_ankle_r_ref"};
   size_t col[6];
   for (int i = 0; i < 6; ++i) {
-    col[i] = static_cast<size_t>(std::find(header.begin(), header.end(), names[i]) - header.begin());
+    col[i] =
+        static_cast<size_t>(std::find(header.begin(), header.end(), names[i]) - header.begin());
     ASSERT_LT(col[i], header.size()) << names[i];
   }
   fw::OutputScheduler scheduler;

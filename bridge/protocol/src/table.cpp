@@ -152,10 +152,21 @@ constexpr MessageDef Row(const char* name, uint32_t id, uint8_t dlc, MessageKind
                          uint8_t instance, Node sender, uint16_t receivers, uint8_t ticks,
                          uint32_t cycle_us, uint32_t min_us, bool e2e, const SignalDef* sigs,
                          uint8_t n) {
-  return MessageDef{name,     id,     dlc,   kind,
-                    instance, sender, receivers, ticks,
-                    cycle_us, 0,      min_us,    e2e,
-                    e2e ? DataId(id) : uint16_t{0}, sigs, n};
+  return MessageDef{name,
+                    id,
+                    dlc,
+                    kind,
+                    instance,
+                    sender,
+                    receivers,
+                    ticks,
+                    cycle_us,
+                    0,
+                    min_us,
+                    e2e,
+                    e2e ? DataId(id) : uint16_t{0},
+                    sigs,
+                    n};
 }
 // a timer message sent offset_us after its timer's start, then every cycle_us
 constexpr MessageDef OffsetRow(MessageDef row, uint32_t offset_us) {

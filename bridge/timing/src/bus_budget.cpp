@@ -63,7 +63,8 @@ BusBudget ComputeBudget(const BusProfile& profile, const MessageDef* messages, s
         device_timers_us += row.frame_us;
       }
     }
-    if (IsControllerTimer(m)) hyper_us = hyper_us / Gcd(hyper_us, m.cycle_time_us) * m.cycle_time_us;
+    if (IsControllerTimer(m))
+      hyper_us = hyper_us / Gcd(hyper_us, m.cycle_time_us) * m.cycle_time_us;
     budget.rows.push_back(row);
   }
   // the controller side: every period of the timers' common cycle, the frames due in it (a
@@ -79,8 +80,8 @@ BusBudget ComputeBudget(const BusProfile& profile, const MessageDef* messages, s
     }
   }
   for (const double us : slot_us) {
-    budget.controller_timer_peak_us = us > budget.controller_timer_peak_us ? us
-                                                                           : budget.controller_timer_peak_us;
+    budget.controller_timer_peak_us =
+        us > budget.controller_timer_peak_us ? us : budget.controller_timer_peak_us;
   }
   budget.timer_hyperperiod_periods = periods;
   budget.peak_period_us = budget.period_busy_us + budget.controller_timer_peak_us +
@@ -102,8 +103,8 @@ std::string FormatBudgetMarkdown(const BusBudget& b) {
     }
     std::snprintf(line, sizeof line, "| %s | 0x%03X | %s | %g%s%s | %u | %u + %u | %.1f | %.2f |\n",
                   r.message->name, r.message->id, NodeName(r.message->sender), r.rate_hz,
-                  r.event ? " (max)" : "", offset, r.message->dlc, r.bits.nominal, r.bits.data, r.frame_us,
-                  100.0 * r.load);
+                  r.event ? " (max)" : "", offset, r.message->dlc, r.bits.nominal, r.bits.data,
+                  r.frame_us, 100.0 * r.load);
     out += line;
   }
   std::snprintf(line, sizeof line,

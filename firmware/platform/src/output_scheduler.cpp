@@ -68,14 +68,16 @@ void OutputScheduler::AddTelemetry(uint32_t id, const Telemetry& tm, br::Payload
     }
     case br::kTelemetryJointsLeftId: {
       br::TelemetryJointsLeft jl;
-      for (int j = 0; j < kJointsPerLeg; ++j) jl.joint_angle_rad[j] = tm.joint_angle_rad[JointIndex(kLeft, j)];
+      for (int j = 0; j < kJointsPerLeg; ++j)
+        jl.joint_angle_rad[j] = tm.joint_angle_rad[JointIndex(kLeft, j)];
       jl.trunk_angle_rad = tm.trunk_angle_rad;
       (void)br::PackTelemetryJointsLeft(jl, &payloads[*n]);
       break;
     }
     case br::kTelemetryJointsRightId: {
       br::TelemetryJointsRight jr;
-      for (int j = 0; j < kJointsPerLeg; ++j) jr.joint_angle_rad[j] = tm.joint_angle_rad[JointIndex(kRight, j)];
+      for (int j = 0; j < kJointsPerLeg; ++j)
+        jr.joint_angle_rad[j] = tm.joint_angle_rad[JointIndex(kRight, j)];
       jr.cop_ref_x_m = tm.cop_ref_m;
       (void)br::PackTelemetryJointsRight(jr, &payloads[*n]);
       break;
@@ -87,7 +89,8 @@ void OutputScheduler::AddTelemetry(uint32_t id, const Telemetry& tm, br::Payload
         refs.ref_rad[JointIndex(side, kHip)] = tm.hip_ref_rad[side];
         refs.ref_rad[JointIndex(side, kKnee)] = tm.knee_ref_rad[side];
         refs.ankle_valid[side] = std::isfinite(tm.ankle_ref_rad[side]);
-        refs.ref_rad[JointIndex(side, kAnkle)] = refs.ankle_valid[side] ? tm.ankle_ref_rad[side] : 0.0F;
+        refs.ref_rad[JointIndex(side, kAnkle)] =
+            refs.ankle_valid[side] ? tm.ankle_ref_rad[side] : 0.0F;
       }
       (void)br::PackTelemetryJointRefs(refs, &payloads[*n]);
       break;
@@ -100,7 +103,7 @@ void OutputScheduler::AddTelemetry(uint32_t id, const Telemetry& tm, br::Payload
 }
 
 bool OutputScheduler::Due(size_t timer, uint64_t t_us) {
-  const br::MessageDef* def = br::FindMessage(kTimerMessageIds[timer]);
+  const br::MessageDef* def = timer_def_[timer];
   if (def == nullptr || def->cycle_time_us == 0 || t_us < next_due_us_[timer]) return false;
   // the next due time after this period (skipped periods are not made up)
   while (next_due_us_[timer] <= t_us) next_due_us_[timer] += def->cycle_time_us;
@@ -114,8 +117,8 @@ size_t OutputScheduler::BuildPeriod(uint64_t t_us, const Outputs& out, br::Paylo
   if (!started_) {
     started_ = true;
     for (size_t i = 0; i < kTimerMessageCount; ++i) {
-      const br::MessageDef* def = br::FindMessage(kTimerMessageIds[i]);
-      next_due_us_[i] = t_us + (def != nullptr ? def->cycle_offset_us : 0U);
+      timer_def_[i] = br::FindMessage(kTimerMessageIds[i]);
+      next_due_us_[i] = t_us + (timer_def_[i] != nullptr ? timer_def_[i]->cycle_offset_us : 0U);
     }
   }
   // emergency first (highest priority of ours): a change, once the inhibit time is over

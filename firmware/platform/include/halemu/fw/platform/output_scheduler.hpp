@@ -28,6 +28,8 @@ inline constexpr uint32_t kTimerMessageIds[] = {
     bridge::kTelemetryJointRefsId, bridge::HeartbeatId(bridge::Node::kController)};
 /// Number of kTimerMessageIds.
 inline constexpr size_t kTimerMessageCount = sizeof(kTimerMessageIds) / sizeof(kTimerMessageIds[0]);
+// a period after a stall may carry every timer message beside the emergency and the commands
+static_assert(1 + 2 + kTimerMessageCount <= kMaxFramesPerPeriod, "BuildPeriod's frames fit");
 /// EMCY_CONTROLLER inhibit time, us.
 inline constexpr uint64_t kEmergencyInhibitUs = 20000;
 
@@ -65,6 +67,7 @@ class OutputScheduler {
   uint8_t heartbeat_counter_ = 0;
   bool started_ = false;
   uint64_t next_due_us_[kTimerMessageCount] = {};  ///< per kTimerMessageIds entry
+  const bridge::MessageDef* timer_def_[kTimerMessageCount] = {};  ///< their table rows
   bool emergency_sent_ = false;
   uint64_t last_emergency_us_ = 0;
   uint32_t sent_fault_bits_ = 0;
