@@ -5,7 +5,7 @@
 # hal-firmware (docs/reliability.md). Alone, this file is one cycle. Format: docs/scenarios.md.
 name: soak
 description: repeated sit-stand-sit cycles (one here; tools/soak makes N)
-duration_s: 32
+duration_s: 30
 seed: 1
 control_period_s: 0.001
 physics_step_s: 0.001
@@ -28,7 +28,7 @@ patient:
   arms: {max_vertical_per_arm_N: 300, max_horizontal_per_arm_N: 150, max_moment_Nm: 100}
   script:
     # cycle begin (tools/soak: in the following cycles the first step is "after_s: 5.0",
-    # 5 s after he sat back: the seating decay and a rest, beyond the 1 s re-arm time)
+    # 5 s after he began to sit up: a rest, beyond the 1 s re-arm time)
     - {at_s: 2.0, action: lean_forward, angle_deg: 38, duration_s: 1.5}
     - {after_s: 0.8, action: pull_forward, force_N: 120, duration_s: 0.6}
     - {after_s: 0.2, action: unload, fraction: 0.25, duration_s: 0.8}
@@ -43,8 +43,17 @@ patient:
     - {after_s: 0.0, action: push_cop_back, force_N: 0, duration_s: 0.3}
     - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 0.5}
     - {after_s: 0.0, action: hold_bars}
-    - {on_phase: 4, action: lean_forward, angle_deg: 0, duration_s: 1.5}
+    # on the chair again (the monitor shows phase 4: the seat has him): he holds his trunk
+    # where the suit leaves it while its torques decay and, once he feels the seat carry him
+    # (0.1 s), lets go of the bars (braced after
+    # sitting, his next lean loads his feet only 1.7 N/kg, under the 2.0 N/kg of start
+    # condition (3); sitting up while the suit still decays pushes him back along the seat,
+    # his trunk moment acting through his hands)
+    - {on_phase: 4, action: hold}
     - {after_s: 0.0, action: unload, fraction: 0.0, duration_s: 1.0}
+    - {after_s: 0.1, action: release_bars}
+    # seated (phase 0), his hands free: he sits up slowly and rests
+    - {on_phase: 0, action: lean_forward, angle_deg: 0, duration_s: 2.0}
     # cycle end
 
 hoist: {present: true, anchor_x_m: -0.20, anchor_z_m: 2.20, engage_height_m: 0.40}

@@ -16,6 +16,15 @@ target_compile_options(closed_loop_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(closed_loop_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_add_tests(TARGET closed_loop_test TEST_LIST halemu_closed_loop_tests)
+# The soak's cycle three times in-process (issue 9): phases, no fault, no posture drift
+add_executable(soak_cycles_test soak_cycles_test.cpp)
+target_link_libraries(soak_cycles_test PRIVATE halemu_inprocess GTest::gtest_main)
+target_compile_options(soak_cycles_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(soak_cycles_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds"
+  HALEMU_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+gtest_add_tests(TARGET soak_cycles_test TEST_LIST halemu_soak_cycles_tests)
+set_tests_properties(${halemu_soak_cycles_tests} PROPERTIES LABELS "emulator;integration")
 set_tests_properties(${halemu_closed_loop_tests} PROPERTIES LABELS "emulator;integration")
 # fit_firmware: regenerates worlds/firmware/trial-patient.yaml
 add_executable(fit_firmware fit_firmware.cpp)

@@ -497,9 +497,14 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
       s->plan_time_us = 0;
       for (int side = 0; side < kNumSides; ++side) {
         const float knee = d.angle_rad[JointIndex(side, kKnee)];
-        s->knee_at_rise_start_rad[side] = knee;
+        // the seat the descents return to: the posture of the first rise after start-up
+        // (he sat where he chose); later rises start where the suit's own descent put him,
+        // and aiming at that would add each landing's error to the next (the soak's drift)
+        if (!s->rise_seen) {
+          s->knee_at_rise_start_rad[side] = knee;
+          s->ankle_at_rise_start_rad[side] = d.angle_rad[JointIndex(side, kAnkle)];
+        }
         s->hip_at_rise_start_rad[side] = d.angle_rad[JointIndex(side, kHip)];
-        s->ankle_at_rise_start_rad[side] = d.angle_rad[JointIndex(side, kAnkle)];
         s->knee_plan[side] =
             PlanKneeTrajectory(knee, p.stand_knee_ref_rad, p.rise_period_s,
                                p.knee_ref_speed_max_rad_s);
@@ -511,7 +516,7 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
       // rise's progress, so (7) starts at no error and (14) at his posture
       s->cop_ref_start_m = BumplessCopStart(p, d);
       s->cop_ref_m = s->cop_ref_start_m;
-      s->hip_height_at_rise_start_m = HipHeight(p, d.angle_rad);
+      if (!s->rise_seen) s->hip_height_at_rise_start_m = HipHeight(p, d.angle_rad);
       s->rise_seen = true;
       break;
     case Phase::kStanding:

@@ -79,10 +79,13 @@ struct Params {
   float sit_cop_back_m = 0.0365F;       ///< (5) x_ref - x_cop above -> sit
   float sit_cop_forth_m = 0.054F;       ///< (5) x_cop - x_ref above -> sit
   uint32_t sit_debounce_us = 500000;    ///< (5) held this long
-  float seat_knee_margin_rad = 0.175F;  ///< (6) th4 = descent target - margin (10 deg)
+  /// (6) th4 = descent target - margin (3 deg: with descent_knee_extra_rad the knee angle he
+  /// sat at; 10 deg let the torques decay 8 cm above the seat, controller.md section 4)
+  float seat_knee_margin_rad = 0.05F;
   /// (6') or the model hip height (l1 cos phi1 + l2 cos phi2) within this of its value
-  /// when phase 1 began (the buttocks about to touch whatever the shank does), m
-  float seat_height_margin_m = 0.05F;
+  /// when the seat was learnt (the first rise): the buttocks on the seat whatever the shank
+  /// does (1.5 cm; 5 cm let him fall the last centimetres, controller.md section 4), m
+  float seat_height_margin_m = 0.015F;
   uint32_t seat_debounce_us = 50000;    ///< (6) held this long
   uint32_t seat_decay_us = 2000000;     ///< phase 4: torque decay duration
 
@@ -114,7 +117,9 @@ struct Params {
   /// past what the heel-limited ankles hold, rad/s
   float descent_hip_ref_speed_max_rad_s = 0.25F;
   float stand_knee_ref_rad = 0.0F;        ///< knee reference when standing (straight)
-  float descent_knee_extra_rad = 0.0F;    ///< descent target = knee at rise start + this
+  /// descent target = the seat's knee (the first rise's) + this: the plan runs 3 deg past the
+  /// seat's angle so (6) fires at that angle, not 3 deg short of it, rad
+  float descent_knee_extra_rad = 0.05F;
   float knee_ref_speed_max_rad_s = 1.0F;  ///< knee reference speed limit (anti-spasm)
   /// COP reference from the ankle axis, m. The paper's standing region was 6.35-15.4 cm;
   /// braced on the bars with the suit's trunk lean bounded (stand_trunk_ref_max_rad) our
