@@ -44,10 +44,10 @@ target_compile_definitions(bad_input_test PRIVATE
 add_dependencies(bad_input_test halemu hal-firmware protocol_table_dump)
 gtest_discover_tests(bad_input_test PROPERTIES LABELS integration)
 
-# The soak's short version (issue 9): two sit-stand-sit cycles of worlds/soak.yaml (66 s
-# simulated, ~15 s here) in one lockstep run with hal-firmware, asserting what holds before
-# the firmware stands the patient up: summary.json valid, no crash, no deadline miss, no fault
-# report, RSS of both processes flat within 10 % (tools/soak --smoke). Not in the sanitized
+# The soak's short version (issue 9): two sit-stand-sit cycles of worlds/soak.yaml (58 s
+# simulated, ~15 s here) in one lockstep run with hal-firmware: summary.json valid, no crash,
+# both cycles completed, no deadline miss, no fault report, RSS of both processes flat within
+# 10 % (tools/soak --smoke). Not in the sanitized
 # tree: ASan's allocator keeps freed memory in quarantine, so RSS there says nothing.
 add_test(NAME tools.soak_smoke
          COMMAND ${PROJECT_SOURCE_DIR}/tools/soak 2 --smoke --out ${CMAKE_CURRENT_BINARY_DIR}/soak-smoke

@@ -444,7 +444,7 @@ void PlanDescent(const Params& p, const Derived& d, State* s) {
                            p.stand_knee_rad, p.joint_max_rad[kKnee] - p.ref_rom_margin_rad);
     s->knee_plan[side] = PlanKneeTrajectory(s->knee_ref_rad[side] < from ? from : s->knee_ref_rad[side],
                                             to, p.descent_period_s, p.knee_ref_speed_max_rad_s);
-    // the shank's plan: from where it stands to where it was when the rise began (the feet
+    // the shank's plan: from where it stands to the seat's (the first rise's: the feet
     // have not moved) + descent_ankle_extra_rad, inside the ROM margin
     const float ankle = d.angle_rad[JointIndex(side, kAnkle)];
     s->ankle_plan_start_rad[side] = ankle;

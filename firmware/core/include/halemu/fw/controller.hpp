@@ -87,10 +87,12 @@ struct State {
   Debouncer rearm{};                ///< start conditions false (arming)
   bool armed = false;               ///< a start may be detected
   // references
-  std::array<float, kNumSides> knee_at_rise_start_rad{};  ///< knee when phase 1 began
+  /// the seat the descents return to: knee when the first phase 1 after start-up began (later
+  /// rises start where a descent put him; controller.md section 4, item 11)
+  std::array<float, kNumSides> knee_at_rise_start_rad{};
   float hip_height_at_rise_start_m = 0.0F;  ///< model hip height above the ankles then, m
-  std::array<float, kNumSides> hip_at_rise_start_rad{};   ///< hip when phase 1 began
-  std::array<float, kNumSides> ankle_at_rise_start_rad{};  ///< ankle when phase 1 began
+  std::array<float, kNumSides> hip_at_rise_start_rad{};   ///< hip when this phase 1 began
+  std::array<float, kNumSides> ankle_at_rise_start_rad{};  ///< ankle when the first began
   bool rise_seen = false;  ///< a rise began since start-up (its start posture is known)
   std::array<float, kNumSides> ankle_plan_start_rad{};  ///< ankle when phase 3 began
   std::array<float, kNumSides> ankle_plan_end_rad{};    ///< planned ankle at the seat

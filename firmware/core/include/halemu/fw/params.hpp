@@ -100,7 +100,7 @@ struct Params {
   float descent_lean_margin_m = 0.01F;
   uint32_t descent_lean_max_us = 2000000;  ///< and waits at most this long, us
   /// Descent: each shank follows a planned angle (ankle position loop) from where it stands
-  /// to where it was when the rise began (the feet have not moved), along the knee plan's
+  /// to where it was at the seat (the first rise, the feet have not moved), along the knee plan's
   /// profile, so the hip's (14) has one free joint to place the CoM with and the knees go
   /// forward, away from the chair's front edge, N m/rad and N m s/rad per ankle
   float descent_ankle_kp_Nm_per_rad = 300.0F;
