@@ -56,18 +56,16 @@ std::string MakeSoakScenario(int cycles) {
   const std::string rel = "params_file: firmware/";
   const auto pf = text.find(rel);
   if (pf != std::string::npos) text.replace(pf, rel.size(), "params_file: " + worlds + "/firmware/");
-  const std::string path = std::string(HALEMU_TEST_OUT_DIR) + "/soak-" + std::to_string(cycles) + ".yaml";
+  std::string path = std::string(HALEMU_TEST_OUT_DIR) + "/soak-" + std::to_string(cycles) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
 
 // Mean of both legs' true angle of joint `joint` (0 hip, 1 knee, 2 ankle) at time t_s, deg.
-double MeanAngleDeg(const InProcessResult& r, double t_s, int joint) {
+double MeanAngleDeg(const InProcessResult& r, double t_s, size_t joint) {
   for (const auto& row : r.rows) {
     if (row.t_s + 1e-9 >= t_s) {
-      return 0.5 * (row.theta_true_rad[static_cast<size_t>(joint)] +
-                    row.theta_true_rad[static_cast<size_t>(3 + joint)]) *
-             kDegPerRad;
+      return 0.5 * (row.theta_true_rad[joint] + row.theta_true_rad[3 + joint]) * kDegPerRad;
     }
   }
   return NAN;
