@@ -64,6 +64,7 @@ struct ReactionPlan {
   bool hold = false;
   bool torque_off = false;
   bool inhibit_start = false;
+  bool lower = false;  ///< the hold lowers him onto the seat (phases 1 and 3)
   uint8_t joint_off_mask = 0;
 };
 
@@ -362,8 +363,8 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
       d->active_bits |= kFaultTrackingError;
     }
   }
-  // a transfer far longer than planned
-  if (transfer) {
+  // a transfer far longer than planned (not while a protective stop has stopped it)
+  if (transfer && !s->hold) {
     const float planned_us = s->knee_plan[kLeft].duration_s * 1.0e6F;
     if (static_cast<float>(s->time_in_phase_us) >
         planned_us + static_cast<float>(p.transfer_timeout_margin_us)) {
@@ -422,6 +423,10 @@ ReactionPlan PlanReaction(const State& s, const Derived& d) {
       if ((bits & ~kStartOnlyFaults) != 0) {
         r.hold = true;
         r.reaction = Reaction::kHold;
+        // half-way up or down a frozen posture is not one he can keep (his arms let go, a
+        // unit is off): the stop lowers him onto the seat along the transfer's own plan,
+        // unless the seat is not where it was (then it only holds)
+        r.lower = s.phase != Phase::kStanding && (bits & kFaultDescentOverrun) == 0;
       }
       break;
     case Phase::kSeating:
@@ -433,6 +438,133 @@ ReactionPlan PlanReaction(const State& s, const Derived& d) {
       break;
   }
   return r;
+}
+
+// --- protective stop in phases 1 and 3: lowering him onto the seat ----------------------
+
+/// Under a stop that lowers him in the descent, moves the descent plan's clock on (the
+/// descent continued): at most at the plan's own speed, and slower where the plan's hip
+/// height (l1 + l2 cos knee, shank upright, the profile the plan is made in) would sink
+/// faster than stop_lowering_speed_mps.
+void AdvanceStopPlan(const Params& p, uint32_t dt_us, State* s) {
+  const float t_s = static_cast<float>(s->plan_time_us) * kUsToS;
+  float height_speed_mps = 0.0F;
+  for (int side = 0; side < kNumSides; ++side) {
+    const KneeSample k = SampleKneeTrajectory(s->knee_plan[side], t_s);
+    const float v = p.thigh_length_m * Abs(std::sin(k.angle_rad) * k.speed_rad_s);
+    if (v > height_speed_mps) height_speed_mps = v;
+  }
+  const float rate =
+      height_speed_mps > p.stop_lowering_speed_mps ? p.stop_lowering_speed_mps / height_speed_mps
+                                                   : 1.0F;
+  const auto step = static_cast<uint32_t>(rate * static_cast<float>(dt_us) + 0.5F);
+  if (s->plan_time_us < 0xF0000000U) s->plan_time_us += step;
+}
+
+/// A stop that lowers him during the rise begins: the knees are planned from where they are
+/// back to the angle the rise began from (PlanKneeTrajectory, the rise's own min-jerk in
+/// hip height, l1 + l2 cos knee), over the time that keeps the hip height's peak speed
+/// (1.875 x its change / duration for that profile) at stop_lowering_speed_mps, at least
+/// 1 s; the hips and the shanks (the ankle on the descent's position loop) go back to the
+/// angles the rise began from along the same profile: the posture returns to the seated one
+/// he rose from, starting from the measured one (no pull towards a plan he is ahead of).
+void BeginStopLoweringRise(const Params& p, const Derived& d, State* s) {
+  SupervisorState& sup = s->supervisor;
+  float dh_m = 0.0F;
+  for (int side = 0; side < kNumSides; ++side) {
+    const float from = d.angle_rad[JointIndex(side, kKnee)];
+    const float to = s->knee_at_rise_start_rad[side];
+    const float dh = p.thigh_length_m * Abs(std::cos(to) - std::cos(from));
+    if (dh > dh_m) dh_m = dh;
+  }
+  float period_s = 1.875F * dh_m / p.stop_lowering_speed_mps;
+  if (period_s < 1.0F) period_s = 1.0F;
+  for (int side = 0; side < kNumSides; ++side) {
+    const float from = d.angle_rad[JointIndex(side, kKnee)];
+    sup.stop_knee_plan[side] = PlanKneeTrajectory(from, s->knee_at_rise_start_rad[side],
+                                                  period_s, p.knee_ref_speed_max_rad_s);
+    sup.stop_hip_from_rad[side] = d.angle_rad[JointIndex(side, kHip)];
+    sup.stop_ankle_from_rad[side] = d.angle_rad[JointIndex(side, kAnkle)];
+    s->ankle_ref_rad[side] = sup.stop_ankle_from_rad[side];
+    s->knee_ref_rad[side] = from;
+    s->hip_ref_rad[side] = sup.stop_hip_from_rad[side];
+  }
+  sup.stop_time_us = 0;
+}
+
+/// The references of a stop lowering him during the rise, one period on.
+void UpdateStopLoweringRise(uint32_t dt_us, State* s) {
+  SupervisorState& sup = s->supervisor;
+  if (sup.stop_time_us < 0xF0000000U) sup.stop_time_us += dt_us;
+  const float t_s = static_cast<float>(sup.stop_time_us) * kUsToS;
+  for (int side = 0; side < kNumSides; ++side) {
+    const KneeTrajectory& plan = sup.stop_knee_plan[side];
+    const KneeSample k = SampleKneeTrajectory(plan, t_s);
+    s->knee_ref_rad[side] = k.angle_rad;
+    s->knee_ref_speed_rad_s[side] = k.speed_rad_s;
+    const float u = Clamp(t_s / plan.duration_s, 0.0F, 1.0F);
+    s->hip_ref_rad[side] =
+        sup.stop_hip_from_rad[side] +
+        (s->hip_at_rise_start_rad[side] - sup.stop_hip_from_rad[side]) * CogHeightProfile(u);
+    s->ankle_ref_rad[side] =
+        sup.stop_ankle_from_rad[side] +
+        (s->ankle_at_rise_start_rad[side] - sup.stop_ankle_from_rad[side]) * CogHeightProfile(u);
+    s->hip_ref_saturated[side] = false;
+  }
+}
+
+/// Lowering under a stop: once the plan has brought the references down to the seat (the
+/// rise taken back to its start posture, the descent to its end), the seat reached as the descent
+/// judges it, (6) the mean knee within seat_knee_margin_rad of the seated angle (rising:
+/// the one he rose from) or (6') the hip back within seat_height_margin_m of its height at
+/// the rise start, for seat_debounce_us; then the torques decay to the
+/// seated output over seat_decay_us (the landing of phase 4) and stay there: the knee
+/// units cancel the spring, his legs are free. No phase transition is taken.
+void UpdateStopSettle(const Params& p, const Derived& d, uint32_t dt_us, State* s) {
+  SupervisorState& sup = s->supervisor;
+  const bool plan_done = s->phase == Phase::kSitToStand
+                             ? static_cast<float>(sup.stop_time_us) * kUsToS >=
+                                   sup.stop_knee_plan[kLeft].duration_s
+                             : static_cast<float>(s->plan_time_us) * kUsToS >=
+                                   s->knee_plan[kLeft].duration_s;
+  const float seat_knee =
+      s->phase == Phase::kSitToStand
+          ? 0.5F * (s->knee_at_rise_start_rad[kLeft] + s->knee_at_rise_start_rad[kRight])
+          : 0.5F * (s->knee_plan[kLeft].end_rad + s->knee_plan[kRight].end_rad);
+  const float knee = 0.5F * (d.angle_rad[JointIndex(kLeft, kKnee)] +
+                             d.angle_rad[JointIndex(kRight, kKnee)]);
+  const bool low =
+      HipHeight(p, d.angle_rad) < s->hip_height_at_rise_start_m + p.seat_height_margin_m;
+  if (!sup.stop_settling &&
+      sup.stop_seat.Update(
+          plan_done && (knee > seat_knee - p.seat_knee_margin_rad || low),
+          dt_us, p.seat_debounce_us)) {
+    sup.stop_settling = true;
+    sup.stop_settle_us = 0;
+  }
+  if (sup.stop_settling && !sup.stop_down) {
+    sup.stop_settle_us += dt_us;
+    if (sup.stop_settle_us >= p.seat_decay_us) sup.stop_down = true;
+  }
+}
+
+/// The weight of the control law against the seated output while a stop settles him on the
+/// seat: 1 before, a raised cosine to 0 over seat_decay_us (as phase 4), 0 once down.
+float StopSettleWeight(const Params& p, const SupervisorState& sup) {
+  if (!sup.stop_settling) return 1.0F;
+  const float u = Clamp(static_cast<float>(sup.stop_settle_us) /
+                            static_cast<float>(p.seat_decay_us), 0.0F, 1.0F);
+  return 0.5F * (1.0F + std::cos(kPi * u));
+}
+
+/// Forgets a stop's lowering (a hold that ended by a manual restart).
+void ResetStopLowering(SupervisorState* sup) {
+  sup->stop_lowering = false;
+  sup->stop_time_us = 0;
+  sup->stop_seat.held_us = 0;
+  sup->stop_settling = false;
+  sup->stop_settle_us = 0;
+  sup->stop_down = false;
 }
 
 // --- references and phase machine --------------------------------------------------------
@@ -758,9 +890,13 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
       // while his arms pull him forward too carried him over his toes after seat-off)
       const float rise_gain = s->phase == Phase::kSitToStand ? p.rise_ankle_gain_fraction : 1.0F;
       (*gravity)[a] = -gc * gj[kAnkle] * load * Clamp(x_com, heel, toe);
-      // in the descent the shank follows its planned angle (the hip places the CoM)
+      // in the descent the shank follows its planned angle (the hip places the CoM); so it
+      // does while a stop lowers him during the rise (the rise's CoM law let his own pull
+      // on the bars pivot the shanks forward over his feet once the knees stopped)
+      const bool shank_plan = s->phase == Phase::kStandToSit ||
+                              (s->phase == Phase::kSitToStand && s->supervisor.stop_lowering);
       const float ankle =
-          s->phase == Phase::kStandToSit
+          shank_plan
               ? p.descent_ankle_kp_Nm_per_rad * (s->ankle_ref_rad[side] - q.ankle_rad) -
                     p.descent_ankle_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a]
               : rise_gain * p.ankle_kp_Nm_per_m[side] * (s->cop_ref_m + s->cop_trim_m - x_com) -
@@ -854,14 +990,20 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
     if (d.active_bits == 0 && d.active_joint_mask == 0 && d.active_unit_mask == 0 &&
         d.active_shoe_mask == 0) {
       const bool was_held = s->hold;
+      const bool was_lowered = sup.stop_down;
+      ResetStopLowering(&sup);
       sup.fault_bits = 0;
       sup.joint_fault_mask = 0;
       sup.unit_fault_mask = 0;
       sup.shoe_fault_mask = 0;
       sup.restart_refused = false;
       s->hold = false;
-      // after a stop mid-transfer the way on is down, slowly, from where he is
-      if (was_held && (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit)) {
+      // after a stop mid-transfer the way on is down, slowly, from where he is; a stop that
+      // has already lowered him onto the seat leaves him seated
+      if (was_lowered) {
+        EnterPhase(p, Phase::kSitting, d, s);
+      } else if (was_held &&
+                 (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit)) {
         EnterPhase(p, Phase::kStandToSit, d, s);
       }
       // seated: the start must re-arm (conditions absent for rearm_us) after a restart
@@ -899,11 +1041,24 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   const Phase next = NextPhase(s->phase, cond);
   if (next != s->phase) EnterPhase(p, next, d, s);
 
-  // references (frozen during a protective stop)
+  // references (frozen during a protective stop, or lowering him onto the seat)
   if (!s->hold) {
     UpdateReferences(p, d, dt_us, s);
   } else if (hold_begins) {
     for (int side = 0; side < kNumSides; ++side) s->knee_ref_speed_rad_s[side] = 0.0F;
+  }
+  if (s->hold && plan.lower) {
+    if (s->phase == Phase::kSitToStand) {
+      if (!sup.stop_lowering) BeginStopLoweringRise(p, d, s);
+      UpdateStopLoweringRise(dt_us, s);
+    } else {
+      AdvanceStopPlan(p, dt_us, s);
+      UpdateReferences(p, d, dt_us, s);
+    }
+    sup.stop_lowering = true;
+    UpdateStopSettle(p, d, dt_us, s);
+  } else {
+    ResetStopLowering(&sup);
   }
   if (s->phase == Phase::kSeating && !s->hold) {
     const float u = Clamp(static_cast<float>(s->time_in_phase_us) /
@@ -963,6 +1118,12 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
         enable[j] = true;
         break;
     }
+  }
+
+  // a stop that lowered him onto the seat hands over to the seated output (as phase 4)
+  if (sup.stop_settling) {
+    const float w = StopSettleWeight(p, sup);
+    for (int j = 0; j < kNumJoints; ++j) tau[j] = w * tau[j] + (1.0F - w) * seated[j];
   }
 
   // limits: rating, rate, supervisor switch-off

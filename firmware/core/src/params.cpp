@@ -242,6 +242,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.RangeInt("deadline_max_us", p.deadline_max_us, (3 * period_us + 1) / 2, 20 * period_us);
   c.RangeInt("transfer_timeout_margin_us", p.transfer_timeout_margin_us, 500000, 30000000);
   c.Range("descent_overrun_rad", p.descent_overrun_rad, 0.05F, 0.5F);
+  c.Range("stop_lowering_speed_mps", p.stop_lowering_speed_mps, 0.01F, 0.12F);
   c.RangeInt("self_test_us", p.self_test_us, period_us, 10000000);
   c.RangeInt("comm_error_window_frames", p.comm_error_window_frames, p.comm_error_limit, 16);
   return c.result;

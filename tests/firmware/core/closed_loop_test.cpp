@@ -281,6 +281,9 @@ struct RunResult {
   double final_hip_z = 0;
   double min_hip_z_in_hold = 1e9;
   double max_sink_mps = 0.0;  // fastest downward hip speed, m/s
+  double hip_z_at_stop = -1.0;          // hip height when the E-stop was pressed, m
+  double max_sink_in_hold_mps = 0.0;    // fastest downward hip speed while stopped, m/s
+  bool phase_changed_in_hold = false;   // a phase other than 1 shown while stopped
 };
 
 // The last part of the descent: the hip this close above the seat. There the feet cannot
@@ -359,7 +362,12 @@ RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = f
       in.estop = since > estop_after_rise_start_s && since < estop_after_rise_start_s + estop_hold_s;
       in.restart_request = since > estop_after_rise_start_s + estop_hold_s + 0.1 &&
                            since < estop_after_rise_start_s + estop_hold_s + 0.2;
-      if (in.estop) r.min_hip_z_in_hold = std::fmin(r.min_hip_z_in_hold, Kinematics(pl, pl.q).p[3][1]);
+      if (in.estop) {
+        r.min_hip_z_in_hold = std::fmin(r.min_hip_z_in_hold, Kinematics(pl, pl.q).p[3][1]);
+        r.max_sink_in_hold_mps = std::fmax(r.max_sink_in_hold_mps, -pl.hip_vel[1]);
+        if (r.hip_z_at_stop < 0.0) r.hip_z_at_stop = Kinematics(pl, pl.q).p[3][1];
+        if (out.telemetry.phase != Phase::kSitToStand) r.phase_changed_in_hold = true;
+      }
     }
     out = Step(p, in, &s);
     t_us += 1000;
@@ -414,12 +422,17 @@ TEST(ClosedLoop, DefaultParamsStandAMismatchedPlantUpAndSitHimDown) {
   EXPECT_GE(r.t_phase3 - r.t_phase2, 1.0);
 }
 
-TEST(ClosedLoop, EmergencyStopMidRiseHoldsHimAndARestartSitsHimDown) {
-  // E-stop 1.2 s into the rise (buttocks just off the seat), held 3 s, then a restart
+TEST(ClosedLoop, EmergencyStopMidRiseLowersHimSlowlyAndARestartSitsHimDown) {
+  // E-stop 1.2 s into the rise (hip ~20 cm above the seat), released after 3 s, then a
+  // restart: the stop lowers him back towards the seat, the hip height sinking at most at
+  // stop_lowering_speed_mps along its plan (0.06 m/s; the oracle's fall is 0.15 m/s without
+  // a sit commanded); no phase is taken while stopped; the restart continues as a descent
   const RunResult r = RunCycle(AnalyticPlantParams(), 2.0, false, 1.2, 3.0);
   EXPECT_EQ(r.faults, 0U) << "no fault besides the E-stop";
-  // held: he did not sink back onto the seat while stopped
-  EXPECT_GT(r.min_hip_z_in_hold, Plant{}.seat_z + 0.03);
+  ASSERT_GT(r.hip_z_at_stop, Plant{}.seat_z + 0.10) << "stopped well above the seat";
+  EXPECT_LT(r.min_hip_z_in_hold, r.hip_z_at_stop - 0.10) << "lowered";
+  EXPECT_LT(r.max_sink_in_hold_mps, 0.15) << "slowly";
+  EXPECT_FALSE(r.phase_changed_in_hold);
   // the restart continues as a descent: 1 -> 3 -> 4 -> 0
   EXPECT_LT(r.t_phase2, 0.0) << "no standing after a stop mid-rise";
   EXPECT_GT(r.t_phase3, 0.0);

@@ -402,13 +402,26 @@ TEST(TransferSupervisor, LockedKneeDuringTheRiseStopsTheTransferWithoutWindUp) {
   const int n = PeriodsUntil(rig, kFaultTrackingError, 5000, nullptr, false);
   ASSERT_GT(n, 0);
   ExpectHoldWithOnly(rig, 0);
-  // held: the knee reference and the torques stop changing
+  // the knee PD had wound up against the locked joint: the reference ran > 20 deg ahead,
+  // 400 N m/rad x 0.35 rad, so the command sits at the knee's 60 N m limit
+  const auto wound = rig.last().torque_cmd_Nm;
+  for (int side = 0; side < kNumSides; ++side) {
+    EXPECT_NEAR(wound[JointIndex(side, kKnee)], -DefaultParams().torque_limit_Nm[kKnee], 1.0);
+  }
+  // the stop lowers him back to the posture the rise began from, starting at the measured
+  // one: the knees never left it, so their reference is the measured angle from then on
+  // and stays there, the wind-up is gone (the command falls to the gravity and spring terms)
+  rig.Run(1000);
+  for (int side = 0; side < kNumSides; ++side) {
+    const int k = JointIndex(side, kKnee);
+    EXPECT_NEAR(rig.tm().knee_ref_rad[side], rig.tm().joint_angle_rad[k], 2e-3) << side;
+    EXPECT_LT(std::fabs(rig.last().torque_cmd_Nm[k]), std::fabs(wound[k]) - 20.0) << side;
+  }
   const auto ref = rig.tm().knee_ref_rad;
-  const auto cmd = rig.last().torque_cmd_Nm;
   rig.Run(1000);
   EXPECT_EQ(rig.tm().knee_ref_rad, ref);
-  for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(rig.last().torque_cmd_Nm[j], cmd[j], 1.0) << j;
-  EXPECT_EQ(rig.phase(), Phase::kSitToStand);
+  EXPECT_EQ(rig.phase(), Phase::kSitToStand) << "no phase change";
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
 }
 
 TEST(TransferSupervisor, RestartAfterAStopMidRiseSitsHimDown) {

@@ -59,6 +59,18 @@ struct SupervisorState {
   std::array<Debouncer, 2> asymmetry;  ///< hip, knee left vs right
   uint32_t since_init_us = 0;      ///< time since Init (self-test window), us
   bool self_test_done = false;     ///< the start-up posture check has been made
+  // protective stop in phases 1 and 3: he is lowered onto the seat (docs/safety.md)
+  bool stop_lowering = false;      ///< the stop in force lowers him onto the seat
+  /// rising: the knees' lowering plan, from where they were at the stop to the seated angle
+  /// the rise began from (min-jerk in hip height, as the rise's own plan)
+  std::array<KneeTrajectory, kNumSides> stop_knee_plan{};
+  std::array<float, kNumSides> stop_hip_from_rad{};  ///< rising: hip at the stop, rad
+  std::array<float, kNumSides> stop_ankle_from_rad{};  ///< rising: ankle at the stop, rad
+  uint32_t stop_time_us = 0;       ///< rising: time along stop_knee_plan, us
+  Debouncer stop_seat;             ///< lowering: the seat reached ((6) / (6'))
+  bool stop_settling = false;      ///< on the seat: the torques decay to the seated output
+  uint32_t stop_settle_us = 0;     ///< time since the settling began, us
+  bool stop_down = false;          ///< settled on the seat: every unit off, as seated
 };
 
 /// All mutable controller data (MuJoCo's mjData). Zero-initialise with Init.

@@ -224,6 +224,11 @@ struct Params {
   uint32_t deadline_max_us = 3000;       ///< t_us step above this -> deadline fault
   uint32_t transfer_timeout_margin_us = 3000000;  ///< phase 1/3 beyond plan + this
   float descent_overrun_rad = 0.175F;    ///< knee beyond the descent target by this
+  /// Protective stop in phases 1 and 3 (docs/safety.md): the suit lowers him back onto the
+  /// seat (rising: back to the posture the rise began from; descending: the descent plan continued), slowed
+  /// so that the plan's hip height never sinks faster than this, m/s. Below the 0.15 m/s at
+  /// which a pelvis sinking with no sit commanded counts as a fall
+  float stop_lowering_speed_mps = 0.06F;
   uint32_t self_test_us = 500000;        ///< after Init, seated posture within this
   /// Seated posture window for the start-up self-test, per joint type, rad.
   std::array<float, kJointsPerLeg> seated_min_rad{1.05F, 1.05F, -0.35F};
