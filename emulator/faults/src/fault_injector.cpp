@@ -67,7 +67,9 @@ FaultInjector::FaultInjector(const Scenario& scenario, uint64_t seed, uint32_t n
       command_bus_(DeviceSeed(seed, kFaultStreamBase - 2)),
       bitrate_bps_(nominal_bitrate_bps) {
   for (size_t k = 0; k < scenario.faults.size(); ++k) {
-    CheckFaultApplicable(scenario, scenario.faults[k]);
+    // (a world fault, W5, was checked when ApplyWorldFaults changed the world: with the chair
+    // removed the scenario it is checked against here no longer has one)
+    if (scenario.faults[k].id != "W5") CheckFaultApplicable(scenario, scenario.faults[k]);
     FaultRecord r;
     r.spec = scenario.faults[k];
     records_.push_back(r);

@@ -10,6 +10,8 @@ namespace halemu::emu {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeg = M_PI / 180.0;
+/// Least time between two ESTOP_STATUS frames of the e-stop panel (docs/protocol.md), s.
+constexpr double kEstopPanelInhibitS = 0.005;
 /// Least time between two EMCY_CONTROLLER frames (docs/protocol.md), s.
 constexpr double kEmcyInhibit_s = 0.020;
 
@@ -229,7 +231,11 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
   } else if (id == "W2") {
     e.why = "torque and rate limits; no phase change";
   } else if (id == "W3") {
-    expect(kEstop, T, "bit 0: same period");
+    // the core latches bit 0 in the period the panel's frame arrives; the panel sends a
+    // press at once but never less than 5 ms after its previous frame (protocol.md,
+    // ESTOP_STATUS; its 10 ms timer frame may just have gone), so the press can reach the
+    // bus up to 5 ms late
+    expect(kEstop, kEstopPanelInhibitS + T, "bit 0: the period the panel's frame arrives");
   } else if (id == "W5") {
     expect(kDescentOverrun, kNaN, "bit 20 during the descent");
   }

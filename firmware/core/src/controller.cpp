@@ -465,9 +465,10 @@ void AdvanceStopPlan(const Params& p, uint32_t dt_us, State* s) {
 /// back to the angle the rise began from (PlanKneeTrajectory, the rise's own min-jerk in
 /// hip height, l1 + l2 cos knee), over the time that keeps the hip height's peak speed
 /// (1.875 x its change / duration for that profile) at stop_lowering_speed_mps, at least
-/// 1 s; the hips and the shanks (the ankle on the descent's position loop) go back to the
-/// angles the rise began from along the same profile: the posture returns to the seated one
-/// he rose from, starting from the measured one (no pull towards a plan he is ahead of).
+/// 1 s; the hips go back to the angle the rise began from along the same profile, the
+/// shanks hold the angle they had at the stop (the ankle on the descent's position loop):
+/// the thighs and the trunk return to the seated posture he rose from, starting from the
+/// measured one (no pull towards a plan he is ahead of).
 void BeginStopLoweringRise(const Params& p, const Derived& d, State* s) {
   SupervisorState& sup = s->supervisor;
   float dh_m = 0.0F;
@@ -506,9 +507,7 @@ void UpdateStopLoweringRise(uint32_t dt_us, State* s) {
     s->hip_ref_rad[side] =
         sup.stop_hip_from_rad[side] +
         (s->hip_at_rise_start_rad[side] - sup.stop_hip_from_rad[side]) * CogHeightProfile(u);
-    s->ankle_ref_rad[side] =
-        sup.stop_ankle_from_rad[side] +
-        (s->ankle_at_rise_start_rad[side] - sup.stop_ankle_from_rad[side]) * CogHeightProfile(u);
+    s->ankle_ref_rad[side] = sup.stop_ankle_from_rad[side];
     s->hip_ref_saturated[side] = false;
   }
 }
@@ -891,8 +890,9 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
       const float rise_gain = s->phase == Phase::kSitToStand ? p.rise_ankle_gain_fraction : 1.0F;
       (*gravity)[a] = -gc * gj[kAnkle] * load * Clamp(x_com, heel, toe);
       // in the descent the shank follows its planned angle (the hip places the CoM); so it
-      // does while a stop lowers him during the rise (the rise's CoM law let his own pull
-      // on the bars pivot the shanks forward over his feet once the knees stopped)
+      // does while a stop lowers him during the rise, on the angle it had at the stop (the
+      // rise's CoM law let his own pull on the bars pivot the shanks forward over his feet
+      // once the knees stopped extending)
       const bool shank_plan = s->phase == Phase::kStandToSit ||
                               (s->phase == Phase::kSitToStand && s->supervisor.stop_lowering);
       const float ankle =
@@ -1052,7 +1052,8 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
       if (!sup.stop_lowering) BeginStopLoweringRise(p, d, s);
       UpdateStopLoweringRise(dt_us, s);
     } else {
-      AdvanceStopPlan(p, dt_us, s);
+      // (in the period the stop begins the plan's clock has already run its period)
+      if (!hold_begins) AdvanceStopPlan(p, dt_us, s);
       UpdateReferences(p, d, dt_us, s);
     }
     sup.stop_lowering = true;

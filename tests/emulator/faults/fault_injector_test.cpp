@@ -278,6 +278,31 @@ TEST(FaultInjector, TheChairFaultChangesTheWorldBeforeTheRun) {
   EXPECT_NEAR(s.chair.front_edge_x_m, edge - 0.2, 1e-12);
 }
 
+TEST(FaultInjector, AMissingChairIsRemovedAndTheRunStillStarts) {
+  // W5 missing takes the chair away before the run; the injector is then built on that
+  // world (phases.yaml: the run exited 2, "the scenario has no chair", before the fix)
+  Scenario s = ParseScenario(
+      "start: {posture: standing}\nfaults:\n  - {id: W5, mode: missing}\n", "w.yaml");
+  ASSERT_TRUE(s.chair.present);
+  EXPECT_TRUE(FaultInjector::ApplyWorldFaults(&s));
+  EXPECT_FALSE(s.chair.present);
+  EXPECT_NO_THROW(FaultInjector(s, 1, 1000000));
+}
+
+TEST(FaultExpectation, AnEstopPressReachesTheBusAtMost5msLate) {
+  // the panel sends a press at once but at least 5 ms after its previous frame
+  // (protocol.md, ESTOP_STATUS): 5 ms + the period it is latched in, + 2 periods for the
+  // emergency frame
+  const Scenario sc = ParseScenario("duration_s: 1\n", "w.yaml");
+  FaultRecord r;
+  r.started = true;
+  r.phase_at_onset = 1;
+  r.spec = ParseFaultArgument("id=W3", "x");
+  const FaultExpectation e = ExpectedReaction(r, sc, 84.0);
+  EXPECT_EQ(e.bits, 1U << 0);
+  EXPECT_NEAR(e.limit_s, 0.005 + 0.001 + 0.002, 1e-12);
+}
+
 TEST(FaultExpectation, DetectionLimitsFollowSafetyMd) {
   const Scenario sc = ParseScenario("duration_s: 1\n", "w.yaml");
   FaultRecord r;

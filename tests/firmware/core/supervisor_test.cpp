@@ -597,5 +597,162 @@ TEST(SeatedSupervisor, NonFiniteInputsAreFaults) {
   EXPECT_EQ(k, 1);
 }
 
+// --- protective stop in phases 1 and 3: lowered onto the seat (docs/safety.md) ----------
+
+// The angle a pot of the default calibration reports for a true angle (the rig's body).
+double Measured(double angle_rad) { return (test::PotCounts(angle_rad) - 2048) * 1.4490e-3; }
+
+// The plan's hip height above the ankle with the shank upright, l1 + l2 cos(knee), minus
+// the constant l1: the profile the knee plans are made in (docs/controller.md).
+double ThighHeight(double knee_rad) {
+  return DefaultParams().thigh_length_m * std::cos(knee_rad);
+}
+
+TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan) {
+  const Params p = DefaultParams();
+  Rig rig;
+  rig.SitThenStart();
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  rig.Run(1400, [](Rig& r) { r.FollowReferences(); });
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  // the rise began from LeanScene: knee 90 deg, hip 90 + 0.38 rad, as the pots read them
+  const double knee_start = Measured(M_PI / 2);
+  const double hip_start = Measured(M_PI / 2 + 0.38);
+  rig.scene().estop = true;
+  rig.FollowReferences();
+  rig.Step();
+  ASSERT_EQ(rig.tm().fault_bits, static_cast<uint32_t>(kFaultEstop));
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  // the lowering starts at the measured posture: no pull towards the plan
+  const double knee0 = rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)];
+  const double hip0 = rig.tm().joint_angle_rad[JointIndex(kLeft, kHip)];
+  ASSERT_LT(knee0, knee_start - 0.2) << "the knees had extended";
+  EXPECT_NEAR(rig.tm().knee_ref_rad[kLeft], knee0, 1e-4);
+  EXPECT_NEAR(rig.tm().hip_ref_rad[kLeft], hip0, 1e-4);
+  // minimum jerk in the hip height over T = 1.875 dh / v (peak speed v), at least 1 s
+  const double dh = std::fabs(ThighHeight(knee_start) - ThighHeight(knee0));
+  const double period_s = std::fmax(1.0, 1.875 * dh / p.stop_lowering_speed_mps);
+  const int half = static_cast<int>(std::lround(0.5 * period_s * 1000.0));
+  double peak_mps = 0.0;
+  double prev_h = ThighHeight(rig.tm().knee_ref_rad[kLeft]);
+  const auto lower = [&](int periods) {
+    for (int i = 0; i < periods; ++i) {
+      rig.FollowReferences();
+      rig.Step();
+      const double h = ThighHeight(rig.tm().knee_ref_rad[kLeft]);
+      peak_mps = std::fmax(peak_mps, (prev_h - h) / 1e-3);
+      EXPECT_LE(h, prev_h + 1e-6) << "only down";
+      prev_h = h;
+      EXPECT_EQ(rig.phase(), Phase::kSitToStand) << "no phase taken while stopped";
+    }
+  };
+  // half-way in time, half-way in height (h(0.5) = 0.5) and in hip angle
+  lower(half - 1);
+  EXPECT_NEAR(ThighHeight(rig.tm().knee_ref_rad[kLeft]),
+              0.5 * (ThighHeight(knee0) + ThighHeight(knee_start)), 2e-3);
+  EXPECT_NEAR(rig.tm().hip_ref_rad[kLeft], 0.5 * (hip0 + hip_start), 5e-3);
+  // at the end the posture he rose from
+  lower(half + 10);
+  EXPECT_NEAR(rig.tm().knee_ref_rad[kLeft], knee_start, 2e-3);
+  EXPECT_NEAR(rig.tm().knee_ref_rad[kRight], knee_start, 2e-3);
+  EXPECT_NEAR(rig.tm().hip_ref_rad[kLeft], hip_start, 2e-3);
+  EXPECT_GT(peak_mps, 0.9 * p.stop_lowering_speed_mps) << "the bound is what sets T";
+  EXPECT_LE(peak_mps, 1.01 * p.stop_lowering_speed_mps);
+  // on the seat: the torques hand over to the seated output over seat_decay_us (as phase
+  // 4) and stay there: hips and ankles 0, the knees cancelling the spring,
+  // r (F0 + k r theta) (41 N m at 90 deg)
+  lower(Periods(p.seat_debounce_us) + Periods(p.seat_decay_us) + 100);
+  const double knee = rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)];
+  const double spring = p.knee_spring_arm_m *
+                        (p.knee_spring_preload_N + p.knee_spring_stiffness_N_per_m *
+                                                       p.knee_spring_arm_m * knee);
+  for (int side = 0; side < kNumSides; ++side) {
+    EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kHip)], 0.0, 1e-3) << side;
+    EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kAnkle)], 0.0, 1e-3) << side;
+    EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kKnee)], spring, 0.05) << side;
+  }
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  EXPECT_EQ(rig.tm().fault_bits, static_cast<uint32_t>(kFaultEstop)) << "still latched";
+  // released and restarted: he is seated (phase 0), the start must re-arm, and he is still
+  // leaning (the rig's scene): no new rise
+  rig.scene().estop = false;
+  rig.Run(10);
+  EXPECT_EQ(rig.phase(), Phase::kSitToStand) << "no automatic resume";
+  rig.scene().restart = true;
+  rig.Step();
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  rig.scene().restart = false;
+  rig.scene() = LeanScene(p.total_mass_kg);
+  rig.Run(3000);
+  EXPECT_EQ(rig.phase(), Phase::kSitting) << "no start without re-arming";
+}
+
+TEST(ProtectiveStop, EstopMidDescentContinuesTheDescentNoFasterThanTheBound) {
+  const Params p = DefaultParams();
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  const auto ask = [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = AskToSitCop();
+  };
+  rig.Run(700, ask);
+  ASSERT_EQ(rig.phase(), Phase::kStandToSit);
+  // the lean first, then 1 s of knee plan
+  rig.Run(3000, [](Rig& r) { r.FollowReferences(); });
+  ASSERT_EQ(rig.phase(), Phase::kStandToSit);
+  const double knee_at_stop = rig.tm().knee_ref_rad[kLeft];
+  rig.scene().estop = true;
+  double peak_mps = 0.0;
+  double prev_h = ThighHeight(knee_at_stop);
+  for (int i = 0; i < 20000; ++i) {
+    rig.FollowReferences();
+    rig.Step();
+    ASSERT_EQ(rig.phase(), Phase::kStandToSit) << "no phase taken while stopped";
+    const double h = ThighHeight(rig.tm().knee_ref_rad[kLeft]);
+    // (in the period the E-stop is seen the plan has already run that period at its own pace)
+    if (i > 0) peak_mps = std::fmax(peak_mps, (prev_h - h) / 1e-3);
+    prev_h = h;
+  }
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  // the descent went on, to the knee angle the rise began from (LeanScene's 90 deg)
+  EXPECT_GT(rig.tm().knee_ref_rad[kLeft], knee_at_stop + 0.3);
+  EXPECT_NEAR(rig.tm().knee_ref_rad[kLeft], Measured(M_PI / 2) + p.descent_knee_extra_rad, 2e-3);
+  EXPECT_LE(peak_mps, 1.01 * p.stop_lowering_speed_mps);
+  EXPECT_GT(peak_mps, 0.9 * p.stop_lowering_speed_mps) << "the 9 s plan's peak is above it";
+  // and handed over to the seated output
+  for (int side = 0; side < kNumSides; ++side) {
+    EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kHip)], 0.0, 1e-3) << side;
+    EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kAnkle)], 0.0, 1e-3) << side;
+  }
+}
+
+TEST(ProtectiveStop, ChairMissingFreezesTheDescentInsteadOfLowering) {
+  Rig rig;
+  ASSERT_TRUE(rig.StandUp());
+  rig.Run(700, [](Rig& r) {
+    r.FollowReferences();
+    for (int s = 0; s < kNumSides; ++s) r.scene().foot_cop_m[s] = AskToSitCop();
+  });
+  ASSERT_EQ(rig.phase(), Phase::kStandToSit);
+  // the knees 0.2 rad past their references while he descends: beyond the seat
+  std::array<double, kNumSides> knee{};
+  for (int i = 0; i < 20000 && (rig.tm().fault_bits & kFaultDescentOverrun) == 0; ++i) {
+    rig.FollowReferences(3.0);
+    for (int s = 0; s < kNumSides; ++s) {
+      const int k = JointIndex(s, kKnee);
+      knee[s] = rig.phase() == Phase::kStandToSit ? rig.tm().knee_ref_rad[s] + 0.2
+                                                  : knee[s] + 0.5e-3;
+      rig.scene().angle_rad[k] = knee[s];
+    }
+    rig.Step();
+  }
+  ASSERT_NE(rig.tm().fault_bits & kFaultDescentOverrun, 0U);
+  const auto ref = rig.tm().knee_ref_rad;
+  rig.Run(2000);
+  EXPECT_EQ(rig.tm().knee_ref_rad, ref) << "held, not lowered further";
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+}
+
 }  // namespace
 }  // namespace halemu::fw
