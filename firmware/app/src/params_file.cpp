@@ -196,6 +196,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(deadline_max_us),
     HALEMU_PARAM_FIELD(transfer_timeout_margin_us),
     HALEMU_PARAM_FIELD(descent_overrun_rad),
+    HALEMU_PARAM_FIELD(stop_lowers),
     HALEMU_PARAM_FIELD(stop_lowering_speed_mps),
     HALEMU_PARAM_FIELD(self_test_us),
     HALEMU_PARAM_FIELD(seated_min_rad),

@@ -397,7 +397,7 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
   }
 }
 
-ReactionPlan PlanReaction(const State& s, const Derived& d) {
+ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d) {
   ReactionPlan r;
   const SupervisorState& sup = s.supervisor;
   const uint32_t bits = sup.fault_bits;
@@ -426,7 +426,8 @@ ReactionPlan PlanReaction(const State& s, const Derived& d) {
         // half-way up or down a frozen posture is not one he can keep (his arms let go, a
         // unit is off): the stop lowers him onto the seat along the transfer's own plan,
         // unless the seat is not where it was (then it only holds)
-        r.lower = s.phase != Phase::kStanding && (bits & kFaultDescentOverrun) == 0;
+        r.lower = p.stop_lowers && s.phase != Phase::kStanding &&
+                  (bits & kFaultDescentOverrun) == 0;
       }
       break;
     case Phase::kSeating:
@@ -1021,7 +1022,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   sup.shoe_fault_mask |= d.active_shoe_mask;
 
   // reaction for this phase
-  const ReactionPlan plan = PlanReaction(*s, d);
+  const ReactionPlan plan = PlanReaction(p, *s, d);
   const bool hold_begins = plan.hold && !s->hold;
   s->hold = plan.hold;
   sup.joint_off_mask = plan.joint_off_mask;

@@ -24,3 +24,11 @@ add_test(NAME faults.campaign_ci
                  --jobs 2 --out ${CMAKE_CURRENT_BINARY_DIR}/campaign-ci
                  --firmware $<TARGET_FILE:hal-firmware> --no-progress)
 set_tests_properties(faults.campaign_ci PROPERTIES LABELS faults PROCESSORS 2 TIMEOUT 900)
+
+# The stop on his feet (worlds/campaigns/phases-ci.yaml): the trial patient standing, six
+# runs (a fault-free one and five rows answered by the hold); every verdict must hold.
+add_test(NAME faults.campaign_phases
+         COMMAND $<TARGET_FILE:halemu> campaign ${PROJECT_SOURCE_DIR}/worlds/campaigns/phases-ci.yaml
+                 --jobs 2 --out ${CMAKE_CURRENT_BINARY_DIR}/campaign-phases
+                 --firmware $<TARGET_FILE:hal-firmware> --no-progress)
+set_tests_properties(faults.campaign_phases PROPERTIES LABELS faults PROCESSORS 2 TIMEOUT 600)

@@ -422,17 +422,32 @@ TEST(ClosedLoop, DefaultParamsStandAMismatchedPlantUpAndSitHimDown) {
   EXPECT_GE(r.t_phase3 - r.t_phase2, 1.0);
 }
 
-TEST(ClosedLoop, EmergencyStopMidRiseLowersHimSlowlyAndARestartSitsHimDown) {
-  // E-stop 1.2 s into the rise (hip ~20 cm above the seat), released after 3 s, then a
+TEST(ClosedLoop, WithStopLoweringAnEmergencyStopMidRiseLowersHimSlowly) {
+  // (stop_lowers on) E-stop 1.2 s into the rise (hip ~20 cm above the seat), released after 3 s, then a
   // restart: the stop lowers him back towards the seat, the hip height sinking at most at
   // stop_lowering_speed_mps along its plan (0.06 m/s; the oracle's fall is 0.15 m/s without
   // a sit commanded); no phase is taken while stopped; the restart continues as a descent
-  const RunResult r = RunCycle(AnalyticPlantParams(), 2.0, false, 1.2, 3.0);
+  Params p = AnalyticPlantParams();
+  p.stop_lowers = true;
+  const RunResult r = RunCycle(p, 2.0, false, 1.2, 3.0);
   EXPECT_EQ(r.faults, 0U) << "no fault besides the E-stop";
   ASSERT_GT(r.hip_z_at_stop, Plant{}.seat_z + 0.10) << "stopped well above the seat";
   EXPECT_LT(r.min_hip_z_in_hold, r.hip_z_at_stop - 0.10) << "lowered";
   EXPECT_LT(r.max_sink_in_hold_mps, 0.15) << "slowly";
   EXPECT_FALSE(r.phase_changed_in_hold);
+  // the restart continues as a descent: 1 -> 3 -> 4 -> 0
+  EXPECT_LT(r.t_phase2, 0.0) << "no standing after a stop mid-rise";
+  EXPECT_GT(r.t_phase3, 0.0);
+  EXPECT_GT(r.t_seated, 0.0);
+  EXPECT_NEAR(r.final_hip_z, Plant{}.seat_z, 0.03);
+}
+
+TEST(ClosedLoop, EmergencyStopMidRiseHoldsHimAndARestartSitsHimDown) {
+  // E-stop 1.2 s into the rise (buttocks just off the seat), held 3 s, then a restart
+  const RunResult r = RunCycle(AnalyticPlantParams(), 2.0, false, 1.2, 3.0);
+  EXPECT_EQ(r.faults, 0U) << "no fault besides the E-stop";
+  // held: he did not sink back onto the seat while stopped
+  EXPECT_GT(r.min_hip_z_in_hold, Plant{}.seat_z + 0.03);
   // the restart continues as a descent: 1 -> 3 -> 4 -> 0
   EXPECT_LT(r.t_phase2, 0.0) << "no standing after a stop mid-rise";
   EXPECT_GT(r.t_phase3, 0.0);

@@ -402,26 +402,13 @@ TEST(TransferSupervisor, LockedKneeDuringTheRiseStopsTheTransferWithoutWindUp) {
   const int n = PeriodsUntil(rig, kFaultTrackingError, 5000, nullptr, false);
   ASSERT_GT(n, 0);
   ExpectHoldWithOnly(rig, 0);
-  // the knee PD had wound up against the locked joint: the reference ran > 20 deg ahead,
-  // 400 N m/rad x 0.35 rad, so the command sits at the knee's 60 N m limit
-  const auto wound = rig.last().torque_cmd_Nm;
-  for (int side = 0; side < kNumSides; ++side) {
-    EXPECT_NEAR(wound[JointIndex(side, kKnee)], -DefaultParams().torque_limit_Nm[kKnee], 1.0);
-  }
-  // the stop lowers him back to the posture the rise began from, starting at the measured
-  // one: the knees never left it, so their reference is the measured angle from then on
-  // and stays there, the wind-up is gone (the command falls to the gravity and spring terms)
-  rig.Run(1000);
-  for (int side = 0; side < kNumSides; ++side) {
-    const int k = JointIndex(side, kKnee);
-    EXPECT_NEAR(rig.tm().knee_ref_rad[side], rig.tm().joint_angle_rad[k], 2e-3) << side;
-    EXPECT_LT(std::fabs(rig.last().torque_cmd_Nm[k]), std::fabs(wound[k]) - 20.0) << side;
-  }
+  // held: the knee reference and the torques stop changing
   const auto ref = rig.tm().knee_ref_rad;
+  const auto cmd = rig.last().torque_cmd_Nm;
   rig.Run(1000);
   EXPECT_EQ(rig.tm().knee_ref_rad, ref);
-  EXPECT_EQ(rig.phase(), Phase::kSitToStand) << "no phase change";
-  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(rig.last().torque_cmd_Nm[j], cmd[j], 1.0) << j;
+  EXPECT_EQ(rig.phase(), Phase::kSitToStand);
 }
 
 TEST(TransferSupervisor, RestartAfterAStopMidRiseSitsHimDown) {
@@ -608,9 +595,15 @@ double ThighHeight(double knee_rad) {
   return DefaultParams().thigh_length_m * std::cos(knee_rad);
 }
 
+Params Lowering() {
+  Params p = DefaultParams();
+  p.stop_lowers = true;
+  return p;
+}
+
 TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan) {
-  const Params p = DefaultParams();
-  Rig rig;
+  const Params p = Lowering();
+  Rig rig(p);
   rig.SitThenStart();
   ASSERT_EQ(rig.phase(), Phase::kSitToStand);
   rig.Run(1400, [](Rig& r) { r.FollowReferences(); });
@@ -689,8 +682,8 @@ TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan
 }
 
 TEST(ProtectiveStop, EstopMidDescentContinuesTheDescentNoFasterThanTheBound) {
-  const Params p = DefaultParams();
-  Rig rig;
+  const Params p = Lowering();
+  Rig rig(p);
   ASSERT_TRUE(rig.StandUp());
   const auto ask = [](Rig& r) {
     r.FollowReferences();
@@ -728,7 +721,7 @@ TEST(ProtectiveStop, EstopMidDescentContinuesTheDescentNoFasterThanTheBound) {
 }
 
 TEST(ProtectiveStop, ChairMissingFreezesTheDescentInsteadOfLowering) {
-  Rig rig;
+  Rig rig(Lowering());
   ASSERT_TRUE(rig.StandUp());
   rig.Run(700, [](Rig& r) {
     r.FollowReferences();
@@ -751,6 +744,38 @@ TEST(ProtectiveStop, ChairMissingFreezesTheDescentInsteadOfLowering) {
   const auto ref = rig.tm().knee_ref_rad;
   rig.Run(2000);
   EXPECT_EQ(rig.tm().knee_ref_rad, ref) << "held, not lowered further";
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+}
+
+TEST(ProtectiveStop, LoweringFromALockedKneeUnwindsItsReference) {
+  Params lowering = DefaultParams();
+  lowering.stop_lowers = true;
+  Rig rig(lowering);
+  rig.SitThenStart();
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  // the knees do not move; the hips follow
+  const int n = PeriodsUntil(rig, kFaultTrackingError, 5000, nullptr, false);
+  ASSERT_GT(n, 0);
+  ExpectHoldWithOnly(rig, 0);
+  // the knee PD had wound up against the locked joint: the reference ran > 20 deg ahead,
+  // 400 N m/rad x 0.35 rad, so the command sits at the knee's 60 N m limit
+  const auto wound = rig.last().torque_cmd_Nm;
+  for (int side = 0; side < kNumSides; ++side) {
+    EXPECT_NEAR(wound[JointIndex(side, kKnee)], -DefaultParams().torque_limit_Nm[kKnee], 1.0);
+  }
+  // the stop lowers him back to the posture the rise began from, starting at the measured
+  // one: the knees never left it, so their reference is the measured angle from then on
+  // and stays there, the wind-up is gone (the command falls to the gravity and spring terms)
+  rig.Run(1000);
+  for (int side = 0; side < kNumSides; ++side) {
+    const int k = JointIndex(side, kKnee);
+    EXPECT_NEAR(rig.tm().knee_ref_rad[side], rig.tm().joint_angle_rad[k], 2e-3) << side;
+    EXPECT_LT(std::fabs(rig.last().torque_cmd_Nm[k]), std::fabs(wound[k]) - 20.0) << side;
+  }
+  const auto ref = rig.tm().knee_ref_rad;
+  rig.Run(1000);
+  EXPECT_EQ(rig.tm().knee_ref_rad, ref);
+  EXPECT_EQ(rig.phase(), Phase::kSitToStand) << "no phase change";
   EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
 }
 

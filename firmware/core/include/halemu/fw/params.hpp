@@ -224,6 +224,10 @@ struct Params {
   uint32_t deadline_max_us = 3000;       ///< t_us step above this -> deadline fault
   uint32_t transfer_timeout_margin_us = 3000000;  ///< phase 1/3 beyond plan + this
   float descent_overrun_rad = 0.175F;    ///< knee beyond the descent target by this
+  /// Protective stop in phases 1 and 3: lower him onto the seat instead of holding (docs/
+  /// safety.md, "Lowering"). Off: on the trial patient the phases campaign put him down no
+  /// better than the hold (docs/faults.md); the unbraced analytic wearer is lowered safely
+  bool stop_lowers = false;
   /// Protective stop in phases 1 and 3 (docs/safety.md): the suit lowers him back onto the
   /// seat (rising: back to the posture the rise began from; descending: the descent plan continued), slowed
   /// so that the plan's hip height never sinks faster than this, m/s. Below the 0.15 m/s at

@@ -1,0 +1,20 @@
+# The CI check of the protective stop on his feet (CTest faults.campaign_phases, label
+# faults): the trial patient stood up (worlds/faults/rise.yaml), a fault 2 s into standing,
+# for the rows whose stop the firmware answers as docs/safety.md states in the full
+# phases.yaml campaign (docs/faults.md): held standing, no fall, the fault latched, no
+# automatic resume, within its detection time. Mid-rise and mid-descent rows are not here:
+# they still fail in phases.yaml (docs/faults.md, "Phases 1-3"). ~1 min on 2 cores.
+name: phases-ci
+description: faults while standing, answered by the hold
+scenarios:
+  - {file: ../faults/rise.yaml, triggers: [{on_phase: 2, after_s: 2.0}]}
+seeds: [1]
+nominal: true
+run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
+           --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]
+faults:
+  - {id: W3}
+  - {id: A1, target: knee_l}
+  - {id: B2, target: hip_r}
+  - {id: S8, target: shoe_l}
+  - {id: B10, target: cmd_l}
