@@ -492,6 +492,8 @@ void BeginStopLoweringRise(const Params& p, const Derived& d, State* s) {
     s->hip_ref_rad[side] = sup.stop_hip_from_rad[side];
   }
   sup.stop_time_us = 0;
+  sup.stop_near_seat =
+      HipHeight(p, d.angle_rad) < s->hip_height_at_rise_start_m + p.seat_height_margin_m;
 }
 
 /// The references of a stop lowering him during the rise, one period on.
@@ -1028,8 +1030,13 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   sup.joint_off_mask = plan.joint_off_mask;
   if (plan.torque_off) sup.joint_off_mask = 0x3F;
 
-  // the ankle law falls back to the angle when the COP is unusable
-  const bool want_angle_mode = !d.cop_ok || (sup.fault_bits & kCopFaults) != 0;
+  // the ankle law falls back to the angle when the COP is unusable; and while a stop lowers
+  // him from just above the seat (within seat_height_margin_m of it) the shanks hold their
+  // angle softly (ankle_hold gains): he sits back within a second, before his own pull on
+  // the bars can pivot him over his feet against a stiff shank (phases campaign)
+  const bool want_angle_mode = !d.cop_ok || (sup.fault_bits & kCopFaults) != 0 ||
+                               (plan.lower && s->phase == Phase::kSitToStand &&
+                                sup.stop_lowering && sup.stop_near_seat);
   if (want_angle_mode && !s->ankle_angle_mode) {
     s->ankle_hold_ref_rad[kLeft] = d.angle_rad[JointIndex(kLeft, kAnkle)];
     s->ankle_hold_ref_rad[kRight] = d.angle_rad[JointIndex(kRight, kAnkle)];

@@ -66,6 +66,7 @@ struct SupervisorState {
   std::array<KneeTrajectory, kNumSides> stop_knee_plan{};
   std::array<float, kNumSides> stop_hip_from_rad{};  ///< rising: hip at the stop, rad
   std::array<float, kNumSides> stop_ankle_from_rad{};  ///< rising: ankle at the stop, rad
+  bool stop_near_seat = false;  ///< rising: stopped within seat_height_margin_m of the seat
   uint32_t stop_time_us = 0;       ///< rising: time along stop_knee_plan, us
   Debouncer stop_seat;             ///< lowering: the seat reached ((6) / (6'))
   bool stop_settling = false;      ///< on the seat: the torques decay to the seated output
