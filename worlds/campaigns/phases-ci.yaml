@@ -14,7 +14,9 @@ run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
            --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]
 faults:
   - {id: W3}
-  - {id: A1, target: knee_l}
+  # (A1 knee_l is not here: held on one knee he sags, and with Bullet at 30 solver
+  # iterations his left shank touches the chair 7.5 s after the fault, at 15.6 s of the 16 s
+  # run, where at 50 iterations and on ODE it does not: a marginal outcome, docs/faults.md)
   - {id: B2, target: hip_r}
   - {id: S8, target: shoe_l}
   - {id: B10, target: cmd_l}
