@@ -458,7 +458,7 @@ void AdvanceStopPlan(const Params& p, uint32_t dt_us, State* s) {
   const float rate =
       height_speed_mps > p.stop_lowering_speed_mps ? p.stop_lowering_speed_mps / height_speed_mps
                                                    : 1.0F;
-  const auto step = static_cast<uint32_t>(rate * static_cast<float>(dt_us) + 0.5F);
+  const auto step = static_cast<uint32_t>(std::lround(rate * static_cast<float>(dt_us)));
   if (s->plan_time_us < 0xF0000000U) s->plan_time_us += step;
 }
 
