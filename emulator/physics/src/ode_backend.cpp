@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // ODE 0.16 backend (double precision, maximal coordinates). Built from the same BodyModel and
 // Environment as the Bullet backend; the choices and the pitfalls it handles are listed in
-// docs/model.md ("ODE backend"): precision check, the sagittal plane kept by projection after each step,
-// per-step torques, the shared contact law as ERP/CFM, pyramid friction aligned with x,
-// per-pad forces from dJointFeedback, self-collision filtered by category bits, determinism.
+// docs/model.md ("ODE backend"): precision check, the sagittal plane kept by projection
+// after each step, per-step torques, the shared contact law as ERP/CFM, pyramid friction
+// aligned with x, per-pad forces from dJointFeedback, self-collision filtered by category
+// bits, determinism.
 #include "ode_backend.hpp"
 
 #include <ode/ode.h>
@@ -30,8 +31,6 @@ constexpr unsigned long kBodyCategory = 1u << 0;
 constexpr unsigned long kEnvCategory = 1u << 1;
 // Contact points asked from dCollide per geom pair (box-box gives up to 8).
 constexpr int kMaxContactsPerPair = 8;
-// (The planar model: every body is projected back onto the sagittal plane after each step;
-// see OdeBackend::ProjectOntoPlane.)
 // Joint constraint stabilisation (world ERP/CFM, ODE defaults for double precision): joint
 // drift is pulled back by 20 % per step; the joints are stiff (CFM 1e-10).
 constexpr double kJointErp = 0.2;
@@ -265,8 +264,9 @@ class OdeBackend final : public PhysicsBackend {
   // stiction forces depends on h (seated seat/pad split moves by 12 N when h halves) and
   // differs from Bullet's by 12 N; QuickStep's rest states do not depend on h and agree with
   // Bullet's sequential impulses. 30 iterations: with the planar projection (no light root
-  // helpers) every conformance check and the clinical trial pass at 30, 50 and 100; 30 is
-  // the cheapest (docs/model.md, "Iterations").
+  // helpers) every conformance check and the clinical trial pass at 30 and at 100; at 50 the
+  // seated-rest worst pad (statically indeterminate stiction) misses the cross-engine limit;
+  // 30 is the cheapest (docs/model.md, "Iterations").
   static constexpr bool kUseQuickStep = true;
   static constexpr int kQuickStepIterations = 30;
 
