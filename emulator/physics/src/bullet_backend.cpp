@@ -49,6 +49,29 @@ constexpr double kHelperMass_kg = 0.0;
 btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d Eg(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 
+// Bullet's world is the model's world turned so that its up is +y (x forward, y up, z right):
+// v_bullet = (x, z, -y). Bullet takes a contact's friction directions from btPlaneSpace1 of
+// the normal, which for an up +z normal gives y (out of the sagittal plane) first and x
+// second, so a planar body needed both directions, the out-of-plane one a row with a zero
+// Jacobian that the cone-friction solver still ran. For an up +y normal (and any normal in
+// the x-y plane, all this model's contacts) the first direction is x, in the plane, and one
+// friction row per contact is the whole planar friction law (|f_x| <= mu N): a third fewer
+// rows, no cone coupling (docs/model.md, "Bullet backend"). Link-local frames are the
+// model's; only world quantities are turned, here and nowhere else.
+const btMatrix3x3 kModelToBullet(1, 0, 0,   // x -> x
+                                 0, 0, 1,   // z -> y (up)
+                                 0, -1, 0);  // -y -> z
+btVector3 ToBulletWorld(const Eigen::Vector3d& v_model) { return kModelToBullet * Bt(v_model); }
+Eigen::Vector3d FromBulletWorld(const btVector3& v_bullet) {
+  return Eg(v_bullet * kModelToBullet);  // row vector times M: M^T v
+}
+btTransform ToBulletWorld(const btTransform& t_model) {
+  return btTransform(kModelToBullet) * t_model;
+}
+btTransform FromBulletWorld(const btTransform& t_bullet) {
+  return btTransform(kModelToBullet.transpose()) * t_bullet;
+}
+
 Eigen::Isometry3d Eg(const btTransform& t) {
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
   const btMatrix3x3& b = t.getBasis();
@@ -85,11 +108,12 @@ class BulletBackend final : public PhysicsBackend {
     solver_ = std::make_unique<btMultiBodyConstraintSolver>();
     world_ = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher_.get(), broadphase_.get(),
                                                         solver_.get(), config_.get());
-    world_->setGravity(btVector3(0, 0, -env_.gravity_mps2));
+    world_->setGravity(ToBulletWorld(Eigen::Vector3d(0.0, 0.0, -env_.gravity_mps2)));
     btContactSolverInfo& info = world_->getSolverInfo();
     info.m_numIterations = kSolverIterations;
     info.m_splitImpulse = 0;  // the penetration term must be a real force (spring law)
-    info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;  // else lateral 1 can be y only
+    // one friction direction, x (the turned world above): the planar friction law
+    info.m_solverMode &= ~SOLVER_USE_2_FRICTION_DIRECTIONS;
     info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;            // determinism
     info.m_globalCfm = 0;
     info.m_linearSlop = 0;
@@ -126,7 +150,7 @@ class BulletBackend final : public PhysicsBackend {
       const Eigen::Quaterniond q(t_root.linear());
       tr.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
       tr.setOrigin(Bt(t_root * model_.links[0].com_m));
-      mb_->setBaseWorldTransform(tr);
+      mb_->setBaseWorldTransform(ToBulletWorld(tr));
       mb_->setBaseVel(btVector3(0, 0, 0));
       mb_->setBaseOmega(btVector3(0, 0, 0));
     } else {
@@ -195,8 +219,8 @@ class BulletBackend final : public PhysicsBackend {
     for (size_t i = 0; i < model_.links.size(); ++i) {
       const int bt = BtLink(static_cast<int>(i));
       if (bt < 0) continue;  // fixed base: nothing moves it
-      mb_->addLinkForce(bt, Bt(ext_force_[i]));
-      mb_->addLinkTorque(bt, Bt(ext_torque_[i]));
+      mb_->addLinkForce(bt, ToBulletWorld(ext_force_[i]));
+      mb_->addLinkTorque(bt, ToBulletWorld(ext_torque_[i]));
       ext_force_[i].setZero();
       ext_torque_[i].setZero();
     }
@@ -311,7 +335,7 @@ class BulletBackend final : public PhysicsBackend {
       mb_->setupRevolute(2, root.mass_kg, Diagonal(root.inertia_kgm2), 1, id, btVector3(0, 1, 0),
                          btVector3(0, 0, 0), Bt(root.com_m), true);
     }
-    mb_->setBaseWorldTransform(btTransform::getIdentity());
+    mb_->setBaseWorldTransform(ToBulletWorld(btTransform::getIdentity()));
     // the six joints: Bullet frames sit at each link's CoM with the link's axes
     for (size_t i = 1; i < model_.links.size(); ++i) {
       const Link& l = model_.links[i];
@@ -385,7 +409,7 @@ class BulletBackend final : public PhysicsBackend {
     btTransform tr;
     tr.setIdentity();
     tr.setOrigin(Bt(center));
-    obj->setWorldTransform(tr);
+    obj->setWorldTransform(ToBulletWorld(tr));
     obj->setCollisionShape(shape.get());
     obj->setCollisionFlags(obj->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
     obj->setFriction(law.friction);
@@ -428,7 +452,7 @@ class BulletBackend final : public PhysicsBackend {
       const int bt = BtLink(static_cast<int>(i));
       const btTransform t_com =
           bt < 0 ? mb_->getBaseWorldTransform() : mb_->getLink(bt).m_cachedWorldTransform;
-      Eigen::Isometry3d pose = Eg(t_com);
+      Eigen::Isometry3d pose = Eg(FromBulletWorld(t_com));
       pose.translation() -= pose.linear() * model_.links[i].com_m;
       link_poses_[i] = pose;
     }
@@ -462,11 +486,12 @@ class BulletBackend final : public PhysicsBackend {
         const auto& refs = child_refs_[link];
         if (child < 0 || child >= static_cast<int>(refs.size())) continue;
         const Collider& col = model_.links[link].colliders[refs[child].collider];
-        // impulse on body 0 along the normal on B and the two friction directions
+        // impulse on body 0 along the normal on B and the friction direction (the second
+        // one is never solved: its impulse stays 0)
         const btVector3 impulse_on_0 = pt.m_normalWorldOnB * pt.getAppliedImpulse() +
-                                       pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
-                                       pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
-        const Eigen::Vector3d force_on_body = (body_is_0 ? 1.0 : -1.0) * inv_h * Eg(impulse_on_0);
+                                       pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1;
+        const Eigen::Vector3d force_on_body =
+            (body_is_0 ? 1.0 : -1.0) * inv_h * FromBulletWorld(impulse_on_0);
         const bool touching = pt.getDistance() <= 0.0 || pt.getAppliedImpulse() > 0.0;
         if (col.role == ContactRole::kPad && kind == EnvKind::kFloor) {
           report_.pad_force_N[col.pad_index] += force_on_body;
