@@ -6,7 +6,10 @@
 // CPU-time figures and ratios measured in one run are what to compare.
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -67,6 +70,72 @@ struct PhysicsFigure {
   double wall_us_per_period = 0.0;
   double steps_per_cpu_s = 0.0;
 };
+
+/// The floor any two-process lockstep pays on this machine: one period's hand-over and
+/// return between two processes, measured with the userspace bus's own primitive (an
+/// AF_UNIX SOCK_SEQPACKET pair, one packet each way: the emulator's batch of a period out,
+/// the controller's back; no work in between). Two context switches and four system calls.
+struct KernelFloor {
+  int round_trips = 0;
+  double null_syscall_cpu_us = 0.0;  ///< one getppid(): entry and exit of the kernel
+  double parent_cpu_us = 0.0;        ///< per round trip, the sending side (halemu's place)
+  double child_cpu_us = 0.0;         ///< per round trip, the answering side (the firmware's)
+  double wall_us = 0.0;              ///< per round trip
+  bool ok = false;
+};
+
+double RusageCpuS(const rusage& r) {
+  return static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) +
+         static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec) * 1e-6;
+}
+
+KernelFloor MeasureKernelFloor(int round_trips) {
+  KernelFloor f;
+  f.round_trips = round_trips;
+  // the price of entering the kernel at all
+  const int syscalls = 20000;
+  const double c0 = CpuNowS();
+  for (int i = 0; i < syscalls; ++i) (void)syscall(SYS_getppid);
+  f.null_syscall_cpu_us = (CpuNowS() - c0) / syscalls * 1e6;
+  // a period's batches: ~16 frames of 72 bytes out (SYNC, the devices), ~6 back
+  int sv[2];
+  if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) return f;
+  std::array<char, 2048> buf{};
+  const size_t out_bytes = 16 * 72;
+  const size_t back_bytes = 6 * 72;
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(sv[0]);
+    close(sv[1]);
+    return f;
+  }
+  if (pid == 0) {
+    // the answering process: receive a batch, answer one; nothing else
+    close(sv[0]);
+    for (int i = 0; i < round_trips; ++i) {
+      if (recv(sv[1], buf.data(), buf.size(), 0) <= 0) _exit(1);
+      if (send(sv[1], buf.data(), back_bytes, 0) < 0) _exit(1);
+    }
+    _exit(0);
+  }
+  close(sv[1]);
+  const double w0 = WallNowS();
+  const double p0 = CpuNowS();
+  bool ok = true;
+  for (int i = 0; i < round_trips && ok; ++i) {
+    ok = send(sv[0], buf.data(), out_bytes, 0) >= 0 && recv(sv[0], buf.data(), buf.size(), 0) > 0;
+  }
+  f.parent_cpu_us = (CpuNowS() - p0) / round_trips * 1e6;
+  f.wall_us = (WallNowS() - w0) / round_trips * 1e6;
+  close(sv[0]);
+  int status = 0;
+  rusage child{};
+  while (wait4(pid, &status, 0, &child) < 0) {
+  }
+  f.child_cpu_us = RusageCpuS(child) / round_trips * 1e6;
+  f.ok = ok && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  return f;
+}
 
 /// The engine alone: the standard body PD-held at `target` (the engine tests' gains).
 PhysicsFigure EngineAlone(const std::string& engine, const std::string& what, double h_s,
@@ -318,6 +387,33 @@ int RunBench(const CliContext& ctx, BenchArgs a) {
   }
   std::fflush(stdout);
 
+  // the two-process floor, in the same run as the figures it bounds
+  const KernelFloor floor = MeasureKernelFloor(20000);
+  const double floor_us = floor.parent_cpu_us + floor.child_cpu_us;
+  std::printf("\nKernel floor of a two-process lockstep (a period's batch out and back over an "
+              "AF_UNIX SOCK_SEQPACKET pair, %d round trips, no work between)\n",
+              floor.round_trips);
+  std::printf("| what | CPU us |\n|---|---:|\n");
+  std::printf("| one system call (getppid) | %s |\n",
+              Fmt(floor.null_syscall_cpu_us, "%.2f").c_str());
+  std::printf("| round trip, sending side (halemu's place) | %s |\n",
+              Fmt(floor.parent_cpu_us, "%.2f").c_str());
+  std::printf("| round trip, answering side (the firmware's place) | %s |\n",
+              Fmt(floor.child_cpu_us, "%.2f").c_str());
+  std::printf("| round trip, both (wall %s us) | %s |\n", Fmt(floor.wall_us, "%.2f").c_str(),
+              Fmt(floor_us, "%.2f").c_str());
+  if (!floor.ok) std::printf("(the measurement failed: the figures are not valid)\n");
+  std::printf("Bound on a run's CPU real-time factor over a two-process bus: 1000 us / (physics "
+              "us + %s us) per 1 ms period:\n",
+              Fmt(floor_us, "%.1f").c_str());
+  for (const auto& f : physics) {
+    if (f.what.rfind("plant", 0) != 0) continue;
+    std::printf("  %s (%s): %s (physics alone: %s)\n", f.engine.c_str(), f.what.c_str(),
+                Fmt(1e3 / (f.cpu_us_per_period + floor_us), "%.1f").c_str(),
+                Fmt(1e3 / f.cpu_us_per_period, "%.1f").c_str());
+  }
+  std::fflush(stdout);
+
   // whole runs: per step, engine and transport
   std::vector<RunFigure> runs;
   if (!a.no_runs) {
@@ -344,11 +440,17 @@ int RunBench(const CliContext& ctx, BenchArgs a) {
         "| engine | transport | step (ms) | real-time factor (wall) | loop/physics (wall) | "
         "CPU real-time factor | CPU loop/physics | physics us/period "
         "| loop us/period | longest period (ms) | bus load max / mean | emulator loop CPU s, peak "
-        "RSS MB | firmware CPU s, peak RSS MB | note |\n");
-    std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+        "RSS MB | firmware CPU s, peak RSS MB | CPU real-time factor bound (physics + floor) | "
+        "CPU us/period beyond physics + floor | note |\n");
+    std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
     for (const auto& f : runs) {
+      // CPU per period of both processes against the physics of the same run and the floor
+      const double cpu_us = f.periods > 0 ? (f.emu_cpu_s + f.fw_cpu_s) / f.periods * 1e6 : NAN;
+      // (the floor is this kernel's: inside user-mode Linux a system call costs ~20x)
+      const double physics_cpu_us =
+          f.periods > 0 && f.transport != "uml" ? f.physics_cpu_s / f.periods * 1e6 : NAN;
       std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s, %s | %s, %s "
-                  "| %s |\n",
+                  "| %s | %s | %s |\n",
                   f.engine.c_str(), f.transport.c_str(), Fmt(f.physics_step_s * 1e3, "%.3g").c_str(),
                   Fmt(f.rtf, "%.2f").c_str(), Fmt(f.loop_over_physics, "%.2f").c_str(),
                   Fmt(f.cpu_rtf, "%.2f").c_str(), Fmt(f.cpu_over_physics, "%.2f").c_str(),
@@ -356,7 +458,9 @@ int RunBench(const CliContext& ctx, BenchArgs a) {
                   Fmt(f.period_max_ms, "%.1f").c_str(), Fmt(f.load_max * 100.0, "%.1f%%").c_str(),
                   Fmt(f.load_mean * 100.0, "%.1f%%").c_str(), Fmt(f.emu_cpu_s, "%.2f").c_str(),
                   Fmt(f.emu_rss_kB / 1024.0, "%.1f").c_str(), Fmt(f.fw_cpu_s, "%.2f").c_str(),
-                  Fmt(f.fw_rss_kB / 1024.0, "%.1f").c_str(), f.note.c_str());
+                  Fmt(f.fw_rss_kB / 1024.0, "%.1f").c_str(),
+                  Fmt(1e3 / (physics_cpu_us + floor_us), "%.1f").c_str(),
+                  Fmt(cpu_us - physics_cpu_us - floor_us, "%.1f").c_str(), f.note.c_str());
     }
   }
 
@@ -364,7 +468,12 @@ int RunBench(const CliContext& ctx, BenchArgs a) {
   if (!a.json_path.empty()) {
     std::ofstream out(a.json_path);
     auto num = [](double v) { return std::isfinite(v) ? Fmt(v, "%.6g") : std::string("null"); };
-    out << "{\n  \"scenario\": \"" << a.scenario << "\",\n  \"physics\": [";
+    out << "{\n  \"scenario\": \"" << a.scenario << "\",\n  \"kernel_floor\": {\"ok\": "
+        << (floor.ok ? "true" : "false") << ", \"round_trips\": " << floor.round_trips
+        << ", \"null_syscall_cpu_us\": " << num(floor.null_syscall_cpu_us)
+        << ", \"round_trip_parent_cpu_us\": " << num(floor.parent_cpu_us)
+        << ", \"round_trip_child_cpu_us\": " << num(floor.child_cpu_us)
+        << ", \"round_trip_wall_us\": " << num(floor.wall_us) << "},\n  \"physics\": [";
     for (size_t i = 0; i < physics.size(); ++i) {
       const auto& f = physics[i];
       out << (i ? "," : "") << "\n    {\"engine\": \"" << f.engine << "\", \"what\": \"" << f.what
