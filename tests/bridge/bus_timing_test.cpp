@@ -124,6 +124,122 @@ TEST(ExactFrameBits, NeverExceedsTheTrueWorstCaseNorUndercutsTheUnstuffedLength)
   }
 }
 
+// The bit-serial definition ExactFrameBits is held to: the frame's bits written out one by
+// one, then stuffed and (classic) CRC'd bit by bit, as ISO 11898-1 describes them (the
+// implementation steps bytes through tables instead).
+FrameBits ReferenceFrameBits(const Frame& f) {
+  std::vector<uint8_t> bits;
+  auto push = [&bits](uint32_t v, int w) {
+    for (int i = w - 1; i >= 0; --i) bits.push_back(static_cast<uint8_t>((v >> i) & 1U));
+  };
+  // stuff bits of bits[0..n), those triggered before `split` also in *before; with
+  // drop_last, one due right after the last bit is not counted
+  auto stuff_bits = [&bits](size_t split, bool drop_last, uint32_t* before) {
+    uint32_t count = 0;
+    *before = 0;
+    uint8_t prev = bits[0];
+    int run = 1;
+    for (size_t i = 1; i < bits.size(); ++i) {
+      if (bits[i] == prev) {
+        ++run;
+      } else {
+        prev = bits[i];
+        run = 1;
+      }
+      if (run == 5) {
+        if (drop_last && i == bits.size() - 1) break;
+        ++count;
+        if (i < split) ++*before;
+        prev = static_cast<uint8_t>(prev ^ 1U);
+        run = 1;
+      }
+    }
+    return count;
+  };
+  static const uint8_t kFdDlc[65] = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  9,  9,  9,  10, 10,
+                                     10, 10, 11, 11, 11, 11, 12, 12, 12, 12, 13, 13, 13, 13, 13,
+                                     13, 13, 13, 14, 14, 14, 14, 14, 14, 14, 14, 14, 14, 14, 14,
+                                     14, 14, 14, 14, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15,
+                                     15, 15, 15, 15, 15};
+  FrameBits out;
+  const bool ext = f.IsExtended();
+  push(0, 1);
+  if (ext) {
+    push(f.id >> 18, 11);
+    push(3, 2);
+    push(f.id & 0x3FFFFU, 18);
+  } else {
+    push(f.id, 11);
+  }
+  uint32_t before = 0;
+  if (!f.IsFd()) {
+    const bool remote = (f.flags & kFrameRemote) != 0;
+    const uint8_t n = f.len > 8 ? 8 : f.len;
+    push(remote ? 1 : 0, 1);
+    push(0, 2);
+    push(n, 4);
+    for (uint8_t i = 0; i < n && !remote; ++i) push(f.data[i], 8);
+    push(Crc15Can(bits.data(), bits.size()), 15);
+    const uint32_t stuff = stuff_bits(bits.size(), false, &before);
+    out.nominal = static_cast<uint32_t>(bits.size()) + stuff + 10U + 3U;
+    return out;
+  }
+  const bool brs = (f.flags & kFrameBrs) != 0;
+  push(0, 1);
+  if (!ext) push(0, 1);
+  push(2, 2);  // FDF, res
+  push(brs ? 1 : 0, 1);
+  const size_t after_brs = bits.size();
+  push((f.flags & kFrameEsi) != 0 ? 1 : 0, 1);
+  push(kFdDlc[f.len], 4);
+  for (uint8_t i = 0; i < f.len; ++i) push(f.data[i], 8);
+  const uint32_t stuff = stuff_bits(after_brs - 1, true, &before);
+  const uint32_t total =
+      static_cast<uint32_t>(bits.size()) + stuff + (f.len <= 16 ? 28U : 33U) + 9U + 3U;
+  if (!brs) {
+    out.nominal = total;
+    return out;
+  }
+  out.nominal = static_cast<uint32_t>(after_brs) + before + 10U + 3U;
+  out.data = total - out.nominal;
+  return out;
+}
+
+TEST(ExactFrameBits, EqualsTheBitSerialDefinitionOnRandomFrames) {
+  // every kind of frame, payloads random and with long runs (the stuffing's hard cases:
+  // runs across the header / data and byte boundaries, a stuff bit due after the last bit)
+  std::mt19937 rng(2026);
+  static const uint8_t kFdLens[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+  int compared = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Frame f;
+    const bool fd = trial % 2 == 0;
+    const bool ext = (trial / 2) % 3 == 0;
+    uint8_t flags = ext ? kFrameExtended : 0;
+    if (fd) {
+      flags |= kFrameFd;
+      if (trial % 4 != 2) flags |= kFrameBrs;
+      if (trial % 7 == 0) flags |= kFrameEsi;
+    } else if (trial % 11 == 1) {
+      flags |= kFrameRemote;
+    }
+    f.flags = flags;
+    const uint32_t r = static_cast<uint32_t>(rng());
+    f.id = (trial % 5 == 0 ? (r % 2 ? 0x1FFFFFFFU : 0U) : r) & (ext ? 0x1FFFFFFFU : 0x7FFU);
+    f.len = fd ? kFdLens[rng() % 16] : static_cast<uint8_t>(rng() % 9);
+    for (int i = 0; i < f.len; ++i) {
+      const uint32_t kind = rng() % 4;
+      f.data[i] = static_cast<uint8_t>(kind == 0 ? 0x00 : kind == 1 ? 0xFF : kind == 2 ? 0xF0 : rng());
+    }
+    const FrameBits want = ReferenceFrameBits(f);
+    const FrameBits got = ExactFrameBits(f);
+    ASSERT_EQ(got.nominal, want.nominal) << "trial " << trial << " id " << f.id << " len " << int(f.len);
+    ASSERT_EQ(got.data, want.data) << "trial " << trial << " id " << f.id << " len " << int(f.len);
+    ++compared;
+  }
+  EXPECT_EQ(compared, 20000);
+}
+
 TEST(DurationNs, ChargesEachPhaseAtItsBitRate) {
   BusProfile fd = DefaultBusProfile();  // 1 M / 5 M
   EXPECT_EQ(DurationNs(FrameBits{34, 113}, fd), 34000U + 22600U);

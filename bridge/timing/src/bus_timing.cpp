@@ -13,51 +13,109 @@ constexpr uint32_t kIntermissionBits = 3;
 constexpr uint32_t kTailBits = 1 + 1 + 1 + 7;  // CRC delimiter, ACK slot, ACK delimiter, EOF
 constexpr uint32_t kErrorFrameBits = 6 + 8;    // error flag + error delimiter
 
-// Bit stream of one frame, most significant bit of each field first.
-class Bits {
+// Bit stuffing and the CRC-15 of one frame's bits, fed most significant bit first without
+// storing them. After five equal bits the transmitter inserts their complement, which starts
+// the next run; a byte is stepped through a 256-entry table per stuffing state (the last bit
+// and its run of 1..4) instead of bit by bit, and the CRC through a 256-entry table: the
+// per-frame cost of the bus model, ~20 frames a period, was ~30 000 instructions bit-serial
+// (docs/performance.md). tests/bridge/bus_timing_test.cpp holds it to the bit-serial
+// definition over random frames.
+class StuffCounter {
  public:
-  void Push(uint32_t value, int width) {
-    for (int i = width - 1; i >= 0; --i) bits_[n_++] = static_cast<uint8_t>((value >> i) & 1U);
+  /// Starts after the start-of-frame bit (dominant: 0, a run of 1).
+  StuffCounter() = default;
+
+  /// One bit.
+  void Bit(uint32_t bit) {
+    const uint8_t b = static_cast<uint8_t>(bit & 1U);
+    crc_ = CrcStep(crc_, b);
+    if (b == prev_) {
+      if (++run_ == 5) {
+        ++stuff_;
+        prev_ = static_cast<uint8_t>(prev_ ^ 1U);
+        run_ = 1;
+      }
+    } else {
+      prev_ = b;
+      run_ = 1;
+    }
+    ++bits_;
   }
-  void PushBytes(const uint8_t* data, uint8_t len) {
-    for (uint8_t i = 0; i < len; ++i) Push(data[i], 8);
+  /// A field of `width` bits, most significant first.
+  void Field(uint32_t value, int width) {
+    for (int i = width - 1; i >= 0; --i) Bit(value >> i);
   }
-  const uint8_t* data() const { return bits_; }
-  size_t size() const { return n_; }
+  /// A data byte, most significant bit first (table-driven; the same as Field(byte, 8)).
+  void Byte(uint8_t byte) {
+    const Tables& t = GetTables();
+    const uint8_t state = static_cast<uint8_t>(prev_ * 4U + (run_ - 1U));
+    const uint8_t out = t.stuff[state][byte];
+    stuff_ += out >> 4;
+    prev_ = static_cast<uint8_t>((out >> 2) & 1U);
+    run_ = static_cast<uint8_t>((out & 3U) + 1U);
+    crc_ = static_cast<uint16_t>(((crc_ << 8) & 0x7FFFU) ^ t.crc[((crc_ >> 7) ^ byte) & 0xFFU]);
+    bits_ += 8;
+  }
+  /// Whether the next bit, if equal to the last, would be the fifth of a run: a stuff bit
+  /// would follow it.
+  bool RunOfFour() const { return run_ == 4; }
+  uint8_t Last() const { return prev_; }
+
+  uint32_t stuff() const { return stuff_; }
+  uint32_t bits() const { return bits_; }
+  uint16_t crc() const { return crc_; }
 
  private:
-  uint8_t bits_[640] = {};
-  size_t n_ = 0;
-};
-
-// Dynamic stuff bits of bits[0..n): after five equal bits the complement is inserted and
-// starts the next run. Counts stuff bits triggered before index `split` into *before.
-// With `drop_last`, a stuff bit due right after the last bit is not counted (CAN FD: the
-// first fixed stuff bit of the CRC field takes its place).
-uint32_t CountStuffBits(const uint8_t* bits, size_t n, size_t split, bool drop_last,
-                        uint32_t* before) {
-  uint32_t count = 0;
-  *before = 0;
-  if (n == 0) return 0;
-  uint8_t prev = bits[0];
-  int run = 1;
-  for (size_t i = 1; i < n; ++i) {
-    if (bits[i] == prev) {
-      ++run;
-    } else {
-      prev = bits[i];
-      run = 1;
-    }
-    if (run == 5) {
-      if (drop_last && i == n - 1) break;
-      ++count;
-      if (i < split) ++*before;
-      prev = static_cast<uint8_t>(prev ^ 1U);
-      run = 1;
-    }
+  struct Tables {
+    // per state (last bit * 4 + run - 1) and byte: stuff bits << 4 | last bit << 2 | run - 1
+    uint8_t stuff[8][256];
+    uint16_t crc[256];
+  };
+  static uint16_t CrcStep(uint16_t crc, uint8_t bit) {
+    const bool next = (bit != 0) != (((crc >> 14) & 1U) != 0);
+    crc = static_cast<uint16_t>((crc << 1) & 0x7FFFU);
+    return next ? static_cast<uint16_t>(crc ^ 0x4599U) : crc;
   }
-  return count;
-}
+  static const Tables& GetTables() {
+    static const Tables tables = [] {
+      Tables t{};
+      for (uint32_t state = 0; state < 8; ++state) {
+        for (uint32_t byte = 0; byte < 256; ++byte) {
+          uint8_t prev = static_cast<uint8_t>(state / 4U);
+          uint8_t run = static_cast<uint8_t>(state % 4U + 1U);
+          uint32_t stuff = 0;
+          for (int i = 7; i >= 0; --i) {
+            const uint8_t b = static_cast<uint8_t>((byte >> i) & 1U);
+            if (b == prev) {
+              if (++run == 5) {
+                ++stuff;
+                prev = static_cast<uint8_t>(prev ^ 1U);
+                run = 1;
+              }
+            } else {
+              prev = b;
+              run = 1;
+            }
+          }
+          t.stuff[state][byte] = static_cast<uint8_t>(stuff << 4 | prev << 2 | (run - 1U));
+        }
+      }
+      for (uint32_t i = 0; i < 256; ++i) {
+        uint16_t crc = static_cast<uint16_t>(i << 7);
+        for (int k = 0; k < 8; ++k) crc = CrcStep(crc, 0);
+        t.crc[i] = crc;
+      }
+      return t;
+    }();
+    return tables;
+  }
+
+  uint8_t prev_ = 0;  // start of frame: dominant
+  uint8_t run_ = 1;
+  uint32_t stuff_ = 0;
+  uint32_t bits_ = 1;
+  uint16_t crc_ = CrcStep(0, 0);  // the CRC covers the start-of-frame bit too
+};
 
 // FD data length code of a valid FD length.
 uint32_t FdDlc(uint8_t len) {
@@ -237,54 +295,64 @@ FrameBits ExactFrameBits(const Frame& f) {
   const bool ext = f.IsExtended();
   const bool remote = (f.flags & kFrameRemote) != 0;
   const uint8_t len = f.len > kFdMaxLen ? kFdMaxLen : f.len;
-  Bits b;
-  // start of frame and arbitration field
-  b.Push(0, 1);
+  StuffCounter b;
+  // (start of frame: in the counter) arbitration field
   if (ext) {
-    b.Push(f.id >> 18, 11);
-    b.Push(1, 1);  // SRR
-    b.Push(1, 1);  // IDE
-    b.Push(f.id & 0x3FFFFU, 18);
+    b.Field(f.id >> 18, 11);
+    b.Bit(1);  // SRR
+    b.Bit(1);  // IDE
+    b.Field(f.id & 0x3FFFFU, 18);
   } else {
-    b.Push(f.id, 11);
+    b.Field(f.id, 11);
   }
   if (!f.IsFd()) {
     // classic: RTR, IDE/r1, r0, DLC, data, CRC-15; stuffing over all of it
-    b.Push(remote ? 1 : 0, 1);
-    b.Push(0, 2);  // SFF: IDE + r0; EFF: r1 + r0
-    b.Push(len > 8 ? 8 : len, 4);
-    if (!remote) b.PushBytes(f.data, len > 8 ? 8 : len);
-    b.Push(Crc15Can(b.data(), b.size()), 15);
-    uint32_t unused = 0;
-    const uint32_t stuff = CountStuffBits(b.data(), b.size(), b.size(), false, &unused);
-    out.nominal = static_cast<uint32_t>(b.size()) + stuff + kTailBits + kIntermissionBits;
+    b.Bit(remote ? 1 : 0);
+    b.Field(0, 2);  // SFF: IDE + r0; EFF: r1 + r0
+    const uint8_t n = len > 8 ? 8 : len;
+    b.Field(n, 4);
+    if (!remote) {
+      for (uint8_t i = 0; i < n; ++i) b.Byte(f.data[i]);
+    }
+    b.Field(b.crc(), 15);
+    out.nominal = b.bits() + b.stuff() + kTailBits + kIntermissionBits;
     return out;
   }
-  // FD: RRS, (IDE), FDF, res, BRS | ESI, DLC, data
+  // FD: RRS, (IDE), FDF, res | BRS, ESI, DLC, data. A stuff bit triggered by BRS itself
+  // follows BRS: already in the data phase, so the arbitration phase's count is taken
+  // before BRS.
   const bool brs = (f.flags & kFrameBrs) != 0;
-  b.Push(0, 1);            // RRS
-  if (!ext) b.Push(0, 1);  // IDE
-  b.Push(1, 1);            // FDF
-  b.Push(0, 1);            // res
-  b.Push(brs ? 1 : 0, 1);
-  const size_t after_brs = b.size();  // BRS is bit after_brs - 1
-  b.Push((f.flags & kFrameEsi) != 0 ? 1 : 0, 1);
-  b.Push(FdDlc(len), 4);
-  b.PushBytes(f.data, len);
-  uint32_t arbitration_stuff = 0;
-  // a stuff bit triggered by BRS itself follows BRS: already in the data phase
-  const uint32_t stuff =
-      CountStuffBits(b.data(), b.size(), after_brs - 1, true, &arbitration_stuff);
+  b.Bit(0);            // RRS
+  if (!ext) b.Bit(0);  // IDE
+  b.Bit(1);            // FDF
+  b.Bit(0);            // res
+  const uint32_t arbitration_stuff = b.stuff();
+  b.Bit(brs ? 1 : 0);
+  const uint32_t after_brs = b.bits();
+  // the last bit of DLC + data goes in alone: a stuff bit due right after it is not sent
+  // (the first fixed stuff bit of the CRC field takes its place)
+  b.Bit((f.flags & kFrameEsi) != 0 ? 1 : 0);
+  uint32_t last_value = FdDlc(len);
+  if (len == 0) {
+    b.Field(last_value >> 1, 3);
+  } else {
+    b.Field(last_value, 4);
+    for (uint8_t i = 0; i + 1 < len; ++i) b.Byte(f.data[i]);
+    b.Field(f.data[len - 1] >> 1, 7);
+  }
+  last_value &= 1U;
+  if (len > 0) last_value = f.data[len - 1] & 1U;
+  const bool dropped = b.RunOfFour() && b.Last() == last_value;
+  b.Bit(last_value);
+  const uint32_t stuff = b.stuff() - (dropped ? 1U : 0U);
   // fixed-stuffed CRC field (stuff count, CRC17/21, fixed stuff bits) incl. CRC delimiter
   const uint32_t crc_field = len <= 16 ? 28U : 33U;
-  const uint32_t total =
-      static_cast<uint32_t>(b.size()) + stuff + crc_field + 9U + kIntermissionBits;
+  const uint32_t total = b.bits() + stuff + crc_field + 9U + kIntermissionBits;
   if (!brs) {
     out.nominal = total;
     return out;
   }
-  out.nominal =
-      static_cast<uint32_t>(after_brs) + arbitration_stuff + kTailBits + kIntermissionBits;
+  out.nominal = after_brs + arbitration_stuff + kTailBits + kIntermissionBits;
   out.data = total - out.nominal;
   return out;
 }
