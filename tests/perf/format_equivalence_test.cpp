@@ -14,6 +14,7 @@
 #include <string>
 
 #include "halemu/bridge/frame.hpp"
+#include "halemu/emu/recorder.hpp"
 
 namespace halemu::bridge {
 namespace {
@@ -96,6 +97,46 @@ TEST(FormatEquivalence, TraceNumbersAreWhatPrintfPercentNineGWrites) {
     }
     const double v = physical(rng) * std::pow(10.0, static_cast<double>(rng() % 9) - 6.0);
     ASSERT_EQ(ToChars9(v), Printf9(v)) << k;
+  }
+}
+
+
+TEST(FormatEquivalence, TheTracesOwnFormatterIsPrintfPercentNineG) {
+  // halemu::emu::FormatPercent9g (an extended-precision fast path, to_chars at ties and
+  // extremes) against snprintf "%.9g": the edges, every exponent, the trace's magnitudes,
+  // numbers on a 9-digit grid and halfway between two (its tie path), and decimal ties
+  auto fast = [](double v) {
+    char buf[32];
+    return std::string(buf, emu::FormatPercent9g(v, buf));
+  };
+  const double edges[] = {0.0, -0.0, 1.0, -1.0, 0.1, 1e-5, 1e-4, 9.99999999e-5, 9.999999995e-5,
+                          123456789.0, 1234567890.0, 999999999.5, 999999999.4, 99999999.95,
+                          0.000123456789, 1e-18, 9.9e-19, 1e18, 9.99999999e17, 1.5e-308,
+                          5e-324, 1.7976931348623157e308, -2.5e-7, 1e16, 74.0, 0.74, 0.5474,
+                          3.14159265358979, 0.0005, 0.00050000000000000001, 2.5, 1.0000000005,
+                          std::numeric_limits<double>::infinity(),
+                          -std::numeric_limits<double>::infinity(),
+                          std::numeric_limits<double>::quiet_NaN()};
+  for (double v : edges) EXPECT_EQ(fast(v), Printf9(v)) << v;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> physical(-2000.0, 2000.0);
+  for (int k = 0; k < 200000; ++k) {
+    uint64_t bits = rng();
+    double any;
+    std::memcpy(&any, &bits, sizeof any);
+    if (!std::isnan(any)) {
+      ASSERT_EQ(fast(any), Printf9(any)) << k;
+    }
+    const double v = physical(rng) * std::pow(10.0, static_cast<double>(rng() % 13) - 9.0);
+    ASSERT_EQ(fast(v), Printf9(v)) << k;
+    // a 9-digit decimal and the midpoint after it, at a random exponent
+    const double e = std::pow(10.0, static_cast<double>(rng() % 25) - 12.0);
+    const auto digits = static_cast<double>(100000000 + rng() % 900000000);
+    ASSERT_EQ(fast(digits * e), Printf9(digits * e)) << k;
+    ASSERT_EQ(fast((digits + 0.5) * e), Printf9((digits + 0.5) * e)) << k;
+    // a trace's times: microseconds as seconds
+    const double t = static_cast<double>(rng() % 90000000000ULL) * 1e-6;
+    ASSERT_EQ(fast(t), Printf9(t)) << k;
   }
 }
 

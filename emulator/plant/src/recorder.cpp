@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/emu/recorder.hpp"
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <stdexcept>
 
 namespace halemu::emu {
@@ -17,14 +19,105 @@ const char* const kPad[3] = {"toe", "ball", "heel"};
 void Field(std::string* line, double v) {
   line->push_back(',');
   if (std::isnan(v)) return;
-  // "%.9g" exactly (std::to_chars with a precision is specified as printf's %g), without
-  // printf's multi-precision path: a run formats ~75 numbers per period
   char buf[32];
-  const std::to_chars_result r =
-      std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
-  line->append(buf, static_cast<size_t>(r.ptr - buf));
+  line->append(buf, FormatPercent9g(v, buf));
+}
+
+// 10^k for k = 0..27, each exact in x87 extended precision (5^27 < 2^64)
+long double Pow10(int k) {
+  static const auto kTable = [] {
+    std::array<long double, 28> t{};
+    long double p = 1.0L;
+    for (auto& e : t) {
+      e = p;
+      p *= 10.0L;
+    }
+    return t;
+  }();
+  return kTable[static_cast<size_t>(k)];
+}
+
+size_t SlowPercent9g(double v, char* out) {
+  // std::to_chars with a precision is specified as printf's %g
+  const std::to_chars_result r = std::to_chars(out, out + 32, v, std::chars_format::general, 9);
+  return static_cast<size_t>(r.ptr - out);
 }
 }  // namespace
+
+size_t FormatPercent9g(double v, char* out) {
+  // The 9 significant digits from one product in extended precision: a * 10^k for the k that
+  // puts it in [1e8, 1e9) is correctly rounded to 64 bits, so within 1e9 * 2^-64 = 5.4e-11
+  // of the exact decimal value; unless that lies within 1e-6 of a rounding tie, rounding it
+  // to the nearest integer gives printf's 9 digits. Ties, zero, infinities, NaN, extended
+  // precision that is not 64 bits, and magnitudes outside 1e-18..1e18 go through
+  // std::to_chars (the trace's numbers are ~1e-6..1e4; a run formats ~75 a period).
+  static_assert(sizeof(long double) >= 10, "x87 extended precision expected");
+  const double a = std::fabs(v);
+  if (std::numeric_limits<long double>::digits != 64 || !(a >= 1e-18 && a < 1e18)) {
+    return SlowPercent9g(v, out);
+  }
+  int e10 = static_cast<int>(std::floor(std::log10(a)));
+  long double scaled = 0.0L;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const int k = 8 - e10;
+    scaled = k >= 0 ? static_cast<long double>(a) * Pow10(k) : static_cast<long double>(a) / Pow10(-k);
+    if (scaled < 1e8L) {
+      --e10;
+    } else if (scaled >= 1e9L) {
+      ++e10;
+    } else {
+      break;
+    }
+  }
+  if (!(scaled >= 1e8L && scaled < 1e9L)) return SlowPercent9g(v, out);
+  const long double whole = std::floor(scaled);
+  const long double frac = scaled - whole;
+  if (std::fabs(frac - 0.5L) < 1e-6L) return SlowPercent9g(v, out);
+  auto m = static_cast<uint64_t>(whole) + (frac > 0.5L ? 1U : 0U);
+  if (m == 1000000000U) {
+    m = 100000000U;
+    ++e10;
+  }
+  // the 9 digits, then printf's %g layout: exponent form if X < -4 or X >= 9, trailing
+  // zeros (and a bare point) removed
+  char digits[9];
+  for (int i = 8; i >= 0; --i) {
+    digits[i] = static_cast<char>('0' + m % 10U);
+    m /= 10U;
+  }
+  int n_digits = 9;
+  while (n_digits > 1 && digits[n_digits - 1] == '0') --n_digits;
+  size_t n = 0;
+  if (v < 0) out[n++] = '-';
+  if (e10 < -4 || e10 >= 9) {
+    out[n++] = digits[0];
+    if (n_digits > 1) {
+      out[n++] = '.';
+      for (int i = 1; i < n_digits; ++i) out[n++] = digits[i];
+    }
+    out[n++] = 'e';
+    out[n++] = e10 < 0 ? '-' : '+';
+    const int x = e10 < 0 ? -e10 : e10;
+    if (x >= 100) out[n++] = static_cast<char>('0' + x / 100);
+    out[n++] = static_cast<char>('0' + (x / 10) % 10);
+    out[n++] = static_cast<char>('0' + x % 10);
+    return n;
+  }
+  if (e10 >= 0) {
+    // X + 1 digits before the point
+    for (int i = 0; i <= e10; ++i) out[n++] = i < n_digits ? digits[i] : '0';
+    if (n_digits > e10 + 1) {
+      out[n++] = '.';
+      for (int i = e10 + 1; i < n_digits; ++i) out[n++] = digits[i];
+    }
+    return n;
+  }
+  out[n++] = '0';
+  out[n++] = '.';
+  for (int i = 0; i < -e10 - 1; ++i) out[n++] = '0';
+  for (int i = 0; i < n_digits; ++i) out[n++] = digits[i];
+  return n;
+}
 
 TraceRow MakeTraceRow(const PlantTruth& truth, const PlantMeasurements& meas,
                       const ExternalSignals& external) {

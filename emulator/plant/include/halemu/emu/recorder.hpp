@@ -79,6 +79,9 @@ TraceRow MakeTraceRow(const PlantTruth& truth, const PlantMeasurements& meas,
 std::string TraceCsvHeader();
 /// One row as a CSV line (no newline); NaN as an empty field; %.9g.
 std::string TraceCsvLine(const TraceRow& row);
+/// Writes `v` exactly as printf("%.9g", v) does into `out` (at least 32 chars; no NUL) and
+/// returns the length: the trace's number format. Any double, NaN as printf writes it.
+size_t FormatPercent9g(double v, char* out);
 
 /// Keeps every row of a run.
 class Recorder {
