@@ -27,6 +27,6 @@ target_compile_options(inprocess_bench PRIVATE ${HALEMU_WARNINGS})
 
 # the printf-free formatters of can.log and trace.csv write what printf writes
 add_executable(perf_format_equivalence_test format_equivalence_test.cpp)
-target_link_libraries(perf_format_equivalence_test PRIVATE halemu::bus halemu_emu_plant GTest::gtest_main)
+target_link_libraries(perf_format_equivalence_test PRIVATE halemu::bus halemu_emu_plant halemu_emu_json GTest::gtest_main)
 target_compile_options(perf_format_equivalence_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(perf_format_equivalence_test PROPERTIES LABELS emulator)

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "halemu/bridge/frame.hpp"
+#include "halemu/emu/json_text.hpp"
 #include "halemu/emu/recorder.hpp"
 
 namespace halemu::bridge {
@@ -137,6 +138,28 @@ TEST(FormatEquivalence, TheTracesOwnFormatterIsPrintfPercentNineG) {
     // a trace's times: microseconds as seconds
     const double t = static_cast<double>(rng() % 90000000000ULL) * 1e-6;
     ASSERT_EQ(fast(t), Printf9(t)) << k;
+  }
+}
+
+
+TEST(FormatEquivalence, TheReportsJsonNumbersArePrintfPercentStarG) {
+  // json::Num(v, digits) (std::to_chars) against snprintf "%.*g" at the precisions the
+  // report and summary use, over random doubles and physical magnitudes
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> physical(-2000.0, 2000.0);
+  for (int k = 0; k < 60000; ++k) {
+    const int digits = 1 + static_cast<int>(rng() % 17);
+    uint64_t bits = rng();
+    double any;
+    std::memcpy(&any, &bits, sizeof any);
+    const double v = k % 2 ? any : physical(rng) * std::pow(10.0, static_cast<double>(rng() % 13) - 9.0);
+    if (!std::isfinite(v)) {
+      EXPECT_EQ(emu::json::Num(v, digits), "null");
+      continue;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    ASSERT_EQ(emu::json::Num(v, digits), std::string(buf)) << k << " digits " << digits;
   }
 }
 

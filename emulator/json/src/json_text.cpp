@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/emu/json_text.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -50,9 +51,16 @@ std::string Str(std::string_view s) {
 
 std::string Num(double v, int digits) {
   if (!std::isfinite(v)) return "null";
+  // printf's "%.*g" (std::to_chars with a precision is specified as it), a third of its cost:
+  // a run's report data formats every trace number once (~2 million for a 36 s run)
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v,
+                                               std::chars_format::general, digits < 1 ? 1 : digits);
+  if (r.ec != std::errc()) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);  // > 40 characters: cannot happen at <= 17
+    return buf;
+  }
+  return std::string(buf, static_cast<size_t>(r.ptr - buf));
 }
 
 std::string NumArray(const std::vector<double>& v, int digits, std::string_view separator) {
