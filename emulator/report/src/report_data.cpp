@@ -2,6 +2,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +39,13 @@ bool ParseField(const std::string& s, double* v) {
     *v = kNaN;
     return true;
   }
+  // std::from_chars first (correctly rounded like strtod, without its locale and
+  // multi-precision set-up: a report reads ~2 million numbers of a 36 s run); what it does
+  // not take whole (a leading '+' or blank, hex) goes to strtod as before
+  const char* first = s.data();
+  const char* last = first + s.size();
+  const std::from_chars_result r = std::from_chars(first, last, *v);
+  if (r.ec == std::errc() && r.ptr == last) return true;
   char* end = nullptr;
   *v = std::strtod(s.c_str(), &end);
   return end != nullptr && *end == '\0';
