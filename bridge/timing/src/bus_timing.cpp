@@ -43,6 +43,9 @@ class StuffCounter {
   }
   /// A field of `width` bits, most significant first.
   void Field(uint32_t value, int width) {
+    // whole bytes through the tables (stuffing and the CRC are bit-serial, so a byte may
+    // start at any bit of the frame), the rest bit by bit
+    for (; width >= 8; width -= 8) Byte(static_cast<uint8_t>(value >> (width - 8)));
     for (int i = width - 1; i >= 0; --i) Bit(value >> i);
   }
   /// A data byte, most significant bit first (table-driven; the same as Field(byte, 8)).
@@ -389,7 +392,8 @@ uint64_t BusTimingModel::Submit(const Frame& frame, uint64_t ready_ns, int node)
   const uint64_t sequence = next_sequence_++;
   // error frames go first; everything else by its arbitration field
   const uint64_t key = frame.IsError() ? 0 : ArbitrationKey(frame) + 1;
-  pending_.push_back(Pending{frame, node, sequence, std::max(ready_ns, now_ns_), key});
+  pending_.push_back(
+      Pending{frame, node, sequence, std::max(ready_ns, now_ns_), key, Bits(frame)});
   return sequence;
 }
 
@@ -410,7 +414,7 @@ bool BusTimingModel::StartNext(uint64_t t_ns) {
   tx.sequence = best->sequence;
   tx.ready_ns = best->ready_ns;
   tx.start_ns = t_ns;
-  tx.bits = Bits(best->frame);
+  tx.bits = best->bits;
   tx.end_ns = t_ns + DurationNs(tx.bits, profile_);
   const uint64_t intermission_ns =
       (kIntermissionBits * 1000000000ULL + profile_.nominal_bitrate_bps - 1) /
@@ -463,7 +467,7 @@ uint64_t BusTimingModel::NextDeliveryNs() const {
   const uint64_t intermission_ns =
       (kIntermissionBits * 1000000000ULL + profile_.nominal_bitrate_bps - 1) /
       profile_.nominal_bitrate_bps;
-  return start + DurationNs(Bits(best->frame), profile_) - intermission_ns;
+  return start + DurationNs(best->bits, profile_) - intermission_ns;
 }
 
 double BusTimingModel::LoadInWindow(uint64_t t0_ns, uint64_t t1_ns) const {

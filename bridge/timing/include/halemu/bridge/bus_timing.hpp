@@ -134,6 +134,7 @@ class BusTimingModel {
     uint64_t sequence;
     uint64_t ready_ns;
     uint64_t key;
+    FrameBits bits;  // its length, worked out once at Submit
   };
   // starts the arbitration winner among frames ready at `t_ns`
   bool StartNext(uint64_t t_ns);
