@@ -1015,7 +1015,9 @@ void Runner::RecordPeriod(double load) {
     live_->Publish(row);
     last_row_ = row;
   }
-  std::fprintf(trace_, "%s\n", TraceCsvLine(row).c_str());
+  const std::string line = TraceCsvLine(row);
+  std::fwrite(line.data(), 1, line.size(), trace_);
+  std::fputc('\n', trace_);
   ++trace_rows_;
   oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1);
   ObserveFaults();

@@ -56,7 +56,11 @@ size_t FormatPercent9g(double v, char* out) {
   if (std::numeric_limits<long double>::digits != 64 || !(a >= 1e-18 && a < 1e18)) {
     return SlowPercent9g(v, out);
   }
-  int e10 = static_cast<int>(std::floor(std::log10(a)));
+  // decimal exponent from the binary one (floor(e2 log10 2) is within one of it; the loop
+  // below settles it), without a log10 call
+  int e2 = 0;
+  (void)std::frexp(a, &e2);
+  int e10 = static_cast<int>(std::floor(static_cast<double>(e2 - 1) * 0.30102999566398120));
   long double scaled = 0.0L;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const int k = 8 - e10;
