@@ -64,9 +64,9 @@ class StuffCounter {
   bool RunOfFour() const { return run_ == 4; }
   uint8_t Last() const { return prev_; }
 
-  uint32_t stuff() const { return stuff_; }
-  uint32_t bits() const { return bits_; }
-  uint16_t crc() const { return crc_; }
+  uint32_t Stuff() const { return stuff_; }
+  uint32_t Count() const { return bits_; }
+  uint16_t Crc() const { return crc_; }
 
  private:
   struct Tables {
@@ -317,8 +317,8 @@ FrameBits ExactFrameBits(const Frame& f) {
     if (!remote) {
       for (uint8_t i = 0; i < n; ++i) b.Byte(f.data[i]);
     }
-    b.Field(b.crc(), 15);
-    out.nominal = b.bits() + b.stuff() + kTailBits + kIntermissionBits;
+    b.Field(b.Crc(), 15);
+    out.nominal = b.Count() + b.Stuff() + kTailBits + kIntermissionBits;
     return out;
   }
   // FD: RRS, (IDE), FDF, res | BRS, ESI, DLC, data. A stuff bit triggered by BRS itself
@@ -329,9 +329,9 @@ FrameBits ExactFrameBits(const Frame& f) {
   if (!ext) b.Bit(0);  // IDE
   b.Bit(1);            // FDF
   b.Bit(0);            // res
-  const uint32_t arbitration_stuff = b.stuff();
+  const uint32_t arbitration_stuff = b.Stuff();
   b.Bit(brs ? 1 : 0);
-  const uint32_t after_brs = b.bits();
+  const uint32_t after_brs = b.Count();
   // the last bit of DLC + data goes in alone: a stuff bit due right after it is not sent
   // (the first fixed stuff bit of the CRC field takes its place)
   b.Bit((f.flags & kFrameEsi) != 0 ? 1 : 0);
@@ -347,10 +347,10 @@ FrameBits ExactFrameBits(const Frame& f) {
   if (len > 0) last_value = f.data[len - 1] & 1U;
   const bool dropped = b.RunOfFour() && b.Last() == last_value;
   b.Bit(last_value);
-  const uint32_t stuff = b.stuff() - (dropped ? 1U : 0U);
+  const uint32_t stuff = b.Stuff() - (dropped ? 1U : 0U);
   // fixed-stuffed CRC field (stuff count, CRC17/21, fixed stuff bits) incl. CRC delimiter
   const uint32_t crc_field = len <= 16 ? 28U : 33U;
-  const uint32_t total = b.bits() + stuff + crc_field + 9U + kIntermissionBits;
+  const uint32_t total = b.Count() + stuff + crc_field + 9U + kIntermissionBits;
   if (!brs) {
     out.nominal = total;
     return out;

@@ -101,8 +101,8 @@ KernelFloor MeasureKernelFloor(int round_trips) {
   int sv[2];
   if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) return f;
   std::array<char, 2048> buf{};
-  const size_t out_bytes = 16 * 72;
-  const size_t back_bytes = 6 * 72;
+  const size_t out_bytes = size_t{16} * 72U;
+  const size_t back_bytes = size_t{6} * 72U;
   const pid_t pid = fork();
   if (pid < 0) {
     close(sv[0]);
