@@ -53,3 +53,9 @@ add_test(NAME tools.soak_smoke
          COMMAND ${PROJECT_SOURCE_DIR}/tools/soak 2 --smoke --out ${CMAKE_CURRENT_BINARY_DIR}/soak-smoke
                  --halemu $<TARGET_FILE:halemu>)
 set_tests_properties(tools.soak_smoke PROPERTIES LABELS integration TIMEOUT 240)
+
+# tools/soak's drift rule and --analyze on hand-made series (issue 9): a pure trend fails,
+# scatter without trend passes, a step fails, 3 cycles are inconclusive (docs/reliability.md)
+add_test(NAME tools.soak_analysis
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/soak_analysis_test.py)
+set_tests_properties(tools.soak_analysis PROPERTIES LABELS integration TIMEOUT 60)
