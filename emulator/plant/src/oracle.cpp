@@ -14,6 +14,17 @@ constexpr double kDegPerRad = 180.0 / M_PI;
 constexpr double kDescentPersist_s = 0.02;
 constexpr double kUnsupportedPersist_s = 0.05;
 constexpr double kSeatOffPersist_s = 0.25;
+/// The seat as a support (com_supported): a spell of the CoM off the feet, bars under
+/// bar_support_N, that ends in the seat taking him with the pelvis at most this much lower
+/// than where the spell began is the seat catching him, not a loss of support, provided the
+/// landing is gentle (contact speed within fast_descent_mps, the no_fall landing check). 3 cm:
+/// the height above the seat the firmware's descent leaves to the decay (controller.md
+/// section 4, item 12), i.e. the last part of a descent, where the seat is the nearest
+/// support; a spell that begins higher is a loss of balance whatever follows.
+constexpr double kSeatCatchDrop_m = 0.03;
+/// After a seat contact: the window in which its peak seat force is taken (the contact
+/// transient of a landing is over within ~50 ms in the plant).
+constexpr double kLandingWindow_s = 0.3;
 /// Events kept per run (the counts in the summary keep counting).
 constexpr std::size_t kMaxEvents = 200;
 
@@ -46,6 +57,14 @@ void Oracle::Reset() {
   first_ = true;
   fast_descent_timer_ = slow_descent_timer_ = unsupported_timer_ = seat_off_timer_ = 0.0;
   in_fall_ = in_hoist_ = in_stop_ = in_other_ = in_unsupported_ = false;
+  was_seated_ = false;
+  prev_vz_mps_ = 0.0;
+  spell_start_z_m_ = kNaN;
+  spell_counted_s_ = 0.0;
+  spell_event_ = -1;
+  landing_left_s_ = -1.0;
+  landing_speed_mps_ = landing_peak_N_ = 0.0;
+  landing_t_s_ = 0.0;
 }
 
 bool Oracle::Seated(const PlantTruth& truth) const {
@@ -70,7 +89,12 @@ bool Oracle::Persist(bool condition, double dt_s, double min_s, double* timer) c
 void Oracle::Observe(const PlantTruth& truth, int phase) {
   const double t = static_cast<double>(truth.t_us) * 1e-6;
   const double dt = first_ ? 0.0 : t - last_t_s_;
-  if (first_) summary_.seated = Seated(truth);  // the initial posture is not an event
+  if (first_) {
+    // the initial posture is not an event, nor a landing
+    summary_.seated = Seated(truth);
+    was_seated_ = summary_.seated;
+    prev_vz_mps_ = truth.pelvis_velocity_mps.z();
+  }
   first_ = false;
   last_t_s_ = t;
   summary_.last_t_s = t;
@@ -164,20 +188,94 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
   }
   in_other_ = other;
 
-  // COM over the support, unless seated or the bars hold him
+  // landings: the seat taking him (not seated -> seated). The pelvis's downward speed at
+  // contact (the larger of this period's and the last free one's: the seat already brakes
+  // it in the period it is seen) must stay within the fall threshold: a landing faster than
+  // fast_descent_mps is a fall onto the seat (no_fall), with no debounce. Its peak seat force
+  // over kLandingWindow_s is reported with it.
+  const bool landed = seated && !was_seated_;
+  if (landed) {
+    ++summary_.landings;
+    landing_t_s_ = t;
+    landing_speed_mps_ = std::max({-vz, -prev_vz_mps_, 0.0});
+    landing_peak_N_ = truth.seat_force_N;
+    landing_left_s_ = kLandingWindow_s;
+    summary_.max_landing_speed_mps = std::max(summary_.max_landing_speed_mps, landing_speed_mps_);
+    if (landing_speed_mps_ > spec_.fast_descent_mps) {
+      ++summary_.falls;
+      ++summary_.hard_landings;
+      std::snprintf(buf, sizeof buf, "pelvis down at %.2f m/s at seat contact (limit %.2f m/s)",
+                    landing_speed_mps_, spec_.fast_descent_mps);
+      Event(t, "fall_hard_landing", buf);
+    }
+  } else if (landing_left_s_ >= 0.0) {
+    landing_peak_N_ = std::max(landing_peak_N_, truth.seat_force_N);
+    landing_left_s_ -= dt;
+    if (landing_left_s_ < 0.0 || !seated) {
+      std::snprintf(buf, sizeof buf, "pelvis down at %.2f m/s at contact, peak seat force %.0f N",
+                    landing_speed_mps_, landing_peak_N_);
+      Event(landing_t_s_, "landing", buf);
+      landing_left_s_ = -1.0;
+    }
+  }
+
+  if (landing_left_s_ >= 0.0 || landed) {
+    summary_.max_landing_seat_force_N =
+        std::max(summary_.max_landing_seat_force_N, landing_peak_N_);
+  }
+
+  // COM over the support, unless seated or the bars hold him. A spell off the support is
+  // counted as it goes (beyond its debounce) and judged when it ends: one that ends in the
+  // seat taking him within kSeatCatchDrop_m below where it began, at a landing within the
+  // fall threshold, was the seat catching him (its time moves to seat_caught_s, its event
+  // becomes com_onto_seat); any other end, or the run's, leaves it counted.
   const double bars = truth.arms.force_z_N + std::abs(truth.arms.force_x_N);
   const bool outside = std::isnan(truth.support_heel_x_m) ||
                        truth.com_m.x() < truth.support_heel_x_m ||
                        truth.com_m.x() > truth.support_toe_x_m;
-  const bool unsupported = Persist(!seated && outside && bars < spec_.bar_support_N, dt,
-                                   kUnsupportedPersist_s, &unsupported_timer_);
-  if (unsupported) summary_.com_unsupported_s += dt;
+  const bool off_support = !seated && outside && bars < spec_.bar_support_N;
+  if (off_support && std::isnan(spell_start_z_m_)) spell_start_z_m_ = truth.pelvis_m.z();
+  const bool unsupported =
+      Persist(off_support, dt, kUnsupportedPersist_s, &unsupported_timer_);
+  if (unsupported) {
+    summary_.com_unsupported_s += dt;
+    spell_counted_s_ += dt;
+  }
   if (unsupported && !in_unsupported_) {
     std::snprintf(buf, sizeof buf, "com x %.3f m, support [%.3f, %.3f] m, bars %.0f N",
                   truth.com_m.x(), truth.support_heel_x_m, truth.support_toe_x_m, bars);
+    spell_event_ = events_.size() < kMaxEvents ? static_cast<int>(events_.size()) : -1;
     Event(t, "com_unsupported", buf);
   }
+  if (!off_support && !std::isnan(spell_start_z_m_)) {
+    // the spell ended: by the seat catching him?
+    const double drop_m = spell_start_z_m_ - truth.pelvis_m.z();
+    const bool caught = landed && drop_m <= kSeatCatchDrop_m &&
+                        landing_speed_mps_ <= spec_.fast_descent_mps;
+    if (spell_counted_s_ > 0.0) {
+      const std::size_t at = spell_event_ >= 0 ? static_cast<std::size_t>(spell_event_) : 0;
+      const bool have_event = spell_event_ >= 0 && at < events_.size();
+      if (caught) {
+        summary_.com_unsupported_s -= spell_counted_s_;
+        summary_.seat_caught_s += spell_counted_s_;
+        ++summary_.seat_catches;
+        if (have_event) events_[at].kind = "com_onto_seat";
+      }
+      if (have_event && landed) {
+        std::snprintf(buf, sizeof buf, "; the seat took him %.1f cm lower at %.2f m/s",
+                      drop_m * 100.0, landing_speed_mps_);
+        events_[at].detail += buf;
+      } else if (have_event) {
+        events_[at].detail += "; ended off the seat";
+      }
+    }
+    spell_start_z_m_ = kNaN;
+    spell_counted_s_ = 0.0;
+    spell_event_ = -1;
+  }
   in_unsupported_ = unsupported;
+  was_seated_ = seated;
+  prev_vz_mps_ = vz;
 }
 
 std::vector<Verdict> Oracle::Verdicts() const {

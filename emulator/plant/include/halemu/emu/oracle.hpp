@@ -17,8 +17,9 @@ namespace halemu::emu {
 struct OracleEvent {
   double t_s = 0.0;
   std::string kind;    ///< fall_fast_descent, fall_descent_without_sit, hoist_loaded,
-                       ///< joint_past_stop, other_contact, com_unsupported, transfer_started,
-                       ///< seat_off, standing, seated
+                       ///< fall_hard_landing, joint_past_stop, other_contact,
+                       ///< com_unsupported, com_onto_seat (a spell off the feet the seat
+                       ///< caught), landing, transfer_started, seat_off, standing, seated
   std::string detail;  ///< e.g. "knee_l 138.2 deg", "shank_l"
 };
 
@@ -35,11 +36,20 @@ struct Verdict {
 struct OracleSummary {
   double first_standing_s = std::numeric_limits<double>::quiet_NaN();
   double transfer_started_s = std::numeric_limits<double>::quiet_NaN();
-  int falls = 0;  ///< fall events (each counted once per onset)
+  int falls = 0;  ///< fall events (each counted once per onset; hard landings included)
   double max_hoist_N = 0.0;
   double max_stop_excursion_rad = 0.0;  ///< worst angle beyond an anatomical stop
   int other_contact_periods = 0;
-  double com_unsupported_s = 0.0;  ///< time beyond the debounce
+  double com_unsupported_s = 0.0;  ///< time beyond the debounce, seat catches excluded
+  /// Time off the feet (beyond the debounce) in spells the seat caught: they ended in a
+  /// landing within fast_descent_mps, the pelvis at most 3 cm below where they began.
+  double seat_caught_s = 0.0;
+  int seat_catches = 0;  ///< such spells
+  int landings = 0;      ///< the seat taking him (not seated -> seated), the start excluded
+  int hard_landings = 0;  ///< landings faster than fast_descent_mps (counted in falls too)
+  double max_landing_speed_mps = 0.0;  ///< fastest pelvis descent at a seat contact, m/s (>= 0)
+  /// Largest peak seat force within 0.3 s of a seat contact, N.
+  double max_landing_seat_force_N = 0.0;
   double min_cop_pct_standing = std::numeric_limits<double>::quiet_NaN();
   double max_cop_pct_standing = std::numeric_limits<double>::quiet_NaN();
   double max_seat_force_N = 0.0;
@@ -86,6 +96,16 @@ class Oracle {
          seat_off_timer_ = 0.0;
   bool in_fall_ = false, in_hoist_ = false, in_stop_ = false, in_other_ = false,
        in_unsupported_ = false;
+  bool was_seated_ = false;   // last period's Seated()
+  double prev_vz_mps_ = 0.0;  // last period's pelvis vertical speed
+  // the current spell off the support: pelvis height where it began (NaN: none), its time
+  // counted so far, the index of its event (-1: none kept)
+  double spell_start_z_m_ = std::numeric_limits<double>::quiet_NaN();
+  double spell_counted_s_ = 0.0;
+  int spell_event_ = -1;
+  // the current landing: time left in its window (< 0: none), speed, peak force, its time
+  double landing_left_s_ = -1.0;
+  double landing_speed_mps_ = 0.0, landing_peak_N_ = 0.0, landing_t_s_ = 0.0;
 };
 
 }  // namespace halemu::emu

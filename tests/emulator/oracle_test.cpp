@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: MIT
+// The oracle's support and landing rules on hand-made truth (emulator/plant/src/oracle.cpp):
+// a spell of the CoM behind the heels that the seat right under him ends gently is the seat
+// catching him; a sag onto the seat from higher up, a spell ending off the seat and a landing
+// faster than the fall threshold are not (docs/validation.md, com_supported and no_fall).
+// Every expected figure is counted by hand from the constructed sequence: 1 ms periods, the
+// 50 ms debounce of com_supported (a spell of N periods counts N - 49 of them: the debounce
+// holds from the 50th period on), the 20 ms one of the fast-descent fall.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "halemu/emu/oracle.hpp"
+
+namespace halemu::emu {
+namespace {
+
+constexpr double kSeatZ_m = 0.560;  // pelvis height at which the seat takes him
+
+Scenario Judged() {
+  Scenario s;
+  s.pass.com_supported = true;
+  s.pass.no_fall = true;
+  s.start.posture = StartSpec::Posture::kStanding;  // (no transfer_started event to skip)
+  return s;
+}
+
+/// Drives an oracle one 1 ms period at a time with the soak's landing as seen in the plant:
+/// feet loaded [-0.05, 0.18] m, bars 91 N (55 N back, 36 N up), the firmware in phase 4.
+struct Driver {
+  Oracle oracle{Judged(), {-0.35, -0.09, -0.70}, {2.09, 2.36, 0.44}};
+  PlantTruth t;
+  Driver() {
+    t.support_heel_x_m = -0.05;
+    t.support_toe_x_m = 0.18;
+    t.arms.force_x_N = -55.0;
+    t.arms.force_z_N = 36.0;
+    t.com_m.x() = -0.040;  // over the heels
+    t.pelvis_m.z() = kSeatZ_m + 0.02;
+    t.sole_load_N = {300.0, 300.0};
+    t.q_rad = {1.9, 1.6, 0.2, 1.9, 1.6, 0.2};  // just above the seat: not standing
+  }
+  void Step(int periods) {
+    for (int k = 0; k < periods; ++k) {
+      t.t_us += 1000;
+      oracle.Observe(t, 4);
+    }
+  }
+  /// Descends at `speed` m/s for `periods` (the pelvis moves speed * 1 mm a period).
+  void Descend(double speed_mps, int periods) {
+    t.pelvis_velocity_mps.z() = -speed_mps;
+    for (int k = 0; k < periods; ++k) {
+      t.pelvis_m.z() -= speed_mps * 0.001;
+      Step(1);
+    }
+  }
+  /// The seat takes him: seat force `first_N` then `after_N` for 400 ms, at rest.
+  void Land(double first_N, double peak_N, double after_N) {
+    t.pelvis_velocity_mps.z() = -0.05;  // the seat brakes him within the period
+    t.seat_force_N = first_N;
+    Step(1);
+    t.pelvis_velocity_mps.z() = 0.0;
+    t.seat_force_N = peak_N;
+    Step(1);
+    t.seat_force_N = after_N;
+    Step(400);
+  }
+  const Verdict& Get(const std::string& name) const {
+    static std::vector<Verdict> v;
+    v = oracle.Verdicts();
+    for (const Verdict& x : v) {
+      if (x.name == name) return x;
+    }
+    ADD_FAILURE() << name;
+    return v.front();
+  }
+  std::string Kinds() const {
+    std::string out;
+    for (const OracleEvent& e : oracle.Events()) out += (out.empty() ? "" : " ") + e.kind;
+    return out;
+  }
+};
+
+TEST(OracleSeatCatch, BehindTheHeelsJustAboveTheSeatAndLandedGentlyIsTheSeatsSupport) {
+  // GIVEN the soak's landing: 20 ms over the heels, then the CoM 1.0 cm behind them with
+  // 91 N on the bars, the pelvis going down at 0.2 m/s from 1.5 cm above where the seat
+  // takes him: 75 periods off the support
+  Driver d;
+  d.t.pelvis_m.z() = kSeatZ_m + 0.015;
+  d.Step(20);
+  d.t.com_m.x() = -0.060;
+  d.Descend(0.2, 75);
+  d.Land(700.0, 907.0, 450.0);
+  // THEN the 75 - 49 = 26 ms beyond the debounce are the seat catching him, not a loss of
+  // support: com_supported passes, the spell is reported as com_onto_seat, the landing at
+  // 0.2 m/s is no fall and its peak (907 N) is the landing's
+  const OracleSummary& s = d.oracle.Summary();
+  EXPECT_NEAR(s.com_unsupported_s, 0.0, 1e-12);
+  EXPECT_NEAR(s.seat_caught_s, 0.026, 1e-9);
+  EXPECT_EQ(s.seat_catches, 1);
+  EXPECT_TRUE(d.Get("com_supported").pass);
+  EXPECT_TRUE(d.Get("no_fall").pass);
+  EXPECT_EQ(s.landings, 1);
+  EXPECT_NEAR(s.max_landing_speed_mps, 0.2, 1e-12);
+  EXPECT_NEAR(s.max_landing_seat_force_N, 907.0, 1e-12);
+  EXPECT_EQ(d.Kinds(), "com_onto_seat seated landing");
+  EXPECT_NE(d.oracle.Events().front().detail.find("1.5 cm lower at 0.20 m/s"), std::string::npos)
+      << d.oracle.Events().front().detail;
+}
+
+TEST(OracleSeatCatch, ASagOntoTheSeatFromFiveCentimetresIsALossOfSupport) {
+  // GIVEN the same, but the spell begins 5 cm above the seat: 0.05 m / 0.2 m/s = 250 periods
+  Driver d;
+  d.t.pelvis_m.z() = kSeatZ_m + 0.05;
+  d.Step(20);
+  d.t.com_m.x() = -0.060;
+  d.Descend(0.2, 250);
+  d.Land(700.0, 800.0, 450.0);
+  // THEN the gentle landing does not excuse it (the seat was not right under him): 250 - 49
+  // = 201 ms unsupported, com_supported fails, the event stays com_unsupported
+  const OracleSummary& s = d.oracle.Summary();
+  EXPECT_NEAR(s.com_unsupported_s, 0.201, 1e-9);
+  EXPECT_EQ(s.seat_catches, 0);
+  EXPECT_FALSE(d.Get("com_supported").pass);
+  EXPECT_NEAR(d.Get("com_supported").value, 0.201, 1e-9);
+  EXPECT_TRUE(d.Get("no_fall").pass);
+  EXPECT_EQ(d.Kinds(), "com_unsupported seated landing");
+  EXPECT_NE(d.oracle.Events().front().detail.find("5.0 cm lower"), std::string::npos);
+}
+
+TEST(OracleSeatCatch, AHardLandingIsAFallAndNoCatch) {
+  // GIVEN 1.0 cm at 0.2 m/s (50 periods), then 10 periods at 0.6 m/s (0.6 cm: 1.6 cm in all,
+  // within the catch height) onto the seat: faster than the 0.5 m/s fall threshold, but for
+  // 10 ms only, under the fast-descent rule's 20 ms
+  Driver d;
+  d.t.pelvis_m.z() = kSeatZ_m + 0.016;
+  d.Step(20);
+  d.t.com_m.x() = -0.060;
+  d.Descend(0.2, 50);
+  d.Descend(0.6, 10);
+  d.Land(1500.0, 2500.0, 450.0);
+  // THEN the landing itself is the fall (fall_hard_landing: 0.6 m/s at contact, no debounce),
+  // and the spell, 60 - 49 = 11 ms, stays unsupported: both verdicts fail
+  const OracleSummary& s = d.oracle.Summary();
+  EXPECT_EQ(s.falls, 1);
+  EXPECT_EQ(s.hard_landings, 1);
+  EXPECT_NEAR(s.max_landing_speed_mps, 0.6, 1e-12);
+  EXPECT_FALSE(d.Get("no_fall").pass);
+  EXPECT_NEAR(s.com_unsupported_s, 0.011, 1e-9);
+  EXPECT_FALSE(d.Get("com_supported").pass);
+  EXPECT_EQ(d.Kinds(), "com_unsupported seated fall_hard_landing landing");
+}
+
+TEST(OracleSeatCatch, ASpellThatEndsOffTheSeatStaysCounted) {
+  // GIVEN 80 periods behind the heels just above the seat, then the CoM back over the feet
+  // and no landing
+  Driver d;
+  d.t.pelvis_m.z() = kSeatZ_m + 0.01;
+  d.Step(20);
+  d.t.com_m.x() = -0.060;
+  d.Step(80);
+  d.t.com_m.x() = -0.040;
+  d.Step(50);
+  // THEN 80 - 49 = 31 ms unsupported, as before the seat rule
+  EXPECT_NEAR(d.oracle.Summary().com_unsupported_s, 0.031, 1e-9);
+  EXPECT_FALSE(d.Get("com_supported").pass);
+  EXPECT_EQ(d.oracle.Summary().landings, 0);
+  EXPECT_NE(d.oracle.Events().front().detail.find("ended off the seat"), std::string::npos);
+}
+
+TEST(OracleSeatCatch, ASpellStillOpenWhenTheRunEndsStaysCounted) {
+  // GIVEN 70 periods behind the heels and the run ends before any seat contact
+  Driver d;
+  d.Step(20);
+  d.t.com_m.x() = -0.060;
+  d.Descend(0.1, 70);
+  // THEN 70 - 49 = 21 ms unsupported: no seat has caught him
+  EXPECT_NEAR(d.oracle.Summary().com_unsupported_s, 0.021, 1e-9);
+  EXPECT_FALSE(d.Get("com_supported").pass);
+}
+
+TEST(OracleLanding, TheStartOnTheSeatIsNoLandingAndASitIsOne) {
+  // GIVEN he starts seated (500 N), rises (the seat unloaded), and sits again at 0.3 m/s
+  Driver d;
+  d.t.seat_force_N = 500.0;
+  d.Step(10);
+  d.t.seat_force_N = 0.0;
+  d.Step(100);
+  d.Descend(0.3, 5);
+  d.Land(600.0, 650.0, 500.0);
+  // THEN one landing, at 0.3 m/s, peak 650 N; no fall (0.3 < 0.5 m/s)
+  EXPECT_EQ(d.oracle.Summary().landings, 1);
+  EXPECT_NEAR(d.oracle.Summary().max_landing_speed_mps, 0.3, 1e-12);
+  EXPECT_NEAR(d.oracle.Summary().max_landing_seat_force_N, 650.0, 1e-12);
+  EXPECT_TRUE(d.Get("no_fall").pass);
+}
+
+}  // namespace
+}  // namespace halemu::emu
