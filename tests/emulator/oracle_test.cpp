@@ -195,5 +195,35 @@ TEST(OracleLanding, TheStartOnTheSeatIsNoLandingAndASitIsOne) {
   EXPECT_TRUE(d.Get("no_fall").pass);
 }
 
+TEST(OracleEvents, AKindRecurringEveryCycleDoesNotCrowdOutARareOne) {
+  // GIVEN 250 landings (a soak's cycles: seated, landing events each time), then one
+  // period with a shank on the chair
+  Driver d;
+  for (int k = 0; k < 250; ++k) {
+    d.t.seat_force_N = 0.0;
+    d.Step(1);
+    d.t.seat_force_N = 500.0;
+    d.Step(310);  // past the 0.3 s landing window: its event is out
+  }
+  d.t.other_contacts = {"shank_l"};
+  d.Step(1);
+  // THEN 200 of each recurring kind are kept (the first ones), all 250 counted, and the
+  // rare contact is there with its time
+  int seated = 0, landings = 0, contacts = 0;
+  for (const OracleEvent& e : d.oracle.Events()) {
+    seated += e.kind == "seated";
+    landings += e.kind == "landing";
+    if (e.kind == "other_contact") {
+      ++contacts;
+      EXPECT_NEAR(e.t_s, 250 * 0.311 + 0.001, 1e-9);
+      EXPECT_EQ(e.detail, "shank_l");
+    }
+  }
+  EXPECT_EQ(seated, 200);
+  EXPECT_EQ(landings, 200);
+  EXPECT_EQ(contacts, 1);
+  EXPECT_EQ(d.oracle.Summary().landings, 250);
+}
+
 }  // namespace
 }  // namespace halemu::emu

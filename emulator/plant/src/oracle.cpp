@@ -25,8 +25,10 @@ constexpr double kSeatCatchDrop_m = 0.03;
 /// After a seat contact: the window in which its peak seat force is taken (the contact
 /// transient of a landing is over within ~50 ms in the plant).
 constexpr double kLandingWindow_s = 0.3;
-/// Events kept per run (the counts in the summary keep counting).
-constexpr std::size_t kMaxEvents = 200;
+/// Events kept per run and kind, as first reported (the counts in the summary keep
+/// counting): one kind that recurs every cycle (a landing) must not crowd out a rare one
+/// (a contact in cycle 700 of a soak).
+constexpr int kMaxEventsPerKind = 200;
 
 std::array<double, 3> Stops(const Plant& plant, bool upper) {
   std::array<double, 3> out{};
@@ -53,6 +55,7 @@ Oracle::Oracle(const Plant& plant)
 void Oracle::Reset() {
   summary_ = OracleSummary{};
   events_.clear();
+  event_counts_.clear();
   last_t_s_ = 0.0;
   first_ = true;
   fast_descent_timer_ = slow_descent_timer_ = unsupported_timer_ = seat_off_timer_ = 0.0;
@@ -77,8 +80,10 @@ bool Oracle::Standing(const PlantTruth& truth) const {
          truth.sole_load_N[0] + truth.sole_load_N[1] > 0.0;
 }
 
-void Oracle::Event(double t_s, const char* kind, std::string detail) {
-  if (events_.size() < kMaxEvents) events_.push_back({t_s, kind, std::move(detail)});
+bool Oracle::Event(double t_s, const char* kind, std::string detail) {
+  if (++event_counts_[kind] > kMaxEventsPerKind) return false;
+  events_.push_back({t_s, kind, std::move(detail)});
+  return true;
 }
 
 bool Oracle::Persist(bool condition, double dt_s, double min_s, double* timer) const {
@@ -244,8 +249,8 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
   if (unsupported && !in_unsupported_) {
     std::snprintf(buf, sizeof buf, "com x %.3f m, support [%.3f, %.3f] m, bars %.0f N",
                   truth.com_m.x(), truth.support_heel_x_m, truth.support_toe_x_m, bars);
-    spell_event_ = events_.size() < kMaxEvents ? static_cast<int>(events_.size()) : -1;
-    Event(t, "com_unsupported", buf);
+    spell_event_ =
+        Event(t, "com_unsupported", buf) ? static_cast<int>(events_.size()) - 1 : -1;
   }
   if (!off_support && !std::isnan(spell_start_z_m_)) {
     // the spell ended: by the seat catching him?

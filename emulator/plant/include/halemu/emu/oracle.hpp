@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -80,7 +81,8 @@ class Oracle {
   std::vector<Verdict> Verdicts() const;
 
  private:
-  void Event(double t_s, const char* kind, std::string detail);
+  /// Records an event unless 200 of its kind are already kept; true when kept.
+  bool Event(double t_s, const char* kind, std::string detail);
   bool Persist(bool condition, double dt_s, double min_s, double* timer) const;
 
   OracleSpec spec_;
@@ -89,6 +91,7 @@ class Oracle {
   bool started_seated_ = true;
   OracleSummary summary_;
   std::vector<OracleEvent> events_;
+  std::map<std::string, int> event_counts_;  // events reported per kind (kept or not)
   // edge and debounce state
   double last_t_s_ = 0.0;
   bool first_ = true;
