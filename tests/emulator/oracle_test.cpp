@@ -168,6 +168,27 @@ TEST(OracleSeatCatch, ASpellThatEndsOffTheSeatStaysCounted) {
   EXPECT_NE(d.oracle.Events().front().detail.find("ended off the seat"), std::string::npos);
 }
 
+TEST(OracleSeatCatch, ACatchLeavesAnEarlierSpellsTimeExactlyAsItWas) {
+  // GIVEN a spell that ends off the seat (80 periods: 31 ms counted), then the soak's caught
+  // landing (75 periods)
+  Driver d;
+  d.t.pelvis_m.z() = kSeatZ_m + 0.015;
+  d.Step(20);
+  d.t.com_m.x() = -0.060;
+  d.Step(80);
+  d.t.com_m.x() = -0.040;
+  d.Step(20);
+  const double before = d.oracle.Summary().com_unsupported_s;
+  d.t.com_m.x() = -0.060;
+  d.Descend(0.2, 75);
+  d.Land(700.0, 800.0, 450.0);
+  // THEN the first spell's 31 ms stay, to the bit, and the catch's 26 ms are the seat's
+  EXPECT_NEAR(before, 0.031, 1e-9);
+  EXPECT_EQ(d.oracle.Summary().com_unsupported_s, before);
+  EXPECT_NEAR(d.oracle.Summary().seat_caught_s, 0.026, 1e-9);
+  EXPECT_EQ(d.Kinds(), "com_unsupported com_onto_seat seated landing");
+}
+
 TEST(OracleSeatCatch, ASpellStillOpenWhenTheRunEndsStaysCounted) {
   // GIVEN 70 periods behind the heels and the run ends before any seat contact
   Driver d;

@@ -63,7 +63,7 @@ void Oracle::Reset() {
   was_seated_ = false;
   prev_vz_mps_ = 0.0;
   spell_start_z_m_ = kNaN;
-  spell_counted_s_ = 0.0;
+  spell_counted_s_ = unsupported_before_spell_s_ = 0.0;
   spell_event_ = -1;
   landing_left_s_ = -1.0;
   landing_speed_mps_ = landing_peak_N_ = 0.0;
@@ -239,7 +239,10 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
                        truth.com_m.x() < truth.support_heel_x_m ||
                        truth.com_m.x() > truth.support_toe_x_m;
   const bool off_support = !seated && outside && bars < spec_.bar_support_N;
-  if (off_support && std::isnan(spell_start_z_m_)) spell_start_z_m_ = truth.pelvis_m.z();
+  if (off_support && std::isnan(spell_start_z_m_)) {
+    spell_start_z_m_ = truth.pelvis_m.z();
+    unsupported_before_spell_s_ = summary_.com_unsupported_s;
+  }
   const bool unsupported =
       Persist(off_support, dt, kUnsupportedPersist_s, &unsupported_timer_);
   if (unsupported) {
@@ -261,7 +264,7 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
       const std::size_t at = spell_event_ >= 0 ? static_cast<std::size_t>(spell_event_) : 0;
       const bool have_event = spell_event_ >= 0 && at < events_.size();
       if (caught) {
-        summary_.com_unsupported_s -= spell_counted_s_;
+        summary_.com_unsupported_s = unsupported_before_spell_s_;  // exactly as before it
         summary_.seat_caught_s += spell_counted_s_;
         ++summary_.seat_catches;
         if (have_event) events_[at].kind = "com_onto_seat";

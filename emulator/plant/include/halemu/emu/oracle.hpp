@@ -102,9 +102,9 @@ class Oracle {
   bool was_seated_ = false;   // last period's Seated()
   double prev_vz_mps_ = 0.0;  // last period's pelvis vertical speed
   // the current spell off the support: pelvis height where it began (NaN: none), its time
-  // counted so far, the index of its event (-1: none kept)
+  // counted so far, com_unsupported_s before it, the index of its event (-1: none kept)
   double spell_start_z_m_ = std::numeric_limits<double>::quiet_NaN();
-  double spell_counted_s_ = 0.0;
+  double spell_counted_s_ = 0.0, unsupported_before_spell_s_ = 0.0;
   int spell_event_ = -1;
   // the current landing: time left in its window (< 0: none), speed, peak force, its time
   double landing_left_s_ = -1.0;
