@@ -89,12 +89,14 @@ TEST(SoakCycles, ThreeCyclesCompleteWithoutFaultAndTheSeatedPostureDoesNotDrift)
   ASSERT_EQ(seq, want);
   EXPECT_EQ(r.fault_bits_seen, 0U);
   EXPECT_TRUE(r.summary.seated);
-  // no fall, hoist never loaded, joints within their stops (the oracle's ground truth)
-  for (const auto& v : r.verdicts) {
-    if (v.name == "no_fall" || v.name == "hoist_never_loaded" || v.name == "joints_within_stops") {
-      EXPECT_TRUE(v.pass) << v.name;
-    }
-  }
+  // every verdict of the oracle's ground truth: no fall (no landing faster than 0.5 m/s
+  // either), hoist never loaded, joints within their stops, nothing but feet and buttocks
+  // touching, and the CoM supported: by the feet or the bars, and in the last centimetre of
+  // each descent by the seat right under him (docs/validation.md, "The seat as a support")
+  ASSERT_FALSE(r.verdicts.empty());
+  for (const auto& v : r.verdicts) EXPECT_TRUE(v.pass) << v.name << " " << v.value;
+  EXPECT_EQ(r.summary.landings, kCycles);
+  EXPECT_EQ(r.summary.seat_catches, kCycles);
 
   // each cycle's transfers take as long as the first's: the same plan from the same posture
   // (a rise 2.9 s, a descent ~9.7 s, the decay 2 s); 0.1 s = 5 telemetry frames
