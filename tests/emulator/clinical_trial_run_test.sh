@@ -28,12 +28,13 @@ if [ "$mode" = userspace ]; then
   rc=$?
 else
   # syscalls inside user-mode Linux are ~20x slower: the firmware's wall-clock monitors
-  # (SYNC timeout, watchdog) are widened there; lockstep keeps the run itself deterministic
+  # (SYNC timeout, watchdog) and halemu's wait for the firmware's answer are widened there;
+  # lockstep keeps the run itself deterministic
   "$with_vcan" sh -c "sysctl -qw net.core.rmem_max=16777216 2>/dev/null;
     candump -d -r 16777216 -L vcan0 > '$dir/candump.log' & cpid=\$!; sleep 0.5;
     '$halemu' run '$worlds/clinical-trial.yaml' --bus socketcan:vcan0 --firmware '$firmware' \
       --out '$dir/out' --no-progress --firmware-arg=--sync-timeout-ms=20000 \
-      --firmware-arg=--watchdog-ms=20000 > '$dir/stdout.txt' 2>&1; rc=\$?;
+      --firmware-arg=--watchdog-ms=20000 --answer-timeout-ms 20000 > '$dir/stdout.txt' 2>&1; rc=\$?;
     sleep 0.5; kill \$cpid; wait \$cpid 2>/dev/null; exit \$rc" </dev/null
   rc=$?
   if [ "$rc" -eq 125 ]; then

@@ -16,9 +16,10 @@ seed: 5
 start: {posture: seated, settle_s: 0.05}
 pass: {no_fall: true}
 YAML
-# user-mode Linux is slow: the stand-in's emulator-loss timeout is widened there
+# user-mode Linux is slow: the stand-in's emulator-loss timeout is widened there, and
+# halemu's wait for its answer (2 s by default: a loaded machine stalls the guest longer)
 HALEMU_FAKE_LOSS_MS=5000 "$with_vcan" sh -c "'$halemu' run '$dir/tiny.yaml' --bus socketcan:vcan0 --out '$dir/can' \
-  --firmware '$fake' --no-progress" </dev/null
+  --firmware '$fake' --no-progress --answer-timeout-ms 20000" </dev/null
 rc=$?
 if [ "$rc" -eq 125 ]; then
   if command -v linux.uml >/dev/null 2>&1; then
