@@ -9,6 +9,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <iostream>
 #include <string>
 
 namespace {
@@ -20,12 +22,18 @@ struct Comparison {
   YAML::Node c;
 };
 
+std::string& ComparisonDir() {
+  static std::string dir;
+  return dir;
+}
+
 const Comparison& RunComparison() {
   static Comparison cmp = [] {
     Comparison r;
     char tmpl[] = "/tmp/halemu-compare-ct-XXXXXX";
     if (mkdtemp(tmpl) == nullptr) return r;
     r.dir = tmpl;
+    ComparisonDir() = r.dir;
     // the scenario on both engines, same seed and firmware, 2 perturbed runs each. The
     // firmware's wall-clock monitors (100 ms SYNC timeout, 1 s watchdog) are widened as in
     // emulator.clinical_trial_userspace: on a loaded 2-core host a stalled emulator is not a
@@ -44,6 +52,28 @@ const Comparison& RunComparison() {
   }();
   return cmp;
 }
+
+// The comparison's folder holds 10 whole runs (~330 MB): removed when every test of this
+// process passed, kept (and named) for a look when one failed.
+class RemoveTheRunsOnSuccess : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const std::string& dir = RunComparisonDir();
+    if (dir.empty()) return;
+    if (::testing::UnitTest::GetInstance()->Passed()) {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    } else {
+      std::cerr << "CrossEngineClinicalTrial: the runs are kept in " << dir << "\n";
+    }
+  }
+
+ private:
+  static const std::string& RunComparisonDir() { return ComparisonDir(); }
+};
+
+[[maybe_unused]] ::testing::Environment* const kCleanUp =
+    ::testing::AddGlobalTestEnvironment(new RemoveTheRunsOnSuccess);
 
 TEST(CrossEngineClinicalTrial, ConsistentWithinTheDefaultTolerances) {
   const Comparison& r = RunComparison();
