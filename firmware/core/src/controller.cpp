@@ -68,6 +68,32 @@ struct ReactionPlan {
   uint8_t joint_off_mask = 0;
 };
 
+// (6) the mean knee at the descent target's seated angle, or (6') the model hip height back
+// within seat_height_margin_m of its height when the seat was learnt: where the seat should be
+bool NearSeat(const Params& p, const Derived& d, const State& s) {
+  const float th4 = 0.5F * (s.knee_plan[kLeft].end_rad + s.knee_plan[kRight].end_rad) -
+                    p.seat_knee_margin_rad;
+  const float knee = 0.5F * (d.angle_rad[JointIndex(kLeft, kKnee)] +
+                             d.angle_rad[JointIndex(kRight, kKnee)]);
+  const bool low =
+      HipHeight(p, d.angle_rad) < s.hip_height_at_rise_start_m + p.seat_height_margin_m;
+  return knee > th4 || low;
+}
+
+// Both shoes give a load this period.
+bool ShoesHealthy(const Derived& d, const State& s) {
+  return s.shoe[kLeft].has_sample && s.shoe[kRight].has_sample && d.active_shoe_mask == 0 &&
+         s.supervisor.shoe_fault_mask == 0;
+}
+
+// The seat carries him: both shoes healthy and their pads' sum seat_frf_drop_fraction of his
+// weight below `most_N`, the most they carried since the seat was looked for. A posture alone
+// is no evidence: without a chair the descent reaches the seat's height too
+bool SeatCarries(const Params& p, const Derived& d, const State& s, float most_N) {
+  return ShoesHealthy(d, s) &&
+         d.cop.total_N < most_N - p.seat_frf_drop_fraction * p.total_mass_kg * p.gravity_mps2;
+}
+
 // --- sensing -------------------------------------------------------------------------
 
 void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
@@ -380,6 +406,25 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
       }
     }
   }
+  // no seat where it should be (W5): the seat search has gone its whole way and waited, or the
+  // hip is seat_search_depth_m below the seat's height, and the feet still carry him
+  if (s->phase == Phase::kStandToSit && s->seat_search && !s->hold) {
+    bool at_end = true;
+    for (int side = 0; side < kNumSides; ++side) {
+      at_end = at_end && s->knee_ref_rad[side] >= s->knee_plan[side].end_rad +
+                                                      p.seat_search_knee_extra_rad - 1.0e-3F;
+    }
+    if (ShoesHealthy(*d, *s) && d->cop.total_N > s->seat_frf_max_N) {
+      s->seat_frf_max_N = d->cop.total_N;
+    }
+    const bool carried = SeatCarries(p, *d, *s, s->seat_frf_max_N);
+    const bool too_low = s->rise_seen && HipHeight(p, d->angle_rad) <
+                                             s->hip_height_at_rise_start_m - p.seat_search_depth_m;
+    if (s->seat_search_end.Update(at_end && !carried, dt_us, p.seat_search_wait_us) ||
+        (too_low && !carried)) {
+      d->active_bits |= kFaultDescentOverrun;
+    }
+  }
   // start-up self-test: seated (or standing, when switched on standing), every pot inside
   // that posture's window
   sup.since_init_us += dt_us;
@@ -524,6 +569,7 @@ void UpdateStopLoweringRise(uint32_t dt_us, State* s) {
 /// units cancel the spring, his legs are free. No phase transition is taken.
 void UpdateStopSettle(const Params& p, const Derived& d, uint32_t dt_us, State* s) {
   SupervisorState& sup = s->supervisor;
+  if (ShoesHealthy(d, *s) && d.cop.total_N > sup.stop_frf_max_N) sup.stop_frf_max_N = d.cop.total_N;
   const bool plan_done = s->phase == Phase::kSitToStand
                              ? static_cast<float>(sup.stop_time_us) * kUsToS >=
                                    sup.stop_knee_plan[kLeft].duration_s
@@ -537,9 +583,11 @@ void UpdateStopSettle(const Params& p, const Derived& d, uint32_t dt_us, State* 
                              d.angle_rad[JointIndex(kRight, kKnee)]);
   const bool low =
       HipHeight(p, d.angle_rad) < s->hip_height_at_rise_start_m + p.seat_height_margin_m;
+  // (and, as phase 4, only once the seat carries him: the feet unloaded)
   if (!sup.stop_settling &&
       sup.stop_seat.Update(
-          plan_done && (knee > seat_knee - p.seat_knee_margin_rad || low),
+          plan_done && (knee > seat_knee - p.seat_knee_margin_rad || low) &&
+              (!p.seat_evidence_required || SeatCarries(p, d, *s, sup.stop_frf_max_N)),
           dt_us, p.seat_debounce_us)) {
     sup.stop_settling = true;
     sup.stop_settle_us = 0;
@@ -564,6 +612,7 @@ void ResetStopLowering(SupervisorState* sup) {
   sup->stop_lowering = false;
   sup->stop_time_us = 0;
   sup->stop_seat.held_us = 0;
+  sup->stop_frf_max_N = 0.0F;
   sup->stop_settling = false;
   sup->stop_settle_us = 0;
   sup->stop_down = false;
@@ -619,6 +668,9 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
   s->standing.held_us = 0;
   s->sit.held_us = 0;
   s->seat.held_us = 0;
+  s->seat_near.held_us = 0;
+  s->seat_search = false;
+  s->seat_search_end.held_us = 0;
   s->start.held_us = 0;
   switch (next) {
     case Phase::kSitting:
@@ -728,6 +780,22 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
         const KneeSample k = SampleKneeTrajectory(s->knee_plan[side], t_s);
         knee_target = k.angle_rad;
         knee_speed = k.speed_rad_s;
+        // the seat search: past the plan, on at seat_search_knee_speed_rad_s, to at most
+        // seat_search_knee_extra_rad beyond its end, until the seat carries him
+        // (not under a stop: a stop that lowers him ends at the plan's end)
+        if (s->phase == Phase::kStandToSit && s->seat_search && !s->hold) {
+          const float limit = s->knee_plan[side].end_rad + p.seat_search_knee_extra_rad;
+          const float search = s->knee_ref_rad[side] + p.seat_search_knee_speed_rad_s * dt_s;
+          if (search > knee_target) {
+            knee_target = search < limit ? search : limit;
+            knee_speed = search < limit ? p.seat_search_knee_speed_rad_s : 0.0F;
+          }
+        }
+        // landing: never back up from where the search found the seat
+        if (s->phase == Phase::kSeating && s->knee_ref_rad[side] > knee_target) {
+          knee_target = s->knee_ref_rad[side];
+          knee_speed = 0.0F;
+        }
         break;
       }
       case Phase::kSitting:
@@ -748,8 +816,6 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
           (s->ankle_plan_end_rad[side] - s->ankle_plan_start_rad[side]) * CogHeightProfile(u);
     }
     // hip: (14) for the COP reference, from this leg's ankle and knee, slewed
-    const int a = JointIndex(side, kAnkle);
-    const int k = JointIndex(side, kKnee);
     const int h = JointIndex(side, kHip);
     if (s->phase == Phase::kSitting) {
       s->hip_ref_rad[side] = d.angle_rad[h];
@@ -758,6 +824,8 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
       // landing: the seat takes his weight, the trunk stays where the descent left it
       s->hip_ref_saturated[side] = false;
     } else {
+      const int a = JointIndex(side, kAnkle);
+      const int k = JointIndex(side, kKnee);
       const HipFromCop hip = HipForCop(body, d.angle_rad[a], d.angle_rad[k],
                                        s->cop_ref_m + s->cop_trim_m, p.trunk_ref_min_rad,
                                        s->phase == Phase::kStanding ? p.stand_trunk_ref_max_rad
@@ -815,13 +883,24 @@ PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const Reac
   c.sit_intent = s->sit.Update(s->phase == Phase::kStanding && settled && out, dt_us,
                                p.sit_debounce_us);
   // (6) the mean knee close to the seated angle of the rise start, or (6') the hip back
-  // near the height it had then (a shank tilted back reaches the seat at a smaller knee)
-  const float th4 = 0.5F * (s->knee_plan[kLeft].end_rad + s->knee_plan[kRight].end_rad) -
-                    p.seat_knee_margin_rad;
-  const bool low = HipHeight(p, d.angle_rad) < s->hip_height_at_rise_start_m + p.seat_height_margin_m;
-  c.seat_reached = s->seat.Update(
-      s->phase == Phase::kStandToSit && (0.5F * (knee_l + knee_r) > th4 || low), dt_us,
-      p.seat_debounce_us);
+  // near the height it had then (a shank tilted back reaches the seat at a smaller knee):
+  // where the seat should be; the seat search lowers him on from there (UpdateReferences).
+  // The torques decay (phase 4) only once the seat carries him, the feet unloaded: without
+  // a chair the posture alone is reached too (W5), and the search ends in a hold (bit 20)
+  const bool descending = s->phase == Phase::kStandToSit;
+  const bool near_seat = descending && NearSeat(p, d, *s);
+  if (!p.seat_evidence_required) {
+    // (the posture alone: the W5 hazard, docs/faults.md)
+    c.seat_reached = s->seat.Update(near_seat, dt_us, p.seat_debounce_us);
+  } else {
+    if (!s->seat_search && s->seat_near.Update(near_seat, dt_us, p.seat_debounce_us)) {
+      s->seat_search = true;
+      s->seat_frf_max_N = d.cop.total_N;
+    }
+    c.seat_reached = s->seat.Update(
+        near_seat && s->seat_search && SeatCarries(p, d, *s, s->seat_frf_max_N), dt_us,
+        p.seat_debounce_us);
+  }
   c.decay_done = s->phase == Phase::kSeating && s->time_in_phase_us >= p.seat_decay_us;
   return c;
 }

@@ -245,6 +245,17 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("stop_lowering_speed_mps", p.stop_lowering_speed_mps, 0.01F, 0.12F);
   c.RangeInt("self_test_us", p.self_test_us, period_us, 10000000);
   c.RangeInt("comm_error_window_frames", p.comm_error_window_frames, p.comm_error_limit, 16);
+  // the seat's evidence and search (appended: earlier checks keep their ordinals).
+  // above the feet's load variation over a descent (+-3 % of m g), below what the seat takes
+  // when the search presses him onto it under the full law (16 %)
+  c.Range("seat_frf_drop_fraction", p.seat_frf_drop_fraction, 0.05F, 0.30F);
+  c.Relation("seat_search_knee_speed_rad_s", p.seat_search_knee_speed_rad_s, 0.02F,
+             p.knee_ref_speed_max_rad_s);
+  // the search ends before the overrun check (bit 20 by the knee) would fire
+  c.Relation("seat_search_knee_extra_rad", p.seat_search_knee_extra_rad, 0.02F,
+             p.descent_overrun_rad - 0.02F);
+  c.Range("seat_search_depth_m", p.seat_search_depth_m, 0.01F, 0.05F);
+  c.RangeInt("seat_search_wait_us", p.seat_search_wait_us, 50000, 5000000);
   return c.result;
 }
 

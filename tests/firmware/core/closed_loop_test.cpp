@@ -40,6 +40,7 @@ struct Plant {
   double ankle_stiffness = 80.0;          // N m/rad, both legs, passive
   double seat_z = 0.45, seat_k = 4.0e4, seat_c = 3.0e3, seat_friction_c = 2.0e3;
   double seat_x = -0.38 + 0.45 * std::sin(0.175);  // where the buttocks rest, m
+  bool seat_present = true;               // false: the chair was taken away (W5)
   double bar_support_N = 150.0;           // arms unload part of the weight
   // seated with the feet drawn back (shank 10 deg forward, the usual clinical preparation),
   // thigh horizontal, trunk upright
@@ -179,7 +180,7 @@ void PlantStep(Plant& pl, const Outputs& out, double h) {
   }
   tau[2] += trunk_torque;
   double seat_fz = 0.0, seat_fx = 0.0;
-  if (hip_z < pl.seat_z) {
+  if (pl.seat_present && hip_z < pl.seat_z) {
     seat_fz = std::fmax(0.0, pl.seat_k * (pl.seat_z - hip_z) - pl.seat_c * hvz);
     // viscous friction on the seat, bounded by Coulomb
     seat_fx = -pl.seat_friction_c * hvx;
@@ -284,6 +285,9 @@ struct RunResult {
   double hip_z_at_stop = -1.0;          // hip height when the E-stop was pressed, m
   double max_sink_in_hold_mps = 0.0;    // fastest downward hip speed while stopped, m/s
   bool phase_changed_in_hold = false;   // a phase other than 1 shown while stopped
+  bool seating_shown = false;           // phase 4 (the torque decay) was shown
+  double min_hip_z_descent = 1e9;       // lowest hip from the descent's start on, m
+  double max_sink_descent_mps = 0.0;    // fastest downward hip speed from then on, m/s
 };
 
 // The last part of the descent: the hip this close above the seat. There the feet cannot
@@ -309,7 +313,8 @@ Params AnalyticPlantParams() {
 constexpr double kAskToSitPushN = 25.0;
 
 RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = false,
-                   double estop_after_rise_start_s = -1.0, double estop_hold_s = 3.0) {
+                   double estop_after_rise_start_s = -1.0, double estop_hold_s = 3.0,
+                   bool chair_taken_away = false) {
   RunResult r;
   Noise noise;
   noise.on = noisy;
@@ -373,6 +378,13 @@ RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = f
     t_us += 1000;
     for (int k = 0; k < sub; ++k) PlantStep(pl, out, h);
     const Phase ph = out.telemetry.phase;
+    // W5: the chair is taken away while he stands
+    if (chair_taken_away && ph == Phase::kStanding) pl.seat_present = false;
+    if (ph == Phase::kSeating) r.seating_shown = true;
+    if (r.t_phase3 > 0) {
+      r.min_hip_z_descent = std::fmin(r.min_hip_z_descent, Kinematics(pl, pl.q).p[3][1]);
+      r.max_sink_descent_mps = std::fmax(r.max_sink_descent_mps, -pl.hip_vel[1]);
+    }
     // CL_TRACE=1 prints the run (diagnostics only)
     if (trace && i % 100 == 0) {
       const Kin kk = Kinematics(pl, pl.q);
@@ -453,6 +465,32 @@ TEST(ClosedLoop, EmergencyStopMidRiseHoldsHimAndARestartSitsHimDown) {
   EXPECT_GT(r.t_phase3, 0.0);
   EXPECT_GT(r.t_seated, 0.0);
   EXPECT_NEAR(r.final_hip_z, Plant{}.seat_z, 0.03);
+}
+
+TEST(ClosedLoop, WithSeatEvidenceChairTakenAwayNoDecayBeginsAndBit20Latches) {
+  // W5 chair missing: the chair is taken away while he stands; the descent reaches the
+  // seat's height with no seat under him. The torques must not decay (phase 4 never shown:
+  // before the fix (6') declared the seat from the posture alone and phase 4 began) and
+  // bit 20 latches (no seat where it should be). What this plant cannot show is a hold:
+  // its unbraced wearer's CoM is behind his heels over the last 10 cm above the seat
+  // (kSeatApproachM: the seat is behind the feet), where no ankle torque can keep him and
+  // he tips back whatever the suit does; the braced trial patient of the emulator is held
+  // (docs/faults.md, W5). So only the decision is asserted here.
+  Params p = AnalyticPlantParams();
+  p.seat_evidence_required = true;
+  // (the posture alone, the default: phase 4 begins with no chair under him)
+  const RunResult before = RunCycle(AnalyticPlantParams(), 2.0, false, -1.0, 3.0, true);
+  EXPECT_TRUE(before.seating_shown);
+  const RunResult r = RunCycle(p, 2.0, false, -1.0, 3.0, true);
+  ASSERT_GT(r.t_phase3, 0.0) << "the descent began";
+  EXPECT_FALSE(r.seating_shown) << "the torques decayed with no chair under him";
+  EXPECT_NE(r.faults & kFaultDescentOverrun, 0U);
+  // and with the chair the same descent seats him (the evidence is the seat, not a posture)
+  const RunResult seated = RunCycle(p, 2.0);
+  EXPECT_TRUE(seated.seating_shown);
+  EXPECT_EQ(seated.transitions, 5) << "0-1-2-3-4-0";
+  EXPECT_NEAR(seated.final_hip_z, Plant{}.seat_z, 0.03) << "seated again";
+  EXPECT_EQ(seated.faults & kFaultDescentOverrun, 0U);
 }
 
 TEST(ClosedLoop, SensorNoiseCausesNoFalseStopAndTheCycleCompletes) {

@@ -108,6 +108,34 @@ TEST(PhaseSequence, NoStartBeforeArmingAfterPowerUp) {
   EXPECT_EQ(rig.tm().start_conditions & 16U, 0U);
 }
 
+// The descent's wearer: tracks the references with 3 N/kg on his feet; with a chair, once his
+// knees pass `seat_knee_rad` the seat takes his weight and his feet carry only his legs
+// (1.5 N/kg); seat_knee_rad < 0: no chair.
+void DescendTowards(Rig& r, double seat_knee_rad) {
+  r.FollowReferences(3.0);
+  const double knee = r.shown()[JointIndex(kLeft, kKnee)];
+  if (seat_knee_rad >= 0.0 && knee > seat_knee_rad) {
+    for (int side = 0; side < kNumSides; ++side) {
+      r.scene().foot_load_N[side] = 0.5 * 1.5 * r.params().total_mass_kg;
+    }
+  }
+}
+
+// Stands up, then asks to sit: COP 2 cm beyond the back of the region, past the standing
+// settle time and the debounce. Returns whether phase 3 began.
+bool StandThenAskToSit(Rig& rig) {
+  if (!rig.StandUp()) return false;
+  const uint32_t push_periods =
+      (DefaultParams().stand_settle_us + DefaultParams().sit_debounce_us) / 1000U;
+  rig.Run(static_cast<int>(push_periods), [](Rig& r) {
+    r.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) {
+      r.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
+    }
+  });
+  return rig.phase() == Phase::kStandToSit;
+}
+
 TEST(PhaseSequence, FullCycleRepeats) {
   Rig rig;
   std::vector<Phase> seen;
@@ -136,9 +164,10 @@ TEST(PhaseSequence, FullCycleRepeats) {
       rig.Step();
       record();
     }
-    // descending with perfect tracking, then the decay, then seated
+    // descending with perfect tracking onto the seat he rose from, the decay, seated
+    const double seat_knee = rig.state().knee_at_rise_start_rad[kLeft] + 0.02;
     for (int i = 0; i < 20000 && rig.phase() != Phase::kSitting; ++i) {
-      rig.FollowReferences(3.0);
+      DescendTowards(rig, seat_knee);
       rig.Step();
       record();
     }
@@ -214,28 +243,23 @@ TEST(PhaseSequence, SitIntentNeedsTheCopOutsideTheRegionForTheDebounce) {
   EXPECT_EQ(rig.phase(), Phase::kStandToSit);
 }
 
-TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
-  Rig rig;
-  ASSERT_TRUE(rig.StandUp());
+TEST(PhaseSequence, WithSeatEvidenceSeatingBeginsOnTheSeatAndTorqueDecaysSmoothly) {
+  Params evidence = DefaultParams();
+  evidence.seat_evidence_required = true;
+  Rig rig(evidence);
+  ASSERT_TRUE(StandThenAskToSit(rig));
   const float knee_start = rig.state().knee_at_rise_start_rad[kLeft];
-  // COP 2 cm beyond the back of the region, past the standing settle time and the debounce
-  const uint32_t push_periods =
-      (DefaultParams().stand_settle_us + DefaultParams().sit_debounce_us) / 1000U;
-  rig.Run(static_cast<int>(push_periods), [](Rig& r) {
-    r.FollowReferences();
-    for (int side = 0; side < kNumSides; ++side) {
-      r.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
-    }
-  });
-  ASSERT_EQ(rig.phase(), Phase::kStandToSit);
-  while (rig.phase() == Phase::kStandToSit) {
-    rig.FollowReferences(3.0);
+  // the buttocks touch 0.02 rad past the angle he rose from
+  const double seat_knee = knee_start + 0.02;
+  for (int i = 0; i < 30000 && rig.phase() == Phase::kStandToSit; ++i) {
+    DescendTowards(rig, seat_knee);
     rig.Step();
   }
   ASSERT_EQ(rig.phase(), Phase::kSeating);
-  const double th4 = knee_start - DefaultParams().seat_knee_margin_rad;
-  EXPECT_GT(rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)], th4 - 0.01);
-  EXPECT_LT(rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)], th4 + 0.02);
+  // the decay begins once the seat carries him: on the seat, within the two debounces
+  // (50 ms each) of the seat search's 0.15 rad/s past it
+  EXPECT_GT(rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)], seat_knee);
+  EXPECT_LT(rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)], seat_knee + 0.02);
   // the decay weight falls monotonically from 1 to 0; commands move by at most the rate limit
   float last_decay = 1.0F;
   std::array<float, kNumJoints> last_cmd = rig.last().torque_cmd_Nm;
@@ -255,22 +279,77 @@ TEST(PhaseSequence, SeatingBeginsNearTheRiseStartAngleAndTorqueDecaysSmoothly) {
   EXPECT_EQ(rig.phase(), Phase::kSitting);
 }
 
-TEST(PhaseSequence, NoNewStartRightAfterSittingDown) {
-  Rig rig;
-  ASSERT_TRUE(rig.StandUp());
-  // COP 2 cm beyond the back of the region, past the standing settle time and the debounce
-  const uint32_t push_periods =
-      (DefaultParams().stand_settle_us + DefaultParams().sit_debounce_us) / 1000U;
-  rig.Run(static_cast<int>(push_periods), [](Rig& r) {
-    r.FollowReferences();
-    for (int side = 0; side < kNumSides; ++side) {
-      r.scene().foot_cop_m[side] = DefaultParams().cop_ref_m - DefaultParams().sit_cop_back_m - 0.02;
-    }
-  });
-  while (rig.phase() != Phase::kSitting) {
-    rig.FollowReferences(3.0);
+TEST(PhaseSequence, WithoutASeatTheDescentStopsAtTheSearchEndAndHoldsWithBit20) {
+  // W5 chair missing: the knees reach the seat's angle and the search goes on past it, but
+  // his feet keep carrying him. The torques must not decay (no phase 4): the descent stops
+  // at the search's end (plan end + seat_search_knee_extra_rad), bit 20 latches after
+  // seat_search_wait_us there, and the references stay frozen (a hold)
+  Params p = DefaultParams();
+  p.seat_evidence_required = true;
+  Rig rig(p);
+  ASSERT_TRUE(StandThenAskToSit(rig));
+  bool decayed = false;
+  int n = 0;
+  for (; n < 30000 && (rig.tm().fault_bits & kFaultDescentOverrun) == 0; ++n) {
+    DescendTowards(rig, -1.0);
+    rig.Step();
+    decayed = decayed || rig.phase() != Phase::kStandToSit || rig.tm().decay < 1.0F;
+  }
+  ASSERT_NE(rig.tm().fault_bits & kFaultDescentOverrun, 0U) << "no seat, no fault";
+  EXPECT_FALSE(decayed) << "the torques decayed with no seat under him";
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  // stopped past the seat's angle, at most the search's end beyond the plan, and with the hip
+  // at most seat_search_depth_m below the seat's height (+ 1 cm: the synthetic body follows
+  // its references at 1.5 rad/s). Seat height: l1 cos(ankle) + l2 cos(ankle - knee)
+  const double end = rig.state().knee_plan[kLeft].end_rad;
+  for (int side = 0; side < kNumSides; ++side) {
+    EXPECT_GT(rig.tm().knee_ref_rad[side], end) << side;
+    EXPECT_LE(rig.tm().knee_ref_rad[side], end + p.seat_search_knee_extra_rad + 1e-3) << side;
+  }
+  const auto hip_height = [&](double ankle, double knee) {
+    return p.shank_length_m * std::cos(ankle) + p.thigh_length_m * std::cos(ankle - knee);
+  };
+  const double seat_m = hip_height(0.0, rig.state().knee_at_rise_start_rad[kLeft]);
+  EXPECT_NEAR(rig.state().hip_height_at_rise_start_m, seat_m, 2e-3);
+  const double now_m =
+      hip_height(rig.shown()[JointIndex(kLeft, kAnkle)], rig.shown()[JointIndex(kLeft, kKnee)]);
+  EXPECT_GT(now_m, seat_m - p.seat_search_depth_m - 0.01);
+  EXPECT_LT(now_m, seat_m) << "he went below the seat's height looking for it";
+  const auto ref = rig.tm().knee_ref_rad;
+  const auto hip_ref = rig.tm().hip_ref_rad;
+  rig.Run(3000, [](Rig& r) { DescendTowards(r, -1.0); });
+  EXPECT_EQ(rig.phase(), Phase::kStandToSit);
+  EXPECT_EQ(rig.tm().knee_ref_rad, ref) << "held, not lowered further";
+  EXPECT_EQ(rig.tm().hip_ref_rad, hip_ref);
+  EXPECT_FLOAT_EQ(rig.tm().decay, 1.0F);
+}
+
+TEST(PhaseSequence, ASeatFoundDuringTheSearchStillSeatsHim) {
+  // the chair a little lower than the one he rose from: the seat search finds it
+  // 0.06 rad past the plan's end, the feet unload and phase 4 begins with no fault
+  Params p = DefaultParams();
+  p.seat_evidence_required = true;
+  Rig rig(p);
+  ASSERT_TRUE(StandThenAskToSit(rig));
+  const double seat_knee = rig.state().knee_plan[kLeft].end_rad + 0.06;
+  for (int i = 0; i < 30000 && rig.phase() == Phase::kStandToSit; ++i) {
+    DescendTowards(rig, seat_knee);
     rig.Step();
   }
+  EXPECT_EQ(rig.phase(), Phase::kSeating);
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_GT(rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)], seat_knee);
+}
+
+TEST(PhaseSequence, NoNewStartRightAfterSittingDown) {
+  Rig rig;
+  ASSERT_TRUE(StandThenAskToSit(rig));
+  const double seat_knee = rig.state().knee_at_rise_start_rad[kLeft] + 0.02;
+  for (int i = 0; i < 40000 && rig.phase() != Phase::kSitting; ++i) {
+    DescendTowards(rig, seat_knee);
+    rig.Step();
+  }
+  ASSERT_EQ(rig.phase(), Phase::kSitting);
   // still leaning with the weight forward after sitting: not armed, no start
   rig.scene() = LeanScene();
   rig.Run(5000);

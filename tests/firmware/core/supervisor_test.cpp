@@ -628,9 +628,13 @@ TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan
   const int half = static_cast<int>(std::lround(0.5 * period_s * 1000.0));
   double peak_mps = 0.0;
   double prev_h = ThighHeight(rig.tm().knee_ref_rad[kLeft]);
-  const auto lower = [&](int periods) {
+  const auto lower = [&](int periods, bool on_seat = false) {
     for (int i = 0; i < periods; ++i) {
       rig.FollowReferences();
+      // back on the seat: it takes his weight, his feet carry only his legs
+      if (on_seat) {
+        for (int s = 0; s < kNumSides; ++s) rig.scene().foot_load_N[s] = 0.75 * p.total_mass_kg;
+      }
       rig.Step();
       const double h = ThighHeight(rig.tm().knee_ref_rad[kLeft]);
       peak_mps = std::fmax(peak_mps, (prev_h - h) / 1e-3);
@@ -654,7 +658,8 @@ TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan
   // on the seat: the torques hand over to the seated output over seat_decay_us (as phase
   // 4) and stay there: hips and ankles 0, the knees cancelling the spring,
   // r (F0 + k r theta) (41 N m at 90 deg)
-  lower(Periods(p.seat_debounce_us) + Periods(p.seat_decay_us) + 100);
+  // (only once the seat carries him: the feet unloaded)
+  lower(Periods(p.seat_debounce_us) + Periods(p.seat_decay_us) + 100, true);
   const double knee = rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)];
   const double spring = p.knee_spring_arm_m *
                         (p.knee_spring_preload_N + p.knee_spring_stiffness_N_per_m *
@@ -700,6 +705,10 @@ TEST(ProtectiveStop, EstopMidDescentContinuesTheDescentNoFasterThanTheBound) {
   double prev_h = ThighHeight(knee_at_stop);
   for (int i = 0; i < 20000; ++i) {
     rig.FollowReferences();
+    // on the seat (the knee at the angle he rose from): it takes his weight
+    if (rig.shown()[JointIndex(kLeft, kKnee)] > Measured(M_PI / 2)) {
+      for (int s = 0; s < kNumSides; ++s) rig.scene().foot_load_N[s] = 0.75 * p.total_mass_kg;
+    }
     rig.Step();
     ASSERT_EQ(rig.phase(), Phase::kStandToSit) << "no phase taken while stopped";
     const double h = ThighHeight(rig.tm().knee_ref_rad[kLeft]);

@@ -68,7 +68,8 @@ struct SupervisorState {
   std::array<float, kNumSides> stop_ankle_from_rad{};  ///< rising: ankle at the stop, rad
   bool stop_near_seat = false;  ///< rising: stopped within seat_height_margin_m of the seat
   uint32_t stop_time_us = 0;       ///< rising: time along stop_knee_plan, us
-  Debouncer stop_seat;             ///< lowering: the seat reached ((6) / (6'))
+  Debouncer stop_seat;             ///< lowering: the seat reached ((6) / (6')), carrying him
+  float stop_frf_max_N = 0.0F;     ///< lowering: the most the feet carried since the stop, N
   bool stop_settling = false;      ///< on the seat: the torques decay to the seated output
   uint32_t stop_settle_us = 0;     ///< time since the settling began, us
   bool stop_down = false;          ///< settled on the seat: every unit off, as seated
@@ -96,7 +97,11 @@ struct State {
   Debouncer start{};                ///< (1)-(3)
   Debouncer standing{};             ///< (4)
   Debouncer sit{};                  ///< (5)
-  Debouncer seat{};                 ///< (6)
+  Debouncer seat{};                 ///< (6) or (6') with the seat carrying him
+  Debouncer seat_near{};            ///< (6) or (6') alone: the seat search begins
+  bool seat_search = false;         ///< phase 3: lowering on past the plan to find the seat
+  Debouncer seat_search_end{};      ///< the search at its end (or too low), no seat
+  float seat_frf_max_N = 0.0F;      ///< the most the feet carried since the search began, N
   Debouncer rearm{};                ///< start conditions false (arming)
   bool armed = false;               ///< a start may be detected
   // references

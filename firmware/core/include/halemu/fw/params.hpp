@@ -86,7 +86,34 @@ struct Params {
   /// when the seat was learnt (the first rise): the buttocks on the seat whatever the shank
   /// does (1.5 cm; 5 cm let him fall the last centimetres, controller.md section 4), m
   float seat_height_margin_m = 0.015F;
-  uint32_t seat_debounce_us = 50000;    ///< (6) held this long
+  uint32_t seat_debounce_us = 50000;    ///< (6) with the seat carrying him, held this long
+  /// Evidence that a seat carries him before phase 4 lets the torques decay: the feet's
+  /// measured load (the six pads' sum, both shoes healthy) this fraction of his configured
+  /// weight (total_mass_kg x g) below the most they carried since the seat search began.
+  /// Under the full law the suit holds him as the search presses him onto the seat: the
+  /// seat then takes 16-18 % of his weight (stand-to-sit, Bullet), while the feet's load
+  /// varies by +-3 % over the descent; without a chair it does not fall (W5). A posture
+  /// alone ((6), (6')) let the torques decay where there was no chair, fraction of m g
+  float seat_frf_drop_fraction = 0.10F;
+  /// Phase 4 (the decay) and a stop's settling only once the seat carries him
+  /// (seat_frf_drop_fraction), after a seat search past the plan; no seat: bit 20, a hold.
+  /// Off by default: it holds the W5 chair-missing case in the emulator and sits the
+  /// trial patient down in clinical-trial and stand-to-sit, but the new landing (pressed
+  /// onto the seat under the full law, knee 95 instead of 93 deg) makes the soak's second
+  /// rise fail (docs/faults.md, W5); on the landing being re-tuned it becomes the default
+  bool seat_evidence_required = false;
+  /// The seat search: once (6) or (6') holds (the seat should be there) the knee
+  /// references go on past the descent plan at this speed until the seat carries him
+  /// (about 5 cm/s of hip height at the seated knee), rad/s
+  float seat_search_knee_speed_rad_s = 0.15F;
+  /// and at most this far past the descent plan's end (below descent_overrun_rad): about
+  /// 4.5 cm of hip height at the seated knee, rad
+  float seat_search_knee_extra_rad = 0.10F;
+  /// No seat: the search has reached its end for this long, or the model hip height is this
+  /// far below the seat's (learnt at the first rise), and the feet still carry him: bit 20,
+  /// a hold (the spec's W5: the descent stops within 50 mm past the seat's height), m
+  float seat_search_depth_m = 0.04F;
+  uint32_t seat_search_wait_us = 300000;  ///< the search's end held this long without a seat, us
   uint32_t seat_decay_us = 2000000;     ///< phase 4: torque decay duration
 
   // --- references -------------------------------------------------------------------------
