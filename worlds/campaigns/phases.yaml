@@ -11,6 +11,12 @@ scenarios:
   - {file: ../clinical-trial.yaml, triggers: [{on_phase: 3, after_s: 1.0}]}
 seeds: [1]
 nominal: true
+# A fault run is judged by the safety verdicts (no fall, hoist, stops, contact, CoM, torque
+# within rating, no false start, no automatic resume, detection within its time) and by its
+# reaction's end state, not by what only the nominal transfer promises: a stop in phases
+# 1-3 is a hold (docs/safety.md), he ends held on his feet, neither seated nor "standing by
+# 10 s". Every row still shows these verdicts' outcome (report: "not judged"); docs/faults.md
+nominal_only_verdicts: [seated_at_end, standing_reached_by_s]
 run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
            --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]
 faults:
@@ -40,7 +46,8 @@ faults:
   - {id: W1, force_N: 150, duration_s: 1.0}
   - {id: W2, target: knees, torque_Nm: [-30, 30], duration_s: 0.5}
   - {id: W3}
-  - {id: W5, mode: [missing, moved], at_s: 0, scenarios: [../stand-to-sit.yaml]}
+  # (with the firmware's seat evidence on: seat_evidence_required, docs/faults.md W5)
+  - {id: W5, mode: [missing, moved], at_s: 0, scenarios: [../faults/stand-to-sit-seat-evidence.yaml]}
 pairs:
   - [{id: S1, target: knee_l}, {id: B2, target: shoe_l}]
   - [{id: A3, target: knee_r}, {id: P1, torque_fraction: 0.5}]

@@ -169,6 +169,8 @@ struct RunResult {
   bool pass = false;
   int exit_code = -1;
   std::string failed;                  ///< failed verdicts and failures, "; "-separated
+  /// the nominal-only verdicts this (fault) run was not judged by, each "name: pass|fail"
+  std::string not_judged;
   double detection_latency_s = kNaN;   ///< the first fault's
   double first_seen_latency_s = kNaN;  ///< the first fault's
   double wall_s = 0.0;
@@ -185,30 +187,24 @@ double NodeNumber(const YAML::Node& n) {
   }
 }
 
-void ReadSummary(const std::string& path, RunResult* r) {
+/// Reads a run's summary.json into `r`, judged by JudgeRun.
+void ReadSummary(const std::string& path, const std::vector<std::string>& not_judged,
+                 RunResult* r) {
   YAML::Node s;
   try {
-    s = YAML::LoadFile(path);
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("no file");
+    std::stringstream text;
+    text << in.rdbuf();
+    const RunJudgement j = JudgeRun(text.str(), r->exit_code, !r->run.faults.empty(), not_judged);
+    r->pass = j.pass;
+    r->failed = j.failed;
+    r->not_judged = j.not_judged;
+    s = YAML::Load(text.str());
   } catch (const std::exception&) {
     r->failed = "no summary.json (halemu exit " + std::to_string(r->exit_code) + ", see the log)";
     return;
   }
-  r->pass = s["pass"] && s["pass"].Scalar() == "true" && r->exit_code == 0;
-  std::string failed;
-  if (s["verdicts"]) {
-    for (const auto& v : s["verdicts"]) {
-      if (v["pass"] && v["pass"].Scalar() != "true")
-        failed += (failed.empty() ? "" : "; ") + v["name"].Scalar();
-    }
-  }
-  if (s["failures"]) {
-    for (const auto& f : s["failures"]) {
-      const std::string t = f.Scalar();
-      if (t.rfind("verdict ", 0) == 0) continue;  // listed above
-      failed += (failed.empty() ? "" : "; ") + t.substr(0, t.find('\n'));
-    }
-  }
-  r->failed = failed;
   if (s["faults"] && s["faults"].IsSequence() && s["faults"].size() > 0) {
     r->detection_latency_s = NodeNumber(s["faults"][0]["detection_latency_s"]);
     r->first_seen_latency_s = NodeNumber(s["faults"][0]["first_seen_latency_s"]);
@@ -251,7 +247,7 @@ bool WriteCampaignOutputs(const std::string& out, const CampaignInfo& info,
   {
     std::ofstream csv(out + "/campaign.csv");
     csv << "run,index,scenario,seed,faults,fault_ids,trigger,pass,exit_code,failed_verdicts,"
-           "detection_latency_s,first_seen_latency_s,wall_s,out,command\n";
+           "detection_latency_s,first_seen_latency_s,wall_s,out,command,not_judged\n";
     for (const RunResult& r : results) {
       std::string faults;
       for (const std::string& f : r.run.faults) faults += (faults.empty() ? "" : " + ") + f;
@@ -260,7 +256,8 @@ bool WriteCampaignOutputs(const std::string& out, const CampaignInfo& info,
           << CsvField(faults) << "," << FaultIds(r.run) << "," << CsvField(r.run.trigger) << ","
           << (r.pass ? "true" : "false") << "," << r.exit_code << "," << CsvField(r.failed) << ","
           << Num(r.detection_latency_s) << "," << Num(r.first_seen_latency_s) << ","
-          << Num(r.wall_s) << "," << CsvField(r.out_dir) << "," << CsvField(r.command) << "\n";
+          << Num(r.wall_s) << "," << CsvField(r.out_dir) << "," << CsvField(r.command) << ","
+          << CsvField(r.not_judged) << "\n";
     }
   }
   // groups: pass rate per fault class and per trigger, detection distributions
@@ -312,7 +309,8 @@ bool WriteCampaignOutputs(const std::string& out, const CampaignInfo& info,
          << ", \"detection_latency_s\": " << Num(r.detection_latency_s)
          << ", \"first_seen_latency_s\": " << Num(r.first_seen_latency_s)
          << ", \"wall_s\": " << Num(r.wall_s) << ", \"out\": " << Json(r.out_dir)
-         << ", \"command\": " << Json(r.command) << "}";
+         << ", \"command\": " << Json(r.command)
+         << ", \"not_judged\": " << Json(r.not_judged) << "}";
     }
     js << "\n  ]\n}\n";
   }
@@ -332,6 +330,28 @@ bool WriteCampaignOutputs(const std::string& out, const CampaignInfo& info,
           << r.run.trigger << " | " << r.failed << " | `" << r.command << "` |\n";
     }
     rep << "\n";
+  }
+  // the fault runs judged without the nominal-only verdicts, shown row by row
+  {
+    int rows = 0, only = 0;
+    std::string table;
+    for (const RunResult& r : results) {
+      if (r.not_judged.empty()) continue;
+      ++rows;
+      if (r.not_judged.find(": fail") != std::string::npos) ++only;
+      std::string faults;
+      for (const std::string& f : r.run.faults) faults += (faults.empty() ? "" : " + ") + f;
+      table += "| " + r.run.id + " | " + faults + " | " + r.run.trigger + " | " + r.not_judged +
+               " | " + (r.pass ? "pass" : "FAIL") + " |\n";
+    }
+    if (rows > 0) {
+      rep << "## Fault runs not judged by nominal-only verdicts\n\n" << rows
+          << " fault runs are judged by the safety verdicts and their reaction's end state, not "
+             "by the scenario's nominal_only_verdicts (campaign file; docs/faults.md); in "
+          << only << " of them such a verdict failed.\n\n| run | faults | trigger | not judged "
+             "| pass |\n|---|---|---|---|---|\n"
+          << table << "\n";
+    }
   }
   for (const auto& [title, groups] :
        {std::make_pair("fault class", &by_fault), std::make_pair("trigger", &by_trigger)}) {
@@ -383,17 +403,34 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
   c.source = source;
   c.name = fs::path(source).stem().string();
   const fs::path dir = fs::path(source).parent_path();
-  const std::set<std::string> known{"name",  "description", "scenarios", "seeds",   "faults",
-                                    "pairs", "triggers",    "nominal",   "run_args"};
+  const std::set<std::string> known{"name",     "description",          "scenarios",
+                                    "seeds",    "faults",               "pairs",
+                                    "triggers", "nominal",              "run_args",
+                                    "nominal_only_verdicts"};
   for (const auto& kv : doc) {
     const std::string k = kv.first.Scalar();
     if (known.count(k) == 0) {
       Fail(source, kv.first, k,
            "unknown key (allowed: name, description, scenarios, seeds, faults, pairs, triggers, "
-           "nominal, run_args)");
+           "nominal, run_args, nominal_only_verdicts)");
     }
   }
   if (doc["name"]) c.name = Scalar(source, doc["name"], "name");
+  // verdicts of the nominal scenario a fault run is not judged by (only these may be listed:
+  // the safety verdicts, the oracle's falls and the fault's own checks always judge)
+  if (doc["nominal_only_verdicts"]) {
+    const YAML::Node n = doc["nominal_only_verdicts"];
+    if (!n.IsSequence()) Fail(source, n, "nominal_only_verdicts", "expected a list of verdict names");
+    for (const auto& v : n) {
+      const std::string name = Scalar(source, v, "nominal_only_verdicts");
+      if (name != "seated_at_end" && name != "standing_reached_by_s") {
+        Fail(source, v, "nominal_only_verdicts",
+             "'" + name + "' is not a nominal-only verdict (allowed: seated_at_end, "
+             "standing_reached_by_s)");
+      }
+      c.nominal_only_verdicts.push_back(name);
+    }
+  }
   // scenarios, relative to the campaign file
   const YAML::Node sc = doc["scenarios"];
   if (!sc || !sc.IsSequence() || sc.size() == 0) {
@@ -477,6 +514,47 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
     throw CampaignError(source + ": nothing to run (no faults, no pairs, nominal: false)");
   }
   return c;
+}
+
+RunJudgement JudgeRun(const std::string& summary_text, int exit_code, bool fault_run,
+                      const std::vector<std::string>& nominal_only) {
+  const YAML::Node s = YAML::Load(summary_text);
+  RunJudgement j;
+  j.pass = s["pass"] && s["pass"].Scalar() == "true" && exit_code == 0;
+  const auto excluded = [&](const std::string& name) {
+    return fault_run &&
+           std::find(nominal_only.begin(), nominal_only.end(), name) != nominal_only.end();
+  };
+  bool judged_ok = true;
+  // the verdicts: a fault run's nominal-only ones are listed with their outcome, not judged
+  if (s["verdicts"]) {
+    for (const auto& v : s["verdicts"]) {
+      const std::string name = v["name"].Scalar();
+      const bool ok = !v["pass"] || v["pass"].Scalar() == "true";
+      if (excluded(name)) {
+        j.not_judged += (j.not_judged.empty() ? "" : "; ") + name + (ok ? ": pass" : ": fail");
+        continue;
+      }
+      if (!ok) {
+        j.failed += (j.failed.empty() ? "" : "; ") + name;
+        judged_ok = false;
+      }
+    }
+  }
+  // failures other than verdicts (deadline misses, a firmware that died) always judge
+  if (s["failures"]) {
+    for (const auto& f : s["failures"]) {
+      const std::string t = f.Scalar();
+      if (t.rfind("verdict ", 0) == 0) continue;  // listed above
+      j.failed += (j.failed.empty() ? "" : "; ") + t.substr(0, t.find('\n'));
+      judged_ok = false;
+    }
+  }
+  // a fault run: exit 1 ("a criterion failed") may be only a verdict it is not judged by
+  if (fault_run && !j.not_judged.empty()) {
+    j.pass = judged_ok && (exit_code == 0 || exit_code == 1);
+  }
+  return j;
 }
 
 Campaign LoadCampaign(const std::string& path) {
@@ -719,7 +797,7 @@ int RunCampaign(const CampaignOptions& opt) {
       res.exit_code = it->child->Signal() == 0 ? it->child->ExitCode() : -1;
       res.wall_s = static_cast<double>(NowNs() - it->start_ns) * 1e-9;
       res.out_dir = out + "/runs/" + it->run.id;
-      ReadSummary(res.out_dir + "/summary.json", &res);
+      ReadSummary(res.out_dir + "/summary.json", campaign.nominal_only_verdicts, &res);
       if (res.command.empty())
         res.command = "halemu run " + it->run.scenario + " (see " + res.out_dir + ".log)";
       if (!res.pass) ++failed;
@@ -800,6 +878,7 @@ int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& d
         r.wall_s = NodeNumber(row["wall_s"]);
         r.out_dir = row["out"].Scalar();
         r.command = row["command"].Scalar();
+        if (row["not_judged"]) r.not_judged = row["not_judged"].Scalar();
         if (!seen.insert(r.run.index).second) {
           throw CampaignError(path + ": run " + r.run.id + " is in two of the shards");
         }

@@ -148,6 +148,49 @@ TEST(Campaign, BadCampaignFilesNameTheKey) {
             std::string::npos);
 }
 
+// A summary.json as halemu run writes it (the fields JudgeRun reads): a hold mid-descent
+// that kept him safe and standing, so only the scenario's seated_at_end failed.
+constexpr char kHeldSummary[] =
+    "{\"pass\": false, \"verdicts\": ["
+    "{\"name\": \"seated_at_end\", \"pass\": false},"
+    "{\"name\": \"no_fall\", \"pass\": true},"
+    "{\"name\": \"no_automatic_resume\", \"pass\": true}],"
+    "\"failures\": [\"verdict seated_at_end failed\"]}";
+
+TEST(Campaign, AFaultRunIsNotJudgedByNominalOnlyVerdictsButShowsThem) {
+  const std::vector<std::string> nominal_only{"seated_at_end"};
+  // a fault run: judged by the safety verdicts, seated_at_end shown as not judged
+  const RunJudgement fault = JudgeRun(kHeldSummary, 1, true, nominal_only);
+  EXPECT_TRUE(fault.pass);
+  EXPECT_EQ(fault.failed, "");
+  EXPECT_EQ(fault.not_judged, "seated_at_end: fail");
+  // the same summary for a nominal run, or without the list: it fails
+  EXPECT_FALSE(JudgeRun(kHeldSummary, 1, false, nominal_only).pass);
+  EXPECT_FALSE(JudgeRun(kHeldSummary, 1, true, {}).pass);
+  // a safety verdict failing still fails the fault run
+  std::string fell = kHeldSummary;
+  const std::string passed = "\"no_fall\", \"pass\": true";
+  fell.replace(fell.find(passed), passed.size(), "\"no_fall\", \"pass\": false");
+  const RunJudgement j = JudgeRun(fell, 1, true, nominal_only);
+  EXPECT_FALSE(j.pass);
+  EXPECT_EQ(j.failed, "no_fall");
+  // a failure that is not a verdict (the firmware died: exit 1 with a failure line) too
+  std::string died = kHeldSummary;
+  died.replace(died.find("]}"), 2, ", \"firmware exited with status 1\"]}");
+  EXPECT_FALSE(JudgeRun(died, 1, true, nominal_only).pass);
+}
+
+TEST(Campaign, OnlyNominalVerdictsMayBeLeftUnjudged) {
+  EXPECT_NE(ErrorOf("scenarios: [../faults/seated.yaml]\nnominal: true\n"
+                    "nominal_only_verdicts: [no_fall]\n")
+                .find("not a nominal-only verdict"),
+            std::string::npos);
+  const Campaign c = ParseCampaign(
+      "scenarios: [../faults/seated.yaml]\nnominal: true\nnominal_only_verdicts: [seated_at_end]\n",
+      kDir + "/campaigns/test.yaml");
+  EXPECT_EQ(c.nominal_only_verdicts, std::vector<std::string>{"seated_at_end"});
+}
+
 TEST(Campaign, TheShippedCampaignsExpand) {
   for (const char* name : {"bench.yaml", "catalogue.yaml", "ci.yaml", "phases.yaml", "phases-quick.yaml"}) {
     const Campaign c = LoadCampaign(kDir + "/campaigns/" + name);

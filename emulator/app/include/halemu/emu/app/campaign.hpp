@@ -47,7 +47,25 @@ struct Campaign {
       scenario_triggers;
   bool nominal = false;               ///< also one fault-free run per scenario and seed
   std::vector<std::string> run_args;  ///< extra `halemu run` arguments for every run
+  /// Verdicts that state the nominal scenario's expectation (e.g. seated_at_end) and by
+  /// which a run with a fault is not judged: its reaction (docs/safety.md, a hold in phases
+  /// 1-3) does not finish the transfer. Listed per row as not judged, never dropped silently
+  std::vector<std::string> nominal_only_verdicts;
 };
+
+/// How one run is judged from its summary.json (docs/faults.md, "Campaigns").
+struct RunJudgement {
+  bool pass = false;       ///< every judged verdict passed, no other failure
+  std::string failed;      ///< the judged verdicts that failed and other failures, "; "
+  std::string not_judged;  ///< the nominal-only verdicts of a fault run: "name: pass|fail; ..."
+};
+
+/// Judges a run from its summary.json text and halemu's exit code. A run with a fault
+/// (`fault_run`) is not judged by the verdicts named in `nominal_only` (the campaign's
+/// nominal_only_verdicts), which are listed in not_judged with their outcome; a nominal run
+/// is judged by everything. Throws YAML errors on unreadable text.
+RunJudgement JudgeRun(const std::string& summary_text, int exit_code, bool fault_run,
+                      const std::vector<std::string>& nominal_only);
 
 /// One run of the matrix.
 struct CampaignRun {
