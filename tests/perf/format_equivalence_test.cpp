@@ -77,39 +77,16 @@ std::string Printf9(double v) {
   return buf;
 }
 
-TEST(FormatEquivalence, TraceNumbersAreWhatPrintfPercentNineGWrites) {
-  // edge cases: zero signs, integers, rounding ties at the 9th digit, exponent switches,
-  // denormals, the extremes, infinities
-  const double edges[] = {0.0, -0.0, 1.0, -1.0, 0.1, 1e-5, 1e-4, 123456789.0, 1234567890.0,
-                          999999999.5, 0.000123456789, 1.5e-308, 5e-324, 1.7976931348623157e308,
-                          -2.5e-7, 1e16, 74.0, 0.74, 0.5474, 3.14159265358979,
-                          std::numeric_limits<double>::infinity(),
-                          -std::numeric_limits<double>::infinity()};
-  for (double v : edges) EXPECT_EQ(ToChars9(v), Printf9(v)) << v;
-  // random doubles over every exponent, and the magnitudes a trace holds
-  std::mt19937_64 rng(9);
-  std::uniform_real_distribution<double> physical(-2000.0, 2000.0);
-  for (int k = 0; k < 200000; ++k) {
-    uint64_t bits = rng();
-    double any;
-    std::memcpy(&any, &bits, sizeof any);
-    if (!std::isnan(any)) {
-      ASSERT_EQ(ToChars9(any), Printf9(any)) << k;
-    }
-    const double v = physical(rng) * std::pow(10.0, static_cast<double>(rng() % 9) - 6.0);
-    ASSERT_EQ(ToChars9(v), Printf9(v)) << k;
-  }
+std::string Fast9(double v) {
+  char buf[32];
+  return std::string(buf, emu::FormatPercent9g(v, buf));
 }
 
-
-TEST(FormatEquivalence, TheTracesOwnFormatterIsPrintfPercentNineG) {
-  // halemu::emu::FormatPercent9g (an extended-precision fast path, to_chars at ties and
-  // extremes) against snprintf "%.9g": the edges, every exponent, the trace's magnitudes,
-  // numbers on a 9-digit grid and halfway between two (its tie path), and decimal ties
-  auto fast = [](double v) {
-    char buf[32];
-    return std::string(buf, emu::FormatPercent9g(v, buf));
-  };
+// `format` against snprintf "%.9g": zero signs, integers, rounding ties at the 9th digit,
+// exponent switches, denormals, the extremes, infinities; then random doubles over every
+// exponent, the trace's magnitudes, numbers on a 9-digit grid and halfway between two
+// (FormatPercent9g's tie path), and a trace's times (microseconds as seconds)
+void ExpectPercentNineG(std::string (*format)(double), uint64_t seed) {
   const double edges[] = {0.0, -0.0, 1.0, -1.0, 0.1, 1e-5, 1e-4, 9.99999999e-5, 9.999999995e-5,
                           123456789.0, 1234567890.0, 999999999.5, 999999999.4, 99999999.95,
                           0.000123456789, 1e-18, 9.9e-19, 1e18, 9.99999999e17, 1.5e-308,
@@ -118,29 +95,36 @@ TEST(FormatEquivalence, TheTracesOwnFormatterIsPrintfPercentNineG) {
                           std::numeric_limits<double>::infinity(),
                           -std::numeric_limits<double>::infinity(),
                           std::numeric_limits<double>::quiet_NaN()};
-  for (double v : edges) EXPECT_EQ(fast(v), Printf9(v)) << v;
-  std::mt19937_64 rng(11);
+  for (double v : edges) EXPECT_EQ(format(v), Printf9(v)) << v;
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> physical(-2000.0, 2000.0);
   for (int k = 0; k < 200000; ++k) {
     uint64_t bits = rng();
     double any;
     std::memcpy(&any, &bits, sizeof any);
     if (!std::isnan(any)) {
-      ASSERT_EQ(fast(any), Printf9(any)) << k;
+      ASSERT_EQ(format(any), Printf9(any)) << k;
     }
     const double v = physical(rng) * std::pow(10.0, static_cast<double>(rng() % 13) - 9.0);
-    ASSERT_EQ(fast(v), Printf9(v)) << k;
-    // a 9-digit decimal and the midpoint after it, at a random exponent
+    ASSERT_EQ(format(v), Printf9(v)) << k;
     const double e = std::pow(10.0, static_cast<double>(rng() % 25) - 12.0);
     const auto digits = static_cast<double>(100000000 + rng() % 900000000);
-    ASSERT_EQ(fast(digits * e), Printf9(digits * e)) << k;
-    ASSERT_EQ(fast((digits + 0.5) * e), Printf9((digits + 0.5) * e)) << k;
-    // a trace's times: microseconds as seconds
+    ASSERT_EQ(format(digits * e), Printf9(digits * e)) << k;
+    ASSERT_EQ(format((digits + 0.5) * e), Printf9((digits + 0.5) * e)) << k;
     const double t = static_cast<double>(rng() % 90000000000ULL) * 1e-6;
-    ASSERT_EQ(fast(t), Printf9(t)) << k;
+    ASSERT_EQ(format(t), Printf9(t)) << k;
   }
 }
 
+TEST(FormatEquivalence, TraceNumbersAreWhatPrintfPercentNineGWrites) {
+  // std::to_chars general, precision 9: FormatPercent9g's path at ties and extremes
+  ExpectPercentNineG(ToChars9, 9);
+}
+
+TEST(FormatEquivalence, TheTracesOwnFormatterIsPrintfPercentNineG) {
+  // halemu::emu::FormatPercent9g: an extended-precision fast path, to_chars at ties
+  ExpectPercentNineG(Fast9, 11);
+}
 
 TEST(FormatEquivalence, TheReportsJsonNumbersArePrintfPercentStarG) {
   // json::Num(v, digits) (std::to_chars) against snprintf "%.*g" at the precisions the

@@ -29,16 +29,7 @@ class StuffCounter {
   void Bit(uint32_t bit) {
     const uint8_t b = static_cast<uint8_t>(bit & 1U);
     crc_ = CrcStep(crc_, b);
-    if (b == prev_) {
-      if (++run_ == 5) {
-        ++stuff_;
-        prev_ = static_cast<uint8_t>(prev_ ^ 1U);
-        run_ = 1;
-      }
-    } else {
-      prev_ = b;
-      run_ = 1;
-    }
+    StuffStep(b, &prev_, &run_, &stuff_);
     ++bits_;
   }
   /// A field of `width` bits, most significant first.
@@ -74,6 +65,20 @@ class StuffCounter {
     uint8_t stuff[8][256];
     uint16_t crc[256];
   };
+  // The stuffing rule, one bit: after five equal bits their complement is inserted and
+  // starts the next run (the one definition both Bit() and the byte tables use).
+  static void StuffStep(uint8_t bit, uint8_t* prev, uint8_t* run, uint32_t* stuff) {
+    if (bit == *prev) {
+      if (++*run == 5) {
+        ++*stuff;
+        *prev = static_cast<uint8_t>(*prev ^ 1U);
+        *run = 1;
+      }
+    } else {
+      *prev = bit;
+      *run = 1;
+    }
+  }
   static uint16_t CrcStep(uint16_t crc, uint8_t bit) {
     const bool next = (bit != 0) != (((crc >> 14) & 1U) != 0);
     crc = static_cast<uint16_t>((crc << 1) & 0x7FFFU);
@@ -88,17 +93,7 @@ class StuffCounter {
           uint8_t run = static_cast<uint8_t>(state % 4U + 1U);
           uint32_t stuff = 0;
           for (int i = 7; i >= 0; --i) {
-            const uint8_t b = static_cast<uint8_t>((byte >> i) & 1U);
-            if (b == prev) {
-              if (++run == 5) {
-                ++stuff;
-                prev = static_cast<uint8_t>(prev ^ 1U);
-                run = 1;
-              }
-            } else {
-              prev = b;
-              run = 1;
-            }
+            StuffStep(static_cast<uint8_t>((byte >> i) & 1U), &prev, &run, &stuff);
           }
           t.stuff[state][byte] = static_cast<uint8_t>(stuff << 4 | prev << 2 | (run - 1U));
         }
