@@ -295,10 +295,12 @@ void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
   const bool still = s->phase == Phase::kSitting || s->phase == Phase::kStanding;
   s->trunk.Update(d->pots_trunk_rad, s->accel_pitch_rad, s->accel_norm_mps2,
                   fresh_ok && pots_ok, still, static_cast<float>(dt_us) * kUsToS, p);
-  // the accelerometer and the pots disagree about the trunk for a long time
+  // the accelerometer and the pots disagree about the trunk for a long time (judged once
+  // the filter is aligned), or they could not be aligned at all while he sat or stood
   const bool inconsistent =
       s->trunk.primed && pots_ok && Abs(s->trunk.bias_rad) > p.trunk_consistency_max_rad;
-  if (sup.trunk_consistency.Update(inconsistent, dt_us, p.trunk_consistency_debounce_us)) {
+  if (sup.trunk_consistency.Update(inconsistent, dt_us, p.trunk_consistency_debounce_us) ||
+      s->trunk.AlignmentOverdue(p)) {
     d->active_bits |= kFaultTrunkConsistency;
   }
 }

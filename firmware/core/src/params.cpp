@@ -100,6 +100,12 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("cop_min_load_N", p.cop_min_load_N, 5.0F, 300.0F);
   c.Range("trunk_time_constant_s", p.trunk_time_constant_s, 0.05F, 10.0F);
   c.Range("trunk_accel_gate_mps2", p.trunk_accel_gate_mps2, 0.1F, 5.0F);
+  c.Range("trunk_align_window_s", p.trunk_align_window_s, 0.02F, 1.0F);
+  c.Relation("trunk_align_spread_max_rad", p.trunk_align_spread_max_rad, 0.01F,
+             p.trunk_consistency_max_rad);
+  c.Range("trunk_align_pots_spread_max_rad", p.trunk_align_pots_spread_max_rad, 0.002F, 0.2F);
+  c.Relation("trunk_align_timeout_s", p.trunk_align_timeout_s, p.trunk_align_window_s + 0.5F,
+             60.0F);
 
   // the COP reference region must lie inside every foot's support polygon
   const float heel_max = p.pad_x_m[kHeel] > p.pad_x_m[kPadsPerShoe + kHeel]

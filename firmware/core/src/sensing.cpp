@@ -11,6 +11,57 @@ constexpr float kFootMinLoadN = 1.0F;
 // longest sample gap the trunk filter integrates over in one step, s (the accelerometer
 // timeout is 20 ms; beyond that the sample is a new start, not a continuation)
 constexpr float kMaxSampleGapS = 0.05F;
+// the time spent unaligned stops counting here (saturation only), s
+constexpr float kUnalignedSaturationS = 3600.0F;
+// the alignment window is complete within this of its nominal length, s (a tenth of a
+// period: 0.1 s of 2 ms steps summed in float is complete after 50 steps, not 51)
+constexpr float kAlignWindowSlackS = 1.0e-4F;
+
+// Makes the sample (accel - pots difference, pot chain) the alignment window's first.
+void StartAlignment(TrunkFilter* f, float diff_rad, float pots_rad) {
+  f->align_samples = 1;
+  f->align_elapsed_s = 0.0F;
+  f->align_first_diff_rad = diff_rad;
+  f->align_first_pots_rad = pots_rad;
+  f->align_sum_diff_rad = 0.0F;
+  f->align_diff_min_rad = 0.0F;
+  f->align_diff_max_rad = 0.0F;
+  f->align_pots_min_rad = 0.0F;
+  f->align_pots_max_rad = 0.0F;
+}
+
+// Adds a quiet sample taken `gap_s` after the window's previous one. A sample that widens
+// the spread of the difference or of the pot chain beyond its limit starts a new window
+// from itself. Returns true when the window spans trunk_align_window_s.
+bool AddAlignmentSample(TrunkFilter* f, float diff_rad, float pots_rad, float gap_s,
+                        const Params& p) {
+  if (f->align_samples == 0) {
+    StartAlignment(f, diff_rad, pots_rad);
+    return p.trunk_align_window_s <= kAlignWindowSlackS;
+  }
+  // spreads with this sample, relative to the first (small numbers: no cancellation)
+  const float d = diff_rad - f->align_first_diff_rad;
+  const float q = pots_rad - f->align_first_pots_rad;
+  const float d_min = std::fmin(f->align_diff_min_rad, d);
+  const float d_max = std::fmax(f->align_diff_max_rad, d);
+  const float q_min = std::fmin(f->align_pots_min_rad, q);
+  const float q_max = std::fmax(f->align_pots_max_rad, q);
+  if (d_max - d_min > p.trunk_align_spread_max_rad ||
+      q_max - q_min > p.trunk_align_pots_spread_max_rad) {
+    // not at rest over the window: start again from this sample
+    StartAlignment(f, diff_rad, pots_rad);
+    return false;
+  }
+  // the sample belongs to the window
+  f->align_diff_min_rad = d_min;
+  f->align_diff_max_rad = d_max;
+  f->align_pots_min_rad = q_min;
+  f->align_pots_max_rad = q_max;
+  f->align_sum_diff_rad += d;
+  f->align_elapsed_s += gap_s;
+  ++f->align_samples;
+  return f->align_elapsed_s >= p.trunk_align_window_s - kAlignWindowSlackS;
+}
 }  // namespace
 
 float DecodePot(uint16_t counts, float offset_counts, float scale_rad_per_count) {
@@ -90,10 +141,23 @@ void TrunkFilter::Update(float pots_trunk_rad, float accel_pitch_rad, float acce
   // most kMaxSampleGapS, not a jump to the accelerometer)
   since_sample_s += dt_s;
   if (since_sample_s > kMaxSampleGapS) since_sample_s = kMaxSampleGapS;
-  // first good sample at rest (|f| near g): start from the accelerometer directly
-  if (!primed && accel_ok && quiet) {
-    bias_rad = accel_pitch_rad - pots_trunk_rad;
-    primed = true;
+  const bool after_gap = since_sample_s >= kMaxSampleGapS;
+  if (!primed) {
+    // initial alignment: only while he sits or stands, from a window of samples at rest
+    if (learn && unaligned_still_s < kUnalignedSaturationS) unaligned_still_s += dt_s;
+    if (!learn || (accel_ok && !quiet)) {
+      align_samples = 0;
+    } else if (accel_ok && after_gap) {
+      // not consecutive with the window's samples: a new window from this one
+      StartAlignment(this, accel_pitch_rad - pots_trunk_rad, pots_trunk_rad);
+    } else if (accel_ok && AddAlignmentSample(this, accel_pitch_rad - pots_trunk_rad,
+                                              pots_trunk_rad, since_sample_s, p)) {
+      // aligned: the window's mean difference
+      bias_rad = align_first_diff_rad +
+                 align_sum_diff_rad / static_cast<float>(align_samples);
+      primed = true;
+      align_samples = 0;
+    }
   } else if (accel_ok && quiet && learn) {
     // slow correction towards the accelerometer, over the time this sample stands for
     const float alpha = LowPassAlpha(since_sample_s, p.trunk_time_constant_s);
@@ -101,6 +165,10 @@ void TrunkFilter::Update(float pots_trunk_rad, float accel_pitch_rad, float acce
   }
   if (accel_ok) since_sample_s = 0.0F;
   trunk_rad = pots_trunk_rad + bias_rad;
+}
+
+bool TrunkFilter::AlignmentOverdue(const Params& p) const {
+  return !primed && unaligned_still_s >= p.trunk_align_timeout_s;
 }
 
 bool Debouncer::Update(bool condition, uint32_t dt_us, uint32_t debounce_us) {

@@ -87,6 +87,23 @@ TEST(ValidateParams, InconsistentSetsAreRejectedWithTheRangeGivenTheOtherFields)
        ParamStatus::kOutOfRange},
       {"gravity_compensation_fraction", [](Params& p) { p.gravity_compensation_fraction = 2.0F; },
        ParamStatus::kOutOfRange},
+      // trunk alignment: a window too short to see rest, or longer than a second
+      {"trunk_align_window_s", [](Params& p) { p.trunk_align_window_s = 0.01F; },
+       ParamStatus::kOutOfRange},
+      {"trunk_align_window_s", [](Params& p) { p.trunk_align_window_s = 1.5F; },
+       ParamStatus::kOutOfRange},
+      // a spread at rest wider than the consistency limit: "at rest" would admit a wrong prime
+      {"trunk_align_spread_max_rad",
+       [](Params& p) { p.trunk_align_spread_max_rad = p.trunk_consistency_max_rad + 0.01F; },
+       ParamStatus::kInconsistent},
+      {"trunk_align_pots_spread_max_rad", [](Params& p) { p.trunk_align_pots_spread_max_rad = 0.5F; },
+       ParamStatus::kOutOfRange},
+      // a timeout that leaves no time for a window after the start
+      {"trunk_align_timeout_s",
+       [](Params& p) { p.trunk_align_timeout_s = p.trunk_align_window_s + 0.4F; },
+       ParamStatus::kInconsistent},
+      {"trunk_align_timeout_s", [](Params& p) { p.trunk_align_timeout_s = 61.0F; },
+       ParamStatus::kInconsistent},
   };
   for (const Case& k : cases) {
     Params p = DefaultParams();

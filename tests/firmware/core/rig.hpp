@@ -201,6 +201,10 @@ class Rig {
   const std::array<double, kNumJoints>& shown() const { return shown_rad_; }
   /// Puts the synthetic body at the scene's posture at once (a start in another posture).
   void Teleport() { shown_rad_ = scene_.angle_rad; }
+  /// The air bags at the scene's foot loads at once (a start with another load on the feet).
+  void SettleAirBags() {
+    for (int side = 0; side < kNumSides; ++side) bag_kg_[side] = scene_.foot_load_N[side] / kG;
+  }
   State& state() { return state_; }
   const Params& params() const { return params_; }
   const Outputs& last() const { return last_; }

@@ -214,7 +214,11 @@ TEST(TrunkFilterRate, TimeConstantIsInSecondsWhateverTheSampleRate) {
   // a sample every second 1 ms period: after tau the bias has covered 1 - 1/e of a step
   const Params p = DefaultParams();
   TrunkFilter tf;
-  tf.Update(0.0F, 0.0F, 9.81F, true, true, 1e-3F, p);
+  // aligned at rest with no offset (an alignment window of 1 kHz samples)
+  const int align = static_cast<int>(std::ceil(p.trunk_align_window_s / 1e-3F)) + 1;
+  for (int i = 0; i < align; ++i) tf.Update(0.0F, 0.0F, 9.81F, true, true, 1e-3F, p);
+  ASSERT_TRUE(tf.primed);
+  ASSERT_NEAR(tf.bias_rad, 0.0F, 1e-7F);
   const float step = 0.2F;
   const int periods = static_cast<int>(p.trunk_time_constant_s / 1e-3F);
   for (int i = 1; i <= periods; ++i) {

@@ -13,6 +13,15 @@ namespace {
 
 std::array<float, 6> Pads() { return DefaultParams().pad_x_m; }
 
+// Aligns the trunk filter at rest at 1 kHz: the pot chain at `pots_rad`, the accelerometer
+// at `pots_rad + offset_rad` and |f| = g, for one alignment window and one sample more.
+void AlignAtRest(TrunkFilter* tf, float pots_rad, float offset_rad, const Params& p) {
+  const int n = static_cast<int>(std::ceil(p.trunk_align_window_s / 1e-3F)) + 1;
+  for (int i = 0; i < n; ++i) {
+    tf->Update(pots_rad, pots_rad + offset_rad, p.gravity_mps2, true, true, 1e-3F, p);
+  }
+}
+
 TEST(DecodePot, NominalCalibrationInvertsTheConventionsFormula) {
   // counts = 2048 + theta / 1.4490e-3
   EXPECT_FLOAT_EQ(DecodePot(2048, 2048.0F, 1.4490e-3F), 0.0F);
@@ -84,6 +93,8 @@ TEST(TrunkFilter, IgnoresTheRisesOwnAccelerationAndTracksTheTrunk) {
   // one does not
   const Params p = DefaultParams();
   TrunkFilter tf;
+  AlignAtRest(&tf, 0.0F, 0.0F, p);  // seated still before the rise
+  ASSERT_TRUE(tf.primed);
   const double dt = 1e-3;
   double worst_fused = 0.0;
   double worst_raw = 0.0;
@@ -113,7 +124,8 @@ TEST(TrunkFilter, ConvergesToTheAccelerometerWhenThePotChainIsOffset) {
   const float offset = 0.087F;
   const std::array<float, 3> f{static_cast<float>(-9.81 * std::sin(0.2 + offset)), 0.0F,
                                static_cast<float>(9.81 * std::cos(0.2 + offset))};
-  tf.Update(0.2F, 0.2F, 9.81F, true, true, 1e-3F, p);  // primed from a consistent sample
+  AlignAtRest(&tf, 0.2F, 0.0F, p);  // aligned while the foot was still flat
+  ASSERT_TRUE(tf.primed);
   // frozen: the offset is not learnt
   for (int i = 0; i < 1000; ++i) tf.Update(0.2F, AccelPitch(f), 9.81F, true, false, 1e-3F, p);
   EXPECT_NEAR(tf.trunk_rad, 0.2, 1e-6);
@@ -121,6 +133,165 @@ TEST(TrunkFilter, ConvergesToTheAccelerometerWhenThePotChainIsOffset) {
   for (int i = 0; i < n; ++i) tf.Update(0.2F, AccelPitch(f), 9.81F, true, true, 1e-3F, p);
   // five time constants: within 1 % of the offset
   EXPECT_NEAR(tf.trunk_rad, 0.2 + offset, 0.01 * offset);
+}
+
+// The first 20 ms of the accelerometer after a standing power-up in the emulator
+// (worlds/stand-to-sit.yaml, trace.csv accel_x_meas / accel_z_meas, one value per 1 ms):
+// |f| in m/s^2 and the pitch atan2(-f_x, f_z) in rad while the pot chain still reads 0.
+// The body drops onto its contacts: |f| swings through g on its way from 5.5 to 14.9, and
+// the samples at 8.4, 9.4 and 10.5 m/s^2 pass the 1.5 m/s^2 gate at 0.38, 0.33, 0.30 rad.
+constexpr int kImpactMs = 20;
+constexpr std::array<float, kImpactMs> kImpactNormMps2{
+    6.90F, 5.48F, 6.24F, 7.21F, 8.35F, 9.40F, 10.53F, 11.60F, 12.55F, 13.35F,
+    14.04F, 14.53F, 14.74F, 14.93F, 14.90F, 14.70F, 14.46F, 14.06F, 13.68F, 13.18F};
+constexpr std::array<float, kImpactMs> kImpactPitchRad{
+    0.281F, 0.500F, 0.493F, 0.436F, 0.384F, 0.330F, 0.301F, 0.279F, 0.266F, 0.251F,
+    0.238F, 0.222F, 0.214F, 0.204F, 0.195F, 0.194F, 0.185F, 0.186F, 0.183F, 0.180F};
+
+// A standing power-up as the emulator shows it, at the real rates (1 kHz loop, a 500 Hz
+// accelerometer), learning allowed throughout (phase 2): the impact above, then the trunk
+// rotating from 0 to 0.15 rad in 0.5 s and swinging about it (0.02 rad, 0.7 s period,
+// decaying with 0.3 s), the accelerometer reading the box's tangential acceleration
+// (0.25 m x the angular acceleration) on top of the trunk angle, the mounting offset and a
+// 0.02 rad sway; then rest.
+struct SettlingRun {
+  float offset_rad;          // true accelerometer mounting offset
+  float worst_primed_error_rad = 0.0F;  // max |bias - offset| once primed
+  float gate_passing_error_rad = 0.0F;  // max |accel - pots - offset| of a gate-passing sample
+  float primed_at_s = -1.0F;
+
+  void Run(const Params& p, float duration_s, TrunkFilter* tf) {
+    const double dt = 1e-3;
+    const double r_m = 0.25;
+    const int periods = static_cast<int>(duration_s / dt);
+    for (int i = 0; i < periods; ++i) {
+      const double t = i * dt;
+      // trunk angle (the pot chain sees it exactly) and its angular acceleration
+      double phi = 0.0;
+      double phi_dd = 0.0;
+      if (t < 0.5) {
+        phi = 0.075 * (1.0 - std::cos(M_PI * t / 0.5));
+        phi_dd = 0.075 * (M_PI / 0.5) * (M_PI / 0.5) * std::cos(M_PI * t / 0.5);
+      } else {
+        const double u = t - 0.5;
+        const double w = 2.0 * M_PI / 0.7;
+        const double a = 1.0 / 0.3;
+        const double e = 0.02 * std::exp(-a * u);
+        phi = 0.15 + e * std::sin(w * u);
+        phi_dd = e * ((a * a - w * w) * std::sin(w * u) - 2.0 * a * w * std::cos(w * u));
+      }
+      const bool sample = (i % 2) == 0;
+      float pots = static_cast<float>(phi);
+      float pitch = static_cast<float>(phi + offset_rad - r_m * phi_dd / 9.81 +
+                                       0.02 * std::sin(2.0 * M_PI * 11.0 * t));
+      float norm = p.gravity_mps2;
+      if (i < kImpactMs) {
+        // the impact: the pots still at 0, the accelerometer as measured
+        pots = 0.0F;
+        pitch = kImpactPitchRad[i] + offset_rad;
+        norm = kImpactNormMps2[i];
+      }
+      if (sample && std::fabs(norm - p.gravity_mps2) <= p.trunk_accel_gate_mps2) {
+        gate_passing_error_rad =
+            std::fmax(gate_passing_error_rad, std::fabs(pitch - pots - offset_rad));
+      }
+      tf->Update(pots, pitch, norm, sample, true, static_cast<float>(dt), p);
+      if (tf->primed) {
+        if (primed_at_s < 0.0F) primed_at_s = static_cast<float>(t);
+        worst_primed_error_rad =
+            std::fmax(worst_primed_error_rad, std::fabs(tf->bias_rad - offset_rad));
+      }
+    }
+  }
+};
+
+TEST(TrunkFilter, ASettlingTransientAtPowerUpDoesNotSetTheInitialBias) {
+  const Params p = DefaultParams();
+  for (const float offset : {0.0F, 0.03F, -0.05F}) {
+    SCOPED_TRACE(offset);
+    TrunkFilter tf;
+    SettlingRun run{offset};
+    run.Run(p, 6.0F, &tf);
+    // the transient is one a first-sample prime fails on: a gate-passing sample disagrees
+    // with the pots by more than the consistency limit (it would latch bit 13 at 0.5 s)
+    EXPECT_GT(run.gate_passing_error_rad, p.trunk_consistency_max_rad);
+    // aligned once he rests: not before the rotation ends (0.5 s), and within 2 s
+    ASSERT_TRUE(tf.primed);
+    EXPECT_GT(run.primed_at_s, 0.5F);
+    EXPECT_LT(run.primed_at_s, 2.0F);
+    // how far off a window at rest can prime: at a turning point the pot chain is still
+    // while the box reads r alpha / g; over a window T the chain moves by >= alpha T^2 / 8,
+    // so a pot spread <= Q bounds alpha by 8 Q / T^2 (1.8 rad/s^2, 0.045 rad at 0.25 m);
+    // the 11 Hz sway adds at most 2 a / (2 pi f T) to a window's mean
+    const double window_s = p.trunk_align_window_s;
+    const double bound_rad =
+        0.25 * 8.0 * p.trunk_align_pots_spread_max_rad / (9.81 * window_s * window_s) +
+        2.0 * 0.02 / (2.0 * M_PI * 11.0 * window_s);
+    EXPECT_LT(run.worst_primed_error_rad, bound_rad) << "primed at " << run.primed_at_s;
+    EXPECT_LT(bound_rad, 0.5 * p.trunk_consistency_max_rad);
+    // then learnt to within 0.3 deg
+    EXPECT_NEAR(tf.bias_rad, offset, 0.005F);
+  }
+}
+
+TEST(TrunkFilter, BeforeTheAlignmentTheTrunkIsThePotChain) {
+  // fewer consistent samples than one window: not primed, bias 0, trunk = pots
+  const Params p = DefaultParams();
+  TrunkFilter tf;
+  const int window = static_cast<int>(std::lround(p.trunk_align_window_s / 1e-3F));
+  for (int i = 0; i < window - 10; ++i) tf.Update(0.3F, 0.4F, 9.81F, true, true, 1e-3F, p);
+  EXPECT_FALSE(tf.primed);
+  EXPECT_FLOAT_EQ(tf.bias_rad, 0.0F);
+  EXPECT_FLOAT_EQ(tf.trunk_rad, 0.3F);
+  // a transfer phase (no learning) empties the window: a full window is needed again
+  tf.Update(0.3F, 0.4F, 9.81F, true, false, 1e-3F, p);
+  for (int i = 0; i < window - 10; ++i) tf.Update(0.3F, 0.4F, 9.81F, true, true, 1e-3F, p);
+  EXPECT_FALSE(tf.primed);
+  // the window completes when its samples span trunk_align_window_s: sample window + 1
+  for (int i = 0; i < 10; ++i) tf.Update(0.3F, 0.4F, 9.81F, true, true, 1e-3F, p);
+  EXPECT_FALSE(tf.primed);
+  tf.Update(0.3F, 0.4F, 9.81F, true, true, 1e-3F, p);
+  EXPECT_TRUE(tf.primed);
+  EXPECT_NEAR(tf.bias_rad, 0.1F, 1e-6F);
+  EXPECT_NEAR(tf.trunk_rad, 0.4F, 1e-6F);
+}
+
+TEST(TrunkFilter, ASampleBreakingTheRestCriteriaStartsANewWindowFromItself) {
+  const Params p = DefaultParams();
+  const int window = static_cast<int>(std::lround(p.trunk_align_window_s / 1e-3F));
+  const float jump_rad = 1.5F * p.trunk_align_spread_max_rad;
+  const float pots_jump_rad = 1.5F * p.trunk_align_pots_spread_max_rad;
+  struct Breaker {
+    const char* what;
+    float pots_rad;
+    float pitch_rad;
+    float norm_mps2;
+  };
+  // each breaker comes after 200 ms of consistent samples (pots 0.1, accel 0.1); the
+  // samples after it read (pots 0.1 + dp, accel 0.1 + dp + da) for the breaker's dp, da
+  for (const Breaker& b : {Breaker{"difference jumps", 0.1F, 0.1F + jump_rad, 9.81F},
+                           Breaker{"pot chain moves", 0.1F + pots_jump_rad,
+                                   0.1F + pots_jump_rad, 9.81F},
+                           Breaker{"not quiet", 0.1F, 0.3F, 9.81F + 2.0F * 1.5F}}) {
+    SCOPED_TRACE(b.what);
+    TrunkFilter tf;
+    for (int i = 0; i < 200; ++i) tf.Update(0.1F, 0.1F, 9.81F, true, true, 1e-3F, p);
+    tf.Update(b.pots_rad, b.pitch_rad, b.norm_mps2, true, true, 1e-3F, p);
+    // continue at the breaker's pots and difference (quiet): the old window would have
+    // completed after window + 1 samples in all; the new one needs window more after it
+    const float pots = b.pots_rad;
+    const float pitch = b.norm_mps2 > 10.0F ? 0.1F : b.pitch_rad;
+    int n = 0;
+    while (!tf.primed && n < 2 * window) {
+      tf.Update(pots, pitch, 9.81F, true, true, 1e-3F, p);
+      ++n;
+    }
+    ASSERT_TRUE(tf.primed);
+    // a breaker that is a sample of the new window: window samples after it; a quiet-gate
+    // failure is no sample of any window: window + 1 after it
+    EXPECT_EQ(n, b.norm_mps2 > 10.0F ? window + 1 : window);
+    EXPECT_NEAR(tf.bias_rad, pitch - pots, 1e-6F);
+  }
 }
 
 TEST(FilteredDerivative, RampGivesItsSlopeAfterTheFilterSettles) {

@@ -501,6 +501,113 @@ TEST(StartStanding, SwitchedOnStandingStartsInPhaseTwoAndTestsTheStandingWindow)
   EXPECT_EQ(seated.phase(), Phase::kSitting);
 }
 
+// A rig switched on with him standing still in the bars (start_standing): pots at 0.02 rad,
+// his weight on the feet.
+Rig StandingStartRig() {
+  Params p = DefaultParams();
+  p.start_standing = true;
+  Rig rig(p);
+  Scene s = rig.scene();
+  for (int j = 0; j < kNumJoints; ++j) s.angle_rad[j] = 0.02;
+  for (int side = 0; side < kNumSides; ++side) s.foot_load_N[side] = 0.5 * 9.81 * 81.0;
+  rig.scene() = s;
+  rig.Teleport();
+  rig.SettleAirBags();
+  return rig;
+}
+
+// Specific force of a sample of magnitude `norm_mps2` reading the pitch `pitch_rad`.
+void SetAccel(Inputs& in, double pitch_rad, double norm_mps2) {
+  in.accel.specific_force_mps2 = {static_cast<float>(-norm_mps2 * std::sin(pitch_rad)), 0.0F,
+                                  static_cast<float>(norm_mps2 * std::cos(pitch_rad))};
+}
+
+TEST(StartStanding, TheSettlingAfterAStandingPowerUpRaisesNoTrunkFault) {
+  // the emulator's standing power-up (worlds/stand-to-sit.yaml, trace.csv): for 20 ms the
+  // accelerometer swings through g as the body drops onto its contacts, reading 0.3-0.5
+  // rad while the pots read 0; samples at 8.4, 9.4 and 10.5 m/s^2 pass the magnitude gate
+  // at 0.38, 0.33, 0.30 rad. A filter primed from the first of them latched bit 13 at 0.5 s
+  const std::array<double, 10> norm{5.48, 7.21, 8.35, 9.40, 10.53, 12.55, 14.04, 14.74, 14.90,
+                                    13.68};
+  const std::array<double, 10> pitch{0.50, 0.44, 0.38, 0.33, 0.30, 0.27, 0.24, 0.21, 0.20,
+                                     0.18};
+  Rig rig = StandingStartRig();
+  int period = 0;
+  uint32_t bits = 0;
+  for (int i = 0; i < 3000; ++i) {
+    rig.FollowReferences(9.81);
+    rig.Step([&](Inputs& in) {
+      if (period < 20) SetAccel(in, pitch[period / 2] + 0.02, norm[period / 2]);
+      ++period;
+    });
+    bits |= rig.tm().fault_bits;
+  }
+  EXPECT_EQ(bits & kFaultTrunkConsistency, 0U);
+  EXPECT_EQ(bits, 0U);
+  EXPECT_EQ(rig.phase(), Phase::kStanding);
+  // aligned on the rest that followed: the rig's accelerometer agrees with its pots
+  EXPECT_TRUE(rig.state().trunk.primed);
+  EXPECT_NEAR(rig.state().trunk.bias_rad, 0.0, 0.002);
+}
+
+TEST(TrunkConsistency, AMountingOffsetOf20DegIsFlaggedAfterTheAlignmentAndTheDebounce) {
+  // the accelerometer mounted 20 deg pitched (every sample rotated by 0.349 rad), at rest
+  // from power-up, seated and standing: the alignment takes trunk_align_window_s of 1 kHz
+  // samples (its first sample at period 1, complete when they span the window: period
+  // window + 1), the bias is then 20 deg > 12 deg at once and the debounce counts that
+  // period as its first: latched at period window + debounce
+  const Params p = DefaultParams();
+  const double offset_rad = 20.0 * M_PI / 180.0;
+  const int expected = static_cast<int>(std::lround(p.trunk_align_window_s * 1e3)) +
+                       Periods(p.trunk_consistency_debounce_us);
+  for (const bool standing : {false, true}) {
+    SCOPED_TRACE(standing ? "standing" : "seated");
+    Rig rig = standing ? StandingStartRig() : Rig();
+    const auto rotated = [&](Inputs& in) {
+      const auto f = in.accel.specific_force_mps2;
+      const double c = std::cos(offset_rad);
+      const double sn = std::sin(offset_rad);
+      // a pitch-forward rotation of the box by the offset: atan2(-f_x, f_z) grows by it
+      in.accel.specific_force_mps2[0] = static_cast<float>(c * f[0] - sn * f[2]);
+      in.accel.specific_force_mps2[2] = static_cast<float>(sn * f[0] + c * f[2]);
+    };
+    // (the rig's body stays where it is: at rest)
+    const int n = PeriodsUntil(rig, kFaultTrunkConsistency, 3000, rotated, false);
+    ASSERT_GT(n, 0);
+    EXPECT_NEAR(n, expected, 1);
+    EXPECT_NEAR(rig.state().trunk.bias_rad, offset_rad, 0.01);
+    // a start-only fault: seated nothing may start, standing he is not stopped
+    EXPECT_EQ(rig.tm().reaction, standing ? Reaction::kInhibitStart : Reaction::kTorqueOff);
+  }
+}
+
+TEST(TrunkConsistency, AnAlignmentThatNeverCompletesIsAFaultAfterTheTimeout) {
+  // seated, the accelerometer never at rest: its pitch alternates by twice the allowed
+  // spread from sample to sample (within the magnitude gate), so no window can complete;
+  // he leans to stand meanwhile: no start without an aligned trunk (1'), and after
+  // trunk_align_timeout_s of sitting the trunk check fails (bit 13), start inhibited
+  const Params p = DefaultParams();
+  Rig rig;
+  int period = 0;
+  const auto shaking = [&](Inputs& in) {
+    const double pitch = (period % 2 == 0 ? 1.0 : -1.0) * p.trunk_align_spread_max_rad;
+    SetAccel(in, pitch, 9.81);
+    ++period;
+  };
+  rig.Run(1500, nullptr, shaking);
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_FALSE(rig.state().trunk.primed);
+  rig.scene() = LeanScene();
+  const int n = PeriodsUntil(rig, kFaultTrunkConsistency, 6000, shaking, false);
+  ASSERT_GT(n, 0);
+  EXPECT_EQ(rig.phase(), Phase::kSitting);
+  // counted from power-up (the first 1500 periods), to within the float sum of the periods
+  const int expected = static_cast<int>(std::lround(p.trunk_align_timeout_s * 1e3));
+  EXPECT_NEAR(1500 + n, expected, 2);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kTorqueOff);
+  ExpectAllOff(rig.last());
+}
+
 TEST(SeatedSupervisor, WrongPotDirectionIsRefusedBeforeAnyMotion) {
   Params p = DefaultParams();
   p.pot_scale_rad_per_count[JointIndex(kRight, kKnee)] *= -1.0F;

@@ -65,6 +65,24 @@ struct Params {
   float cop_min_load_N = 30.0F;          ///< below this FRF sum the COP is undefined, N
   float trunk_time_constant_s = 2.0F;    ///< complementary filter: accelerometer weight, s
   float trunk_accel_gate_mps2 = 1.5F;    ///< | |f| - g | beyond this: no accel correction
+  /// Initial alignment of the trunk filter (TrunkFilter): the bias starts from the mean
+  /// accelerometer-minus-pots difference over this long a run of consecutive samples at
+  /// rest (within the gate, phases 0 and 2), s, [0.02, 1]. Long enough to span a swing of
+  /// the settling after a standing power-up: with 0.1 s a window at a turning point of the
+  /// trunk (pots still, the accelerometer reading its angular acceleration) primed 4 deg
+  /// off; with 0.3 s the first window lies after the swings, 0.2 deg off
+  float trunk_align_window_s = 0.3F;
+  /// at rest: the difference varies by at most this over the window (max - min), rad,
+  /// [0.01, trunk_consistency_max_rad]; the trial patient standing in the bars shows up to
+  /// 0.076 rad in 0.3 s windows (seated 0.037), the first 0.1 s after a standing power-up 0.67
+  float trunk_align_spread_max_rad = 0.12F;
+  /// at rest: the pot chain varies by at most this over the window (max - min), rad,
+  /// [0.002, 0.2]; sitting or standing still it varies by < 0.007 rad in 0.3 s, while he
+  /// settles after a standing power-up by 0.05 in 0.1 s
+  float trunk_align_pots_spread_max_rad = 0.02F;
+  /// no alignment after this much time seated or standing: fault bit 13 (the accelerometer
+  /// cannot be checked against the pots), s, [trunk_align_window_s + 0.5, 60]
+  float trunk_align_timeout_s = 5.0F;
 
   // --- phase conditions (1)-(6) and debounce -------------------------------------------------
   float start_hip_rad = 1.833F;         ///< (1) hip flexion above (105 deg)

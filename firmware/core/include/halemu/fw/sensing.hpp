@@ -60,16 +60,44 @@ struct FilteredDerivative {
 /// The bias learns once per accelerometer sample with the time elapsed since the previous
 /// sample (the accelerometer reports at 500 Hz, the loop runs at 1 kHz), so its time
 /// constant is trunk_time_constant_s whatever the sample rate.
+///
+/// Initial alignment (priming): the bias starts from the mean of (phi_accel - phi_pots) over
+/// trunk_align_window_s of consecutive samples taken at rest, i.e. each within the magnitude
+/// gate, while learning is allowed (phases 0 and 2), with the difference varying by at most
+/// trunk_align_spread_max_rad and the pot chain by at most trunk_align_pots_spread_max_rad
+/// over the window. A sample that breaks one of these restarts the window from itself (a
+/// gate failure or a transfer phase empties it, a sample after more than 50 ms without one
+/// starts a new one).
+/// A single quiet-looking sample taken while the body still moves (the accelerometer
+/// swings through g on its way) can therefore not set the bias. Until primed the bias is 0
+/// (trunk = pot chain) and the accelerometer is not compared with the pots.
 struct TrunkFilter {
   float bias_rad = 0.0F;   ///< low-passed (accel - pots) difference, rad
   float trunk_rad = 0.0F;  ///< fused trunk pitch, rad
-  bool primed = false;     ///< initialised from a first accelerometer sample
+  bool primed = false;     ///< initial alignment done (bias valid)
   float since_sample_s = 0.0F;  ///< time since the last accelerometer sample, s (capped)
+  /// Time spent unprimed while learning was allowed (sitting or standing), s (saturating);
+  /// see AlignmentOverdue.
+  float unaligned_still_s = 0.0F;
+  // alignment window (running sums only, no buffer); values relative to its first sample
+  uint32_t align_samples = 0;       ///< samples in the window (0: empty)
+  float align_elapsed_s = 0.0F;     ///< time from the window's first sample to its last, s
+  float align_first_diff_rad = 0.0F;   ///< (accel - pots) of the first sample, rad
+  float align_first_pots_rad = 0.0F;   ///< pot chain of the first sample, rad
+  float align_sum_diff_rad = 0.0F;     ///< sum of (diff - first diff), rad
+  float align_diff_min_rad = 0.0F;     ///< min of (diff - first diff), rad
+  float align_diff_max_rad = 0.0F;     ///< max of (diff - first diff), rad
+  float align_pots_min_rad = 0.0F;     ///< min of (pots - first pots), rad
+  float align_pots_max_rad = 0.0F;     ///< max of (pots - first pots), rad
   /// One update per control period of `dt_s`. `accel_ok`: a valid fresh accelerometer
-  /// sample arrived this period; `learn`: the bias may adapt (the controller allows it only
-  /// while seated or standing still).
+  /// sample arrived this period (and the pots are valid); `learn`: the bias may adapt and
+  /// the alignment may run (the controller allows it only while seated or standing still).
   void Update(float pots_trunk_rad, float accel_pitch_rad, float accel_norm_mps2, bool accel_ok,
               bool learn, float dt_s, const Params& params);
+  /// True when the alignment has not completed within trunk_align_timeout_s of time in
+  /// which it was allowed (no window at rest was found: a shaking or noisy accelerometer,
+  /// pots and accelerometer that never agree for a window, or no samples at all).
+  bool AlignmentOverdue(const Params& params) const;
 };
 
 /// Time a boolean condition has held; fires after a debounce time.
