@@ -14,7 +14,7 @@ constexpr float kMaxSampleGapS = 0.05F;
 // the time spent unaligned stops counting here (saturation only), s
 constexpr float kUnalignedSaturationS = 3600.0F;
 // the alignment window is complete within this of its nominal length, s (a tenth of a
-// period: 0.1 s of 2 ms steps summed in float is complete after 50 steps, not 51)
+// period: 0.3 s of 2 ms sample gaps summed in float completes after 150 gaps, not 151)
 constexpr float kAlignWindowSlackS = 1.0e-4F;
 
 // Makes the sample (accel - pots difference, pot chain) the alignment window's first.
