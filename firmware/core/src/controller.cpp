@@ -40,6 +40,9 @@ float HipHeight(const Params& p, const std::array<float, kNumJoints>& angle_rad)
   return 0.5F * sum;
 }
 
+// Sign of each joint type in the pot chain's trunk angle, ankle - knee + hip (hip, knee, ankle).
+constexpr std::array<float, kJointsPerLeg> kChainSign{1.0F, -1.0F, 1.0F};
+
 // What the sensor stage derives for the rest of the period.
 struct Derived {
   std::array<float, kNumJoints> angle_rad{};    // substituted where a pot is lost
@@ -155,15 +158,41 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
       d->speed_rad_s[j] = 0.0F;
     }
   }
-  // substitute a lost pot by the same joint of the other leg (the legs move together)
+  // substitute a lost pot. Both feet flat under one pelvis, the two legs' pot chains give
+  // the same trunk angle (ankle - knee + hip, conventions), so a lost angle is the same
+  // joint of the other leg corrected by how this leg's other two joints differ from that
+  // leg's: x_j = x_o - c_x sum_y c_y (y_j - y_o), c = (+1, -1, +1) for hip, knee, ankle.
+  // That needs this leg's other two pots and all three of the other leg; with fewer, the
+  // other leg's same joint alone (the legs move together). The twin alone let a standing
+  // knee whose own pot was lost drift 7 deg into hyperextension unseen while the other knee
+  // stood straight (phases campaign, S2 / S5 on a knee: 2 deg past its stop)
   for (int j = 0; j < kNumJoints; ++j) {
     const int other = (j + kJointsPerLeg) % kNumJoints;
+    const int side = j / kJointsPerLeg;
+    const int type = j % kJointsPerLeg;
     if (d->own_angle[j]) {
       d->angle_rad[j] = s->joint[j].angle_rad;
       d->angle_ok[j] = true;
     } else if (d->own_angle[other]) {
-      d->angle_rad[j] = s->joint[other].angle_rad;
-      d->speed_rad_s[j] = d->speed_rad_s[other];
+      float angle_rad = s->joint[other].angle_rad;
+      float speed_rad_s = d->speed_rad_s[other];
+      bool chain = true;
+      float sum_angle_rad = 0.0F;
+      float sum_speed_rad_s = 0.0F;
+      for (int y = 0; y < kJointsPerLeg; ++y) {
+        if (y == type) continue;
+        const int mine = JointIndex(side, y);
+        const int theirs = JointIndex(1 - side, y);
+        chain = chain && d->own_angle[mine] && d->own_angle[theirs];
+        sum_angle_rad += kChainSign[y] * (s->joint[mine].angle_rad - s->joint[theirs].angle_rad);
+        sum_speed_rad_s += kChainSign[y] * (d->speed_rad_s[mine] - d->speed_rad_s[theirs]);
+      }
+      if (chain) {
+        angle_rad -= kChainSign[type] * sum_angle_rad;
+        speed_rad_s -= kChainSign[type] * sum_speed_rad_s;
+      }
+      d->angle_rad[j] = angle_rad;
+      d->speed_rad_s[j] = speed_rad_s;
       d->angle_ok[j] = true;
     } else {
       d->angle_rad[j] = s->joint[j].angle_rad;

@@ -150,6 +150,37 @@ TEST_F(StandingSupervisor, AngleOffsetStepIsRejectedAndTheJointKeepsWorkingOnIts
   EXPECT_EQ(rig.tm().joint_angle_rad[kKneeR], rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]);
 }
 
+// Seated, the legs apart in posture (feet flat, one pelvis: both pot chains ankle - knee +
+// hip give the same trunk angle), the right knee's pot goes open. The substitute is the
+// left knee corrected by the chain (hand calculation below), not the left knee itself.
+TEST(SeatedSupervisor, ALostKneeAngleIsRebuiltFromThePotChainOfBothLegs) {
+  Rig rig;
+  Scene& sc = rig.scene();
+  // right ankle 0.06 rad more dorsiflexed and hip 0.04 rad more flexed than the left: the
+  // chain then puts the right knee 0.10 rad more flexed (a - k + h equal on both sides)
+  sc.angle_rad[JointIndex(kRight, kAnkle)] = sc.angle_rad[JointIndex(kLeft, kAnkle)] + 0.06;
+  sc.angle_rad[JointIndex(kRight, kHip)] = sc.angle_rad[JointIndex(kLeft, kHip)] + 0.04;
+  sc.angle_rad[kKneeR] = sc.angle_rad[JointIndex(kLeft, kKnee)] + 0.10;
+  rig.Run(500);
+  ASSERT_EQ(rig.tm().fault_bits, 0U);
+  const double true_knee_r = sc.angle_rad[kKneeR];
+  const int n = PeriodsUntil(rig, kFaultPotRange, 50,
+                             [](Inputs& in) { in.power_unit[kKneeR].pot_counts = 0; }, false);
+  ASSERT_GT(n, 0);
+  rig.Run(5, [](Rig&) {}, [](Inputs& in) { in.power_unit[kKneeR].pot_counts = 0; });
+  // each of the five other pots is quantised to 1.449e-3 rad: the sum within 5 counts
+  EXPECT_NEAR(rig.tm().joint_angle_rad[kKneeR], true_knee_r, 5 * 1.449e-3);
+  EXPECT_GT(std::fabs(rig.tm().joint_angle_rad[kKneeR] -
+                      rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]),
+            0.09);
+  // with the right hip's pot lost too the chain is open: the left knee alone stands in
+  rig.Run(5, [](Rig&) {}, [](Inputs& in) {
+    in.power_unit[kKneeR].pot_counts = 0;
+    in.power_unit[JointIndex(kRight, kHip)].pot_counts = 0;
+  });
+  EXPECT_EQ(rig.tm().joint_angle_rad[kKneeR], rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]);
+}
+
 TEST_F(StandingSupervisor, SinglePotSpikesAreRejectedWithoutAFault) {
   int i = 0;
   rig.Run(3000, [](Rig& r) { r.FollowReferences(); }, [&](Inputs& in) {
