@@ -305,6 +305,9 @@ void Plant::SampleDevices(const BodyState& state) {
   for (int i = 0; i < kNumJoints; ++i) {
     if (unit_channels_[i].Due(t)) {
       PowerUnitMeasurement m = units_[i].Measure(state.q_rad[i], unit_noise_[i]);
+      // the hooks see the sample's time (the channel stamps it again on Push): without it a
+      // time-dependent fault (S3 drift, S7 drift, A5 / P4 / brown-out boot windows) saw t = 0
+      m.t_us = t;
       if (!hooks_ || hooks_->OnPowerUnitSample(i, &m)) {
         unit_channels_[i].Push(t, m);
       } else {
@@ -320,6 +323,7 @@ void Plant::SampleDevices(const BodyState& state) {
       for (int p = 0; p < kPadsPerShoe; ++p)
         pads[p] = std::max(0.0, contacts_.pad_force_N[side * 3 + p].z());
       ShoeMeasurement m = shoes_[side].Measure(pads, shoe_noise_[side]);
+      m.t_us = t;
       if (!hooks_ || hooks_->OnShoeSample(side, &m)) {
         shoe_channels_[side].Push(t, m);
       } else {
@@ -331,6 +335,7 @@ void Plant::SampleDevices(const BodyState& state) {
   }
   if (accel_channel_.Due(t)) {
     AccelMeasurement m = accel_.Measure(accel_noise_);
+    m.t_us = t;
     if (!hooks_ || hooks_->OnAccelSample(&m)) {
       accel_channel_.Push(t, m);
     } else {

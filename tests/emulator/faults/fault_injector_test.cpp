@@ -251,6 +251,65 @@ TEST(FaultInjector, ThroughThePlantTheSampleChangesAndTheTruthDoesNot) {
   }
 }
 
+// The faults that grow with time, through a real Plant: the hooks must see each sample's
+// time. They saw t = 0 (the channel stamped the sample only after the hooks), so an S3 drift
+// and an S7 drift never grew and a rebooted unit (A5) never came back.
+TEST(FaultInjector, ThroughThePlantDriftsGrowWithTheSampleTime) {
+  const std::string base = "duration_s: 1\nstart: {posture: seated}\n";
+  const Scenario nominal = ParseScenario(base, "w.yaml");
+  const Scenario faulted = ParseScenario(
+      base + "faults:\n  - {id: S3, target: knee_l, rate_deg_per_s: 5}\n"
+             "  - {id: S7, target: shoe_r, offset_N: 0, drift_N_per_s: 100}\n",
+      "w.yaml");
+  Plant a(nominal, "bullet");
+  Plant b(faulted, "bullet");
+  FaultInjector inj(faulted, faulted.seed, 1000000);
+  b.SetDeviceHooks(&inj);
+  inj.Update(0, b.Truth(), 0);
+  for (int k = 0; k < 400; ++k) {
+    a.Advance();
+    b.Advance();
+  }
+  // the latest delivered samples, taken at t (the fault applied at 0): 5 deg/s x t, and
+  // 100 N/s x t on each pad of the right shoe (hand calculation from the sample's own time)
+  const PowerUnitMeasurement& ua = a.Measurements().power_units[1];
+  const PowerUnitMeasurement& ub = b.Measurements().power_units[1];
+  ASSERT_EQ(ua.t_us, ub.t_us);
+  ASSERT_GT(ub.t_us, 300000U);
+  const double t_s = static_cast<double>(ub.t_us) * 1e-6;
+  EXPECT_NEAR(ub.pot_counts - ua.pot_counts, 5 * kDeg * t_s / kPotRadPerCount, 1.0);
+  const ShoeMeasurement& sa = a.Measurements().shoes[1];
+  const ShoeMeasurement& sb = b.Measurements().shoes[1];
+  const double shoe_t_s = static_cast<double>(sb.t_us) * 1e-6;
+  ASSERT_GT(shoe_t_s, 0.3);
+  for (size_t p = 0; p < 3; ++p) {
+    if (sa.frf_N[p] + 100.0 * shoe_t_s < 990.0) {
+      EXPECT_NEAR(sb.frf_N[p] - sa.frf_N[p], 100.0 * shoe_t_s, 2.0) << "pad " << p;
+    }
+  }
+}
+
+// A rebooted unit (A5, boot 50 ms) through the Plant: silent for its boot time, then its
+// samples are delivered again.
+TEST(FaultInjector, ThroughThePlantARebootedUnitReportsAgainAfterItsBootTime) {
+  const Scenario faulted = ParseScenario(
+      "duration_s: 1\nstart: {posture: seated}\nfaults:\n"
+      "  - {id: A5, target: hip_l, at_s: 0.1, boot_ms: 50}\n",
+      "w.yaml");
+  Plant b(faulted, "bullet");
+  FaultInjector inj(faulted, faulted.seed, 1000000);
+  b.SetDeviceHooks(&inj);
+  uint32_t seq_at_120ms = 0;
+  for (int k = 0; k < 300; ++k) {
+    inj.Update(b.TimeUs(), b.Truth(), 0);
+    b.Advance();
+    if (b.TimeUs() == 120000) seq_at_120ms = b.Measurements().power_units[0].seq;
+  }
+  ASSERT_GT(seq_at_120ms, 0U);
+  // rebooting from 0.1 s to 0.15 s: no new sample then; by 0.3 s many again
+  EXPECT_GT(b.Measurements().power_units[0].seq, seq_at_120ms + 100);
+}
+
 TEST(FaultInjector, ThroughThePlantASpasmIsTheWearersTorqueAndALeanBackHisArms) {
   const Scenario sc = ParseScenario(
       "duration_s: 1\nstart: {posture: seated}\nfaults:\n"
