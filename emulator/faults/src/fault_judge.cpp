@@ -23,7 +23,7 @@ constexpr uint32_t kEstop = Bit(0), kUnitTimeout = Bit(1), kUnitReported = Bit(2
                    kFrfRange = Bit(9), kFrfPlausibility = Bit(10), kAccelTimeout = Bit(11),
                    kAccelMagnitude = Bit(12), kTrunkConsistency = Bit(13), kCommIntegrity = Bit(14),
                    kAsymmetry = Bit(15), kTrackingError = Bit(16), kSelfTest = Bit(18),
-                   kDescentOverrun = Bit(20);
+                   kDescentOverrun = Bit(20), kChainConsistency = Bit(22);
 /// Bits that only inhibit a start in phases 1-3 (the transfer goes on).
 constexpr uint32_t kStartOnly = kAccelTimeout | kAccelMagnitude | kTrunkConsistency | kSelfTest;
 
@@ -85,7 +85,7 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
   const std::string& id = f.id;
   if (id == "S1") {
     if (Moving(phase))
-      expect(kAsymmetry | kTrackingError, kNaN, "bits 15, 16 (while moving)");
+      expect(kAsymmetry | kTrackingError | kChainConsistency, kNaN, "bits 15, 16, 22 (while moving)");
     else
       e.why = "safety.md known limit: a stuck pot is invisible while nothing moves";
   } else if (id == "S2") {
@@ -95,8 +95,10 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
       e.why = "step below the 0.03 rad/period jump threshold";
   } else if (id == "S3") {
     if (OnFeet(phase) && f.Param("rate_deg_per_s") != 0.0) {
-      expect(kAsymmetry | kTrunkConsistency, 15 * kDeg / std::fabs(f.Param("rate_deg_per_s")) + 0.2,
-             "bit 15: 15 deg left/right + 200 ms");
+      // the catalogue: flagged before a 5 deg error (bit 22 at 4 deg + 100 ms)
+      expect(kAsymmetry | kTrunkConsistency | kChainConsistency,
+             5 * kDeg / std::fabs(f.Param("rate_deg_per_s")),
+             "bit 22: the pot chains 4 deg apart + 100 ms, within the catalogue's 5 deg");
     } else {
       e.why = "seated: asymmetry is not evaluated (phases 1-3 only)";
     }

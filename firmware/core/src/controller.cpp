@@ -405,6 +405,25 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
       d->active_bits |= kFaultAsymmetry;
     }
   }
+  // left vs right pot chain: both feet flat (each loaded) under one pelvis, ankle - knee +
+  // hip is the trunk angle on either side. A pot the control loop follows hides its error
+  // from the same joint of the other leg (the loop moves the real joint instead), not from
+  // the chain: the real body still closes it, so the difference is the pot's error itself
+  bool own_all = true;
+  for (int j = 0; j < kNumJoints; ++j) own_all = own_all && d->own_angle[j];
+  const float min_foot_N = p.chain_min_foot_load_N_per_kg * p.total_mass_kg;
+  const bool flat = ShoesHealthy(*d, *s) && d->cop.foot_load_N[kLeft] >= min_foot_N &&
+                    d->cop.foot_load_N[kRight] >= min_foot_N;
+  std::array<float, kNumSides> chain_rad{};
+  for (int side = 0; side < kNumSides; ++side) {
+    chain_rad[side] = d->angle_rad[JointIndex(side, kAnkle)] -
+                      d->angle_rad[JointIndex(side, kKnee)] + d->angle_rad[JointIndex(side, kHip)];
+  }
+  const bool broken = on_feet && own_all && flat &&
+                      Abs(chain_rad[kLeft] - chain_rad[kRight]) > p.chain_consistency_max_rad;
+  if (sup.chain_consistency.Update(broken, dt_us, p.chain_consistency_debounce_us)) {
+    d->active_bits |= kFaultChainConsistency;
+  }
   // the joints follow their references during the transfers (locked joint, weak unit)
   for (int side = 0; side < kNumSides; ++side) {
     const int h = JointIndex(side, kHip);

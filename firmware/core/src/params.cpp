@@ -236,6 +236,9 @@ ParamCheck ValidateParams(const Params& p) {
   c.RangeInt("trunk_consistency_debounce_us", p.trunk_consistency_debounce_us, 0, 5000000);
   c.Range("asymmetry_max_rad", p.asymmetry_max_rad, 0.05F, 0.8F);
   c.RangeInt("asymmetry_debounce_us", p.asymmetry_debounce_us, 0, 2000000);
+  c.Range("chain_consistency_max_rad", p.chain_consistency_max_rad, 0.03F, 0.5F);
+  c.RangeInt("chain_consistency_debounce_us", p.chain_consistency_debounce_us, 0, 2000000);
+  c.Range("chain_min_foot_load_N_per_kg", p.chain_min_foot_load_N_per_kg, 0.2F, 5.0F);
   c.Range("tracking_error_max_rad", p.tracking_error_max_rad, 0.05F, 1.0F);
   c.RangeInt("tracking_error_debounce_us", p.tracking_error_debounce_us, 0, 5000000);
   // 1.5 periods, rounded up to a whole us

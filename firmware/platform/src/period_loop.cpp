@@ -51,6 +51,7 @@ constexpr FaultName kFaultNames[] = {
     {kFaultParams, "params"},
     {kFaultDescentOverrun, "descent_overrun"},
     {kFaultTransferTimeout, "transfer_timeout"},
+    {kFaultChainConsistency, "chain_consistency"},
 };
 
 std::string FaultList(uint32_t bits) {

@@ -383,6 +383,13 @@ TEST(FaultExpectation, DetectionLimitsFollowSafetyMd) {
   // a stuck pot seated is invisible (safety.md's known limit)
   r.spec = ParseFaultArgument("id=S1,target=hip_l", "x");
   EXPECT_EQ(ExpectedReaction(r, sc, 84.0).bits, 0U);
+  // a drift on his feet: the catalogue's "flagged before 5 deg error", 5 deg at 5 deg/s = 1 s
+  // (+ 2 periods), the pot-chain bit 22 among those accepted
+  r.phase_at_onset = 2;
+  r.spec = ParseFaultArgument("id=S3,target=hip_l,rate_deg_per_s=5", "x");
+  e = ExpectedReaction(r, sc, 84.0);
+  EXPECT_NE(e.bits & (1U << 22), 0U);
+  EXPECT_NEAR(e.limit_s, 1.002, 1e-9);
 }
 
 }  // namespace

@@ -181,6 +181,46 @@ TEST(SeatedSupervisor, ALostKneeAngleIsRebuiltFromThePotChainOfBothLegs) {
   EXPECT_EQ(rig.tm().joint_angle_rad[kKneeR], rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]);
 }
 
+// A hip pot drifting at 5 deg/s while he stands: the same joint of the other leg would need
+// 15 deg (bit 15), the pot chains see the drift itself. Bit 22 when the chains are
+// chain_consistency_max_rad apart plus the debounce (hand calculation), before the
+// catalogue's 5 deg, and a stop.
+TEST_F(StandingSupervisor, ADriftingPotBreaksThePotChainsAndIsFlaggedBeforeFiveDegrees) {
+  const Params p = DefaultParams();
+  const double rate_rad_s = 5.0 * M_PI / 180.0;
+  double t_s = 0.0;
+  const int n = PeriodsUntil(rig, kFaultChainConsistency, 3000, [&](Inputs& in) {
+    t_s += p.control_period_us * 1e-6;
+    in.power_unit[kHipL].pot_counts =
+        static_cast<uint16_t>(in.power_unit[kHipL].pot_counts + std::lround(rate_rad_s * t_s / 1.4490e-3));
+  });
+  ASSERT_GT(n, 0);
+  const double expected_s =
+      p.chain_consistency_max_rad / rate_rad_s + p.chain_consistency_debounce_us * 1e-6;
+  // within two pot counts' time of the hand figure
+  EXPECT_NEAR(n * p.control_period_us * 1e-6, expected_s, 2 * 1.449e-3 / rate_rad_s + 0.002);
+  EXPECT_LT(n * p.control_period_us * 1e-6, 5.0 * M_PI / 180.0 / rate_rad_s);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+}
+
+// Standing with the legs apart in posture but on one pelvis (the chains agree): no bit 22.
+TEST_F(StandingSupervisor, LegsApartInPostureKeepThePotChainsTogether) {
+  const double ankle_r_rad = rig.scene().angle_rad[kAnkleR];
+  rig.Run(3000, [&](Rig& r) {
+    r.FollowReferences();
+    // the right shank 3 deg more forward and its knee 3 deg more bent: the same trunk
+    r.scene().angle_rad[kAnkleR] = ankle_r_rad + 0.05;
+    r.scene().angle_rad[kKneeR] += 0.05;
+    // one pelvis: the thighs' angles to the trunk follow from the shanks and knees (the
+    // rig's per-leg hip references would make two trunks)
+    r.scene().angle_rad[JointIndex(kRight, kHip)] = r.scene().angle_rad[kHipL];
+  });
+  ASSERT_GT(std::fabs(rig.tm().joint_angle_rad[kKneeR] -
+                      rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]),
+            0.04);
+  EXPECT_EQ(rig.tm().fault_bits & kFaultChainConsistency, 0U);
+}
+
 TEST_F(StandingSupervisor, SinglePotSpikesAreRejectedWithoutAFault) {
   int i = 0;
   rig.Run(3000, [](Rig& r) { r.FollowReferences(); }, [&](Inputs& in) {

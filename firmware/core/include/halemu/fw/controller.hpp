@@ -57,6 +57,7 @@ struct SupervisorState {
   Debouncer trunk_consistency;     ///< accelerometer vs pot trunk angle
   Debouncer frf_total;             ///< FRF sum above the weight
   std::array<Debouncer, 2> asymmetry;  ///< hip, knee left vs right
+  Debouncer chain_consistency;         ///< left vs right pot chain (ankle - knee + hip)
   uint32_t since_init_us = 0;      ///< time since Init (self-test window), us
   bool self_test_done = false;     ///< the start-up posture check has been made
   // protective stop in phases 1 and 3: he is lowered onto the seat (docs/safety.md)

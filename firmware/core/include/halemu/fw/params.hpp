@@ -251,6 +251,16 @@ struct Params {
   uint32_t trunk_consistency_debounce_us = 500000;  ///< held this long
   float asymmetry_max_rad = 0.26F;       ///< |left - right| hip or knee (15 deg)
   uint32_t asymmetry_debounce_us = 200000;  ///< held this long
+  /// Both feet flat under one pelvis, the legs' pot chains ankle - knee + hip give the same
+  /// trunk angle: a difference beyond this, feet loaded, on his feet (phases 1-3), is a pot
+  /// that lies (stuck while the leg moves, drifting, a cuff slipped). 4 deg: the spec's S3
+  /// "flagged before 5 deg" with the debounce at 5 deg/s; nominal runs stay within 0.5 deg
+  /// (quantisation, emulator), rad
+  float chain_consistency_max_rad = 0.07F;
+  uint32_t chain_consistency_debounce_us = 100000;  ///< held this long, us
+  /// Each foot carrying at least this (per kg of total_mass_kg) for the chain to be judged:
+  /// a foot in the air or tipping is not flat, N/kg
+  float chain_min_foot_load_N_per_kg = 1.0F;
   float tracking_error_max_rad = 0.35F;  ///< |ref - angle| hip or knee in phases 1, 3 (20 deg)
   uint32_t tracking_error_debounce_us = 500000;  ///< held this long
   uint32_t deadline_max_us = 3000;       ///< t_us step above this -> deadline fault

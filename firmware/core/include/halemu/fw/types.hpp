@@ -108,6 +108,7 @@ enum FaultBit : uint32_t {
   kFaultParams = 1U << 19,           ///< parameter set invalid: never enables
   kFaultDescentOverrun = 1U << 20,   ///< knee beyond the expected seat angle (chair missing)
   kFaultTransferTimeout = 1U << 21,  ///< a transfer phase lasted far longer than planned
+  kFaultChainConsistency = 1U << 22, ///< the two legs' pot chains disagree on the trunk angle
 };
 
 /// Supervisor reaction in force (Telemetry::reaction).
