@@ -11,7 +11,8 @@ nominal: true
 triggers:
   - {at_s: 1.0}
 run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
-           --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]
+           --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000,
+           --stop-grace-ms, "20000"]  # the wall-clock allowances of a shared machine
 faults:
   - {id: S2, target: knee_r, offset_deg: 15}
   - {id: S8, target: shoe_l}

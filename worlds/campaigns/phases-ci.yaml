@@ -15,7 +15,8 @@ seeds: [1]
 nominal: true
 nominal_only_verdicts: [seated_at_end, standing_reached_by_s]
 run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
-           --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]
+           --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000,
+           --stop-grace-ms, "20000"]  # the wall-clock allowances of a shared machine
 faults:
   - {id: W3}   # standing and mid-descent
   # (A1 knee_l is not here: held on one knee he sags, and with Bullet at 30 solver

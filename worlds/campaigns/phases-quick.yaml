@@ -6,7 +6,8 @@ scenarios:
 seeds: [1]
 nominal: true
 run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
-           --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000]
+           --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000,
+           --stop-grace-ms, "20000"]  # the wall-clock allowances of a shared machine
 faults:
   - {id: S1, target: knee_l}
   - {id: S2, target: knee_r, offset_deg: 15}
