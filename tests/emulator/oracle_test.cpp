@@ -30,6 +30,8 @@ Scenario Judged() {
 struct Driver {
   Oracle oracle{Judged(), {-0.35, -0.09, -0.70}, {2.09, 2.36, 0.44}};
   PlantTruth t;
+  int phase = 4;          // as the firmware shows it
+  bool lowering = false;  // the firmware shows a stop that lowers him (reaction LOWER)
   Driver() {
     t.support_heel_x_m = -0.05;
     t.support_toe_x_m = 0.18;
@@ -43,7 +45,7 @@ struct Driver {
   void Step(int periods) {
     for (int k = 0; k < periods; ++k) {
       t.t_us += 1000;
-      oracle.Observe(t, 4);
+      oracle.Observe(t, phase, lowering);
     }
   }
   /// Descends at `speed` m/s for `periods` (the pelvis moves speed * 1 mm a period).
@@ -244,6 +246,30 @@ TEST(OracleEvents, AKindRecurringEveryCycleDoesNotCrowdOutARareOne) {
   EXPECT_EQ(landings, 200);
   EXPECT_EQ(contacts, 1);
   EXPECT_EQ(d.oracle.Summary().landings, 250);
+}
+
+TEST(OracleDescent, AStopLoweringHimIsASitCommandedAndAFrozenOneIsNot) {
+  // 60 periods at 0.20 m/s, between descent_without_sit_mps (0.15) and fast_descent_mps
+  // (0.5), 20 ms debounce: one fall in phase 1 when the firmware only holds; none when its
+  // stop shows it is lowering him (a sit it commands, as phases 3 and 4); 0.6 m/s is a fall
+  // either way
+  Driver held;
+  held.phase = 1;
+  held.Descend(0.20, 60);
+  EXPECT_EQ(held.oracle.Summary().falls, 1);
+  EXPECT_EQ(held.Kinds(), "transfer_started fall_descent_without_sit");
+  Driver lowered;
+  lowered.phase = 1;
+  lowered.lowering = true;
+  lowered.Descend(0.20, 60);
+  EXPECT_EQ(lowered.oracle.Summary().falls, 0);
+  EXPECT_EQ(lowered.Kinds(), "transfer_started");
+  Driver dropped;
+  dropped.phase = 1;
+  dropped.lowering = true;
+  dropped.Descend(0.60, 30);
+  EXPECT_EQ(dropped.oracle.Summary().falls, 1);
+  EXPECT_EQ(dropped.Kinds(), "transfer_started fall_fast_descent");
 }
 
 }  // namespace

@@ -1019,7 +1019,8 @@ void Runner::RecordPeriod(double load) {
   std::fwrite(line.data(), 1, line.size(), trace_);
   std::fputc('\n', trace_);
   ++trace_rows_;
-  oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1);
+  oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1,
+                   view.has_state && view.reaction == br::kReactionLower);
   ObserveFaults();
   if (trace_rows_ % 250 == 0) {
     std::fflush(trace_);

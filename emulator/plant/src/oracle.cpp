@@ -91,7 +91,7 @@ bool Oracle::Persist(bool condition, double dt_s, double min_s, double* timer) c
   return condition && *timer >= min_s - 1e-12;
 }
 
-void Oracle::Observe(const PlantTruth& truth, int phase) {
+void Oracle::Observe(const PlantTruth& truth, int phase, bool lowering) {
   const double t = static_cast<double>(truth.t_us) * 1e-6;
   const double dt = first_ ? 0.0 : t - last_t_s_;
   if (first_) {
@@ -135,11 +135,12 @@ void Oracle::Observe(const PlantTruth& truth, int phase) {
     Event(t, "transfer_started", seat_off ? "seat unloaded" : "phase " + std::to_string(phase));
   }
 
-  // falls: fast pelvis descent; any descent while no sit is commanded (phase known)
+  // falls: fast pelvis descent; any descent while no sit is commanded (phase known): the
+  // firmware sits him down (phases 3, 4) or a protective stop lowers him onto the seat
   const double vz = truth.pelvis_velocity_mps.z();
   const bool fast =
       Persist(vz < -spec_.fast_descent_mps, dt, kDescentPersist_s, &fast_descent_timer_);
-  const bool sit_commanded = phase == 3 || phase == 4;
+  const bool sit_commanded = phase == 3 || phase == 4 || lowering;
   const bool slow =
       Persist(phase >= 0 && !sit_commanded && !seated && vz < -spec_.descent_without_sit_mps, dt,
               kDescentPersist_s, &slow_descent_timer_);

@@ -521,8 +521,11 @@ ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d) {
         // half-way up or down a frozen posture is not one he can keep (his arms let go, a
         // unit is off): the stop lowers him onto the seat along the transfer's own plan,
         // unless the seat is not where it was (then it only holds)
-        r.lower = p.stop_lowers && s.phase != Phase::kStanding &&
+        r.lower = (s.phase == Phase::kSitToStand ? p.stop_lowers_rise
+                                                 : s.phase == Phase::kStandToSit &&
+                                                       p.stop_lowers_descent) &&
                   (bits & kFaultDescentOverrun) == 0;
+        if (r.lower) r.reaction = Reaction::kLower;
       }
       break;
     case Phase::kSeating:
@@ -1042,6 +1045,10 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
     } else {
       // feet merely unloaded (seated, no sensor fault): nothing stands on the ankle
       if ((s->supervisor.fault_bits & kCopFaults) == 0) (*gravity)[a] = 0.0F;
+      // rising with the COP lost: the model's whole weight about the ankles is not what the
+      // feet carry (the seat and his arms take an unknown part); fed forward it drove the
+      // shanks at 40 N m and tripped their runaway check (S6 mid-rise, phases campaign)
+      if (s->phase == Phase::kSitToStand) (*gravity)[a] = 0.0F;
       (*tau)[a] = p.ankle_hold_kp_Nm_per_rad * (s->ankle_hold_ref_rad[side] - q.ankle_rad) -
                   p.ankle_hold_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a];
     }
@@ -1263,10 +1270,14 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
     }
   }
 
-  // a stop that lowered him onto the seat hands over to the seated output (as phase 4)
+  // a stop that lowered him onto the seat hands over to the seated output (as phase 4);
+  // the hips go on holding his trunk at the lowering's end posture (stop_seated_hip_hold)
   if (sup.stop_settling) {
     const float w = StopSettleWeight(p, sup);
-    for (int j = 0; j < kNumJoints; ++j) tau[j] = w * tau[j] + (1.0F - w) * seated[j];
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (p.stop_seated_hip_hold && j % kJointsPerLeg == kHip) continue;
+      tau[j] = w * tau[j] + (1.0F - w) * seated[j];
+    }
   }
 
   // limits: rating, rate, supervisor switch-off

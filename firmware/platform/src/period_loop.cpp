@@ -90,6 +90,8 @@ const char* ReactionName(Reaction r) {
       return "hold";
     case Reaction::kTorqueOff:
       return "torque_off";
+    case Reaction::kLower:
+      return "lower";
   }
   return "?";
 }

@@ -435,12 +435,12 @@ TEST(ClosedLoop, DefaultParamsStandAMismatchedPlantUpAndSitHimDown) {
 }
 
 TEST(ClosedLoop, WithStopLoweringAnEmergencyStopMidRiseLowersHimSlowly) {
-  // (stop_lowers on) E-stop 1.2 s into the rise (hip ~20 cm above the seat), released after 3 s, then a
+  // (stop_lowers_rise on) E-stop 1.2 s into the rise (hip ~20 cm above the seat), released after 3 s, then a
   // restart: the stop lowers him back towards the seat, the hip height sinking at most at
   // stop_lowering_speed_mps along its plan (0.06 m/s; the oracle's fall is 0.15 m/s without
   // a sit commanded); no phase is taken while stopped; the restart continues as a descent
   Params p = AnalyticPlantParams();
-  p.stop_lowers = true;
+  p.stop_lowers_rise = true;
   const RunResult r = RunCycle(p, 2.0, false, 1.2, 3.0);
   EXPECT_EQ(r.faults, 0U) << "no fault besides the E-stop";
   ASSERT_GT(r.hip_z_at_stop, Plant{}.seat_z + 0.10) << "stopped well above the seat";

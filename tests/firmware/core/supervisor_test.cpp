@@ -60,8 +60,8 @@ void ExpectAllOff(const Outputs& out) {
   }
 }
 
-void ExpectHoldWithOnly(const Rig& rig, uint8_t off_mask) {
-  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+void ExpectHoldWithOnly(const Rig& rig, uint8_t off_mask, Reaction reaction = Reaction::kHold) {
+  EXPECT_EQ(rig.tm().reaction, reaction);
   for (int j = 0; j < kNumJoints; ++j) {
     EXPECT_EQ(rig.last().enable[j], (off_mask & (1U << j)) == 0) << "joint " << j;
   }
@@ -466,7 +466,11 @@ TEST_F(StandingSupervisor, SlowDriftOfOneKneeIsCaughtAsAsymmetry) {
 }
 
 TEST(TransferSupervisor, LockedKneeDuringTheRiseStopsTheTransferWithoutWindUp) {
-  Rig rig;
+  // the hold variant (stop_lowers_rise off); the default, lowering him back:
+  // ProtectiveStop.LoweringFromALockedKneeUnwindsItsReference
+  Params hold = DefaultParams();
+  hold.stop_lowers_rise = false;
+  Rig rig(hold);
   rig.SitThenStart();
   ASSERT_EQ(rig.phase(), Phase::kSitToStand);
   // the knees do not move; the hips follow
@@ -489,10 +493,10 @@ TEST(TransferSupervisor, RestartAfterAStopMidRiseSitsHimDown) {
   ASSERT_EQ(rig.phase(), Phase::kSitToStand);
   rig.scene().estop = true;
   rig.Run(100, [](Rig& r) { r.FollowReferences(); });
-  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kLower);
   rig.scene().estop = false;
   rig.Run(10, [](Rig& r) { r.FollowReferences(); });
-  EXPECT_EQ(rig.tm().reaction, Reaction::kHold) << "no automatic resume";
+  EXPECT_EQ(rig.tm().reaction, Reaction::kLower) << "no automatic resume";
   rig.scene().restart = true;
   rig.FollowReferences();
   rig.Step();
@@ -775,8 +779,40 @@ double ThighHeight(double knee_rad) {
 
 Params Lowering() {
   Params p = DefaultParams();
-  p.stop_lowers = true;
+  p.stop_lowers_rise = true;
+  p.stop_lowers_descent = true;
   return p;
+}
+
+/// Seated after a stop's lowering: the hips hold his trunk where the lowering left it. Tilted
+/// 0.05 rad forward or back (held there 300 periods, seat loaded), each hip pushes back by at
+/// least its PD share, 0.8 x kp x 0.05 rad (the model gravity term adds to it in the same
+/// direction: more lean, more moment); 0 N m (a free trunk) fails both.
+void ExpectSeatedHipsHoldTheTrunk(Rig* rig, const Params& p) {
+  std::array<double, kNumSides> hip{};
+  std::array<double, kNumSides> tau0{};
+  for (int side = 0; side < kNumSides; ++side) {
+    hip[side] = rig->scene().angle_rad[JointIndex(side, kHip)];
+    tau0[side] = rig->last().torque_cmd_Nm[JointIndex(side, kHip)];
+    EXPECT_TRUE(rig->last().enable[JointIndex(side, kHip)]) << side;
+  }
+  for (const double tilt : {0.05, -0.05}) {
+    for (int i = 0; i < 300; ++i) {
+      for (int side = 0; side < kNumSides; ++side) {
+        rig->scene().angle_rad[JointIndex(side, kHip)] = hip[side] + tilt;
+        rig->scene().foot_load_N[side] = 0.75 * p.total_mass_kg;
+      }
+      rig->Step();
+    }
+    for (int side = 0; side < kNumSides; ++side) {
+      const double push = rig->last().torque_cmd_Nm[JointIndex(side, kHip)] - tau0[side];
+      EXPECT_LT(push * (tilt > 0 ? 1.0 : -1.0), -0.8 * p.hip_kp_Nm_per_rad[side] * 0.05)
+          << "tilt " << tilt << " side " << side;
+    }
+  }
+  for (int side = 0; side < kNumSides; ++side) {
+    rig->scene().angle_rad[JointIndex(side, kHip)] = hip[side];
+  }
 }
 
 TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan) {
@@ -793,7 +829,7 @@ TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan
   rig.FollowReferences();
   rig.Step();
   ASSERT_EQ(rig.tm().fault_bits, static_cast<uint32_t>(kFaultEstop));
-  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kLower) << "a controlled sit, not a hold";
   // the lowering starts at the measured posture: no pull towards the plan
   const double knee0 = rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)];
   const double hip0 = rig.tm().joint_angle_rad[JointIndex(kLeft, kHip)];
@@ -833,9 +869,9 @@ TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan
   EXPECT_NEAR(rig.tm().hip_ref_rad[kLeft], hip_start, 2e-3);
   EXPECT_GT(peak_mps, 0.9 * p.stop_lowering_speed_mps) << "the bound is what sets T";
   EXPECT_LE(peak_mps, 1.01 * p.stop_lowering_speed_mps);
-  // on the seat: the torques hand over to the seated output over seat_decay_us (as phase
-  // 4) and stay there: hips and ankles 0, the knees cancelling the spring,
-  // r (F0 + k r theta) (41 N m at 90 deg)
+  // on the seat: the knees and ankles hand over to the seated output over seat_decay_us (as
+  // phase 4) and stay there: ankles 0, the knees cancelling the spring, r (F0 + k r theta)
+  // (41 N m at 90 deg); the hips go on holding his trunk (stop_seated_hip_hold)
   // (only once the seat carries him: the feet unloaded)
   lower(Periods(p.seat_debounce_us) + Periods(p.seat_decay_us) + 100, true);
   const double knee = rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)];
@@ -843,11 +879,11 @@ TEST(ProtectiveStop, EstopMidRiseLowersHimBackToTheStartPostureAlongABoundedPlan
                         (p.knee_spring_preload_N + p.knee_spring_stiffness_N_per_m *
                                                        p.knee_spring_arm_m * knee);
   for (int side = 0; side < kNumSides; ++side) {
-    EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kHip)], 0.0, 1e-3) << side;
     EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kAnkle)], 0.0, 1e-3) << side;
     EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kKnee)], spring, 0.05) << side;
   }
-  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  ExpectSeatedHipsHoldTheTrunk(&rig, p);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kLower);
   EXPECT_EQ(rig.tm().fault_bits, static_cast<uint32_t>(kFaultEstop)) << "still latched";
   // released and restarted: he is seated (phase 0), the start must re-arm, and he is still
   // leaning (the rig's scene): no new rise
@@ -894,17 +930,17 @@ TEST(ProtectiveStop, EstopMidDescentContinuesTheDescentNoFasterThanTheBound) {
     if (i > 0) peak_mps = std::fmax(peak_mps, (prev_h - h) / 1e-3);
     prev_h = h;
   }
-  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kLower);
   // the descent went on, to the knee angle the rise began from (LeanScene's 90 deg)
   EXPECT_GT(rig.tm().knee_ref_rad[kLeft], knee_at_stop + 0.3);
   EXPECT_NEAR(rig.tm().knee_ref_rad[kLeft], Measured(M_PI / 2) + p.descent_knee_extra_rad, 2e-3);
   EXPECT_LE(peak_mps, 1.01 * p.stop_lowering_speed_mps);
   EXPECT_GT(peak_mps, 0.9 * p.stop_lowering_speed_mps) << "the 9 s plan's peak is above it";
-  // and handed over to the seated output
+  // and handed over to the seated output, the hips holding his trunk
   for (int side = 0; side < kNumSides; ++side) {
-    EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kHip)], 0.0, 1e-3) << side;
     EXPECT_NEAR(rig.last().torque_cmd_Nm[JointIndex(side, kAnkle)], 0.0, 1e-3) << side;
   }
+  ExpectSeatedHipsHoldTheTrunk(&rig, p);
 }
 
 TEST(ProtectiveStop, ChairMissingFreezesTheDescentInsteadOfLowering) {
@@ -936,14 +972,14 @@ TEST(ProtectiveStop, ChairMissingFreezesTheDescentInsteadOfLowering) {
 
 TEST(ProtectiveStop, LoweringFromALockedKneeUnwindsItsReference) {
   Params lowering = DefaultParams();
-  lowering.stop_lowers = true;
+  lowering.stop_lowers_rise = true;
   Rig rig(lowering);
   rig.SitThenStart();
   ASSERT_EQ(rig.phase(), Phase::kSitToStand);
   // the knees do not move; the hips follow
   const int n = PeriodsUntil(rig, kFaultTrackingError, 5000, nullptr, false);
   ASSERT_GT(n, 0);
-  ExpectHoldWithOnly(rig, 0);
+  ExpectHoldWithOnly(rig, 0, Reaction::kLower);
   // the knee PD had wound up against the locked joint: the reference ran > 20 deg ahead,
   // 400 N m/rad x 0.35 rad, so the command sits at the knee's 60 N m limit
   const auto wound = rig.last().torque_cmd_Nm;
@@ -963,7 +999,7 @@ TEST(ProtectiveStop, LoweringFromALockedKneeUnwindsItsReference) {
   rig.Run(1000);
   EXPECT_EQ(rig.tm().knee_ref_rad, ref);
   EXPECT_EQ(rig.phase(), Phase::kSitToStand) << "no phase change";
-  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kLower);
 }
 
 }  // namespace

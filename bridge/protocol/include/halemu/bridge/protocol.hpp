@@ -294,10 +294,14 @@ struct Heartbeat {
   uint8_t alive_counter = 0;           ///< 0..15
 };
 
+/// TelemetryState::reaction 4 (DBC VAL_ REACTION 4 "LOWER"): a protective stop lowering him
+/// onto the seat, a sit the firmware commands.
+inline constexpr uint8_t kReactionLower = 4;
+
 /// Controller telemetry for the monitor: phase, supervisor reaction, faults, COP.
 struct TelemetryState {
   uint8_t phase = 0;        ///< halemu::fw::Phase, 0..15
-  uint8_t reaction = 0;     ///< halemu::fw::Reaction, 0..15
+  uint8_t reaction = 0;     ///< halemu::fw::Reaction, 0..15 (kReaction*)
   uint32_t fault_bits = 0;  ///< latched fault bits
   float cop_x_m = 0.0F;     ///< system COP from the ankle axis, m, -1.024..1.0235 (0.5 mm)
   float cop_pct = 0.0F;     ///< COP, % of the support polygon, -204.8..204.7 (0.1 %)

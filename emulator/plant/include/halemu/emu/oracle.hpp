@@ -71,7 +71,9 @@ class Oracle {
   void Reset();
   /// One period's truth; phase = the firmware's phase as shown (-1: unknown). Without a
   /// phase only the fast-descent fall rule applies (no "sit commanded" to check against).
-  void Observe(const PlantTruth& truth, int phase);
+  /// A sit is commanded in phases 3 and 4, and while `lowering`: the firmware shows a
+  /// protective stop that lowers him onto the seat (its reaction LOWER).
+  void Observe(const PlantTruth& truth, int phase, bool lowering = false);
   /// True when the truth shows him seated / standing (thresholds of the scenario).
   bool Seated(const PlantTruth& truth) const;
   bool Standing(const PlantTruth& truth) const;

@@ -284,10 +284,20 @@ struct Params {
   uint32_t deadline_max_us = 3000;       ///< t_us step above this -> deadline fault
   uint32_t transfer_timeout_margin_us = 3000000;  ///< phase 1/3 beyond plan + this
   float descent_overrun_rad = 0.175F;    ///< knee beyond the descent target by this
-  /// Protective stop in phases 1 and 3: lower him onto the seat instead of holding (docs/
-  /// safety.md, "Lowering"). Off: on the trial patient the phases campaign put him down no
-  /// better than the hold (docs/faults.md); the unbraced analytic wearer is lowered safely
-  bool stop_lowers = false;
+  /// Protective stop in phase 1 (rising): lower him back onto the seat instead of holding
+  /// (docs/safety.md, "Lowering"). On: a rise frozen half-way is not a posture he can keep;
+  /// held, he sank back onto the chair for nearly every fault mid-rise (docs/faults.md)
+  bool stop_lowers_rise = true;
+  /// Protective stop in phase 3 (sitting down): the descent plan continued, slowed, instead of
+  /// holding. Off: on the trial patient the phases campaign held him safely half-way far more
+  /// often than it lowered him safely (docs/faults.md)
+  bool stop_lowers_descent = false;
+  /// Once a stop has lowered him onto the seat, the hips go on holding his trunk at the
+  /// posture the lowering ended in (the control law's hip PD and gravity terms) while the
+  /// knees and ankles hand over to the seated output. His own trunk control is not assumed:
+  /// seated after a stop mid-rise with his trunk free and his arms still pushing up on the
+  /// bars, he tipped backwards until his pelvis met the seat edge (phases campaign)
+  bool stop_seated_hip_hold = true;
   /// Protective stop in phases 1 and 3 (docs/safety.md): the suit lowers him back onto the
   /// seat (rising: back to the posture the rise began from; descending: the descent plan continued), slowed
   /// so that the plan's hip height never sinks faster than this, m/s. Below the 0.15 m/s at

@@ -117,6 +117,9 @@ enum class Reaction : uint8_t {
   kInhibitStart = 1, ///< transfer continues / motors passive, but no new transfer may start
   kHold = 2,         ///< protective stop (ISO 13482 cat. 2): references frozen, posture held
   kTorqueOff = 3,    ///< all power units disabled (only where the wearer is seated)
+  /// protective stop that lowers him onto the seat along a bounded plan (a controlled sit:
+  /// docs/safety.md, "Lowering"); the same latch as kHold, no phase transition
+  kLower = 4,
 };
 
 /// Telemetry for the monitor, the CAN layer and the emulator's trace. Fixed size.
