@@ -23,7 +23,8 @@ constexpr uint32_t kEstop = Bit(0), kUnitTimeout = Bit(1), kUnitReported = Bit(2
                    kFrfRange = Bit(9), kFrfPlausibility = Bit(10), kAccelTimeout = Bit(11),
                    kAccelMagnitude = Bit(12), kTrunkConsistency = Bit(13), kCommIntegrity = Bit(14),
                    kAsymmetry = Bit(15), kTrackingError = Bit(16), kSelfTest = Bit(18),
-                   kDescentOverrun = Bit(20), kChainConsistency = Bit(22);
+                   kDescentOverrun = Bit(20), kChainConsistency = Bit(22),
+                   kPotStuck = Bit(23);
 /// Bits that only inhibit a start in phases 1-3 (the transfer goes on).
 constexpr uint32_t kStartOnly = kAccelTimeout | kAccelMagnitude | kTrunkConsistency | kSelfTest;
 
@@ -85,7 +86,8 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
   const std::string& id = f.id;
   if (id == "S1") {
     if (Moving(phase))
-      expect(kAsymmetry | kTrackingError | kChainConsistency, kNaN, "bits 15, 16, 22 (while moving)");
+      expect(kAsymmetry | kTrackingError | kChainConsistency | kPotStuck, kNaN,
+             "bits 15, 16, 22, 23 (while moving)");
     else
       e.why = "safety.md known limit: a stuck pot is invisible while nothing moves";
   } else if (id == "S2") {

@@ -158,6 +158,30 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
       d->speed_rad_s[j] = 0.0F;
     }
   }
+  // a stuck pot in a transfer: still while its twin moves (the legs move together along
+  // the plan). Not under a stop: held still, the legs no longer move together, and a twin
+  // whose own pot drifts (S3) would make this one, healthy and held, look stuck
+  const bool transfer = (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit) &&
+                        !s->hold;
+  for (int j = 0; j < kNumJoints; ++j) {
+    JointState& js = s->joint[j];
+    const int twin = (j + kJointsPerLeg) % kNumJoints;
+    if (!transfer || !d->own_angle[j] || !d->own_angle[twin]) {
+      js.still_window = false;
+      continue;
+    }
+    const float angle = js.angle_rad;
+    const float twin_angle = s->joint[twin].angle_rad;
+    if (!js.still_window || Abs(angle - js.still_from_rad) > p.pot_stuck_band_rad) {
+      js.still_window = true;
+      js.still_from_rad = angle;
+      js.still_twin_from_rad = twin_angle;
+    } else if (Abs(twin_angle - js.still_twin_from_rad) > p.pot_stuck_twin_motion_rad) {
+      d->active_bits |= kFaultPotStuck;
+      d->active_joint_mask |= Bit(j);
+      d->own_angle[j] = false;
+    }
+  }
   // substitute a lost pot. Both feet flat under one pelvis, the two legs' pot chains give
   // the same trunk angle (ankle - knee + hip, conventions), so a lost angle is the same
   // joint of the other leg corrected by how this leg's other two joints differ from that

@@ -244,6 +244,11 @@ ParamCheck ValidateParams(const Params& p) {
   c.RangeInt("asymmetry_debounce_us", p.asymmetry_debounce_us, 0, 2000000);
   c.Range("chain_consistency_max_rad", p.chain_consistency_max_rad, 0.03F, 0.5F);
   c.RangeInt("chain_consistency_debounce_us", p.chain_consistency_debounce_us, 0, 2000000);
+  c.Range("pot_stuck_band_rad", p.pot_stuck_band_rad, 0.002F, 0.05F);
+  c.Range("pot_stuck_twin_motion_rad", p.pot_stuck_twin_motion_rad, 0.02F, 0.5F);
+  // the twin must move clearly more than the band a moving pot may stay within
+  c.Relation("pot_stuck_twin_motion_rad", p.pot_stuck_twin_motion_rad,
+             3.0F * p.pot_stuck_band_rad, 0.5F);
   c.Range("chain_min_foot_load_N_per_kg", p.chain_min_foot_load_N_per_kg, 0.2F, 5.0F);
   c.Range("tracking_error_max_rad", p.tracking_error_max_rad, 0.05F, 1.0F);
   c.RangeInt("tracking_error_debounce_us", p.tracking_error_debounce_us, 0, 5000000);

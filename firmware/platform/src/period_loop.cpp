@@ -52,6 +52,7 @@ constexpr FaultName kFaultNames[] = {
     {kFaultDescentOverrun, "descent_overrun"},
     {kFaultTransferTimeout, "transfer_timeout"},
     {kFaultChainConsistency, "chain_consistency"},
+    {kFaultPotStuck, "pot_stuck"},
 };
 
 std::string FaultList(uint32_t bits) {

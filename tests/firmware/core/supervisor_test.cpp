@@ -465,6 +465,78 @@ TEST_F(StandingSupervisor, SlowDriftOfOneKneeIsCaughtAsAsymmetry) {
   EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
 }
 
+TEST(TransferSupervisor, AStuckKneePotMidRiseIsFlaggedOnceTheOtherKneeMovesAndIsRebuilt) {
+  // S1 mid-rise: the left knee's counts freeze while both knees follow the rise. Bit 23 in
+  // the first period the right knee is more than pot_stuck_twin_motion_rad (3 deg) from
+  // where it was when the left one last moved: the hand figure from the right knee's own
+  // telemetry, not from the detector. Which pot lies is known: it is rebuilt from the pot
+  // chains (legs in step: the right knee's angle), its unit stays on, the stop lowers him.
+  const Params p = DefaultParams();
+  Rig rig;
+  rig.SitThenStart();
+  rig.Run(600, [](Rig& r) { r.FollowReferences(); });
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  ASSERT_EQ(rig.tm().fault_bits, 0U);
+  const int kl = JointIndex(kLeft, kKnee);
+  const int kr = JointIndex(kRight, kKnee);
+  const double right_at_freeze = rig.tm().joint_angle_rad[kr];
+  uint16_t frozen = 0;
+  bool have = false;
+  const auto freeze = [&](Inputs& in) {
+    if (!have) frozen = in.power_unit[kl].pot_counts;
+    have = true;
+    in.power_unit[kl].pot_counts = frozen;
+  };
+  double right_before = right_at_freeze;
+  int n = 0;
+  for (int i = 1; i <= 2000 && (rig.tm().fault_bits & kFaultPotStuck) == 0; ++i) {
+    right_before = rig.tm().joint_angle_rad[kr];
+    rig.FollowReferences();
+    rig.Step(freeze);
+    n = i;
+  }
+  ASSERT_NE(rig.tm().fault_bits & kFaultPotStuck, 0U) << "never flagged";
+  // the window began when the left knee last moved past the 0.5 deg band, at most that
+  // much of the legs' common motion before the freeze: the right knee has moved between
+  // 3 - 0.5 and 3 deg from where it was at the freeze when flagged, not before
+  const double band = p.pot_stuck_band_rad;
+  EXPECT_LE(std::fabs(right_before - right_at_freeze), p.pot_stuck_twin_motion_rad + 0.002);
+  EXPECT_GT(std::fabs(rig.tm().joint_angle_rad[kr] - right_at_freeze),
+            p.pot_stuck_twin_motion_rad - band - 0.002);
+  EXPECT_LT(n, 500) << "a rise moves the knee 3 deg well within half a second";
+  EXPECT_NE(rig.tm().joint_fault_mask & (1U << kl), 0U) << "the lying pot is named";
+  EXPECT_EQ(rig.tm().reaction, Reaction::kLower);
+  EXPECT_TRUE(rig.last().enable[kl]) << "its unit keeps working on the rebuilt angle";
+  rig.FollowReferences();
+  rig.Step(freeze);
+  EXPECT_NEAR(rig.tm().joint_angle_rad[kl], rig.tm().joint_angle_rad[kr], 2e-3)
+      << "rebuilt from the pot chains, not the frozen reading";
+  EXPECT_GT(std::fabs(rig.tm().joint_angle_rad[kl] - DecodePot(frozen, p.pot_offset_counts[kl],
+                                                                p.pot_scale_rad_per_count[kl])),
+            p.pot_stuck_twin_motion_rad - band - 0.002);
+}
+
+TEST(TransferSupervisor, HeldStillAPotDriftingOnOneLegDoesNotMakeTheOtherLookStuck) {
+  // under a stop the legs no longer move together: the left hip's pot drifting 5 deg/s
+  // (S3) past 3 deg must not name the held right hip's pot stuck
+  Rig rig;
+  rig.SitThenStart();
+  rig.Run(600, [](Rig& r) { r.FollowReferences(); });
+  rig.scene().estop = true;
+  rig.Run(5, [](Rig& r) { r.FollowReferences(); });
+  ASSERT_NE(rig.tm().reaction, Reaction::kNone);
+  rig.scene().estop = false;
+  double drift = 0.0;
+  const int hl = JointIndex(kLeft, kHip);
+  rig.Run(1500, nullptr, [&](Inputs& in) {
+    drift += 0.0873e-3;
+    in.power_unit[hl].pot_counts = static_cast<uint16_t>(
+        in.power_unit[hl].pot_counts + std::lround(drift / 1.4490e-3));
+  });
+  EXPECT_GT(drift, 0.1) << "drifted ~7 deg";
+  EXPECT_EQ(rig.tm().fault_bits & kFaultPotStuck, 0U);
+}
+
 TEST(TransferSupervisor, LockedKneeDuringTheRiseStopsTheTransferWithoutWindUp) {
   // the hold variant (stop_lowers_rise off); the default, lowering him back:
   // ProtectiveStop.LoweringFromALockedKneeUnwindsItsReference

@@ -29,6 +29,11 @@ struct JointState {
   SampleDebouncer overcurrent;     ///< current above its limit
   SampleDebouncer unit_disabled;   ///< unit reports disabled while commanded enabled
   Debouncer tracking;              ///< angle far from the reference (hip, knee)
+  /// Stuck-pot window (phases 1 and 3): this pot's and its twin's (the other leg's same
+  /// joint) accepted angles when this one last moved by more than pot_stuck_band_rad
+  bool still_window = false;
+  float still_from_rad = 0.0F;
+  float still_twin_from_rad = 0.0F;
 };
 
 /// Per-shoe sensor and supervisor state.

@@ -279,6 +279,15 @@ struct Params {
   /// Each foot carrying at least this (per kg of total_mass_kg) for the chain to be judged:
   /// a foot in the air or tipping is not flat, N/kg
   float chain_min_foot_load_N_per_kg = 1.0F;
+  /// A stuck pot (S1) in a transfer (phases 1, 3, not under a stop): its angle stays within pot_stuck_band_rad
+  /// while the same joint of the other leg moves by pot_stuck_twin_motion_rad. The legs
+  /// move together in a transfer, and the control loop drives a joint whose pot is stuck
+  /// against it: a knee stuck mid-rise was driven 2 deg past its stop in 0.5 s before bit
+  /// 15 saw it (phases campaign). Which pot lies is known, so it is rebuilt from the pot
+  /// chains (as a lost pot) and its unit keeps working. 0.5 deg: 6 counts of the 12-bit
+  /// pot; 3 deg: ~75 ms of a rise's knee, rad
+  float pot_stuck_band_rad = 0.0087F;
+  float pot_stuck_twin_motion_rad = 0.052F;
   float tracking_error_max_rad = 0.35F;  ///< |ref - angle| hip or knee in phases 1, 3 (20 deg)
   uint32_t tracking_error_debounce_us = 500000;  ///< held this long
   uint32_t deadline_max_us = 3000;       ///< t_us step above this -> deadline fault

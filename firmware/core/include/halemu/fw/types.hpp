@@ -109,6 +109,7 @@ enum FaultBit : uint32_t {
   kFaultDescentOverrun = 1U << 20,   ///< knee beyond the expected seat angle (chair missing)
   kFaultTransferTimeout = 1U << 21,  ///< a transfer phase lasted far longer than planned
   kFaultChainConsistency = 1U << 22, ///< the two legs' pot chains disagree on the trunk angle
+  kFaultPotStuck = 1U << 23,         ///< a pot still while the same joint of the other leg moves
 };
 
 /// Supervisor reaction in force (Telemetry::reaction).
