@@ -455,8 +455,11 @@ TEST(ClosedLoop, WithStopLoweringAnEmergencyStopMidRiseLowersHimSlowly) {
 }
 
 TEST(ClosedLoop, EmergencyStopMidRiseHoldsHimAndARestartSitsHimDown) {
-  // E-stop 1.2 s into the rise (buttocks just off the seat), held 3 s, then a restart
-  const RunResult r = RunCycle(AnalyticPlantParams(), 2.0, false, 1.2, 3.0);
+  // E-stop 1.2 s into the rise (buttocks just off the seat), held 3 s, then a restart; the
+  // hold variant (stop_lowers_rise off; the default lowers him: the test above)
+  Params p = AnalyticPlantParams();
+  p.stop_lowers_rise = false;
+  const RunResult r = RunCycle(p, 2.0, false, 1.2, 3.0);
   EXPECT_EQ(r.faults, 0U) << "no fault besides the E-stop";
   // held: he did not sink back onto the seat while stopped
   EXPECT_GT(r.min_hip_z_in_hold, Plant{}.seat_z + 0.03);

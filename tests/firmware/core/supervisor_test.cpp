@@ -333,6 +333,32 @@ TEST_F(StandingSupervisor, LostShoeHoldsWithTheAnklesOnTheirAngles) {
   EXPECT_EQ(rig.phase(), Phase::kStanding);
 }
 
+TEST(TransferSupervisor, ALostShoeMidRiseHoldsTheAnklesWithoutTheModelWeight) {
+  // rising, the seat and his arms carry an unknown part of him: with the COP lost the ankles
+  // hold their angle on the PD alone. The rig keeps the ankles where they were, so the hold's
+  // error and speed are 0 and the command is 0 (within the slew from the last COP-law
+  // command); fed forward, the model weight about the ankles (his CoM behind them in this
+  // posture) would command tens of N m
+  Rig rig;
+  rig.SitThenStart();
+  rig.Run(600, [](Rig& r) { r.FollowReferences(); });
+  ASSERT_EQ(rig.phase(), Phase::kSitToStand);
+  uint32_t age = 0;
+  const auto lost = [&](Inputs& in) {
+    age += 1000;
+    in.shoe[kRight].fresh = false;
+    in.shoe[kRight].age_us = age;
+  };
+  const int n = PeriodsUntil(rig, kFaultShoeTimeout, 100, lost);
+  ASSERT_GT(n, 0);
+  rig.Run(500, [](Rig& r) { r.FollowReferences(); }, lost);
+  for (int side = 0; side < kNumSides; ++side) {
+    const int a = JointIndex(side, kAnkle);
+    EXPECT_TRUE(rig.last().enable[a]) << side;
+    EXPECT_NEAR(rig.last().torque_cmd_Nm[a], 0.0, 0.5) << side;
+  }
+}
+
 TEST(SeatedSupervisor, SaturatedPadIsDetectedAndNoTransferCanStart) {
   Rig rig;
   rig.Run(1500);
