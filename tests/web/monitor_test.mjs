@@ -33,8 +33,11 @@ async function watchOneRun(dir) {
   const scenario = path.join(process.env.HALEMU_WORLDS, process.env.HALEMU_MONITOR_SCENARIO || 'sit-to-stand.yaml');
   const rtf = process.env.HALEMU_MONITOR_RTF || '2';
   const shotAt = Number(process.env.HALEMU_MONITOR_SCREENSHOT_AT || 6);  // s of simulated time
-  // the browser first: the paced run (16 s at 2x: 8 s) must not be over before it looks
+  // the browser and its page first: the paced run (16 s at 2x: 8 s) must not be over before
+  // it looks (on a loaded machine opening the page once took longer than the whole run:
+  // ERR_CONNECTION_REFUSED, the server already gone)
   const { browser } = await launch();
+  const { page, errors } = await openPage(browser);
   const { child, match } = await startHalemu(
     ['run', scenario, '--out', dir, '--no-progress', '--monitor=0', '--rtf', rtf,
       '--firmware', patientFirmware(path.dirname(dir))],
@@ -43,7 +46,6 @@ async function watchOneRun(dir) {
   let finished = false;
   let shot = false;
   try {
-    const { page, errors } = await openPage(browser);
     await page.goto(match[1]);
     await page.waitForFunction(() => window.halemuMonitor && window.halemuMonitor.frames > 0, null, { timeout: 20000 });
     // sample what the page shows until the run ends
