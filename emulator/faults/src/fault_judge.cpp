@@ -115,12 +115,19 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
       e.why = "samples within the unit timeout";
   } else if (id == "S6") {
     const size_t pad = static_cast<size_t>(f.target_index * 3 + static_cast<int>(f.Param("pad")));
+    // a pad stuck at 0 is a step of its load out of the pad sum: seen as S7's step offset
+    // is (safety.md, bit 10), once the sum through the firmware's model of the bag's lag is
+    // 8 % m g off, tau ln(step / (step - 8 % m g)), then 300 ms; allowed: 2 % m g more
+    const double step = r.pad_load_at_onset_N[pad];
+    const double tau =
+        sc.devices.shoes[static_cast<size_t>(f.target_index)].airbag.time_constant_s;
     if (f.mode == "saturated")
       expect(kFrfRange, 0.003, "bit 9: 3 ms");
-    else if (r.pad_load_at_onset_N[pad] > 0.08 * mg)
-      expect(kFrfPlausibility, 0.3, "bit 10: 300 ms");
+    else if (step > 0.10 * mg)
+      expect(kFrfPlausibility, tau * std::log(step / (step - 0.10 * mg)) + 0.3,
+             "bit 10: the lagged pad sum 8 % m g off + 300 ms");
     else
-      e.why = "the pad carried less than 8 % m g at the onset";
+      e.why = "the pad carried less than 10 % m g at the onset";
   } else if (id == "S7") {
     const double off = 3.0 * std::fabs(f.Param("offset_N"));
     const double drift = 3.0 * std::fabs(f.Param("drift_N_per_s"));

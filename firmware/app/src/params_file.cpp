@@ -204,6 +204,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(chain_consistency_max_rad),
     HALEMU_PARAM_FIELD(chain_consistency_debounce_us),
     HALEMU_PARAM_FIELD(pot_stuck_band_rad),
+    HALEMU_PARAM_FIELD(runaway_needs_unit_torque),
     HALEMU_PARAM_FIELD(pot_stuck_twin_motion_rad),
     HALEMU_PARAM_FIELD(chain_min_foot_load_N_per_kg),
     HALEMU_PARAM_FIELD(tracking_error_max_rad),

@@ -360,6 +360,10 @@ void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
 
 // --- supervisor ------------------------------------------------------------------------
 
+/// A runaway's unit pushes its joint with at least this fraction of its rating (a unit
+/// that is off, or only holding, does not run away).
+constexpr float kRunawayMinTorqueFraction = 0.1F;
+
 void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s, Derived* d) {
   for (int j = 0; j < kNumJoints; ++j) {
     const PowerUnitInput& u = in.power_unit[j];
@@ -385,13 +389,6 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
       d->active_joint_mask |= Bit(j);
       d->active_unit_mask |= Bit(j);
     }
-    // runaway: faster than any transfer needs
-    const bool fast = d->own_angle[j] && Abs(d->speed_rad_s[j]) > p.joint_speed_limit_rad_s;
-    if (js.over_speed.Update(fast, dt_us, p.speed_debounce_us)) {
-      d->active_bits |= kFaultJointSpeed;
-      d->active_joint_mask |= Bit(j);
-      d->active_unit_mask |= Bit(j);
-    }
     // measured torque vs what was commanded last period (0 when disabled)
     const bool finite = Finite(u.current_A);
     if (sample && !finite) {
@@ -405,6 +402,25 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
     const bool mismatch = Abs(measured - expected) > p.torque_tracking_fraction * rating;
     if (js.torque_mismatch.Update(judged, mismatch, dt_us, p.torque_tracking_debounce_us)) {
       d->active_bits |= kFaultTorqueTracking;
+      d->active_joint_mask |= Bit(j);
+      d->active_unit_mask |= Bit(j);
+    }
+    // runaway: faster than any transfer needs; with runaway_needs_unit_torque, only with the
+    // unit's own torque behind the motion (at least 10 % of its rating) and not its
+    // command's: the command pushes the other way or is 0, or the current disagrees with
+    // it. A joint moved fast against its unit's torque is moved from outside (a spasm, W2),
+    // and one moved by the torque the unit was told to make is the control law's (a PD's
+    // rebound after a spasm's push): switching that unit off dropped a standing man onto
+    // the chair at 2.2 m/s (W2 +30 N m, phases campaign). A unit that really ignores its
+    // command is also bit 6 within 20 ms.
+    const float speed = d->speed_rad_s[j];
+    const bool unit_drives =
+        judged && measured * speed > 0.0F && Abs(measured) > kRunawayMinTorqueFraction * rating;
+    const bool not_commanded = mismatch || expected * speed <= 0.0F;
+    const bool fast = d->own_angle[j] && Abs(speed) > p.joint_speed_limit_rad_s &&
+                      (!p.runaway_needs_unit_torque || (unit_drives && not_commanded));
+    if (js.over_speed.Update(fast, dt_us, p.speed_debounce_us)) {
+      d->active_bits |= kFaultJointSpeed;
       d->active_joint_mask |= Bit(j);
       d->active_unit_mask |= Bit(j);
     }

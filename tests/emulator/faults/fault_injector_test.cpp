@@ -390,6 +390,19 @@ TEST(FaultExpectation, DetectionLimitsFollowSafetyMd) {
   e = ExpectedReaction(r, sc, 84.0);
   EXPECT_NE(e.bits & (1U << 22), 0U);
   EXPECT_NEAR(e.limit_s, 1.002, 1e-9);
+  // a heel pad stuck at 0 while carrying 200 N: a 200 N step out of the pad sum, seen once
+  // the lagged sum is 8 % m g off (10 % allowed), as S7's offset: tau ln(200 / (200 - 0.1 m g))
+  // + 0.3 s (+ 2 periods); m g = 84 x 9.81 = 824.04 N, tau 0.5 s: 0.5 ln(200 / 117.596) + 0.302
+  r.spec = ParseFaultArgument("id=S6,mode=zero,target=shoe_l,pad=heel", "x");
+  const double tau = sc.devices.shoes[0].airbag.time_constant_s;
+  ASSERT_NEAR(tau, 0.5, 1e-12);
+  r.pad_load_at_onset_N[2] = 200.0;
+  e = ExpectedReaction(r, sc, 84.0);
+  EXPECT_EQ(e.bits, 1U << 10);
+  EXPECT_NEAR(e.limit_s, 0.5 * std::log(200.0 / 117.596) + 0.302, 1e-4);
+  // a heel carrying less than 10 % m g may never take the lagged sum out of the tolerance
+  r.pad_load_at_onset_N[2] = 70.0;
+  EXPECT_EQ(ExpectedReaction(r, sc, 84.0).bits, 0U);
 }
 
 }  // namespace

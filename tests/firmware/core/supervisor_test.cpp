@@ -233,18 +233,49 @@ TEST_F(StandingSupervisor, SinglePotSpikesAreRejectedWithoutAFault) {
 }
 
 TEST_F(StandingSupervisor, RunawayJointIsStoppedWithinTheSpeedDetectionTime) {
-  // the left hip swings away at 5 rad/s (3.45 counts per period: no jump)
+  // the left hip's unit drives it away at 5 rad/s (3.45 counts per period: no jump) with
+  // its full 70 N m, whatever it is told
   double extra_counts = 0.0;
   const int n = PeriodsUntil(rig, kFaultJointSpeed, 200, [&](Inputs& in) {
     extra_counts += 5.0e-3 / 1.4490e-3;
     in.power_unit[kHipL].pot_counts =
         static_cast<uint16_t>(in.power_unit[kHipL].pot_counts - std::lround(extra_counts));
+    in.power_unit[kHipL].current_A = -70.0F / 7.0F;
   });
   ASSERT_GT(n, 0);
   // filter lag (time for the 20 Hz filtered speed to pass 3 rad/s at 5 rad/s) + debounce
   EXPECT_LE(n, 15 + Periods(DefaultParams().speed_debounce_us));
   EXPECT_FALSE(rig.last().enable[kHipL]);
   EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+}
+
+TEST(StandingRunaway, AJointPushedFastAgainstItsUnitIsARunawayOnlyByDefault) {
+  // the runaway test's 5 rad/s swing of the left hip, but its unit keeps making the torque
+  // it is told (the rig's current: the command), which pushes back: the joint is moved from
+  // outside (a spasm, W2). By default any joint that fast is a runaway (bit 5 within the
+  // same detection time); with runaway_needs_unit_torque the unit is not blamed and stays
+  // on for twice that time
+  for (const bool needs_torque : {false, true}) {
+    Params p = DefaultParams();
+    p.runaway_needs_unit_torque = needs_torque;
+    Rig rig(p);
+    ASSERT_TRUE(rig.StandUp());
+    double extra_counts = 0.0;
+    const int n = PeriodsUntil(rig, kFaultJointSpeed, 40, [&](Inputs& in) {
+      extra_counts += 5.0e-3 / 1.4490e-3;
+      in.power_unit[kHipL].pot_counts =
+          static_cast<uint16_t>(in.power_unit[kHipL].pot_counts - std::lround(extra_counts));
+    });
+    if (needs_torque) {
+      EXPECT_EQ(n, -1);
+      EXPECT_TRUE(rig.last().enable[kHipL]);
+      EXPECT_GT(rig.last().torque_cmd_Nm[kHipL], 0.0) << "its command pushes back";
+    } else {
+      EXPECT_GT(n, 0);
+      EXPECT_LE(n, 15 + Periods(p.speed_debounce_us));
+      EXPECT_FALSE(rig.last().enable[kHipL]);
+    }
+  }
 }
 
 TEST_F(StandingSupervisor, UnitIgnoringItsCommandIsDetectedByTheCurrent) {

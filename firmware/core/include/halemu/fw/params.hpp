@@ -247,6 +247,13 @@ struct Params {
   float pot_jump_max_rad = 0.03F;        ///< sample-to-sample step above this is rejected
   uint32_t pot_reject_limit = 2;         ///< consecutive rejected pot samples -> fault
   uint32_t speed_debounce_us = 5000;     ///< joint over speed limit this long
+  /// Bit 5 (runaway) only when the unit's own torque drives the fast motion and its command
+  /// does not (a joint pushed fast against its unit, a spasm, is not the unit's fault). Off:
+  /// any joint faster than joint_speed_limit_rad_s. On, W2 +30 N m standing no longer
+  /// switches the knees off (a fall onto the chair at 2.2 m/s, 8 270 N), but the knee PD's
+  /// rebound then takes a knee 2 deg past its stop in two rows that pass with it off
+  /// (S7 mid-rise, A1 hip + W3 standing; docs/faults.md, "Session 7")
+  bool runaway_needs_unit_torque = false;
   float torque_tracking_fraction = 0.3F; ///< |kt i - cmd| > this x rating -> fault
   uint32_t torque_tracking_debounce_us = 20000;  ///< held this long
   float overcurrent_fraction = 1.25F;    ///< |kt i| > this x rating -> fault
