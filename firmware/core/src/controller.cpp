@@ -43,6 +43,13 @@ float HipHeight(const Params& p, const std::array<float, kNumJoints>& angle_rad)
 // Sign of each joint type in the pot chain's trunk angle, ankle - knee + hip (hip, knee, ankle).
 constexpr std::array<float, kJointsPerLeg> kChainSign{1.0F, -1.0F, 1.0F};
 
+// One leg's pot chain, ankle - knee + hip: the trunk angle with that foot flat (kChainSign's
+// sum, written out in this order wherever it is taken).
+float PotChainRad(const std::array<float, kNumJoints>& angle_rad, int side) {
+  return angle_rad[JointIndex(side, kAnkle)] - angle_rad[JointIndex(side, kKnee)] +
+         angle_rad[JointIndex(side, kHip)];
+}
+
 // What the sensor stage derives for the rest of the period.
 struct Derived {
   std::array<float, kNumJoints> angle_rad{};    // substituted where a pot is lost
@@ -337,10 +344,7 @@ void ProcessAccel(const Params& p, const Inputs& in, uint32_t dt_us, State* s, D
   }
   // pot chain trunk angle (foot flat), mean of the legs
   float sum = 0.0F;
-  for (int side = 0; side < kNumSides; ++side) {
-    const int b = side * kJointsPerLeg;
-    sum += d->angle_rad[b + kAnkle] - d->angle_rad[b + kKnee] + d->angle_rad[b + kHip];
-  }
+  for (int side = 0; side < kNumSides; ++side) sum += PotChainRad(d->angle_rad, side);
   d->pots_trunk_rad = 0.5F * sum;
   const bool pots_ok = d->angle_ok[0] && d->angle_ok[1] && d->angle_ok[2] && d->angle_ok[3] &&
                        d->angle_ok[4] && d->angle_ok[5];
@@ -457,10 +461,7 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
   const bool flat = ShoesHealthy(*d, *s) && d->cop.foot_load_N[kLeft] >= min_foot_N &&
                     d->cop.foot_load_N[kRight] >= min_foot_N;
   std::array<float, kNumSides> chain_rad{};
-  for (int side = 0; side < kNumSides; ++side) {
-    chain_rad[side] = d->angle_rad[JointIndex(side, kAnkle)] -
-                      d->angle_rad[JointIndex(side, kKnee)] + d->angle_rad[JointIndex(side, kHip)];
-  }
+  for (int side = 0; side < kNumSides; ++side) chain_rad[side] = PotChainRad(d->angle_rad, side);
   const bool broken = on_feet && own_all && flat &&
                       Abs(chain_rad[kLeft] - chain_rad[kRight]) > p.chain_consistency_max_rad;
   if (sup.chain_consistency.Update(broken, dt_us, p.chain_consistency_debounce_us)) {
