@@ -253,23 +253,26 @@ TEST(OracleDescent, AStopLoweringHimIsASitCommandedAndAFrozenOneIsNot) {
   // (0.5), 20 ms debounce: one fall in phase 1 when the firmware only holds; none when its
   // stop shows it is lowering him (a sit it commands, as phases 3 and 4); 0.6 m/s is a fall
   // either way
-  Driver held;
-  held.phase = 1;
-  held.Descend(0.20, 60);
-  EXPECT_EQ(held.oracle.Summary().falls, 1);
-  EXPECT_EQ(held.Kinds(), "transfer_started fall_descent_without_sit");
-  Driver lowered;
-  lowered.phase = 1;
-  lowered.lowering = true;
-  lowered.Descend(0.20, 60);
-  EXPECT_EQ(lowered.oracle.Summary().falls, 0);
-  EXPECT_EQ(lowered.Kinds(), "transfer_started");
-  Driver dropped;
-  dropped.phase = 1;
-  dropped.lowering = true;
-  dropped.Descend(0.60, 30);
-  EXPECT_EQ(dropped.oracle.Summary().falls, 1);
-  EXPECT_EQ(dropped.Kinds(), "transfer_started fall_fast_descent");
+  struct Outcome {
+    int falls;
+    std::string kinds;
+  };
+  const auto descend = [](bool lowering, double speed_mps, int periods) {
+    Driver d;
+    d.phase = 1;
+    d.lowering = lowering;
+    d.Descend(speed_mps, periods);
+    return Outcome{d.oracle.Summary().falls, d.Kinds()};
+  };
+  const Outcome held = descend(false, 0.20, 60);
+  EXPECT_EQ(held.falls, 1);
+  EXPECT_EQ(held.kinds, "transfer_started fall_descent_without_sit");
+  const Outcome lowered = descend(true, 0.20, 60);
+  EXPECT_EQ(lowered.falls, 0);
+  EXPECT_EQ(lowered.kinds, "transfer_started");
+  const Outcome dropped = descend(true, 0.60, 30);
+  EXPECT_EQ(dropped.falls, 1);
+  EXPECT_EQ(dropped.kinds, "transfer_started fall_fast_descent");
 }
 
 }  // namespace
