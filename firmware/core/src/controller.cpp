@@ -1084,12 +1084,14 @@ void ControlLaw(const Params& p, const Derived& d, float dt_s, State* s,
                     p.ankle_kd_Nms_per_m[side] * d.com_speed_mps[side] + (*gravity)[a];
       (*tau)[a] = Clamp(ankle, -load * toe, -load * heel);
     } else {
-      // feet merely unloaded (seated, no sensor fault): nothing stands on the ankle
-      if ((s->supervisor.fault_bits & kCopFaults) == 0) (*gravity)[a] = 0.0F;
-      // rising with the COP lost: the model's whole weight about the ankles is not what the
-      // feet carry (the seat and his arms take an unknown part); fed forward it drove the
-      // shanks at 40 N m and tripped their runaway check (S6 mid-rise, phases campaign)
-      if (s->phase == Phase::kSitToStand) (*gravity)[a] = 0.0F;
+      // no model weight on the ankle: feet merely unloaded (seated, no sensor fault), nothing
+      // stands on it; or rising with the COP lost, where the model's whole weight about the
+      // ankles is not what the feet carry (the seat and his arms take an unknown part): fed
+      // forward it drove the shanks at 40 N m and tripped their runaway check (S6 mid-rise,
+      // phases campaign)
+      if ((s->supervisor.fault_bits & kCopFaults) == 0 || s->phase == Phase::kSitToStand) {
+        (*gravity)[a] = 0.0F;
+      }
       (*tau)[a] = p.ankle_hold_kp_Nm_per_rad * (s->ankle_hold_ref_rad[side] - q.ankle_rad) -
                   p.ankle_hold_kd_Nms_per_rad * d.speed_rad_s[a] + (*gravity)[a];
     }
