@@ -10,6 +10,14 @@ add_library(halemu_emu_app
   src/firmware_config.cpp
   src/child_process.cpp
   src/run.cpp
+  src/run_files.cpp
+  src/run_recording.cpp
+  src/run_lockstep.cpp
+  src/run_heard.cpp
+  src/run_realtime.cpp
+  src/run_summary.cpp
+  src/firmware_link.cpp
+  src/fault_schedule.cpp
   src/campaign.cpp
 )
 target_include_directories(halemu_emu_app PUBLIC include)

@@ -80,6 +80,15 @@ target_compile_definitions(run_app_test PRIVATE
 add_dependencies(run_app_test halemu run_fake_controller)
 gtest_discover_tests(run_app_test PROPERTIES LABELS emulator)
 
+# The units halemu run is built from (emulator/app/src: run_files, run_recording,
+# firmware_link, fault_schedule), each on its own.
+add_executable(run_units_test run_units_test.cpp)
+target_include_directories(run_units_test PRIVATE ${PROJECT_SOURCE_DIR}/emulator/app/src)
+target_link_libraries(run_units_test PRIVATE halemu_emu_app halemu_emu_json halemu_test_common
+                      GTest::gtest_main)
+target_compile_options(run_units_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(run_units_test PROPERTIES LABELS emulator)
+
 # The same over SocketCAN on a real vcan0 (natively or in user-mode Linux via tools/with-vcan),
 # compared byte for byte with the userspace run. Fails, not skips, where UML exists.
 add_test(NAME emulator.run_socketcan
