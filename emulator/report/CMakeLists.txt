@@ -13,9 +13,11 @@ set(web_src ${PROJECT_SOURCE_DIR}/web)
 set(web_bin ${PROJECT_BINARY_DIR}/web)
 set(web_dist ${web_bin}/dist)
 file(GLOB web_sources CONFIGURE_DEPENDS ${web_src}/src/*.js ${web_src}/src/*.css)
+# the npm step runs in web_bin: Ninja makes an output's folder before running its command,
+# Makefiles do not, so the folder exists from configure time on
+file(MAKE_DIRECTORY ${web_bin})
 add_custom_command(
   OUTPUT ${web_bin}/node_modules/.halemu-npm-ci
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${web_bin}
   COMMAND ${CMAKE_COMMAND} -E copy ${web_src}/package.json ${web_src}/package-lock.json ${web_bin}/
   COMMAND ${HALEMU_NPM} ci --no-audit --no-fund --loglevel=error --cache ${web_bin}/npm-cache
   COMMAND ${CMAKE_COMMAND} -E touch ${web_bin}/node_modules/.halemu-npm-ci
