@@ -36,6 +36,7 @@ set(HALEMU_BODY_URDF "${PROJECT_SOURCE_DIR}/worlds/body/trial-patient.urdf" CACH
 add_executable(write_body_urdf tools/write_body_urdf.cpp)
 target_link_libraries(write_body_urdf PRIVATE halemu_emu_physics)
 target_compile_options(write_body_urdf PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(write_body_urdf PRIVATE HALEMU_VERSION="${PROJECT_VERSION}")
 
 # side-view drawing of the model: build/emulator/physics/body_svg > docs/model-postures.svg
 add_executable(body_svg tools/body_svg.cpp)

@@ -12,3 +12,4 @@ target_compile_options(halemu_fw_params_file PRIVATE ${HALEMU_WARNINGS} ${HALEMU
 add_executable(hal-firmware src/main.cpp)
 target_link_libraries(hal-firmware PRIVATE halemu_fw_platform halemu_fw_params_file CLI11::CLI11)
 target_compile_options(hal-firmware PRIVATE ${HALEMU_WARNINGS} ${HALEMU_WERROR})
+target_compile_definitions(hal-firmware PRIVATE HALEMU_VERSION="${PROJECT_VERSION}")

@@ -1,13 +1,19 @@
 // SPDX-License-Identifier: MIT
 // halemu-bus-budget [PROFILE...]: prints the worst-case bus budget of the protocol for each
 // profile (default: the default profile) as Markdown; exit 1 if any exceeds 70 %.
+// halemu-bus-budget --version: the version.
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 #include "halemu/bridge/bus_budget.hpp"
 
 int main(int argc, char** argv) {
   using namespace halemu::bridge;
+  if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {
+    std::printf("%s\n", HALEMU_VERSION);
+    return 0;
+  }
   int status = 0;
   for (int i = 1; i < argc || i == 1; ++i) {
     BusProfile profile = DefaultBusProfile();

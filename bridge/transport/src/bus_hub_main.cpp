@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // halemu-bus-hub PATH [--log FILE]: a userspace CAN bus hub in the foreground until SIGINT /
-// SIGTERM. Members connect with the interface string userspace:PATH.
+// SIGTERM. Members connect with the interface string userspace:PATH. halemu-bus-hub --version:
+// the version.
 #include <unistd.h>
 
 #include <csignal>
@@ -16,6 +17,10 @@ void OnSignal(int) { g_stop = 1; }
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {
+    std::printf("%s\n", HALEMU_VERSION);
+    return 0;
+  }
   if (argc != 2 && !(argc == 4 && std::strcmp(argv[2], "--log") == 0)) {
     std::fprintf(stderr, "usage: halemu-bus-hub PATH [--log FILE]\n");
     return 2;

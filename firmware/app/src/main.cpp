@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   // command line
   CLI::App app{"hal-firmware: the HAL controller firmware (core + host platform layer)",
                "hal-firmware"};
+  app.set_version_flag("--version", HALEMU_VERSION);
   std::string iface;
   std::string config_path;
   std::string sync_text = "external";
@@ -72,7 +73,8 @@ int main(int argc, char** argv) {
                "write the parameters (defaults, or --config's) as a valid file and exit");
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
+  } catch (const CLI::Success& e) {
+    // --help / --version: printed, exit 0
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     (void)app.exit(e);
