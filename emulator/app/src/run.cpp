@@ -39,6 +39,7 @@
 #include "halemu/emu/report/live_monitor.hpp"
 #include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
+#include "halemu/emu/schema_versions.hpp"
 #include "loop_profile.hpp"
 
 #ifndef HALEMU_VERSION
@@ -1470,7 +1471,8 @@ void Runner::WriteOutputs() {
       .Bool("standing_at_end", os.standing);
 
   JsonObject s("  ");
-  s.Str("halemu_version", HalemuVersion())
+  s.Int("schema_version", kSummarySchemaVersion)
+      .Str("halemu_version", HalemuVersion())
       .Str("scenario", scenario_.name)
       .Str("scenario_file", Absolute(opt_.scenario_path))
       .Str("backend", opt_.backend)
