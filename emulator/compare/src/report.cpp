@@ -7,6 +7,7 @@
 
 #include "halemu/emu/compare/runner.hpp"
 #include "halemu/emu/json_text.hpp"
+#include "halemu/emu/schema_versions.hpp"
 
 namespace halemu::emu::compare {
 
@@ -262,7 +263,8 @@ std::string ComparisonJson(const CompareSetup& setup, const EngineRuns& a, const
   for (const auto& r : c.reasons) reasons.push_back(Str(r));
 
   Obj top;
-  top.S("halemu_compare", "1")
+  top.I("schema_version", kComparisonSchemaVersion)
+      .S("halemu_compare", "1")
       .S("scenario", setup.scenario_name)
       .S("scenario_file", setup.scenario_file)
       .I("seed", static_cast<long long>(setup.seed))
