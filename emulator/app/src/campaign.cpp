@@ -22,6 +22,7 @@
 #include "halemu/emu/json_text.hpp"
 #include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
+#include "halemu/emu/schema_versions.hpp"
 
 namespace halemu::emu {
 
@@ -288,7 +289,8 @@ bool WriteCampaignOutputs(const std::string& out, const CampaignInfo& info,
   const bool all_pass = failed == 0 && results.size() == info.runs && !info.interrupted;
   {
     std::ofstream js(out + "/campaign.json");
-    js << "{\n  \"name\": " << Json(info.name) << ",\n  \"campaign_file\": " << Json(info.file)
+    js << "{\n  \"schema_version\": " << kCampaignSchemaVersion
+       << ",\n  \"name\": " << Json(info.name) << ",\n  \"campaign_file\": " << Json(info.file)
        << ",\n  \"shard\": " << Json(info.shard) << ",\n  \"matrix_runs\": " << info.total
        << ",\n  \"runs\": " << info.runs << ",\n  \"completed\": " << results.size()
        << ",\n  \"failed\": " << failed
