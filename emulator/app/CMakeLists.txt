@@ -20,8 +20,9 @@ target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERS
 target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
 
 add_executable(halemu src/main.cpp src/output_mode.cpp src/cli_run.cpp src/cli_compare.cpp src/cli_view.cpp
-                      src/cli_bench.cpp src/cli_campaign.cpp)
-target_link_libraries(halemu PRIVATE halemu_emu_app halemu_emu_compare CLI11::CLI11 yaml-cpp)
+                      src/cli_bench.cpp src/cli_campaign.cpp src/trace_units_file.cpp)
+target_link_libraries(halemu PRIVATE halemu_emu_app halemu_emu_compare halemu_emu_json CLI11::CLI11
+                                     yaml-cpp)
 target_compile_definitions(halemu PRIVATE
   HALEMU_DEFAULT_TOLERANCES="${PROJECT_SOURCE_DIR}/worlds/compare/tolerances.yaml")
 target_compile_options(halemu PRIVATE ${HALEMU_WARNINGS})

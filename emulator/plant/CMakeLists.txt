@@ -20,6 +20,7 @@ add_library(halemu_emu_plant
   src/plant.cpp
   src/oracle.cpp
   src/recorder.cpp
+  src/trace_units.cpp
   src/perturbation.cpp
 )
 target_include_directories(halemu_emu_plant PUBLIC include)

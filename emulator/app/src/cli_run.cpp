@@ -10,6 +10,7 @@
 
 #include "cli.hpp"
 #include "output_mode.hpp"
+#include "trace_units_file.hpp"
 #include "halemu/emu/app/run.hpp"
 
 namespace halemu::emu::cli {
@@ -159,6 +160,11 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     {
       const SilenceStdout silence(args->output.Silent());
       ctx.exit_code = Run(o);
+    }
+    // trace.csv's sidecar: its columns' units, frames and signs (after the run's own files)
+    if (!dir.empty()) {
+      std::string error;
+      if (!WriteTraceUnitsFile(dir, &error)) std::cerr << "halemu run: " << error << std::endl;
     }
     if (args->output.json) PrintRunJson(dir, ctx.exit_code);
   });

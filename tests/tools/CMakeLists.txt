@@ -1,0 +1,19 @@
+# SPDX-License-Identifier: MIT
+# Tests of the outputs as other tools read them (label: tools, issue 24): --version on every
+# binary; the JSON outputs against docs/schemas/ and trace.csv's units sidecar (python3-jsonschema).
+set(HALEMU_SYSTEM_PYTHON /usr/bin/python3)
+
+# every binary answers --version with the project version
+add_test(NAME tools.version_flag
+         COMMAND ${HALEMU_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/version_check.py ${PROJECT_VERSION}
+                 $<TARGET_FILE:halemu> $<TARGET_FILE:hal-firmware>
+                 $<TARGET_FILE:halemu-bus-budget> $<TARGET_FILE:halemu-bus-hub>
+                 $<TARGET_FILE:write_body_urdf>)
+
+# summary.json, comparison.json, campaign.json, population.json, trace.units.json of real runs
+# against their schemas (a run, a compare --runs 1, a two-row campaign with hal-firmware)
+add_test(NAME tools.output_schemas
+         COMMAND ${HALEMU_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema_check.py
+                 $<TARGET_FILE:halemu> $<TARGET_FILE:hal-firmware> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools.version_flag tools.output_schemas PROPERTIES LABELS tools)
+set_tests_properties(tools.output_schemas PROPERTIES TIMEOUT 600)
