@@ -10,7 +10,7 @@ target_compile_options(protocol_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(protocol_test PROPERTIES LABELS bridge)
 
 add_executable(protocol_table_dump protocol_table_dump.cpp)
-target_link_libraries(protocol_table_dump PRIVATE halemu::protocol)
+target_link_libraries(protocol_table_dump PRIVATE halemu::protocol halemu::bus)
 target_compile_options(protocol_table_dump PRIVATE ${HALEMU_WARNINGS})
 
 add_executable(protocol_log_writer protocol_log_writer.cpp)

@@ -3,12 +3,15 @@
 """Checks the C++ codec's table against halemu.dbc, loaded with python3-canmatrix.
 
 usage: dbc_check.py DBC TABLE_DUMP_EXE
-Every message and signal must agree: id, DLC, sender, receivers, cycle time, send type,
+Every message and signal must agree: id, DLC, framing under the default bus profile (CAN FD
+as canmatrix reads VFrameFormat, bit-rate switch as the CANFD_BRS attribute, the bus type
+"CAN FD"), sender, receivers, cycle time, send type,
 inhibit time, timer offset (GenMsgStartDelayTime), SYNC ticks, E2E data id; per signal start bit, length, byte order, signedness,
 factor, offset, min, max, unit. Exits 1 with one line per difference.
 """
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -32,6 +35,12 @@ def main():
     table = json.loads(subprocess.run([dump_exe], check=True, capture_output=True,
                                       text=True).stdout)["messages"]
     errors = []
+    # the bus type from the text: this canmatrix's global-attribute pattern stops at the space
+    # in "CAN FD" (cantools and CANdb++ read it)
+    with open(dbc_path) as f:
+        bus_type = re.findall(r'^BA_ "BusType" "([^"]*)";', f.read(), re.M)
+    if bus_type != ["CAN FD"]:
+        errors.append(f"BusType: DBC {bus_type!r} != ['CAN FD']")
     codec = {m["name"]: m for m in table}
     dbc_names = {f.name for f in db.frames}
     for name in sorted(dbc_names - codec.keys()):
@@ -50,7 +59,11 @@ def main():
                 errors.append(f"{where}: {what}: DBC {dbc_value!r} != codec {codec_value!r}")
 
         expect("id", frame.arbitration_id.id, m["id"])
-        expect("extended", bool(frame.arbitration_id.extended), False)
+        expect("extended", bool(frame.arbitration_id.extended), m["extended"])
+        expect("FD (VFrameFormat)", bool(frame.is_fd), m["fd"])
+        expect("VFrameFormat", frame.attributes.get("VFrameFormat"),
+               "StandardCAN_FD" if m["fd"] else "StandardCAN")
+        expect("CANFD_BRS", str(frame.attribute("CANFD_BRS", db)), "1" if m["brs"] else "0")
         expect("dlc", frame.size, m["dlc"])
         expect("sender", list(frame.transmitters), [m["sender"]])
         receivers = set()

@@ -18,6 +18,7 @@
 #include <fstream>
 #include <ostream>
 #include <sstream>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -222,6 +223,32 @@ TEST(BadInput, ADbcThatDisagreesWithTheCodecIsNamedSignalBySignal) {
   const std::string out = ReadFile(root + "/stdout.txt") + r.err;
   EXPECT_NE(out.find("TORQUE_KNEE"), std::string::npos) << out;
   EXPECT_NE(out.find("factor"), std::string::npos) << out;
+  const std::string cmd = "rm -rf '" + root + "'";
+  (void)std::system(cmd.c_str());
+}
+
+// A DBC that declares one message classic while the default profile sends it as CAN FD with
+// bit-rate switch: the checker names the message and the attribute, and fails.
+TEST(BadInput, ADbcThatDeclaresAClassicFrameInTheFdProfileIsNamed) {
+  char tmpl[] = "/tmp/halemu-bad-input-XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const std::string root = tmpl;
+  std::string dbc = ReadFile(HALEMU_PROTOCOL_DBC);
+  // SYNC (0x40 = 64) as StandardCAN, without BRS
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"BA_ \"VFrameFormat\" BO_ 64 14;",
+                                                                     "BA_ \"VFrameFormat\" BO_ 64 0;"},
+                                 {"BA_ \"CANFD_BRS\" BO_ 64 1;", "BA_ \"CANFD_BRS\" BO_ 64 0;"}}) {
+    const size_t at = dbc.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    dbc.replace(at, from.size(), to);
+  }
+  WriteFile(root + "/bad.dbc", dbc);
+  const Result r = RunProcess(
+      {"/usr/bin/python3", HALEMU_DBC_CHECK, root + "/bad.dbc", HALEMU_TABLE_DUMP}, root);
+  EXPECT_NE(r.exit_code, 0);
+  const std::string out = ReadFile(root + "/stdout.txt") + r.err;
+  EXPECT_NE(out.find("SYNC: VFrameFormat"), std::string::npos) << out;
+  EXPECT_NE(out.find("SYNC: CANFD_BRS"), std::string::npos) << out;
   const std::string cmd = "rm -rf '" + root + "'";
   (void)std::system(cmd.c_str());
 }
