@@ -5,6 +5,7 @@
 find_package(Eigen3 REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)  # the URDF writer
 # ODE: Debian's libode-dev is the double-precision build (ode.pc precision=dDOUBLE); the
 # backend refuses anything else at compile time (dDOUBLE) and at run time.
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
@@ -23,7 +24,7 @@ add_library(halemu_emu_physics
 target_include_directories(halemu_emu_physics PUBLIC include PRIVATE src)
 target_link_libraries(halemu_emu_physics
   PUBLIC Eigen3::Eigen
-  PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM PkgConfig::ODE)
+  PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM PkgConfig::ODE PkgConfig::TINYXML2)
 target_compile_options(halemu_emu_physics PRIVATE ${HALEMU_WARNINGS})
 # the Bullet headers trip -Wshadow/-Wconversion; keep them out of our warnings
 get_target_property(_bullet_inc PkgConfig::BULLET INTERFACE_INCLUDE_DIRECTORIES)

@@ -37,14 +37,15 @@ int main() {
       first = false;
     }
     std::printf(
-        "], \"fd\": %s, \"brs\": %s, \"extended\": %s, \"cycle_time_ms\": %g, \"cycle_offset_ms\": %g, \"sync_ticks\": %u, "
+        "], \"fd\": %s, \"brs\": %s, \"extended\": %s, "
+        "\"cycle_time_ms\": %g, \"cycle_offset_ms\": %g, \"sync_ticks\": %u, "
         "\"min_interval_ms\": %g, "
         "\"e2e\": %s, \"e2e_data_id\": %u, \"signals\": [\n",
         (frame.flags & halemu::bridge::kFrameFd) != 0 ? "true" : "false",
         (frame.flags & halemu::bridge::kFrameBrs) != 0 ? "true" : "false",
-        (frame.flags & halemu::bridge::kFrameExtended) != 0 ? "true" : "false",
-        cycle_us / 1000.0, d.cycle_offset_us / 1000.0, d.cycle_sync_ticks,
-        d.min_interval_us / 1000.0, d.e2e ? "true" : "false", d.e2e_data_id);
+        (frame.flags & halemu::bridge::kFrameExtended) != 0 ? "true" : "false", cycle_us / 1000.0,
+        d.cycle_offset_us / 1000.0, d.cycle_sync_ticks, d.min_interval_us / 1000.0,
+        d.e2e ? "true" : "false", d.e2e_data_id);
     for (uint8_t i = 0; i < d.signal_count; ++i) {
       const auto& s = d.signals[i];
       std::printf(

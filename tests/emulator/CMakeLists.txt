@@ -13,6 +13,17 @@ target_compile_definitions(halemu_emulator_physics_test PRIVATE
 gtest_add_tests(TARGET halemu_emulator_physics_test TEST_LIST halemu_physics_tests)
 set_tests_properties(${halemu_physics_tests} PROPERTIES LABELS "emulator;physics")
 
+# The URDF writer (tinyxml2): the same loaded model as the string writer's, visuals for viewers
+pkg_check_modules(TINYXML2_TEST REQUIRED IMPORTED_TARGET tinyxml2)
+add_executable(physics_urdf_writer_test physics_urdf_writer_test.cpp)
+target_link_libraries(physics_urdf_writer_test PRIVATE halemu_emu_physics PkgConfig::TINYXML2_TEST
+                      GTest::gtest_main)
+target_compile_options(physics_urdf_writer_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(physics_urdf_writer_test PRIVATE
+  HALEMU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_add_tests(TARGET physics_urdf_writer_test TEST_LIST halemu_urdf_writer_tests)
+set_tests_properties(${halemu_urdf_writer_tests} PROPERTIES LABELS "emulator;physics")
+
 # Physics alone, both engines side by side (Google Benchmark; not a test; docs/performance.md).
 find_package(benchmark REQUIRED)
 add_executable(physics_bench physics_bench.cpp)

@@ -18,8 +18,8 @@
 #include <fstream>
 #include <ostream>
 #include <sstream>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "halemu/bridge/userspace_bus.hpp"
@@ -235,9 +235,10 @@ TEST(BadInput, ADbcThatDeclaresAClassicFrameInTheFdProfileIsNamed) {
   const std::string root = tmpl;
   std::string dbc = ReadFile(HALEMU_PROTOCOL_DBC);
   // SYNC (0x40 = 64) as StandardCAN, without BRS
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"BA_ \"VFrameFormat\" BO_ 64 14;",
-                                                                     "BA_ \"VFrameFormat\" BO_ 64 0;"},
-                                 {"BA_ \"CANFD_BRS\" BO_ 64 1;", "BA_ \"CANFD_BRS\" BO_ 64 0;"}}) {
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"BA_ \"VFrameFormat\" BO_ 64 14;",
+                                            "BA_ \"VFrameFormat\" BO_ 64 0;"},
+        {"BA_ \"CANFD_BRS\" BO_ 64 1;", "BA_ \"CANFD_BRS\" BO_ 64 0;"}}) {
     const size_t at = dbc.find(from);
     ASSERT_NE(at, std::string::npos) << from;
     dbc.replace(at, from.size(), to);

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Body parameters (de Leva 1996 segments scaled to the wearer, HAL suit parts) and the URDF
 // generated from them. Every number's source is in docs/model.md.
+#include <tinyxml2.h>
+
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -72,46 +73,143 @@ Eigen::Matrix3d RadiiInertia(double m, double rx, double ry, double rz) {
   return inertia;
 }
 
-void WriteInertial(std::ostringstream& out, const MassBlock& b, const std::string& indent) {
-  out << indent << "<inertial>\n"
-      << indent << "  <origin xyz=\"" << Xyz(b.com) << "\" rpy=\"0 0 0\"/>\n"
-      << indent << "  <mass value=\"" << Num(b.m) << "\"/>\n"
-      << indent << "  <inertia ixx=\"" << Num(b.inertia(0, 0)) << "\" ixy=\""
-      << Num(b.inertia(0, 1)) << "\" ixz=\"" << Num(b.inertia(0, 2)) << "\" iyy=\""
-      << Num(b.inertia(1, 1)) << "\" iyz=\"" << Num(b.inertia(1, 2)) << "\" izz=\""
-      << Num(b.inertia(2, 2)) << "\"/>\n"
-      << indent << "</inertial>\n";
+// ---- the URDF document (tinyxml2): one helper per element kind ----
+
+// A child element of `parent` named `name`.
+tinyxml2::XMLElement* Child(tinyxml2::XMLElement* parent, const char* name) {
+  tinyxml2::XMLElement* e = parent->GetDocument()->NewElement(name);
+  parent->InsertEndChild(e);
+  return e;
 }
 
-void WriteSphere(std::ostringstream& out, const std::string& name, const Eigen::Vector3d& c,
-                 double r) {
-  out << "    <collision name=\"" << name << "\">\n"
-      << "      <origin xyz=\"" << Xyz(c) << "\" rpy=\"0 0 0\"/>\n"
-      << "      <geometry><sphere radius=\"" << Num(r) << "\"/></geometry>\n"
-      << "    </collision>\n";
+// <origin xyz=... rpy="0 0 0"/>
+void AddOrigin(tinyxml2::XMLElement* parent, const Eigen::Vector3d& xyz) {
+  tinyxml2::XMLElement* o = Child(parent, "origin");
+  o->SetAttribute("xyz", Xyz(xyz).c_str());
+  o->SetAttribute("rpy", "0 0 0");
 }
 
-// A suit part: its own link (frame at the box centre) on a fixed joint to the segment.
-void WriteSuitPart(std::ostringstream& out, const SuitPart& part, const std::string& segment,
-                   const std::string& suffix, bool collide) {
-  const std::string link = "suit_" + part.name + suffix;
+void AddInertial(tinyxml2::XMLElement* link, const MassBlock& b) {
+  tinyxml2::XMLElement* inertial = Child(link, "inertial");
+  AddOrigin(inertial, b.com);
+  Child(inertial, "mass")->SetAttribute("value", Num(b.m).c_str());
+  tinyxml2::XMLElement* inertia = Child(inertial, "inertia");
+  inertia->SetAttribute("ixx", Num(b.inertia(0, 0)).c_str());
+  inertia->SetAttribute("ixy", Num(b.inertia(0, 1)).c_str());
+  inertia->SetAttribute("ixz", Num(b.inertia(0, 2)).c_str());
+  inertia->SetAttribute("iyy", Num(b.inertia(1, 1)).c_str());
+  inertia->SetAttribute("iyz", Num(b.inertia(1, 2)).c_str());
+  inertia->SetAttribute("izz", Num(b.inertia(2, 2)).c_str());
+}
+
+// The geometry of a collision or visual element.
+struct Shape {
+  enum Kind { kSphere, kBox, kCylinder } kind = kSphere;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  ///< box edges
+  double radius_m = 0.0;                             ///< sphere, cylinder
+  double length_m = 0.0;                             ///< cylinder, along the frame's z
+};
+
+Shape Sphere(double r) { return {Shape::kSphere, Eigen::Vector3d::Zero(), r, 0.0}; }
+Shape Box(const Eigen::Vector3d& size) { return {Shape::kBox, size, 0.0, 0.0}; }
+Shape Cylinder(double r, double length) {
+  return {Shape::kCylinder, Eigen::Vector3d::Zero(), r, length};
+}
+
+void AddGeometry(tinyxml2::XMLElement* parent, const Shape& shape) {
+  tinyxml2::XMLElement* g = Child(parent, "geometry");
+  switch (shape.kind) {
+    case Shape::kSphere:
+      Child(g, "sphere")->SetAttribute("radius", Num(shape.radius_m).c_str());
+      break;
+    case Shape::kBox:
+      Child(g, "box")->SetAttribute("size", Xyz(shape.size_m).c_str());
+      break;
+    case Shape::kCylinder: {
+      tinyxml2::XMLElement* c = Child(g, "cylinder");
+      c->SetAttribute("radius", Num(shape.radius_m).c_str());
+      c->SetAttribute("length", Num(shape.length_m).c_str());
+      break;
+    }
+  }
+}
+
+// A named collision sphere (the loader's colliders: pads, seat, other body parts).
+void AddCollisionSphere(tinyxml2::XMLElement* link, const std::string& name,
+                        const Eigen::Vector3d& c, double r) {
+  tinyxml2::XMLElement* col = Child(link, "collision");
+  col->SetAttribute("name", name.c_str());
+  AddOrigin(col, c);
+  AddGeometry(col, Sphere(r));
+}
+
+// What RViz and Foxglove draw: the loader ignores <visual>.
+void AddVisual(tinyxml2::XMLElement* link, const std::string& name, const Eigen::Vector3d& c,
+               const Shape& shape, const char* material) {
+  tinyxml2::XMLElement* v = Child(link, "visual");
+  v->SetAttribute("name", name.c_str());
+  AddOrigin(v, c);
+  AddGeometry(v, shape);
+  Child(v, "material")->SetAttribute("name", material);
+}
+
+// The colours, declared once at the top of the robot.
+void AddMaterials(tinyxml2::XMLElement* robot) {
+  const struct {
+    const char* name;
+    const char* rgba;
+  } kMaterials[] = {
+      {"skin", "0.87 0.72 0.6 1"},  // the wearer's segments
+      {"suit", "0.85 0.87 0.9 1"},  // frames, cuffs, shoe plates
+      {"unit", "0.2 0.25 0.3 1"},   // power units and the control box
+      {"pad", "0.85 0.15 0.1 1"},   // FRF pads
+  };
+  for (const auto& m : kMaterials) {
+    tinyxml2::XMLElement* e = Child(robot, "material");
+    e->SetAttribute("name", m.name);
+    Child(e, "color")->SetAttribute("rgba", m.rgba);
+  }
+}
+
+tinyxml2::XMLElement* AddLink(tinyxml2::XMLElement* robot, const std::string& name) {
+  tinyxml2::XMLElement* link = Child(robot, "link");
+  link->SetAttribute("name", name.c_str());
+  return link;
+}
+
+// <joint name type><parent/><child/><origin/>...</joint>
+tinyxml2::XMLElement* AddJoint(tinyxml2::XMLElement* robot, const std::string& name,
+                               const char* type, const std::string& parent,
+                               const std::string& child, const Eigen::Vector3d& origin) {
+  tinyxml2::XMLElement* j = Child(robot, "joint");
+  j->SetAttribute("name", name.c_str());
+  j->SetAttribute("type", type);
+  Child(j, "parent")->SetAttribute("link", parent.c_str());
+  Child(j, "child")->SetAttribute("link", child.c_str());
+  AddOrigin(j, origin);
+  return j;
+}
+
+// A suit part: its own link (frame at the box centre) on a fixed joint to the segment; drawn
+// as its box (power units and the control box dark, frames light).
+void AddSuitPart(tinyxml2::XMLElement* robot, const SuitPart& part, const std::string& segment,
+                 const std::string& suffix, bool collide) {
+  const std::string link_name = "suit_" + part.name + suffix;
   MassBlock b;
   b.m = part.mass_kg;
   b.inertia = BoxInertia(part.mass_kg, part.size_m);
-  out << "  <link name=\"" << link << "\">\n";
-  WriteInertial(out, b, "    ");
+  tinyxml2::XMLElement* link = AddLink(robot, link_name);
+  AddInertial(link, b);
+  const bool unit = part.name.find("unit") != std::string::npos || part.name == "control_box";
+  AddVisual(link, part.name + suffix, Eigen::Vector3d::Zero(), Box(part.size_m),
+            unit ? "unit" : "suit");
   if (collide) {
-    out << "    <collision name=\"" << part.name << suffix << "\">\n"
-        << "      <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n"
-        << "      <geometry><box size=\"" << Xyz(part.size_m) << "\"/></geometry>\n"
-        << "    </collision>\n";
+    tinyxml2::XMLElement* col = Child(link, "collision");
+    col->SetAttribute("name", (part.name + suffix).c_str());
+    AddOrigin(col, Eigen::Vector3d::Zero());
+    AddGeometry(col, Box(part.size_m));
   }
-  out << "  </link>\n"
-      << "  <joint name=\"fix_" << part.name << suffix << "\" type=\"fixed\">\n"
-      << "    <parent link=\"" << segment << "\"/>\n"
-      << "    <child link=\"" << link << "\"/>\n"
-      << "    <origin xyz=\"" << Xyz(part.center_m) << "\" rpy=\"0 0 0\"/>\n"
-      << "  </joint>\n";
+  AddJoint(robot, "fix_" + part.name + suffix, "fixed", segment, link_name, part.center_m);
 }
 
 void ValidateParts(const char* field, const std::vector<SuitPart>& parts) {
@@ -246,26 +344,44 @@ std::string BuildBodyUrdf(const BodyParams& p) {
   Validate(p);
   const double mass = p.mass_kg;
   const double h = p.height_m;
-  std::ostringstream out;
-  out << "<?xml version=\"1.0\"?>\n"
-      << "<!-- SPDX-License-Identifier: MIT -->\n"
-      << "<!-- Generated by halemu::emu::BuildBodyUrdf (emulator/physics/src/body_urdf.cpp)\n"
-      << "     for a wearer of " << Num(h) << " m, " << Num(mass) << " kg, suit "
-      << Num(SuitMass(p)) << " kg. Do not edit: change BodyParams and regenerate\n"
-      << "     (tests/emulator/physics_body_test.cpp checks this file). Sources: docs/model.md.\n"
-      << "     Frames: x forward, y left, z up; joint angles flexion positive. -->\n"
-      << "<robot name=\"halemu_body\">\n";
+  tinyxml2::XMLDocument doc;
+  doc.InsertEndChild(doc.NewDeclaration("xml version=\"1.0\""));
+  doc.InsertEndChild(doc.NewComment(" SPDX-License-Identifier: MIT "));
+  const std::string note =
+      " Generated by halemu::emu::BuildBodyUrdf (emulator/physics/src/body_urdf.cpp)\n"
+      "     for a wearer of " +
+      Num(h) + " m, " + Num(mass) + " kg, suit " + Num(SuitMass(p)) +
+      " kg. Do not edit: change BodyParams and regenerate\n"
+      "     (tests/emulator/physics_body_test.cpp checks this file). Sources: docs/model.md.\n"
+      "     Frames: x forward, y left, z up; joint angles flexion positive. <visual> is for\n"
+      "     viewers (RViz, Foxglove); the model is the inertials and the named collisions. ";
+  doc.InsertEndChild(doc.NewComment(note.c_str()));
+  tinyxml2::XMLElement* robot = doc.NewElement("robot");
+  robot->SetAttribute("name", "halemu_body");
+  doc.InsertEndChild(robot);
+  AddMaterials(robot);
 
-  // root: pelvis with head, arms and trunk lumped (de Leva 1996)
+  // root: pelvis with head, arms and trunk lumped (de Leva 1996); drawn as a trunk box from
+  // the mid-hip point to the cervicale, the head, and both arms hanging at the shoulders
   const MassBlock hat = HatBlock(p);
-  out << "  <link name=\"pelvis\">\n";
-  WriteInertial(out, hat, "    ");
-  WriteSphere(out, "trunk", {0.0, 0.0, 0.19 * h}, 0.08 * h);
-  WriteSphere(out, "head", {0.0, 0.0, (kTrunk.length_ratio + 0.5 * kHead.length_ratio) * h},
-              0.06 * h);
-  out << "  </link>\n";
+  tinyxml2::XMLElement* pelvis = AddLink(robot, "pelvis");
+  AddInertial(pelvis, hat);
+  const double l_trunk = kTrunk.length_ratio * h;
+  const double l_head = kHead.length_ratio * h;
+  AddVisual(pelvis, "trunk", {0.0, 0.0, 0.5 * l_trunk},
+            Box({0.12 * h, 2.0 * p.hip_half_width_m + 0.06 * h, l_trunk}), "skin");
+  AddVisual(pelvis, "head", {0.0, 0.0, l_trunk + 0.5 * l_head}, Sphere(0.0625 * h), "skin");
+  const double l_arm = (kUpperArm.length_ratio + kForearm.length_ratio) * h;
+  for (int side = 0; side < 2; ++side) {
+    const double y = (side == 0 ? 1.0 : -1.0) * (p.hip_half_width_m + 0.05 * h);
+    AddVisual(pelvis, side == 0 ? "arm_l" : "arm_r",
+              {0.0, y, kShoulderHeightRatio * h - 0.5 * l_arm}, Cylinder(0.022 * h, l_arm), "skin");
+  }
+  AddCollisionSphere(pelvis, "trunk", {0.0, 0.0, 0.19 * h}, 0.08 * h);
+  AddCollisionSphere(pelvis, "head",
+                     {0.0, 0.0, (kTrunk.length_ratio + 0.5 * kHead.length_ratio) * h}, 0.06 * h);
   for (const SuitPart& part : p.pelvis_suit) {
-    WriteSuitPart(out, part, "pelvis", "", part.name == "control_box");
+    AddSuitPart(robot, part, "pelvis", "", part.name == "control_box");
   }
 
   // legs: thigh, shank, foot per side, suit parts fixed on each segment
@@ -273,6 +389,7 @@ std::string BuildBodyUrdf(const BodyParams& p) {
   const double lt = p.thigh_length_m;
   const double ls = p.shank_length_m;
   const double lf = p.foot_length_m;
+  static const char* const kPadNames[3] = {"toe", "ball", "heel"};
   for (int side = 0; side < 2; ++side) {
     const std::string sfx = side == 0 ? "_l" : "_r";
     const double y = side == 0 ? p.hip_half_width_m : -p.hip_half_width_m;
@@ -281,20 +398,22 @@ std::string BuildBodyUrdf(const BodyParams& p) {
     AddToBlock(&thigh, kThigh.mass_fraction * mass, {0.0, 0.0, -kThigh.com_fraction * lt},
                RadiiInertia(kThigh.mass_fraction * mass, kThigh.r_frontal * lt,
                             kThigh.r_sagittal * lt, kThigh.r_longitudinal * lt));
-    out << "  <link name=\"thigh" << sfx << "\">\n";
-    WriteInertial(out, thigh, "    ");
-    WriteSphere(out, "seat_buttock" + sfx, p.seat_buttock.center_m, p.seat_buttock.radius_m);
-    WriteSphere(out, "seat_thigh" + sfx, p.seat_thigh.center_m, p.seat_thigh.radius_m);
-    out << "  </link>\n";
+    tinyxml2::XMLElement* thigh_link = AddLink(robot, "thigh" + sfx);
+    AddInertial(thigh_link, thigh);
+    AddVisual(thigh_link, "thigh" + sfx, {0.0, 0.0, -0.5 * lt}, Cylinder(0.045 * h, lt), "skin");
+    AddCollisionSphere(thigh_link, "seat_buttock" + sfx, p.seat_buttock.center_m,
+                       p.seat_buttock.radius_m);
+    AddCollisionSphere(thigh_link, "seat_thigh" + sfx, p.seat_thigh.center_m,
+                       p.seat_thigh.radius_m);
 
     MassBlock shank;
     AddToBlock(&shank, kShank.mass_fraction * mass, {0.0, 0.0, -kShank.com_fraction * ls},
                RadiiInertia(kShank.mass_fraction * mass, kShank.r_frontal * ls,
                             kShank.r_sagittal * ls, kShank.r_longitudinal * ls));
-    out << "  <link name=\"shank" << sfx << "\">\n";
-    WriteInertial(out, shank, "    ");
-    WriteSphere(out, "knee" + sfx, {0.03 * h / 1.6, 0.0, 0.0}, 0.05 * h / 1.6);
-    out << "  </link>\n";
+    tinyxml2::XMLElement* shank_link = AddLink(robot, "shank" + sfx);
+    AddInertial(shank_link, shank);
+    AddVisual(shank_link, "shank" + sfx, {0.0, 0.0, -0.5 * ls}, Cylinder(0.03 * h, ls), "skin");
+    AddCollisionSphere(shank_link, "knee" + sfx, {0.03 * h / 1.6, 0.0, 0.0}, 0.05 * h / 1.6);
 
     // foot: de Leva length heel to toe tip, heel at -0.05 m (scaled) behind the ankle axis;
     // longitudinal axis along x, so the frontal radius goes to z and the long one to x
@@ -304,14 +423,20 @@ std::string BuildBodyUrdf(const BodyParams& p) {
                {heel_x + kFoot.com_fraction * lf, 0.0, -0.5 * p.ankle_height_m},
                RadiiInertia(kFoot.mass_fraction * mass, kFoot.r_longitudinal * lf,
                             kFoot.r_sagittal * lf, kFoot.r_frontal * lf));
-    out << "  <link name=\"foot" << sfx << "\">\n";
-    WriteInertial(out, foot, "    ");
-    static const char* const kPadNames[3] = {"toe", "ball", "heel"};
+    tinyxml2::XMLElement* foot_link = AddLink(robot, "foot" + sfx);
+    AddInertial(foot_link, foot);
+    AddVisual(foot_link, "foot" + sfx, {heel_x + 0.5 * lf, 0.0, -0.5 * p.ankle_height_m},
+              Box({lf, 0.375 * lf, p.ankle_height_m}), "skin");
+    // the pads: the colliders first (a pad's name reads first as its collision), then drawn
     for (int pad = 0; pad < 3; ++pad) {
-      WriteSphere(out, std::string("pad_") + kPadNames[pad] + sfx,
-                  {p.pad_x_m[pad], 0.0, -p.ankle_height_m + p.pad_radius_m}, p.pad_radius_m);
+      AddCollisionSphere(foot_link, std::string("pad_") + kPadNames[pad] + sfx,
+                         {p.pad_x_m[pad], 0.0, -p.ankle_height_m + p.pad_radius_m}, p.pad_radius_m);
     }
-    out << "  </link>\n";
+    for (int pad = 0; pad < 3; ++pad) {
+      AddVisual(foot_link, std::string("pad_") + kPadNames[pad] + sfx + "_drawn",
+                {p.pad_x_m[pad], 0.0, -p.ankle_height_m + p.pad_radius_m}, Sphere(p.pad_radius_m),
+                "pad");
+    }
 
     // joints: hip and ankle flex about -y, the knee about +y (docs/conventions.md)
     struct JointSpec {
@@ -330,22 +455,22 @@ std::string BuildBodyUrdf(const BodyParams& p) {
     for (const JointSpec& js : joints) {
       const std::string parent =
           std::string(js.parent) + (std::string(js.parent) == "pelvis" ? "" : sfx);
-      out << "  <joint name=\"" << js.name << sfx << "\" type=\"revolute\">\n"
-          << "    <parent link=\"" << parent << "\"/>\n"
-          << "    <child link=\"" << js.child << sfx << "\"/>\n"
-          << "    <origin xyz=\"" << Xyz(js.origin) << "\" rpy=\"0 0 0\"/>\n"
-          << "    <axis xyz=\"" << js.axis << "\"/>\n"
-          << "    <limit lower=\"" << Num(p.lower_rad[js.j]) << "\" upper=\""
-          << Num(p.upper_rad[js.j]) << "\" effort=\"" << Num(p.effort_Nm[js.j]) << "\" velocity=\""
-          << Num(p.velocity_radps) << "\"/>\n"
-          << "  </joint>\n";
+      tinyxml2::XMLElement* joint =
+          AddJoint(robot, js.name + sfx, "revolute", parent, js.child + sfx, js.origin);
+      Child(joint, "axis")->SetAttribute("xyz", js.axis);
+      tinyxml2::XMLElement* limit = Child(joint, "limit");
+      limit->SetAttribute("lower", Num(p.lower_rad[js.j]).c_str());
+      limit->SetAttribute("upper", Num(p.upper_rad[js.j]).c_str());
+      limit->SetAttribute("effort", Num(p.effort_Nm[js.j]).c_str());
+      limit->SetAttribute("velocity", Num(p.velocity_radps).c_str());
     }
-    for (const SuitPart& part : p.thigh_suit) WriteSuitPart(out, part, "thigh" + sfx, sfx, false);
-    for (const SuitPart& part : p.shank_suit) WriteSuitPart(out, part, "shank" + sfx, sfx, false);
-    for (const SuitPart& part : p.foot_suit) WriteSuitPart(out, part, "foot" + sfx, sfx, false);
+    for (const SuitPart& part : p.thigh_suit) AddSuitPart(robot, part, "thigh" + sfx, sfx, false);
+    for (const SuitPart& part : p.shank_suit) AddSuitPart(robot, part, "shank" + sfx, sfx, false);
+    for (const SuitPart& part : p.foot_suit) AddSuitPart(robot, part, "foot" + sfx, sfx, false);
   }
-  out << "</robot>\n";
-  return out.str();
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
 }
 
 }  // namespace halemu::emu

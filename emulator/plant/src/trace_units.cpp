@@ -25,8 +25,9 @@ std::vector<TraceColumnUnit> TraceColumnUnits() {
     u.push_back({std::move(column), unit, std::move(frame), std::move(sign), source,
                  std::move(description)});
   };
-  const std::string world = "world (x forward, y left, z up; origin on the floor below the "
-                            "ankle axes' start position)";
+  const std::string world =
+      "world (x forward, y left, z up; origin on the floor below the "
+      "ankle axes' start position)";
   add("t", "s", "run clock", "time since the run's start (simulated in lockstep)", "run",
       "end of this control period");
   add("phase", "enum", "-", "0 sitting, 1 sit-to-stand, 2 standing, 3 stand-to-sit, 4 seating",
@@ -87,20 +88,21 @@ std::vector<TraceColumnUnit> TraceColumnUnits() {
   add("arm_my", "N m", "about world +y", "pitching the trunk forward", "truth",
       "the arms' pitch moment on the trunk");
   const std::string box = "accelerometer box (x forward, y left, z up when upright)";
-  add("accel_x_meas", "m/s^2", box, "specific force along the box x (upright at rest: 0)",
-      "device", "measured specific force, x");
+  add("accel_x_meas", "m/s^2", box, "specific force along the box x (upright at rest: 0)", "device",
+      "measured specific force, x");
   add("accel_z_meas", "m/s^2", box, "specific force along the box z (upright at rest: +9.81)",
       "device", "measured specific force, z");
   add("airbag_l", "kg", "shoe air bag, left", "weight above the sole (>= 0)", "device",
       "air-bag weight, left shoe");
   add("airbag_r", "kg", "shoe air bag, right", "weight above the sole (>= 0)", "device",
       "air-bag weight, right shoe");
-  add("trunk_angle_meas", "rad", "pitch of the trunk from the vertical", "forward tilt",
-      "firmware", "the firmware's trunk angle (TELEMETRY_JOINTS_L.TRUNK_ANGLE)");
+  add("trunk_angle_meas", "rad", "pitch of the trunk from the vertical", "forward tilt", "firmware",
+      "the firmware's trunk angle (TELEMETRY_JOINTS_L.TRUNK_ANGLE)");
   add("cop_ref_x_meas", "m", ankle, "forward", "firmware",
       "the firmware's COP reference (TELEMETRY_JOINTS_R.COP_REF_X)");
-  add("fault_bits", "bits", "-", "bit n set = fault n latched (docs/safety.md), written as an integer",
-      "firmware", "TELEMETRY_STATE.FAULT_BITS");
+  add("fault_bits", "bits", "-",
+      "bit n set = fault n latched (docs/safety.md), written as an integer", "firmware",
+      "TELEMETRY_STATE.FAULT_BITS");
   add("reaction", "enum", "-", "the supervisor's reaction code (docs/safety.md)", "firmware",
       "TELEMETRY_STATE.REACTION");
   for (int j = 0; j < 3; ++j) {

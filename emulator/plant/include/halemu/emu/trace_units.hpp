@@ -12,12 +12,12 @@ namespace halemu::emu {
 
 /// One column of trace.csv.
 struct TraceColumnUnit {
-  std::string column;       ///< the trace.csv header name, e.g. "theta_knee_l_true"
-  std::string unit;         ///< SI unit ("rad", "N m", "m/s^2"), "1" dimensionless, "%", "enum", "bits"
-  std::string frame;        ///< the frame the value is expressed in
-  std::string sign;         ///< what a positive value means
-  std::string source;       ///< "truth" (physics), "device" (a device model's output), "firmware"
-                            ///< (its telemetry), "bus" (timing model), "run" (the clock)
+  std::string column;  ///< the trace.csv header name, e.g. "theta_knee_l_true"
+  std::string unit;    ///< SI unit ("rad", "N m", "m/s^2"), "1" dimensionless, "%", "enum", "bits"
+  std::string frame;   ///< the frame the value is expressed in
+  std::string sign;    ///< what a positive value means
+  std::string source;  ///< "truth" (physics), "device" (a device model's output), "firmware"
+                       ///< (its telemetry), "bus" (timing model), "run" (the clock)
   std::string description;  ///< one line
 };
 
