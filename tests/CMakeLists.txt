@@ -7,3 +7,5 @@ add_subdirectory(integration)
 add_subdirectory(web)
 add_subdirectory(perf)
 add_subdirectory(fuzz)
+
+add_subdirectory(tools)

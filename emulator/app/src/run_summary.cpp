@@ -13,6 +13,7 @@
 
 #include "halemu/emu/json_text.hpp"
 #include "run_files.hpp"
+#include "halemu/emu/schema_versions.hpp"
 #include "runner.hpp"
 #include "summary_json.hpp"
 
@@ -176,7 +177,8 @@ void Runner::WriteOutputs() {
       .Bool("standing_at_end", os.standing);
 
   JsonObject s("  ");
-  s.Str("halemu_version", HalemuVersion())
+  s.Int("schema_version", kSummarySchemaVersion)
+      .Str("halemu_version", HalemuVersion())
       .Str("scenario", scenario_.name)
       .Str("scenario_file", Absolute(opt_.scenario_path))
       .Str("backend", opt_.backend)
