@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <ostream>
@@ -37,9 +39,10 @@ std::string HtmlEscape(const std::string& s) {
   return out;
 }
 
-// one page: styles, the data object, the script, all inline (opens offline)
+// one page: styles, the data object, the script, all inline (opens offline); with a
+// script_src the script is loaded from that file instead
 std::string Page(const std::string& title, const char* css, const std::string& data_json,
-                 const char* js) {
+                 const char* js, const std::string& script_src = "") {
   std::string page;
   page.reserve(data_json.size() + std::strlen(js) + std::strlen(css) + 512);
   page += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
@@ -50,6 +53,11 @@ std::string Page(const std::string& title, const char* css, const std::string& d
   page += "</style>\n</head>\n<body>\n<div id=\"app\"></div>\n";
   page += "<script id=\"halemu-data\" type=\"application/json\">";
   page += data_json;
+  if (!script_src.empty()) {
+    page += "</script>\n<script src=\"" + HtmlEscape(script_src) + "\"></script>\n";
+    page += "</body>\n</html>\n";
+    return page;
+  }
   page += "</script>\n<script>\n";
   page += js;
   page += "\n</script>\n</body>\n</html>\n";
@@ -61,6 +69,13 @@ std::string Page(const std::string& title, const char* css, const std::string& d
 std::string ReportHtml(const std::string& data_json, const std::string& title) {
   return Page(title, assets::kReportCss, data_json, assets::kReportJs);
 }
+
+std::string ReportHtml(const std::string& data_json, const std::string& title,
+                       const std::string& script_src) {
+  return Page(title, assets::kReportCss, data_json, assets::kReportJs, script_src);
+}
+
+const char* ReportScript() { return assets::kReportJs; }
 
 std::string MonitorHtml(const std::string& data_json, const std::string& title) {
   return Page(title, assets::kMonitorCss, data_json, assets::kMonitorJs);
@@ -116,7 +131,20 @@ std::string TitleField(const std::string& data_json, const std::string& key) {
 
 void WriteRunReport(const std::string& dir) {
   const RunFolder run = LoadRunFolder(dir);
-  WriteReportFile(dir, ReportHtml(ReportDataJson(run), "halemu report: " + run.geometry.scenario));
+  const std::string title = "halemu report: " + run.geometry.scenario;
+  // a shared copy of the script (kSharedScriptEnv), by a path relative to this page
+  const char* shared = std::getenv(kSharedScriptEnv);
+  std::error_code ec;
+  if (shared != nullptr && *shared != '\0' && std::filesystem::is_regular_file(shared, ec)) {
+    const std::filesystem::path rel =
+        std::filesystem::absolute(shared, ec).lexically_normal().lexically_relative(
+            std::filesystem::absolute(dir, ec).lexically_normal());
+    if (!rel.empty()) {
+      WriteReportFile(dir, ReportHtml(ReportDataJson(run), title, rel.generic_string()));
+      return;
+    }
+  }
+  WriteReportFile(dir, ReportHtml(ReportDataJson(run), title));
 }
 
 bool WriteRunReport(const std::string& dir, std::ostream& out, std::ostream& err) {

@@ -126,6 +126,17 @@ std::string ReplayDataJson(const RunFolder& run, double frame_interval_s = 0.02)
 
 /// The run report page: self-contained HTML (styles, script and data inline).
 std::string ReportHtml(const std::string& data_json, const std::string& title);
+/// The run report page with its script loaded from `script_src` (a URL relative to the
+/// page, e.g. "../../assets/report.js") instead of inline: the pages of many runs share one
+/// copy of the script (ReportScript) that way.
+std::string ReportHtml(const std::string& data_json, const std::string& title,
+                       const std::string& script_src);
+/// The run report's script, the bundle ReportHtml inlines.
+const char* ReportScript();
+/// When this environment variable names an existing file (ReportScript written to it),
+/// WriteRunReport's page loads its script from that file, by a path relative to the page,
+/// instead of inlining its own copy. `halemu campaign` sets it for its runs.
+inline constexpr char kSharedScriptEnv[] = "HALEMU_REPORT_SCRIPT";
 /// The monitor page (live when the data object has only `config`, replay with `frames`).
 std::string MonitorHtml(const std::string& data_json, const std::string& title);
 
