@@ -10,7 +10,12 @@ add_library(halemu_emu_app
   src/firmware_config.cpp
   src/child_process.cpp
   src/run.cpp
-  src/campaign.cpp
+  src/batch.cpp
+  src/batch_junit.cpp
+  src/slurm.cpp
+  src/campaign_matrix.cpp
+  src/campaign_outputs.cpp
+  src/campaign_run.cpp
 )
 target_include_directories(halemu_emu_app PUBLIC include)
 target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu_emu_report halemu_emu_faults

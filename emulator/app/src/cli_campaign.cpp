@@ -18,7 +18,8 @@ namespace halemu::emu::cli {
 void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
   struct Args {
     CampaignOptions opt;
-    std::string shard = "1/1";
+    std::string shard;
+    std::string keep = "all";
     bool no_progress = false;
     OutputMode output;
   };
@@ -29,9 +30,48 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
   c->add_option("--jobs,-j", opt.jobs, "runs in parallel")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  c->add_option("--shard", args->shard, "run shard i of n of the matrix (i/n)")
+  CLI::Option* shard_opt =
+      c->add_option("--shard", args->shard,
+                    "run shard i of n of the matrix (i/n); a bare --shard in a Slurm array task "
+                    "takes the task's (SLURM_ARRAY_TASK_ID etc.)")
+          ->expected(0, 1);
+  c->add_option("--out", opt.out_dir,
+                "output folder (default campaigns/<name>); {shard} is replaced by the shard's "
+                "index");
+  c->add_flag("--resume", opt.resume,
+              "skip the runs already complete (summary.json in place): rerun a crashed or "
+              "preempted campaign");
+  c->add_flag("--list", opt.list,
+              "print the (shard's) runs, one line each with its exact replay command; run nothing");
+  c->add_option("--keep", args->keep,
+                "what stays of each run besides summary.json: all | failing (trace, logs and "
+                "report of the failing runs) | none")
+      ->check(CLI::IsMember({"all", "failing", "none"}))
       ->capture_default_str();
-  c->add_option("--out", opt.out_dir, "output folder (default campaigns/<name>)");
+  CampaignSlurmOptions& sl = opt.slurm;
+  c->add_flag("--slurm", sl.submit,
+              "write a Slurm job array (a task per shard) and its merge job into --out and "
+              "submit both with sbatch (docs/cluster.md)");
+  c->add_flag("--slurm-dry-run", sl.dry_run, "like --slurm, but only write the scripts");
+  c->add_option("--partition", sl.partition, "--slurm: the partition (default: the cluster's)");
+  c->add_option("--time", sl.time, "--slurm: time limit of each array task (e.g. 30, 2:00:00)");
+  c->add_option("--array-max", sl.array_max, "--slurm: at most this many array tasks (shards)")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  c->add_option("--cpus-per-task", sl.cpus_per_task, "--slurm: runs in parallel in each task")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  c->add_option("--sbatch-arg", sl.sbatch_args,
+                "--slurm: one more #SBATCH option, e.g. --sbatch-arg=--account=lab (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  c->add_option("--slurm-setup", sl.setup,
+                "--slurm: a shell line the tasks run first, e.g. 'module load halemu' "
+                "(repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  c->add_option("--slurm-halemu", sl.halemu,
+                "--slurm: the halemu the tasks run (default: this one's absolute path)");
   c->add_option("--firmware", opt.firmware_path, "hal-firmware executable for every run (default: halemu run's, $HALEMU_FIRMWARE "
                  "else the build tree's)");
   c->add_flag("--no-progress", args->no_progress, "no progress lines on stderr");
@@ -44,11 +84,27 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
   auto merge_args = std::make_shared<MergeArgs>();
   CLI::App* merge = c->add_subcommand("merge", "merge the tables of campaign shards (--shard i/n)");
   merge->add_option("--out", merge_args->out, "output folder of the merged table")->required();
-  merge->add_option("shards", merge_args->dirs, "the shards' output folders (campaign.json in each)")->required();
+  merge->add_option("shards", merge_args->dirs,
+                    "the shards' output folders (campaign.json in each; none: those --out's "
+                    "slurm.json names)");
   merge->callback(
       [merge_args, &ctx] { ctx.exit_code = MergeCampaigns(merge_args->out, merge_args->dirs); });
-  c->callback([args, c, merge, &ctx] {
-    if (merge->parsed()) return;
+  // halemu campaign status DIR: done / running / failed / missing per shard
+  struct StatusArgs {
+    std::string dir;
+    bool files_only = false;
+  };
+  auto status_args = std::make_shared<StatusArgs>();
+  CLI::App* status = c->add_subcommand(
+      "status", "the shards of a campaign folder: done / running / failed / missing");
+  status->add_option("dir", status_args->dir, "the campaign's --out folder")->required();
+  status->add_flag("--no-scheduler", status_args->files_only,
+                   "from the files only (no squeue / sacct / scontrol)");
+  status->callback([status_args, &ctx] {
+    ctx.exit_code = CampaignStatus(status_args->dir, !status_args->files_only);
+  });
+  c->callback([args, c, merge, status, shard_opt, &ctx] {
+    if (merge->parsed() || status->parsed()) return;
     if (args->opt.campaign_path.empty()) {
       std::fprintf(stderr, "halemu campaign: a campaign file is required\n%s", c->help().c_str());
       ctx.exit_code = kExitBadInput;
@@ -58,8 +114,19 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
     o.self_path = ctx.self_path;
     o.progress = !args->no_progress && !args->output.Silent();
     std::string error;
-    if (!ParseShard(args->shard, &o.shard_index, &o.shard_count, &error)) {
+    batch::Shard shard;
+    const bool given = shard_opt->count() > 0;
+    if (given && !batch::ResolveShard(args->shard, !args->shard.empty(),
+                                      batch::SystemEnvironment(), &shard, &error)) {
       std::fprintf(stderr, "halemu campaign: %s\n", error.c_str());
+      ctx.exit_code = kExitBadInput;
+      return;
+    }
+    o.shard_index = shard.index;
+    o.shard_count = shard.count;
+    batch::ParseKeep(args->keep, &o.keep, &error);
+    if ((o.slurm.submit || o.slurm.dry_run) && (given || o.list)) {
+      std::fprintf(stderr, "halemu campaign: --slurm makes the shards itself: no --shard / --list\n");
       ctx.exit_code = kExitBadInput;
       return;
     }

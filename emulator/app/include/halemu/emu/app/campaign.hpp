@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "halemu/emu/app/batch.hpp"
+
 /// `halemu campaign CAMPAIGN.yaml`: a matrix of fault runs (scenarios x faults x severities
 /// x trigger phases x seeds, and pairs of faults) expanded into isolated `halemu run`
 /// children, run in parallel, collected into campaign.csv / campaign.json (docs/faults.md,
@@ -86,6 +88,13 @@ Campaign LoadCampaign(const std::string& path);
 /// then the pairs x triggers.
 std::vector<CampaignRun> ExpandCampaign(const Campaign& campaign);
 
+/// The batch runs (batch.hpp) of `runs`: `halemu run SCENARIO --seed S --bus userspace
+/// --no-progress [--firmware F] RUN_ARGS... --fault F...` each, ids and indices as the
+/// matrix has them; batch::ReplayCommand of one is its exact replay command.
+std::vector<batch::BatchRun> CampaignBatch(const Campaign& campaign,
+                                           const std::vector<CampaignRun>& runs,
+                                           const std::string& firmware_path);
+
 /// Shard `i` of `n` (1 <= i <= n): the runs whose index % n == i - 1. Every run is in
 /// exactly one shard, and the shards' union in index order is the whole matrix.
 std::vector<CampaignRun> SelectShard(const std::vector<CampaignRun>& runs, int i, int n);
@@ -93,27 +102,56 @@ std::vector<CampaignRun> SelectShard(const std::vector<CampaignRun>& runs, int i
 /// Parses "i/n" (1 <= i <= n <= 10000); false with *error otherwise.
 bool ParseShard(const std::string& text, int* i, int* n, std::string* error);
 
+/// `halemu campaign FILE --slurm`: the job array's options (docs/cluster.md).
+struct CampaignSlurmOptions {
+  bool submit = false;    ///< --slurm: write the scripts and sbatch them
+  bool dry_run = false;   ///< --slurm-dry-run: only write them
+  std::string partition;  ///< --partition
+  std::string time;       ///< --time, per array task (Slurm's formats: 30, 1:00:00, 1-0)
+  int array_max = 1000;   ///< --array-max: at most this many array tasks (shards)
+  int cpus_per_task = 1;  ///< --cpus-per-task: runs in parallel inside a task
+  std::vector<std::string> sbatch_args;  ///< --sbatch-arg: more #SBATCH options
+  std::vector<std::string> setup;        ///< --slurm-setup: shell lines before halemu
+  std::string halemu;  ///< --slurm-halemu: the halemu the tasks run (default: this one)
+};
+
 /// Options of `halemu campaign`.
 struct CampaignOptions {
   std::string campaign_path;
   int jobs = 1;         ///< parallel runs
   int shard_index = 1;  ///< this shard, 1..shard_count
   int shard_count = 1;
-  std::string out_dir;        ///< "" = campaigns/<name>
+  /// The output folder ("" = campaigns/<name>); `{shard}` is replaced by the shard's index
+  /// (batch::ExpandShardPattern), as each Slurm array task's folder is.
+  std::string out_dir;
   std::string self_path;      ///< the halemu executable (children run it)
   std::string firmware_path;  ///< passed on as --firmware when set
   bool progress = true;
+  bool resume = false;  ///< --resume: runs with summary.json in place are not run again
+  bool list = false;    ///< --list: print the shard's runs and replay commands, run nothing
+  batch::Keep keep = batch::Keep::kAll;  ///< --keep: what of each finished run stays
+  CampaignSlurmOptions slurm;
   /// If set: receives the absolute output folder once it is known (`--json`).
   std::string* out_dir_result = nullptr;
 };
 
-/// Runs a campaign: exit 0 when every run passed, 1 when one failed, 2 for bad input.
+/// Runs a campaign (or, with options.list, lists it; with options.slurm.submit or dry_run,
+/// writes and submits its job array): exit 0 when every run passed, 1 when one failed, 2 for
+/// bad input.
 int RunCampaign(const CampaignOptions& options);
 
 /// `halemu campaign merge`: the rows of the shards' campaign.json files (dirs) into one
-/// table in out_dir, as one unsharded run would have written it. Exit 0 when every run of
-/// the matrix is there and passed, 1 otherwise, 2 when the shards are not of one matrix.
+/// table in out_dir, as one unsharded run would have written it. With no dirs, out_dir's
+/// slurm.json names the shards (the merge job of `--slurm`). A shard without its table (or
+/// with an interrupted one) is listed under `missing_shards` with the reason the status
+/// gives (Slurm's state and reason where the scheduler knows it); its runs are errors in
+/// campaign.junit.xml. Exit 0 when every run of the matrix is there and passed, 1 otherwise,
+/// 2 when the shards are not of one matrix.
 int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& dirs);
+
+/// `halemu campaign status DIR` (slurm::PrintStatus): done / running / failed / missing per
+/// shard and overall.
+int CampaignStatus(const std::string& dir, bool query_scheduler);
 
 /// p-quantile (0..1) of values by linear interpolation between order statistics (NaN if
 /// empty).

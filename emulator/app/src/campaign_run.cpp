@@ -1,0 +1,409 @@
+// SPDX-License-Identifier: MIT
+// `halemu campaign`: the matrix checked, then listed (--list), submitted as a Slurm job array
+// (--slurm) or run through the batch unit (batch.hpp) with --resume / --keep; the shards'
+// tables merged; the status of a campaign folder (docs/faults.md, docs/cluster.md).
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+
+#include "campaign_internal.hpp"
+#include "halemu/emu/app/batch.hpp"
+#include "halemu/emu/app/campaign.hpp"
+#include "halemu/emu/app/run.hpp"
+#include "halemu/emu/app/slurm.hpp"
+#include "halemu/emu/report/report.hpp"
+#include "halemu/emu/scenario.hpp"
+
+namespace halemu::emu {
+
+namespace {
+
+namespace fs = std::filesystem;
+using campaign_detail::CampaignInfo;
+using campaign_detail::MissingShard;
+using campaign_detail::RunResult;
+
+std::string Absolute(const std::string& path) {
+  return fs::absolute(path).lexically_normal().string();
+}
+
+// `path` relative to `base` (both made absolute), for links that survive a moved folder
+std::string RelativeTo(const std::string& path, const std::string& base) {
+  const fs::path rel = fs::path(Absolute(path)).lexically_relative(Absolute(base));
+  return rel.empty() ? path : rel.generic_string();
+}
+
+// the campaign and its matrix, every fault checked against its scenario before anything runs;
+// throws CampaignError / ScenarioError
+void LoadMatrix(const std::string& path, Campaign* campaign, std::vector<CampaignRun>* all) {
+  *campaign = LoadCampaign(path);
+  *all = ExpandCampaign(*campaign);
+  std::map<std::string, Scenario> scenarios;
+  for (const CampaignRun& r : *all) {
+    if (scenarios.count(r.scenario) == 0) scenarios[r.scenario] = LoadScenario(r.scenario);
+  }
+  std::set<std::string> checked;
+  for (const CampaignRun& r : *all) {
+    for (const std::string& fault : r.faults) {
+      if (!checked.insert(r.scenario + "|" + fault).second) continue;
+      try {
+        CheckFaultApplicable(scenarios[r.scenario],
+                             ParseFaultArgument(fault, "fault '" + fault + "'"));
+      } catch (const ScenarioError& e) {
+        throw CampaignError(campaign->source + ": run " + r.id + " (" + r.scenario +
+                            "): " + e.what());
+      }
+    }
+  }
+}
+
+// --list: one line per run, tab-separated: id, scenario, seed, fault ids, trigger, replay
+int ListRuns(const std::vector<CampaignRun>& runs, const std::vector<batch::BatchRun>& batch_runs,
+             const std::string& self, const std::string& out) {
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const CampaignRun& r = runs[i];
+    std::cout << r.id << "\t" << fs::path(r.scenario).filename().string() << "\t" << r.seed
+              << "\t" << campaign_detail::FaultIds(r) << "\t"
+              << (r.trigger.empty() ? "-" : r.trigger) << "\t"
+              << batch::ReplayCommand(self, batch_runs[i], batch::RunDir(out, batch_runs[i]))
+              << "\n";
+  }
+  std::cout.flush();
+  return kExitPass;
+}
+
+// --slurm: the job array (a task per shard) and the merge job, on the shared folder `out`
+int SubmitSlurm(const CampaignOptions& opt, const Campaign& campaign, size_t total,
+                const std::string& out) {
+  const CampaignSlurmOptions& s = opt.slurm;
+  slurm::ArrayJob job;
+  job.kind = "campaign";
+  job.name = campaign.name;
+  job.file = Absolute(opt.campaign_path);
+  job.out_dir = out;
+  job.tasks = static_cast<int>(std::max<size_t>(1, std::min<size_t>(s.array_max, total)));
+  job.matrix_runs = total;
+  job.cpus_per_task = s.cpus_per_task;
+  job.partition = s.partition;
+  job.time = s.time;
+  job.sbatch_args = s.sbatch_args;
+  job.setup = s.setup;
+  const std::string self = batch::ShellQuote(s.halemu.empty() ? opt.self_path : s.halemu);
+  std::string task = self + " campaign " + batch::ShellQuote(job.file) + " --shard --out " +
+                     batch::ShellQuote(out + "/" + job.shard_dir) + " --resume --jobs " +
+                     std::to_string(s.cpus_per_task) + " --keep " + batch::KeepName(opt.keep) +
+                     " --no-progress";
+  if (!opt.firmware_path.empty()) {
+    task += " --firmware " + batch::ShellQuote(Absolute(opt.firmware_path));
+  }
+  job.task_command = task;
+  job.merge_command = self + " campaign merge --out " + batch::ShellQuote(out);
+  slurm::Submission sub;
+  std::string error;
+  if (!slurm::Submit(job, opt.slurm.dry_run, &sub, &error)) {
+    std::cerr << "halemu campaign: --slurm: " << error << std::endl;
+    return kExitBadInput;
+  }
+  std::cout << "halemu campaign: " << campaign.name << ": " << total << " runs in " << job.tasks
+            << " array tasks of " << s.cpus_per_task << " CPU(s) -> " << out << "\n  "
+            << sub.array_script << "\n  " << sub.merge_script << "\n";
+  if (opt.slurm.dry_run) {
+    std::cout << "  not submitted (--slurm-dry-run): sbatch " << sub.array_script
+              << ", then sbatch --dependency=afterany:<its job id> " << sub.merge_script << "\n";
+  } else {
+    std::cout << "  submitted: array job " << sub.array_job_id << ", merge job "
+              << sub.merge_job_id << " (after it); `halemu campaign status " << out
+              << "` shows the shards\n";
+  }
+  std::cout.flush();
+  return kExitPass;
+}
+
+// the run report's script, once for every run of the folder (report::kSharedScriptEnv)
+void ShareReportScript(const std::string& out) {
+  const std::string path = out + "/assets/report.js";
+  std::error_code ec;
+  fs::create_directories(out + "/assets", ec);
+  const std::string script = report::ReportScript();
+  if (!fs::exists(path) || fs::file_size(path, ec) != script.size()) {
+    std::ofstream(path + ".part", std::ios::binary) << script;
+    std::rename((path + ".part").c_str(), path.c_str());
+  }
+  setenv(report::kSharedScriptEnv, path.c_str(), 1);
+}
+
+}  // namespace
+
+int RunCampaign(const CampaignOptions& opt) {
+  Campaign campaign;
+  std::vector<CampaignRun> all;
+  try {
+    LoadMatrix(opt.campaign_path, &campaign, &all);
+  } catch (const CampaignError& e) {
+    std::cerr << "halemu campaign: " << e.what() << std::endl;
+    return kExitBadInput;
+  } catch (const ScenarioError& e) {
+    std::cerr << "halemu campaign: bad scenario: " << e.what() << std::endl;
+    return kExitBadInput;
+  }
+  if (opt.jobs < 1) {
+    std::cerr << "halemu campaign: --jobs must be >= 1" << std::endl;
+    return kExitBadInput;
+  }
+  batch::Shard shard;
+  shard.index = opt.shard_index;
+  shard.count = opt.shard_count;
+  const std::vector<CampaignRun> runs = SelectShard(all, shard.index, shard.count);
+  const std::vector<batch::BatchRun> batch_runs =
+      CampaignBatch(campaign, runs, opt.firmware_path);
+  const std::string out = Absolute(batch::ExpandShardPattern(
+      opt.out_dir.empty() ? "campaigns/" + campaign.name : opt.out_dir, shard));
+  if (opt.out_dir_result != nullptr) *opt.out_dir_result = out;
+  if (opt.list) return ListRuns(runs, batch_runs, opt.self_path, out);
+  if (opt.slurm.submit || opt.slurm.dry_run) return SubmitSlurm(opt, campaign, all.size(), out);
+
+  std::error_code ec;
+  fs::create_directories(out + "/runs", ec);
+  if (ec) {
+    std::cerr << "halemu campaign: cannot create " << out << "/runs: " << ec.message() << std::endl;
+    return kExitBadInput;
+  }
+  std::cout << "halemu campaign: " << campaign.name << ": " << runs.size() << " of " << all.size()
+            << " runs (shard " << shard.Text() << (opt.shard_count > 1 ? "" : "") << "), "
+            << opt.jobs << " in parallel" << (opt.resume ? ", resuming" : "") << ", keep "
+            << batch::KeepName(opt.keep) << " -> " << out << std::endl;
+  batch::WriteManifest(out, "campaign", campaign.name, Absolute(opt.campaign_path), shard,
+                       all.size(), batch_runs);
+  if (opt.keep != batch::Keep::kNone) ShareReportScript(out);
+
+  // every run through the batch unit, judged as it ends
+  std::map<int, const CampaignRun*> by_index;
+  for (const CampaignRun& r : runs) by_index[r.index] = &r;
+  std::vector<RunResult> results;
+  auto judge = [&](const batch::RunOutcome& o) {
+    RunResult res;
+    res.run = *by_index.at(o.run->index);
+    res.exit_code = o.exit_code;
+    res.wall_s = o.wall_s;
+    res.resumed = o.resumed;
+    res.command = o.command;
+    res.out_dir = RelativeTo(o.dir, out);
+    if (!o.start_error.empty()) {
+      res.failed = o.start_error;
+    } else {
+      campaign_detail::ReadSummary(o.dir + "/summary.json", campaign.nominal_only_verdicts, &res);
+    }
+    return res;
+  };
+  batch::ExecuteOptions eo;
+  eo.self_path = opt.self_path;
+  eo.out_dir = out;
+  eo.jobs = opt.jobs;
+  eo.resume = opt.resume;
+  eo.progress = opt.progress;
+  eo.label = "halemu campaign";
+  eo.failed = [&](const batch::RunOutcome& o) { return !judge(o).pass; };
+  const bool finished = batch::ExecuteRuns(batch_runs, eo, [&](const batch::RunOutcome& o) {
+    RunResult res = judge(o);
+    batch::ApplyKeep(o.dir, res.pass, opt.keep);
+    results.push_back(res);
+  });
+  unsetenv(report::kSharedScriptEnv);
+  std::sort(results.begin(), results.end(),
+            [](const RunResult& a, const RunResult& b) { return a.run.index < b.run.index; });
+
+  CampaignInfo info;
+  info.name = campaign.name;
+  info.file = Absolute(opt.campaign_path);
+  info.shard = shard.Text();
+  info.total = all.size();
+  info.runs = runs.size();
+  info.interrupted = !finished;
+  info.keep = batch::KeepName(opt.keep);
+  std::set<int> done;
+  for (const RunResult& r : results) {
+    done.insert(r.run.index);
+    info.resumed += r.resumed ? 1 : 0;
+  }
+  for (const CampaignRun& r : runs) {
+    if (done.count(r.index) == 0) info.absent.emplace_back(r, "interrupted before it finished");
+  }
+  return campaign_detail::WriteCampaignOutputs(out, info, results) ? kExitPass : kExitFail;
+}
+
+namespace {
+
+// one shard's campaign.json into `results`, its folder relative to the merged table's
+void ReadShardTable(const std::string& dir, const std::string& out_dir, const YAML::Node& j,
+                    std::set<int>* seen, std::vector<RunResult>* results) {
+  const std::string path = dir + "/campaign.json";
+  for (const auto& row : j["rows"]) {
+    RunResult r;
+    r.run.id = row["run"].Scalar();
+    r.run.index = row["index"].as<int>();
+    r.run.scenario = row["scenario"].Scalar();
+    r.run.seed = row["seed"].as<uint64_t>();
+    for (const auto& f : row["faults"]) r.run.faults.push_back(f.Scalar());
+    r.run.trigger = row["trigger"].Scalar();
+    r.pass = row["pass"].Scalar() == "true";
+    r.exit_code = row["exit_code"].as<int>();
+    r.failed = row["failed"].Scalar();
+    r.detection_latency_s = campaign_detail::NodeNumber(row["detection_latency_s"]);
+    r.first_seen_latency_s = campaign_detail::NodeNumber(row["first_seen_latency_s"]);
+    r.wall_s = campaign_detail::NodeNumber(row["wall_s"]);
+    const std::string run_out = row["out"].Scalar();
+    r.out_dir = run_out.empty() ? run_out
+                                : RelativeTo(fs::path(run_out).is_absolute() ? run_out
+                                                                             : dir + "/" + run_out,
+                                             out_dir);
+    r.command = row["command"].Scalar();
+    if (row["not_judged"]) r.not_judged = row["not_judged"].Scalar();
+    r.resumed = row["resumed"] && row["resumed"].Scalar() == "true";
+    if (!seen->insert(r.run.index).second) {
+      throw CampaignError(path + ": run " + r.run.id + " is in two of the shards");
+    }
+    results->push_back(r);
+  }
+}
+
+}  // namespace
+
+int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& given) {
+  // the shards: as given, or those slurm.json names (the merge job of --slurm)
+  std::vector<std::string> dirs = given;
+  std::map<std::string, std::string> reasons;   // shard folder -> what the status says
+  std::map<std::string, std::string> shard_of;  // shard folder -> "i/n" (slurm.json)
+  int shard_count = 0;
+  if (dirs.empty()) {
+    slurm::Record rec;
+    std::string error;
+    if (!slurm::ReadRecord(out_dir, &rec, &error)) {
+      std::cerr << "halemu campaign merge: no shard folders given and " << error << std::endl;
+      return kExitBadInput;
+    }
+    shard_count = rec.job.tasks;
+    for (const slurm::ShardStatus& s : slurm::BatchStatus(out_dir, true, &error)) {
+      const std::string dir = out_dir + "/" + s.dir;
+      dirs.push_back(dir);
+      reasons[Absolute(dir)] = s.state + ": " + s.detail;
+      shard_of[Absolute(dir)] = std::to_string(s.index) + "/" + std::to_string(shard_count);
+    }
+  }
+  CampaignInfo info;
+  info.shard = "merged";
+  std::vector<RunResult> results;
+  std::set<int> seen;
+  std::vector<std::pair<std::string, std::string>> unfinished;  // folder, why
+  try {
+    for (const std::string& dir : dirs) {
+      const std::string path = dir + "/campaign.json";
+      YAML::Node j;
+      try {
+        j = YAML::LoadFile(path);
+      } catch (const std::exception& e) {
+        // a shard that did not finish: its runs are missing, the status says why
+        const auto it = reasons.find(Absolute(dir));
+        unfinished.emplace_back(dir, it != reasons.end() ? it->second
+                                                          : "missing: no campaign.json");
+        continue;
+      }
+      const std::string name = j["name"].Scalar(), file = j["campaign_file"].Scalar();
+      const size_t total = j["matrix_runs"].as<size_t>();
+      if (info.name.empty()) {
+        info.name = name;
+        info.file = file;
+        info.total = total;
+      } else if (name != info.name || file != info.file || total != info.total) {
+        throw CampaignError(path + ": another campaign (" + name + ", " + file + ", " +
+                            std::to_string(total) + " runs) than " + dirs.front() + "'s");
+      }
+      const std::string shard = j["shard"].Scalar();
+      if (shard_count == 0 && shard.find('/') != std::string::npos) {
+        shard_count = std::atoi(shard.c_str() + shard.find('/') + 1);
+      }
+      if (j["interrupted"].Scalar() == "true") {
+        const auto it = reasons.find(Absolute(dir));
+        unfinished.emplace_back(dir, it != reasons.end() ? it->second
+                                                          : "failed: interrupted (a signal stopped it)");
+      }
+      ReadShardTable(dir, out_dir, j, &seen, &results);
+    }
+  } catch (const CampaignError& e) {
+    std::cerr << "halemu campaign merge: " << e.what() << std::endl;
+    return kExitBadInput;
+  } catch (const YAML::Exception& e) {
+    std::cerr << "halemu campaign merge: not a campaign.json: " << e.what() << std::endl;
+    return kExitBadInput;
+  }
+  if (info.name.empty()) {
+    // nothing finished: the matrix from slurm.json's campaign file
+    slurm::Record rec;
+    std::string error;
+    if (!slurm::ReadRecord(out_dir, &rec, &error)) {
+      std::cerr << "halemu campaign merge: none of the " << dirs.size()
+                << " shard folders has a campaign.json" << std::endl;
+      return kExitBadInput;
+    }
+    info.name = rec.job.name;
+    info.file = rec.job.file;
+    info.total = rec.job.matrix_runs;
+  }
+  std::sort(results.begin(), results.end(),
+            [](const RunResult& a, const RunResult& b) { return a.run.index < b.run.index; });
+  info.runs = info.total;
+  for (const RunResult& r : results) info.resumed += r.resumed ? 1 : 0;
+  // the shards not (fully) there, and the runs they owe, each with the reason
+  for (const auto& [dir, why] : unfinished) {
+    MissingShard m;
+    m.dir = RelativeTo(dir, out_dir);
+    m.reason = why;
+    const auto it = shard_of.find(Absolute(dir));
+    if (it != shard_of.end()) m.shard = it->second;
+    info.missing_shards.push_back(m);
+  }
+  std::vector<CampaignRun> matrix;
+  try {
+    matrix = ExpandCampaign(LoadCampaign(info.file));
+  } catch (const std::exception& e) {
+    std::cerr << "halemu campaign merge: the missing runs are not named: " << e.what() << std::endl;
+  }
+  for (const CampaignRun& r : matrix) {
+    if (seen.count(r.index) != 0) continue;
+    std::string why = "in none of the shards' tables";
+    if (shard_count > 0) {
+      const int owner = r.index % shard_count + 1;
+      why = "shard " + std::to_string(owner) + "/" + std::to_string(shard_count);
+      for (const MissingShard& m : info.missing_shards) {
+        if (m.shard == std::to_string(owner) + "/" + std::to_string(shard_count)) {
+          why += " (" + m.dir + ") " + m.reason;
+        }
+      }
+    }
+    info.absent.emplace_back(r, why);
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (results.size() < info.total) {
+    std::cerr << "halemu campaign merge: " << info.total - results.size() << " of " << info.total
+              << " runs are in none of the shards' tables";
+    for (const MissingShard& m : info.missing_shards) {
+      std::cerr << "\n  " << (m.shard.empty() ? "" : "shard " + m.shard + " ") << m.dir << ": "
+                << m.reason;
+    }
+    std::cerr << std::endl;
+  }
+  return campaign_detail::WriteCampaignOutputs(out_dir, info, results) ? kExitPass : kExitFail;
+}
+
+int CampaignStatus(const std::string& dir, bool query_scheduler) {
+  return slurm::PrintStatus(dir, query_scheduler);
+}
+
+}  // namespace halemu::emu
