@@ -110,6 +110,14 @@ YAML::Node LoadJsonFile(const std::string& path) {
   }
 }
 
+// "1-20", or the resubmitted tasks "2,7"
+std::string TaskList(const ArrayJob& job) {
+  if (job.only_tasks.empty()) return "1-" + std::to_string(job.tasks);
+  std::string s;
+  for (int t : job.only_tasks) s += (s.empty() ? "" : ",") + std::to_string(t);
+  return s;
+}
+
 }  // namespace
 
 std::string ArrayScript(const ArrayJob& job) {
@@ -118,7 +126,7 @@ std::string ArrayScript(const ArrayJob& job) {
                        " array tasks; task i runs shard i/" + std::to_string(job.tasks) +
                        " into " + job.shard_dir)
     << "#SBATCH --job-name=halemu-" << job.name << "\n"
-    << "#SBATCH --array=1-" << job.tasks << "\n"
+    << "#SBATCH --array=" << TaskList(job) << "\n"
     << "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=" << job.cpus_per_task << "\n"
     << "#SBATCH --output=" << job.out_dir << "/slurm/task-%A_%a.out\n"
     << "#SBATCH --open-mode=append\n"
@@ -138,7 +146,14 @@ std::string MergeScript(const ArrayJob& job) {
 
 namespace {
 
-std::string RecordJson(const ArrayJob& job, const Submission& sub) {
+std::string RecordJson(const ArrayJob& job, const Submission& sub,
+                       const std::vector<std::pair<std::string, std::string>>& submissions) {
+  std::string list = "[";
+  for (size_t i = 0; i < submissions.size(); ++i) {
+    list += std::string(i ? "," : "") + "{\"job\":" + json::Str(submissions[i].first) +
+            ",\"tasks\":" + json::Str(submissions[i].second) + "}";
+  }
+  list += "]";
   json::Object o;
   o.String("schema", "halemu-slurm/1")
       .String("kind", job.kind)
@@ -156,6 +171,7 @@ std::string RecordJson(const ArrayJob& job, const Submission& sub) {
       .String("merge_script", sub.merge_script)
       .String("array_job_id", sub.array_job_id)
       .String("merge_job_id", sub.merge_job_id)
+      .Raw("submissions", list)
       .String("task_command", job.task_command)
       .String("merge_command", job.merge_command);
   return o.Text() + "\n";
@@ -170,7 +186,15 @@ bool Submit(const ArrayJob& job, bool dry_run, Submission* sub, std::string* err
     *error = "cannot create " + job.out_dir + "/slurm: " + ec.message();
     return false;
   }
-  sub->array_script = job.out_dir + "/slurm/array.sbatch";
+  // a resubmission keeps the earlier submissions' record
+  std::vector<std::pair<std::string, std::string>> submissions;
+  Record previous;
+  std::string ignored;
+  if (!job.only_tasks.empty() && ReadRecord(job.out_dir, &previous, &ignored)) {
+    submissions = previous.submissions;
+  }
+  sub->array_script =
+      job.out_dir + (job.only_tasks.empty() ? "/slurm/array.sbatch" : "/slurm/array-resume.sbatch");
   sub->merge_script = job.out_dir + "/slurm/merge.sbatch";
   if (!WriteText(sub->array_script, ArrayScript(job)) ||
       !WriteText(sub->merge_script, MergeScript(job))) {
@@ -191,12 +215,14 @@ bool Submit(const ArrayJob& job, bool dry_run, Submission* sub, std::string* err
     if (Capture(merge_cmd, &out) != 0) {
       *error = "sbatch of " + sub->merge_script + " failed: " + Trim(out) +
                " (the array " + sub->array_job_id + " was submitted)";
-      WriteText(job.out_dir + "/slurm.json", RecordJson(job, *sub));
+      submissions.emplace_back(sub->array_job_id, TaskList(job));
+      WriteText(job.out_dir + "/slurm.json", RecordJson(job, *sub, submissions));
       return false;
     }
     sub->merge_job_id = Trim(out).substr(0, Trim(out).find(';'));
+    submissions.emplace_back(sub->array_job_id, TaskList(job));
   }
-  if (!WriteText(job.out_dir + "/slurm.json", RecordJson(job, *sub))) {
+  if (!WriteText(job.out_dir + "/slurm.json", RecordJson(job, *sub, submissions))) {
     *error = "cannot write " + job.out_dir + "/slurm.json";
     return false;
   }
@@ -231,6 +257,11 @@ bool ReadRecord(const std::string& out_dir, Record* r, std::string* error) {
   }
   r->array_job_id = str("array_job_id");
   r->merge_job_id = str("merge_job_id");
+  if (n["submissions"] && n["submissions"].IsSequence()) {
+    for (const auto& sub : n["submissions"]) {
+      if (sub["job"] && sub["tasks"]) r->submissions.emplace_back(sub["job"].Scalar(), sub["tasks"].Scalar());
+    }
+  }
   return true;
 }
 
@@ -374,8 +405,21 @@ std::vector<ShardStatus> BatchStatus(const std::string& out_dir, bool query, std
     shards.push_back(s);
     return shards;
   }
-  const std::map<int, TaskState> tasks =
-      query ? QueryArray(rec.array_job_id) : std::map<int, TaskState>{};
+  // each shard by the latest submission that ran it
+  std::map<int, TaskState> tasks;
+  std::map<int, std::string> job_of;
+  for (const auto& [job_id, list] : rec.submissions) {
+    const std::map<int, TaskState> answer = query ? QueryArray(job_id) : std::map<int, TaskState>{};
+    for (int id : TaskIds(list)) {
+      job_of[id] = job_id;
+      const auto it = answer.find(id);
+      if (it != answer.end()) {
+        tasks[id] = it->second;
+      } else {
+        tasks.erase(id);
+      }
+    }
+  }
   for (int i = 1; i <= rec.job.tasks; ++i) {
     batch::Shard shard;
     shard.index = i;
@@ -384,14 +428,14 @@ std::vector<ShardStatus> BatchStatus(const std::string& out_dir, bool query, std
                               rec.job.table, i);
     const auto it = tasks.find(i);
     if (it == tasks.end()) {
-      if (s.state == "missing" && query && !rec.array_job_id.empty() && !tasks.empty()) {
-        s.detail += "; job " + rec.array_job_id + "_" + std::to_string(i) + " unknown to Slurm";
+      if (s.state == "missing" && query && job_of.count(i) != 0) {
+        s.detail += "; job " + job_of[i] + "_" + std::to_string(i) + " unknown to Slurm";
       }
       shards.push_back(s);
       continue;
     }
     const TaskState& t = it->second;
-    const std::string word = "Slurm (" + t.source + "): " + rec.array_job_id + "_" +
+    const std::string word = "Slurm (" + t.source + "): " + job_of[i] + "_" +
                              std::to_string(i) + " " + t.state +
                              (t.reason.empty() ? "" : ", reason " + t.reason) +
                              (t.exit_code.empty() ? "" : ", exit " + t.exit_code);

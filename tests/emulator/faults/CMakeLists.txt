@@ -32,3 +32,14 @@ add_test(NAME faults.campaign_phases
                  --jobs 2 --out ${CMAKE_CURRENT_BINARY_DIR}/campaign-phases
                  --firmware $<TARGET_FILE:hal-firmware> --no-progress)
 set_tests_properties(faults.campaign_phases PROPERTIES LABELS faults PROCESSORS 2 TIMEOUT 600)
+
+# A campaign on a real Slurm (docs/cluster.md): a single-node cluster of Debian's munged,
+# slurmctld and slurmd started by the test in its folder (localhost ports, no cgroups, every
+# daemon stopped at the end), worlds/campaigns/slurm-ci.yaml as a job array merged by a
+# dependent job and compared with --jobs 2 locally; one task scancel'ed, then --resume.
+# Root only (slurmd starts the jobs), as tools/test runs in CI.
+add_test(NAME faults.campaign_slurm
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign_test.sh $<TARGET_FILE:halemu>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/campaign-slurm)
+set_tests_properties(faults.campaign_slurm PROPERTIES LABELS "faults;slurm" PROCESSORS 2
+                     TIMEOUT 900)

@@ -27,6 +27,10 @@ struct ArrayJob {
   std::string time;                          ///< --time of each task ("" = the partition's)
   std::vector<std::string> sbatch_args;      ///< more #SBATCH options (--account=..., --qos=...)
   std::vector<std::string> setup;  ///< shell lines before the command (module load halemu)
+  /// Only these tasks (a resubmission of the shards not done, `--slurm --resume`); empty:
+  /// 1..tasks. The task ids stay the shard indices, so task_command must then name its
+  /// shard as "$SLURM_ARRAY_TASK_ID/<tasks>" (the array's own count is smaller).
+  std::vector<int> only_tasks;
   std::string task_command;   ///< the shell command of every task (reads the array's env)
   std::string merge_command;  ///< the shell command of the merge job
 };
@@ -42,15 +46,18 @@ struct Submission {
   std::string array_job_id, merge_job_id;  ///< "" when not submitted (dry run)
 };
 
-/// Writes both scripts and OUT/slurm.json; unless dry_run, submits the array with
-/// `sbatch --parsable` and the merge job depending on it (afterany), recording their ids in
-/// slurm.json. False with *error (sbatch's own message) when a submission fails.
+/// Writes both scripts (a resubmission: array-resume.sbatch) and OUT/slurm.json; unless
+/// dry_run, submits the array with `sbatch --parsable` and the merge job depending on it
+/// (afterany), recording their ids in slurm.json (a resubmission is appended to its
+/// `submissions`). False with *error (sbatch's own message) when a submission fails.
 bool Submit(const ArrayJob& job, bool dry_run, Submission* submission, std::string* error);
 
 /// OUT/slurm.json read back (the ArrayJob's figures and the job ids).
 struct Record {
   ArrayJob job;
-  std::string array_job_id, merge_job_id;
+  std::string array_job_id, merge_job_id;  ///< the latest submission's
+  /// Every submission in order: array job id and the task ids it ran ("1-20", "2,7").
+  std::vector<std::pair<std::string, std::string>> submissions;
 };
 /// False with *error when OUT/slurm.json is missing or malformed.
 bool ReadRecord(const std::string& out_dir, Record* record, std::string* error);

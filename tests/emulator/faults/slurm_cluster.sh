@@ -1,0 +1,94 @@
+# SPDX-License-Identifier: MIT
+# A throwaway single-node Slurm cluster on this machine (sourced by slurm_campaign_test.sh):
+# munged, slurmctld and slurmd from Debian's packages, configured in a temporary folder,
+# listening on localhost ports of their own, run as root without cgroups. StartCluster DIR;
+# StopCluster (also from the EXIT trap) stops every daemon it started, by its pid.
+
+CLUSTER_PIDS=()
+
+# a TCP port nobody listens on
+FreePort() {
+  /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'
+}
+
+StopCluster() {
+  local pid
+  for pid in "${CLUSTER_PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for pid in "${CLUSTER_PIDS[@]}"; do
+    for _ in $(seq 1 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$pid" 2>/dev/null || true
+  done
+  CLUSTER_PIDS=()
+}
+
+# StartCluster DIR: writes DIR/slurm.conf and a munge key, starts the three daemons, waits
+# until the node is idle; exports SLURM_CONF.
+StartCluster() {
+  local d=$1 host cpus
+  host=$(hostname -s)
+  cpus=$(nproc)
+  mkdir -p "$d/munge" "$d/state" "$d/spool" "$d/log"
+  chmod 0700 "$d/munge"
+  # munge: a fresh key, owner-only, the daemon on its own socket
+  dd if=/dev/urandom of="$d/munge/munge.key" bs=1024 count=1 status=none
+  chmod 0400 "$d/munge/munge.key"
+  munged --foreground --force --key-file="$d/munge/munge.key" --socket="$d/munge/munge.socket" \
+    --pid-file="$d/munge/munged.pid" --log-file="$d/log/munged.log" \
+    --seed-file="$d/munge/munged.seed" >"$d/log/munged.out" 2>&1 &
+  CLUSTER_PIDS+=($!)
+  for _ in $(seq 1 100); do [ -S "$d/munge/munge.socket" ] && break; sleep 0.1; done
+  [ -S "$d/munge/munge.socket" ] || { echo "cluster: munged did not start:"; cat "$d/log/munged.out" "$d/log/munged.log"; return 1; }
+  local ctld_port node_port
+  ctld_port=$(FreePort)
+  node_port=$(FreePort)
+  cat >"$d/slurm.conf" <<CONF
+ClusterName=halemutest
+SlurmctldHost=$host(127.0.0.1)
+SlurmctldPort=$ctld_port
+SlurmdPort=$node_port
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+CredType=cred/munge
+AuthInfo=socket=$d/munge/munge.socket
+StateSaveLocation=$d/state
+SlurmdSpoolDir=$d/spool
+SlurmctldPidFile=$d/slurmctld.pid
+SlurmdPidFile=$d/slurmd.pid
+SlurmctldLogFile=$d/log/slurmctld.log
+SlurmdLogFile=$d/log/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+SchedulerType=sched/backfill
+ReturnToService=2
+MpiDefault=none
+SwitchType=switch/none
+MinJobAge=3600
+SlurmctldTimeout=30
+SlurmdTimeout=60
+InactiveLimit=0
+KillWait=10
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
+PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
+CONF
+  export SLURM_CONF=$d/slurm.conf
+  slurmctld -D -i -f "$d/slurm.conf" >"$d/log/slurmctld.out" 2>&1 &
+  CLUSTER_PIDS+=($!)
+  slurmd -D -f "$d/slurm.conf" -N "$host" >"$d/log/slurmd.out" 2>&1 &
+  CLUSTER_PIDS+=($!)
+  # the node idle: the cluster takes jobs
+  local state=""
+  for _ in $(seq 1 120); do
+    state=$(sinfo -h -N -o '%T' 2>/dev/null | head -1)
+    [ "$state" = idle ] && return 0
+    sleep 0.5
+  done
+  echo "cluster: the node is '$state' after 60 s, not idle"
+  tail -n 30 "$d/log/slurmctld.log" "$d/log/slurmd.log" "$d/log/slurmctld.out" "$d/log/slurmd.out"
+  return 1
+}
