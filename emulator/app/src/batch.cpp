@@ -208,6 +208,8 @@ void ApplyKeep(const std::string& run_dir, bool pass, Keep keep) {
 bool ExecuteRuns(const std::vector<BatchRun>& runs, const ExecuteOptions& opt,
                  const std::function<void(const RunOutcome&)>& on_done) {
   g_batch_signal.store(0);
+  std::error_code mkdir_error;
+  fs::create_directories(opt.out_dir + "/runs", mkdir_error);
   // Ctrl-C / SIGTERM (scancel, preemption): stop the running children, keep what finished
   struct sigaction sa {}, old_int {}, old_term {};
   sa.sa_handler = OnBatchSignal;
