@@ -13,17 +13,28 @@ if(NOT ODE_PRECISION STREQUAL "dDOUBLE")
   message(FATAL_ERROR "halemu needs ODE in double precision; ode.pc says precision=${ODE_PRECISION}")
 endif()
 
+# MuJoCo: Debian's libmujoco-dev 2.2.2 (double precision: mjtnum.h defines mjUSEDOUBLE). Its
+# CMake package (mujoco::mujoco) lists /usr/include/libqhull_r/, which the package does not
+# install, and CMake refuses the target; the header and the library are found directly.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY NAMES mujoco REQUIRED)
+add_library(halemu_mujoco INTERFACE)
+target_include_directories(halemu_mujoco SYSTEM INTERFACE ${MUJOCO_INCLUDE_DIR})
+target_link_libraries(halemu_mujoco INTERFACE ${MUJOCO_LIBRARY})
+
 add_library(halemu_emu_physics
   src/body_urdf.cpp
   src/body_model.cpp
   src/backend.cpp
   src/bullet_backend.cpp
   src/ode_backend.cpp
+  src/mujoco_mjcf.cpp
+  src/mujoco_backend.cpp
 )
 target_include_directories(halemu_emu_physics PUBLIC include PRIVATE src)
 target_link_libraries(halemu_emu_physics
   PUBLIC Eigen3::Eigen
-  PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM PkgConfig::ODE)
+  PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM PkgConfig::ODE halemu_mujoco)
 target_compile_options(halemu_emu_physics PRIVATE ${HALEMU_WARNINGS})
 # the Bullet headers trip -Wshadow/-Wconversion; keep them out of our warnings
 get_target_property(_bullet_inc PkgConfig::BULLET INTERFACE_INCLUDE_DIRECTORIES)

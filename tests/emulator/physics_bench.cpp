@@ -20,7 +20,7 @@ namespace {
 using halemu::emu::BodyState;
 using halemu::emu::kNumJoints;
 
-const char* const kEngines[] = {"bullet", "ode"};
+const char* const kEngines[] = {"bullet", "ode", "mujoco"};
 
 // state.range(0): engine index; range(1): 0 standing, 1 seated; range(2): h in us
 void BM_PhysicsPeriod(benchmark::State& state) {

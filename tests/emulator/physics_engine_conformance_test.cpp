@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Engine conformance: the same engine-truth checks for every PhysicsBackend engine
-// (value-parameterised over {"bullet", "ode"}), each against an independent reference:
+// (value-parameterised over {"bullet", "ode", "mujoco"}), each against an independent reference:
 // the model's kinematics, static equilibrium (weight on the pads), analytic gravity torques
 // by hand, the linearised compound pendulum of the hanging leg, energy with no damping,
 // momentum in zero gravity, a body on an incline sticking or sliding per its friction, forces
@@ -1001,12 +1001,12 @@ TEST_P(Engine, SameSeedGivesTheSameTrace) {
   EXPECT_GT(noise_differs, 500);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllEngines, Engine, ::testing::Values("bullet", "ode"),
+INSTANTIATE_TEST_SUITE_P(AllEngines, Engine, ::testing::Values("bullet", "ode", "mujoco"),
                          [](const ::testing::TestParamInfo<const char*>& p) {
                            return std::string(p.param);
                          });
 
-TEST(PhysicsEngines, UnknownEngineNamesBothAllowedOnes) {
+TEST(PhysicsEngines, UnknownEngineNamesTheAllowedOnes) {
   try {
     MakeBackend("havok", Model(), Environment{}, BackendOptions{});
     ADD_FAILURE();
@@ -1014,6 +1014,7 @@ TEST(PhysicsEngines, UnknownEngineNamesBothAllowedOnes) {
     const std::string what = e.what();
     EXPECT_NE(what.find("bullet"), std::string::npos) << what;
     EXPECT_NE(what.find("ode"), std::string::npos) << what;
+    EXPECT_NE(what.find("mujoco"), std::string::npos) << what;
     EXPECT_NE(what.find("havok"), std::string::npos) << what;
   }
 }
@@ -1056,20 +1057,22 @@ struct Window {
   size_t from, to;  // samples (ms)
 };
 
-// Runs the motion in both engines at h = 1 ms and 0.5 ms, prints and checks each window.
-void ExpectEnginesAgree(Motion motion, double duration_s, const std::vector<Window>& windows) {
-  const Trace b1 = RunMotion("bullet", motion, 0.001, duration_s);
-  const Trace b2 = RunMotion("bullet", motion, 0.0005, duration_s);
-  const Trace o1 = RunMotion("ode", motion, 0.001, duration_s);
-  const Trace o2 = RunMotion("ode", motion, 0.0005, duration_s);
+// Runs the motion in two engines at h = 1 ms and 0.5 ms, prints and checks each window (the
+// names e_bullet / e_ode of CrossResult stand for the first and the second engine).
+void ExpectEnginesAgree(Motion motion, double duration_s, const std::vector<Window>& windows,
+                        const std::string& a = "bullet", const std::string& b = "ode") {
+  const Trace a1 = RunMotion(a, motion, 0.001, duration_s);
+  const Trace a2 = RunMotion(a, motion, 0.0005, duration_s);
+  const Trace b1 = RunMotion(b, motion, 0.001, duration_s);
+  const Trace b2 = RunMotion(b, motion, 0.0005, duration_s);
   for (const Window& w : windows) {
-    const CrossResult r{Compare(b1, b2, w.from, w.to), Compare(o1, o2, w.from, w.to),
-                        Compare(b1, o1, w.from, w.to)};
+    const CrossResult r{Compare(a1, a2, w.from, w.to), Compare(b1, b2, w.from, w.to),
+                        Compare(a1, b1, w.from, w.to)};
     const TraceDiff tol = Tolerance(r);
     std::printf("%s (h = 1 ms):\n", w.name);
-    Print("bullet dt vs dt/2", r.e_bullet);
-    Print("ode dt vs dt/2", r.e_ode);
-    Print("bullet vs ode", r.cross);
+    Print((a + " dt vs dt/2").c_str(), r.e_bullet);
+    Print((b + " dt vs dt/2").c_str(), r.e_ode);
+    Print((a + " vs " + b).c_str(), r.cross);
     Print("tolerance", tol);
     EXPECT_LE(r.cross.root_z_m, tol.root_z_m) << w.name;
     EXPECT_LE(r.cross.q_rad, tol.q_rad) << w.name;
@@ -1094,6 +1097,22 @@ TEST(CrossEngine, SeatDropAgreesWithinEachEnginesOwnStepError) {
   ExpectEnginesAgree(Motion::kSeatDrop, 1.0,
                      {{"seat drop 0-300 ms (impact)", 0, 300},
                       {"seat drop 700-1000 ms (seated rest)", 700, 1000}});
+}
+
+TEST(CrossEngine, MujocoStandUpAgreesWithBulletWithinEachEnginesOwnStepError) {
+  // GIVEN the same stand-up in Bullet and MuJoCo (its contact law mapped to solref/solimp,
+  // docs/engines.md) THEN they agree within the same tolerance rule as Bullet and ODE
+  ExpectEnginesAgree(Motion::kStandUp, 1.0,
+                     {{"stand-up 0-300 ms (motion)", 0, 300},
+                      {"stand-up 500-1000 ms (standing rest)", 500, 1000}},
+                     "bullet", "mujoco");
+}
+
+TEST(CrossEngine, MujocoSeatDropAgreesWithBulletWithinEachEnginesOwnStepError) {
+  ExpectEnginesAgree(Motion::kSeatDrop, 1.0,
+                     {{"seat drop 0-300 ms (impact)", 0, 300},
+                      {"seat drop 700-1000 ms (seated rest)", 700, 1000}},
+                     "bullet", "mujoco");
 }
 
 TEST(CrossEngine, TheSeatedToleranceCatchesAWrongContactLaw) {

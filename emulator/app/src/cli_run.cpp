@@ -59,7 +59,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
   CLI::App* run = app.add_subcommand("run", "run one scenario against the firmware over CAN");
   run->add_option("scenario", opt.scenario_path, "scenario file (worlds/*.yaml)")->required();
   run->add_option("--backend", opt.backend, "physics engine")
-      ->check(CLI::IsMember({"bullet", "ode"}))
+      ->check(CLI::IsMember({"bullet", "ode", "mujoco"}))
       ->capture_default_str();
   run->add_option("--bus", opt.bus,
                   "auto (SocketCAN vcan0 if it exists, else userspace) | socketcan:IFACE | "

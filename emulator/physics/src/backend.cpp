@@ -5,6 +5,7 @@
 
 #include "bullet_backend.hpp"
 #include "halemu/emu/physics_backend.hpp"
+#include "mujoco_backend.hpp"
 #include "ode_backend.hpp"
 
 namespace halemu::emu {
@@ -13,8 +14,9 @@ std::unique_ptr<PhysicsBackend> MakeBackend(std::string_view engine, const BodyM
                                             const Environment& env, const BackendOptions& opt) {
   if (engine == "bullet") return MakeBulletBackend(body, env, opt);
   if (engine == "ode") return MakeOdeBackend(body, env, opt);
+  if (engine == "mujoco") return MakeMujocoBackend(body, env, opt);
   throw std::invalid_argument("unknown physics engine '" + std::string(engine) +
-                              "'; allowed: bullet, ode");
+                              "'; allowed: bullet, ode, mujoco");
 }
 
 }  // namespace halemu::emu

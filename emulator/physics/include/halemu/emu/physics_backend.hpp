@@ -116,7 +116,7 @@ struct ContactReport {
 class PhysicsBackend {
  public:
   virtual ~PhysicsBackend() = default;
-  /// "bullet" or "ode".
+  /// "bullet", "ode" or "mujoco".
   virtual std::string_view Name() const = 0;
   /// Fixed step h in seconds.
   virtual double TimeStep() const = 0;
@@ -140,7 +140,7 @@ class PhysicsBackend {
   virtual Eigen::Vector3d CenterOfMass() const = 0;
 };
 
-/// Creates the named engine ("bullet"; "ode" once it exists). Throws std::invalid_argument
+/// Creates the named engine ("bullet", "ode" or "mujoco"). Throws std::invalid_argument
 /// naming the allowed engines for an unknown name.
 std::unique_ptr<PhysicsBackend> MakeBackend(std::string_view engine, const BodyModel& body,
                                             const Environment& env, const BackendOptions& opt);
