@@ -10,8 +10,10 @@ add_library(halemu_emu_compare
   src/comparison.cpp
   src/report.cpp
   src/runner.cpp
+  src/referee.cpp
+  src/three_engines.cpp
 )
-target_include_directories(halemu_emu_compare PUBLIC include)
+target_include_directories(halemu_emu_compare PUBLIC include PRIVATE src)
 target_link_libraries(halemu_emu_compare PUBLIC halemu_emu_plant PRIVATE halemu_emu_app halemu_emu_report
                       halemu_emu_json yaml-cpp)
 target_compile_options(halemu_emu_compare PRIVATE ${HALEMU_WARNINGS})

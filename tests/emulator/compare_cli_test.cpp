@@ -68,7 +68,7 @@ TEST_F(CompareCli, BadInputIsExit2BeforeAnyRun) {
   EXPECT_NE(r.err.find("two different engines"), std::string::npos) << r.err;
   r = Halemu({"compare", scenario_, "--backends", "bullet,havok", "--out", root_ + "/c"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("unknown engine 'havok' (allowed: bullet, ode)"), std::string::npos);
+  EXPECT_NE(r.err.find("unknown engine 'havok' (allowed: bullet, ode, mujoco)"), std::string::npos);
   // a run argument compare sets itself
   r = Halemu({"compare", scenario_, "--run-arg=--seed=3", "--out", root_ + "/c"});
   EXPECT_EQ(r.exit_code, 2);

@@ -5,11 +5,13 @@
 // traces and summaries (bad input names file, line, key and range).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <string>
 
 #include "halemu/emu/compare/comparison.hpp"
+#include "halemu/emu/compare/referee.hpp"
 
 namespace halemu::emu::compare {
 namespace {
@@ -481,6 +483,62 @@ TEST(ReadBack, SummaryFieldsAndMissingKeys) {
     EXPECT_STREQ(e.what(), "s.json: seed: missing");
   }
   EXPECT_THROW(ParseSummary("[1, 2]", "s.json"), CompareError);
+}
+
+}  // namespace
+}  // namespace halemu::emu::compare
+
+namespace halemu::emu::compare {
+namespace {
+
+// The referee of three engines, pair order (0,1), (0,2), (1,2), against every case by hand.
+const std::array<std::string, 3> kThree{"bullet", "ode", "mujoco"};
+constexpr std::array<bool, 3> kAllComplete{true, true, true};
+
+TEST(CompareReferee, AllPairsAgreeIsConsistent) {
+  const RefereeDecision d = Referee(kThree, {true, true, true}, kAllComplete);
+  EXPECT_EQ(d.result, "consistent");
+  EXPECT_EQ(d.outlier, -1);
+  EXPECT_EQ(RefereeExitCode(d), 0);
+}
+
+TEST(CompareReferee, TheThirdSidesWithOneOfADisagreeingPair) {
+  // GIVEN bullet and ode disagree, mujoco agrees with bullet only THEN ode is outvoted and
+  // mujoco is named as the referee that decided
+  RefereeDecision d = Referee(kThree, {false, true, false}, kAllComplete);
+  EXPECT_EQ(d.result, "decided");
+  EXPECT_EQ(d.outlier, 1);
+  EXPECT_EQ(d.referee, 2);
+  EXPECT_NE(d.explanation.find("sided with bullet"), std::string::npos) << d.explanation;
+  EXPECT_EQ(RefereeExitCode(d), 0);
+  // and with ode only: bullet is outvoted
+  d = Referee(kThree, {false, false, true}, kAllComplete);
+  EXPECT_EQ(d.result, "decided");
+  EXPECT_EQ(d.outlier, 0);
+  EXPECT_NE(d.explanation.find("sided with ode"), std::string::npos) << d.explanation;
+}
+
+TEST(CompareReferee, AThirdEngineDisagreeingWithAnAgreeingPairIsTheOutlier) {
+  const RefereeDecision d = Referee(kThree, {true, false, false}, kAllComplete);
+  EXPECT_EQ(d.result, "decided");
+  EXPECT_EQ(d.outlier, 2);
+  EXPECT_EQ(d.referee, -1);  // the primary pair agreed: nothing to referee
+  EXPECT_NE(d.explanation.find("mujoco is the outlier"), std::string::npos) << d.explanation;
+}
+
+TEST(CompareReferee, ARefereeAgreeingWithBothCannotDecide) {
+  const RefereeDecision d = Referee(kThree, {false, true, true}, kAllComplete);
+  EXPECT_EQ(d.result, "undecided");
+  EXPECT_EQ(d.referee, 2);
+  EXPECT_EQ(d.outlier, -1);
+  EXPECT_EQ(RefereeExitCode(d), 1);
+}
+
+TEST(CompareReferee, NoTwoAgreeingOrAMissingRunDecidesNothing) {
+  EXPECT_EQ(Referee(kThree, {false, false, false}, kAllComplete).result, "inconsistent");
+  const RefereeDecision d = Referee(kThree, {true, true, true}, {true, false, true});
+  EXPECT_EQ(d.result, "incomplete");
+  EXPECT_EQ(RefereeExitCode(d), 1);
 }
 
 }  // namespace

@@ -27,9 +27,10 @@ void AddCompareCommand(CLI::App& app, CliContext& ctx) {
   compare::CompareOptions& opt = args->opt;
 
   CLI::App* cmd = app.add_subcommand(
-      "compare", "run a scenario on two physics engines and compare them against tolerances");
+      "compare", "run a scenario on two or three physics engines and compare them against tolerances");
   cmd->add_option("scenario", opt.scenario_path, "scenario file (worlds/*.yaml)")->required();
-  cmd->add_option("--backends", args->backends, "the two engines, comma-separated")
+  cmd->add_option("--backends", args->backends, "the engines, comma-separated: two, or three (the third referees a disagreement "
+                  "of two; bullet, ode, mujoco)")
       ->capture_default_str();
   cmd->add_option("--runs", opt.runs, "perturbed repetitions per engine (besides the nominal run)")
       ->check(CLI::Range(0, 100))

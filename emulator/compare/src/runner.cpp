@@ -21,6 +21,7 @@
 #include "halemu/emu/app/run.hpp"
 #include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
+#include "three_engines.hpp"
 
 namespace halemu::emu::compare {
 
@@ -123,14 +124,20 @@ std::string DefaultTolerancesPath(const std::string& scenario_path, const std::s
 int RunCompare(const CompareOptions& opt) {
   const uint64_t wall_start_ns = MonotonicNs();
   // ---- input: everything checked before any run starts (exit 2) ----
-  if (opt.backends.size() != 2 || opt.backends[0] == opt.backends[1]) {
-    std::cerr << "halemu compare: --backends: give two different engines (bullet,ode)\n";
+  const std::size_t n_engines = opt.backends.size();
+  const bool distinct =
+      n_engines < 2 || (opt.backends[0] != opt.backends[1] &&
+                        (n_engines < 3 || (opt.backends[2] != opt.backends[0] &&
+                                           opt.backends[2] != opt.backends[1])));
+  if (n_engines < 2 || n_engines > 3 || !distinct) {
+    std::cerr << "halemu compare: --backends: give two different engines (bullet,ode), or three "
+                 "(bullet,ode,mujoco: the third referees a disagreement)\n";
     return kExitBadInput;
   }
   for (const auto& b : opt.backends) {
-    if (b != "bullet" && b != "ode") {
+    if (b != "bullet" && b != "ode" && b != "mujoco") {
       std::cerr << "halemu compare: --backends: unknown engine '" << b
-                << "' (allowed: bullet, ode)\n";
+                << "' (allowed: bullet, ode, mujoco)\n";
       return kExitBadInput;
     }
   }
@@ -207,8 +214,8 @@ int RunCompare(const CompareOptions& opt) {
   const unsigned jobs = opt.jobs > 0 ? opt.jobs : std::max(1U, std::thread::hardware_concurrency());
 
   // ---- the plan: per engine the nominal run, the h/2 run, the perturbed repetitions ----
-  std::array<EngineRuns, 2> engines;
-  for (std::size_t i = 0; i < 2; ++i) {
+  std::vector<EngineRuns> engines(n_engines);
+  for (std::size_t i = 0; i < n_engines; ++i) {
     EngineRuns& e = engines[i];
     e.backend = opt.backends[i];
     e.reps.resize(opt.runs + 1);
@@ -272,9 +279,10 @@ int RunCompare(const CompareOptions& opt) {
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
   if (opt.progress) {
+    std::string list = opt.backends[0];
+    for (std::size_t i = 1; i < n_engines; ++i) list += ", " + opt.backends[i];
     std::cerr << "halemu compare: " << plan.size() << " runs of " << scenario.name << " ("
-              << opt.backends[0] << ", " << opt.backends[1] << "), " << jobs << " at once, in "
-              << dir << "\n";
+              << list << "), " << jobs << " at once, in " << dir << "\n";
   }
   std::deque<std::size_t> pending;
   for (std::size_t i = 0; i < plan.size(); ++i) pending.push_back(i);
@@ -381,14 +389,25 @@ int RunCompare(const CompareOptions& opt) {
   setup.duration_s = scenario.duration_s;
   setup.jobs = jobs;
   setup.retries = opt.retries;
+  std::string backend_list = opt.backends[0];
+  for (std::size_t i = 1; i < n_engines; ++i) backend_list += "," + opt.backends[i];
   setup.command_line =
       ShellQuote(opt.self_path) + " compare " + ShellQuote(setup.scenario_file) + " --backends " +
-      opt.backends[0] + "," + opt.backends[1] + " --runs " + std::to_string(opt.runs) + " --seed " +
+      backend_list + " --runs " + std::to_string(opt.runs) + " --seed " +
       std::to_string(seed) + " --out " + ShellQuote(dir) + " --firmware " + ShellQuote(firmware) +
       (opt.tolerances_path.empty() ? std::string()
                                    : " --tolerances " + ShellQuote(Absolute(opt.tolerances_path)));
   for (const std::string& a : opt.run_args)
     setup.command_line += " " + ShellQuote("--run-arg=" + a);
+  if (n_engines == 3) {
+    setup.wall_time_s = static_cast<double>(MonotonicNs() - wall_start_ns) * 1e-9;
+    try {
+      return FinishThreeEngines(setup, dir, engines, tol, setup_broken, interrupted);
+    } catch (const CompareError& e) {
+      std::cerr << "halemu compare: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
   Comparison c;
   try {
     c = Compare(engines[0], engines[1], tol);

@@ -25,7 +25,9 @@ inline constexpr int kExitBadInput = 2;      ///< bad option, scenario or tolera
 /// Everything `halemu compare` takes.
 struct CompareOptions {
   std::string scenario_path;
-  std::vector<std::string> backends{"bullet", "ode"};  ///< exactly two, distinct
+  /// Two distinct engines, or three: then every pair is compared and the third engine
+  /// referees a disagreement of two (referee.hpp).
+  std::vector<std::string> backends{"bullet", "ode"};
   uint64_t runs = 4;      ///< perturbed repetitions per engine (besides the nominal run)
   bool has_seed = false;  ///< seed given: replaces the scenario's
   uint64_t seed = 0;

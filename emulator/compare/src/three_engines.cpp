@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: MIT
+// Three engines: the pairwise comparisons and the referee (three_engines.hpp).
+#include "three_engines.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "halemu/emu/json_text.hpp"
+#include "halemu/emu/report/report.hpp"
+
+namespace halemu::emu::compare {
+namespace {
+
+constexpr int kPairFirst[3] = {0, 0, 1};
+constexpr int kPairSecond[3] = {1, 2, 2};
+
+bool MakeDir(const std::string& path) { return mkdir(path.c_str(), 0755) == 0 || errno == EEXIST; }
+
+bool WriteAtomically(const std::string& path, const std::string& text) {
+  const std::string part = path + ".part";
+  {
+    std::ofstream out(part, std::ios::trunc);
+    out << text;
+    if (!out.good()) return false;
+  }
+  return std::rename(part.c_str(), path.c_str()) == 0;
+}
+
+// An engine's runs as seen from a pair's folder DIR/pairs/<A>-vs-<B>/: the run folders two
+// levels up, so the pair's comparison.json and report read the shared runs.
+EngineRuns FromPairFolder(const EngineRuns& e) {
+  EngineRuns out = e;
+  for (RunRecord& r : out.reps) r.dir = "../../" + r.dir;
+  out.half.dir = "../../" + out.half.dir;
+  return out;
+}
+
+std::string StrArray(const std::vector<std::string>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + json::Str(v[i]);
+  return s + "]";
+}
+
+}  // namespace
+
+int FinishThreeEngines(const CompareSetup& setup, const std::string& dir,
+                       const std::vector<EngineRuns>& engines, const Tolerances& tol,
+                       bool setup_broken, bool interrupted) {
+  std::array<std::string, 3> names{engines[0].backend, engines[1].backend, engines[2].backend};
+  std::array<bool, 3> consistent{}, complete{};
+  std::array<Comparison, 3> pairs;
+  std::array<std::string, 3> pair_dirs;
+  bool written = MakeDir(dir + "/pairs");
+  for (int p = 0; p < 3; ++p) {
+    const EngineRuns a = FromPairFolder(engines[kPairFirst[p]]);
+    const EngineRuns b = FromPairFolder(engines[kPairSecond[p]]);
+    pairs[p] = Compare(a, b, tol);
+    consistent[p] = pairs[p].consistent;
+    complete[p] = pairs[p].complete;
+    pair_dirs[p] = "pairs/" + a.backend + "-vs-" + b.backend;
+    const std::string pd = dir + "/" + pair_dirs[p];
+    CompareSetup ps = setup;
+    ps.backends = {a.backend, b.backend};
+    const int pair_code = pairs[p].consistent && !interrupted ? kExitConsistent : kExitInconsistent;
+    written = written && MakeDir(pd) &&
+              WriteAtomically(pd + "/comparison.md", ComparisonMarkdown(ps, a, b, tol, pairs[p])) &&
+              WriteAtomically(pd + "/comparison.json",
+                              ComparisonJson(ps, a, b, tol, pairs[p], pair_code));
+    if (written) report::WriteCompareReport(pd, std::cout, std::cerr);
+  }
+  const RefereeDecision decision = Referee(names, consistent, complete);
+  const int code = setup_broken && !interrupted ? kExitBadInput
+                   : interrupted                ? kExitInconsistent
+                                                : RefereeExitCode(decision);
+  // the reasons: every disagreeing pair's own reasons, prefixed with the pair
+  std::vector<std::string> reasons;
+  if (interrupted) reasons.push_back("interrupted");
+  for (int p = 0; p < 3; ++p) {
+    for (const std::string& r : pairs[p].reasons) {
+      reasons.push_back(names[kPairFirst[p]] + " vs " + names[kPairSecond[p]] + ": " + r);
+    }
+  }
+  // comparison.json: the pairs, the referee, the result
+  std::string pj = "[";
+  for (int p = 0; p < 3; ++p) {
+    pj += std::string(p ? "," : "") + "\n    {\"backends\": " +
+          StrArray({names[kPairFirst[p]], names[kPairSecond[p]]}) +
+          ", \"result\": " + json::Str(ResultName(pairs[p])) +
+          ", \"consistent\": " + json::Bool(pairs[p].consistent) +
+          ", \"complete\": " + json::Bool(pairs[p].complete) +
+          ", \"reasons\": " + std::to_string(pairs[p].reasons.size()) +
+          ", \"comparison\": " + json::Str(pair_dirs[p] + "/comparison.json") + "}";
+  }
+  pj += "\n  ]";
+  // each engine's nominal overall verdict, as its runs read back
+  std::string vj = "{";
+  for (int e = 0; e < 3; ++e) {
+    const RunRecord& r = engines[e].reps[0];
+    vj += std::string(e ? ", " : "") + json::Str(names[e]) + ": " +
+          (r.loaded ? json::Bool(r.summary.pass) : std::string("null"));
+  }
+  vj += "}";
+  const auto name_or_null = [&](int i) { return i < 0 ? std::string("null") : json::Str(names[i]); };
+  std::string j = "{\n  \"halemu_compare\": \"1\",\n";
+  j += "  \"scenario\": " + json::Str(setup.scenario_name) + ",\n";
+  j += "  \"scenario_file\": " + json::Str(setup.scenario_file) + ",\n";
+  j += "  \"seed\": " + std::to_string(setup.seed) + ",\n";
+  j += "  \"backends\": " + StrArray({names[0], names[1], names[2]}) + ",\n";
+  j += "  \"runs_per_engine\": " + std::to_string(setup.runs) + ",\n";
+  j += "  \"physics_step_us\": " + std::to_string(setup.physics_step_us) + ",\n";
+  j += "  \"half_step_us\": " + std::to_string(setup.half_step_us) + ",\n";
+  j += "  \"wall_time_s\": " + json::Num(setup.wall_time_s) + ",\n";
+  j += "  \"pairs\": " + pj + ",\n";
+  j += "  \"nominal_pass\": " + vj + ",\n";
+  j += "  \"referee\": {\"result\": " + json::Str(decision.result) +
+       ", \"outlier\": " + name_or_null(decision.outlier) +
+       ", \"referee\": " + name_or_null(decision.referee) +
+       ", \"explanation\": " + json::Str(decision.explanation) + "},\n";
+  j += "  \"result\": " + json::Str(interrupted ? "inconsistent" : decision.result) + ",\n";
+  j += "  \"consistent\": " + json::Bool(decision.result == "consistent" && !interrupted) + ",\n";
+  j += "  \"exit_code\": " + std::to_string(code) + ",\n";
+  j += "  \"reasons\": " + StrArray(reasons) + ",\n";
+  j += "  \"command_line\": " + json::Str(setup.command_line) + "\n}\n";
+  // comparison.md: the same for people
+  std::string md = "# halemu compare: " + setup.scenario_name + " on " + names[0] + ", " +
+                   names[1] + ", " + names[2] + "\n\n";
+  md += "**Result: " + decision.result + "** (exit " + std::to_string(code) + "). " +
+        decision.explanation + ".\n\n| pair | result | reasons | details |\n|---|---|---|---|\n";
+  for (int p = 0; p < 3; ++p) {
+    md += "| " + names[kPairFirst[p]] + " vs " + names[kPairSecond[p]] + " | " +
+          ResultName(pairs[p]) + " | " + std::to_string(pairs[p].reasons.size()) + " | [" +
+          pair_dirs[p] + "](" + pair_dirs[p] + "/comparison.md) |\n";
+  }
+  md += "\n";
+  for (const std::string& r : reasons) md += "- " + r + "\n";
+  md += "\nReplay: `" + setup.command_line + "`\n";
+  written = written && WriteAtomically(dir + "/comparison.md", md) &&
+            WriteAtomically(dir + "/comparison.json", j);
+  if (!written) {
+    std::cerr << "halemu compare: cannot write the comparison in " << dir << "\n";
+    return kExitBadInput;
+  }
+  std::cout << "halemu compare: " << setup.scenario_name << ": " << decision.result << " ("
+            << dir << "/comparison.json, comparison.md, pairs/*/report.html)\n";
+  std::cout << "  referee: " << decision.explanation << "\n";
+  for (int p = 0; p < 3; ++p) {
+    std::cout << "  " << names[kPairFirst[p]] << " vs " << names[kPairSecond[p]] << ": "
+              << ResultName(pairs[p]) << "\n";
+  }
+  for (const auto& r : reasons) std::cout << "  " << r << "\n";
+  return code;
+}
+
+}  // namespace halemu::emu::compare
