@@ -17,6 +17,7 @@ add_library(halemu_emu_plant
   src/patient.cpp
   src/fault_spec.cpp
   src/scenario.cpp
+  src/scenario_patient.cpp
   src/plant.cpp
   src/oracle.cpp
   src/recorder.cpp
