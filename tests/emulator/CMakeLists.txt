@@ -159,3 +159,11 @@ set_tests_properties(emulator.cli_output_modes PROPERTIES LABELS "emulator;repor
 add_subdirectory(report)
 # --- fault injection (emulator/faults) ---
 add_subdirectory(faults)
+
+# The start builder over perturbed starts and seat positions (issue 19).
+add_executable(plant_start_test plant_start_test.cpp)
+target_link_libraries(plant_start_test PRIVATE halemu_emu_plant GTest::gtest_main)
+target_compile_options(plant_start_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(plant_start_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+gtest_discover_tests(plant_start_test PROPERTIES LABELS emulator)

@@ -369,6 +369,43 @@ double LowestPoint(const BodyModel& model, const std::vector<Eigen::Isometry3d>&
   return lowest;
 }
 
+// Clearance of the seat colliders from the seat in the sagittal plane: the smallest signed
+// distance (negative: penetration) of any kSeat collider from the seat taken as solid from
+// its top down (a body below the seat top and over it is inside it), so a thigh sphere overhanging the front edge counts by its distance to the edge,
+// not as if the seat went on under it. *over_seat: whether some seat collider's centre lies
+// over the seat top (the body rests on the seat, not on its edge alone); *x_touch: the x of
+// the closest collider's centre.
+double SeatClearance(const BodyModel& model, const std::vector<Eigen::Isometry3d>& poses,
+                     const Environment& env, bool* over_seat, double* x_touch) {
+  const double x_lo = env.seat_center_m.x() - env.seat_half_extents_m.x();
+  const double x_hi = env.seat_center_m.x() + env.seat_half_extents_m.x();
+  const double z_hi = env.seat_center_m.z() + env.seat_half_extents_m.z();
+  double best = std::numeric_limits<double>::infinity();
+  bool over = false;
+  for (size_t i = 0; i < model.links.size(); ++i) {
+    for (const Collider& c : model.links[i].colliders) {
+      if (c.role != ContactRole::kSeat) continue;
+      const Eigen::Vector3d p = poses[i] * c.position_m;
+      double radius = c.radius_m;
+      if (c.shape == Collider::Shape::kBox) {
+        radius = poses[i].linear().row(2).cwiseAbs().dot(c.half_extents_m.transpose());
+      }
+      // signed distance of a point from the region [x_lo, x_hi] x (-inf, z_hi]
+      const double dx = std::max(x_lo - p.x(), p.x() - x_hi);
+      const double dz = p.z() - z_hi;
+      const double outside = std::hypot(std::max(dx, 0.0), std::max(dz, 0.0));
+      const double d = (dx > 0.0 || dz > 0.0 ? outside : std::max(dx, dz)) - radius;
+      if (p.x() >= x_lo && p.x() <= x_hi) over = true;
+      if (d < best) {
+        best = d;
+        if (x_touch) *x_touch = p.x();
+      }
+    }
+  }
+  if (over_seat) *over_seat = over;
+  return best;
+}
+
 }  // namespace
 
 BodyState FeetFlatState(const BodyModel& model, const Environment& env,
@@ -409,12 +446,13 @@ BodyState SeatedState(const BodyModel& model, const Environment& env, double kne
     return FeetFlatState(model, env, {knee_rad - ankle + trunk_pitch_rad, knee_rad, ankle},
                          ankle_x_m);
   };
-  auto gap = [&](double ankle, double* x = nullptr) {
+  // clearance between the seat colliders and the seat block for an ankle angle
+  auto gap = [&](double ankle, bool* over = nullptr, double* x = nullptr) {
     const BodyState s = state_for(ankle);
-    return LowestPoint(model, ForwardKinematics(model, s), ContactRole::kSeat, x) - seat_top;
+    return SeatClearance(model, ForwardKinematics(model, s), env, over, x);
   };
-  // scan up from plantarflexion for the first angle that lifts the seat colliders to the
-  // seat top (the hip rises with dorsiflexion until the thigh tilts down too far), bisect
+  // scan up from plantarflexion for the first angle that lifts the seat colliders clear of
+  // the seat (the hip rises with dorsiflexion until the thigh tilts down too far), bisect
   const double step = 1.0 * kPi / 180.0;
   double lo = -30.0 * kPi / 180.0;
   if (!(gap(lo) < 0.0)) {
@@ -437,15 +475,17 @@ BodyState SeatedState(const BodyModel& model, const Environment& env, double kne
     const double mid = 0.5 * (lo + hi);
     (gap(mid) < 0.0 ? lo : hi) = mid;
   }
+  // he must sit on the seat, not balance on its front edge with his thighs
+  bool over_seat = false;
   double x_contact = 0.0;
-  gap(hi, &x_contact);
+  gap(hi, &over_seat, &x_contact);
   const double seat_min_x = env.seat_center_m.x() - env.seat_half_extents_m.x();
   const double seat_max_x = env.seat_center_m.x() + env.seat_half_extents_m.x();
-  if (x_contact < seat_min_x || x_contact > seat_max_x) {
+  if (!over_seat) {
     throw std::invalid_argument(
-        "SeatedState: the seat contact at x = " + std::to_string(x_contact) +
-        " m is off the seat [" + std::to_string(seat_min_x) + ", " + std::to_string(seat_max_x) +
-        "] m; change ankle_x_m");
+        "SeatedState: no seat collider is over the seat [" + std::to_string(seat_min_x) + ", " +
+        std::to_string(seat_max_x) + "] m (closest at x = " + std::to_string(x_contact) +
+        " m); change ankle_x_m or the chair's front edge");
   }
   return state_for(hi);
 }
