@@ -2,6 +2,7 @@
 // The power unit's motor model and sensors against their documented behaviour.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "halemu/emu/power_unit.hpp"
@@ -16,12 +17,13 @@ void Drive(PowerUnit& unit, double torque_Nm, uint64_t last_command_us, uint64_t
            uint64_t* t_us) {
   for (; *t_us <= until_us; *t_us += kMs) {
     if (*t_us <= last_command_us) unit.ReceiveCommand(*t_us, {torque_Nm, true});
-    unit.Step(*t_us, 1e-3, 0.0);
+    unit.Step(*t_us, 1e-3, 0.0, 0.0);
   }
 }
 
 TEST(PlantPowerUnit, TorqueDropsAfterTheCommandTimeoutAndNotBefore) {
   PowerUnitParams p;  // 50 ms timeout
+  p.timeout_action = TimeoutAction::kTorqueOff;
   p.coulomb_friction_Nm = 0.0;
   PowerUnit unit(p);
   uint64_t t = 0;
@@ -29,17 +31,17 @@ TEST(PlantPowerUnit, TorqueDropsAfterTheCommandTimeoutAndNotBefore) {
   Drive(unit, 20.0, 40 * kMs, 40 * kMs, &t);
   EXPECT_NEAR(unit.State().motor_torque_Nm, 20.0, 1e-3);
   // silence: still on 49 ms after the last command
-  for (; t <= 89 * kMs; t += kMs) unit.Step(t, 1e-3, 0.0);
+  for (; t <= 89 * kMs; t += kMs) unit.Step(t, 1e-3, 0.0, 0.0);
   EXPECT_TRUE(unit.State().enabled);
   EXPECT_EQ(unit.State().fault, PowerUnitFault::kNone);
   EXPECT_NEAR(unit.State().motor_torque_Nm, 20.0, 1e-3);
   // at 50 ms: stage off, latched timeout
-  unit.Step(t, 1e-3, 0.0);
+  unit.Step(t, 1e-3, 0.0, 0.0);
   t += kMs;
   EXPECT_FALSE(unit.State().enabled);
   EXPECT_EQ(unit.State().fault, PowerUnitFault::kCommandTimeout);
   // the current decays with the loop lag: 10 ms = 6.7 tau later it is below 0.1 % of 20 N m
-  for (; t <= 100 * kMs; t += kMs) unit.Step(t, 1e-3, 0.0);
+  for (; t <= 100 * kMs; t += kMs) unit.Step(t, 1e-3, 0.0, 0.0);
   EXPECT_LT(std::abs(unit.State().motor_torque_Nm), 0.02);
   // the measurement reports why
   NoiseSource noise(1, 1);
@@ -49,25 +51,160 @@ TEST(PlantPowerUnit, TorqueDropsAfterTheCommandTimeoutAndNotBefore) {
 }
 
 TEST(PlantPowerUnit, TimeoutIsLatchedUntilDisableThenEnable) {
-  PowerUnit unit;
+  for (TimeoutAction action : {TimeoutAction::kTorqueOff, TimeoutAction::kBrake}) {
+  PowerUnitParams p;
+  p.timeout_action = action;
+  PowerUnit unit(p);
   uint64_t t = 0;
   Drive(unit, 10.0, 0, 60 * kMs, &t);
   ASSERT_EQ(unit.State().fault, PowerUnitFault::kCommandTimeout);
   // commands come back with enable: the unit does not resume by itself
   unit.ReceiveCommand(t, {10.0, true});
-  unit.Step(t, 1e-3, 0.0);
+  unit.Step(t, 1e-3, 0.0, 0.0);
   EXPECT_FALSE(unit.State().enabled);
   // a disable acknowledges, the next enable works
   unit.ReceiveCommand(t, {0.0, false});
   EXPECT_EQ(unit.State().fault, PowerUnitFault::kNone);
   unit.ReceiveCommand(t, {10.0, true});
-  unit.Step(t, 1e-3, 0.0);
+  unit.Step(t, 1e-3, 0.0, 0.0);
   EXPECT_TRUE(unit.State().enabled);
+  }
+}
+
+/// A joint of inertia I driven by one unit and an external load: semi-implicit Euler at
+/// 0.1 ms, the unit commanded with `command_Nm` until `last_command_us`.
+struct Joint {
+  double inertia_kgm2 = 0.5;
+  double q_rad = 0.0;
+  double qd_radps = 0.0;
+  uint64_t t_us = 0;
+  /// Runs to until_us with the external load load_Nm; returns the unit's last torque.
+  double Run(PowerUnit& unit, double command_Nm, uint64_t last_command_us, double load_Nm,
+             uint64_t until_us) {
+    double tau = 0.0;
+    for (; t_us < until_us; t_us += 100) {
+      if (t_us <= last_command_us && t_us % kMs == 0) unit.ReceiveCommand(t_us, {command_Nm, true});
+      tau = unit.Step(t_us + 100, 1e-4, q_rad, qd_radps);
+      qd_radps += (tau + load_Nm) / inertia_kgm2 * 1e-4;
+      q_rad += qd_radps * 1e-4;
+    }
+    return tau;
+  }
+};
+
+PowerUnitParams Frictionless(TimeoutAction action) {
+  PowerUnitParams p;
+  p.timeout_action = action;
+  p.coulomb_friction_Nm = 0.0;
+  p.viscous_friction_Nms_per_rad = 0.0;
+  return p;
+}
+
+TEST(PlantPowerUnit, BrakeTorqueIsMinusDampingTimesSpeedZeroAtStandstill) {
+  PowerUnitParams p = Frictionless(TimeoutAction::kBrake);
+  p.brake_damping_Nms_per_rad = 20.0;
+  p.torque_limit_Nm = 60.0;
+  PowerUnit unit(p);
+  uint64_t t = 0;
+  Drive(unit, 10.0, 10 * kMs, 70 * kMs, &t);
+  ASSERT_EQ(unit.State().reaction, UnitReaction::kBrake);
+  EXPECT_FALSE(unit.State().enabled);
+  // -k omega, whatever the last command was: 20 x 1.5 = 30 N m against the motion
+  EXPECT_NEAR(unit.Step(t, 1e-3, 0.2, 1.5), -30.0, 1e-9);
+  EXPECT_NEAR(unit.Step(t + kMs, 1e-3, 0.2, -0.5), 10.0, 1e-9);
+  EXPECT_NEAR(unit.Step(t + 2 * kMs, 1e-3, 0.2, 0.0), 0.0, 1e-12);  // holds nothing
+  // bounded by the winding's rating: 20 x 5 = 100 > 60
+  EXPECT_NEAR(unit.Step(t + 3 * kMs, 1e-3, 0.2, 5.0), -60.0, 1e-9);
+  // the current sensor sees the braking current: -60 / 6 N m/A = -10 A
+  NoiseSource noise(1, 1);
+  p.current_noise_A = 0.0;
+  EXPECT_NEAR(unit.Measure(0.2, noise).current_A, -10.0, 0.05);
+}
+
+TEST(PlantPowerUnit, BrakeLetsALoadedJointSinkAtLoadOverDamping) {
+  // a 30 N m load on a braked joint: terminal speed 30 / 60 = 0.5 rad/s (tau_m = I / k =
+  // 8 ms, so 0.3 s is steady)
+  PowerUnitParams p = Frictionless(TimeoutAction::kBrake);
+  p.brake_damping_Nms_per_rad = 60.0;
+  PowerUnit unit(p);
+  Joint joint;
+  joint.Run(unit, 0.0, 10 * kMs, 0.0, 60 * kMs);
+  ASSERT_EQ(unit.State().reaction, UnitReaction::kBrake);
+  joint.Run(unit, 0.0, 0, 30.0, 400 * kMs);
+  EXPECT_NEAR(joint.qd_radps, 30.0 / 60.0, 1e-3);
+}
+
+TEST(PlantPowerUnit, HeldJointDeflectsByLoadOverStiffness) {
+  PowerUnitParams p = Frictionless(TimeoutAction::kHold);
+  p.hold_stiffness_Nm_per_rad = 400.0;
+  p.hold_damping_Nms_per_rad = 20.0;
+  PowerUnit unit(p);
+  Joint joint;
+  joint.q_rad = 0.3;
+  // commanded 0 N m at rest until 10 ms; the watchdog fires at 60 ms
+  joint.Run(unit, 0.0, 10 * kMs, 0.0, 70 * kMs);
+  ASSERT_EQ(unit.State().reaction, UnitReaction::kHold);
+  EXPECT_EQ(unit.State().fault, PowerUnitFault::kCommandTimeout);
+  EXPECT_FALSE(unit.State().enabled);  // reported: no longer under its master's control
+  EXPECT_NEAR(unit.State().hold_angle_rad, 0.3, 1e-12);
+  // a 40 N m load: deflection 40 / 400 = 0.1 rad once settled (zeta = 20 / (2 sqrt(400 x
+  // 0.5)) = 0.71, wn = 28 rad/s: settled well within 1 s)
+  joint.Run(unit, 0.0, 0, 40.0, 1070 * kMs);
+  EXPECT_NEAR(joint.q_rad - 0.3, 40.0 / 400.0, 1e-3);
+  EXPECT_NEAR(joint.qd_radps, 0.0, 1e-3);
+}
+
+TEST(PlantPowerUnit, HoldKeepsTheTorqueItWasGivingThenBrakes) {
+  // the joint carries a 20 N m load balanced by a 20 N m command: at the timeout the hold
+  // keeps the 20 N m (no deflection), after hold_duration the brake lets it sink at 20 / 60
+  PowerUnitParams p = Frictionless(TimeoutAction::kHold);
+  p.hold_duration_us = 500 * kMs;
+  p.brake_damping_Nms_per_rad = 60.0;
+  PowerUnit unit(p);
+  Joint joint;
+  joint.Run(unit, 20.0, 100 * kMs, -20.0, 100 * kMs);  // the command balances the load
+  joint.qd_radps = 0.0;  // (the master's loop brought it to rest; the ramp-up moved it)
+  const double q0 = joint.q_rad;
+  joint.Run(unit, 20.0, 100 * kMs, -20.0, 500 * kMs);  // silence from 100 ms, timeout 150
+  ASSERT_EQ(unit.State().reaction, UnitReaction::kHold);
+  EXPECT_NEAR(unit.State().hold_feedforward_Nm, 20.0, 1e-3);
+  EXPECT_NEAR(joint.q_rad, q0, 1e-4);
+  joint.Run(unit, 20.0, 0, -20.0, 1000 * kMs);  // the hold ended at 650 ms
+  EXPECT_EQ(unit.State().reaction, UnitReaction::kBrake);
+  EXPECT_NEAR(joint.qd_radps, -20.0 / 60.0, 1e-3);
+}
+
+TEST(PlantPowerUnit, HoldIsTakenBackByAnEnableWithoutATorqueStep) {
+  PowerUnitParams p = Frictionless(TimeoutAction::kHold);
+  PowerUnit unit(p);
+  Joint joint;
+  joint.Run(unit, 20.0, 100 * kMs, -20.0, 300 * kMs);
+  ASSERT_EQ(unit.State().reaction, UnitReaction::kHold);
+  const double held = unit.State().motor_torque_Nm;
+  // the master comes back commanding 20 N m, enabled: operation enabled again, from the
+  // hold's torque (a step would be visible as a dip of one current-loop lag)
+  unit.ReceiveCommand(joint.t_us, {20.0, true});
+  EXPECT_EQ(unit.State().reaction, UnitReaction::kNone);
+  EXPECT_TRUE(unit.State().enabled);
+  EXPECT_EQ(unit.State().fault, PowerUnitFault::kNone);
+  double lowest = held;
+  for (int k = 0; k < 20; ++k) {
+    lowest = std::min(lowest, unit.Step(joint.t_us + 100 * (k + 1), 1e-4, joint.q_rad, 0.0));
+  }
+  EXPECT_NEAR(lowest, held, 0.05);
+  // a disable instead ends any reaction: the joint is free
+  PowerUnit other(p);
+  Joint j2;
+  j2.Run(other, 20.0, 100 * kMs, -20.0, 300 * kMs);
+  other.ReceiveCommand(j2.t_us, {0.0, false});
+  EXPECT_EQ(other.State().reaction, UnitReaction::kNone);
+  for (int k = 0; k < 200; ++k) other.Step(j2.t_us + 100 * (k + 1), 1e-4, j2.q_rad, 0.0);
+  EXPECT_NEAR(other.State().motor_torque_Nm, 0.0, 1e-3);
 }
 
 TEST(PlantPowerUnit, NoTimeoutBeforeTheFirstCommand) {
   PowerUnit unit;
-  for (uint64_t t = 0; t <= 200 * kMs; t += kMs) unit.Step(t, 1e-3, 0.0);
+  for (uint64_t t = 0; t <= 200 * kMs; t += kMs) unit.Step(t, 1e-3, 0.0, 0.0);
   EXPECT_EQ(unit.State().fault, PowerUnitFault::kNone);
   EXPECT_FALSE(unit.State().enabled);
 }
@@ -92,7 +229,7 @@ TEST(PlantPowerUnit, SlewLimitAndCurrentLagFollowTheRampResponse) {
   // y(t) = R (t - tau (1 - e^{-t/tau})); at 10 ms: 1000 (0.01 - 0.0015 (1 - e^{-6.667})) = 8.5019
   const double dt = 1e-5;
   unit.ReceiveCommand(0, {50.0, true});
-  for (int k = 1; k <= 1000; ++k) unit.Step(static_cast<uint64_t>(k) * 10, dt, 0.0);
+  for (int k = 1; k <= 1000; ++k) unit.Step(static_cast<uint64_t>(k) * 10, dt, 0.0, 0.0);
   EXPECT_NEAR(unit.State().reference_Nm, 10.0, 1e-9);
   EXPECT_NEAR(unit.State().motor_torque_Nm, 8.5019, 0.02);
 }
@@ -105,7 +242,7 @@ TEST(PlantPowerUnit, CurrentLoopIsFirstOrderWithItsTimeConstant) {
   PowerUnit unit(p);
   unit.ReceiveCommand(0, {10.0, true});
   // after one time constant 1 - 1/e of the step
-  for (int k = 1; k <= 20; ++k) unit.Step(static_cast<uint64_t>(k) * 100, 1e-4, 0.0);
+  for (int k = 1; k <= 20; ++k) unit.Step(static_cast<uint64_t>(k) * 100, 1e-4, 0.0, 0.0);
   EXPECT_NEAR(unit.State().motor_torque_Nm, 10.0 * (1.0 - std::exp(-1.0)), 1e-9);
 }
 
@@ -115,9 +252,9 @@ TEST(PlantPowerUnit, GearFrictionOpposesMotionEvenWhenDisabled) {
   p.viscous_friction_Nms_per_rad = 0.05;
   PowerUnit unit(p);
   // 1 rad/s: -(0.3 tanh(50) + 0.05) = -0.35
-  EXPECT_NEAR(unit.Step(0, 1e-3, 1.0), -0.35, 1e-9);
-  EXPECT_NEAR(unit.Step(kMs, 1e-3, -2.0), 0.4, 1e-9);
-  EXPECT_NEAR(unit.Step(2 * kMs, 1e-3, 0.0), 0.0, 1e-12);
+  EXPECT_NEAR(unit.Step(0, 1e-3, 0.0, 1.0), -0.35, 1e-9);
+  EXPECT_NEAR(unit.Step(kMs, 1e-3, 0.0, -2.0), 0.4, 1e-9);
+  EXPECT_NEAR(unit.Step(2 * kMs, 1e-3, 0.0, 0.0), 0.0, 1e-12);
 }
 
 TEST(PlantPowerUnit, NonFiniteCommandIsIgnored) {
@@ -180,7 +317,7 @@ TEST(PlantPowerUnit, CurrentIsTorqueOverTorqueConstantQuantised) {
   PowerUnit unit(p);
   for (int k = 1; k <= 40; ++k) {
     unit.ReceiveCommand(static_cast<uint64_t>(k) * kMs, {31.0, true});
-    unit.Step(static_cast<uint64_t>(k) * kMs, 1e-3, 0.0);
+    unit.Step(static_cast<uint64_t>(k) * kMs, 1e-3, 0.0, 0.0);
   }
   NoiseSource noise(1, 1);
   const PowerUnitMeasurement m = unit.Measure(0.0, noise);

@@ -248,7 +248,7 @@ void Plant::PhysicsStep(bool sample_devices) {
     }
   }
   for (int i = 0; i < kNumJoints; ++i) {
-    double unit_tau = units_[i].Step(t_us_, h_s_, s.qd_radps[i]);
+    double unit_tau = units_[i].Step(t_us_, h_s_, s.q_rad[i], s.qd_radps[i]);
     if (hooks_) hooks_->OnUnitTorque(i, t_us_, &unit_tau);
     unit_torque_now_[i] = unit_tau;
     tau[i] += unit_tau;

@@ -11,6 +11,18 @@ uint16_t NominalPotCounts(double theta_rad) {
   return static_cast<uint16_t>(std::clamp(counts, 0.0, static_cast<double>(kPotMaxCount)));
 }
 
+const char* TimeoutActionName(TimeoutAction action) {
+  switch (action) {
+    case TimeoutAction::kTorqueOff:
+      return "torque_off";
+    case TimeoutAction::kBrake:
+      return "brake";
+    case TimeoutAction::kHold:
+      return "hold";
+  }
+  return "?";
+}
+
 PowerUnit::PowerUnit(const PowerUnitParams& params) : params_(params) { Reset(); }
 
 void PowerUnit::Reset() { state_ = PowerUnitState{}; }
@@ -20,34 +32,79 @@ void PowerUnit::ReceiveCommand(uint64_t t_us, const PowerUnitCommand& command) {
   state_.heard_command = true;
   state_.last_command_us = t_us;
   state_.command_Nm = command.torque_Nm;
-  // a latched fault is acknowledged by a disable, and only then may enable work again
+  // a latched fault is acknowledged by a disable (which also ends the watchdog's reaction:
+  // disable voltage), and only then may enable work again; a hold is taken back by an enable
   if (!command.enable) {
     state_.enabled = false;
     state_.fault = PowerUnitFault::kNone;
+    state_.reaction = UnitReaction::kNone;
+  } else if (state_.reaction == UnitReaction::kHold) {
+    state_.reaction = UnitReaction::kNone;
+    state_.fault = PowerUnitFault::kNone;
+    state_.enabled = true;
+    state_.reference_Nm = state_.motor_torque_Nm;  // bumpless: slew on from the hold's torque
   } else if (state_.fault == PowerUnitFault::kNone) {
     state_.enabled = true;
   }
 }
 
-double PowerUnit::Step(uint64_t t_us, double dt_s, double joint_velocity_radps) {
-  // command timeout: stage off, latched
+void PowerUnit::StartReaction(uint64_t t_us, double joint_angle_rad) {
+  state_.reaction_start_us = t_us;
+  switch (params_.timeout_action) {
+    case TimeoutAction::kTorqueOff:
+      state_.reaction = UnitReaction::kNone;
+      break;
+    case TimeoutAction::kBrake:
+      state_.reaction = UnitReaction::kBrake;
+      break;
+    case TimeoutAction::kHold:
+      state_.reaction = UnitReaction::kHold;
+      state_.hold_angle_rad = joint_angle_rad;
+      state_.hold_feedforward_Nm = state_.enabled ? state_.motor_torque_Nm : 0.0;
+      break;
+  }
+}
+
+double PowerUnit::Step(uint64_t t_us, double dt_s, double joint_angle_rad,
+                       double joint_velocity_radps) {
+  // the watchdog: fault latched, the unit leaves its master's control, the action runs
   if (state_.heard_command && t_us >= state_.last_command_us &&
-      t_us - state_.last_command_us >= params_.command_timeout_us) {
-    if (state_.fault == PowerUnitFault::kNone) state_.fault = PowerUnitFault::kCommandTimeout;
+      t_us - state_.last_command_us >= params_.command_timeout_us &&
+      state_.fault == PowerUnitFault::kNone) {
+    state_.fault = PowerUnitFault::kCommandTimeout;
+    StartReaction(t_us, joint_angle_rad);
     state_.enabled = false;
   }
-  // reference: torque limit, then slew limit; zero at once when off
-  if (state_.enabled) {
-    const double target =
-        std::clamp(state_.command_Nm, -params_.torque_limit_Nm, params_.torque_limit_Nm);
-    const double max_step = params_.torque_rate_limit_Nm_per_s * dt_s;
-    state_.reference_Nm += std::clamp(target - state_.reference_Nm, -max_step, max_step);
-  } else {
-    state_.reference_Nm = 0.0;
+  // a hold that has lasted its duration turns into the brake
+  if (state_.reaction == UnitReaction::kHold &&
+      t_us - state_.reaction_start_us >= params_.hold_duration_us) {
+    state_.reaction = UnitReaction::kBrake;
   }
-  // current loop: first-order lag (exact discretisation)
+  const double limit = params_.torque_limit_Nm;
+  const double max_step = params_.torque_rate_limit_Nm_per_s * dt_s;
   const double alpha = 1.0 - std::exp(-dt_s / params_.current_loop_tau_s);
-  state_.motor_torque_Nm += alpha * (state_.reference_Nm - state_.motor_torque_Nm);
+  if (state_.reaction == UnitReaction::kBrake) {
+    // shorted windings: the back EMF drives the current, no reference, no current loop
+    state_.reference_Nm = 0.0;
+    state_.motor_torque_Nm =
+        std::clamp(-params_.brake_damping_Nms_per_rad * joint_velocity_radps, -limit, limit);
+  } else {
+    // reference: torque limit, then slew limit; zero at once when off
+    if (state_.enabled || state_.reaction == UnitReaction::kHold) {
+      double target = state_.command_Nm;
+      if (state_.reaction == UnitReaction::kHold) {
+        target = state_.hold_feedforward_Nm +
+                 params_.hold_stiffness_Nm_per_rad * (state_.hold_angle_rad - joint_angle_rad) -
+                 params_.hold_damping_Nms_per_rad * joint_velocity_radps;
+      }
+      target = std::clamp(target, -limit, limit);
+      state_.reference_Nm += std::clamp(target - state_.reference_Nm, -max_step, max_step);
+    } else {
+      state_.reference_Nm = 0.0;
+    }
+    // current loop: first-order lag (exact discretisation)
+    state_.motor_torque_Nm += alpha * (state_.reference_Nm - state_.motor_torque_Nm);
+  }
   // gear friction, always present
   state_.friction_Nm = -(params_.coulomb_friction_Nm *
                              std::tanh(joint_velocity_radps / params_.friction_smoothing_radps) +

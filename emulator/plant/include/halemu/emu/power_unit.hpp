@@ -31,6 +31,32 @@ enum class PowerUnitFault : uint8_t {
   kInternal = 5,         ///< reserved (fault injection)
 };
 
+/// What a unit's own watchdog does when commands stop for command_timeout_us (its reaction
+/// to losing its master), after the CiA 402 drive objects (docs/devices.md, "Safe states"):
+enum class TimeoutAction : uint8_t {
+  /// Safe torque off: the output stage off, the joint coasts (0x6007 = 2 disable voltage;
+  /// STO, stop category 0).
+  kTorqueOff = 0,
+  /// Dynamic brake: the phases shorted, torque -brake_damping x joint speed, zero at
+  /// standstill (0x6007 = 1 fault, 0x605E = -2 vendor-specific short-circuit brake).
+  kBrake = 1,
+  /// Local hold: the drive closes its own position loop on its pot at the angle it had at
+  /// the timeout, keeping the torque it was giving (bumpless), for hold_duration_us, then
+  /// brakes (0x6007 = 3 quick stop, 0x605A = 6: stay in quick-stop-active; the duration and
+  /// the brake after it are this suit's vendor-specific part).
+  kHold = 2,
+};
+
+/// The action's scenario word ("torque_off", "brake", "hold").
+const char* TimeoutActionName(TimeoutAction action);
+
+/// What the unit is doing because its watchdog fired (PowerUnitState::reaction).
+enum class UnitReaction : uint8_t {
+  kNone = 0,  ///< normal operation, or off
+  kHold = 1,  ///< holding its angle on its own
+  kBrake = 2, ///< windings shorted
+};
+
 /// What the firmware sends one power unit each control period.
 struct PowerUnitCommand {
   double torque_Nm = 0.0;  ///< joint torque, flexion positive
@@ -46,7 +72,15 @@ struct PowerUnitParams {
   double coulomb_friction_Nm = 0.3;            ///< gear Coulomb friction at the joint, >= 0
   double viscous_friction_Nms_per_rad = 0.05;  ///< gear viscous friction at the joint, >= 0
   double friction_smoothing_radps = 0.02;      ///< Coulomb term = Fc tanh(qd / this), > 0
-  uint64_t command_timeout_us = 50000;         ///< no command this long -> torque off, latched
+  uint64_t command_timeout_us = 50000;         ///< watchdog: no command this long -> timeout_action
+  /// What the watchdog does (the suit's default: hold, docs/safety.md "The suit's safe states").
+  TimeoutAction timeout_action = TimeoutAction::kHold;
+  /// Dynamic brake: joint torque per joint speed of the shorted windings (kt^2 / R at the
+  /// joint), N m s/rad, > 0; the torque is clamped to torque_limit_Nm.
+  double brake_damping_Nms_per_rad = 60.0;
+  double hold_stiffness_Nm_per_rad = 400.0;    ///< hold: position gain on the unit's angle
+  double hold_damping_Nms_per_rad = 20.0;      ///< hold: velocity gain
+  uint64_t hold_duration_us = 30000000;        ///< hold this long, then brake
   double torque_constant_Nm_per_A = 6.0;       ///< joint torque per motor current, > 0
   double current_noise_A = 0.02;               ///< current sensor noise (std dev), >= 0
   double current_resolution_A = 0.01;          ///< current quantum (bus: int16, 0.01 A), > 0
@@ -79,6 +113,10 @@ struct PowerUnitState {
   PowerUnitFault fault = PowerUnitFault::kNone;
   bool heard_command = false;  ///< a command arrived since reset (arms the timeout)
   uint64_t last_command_us = 0;
+  UnitReaction reaction = UnitReaction::kNone;  ///< what the watchdog's action is doing
+  uint64_t reaction_start_us = 0;  ///< when the watchdog fired
+  double hold_angle_rad = 0.0;     ///< kHold: the angle held (the unit's own measurement)
+  double hold_feedforward_Nm = 0.0;  ///< kHold: the motor torque at the timeout
   uint8_t alive = 0;
 };
 
@@ -87,10 +125,19 @@ struct PowerUnitState {
 /// (the motor torque), and gear friction -(Fc tanh(qd/v0) + b qd) is added (the joint
 /// torque; friction acts even when disabled: the gear is always there).
 /// Enable/disable: enable = false turns the output stage off (reference 0 at once, the
-/// current decays with the loop lag). Command timeout: once a command has been heard, no
-/// command for command_timeout_us turns the stage off and latches kCommandTimeout; a command
-/// with enable = false clears it, a later enable = true enables again (no unit resumes
-/// by itself). A non-finite torque command is ignored like a corrupted frame (no refresh).
+/// current decays with the loop lag). Command timeout (the unit's watchdog): once a command
+/// has been heard, no command for command_timeout_us latches kCommandTimeout, reports the
+/// unit disabled (no longer under its master's control) and runs timeout_action:
+/// - kTorqueOff: reference 0, the joint coasts;
+/// - kBrake: motor torque = -clamp(brake_damping x qd, +-torque_limit), zero at standstill;
+/// - kHold: reference = hold_feedforward + hold_stiffness (hold_angle - q) - hold_damping qd
+///   (clamped, slewed, through the current loop) for hold_duration_us, then kBrake.
+/// A command with enable = false acknowledges the fault and ends the reaction (disable
+/// voltage: the joint is free); a later enable = true enables again. During a hold (not
+/// after it has turned into a brake) a command with enable = true takes the unit back
+/// (CiA 402 quick-stop-active -> operation enabled) with its reference preset to the hold's
+/// torque, so the firmware resumes bumplessly from the state the unit is in. No unit
+/// resumes by itself. A non-finite torque command is ignored like a corrupted frame.
 class PowerUnit {
  public:
   explicit PowerUnit(const PowerUnitParams& params = {});
@@ -99,14 +146,18 @@ class PowerUnit {
   void Reset();
   /// A command arrives at t_us.
   void ReceiveCommand(uint64_t t_us, const PowerUnitCommand& command);
-  /// Advances the drive by dt_s to time t_us (the end of the step) with the joint moving at
-  /// joint_velocity_radps; returns the joint torque for this step, N m.
-  double Step(uint64_t t_us, double dt_s, double joint_velocity_radps);
+  /// Advances the drive by dt_s to time t_us (the end of the step) with the joint at
+  /// joint_angle_rad (true angle; the hold closes its loop on it, as on the unit's own pot)
+  /// moving at joint_velocity_radps; returns the joint torque for this step, N m.
+  double Step(uint64_t t_us, double dt_s, double joint_angle_rad, double joint_velocity_radps);
   /// Takes one sample of the joint angle theta_rad (true) and the drive state.
   PowerUnitMeasurement Measure(double theta_rad, NoiseSource& noise);
   const PowerUnitState& State() const { return state_; }
 
  private:
+  /// The watchdog fired at t_us with the joint at joint_angle_rad: begins timeout_action.
+  void StartReaction(uint64_t t_us, double joint_angle_rad);
+
   PowerUnitParams params_;
   PowerUnitState state_;
 };
