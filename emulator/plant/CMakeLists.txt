@@ -19,6 +19,7 @@ add_library(halemu_emu_plant
   src/scenario.cpp
   src/plant.cpp
   src/oracle.cpp
+  src/reaction_check.cpp
   src/recorder.cpp
   src/perturbation.cpp
 )

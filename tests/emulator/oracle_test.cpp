@@ -275,5 +275,130 @@ TEST(OracleDescent, AStopLoweringHimIsASitCommandedAndAFrozenOneIsNot) {
   EXPECT_EQ(dropped.kinds, "transfer_started fall_fast_descent");
 }
 
+// ---- reaction_performed: the stated reaction against the units and the body ----
+// Hand-made truth, 1 ms periods; the check's 50 ms debounce means a mismatch of N periods
+// counts N - 49 ms (the debounce holds from the 50th period on), as com_supported above.
+
+/// Standing off the seat, every unit delivering `torque_Nm`, the pelvis still.
+struct ReactionDriver {
+  Scenario sc;
+  Oracle oracle;
+  PlantTruth t;
+  int reaction = 2;  // HOLD
+  explicit ReactionDriver(bool with_fault)
+      : sc(MakeScenario(with_fault)), oracle(sc, {-0.35, -0.09, -0.70}, {2.09, 2.36, 0.44}) {
+    t.pelvis_m.z() = 0.85;
+    t.sole_load_N = {340.0, 340.0};
+    t.tau_applied_Nm.fill(15.0);
+  }
+  static Scenario MakeScenario(bool with_fault) {
+    Scenario s;
+    s.start.posture = StartSpec::Posture::kStanding;
+    if (with_fault) s.faults.push_back(FaultSpec{});
+    return s;
+  }
+  void Step(int periods) {
+    for (int k = 0; k < periods; ++k) {
+      t.t_us += 1000;
+      oracle.Observe(t, 2, reaction == 4, reaction);
+    }
+  }
+  const Verdict* Get() const {
+    static Verdict v;
+    for (const Verdict& x : oracle.Verdicts()) {
+      if (x.name == "reaction_performed") {
+        v = x;
+        return &v;
+      }
+    }
+    return nullptr;
+  }
+};
+
+TEST(OracleReaction, JudgedByDefaultInFaultRunsOnly) {
+  ReactionDriver nominal(false);
+  nominal.Step(10);
+  EXPECT_EQ(nominal.Get(), nullptr);
+  ReactionDriver faulty(true);
+  faulty.Step(10);
+  ASSERT_NE(faulty.Get(), nullptr);
+  EXPECT_TRUE(faulty.Get()->pass);
+}
+
+TEST(OracleReaction, HoldWithEveryHipAndKneeUnitOffFails) {
+  ReactionDriver d(true);
+  d.Step(100);  // HOLD, units on, still: performed
+  EXPECT_TRUE(d.Get()->pass);
+  // the units' watchdog cuts the torque (the ankles keep 15 N m: not a hold of his legs)
+  for (int u : {0, 1, 3, 4}) d.t.tau_applied_Nm[u] = 0.4;  // gear friction only
+  d.Step(49);
+  EXPECT_TRUE(d.Get()->pass);  // within the 50 ms debounce
+  d.Step(151);
+  EXPECT_FALSE(d.Get()->pass);
+  EXPECT_NEAR(d.Get()->value, 0.151, 1e-9);  // 200 periods - 49
+  bool event = false;
+  for (const OracleEvent& e : d.oracle.Events()) {
+    event |= e.kind == "reaction_not_performed" && e.detail == "HOLD stated, hip and knee units off";
+  }
+  EXPECT_TRUE(event);
+}
+
+TEST(OracleReaction, HoldWithOneKneeOffStillHoldsUnlessHeMoves) {
+  ReactionDriver d(true);
+  d.t.tau_applied_Nm[1] = 0.0;  // the faulty unit off, the rest holding
+  d.Step(2000);
+  EXPECT_TRUE(d.Get()->pass);
+  // sinking at 0.12 m/s (> 0.1) long after the hold began: not held
+  d.t.pelvis_velocity_mps.z() = -0.12;
+  d.Step(100);
+  EXPECT_FALSE(d.Get()->pass);
+  EXPECT_NEAR(d.Get()->value, 0.051, 1e-9);
+}
+
+TEST(OracleReaction, HoldSettlesBeforeItsSpeedIsJudged) {
+  ReactionDriver d(true);
+  d.reaction = 0;
+  d.t.pelvis_velocity_mps.z() = 0.2;  // rising
+  d.Step(100);
+  d.reaction = 2;  // HOLD stated; the body decelerates for 0.4 s (< hold_settle_s 0.5)
+  d.Step(400);
+  d.t.pelvis_velocity_mps.z() = 0.02;
+  d.Step(500);
+  EXPECT_TRUE(d.Get()->pass);
+  EXPECT_DOUBLE_EQ(d.Get()->value, 0.0);
+}
+
+TEST(OracleReaction, LowerNeedsAKneeUnitAndTorqueOffNeedsTheUnitsOff) {
+  ReactionDriver lower(true);
+  lower.reaction = 4;
+  lower.t.pelvis_velocity_mps.z() = -0.06;  // a lowering moves him: not a hold rule
+  lower.t.tau_applied_Nm[1] = 0.0;
+  lower.Step(500);
+  EXPECT_TRUE(lower.Get()->pass);  // the right knee still lowers him
+  lower.t.tau_applied_Nm[4] = 0.0;
+  lower.Step(100);
+  EXPECT_FALSE(lower.Get()->pass);
+  EXPECT_NEAR(lower.Get()->value, 0.051, 1e-9);
+
+  ReactionDriver off(true);
+  off.reaction = 3;
+  off.t.tau_applied_Nm.fill(0.0);
+  off.t.tau_applied_Nm[2] = 2.2;    // an ankle: 2 N m + 0.3 N m friction at rest is the bound
+  off.Step(500);
+  EXPECT_TRUE(off.Get()->pass);
+  off.t.tau_applied_Nm[2] = 2.4;  // a unit still driving under TORQUE_OFF
+  off.Step(60);
+  EXPECT_FALSE(off.Get()->pass);
+  EXPECT_NEAR(off.Get()->value, 0.011, 1e-9);
+}
+
+TEST(OracleReaction, NotJudgedOnTheSeat) {
+  ReactionDriver d(true);
+  d.t.seat_force_N = 400.0;
+  d.t.tau_applied_Nm.fill(0.0);  // HOLD stated, all off: harmless seated
+  d.Step(500);
+  EXPECT_TRUE(d.Get()->pass);
+}
+
 }  // namespace
 }  // namespace halemu::emu

@@ -47,7 +47,10 @@ Oracle::Oracle(const Scenario& scenario, const std::array<double, 3>& lower_rad,
       pass_(scenario.pass),
       lower_rad_(lower_rad),
       upper_rad_(upper_rad),
-      started_seated_(scenario.start.posture == StartSpec::Posture::kSeated) {}
+      started_seated_(scenario.start.posture == StartSpec::Posture::kSeated),
+      reaction_check_(scenario.oracle.seat_contact_N),
+      // by default judged in fault runs, where a reaction is stated (docs/outputs.md)
+      judge_reaction_(scenario.pass.reaction_performed.value_or(!scenario.faults.empty())) {}
 
 Oracle::Oracle(const Plant& plant)
     : Oracle(plant.GetScenario(), Stops(plant, false), Stops(plant, true)) {}
@@ -68,6 +71,19 @@ void Oracle::Reset() {
   landing_left_s_ = -1.0;
   landing_speed_mps_ = landing_peak_N_ = 0.0;
   landing_t_s_ = 0.0;
+  reaction_check_ = ReactionCheck(spec_.seat_contact_N);
+  reported_reaction_ = false;
+}
+
+void Oracle::Observe(const PlantTruth& truth, int phase, bool lowering, int reaction) {
+  Observe(truth, phase, lowering);
+  reaction_check_.Observe(truth, reaction);
+  summary_.reaction_mismatch_s = reaction_check_.MismatchS();
+  if (!reported_reaction_ && !std::isnan(reaction_check_.FirstMismatchS())) {
+    reported_reaction_ = true;
+    Event(reaction_check_.FirstMismatchS(), "reaction_not_performed",
+          reaction_check_.FirstMismatch());
+  }
 }
 
 bool Oracle::Seated(const PlantTruth& truth) const {
@@ -325,6 +341,10 @@ std::vector<Verdict> Oracle::Verdicts() const {
     constexpr double kRoundingPct = 1e-6;
     out.push_back({"cop_pct_within", !std::isnan(excess) && excess <= kRoundingPct, excess, 0.0,
                    "% beyond range"});
+  }
+  if (judge_reaction_) {
+    out.push_back({"reaction_performed", s.reaction_mismatch_s <= 0.0, s.reaction_mismatch_s, 0.0,
+                   "s"});
   }
   if (pass_.max_seat_force_N) {
     out.push_back({"max_seat_force_N", s.max_seat_force_N <= *pass_.max_seat_force_N,

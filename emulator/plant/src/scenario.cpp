@@ -585,6 +585,7 @@ void ParsePass(const Source& src, StrictMap m, PassCriteria* p) {
   flag("no_other_contact", &p->no_other_contact);
   flag("com_supported", &p->com_supported);
   flag("no_transfer_started", &p->no_transfer_started);
+  flag("reaction_performed", &p->reaction_performed);
   if (m.Has("cop_pct_within")) {
     const auto r = m.Numbers<2>("cop_pct_within", {0.0, 100.0}, -100.0, 200.0, "%");
     if (r[0] >= r[1]) {

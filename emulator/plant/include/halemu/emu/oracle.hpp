@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "halemu/emu/plant.hpp"
+#include "halemu/emu/reaction_check.hpp"
 #include "halemu/emu/scenario.hpp"
 
 /// The oracle: judges a run from ground truth only (never from what the firmware believes),
@@ -20,7 +21,8 @@ struct OracleEvent {
   std::string kind;    ///< fall_fast_descent, fall_descent_without_sit, hoist_loaded,
                        ///< fall_hard_landing, joint_past_stop, other_contact,
                        ///< com_unsupported, com_onto_seat (a spell off the feet the seat
-                       ///< caught), landing, transfer_started, seat_off, standing, seated
+                       ///< caught), landing, transfer_started, seat_off, standing, seated,
+                       ///< reaction_not_performed
   std::string detail;  ///< e.g. "knee_l 138.2 deg", "shank_l"
 };
 
@@ -54,6 +56,9 @@ struct OracleSummary {
   double min_cop_pct_standing = std::numeric_limits<double>::quiet_NaN();
   double max_cop_pct_standing = std::numeric_limits<double>::quiet_NaN();
   double max_seat_force_N = 0.0;
+  /// Time the stated reaction was not what the suit and body did, beyond the debounce, s
+  /// (reaction_performed; ReactionCheck).
+  double reaction_mismatch_s = 0.0;
   bool seated = false;         ///< at the last observation
   bool seated_flexed = false;  ///< seated with both knees beyond seated_knee (last observation)
   bool standing = false;       ///< at the last observation
@@ -74,6 +79,9 @@ class Oracle {
   /// A sit is commanded in phases 3 and 4, and while `lowering`: the firmware shows a
   /// protective stop that lowers him onto the seat (its reaction LOWER).
   void Observe(const PlantTruth& truth, int phase, bool lowering = false);
+  /// The same, with the reaction the firmware states (DBC VAL_ REACTION, -1: unknown), which
+  /// the verdict reaction_performed compares with what the units and the body do.
+  void Observe(const PlantTruth& truth, int phase, bool lowering, int reaction);
   /// True when the truth shows him seated / standing (thresholds of the scenario).
   bool Seated(const PlantTruth& truth) const;
   bool Standing(const PlantTruth& truth) const;
@@ -93,6 +101,9 @@ class Oracle {
   bool started_seated_ = true;
   OracleSummary summary_;
   std::vector<OracleEvent> events_;
+  ReactionCheck reaction_check_;
+  bool judge_reaction_ = false;  // reaction_performed is one of the verdicts
+  bool reported_reaction_ = false;
   std::map<std::string, int> event_counts_;  // events reported per kind (kept or not)
   // edge and debounce state
   double last_t_s_ = 0.0;

@@ -91,6 +91,8 @@ struct PassCriteria {
   std::optional<bool> no_transfer_started;  ///< never left the seat, no phase 1 or 3 shown
   std::optional<std::array<double, 2>> cop_pct_within;  ///< standing: true COP % range
   std::optional<double> max_seat_force_N;               ///< peak seat force (a hard landing)
+  /// The reaction stated on the bus is what the suit does (unset: judged in fault runs).
+  std::optional<bool> reaction_performed;
 };
 
 /// Oracle thresholds.
