@@ -20,6 +20,7 @@ add_library(halemu_emu_plant
   src/scenario_patient.cpp
   src/plant.cpp
   src/oracle.cpp
+  src/reaction_check.cpp
   src/recorder.cpp
   src/trace_units.cpp
   src/perturbation.cpp
