@@ -96,34 +96,21 @@ int SubmitSlurm(const CampaignOptions& opt, const Campaign& campaign, size_t tot
   job.sbatch_args = s.sbatch_args;
   job.setup = s.setup;
   // --resume: only the shards not done, their indices kept (the array's own count differs)
-  std::string shard_arg = " --shard";
   if (opt.resume) {
-    slurm::Record rec;
     std::string error;
-    if (slurm::ReadRecord(out, &rec, &error)) {
-      if (rec.job.tasks != job.tasks || rec.job.file != job.file) {
-        std::cerr << "halemu campaign: --slurm --resume: " << out << " holds " << rec.job.tasks
-                  << " shards of " << rec.job.file << ", not " << job.tasks << " of " << job.file
-                  << " (give the same --array-max)" << std::endl;
-        return kExitBadInput;
-      }
-      for (const slurm::ShardStatus& st : slurm::BatchStatus(out, true, &error)) {
-        if (st.state == "running") {
-          std::cerr << "halemu campaign: --slurm --resume: shard " << st.index
-                    << " is still running (" << st.detail << "); wait or scancel it" << std::endl;
-          return kExitBadInput;
-        }
-        if (st.state != "done") job.only_tasks.push_back(st.index);
-      }
-      if (job.only_tasks.empty()) {
-        std::cout << "halemu campaign: every shard of " << out
-                  << " is done; nothing to resubmit (halemu campaign merge --out " << out << ")"
-                  << std::endl;
-        return kExitPass;
-      }
-      shard_arg = " --shard \"$SLURM_ARRAY_TASK_ID/" + std::to_string(job.tasks) + "\"";
+    const bool before = fs::exists(out + "/slurm.json");
+    if (!slurm::PlanResubmission(&job, &error)) {
+      std::cerr << "halemu campaign: --slurm --resume: " << error << std::endl;
+      return kExitBadInput;
+    }
+    if (before && job.only_tasks.empty()) {
+      std::cout << "halemu campaign: every shard of " << out
+                << " is done; nothing to resubmit (halemu campaign merge --out " << out << ")"
+                << std::endl;
+      return kExitPass;
     }
   }
+  const std::string shard_arg = slurm::ShardArgument(job);
   const std::string self = batch::ShellQuote(s.halemu.empty() ? opt.self_path : s.halemu);
   std::string task = self + " campaign " + batch::ShellQuote(job.file) + shard_arg + " --out " +
                      batch::ShellQuote(out + "/" + job.shard_dir) + " --resume --jobs " +

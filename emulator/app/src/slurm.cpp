@@ -453,6 +453,34 @@ std::vector<ShardStatus> BatchStatus(const std::string& out_dir, bool query, std
   return shards;
 }
 
+bool PlanResubmission(ArrayJob* job, std::string* error) {
+  Record rec;
+  std::string none;
+  if (!ReadRecord(job->out_dir, &rec, &none)) return true;
+  if (rec.job.tasks != job->tasks || rec.job.file != job->file) {
+    *error = job->out_dir + " holds " + std::to_string(rec.job.tasks) + " shards of " +
+             rec.job.file + ", not " + std::to_string(job->tasks) + " of " + job->file +
+             " (give the same --array-max)";
+    return false;
+  }
+  job->only_tasks.clear();
+  for (const ShardStatus& s : BatchStatus(job->out_dir, true, error)) {
+    if (s.state == "running") {
+      *error = "shard " + std::to_string(s.index) + " is still running (" + s.detail +
+               "); wait for it or scancel it";
+      return false;
+    }
+    if (s.state != "done") job->only_tasks.push_back(s.index);
+  }
+  return true;
+}
+
+std::string ShardArgument(const ArrayJob& job) {
+  return job.only_tasks.empty()
+             ? std::string(" --shard")
+             : " --shard \"$SLURM_ARRAY_TASK_ID/" + std::to_string(job.tasks) + "\"";
+}
+
 int PrintStatus(const std::string& out_dir, bool query) {
   std::string error;
   const std::vector<ShardStatus> shards = BatchStatus(out_dir, query, &error);

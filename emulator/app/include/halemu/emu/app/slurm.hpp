@@ -52,6 +52,16 @@ struct Submission {
 /// `submissions`). False with *error (sbatch's own message) when a submission fails.
 bool Submit(const ArrayJob& job, bool dry_run, Submission* submission, std::string* error);
 
+/// `--slurm --resume`: the shards of job.out_dir's earlier submission that are not done go
+/// into job->only_tasks (empty: all done, nothing to submit). False with *error when OUT has
+/// another batch (other file or task count) or a shard still runs. Without an earlier
+/// slurm.json, job is left as it is (a first submission).
+bool PlanResubmission(ArrayJob* job, std::string* error);
+
+/// The task command's shard argument: " --shard" (the array's own position) for a first
+/// submission, ' --shard "$SLURM_ARRAY_TASK_ID/<tasks>"' for a resubmission of some tasks.
+std::string ShardArgument(const ArrayJob& job);
+
 /// OUT/slurm.json read back (the ArrayJob's figures and the job ids).
 struct Record {
   ArrayJob job;
