@@ -33,7 +33,7 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
   CLI::Option* shard_opt =
       c->add_option("--shard", args->shard,
                     "run shard i of n of the matrix (i/n); a bare --shard in a Slurm array task "
-                    "takes the task's (SLURM_ARRAY_TASK_ID etc.)")
+                    "takes the task's (SLURM_ARRAY_TASK_ID etc.; default: the whole matrix, 1/1)")
           ->expected(0, 1);
   c->add_option("--out", opt.out_dir,
                 "output folder (default campaigns/<name>); {shard} is replaced by the shard's "
@@ -54,7 +54,7 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
               "submit both with sbatch (docs/cluster.md)");
   c->add_flag("--slurm-dry-run", sl.dry_run, "like --slurm, but only write the scripts");
   c->add_option("--partition", sl.partition, "--slurm: the partition (default: the cluster's)");
-  c->add_option("--time", sl.time, "--slurm: time limit of each array task (e.g. 30, 2:00:00)");
+  c->add_option("--time", sl.time, "--slurm: time limit of each array task, e.g. 30, 2:00:00 (default: the partition's)");
   c->add_option("--array-max", sl.array_max, "--slurm: at most this many array tasks (shards)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
@@ -62,12 +62,13 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   c->add_option("--sbatch-arg", sl.sbatch_args,
-                "--slurm: one more #SBATCH option, e.g. --sbatch-arg=--account=lab (repeatable)")
+                "--slurm: one more #SBATCH option, e.g. --sbatch-arg=--account=lab (repeatable; default: "
+                "none)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   c->add_option("--slurm-setup", sl.setup,
                 "--slurm: a shell line the tasks run first, e.g. 'module load halemu' "
-                "(repeatable)")
+                "(repeatable; default: none)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   c->add_option("--slurm-halemu", sl.halemu,
