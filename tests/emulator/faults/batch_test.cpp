@@ -20,6 +20,8 @@
 #include "halemu/emu/app/campaign.hpp"
 #include "halemu/emu/app/slurm.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 namespace halemu::emu::batch {
 namespace {
 
@@ -327,3 +329,68 @@ TEST(BatchSlurm, TheArrayScriptRunsEachShardOnTheSharedFolder) {
 
 }  // namespace
 }  // namespace halemu::emu::batch
+
+namespace halemu::emu {
+namespace {
+
+namespace fs = std::filesystem;
+
+// a shard's campaign.json as a task leaves it: rows of the given matrix indices, all passed
+std::string ShardTable(const std::string& file, const std::vector<CampaignRun>& matrix,
+                       const std::vector<int>& indices, const std::string& shard) {
+  std::string rows;
+  for (int i : indices) {
+    const CampaignRun& r = matrix[static_cast<size_t>(i)];
+    std::string faults;
+    for (const auto& f : r.faults) faults += (faults.empty() ? "\"" : ", \"") + f + "\"";
+    rows += std::string(rows.empty() ? "" : ",") + "\n{\"run\": \"" + r.id + "\", \"index\": " +
+            std::to_string(i) + ", \"scenario\": \"" + r.scenario + "\", \"seed\": " +
+            std::to_string(r.seed) + ", \"faults\": [" + faults + "], \"trigger\": \"" +
+            r.trigger + "\", \"pass\": true, \"exit_code\": 0, \"failed\": \"\", " +
+            "\"detection_latency_s\": 0.005, \"first_seen_latency_s\": 0.004, \"wall_s\": 1.5, " +
+            "\"out\": \"runs/" + r.id + "\", \"command\": \"halemu run x\", \"not_judged\": \"\"}";
+  }
+  return "{\"name\": \"m\", \"campaign_file\": \"" + file + "\", \"shard\": \"" + shard +
+         "\", \"matrix_runs\": " + std::to_string(matrix.size()) +
+         ", \"interrupted\": false, \"rows\": [" + rows + "]}";
+}
+
+TEST(CampaignMerge, AMissingShardIsNamedAndItsRunsAreErrors) {
+  const std::string d = fs::temp_directory_path().string() + "/halemu-merge-test-" +
+                        std::to_string(getpid());
+  fs::remove_all(d);
+  fs::create_directories(d + "/s1");
+  fs::create_directories(d + "/s2");  // started, never finished: no campaign.json
+  const std::string file = d + "/m.yaml";
+  std::ofstream(file) << "name: m\nscenarios: [" << HALEMU_WORLDS_DIR
+                      << "/faults/seated.yaml]\nseeds: [1, 2]\nnominal: true\n"
+                         "faults:\n  - {id: S2, target: knee_l, at_s: 1}\n";
+  const std::vector<CampaignRun> matrix = ExpandCampaign(LoadCampaign(file));
+  ASSERT_EQ(matrix.size(), 4U);
+  // shard 1/2 holds indices 0 and 2
+  std::ofstream(d + "/s1/campaign.json") << ShardTable(file, matrix, {0, 2}, "1/2");
+  EXPECT_EQ(MergeCampaigns(d + "/merged", {d + "/s1", d + "/s2"}), 1);
+  const YAML::Node j = YAML::LoadFile(d + "/merged/campaign.json");
+  EXPECT_EQ(j["pass"].Scalar(), "false");
+  EXPECT_EQ(j["completed"].as<int>(), 2);
+  EXPECT_EQ(j["missing_runs"].as<int>(), 2);
+  ASSERT_EQ(j["missing_shards"].size(), 1U);
+  EXPECT_EQ(j["missing_shards"][0]["dir"].Scalar(), "../s2");
+  EXPECT_NE(j["missing_shards"][0]["reason"].Scalar().find("no campaign.json"), std::string::npos);
+  // the rows link their runs relative to the merged table
+  EXPECT_EQ(j["rows"][0]["out"].Scalar(), "../s1/runs/r0000");
+  // JUnit: two passing cases, the two runs of shard 2 as errors saying which shard
+  std::ifstream in(d + "/merged/campaign.junit.xml");
+  std::stringstream x;
+  x << in.rdbuf();
+  EXPECT_NE(x.str().find("tests=\"4\" failures=\"0\" errors=\"2\""), std::string::npos) << x.str();
+  EXPECT_NE(x.str().find("not run: shard 2/2"), std::string::npos) << x.str();
+  std::ifstream md(d + "/merged/report.md");
+  std::stringstream m;
+  m << md.rdbuf();
+  EXPECT_NE(m.str().find("## Missing"), std::string::npos);
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace halemu::emu
