@@ -193,7 +193,7 @@ int RunCampaign(const CampaignOptions& opt) {
     return kExitBadInput;
   }
   std::cout << "halemu campaign: " << campaign.name << ": " << runs.size() << " of " << all.size()
-            << " runs (shard " << shard.Text() << (opt.shard_count > 1 ? "" : "") << "), "
+            << " runs (shard " << shard.Text() << "), "
             << opt.jobs << " in parallel" << (opt.resume ? ", resuming" : "") << ", keep "
             << batch::KeepName(opt.keep) << " -> " << out << std::endl;
   batch::WriteManifest(out, "campaign", campaign.name, Absolute(opt.campaign_path), shard,

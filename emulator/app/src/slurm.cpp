@@ -426,6 +426,11 @@ std::vector<ShardStatus> BatchStatus(const std::string& out_dir, bool query, std
     shard.count = rec.job.tasks;
     ShardStatus s = FromFiles(out_dir, batch::ExpandShardPattern(rec.job.shard_dir, shard),
                               rec.job.table, i);
+    // a shard that has not started: its size from the matrix (run k is in shard k % n + 1)
+    if (s.runs == 0 && static_cast<size_t>(i) <= rec.job.matrix_runs) {
+      s.runs = static_cast<int>((rec.job.matrix_runs - static_cast<size_t>(i)) /
+                                    static_cast<size_t>(rec.job.tasks) + 1);
+    }
     const auto it = tasks.find(i);
     if (it == tasks.end()) {
       if (s.state == "missing" && query && job_of.count(i) != 0) {
