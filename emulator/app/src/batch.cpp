@@ -327,7 +327,7 @@ bool ExecuteRuns(const std::vector<BatchRun>& runs, const ExecuteOptions& opt,
 
 void WriteManifest(const std::string& out_dir, const std::string& kind, const std::string& name,
                    const std::string& file, const Shard& shard, size_t matrix_runs,
-                   const std::vector<BatchRun>& runs) {
+                   const std::vector<BatchRun>& runs, const std::string& self_path) {
   std::ostringstream m;
   m << "{\n  \"schema\": \"halemu-batch/1\",\n  \"kind\": " << json::Str(kind)
     << ",\n  \"name\": " << json::Str(name) << ",\n  \"file\": " << json::Str(file)
@@ -336,7 +336,12 @@ void WriteManifest(const std::string& out_dir, const std::string& kind, const st
   for (size_t i = 0; i < runs.size(); ++i) {
     m << (i ? ", " : "") << json::Str(runs[i].id);
   }
-  m << "]\n}\n";
+  m << "],\n  \"commands\": {";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    m << (i ? "," : "") << "\n    " << json::Str(runs[i].id) << ": "
+      << json::Str(ReplayCommand(self_path, runs[i], RunDir(out_dir, runs[i])));
+  }
+  m << "\n  }\n}\n";
   const std::string path = out_dir + "/batch.json";
   {
     std::ofstream out(path + ".part");

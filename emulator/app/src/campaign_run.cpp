@@ -197,7 +197,7 @@ int RunCampaign(const CampaignOptions& opt) {
             << opt.jobs << " in parallel" << (opt.resume ? ", resuming" : "") << ", keep "
             << batch::KeepName(opt.keep) << " -> " << out << std::endl;
   batch::WriteManifest(out, "campaign", campaign.name, Absolute(opt.campaign_path), shard,
-                       all.size(), batch_runs);
+                       all.size(), batch_runs, opt.self_path);
   if (opt.keep != batch::Keep::kNone) ShareReportScript(out);
 
   // every run through the batch unit, judged as it ends
@@ -290,6 +290,45 @@ void ReadShardTable(const std::string& dir, const std::string& out_dir, const YA
   }
 }
 
+// the complete runs of a shard folder without campaign.json, from its batch.json
+void RecoverRuns(const std::string& dir, const std::string& out_dir, const Campaign& campaign,
+                 const std::vector<CampaignRun>& matrix, std::set<int>* seen,
+                 std::vector<RunResult>* results) {
+  YAML::Node manifest;
+  try {
+    manifest = YAML::LoadFile(dir + "/batch.json");
+  } catch (const std::exception&) {
+    return;
+  }
+  if (!manifest["runs"] || !manifest["runs"].IsSequence()) return;
+  std::map<std::string, const CampaignRun*> by_id;
+  for (const CampaignRun& r : matrix) by_id[r.id] = &r;
+  for (const auto& id_node : manifest["runs"]) {
+    const std::string id = id_node.Scalar();
+    const std::string run_dir = dir + "/runs/" + id;
+    const auto it = by_id.find(id);
+    if (it == by_id.end() || seen->count(it->second->index) != 0 || !batch::RunComplete(run_dir)) {
+      continue;
+    }
+    RunResult r;
+    r.run = *it->second;
+    try {
+      const YAML::Node s = YAML::LoadFile(run_dir + "/summary.json");
+      r.exit_code = s["pass"] && s["pass"].Scalar() == "true" ? kExitPass : kExitFail;
+      r.wall_s = s["wall_time_s"] ? s["wall_time_s"].as<double>() : 0.0;
+    } catch (const std::exception&) {
+      continue;
+    }
+    campaign_detail::ReadSummary(run_dir + "/summary.json", campaign.nominal_only_verdicts, &r);
+    if (manifest["commands"] && manifest["commands"][id]) {
+      r.command = manifest["commands"][id].Scalar();
+    }
+    r.out_dir = RelativeTo(run_dir, out_dir);
+    seen->insert(r.run.index);
+    results->push_back(r);
+  }
+}
+
 }  // namespace
 
 int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& given) {
@@ -318,6 +357,7 @@ int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& g
   std::vector<RunResult> results;
   std::set<int> seen;
   std::vector<std::pair<std::string, std::string>> unfinished;  // folder, why
+  std::vector<std::string> tableless;  // folders of shards killed before their table
   try {
     for (const std::string& dir : dirs) {
       const std::string path = dir + "/campaign.json";
@@ -329,6 +369,7 @@ int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& g
         const auto it = reasons.find(Absolute(dir));
         unfinished.emplace_back(dir, it != reasons.end() ? it->second
                                                           : "missing: no campaign.json");
+        tableless.push_back(dir);
         continue;
       }
       const std::string name = j["name"].Scalar(), file = j["campaign_file"].Scalar();
@@ -386,11 +427,20 @@ int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& g
     info.missing_shards.push_back(m);
   }
   std::vector<CampaignRun> matrix;
+  Campaign campaign;
   try {
-    matrix = ExpandCampaign(LoadCampaign(info.file));
+    campaign = LoadCampaign(info.file);
+    matrix = ExpandCampaign(campaign);
   } catch (const std::exception& e) {
     std::cerr << "halemu campaign merge: the missing runs are not named: " << e.what() << std::endl;
   }
+  // a shard killed before it wrote its table (SIGKILL, a node lost): its complete runs
+  // still count, read from their summaries as --resume would
+  for (const std::string& dir : tableless) {
+    RecoverRuns(dir, out_dir, campaign, matrix, &seen, &results);
+  }
+  std::sort(results.begin(), results.end(),
+            [](const RunResult& a, const RunResult& b) { return a.run.index < b.run.index; });
   for (const CampaignRun& r : matrix) {
     if (seen.count(r.index) != 0) continue;
     std::string why = "in none of the shards' tables";

@@ -389,6 +389,27 @@ TEST(CampaignMerge, AMissingShardIsNamedAndItsRunsAreErrors) {
   std::stringstream m;
   m << md.rdbuf();
   EXPECT_NE(m.str().find("## Missing"), std::string::npos);
+  // shard 2 was killed outright after one complete run (r0001), its manifest in place:
+  // that run counts, from its summary; r0003 stays missing
+  std::ofstream(d + "/s2/batch.json")
+      << "{\"runs\": [\"r0001\", \"r0003\"], \"commands\": {\"r0001\": \"halemu run y\"}}";
+  fs::create_directories(d + "/s2/runs/r0001");
+  fs::create_directories(d + "/s2/runs/r0003");
+  std::ofstream(d + "/s2/runs/r0001/summary.json")
+      << "{\"pass\": true, \"interrupted\": false, \"wall_time_s\": 2.5, \"verdicts\": [], "
+         "\"failures\": [], \"faults\": [{\"detection_latency_s\": 0.007}]}";
+  std::ofstream(d + "/s2/runs/r0003/summary.json") << "{\"pass\": true, \"interrupted\": true}";
+  EXPECT_EQ(MergeCampaigns(d + "/merged", {d + "/s1", d + "/s2"}), 1);
+  const YAML::Node k = YAML::LoadFile(d + "/merged/campaign.json");
+  EXPECT_EQ(k["completed"].as<int>(), 3);
+  EXPECT_EQ(k["missing_runs"].as<int>(), 1);
+  ASSERT_EQ(k["rows"].size(), 3U);
+  const YAML::Node r1 = k["rows"][1];
+  EXPECT_EQ(r1["run"].Scalar(), "r0001");
+  EXPECT_EQ(r1["pass"].Scalar(), "true");
+  EXPECT_EQ(r1["command"].Scalar(), "halemu run y");
+  EXPECT_EQ(r1["out"].Scalar(), "../s2/runs/r0001");
+  EXPECT_DOUBLE_EQ(r1["detection_latency_s"].as<double>(), 0.007);
   fs::remove_all(d);
 }
 

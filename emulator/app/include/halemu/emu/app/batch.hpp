@@ -131,10 +131,11 @@ bool ExecuteRuns(const std::vector<BatchRun>& runs, const ExecuteOptions& option
 
 /// OUT/batch.json, written before the runs start: what this folder should end up holding
 /// (kind "campaign" | "population", name, the input file, the shard, the matrix size, the
-/// run ids with their folders), read by `status` while the runs are under way.
+/// process id, the run ids and, per id, its ReplayCommand), read by `status` while the runs
+/// are under way and by a merge that finds no table (a task killed outright).
 void WriteManifest(const std::string& out_dir, const std::string& kind, const std::string& name,
                    const std::string& file, const Shard& shard, size_t matrix_runs,
-                   const std::vector<BatchRun>& runs);
+                   const std::vector<BatchRun>& runs, const std::string& self_path);
 
 /// One test case of a JUnit report.
 struct JUnitCase {
