@@ -5,6 +5,7 @@
 # StopCluster (also from the EXIT trap) stops every daemon it started, by its pid.
 
 CLUSTER_PIDS=()
+CLUSTER_SOCKET_DIR=""
 
 # a TCP port nobody listens on
 FreePort() {
@@ -19,6 +20,8 @@ StopCluster() {
     kill -KILL "$pid" 2>/dev/null || true
   done
   CLUSTER_PIDS=()
+  [ -z "$CLUSTER_SOCKET_DIR" ] || rm -rf "$CLUSTER_SOCKET_DIR"
+  CLUSTER_SOCKET_DIR=""
 }
 
 # StartCluster DIR: writes DIR/slurm.conf and a munge key, starts the three daemons, waits
@@ -32,12 +35,20 @@ StartCluster() {
   # munge: a fresh key, owner-only, the daemon on its own socket
   dd if=/dev/urandom of="$d/munge/munge.key" bs=1024 count=1 status=none
   chmod 0400 "$d/munge/munge.key"
-  munged --foreground --force --key-file="$d/munge/munge.key" --socket="$d/munge/munge.socket" \
+  # the socket in a short folder of its own: a unix socket path has at most 107 bytes
+  CLUSTER_SOCKET_DIR=$(mktemp -d /tmp/halemu-munge.XXXXXX)
+  local socket=$CLUSTER_SOCKET_DIR/munge.socket
+  munged --foreground --force --key-file="$d/munge/munge.key" --socket="$socket" \
     --pid-file="$d/munge/munged.pid" --log-file="$d/log/munged.log" \
     --seed-file="$d/munge/munged.seed" >"$d/log/munged.out" 2>&1 &
   CLUSTER_PIDS+=($!)
-  for _ in $(seq 1 100); do [ -S "$d/munge/munge.socket" ] && break; sleep 0.1; done
-  [ -S "$d/munge/munge.socket" ] || { echo "cluster: munged did not start:"; cat "$d/log/munged.out" "$d/log/munged.log"; return 1; }
+  for _ in $(seq 1 100); do [ -S "$socket" ] && break; sleep 0.1; done
+  [ -S "$socket" ] || { echo "cluster: munged did not start:"; cat "$d/log/munged.out" "$d/log/munged.log"; return 1; }
+  # slurmd's spool holds the job scripts (executed) and the steps' unix sockets (short
+  # paths): the short /tmp folder, unless /tmp is mounted noexec
+  local spool=$CLUSTER_SOCKET_DIR/spool
+  if findmnt -no OPTIONS -T /tmp 2>/dev/null | grep -q noexec; then spool=$d/spool; fi
+  mkdir -p "$spool"
   local ctld_port node_port
   ctld_port=$(FreePort)
   node_port=$(FreePort)
@@ -50,9 +61,9 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$d/munge/munge.socket
+AuthInfo=socket=$socket
 StateSaveLocation=$d/state
-SlurmdSpoolDir=$d/spool
+SlurmdSpoolDir=$spool
 SlurmctldPidFile=$d/slurmctld.pid
 SlurmdPidFile=$d/slurmd.pid
 SlurmctldLogFile=$d/log/slurmctld.log
