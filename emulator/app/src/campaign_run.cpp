@@ -96,34 +96,21 @@ int SubmitSlurm(const CampaignOptions& opt, const Campaign& campaign, size_t tot
   job.sbatch_args = s.sbatch_args;
   job.setup = s.setup;
   // --resume: only the shards not done, their indices kept (the array's own count differs)
-  std::string shard_arg = " --shard";
   if (opt.resume) {
-    slurm::Record rec;
     std::string error;
-    if (slurm::ReadRecord(out, &rec, &error)) {
-      if (rec.job.tasks != job.tasks || rec.job.file != job.file) {
-        std::cerr << "halemu campaign: --slurm --resume: " << out << " holds " << rec.job.tasks
-                  << " shards of " << rec.job.file << ", not " << job.tasks << " of " << job.file
-                  << " (give the same --array-max)" << std::endl;
-        return kExitBadInput;
-      }
-      for (const slurm::ShardStatus& st : slurm::BatchStatus(out, true, &error)) {
-        if (st.state == "running") {
-          std::cerr << "halemu campaign: --slurm --resume: shard " << st.index
-                    << " is still running (" << st.detail << "); wait or scancel it" << std::endl;
-          return kExitBadInput;
-        }
-        if (st.state != "done") job.only_tasks.push_back(st.index);
-      }
-      if (job.only_tasks.empty()) {
-        std::cout << "halemu campaign: every shard of " << out
-                  << " is done; nothing to resubmit (halemu campaign merge --out " << out << ")"
-                  << std::endl;
-        return kExitPass;
-      }
-      shard_arg = " --shard \"$SLURM_ARRAY_TASK_ID/" + std::to_string(job.tasks) + "\"";
+    const bool before = fs::exists(out + "/slurm.json");
+    if (!slurm::PlanResubmission(&job, &error)) {
+      std::cerr << "halemu campaign: --slurm --resume: " << error << std::endl;
+      return kExitBadInput;
+    }
+    if (before && job.only_tasks.empty()) {
+      std::cout << "halemu campaign: every shard of " << out
+                << " is done; nothing to resubmit (halemu campaign merge --out " << out << ")"
+                << std::endl;
+      return kExitPass;
     }
   }
+  const std::string shard_arg = slurm::ShardArgument(job);
   const std::string self = batch::ShellQuote(s.halemu.empty() ? opt.self_path : s.halemu);
   std::string task = self + " campaign " + batch::ShellQuote(job.file) + shard_arg + " --out " +
                      batch::ShellQuote(out + "/" + job.shard_dir) + " --resume --jobs " +
@@ -206,11 +193,11 @@ int RunCampaign(const CampaignOptions& opt) {
     return kExitBadInput;
   }
   std::cout << "halemu campaign: " << campaign.name << ": " << runs.size() << " of " << all.size()
-            << " runs (shard " << shard.Text() << (opt.shard_count > 1 ? "" : "") << "), "
+            << " runs (shard " << shard.Text() << "), "
             << opt.jobs << " in parallel" << (opt.resume ? ", resuming" : "") << ", keep "
             << batch::KeepName(opt.keep) << " -> " << out << std::endl;
   batch::WriteManifest(out, "campaign", campaign.name, Absolute(opt.campaign_path), shard,
-                       all.size(), batch_runs);
+                       all.size(), batch_runs, opt.self_path);
   if (opt.keep != batch::Keep::kNone) ShareReportScript(out);
 
   // every run through the batch unit, judged as it ends
@@ -303,6 +290,45 @@ void ReadShardTable(const std::string& dir, const std::string& out_dir, const YA
   }
 }
 
+// the complete runs of a shard folder without campaign.json, from its batch.json
+void RecoverRuns(const std::string& dir, const std::string& out_dir, const Campaign& campaign,
+                 const std::vector<CampaignRun>& matrix, std::set<int>* seen,
+                 std::vector<RunResult>* results) {
+  YAML::Node manifest;
+  try {
+    manifest = YAML::LoadFile(dir + "/batch.json");
+  } catch (const std::exception&) {
+    return;
+  }
+  if (!manifest["runs"] || !manifest["runs"].IsSequence()) return;
+  std::map<std::string, const CampaignRun*> by_id;
+  for (const CampaignRun& r : matrix) by_id[r.id] = &r;
+  for (const auto& id_node : manifest["runs"]) {
+    const std::string id = id_node.Scalar();
+    const std::string run_dir = dir + "/runs/" + id;
+    const auto it = by_id.find(id);
+    if (it == by_id.end() || seen->count(it->second->index) != 0 || !batch::RunComplete(run_dir)) {
+      continue;
+    }
+    RunResult r;
+    r.run = *it->second;
+    try {
+      const YAML::Node s = YAML::LoadFile(run_dir + "/summary.json");
+      r.exit_code = s["pass"] && s["pass"].Scalar() == "true" ? kExitPass : kExitFail;
+      r.wall_s = s["wall_time_s"] ? s["wall_time_s"].as<double>() : 0.0;
+    } catch (const std::exception&) {
+      continue;
+    }
+    campaign_detail::ReadSummary(run_dir + "/summary.json", campaign.nominal_only_verdicts, &r);
+    if (manifest["commands"] && manifest["commands"][id]) {
+      r.command = manifest["commands"][id].Scalar();
+    }
+    r.out_dir = RelativeTo(run_dir, out_dir);
+    seen->insert(r.run.index);
+    results->push_back(r);
+  }
+}
+
 }  // namespace
 
 int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& given) {
@@ -331,6 +357,7 @@ int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& g
   std::vector<RunResult> results;
   std::set<int> seen;
   std::vector<std::pair<std::string, std::string>> unfinished;  // folder, why
+  std::vector<std::string> tableless;  // folders of shards killed before their table
   try {
     for (const std::string& dir : dirs) {
       const std::string path = dir + "/campaign.json";
@@ -342,6 +369,7 @@ int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& g
         const auto it = reasons.find(Absolute(dir));
         unfinished.emplace_back(dir, it != reasons.end() ? it->second
                                                           : "missing: no campaign.json");
+        tableless.push_back(dir);
         continue;
       }
       const std::string name = j["name"].Scalar(), file = j["campaign_file"].Scalar();
@@ -399,11 +427,20 @@ int MergeCampaigns(const std::string& out_dir, const std::vector<std::string>& g
     info.missing_shards.push_back(m);
   }
   std::vector<CampaignRun> matrix;
+  Campaign campaign;
   try {
-    matrix = ExpandCampaign(LoadCampaign(info.file));
+    campaign = LoadCampaign(info.file);
+    matrix = ExpandCampaign(campaign);
   } catch (const std::exception& e) {
     std::cerr << "halemu campaign merge: the missing runs are not named: " << e.what() << std::endl;
   }
+  // a shard killed before it wrote its table (SIGKILL, a node lost): its complete runs
+  // still count, read from their summaries as --resume would
+  for (const std::string& dir : tableless) {
+    RecoverRuns(dir, out_dir, campaign, matrix, &seen, &results);
+  }
+  std::sort(results.begin(), results.end(),
+            [](const RunResult& a, const RunResult& b) { return a.run.index < b.run.index; });
   for (const CampaignRun& r : matrix) {
     if (seen.count(r.index) != 0) continue;
     std::string why = "in none of the shards' tables";

@@ -426,6 +426,11 @@ std::vector<ShardStatus> BatchStatus(const std::string& out_dir, bool query, std
     shard.count = rec.job.tasks;
     ShardStatus s = FromFiles(out_dir, batch::ExpandShardPattern(rec.job.shard_dir, shard),
                               rec.job.table, i);
+    // a shard that has not started: its size from the matrix (run k is in shard k % n + 1)
+    if (s.runs == 0 && static_cast<size_t>(i) <= rec.job.matrix_runs) {
+      s.runs = static_cast<int>((rec.job.matrix_runs - static_cast<size_t>(i)) /
+                                    static_cast<size_t>(rec.job.tasks) + 1);
+    }
     const auto it = tasks.find(i);
     if (it == tasks.end()) {
       if (s.state == "missing" && query && job_of.count(i) != 0) {
@@ -451,6 +456,34 @@ std::vector<ShardStatus> BatchStatus(const std::string& out_dir, bool query, std
     shards.push_back(s);
   }
   return shards;
+}
+
+bool PlanResubmission(ArrayJob* job, std::string* error) {
+  Record rec;
+  std::string none;
+  if (!ReadRecord(job->out_dir, &rec, &none)) return true;
+  if (rec.job.tasks != job->tasks || rec.job.file != job->file) {
+    *error = job->out_dir + " holds " + std::to_string(rec.job.tasks) + " shards of " +
+             rec.job.file + ", not " + std::to_string(job->tasks) + " of " + job->file +
+             " (give the same --array-max)";
+    return false;
+  }
+  job->only_tasks.clear();
+  for (const ShardStatus& s : BatchStatus(job->out_dir, true, error)) {
+    if (s.state == "running") {
+      *error = "shard " + std::to_string(s.index) + " is still running (" + s.detail +
+               "); wait for it or scancel it";
+      return false;
+    }
+    if (s.state != "done") job->only_tasks.push_back(s.index);
+  }
+  return true;
+}
+
+std::string ShardArgument(const ArrayJob& job) {
+  return job.only_tasks.empty()
+             ? std::string(" --shard")
+             : " --shard \"$SLURM_ARRAY_TASK_ID/" + std::to_string(job.tasks) + "\"";
 }
 
 int PrintStatus(const std::string& out_dir, bool query) {
