@@ -3,6 +3,7 @@
 add_executable(fw_core_test
   core/model_test.cpp
   core/closed_loop_test.cpp
+  core/arrival_test.cpp
   core/controller_test.cpp
   core/params_test.cpp
   core/phase_test.cpp

@@ -174,7 +174,8 @@ InProcessResult RunInProcess(const emu::Scenario& scenario, const std::string& e
     plant.ApplyCommands(InProcessLink::Commands(out));
     plant.SetMonitor(InProcessLink::Monitor(out.telemetry));
     plant.Advance();
-    oracle.Observe(plant.Truth(), phase, out.telemetry.reaction == fw::Reaction::kLower);
+    oracle.Observe(plant.Truth(), phase, out.telemetry.reaction == fw::Reaction::kLower ||
+                                            out.telemetry.reaction == fw::Reaction::kReturnToSeat);
     result.rows.push_back(emu::MakeTraceRow(plant.Truth(), plant.Measurements(),
                                             InProcessLink::External(out.telemetry)));
   }

@@ -1020,7 +1020,8 @@ void Runner::RecordPeriod(double load) {
   std::fputc('\n', trace_);
   ++trace_rows_;
   oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1,
-                   view.has_state && view.reaction == br::kReactionLower);
+                   view.has_state && (view.reaction == br::kReactionLower ||
+                                       view.reaction == br::kReactionReturnToSeat));
   ObserveFaults();
   if (trace_rows_ % 250 == 0) {
     std::fflush(trace_);

@@ -224,6 +224,17 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(standing_max_rad),
     HALEMU_PARAM_FIELD(start_standing_seat_knee_rad),
     HALEMU_PARAM_FIELD(comm_error_window_frames),
+    HALEMU_PARAM_FIELD(stand_min_frf_N_per_kg),
+    HALEMU_PARAM_FIELD(rise_lag_margin_m),
+    HALEMU_PARAM_FIELD(rise_cop_min_load_fraction),
+    HALEMU_PARAM_FIELD(rise_lag_hold_max_us),
+    HALEMU_PARAM_FIELD(rise_arrival_check_fraction),
+    HALEMU_PARAM_FIELD(rise_arrival_min_frf_N_per_kg),
+    HALEMU_PARAM_FIELD(rise_arrival_cop_margin_m),
+    HALEMU_PARAM_FIELD(rise_arrival_debounce_us),
+    HALEMU_PARAM_FIELD(sit_cop_variation_factor),
+    HALEMU_PARAM_FIELD(sit_cop_variation_time_constant_s),
+    HALEMU_PARAM_FIELD(sit_cop_variation_min_m),
 };
 #undef HALEMU_PARAM_FIELD
 

@@ -158,6 +158,16 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   } else {
     ResetStopLowering(&sup);
   }
+  // a rise returned to the seat (no fault): once down, seated again (phase 0, re-arming)
+  if (sup.rise_return && (sup.stop_down || s->phase != Phase::kSitToStand)) {
+    const bool down = sup.stop_down && s->phase == Phase::kSitToStand;
+    sup.rise_return = false;
+    if (down && sup.fault_bits == 0) {
+      ResetStopLowering(&sup);
+      s->hold = false;
+      EnterPhase(p, Phase::kSitting, d, s);
+    }
+  }
   if (s->phase == Phase::kSeating && !s->hold) {
     const float u = Clamp(static_cast<float>(s->time_in_phase_us) /
                               static_cast<float>(p.seat_decay_us), 0.0F, 1.0F);

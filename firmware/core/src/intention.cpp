@@ -25,6 +25,8 @@ void EnterPhase(const Params& p, Phase next, const Derived& d, State* s) {
     case Phase::kSitToStand:
       // plan the rise from where the knees are; references start at the measured posture
       s->plan_time_us = 0;
+      s->rise_lag_held_us = 0;
+      s->rise_not_arrived.held_us = 0;
       for (int side = 0; side < kNumSides; ++side) {
         const float knee = d.angle_rad[JointIndex(side, kKnee)];
         // the seat the descents return to: the posture of the first rise after start-up
@@ -92,14 +94,63 @@ PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const Reac
   const float knee_l = d.angle_rad[JointIndex(kLeft, kKnee)];
   const float knee_r = d.angle_rad[JointIndex(kRight, kKnee)];
   const float knee_max = knee_l > knee_r ? knee_l : knee_r;
-  c.standing = s->standing.Update(s->phase == Phase::kSitToStand && knee_max < p.stand_knee_rad,
-                                  dt_us, p.stand_debounce_us);
+  // (4'') and the feet carrying him (stand_min_frf_N_per_kg): never standing on the seat
+  const bool feet_carry = p.stand_min_frf_N_per_kg <= 0.0F ||
+                          (d.cop_ok && f_per_kg >= p.stand_min_frf_N_per_kg);
+  c.standing = s->standing.Update(
+      s->phase == Phase::kSitToStand && knee_max < p.stand_knee_rad && feet_carry, dt_us,
+      p.stand_debounce_us);
+  // arrival: past rise_arrival_check_fraction of the rise plan's time (or with the plan held
+  // as long as it may be), he must be over his feet: the feet carrying
+  // rise_arrival_min_frf_N_per_kg and the measured COP in front of the heel pads by
+  // rise_arrival_cop_margin_m (the COP lost: the model CoM); otherwise the supervisor
+  // returns him to the seat (Reaction::kReturnToSeat), before any fault trips. The toe side
+  // is not judged: a nominal rise carries the COP to 95 % of the polygon after seat-off
+  // (docs/controller.md section 4 item 4), and going over the toes is not a sinking back
+  if (s->phase == Phase::kSitToStand && p.rise_arrival_check_fraction > 0.0F && !r.hold &&
+      !s->supervisor.rise_return) {
+    const float u = static_cast<float>(s->plan_time_us) * kUsToS / s->knee_plan[kLeft].duration_s;
+    const bool held_out =
+        p.rise_lag_margin_m > 0.0F && s->rise_lag_held_us >= p.rise_lag_hold_max_us;
+    const float heel = (p.pad_x_m[kHeel] > p.pad_x_m[kPadsPerShoe + kHeel]
+                            ? p.pad_x_m[kHeel]
+                            : p.pad_x_m[kPadsPerShoe + kHeel]) +
+                       p.rise_arrival_cop_margin_m;
+    const float x = d.cop_ok ? d.cop.x_cop_m : MeanModelCom(p, d);
+    const bool over = (!d.cop_ok || f_per_kg >= p.rise_arrival_min_frf_N_per_kg) && x >= heel;
+    if (s->rise_not_arrived.Update((u >= p.rise_arrival_check_fraction || held_out) && !over,
+                                   dt_us, p.rise_arrival_debounce_us)) {
+      s->supervisor.rise_return = true;
+    }
+  }
   // (5) the COP leaves the reference region (after the standing posture settled)
   const bool out = d.cop_ok && (s->cop_ref_m - d.cop.x_cop_m > p.sit_cop_back_m ||
                                 d.cop.x_cop_m - s->cop_ref_m > p.sit_cop_forth_m);
   const bool settled = s->time_in_phase_us >= p.stand_settle_us;
+  // (5') a deliberate push: beyond sit_cop_variation_factor times the standing COP's own
+  // variation, learnt while he stands inside the region (not from the push itself)
+  bool deliberate = true;
+  if (p.sit_cop_variation_factor > 0.0F) {
+    if (s->phase != Phase::kStanding || !d.cop_ok) {
+      if (s->phase != Phase::kStanding) s->stand_cop_primed = false;
+    } else if (!s->stand_cop_primed) {
+      s->stand_cop_mean_m = d.cop.x_cop_m;
+      s->stand_cop_dev_m = p.sit_cop_variation_min_m;
+      s->stand_cop_primed = true;
+    } else if (!out) {
+      const float a = LowPassAlpha(static_cast<float>(dt_us) * kUsToS,
+                                   p.sit_cop_variation_time_constant_s);
+      const float e = d.cop.x_cop_m - s->stand_cop_mean_m;
+      s->stand_cop_mean_m += a * e;
+      s->stand_cop_dev_m += a * (Abs(e) - s->stand_cop_dev_m);
+    }
+    const float dev = s->stand_cop_dev_m > p.sit_cop_variation_min_m ? s->stand_cop_dev_m
+                                                                      : p.sit_cop_variation_min_m;
+    const float moved = Abs(d.cop.x_cop_m - s->stand_cop_mean_m);
+    deliberate = s->stand_cop_primed && moved > p.sit_cop_variation_factor * dev;
+  }
   // (a latched fault that only inhibits starts does not stop him from sitting down)
-  c.sit_intent = s->sit.Update(s->phase == Phase::kStanding && settled && out, dt_us,
+  c.sit_intent = s->sit.Update(s->phase == Phase::kStanding && settled && out && deliberate, dt_us,
                                p.sit_debounce_us);
   // (6) the mean knee close to the seated angle of the rise start, or (6') the hip back
   // near the height it had then (a shank tilted back reaches the seat at a smaller knee):

@@ -270,6 +270,18 @@ ParamCheck ValidateParams(const Params& p) {
              p.descent_overrun_rad - 0.02F);
   c.Range("seat_search_depth_m", p.seat_search_depth_m, 0.01F, 0.05F);
   c.RangeInt("seat_search_wait_us", p.seat_search_wait_us, 50000, 5000000);
+  // the rise regulated on his arrival (appended: earlier checks keep their ordinals)
+  c.Range("stand_min_frf_N_per_kg", p.stand_min_frf_N_per_kg, 0.0F, 9.0F);
+  c.Range("rise_lag_margin_m", p.rise_lag_margin_m, 0.0F, 0.1F);
+  c.Range("rise_cop_min_load_fraction", p.rise_cop_min_load_fraction, 0.2F, 1.0F);
+  c.RangeInt("rise_lag_hold_max_us", p.rise_lag_hold_max_us, 0, 10000000);
+  c.Range("rise_arrival_check_fraction", p.rise_arrival_check_fraction, 0.0F, 1.0F);
+  c.Range("rise_arrival_min_frf_N_per_kg", p.rise_arrival_min_frf_N_per_kg, 1.0F, 9.0F);
+  c.Range("rise_arrival_cop_margin_m", p.rise_arrival_cop_margin_m, 0.0F, 0.05F);
+  c.RangeInt("rise_arrival_debounce_us", p.rise_arrival_debounce_us, 0, 2000000);
+  c.Range("sit_cop_variation_factor", p.sit_cop_variation_factor, 0.0F, 20.0F);
+  c.Range("sit_cop_variation_time_constant_s", p.sit_cop_variation_time_constant_s, 0.2F, 20.0F);
+  c.Range("sit_cop_variation_min_m", p.sit_cop_variation_min_m, 0.001F, 0.02F);
   return c.result;
 }
 

@@ -53,4 +53,10 @@ float MeanModelCom(const Params& p, const Derived& d) {
   return ModelCop(WholeBodyModel(p), q);
 }
 
+float ArrivalX(const Params& p, const Derived& d) {
+  const bool measured = d.cop_ok && d.cop.total_N >= p.rise_cop_min_load_fraction *
+                                                         p.total_mass_kg * p.gravity_mps2;
+  return measured ? d.cop.x_cop_m : MeanModelCom(p, d);
+}
+
 }  // namespace halemu::fw::step

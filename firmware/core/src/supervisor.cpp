@@ -123,7 +123,10 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
   }
   // a transfer far longer than planned (not while a protective stop has stopped it)
   if (transfer && !s->hold) {
-    const float planned_us = s->knee_plan[kLeft].duration_s * 1.0e6F;
+    // (the rise's plan time withheld while he lagged, rise_lag_margin_m, is planned time)
+    const float held_us =
+        s->phase == Phase::kSitToStand ? static_cast<float>(s->rise_lag_held_us) : 0.0F;
+    const float planned_us = s->knee_plan[kLeft].duration_s * 1.0e6F + held_us;
     if (static_cast<float>(s->time_in_phase_us) >
         planned_us + static_cast<float>(p.transfer_timeout_margin_us)) {
       d->active_bits |= kFaultTransferTimeout;
@@ -175,6 +178,19 @@ void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d) {
 }
 
 ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d) {
+  ReactionPlan r = FaultReaction(p, s, d);
+  // a rise that did not bring him over his feet is taken back, with or without a fault that
+  // does not already stop it
+  if (s.supervisor.rise_return && s.phase == Phase::kSitToStand && !r.hold && !r.torque_off) {
+    r.hold = true;
+    r.lower = true;
+    r.inhibit_start = true;
+    r.reaction = Reaction::kReturnToSeat;
+  }
+  return r;
+}
+
+ReactionPlan FaultReaction(const Params& p, const State& s, const Derived& d) {
   ReactionPlan r;
   const SupervisorState& sup = s.supervisor;
   const uint32_t bits = sup.fault_bits;

@@ -72,6 +72,21 @@ void UpdateReferences(const Params& p, const Derived& d, uint32_t dt_us, State* 
       s->cop_ref_m = Slew(s->cop_ref_m, p.cop_ref_m, p.descent_lean_cop_speed_mps * dt_s);
     }
   }
+  // rise, regulated on his arrival: the knee plan's clock slows while his weight lags the COP
+  // reference by more than rise_lag_margin_m (linearly: full speed at the margin, standing at
+  // twice it), for at most rise_lag_hold_max_us of plan time in one rise. The COP reference
+  // rides on the same clock, so it waits for him too; his arms and the ankles bring the
+  // weight forward while the knees wait (extending the knees with the weight behind the
+  // feet presses him back onto the seat)
+  if (s->phase == Phase::kSitToStand && p.rise_lag_margin_m > 0.0F &&
+      s->rise_lag_held_us < p.rise_lag_hold_max_us) {
+    const float lag_m = s->cop_ref_m - ArrivalX(p, d);
+    const float slow = Clamp((lag_m - p.rise_lag_margin_m) / p.rise_lag_margin_m, 0.0F, 1.0F);
+    auto back_us = static_cast<uint32_t>(std::lround(slow * static_cast<float>(dt_us)));
+    if (back_us > s->plan_time_us) back_us = s->plan_time_us;
+    s->plan_time_us -= back_us;
+    s->rise_lag_held_us += back_us;
+  }
   // phases 1 and 3: the COP reference moves with the transfer's progress (the knee plan's
   // profile) from where it started to the reference
   if (s->phase == Phase::kSitToStand ||

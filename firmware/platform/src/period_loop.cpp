@@ -93,6 +93,8 @@ const char* ReactionName(Reaction r) {
       return "torque_off";
     case Reaction::kLower:
       return "lower";
+    case Reaction::kReturnToSeat:
+      return "return_to_seat";
   }
   return "?";
 }

@@ -297,6 +297,10 @@ struct Heartbeat {
 /// TelemetryState::reaction 4 (DBC VAL_ REACTION 4 "LOWER"): a protective stop lowering him
 /// onto the seat, a sit the firmware commands.
 inline constexpr uint8_t kReactionLower = 4;
+/// TelemetryState::reaction 5 (DBC VAL_ REACTION 5 "RETURN_TO_SEAT"): a rise that did not
+/// bring him over his feet, taken back onto the seat along the stop's lowering plan (a
+/// commanded sit, as kReactionLower)
+inline constexpr uint8_t kReactionReturnToSeat = 5;
 
 /// Controller telemetry for the monitor: phase, supervisor reaction, faults, COP.
 struct TelemetryState {

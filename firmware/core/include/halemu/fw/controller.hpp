@@ -79,6 +79,8 @@ struct SupervisorState {
   bool stop_settling = false;      ///< on the seat: the torques decay to the seated output
   uint32_t stop_settle_us = 0;     ///< time since the settling began, us
   bool stop_down = false;          ///< settled on the seat: every unit off, as seated
+  /// the rise did not bring him over his feet: he is returned to the seat (no fault)
+  bool rise_return = false;
 };
 
 /// All mutable controller data (MuJoCo's mjData). Zero-initialise with Init.
@@ -110,6 +112,11 @@ struct State {
   float seat_frf_max_N = 0.0F;      ///< the most the feet carried since the search began, N
   Debouncer rearm{};                ///< start conditions false (arming)
   bool armed = false;               ///< a start may be detected
+  Debouncer rise_not_arrived{};     ///< rise: not over his feet past the arrival point
+  uint32_t rise_lag_held_us = 0;    ///< rise: plan time withheld while he lagged, us
+  float stand_cop_mean_m = 0.0F;    ///< standing: the COP where he stands (learnt), m
+  float stand_cop_dev_m = 0.0F;     ///< standing: its mean absolute deviation, m
+  bool stand_cop_primed = false;    ///< the two hold values
   // references
   /// the seat the descents return to: knee when the first phase 1 after start-up began (later
   /// rises start where a descent put him; controller.md section 4, item 11)

@@ -337,6 +337,40 @@ struct Params {
   /// [comm_error_limit, 16]. 8: three rejections in a row, and every other frame rejected
   /// (reorder, stale replay) both latch; two isolated rejections are tolerated.
   uint32_t comm_error_window_frames = 8;
+
+  // --- the rise regulated on his arrival over his feet (session 8, docs/controller.md
+  // section 2 "Arrival" and section 4 item 13; every switch default off until a sweep shows
+  // it better) ---------------------------------------------------------------------------
+  /// (4'') phase 2 only with the feet carrying at least this, per kg of total_mass_kg: never
+  /// "standing" while the seat carries him. 0: off (knees alone), N/kg, [0, 9]
+  float stand_min_frf_N_per_kg = 0.0F;
+  /// Rise: the knee plan's clock slows, and stands at twice this, while his CoM lags the COP
+  /// reference by more than this (the measured COP once the feet carry
+  /// rise_cop_min_load_fraction of his weight, the model CoM (13) before, or with the COP
+  /// lost). 0: off (the timed plan), m, [0, 0.1]
+  float rise_lag_margin_m = 0.0F;
+  /// The measured COP is his CoM's ground projection only with the feet carrying him: below
+  /// this fraction of m g (the seat or the bars carry the rest) the model CoM is used, [0.2, 1]
+  float rise_cop_min_load_fraction = 0.5F;
+  /// At most this much plan time withheld in one rise; then he is taken back to the seat
+  /// (with rise_arrival_check_fraction on), us, [0, 10 s]
+  uint32_t rise_lag_hold_max_us = 3000000;
+  /// Arrival check: once the rise plan is this far through its time (0..1), he must be over
+  /// his feet (the feet carrying rise_arrival_min_frf_N_per_kg, the measured COP at least
+  /// rise_arrival_cop_margin_m in front of the heel pads), or he is returned to the seat
+  /// (Reaction::kReturnToSeat). 0: off, [0, 1]
+  float rise_arrival_check_fraction = 0.0F;
+  float rise_arrival_min_frf_N_per_kg = 4.0F;  ///< over his feet: load, N/kg, [1, 9]
+  float rise_arrival_cop_margin_m = 0.03F;     ///< over his feet: COP before the heels, m, [0, 0.05]
+  uint32_t rise_arrival_debounce_us = 200000;  ///< not over his feet this long, us, [0, 2 s]
+  /// (5') the sit request also moves the COP from where he stands by more than this many
+  /// times the standing COP's own variation (its mean absolute deviation, learnt while
+  /// standing inside the region, sit_cop_variation_time_constant_s): trunk control and sway
+  /// move the COP within a few deviations, a deliberate push beyond them. 0: off (the
+  /// region alone), [0, 20]
+  float sit_cop_variation_factor = 0.0F;
+  float sit_cop_variation_time_constant_s = 2.0F;  ///< its learning, s, [0.2, 20]
+  float sit_cop_variation_min_m = 0.003F;  ///< the deviation at least this (quiet standing), m, [0.001, 0.02]
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).

@@ -96,4 +96,9 @@ bool SeatCarries(const Params& p, const Derived& d, const State& s, float most_N
 /// The model CoM (13) of the current posture (mean of the legs), from the ankle axis, m.
 float MeanModelCom(const Params& p, const Derived& d);
 
+/// Where his weight is along the feet during a rise, from the ankle axis, m: the measured COP
+/// once the feet carry rise_cop_min_load_fraction of m g (then it is his CoM's ground
+/// projection, quasi-statically), the model CoM (13) before that or with the COP lost.
+float ArrivalX(const Params& p, const Derived& d);
+
 }  // namespace halemu::fw::step

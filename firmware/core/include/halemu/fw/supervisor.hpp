@@ -17,8 +17,12 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
 /// stuck pots, descent overrun, the start-up self-test.
 void CheckMotion(const Params& p, uint32_t dt_us, State* s, Derived* d);
 
-/// The reactions implied by the latched faults in the current phase.
+/// The reaction in force: the latched faults' (FaultReaction), or the return to the seat of
+/// a rise that did not bring him over his feet (SupervisorState::rise_return).
 ReactionPlan PlanReaction(const Params& p, const State& s, const Derived& d);
+
+/// The reactions implied by the latched faults in the current phase.
+ReactionPlan FaultReaction(const Params& p, const State& s, const Derived& d);
 
 /// Under a stop that lowers him in the descent, moves the descent plan's clock on, no faster
 /// than stop_lowering_speed_mps of hip height.

@@ -121,6 +121,10 @@ enum class Reaction : uint8_t {
   /// protective stop that lowers him onto the seat along a bounded plan (a controlled sit:
   /// docs/safety.md, "Lowering"); the same latch as kHold, no phase transition
   kLower = 4,
+  /// a rise that did not bring him over his feet by the stated point is taken back: he is
+  /// lowered onto the seat along the stop's bounded plan, then seated again (phase 0), no
+  /// fault latched (docs/controller.md section 2, "Arrival"; DBC VAL_ REACTION 5)
+  kReturnToSeat = 5,
 };
 
 /// Telemetry for the monitor, the CAN layer and the emulator's trace. Fixed size.
