@@ -232,6 +232,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(rise_arrival_min_frf_N_per_kg),
     HALEMU_PARAM_FIELD(rise_arrival_cop_margin_m),
     HALEMU_PARAM_FIELD(rise_arrival_debounce_us),
+    HALEMU_PARAM_FIELD(rise_arrival_window_fraction),
     HALEMU_PARAM_FIELD(sit_cop_variation_factor),
     HALEMU_PARAM_FIELD(sit_cop_variation_time_constant_s),
     HALEMU_PARAM_FIELD(sit_cop_variation_min_m),

@@ -118,7 +118,12 @@ PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const Reac
                        p.rise_arrival_cop_margin_m;
     const float x = d.cop_ok ? d.cop.x_cop_m : MeanModelCom(p, d);
     const bool over = (!d.cop_ok || f_per_kg >= p.rise_arrival_min_frf_N_per_kg) && x >= heel;
-    if (s->rise_not_arrived.Update((u >= p.rise_arrival_check_fraction || held_out) && !over,
+    // (judged over a window of the plan from the stated point, not to its end: at the end of
+    // the rise, braced on the bars, his COP comes back to 1 cm before the heel pads)
+    const bool judged = (u >= p.rise_arrival_check_fraction &&
+                         u <= p.rise_arrival_check_fraction + p.rise_arrival_window_fraction) ||
+                        held_out;
+    if (s->rise_not_arrived.Update(judged && !over,
                                    dt_us, p.rise_arrival_debounce_us)) {
       s->supervisor.rise_return = true;
     }
@@ -128,15 +133,19 @@ PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const Reac
                                 d.cop.x_cop_m - s->cop_ref_m > p.sit_cop_forth_m);
   const bool settled = s->time_in_phase_us >= p.stand_settle_us;
   // (5') a deliberate push: beyond sit_cop_variation_factor times the standing COP's own
-  // variation, learnt while he stands inside the region (not from the push itself)
+  // variation, learnt while he stands inside the region once the standing posture has
+  // settled (not from the settling after the rise or a standing start, nor from the push)
   bool deliberate = true;
   if (p.sit_cop_variation_factor > 0.0F) {
-    if (s->phase != Phase::kStanding || !d.cop_ok) {
+    if (s->phase != Phase::kStanding || !d.cop_ok || !settled) {
       if (s->phase != Phase::kStanding) s->stand_cop_primed = false;
     } else if (!s->stand_cop_primed) {
-      s->stand_cop_mean_m = d.cop.x_cop_m;
-      s->stand_cop_dev_m = p.sit_cop_variation_min_m;
-      s->stand_cop_primed = true;
+      // (primed from a sample inside the region only)
+      if (!out) {
+        s->stand_cop_mean_m = d.cop.x_cop_m;
+        s->stand_cop_dev_m = p.sit_cop_variation_min_m;
+        s->stand_cop_primed = true;
+      }
     } else if (!out) {
       const float a = LowPassAlpha(static_cast<float>(dt_us) * kUsToS,
                                    p.sit_cop_variation_time_constant_s);

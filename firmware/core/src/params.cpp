@@ -279,6 +279,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("rise_arrival_min_frf_N_per_kg", p.rise_arrival_min_frf_N_per_kg, 1.0F, 9.0F);
   c.Range("rise_arrival_cop_margin_m", p.rise_arrival_cop_margin_m, 0.0F, 0.05F);
   c.RangeInt("rise_arrival_debounce_us", p.rise_arrival_debounce_us, 0, 2000000);
+  c.Range("rise_arrival_window_fraction", p.rise_arrival_window_fraction, 0.05F, 1.0F);
   c.Range("sit_cop_variation_factor", p.sit_cop_variation_factor, 0.0F, 20.0F);
   c.Range("sit_cop_variation_time_constant_s", p.sit_cop_variation_time_constant_s, 0.2F, 20.0F);
   c.Range("sit_cop_variation_min_m", p.sit_cop_variation_min_m, 0.001F, 0.02F);

@@ -248,3 +248,49 @@ TEST(StepStages, TheSeatedOutputCancelsTheSpringAndTheAnkleNeverTipsTheFoot) {
 
 }  // namespace
 }  // namespace halemu::fw
+
+namespace halemu::fw {
+namespace {
+
+// Standing on the reference, his COP swaying by `amplitude_m` at 0.3 Hz for `periods`.
+void Sway(test::Rig* rig, double amplitude_m, int periods) {
+  for (int i = 0; i < periods; ++i) {
+    rig->FollowReferences();
+    const double x = rig->params().cop_ref_m + amplitude_m * std::sin(2.0 * M_PI * 0.3 * i * 1e-3);
+    for (int side = 0; side < kNumSides; ++side) rig->scene().foot_cop_m[side] = x;
+    rig->Step();
+  }
+}
+
+TEST(SitRequest, SwayIsNotARequestButADeliberatePushBeyondItsVariationIs) {
+  Params p = DefaultParams();
+  p.sit_cop_variation_factor = 4.0F;
+  test::Rig rig(p);
+  ASSERT_TRUE(rig.StandUp());
+  // +-5 cm of sway at 0.3 Hz: out of the region behind for 0.8 s of each cycle
+  Sway(&rig, 0.05, 10000);
+  EXPECT_EQ(rig.phase(), Phase::kStanding) << "sway is trunk control, not a request";
+  EXPECT_GT(rig.state().stand_cop_dev_m, 0.02F) << "the sway's own variation was learnt";
+  // the region alone takes the same sway for a request
+  Params region_only = p;
+  region_only.sit_cop_variation_factor = 0.0F;
+  test::Rig old(region_only);
+  ASSERT_TRUE(old.StandUp());
+  Sway(&old, 0.05, 10000);
+  EXPECT_NE(old.phase(), Phase::kStanding) << "the region alone began a descent";
+  // standing quietly again, then a deliberate push 5.5 cm back, held: the descent begins
+  Sway(&rig, 0.0, 6000);
+  EXPECT_LT(rig.state().stand_cop_dev_m, 0.004F);
+  int n = 0;
+  while (rig.phase() == Phase::kStanding && n < 3000) {
+    rig.FollowReferences();
+    for (int side = 0; side < kNumSides; ++side) rig.scene().foot_cop_m[side] = -0.02;
+    rig.Step();
+    ++n;
+  }
+  EXPECT_EQ(rig.phase(), Phase::kStandToSit);
+  EXPECT_LE(n, Periods(p.sit_debounce_us) + 100) << "detected after the debounce";
+}
+
+}  // namespace
+}  // namespace halemu::fw

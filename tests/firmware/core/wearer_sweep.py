@@ -75,24 +75,30 @@ def lean_only(angle_deg, hold_s):
     return w
 
 
+STANDING_TRUNK_DEG = 8.5  # his trunk pitch standing braced in the suit (trace: 0.148 rad)
+
+
 def standing_sway(amplitude_deg, push_n):
-    """Stood up, then trunk control while standing: sway of +-amplitude and, optionally, small
-    pushes on the bars back and forth; he never asks to sit."""
+    """Stood up, then trunk control while standing: sway of +-amplitude about the trunk pitch
+    he stands with and, optionally, small pushes on the bars back and forth; he never asks to
+    sit."""
     w = load("sit-to-stand.yaml")
     w["name"] = "standing-sway"
     w["duration_s"] = 26
     script = w["patient"]["script"]
-    script.append({"after_s": 3.0, "action": "lean_forward", "angle_deg": amplitude_deg,
+    fwd = STANDING_TRUNK_DEG + amplitude_deg
+    back = STANDING_TRUNK_DEG - amplitude_deg
+    script.append({"after_s": 3.0, "action": "lean_forward", "angle_deg": fwd,
                    "duration_s": 0.8})
     for _ in range(6):
-        script.append({"after_s": 0.0, "action": "lean_forward", "angle_deg": -amplitude_deg,
+        script.append({"after_s": 0.0, "action": "lean_forward", "angle_deg": back,
                        "duration_s": 1.6})
         if push_n > 0:
             script.append({"after_s": 0.0, "action": "push_cop_back", "force_N": push_n,
                            "duration_s": 0.4})
             script.append({"after_s": 0.4, "action": "push_cop_back", "force_N": 0,
                            "duration_s": 0.4})
-        script.append({"after_s": 0.0, "action": "lean_forward", "angle_deg": amplitude_deg,
+        script.append({"after_s": 0.0, "action": "lean_forward", "angle_deg": fwd,
                        "duration_s": 1.6})
     return w
 
@@ -119,7 +125,7 @@ def cases():
 def analyse(out_dir):
     with open(os.path.join(out_dir, "summary.json")) as f:
         s = json.load(f)
-    r = {"pass": s["pass"], "failed": [v["name"] for v in s["verdicts"] if not v["pass"]],
+    r = {"pass": s["pass"], "deadline_misses": s["deadline_misses"], "failed": [v["name"] for v in s["verdicts"] if not v["pass"]],
          "phases": [(p["phase"], p["t"]) for p in s["phases"]]}
     for e in s["events"]:
         if e["kind"] == "landing":
@@ -184,7 +190,12 @@ def main():
         with open(world, "w") as f:
             yaml.safe_dump(w, f, sort_keys=False)
         run_dir = os.path.join(a.out, name)
-        cmd = [a.halemu, "run", world, "--out", run_dir, "--no-progress"]
+        # lockstep is deterministic; the wall-clock allowances of a shared machine (as
+        # worlds/campaigns/phases-ci.yaml) keep a loaded host from timing the firmware out
+        cmd = [a.halemu, "run", world, "--out", run_dir, "--no-progress",
+               "--max-deadline-misses", "1000", "--answer-timeout-ms", "20000",
+               "--firmware-arg=--sync-timeout-ms=20000", "--firmware-arg=--watchdog-ms=20000",
+               "--stop-grace-ms", "20000"]
         if a.firmware:
             cmd += ["--firmware", a.firmware]
         p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)

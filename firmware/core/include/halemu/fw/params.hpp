@@ -363,12 +363,15 @@ struct Params {
   float rise_arrival_min_frf_N_per_kg = 4.0F;  ///< over his feet: load, N/kg, [1, 9]
   float rise_arrival_cop_margin_m = 0.03F;     ///< over his feet: COP before the heels, m, [0, 0.05]
   uint32_t rise_arrival_debounce_us = 200000;  ///< not over his feet this long, us, [0, 2 s]
+  /// the arrival is judged from rise_arrival_check_fraction for this much more of the plan
+  /// (braced on the bars at the end of the rise his COP is back near the heels), [0.05, 1]
+  float rise_arrival_window_fraction = 0.2F;
   /// (5') the sit request also moves the COP from where he stands by more than this many
   /// times the standing COP's own variation (its mean absolute deviation, learnt while
   /// standing inside the region, sit_cop_variation_time_constant_s): trunk control and sway
   /// move the COP within a few deviations, a deliberate push beyond them. 0: off (the
   /// region alone), [0, 20]
-  float sit_cop_variation_factor = 0.0F;
+  float sit_cop_variation_factor = 4.0F;
   float sit_cop_variation_time_constant_s = 2.0F;  ///< its learning, s, [0.2, 20]
   float sit_cop_variation_min_m = 0.003F;  ///< the deviation at least this (quiet standing), m, [0.001, 0.02]
 };
