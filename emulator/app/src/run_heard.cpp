@@ -159,7 +159,8 @@ void Runner::RecordPeriod(double load) {
   }
   recording_.Row(row);
   oracle_->Observe(plant_->Truth(), view.has_state ? view.phase : -1,
-                   view.has_state && view.reaction == br::kReactionLower,
+                   view.has_state && (view.reaction == br::kReactionLower ||
+                                       view.reaction == br::kReactionReturnToSeat),
                    view.has_state ? static_cast<int>(view.reaction) : -1);
   faults_.Observe(view, *plant_);
 }
