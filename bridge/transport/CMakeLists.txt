@@ -4,7 +4,7 @@
 # loopback; OpenPort() picks one from an interface string ("auto" chooses).
 find_package(Threads REQUIRED)
 add_library(halemu_transport STATIC src/port.cpp src/socketcan_port.cpp src/userspace_bus.cpp
-                                    src/loopback.cpp)
+                                    src/loopback.cpp src/shm_bus.cpp)
 target_include_directories(halemu_transport PUBLIC include)
 target_link_libraries(halemu_transport PUBLIC halemu::bus Threads::Threads)
 target_compile_options(halemu_transport PRIVATE ${HALEMU_WARNINGS} ${HALEMU_WERROR})

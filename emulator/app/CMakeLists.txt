@@ -18,6 +18,7 @@ add_library(halemu_emu_app
   src/run_summary.cpp
   src/firmware_link.cpp
   src/fault_schedule.cpp
+  src/cpu_placement.cpp
   src/campaign.cpp
 )
 target_include_directories(halemu_emu_app PUBLIC include)

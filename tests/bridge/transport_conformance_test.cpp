@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// One conformance suite for every transport (loopback, userspace bus, SocketCAN). The
+// One conformance suite for every transport (loopback, userspace bus, shared memory,
+// SocketCAN). The
 // SocketCAN instance runs when HALEMU_SOCKETCAN is set (the bridge.transport_socketcan test
 // sets it and runs this binary through tools/with-vcan); with HALEMU_SOCKETCAN=require a
 // missing vcan0 is a failure, not a skip.
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "halemu/bridge/port.hpp"
+#include "halemu/bridge/shm_bus.hpp"
 #include "halemu/bridge/userspace_bus.hpp"
 
 namespace halemu::bridge {
@@ -63,6 +65,11 @@ class TransportConformance : public ::testing::TestWithParam<std::string> {
       std::string error;
       ASSERT_TRUE(hub_->Start(&error)) << error;
       spec_ = "userspace:" + hub_->path();
+    } else if (kind == "shm") {
+      std::string error;
+      shm_ = ShmBus::Create("conformance", &error);
+      ASSERT_NE(shm_, nullptr) << error;
+      spec_ = shm_->Interface();
     } else {
       const char* mode = std::getenv("HALEMU_SOCKETCAN");
       if (mode == nullptr) {
@@ -81,6 +88,7 @@ class TransportConformance : public ::testing::TestWithParam<std::string> {
 
   void TearDown() override {
     ports_.clear();
+    shm_.reset();
     if (hub_) hub_->Stop();
     if (!dir_.empty()) rmdir(dir_.c_str());
   }
@@ -109,6 +117,7 @@ class TransportConformance : public ::testing::TestWithParam<std::string> {
   bool local_ = false;
   std::string dir_;
   std::unique_ptr<UserspaceBusHub> hub_;
+  std::unique_ptr<ShmBus> shm_;
   std::vector<std::unique_ptr<Port>> ports_;
 };
 
@@ -342,7 +351,7 @@ TEST_P(TransportConformance, ErrorFramesReachOnlyPortsThatAskForThem) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, TransportConformance,
-                         ::testing::Values("loopback", "userspace", "userspace_local",
+                         ::testing::Values("loopback", "userspace", "userspace_local", "shm",
                                            "socketcan"),
                          [](const ::testing::TestParamInfo<std::string>& param) {
                            return param.param;
@@ -489,6 +498,152 @@ TEST(UserspaceBusHub, WritesEveryRelayedFrameToItsCandumpLog) {
   ASSERT_TRUE(std::getline(log, line));
   EXPECT_EQ(line, "(1700000000.123456) userspace 123##1DEAD");
   unlink(options.log_path.c_str());
+  rmdir(dir.c_str());
+}
+
+// ---- the shared-memory bus across processes ----
+
+// A child process opening `iface` and echoing every frame back with id + 1 until it reads
+// id 0x7FF; its exit code says how its receive ended (0 closed, 1 open failed, 2 timeout).
+pid_t StartEchoChild(const std::string& iface) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  OpenResult r = OpenPort(iface);
+  if (!r.port) _exit(1);
+  for (;;) {
+    Frame f;
+    const PortStatus st = r.port->Receive(&f, 10000000);
+    if (st == PortStatus::kClosed) _exit(0);
+    if (st != PortStatus::kOk) _exit(2);
+    if (f.id == 0x7FF) _exit(3);
+    f.id += 1;
+    (void)r.port->Send(f);
+  }
+}
+
+int WaitExit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+TEST(ShmBus, AnotherProcessAnswersEveryFrameInOrder) {
+  std::string error;
+  auto bus = ShmBus::Create("echo", &error);
+  ASSERT_NE(bus, nullptr) << error;
+  OpenResult mine = OpenPort(bus->Interface());
+  ASSERT_NE(mine.port, nullptr) << mine.error;
+  const pid_t child = StartEchoChild(bus->Interface());
+  // until the child has joined, frames reach nobody: ping until it answers
+  Frame got;
+  bool joined = false;
+  for (int i = 0; i < 500 && !joined; ++i) {
+    ASSERT_EQ(mine.port->Send(Data(0x010, {0})), PortStatus::kOk);
+    joined = mine.port->Receive(&got, 10000) == PortStatus::kOk;
+  }
+  ASSERT_TRUE(joined);
+  while (mine.port->Receive(&got, 20000) == PortStatus::kOk) {
+  }
+  // a lockstep exchange: a batch out, the answers back, 1000 times
+  for (int k = 0; k < 1000; ++k) {
+    std::vector<Frame> batch;
+    for (uint32_t i = 0; i < 10; ++i) batch.push_back(Data(0x100 + 2 * i, {uint8_t(k), uint8_t(i)}));
+    size_t sent = 0;
+    ASSERT_EQ(mine.port->SendBatch(batch.data(), batch.size(), &sent), PortStatus::kOk);
+    for (uint32_t i = 0; i < 10; ++i) {
+      ASSERT_EQ(mine.port->Receive(&got, kWaitUs), PortStatus::kOk) << "period " << k;
+      EXPECT_EQ(got.id, 0x101 + 2 * i);
+      EXPECT_EQ(got.data[0], uint8_t(k));
+      EXPECT_EQ(got.data[1], uint8_t(i));
+    }
+  }
+  EXPECT_EQ(mine.port->DroppedCount(), 0u);
+  ASSERT_EQ(mine.port->Send(Data(0x7FF, {})), PortStatus::kOk);
+  EXPECT_EQ(WaitExit(child), 3);
+}
+
+TEST(ShmBus, AMemberSeesTheBusClosedWhenItsCreatorEndsInsteadOfWaitingForever) {
+  // the creator is a child process that is killed; we are the other member
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t creator = fork();
+  if (creator == 0) {
+    std::string error;
+    auto bus = ShmBus::Create("creator", &error);
+    if (!bus) _exit(1);
+    const std::string iface = bus->Interface() + "\n";
+    if (write(pipe_fds[1], iface.data(), iface.size()) < 0) _exit(1);
+    for (;;) pause();
+  }
+  char buf[256] = {};
+  ASSERT_GT(read(pipe_fds[0], buf, sizeof buf - 1), 0);
+  std::string iface(buf);
+  iface.pop_back();
+  OpenResult r = OpenPort(iface);
+  ASSERT_NE(r.port, nullptr) << r.error;
+  Frame got;
+  EXPECT_EQ(r.port->Receive(&got, 30000), PortStatus::kTimeout);
+  ASSERT_EQ(kill(creator, SIGKILL), 0);
+  EXPECT_EQ(WaitExit(creator), 128 + SIGKILL);
+  // a receive that would wait 10 s ends within the liveness check (20 ms), closed
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(r.port->Receive(&got, 10000000), PortStatus::kClosed);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+  close(pipe_fds[0]);
+  close(pipe_fds[1]);
+}
+
+TEST(ShmBus, ClosingTheBusWakesAndClosesASleepingMemberAtOnce) {
+  std::string error;
+  auto bus = ShmBus::Create("closing", &error);
+  ASSERT_NE(bus, nullptr) << error;
+  const pid_t child = StartEchoChild(bus->Interface());
+  OpenResult mine = OpenPort(bus->Interface());
+  ASSERT_NE(mine.port, nullptr) << mine.error;
+  Frame got;
+  bool joined = false;
+  for (int i = 0; i < 500 && !joined; ++i) {
+    ASSERT_EQ(mine.port->Send(Data(0x010, {0})), PortStatus::kOk);
+    joined = mine.port->Receive(&got, 10000) == PortStatus::kOk;
+  }
+  ASSERT_TRUE(joined);
+  mine.port.reset();
+  bus.reset();
+  EXPECT_EQ(WaitExit(child), 0);  // its 10 s receive ended closed
+}
+
+TEST(ShmBus, AMemberThatDoesNotReadLosesFramesCountedWithoutStallingTheSender) {
+  std::string error;
+  auto bus = ShmBus::Create("overflow", &error);
+  ASSERT_NE(bus, nullptr) << error;
+  OpenResult a = OpenPort(bus->Interface());
+  OpenResult slow = OpenPort(bus->Interface());
+  ASSERT_TRUE(a.port && slow.port);
+  const int extra = 100;
+  for (int k = 0; k < kShmRingFrames + extra; ++k) {
+    ASSERT_EQ(a.port->Send(Data(0x200, {uint8_t(k)})), PortStatus::kOk);
+  }
+  EXPECT_EQ(slow.port->DroppedCount(), static_cast<uint64_t>(extra));
+  // what it has is the first kShmRingFrames frames, in order
+  Frame got;
+  for (int k = 0; k < kShmRingFrames; ++k) {
+    ASSERT_EQ(slow.port->Receive(&got, 0), PortStatus::kOk);
+    EXPECT_EQ(got.data[0], uint8_t(k));
+  }
+  EXPECT_EQ(slow.port->Receive(&got, 0), PortStatus::kTimeout);
+}
+
+TEST(ShmBus, AFileThatIsNotABusIsRefused) {
+  const std::string dir = TempDir();
+  const std::string path = dir + "/not-a-bus";
+  std::ofstream(path) << std::string(1 << 20, 'x');
+  OpenResult r = OpenPort("shm:" + path);
+  EXPECT_EQ(r.port, nullptr);
+  EXPECT_NE(r.error.find("not a halemu shared-memory bus"), std::string::npos) << r.error;
+  OpenResult none = OpenPort("shm:" + dir + "/missing");
+  EXPECT_EQ(none.port, nullptr);
+  EXPECT_NE(none.error.find("No such file"), std::string::npos) << none.error;
+  std::remove(path.c_str());
   rmdir(dir.c_str());
 }
 

@@ -356,8 +356,46 @@ TEST_F(RunTest, AControllerThatStopsAnsweringFailsTheRunWithAReason) {
   EXPECT_EQ(s["deadline_misses"], "1");
   // SYNC 1 .. 50 answered, 51 not
   EXPECT_NE(s["failures"].find("did not answer SYNC 51"), std::string::npos) << s["failures"];
-  EXPECT_EQ(s["periods"], "51");  // with the power-on period
-  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 52u);
+  // a hung controller is a lost one (issue 21): the world goes on without it, here to the
+  // scenario's end (0.4 s, within the 3 s watched by default): header + 400 periods
+  EXPECT_EQ(s["periods"], "400");
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 401u);
+  const std::string summary = ReadFile(out + "/summary.json");
+  EXPECT_NE(summary.find("\"controller_lost\", \"detail\": \"no answer within --answer-timeout-ms 300 "
+                         "(running: hung)\""),
+            std::string::npos)
+      << summary;
+}
+
+TEST_F(RunTest, AfterAHungControllerTheWorldGoesOnForTheStatedTimeAndTheReplaySaysSo) {
+  // GIVEN a 5 s scenario whose controller stops answering after SYNC 50
+  const std::string longer = root_ + "/long.yaml";
+  std::string text = kShortScenario;
+  text.replace(text.find("duration_s: 0.4"), 15, "duration_s: 5");
+  WriteFile(longer, text);
+  const std::string out = root_ + "/out";
+  const Invocation inv =
+      Halemu({"run", longer, "--bus", "userspace", "--out", out, "--firmware",
+              HALEMU_FAKE_CONTROLLER, "--no-progress", "--answer-timeout-ms", "300",
+              "--after-loss-s", "0.75", "--stop-grace-ms", "1500", "--startup-timeout-ms", "4000"},
+             {"HALEMU_FAKE_STOP_AFTER=50"});
+  EXPECT_EQ(inv.exit_code, 1) << inv.err;
+  auto s = Summary(out);
+  // THEN the power-on period, 50 answered, the unanswered 51st, and 0.75 s (750 periods)
+  // after it: 801 periods, not the scenario's 5000
+  EXPECT_EQ(s["periods"], "801");
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 802u);
+  // AND the replay command carries every option that shaped the run
+  for (const char* option : {"--after-loss-s 0.75", "--stop-grace-ms 1500",
+                             "--startup-timeout-ms 4000", "--answer-timeout-ms 300"}) {
+    EXPECT_NE(s["command_line"].find(option), std::string::npos) << s["command_line"];
+  }
+}
+
+TEST_F(RunTest, AnAfterLossTimeOutsideItsRangeIsRefused) {
+  const Invocation inv = RunShort(root_ + "/out", {"--after-loss-s", "-1"});
+  EXPECT_EQ(inv.exit_code, 2) << inv.err;
+  EXPECT_NE(inv.err.find("--after-loss-s"), std::string::npos) << inv.err;
 }
 
 TEST_F(RunTest, AFirmwareThatDiesFailsTheRunWithItsExitCodeAndStderr) {

@@ -4,14 +4,17 @@
 // and refused, the firmware process started, seen dead and stopped) and the fault schedule
 // (faults checked before the run, command frames through their bus faults).
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <string>
 #include <vector>
 
+#include "cpu_placement.hpp"
 #include "fault_schedule.hpp"
 #include "firmware_link.hpp"
 #include "halemu/bridge/protocol.hpp"
@@ -83,13 +86,13 @@ TraceRow RowAt(double t_s) {
 TEST(RunRecording, WritesThroughPartFilesAndNamesThemOnlyWhenFinished) {
   const std::string dir = test::MakeTempDir("run-rec");
   RunRecording rec;
-  ASSERT_TRUE(rec.Open(dir, true));
+  ASSERT_TRUE(rec.Open(dir, true, "userspace"));
   br::Frame f;
   f.id = 0x040;
   f.len = 1;
   f.data[0] = 7;
   f.t_us = 1001;
-  rec.Frame(f, "userspace");
+  rec.Frame(f);
   for (int i = 0; i < 3; ++i) rec.Row(RowAt(0.001 * i));
   EXPECT_EQ(rec.Rows(), 3u);
   EXPECT_FALSE(Exists(dir + "/trace.csv"));
@@ -104,13 +107,36 @@ TEST(RunRecording, WritesThroughPartFilesAndNamesThemOnlyWhenFinished) {
   EXPECT_EQ(ReadFile(dir + "/can.log"), "(0.001001) userspace 040#07\n");
 }
 
+TEST(RunRecording, ManyRowsAndFramesComeOutInOrderThroughTheWriterThread) {
+  const std::string dir = test::MakeTempDir("run-rec");
+  RunRecording rec;
+  ASSERT_TRUE(rec.Open(dir, true, "shm"));
+  std::string want_trace = TraceCsvHeader() + "\n", want_can;
+  for (int k = 0; k < 1234; ++k) {  // several batches and a partial one
+    br::Frame f;
+    f.id = 0x100 + static_cast<uint32_t>(k % 7);
+    f.len = 2;
+    f.data[0] = static_cast<uint8_t>(k);
+    f.data[1] = static_cast<uint8_t>(k >> 8);
+    f.t_us = 1000U * static_cast<uint64_t>(k);
+    rec.Frame(f);
+    rec.Row(RowAt(0.001 * k));
+    want_trace += TraceCsvLine(RowAt(0.001 * k)) + "\n";
+    want_can += br::FormatCandumpLine(f, "shm") + "\n";
+  }
+  rec.Finish();
+  EXPECT_TRUE(ReadFile(dir + "/trace.csv") == want_trace);
+  EXPECT_TRUE(ReadFile(dir + "/can.log") == want_can);
+}
+
 TEST(RunRecording, FlushesBothFilesEveryStatedNumberOfRows) {
   const std::string dir = test::MakeTempDir("run-rec");
   RunRecording rec;
-  ASSERT_TRUE(rec.Open(dir, true));
+  ASSERT_TRUE(rec.Open(dir, true, "userspace"));
   for (uint64_t i = 0; i + 1 < RunRecording::kFlushEveryRows; ++i) rec.Row(RowAt(0.0));
   EXPECT_EQ(ReadFile(dir + "/trace.csv.part"), "");  // still in the buffer
   rec.Row(RowAt(0.0));
+  rec.Sync();  // the writer thread has the batch
   const std::string flushed = ReadFile(dir + "/trace.csv.part");
   EXPECT_EQ(std::count(flushed.begin(), flushed.end(), '\n'),
             static_cast<long>(RunRecording::kFlushEveryRows + 1));
@@ -120,7 +146,7 @@ TEST(RunRecording, FlushesBothFilesEveryStatedNumberOfRows) {
 TEST(RunRecording, RemovePartialLeavesNothingThatLooksLikeAResult) {
   const std::string dir = test::MakeTempDir("run-rec");
   RunRecording rec;
-  ASSERT_TRUE(rec.Open(dir, true));
+  ASSERT_TRUE(rec.Open(dir, true, "userspace"));
   rec.Row(RowAt(0.0));
   rec.RemovePartial();
   for (const char* name : {"trace.csv", "trace.csv.part", "can.log", "can.log.part"}) {
@@ -131,7 +157,7 @@ TEST(RunRecording, RemovePartialLeavesNothingThatLooksLikeAResult) {
 TEST(RunRecording, WithoutRecordingNoFileIsWritten) {
   const std::string dir = test::MakeTempDir("run-rec");
   RunRecording rec;
-  ASSERT_TRUE(rec.Open(dir, false));
+  ASSERT_TRUE(rec.Open(dir, false, "userspace"));
   rec.Row(RowAt(0.0));
   rec.Finish();
   for (const char* name : {"trace.csv", "trace.csv.part", "can.log", "can.log.part"}) {
@@ -141,7 +167,7 @@ TEST(RunRecording, WithoutRecordingNoFileIsWritten) {
 
 TEST(RunRecording, AFolderThatCannotBeWrittenIsReported) {
   RunRecording rec;
-  EXPECT_FALSE(rec.Open("/nonexistent-halemu-dir/x", true));
+  EXPECT_FALSE(rec.Open("/nonexistent-halemu-dir/x", true, "userspace"));
 }
 
 // ---- firmware_link ----
@@ -321,6 +347,52 @@ TEST(FaultSchedule, B10OnTheLeftCommandsKeepsThemFromTheLeftUnitsOnlyFromItsOnse
   const std::string json = faults.Json();
   EXPECT_NE(json.find("\"id\": \"B10\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"applied\": true"), std::string::npos) << json;
+}
+
+// ---- cpu_placement ----
+
+TEST(CpuPlacement, ParsesTheThreeFormsAndRefusesTheRestNamingTheAllowedOnes) {
+  CpuPlacement p;
+  std::string error;
+  ASSERT_TRUE(ParseCpuPlacement("none", &p, &error)) << error;
+  EXPECT_EQ(p.kind, CpuPlacement::Kind::kNone);
+  ASSERT_TRUE(ParseCpuPlacement("same", &p, &error)) << error;
+  EXPECT_EQ(p.kind, CpuPlacement::Kind::kSame);
+  EXPECT_EQ(Describe(p), "same");
+  for (const char* bad : {"both", "same:x", "split:1", "split:0,0", "same:4095", "none:1"}) {
+    EXPECT_FALSE(ParseCpuPlacement(bad, &p, &error)) << bad;
+    EXPECT_NE(error.find("allowed: none | same[:CPU] | split[:CPU,CPU]"), std::string::npos)
+        << error;
+  }
+}
+
+TEST(CpuPlacement, SamePinsThisThreadAndTheChildToOneCpu) {
+  cpu_set_t before;
+  ASSERT_EQ(sched_getaffinity(0, sizeof before, &before), 0);
+  int first = -1;
+  for (int c = 0; c < CPU_SETSIZE && first < 0; ++c) {
+    if (CPU_ISSET(c, &before)) first = c;
+  }
+  const pid_t child = fork();
+  if (child == 0) {
+    pause();
+    _exit(0);
+  }
+  CpuPlacement p;
+  std::string error;
+  ASSERT_TRUE(ParseCpuPlacement("same", &p, &error)) << error;
+  ASSERT_TRUE(ApplyCpuPlacement(p, child, &error)) << error;
+  cpu_set_t mine, theirs;
+  ASSERT_EQ(sched_getaffinity(0, sizeof mine, &mine), 0);
+  ASSERT_EQ(sched_getaffinity(child, sizeof theirs, &theirs), 0);
+  EXPECT_EQ(CPU_COUNT(&mine), 1);
+  EXPECT_TRUE(CPU_ISSET(first, &mine));
+  EXPECT_EQ(CPU_COUNT(&theirs), 1);
+  EXPECT_TRUE(CPU_ISSET(first, &theirs));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_EQ(sched_setaffinity(0, sizeof before, &before), 0);  // as it was
 }
 
 }  // namespace

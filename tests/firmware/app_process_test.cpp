@@ -605,6 +605,24 @@ TEST(Process, BadArgumentsAreExitTwo) {
   EXPECT_NE(fw2.Stderr().find("--can"), std::string::npos) << fw2.Stderr();
 }
 
+TEST(Process, AMalformedCanInterfaceIsExitTwoAndAMissingOneExitThree) {
+  TempDir dir;
+  // the string itself is wrong: usage (2), saying what was expected
+  FirmwareProcess fw({"--can", "bogus:xyz"}, dir.path() + "/err.txt");
+  EXPECT_EQ(fw.Wait(), 2) << fw.Stderr();
+  EXPECT_NE(fw.Stderr().find("expected socketcan:IFACE, userspace:PATH"), std::string::npos)
+      << fw.Stderr();
+  FirmwareProcess fw2({"--can", "userspace:"}, dir.path() + "/err2.txt");
+  EXPECT_EQ(fw2.Wait(), 2) << fw2.Stderr();
+  const std::string long_path = "/tmp/" + std::string(120, 'p') + ".sock";
+  FirmwareProcess fw3({"--can", "userspace:" + long_path}, dir.path() + "/err3.txt");
+  EXPECT_EQ(fw3.Wait(), 2) << fw3.Stderr();
+  EXPECT_NE(fw3.Stderr().find("holds at most 107"), std::string::npos) << fw3.Stderr();
+  // well formed, but no such interface here: the bus failed (3)
+  FirmwareProcess fw4({"--can", "socketcan:halemu-none9"}, dir.path() + "/err4.txt");
+  EXPECT_EQ(fw4.Wait(), 3) << fw4.Stderr();
+}
+
 TEST(Process, PrintConfigWritesAFileThatLoadsBack) {
   TempDir dir;
   const std::string cfg = dir.path() + "/defaults.yaml";

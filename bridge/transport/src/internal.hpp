@@ -19,6 +19,10 @@ std::unique_ptr<Port> OpenSocketCan(const std::string& iface, const PortOptions&
 /// Member of the userspace bus whose hub listens on `path`; null with *error on failure.
 std::unique_ptr<Port> OpenUserspace(const std::string& path, const PortOptions& options,
                                     std::string* error);
+/// Member of the shared-memory bus whose segment is the file `path` (shm_bus.hpp); null with
+/// *error on failure.
+std::unique_ptr<Port> OpenShm(const std::string& path, const PortOptions& options,
+                              std::string* error);
 /// Port on the in-process bus `name`.
 std::unique_ptr<Port> OpenLoopback(const std::string& name, const PortOptions& options);
 

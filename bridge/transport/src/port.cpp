@@ -122,6 +122,15 @@ OpenResult OpenPort(const std::string& interface, const PortOptions& options) {
     if (path.empty()) {
       result.error =
           "interface '" + interface + "': the userspace bus needs a socket path (userspace:PATH)";
+      result.bad_interface = true;
+      return;
+    }
+    if (path.size() > kMaxUnixSocketPathChars) {
+      result.error = "interface '" + interface + "': the socket path is " +
+                     std::to_string(path.size()) +
+                     " characters; a Unix socket address (sun_path) holds at most " +
+                     std::to_string(kMaxUnixSocketPathChars);
+      result.bad_interface = true;
       return;
     }
     result.port = detail::OpenUserspace(path, options, &result.error);
@@ -145,6 +154,15 @@ OpenResult OpenPort(const std::string& interface, const PortOptions& options) {
     if (result.port) result.description = "socketcan:" + arg;
   } else if (kind == "userspace") {
     open_userspace(arg.empty() ? options.userspace_path : arg, "");
+  } else if (kind == "shm") {
+    if (arg.empty()) {
+      result.error = "interface '" + interface + "': the shared-memory bus needs its segment "
+                     "(shm:PATH, e.g. shm:/proc/PID/fd/N as halemu passes it)";
+      result.bad_interface = true;
+    } else {
+      result.port = detail::OpenShm(arg, options, &result.error);
+      if (result.port) result.description = "shm:" + arg;
+    }
   } else if (kind == "loopback") {
     result.port = detail::OpenLoopback(arg, options);
     result.description = "loopback:" + arg;
@@ -154,8 +172,9 @@ OpenResult OpenPort(const std::string& interface, const PortOptions& options) {
     if (result.port) result.description = "socketcan:" + interface;
   } else {
     result.error = "interface '" + interface +
-                   "': expected socketcan:IFACE, userspace:PATH, loopback:NAME, auto[:IFACE] "
+                   "': expected socketcan:IFACE, userspace:PATH, shm:PATH, loopback:NAME, auto[:IFACE] "
                    "or an interface name";
+    result.bad_interface = true;
   }
   if (!result.port && result.error.empty()) result.error = "interface '" + interface + "': failed";
   return result;

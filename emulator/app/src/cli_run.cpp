@@ -97,6 +97,13 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
                   "lockstep: the firmware's --sync-timeout-ms (0: its own default, 100 ms)")
       ->check(CLI::Range(0, 60000))
       ->capture_default_str();
+  run->add_option("--cpu", opt.cpu,
+                  "lockstep: none | same[:CPU] | split[:CPU,CPU]: pin halemu and the firmware")
+      ->capture_default_str();
+  run->add_option("--after-loss-s", opt.after_loss_s,
+                  "lockstep: simulated s the world goes on after the firmware died or hung")
+      ->check(CLI::Range(0.0, 600.0))
+      ->capture_default_str();
   run->add_option("--max-deadline-misses", opt.max_deadline_misses,
                   "deadline misses allowed for a pass")
       ->capture_default_str();

@@ -22,7 +22,8 @@ std::string FirmwareLink::Transport() const {
 }
 
 void FirmwareLink::OpenBus() {
-  // which bus: auto = SocketCAN vcan0 if it exists, else our own userspace hub
+  // which bus: auto = SocketCAN vcan0 if it exists, else our own shared-memory bus (lockstep)
+  // or userspace hub (realtime)
   std::string bus = opt_.bus;
   std::string why;
   if (bus == "auto" || bus.rfind("auto:", 0) == 0) {
@@ -30,13 +31,27 @@ void FirmwareLink::OpenBus() {
     if (br::SocketCanInterfaceExists(iface)) {
       bus = "socketcan:" + iface;
       why = "auto: SocketCAN interface " + iface + " exists";
+    } else if (opt_.lockstep) {
+      bus = "shm";
+      why = "auto: no SocketCAN interface '" + iface +
+            "' on this machine (no kernel CAN support or not created), lockstep on one host: "
+            "shared-memory bus";
     } else {
       bus = "userspace";
       why = "auto: no SocketCAN interface '" + iface +
             "' on this machine (no kernel CAN support or not created): userspace bus";
     }
   }
-  if (bus == "userspace" || bus.rfind("userspace:", 0) == 0) {
+  if (bus == "shm" || bus.rfind("shm:", 0) == 0) {
+    const std::string name = bus == "shm" ? "run" : bus.substr(4);
+    std::string error;
+    shm_ = br::ShmBus::Create(name, &error);
+    if (!shm_) throw SetupError{"cannot create the shared-memory bus: " + error};
+    interface_ = shm_->Interface();
+    log_iface_ = "shm";
+    description_ = (why.empty() ? std::string("shared-memory bus") : why) +
+                   " (memfd created by halemu, the firmware opens " + interface_ + ")";
+  } else if (bus == "userspace" || bus.rfind("userspace:", 0) == 0) {
     std::string path;
     if (bus == "userspace") {
       path = opt_.dir + "/bus.sock";
@@ -55,7 +70,9 @@ void FirmwareLink::OpenBus() {
       }
     } else {
       path = bus.substr(10);
-      if (path.empty()) throw SetupError{"--bus " + opt_.bus + ": no socket path after 'userspace:'"};
+      if (path.empty()) {
+        throw SetupError{"--bus " + opt_.bus + ": no socket path after 'userspace:'"};
+      }
       if (path.size() > kMaxSocketPathChars) {
         throw SetupError{"--bus " + opt_.bus + ": the socket path is " +
                          std::to_string(path.size()) + " characters; a Unix socket address " +
@@ -152,8 +169,9 @@ void FirmwareLink::WaitReady(const std::function<void(const br::Frame&)>& on_fra
       return;
     }
     if (st == br::PortStatus::kClosed) throw SetupError{"the bus closed before the run started"};
-    if (!hub_ && MonotonicNs() - start > 1500000000ULL) return;
-    if (hub_ && hub_->Stats().members >= 2) {
+    const int members = OwnBusMembers();
+    if (members < 0 && MonotonicNs() - start > 1500000000ULL) return;
+    if (members >= 2) {
       if (connected_ns == 0) connected_ns = MonotonicNs();
       if (MonotonicNs() - connected_ns > 500000000ULL) {
         std::cerr << "halemu: the firmware connected but sent no frame in 500 ms; starting"
@@ -162,7 +180,7 @@ void FirmwareLink::WaitReady(const std::function<void(const br::Frame&)>& on_fra
       }
     }
   }
-  if (hub_ && hub_->Stats().members < 2) {
+  if (OwnBusMembers() >= 0 && OwnBusMembers() < 2) {
     throw SetupError{"the firmware did not connect to the bus " + interface_ + " within " +
                      std::to_string(opt_.startup_timeout_ms) + " ms; its output:\n" +
                      FileTail(opt_.firmware_stderr)};
@@ -191,8 +209,15 @@ std::string FirmwareLink::StopFirmware(int grace_ms, bool died_during_run) {
   return "";
 }
 
+int FirmwareLink::OwnBusMembers() const {
+  if (hub_) return hub_->Stats().members;
+  if (shm_) return shm_->Members();
+  return -1;
+}
+
 void FirmwareLink::Close() {
   port_.reset();
+  shm_.reset();
   if (hub_) hub_->Stop();
   if (!socket_dir_.empty()) {
     rmdir(socket_dir_.c_str());

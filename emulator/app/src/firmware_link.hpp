@@ -9,6 +9,7 @@
 
 #include "halemu/bridge/bus_timing.hpp"
 #include "halemu/bridge/port.hpp"
+#include "halemu/bridge/shm_bus.hpp"
 #include "halemu/bridge/userspace_bus.hpp"
 #include "halemu/emu/app/child_process.hpp"
 #include "loop_profile.hpp"
@@ -21,7 +22,8 @@ namespace halemu::emu::run {
 
 /// What the link is built from (RunOptions' bus and firmware fields).
 struct FirmwareLinkOptions {
-  std::string bus = "auto";  ///< auto[:IFACE] | socketcan:IFACE | IFACE | userspace[:PATH]
+  /// auto[:IFACE] | socketcan:IFACE | IFACE | userspace[:PATH] | shm[:NAME]
+  std::string bus = "auto";
   std::string dir;           ///< the run's folder: the default userspace socket goes here
   std::string firmware_path;       ///< the firmware executable
   std::string firmware_config;     ///< its firmware.yaml
@@ -38,7 +40,7 @@ struct FirmwareLinkOptions {
 
 /// The longest userspace socket path a Unix socket address holds (sun_path, 108 bytes with
 /// its terminating NUL).
-inline constexpr size_t kMaxSocketPathChars = 107;
+inline constexpr size_t kMaxSocketPathChars = bridge::kMaxUnixSocketPathChars;
 
 /// The bus and the firmware process on it.
 class FirmwareLink {
@@ -48,9 +50,9 @@ class FirmwareLink {
   FirmwareLink(const FirmwareLink&) = delete;
   FirmwareLink& operator=(const FirmwareLink&) = delete;
 
-  /// Chooses and opens the bus (auto: vcan0 if it exists, else our own userspace hub; an
-  /// explicit userspace path longer than kMaxSocketPathChars is refused), opens our port on
-  /// it. Throws SetupError.
+  /// Chooses and opens the bus (auto: vcan0 if it exists, else in lockstep our own
+  /// shared-memory bus and in realtime our own userspace hub; an explicit userspace path
+  /// longer than kMaxSocketPathChars is refused), opens our port on it. Throws SetupError.
   void OpenBus();
   /// Starts the firmware on the bus (its config must be written). Throws SetupError.
   void StartFirmware();
@@ -94,6 +96,9 @@ class FirmwareLink {
   std::string description_;
   std::string socket_dir_;  // a short /tmp folder for the default socket, if used
   std::unique_ptr<bridge::UserspaceBusHub> hub_;
+  std::unique_ptr<bridge::ShmBus> shm_;
+  /// Members on our own bus now (hub or shared memory), -1 on SocketCAN (unknowable).
+  int OwnBusMembers() const;
   std::unique_ptr<bridge::Port> port_;
   ChildProcess child_;
   bool started_ = false;

@@ -18,6 +18,7 @@
 #include "halemu/emu/app/firmware_config.hpp"
 #include "halemu/emu/perturbation.hpp"
 #include "halemu/emu/report/report.hpp"
+#include "cpu_placement.hpp"
 #include "run_files.hpp"
 #include "runner.hpp"
 
@@ -91,6 +92,8 @@ void Runner::Prepare() {
   if (opt_.mode == RunMode::kRealtime && opt_.rtf != 0.0 && opt_.rtf != 1.0) {
     throw SetupError{"--rtf applies to lockstep; --mode realtime runs at 1x real time"};
   }
+  CpuPlacement placement;
+  if (!ParseCpuPlacement(opt_.cpu, &placement, &error)) throw SetupError{error};
   if (opt_.rtf < 0.0 || !std::isfinite(opt_.rtf)) {
     throw SetupError{"--rtf must be >= 0 (0: as fast as possible)"};
   }
@@ -175,6 +178,12 @@ void Runner::StartFirmware() {
     throw SetupError{"cannot rename " + yaml_part + ": " + std::strerror(errno)};
   }
   link_->StartFirmware();
+  CpuPlacement placement;
+  std::string error;
+  if (!ParseCpuPlacement(opt_.cpu, &placement, &error) ||
+      !ApplyCpuPlacement(placement, link_->Child().pid(), &error)) {
+    throw SetupError{error};
+  }
   std::cout << "halemu: firmware " << firmware_path_ << " " << link_->FirmwareArgs() << " (pid "
             << link_->Child().pid() << ")" << std::endl;
 }
@@ -185,7 +194,9 @@ int Runner::Execute() {
     Prepare();
     OpenBusAndNodes();
     // the outputs, written as the run goes
-    if (!recording_.Open(dir_, opt_.recording)) throw SetupError{"cannot write in " + dir_};
+    if (!recording_.Open(dir_, opt_.recording, link_->LogInterface())) {
+      throw SetupError{"cannot write in " + dir_};
+    }
     if (opt_.monitor_port >= 0) {
       try {
         live_ = report::StartLiveMonitor({opt_.monitor_bind, opt_.monitor_port, 30.0}, scenario_,

@@ -20,7 +20,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
   if (frame.IsError()) {
     ++error_frames_;
     frame.t_us = std::max<uint64_t>(ready_ns, model_->now_ns()) / 1000U;
-    recording_.Frame(frame, link_->LogInterface());
+    recording_.Frame(frame);
     ++frames_;
     return;
   }
@@ -32,7 +32,7 @@ void Runner::HandleHeard(const br::Frame& frame_in, uint64_t ready_ns) {
     seq = model_->Submit(frame, ready, static_cast<int>(br::Node::kController));
   } else {
     frame.t_us = 0;
-    recording_.Frame(frame, link_->LogInterface());
+    recording_.Frame(frame);
     ++frames_;
   }
   if (!br::IsProtocolCandidate(frame)) {
@@ -124,7 +124,7 @@ void Runner::FinishPeriod(uint64_t sync_ns) {
   for (auto& tx : period_tx_) {
     br::Frame f = tx.frame;
     f.t_us = tx.delivered_ns / 1000U;
-    recording_.Frame(f, link_->LogInterface());
+    recording_.Frame(f);
     ++frames_;
   }
   period_tx_.clear();

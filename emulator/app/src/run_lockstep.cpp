@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -45,7 +46,7 @@ void Runner::RunLockstep() {
     ++k;
     Progress(false);
   }
-  if ((child_died_ || bus_lost_) && SignalCaught() == 0) ObserveAfterLoss(k);
+  if ((child_died_ || firmware_hung_ || bus_lost_) && SignalCaught() == 0) ObserveAfterLoss(k);
   Progress(true);
   wall_end_ns_ = MonotonicNs();
 }
@@ -215,6 +216,7 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
     if (now >= deadline) {
       ++deadline_misses_;
       ++unanswered_periods_;
+      firmware_hung_ = true;
       Fail("the firmware did not answer SYNC " + std::to_string(k & 0xFF) + " (period " +
            std::to_string(k) + ", t = " + json::Num(plant_->TimeS()) + " s) within " +
            std::to_string(opt_.answer_timeout_ms) + " ms: got TORQUE_CMD_L " +
@@ -244,18 +246,18 @@ bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
   return true;
 }
 
-// The firmware died, or the bus went away, during period k (its frames are out, its physics
-// not): the world goes on without them, as the suit would. After a firmware death: for
-// kAfterLossS of simulated time, SYNC keeps coming (the emulator produces it), the devices
+// The firmware died or hung, or the bus went away, during period k (its frames are out, its
+// physics not): the world goes on without them, as the suit would. After a firmware death or
+// hang: for --after-loss-s of simulated time, SYNC keeps coming (the emulator produces it), the devices
 // answer, nobody commands, each power unit drops its torque after its own command timeout, and
 // the oracle records what happens to the patient (a fall, the hoist taking his weight). After
 // a bus loss the same, with the frames sent as long as the bus takes them: while it is down
-// for at most kBusDownMaxS, then for kAfterLossS from when it is back, paced no faster than
+// for at most kBusDownMaxS, then for --after-loss-s from when it is back, paced no faster than
 // the wall clock (the outage is wall-clock time), watching that no command enables torque
 // again (CommandAfterBusLoss) and that the firmware ends (CheckChild). Stops at the
 // scenario's end or a signal. The run has already failed; this makes its record complete.
 void Runner::ObserveAfterLoss(uint64_t k) {
-  constexpr uint64_t kAfterLossUs = 3000000;
+  const auto after_loss_us = static_cast<uint64_t>(std::llround(opt_.after_loss_s * 1e6));
   constexpr uint64_t kBusDownMaxUs = 10000000;
   const uint64_t period_us = scenario_.control_period_us;
   const uint64_t period_ns = period_us * 1000U;
@@ -264,17 +266,20 @@ void Runner::ObserveAfterLoss(uint64_t k) {
   bool controller_noted = false;
   // a controller_lost event when the firmware's end is first seen
   auto note_controller = [&] {
-    if (!child_died_ || controller_noted) return;
+    if (!(child_died_ || firmware_hung_) || controller_noted) return;
     controller_noted = true;
-    run_events_.push_back(
-        OracleEvent{plant_->TimeS(), "controller_lost", link_->Child().Describe()});
+    run_events_.push_back(OracleEvent{
+        plant_->TimeS(), "controller_lost",
+        child_died_ ? link_->Child().Describe()
+                    : "no answer within --answer-timeout-ms " +
+                          std::to_string(opt_.answer_timeout_ms) + " (running: hung)"});
   };
   note_controller();
   // how long to go on: after a bus loss, while it is down, then from its return
   auto end_us = [&] {
-    uint64_t end = start_us + kAfterLossUs;
+    uint64_t end = start_us + after_loss_us;
     if (bus_lost_) {
-      end = std::max(end, bus_down_ ? bus_lost_us_ + kBusDownMaxUs : bus_back_us_ + kAfterLossUs);
+      end = std::max(end, bus_down_ ? bus_lost_us_ + kBusDownMaxUs : bus_back_us_ + after_loss_us);
     }
     return end;
   };

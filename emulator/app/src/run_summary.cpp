@@ -37,7 +37,11 @@ std::string Runner::ReplayCommand() const {
   c += " --bus-profile " + ShellQuote(profile_text_);
   c += " --latency-us " + std::to_string(opt_.compute_latency_us);
   c += " --answer-timeout-ms " + std::to_string(opt_.answer_timeout_ms);
+  c += " --startup-timeout-ms " + std::to_string(opt_.startup_timeout_ms);
+  c += " --stop-grace-ms " + std::to_string(opt_.stop_grace_ms);
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
+  c += " --after-loss-s " + json::Num(opt_.after_loss_s);
+  if (opt_.cpu != "none") c += " --cpu " + ShellQuote(opt_.cpu);
   if (opt_.firmware_sync_timeout_ms > 0) {
     c += " --firmware-sync-timeout-ms " + std::to_string(opt_.firmware_sync_timeout_ms);
   }
@@ -239,7 +243,8 @@ std::string Runner::PerformanceJson(double wall_s) const {
   const double physics_cpu_s =
       static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
   const double all_cpu_s = self.cpu_s - setup_cpu_s_ + link_->Resources().cpu_s;
-  p.Num("physics_s", physics_s)
+  p.Str("cpu_placement", opt_.cpu)
+      .Num("physics_s", physics_s)
       .Num("physics_cpu_s", physics_cpu_s)
       .Num("answer_wait_s", static_cast<double>(profile_ns_.answer_ns) * 1e-9)
       .Num("bus_s", static_cast<double>(profile_ns_.bus_ns) * 1e-9)

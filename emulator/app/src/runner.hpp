@@ -106,6 +106,7 @@ class Runner {
   std::unique_ptr<bridge::BusTimingModel> model_;
   std::vector<bridge::Transmission> period_tx_;
   bool child_died_ = false;
+  bool firmware_hung_ = false;  // alive, but did not answer a period within the wall timeout
   // nodes
   std::array<PowerUnitNodeAdapter, 6> pu_nodes_{PowerUnitNodeAdapter(0), PowerUnitNodeAdapter(1),
                                                 PowerUnitNodeAdapter(2), PowerUnitNodeAdapter(3),

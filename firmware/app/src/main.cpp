@@ -141,6 +141,12 @@ int main(int argc, char** argv) {
   br::PortOptions port_options;
   port_options.fd = options.fd_frames;
   br::OpenResult opened = br::OpenPort(iface, port_options);
+  if (!opened.port && opened.bad_interface) {
+    // a malformed --can is a usage error (exit 2), not a bus that failed (exit 3)
+    std::fprintf(stderr, "hal-firmware: --can %s: %s; exit 2\n", iface.c_str(),
+                 opened.error.c_str());
+    return fw::kExitUsage;
+  }
   if (!opened.port) {
     std::fprintf(stderr, "hal-firmware: cannot open CAN interface '%s': %s; exit 3\n",
                  iface.c_str(), opened.error.c_str());

@@ -52,7 +52,14 @@ struct PortOptions {
   /// SocketCAN: how long a send waits on a full transmit queue (ENOBUFS) before it reports
   /// kIoError, ms (>= 0)
   int send_full_timeout_ms = 100;
+  /// Shared-memory bus: how long a receive spins on its ring before it sleeps on its futex,
+  /// us (0: never spin; < 0: automatic, 0 when this process may run on one CPU only, else
+  /// kShmDefaultSpinUs). Spinning saves the wake-up (~4-10 us) where a core is free.
+  int shm_spin_us = -1;
 };
+
+/// PortOptions::shm_spin_us's automatic value where a second CPU is free, us.
+inline constexpr int kShmDefaultSpinUs = 50;
 
 /// A connection to a CAN bus. Not thread-safe: one thread sends and receives (a port may be
 /// used by one sending and one receiving thread at once).
@@ -100,17 +107,24 @@ class Port {
   std::string last_error_;
 };
 
+/// The longest path a Unix socket address holds (sun_path: 108 bytes with the NUL).
+inline constexpr size_t kMaxUnixSocketPathChars = 107;
+
 /// Result of OpenPort.
 struct OpenResult {
   std::unique_ptr<Port> port;  ///< the port, or null on failure
   std::string description;     ///< what was opened and, for "auto", why (for summaries)
   std::string error;           ///< why it failed (names the interface / path)
+  /// The interface string itself is wrong (an unknown kind, a userspace path missing or
+  /// longer than a socket address holds): a usage error, not a bus that failed.
+  bool bad_interface = false;
 };
 
 /// Opens a port from an interface string:
 ///   "socketcan:IFACE" or a bare interface name ("vcan0", "can0"): SocketCAN CAN_RAW;
 ///   "userspace:PATH" ("userspace" alone: options.userspace_path): the userspace bus hub;
 ///   "loopback:NAME": the in-process bus NAME (created on first use);
+///   "shm:PATH": the shared-memory bus whose segment is the file PATH (ShmBus::Interface());
 ///   "auto" / "auto:IFACE": SocketCAN if IFACE (default options.default_interface) exists
 ///   and is a CAN interface, else the userspace bus at options.userspace_path; the
 ///   description says which and why.

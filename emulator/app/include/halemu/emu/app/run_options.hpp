@@ -24,7 +24,8 @@ enum class RunMode : uint8_t {
 struct RunOptions {
   std::string scenario_path;       ///< worlds/*.yaml
   std::string backend = "bullet";  ///< physics engine
-  std::string bus = "auto";        ///< auto | socketcan:IFACE | IFACE | userspace[:PATH]
+  /// auto | socketcan:IFACE | IFACE | userspace[:PATH] | shm[:NAME]
+  std::string bus = "auto";
   RunMode mode = RunMode::kLockstep;
   bool has_seed = false;  ///< seed given: replaces the scenario's
   uint64_t seed = 0;
@@ -42,6 +43,14 @@ struct RunOptions {
   /// the emulator longer ends the run; benchmarks on shared machines raise it. (Not passed
   /// by default: another firmware binary need not know the option.)
   int firmware_sync_timeout_ms = 0;
+  /// Lockstep: simulated time the world goes on after the firmware died or stopped answering
+  /// (killed, crashed, hung past --answer-timeout-ms), s, 0 .. 600: SYNC and the devices go
+  /// on, nobody commands, the power units perform their own command-timeout reaction and the
+  /// oracle judges what happens to the patient (docs/running.md, deadline).
+  double after_loss_s = 3.0;
+  /// Lockstep: where halemu's loop and the firmware run (none | same[:CPU] |
+  /// split[:CPU,CPU], docs/performance.md).
+  std::string cpu = "none";
   uint64_t max_deadline_misses = 0;     ///< deadline misses allowed for a pass
   /// The therapist presses the e-stop at this simulated time, s, and keeps it pressed
   /// (< 0: never).
