@@ -369,10 +369,6 @@ TEST(CpuPlacement, ParsesTheThreeFormsAndRefusesTheRestNamingTheAllowedOnes) {
 TEST(CpuPlacement, SamePinsThisThreadAndTheChildToOneCpu) {
   cpu_set_t before;
   ASSERT_EQ(sched_getaffinity(0, sizeof before, &before), 0);
-  int first = -1;
-  for (int c = 0; c < CPU_SETSIZE && first < 0; ++c) {
-    if (CPU_ISSET(c, &before)) first = c;
-  }
   const pid_t child = fork();
   if (child == 0) {
     pause();
@@ -385,10 +381,13 @@ TEST(CpuPlacement, SamePinsThisThreadAndTheChildToOneCpu) {
   cpu_set_t mine, theirs;
   ASSERT_EQ(sched_getaffinity(0, sizeof mine, &mine), 0);
   ASSERT_EQ(sched_getaffinity(child, sizeof theirs, &theirs), 0);
+  // one CPU, the same for both, one this process was allowed
   EXPECT_EQ(CPU_COUNT(&mine), 1);
-  EXPECT_TRUE(CPU_ISSET(first, &mine));
   EXPECT_EQ(CPU_COUNT(&theirs), 1);
-  EXPECT_TRUE(CPU_ISSET(first, &theirs));
+  EXPECT_TRUE(CPU_EQUAL(&mine, &theirs));
+  cpu_set_t both;
+  CPU_AND(&both, &mine, &before);
+  EXPECT_EQ(CPU_COUNT(&both), 1);
   kill(child, SIGKILL);
   int status = 0;
   waitpid(child, &status, 0);

@@ -15,6 +15,8 @@
 
 #include <atomic>
 #include <cerrno>
+#include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <new>
 
@@ -84,12 +86,19 @@ class BusLock {
   pthread_mutex_t* m_;
 };
 
+// PortOptions::shm_spin_us < 0: $HALEMU_SHM_SPIN_US if set (how halemu tells the firmware,
+// whose command line it does not extend), else kShmDefaultSpinUs where a second CPU is
+// allowed and free (the 1-minute load average leaves one idle), else 0
 int AutomaticSpinUs(int requested) {
   if (requested >= 0) return requested;
+  const char* env = std::getenv("HALEMU_SHM_SPIN_US");
+  if (env != nullptr && *env != '\0') return std::max(0, std::atoi(env));
   cpu_set_t set;
   CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
-  return CPU_COUNT(&set) >= 2 ? kShmDefaultSpinUs : 0;
+  if (sched_getaffinity(0, sizeof set, &set) != 0 || CPU_COUNT(&set) < 2) return 0;
+  double load = 0.0;
+  if (getloadavg(&load, 1) != 1) return 0;
+  return load + 1.0 <= static_cast<double>(CPU_COUNT(&set)) ? kShmDefaultSpinUs : 0;
 }
 
 class ShmPort final : public Port {

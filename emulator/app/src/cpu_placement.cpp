@@ -96,7 +96,13 @@ bool ApplyCpuPlacement(const CpuPlacement& placement, pid_t firmware_pid, std::s
     *error = std::string("cannot read this process's CPUs: ") + std::strerror(errno);
     return false;
   }
-  const int mine = placement.emulator_cpu >= 0 ? placement.emulator_cpu : allowed[0];
+  // default: the CPU halemu runs on now (two runs started together land on two CPUs, so a
+  // campaign's jobs do not pile onto the first one)
+  int now = sched_getcpu();
+  bool now_allowed = false;
+  for (int c : allowed) now_allowed = now_allowed || c == now;
+  if (!now_allowed) now = allowed[0];
+  const int mine = placement.emulator_cpu >= 0 ? placement.emulator_cpu : now;
   int theirs = mine;
   if (placement.kind == CpuPlacement::Kind::kSplit) {
     if (placement.firmware_cpu >= 0) {

@@ -14,8 +14,8 @@ namespace halemu::emu::run {
 struct CpuPlacement {
   enum class Kind { kNone, kSame, kSplit };
   Kind kind = Kind::kNone;  ///< none: the scheduler decides
-  int emulator_cpu = -1;    ///< same / split: halemu's loop thread (-1: the first allowed CPU)
-  int firmware_cpu = -1;    ///< split: the firmware (-1: the second allowed CPU)
+  int emulator_cpu = -1;    ///< same / split: halemu's loop thread (-1: the CPU it runs on)
+  int firmware_cpu = -1;    ///< split: the firmware (-1: another allowed CPU)
 };
 
 /// Parses "none" | "same[:CPU]" | "split[:CPU,CPU]"; false with *error naming the allowed

@@ -109,6 +109,7 @@ void FirmwareLink::OpenBus() {
   br::PortOptions port_options;
   port_options.fd = true;
   port_options.receive_errors = true;
+  port_options.shm_spin_us = opt_.shm_spin_us;
   // on our own hub our port is the hub's local member: no socket, no hub-thread hop
   br::OpenResult r;
   if (hub_) {
@@ -142,6 +143,10 @@ void FirmwareLink::StartFirmware() {
   args_text_.clear();
   for (const auto& a : args) args_text_ += (args_text_.empty() ? "" : " ") + a;
   std::string error;
+  // the firmware's shared-memory port spins as ours does (its environment: halemu's)
+  if (shm_ && opt_.shm_spin_us >= 0) {
+    setenv("HALEMU_SHM_SPIN_US", std::to_string(opt_.shm_spin_us).c_str(), 1);
+  }
   if (!child_.Start(opt_.firmware_path, args, opt_.firmware_stderr, &error)) {
     throw SetupError{"firmware: " + error};
   }

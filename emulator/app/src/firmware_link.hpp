@@ -34,6 +34,9 @@ struct FirmwareLinkOptions {
   int firmware_sync_timeout_ms = 0;  ///< lockstep: --sync-timeout-ms, 0 = not passed
   std::vector<std::string> firmware_args;  ///< passed through after ours
   int startup_timeout_ms = 5000;   ///< wall time to wait for the firmware's first frame
+  /// Shared-memory bus: both sides' receive spin, us (< 0: automatic, PortOptions); the
+  /// firmware is told through $HALEMU_SHM_SPIN_US.
+  int shm_spin_us = -1;
   /// The hub's time stamps, us (lockstep: simulated time); called on the hub's thread.
   std::function<uint64_t()> clock;
 };

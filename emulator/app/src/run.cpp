@@ -144,6 +144,13 @@ void Runner::OpenBusAndNodes() {
   lo.firmware_sync_timeout_ms = opt_.firmware_sync_timeout_ms;
   lo.firmware_args = opt_.firmware_args;
   lo.startup_timeout_ms = opt_.startup_timeout_ms;
+  // on one core a spinning receiver only delays its peer
+  CpuPlacement placement;
+  std::string error;
+  if (ParseCpuPlacement(opt_.cpu, &placement, &error) &&
+      placement.kind == CpuPlacement::Kind::kSame) {
+    lo.shm_spin_us = 0;
+  }
   lo.clock = [this] { return sim_now_us_.load(); };
   link_ = std::make_unique<FirmwareLink>(lo);
   link_->OpenBus();

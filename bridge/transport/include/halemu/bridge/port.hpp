@@ -53,8 +53,10 @@ struct PortOptions {
   /// kIoError, ms (>= 0)
   int send_full_timeout_ms = 100;
   /// Shared-memory bus: how long a receive spins on its ring before it sleeps on its futex,
-  /// us (0: never spin; < 0: automatic, 0 when this process may run on one CPU only, else
-  /// kShmDefaultSpinUs). Spinning saves the wake-up (~4-10 us) where a core is free.
+  /// us (0: never spin; < 0: automatic: $HALEMU_SHM_SPIN_US if set, else kShmDefaultSpinUs
+  /// where this process may use two CPUs and the load average leaves one free, else 0).
+  /// Spinning saves the wake-up (~4-10 us) where a core is free; on a busy host it only
+  /// takes CPU from the peer.
   int shm_spin_us = -1;
 };
 
