@@ -333,6 +333,29 @@ TEST_F(RunTest, AFirmwareSilentUntilTheFirstSyncIsStartedOnceItJoinedTheBus) {
   EXPECT_EQ(frames[1].frame.id, 0x040u);
 }
 
+TEST_F(RunTest, TheSharedMemoryBusGivesTheUserspaceBussTraceAndBusLogByteForByte) {
+  // GIVEN the same run over the userspace hub and over the shared-memory bus
+  ASSERT_EQ(RunShort(root_ + "/us").exit_code, 0);
+  const Invocation inv =
+      Halemu({"run", scenario_, "--bus", "shm", "--out", root_ + "/shm", "--firmware",
+              HALEMU_FAKE_CONTROLLER, "--no-progress"});
+  ASSERT_EQ(inv.exit_code, 0) << inv.err;
+  auto s = Summary(root_ + "/shm");
+  EXPECT_EQ(s["transport"], "shm");
+  // THEN the world saw the same commands at the same times: the same trace, and the same
+  // frames at the same times in can.log, whose interface column names the bus
+  const std::string trace = ReadFile(root_ + "/us/trace.csv");
+  ASSERT_GT(trace.size(), 1000u);
+  EXPECT_TRUE(trace == ReadFile(root_ + "/shm/trace.csv"));
+  std::string shm_log = ReadFile(root_ + "/shm/can.log");
+  ASSERT_NE(shm_log.find(") shm "), std::string::npos);
+  for (size_t at = shm_log.find(") shm "); at != std::string::npos;
+       at = shm_log.find(") shm ", at)) {
+    shm_log.replace(at, 6, ") userspace ");
+  }
+  EXPECT_TRUE(shm_log == ReadFile(root_ + "/us/can.log"));
+}
+
 TEST_F(RunTest, TheSameSeedGivesTheSameTraceAndBusLogByteForByte) {
   ASSERT_EQ(RunShort(root_ + "/a").exit_code, 0);
   ASSERT_EQ(RunShort(root_ + "/b").exit_code, 0);
