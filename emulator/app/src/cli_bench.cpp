@@ -250,6 +250,8 @@ RunFigure FullRun(const CliContext& ctx, const BenchArgs& a, const std::string& 
     bus = "socketcan:vcan0";
   } else if (transport == "vcan") {
     bus = "socketcan:vcan0";
+  } else if (transport == "shm") {
+    bus = "shm";
   }
   for (const std::string& s :
        {ctx.self_path, std::string("run"), scenario_file, std::string("--backend"), engine,
@@ -532,8 +534,9 @@ void AddBenchCommand(CLI::App& app, CliContext& ctx) {
   bench->add_option("--engines", args->engines, "comma-separated: bullet,ode")
       ->capture_default_str();
   bench->add_option("--transports", args->transports,
-                    "comma-separated: userspace (hub in halemu), uml (SocketCAN vcan0 inside "
-                    "user-mode Linux, tools/with-vcan), vcan (native vcan0)")
+                    "comma-separated: userspace (hub in halemu), shm (shared-memory bus), uml "
+                    "(SocketCAN vcan0 inside user-mode Linux, tools/with-vcan), vcan (native "
+                    "vcan0)")
       ->capture_default_str();
   bench->add_option("--physics-steps", args->steps,
                     "comma-separated extra physics steps, s (e.g. 0.0005,0.00025): cost growth "
@@ -552,8 +555,9 @@ void AddBenchCommand(CLI::App& app, CliContext& ctx) {
     a.transports = SplitList(args->transports);
     for (const auto& s : SplitList(args->steps)) a.physics_steps_s.push_back(std::stod(s));
     for (const auto& t : a.transports) {
-      if (t != "userspace" && t != "uml" && t != "vcan") {
-        std::fprintf(stderr, "halemu bench: --transports: '%s' (allowed userspace, uml, vcan)\n",
+      if (t != "userspace" && t != "shm" && t != "uml" && t != "vcan") {
+        std::fprintf(stderr,
+                     "halemu bench: --transports: '%s' (allowed userspace, shm, uml, vcan)\n",
                      t.c_str());
         ctx.exit_code = 2;
         return;

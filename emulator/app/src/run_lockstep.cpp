@@ -175,7 +175,8 @@ void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measu
   constexpr uint64_t kDeviceResponseNs = 10000;  // SYNC received to frame queued, 10 us
   const uint64_t answer_ns = sync_delivered_ns + kDeviceResponseNs;
   const PlantMeasurements& m = plant_->Measurements();
-  std::vector<uint64_t> measurement_seqs;
+  std::vector<uint64_t>& measurement_seqs = measurement_seq_;  // (kept: no allocation)
+  measurement_seqs.clear();
   for (int i = 0; i < 6; ++i) {
     if (pu_nodes_[i].OnSync(m.power_units[i], &p)) {
       measurement_seqs.push_back(submit(p, answer_ns, br::PowerUnitNode(i)));
@@ -200,10 +201,10 @@ void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measu
     }
   }
   // on the real transport, in the modelled bus order
-  std::vector<br::Frame> out;
-  for (size_t i = first; i < period_tx_.size(); ++i) out.push_back(period_tx_[i].frame);
+  period_out_.clear();
+  for (size_t i = first; i < period_tx_.size(); ++i) period_out_.push_back(period_tx_[i].frame);
   size_t sent = 0;
-  BusSendResult(link_->Port().SendBatch(out.data(), out.size(), &sent));
+  BusSendResult(link_->Port().SendBatch(period_out_.data(), period_out_.size(), &sent));
 }
 
 bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {

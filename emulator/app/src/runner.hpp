@@ -123,6 +123,8 @@ class Runner {
   // per period
   std::array<bool, 2> got_command_{};
   std::vector<uint64_t> command_seq_;  // model sequence numbers of this period's commands
+  std::vector<uint64_t> measurement_seq_;  // ... of this period's measurement frames
+  std::vector<bridge::Frame> period_out_;  // this period's frames for the transport
   // figures
   uint64_t periods_ = 0;
   uint64_t frames_ = 0;
