@@ -40,7 +40,7 @@ TEST(RunFiles, ShellQuoteLeavesPlainWordsAndQuotesTheRestSoAShellGivesThemBack) 
   // the shell's own reading of the quoted text is the text
   const std::string nasty = "it's $HOME; \"x\"";
   const test::ProcessResult r = test::RunProcess(
-      {"/bin/sh", "-c", "printf %s " + ShellQuote(nasty)}, ".");
+      {"/bin/sh", "-c", "printf %s " + ShellQuote(nasty)}, test::MakeTempDir("run-files"));
   EXPECT_EQ(r.out, nasty);
 }
 
