@@ -24,6 +24,7 @@ add_library(halemu_emu_app
   src/campaign_matrix.cpp
   src/campaign_outputs.cpp
   src/campaign_run.cpp
+  src/cpu_placement.cpp
 )
 target_include_directories(halemu_emu_app PUBLIC include)
 target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu_emu_report halemu_emu_faults

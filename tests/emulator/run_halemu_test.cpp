@@ -333,6 +333,29 @@ TEST_F(RunTest, AFirmwareSilentUntilTheFirstSyncIsStartedOnceItJoinedTheBus) {
   EXPECT_EQ(frames[1].frame.id, 0x040u);
 }
 
+TEST_F(RunTest, TheSharedMemoryBusGivesTheUserspaceBussTraceAndBusLogByteForByte) {
+  // GIVEN the same run over the userspace hub and over the shared-memory bus
+  ASSERT_EQ(RunShort(root_ + "/us").exit_code, 0);
+  const Invocation inv =
+      Halemu({"run", scenario_, "--bus", "shm", "--out", root_ + "/shm", "--firmware",
+              HALEMU_FAKE_CONTROLLER, "--no-progress"});
+  ASSERT_EQ(inv.exit_code, 0) << inv.err;
+  auto s = Summary(root_ + "/shm");
+  EXPECT_EQ(s["transport"], "shm");
+  // THEN the world saw the same commands at the same times: the same trace, and the same
+  // frames at the same times in can.log, whose interface column names the bus
+  const std::string trace = ReadFile(root_ + "/us/trace.csv");
+  ASSERT_GT(trace.size(), 1000u);
+  EXPECT_TRUE(trace == ReadFile(root_ + "/shm/trace.csv"));
+  std::string shm_log = ReadFile(root_ + "/shm/can.log");
+  ASSERT_NE(shm_log.find(") shm "), std::string::npos);
+  for (size_t at = shm_log.find(") shm "); at != std::string::npos;
+       at = shm_log.find(") shm ", at)) {
+    shm_log.replace(at, 6, ") userspace ");
+  }
+  EXPECT_TRUE(shm_log == ReadFile(root_ + "/us/can.log"));
+}
+
 TEST_F(RunTest, TheSameSeedGivesTheSameTraceAndBusLogByteForByte) {
   ASSERT_EQ(RunShort(root_ + "/a").exit_code, 0);
   ASSERT_EQ(RunShort(root_ + "/b").exit_code, 0);
@@ -356,8 +379,46 @@ TEST_F(RunTest, AControllerThatStopsAnsweringFailsTheRunWithAReason) {
   EXPECT_EQ(s["deadline_misses"], "1");
   // SYNC 1 .. 50 answered, 51 not
   EXPECT_NE(s["failures"].find("did not answer SYNC 51"), std::string::npos) << s["failures"];
-  EXPECT_EQ(s["periods"], "51");  // with the power-on period
-  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 52u);
+  // a hung controller is a lost one (issue 21): the world goes on without it, here to the
+  // scenario's end (0.4 s, within the 3 s watched by default): header + 400 periods
+  EXPECT_EQ(s["periods"], "400");
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 401u);
+  const std::string summary = ReadFile(out + "/summary.json");
+  EXPECT_NE(summary.find("\"controller_lost\", \"detail\": \"no answer within --answer-timeout-ms 300 "
+                         "(running: hung)\""),
+            std::string::npos)
+      << summary;
+}
+
+TEST_F(RunTest, AfterAHungControllerTheWorldGoesOnForTheStatedTimeAndTheReplaySaysSo) {
+  // GIVEN a 5 s scenario whose controller stops answering after SYNC 50
+  const std::string longer = root_ + "/long.yaml";
+  std::string text = kShortScenario;
+  text.replace(text.find("duration_s: 0.4"), 15, "duration_s: 5");
+  WriteFile(longer, text);
+  const std::string out = root_ + "/out";
+  const Invocation inv =
+      Halemu({"run", longer, "--bus", "userspace", "--out", out, "--firmware",
+              HALEMU_FAKE_CONTROLLER, "--no-progress", "--answer-timeout-ms", "300",
+              "--after-loss-s", "0.75", "--stop-grace-ms", "1500", "--startup-timeout-ms", "4000"},
+             {"HALEMU_FAKE_STOP_AFTER=50"});
+  EXPECT_EQ(inv.exit_code, 1) << inv.err;
+  auto s = Summary(out);
+  // THEN the power-on period, 50 answered, the unanswered 51st, and 0.75 s (750 periods)
+  // after it: 801 periods, not the scenario's 5000
+  EXPECT_EQ(s["periods"], "801");
+  EXPECT_EQ(Lines(ReadFile(out + "/trace.csv")).size(), 802u);
+  // AND the replay command carries every option that shaped the run
+  for (const char* option : {"--after-loss-s 0.75", "--stop-grace-ms 1500",
+                             "--startup-timeout-ms 4000", "--answer-timeout-ms 300"}) {
+    EXPECT_NE(s["command_line"].find(option), std::string::npos) << s["command_line"];
+  }
+}
+
+TEST_F(RunTest, AnAfterLossTimeOutsideItsRangeIsRefused) {
+  const Invocation inv = RunShort(root_ + "/out", {"--after-loss-s", "-1"});
+  EXPECT_EQ(inv.exit_code, 2) << inv.err;
+  EXPECT_NE(inv.err.find("--after-loss-s"), std::string::npos) << inv.err;
 }
 
 TEST_F(RunTest, AFirmwareThatDiesFailsTheRunWithItsExitCodeAndStderr) {

@@ -106,6 +106,7 @@ class Runner {
   std::unique_ptr<bridge::BusTimingModel> model_;
   std::vector<bridge::Transmission> period_tx_;
   bool child_died_ = false;
+  bool firmware_hung_ = false;  // alive, but did not answer a period within the wall timeout
   // nodes
   std::array<PowerUnitNodeAdapter, 6> pu_nodes_{PowerUnitNodeAdapter(0), PowerUnitNodeAdapter(1),
                                                 PowerUnitNodeAdapter(2), PowerUnitNodeAdapter(3),
@@ -122,6 +123,8 @@ class Runner {
   // per period
   std::array<bool, 2> got_command_{};
   std::vector<uint64_t> command_seq_;  // model sequence numbers of this period's commands
+  std::vector<uint64_t> measurement_seq_;  // ... of this period's measurement frames
+  std::vector<bridge::Frame> period_out_;  // this period's frames for the transport
   // figures
   uint64_t periods_ = 0;
   uint64_t frames_ = 0;
