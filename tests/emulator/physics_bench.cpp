@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Physics alone, both engines, same model, same motion, same run (Google Benchmark): the
+// Physics alone, every engine (bullet, ode, mujoco), same model, same motion, same run (Google Benchmark): the
 // standard wearer PD-held standing on his pads and seated on the chair, contacts on, at the
 // physics steps given (default 1 ms). One iteration = one control period of 1 ms simulated
 // (1 / h engine steps): the CPU column is the cost of one period (a shared machine distorts
@@ -62,7 +62,7 @@ void BM_PhysicsPeriod(benchmark::State& state) {
 void PhysicsArgs(benchmark::internal::Benchmark* b) {
   for (int64_t h_us : {1000, 500, 250}) {
     for (int64_t posture : {0, 1}) {
-      for (int64_t engine : {0, 1}) b->Args({engine, posture, h_us});
+      for (int64_t engine : {0, 1, 2}) b->Args({engine, posture, h_us});
     }
   }
   b->ArgNames({"engine", "seated", "h_us"});
