@@ -19,10 +19,11 @@ add_executable(physics_bench physics_bench.cpp)
 target_link_libraries(physics_bench PRIVATE halemu_emu_physics benchmark::benchmark)
 target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
 
-# Engine conformance (ODE engineer): the same engine-truth checks for every engine
-# ("bullet", "ode"; value-parameterised) and the cross-engine comparison (the side-by-side
-# speed of the engines is physics_bench above).
-add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp)
+# Engine conformance: the same engine-truth checks for every engine ("bullet", "ode",
+# "mujoco"; value-parameterised), the cross-engine comparisons, and the floating root's
+# checks (the side-by-side speed of the engines is physics_bench above).
+add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp
+  physics_floating_root_test.cpp)
 target_link_libraries(halemu_emulator_physics_engine_test PRIVATE halemu_emu_physics
   halemu_emu_plant GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_engine_test PRIVATE ${HALEMU_WARNINGS})

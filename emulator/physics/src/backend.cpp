@@ -10,6 +10,14 @@
 
 namespace halemu::emu {
 
+void PhysicsBackend::SetFloatingState(const FloatingState&) {
+  throw std::logic_error(std::string(Name()) + " backend: not built with a floating root");
+}
+
+FloatingState PhysicsBackend::GetFloatingState() const {
+  throw std::logic_error(std::string(Name()) + " backend: not built with a floating root");
+}
+
 std::unique_ptr<PhysicsBackend> MakeBackend(std::string_view engine, const BodyModel& body,
                                             const Environment& env, const BackendOptions& opt) {
   if (engine == "bullet") return MakeBulletBackend(body, env, opt);

@@ -278,6 +278,10 @@ class BulletBackend final : public PhysicsBackend {
   };
 
   void Validate() const {
+    if (opt_.root != RootJoint::kPlanar && !opt_.fixed_root) {
+      throw std::runtime_error("bullet backend: BackendOptions.root = floating is not implemented "
+                               "(planar only; docs/engines.md, \"Floating root\")");
+    }
     if (!(opt_.h_s > 0.0 && opt_.h_s <= 0.01)) {
       throw std::runtime_error("bullet backend: BackendOptions.h_s = " + std::to_string(opt_.h_s) +
                                " s is outside (0, 0.01]");

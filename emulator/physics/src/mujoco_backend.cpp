@@ -133,6 +133,12 @@ class MujocoBackend final : public PhysicsBackend {
       d->mocap_quat[4 * mocap + 1] = 0.0;
       d->mocap_quat[4 * mocap + 2] = std::sin(0.5 * s.root_pitch_rad);
       d->mocap_quat[4 * mocap + 3] = 0.0;
+    } else if (Floating()) {
+      // the sagittal state as a 3-D one: a pure pitch, no y motion
+      WriteFloatingRoot(Eigen::Vector3d(s.root_x_m, 0.0, s.root_z_m),
+                        Eigen::Quaterniond(Eigen::AngleAxisd(s.root_pitch_rad, Eigen::Vector3d::UnitY())),
+                        Eigen::Vector3d(s.root_vx_mps, 0.0, s.root_vz_mps),
+                        Eigen::Vector3d(0.0, s.root_pitch_rate_radps, 0.0));
     } else {
       d->qpos[root_qpos_ + 0] = s.root_x_m;
       d->qpos[root_qpos_ + 1] = s.root_z_m;
@@ -141,14 +147,38 @@ class MujocoBackend final : public PhysicsBackend {
       d->qvel[root_dof_ + 1] = s.root_vz_mps;
       d->qvel[root_dof_ + 2] = s.root_pitch_rate_radps;
     }
-    for (size_t i = 1; i < model_.links.size(); ++i) {
-      const int j = model_.links[i].joint_index;
-      d->qpos[qpos_[i]] = s.q_rad[j];
-      d->qvel[dof_[i]] = s.qd_radps[j];
-    }
+    WriteJoints(s.q_rad, s.qd_radps);
     // positions and velocities of the new state: kinematics, contacts for the next step
     mj_step1(m, d);
     ClearReport();
+  }
+
+  void SetFloatingState(const FloatingState& s) override {
+    if (!Floating()) PhysicsBackend::SetFloatingState(s);  // throws
+    mj_resetData(m_.get(), d_.get());
+    WriteFloatingRoot(s.root_position_m, s.root_orientation, s.root_velocity_mps,
+                      s.root_angular_velocity_radps);
+    WriteJoints(s.q_rad, s.qd_radps);
+    mj_step1(m_.get(), d_.get());
+    ClearReport();
+  }
+
+  FloatingState GetFloatingState() const override {
+    if (!Floating()) return PhysicsBackend::GetFloatingState();  // throws
+    const mjtNum* q = d_->qpos + root_qpos_;
+    const mjtNum* v = d_->qvel + root_dof_;
+    FloatingState s;
+    s.root_position_m = Eigen::Vector3d(q[0], q[1], q[2]);
+    s.root_orientation = Eigen::Quaterniond(q[3], q[4], q[5], q[6]).normalized();
+    s.root_velocity_mps = Eigen::Vector3d(v[0], v[1], v[2]);
+    // MuJoCo's free joint keeps the angular velocity in the body frame
+    s.root_angular_velocity_radps = s.root_orientation * Eigen::Vector3d(v[3], v[4], v[5]);
+    for (size_t i = 1; i < model_.links.size(); ++i) {
+      const int j = model_.links[i].joint_index;
+      s.q_rad[j] = d_->qpos[qpos_[i]];
+      s.qd_radps[j] = d_->qvel[dof_[i]];
+    }
+    return s;
   }
 
   BodyState GetState() const override {
@@ -156,6 +186,16 @@ class MujocoBackend final : public PhysicsBackend {
     BodyState s;
     if (opt_.fixed_root) {
       s = fixed_root_state_;
+    } else if (Floating()) {
+      // the sagittal projection: x, z, the pitch of the root frame, their rates
+      const FloatingState f = GetFloatingState();
+      const Eigen::Matrix3d r = f.root_orientation.toRotationMatrix();
+      s.root_x_m = f.root_position_m.x();
+      s.root_z_m = f.root_position_m.z();
+      s.root_pitch_rad = std::atan2(r(0, 2), r(0, 0));
+      s.root_vx_mps = f.root_velocity_mps.x();
+      s.root_vz_mps = f.root_velocity_mps.z();
+      s.root_pitch_rate_radps = f.root_angular_velocity_radps.y();
     } else {
       s.root_x_m = d->qpos[root_qpos_ + 0];
       s.root_z_m = d->qpos[root_qpos_ + 1];
@@ -251,6 +291,35 @@ class MujocoBackend final : public PhysicsBackend {
   }
 
  private:
+  bool Floating() const { return opt_.root == RootJoint::kFloating && !opt_.fixed_root; }
+
+  // The free joint: position, orientation (w x y z), the origin's velocity (world) and the
+  // angular velocity (MuJoCo keeps it in the body frame).
+  void WriteFloatingRoot(const Eigen::Vector3d& p, const Eigen::Quaterniond& orientation,
+                         const Eigen::Vector3d& v, const Eigen::Vector3d& omega_W) {
+    const Eigen::Quaterniond q = orientation.normalized();
+    mjtNum* qpos = d_->qpos + root_qpos_;
+    mjtNum* qvel = d_->qvel + root_dof_;
+    const Eigen::Vector3d omega_B = q.conjugate() * omega_W;
+    for (int a = 0; a < 3; ++a) {
+      qpos[a] = p[a];
+      qvel[a] = v[a];
+      qvel[3 + a] = omega_B[a];
+    }
+    qpos[3] = q.w();
+    qpos[4] = q.x();
+    qpos[5] = q.y();
+    qpos[6] = q.z();
+  }
+
+  void WriteJoints(const std::array<double, kNumJoints>& q, const std::array<double, kNumJoints>& qd) {
+    for (size_t i = 1; i < model_.links.size(); ++i) {
+      const int j = model_.links[i].joint_index;
+      d_->qpos[qpos_[i]] = q[j];
+      d_->qvel[dof_[i]] = qd[j];
+    }
+  }
+
   void Validate() const {
     if (!(opt_.h_s > 0.0 && opt_.h_s <= 0.01)) {
       throw std::runtime_error("mujoco backend: BackendOptions.h_s = " + std::to_string(opt_.h_s) +

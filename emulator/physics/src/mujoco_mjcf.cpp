@@ -89,7 +89,9 @@ std::string BuildMjcf(const BodyModel& body, const Environment& env, const Backe
     if (i == 0) {
       x << pad << "<body name=\"" << BodyName(0) << "\" pos=\"0 0 0\""
         << (opt.fixed_root ? " mocap=\"true\"" : "") << ">\n";
-      if (!opt.fixed_root) {
+      if (!opt.fixed_root && opt.root == RootJoint::kFloating) {
+        x << pad << "  <freejoint name=\"root\"/>\n";
+      } else if (!opt.fixed_root) {
         x << pad << "  <joint name=\"root_x\" type=\"slide\" axis=\"1 0 0\" pos=\"0 0 0\"/>\n";
         x << pad << "  <joint name=\"root_z\" type=\"slide\" axis=\"0 0 1\" pos=\"0 0 0\"/>\n";
         x << pad << "  <joint name=\"root_pitch\" type=\"hinge\" axis=\"0 1 0\" pos=\"0 0 0\"/>\n";

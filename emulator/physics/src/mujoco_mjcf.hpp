@@ -22,7 +22,8 @@ inline constexpr const char* kChairGeom = "chair";
 /// The whole model: options (fixed step h, gravity along -z, semi-implicit Euler, Newton
 /// solver, elliptic friction cone, predefined pairs only), the floor plane and the chair box,
 /// and the body tree: link 0 with the planar root (slide x, slide z, hinge y, in that order:
-/// pose = T(x, 0, z) R_y(pitch), as ForwardKinematics) or, with opt.fixed_root, as a mocap
+/// pose = T(x, 0, z) R_y(pitch), as ForwardKinematics), with RootJoint::kFloating a free
+/// joint (6 DOF), or, with opt.fixed_root, as a mocap
 /// body (a pose that SetState moves and nothing else can); every other link a child body at
 /// its joint origin with one undamped, unlimited hinge about its flexion axis; the inertial
 /// of every link (mass, CoM, full tensor in link axes); one geom per collider (the pads are

@@ -131,36 +131,38 @@ class OdeBackend final : public PhysicsBackend {
       fixed_root_state_ = state;
     }
     // link poses from the model's kinematics, link velocities by the chain rule
-    const std::vector<Eigen::Isometry3d> poses = ForwardKinematics(model_, state);
-    std::vector<Eigen::Vector3d> v_origin(model_.links.size()), omega(model_.links.size());
-    for (size_t i = 0; i < model_.links.size(); ++i) {
-      const Link& l = model_.links[i];
-      if (l.parent < 0) {
-        v_origin[i] = Eigen::Vector3d(state.root_vx_mps, 0.0, state.root_vz_mps);
-        omega[i] = Eigen::Vector3d(0.0, state.root_pitch_rate_radps, 0.0);
-        continue;
-      }
-      const Eigen::Vector3d axis_W = poses[i].linear() * l.axis;
-      omega[i] = omega[l.parent] + axis_W * state.qd_radps[l.joint_index];
-      v_origin[i] = v_origin[l.parent] +
-                    omega[l.parent].cross(poses[i].translation() - poses[l.parent].translation());
+    PlaceBodies(ForwardKinematics(model_, state),
+                Eigen::Vector3d(state.root_vx_mps, 0.0, state.root_vz_mps),
+                Eigen::Vector3d(0.0, state.root_pitch_rate_radps, 0.0), state.qd_radps);
+  }
+
+  void SetFloatingState(const FloatingState& s) override {
+    if (!Floating()) PhysicsBackend::SetFloatingState(s);  // throws
+    // the model's kinematics with the root at the origin, moved to the root pose
+    BodyState joints;
+    joints.q_rad = s.q_rad;
+    std::vector<Eigen::Isometry3d> poses = ForwardKinematics(model_, joints);
+    Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
+    root.linear() = s.root_orientation.normalized().toRotationMatrix();
+    root.translation() = s.root_position_m;
+    for (Eigen::Isometry3d& p : poses) p = root * p;
+    PlaceBodies(poses, s.root_velocity_mps, s.root_angular_velocity_radps, s.qd_radps);
+  }
+
+  FloatingState GetFloatingState() const override {
+    if (!Floating()) return PhysicsBackend::GetFloatingState();  // throws
+    FloatingState s;
+    const Eigen::Isometry3d pose = LinkPose(0);
+    s.root_position_m = pose.translation();
+    s.root_orientation = Eigen::Quaterniond(pose.linear()).normalized();
+    s.root_velocity_mps = LinkLinearVelocity(0);
+    s.root_angular_velocity_radps = LinkAngularVelocity(0);
+    for (size_t i = 1; i < model_.links.size(); ++i) {
+      const int j = model_.links[i].joint_index;
+      s.q_rad[j] = dJointGetHingeAngle(hinges_[i]);
+      s.qd_radps[j] = dJointGetHingeAngleRate(hinges_[i]);
     }
-    for (size_t i = 0; i < model_.links.size(); ++i) {
-      const Eigen::Vector3d com_offset_W = poses[i].linear() * model_.links[i].com_m;
-      const Eigen::Vector3d com_W = poses[i].translation() + com_offset_W;
-      const Eigen::Vector3d v_com = v_origin[i] + omega[i].cross(com_offset_W);
-      dMatrix3 r;
-      OdeRotation(poses[i].linear(), r);
-      dBodySetPosition(bodies_[i], com_W.x(), com_W.y(), com_W.z());
-      dBodySetRotation(bodies_[i], r);
-      dBodySetLinearVel(bodies_[i], v_com.x(), v_com.y(), v_com.z());
-      dBodySetAngularVel(bodies_[i], omega[i].x(), omega[i].y(), omega[i].z());
-    }
-    // the body teleported: forget the contacts of the last step (queued torques and external
-    // forces stay for the next Step(), as in the Bullet backend)
-    dJointGroupEmpty(contact_group_.get());
-    contacts_.clear();
-    ClearReport();
+    return s;
   }
 
   BodyState GetState() const override {
@@ -214,10 +216,10 @@ class OdeBackend final : public PhysicsBackend {
     if (opt_.contacts) dSpaceCollide(space_.get(), this, &OdeBackend::NearCallback);
     // one fixed step of h; the solver is seeded identically every step (determinism)
     dRandSetSeed(0);
-    const int ok = kUseQuickStep ? dWorldQuickStep(world_.get(), opt_.h_s)
-                                 : dWorldStep(world_.get(), opt_.h_s);
+    const int ok = kUseQuickStep && !Floating() ? dWorldQuickStep(world_.get(), opt_.h_s)
+                                                : dWorldStep(world_.get(), opt_.h_s);
     (void)ok;  // 0 only when ODE runs out of memory; the step loop never throws
-    ProjectOntoPlane();
+    if (!Floating()) ProjectOntoPlane();  // the floating root keeps its six DOF
     CollectContacts();
   }
 
@@ -267,6 +269,10 @@ class OdeBackend final : public PhysicsBackend {
   // helpers) every conformance check and the clinical trial pass at 30 and at 100; at 50 the
   // seated-rest worst pad (statically indeterminate stiction) misses the cross-engine limit;
   // 30 is the cheapest (docs/model.md, "Iterations").
+  // The floating root (no projection) steps with dWorldStep: QuickStep's Gauss-Seidel sweep
+  // is not left-right symmetric, and a symmetric body standing still left its sagittal plane
+  // by 0.03 in 2 s (root y / roll); dWorldStep keeps it in the plane to 1e-14
+  // (physics_floating_root_test.cpp, docs/engines.md "Floating root").
   static constexpr bool kUseQuickStep = true;
   static constexpr int kQuickStepIterations = 30;
 
@@ -284,6 +290,43 @@ class OdeBackend final : public PhysicsBackend {
     EnvKind env;
     size_t feedback;  // index into feedback_
   };
+
+  bool Floating() const { return opt_.root == RootJoint::kFloating && !opt_.fixed_root; }
+
+  // Puts every body at its link pose with the velocities of the chain rule from the root's
+  // origin velocity and angular velocity and the joint rates; forgets the contacts.
+  void PlaceBodies(const std::vector<Eigen::Isometry3d>& poses, const Eigen::Vector3d& v_root,
+                   const Eigen::Vector3d& omega_root, const std::array<double, kNumJoints>& qd) {
+    std::vector<Eigen::Vector3d> v_origin(model_.links.size()), omega(model_.links.size());
+    for (size_t i = 0; i < model_.links.size(); ++i) {
+      const Link& l = model_.links[i];
+      if (l.parent < 0) {
+        v_origin[i] = v_root;
+        omega[i] = omega_root;
+        continue;
+      }
+      const Eigen::Vector3d axis_W = poses[i].linear() * l.axis;
+      omega[i] = omega[l.parent] + axis_W * qd[l.joint_index];
+      v_origin[i] = v_origin[l.parent] +
+                    omega[l.parent].cross(poses[i].translation() - poses[l.parent].translation());
+    }
+    for (size_t i = 0; i < model_.links.size(); ++i) {
+      const Eigen::Vector3d com_offset_W = poses[i].linear() * model_.links[i].com_m;
+      const Eigen::Vector3d com_W = poses[i].translation() + com_offset_W;
+      const Eigen::Vector3d v_com = v_origin[i] + omega[i].cross(com_offset_W);
+      dMatrix3 r;
+      OdeRotation(poses[i].linear(), r);
+      dBodySetPosition(bodies_[i], com_W.x(), com_W.y(), com_W.z());
+      dBodySetRotation(bodies_[i], r);
+      dBodySetLinearVel(bodies_[i], v_com.x(), v_com.y(), v_com.z());
+      dBodySetAngularVel(bodies_[i], omega[i].x(), omega[i].y(), omega[i].z());
+    }
+    // the body teleported: forget the contacts of the last step (queued torques and external
+    // forces stay for the next Step(), as in the Bullet backend)
+    dJointGroupEmpty(contact_group_.get());
+    contacts_.clear();
+    ClearReport();
+  }
 
   void Validate() const {
     if (!(opt_.h_s > 0.0 && opt_.h_s <= 0.01)) {

@@ -84,17 +84,37 @@ struct Environment {
   ContactParams body_chair{5e4, 2e3, 0.6};
 };
 
+/// How the root link is attached to the world.
+enum class RootJoint {
+  kPlanar,    ///< x, z and pitch: the sagittal model every user above the interface runs
+  kFloating,  ///< 6 DOF (the 3-D wearer of issue 18): SetFloatingState / GetFloatingState;
+              ///< GetState() is then the state's sagittal projection. ODE and MuJoCo so
+              ///< far: the Bullet backend refuses it (docs/engines.md, "Floating root")
+};
+
 /// Options of one backend instance.
 struct BackendOptions {
   double h_s = 0.001;       ///< fixed physics step
   bool fixed_root = false;  ///< pin the root to the world at its initial pose (tests)
   bool contacts = true;     ///< false: no collision at all (invariant tests)
+  RootJoint root = RootJoint::kPlanar;  ///< ignored with fixed_root
 };
 
 /// Generalised state: planar root + six joints.
 struct BodyState {
   double root_x_m = 0.0, root_z_m = 0.0, root_pitch_rad = 0.0;
   double root_vx_mps = 0.0, root_vz_mps = 0.0, root_pitch_rate_radps = 0.0;
+  std::array<double, kNumJoints> q_rad{};
+  std::array<double, kNumJoints> qd_radps{};
+};
+
+/// The 3-D state of a floating-root body: the root link frame's pose in the world, the
+/// velocity of its origin and its angular velocity (world frame), and the six joints.
+struct FloatingState {
+  Eigen::Vector3d root_position_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond root_orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d root_velocity_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d root_angular_velocity_radps = Eigen::Vector3d::Zero();
   std::array<double, kNumJoints> q_rad{};
   std::array<double, kNumJoints> qd_radps{};
 };
@@ -123,6 +143,11 @@ class PhysicsBackend {
   /// Teleports the body to a state (positions and velocities); clears contacts.
   virtual void SetState(const BodyState& state) = 0;
   virtual BodyState GetState() const = 0;
+  /// Teleports a floating-root body (RootJoint::kFloating) to a 3-D state; clears contacts.
+  /// Only a backend built with a floating root has one: the others throw std::logic_error.
+  virtual void SetFloatingState(const FloatingState& state);
+  /// The 3-D state of a floating-root body (std::logic_error without a floating root).
+  virtual FloatingState GetFloatingState() const;
   /// Joint torques (N m, flexion positive) applied during the next Step() only.
   virtual void SetJointTorques(const std::array<double, kNumJoints>& tau_Nm) = 0;
   /// External force on a link at a world point, during the next Step() only (accumulates).
