@@ -32,6 +32,18 @@ target_compile_definitions(halemu_emulator_physics_engine_test PRIVATE
 gtest_add_tests(TARGET halemu_emulator_physics_engine_test TEST_LIST halemu_engine_tests)
 set_tests_properties(${halemu_engine_tests} PROPERTIES LABELS "emulator;physics")
 
+# The clinical trial on MuJoCo with the real firmware process: halemu run exits 0 only when
+# every verdict passes (docs/engines.md, "The clinical trial on MuJoCo"); the firmware's
+# wall-clock monitors widened as in clinical_trial_run_test.sh (a loaded host is not a lost
+# emulator; lockstep keeps the run deterministic)
+add_test(NAME emulator.clinical_trial_mujoco
+         COMMAND halemu run ${PROJECT_SOURCE_DIR}/worlds/clinical-trial.yaml --backend mujoco
+                 --bus userspace --firmware $<TARGET_FILE:hal-firmware>
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/clinical-trial-mujoco --no-progress -q
+                 --firmware-sync-timeout-ms=2000 --firmware-arg=--watchdog-ms=5000)
+set_tests_properties(emulator.clinical_trial_mujoco PROPERTIES LABELS "emulator;physics"
+                     TIMEOUT 300)
+
 # --- plant tests (emulator/plant engineer) below this line ---
 # emulator/plant: models, scenario loader, Plant over the physics backend.
 add_executable(plant_models_test

@@ -85,7 +85,8 @@ void AddCompareCommand(CLI::App& app, CliContext& ctx) {
     if (!dir.empty() && access(file.c_str(), R_OK) == 0) {
       from = JsonMembersOf(file,
                            {"scenario", "backends", "result", "complete", "consistent",
-                            "verdicts_agree", "verdicts", "reasons", "command_line"},
+                            "verdicts_agree", "verdicts", "pairs", "referee", "reasons",
+                            "command_line"},
                            false, &error);
     }
     m.push_back("\"comparison\": " + (from.empty() ? "null" : JsonString(file)));
