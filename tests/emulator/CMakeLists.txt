@@ -30,10 +30,11 @@ add_executable(physics_bench physics_bench.cpp)
 target_link_libraries(physics_bench PRIVATE halemu_emu_physics benchmark::benchmark)
 target_compile_options(physics_bench PRIVATE ${HALEMU_WARNINGS})
 
-# Engine conformance (ODE engineer): the same engine-truth checks for every engine
-# ("bullet", "ode"; value-parameterised) and the cross-engine comparison (the side-by-side
-# speed of the engines is physics_bench above).
-add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp)
+# Engine conformance: the same engine-truth checks for every engine ("bullet", "ode",
+# "mujoco"; value-parameterised), the cross-engine comparisons, and the floating root's
+# checks (the side-by-side speed of the engines is physics_bench above).
+add_executable(halemu_emulator_physics_engine_test physics_engine_conformance_test.cpp
+  physics_floating_root_test.cpp)
 target_link_libraries(halemu_emulator_physics_engine_test PRIVATE halemu_emu_physics
   halemu_emu_plant GTest::gtest_main)
 target_compile_options(halemu_emulator_physics_engine_test PRIVATE ${HALEMU_WARNINGS})
@@ -41,6 +42,18 @@ target_compile_definitions(halemu_emulator_physics_engine_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_add_tests(TARGET halemu_emulator_physics_engine_test TEST_LIST halemu_engine_tests)
 set_tests_properties(${halemu_engine_tests} PROPERTIES LABELS "emulator;physics")
+
+# The clinical trial on MuJoCo with the real firmware process: halemu run exits 0 only when
+# every verdict passes (docs/engines.md, "The clinical trial on MuJoCo"); the firmware's
+# wall-clock monitors widened as in clinical_trial_run_test.sh (a loaded host is not a lost
+# emulator; lockstep keeps the run deterministic)
+add_test(NAME emulator.clinical_trial_mujoco
+         COMMAND halemu run ${PROJECT_SOURCE_DIR}/worlds/clinical-trial.yaml --backend mujoco
+                 --bus userspace --firmware $<TARGET_FILE:hal-firmware>
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/clinical-trial-mujoco --no-progress -q
+                 --firmware-sync-timeout-ms=2000 --firmware-arg=--watchdog-ms=5000)
+set_tests_properties(emulator.clinical_trial_mujoco PROPERTIES LABELS "emulator;physics"
+                     TIMEOUT 300)
 
 # --- plant tests (emulator/plant engineer) below this line ---
 # emulator/plant: models, scenario loader, Plant over the physics backend.
