@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Bundles the report and the monitor pages (esbuild): node build.mjs [--out DIR]
 // [--node-modules DIR]. CMake runs it at build time with node_modules in the build tree;
-// halemu embeds the outputs (report, monitor, compare, campaign: a .js and a .css each).
+// halemu embeds the outputs (report, monitor, compare, campaign: a .js and a .css each); the
+// MCAP writer (mcap-writer.cjs + wasm-zstd.wasm) stays a file halemu export mcap runs.
+import fs from 'node:fs';
 import { createRequire } from 'node:module';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -33,4 +35,22 @@ for (const [entry, globalName] of [['report', 'HalemuReport'], ['monitor', 'Hale
     logLevel: 'warning',
   });
 }
+// the MCAP writer of `halemu export mcap` (node, not a page): @mcap/core, @foxglove/schemas
+// and the zstd WebAssembly bundled into one script; the .wasm next to it (the emscripten
+// loader reads it from the script's folder under node)
+await esbuild.build({
+  entryPoints: { 'mcap-writer': path.join(here, 'src/mcap_writer.mjs') },
+  bundle: true,
+  platform: 'node',
+  format: 'cjs',
+  target: ['node18'],
+  outExtension: { '.js': '.cjs' },
+  outdir: out,
+  nodePaths: [nodeModules],
+  loader: { '.wasm': 'empty' },
+  legalComments: 'eof',
+  logLevel: 'warning',
+});
+fs.copyFileSync(path.join(nodeModules, '@foxglove/wasm-zstd/dist/wasm-zstd.wasm'),
+                path.join(out, 'wasm-zstd.wasm'));
 console.log('web: bundled into ' + out);

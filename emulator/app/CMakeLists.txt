@@ -20,9 +20,14 @@ target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERS
 target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
 
 add_executable(halemu src/main.cpp src/output_mode.cpp src/cli_run.cpp src/cli_compare.cpp src/cli_view.cpp
-                      src/cli_bench.cpp src/cli_campaign.cpp src/trace_units_file.cpp)
+                      src/cli_bench.cpp src/cli_campaign.cpp src/trace_units_file.cpp
+                      src/cli_export.cpp src/mcap_export.cpp)
 target_link_libraries(halemu PRIVATE halemu_emu_app halemu_emu_compare halemu_emu_json CLI11::CLI11
                                      yaml-cpp)
 target_compile_definitions(halemu PRIVATE
-  HALEMU_DEFAULT_TOLERANCES="${PROJECT_SOURCE_DIR}/worlds/compare/tolerances.yaml")
+  HALEMU_DEFAULT_TOLERANCES="${PROJECT_SOURCE_DIR}/worlds/compare/tolerances.yaml"
+  HALEMU_NODE_PATH="${HALEMU_NODE}" HALEMU_MCAP_WRITER_PATH="${HALEMU_MCAP_WRITER}")
+# halemu export mcap: the URDF's joints read with tinyxml2
+pkg_check_modules(TINYXML2_APP REQUIRED IMPORTED_TARGET tinyxml2)
+target_link_libraries(halemu PRIVATE PkgConfig::TINYXML2_APP halemu_emu_physics)
 target_compile_options(halemu PRIVATE ${HALEMU_WARNINGS})

@@ -23,14 +23,15 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E touch ${web_bin}/node_modules/.halemu-npm-ci
   WORKING_DIRECTORY ${web_bin}
   DEPENDS ${web_src}/package.json ${web_src}/package-lock.json
-  COMMENT "web: npm ci (ECharts, esbuild, playwright-core) into ${web_bin}"
+  COMMENT "web: npm ci (ECharts, esbuild, playwright-core, @mcap/core, @foxglove/schemas) into ${web_bin}"
   VERBATIM)
 add_custom_command(
   OUTPUT ${web_dist}/report.js ${web_dist}/report.css ${web_dist}/monitor.js ${web_dist}/monitor.css
          ${web_dist}/compare.js ${web_dist}/compare.css ${web_dist}/campaign.js ${web_dist}/campaign.css
+         ${web_dist}/mcap-writer.cjs ${web_dist}/wasm-zstd.wasm
   COMMAND ${HALEMU_NODE} ${web_src}/build.mjs --out ${web_dist} --node-modules ${web_bin}/node_modules
   DEPENDS ${web_bin}/node_modules/.halemu-npm-ci ${web_src}/build.mjs ${web_sources}
-  COMMENT "web: esbuild bundle of the report, monitor, compare and campaign pages"
+  COMMENT "web: esbuild bundle of the report, monitor, compare and campaign pages, the MCAP writer"
   VERBATIM)
 set(web_assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
 add_custom_command(
@@ -42,7 +43,9 @@ add_custom_command(
           ${web_dist}/campaign.js ${web_dist}/campaign.css ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   COMMENT "web: embedding the bundles"
   VERBATIM)
-add_custom_target(halemu_web_bundle DEPENDS ${web_dist}/report.js)
+add_custom_target(halemu_web_bundle DEPENDS ${web_dist}/report.js ${web_dist}/mcap-writer.cjs)
+# halemu export mcap runs the writer from the build tree (or $HALEMU_MCAP_WRITER)
+set(HALEMU_MCAP_WRITER ${web_dist}/mcap-writer.cjs CACHE INTERNAL "")
 
 add_library(halemu_emu_report
   src/report_data.cpp

@@ -17,3 +17,9 @@ add_test(NAME tools.output_schemas
                  $<TARGET_FILE:halemu> $<TARGET_FILE:hal-firmware> ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools.version_flag tools.output_schemas PROPERTIES LABELS tools)
 set_tests_properties(tools.output_schemas PROPERTIES TIMEOUT 600)
+
+# halemu run --mcap / halemu export mcap, read back with @mcap/core's reader (node, the build
+# tree's web/node_modules) against trace.csv, can.log and summary.json
+add_test(NAME tools.mcap_export COMMAND ${HALEMU_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mcap_check.mjs)
+set_tests_properties(tools.mcap_export PROPERTIES LABELS tools TIMEOUT 300 ENVIRONMENT
+  "HALEMU=$<TARGET_FILE:halemu>;HALEMU_FIRMWARE=$<TARGET_FILE:hal-firmware>;HALEMU_WORLDS=${PROJECT_SOURCE_DIR}/worlds;HALEMU_WEB_NODE_MODULES=${HALEMU_WEB_NODE_MODULES}")

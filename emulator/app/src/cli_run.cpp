@@ -2,6 +2,7 @@
 // `halemu run SCENARIO ...`: one scenario against the firmware (docs/running.md).
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
@@ -9,9 +10,10 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "halemu/emu/app/run.hpp"
+#include "mcap_export.hpp"
 #include "output_mode.hpp"
 #include "trace_units_file.hpp"
-#include "halemu/emu/app/run.hpp"
 
 namespace halemu::emu::cli {
 
@@ -52,6 +54,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     bool no_progress = false;
     std::string monitor_port = "8088";  // text: CLI11 reads a flag's "0" as false
     bool no_recording = false;
+    bool mcap = false;
     OutputMode output;
   };
   auto args = std::make_shared<Args>();
@@ -133,6 +136,9 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       ->capture_default_str();
   run->add_flag("--no-recording", args->no_recording,
                 "no trace.csv and can.log (long soak runs; summary.json as always)");
+  run->add_flag(
+      "--mcap", args->mcap,
+      "also write DIR/run.mcap (halemu export mcap: Foxglove / PlotJuggler, docs/tools.md)");
   AddOutputFlags(run, &args->output);
 
   run->callback([args, seed_opt, monitor_opt, &ctx] {
@@ -165,6 +171,17 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     if (!dir.empty()) {
       std::string error;
       if (!WriteTraceUnitsFile(dir, &error)) std::cerr << "halemu run: " << error << std::endl;
+    }
+    // --mcap: the run as one MCAP file; if it cannot be made the run's result stays as it is
+    if (args->mcap && !dir.empty() && access((dir + "/summary.json").c_str(), R_OK) == 0 &&
+        access((dir + "/trace.csv").c_str(), R_OK) == 0) {
+      McapExportOptions mcap = DefaultMcapExportOptions();
+      mcap.run_dir = dir;
+      mcap.out_path = dir + "/run.mcap";
+      (void)ExportMcap(mcap, args->output.Silent());
+    } else if (!dir.empty()) {
+      // an earlier run's MCAP is not this run's
+      std::remove((dir + "/run.mcap").c_str());
     }
     if (args->output.json) PrintRunJson(dir, ctx.exit_code);
   });
