@@ -13,7 +13,9 @@
 - population.json: `halemu population` if this halemu has it (a 2-wearer sample), and the
   documented example (docs/schemas/examples/population.json) always;
 - each schema rejects a broken copy of its real output (a required key dropped, a type
-  changed), so the schemas constrain something.
+  changed), so the schemas constrain something;
+- and, on the same folders, `halemu view` of a compare folder replays its first nominal run
+  and of a campaign folder its first failing (else first) run, saying so on stderr.
 usage: schema_check.py HALEMU FIRMWARE SOURCE_DIR
 """
 import copy
@@ -176,6 +178,18 @@ try:
     check(len(campaign["rows"]) == 2, "campaign: two rows")
     for row in campaign["rows"]:
         validate("summary", os.path.join(row["out"], "summary.json"))
+
+    # ---- halemu view on the compare and campaign folders: one of their runs ----
+    for folder, run_dir in ((cmp, os.path.join(cmp, next(r["dir"] for r in comparison["runs"] if r["kind"] == "nominal"))),
+                            (camp, next((r["out"] for r in campaign["rows"] if not r["pass"]), campaign["rows"][0]["out"]))):
+        page = os.path.join(root, "view.html")
+        r = halemu("view", folder, "--write", page)
+        check(r.returncode == 0 and os.path.isfile(page), f"halemu view {folder}: exit {r.returncode}: {r.stderr}")
+        check(f"replaying {run_dir} " in r.stderr, f"halemu view {folder} names the run it replays: {r.stderr!r}")
+        if os.path.isfile(page):
+            with open(page) as f:
+                check("halemu view: schema-check" in f.read(), f"halemu view {folder}: the replay page of the run")
+            os.remove(page)
 
     # ---- population.json ----
     validate("population", os.path.join(SCHEMAS, "examples", "population.json"))

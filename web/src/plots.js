@@ -56,6 +56,39 @@ export function allCharts() {
   return charts;
 }
 
+/**
+ * The header rows of a chart: the legend wrapped onto as many rows as its entries need (never
+ * paged, so no entry hides behind an arrow), the toolbox on its own row below it (its icons
+ * never cover a label inside the plot), the plot below both. Returns the legend and toolbox
+ * options and the grid's top, px, for the chart's current width.
+ */
+export function headerRows(el, names, fontSize = 11) {
+  const itemWidth = 14, itemGap = 6, rowHeight = 20;
+  const ctx = document.createElement('canvas').getContext('2d');
+  ctx.font = `${fontSize}px sans-serif`;
+  const width = Math.max(200, el.clientWidth - 16);
+  let rows = names.length ? 1 : 0;
+  let x = 0;
+  for (const n of names) {
+    const w = itemWidth + 5 + ctx.measureText(n).width + itemGap;
+    if (x > 0 && x + w > width) { rows++; x = 0; }
+    x += w;
+  }
+  const legendHeight = rows * rowHeight + 6;
+  return {
+    legend: { top: 0, left: 0, right: 0, type: 'plain', itemWidth, itemGap, textStyle: { fontSize } },
+    toolboxTop: legendHeight,
+    gridTop: legendHeight + 18 + 16,  // the toolbox row, then room for the y axis' name
+  };
+}
+
+/** A round axis start at or below `min` (0.001 s, the first period, starts the axis at 0). */
+export function niceMin(min, max) {
+  if (min === undefined || max === undefined || !(max > min)) return min;
+  const step = 10 ** Math.floor(Math.log10((max - min) / 10));
+  return Math.floor(min / step + 1e-9) * step;
+}
+
 function makeBox(parent, title, cls) {
   const box = document.createElement('section');
   box.className = 'plot ' + (cls || '');
@@ -68,6 +101,20 @@ function makeBox(parent, title, cls) {
   return el;
 }
 
+// The first and last time stamp of any series (the axis' range when cfg gives none).
+function firstT(series) {
+  let t;
+  for (const s of series) if (s.data.length && (t === undefined || s.data[0][0] < t)) t = s.data[0][0];
+  return t;
+}
+function lastT(series) {
+  let t;
+  for (const s of series) {
+    if (s.data.length && (t === undefined || s.data[s.data.length - 1][0] > t)) t = s.data[s.data.length - 1][0];
+  }
+  return t;
+}
+
 /**
  * A time chart. cfg: {title, yName, series: [{name, data: [[t, y]...], color, dashed, dotted,
  * width, opacity, hidden, limits: [y...]}], phases: [{phase, t0, t1}], events: [{t, kind, detail}], yMin, yMax,
@@ -76,6 +123,8 @@ function makeBox(parent, title, cls) {
  */
 export function timeChart(parent, cfg) {
   const el = makeBox(parent, cfg.title, 'time');
+  const head = headerRows(el, cfg.series.map((x) => x.name));
+  el.style.height = (264 + head.gridTop) + 'px';  // the plot keeps its height under the legend
   const chart = echarts.init(el, null, { renderer: 'canvas' });
   const selected = {};
   const series = cfg.series.map((s) => {
@@ -121,15 +170,16 @@ export function timeChart(parent, cfg) {
   });
   chart.setOption({
     animation: false,
-    grid: { left: 60, right: 20, top: 36, bottom: 52 },
-    legend: { top: 0, type: 'scroll', selected, itemWidth: 14, itemGap: 6, textStyle: { fontSize: 11 },
-      data: cfg.series.map((x) => x.name) },
+    grid: { left: 60, right: 20, top: head.gridTop, bottom: 52 },
+    legend: { ...head.legend, selected, data: cfg.series.map((x) => x.name) },
     tooltip: {
       trigger: 'axis', axisPointer: { type: 'line' },
       valueFormatter: (v) => (v === null || v === undefined ? '-' : Number(v).toFixed(cfg.digits ?? 3)),
     },
-    toolbox: { right: 0, top: 18, feature: { dataZoom: { yAxisIndex: 'none' }, restore: {}, saveAsImage: {} } },
-    xAxis: { type: 'value', name: 't, s', nameLocation: 'end', min: cfg.xMin, max: cfg.xMax, nameGap: 4 },
+    toolbox: { right: 0, top: head.toolboxTop, itemSize: 13,
+      feature: { dataZoom: { yAxisIndex: 'none' }, restore: {}, saveAsImage: {} } },
+    xAxis: { type: 'value', name: 't, s', nameLocation: 'end', nameGap: 4, max: cfg.xMax,
+      min: niceMin(cfg.xMin ?? firstT(cfg.series), cfg.xMax ?? lastT(cfg.series)) },
     yAxis: { type: 'value', name: cfg.yName, min: cfg.yMin, max: cfg.yMax, scale: true, nameGap: 8,
       axisLabel: { formatter: (v) => String(Number(v.toPrecision(4))) } },
     dataZoom: [{ type: 'inside', xAxisIndex: 0, filterMode: 'none' },
@@ -148,7 +198,8 @@ export function timeChart(parent, cfg) {
  */
 export function xyChart(parent, cfg) {
   const el = makeBox(parent, cfg.title, 'xy');
-  if (cfg.height) el.style.height = cfg.height + 'px';
+  const head = headerRows(el, cfg.series.map((s) => s.name).concat(cfg.bands && cfg.bands.length ? [cfg.bandName || 'region'] : []));
+  el.style.height = ((cfg.height || 300) - 36 + head.gridTop) + 'px';
   const chart = echarts.init(el, null, { renderer: 'canvas' });
   const series = cfg.series.map((s) => ({
     name: s.name, type: s.scatter ? 'scatter' : 'line', data: s.data,
@@ -169,10 +220,10 @@ export function xyChart(parent, cfg) {
   }
   chart.setOption({
     animation: false,
-    grid: { left: 60, right: 20, top: 36, bottom: 40 },
-    legend: { top: 0, type: 'scroll' },
+    grid: { left: 60, right: 20, top: head.gridTop, bottom: 40 },
+    legend: head.legend,
     tooltip: { trigger: 'item', valueFormatter: (v) => Number(v).toFixed(3) },
-    toolbox: { right: 0, top: 18, feature: { dataZoom: {}, restore: {}, saveAsImage: {} } },
+    toolbox: { right: 0, top: head.toolboxTop, itemSize: 13, feature: { dataZoom: {}, restore: {}, saveAsImage: {} } },
     xAxis: { type: 'value', name: cfg.xName, min: cfg.xMin, max: cfg.xMax, inverse: !!cfg.xInverse, nameLocation: 'middle', nameGap: 24 },
     yAxis: { type: 'value', name: cfg.yName, min: cfg.yMin, max: cfg.yMax, nameGap: 8 },
     dataZoom: [{ type: 'inside', xAxisIndex: 0, filterMode: 'none' }, { type: 'inside', yAxisIndex: 0, filterMode: 'none' }],
@@ -342,7 +393,8 @@ export function dataTable(parent, cfg) {
  */
 export function stripChart(parent, cfg) {
   const el = makeBox(parent, cfg.title, 'xy');
-  el.style.height = (cfg.height || Math.max(160, 60 + 34 * cfg.categories.length)) + 'px';
+  const stripHead = headerRows(el, cfg.series.map((s) => s.name));
+  el.style.height = ((cfg.height || Math.max(160, 60 + 34 * cfg.categories.length)) - 30 + stripHead.gridTop) + 'px';
   const chart = echarts.init(el, null, { renderer: 'canvas' });
   const series = cfg.series.map((s) => ({
     name: s.name, type: 'scatter', data: s.data, color: s.color, itemStyle: { color: s.color, opacity: s.opacity ?? 0.85 },
@@ -352,10 +404,10 @@ export function stripChart(parent, cfg) {
   }));
   chart.setOption({
     animation: false,
-    grid: { left: Math.min(260, 20 + 7 * Math.max(...cfg.categories.map((c) => c.length), 4)), right: 24, top: 30, bottom: 36 },
-    legend: { top: 0, type: 'scroll' },
+    grid: { left: Math.min(260, 20 + 7 * Math.max(...cfg.categories.map((c) => c.length), 4)), right: 24, top: stripHead.gridTop, bottom: 36 },
+    legend: stripHead.legend,
     tooltip: { trigger: 'item', formatter: (p) => `${p.seriesName}<br>${cfg.categories[Math.round(p.value[1])]}: ${Number(p.value[0]).toFixed(4)}` },
-    toolbox: { right: 0, top: 0, feature: { dataZoom: {}, restore: {}, saveAsImage: {} } },
+    toolbox: { right: 0, top: stripHead.toolboxTop, itemSize: 13, feature: { dataZoom: {}, restore: {}, saveAsImage: {} } },
     xAxis: { type: 'value', name: cfg.xName, nameLocation: 'middle', nameGap: 22, scale: true, min: cfg.xMin, max: cfg.xMax },
     // integer ticks are the categories (min -1, max n: the ends stay unlabelled)
     yAxis: { type: 'value', min: -1, max: cfg.categories.length, interval: 1, inverse: true,
@@ -375,7 +427,8 @@ export function stripChart(parent, cfg) {
  */
 export function barChart(parent, cfg) {
   const el = makeBox(parent, cfg.title, 'xy');
-  el.style.height = (cfg.height || Math.max(180, 70 + 18 * cfg.categories.length * Math.max(1, cfg.series.length / 1.5))) + 'px';
+  const barHead = headerRows(el, cfg.series.map((s) => s.name));
+  el.style.height = ((cfg.height || Math.max(180, 70 + 18 * cfg.categories.length * Math.max(1, cfg.series.length / 1.5))) - 30 + barHead.gridTop) + 'px';
   const chart = echarts.init(el, null, { renderer: 'canvas' });
   const series = cfg.series.map((s, i) => ({
     name: s.name, type: 'bar', data: s.data.map((v) => (v === null || v === undefined || !Number.isFinite(v) ? null : v)),
@@ -386,11 +439,11 @@ export function barChart(parent, cfg) {
   }));
   chart.setOption({
     animation: false,
-    grid: { left: Math.min(280, 20 + 7 * Math.max(...cfg.categories.map((c) => c.length), 4)), right: 40, top: 30, bottom: 36 },
-    legend: { top: 0, type: 'scroll' },
+    grid: { left: Math.min(280, 20 + 7 * Math.max(...cfg.categories.map((c) => c.length), 4)), right: 40, top: barHead.gridTop, bottom: 36 },
+    legend: barHead.legend,
     tooltip: { trigger: 'axis', axisPointer: { type: 'shadow' },
       valueFormatter: (v) => (v === null || v === undefined ? '-' : Number(v).toPrecision(3)) },
-    toolbox: { right: 0, top: 0, feature: { saveAsImage: {} } },
+    toolbox: { right: 0, top: barHead.toolboxTop, itemSize: 13, feature: { saveAsImage: {} } },
     xAxis: { type: 'value', name: cfg.xName, nameLocation: 'middle', nameGap: 22, min: 0, max: cfg.xMax },
     yAxis: { type: 'category', data: cfg.categories, inverse: true, axisLabel: { fontSize: 11 } },
     series,

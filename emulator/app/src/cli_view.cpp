@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // `halemu view DIR`: replays a finished run in the patient monitor's page with a time slider
 // (docs/report.md), served on loopback, or written to a self-contained HTML file.
+#include <yaml-cpp/yaml.h>
+
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -12,6 +14,39 @@
 #include "halemu/emu/report/report.hpp"
 
 namespace halemu::emu::cli {
+
+namespace {
+
+// The run to replay in a comparison's folder (the first engine's nominal run) or a campaign's
+// (the first failing row, else the first row); "" for a run's own folder. Throws ReportError
+// naming the file it cannot read.
+std::string RunToReplay(const std::string& dir) {
+  const std::string kind = report::FolderKind(dir);
+  if (kind != "compare" && kind != "campaign") return "";
+  const std::string file = dir + (kind == "compare" ? "/comparison.json" : "/campaign.json");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw report::ReportError(file + ": " + e.what());
+  }
+  if (kind == "compare") {
+    for (const YAML::Node& r : root["runs"]) {
+      if (r["kind"] && r["kind"].Scalar() == "nominal" && r["dir"]) return dir + "/" + r["dir"].Scalar();
+    }
+    throw report::ReportError(file + ": no nominal run in 'runs'");
+  }
+  std::string first;
+  for (const YAML::Node& r : root["rows"]) {
+    if (!r["out"]) continue;
+    if (first.empty()) first = r["out"].Scalar();
+    if (r["pass"] && !r["pass"].as<bool>()) return r["out"].Scalar();
+  }
+  if (first.empty()) throw report::ReportError(file + ": no rows");
+  return first;
+}
+
+}  // namespace
 
 void AddViewCommand(CLI::App& app, CliContext& ctx) {
   struct Args {
@@ -25,7 +60,9 @@ void AddViewCommand(CLI::App& app, CliContext& ctx) {
   auto args = std::make_shared<Args>();
   CLI::App* view = app.add_subcommand(
       "view", "replay a finished run (its folder) in the monitor page with a time slider");
-  view->add_option("dir", args->dir, "a run's output folder (summary.json, trace.csv)")
+  view->add_option("dir", args->dir,
+                   "a run's output folder (summary.json, trace.csv); a comparison's: its first "
+                   "nominal run; a campaign's: its first failing run, else its first")
       ->required()
       ->check(CLI::ExistingDirectory);
   view->add_option("--port", args->port, "TCP port to serve the page on (0: any free port)")
@@ -63,10 +100,20 @@ void AddViewCommand(CLI::App& app, CliContext& ctx) {
       }
       return;
     }
-    // the run's data (bad or missing outputs: exit 2 naming the file)
+    // the run's data (bad or missing outputs: exit 2 naming the file); a comparison's or a
+    // campaign's folder: one of its runs, said on stderr
     std::string html;
     try {
-      const report::RunFolder run = report::LoadRunFolder(args->dir);
+      std::string run_dir = RunToReplay(args->dir);
+      if (!run_dir.empty()) {
+        std::cerr << "halemu view: " << report::FolderKind(args->dir) << " folder: replaying "
+                  << run_dir << " (another run: halemu view " << args->dir
+                  << "/runs/<run>; the folder's report: " << args->dir << "/report.html)"
+                  << std::endl;
+      } else {
+        run_dir = args->dir;
+      }
+      const report::RunFolder run = report::LoadRunFolder(run_dir);
       for (const auto& note : run.notes) std::cerr << "halemu view: " << note << std::endl;
       html = report::MonitorHtml(report::ReplayDataJson(run, args->frame_interval_s),
                                  "halemu view: " + run.geometry.scenario);
