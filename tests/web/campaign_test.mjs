@@ -68,8 +68,10 @@ main('report of a real campaign', async () => {
     const cells = await page.evaluate(() => {
       const heads = [...document.querySelectorAll('#matrix thead th')].map((th) => th.textContent);
       return [...document.querySelectorAll('#matrix tbody tr')].flatMap((tr) => [...tr.children].slice(2).map((td, i) => ({
-        scenario: tr.dataset.scenario, fcase: tr.dataset.case, trigger: heads[i + 2].replace(/^trigger /, ''),
+        scenario: tr.dataset.scenario, fcase: tr.dataset.case,
+        trigger: heads[i + 2] === 'no fault (nominal)' ? '-' : heads[i + 2].replace(/^trigger /, ''),
         cls: td.className, count: td.querySelector('b') ? td.querySelector('b').textContent : '',
+        rate: td.dataset.rate, background: getComputedStyle(td).backgroundColor,
         links: [...td.querySelectorAll('.run-link')].map((a) => ({ run: a.dataset.run, href: a.getAttribute('href') })),
       })));
     });
@@ -80,12 +82,20 @@ main('report of a real campaign', async () => {
       check(e, `cell ${c.scenario} / ${c.fcase} / ${c.trigger} is in campaign.csv`);
       check(c.count === `${e.passed}/${e.runs.length}`, `cell ${c.fcase} ${c.count} vs ${e.passed}/${e.runs.length}`);
       check(c.cls.includes(e.passed === e.runs.length ? 'pass' : 'fail'), `cell ${c.fcase} colour ${c.cls}`);
+      // a heat map: the cell's colour is its pass rate's (one colour per rate)
+      check(Number(c.rate) === e.passed / e.runs.length, `cell ${c.fcase} rate ${c.rate}`);
       check(c.links.map((l) => l.run).sort().join() === e.runs.slice().sort().join(), `cell ${c.fcase} links its runs`);
       for (const l of c.links) {
         check(l.href === `runs/${l.run}/report.html`, `link of ${l.run}: ${l.href}`);
         check(fs.existsSync(path.join(dir, l.href)), `${l.href} exists`);
       }
     }
+    const colourOf = new Map();
+    for (const c of shown) {
+      check(!colourOf.has(c.rate) || colourOf.get(c.rate) === c.background, `rate ${c.rate}: one colour`);
+      colourOf.set(c.rate, c.background);
+    }
+    check(new Set(colourOf.values()).size === colourOf.size, `different rates, different colours: ${[...colourOf]}`);
     // a run link opens that run's own report
     const first = shown[0].links[0];
     const sub = await browser.newPage();

@@ -69,11 +69,27 @@ function header(root, c) {
   return box;
 }
 
+/**
+ * The heat-map colour of a pass rate (0..1): red at 0 through amber to green at 1, dark enough
+ * for white text.
+ */
+export function passRateColor(rate) {
+  const r = Math.max(0, Math.min(1, rate));
+  return `hsl(${Math.round(4 + 136 * r)}, 68%, ${Math.round(44 - 14 * r)}%)`;
+}
+
 function matrix(parent, c, links) {
   const m = campaignMatrix(c.rows);
   parent.append(el('h2', 'Pass rate per fault case and trigger'));
-  parent.append(el('p', 'Each cell: runs passed / runs (seeds), green when all passed, red otherwise; ' +
-    'the links open each run\'s own report (a run without one links its log).', 'note'));
+  parent.append(el('p', 'A heat map: each cell runs passed / runs (seeds), coloured by its pass rate ' +
+    '(scale below); \u2717 marks a failed run; the links open each run\'s own report (a run without one ' +
+    'links its log).', 'note'));
+  const scale = el('div', undefined, 'heat-scale');
+  scale.append(el('span', '0 %'));
+  const bar = el('span', undefined, 'heat-bar');
+  bar.style.background = `linear-gradient(to right, ${[0, 0.25, 0.5, 0.75, 1].map(passRateColor).join(', ')})`;
+  scale.append(bar, el('span', '100 % of its runs passed'));
+  parent.append(scale);
   const wrap = el('div', undefined, 'matrix-wrap');
   const rows = m.keys.map((key) => {
     const [scenario, fcase] = key.split('\u0000');
@@ -100,11 +116,13 @@ function matrix(parent, c, links) {
         a.dataset.run = r.run;
         node.append(' ', a);
       }
-      cells.push({ node, cls: 'cell ' + (ok === runs.length ? 'pass' : 'fail'), title: trig });
+      cells.push({ node, cls: 'cell ' + (ok === runs.length ? 'pass' : 'fail'), title: trig,
+        style: `background: ${passRateColor(ok / runs.length)}`, data: { rate: ok / runs.length } });
     }
     return { cells, data: { scenario, case: fcase, runs: total, passed } };
   });
-  dataTable(wrap, { id: 'matrix', cls: 'matrix', columns: ['scenario', 'fault case', ...m.triggers.map((t) => 'trigger ' + t)], rows });
+  dataTable(wrap, { id: 'matrix', cls: 'matrix', rows,
+    columns: ['scenario', 'fault case', ...m.triggers.map((t) => (t === '-' ? 'no fault (nominal)' : 'trigger ' + t))] });
   parent.append(wrap);
 }
 

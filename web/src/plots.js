@@ -363,6 +363,8 @@ export function dataTable(parent, cfg) {
       const c = cell !== null && typeof cell === 'object' ? cell : { text: cell };
       if (c.cls) td.className = c.cls;
       if (c.title) td.title = c.title;
+      if (c.style) td.style.cssText = c.style;
+      for (const [k, v] of Object.entries(c.data || {})) td.dataset[k] = String(v);
       if (c.node) {
         td.append(c.node);
       } else if (c.href) {
