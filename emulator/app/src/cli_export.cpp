@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: MIT
 // `halemu export mcap RUN_DIR [--out FILE]`: a finished run as one MCAP file (docs/tools.md).
-#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -9,15 +8,6 @@
 #include "mcap_export.hpp"
 
 namespace halemu::emu::cli {
-
-McapExportOptions DefaultMcapExportOptions() {
-  McapExportOptions o;
-  const char* node = std::getenv("HALEMU_NODE");
-  o.node = node != nullptr && *node != '\0' ? node : HALEMU_NODE_PATH;
-  const char* writer = std::getenv("HALEMU_MCAP_WRITER");
-  o.writer = writer != nullptr && *writer != '\0' ? writer : HALEMU_MCAP_WRITER_PATH;
-  return o;
-}
 
 void AddExportCommand(CLI::App& app, CliContext& ctx) {
   struct Args {

@@ -15,6 +15,7 @@
 #include <cerrno>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -505,6 +506,15 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
                 ",\"verdicts\":" + verdicts + "],\"failures\":" + failures + "]}");
   stats.messages = s.Messages();
   return stats;
+}
+
+McapExportOptions DefaultMcapExportOptions() {
+  McapExportOptions o;
+  const char* node = std::getenv("HALEMU_NODE");
+  o.node = node != nullptr && *node != '\0' ? node : HALEMU_NODE_PATH;
+  const char* writer = std::getenv("HALEMU_MCAP_WRITER");
+  o.writer = writer != nullptr && *writer != '\0' ? writer : HALEMU_MCAP_WRITER_PATH;
+  return o;
 }
 
 int ExportMcap(const McapExportOptions& options, bool quiet) {
