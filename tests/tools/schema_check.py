@@ -176,7 +176,9 @@ try:
     validate("campaign", os.path.join(camp, "campaign.json"))
     campaign = load(os.path.join(camp, "campaign.json"))
     check(len(campaign["rows"]) == 2, "campaign: two rows")
+    # a row's `out` is relative to the campaign's folder (links that survive a shared folder)
     for row in campaign["rows"]:
+        row["out"] = os.path.join(camp, row["out"])
         validate("summary", os.path.join(row["out"], "summary.json"))
 
     # ---- halemu view on the compare and campaign folders: one of their runs ----
