@@ -15,6 +15,7 @@ add_library(halemu_emu_plant
   src/accelerometer.cpp
   src/hoist.cpp
   src/patient.cpp
+  src/patient_feedback.cpp
   src/fault_spec.cpp
   src/scenario.cpp
   src/scenario_patient.cpp

@@ -102,6 +102,26 @@ Plant::Plant(const Scenario& scenario, std::string_view engine)
   const Link& root = body_.links[static_cast<std::size_t>(root_)];
   patient_ = Patient(scenario_.patient, total_mass_kg_ * env_.gravity_mps2,
                      root.mass_kg * env_.gravity_mps2 * root.com_m.norm());
+  if (scenario_.patient.model == PatientModel::kFeedback) {
+    // what he knows of his body: weight, trunk, his CoM and shoulder heights
+    PatientBody pb;
+    pb.weight_N = total_mass_kg_ * env_.gravity_mps2;
+    pb.trunk_gravity_moment_Nm = root.mass_kg * env_.gravity_mps2 * root.com_m.norm();
+    const BodyState standing = StandingState(body_, env_, 0.0);
+    pb.com_height_standing_m = KinematicCenterOfMass(body_, standing).z();
+    const auto shoulder_z = [&](const BodyState& st) {
+      return (ForwardKinematics(body_, st)[static_cast<std::size_t>(root_)] *
+              scenario_.patient.shoulder_in_root_m)
+          .z();
+    };
+    pb.shoulder_height_standing_m = shoulder_z(standing);
+    pb.shoulder_height_seated_m =
+        scenario_.start.posture == StartSpec::Posture::kSeated
+            ? shoulder_z(SeatedState(body_, env_, scenario_.start.knee_rad, 0.0, 0.0))
+            : pb.shoulder_height_standing_m - 0.45;
+    pb.feet_x_m = 0.0;
+    feedback_patient_ = FeedbackPatient(scenario_.patient, pb);
+  }
 
   Reset(scenario_.seed);
 }
@@ -137,6 +157,8 @@ void Plant::Reset(uint64_t seed) {
   for (auto& s : shoes_) s.Reset();
   accel_.Reset();
   patient_.Reset(state.root_pitch_rad);
+  feedback_patient_.Reset(state.root_pitch_rad,
+                          scenario_.start.posture == StartSpec::Posture::kStanding, seed);
   monitor_ = MonitorDisplay{};
   arms_ = ArmWrench{};
   hoist_ = HoistForce{};
@@ -159,7 +181,7 @@ void Plant::Reset(uint64_t seed) {
   for (uint64_t k = 0; k < settle_periods; ++k) {
     PatientPerception p = Perceive();
     p.t_s = -static_cast<double>(settle_periods - k) * period_s;
-    arms_ = patient_.Step(p, period_s);
+    arms_ = StepPatient(p, period_s);
     period_other_contacts_.clear();
     for (uint64_t n = 0; n < period_us / h_us_; ++n) PhysicsStep(false);
     UpdateTruth(period_s);
@@ -208,15 +230,25 @@ PatientPerception Plant::Perceive() const {
   p.bar_horizontal_N = arms_.force_x_N;
   p.shoulder_x_m = truth_.shoulder_m.x();
   p.shoulder_vx_mps = truth_.shoulder_velocity_mps.x();
+  p.shoulder_z_m = truth_.shoulder_m.z();
+  p.shoulder_vz_mps = truth_.shoulder_velocity_mps.z();
+  p.seat_force_N = truth_.seat_force_N;
   p.monitor = monitor_;
   return p;
+}
+
+ArmWrench Plant::StepPatient(const PatientPerception& p, double period_s) {
+  if (scenario_.patient.model == PatientModel::kFeedback) {
+    return feedback_patient_.Step(p, period_s);
+  }
+  return patient_.Step(p, period_s);
 }
 
 void Plant::Advance() {
   const uint64_t period_us = scenario_.control_period_us;
   const double period_s = static_cast<double>(period_us) * 1e-6;
   // the patient acts on what he perceives now
-  arms_ = patient_.Step(Perceive(), period_s);
+  arms_ = StepPatient(Perceive(), period_s);
   if (hooks_) hooks_->OnArmWrench(t_us_, &arms_);
   // physics sub-steps, devices sampled on their own clocks
   period_other_contacts_.clear();

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "halemu/emu/patient_intent.hpp"
+
 /// The patient above his lesion: his arms on the parallel bars and his own trunk control,
 /// driven by a behaviour script. He feels nothing below the waist: the behaviour sees only a
 /// PatientPerception (time, trunk angle/rate, his hands' forces, the monitor), by type.
@@ -31,6 +33,9 @@ struct PatientPerception {
   /// and hands: the bars are fixed), world x, m and m/s.
   double shoulder_x_m = 0.0;
   double shoulder_vx_mps = 0.0;
+  double shoulder_z_m = 0.0;  ///< height of his shoulders (felt in his arms), m
+  double shoulder_vz_mps = 0.0;
+  double seat_force_N = 0.0;  ///< the chair's load on him, felt through his trunk, N
   MonitorDisplay monitor;
 };
 
@@ -83,8 +88,16 @@ struct BehaviourStep {
   int line = 0;             ///< scenario line (1-based), for messages
 };
 
+/// Which patient model drives the arms (`patient.model`).
+enum class PatientModel : uint8_t {
+  kScript,    ///< the behaviour script of forces (Patient)
+  kFeedback,  ///< intentions and a postural controller (FeedbackPatient, docs/patient.md)
+};
+
 /// The patient's capabilities and script.
 struct PatientParams {
+  PatientModel model = PatientModel::kScript;
+  FeedbackPatientParams feedback;  ///< model: feedback only
   double reaction_time_s = 0.2;             ///< to a perceived event (monitor, trunk), 0.15-0.25
   double feedback_delay_s = 0.05;           ///< of his continuous trunk control loop
   double max_vertical_per_arm_N = 300.0;    ///< unloading per arm, >= 0

@@ -14,6 +14,7 @@
 #include "halemu/emu/noise.hpp"
 #include "halemu/emu/passive_legs.hpp"
 #include "halemu/emu/patient.hpp"
+#include "halemu/emu/patient_feedback.hpp"
 #include "halemu/emu/physics_backend.hpp"
 #include "halemu/emu/power_unit.hpp"
 #include "halemu/emu/sampled_channel.hpp"
@@ -145,6 +146,8 @@ class Plant {
   /// The spasm bursts of this run (scripted + drawn from the seed).
   const std::vector<SpasmBurst>& Spasms() const { return spasms_; }
   const Patient& GetPatient() const { return patient_; }
+  /// The feedback patient (patient.model: feedback; idle otherwise).
+  const FeedbackPatient& GetFeedbackPatient() const { return feedback_patient_; }
   /// The engine (tests; stepping it directly bypasses the plant).
   PhysicsBackend& Backend() { return *backend_; }
 
@@ -153,6 +156,8 @@ class Plant {
   void SampleDevices(const BodyState& state);
   void UpdateTruth(double period_s);
   PatientPerception Perceive() const;
+  /// One period of whichever patient model the scenario names.
+  ArmWrench StepPatient(const PatientPerception& p, double period_s);
 
   Scenario scenario_;
   BodyModel body_;
@@ -172,6 +177,7 @@ class Plant {
   std::array<ShoeNode, 2> shoes_;
   Accelerometer accel_;
   Patient patient_;
+  FeedbackPatient feedback_patient_;
   std::vector<SpasmBurst> spasms_;
   // device timing and noise
   std::array<SampledChannel<PowerUnitMeasurement>, kNumJoints> unit_channels_;
