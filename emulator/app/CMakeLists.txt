@@ -11,6 +11,8 @@ add_library(halemu_emu_app
   src/child_process.cpp
   src/run.cpp
   src/campaign.cpp
+  src/population.cpp
+  src/population_run.cpp
 )
 target_include_directories(halemu_emu_app PUBLIC include)
 target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu_emu_report halemu_emu_faults
@@ -20,7 +22,8 @@ target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERS
 target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
 
 add_executable(halemu src/main.cpp src/output_mode.cpp src/cli_run.cpp src/cli_compare.cpp src/cli_view.cpp
-                      src/cli_bench.cpp src/cli_campaign.cpp)
+                      src/cli_bench.cpp src/cli_campaign.cpp
+                      src/cli_population.cpp)
 target_link_libraries(halemu PRIVATE halemu_emu_app halemu_emu_compare CLI11::CLI11 yaml-cpp)
 target_compile_definitions(halemu PRIVATE
   HALEMU_DEFAULT_TOLERANCES="${PROJECT_SOURCE_DIR}/worlds/compare/tolerances.yaml")

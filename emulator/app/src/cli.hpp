@@ -26,5 +26,7 @@ void AddViewCommand(CLI::App& app, CliContext& ctx);
 void AddBenchCommand(CLI::App& app, CliContext& ctx);
 /// `halemu campaign CAMPAIGN.yaml ...` (docs/faults.md, "Campaigns").
 void AddCampaignCommand(CLI::App& app, CliContext& ctx);
+/// `halemu population POPULATION.yaml --n N ...` (docs/patient.md, "A population").
+void AddPopulationCommand(CLI::App& app, CliContext& ctx);
 
 }  // namespace halemu::emu::cli

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   cli::AddViewCommand(app, ctx);
   cli::AddBenchCommand(app, ctx);
   cli::AddCampaignCommand(app, ctx);
+  cli::AddPopulationCommand(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "halemu/emu/body.hpp"
+
 namespace halemu::emu {
 namespace {
 
@@ -110,6 +112,23 @@ std::string FittedParamsYaml(const std::vector<FittedParam>& fit, const std::str
     out += line;
   }
   return out;
+}
+
+}  // namespace halemu::emu
+
+namespace halemu::emu {
+
+std::string FitFirmwareForWearer(double height_m, double mass_kg, const std::string& source,
+                                 double* lower_leg_m) {
+  const BodyModel body =
+      LoadBodyModel(BuildBodyUrdf(WearerBodyParams(height_m, mass_kg)), source + " (generated)");
+  if (lower_leg_m != nullptr) {
+    const int shank = body.FindLink("shank_l");
+    if (shank < 0) throw std::runtime_error("firmware fit: the body has no link 'shank_l'");
+    const BodyState standing = StandingState(body, Environment{}, 0.0);
+    *lower_leg_m = ForwardKinematics(body, standing)[static_cast<size_t>(shank)].translation().z();
+  }
+  return FittedParamsYaml(FitFirmwareModel(body), source);
 }
 
 }  // namespace halemu::emu

@@ -39,3 +39,14 @@ std::vector<FittedParam> FitFirmwareModel(const BodyModel& body, FitResidual* re
 std::string FittedParamsYaml(const std::vector<FittedParam>& fit, const std::string& source);
 
 }  // namespace halemu::emu
+
+namespace halemu::emu {
+
+/// The automatic fit of one wearer (`halemu population`): the body the plant would generate
+/// for this height and mass (WearerBodyParams), fitted as FitFirmwareModel does, as a params
+/// file text naming `source`; *lower_leg_m receives his lower-leg length (floor to knee axis,
+/// standing: what a clinic sets the chair height against), if not null.
+std::string FitFirmwareForWearer(double height_m, double mass_kg, const std::string& source,
+                                 double* lower_leg_m = nullptr);
+
+}  // namespace halemu::emu

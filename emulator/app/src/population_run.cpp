@@ -1,0 +1,450 @@
+// SPDX-License-Identifier: MIT
+// `halemu population`: one scenario per sampled wearer (his fitted firmware, his chair and
+// start), run as a campaign of isolated `halemu run` children, collected into
+// population.csv / population.json / report.html (docs/patient.md, "A population").
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "halemu/emu/app/campaign.hpp"
+#include "halemu/emu/app/population.hpp"
+#include "halemu/emu/app/run.hpp"
+#include "halemu/emu/firmware_fit.hpp"
+#include "halemu/emu/plant.hpp"
+#include "halemu/emu/json_text.hpp"
+
+namespace halemu::emu {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kSchemaVersion = 1;
+
+std::string Num(double v) { return json::Num(v, 6); }
+std::string Html(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+std::string Json(const std::string& s) { return json::Str(s); }
+std::string Csv(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+double NodeNum(const YAML::Node& n, double def) {
+  if (!n || !n.IsScalar() || n.Scalar() == "null") return def;
+  try {
+    return n.as<double>();
+  } catch (const YAML::Exception&) {
+    return def;
+  }
+}
+
+/// Scales a number at map[key] (or its default when absent).
+void Scale(YAML::Node map, const std::string& key, double def, double factor) {
+  map[key] = NodeNum(map[key], def) * factor;
+}
+
+/// What one wearer's run gave.
+struct Outcome {
+  bool start_built = false;
+  std::string start_error;
+  double chair_height_m = kNaN, lower_leg_m = kNaN;
+  std::string scenario;  ///< his scenario file
+  bool ran = false, pass = false;
+  int exit_code = -1;
+  std::string failed, out, replay;
+  std::map<int, double> phase_s;  ///< first time each phase was shown
+  std::vector<std::pair<std::string, std::pair<bool, double>>> verdicts;
+  double first_standing_s = kNaN;
+  int falls = -1;
+};
+
+/// Wearer w's scenario: the base with his sampled parameters and his fitted firmware.
+std::string WearerScenario(const Population& pop, const Wearer& w, const std::string& dir,
+                           Outcome* o) {
+  YAML::Node doc = YAML::LoadFile(pop.scenario);
+  const bool feedback = doc["patient"] && doc["patient"]["model"] &&
+                        doc["patient"]["model"].Scalar() == "feedback";
+  const double height = std::isnan(WearerValue(pop, w, "height_m"))
+                            ? NodeNum(doc["wearer"]["height_m"], 1.60)
+                            : WearerValue(pop, w, "height_m");
+  doc["name"] = (doc["name"] ? doc["name"].Scalar() : std::string("scenario")) + "-" + pop.name +
+                "-" + w.id;
+  doc["wearer"]["height_m"] = height;
+  doc["wearer"]["mass_kg"] = w.mass_kg;
+  // the automatic fit: the firmware gets this wearer's own segment figures
+  double lower_leg = kNaN;
+  const std::string fit_path = dir + "/" + w.id + "-firmware.yaml";
+  {
+    std::ofstream f(fit_path);
+    f << FitFirmwareForWearer(height, w.mass_kg, "wearer " + w.id + " of " + pop.name, &lower_leg);
+  }
+  doc["firmware"]["params_file"] = fs::absolute(fit_path).string();
+  o->lower_leg_m = lower_leg;
+  YAML::Node patient = doc["patient"];
+  YAML::Node arms = patient["arms"];
+  for (std::size_t k = 0; k < pop.params.size(); ++k) {
+    const std::string& name = pop.params[k].name;
+    const double v = w.values[k];
+    if (name == "arm_strength") {
+      Scale(arms, "max_vertical_per_arm_N", 300.0, v);
+      Scale(arms, "max_horizontal_per_arm_N", 150.0, v);
+      Scale(arms, "max_moment_Nm", 100.0, v);
+      for (const char* key : {"max_pull_per_arm_N", "max_push_per_arm_N", "max_up_per_arm_N",
+                              "max_down_per_arm_N"}) {
+        if (arms[key]) Scale(arms, key, 0.0, v);
+      }
+    } else if (name == "proprioceptive_delay_s") {
+      if (feedback) {
+        patient["senses"]["proprioceptive_delay_s"] = v;
+      } else {
+        patient["feedback_delay_s"] = v;
+      }
+    } else if (name == "vestibular_delay_s" || name == "visual_delay_s" ||
+               name == "feet_belief_sd_m") {
+      if (feedback) patient["senses"][name] = v;
+    } else if (name == "reaction_time_s") {
+      patient["reaction_time_s"] = v;
+    } else if (name == "noise_scale") {
+      if (feedback) {
+        YAML::Node s = patient["senses"];
+        Scale(s, "trunk_noise_deg", 0.003 * 180.0 / M_PI, v);
+        Scale(s, "trunk_rate_noise_degps", 0.01 * 180.0 / M_PI, v);
+        Scale(s, "shoulder_noise_m", 0.003, v);
+        Scale(s, "shoulder_speed_noise_mps", 0.01, v);
+        Scale(s, "load_noise_N", 2.0, v);
+        Scale(s, "cop_read_noise_m", 0.004, v);
+      }
+    } else if (name == "seat_offset_m") {
+      doc["chair"]["front_edge_x_m"] = NodeNum(doc["chair"]["front_edge_x_m"], -0.08) + v;
+    } else if (name == "knee_deg") {
+      doc["start"]["knee_deg"] = v;
+    } else if (name == "chair_height_fraction") {
+      o->chair_height_m = std::clamp(v * lower_leg, 0.30, 0.70);
+      doc["chair"]["height_m"] = o->chair_height_m;
+    } else if (name == "passive_damping_scale") {
+      YAML::Node d = doc["wearer"]["passive"]["damping_Nms_per_rad"];
+      Scale(d, "hip", 0.5, v);
+      Scale(d, "knee", 0.4, v);
+      Scale(d, "ankle", 0.3, v);
+    } else if (name == "stop_stiffness_Nm_per_rad") {
+      doc["wearer"]["passive"]["stop_stiffness_Nm_per_rad"] = v;
+    } else if (name == "spasm_rate_per_min") {
+      doc["wearer"]["random_spasms"]["rate_per_min"] = v;
+    } else if (name == "spasm_torque_max_Nm") {
+      doc["wearer"]["random_spasms"]["torque_max_Nm"] = v;
+      doc["wearer"]["random_spasms"]["torque_min_Nm"] =
+          std::min(NodeNum(doc["wearer"]["random_spasms"]["torque_min_Nm"], 10.0), v);
+    }
+  }
+  if (std::isnan(o->chair_height_m)) o->chair_height_m = NodeNum(doc["chair"]["height_m"], 0.45);
+  YAML::Emitter em;
+  em << doc;
+  const std::string path = dir + "/" + w.id + ".yaml";
+  std::ofstream f(path);
+  f << "# wearer " << w.id << " of population " << pop.name << " (" << pop.source
+    << "), generated by halemu population\n"
+    << em.c_str() << "\n";
+  return fs::absolute(path).lexically_normal().string();
+}
+
+/// The one place wearers are run (the campaign runner, as `halemu campaign` runs a matrix):
+/// returns the campaign's exit code; rows in out/campaign.json.
+int RunWearers(const std::vector<std::string>& scenarios, const PopulationOptions& opt,
+               const std::string& out, const std::string& name) {
+  const std::string file = out + "/population-campaign.yaml";
+  {
+    std::ofstream f(file);
+    f << "# the wearers of population " << name << " as a campaign (halemu population)\n"
+      << "name: " << name << "\nnominal: true\nseeds: [" << opt.seed << "]\nscenarios:\n";
+    for (const std::string& s : scenarios) f << "  - " << Json(s) << "\n";
+  }
+  CampaignOptions c;
+  c.campaign_path = file;
+  c.jobs = opt.jobs;
+  c.out_dir = out;
+  c.self_path = opt.self_path;
+  c.firmware_path = opt.firmware_path;
+  c.progress = opt.progress;
+  return RunCampaign(c);
+}
+
+void ReadRun(const std::string& summary_path, Outcome* o) {
+  YAML::Node s;
+  try {
+    s = YAML::LoadFile(summary_path);
+  } catch (const std::exception&) {
+    return;
+  }
+  if (s["phases"] && s["phases"].IsSequence()) {
+    for (const auto& p : s["phases"]) {
+      const int ph = static_cast<int>(NodeNum(p["phase"], -1));
+      if (o->phase_s.count(ph) == 0) o->phase_s[ph] = NodeNum(p["t"], kNaN);
+    }
+  }
+  if (s["verdicts"] && s["verdicts"].IsSequence()) {
+    for (const auto& v : s["verdicts"]) {
+      o->verdicts.push_back({v["name"].Scalar(),
+                             {v["pass"] && v["pass"].Scalar() == "true", NodeNum(v["value"], kNaN)}});
+    }
+  }
+  if (s["oracle"]) {
+    o->first_standing_s = NodeNum(s["oracle"]["first_standing_s"], kNaN);
+    o->falls = static_cast<int>(NodeNum(s["oracle"]["falls"], -1));
+  }
+}
+
+double Phase(const Outcome& o, int ph) {
+  const auto it = o.phase_s.find(ph);
+  return it == o.phase_s.end() ? kNaN : it->second;
+}
+
+void WriteOutputs(const Population& pop, const PopulationOptions& opt, const std::string& out,
+                  const std::vector<Wearer>& wearers, const std::vector<Outcome>& res) {
+  std::vector<std::string> verdict_names;
+  for (const Outcome& o : res) {
+    for (const auto& v : o.verdicts) {
+      if (std::find(verdict_names.begin(), verdict_names.end(), v.first) == verdict_names.end())
+        verdict_names.push_back(v.first);
+    }
+  }
+  auto verdict = [](const Outcome& o, const std::string& name) {
+    for (const auto& v : o.verdicts) {
+      if (v.first == name) return v.second;
+    }
+    return std::make_pair(false, kNaN);
+  };
+  // population.csv
+  {
+    std::ofstream csv(out + "/population.csv");
+    csv << "schema_version,wearer,index";
+    for (const auto& q : pop.params) csv << "," << q.name;
+    csv << ",mass_kg,lower_leg_m,chair_height_m,start_built,pass,exit_code,failed,"
+           "phase1_s,phase2_s,phase3_s,phase4_s,first_standing_s,falls";
+    for (const auto& v : verdict_names) csv << "," << v << "_pass," << v << "_value";
+    csv << ",scenario,replay\n";
+    for (std::size_t i = 0; i < wearers.size(); ++i) {
+      const Wearer& w = wearers[i];
+      const Outcome& o = res[i];
+      csv << kSchemaVersion << "," << w.id << "," << w.index;
+      for (double v : w.values) csv << "," << Num(v);
+      csv << "," << Num(w.mass_kg) << "," << Num(o.lower_leg_m) << "," << Num(o.chair_height_m)
+          << "," << (o.start_built ? "true" : "false") << "," << (o.pass ? "true" : "false") << ","
+          << o.exit_code << "," << Csv(o.start_built ? o.failed : o.start_error);
+      for (int ph = 1; ph <= 4; ++ph) csv << "," << Num(Phase(o, ph));
+      csv << "," << Num(o.first_standing_s) << "," << o.falls;
+      for (const auto& v : verdict_names) {
+        const auto r = verdict(o, v);
+        csv << "," << (r.first ? "true" : "false") << "," << Num(r.second);
+      }
+      csv << "," << Csv(o.scenario) << "," << Csv(o.replay) << "\n";
+    }
+  }
+  int passed = 0;
+  for (const Outcome& o : res) passed += o.pass ? 1 : 0;
+  // population.json
+  {
+    std::ofstream js(out + "/population.json");
+    js << "{\n  \"schema_version\": " << kSchemaVersion << ",\n  \"population\": " << Json(pop.name)
+       << ",\n  \"file\": " << Json(fs::absolute(pop.source).string())
+       << ",\n  \"scenario\": " << Json(pop.scenario) << ",\n  \"seed\": " << opt.seed
+       << ",\n  \"n\": " << wearers.size() << ",\n  \"passed\": " << passed
+       << ",\n  \"pass_rate\": " << Num(wearers.empty() ? kNaN : 1.0 * passed / static_cast<double>(wearers.size()))
+       << ",\n  \"wearers\": [";
+    for (std::size_t i = 0; i < wearers.size(); ++i) {
+      const Wearer& w = wearers[i];
+      const Outcome& o = res[i];
+      js << (i ? "," : "") << "\n    {\"wearer\": " << Json(w.id) << ", \"index\": " << w.index
+         << ", \"parameters\": {";
+      for (std::size_t k = 0; k < pop.params.size(); ++k)
+        js << (k ? ", " : "") << Json(pop.params[k].name) << ": " << Num(w.values[k]);
+      js << "}, \"mass_kg\": " << Num(w.mass_kg) << ", \"lower_leg_m\": " << Num(o.lower_leg_m)
+         << ", \"chair_height_m\": " << Num(o.chair_height_m)
+         << ", \"start_built\": " << (o.start_built ? "true" : "false")
+         << ", \"pass\": " << (o.pass ? "true" : "false") << ", \"exit_code\": " << o.exit_code
+         << ", \"failed\": " << Json(o.start_built ? o.failed : o.start_error)
+         << ", \"phase_times_s\": {";
+      for (int ph = 1; ph <= 4; ++ph)
+        js << (ph > 1 ? ", " : "") << "\"" << ph << "\": " << Num(Phase(o, ph));
+      js << "}, \"first_standing_s\": " << Num(o.first_standing_s) << ", \"falls\": " << o.falls
+         << ", \"verdicts\": [";
+      for (std::size_t k = 0; k < o.verdicts.size(); ++k) {
+        js << (k ? ", " : "") << "{\"name\": " << Json(o.verdicts[k].first)
+           << ", \"pass\": " << (o.verdicts[k].second.first ? "true" : "false")
+           << ", \"value\": " << Num(o.verdicts[k].second.second) << "}";
+      }
+      js << "], \"scenario\": " << Json(o.scenario) << ", \"out\": " << Json(o.out)
+         << ", \"replay\": " << Json(o.replay) << "}";
+    }
+    js << "\n  ]\n}\n";
+  }
+  // report.html: pass rate against each parameter (quartile bins), failing wearers first
+  std::ostringstream h;
+  h << "<!doctype html><meta charset=utf-8><title>population " << pop.name << "</title>\n"
+    << "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:"
+       "1em 0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}td.l{text-align:"
+       "left;font-family:monospace}.f{background:#fdd}</style>\n"
+    << "<h1>Population " << pop.name << "</h1><p>" << wearers.size() << " wearers (seed "
+    << opt.seed << ") from <code>" << pop.source << "</code> on <code>" << pop.scenario
+    << "</code>: <b>" << passed << " passed</b> (" << Num(wearers.empty() ? 0.0 : 100.0 * passed / static_cast<double>(wearers.size()))
+    << " %).</p>\n<h2>Pass rate against each parameter</h2>\n";
+  std::vector<std::pair<std::string, std::vector<double>>> columns;
+  for (std::size_t k = 0; k < pop.params.size(); ++k) {
+    std::vector<double> v;
+    for (const Wearer& w : wearers) v.push_back(w.values[k]);
+    columns.push_back({pop.params[k].name, v});
+  }
+  {
+    std::vector<double> v;
+    for (const Wearer& w : wearers) v.push_back(w.mass_kg);
+    columns.push_back({"mass_kg", v});
+  }
+  h << "<table><tr><th>parameter</th><th>quartile 1</th><th>quartile 2</th><th>quartile 3"
+       "</th><th>quartile 4</th></tr>\n";
+  for (const auto& [name, v] : columns) {
+    const double q1 = Quantile(v, 0.25), q2 = Quantile(v, 0.5), q3 = Quantile(v, 0.75);
+    int runs[4] = {0, 0, 0, 0}, pass[4] = {0, 0, 0, 0};
+    double lo[4], hi[4];
+    for (int b = 0; b < 4; ++b) {
+      lo[b] = std::numeric_limits<double>::infinity();
+      hi[b] = -lo[b];
+    }
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const int b = v[i] <= q1 ? 0 : v[i] <= q2 ? 1 : v[i] <= q3 ? 2 : 3;
+      ++runs[b];
+      pass[b] += res[i].pass ? 1 : 0;
+      lo[b] = std::min(lo[b], v[i]);
+      hi[b] = std::max(hi[b], v[i]);
+    }
+    h << "<tr><td class=l>" << name << "</td>";
+    for (int b = 0; b < 4; ++b) {
+      if (runs[b] == 0) {
+        h << "<td>-</td>";
+      } else {
+        h << "<td>" << pass[b] << "/" << runs[b] << " (" << Num(lo[b]) << ".." << Num(hi[b])
+          << ")</td>";
+      }
+    }
+    h << "</tr>\n";
+  }
+  h << "</table>\n<h2>Wearers (failing first)</h2>\n<table><tr><th>wearer</th>";
+  for (const auto& q : pop.params) h << "<th>" << q.name << "</th>";
+  h << "<th>mass_kg</th><th>pass</th><th>failed</th><th>replay</th></tr>\n";
+  std::vector<std::size_t> order(wearers.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return !res[a].pass && res[b].pass; });
+  for (std::size_t i : order) {
+    const Outcome& o = res[i];
+    h << "<tr" << (o.pass ? "" : " class=f") << "><td class=l>" << wearers[i].id << "</td>";
+    for (double v : wearers[i].values) h << "<td>" << Num(v) << "</td>";
+    h << "<td>" << Num(wearers[i].mass_kg) << "</td><td>" << (o.pass ? "pass" : "FAIL")
+      << "</td><td class=l>" << Html(o.start_built ? o.failed : o.start_error)
+      << "</td><td class=l>" << Html(o.replay) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  std::ofstream(out + "/report.html") << h.str();
+}
+
+}  // namespace
+
+int RunPopulation(const PopulationOptions& opt) {
+  Population pop;
+  try {
+    pop = LoadPopulation(opt.path);
+    LoadScenario(pop.scenario);  // the base must be valid before anything is generated
+  } catch (const PopulationError& e) {
+    std::cerr << "halemu population: " << e.what() << std::endl;
+    return kExitBadInput;
+  } catch (const ScenarioError& e) {
+    std::cerr << "halemu population: bad base scenario: " << e.what() << std::endl;
+    return kExitBadInput;
+  }
+  if (opt.n < 1 || opt.jobs < 1) {
+    std::cerr << "halemu population: --n and --jobs must be >= 1" << std::endl;
+    return kExitBadInput;
+  }
+  const std::string out =
+      fs::absolute(opt.out_dir.empty() ? "populations/" + pop.name : opt.out_dir)
+          .lexically_normal()
+          .string();
+  std::error_code ec;
+  fs::create_directories(out + "/wearers", ec);
+  if (ec) {
+    std::cerr << "halemu population: cannot create " << out << ": " << ec.message() << std::endl;
+    return kExitBadInput;
+  }
+  const std::vector<Wearer> wearers = SampleWearers(pop, opt.n, opt.seed);
+  std::vector<Outcome> res(wearers.size());
+  std::vector<std::string> to_run;
+  for (std::size_t i = 0; i < wearers.size(); ++i) {
+    Outcome& o = res[i];
+    try {
+      o.scenario = WearerScenario(pop, wearers[i], out + "/wearers", &o);
+      // his start posture, built as the run will build it (a failure here is the start
+      // builder's, reported per wearer, never an exit 2 of the population)
+      const Scenario sc = LoadScenario(o.scenario);
+      Plant plant(sc, "bullet");
+      o.start_built = true;
+      to_run.push_back(o.scenario);
+    } catch (const std::exception& e) {
+      o.start_error = std::string("start not built: ") + e.what();
+    }
+  }
+  std::cout << "halemu population: " << pop.name << ": " << wearers.size() << " wearers, "
+            << to_run.size() << " started -> " << out << std::endl;
+  int campaign_exit = 0;
+  if (!to_run.empty()) campaign_exit = RunWearers(to_run, opt, out, pop.name);
+  if (campaign_exit == kExitBadInput) {
+    std::cerr << "halemu population: the wearers' campaign failed on bad input" << std::endl;
+  }
+  // the campaign's rows, by scenario
+  try {
+    const YAML::Node c = YAML::LoadFile(out + "/campaign.json");
+    std::map<std::string, YAML::Node> rows;
+    for (YAML::const_iterator it = c["rows"].begin(); it != c["rows"].end(); ++it) {
+      rows[(*it)["scenario"].Scalar()] = YAML::Node(*it);
+    }
+    for (Outcome& o : res) {
+      const auto it = rows.find(o.scenario);
+      if (it == rows.end()) continue;
+      const YAML::Node& r = it->second;
+      o.ran = true;
+      o.pass = r["pass"].Scalar() == "true";
+      o.exit_code = static_cast<int>(NodeNum(r["exit_code"], -1));
+      o.failed = r["failed"].Scalar();
+      o.out = r["out"].Scalar();
+      o.replay = "halemu run " + o.scenario + " --seed " + std::to_string(opt.seed);
+      ReadRun(o.out + "/summary.json", &o);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "halemu population: no campaign table (" << e.what() << ")" << std::endl;
+  }
+  WriteOutputs(pop, opt, out, wearers, res);
+  int passed = 0;
+  for (const Outcome& o : res) passed += o.pass ? 1 : 0;
+  std::cout << "halemu population: " << passed << " of " << wearers.size() << " passed -> " << out
+            << "/population.csv, population.json, report.html" << std::endl;
+  return passed == static_cast<int>(wearers.size()) ? 0 : 1;
+}
+
+}  // namespace halemu::emu
