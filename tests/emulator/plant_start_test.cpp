@@ -83,5 +83,22 @@ TEST(StartBuilder, ASeatEntirelyBehindHimIsAClearError) {
   }
 }
 
+TEST(StartBuilder, ATallChairAndAForwardSeatSeatHimWithTheNearestKneeAngle) {
+  // a 1.67 m, 86 kg wearer on a chair at 110 % of his lower leg, the seat 2.4 cm back: at
+  // the knee angle asked for (93 deg) all of him is in front of the seat; the builder seats
+  // him with the nearest knee angle that puts him on it, resting on it
+  Scenario sc = ParseScenario(
+      "wearer: {height_m: 1.674, mass_kg: 85.8}\n"
+      "chair: {height_m: 0.515, front_edge_x_m: -0.104}\n"
+      "start: {posture: seated, knee_deg: 93.3, settle_s: 0}\n",
+      "plant_start_test");
+  Plant plant(sc, "bullet");
+  const BodyState s = SeatedState(plant.Body(), plant.GetEnvironment(), sc.start.knee_rad,
+                                  sc.start.trunk_rad, 0.0);
+  EXPECT_NEAR(SeatClearance(plant, s), 0.0, 1e-6);
+  EXPECT_GT(std::abs(s.q_rad[1] - sc.start.knee_rad), 0.5 * M_PI / 180.0);  // moved
+  EXPECT_LT(std::abs(s.q_rad[1] - sc.start.knee_rad), 30.0 * M_PI / 180.0);
+}
+
 }  // namespace
 }  // namespace halemu::emu

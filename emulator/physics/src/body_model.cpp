@@ -435,11 +435,10 @@ BodyState StandingState(const BodyModel& model, const Environment& env, double a
   return FeetFlatState(model, env, {0.0, 0.0, 0.0}, ankle_x_m);
 }
 
-BodyState SeatedState(const BodyModel& model, const Environment& env, double knee_rad,
-                      double trunk_pitch_rad, double ankle_x_m) {
-  if (!env.chair_present) {
-    throw std::invalid_argument("SeatedState: the environment has no chair (chair_present)");
-  }
+namespace {
+
+BodyState SeatedStateAt(const BodyModel& model, const Environment& env, double knee_rad,
+                        double trunk_pitch_rad, double ankle_x_m) {
   const double seat_top = env.seat_center_m.z() + env.seat_half_extents_m.z();
   // gap between the lowest seat sphere and the seat top for an ankle angle
   auto state_for = [&](double ankle) {
@@ -488,6 +487,34 @@ BodyState SeatedState(const BodyModel& model, const Environment& env, double kne
         " m); change ankle_x_m or the chair's front edge");
   }
   return state_for(hi);
+}
+
+}  // namespace
+
+BodyState SeatedState(const BodyModel& model, const Environment& env, double knee_rad,
+                      double trunk_pitch_rad, double ankle_x_m) {
+  if (!env.chair_present) {
+    throw std::invalid_argument("SeatedState: the environment has no chair (chair_present)");
+  }
+  // the knee angle asked for, else the nearest one (1 deg steps, 60..115 deg) that seats him
+  // on this chair with his feet where they are: a taller chair or a seat further back
+  // changes how his thighs and shanks must lie, as it does when a therapist seats him
+  try {
+    return SeatedStateAt(model, env, knee_rad, trunk_pitch_rad, ankle_x_m);
+  } catch (const std::invalid_argument&) {
+    const double step = kPi / 180.0;
+    for (int k = 1; k <= 55; ++k) {
+      for (const double sign : {1.0, -1.0}) {
+        const double q = knee_rad + sign * k * step;
+        if (q < 60.0 * step || q > 115.0 * step) continue;
+        try {
+          return SeatedStateAt(model, env, q, trunk_pitch_rad, ankle_x_m);
+        } catch (const std::invalid_argument&) {
+        }
+      }
+    }
+    throw;
+  }
 }
 
 }  // namespace halemu::emu

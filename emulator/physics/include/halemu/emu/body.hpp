@@ -129,7 +129,12 @@ BodyState StandingState(const BodyModel& model, const Environment& env, double a
 /// hip = knee - ankle + trunk_pitch) is solved so the lowest kSeat sphere just touches the
 /// seat top (no penetration). For the trial patient, knee 90 deg gives ankle ~ +14 deg
 /// (feet slightly behind the knees) and hip ~ 76 deg. Throws std::invalid_argument if the
-/// environment has no chair or no ankle angle in -30..+45 deg reaches the seat.
+/// environment has no chair or no ankle angle in -30..+45 deg reaches the seat. The seat is
+/// taken as solid from its top down (a thigh overhanging the front edge rests on the edge);
+/// some seat collider must lie over the seat. If knee_rad cannot seat him on this chair with
+/// his feet at ankle_x_m, the nearest knee angle in 60..115 deg (1 deg steps) that can is
+/// used (a therapist seats a taller chair's patient with his knees less bent); the returned
+/// state's q_rad holds the knee angle used.
 /// Released with the joints held, the body sinks ~3 mm into the compliant seat (5e4 N/m per
 /// sphere) and settles within ~0.5 s.
 BodyState SeatedState(const BodyModel& model, const Environment& env, double knee_rad = kPi / 2,
