@@ -38,6 +38,7 @@ add_executable(plant_models_test
   plant_power_unit_test.cpp
   plant_devices_test.cpp
   plant_patient_test.cpp
+  plant_patient_feedback_test.cpp
   plant_scenario_test.cpp
 )
 target_link_libraries(plant_models_test PRIVATE halemu_emu_plant GTest::gtest_main)
