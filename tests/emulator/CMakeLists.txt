@@ -168,3 +168,11 @@ target_compile_options(plant_start_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(plant_start_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_discover_tests(plant_start_test PROPERTIES LABELS emulator)
+
+# halemu population: the population file and its sampling (issue 19).
+add_executable(population_test population_test.cpp)
+target_link_libraries(population_test PRIVATE halemu_emu_app GTest::gtest_main)
+target_compile_options(population_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(population_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+gtest_discover_tests(population_test PROPERTIES LABELS emulator)
