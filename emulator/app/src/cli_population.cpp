@@ -25,7 +25,9 @@ void AddPopulationCommand(CLI::App& app, CliContext& ctx) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   c->add_option("--out", opt.out_dir, "output folder (default populations/<name>)");
-  c->add_option("--firmware", opt.firmware_path, "hal-firmware executable for every run");
+  c->add_option("--firmware", opt.firmware_path,
+                 "hal-firmware executable for every run (default: halemu run's, $HALEMU_FIRMWARE "
+                 "else the build tree's)");
   c->add_flag("--no-progress", args->no_progress, "no progress lines on stderr");
   c->callback([args, &ctx] {
     PopulationOptions o = args->opt;
