@@ -25,6 +25,8 @@ add_library(halemu_emu_app
   src/campaign_outputs.cpp
   src/campaign_run.cpp
   src/cpu_placement.cpp
+  src/population.cpp
+  src/population_run.cpp
 )
 target_include_directories(halemu_emu_app PUBLIC include)
 target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu_emu_report halemu_emu_faults
@@ -35,7 +37,8 @@ target_compile_options(halemu_emu_app PRIVATE ${HALEMU_WARNINGS})
 
 add_executable(halemu src/main.cpp src/output_mode.cpp src/cli_run.cpp src/cli_compare.cpp src/cli_view.cpp
                       src/cli_bench.cpp src/cli_campaign.cpp src/trace_units_file.cpp
-                      src/cli_export.cpp src/mcap_export.cpp)
+                      src/cli_export.cpp src/mcap_export.cpp
+                      src/cli_population.cpp)
 target_link_libraries(halemu PRIVATE halemu_emu_app halemu_emu_compare halemu_emu_json CLI11::CLI11
                                      yaml-cpp)
 target_compile_definitions(halemu PRIVATE

@@ -28,5 +28,7 @@ void AddBenchCommand(CLI::App& app, CliContext& ctx);
 void AddCampaignCommand(CLI::App& app, CliContext& ctx);
 /// `halemu export mcap RUN_DIR ...` (docs/tools.md).
 void AddExportCommand(CLI::App& app, CliContext& ctx);
+/// `halemu population POPULATION.yaml --n N ...` (docs/patient.md, "A population").
+void AddPopulationCommand(CLI::App& app, CliContext& ctx);
 
 }  // namespace halemu::emu::cli

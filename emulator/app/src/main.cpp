@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   cli::AddBenchCommand(app, ctx);
   cli::AddCampaignCommand(app, ctx);
   cli::AddExportCommand(app, ctx);
+  cli::AddPopulationCommand(app, ctx);
 
   try {
     app.parse(argc, argv);
