@@ -14,6 +14,7 @@ add_library(halemu_emu_app
 )
 target_include_directories(halemu_emu_app PUBLIC include)
 target_link_libraries(halemu_emu_app PUBLIC halemu_emu_plant halemu_emu_report halemu_emu_faults
+                                            halemu_fw_params_file
                                             halemu::transport halemu::bus
                                             halemu::protocol PRIVATE halemu_emu_json yaml-cpp)
 target_compile_definitions(halemu_emu_app PRIVATE HALEMU_VERSION="${PROJECT_VERSION}")

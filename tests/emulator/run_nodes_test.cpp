@@ -370,5 +370,56 @@ TEST(RunFirmwareConfig, AParamsFileThatIsNotAMapIsNamed) {
   std::remove(params.c_str());
 }
 
+TEST(RunFirmwareConfig, AValueTheFirmwareRefusesIsReportedWhereItWasWritten) {
+  // in the params file: at its own line there, not at the generated firmware.yaml's
+  const std::string params = ::testing::TempDir() + "/run_nodes_bad_value.yaml";
+  {
+    std::ofstream out(params);
+    out << "rise_period_s: 3.0\nstart_hip_rad: 3.0\n";
+  }
+  const Scenario sc =
+      ParseScenario("name: fw\nfirmware: {params_file: " + params + "}\n", "run_nodes_test");
+  try {
+    (void)FirmwareConfigYaml(sc);
+    FAIL() << "expected ScenarioError";
+  } catch (const ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("run_nodes_bad_value.yaml:2: firmware.params_file: start_hip_rad"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("allowed [1.6, 2.2]"), std::string::npos) << what;
+    EXPECT_EQ(what.find("firmware.yaml"), std::string::npos) << what;
+  }
+  std::remove(params.c_str());
+  // an override: at the scenario's line
+  const Scenario over = ParseScenario(
+      "name: fw\nfirmware:\n  overrides:\n    rise_period_s: 3.0\n    start_hip_rad: 3.0\n",
+      "run_nodes_test.yaml");
+  try {
+    (void)FirmwareConfigYaml(over);
+    FAIL() << "expected ScenarioError";
+  } catch (const ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("run_nodes_test.yaml:5: firmware.overrides: start_hip_rad"),
+              std::string::npos)
+        << what;
+  }
+}
+
+TEST(RunFirmwareConfig, LockstepWidensTheWallClockMonitorsRealtimeKeepsThem) {
+  const std::vector<std::string> lock = FirmwareMonitorArgs(true, 0, {});
+  EXPECT_EQ(lock, (std::vector<std::string>{"--sync-timeout-ms",
+                                            std::to_string(kLockstepSyncTimeoutMs), "--watchdog-ms",
+                                            std::to_string(kLockstepWatchdogMs)}));
+  // --firmware-sync-timeout-ms and --firmware-arg win
+  EXPECT_EQ(FirmwareMonitorArgs(true, 300, {"--watchdog-ms=500"}),
+            (std::vector<std::string>{"--sync-timeout-ms", "300"}));
+  EXPECT_TRUE(FirmwareMonitorArgs(true, 0, {"--sync-timeout-ms=20000", "--watchdog-ms", "9"})
+                  .empty());
+  // a real bus in real time: the firmware's own 100 ms / 1000 ms stay
+  EXPECT_TRUE(FirmwareMonitorArgs(false, 0, {}).empty());
+  EXPECT_TRUE(FirmwareMonitorArgs(false, 300, {}).empty());
+}
+
 }  // namespace
 }  // namespace halemu::emu

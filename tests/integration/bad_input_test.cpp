@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Bad input, one row per class (issue 9): the real `halemu` and `hal-firmware` executables
 // given a missing or unreadable file, malformed YAML, an unknown key, a wrong type, a NaN or
-// negative mass, a threshold outside its range, an unknown fault type, a CAN interface that
+// negative mass, a threshold outside its range (a firmware override: at the scenario's own
+// line), a tab in the indentation, a fault trigger past the end of the run, a negative
+// --seed, an unknown fault type, a CAN interface that
 // does not exist, a bus socket already in use; and the DBC checker given a DBC that
 // disagrees with the codec. Each: exit code 2 (hal-firmware's missing interface: its
 // documented bus-error code 3), a message naming the file, the field and the allowed range,
@@ -86,7 +88,14 @@ std::vector<BadInput> Cases() {
        {"@:2:", "chair.height_m", "0.3", "0.7"}},
       {"firmware threshold outside its range", "halemu",
        "name: x\nduration_s: 0.2\nfirmware: {overrides: {start_hip_rad: 3.0}}\n", "file", {}, 2,
-       {"firmware.yaml", "start_hip_rad", "allowed [1.6, 2.2]"}},
+       {"@:3: firmware.overrides", "start_hip_rad", "allowed [1.6, 2.2]"}},
+      {"tab in the indentation", "halemu", "name: x\nwearer:\n\theight_m: 1.6\n", "file", {}, 2,
+       {"@:3:", "a tab in the indentation"}},
+      {"fault trigger past the end of the run", "halemu",
+       "name: x\nduration_s: 0.2\nfaults:\n  - {id: W3, at_s: 5}\n", "file", {}, 2,
+       {"@:4:", "at_s", "past the end of the run", "[0, 0.2)"}},
+      {"negative seed", "halemu", kScenarioHead, "file", {"--seed", "-1"}, 2,
+       {"--seed", "'-1'", "[0, 18446744073709551615]"}},
       {"unknown fault type", "halemu", "name: x\nfaults:\n  - {id: Q42, at_s: 1.0}\n", "file",
        {}, 2, {"@:3:", "faults"}},
       {"CAN interface that does not exist", "halemu", kScenarioHead, "file",

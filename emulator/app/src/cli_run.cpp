@@ -2,6 +2,7 @@
 // `halemu run SCENARIO ...`: one scenario against the firmware (docs/running.md).
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
@@ -69,7 +70,20 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
   CLI::Option* seed_opt =
-      run->add_option("--seed", args->seed, "noise seed (default: the scenario's)");
+      run->add_option("--seed", args->seed, "noise seed (default: the scenario's)")
+          ->check(CLI::Validator(
+              [](std::string& text) -> std::string {
+                // CLI11 converts "-1" to an unsigned by wrapping it: refuse a sign, and
+                // anything but digits, before it does
+                errno = 0;
+                if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos ||
+                    (std::strtoull(text.c_str(), nullptr, 10), errno == ERANGE)) {
+                  return "expected a whole number in [0, 18446744073709551615], got '" + text +
+                         "'";
+                }
+                return {};
+              },
+              "UINT"));
   run->add_option("--out", opt.out_dir, "output folder (default runs/<scenario name>)");
   run->add_option("--firmware", opt.firmware_path,
                   "hal-firmware executable (default $HALEMU_FIRMWARE, else the build tree's)");
@@ -94,7 +108,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       ->check(CLI::Range(1, 600000))
       ->capture_default_str();
   run->add_option("--firmware-sync-timeout-ms", opt.firmware_sync_timeout_ms,
-                  "lockstep: the firmware's --sync-timeout-ms (0: its own default, 100 ms)")
+                  "lockstep: the firmware's --sync-timeout-ms (0: 10000 ms in lockstep; realtime keeps the firmware's 100 ms)")
       ->check(CLI::Range(0, 60000))
       ->capture_default_str();
   run->add_option("--max-deadline-misses", opt.max_deadline_misses,

@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/emu/app/firmware_config.hpp"
 
+#include "halemu/fw/app/params_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
+#include <cstring>
+#include <cstdlib>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,7 +22,68 @@ std::string Where(const Scenario& sc, const std::string& key) {
   return where;
 }
 
+/// Checks text (the generated firmware.yaml, one entry a line from line 2: entries[i] at
+/// line i + 2) with the firmware's own parser; a refusal is reported where the value came
+/// from: the scenario's override line, else the params file's line of that key.
+void CheckWithFirmwareParser(const Scenario& sc, const std::string& text,
+                             const std::vector<std::pair<std::string, YAML::Node>>& entries,
+                             const std::vector<bool>& from_override) {
+  halemu::fw::Params params = halemu::fw::DefaultParams();
+  std::string error;
+  const std::string kName = "firmware.yaml";
+  if (halemu::fw::ParseParamsYaml(text, kName, &params, &error)) return;
+  // "firmware.yaml:LINE:COL: key: message"
+  std::string where = sc.source + ": firmware";
+  std::string message = error;
+  if (error.rfind(kName + ":", 0) == 0) {
+    const char* p = error.c_str() + kName.size() + 1;
+    char* end = nullptr;
+    const long line = std::strtol(p, &end, 10);
+    if (end != p && *end == ':') {
+      char* col_end = nullptr;
+      std::strtol(end + 1, &col_end, 10);
+      const char* rest = (*col_end == ':') ? col_end + 1 : end + 1;
+      while (*rest == ' ') ++rest;
+      message = rest;
+      const long index = line - 2;
+      if (index >= 0 && index < static_cast<long>(entries.size())) {
+        const std::string& key = entries[static_cast<size_t>(index)].first;
+        if (from_override[static_cast<size_t>(index)]) {
+          where = Where(sc, key) + ": firmware.overrides";
+        } else {
+          const YAML::Mark mark = entries[static_cast<size_t>(index)].second.Mark();
+          where = sc.firmware.params_file +
+                  (mark.is_null() ? "" : ":" + std::to_string(mark.line + 1)) +
+                  ": firmware.params_file";
+        }
+      }
+    }
+  }
+  throw ScenarioError(where + ": " + message);
+}
+
 }  // namespace
+
+std::vector<std::string> FirmwareMonitorArgs(bool lockstep, int sync_timeout_ms,
+                                             const std::vector<std::string>& firmware_args) {
+  std::vector<std::string> args;
+  if (!lockstep) return args;
+  auto given = [&](const std::string& flag) {
+    for (const std::string& a : firmware_args) {
+      if (a == flag || a.rfind(flag + "=", 0) == 0) return true;
+    }
+    return false;
+  };
+  if (!given("--sync-timeout-ms")) {
+    args.emplace_back("--sync-timeout-ms");
+    args.emplace_back(std::to_string(sync_timeout_ms > 0 ? sync_timeout_ms : kLockstepSyncTimeoutMs));
+  }
+  if (!given("--watchdog-ms")) {
+    args.emplace_back("--watchdog-ms");
+    args.emplace_back(std::to_string(kLockstepWatchdogMs));
+  }
+  return args;
+}
 
 std::string FirmwareConfigYaml(const Scenario& sc) {
   // the params file's map, in file order
@@ -61,6 +126,8 @@ std::string FirmwareConfigYaml(const Scenario& sc) {
     }
     if (!replaced) entries.emplace_back(key, value);
   }
+  std::vector<bool> from_override;
+  for (const auto& e : entries) from_override.push_back(sc.firmware.overrides.count(e.first) != 0);
 
   // the control period is the scenario's: check it, or state it
   bool has_period = false;
@@ -81,7 +148,10 @@ std::string FirmwareConfigYaml(const Scenario& sc) {
                           " us): the emulator's lockstep period");
     }
   }
-  if (!has_period) entries.emplace_back("control_period_us", YAML::Node(sc.control_period_us));
+  if (!has_period) {
+    entries.emplace_back("control_period_us", YAML::Node(sc.control_period_us));
+    from_override.push_back(false);
+  }
 
   // emit, one key per line
   YAML::Emitter out;
@@ -92,6 +162,7 @@ std::string FirmwareConfigYaml(const Scenario& sc) {
                      " (firmware.params_file + firmware.overrides)\n";
   text += out.c_str();
   text += "\n";
+  CheckWithFirmwareParser(sc, text, entries, from_override);
   return text;
 }
 

@@ -572,9 +572,10 @@ void Runner::StartFirmware() {
   }
   std::vector<std::string> args{"--can",  interface_,    "--config", dir_ + "/firmware.yaml",
                                 "--sync", SyncArgument()};
-  if (opt_.firmware_sync_timeout_ms > 0 && opt_.mode == RunMode::kLockstep) {
-    args.emplace_back("--sync-timeout-ms");
-    args.emplace_back(std::to_string(opt_.firmware_sync_timeout_ms));
+  // the wall-clock monitors set for lockstep (a host stall is not a lost link; firmware_config)
+  for (std::string& a : FirmwareMonitorArgs(opt_.mode == RunMode::kLockstep,
+                                            opt_.firmware_sync_timeout_ms, opt_.firmware_args)) {
+    args.push_back(std::move(a));
   }
   // hal-firmware sends FD frames unless told otherwise
   if (!profile_.fd) {

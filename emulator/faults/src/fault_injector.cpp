@@ -84,6 +84,19 @@ FaultInjector::FaultInjector(const Scenario& scenario, uint64_t seed, uint32_t n
 bool FaultInjector::ApplyWorldFaults(Scenario* scenario) {
   bool changed = false;
   for (const FaultSpec& f : scenario->faults) {
+    if (f.id == "A7") {
+      // the units' own reaction to a lost master degraded to safe torque off (the suit's
+      // default is docs/safety.md's; torque_off is what a unit without it does)
+      CheckFaultApplicable(*scenario, f);
+      for (int u = 0; u < kNumJoints; ++u) {
+        if (f.target_kind == FaultTargetKind::kAll || f.target_index == u) {
+          scenario->suit.power_units[static_cast<size_t>(u)].timeout_action =
+              TimeoutAction::kTorqueOff;
+        }
+      }
+      changed = true;
+      continue;
+    }
     if (f.id != "W5") continue;
     CheckFaultApplicable(*scenario, f);
     if (f.mode == "missing") {
@@ -435,7 +448,17 @@ bool FaultInjector::OnShoeSample(int side, ShoeMeasurement* m) {
     if (id == "S8") return false;
     if (id == "S6") {
       const size_t pad = static_cast<size_t>(r.spec.Param("pad"));
-      m->frf_N[pad] = r.spec.mode == "zero" ? 0.0 : sp.pads[pad].full_scale_N;
+      if (r.spec.mode == "frozen") {
+        // the pad's ADC goes on reporting the sample it had when the fault began
+        Runtime& rt = runtime_[k];
+        if (!rt.stuck_valid) {
+          rt.stuck_valid = true;
+          rt.frozen_N = m->frf_N[pad];
+        }
+        m->frf_N[pad] = rt.frozen_N;
+      } else {
+        m->frf_N[pad] = r.spec.mode == "zero" ? 0.0 : sp.pads[pad].full_scale_N;
+      }
     } else if (id == "S7") {
       const double dt_s = static_cast<double>(t - std::min(t, r.applied_us)) * 1e-6;
       const double add = r.spec.Param("offset_N") + r.spec.Param("drift_N_per_s") * dt_s;

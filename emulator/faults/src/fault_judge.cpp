@@ -123,6 +123,11 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
         sc.devices.shoes[static_cast<size_t>(f.target_index)].airbag.time_constant_s;
     if (f.mode == "saturated")
       expect(kFrfRange, 0.003, "bit 9: 3 ms");
+    else if (f.mode == "frozen" && Moving(phase))
+      expect(kFrfPlausibility, kNaN,
+             "bit 10 once the pad's load has moved 8 % m g from its frozen reading");
+    else if (f.mode == "frozen")
+      e.why = "a frozen pad under an unchanging load reads true: seen only once its load moves";
     else if (step > 0.10 * mg)
       expect(kFrfPlausibility, tau * std::log(step / (step - 0.10 * mg)) + 0.3,
              "bit 10: the lagged pad sum 8 % m g off + 300 ms");
@@ -178,6 +183,8 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
       expect(kSelfTest | kPotRange, 0.5, "bits 18, 3: 0.5 s self-test");
     else
       expect(kTorqueTracking, kNaN, "bit 6 at first motion");
+  } else if (id == "A7") {
+    e.why = "a property of the units (their watchdog's action): invisible to the firmware";
   } else if (id == "A5") {
     expect(kUnitReported | kUnitTimeout, 0.020, "bits 2, 1: 20 ms");
   } else if (id == "A6") {

@@ -620,6 +620,25 @@ void ParseOracle(StrictMap m, OracleSpec* o) {
   m.Done();
 }
 
+/// The 1-based line of the first tab in a line's leading whitespace, at or before line
+/// `upto` (0-based; -1: anywhere), or 0 when there is none.
+int IndentTabLine(const std::string& text, int upto) {
+  int line = 0;
+  bool leading = true;
+  for (char c : text) {
+    if (upto >= 0 && line > upto) break;
+    if (c == '\n') {
+      ++line;
+      leading = true;
+    } else if (leading && c == '\t') {
+      return line + 1;
+    } else if (c != ' ') {
+      leading = false;
+    }
+  }
+  return 0;
+}
+
 // ---- faults (docs/faults.md) ----
 
 std::string FaultNum(double v) {
@@ -904,6 +923,19 @@ void CheckFaultApplicable(const Scenario& sc, const FaultSpec& f) {
   const std::string where =
       f.source + (f.line > 0 ? ":" + std::to_string(f.line) : "") + ": " + f.Label() + ": ";
   const bool at_start = f.trigger.kind == FaultTriggerKind::kAtTime && f.trigger.at_s == 0.0;
+  // a trigger that cannot fire within the run wastes it (and proves nothing): refused
+  const bool timed = f.trigger.kind == FaultTriggerKind::kAtTime;
+  const double trigger_s = timed ? f.trigger.at_s : f.trigger.after_s;
+  if (trigger_s >= sc.duration_s) {
+    throw ScenarioError(where + (timed ? "at_s" : "after_s") + ": " + FaultNum(trigger_s) +
+                        " s is past the end of the run (allowed [0, " + FaultNum(sc.duration_s) +
+                        ") s: the scenario's duration_s is " + FaultNum(sc.duration_s) + " s)");
+  }
+  if (f.id == "A7" && !at_start) {
+    throw ScenarioError(where +
+                        "A7 is a property of the units (their watchdog's action): it exists "
+                        "from power-on, give at_s: 0");
+  }
   if (f.id == "A4" && !at_start) {
     throw ScenarioError(where +
                         "A4 is a configuration fault (wrong direction or gear ratio): it exists "
@@ -966,6 +998,14 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source_n
   try {
     doc = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
+    // yaml-cpp reports a tab in the indentation as whatever it makes of the line ("illegal
+    // map value"): name the tab, the first at or before the error's line
+    const int tab_line = IndentTabLine(yaml_text, e.mark.is_null() ? -1 : e.mark.line);
+    if (tab_line > 0) {
+      throw ScenarioError(src.name + ":" + std::to_string(tab_line) +
+                          ": YAML syntax error: a tab in the indentation (YAML indents with "
+                          "spaces only)");
+    }
     throw ScenarioError(Where(src, e.mark) + ": YAML syntax error: " + e.msg);
   }
   return ParseRoot(src, doc);

@@ -405,5 +405,69 @@ TEST(FaultExpectation, DetectionLimitsFollowSafetyMd) {
   EXPECT_EQ(ExpectedReaction(r, sc, 84.0).bits, 0U);
 }
 
+TEST(FaultInjector, AFrozenPadKeepsItsFirstFaultedReading) {
+  FaultInjector inj(WithFaults("  - {id: S6, mode: frozen, target: shoe_r, pad: heel, at_s: 1.0}\n"),
+                    1, 1000000);
+  PlantTruth truth;
+  inj.Update(999000, truth, 1);
+  ShoeMeasurement m;
+  m.t_us = 999000;
+  m.frf_N = {50.0, 120.0, 300.0};
+  inj.OnShoeSample(1, &m);
+  EXPECT_EQ(m.frf_N[2], 300.0);  // before the trigger: as measured
+  inj.Update(1000000, truth, 1);
+  m.t_us = 1000000;
+  m.frf_N = {50.0, 120.0, 310.0};
+  inj.OnShoeSample(1, &m);
+  EXPECT_EQ(m.frf_N[2], 310.0);  // the first faulted sample is the frozen value
+  // he rises: the heel unloads, the toe loads; the heel keeps reading 310 N
+  m.t_us = 1500000;
+  m.frf_N = {400.0, 200.0, 20.0};
+  inj.OnShoeSample(1, &m);
+  EXPECT_EQ(m.frf_N[2], 310.0);
+  EXPECT_EQ(m.frf_N[0], 400.0);  // the other pads read true
+  ShoeMeasurement other;
+  other.frf_N = {1.0, 2.0, 3.0};
+  inj.OnShoeSample(0, &other);  // the other shoe is untouched
+  EXPECT_EQ(other.frf_N[2], 3.0);
+}
+
+TEST(FaultInjector, A7TakesTheUnitsWatchdogBackToTorqueOff) {
+  Scenario one = WithFaults("  - {id: A7, target: knee_l, at_s: 0}\n");
+  ASSERT_EQ(one.suit.power_units[1].timeout_action, TimeoutAction::kHold);  // the default
+  EXPECT_TRUE(FaultInjector::ApplyWorldFaults(&one));
+  for (int u = 0; u < kNumJoints; ++u) {
+    EXPECT_EQ(one.suit.power_units[static_cast<size_t>(u)].timeout_action,
+              u == 1 ? TimeoutAction::kTorqueOff : TimeoutAction::kHold);
+  }
+  Scenario all = WithFaults("  - {id: A7, target: all, at_s: 0}\n");
+  FaultInjector::ApplyWorldFaults(&all);
+  for (const PowerUnitParams& p : all.suit.power_units) {
+    EXPECT_EQ(p.timeout_action, TimeoutAction::kTorqueOff);
+  }
+  // a property of the units from power-on: not a fault that starts later
+  EXPECT_THROW(WithFaults("  - {id: A7, target: all, at_s: 2}\n"), ScenarioError);
+}
+
+TEST(FaultInjector, ATriggerPastTheEndOfTheRunIsRefusedNamingItsLineAndRange) {
+  try {
+    WithFaults("  - {id: B2, target: cmd_l, at_s: 3.0}\n", "duration_s: 2\n");
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("w.yaml:3:"), std::string::npos) << m;
+    EXPECT_NE(m.find("at_s"), std::string::npos) << m;
+    EXPECT_NE(m.find("[0, 2)"), std::string::npos) << m;
+  }
+  try {
+    WithFaults("  - {id: W3, on_phase: 2, after_s: 2.0}\n", "duration_s: 2\n");
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("after_s"), std::string::npos) << e.what();
+  }
+  // just inside is accepted
+  EXPECT_NO_THROW(WithFaults("  - {id: B2, target: cmd_l, at_s: 1.999}\n", "duration_s: 2\n"));
+}
+
 }  // namespace
 }  // namespace halemu::emu

@@ -84,6 +84,7 @@ class FaultInjector : public DeviceHooks {
     bool stuck_valid = false;
     uint16_t stuck_counts = 0;
     std::array<double, 3> stuck_accel{};
+    double frozen_N = 0.0;  ///< S6 frozen: the pad's reading at the first sample of the fault
     uint64_t last_pass_us = 0;
     bool passed_any = false;
   };
