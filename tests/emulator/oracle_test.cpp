@@ -376,6 +376,10 @@ TEST(OracleReaction, LowerNeedsAKneeUnitAndTorqueOffNeedsTheUnitsOff) {
   lower.Step(500);
   EXPECT_TRUE(lower.Get()->pass);  // the right knee still lowers him
   lower.t.tau_applied_Nm[4] = 0.0;
+  lower.t.pelvis_velocity_mps.z() = 0.0;  // at rest on the seat's edge: nothing lowered
+  lower.Step(100);
+  EXPECT_TRUE(lower.Get()->pass);
+  lower.t.pelvis_velocity_mps.z() = -0.06;  // sinking with both knees off
   lower.Step(100);
   EXPECT_FALSE(lower.Get()->pass);
   EXPECT_NEAR(lower.Get()->value, 0.051, 1e-9);

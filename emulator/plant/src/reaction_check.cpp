@@ -68,7 +68,12 @@ void ReactionCheck::Observe(const PlantTruth& truth, int reaction) {
       what = buf;
     }
   } else if (reaction == static_cast<int>(StatedReaction::kLower)) {
-    if (!delivering(1) && !delivering(4)) what = "LOWER stated, both knee units off";
+    // (resting on the seat's edge at the lowering's end, the seat under 50 N, the knees
+    // handed over to the seated output: nothing is being lowered)
+    if (!delivering(1) && !delivering(4) &&
+        truth.pelvis_velocity_mps.z() < -p_.lower_min_descent_mps) {
+      what = "LOWER stated, both knee units off";
+    }
   } else {
     for (int u = 0; u < kNumJoints && what.empty(); ++u) {
       const double friction =

@@ -32,3 +32,12 @@ add_test(NAME faults.campaign_phases
                  --jobs 2 --out ${CMAKE_CURRENT_BINARY_DIR}/campaign-phases
                  --firmware $<TARGET_FILE:hal-firmware> --no-progress)
 set_tests_properties(faults.campaign_phases PROPERTIES LABELS faults PROCESSORS 2 TIMEOUT 600)
+
+# The transfer sweep's CI subset (worlds/campaigns/transfer-sweep-ci.yaml): faults late in
+# the rise and standing with the hands on and off, the master lost for good (the units'
+# watchdog holds him); every verdict must hold.
+add_test(NAME faults.campaign_sweep
+         COMMAND $<TARGET_FILE:halemu> campaign ${PROJECT_SOURCE_DIR}/worlds/campaigns/transfer-sweep-ci.yaml
+                 --jobs 2 --out ${CMAKE_CURRENT_BINARY_DIR}/campaign-sweep
+                 --firmware $<TARGET_FILE:hal-firmware> --no-progress)
+set_tests_properties(faults.campaign_sweep PROPERTIES LABELS faults PROCESSORS 2 TIMEOUT 600)

@@ -36,6 +36,9 @@ struct ReactionCheckParams {
   /// ... once this long after HOLD was first stated (the body brought to rest from a rise or
   /// a descent: ~0.3 s at their 0.2 m/s peak speeds).
   double hold_settle_s = 0.5;
+  /// LOWER: judged while the pelvis goes down faster than this (at rest he is not being
+  /// lowered: the lowering's end, resting on the seat's edge with the seat under 50 N).
+  double lower_min_descent_mps = 0.02;
 };
 
 /// Watches one run. Judged only while he is off the seat (the seat carries less than
@@ -43,7 +46,8 @@ struct ReactionCheckParams {
 /// unit still holding his seated legs. Rules, each a mismatch after debounce_s:
 /// - HOLD: no hip or knee unit delivering torque (all four below unit_off_Nm), or, after
 ///   hold_settle_s, the pelvis moving faster than hold_max_speed_mps;
-/// - LOWER: neither knee unit delivering torque (no lowering is controlled without one);
+/// - LOWER: neither knee unit delivering torque while the pelvis goes down (faster than
+///   lower_min_descent_mps): no lowering is controlled without one;
 /// - TORQUE_OFF: some unit delivering more than unit_off_Nm plus its gear friction.
 /// NONE, INHIBIT_START and no telemetry: nothing is stated about the units, nothing judged.
 class ReactionCheck {
