@@ -338,7 +338,8 @@ TEST(OracleReaction, HoldWithEveryHipAndKneeUnitOffFails) {
   EXPECT_NEAR(d.Get()->value, 0.151, 1e-9);  // 200 periods - 49
   bool event = false;
   for (const OracleEvent& e : d.oracle.Events()) {
-    event |= e.kind == "reaction_not_performed" && e.detail == "HOLD stated, hip and knee units off";
+    event |=
+        e.kind == "reaction_not_performed" && e.detail == "HOLD stated, hip and knee units off";
   }
   EXPECT_TRUE(event);
 }
@@ -387,7 +388,7 @@ TEST(OracleReaction, LowerNeedsAKneeUnitAndTorqueOffNeedsTheUnitsOff) {
   ReactionDriver off(true);
   off.reaction = 3;
   off.t.tau_applied_Nm.fill(0.0);
-  off.t.tau_applied_Nm[2] = 2.2;    // an ankle: 2 N m + 0.3 N m friction at rest is the bound
+  off.t.tau_applied_Nm[2] = 2.2;  // an ankle: 2 N m + 0.3 N m friction at rest is the bound
   off.Step(500);
   EXPECT_TRUE(off.Get()->pass);
   off.t.tau_applied_Nm[2] = 2.4;  // a unit still driving under TORQUE_OFF

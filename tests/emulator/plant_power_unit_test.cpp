@@ -52,22 +52,22 @@ TEST(PlantPowerUnit, TorqueDropsAfterTheCommandTimeoutAndNotBefore) {
 
 TEST(PlantPowerUnit, TimeoutIsLatchedUntilDisableThenEnable) {
   for (TimeoutAction action : {TimeoutAction::kTorqueOff, TimeoutAction::kBrake}) {
-  PowerUnitParams p;
-  p.timeout_action = action;
-  PowerUnit unit(p);
-  uint64_t t = 0;
-  Drive(unit, 10.0, 0, 60 * kMs, &t);
-  ASSERT_EQ(unit.State().fault, PowerUnitFault::kCommandTimeout);
-  // commands come back with enable: the unit does not resume by itself
-  unit.ReceiveCommand(t, {10.0, true});
-  unit.Step(t, 1e-3, 0.0, 0.0);
-  EXPECT_FALSE(unit.State().enabled);
-  // a disable acknowledges, the next enable works
-  unit.ReceiveCommand(t, {0.0, false});
-  EXPECT_EQ(unit.State().fault, PowerUnitFault::kNone);
-  unit.ReceiveCommand(t, {10.0, true});
-  unit.Step(t, 1e-3, 0.0, 0.0);
-  EXPECT_TRUE(unit.State().enabled);
+    PowerUnitParams p;
+    p.timeout_action = action;
+    PowerUnit unit(p);
+    uint64_t t = 0;
+    Drive(unit, 10.0, 0, 60 * kMs, &t);
+    ASSERT_EQ(unit.State().fault, PowerUnitFault::kCommandTimeout);
+    // commands come back with enable: the unit does not resume by itself
+    unit.ReceiveCommand(t, {10.0, true});
+    unit.Step(t, 1e-3, 0.0, 0.0);
+    EXPECT_FALSE(unit.State().enabled);
+    // a disable acknowledges, the next enable works
+    unit.ReceiveCommand(t, {0.0, false});
+    EXPECT_EQ(unit.State().fault, PowerUnitFault::kNone);
+    unit.ReceiveCommand(t, {10.0, true});
+    unit.Step(t, 1e-3, 0.0, 0.0);
+    EXPECT_TRUE(unit.State().enabled);
   }
 }
 

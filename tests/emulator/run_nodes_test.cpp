@@ -408,14 +408,14 @@ TEST(RunFirmwareConfig, AValueTheFirmwareRefusesIsReportedWhereItWasWritten) {
 
 TEST(RunFirmwareConfig, LockstepWidensTheWallClockMonitorsRealtimeKeepsThem) {
   const std::vector<std::string> lock = FirmwareMonitorArgs(true, 0, {});
-  EXPECT_EQ(lock, (std::vector<std::string>{"--sync-timeout-ms",
-                                            std::to_string(kLockstepSyncTimeoutMs), "--watchdog-ms",
-                                            std::to_string(kLockstepWatchdogMs)}));
+  EXPECT_EQ(lock,
+            (std::vector<std::string>{"--sync-timeout-ms", std::to_string(kLockstepSyncTimeoutMs),
+                                      "--watchdog-ms", std::to_string(kLockstepWatchdogMs)}));
   // --firmware-sync-timeout-ms and --firmware-arg win
   EXPECT_EQ(FirmwareMonitorArgs(true, 300, {"--watchdog-ms=500"}),
             (std::vector<std::string>{"--sync-timeout-ms", "300"}));
-  EXPECT_TRUE(FirmwareMonitorArgs(true, 0, {"--sync-timeout-ms=20000", "--watchdog-ms", "9"})
-                  .empty());
+  EXPECT_TRUE(
+      FirmwareMonitorArgs(true, 0, {"--sync-timeout-ms=20000", "--watchdog-ms", "9"}).empty());
   // a real bus in real time: the firmware's own 100 ms / 1000 ms stay
   EXPECT_TRUE(FirmwareMonitorArgs(false, 0, {}).empty());
   EXPECT_TRUE(FirmwareMonitorArgs(false, 300, {}).empty());

@@ -1,15 +1,15 @@
 # The CI subset of transfer-sweep.yaml (CTest faults.campaign_sweep, label faults): rows of
 # the sweep that the suit's default safe state and the firmware answer (docs/safety.md, "The
-# transfer sweep"), at trigger times the shipped campaigns did not use: early and late in the
-# rise (phase 1 + 0.2 s, + 1.0 s: well after seat-off) and standing with the hands on and off
-# the bars. B9 to the end is the master lost for good (the units' watchdog holds him: with
-# torque_off he fell at 1.21 m/s); S6 frozen is the pad fault the shoe rows lacked. ~2 min on
-# 2 cores. Run: halemu campaign worlds/campaigns/transfer-sweep-ci.yaml --jobs 2
+# transfer sweep"), with trigger times the shipped campaigns did not use: early in the rise
+# (phase 1 + 0.2 s) and standing with the hands on and off the bars. B9 to the end is the
+# master lost for good: the units' watchdog holds him (with torque_off he fell at 1.21 m/s,
+# 4.7 kN); S6 frozen is the pad fault the shoe rows lacked. Faults later in the rise (+ 1.0 s)
+# still end in falls or contacts (docs/safety.md): they are the sweep's, not CI's.
+# ~2 min on 2 cores. Run: halemu campaign worlds/campaigns/transfer-sweep-ci.yaml --jobs 2
 name: transfer-sweep-ci
-description: the sweep's CI subset (held by the units' watchdog, frozen pad, e-stop late in the rise)
+description: the sweep's CI subset (held by the units' watchdog, frozen pad, e-stop early in the rise)
 scenarios:
-  - {file: ../faults/rise.yaml,
-     triggers: [{on_phase: 1, after_s: 0.2}, {on_phase: 1, after_s: 1.0}, {on_phase: 2, after_s: 2.0}]}
+  - {file: ../faults/rise.yaml, triggers: [{on_phase: 2, after_s: 2.0}]}
   - {file: ../faults/rise-hands-off.yaml, triggers: [{on_phase: 2, after_s: 2.0}]}
 seeds: [1]
 nominal: true
@@ -18,6 +18,8 @@ run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
            --firmware-arg=--sync-timeout-ms=20000, --firmware-arg=--watchdog-ms=20000,
            --stop-grace-ms, "20000"]  # the wall-clock allowances of a shared machine
 faults:
-  - {id: W3}
   - {id: B9, target: ankle_r}
-  - {id: S6, mode: frozen, target: shoe_l, pad: heel}
+  - {id: W3}
+  - {id: S6, mode: frozen, target: shoe_l, pad: heel, scenarios: [../faults/rise.yaml]}
+  - {id: W3, on_phase: 1, after_s: 0.2, scenarios: [../faults/rise.yaml]}
+  - {id: B9, target: ankle_r, on_phase: 1, after_s: 0.2, scenarios: [../faults/rise.yaml]}

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "output_mode.hpp"
 #include "halemu/emu/app/run.hpp"
+#include "output_mode.hpp"
 
 namespace halemu::emu::cli {
 
@@ -78,8 +78,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
                 errno = 0;
                 if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos ||
                     (std::strtoull(text.c_str(), nullptr, 10), errno == ERANGE)) {
-                  return "expected a whole number in [0, 18446744073709551615], got '" + text +
-                         "'";
+                  return "expected a whole number in [0, 18446744073709551615], got '" + text + "'";
                 }
                 return {};
               },
@@ -108,7 +107,8 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       ->check(CLI::Range(1, 600000))
       ->capture_default_str();
   run->add_option("--firmware-sync-timeout-ms", opt.firmware_sync_timeout_ms,
-                  "lockstep: the firmware's --sync-timeout-ms (0: 10000 ms in lockstep; realtime keeps the firmware's 100 ms)")
+                  "lockstep: the firmware's --sync-timeout-ms (0: 10000 ms in lockstep; realtime "
+                  "keeps the firmware's 100 ms)")
       ->check(CLI::Range(0, 60000))
       ->capture_default_str();
   run->add_option("--max-deadline-misses", opt.max_deadline_misses,

@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/emu/app/firmware_config.hpp"
 
-#include "halemu/fw/app/params_file.hpp"
-
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "halemu/fw/app/params_file.hpp"
 
 namespace halemu::emu {
 namespace {
@@ -76,7 +76,8 @@ std::vector<std::string> FirmwareMonitorArgs(bool lockstep, int sync_timeout_ms,
   };
   if (!given("--sync-timeout-ms")) {
     args.emplace_back("--sync-timeout-ms");
-    args.emplace_back(std::to_string(sync_timeout_ms > 0 ? sync_timeout_ms : kLockstepSyncTimeoutMs));
+    args.emplace_back(
+        std::to_string(sync_timeout_ms > 0 ? sync_timeout_ms : kLockstepSyncTimeoutMs));
   }
   if (!given("--watchdog-ms")) {
     args.emplace_back("--watchdog-ms");

@@ -343,8 +343,8 @@ std::vector<Verdict> Oracle::Verdicts() const {
                    "% beyond range"});
   }
   if (judge_reaction_) {
-    out.push_back({"reaction_performed", s.reaction_mismatch_s <= 0.0, s.reaction_mismatch_s, 0.0,
-                   "s"});
+    out.push_back(
+        {"reaction_performed", s.reaction_mismatch_s <= 0.0, s.reaction_mismatch_s, 0.0, "s"});
   }
   if (pass_.max_seat_force_N) {
     out.push_back({"max_seat_force_N", s.max_seat_force_N <= *pass_.max_seat_force_N,

@@ -55,7 +55,9 @@ void ReactionCheck::Observe(const PlantTruth& truth, int reaction) {
     return;
   }
   ++judged_periods_;
-  auto delivering = [&](int unit) { return std::abs(truth.tau_applied_Nm[unit]) >= p_.unit_off_Nm; };
+  auto delivering = [&](int unit) {
+    return std::abs(truth.tau_applied_Nm[unit]) >= p_.unit_off_Nm;
+  };
   std::string what;
   if (reaction == static_cast<int>(StatedReaction::kHold)) {
     const bool any = delivering(0) || delivering(1) || delivering(3) || delivering(4);

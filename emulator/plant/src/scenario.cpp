@@ -286,15 +286,14 @@ void ParsePowerUnit(StrictMap& m, PowerUnitParams* p) {
   p->timeout_action = action == "torque_off" ? TimeoutAction::kTorqueOff
                       : action == "brake"    ? TimeoutAction::kBrake
                                              : TimeoutAction::kHold;
-  p->brake_damping_Nms_per_rad = m.Number("brake_damping_Nms_per_rad",
-                                          p->brake_damping_Nms_per_rad, 0.1, 1000.0, "N m s/rad");
-  p->hold_stiffness_Nm_per_rad = m.Number("hold_stiffness_Nm_per_rad",
-                                          p->hold_stiffness_Nm_per_rad, 1.0, 1e5, "N m/rad");
-  p->hold_damping_Nms_per_rad = m.Number("hold_damping_Nms_per_rad", p->hold_damping_Nms_per_rad,
-                                         0.0, 1000.0, "N m s/rad");
-  p->hold_duration_us = Microseconds(
-      m.Number("hold_duration_s", static_cast<double>(p->hold_duration_us) / 1e6, 0.0, 3600.0,
-               "s"));
+  p->brake_damping_Nms_per_rad =
+      m.Number("brake_damping_Nms_per_rad", p->brake_damping_Nms_per_rad, 0.1, 1000.0, "N m s/rad");
+  p->hold_stiffness_Nm_per_rad =
+      m.Number("hold_stiffness_Nm_per_rad", p->hold_stiffness_Nm_per_rad, 1.0, 1e5, "N m/rad");
+  p->hold_damping_Nms_per_rad =
+      m.Number("hold_damping_Nms_per_rad", p->hold_damping_Nms_per_rad, 0.0, 1000.0, "N m s/rad");
+  p->hold_duration_us = Microseconds(m.Number(
+      "hold_duration_s", static_cast<double>(p->hold_duration_us) / 1e6, 0.0, 3600.0, "s"));
   p->torque_constant_Nm_per_A =
       m.Number("torque_constant_Nm_per_A", p->torque_constant_Nm_per_A, 0.1, 100.0, "N m/A");
   p->current_noise_A = m.Number("current_noise_A", p->current_noise_A, 0.0, 5.0, "A");

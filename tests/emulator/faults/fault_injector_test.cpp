@@ -406,8 +406,8 @@ TEST(FaultExpectation, DetectionLimitsFollowSafetyMd) {
 }
 
 TEST(FaultInjector, AFrozenPadKeepsItsFirstFaultedReading) {
-  FaultInjector inj(WithFaults("  - {id: S6, mode: frozen, target: shoe_r, pad: heel, at_s: 1.0}\n"),
-                    1, 1000000);
+  FaultInjector inj(
+      WithFaults("  - {id: S6, mode: frozen, target: shoe_r, pad: heel, at_s: 1.0}\n"), 1, 1000000);
   PlantTruth truth;
   inj.Update(999000, truth, 1);
   ShoeMeasurement m;

@@ -52,9 +52,9 @@ const char* TimeoutActionName(TimeoutAction action);
 
 /// What the unit is doing because its watchdog fired (PowerUnitState::reaction).
 enum class UnitReaction : uint8_t {
-  kNone = 0,  ///< normal operation, or off
-  kHold = 1,  ///< holding its angle on its own
-  kBrake = 2, ///< windings shorted
+  kNone = 0,   ///< normal operation, or off
+  kHold = 1,   ///< holding its angle on its own
+  kBrake = 2,  ///< windings shorted
 };
 
 /// What the firmware sends one power unit each control period.
@@ -114,8 +114,8 @@ struct PowerUnitState {
   bool heard_command = false;  ///< a command arrived since reset (arms the timeout)
   uint64_t last_command_us = 0;
   UnitReaction reaction = UnitReaction::kNone;  ///< what the watchdog's action is doing
-  uint64_t reaction_start_us = 0;  ///< when the watchdog fired
-  double hold_angle_rad = 0.0;     ///< kHold: the angle held (the unit's own measurement)
+  uint64_t reaction_start_us = 0;               ///< when the watchdog fired
+  double hold_angle_rad = 0.0;       ///< kHold: the angle held (the unit's own measurement)
   double hold_feedforward_Nm = 0.0;  ///< kHold: the motor torque at the timeout
   uint8_t alive = 0;
 };
