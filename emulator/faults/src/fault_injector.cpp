@@ -319,6 +319,17 @@ bool FaultInjector::OnCommand(int unit, uint64_t t_us, PowerUnitCommand* command
   return true;
 }
 
+bool FaultInjector::UnitPowered(int unit, uint64_t t_us) {
+  if (Unpowered(t_us) || Booting(t_us)) return false;
+  for (const FaultRecord& r : records_) {
+    if (r.spec.id == "A5" && r.started && r.spec.target_index == unit &&
+        t_us < r.applied_us + Us(r.spec.Param("boot_ms"))) {
+      return false;
+    }
+  }
+  return true;
+}
+
 void FaultInjector::OnUnitTorque(int unit, uint64_t t_us, double* tau) {
   const size_t u = static_cast<size_t>(unit);
   if (Unpowered(t_us) || Booting(t_us)) {

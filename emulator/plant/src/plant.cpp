@@ -248,6 +248,8 @@ void Plant::PhysicsStep(bool sample_devices) {
     }
   }
   for (int i = 0; i < kNumJoints; ++i) {
+    // an unpowered or booting unit is in its power-on state (its watchdog does not run)
+    if (hooks_ && !hooks_->UnitPowered(i, t_us_)) units_[i].Reset();
     double unit_tau = units_[i].Step(t_us_, h_s_, s.q_rad[i], s.qd_radps[i]);
     if (hooks_) hooks_->OnUnitTorque(i, t_us_, &unit_tau);
     unit_torque_now_[i] = unit_tau;

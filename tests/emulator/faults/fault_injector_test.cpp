@@ -164,6 +164,9 @@ TEST(FaultInjector, ARebootedUnitIsSilentThenWaitsForAnEnableEdge) {
   inj.Update(100000, truth, 2);
   PowerUnitCommand c{10.0, true};
   EXPECT_FALSE(inj.OnCommand(0, 120000, &c));  // booting: nobody listens
+  // ... and the unit is in its power-on state (its watchdog and safe state do not run)
+  EXPECT_FALSE(inj.UnitPowered(0, 120000));
+  EXPECT_TRUE(inj.UnitPowered(1, 120000));
   double tau = 10.0;
   inj.OnUnitTorque(0, 120000, &tau);
   EXPECT_EQ(tau, 0.0);
@@ -174,6 +177,7 @@ TEST(FaultInjector, ARebootedUnitIsSilentThenWaitsForAnEnableEdge) {
   c = {10.0, true};
   EXPECT_TRUE(inj.OnCommand(0, 150000, &c));
   EXPECT_FALSE(c.enable);
+  EXPECT_TRUE(inj.UnitPowered(0, 150000));
   PowerUnitCommand d{0.0, false};
   inj.OnCommand(0, 151000, &d);
   c = {10.0, true};

@@ -70,6 +70,7 @@ class FaultInjector : public DeviceHooks {
 
   // DeviceHooks
   bool OnCommand(int unit, uint64_t t_us, PowerUnitCommand* command) override;
+  bool UnitPowered(int unit, uint64_t t_us) override;
   void OnUnitTorque(int unit, uint64_t t_us, double* joint_torque_Nm) override;
   bool OnPowerUnitSample(int unit, PowerUnitMeasurement* sample) override;
   bool OnShoeSample(int side, ShoeMeasurement* sample) override;

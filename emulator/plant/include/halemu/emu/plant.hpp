@@ -86,6 +86,9 @@ class DeviceHooks {
   /// The joint torque power unit `unit` applies during the physics step starting at t_us
   /// (after its motor model): modify it (runaway, lost torque, locked drive).
   virtual void OnUnitTorque(int /*unit*/, uint64_t /*t_us*/, double* /*joint_torque_Nm*/) {}
+  /// False while power unit `unit` has no power or is booting at t_us: the unit is held in
+  /// its power-on state (PowerUnit::Reset: no watchdog, no safe-state action, disabled).
+  virtual bool UnitPowered(int /*unit*/, uint64_t /*t_us*/) { return true; }
   /// A sample just taken (before its latency): modify it (stuck, offset, noise, bit flips),
   /// or return false to drop it (the node stays silent for that sample).
   virtual bool OnPowerUnitSample(int /*unit*/, PowerUnitMeasurement* /*sample*/) { return true; }
