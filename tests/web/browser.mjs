@@ -92,14 +92,14 @@ export function startHalemu(args, re, timeout_ms = 30000) {
 
 /**
  * A firmware wrapper for these tests: the real hal-firmware ($HALEMU_FIRMWARE) with the
- * bus-silence timeouts relaxed (--sync-timeout-ms, --estop-timeout-ms 10 s, watchdog off).
- * On a machine shared by many jobs the emulator can stall past the firmware's 100 ms SYNC
- * timeout, and the firmware then (rightly) stops the run; these tests are about the pages,
+ * e-stop panel's silence timeout relaxed (--estop-timeout-ms 10 s). The SYNC timeout and the
+ * watchdog halemu itself sets for a lockstep run (10 s each, docs/running.md); passing them
+ * here again would be a second value the firmware refuses. These tests are about the pages,
  * not that timing. Written into `dir`; returns its path.
  */
 export function patientFirmware(dir) {
   const file = path.join(dir, 'hal-firmware-patient');
-  fs.writeFileSync(file, `#!/bin/sh\nexec '${process.env.HALEMU_FIRMWARE}' "$@" --sync-timeout-ms 10000 --estop-timeout-ms 10000 --watchdog-ms 0\n`);
+  fs.writeFileSync(file, `#!/bin/sh\nexec '${process.env.HALEMU_FIRMWARE}' "$@" --estop-timeout-ms 10000\n`);
   fs.chmodSync(file, 0o755);
   return file;
 }
