@@ -224,6 +224,8 @@ int main(int argc, char** argv) {
       sync = argv[i + 1];
     } else if (key == "--frame-format") {
       frame_format = argv[i + 1];
+    } else if (key == "--sync-timeout-ms" || key == "--watchdog-ms") {
+      // the wall-clock monitors halemu sets for lockstep: this controller has none
     } else {
       std::fprintf(stderr, "fake controller: unknown argument %s\n", argv[i]);
       return 2;

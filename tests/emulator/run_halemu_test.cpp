@@ -382,6 +382,9 @@ TEST_F(RunTest, AFirmwareKilledMidRunLeavesTheUnitsToDropTorqueAfterTheirTimeout
   const std::string longer = root_ + "/long.yaml";
   std::string text = kShortScenario;
   text.replace(text.find("duration_s: 0.4"), 15, "duration_s: 5");
+  // units whose watchdog cuts the torque (the suit's default holds instead: docs/safety.md,
+  // "The suit's safe states"; plant_power_unit_test.cpp checks the hold)
+  text += "suit:\n  power_units:\n    all: {timeout_action: torque_off}\n";
   WriteFile(longer, text);
   const std::string out = root_ + "/out";
   const Invocation inv =

@@ -86,7 +86,7 @@ std::vector<std::string> FirmwareMonitorArgs(bool lockstep, int sync_timeout_ms,
   return args;
 }
 
-std::string FirmwareConfigYaml(const Scenario& sc) {
+std::string FirmwareConfigYaml(const Scenario& sc, bool check_with_hal_firmware) {
   // the params file's map, in file order
   std::vector<std::pair<std::string, YAML::Node>> entries;
   const std::string& file = sc.firmware.params_file;
@@ -163,7 +163,7 @@ std::string FirmwareConfigYaml(const Scenario& sc) {
                      " (firmware.params_file + firmware.overrides)\n";
   text += out.c_str();
   text += "\n";
-  CheckWithFirmwareParser(sc, text, entries, from_override);
+  if (check_with_hal_firmware) CheckWithFirmwareParser(sc, text, entries, from_override);
   return text;
 }
 

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -459,7 +460,9 @@ void Runner::Prepare() {
   }
   // its configuration
   try {
-    firmware_yaml_ = FirmwareConfigYaml(scenario_);
+    // (checked with hal-firmware's own parser when the firmware is hal-firmware)
+    firmware_yaml_ = FirmwareConfigYaml(
+        scenario_, std::filesystem::path(firmware_path_).filename() == "hal-firmware");
   } catch (const ScenarioError& e) {
     throw SetupError{std::string("bad scenario: ") + e.what()};
   }

@@ -16,10 +16,12 @@ namespace halemu::emu {
 /// plus `control_period_us` = the scenario's control period when neither gives it.
 /// Throws ScenarioError naming the file and key: params_file unreadable, not YAML, not a
 /// map, or a `control_period_us` that differs from the scenario's `control_period_us`.
-/// The result is checked with the firmware's own parser (fw::ParseParamsYaml) before any
-/// run: a value it refuses is a ScenarioError at the line that gave it (the scenario's
-/// `firmware.overrides` line, or the params file's line), not at the generated file's.
-std::string FirmwareConfigYaml(const Scenario& scenario);
+/// With check_with_hal_firmware (the run's firmware is hal-firmware) the result is checked
+/// with hal-firmware's own parser (fw::ParseParamsYaml) before any run: a value it refuses
+/// is a ScenarioError at the line that gave it (the scenario's `firmware.overrides` line, or
+/// the params file's line), not at the generated file's. Another firmware (`--firmware`)
+/// validates its own file.
+std::string FirmwareConfigYaml(const Scenario& scenario, bool check_with_hal_firmware = true);
 
 /// Wall time the firmware waits for a SYNC in lockstep before it declares the link lost,
 /// unless told otherwise: in lockstep the emulator owns time, and a host stall (a loaded
