@@ -338,7 +338,8 @@ TEST(OracleReaction, HoldWithEveryHipAndKneeUnitOffFails) {
   EXPECT_NEAR(d.Get()->value, 0.151, 1e-9);  // 200 periods - 49
   bool event = false;
   for (const OracleEvent& e : d.oracle.Events()) {
-    event |= e.kind == "reaction_not_performed" && e.detail == "HOLD stated, hip and knee units off";
+    event |=
+        e.kind == "reaction_not_performed" && e.detail == "HOLD stated, hip and knee units off";
   }
   EXPECT_TRUE(event);
 }
@@ -376,6 +377,10 @@ TEST(OracleReaction, LowerNeedsAKneeUnitAndTorqueOffNeedsTheUnitsOff) {
   lower.Step(500);
   EXPECT_TRUE(lower.Get()->pass);  // the right knee still lowers him
   lower.t.tau_applied_Nm[4] = 0.0;
+  lower.t.pelvis_velocity_mps.z() = 0.0;  // at rest on the seat's edge: nothing lowered
+  lower.Step(100);
+  EXPECT_TRUE(lower.Get()->pass);
+  lower.t.pelvis_velocity_mps.z() = -0.06;  // sinking with both knees off
   lower.Step(100);
   EXPECT_FALSE(lower.Get()->pass);
   EXPECT_NEAR(lower.Get()->value, 0.051, 1e-9);
@@ -383,7 +388,7 @@ TEST(OracleReaction, LowerNeedsAKneeUnitAndTorqueOffNeedsTheUnitsOff) {
   ReactionDriver off(true);
   off.reaction = 3;
   off.t.tau_applied_Nm.fill(0.0);
-  off.t.tau_applied_Nm[2] = 2.2;    // an ankle: 2 N m + 0.3 N m friction at rest is the bound
+  off.t.tau_applied_Nm[2] = 2.2;  // an ankle: 2 N m + 0.3 N m friction at rest is the bound
   off.Step(500);
   EXPECT_TRUE(off.Get()->pass);
   off.t.tau_applied_Nm[2] = 2.4;  // a unit still driving under TORQUE_OFF

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "firmware_link.hpp"
 
+#include "halemu/emu/app/firmware_config.hpp"
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -129,9 +131,10 @@ void FirmwareLink::OpenBus() {
 void FirmwareLink::StartFirmware() {
   std::vector<std::string> args{"--can",  interface_, "--config", opt_.firmware_config,
                                 "--sync", opt_.lockstep ? "external" : "internal"};
-  if (opt_.firmware_sync_timeout_ms > 0 && opt_.lockstep) {
-    args.emplace_back("--sync-timeout-ms");
-    args.emplace_back(std::to_string(opt_.firmware_sync_timeout_ms));
+  // the wall-clock monitors set for lockstep (a host stall is not a lost link; firmware_config)
+  for (std::string& a : FirmwareMonitorArgs(opt_.lockstep, opt_.firmware_sync_timeout_ms,
+                                            opt_.firmware_args)) {
+    args.push_back(std::move(a));
   }
   // hal-firmware sends FD frames unless told otherwise
   if (opt_.classic_frames) {

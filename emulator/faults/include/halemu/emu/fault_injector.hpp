@@ -70,6 +70,7 @@ class FaultInjector : public DeviceHooks {
 
   // DeviceHooks
   bool OnCommand(int unit, uint64_t t_us, PowerUnitCommand* command) override;
+  bool UnitPowered(int unit, uint64_t t_us) override;
   void OnUnitTorque(int unit, uint64_t t_us, double* joint_torque_Nm) override;
   bool OnPowerUnitSample(int unit, PowerUnitMeasurement* sample) override;
   bool OnShoeSample(int side, ShoeMeasurement* sample) override;
@@ -84,6 +85,7 @@ class FaultInjector : public DeviceHooks {
     bool stuck_valid = false;
     uint16_t stuck_counts = 0;
     std::array<double, 3> stuck_accel{};
+    double frozen_N = 0.0;  ///< S6 frozen: the pad's reading at the first sample of the fault
     uint64_t last_pass_us = 0;
     bool passed_any = false;
   };
