@@ -397,6 +397,20 @@ TEST(OracleReaction, LowerNeedsAKneeUnitAndTorqueOffNeedsTheUnitsOff) {
   EXPECT_NEAR(off.Get()->value, 0.011, 1e-9);
 }
 
+// a failed rise returned to the seat (REACTION 5) is a lowering: judged by the LOWER rule
+TEST(OracleReaction, AReturnToTheSeatIsJudgedAsALowering) {
+  ReactionDriver back(true);
+  back.reaction = 5;
+  back.t.pelvis_velocity_mps.z() = -0.06;
+  back.Step(500);
+  EXPECT_TRUE(back.Get()->pass);  // the knees lower him
+  back.t.tau_applied_Nm[1] = 0.0;
+  back.t.tau_applied_Nm[4] = 0.0;
+  back.Step(100);  // sinking with both knees off
+  EXPECT_FALSE(back.Get()->pass);
+  EXPECT_NEAR(back.Get()->value, 0.051, 1e-9);
+}
+
 TEST(OracleReaction, NotJudgedOnTheSeat) {
   ReactionDriver d(true);
   d.t.seat_force_N = 400.0;

@@ -12,6 +12,11 @@ namespace {
 /// defaults: 0.3 N m Coulomb + 0.05 N m s/rad viscous), N m per rad/s above the Coulomb part.
 constexpr double kGearViscousNms_per_rad = 0.05;
 constexpr double kGearCoulombNm = 0.3;
+/// LOWER and RETURN_TO_SEAT both lower him onto the seat with the knees.
+bool IsLowering(int reaction) {
+  return reaction == static_cast<int>(StatedReaction::kLower) ||
+         reaction == static_cast<int>(StatedReaction::kReturnToSeat);
+}
 }  // namespace
 
 const char* StatedReactionName(int reaction) {
@@ -26,6 +31,8 @@ const char* StatedReactionName(int reaction) {
       return "TORQUE_OFF";
     case 4:
       return "LOWER";
+    case 5:
+      return "RETURN_TO_SEAT";
     default:
       return "?";
   }
@@ -48,7 +55,7 @@ void ReactionCheck::Observe(const PlantTruth& truth, int reaction) {
   }
   const bool judged = truth.seat_force_N <= seat_contact_N_ &&
                       (reaction == static_cast<int>(StatedReaction::kHold) ||
-                       reaction == static_cast<int>(StatedReaction::kLower) ||
+                       IsLowering(reaction) ||
                        reaction == static_cast<int>(StatedReaction::kTorqueOff));
   if (!judged) {
     timer_s_ = 0.0;
@@ -69,12 +76,12 @@ void ReactionCheck::Observe(const PlantTruth& truth, int reaction) {
       std::snprintf(buf, sizeof buf, "HOLD stated, pelvis moving at %.2f m/s", speed);
       what = buf;
     }
-  } else if (reaction == static_cast<int>(StatedReaction::kLower)) {
+  } else if (IsLowering(reaction)) {
     // (resting on the seat's edge at the lowering's end, the seat under 50 N, the knees
     // handed over to the seated output: nothing is being lowered)
     if (!delivering(1) && !delivering(4) &&
         truth.pelvis_velocity_mps.z() < -p_.lower_min_descent_mps) {
-      what = "LOWER stated, both knee units off";
+      what = std::string(StatedReactionName(reaction)) + " stated, both knee units off";
     }
   } else {
     for (int u = 0; u < kNumJoints && what.empty(); ++u) {

@@ -18,6 +18,7 @@ enum class StatedReaction : int {
   kHold = 2,
   kTorqueOff = 3,
   kLower = 4,
+  kReturnToSeat = 5,  ///< a rise that did not arrive over his feet, lowered back (issue 20)
 };
 
 /// The DBC's name of a reaction ("HOLD"), "?" for a value outside it.
