@@ -36,11 +36,16 @@ std::string RunToReplay(const std::string& dir) {
     }
     throw report::ReportError(file + ": no nominal run in 'runs'");
   }
+  // (a row's folder is relative to the table's, as a shared folder needs; older tables: absolute)
+  auto folder = [&](const YAML::Node& r) {
+    const std::string out = r["out"].Scalar();
+    return !out.empty() && out.front() == '/' ? out : dir + "/" + out;
+  };
   std::string first;
   for (const YAML::Node& r : root["rows"]) {
     if (!r["out"]) continue;
-    if (first.empty()) first = r["out"].Scalar();
-    if (r["pass"] && !r["pass"].as<bool>()) return r["out"].Scalar();
+    if (first.empty()) first = folder(r);
+    if (r["pass"] && !r["pass"].as<bool>()) return folder(r);
   }
   if (first.empty()) throw report::ReportError(file + ": no rows");
   return first;

@@ -20,6 +20,7 @@
 #include "halemu/emu/firmware_fit.hpp"
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/json_text.hpp"
+#include "halemu/emu/schema_versions.hpp"
 
 namespace halemu::emu {
 
@@ -28,7 +29,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kSchemaVersion = 1;
 
 std::string Num(double v) { return json::Num(v, 6); }
 std::string Html(const std::string& s) {
@@ -185,6 +185,8 @@ int RunWearers(const std::vector<std::string>& scenarios, const PopulationOption
   c.self_path = opt.self_path;
   c.firmware_path = opt.firmware_path;
   c.progress = opt.progress;
+  c.resume = opt.resume;
+  c.keep = opt.keep;
   return RunCampaign(c);
 }
 
@@ -245,7 +247,7 @@ void WriteOutputs(const Population& pop, const PopulationOptions& opt, const std
     for (std::size_t i = 0; i < wearers.size(); ++i) {
       const Wearer& w = wearers[i];
       const Outcome& o = res[i];
-      csv << kSchemaVersion << "," << w.id << "," << w.index;
+      csv << kPopulationSchemaVersion << "," << w.id << "," << w.index;
       for (double v : w.values) csv << "," << Num(v);
       csv << "," << Num(w.mass_kg) << "," << Num(o.lower_leg_m) << "," << Num(o.chair_height_m)
           << "," << (o.start_built ? "true" : "false") << "," << (o.pass ? "true" : "false") << ","
@@ -264,10 +266,11 @@ void WriteOutputs(const Population& pop, const PopulationOptions& opt, const std
   // population.json
   {
     std::ofstream js(out + "/population.json");
-    js << "{\n  \"schema_version\": " << kSchemaVersion << ",\n  \"population\": " << Json(pop.name)
+    js << "{\n  \"schema_version\": " << kPopulationSchemaVersion << ",\n  \"population\": " << Json(pop.name)
        << ",\n  \"file\": " << Json(fs::absolute(pop.source).string())
        << ",\n  \"scenario\": " << Json(pop.scenario) << ",\n  \"seed\": " << opt.seed
        << ",\n  \"n\": " << wearers.size() << ",\n  \"passed\": " << passed
+       << ",\n  \"pass\": " << (passed == static_cast<int>(wearers.size()) ? "true" : "false")
        << ",\n  \"pass_rate\": " << Num(wearers.empty() ? kNaN : 1.0 * passed / static_cast<double>(wearers.size()))
        << ",\n  \"wearers\": [";
     for (std::size_t i = 0; i < wearers.size(); ++i) {
@@ -387,6 +390,7 @@ int RunPopulation(const PopulationOptions& opt) {
       fs::absolute(opt.out_dir.empty() ? "populations/" + pop.name : opt.out_dir)
           .lexically_normal()
           .string();
+  if (opt.out_dir_result != nullptr) *opt.out_dir_result = out;
   std::error_code ec;
   fs::create_directories(out + "/wearers", ec);
   if (ec) {
@@ -432,8 +436,9 @@ int RunPopulation(const PopulationOptions& opt) {
       o.pass = r["pass"].Scalar() == "true";
       o.exit_code = static_cast<int>(NodeNum(r["exit_code"], -1));
       o.failed = r["failed"].Scalar();
-      o.out = r["out"].Scalar();
-      o.replay = "halemu run " + o.scenario + " --seed " + std::to_string(opt.seed);
+      // (a row's folder is relative to the campaign's table, its command exactly what ran)
+      o.out = (fs::path(out) / r["out"].Scalar()).lexically_normal().string();
+      o.replay = r["command"].Scalar();
       ReadRun(o.out + "/summary.json", &o);
     }
   } catch (const std::exception& e) {

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include "halemu/emu/app/batch.hpp"
+
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -78,6 +80,10 @@ struct PopulationOptions {
   std::string self_path;      ///< halemu
   std::string firmware_path;  ///< passed on when set
   bool progress = true;
+  bool resume = false;                   ///< --resume: wearers whose run is complete are not run again
+  batch::Keep keep = batch::Keep::kAll;  ///< --keep: what stays of each wearer's run
+  /// If set: receives the absolute output folder once it is known (`--json`).
+  std::string* out_dir_result = nullptr;
 };
 
 /// Runs a population: exit 0 when every wearer passed, 1 when one failed, 2 for bad input.
