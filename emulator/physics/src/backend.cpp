@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Engine selection behind the physics contract.
+#include <array>
 #include <stdexcept>
 #include <string>
 
+#include "backend_checks.hpp"
 #include "bullet_backend.hpp"
 #include "halemu/emu/physics_backend.hpp"
 #include "mujoco_backend.hpp"
@@ -16,6 +18,39 @@ void PhysicsBackend::SetFloatingState(const FloatingState&) {
 
 FloatingState PhysicsBackend::GetFloatingState() const {
   throw std::logic_error(std::string(Name()) + " backend: not built with a floating root");
+}
+
+void ValidateBackendInput(std::string_view engine, const BodyModel& model, const Environment& env,
+                          const BackendOptions& opt) {
+  const std::string who = std::string(engine) + " backend: ";
+  if (!(opt.h_s > 0.0 && opt.h_s <= 0.01)) {
+    throw std::runtime_error(who + "BackendOptions.h_s = " + std::to_string(opt.h_s) +
+                             " s is outside (0, 0.01]");
+  }
+  if (model.links.size() != 1 + kNumJoints) {
+    throw std::runtime_error(who + "the body must have 7 links (root + 6 joints), got " +
+                             std::to_string(model.links.size()));
+  }
+  std::array<bool, kNumJoints> seen{};
+  for (size_t i = 0; i < model.links.size(); ++i) {
+    const Link& l = model.links[i];
+    const bool ok_parent =
+        i == 0 ? l.parent == -1 : (l.parent >= 0 && l.parent < static_cast<int>(i));
+    if (!ok_parent || (i > 0 && (!l.revolute || l.joint_index < 0 || l.joint_index >= kNumJoints ||
+                                 seen[l.joint_index]))) {
+      throw std::runtime_error(who + "link '" + l.name +
+                               "' must be a revolute joint link (unique joint index 0..5) "
+                               "with its parent before it");
+    }
+    if (i > 0) seen[l.joint_index] = true;
+    if (!(l.mass_kg > 0.0)) throw std::runtime_error(who + "link '" + l.name + "' has no mass");
+  }
+  for (const auto* c : {&env.foot_floor, &env.body_chair}) {
+    if (!(c->stiffness_N_per_m > 0.0 && c->damping_Ns_per_m >= 0.0 && c->friction >= 0.0)) {
+      throw std::runtime_error(who +
+                               "ContactParams need stiffness > 0, damping >= 0, friction >= 0");
+    }
+  }
 }
 
 std::unique_ptr<PhysicsBackend> MakeBackend(std::string_view engine, const BodyModel& body,

@@ -3,6 +3,7 @@
 // docs/model.md ("Bullet backend"): precision, per-step torques, fixed step, no joint
 // damping, contact forces from applied impulses, self-collision, sleeping, default damping.
 #include "bullet_backend.hpp"
+#include "backend_checks.hpp"
 
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
@@ -282,35 +283,7 @@ class BulletBackend final : public PhysicsBackend {
       throw std::runtime_error("bullet backend: BackendOptions.root = floating is not implemented "
                                "(planar only; docs/engines.md, \"Floating root\")");
     }
-    if (!(opt_.h_s > 0.0 && opt_.h_s <= 0.01)) {
-      throw std::runtime_error("bullet backend: BackendOptions.h_s = " + std::to_string(opt_.h_s) +
-                               " s is outside (0, 0.01]");
-    }
-    if (model_.links.size() != 1 + kNumJoints) {
-      throw std::runtime_error(
-          "bullet backend: the body must have 7 links (root + 6 joints), "
-          "got " +
-          std::to_string(model_.links.size()));
-    }
-    for (size_t i = 0; i < model_.links.size(); ++i) {
-      const Link& l = model_.links[i];
-      const bool ok_parent = i == 0 ? l.parent == -1 : (l.parent >= 0 && l.parent < int(i));
-      if (!ok_parent ||
-          (i > 0 && (!l.revolute || l.joint_index < 0 || l.joint_index >= kNumJoints))) {
-        throw std::runtime_error("bullet backend: link '" + l.name +
-                                 "' must be a revolute joint link with parent before it");
-      }
-      if (!(l.mass_kg > 0.0)) {
-        throw std::runtime_error("bullet backend: link '" + l.name + "' has no mass");
-      }
-    }
-    for (const auto* c : {&env_.foot_floor, &env_.body_chair}) {
-      if (!(c->stiffness_N_per_m > 0.0 && c->damping_Ns_per_m >= 0.0 && c->friction >= 0.0)) {
-        throw std::runtime_error(
-            "bullet backend: ContactParams need stiffness > 0, "
-            "damping >= 0, friction >= 0");
-      }
-    }
+    ValidateBackendInput("bullet", model_, env_, opt_);
   }
 
   // Bullet link index of a model link (-1 = the base).

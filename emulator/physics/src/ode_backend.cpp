@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "halemu/emu/body.hpp"
+#include "backend_checks.hpp"
 
 #ifndef dDOUBLE
 #error "halemu requires ODE in double precision (Debian libode-dev defines dDOUBLE)"
@@ -329,36 +330,7 @@ class OdeBackend final : public PhysicsBackend {
   }
 
   void Validate() const {
-    if (!(opt_.h_s > 0.0 && opt_.h_s <= 0.01)) {
-      throw std::runtime_error("ode backend: BackendOptions.h_s = " + std::to_string(opt_.h_s) +
-                               " s is outside (0, 0.01]");
-    }
-    if (model_.links.size() != 1 + kNumJoints) {
-      throw std::runtime_error("ode backend: the body must have 7 links (root + 6 joints), got " +
-                               std::to_string(model_.links.size()));
-    }
-    std::array<bool, kNumJoints> seen{};
-    for (size_t i = 0; i < model_.links.size(); ++i) {
-      const Link& l = model_.links[i];
-      const bool ok_parent = i == 0 ? l.parent == -1 : (l.parent >= 0 && l.parent < int(i));
-      if (!ok_parent || (i > 0 && (!l.revolute || l.joint_index < 0 ||
-                                   l.joint_index >= kNumJoints || seen[l.joint_index]))) {
-        throw std::runtime_error("ode backend: link '" + l.name +
-                                 "' must be a revolute joint link (unique joint index 0..5) "
-                                 "with its parent before it");
-      }
-      if (i > 0) seen[l.joint_index] = true;
-      if (!(l.mass_kg > 0.0)) {
-        throw std::runtime_error("ode backend: link '" + l.name + "' has no mass");
-      }
-    }
-    for (const auto* c : {&env_.foot_floor, &env_.body_chair}) {
-      if (!(c->stiffness_N_per_m > 0.0 && c->damping_Ns_per_m >= 0.0 && c->friction >= 0.0)) {
-        throw std::runtime_error(
-            "ode backend: ContactParams need stiffness > 0, damping >= 0, "
-            "friction >= 0");
-      }
-    }
+    ValidateBackendInput("ode", model_, env_, opt_);
   }
 
   void BuildBodies() {
