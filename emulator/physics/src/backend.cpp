@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 // Engine selection behind the physics contract.
+#include <algorithm>
 #include <array>
 #include <stdexcept>
 #include <string>
 
-#include "backend_checks.hpp"
+#include "backend_common.hpp"
 #include "bullet_backend.hpp"
 #include "halemu/emu/physics_backend.hpp"
 #include "mujoco_backend.hpp"
@@ -50,6 +51,18 @@ void ValidateBackendInput(std::string_view engine, const BodyModel& model, const
       throw std::runtime_error(who +
                                "ContactParams need stiffness > 0, damping >= 0, friction >= 0");
     }
+  }
+}
+
+void BookContact(const Collider& collider, EnvKind env, const std::string& link_name,
+                 const Eigen::Vector3d& force_on_body_N, ContactReport* report, bool touching) {
+  if (collider.role == ContactRole::kPad && env == EnvKind::kFloor) {
+    report->pad_force_N[collider.pad_index] += force_on_body_N;
+  } else if (collider.role == ContactRole::kSeat && env == EnvKind::kChair) {
+    report->seat_force_N += force_on_body_N;
+  } else if (touching && std::find(report->other_contacts.begin(), report->other_contacts.end(),
+                                   link_name) == report->other_contacts.end()) {
+    report->other_contacts.push_back(link_name);
   }
 }
 

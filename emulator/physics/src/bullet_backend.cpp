@@ -3,7 +3,7 @@
 // docs/model.md ("Bullet backend"): precision, per-step torques, fixed step, no joint
 // damping, contact forces from applied impulses, self-collision, sleeping, default damping.
 #include "bullet_backend.hpp"
-#include "backend_checks.hpp"
+#include "backend_common.hpp"
 
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
@@ -92,7 +92,6 @@ btVector3 Diagonal(const Eigen::Matrix3d& inertia) {
 }
 
 // Which environment object a collision object is.
-enum class EnvKind { kNone, kFloor, kChair };
 
 class BulletBackend final : public PhysicsBackend {
  public:
@@ -470,17 +469,7 @@ class BulletBackend final : public PhysicsBackend {
         const Eigen::Vector3d force_on_body =
             (body_is_0 ? 1.0 : -1.0) * inv_h * FromBulletWorld(impulse_on_0);
         const bool touching = pt.getDistance() <= 0.0 || pt.getAppliedImpulse() > 0.0;
-        if (col.role == ContactRole::kPad && kind == EnvKind::kFloor) {
-          report_.pad_force_N[col.pad_index] += force_on_body;
-        } else if (col.role == ContactRole::kSeat && kind == EnvKind::kChair) {
-          report_.seat_force_N += force_on_body;
-        } else if (touching) {
-          const std::string& name = model_.links[link].name;
-          if (std::find(report_.other_contacts.begin(), report_.other_contacts.end(), name) ==
-              report_.other_contacts.end()) {
-            report_.other_contacts.push_back(name);
-          }
-        }
+        BookContact(col, kind, model_.links[link].name, force_on_body, &report_, touching);
       }
     }
   }

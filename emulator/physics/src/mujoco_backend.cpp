@@ -19,13 +19,12 @@
 #include <vector>
 
 #include "mujoco_mjcf.hpp"
-#include "backend_checks.hpp"
+#include "backend_common.hpp"
 
 namespace halemu::emu {
 namespace {
 
 // What a MuJoCo geom is.
-enum class EnvKind { kNone, kFloor, kChair };
 struct GeomRef {
   int link = -1;
   int collider = -1;
@@ -405,18 +404,8 @@ class MujocoBackend final : public PhysicsBackend {
         force += f[a] * Eigen::Vector3d(c.frame[3 * a], c.frame[3 * a + 1], c.frame[3 * a + 2]);
       }
       if (!body_is_2) force = -force;
-      const Collider& col = model_.links[body.link].colliders[body.collider];
-      if (col.role == ContactRole::kPad && env.env == EnvKind::kFloor) {
-        report_.pad_force_N[col.pad_index] += force;
-      } else if (col.role == ContactRole::kSeat && env.env == EnvKind::kChair) {
-        report_.seat_force_N += force;
-      } else {
-        const std::string& name = model_.links[body.link].name;
-        if (std::find(report_.other_contacts.begin(), report_.other_contacts.end(), name) ==
-            report_.other_contacts.end()) {
-          report_.other_contacts.push_back(name);
-        }
-      }
+      BookContact(model_.links[body.link].colliders[body.collider], env.env,
+                  model_.links[body.link].name, force, &report_);
     }
   }
 

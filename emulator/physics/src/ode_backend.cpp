@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "halemu/emu/body.hpp"
-#include "backend_checks.hpp"
+#include "backend_common.hpp"
 
 #ifndef dDOUBLE
 #error "halemu requires ODE in double precision (Debian libode-dev defines dDOUBLE)"
@@ -38,7 +38,6 @@ constexpr double kJointErp = 0.2;
 constexpr double kJointCfm = 1e-10;
 
 // Which environment object a geom is.
-enum class EnvKind { kNone, kFloor, kChair };
 
 // Initialises ODE once per process (dInitODE2 has process-wide state) and the per-thread
 // collision data on each thread that steps a backend. Returns false if ODE refused.
@@ -513,19 +512,9 @@ class OdeBackend final : public PhysicsBackend {
     ClearReport();
     for (const ContactRecord& c : contacts_) {
       const Eigen::Vector3d force = Eg(feedback_[c.feedback].f1);
-      const Collider& col = model_.links[c.link].colliders[c.collider];
-      if (col.role == ContactRole::kPad && c.env == EnvKind::kFloor) {
-        report_.pad_force_N[col.pad_index] += force;
-      } else if (col.role == ContactRole::kSeat && c.env == EnvKind::kChair) {
-        report_.seat_force_N += force;
-      } else {
-        // ODE only reports touching points (depth >= 0): any other contact counts
-        const std::string& name = model_.links[c.link].name;
-        if (std::find(report_.other_contacts.begin(), report_.other_contacts.end(), name) ==
-            report_.other_contacts.end()) {
-          report_.other_contacts.push_back(name);
-        }
-      }
+      // (ODE only reports touching points, depth >= 0: any other contact counts)
+      BookContact(model_.links[c.link].colliders[c.collider], c.env, model_.links[c.link].name,
+                  force, &report_);
     }
   }
 

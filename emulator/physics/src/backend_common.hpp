@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <string_view>
+
+#include "halemu/emu/physics_backend.hpp"
+
+/// What every backend shares (internal to the physics library): the checks of its input
+/// before it builds anything, and how a contact force is booked into the ContactReport.
+namespace halemu::emu {
+
+/// What a body collider touches.
+enum class EnvKind { kNone, kFloor, kChair };
+
+/// Books one contact's force on the body into *report: a pad on the floor to its pad, a seat
+/// collider on the chair to the seat; anything else names its link once in other_contacts
+/// (the oracle's "other contact"; its force is not booked), if `touching` (an engine that
+/// also reports points not yet in contact says which are).
+void BookContact(const Collider& collider, EnvKind env, const std::string& link_name,
+                 const Eigen::Vector3d& force_on_body_N, ContactReport* report,
+                 bool touching = true);
+
+/// Throws std::runtime_error, naming `engine` ("bullet", "ode", "mujoco"), the field and its
+/// allowed range, unless: 0 < opt.h_s <= 0.01 s; the body has 7 links (root + 6 joints), the
+/// root first without a parent, each other link a revolute joint link with a unique joint
+/// index 0..5 and its parent before it, every link with mass > 0; both contact laws with
+/// stiffness > 0, damping >= 0 and friction >= 0.
+void ValidateBackendInput(std::string_view engine, const BodyModel& model, const Environment& env,
+                          const BackendOptions& opt);
+
+}  // namespace halemu::emu
