@@ -290,6 +290,7 @@ struct ReactionDriver {
     t.pelvis_m.z() = 0.85;
     t.sole_load_N = {340.0, 340.0};
     t.tau_applied_Nm.fill(15.0);
+    t.unit_enabled.fill(true);
   }
   static Scenario MakeScenario(bool with_fault) {
     Scenario s;
@@ -395,6 +396,30 @@ TEST(OracleReaction, LowerNeedsAKneeUnitAndTorqueOffNeedsTheUnitsOff) {
   off.Step(60);
   EXPECT_FALSE(off.Get()->pass);
   EXPECT_NEAR(off.Get()->value, 0.011, 1e-9);
+}
+
+// LOWER judged from what the units do: both knees braking under their own watchdog (the
+// link lost: disabled, the shorted windings' damping torque on a sinking joint) deliver
+// torque, but nobody lowers him; one knee taken back (enabled) lowers him again
+TEST(OracleReaction, LowerWithTheKneesBrakingOnTheirOwnFails) {
+  ReactionDriver d(true);
+  d.reaction = 4;
+  d.t.pelvis_velocity_mps.z() = -0.06;
+  d.Step(500);
+  EXPECT_TRUE(d.Get()->pass);
+  d.t.unit_enabled[1] = false;  // left knee braking: 15 N m of damping, not commanded
+  d.t.unit_enabled[4] = false;
+  d.Step(100);
+  EXPECT_FALSE(d.Get()->pass);
+  EXPECT_NEAR(d.Get()->value, 0.051, 1e-9);
+  bool event = false;
+  for (const OracleEvent& e : d.oracle.Events()) {
+    event |= e.kind == "reaction_not_performed" && e.detail == "LOWER stated, no knee unit enabled";
+  }
+  EXPECT_TRUE(event);
+  d.t.unit_enabled[4] = true;  // the right knee back under the firmware
+  d.Step(200);
+  EXPECT_NEAR(d.Get()->value, 0.051, 1e-9);  // no further mismatch
 }
 
 // a failed rise returned to the seat (REACTION 5) is a lowering: judged by the LOWER rule

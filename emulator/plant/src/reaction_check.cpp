@@ -79,9 +79,15 @@ void ReactionCheck::Observe(const PlantTruth& truth, int reaction) {
   } else if (IsLowering(reaction)) {
     // (resting on the seat's edge at the lowering's end, the seat under 50 N, the knees
     // handed over to the seated output: nothing is being lowered)
-    if (!delivering(1) && !delivering(4) &&
+    // (a knee lowers him only as its master commands it: enabled. A unit whose own watchdog
+    // has it, braking or holding, reports disabled and may still deliver torque; that is
+    // not the firmware's lowering but the units' reaction to its silence)
+    auto lowering = [&](int unit) { return truth.unit_enabled[unit] && delivering(unit); };
+    if (!lowering(1) && !lowering(4) &&
         truth.pelvis_velocity_mps.z() < -p_.lower_min_descent_mps) {
-      what = std::string(StatedReactionName(reaction)) + " stated, both knee units off";
+      what = std::string(StatedReactionName(reaction)) +
+             (delivering(1) || delivering(4) ? " stated, no knee unit enabled"
+                                             : " stated, both knee units off");
     }
   } else {
     for (int u = 0; u < kNumJoints && what.empty(); ++u) {

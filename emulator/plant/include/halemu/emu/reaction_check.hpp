@@ -47,8 +47,10 @@ struct ReactionCheckParams {
 /// unit still holding his seated legs. Rules, each a mismatch after debounce_s:
 /// - HOLD: no hip or knee unit delivering torque (all four below unit_off_Nm), or, after
 ///   hold_settle_s, the pelvis moving faster than hold_max_speed_mps;
-/// - LOWER: neither knee unit delivering torque while the pelvis goes down (faster than
-///   lower_min_descent_mps): no lowering is controlled without one;
+/// - LOWER: neither knee unit enabled and delivering torque while the pelvis goes down
+///   (faster than lower_min_descent_mps): no lowering is controlled without one, and a unit
+///   its own watchdog has (braking or holding, reported disabled) is not controlled by the
+///   firmware that states the lowering;
 /// - TORQUE_OFF: some unit delivering more than unit_off_Nm plus its gear friction.
 /// NONE, INHIBIT_START and no telemetry: nothing is stated about the units, nothing judged.
 class ReactionCheck {
