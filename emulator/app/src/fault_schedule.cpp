@@ -128,6 +128,7 @@ void FaultSchedule::Observe(const TelemetryView& view, const Plant& plant) {
     telemetry_fault_bits_ = view.fault_bits;
     judge_->ObserveFaultBits(plant.TimeS(), view.fault_bits);
   }
+  judge_->ObserveReaction(view.has_state ? view.reaction : -1);
   judge_->Observe(*injector_, plant.Truth(), view.has_state ? view.phase : -1);
 }
 

@@ -26,6 +26,8 @@ constexpr uint32_t kEstop = Bit(0), kUnitTimeout = Bit(1), kUnitReported = Bit(2
                    kDescentOverrun = Bit(20), kChainConsistency = Bit(22),
                    kPotStuck = Bit(23), kLinkLost = Bit(24), kPartialTorque = Bit(25);
 /// Bits that only inhibit a start in phases 1-3 (the transfer goes on).
+/// The telemetry's REACTION INHIBIT_START (DBC VAL_): the transfer continues.
+constexpr int kInhibitStartReaction = 1;
 constexpr uint32_t kStartOnly = kAccelTimeout | kAccelMagnitude | kTrunkConsistency | kSelfTest;
 
 /// The timeout bit and time of a node kind: units 5 ms, shoes 10 ms, accelerometer 20 ms
@@ -299,6 +301,11 @@ void FaultJudge::ObserveCommand(int side, const std::array<double, 3>& torque_Nm
   }
 }
 
+void FaultJudge::ObserveReaction(int reaction) {
+  last_reaction_ = reaction_;
+  reaction_ = reaction;
+}
+
 void FaultJudge::Observe(const FaultInjector& injector, const PlantTruth& truth, int phase) {
   const double t = static_cast<double>(truth.t_us) * 1e-6;
   const auto& records = injector.Records();
@@ -349,8 +356,14 @@ void FaultJudge::Observe(const FaultInjector& injector, const PlantTruth& truth,
       if (driving || phase == 1) ++resume_periods_;
     } else if (phase >= 0 && phase != last_phase_ && last_phase_ >= 0) {
       // on his feet: a hold takes no transition (start-only faults: no new rise);
-      // seating (4) may finish into sitting (0)
-      const bool allowed = (phase_at_detection_ == 4 && phase == 0) || (start_only && phase != 1);
+      // seating (4) may finish into sitting (0); a rise the firmware states it goes on with
+      // (INHIBIT_START: the transfer continues, docs/safety.md "Finish or lower") may
+      // arrive standing (1 -> 2), and only that
+      const bool finished = last_phase_ == 1 && phase == 2 &&
+                            (reaction_ == kInhibitStartReaction ||
+                             last_reaction_ == kInhibitStartReaction);
+      const bool allowed =
+          (phase_at_detection_ == 4 && phase == 0) || (start_only && phase != 1) || finished;
       if (!allowed) ++resume_periods_;
     }
   }

@@ -249,6 +249,10 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(rise_return_plan_speed_fraction),
     HALEMU_PARAM_FIELD(rise_lag_plan_fraction_max),
     HALEMU_PARAM_FIELD(ankle_law_torque_fraction),
+    HALEMU_PARAM_FIELD(rise_fault_finish),
+    HALEMU_PARAM_FIELD(rise_finish_min_frf_N_per_kg),
+    HALEMU_PARAM_FIELD(rise_finish_margin_m),
+    HALEMU_PARAM_FIELD(rise_finish_leg_share),
 };
 #undef HALEMU_PARAM_FIELD
 

@@ -6,6 +6,7 @@
 #include "halemu/fw/control_law.hpp"
 #include "halemu/fw/intention.hpp"
 #include "halemu/fw/link_resume.hpp"
+#include "halemu/fw/rise_fault.hpp"
 #include "halemu/fw/sensor_stage.hpp"
 #include "halemu/fw/step_context.hpp"
 #include "halemu/fw/supervisor.hpp"
@@ -117,6 +118,7 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   sup.shoe_fault_mask |= d.active_shoe_mask;
 
   // reaction for this phase
+  DecideRiseFault(p, d, s);
   const ReactionPlan plan = PlanReaction(p, *s, d);
   const bool hold_begins = plan.hold && !s->hold;
   s->hold = plan.hold;
@@ -183,10 +185,12 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
 
   // control law, blended with the seated output in phases 0 and 4
   LoadShare(p, d, dt_us, s);
+  ShareOffKnee(p, dt_us, s);
   std::array<float, kNumJoints> law{};
   std::array<float, kNumJoints> gravity{};
   std::array<float, kNumJoints> seated{};
   ControlLaw(p, d, static_cast<float>(dt_us) * kUsToS, s, &law, &gravity);
+  FinishAnkles(p, d, *s, &law);
   SeatedTorque(p, d, &seated);
   std::array<float, kNumJoints> tau{};
   std::array<bool, kNumJoints> enable{};

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "halemu/fw/intention.hpp"
+
+#include "halemu/fw/rise_fault.hpp"
 #include "halemu/fw/transfer_reference.hpp"
 
 #include <cmath>
@@ -106,7 +108,7 @@ PhaseConditions EvaluateConditions(const Params& p, const Derived& d, const Reac
   // (4) both knees almost straight
   const float knee_l = d.angle_rad[JointIndex(kLeft, kKnee)];
   const float knee_r = d.angle_rad[JointIndex(kRight, kKnee)];
-  const float knee_max = knee_l > knee_r ? knee_l : knee_r;
+  const float knee_max = StandingKneeRad(d, *s, knee_l > knee_r ? knee_l : knee_r);
   // (4'') and the feet carrying him (stand_min_frf_N_per_kg): never standing on the seat
   const bool feet_carry = p.stand_min_frf_N_per_kg <= 0.0F ||
                           (d.cop_ok && f_per_kg >= p.stand_min_frf_N_per_kg);

@@ -297,6 +297,10 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("rise_return_plan_speed_fraction", p.rise_return_plan_speed_fraction, 0.0F, 2.0F);
   c.Range("rise_lag_plan_fraction_max", p.rise_lag_plan_fraction_max, 0.1F, 1.0F);
   c.Range("ankle_law_torque_fraction", p.ankle_law_torque_fraction, 0.5F, 1.0F);
+  // a fault late in the rise: finish or lower (issue 21)
+  c.Range("rise_finish_min_frf_N_per_kg", p.rise_finish_min_frf_N_per_kg, 3.0F, 9.8F);
+  c.Range("rise_finish_margin_m", p.rise_finish_margin_m, 0.0F, 0.05F);
+  c.Range("rise_finish_leg_share", p.rise_finish_leg_share, 0.5F, 1.0F);
   return c.result;
 }
 

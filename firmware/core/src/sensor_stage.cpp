@@ -66,9 +66,10 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
   }
   // a stuck pot in a transfer: still while its twin moves (the legs move together along
   // the plan). Not under a stop: held still, the legs no longer move together, and a twin
-  // whose own pot drifts (S3) would make this one, healthy and held, look stuck
+  // whose own pot drifts (S3) would make this one, healthy and held, look stuck; nor while
+  // a rise is finished on one knee (rise_fault.hpp: the knee that is off does not follow)
   const bool transfer = (s->phase == Phase::kSitToStand || s->phase == Phase::kStandToSit) &&
-                        !s->hold;
+                        !s->hold && !s->supervisor.rise_finish;
   for (int j = 0; j < kNumJoints; ++j) {
     JointState& js = s->joint[j];
     const int twin = (j + kJointsPerLeg) % kNumJoints;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "halemu/fw/link_resume.hpp"
+#include "halemu/fw/rise_fault.hpp"
 
 namespace halemu::fw::step {
 
@@ -240,6 +241,8 @@ ReactionPlan FaultReaction(const Params& p, const State& s, const Derived& d) {
                                                        lower_descent) &&
                   (bits & kFaultDescentOverrun) == 0;
         if (r.lower) r.reaction = Reaction::kLower;
+        // (late in the rise, over his feet: finished rather than lowered, rise_fault.cpp)
+        ApplyRiseFinish(s, &r);
       }
       break;
     case Phase::kSeating:

@@ -144,6 +144,9 @@ class FaultJudge {
   /// One period: the injector's records, the truth, the phase shown (-1 unknown), the
   /// last fault bits shown.
   void Observe(const FaultInjector& injector, const PlantTruth& truth, int phase);
+  /// The reaction the firmware states (telemetry REACTION, -1 unknown), before Observe of
+  /// the same period: a rise it says goes on (INHIBIT_START) may arrive standing.
+  void ObserveReaction(int reaction);
   /// Per fault: when the firmware first showed a new fault bit after it was applied (NaN:
   /// never), and which bits.
   struct Seen {
@@ -176,6 +179,8 @@ class FaultJudge {
   double detected_t_s_ = 0.0;
   int phase_at_detection_ = -1;
   int last_phase_ = -1;
+  int reaction_ = -1;       // the reaction stated this period and the one before
+  int last_reaction_ = -1;
   int resume_periods_ = 0;
   double false_start_s_ = std::numeric_limits<double>::quiet_NaN();
   bool start_faulted_ = false;  // a start sensor fault applied seated is active or latched

@@ -96,6 +96,11 @@ struct SupervisorState {
   bool rise_return = false;
   // the link to the units (issue 21)
   std::array<UnitLinkState, kNumJoints> unit_link{};  ///< per power unit
+  // a fault late in the rise: finish it or lower him (rise_fault.hpp)
+  bool rise_fault_decided = false;  ///< the rise's first fault has been judged
+  bool rise_finish = false;         ///< the stop finishes the rise, then holds him standing
+  bool rise_finish_up = false;      ///< the finished rise has brought him up: held
+  float finish_share_left = 0.5F;   ///< the left leg's share while one knee is off
 };
 
 /// All mutable controller data (MuJoCo's mjData). Zero-initialise with Init.

@@ -436,6 +436,19 @@ struct Params {
   /// most this fraction of the ankle's torque_limit_Nm: the rest is the reserve a hold or a
   /// stop needs (issue 20: >= 20 % margin to the rating). 1: the limit alone, [0.5, 1]
   float ankle_law_torque_fraction = 1.0F;
+  // --- a fault late in the rise: finish or lower (issue 21; docs/safety.md, "Finish or
+  // lower"; rise_fault.hpp) ------------------------------------------------------------------
+  /// A stop in the rise with him over his feet (rise_finish_min_frf_N_per_kg,
+  /// rise_finish_margin_m) and a fault the remaining units can ride (at most one knee off)
+  /// finishes the rise along its plan and holds him standing, instead of lowering him.
+  /// Off: every stop in the rise lowers (stop_lowers_rise)
+  bool rise_fault_finish = false;
+  /// over his feet: the feet carry at least this per kg of total_mass_kg, N/kg, [3, 9.8]
+  float rise_finish_min_frf_N_per_kg = 7.0F;
+  /// and the measured COP and the model CoM this far inside the heel and toe pads, m, [0, 0.05]
+  float rise_finish_margin_m = 0.01F;
+  /// one knee off, the other leg's model carries this share of the upper body, [0.5, 1]
+  float rise_finish_leg_share = 0.9F;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).
