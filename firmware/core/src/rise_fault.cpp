@@ -91,7 +91,18 @@ void DecideRiseFault(const Params& p, const Derived& d, State* s) {
 }
 
 void ApplyRiseFinish(const State& s, ReactionPlan* r) {
-  if (!s.supervisor.rise_finish || s.phase != Phase::kSitToStand || !r->hold) return;
+  if (!s.supervisor.rise_finish || !r->hold) return;
+  // arrived: standing's own references take him upright for kFinishSettleUs (a hold from
+  // the rise's last references froze his hips at 42 deg, his shanks tipped back onto the
+  // chair and his CoM 3 cm behind his heels), then the hold
+  if (s.phase == Phase::kStanding) {
+    if (static_cast<float>(s.time_in_phase_us) < kFinishSettleUs) {
+      r->hold = false;
+      r->reaction = Reaction::kInhibitStart;
+    }
+    return;
+  }
+  if (s.phase != Phase::kSitToStand) return;
   r->lower = false;
   if (s.supervisor.rise_finish_up) {
     r->reaction = Reaction::kHold;
@@ -126,16 +137,22 @@ void FinishAnkles(const Params& p, const Derived& d, const State& s,
   if (!sup.rise_finish || !on_feet || left_off == right_off) return;
   const int a = JointIndex(left_off ? kLeft : kRight, kAnkle);
   const int other = JointIndex(left_off ? kRight : kLeft, kAnkle);
-  // (its foot still carries him through a straight knee: it gives the other ankle's balance
-  // torque too, else the CoM law's one ankle at its limit let him tip over his toes)
-  // in the ratio of the feet's loads, the COP of both feet the same; and a soft position
-  // loop (ankle_hold gains: a foot that carries little is only its own 0.017 kg m^2, on
-  // which the descent's 300 N m/rad limit-cycled at 21 Hz against the torque rate limit)
+  // The CoM law gives each ankle the torque of half the feet's load (control_law.cpp); the
+  // two ankles' sum is shared in the ratio of the feet's loads instead, the COP of both feet
+  // the same, as the free knee's foot unloads when he comes up (a foot carries 5 % of him at
+  // the end of the rise; with half the sum on the loaded ankle only, at its heel limit, his
+  // shanks tipped back onto the chair). Each foot's share stays within its own heel limit.
+  // And a soft position loop on the other ankle's angle (ankle_hold gains: a foot that
+  // carries little is only its own 0.017 kg m^2, on which the descent's 300 N m/rad
+  // limit-cycled at 21 Hz against the torque rate limit)
   const int side = left_off ? kLeft : kRight;
   const float own_N = d.cop.foot_load_N[side];
   const float other_N = d.cop.foot_load_N[1 - side];
-  const float ratio = d.cop_ok && other_N > 1.0F ? Clamp(own_N / other_N, 0.0F, 1.0F) : 0.0F;
-  (*tau)[a] = ratio * (*tau)[other] +
+  const float sum_N = own_N + other_N;
+  const float own_fraction = d.cop_ok && sum_N > 1.0F ? Clamp(own_N / sum_N, 0.0F, 1.0F) : 0.5F;
+  const float both_Nm = 2.0F * (*tau)[other];
+  (*tau)[other] = (1.0F - own_fraction) * both_Nm;
+  (*tau)[a] = own_fraction * both_Nm +
               p.ankle_hold_kp_Nm_per_rad * (d.angle_rad[other] - d.angle_rad[a]) -
               p.ankle_hold_kd_Nms_per_rad * d.speed_rad_s[a];
 }

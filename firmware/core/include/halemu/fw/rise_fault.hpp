@@ -50,9 +50,10 @@ void ShareOffKnee(const Params& p, uint32_t dt_us, State* s);
 
 /// While a finishing rise (and the hold after it) has one knee off, that leg's ankle leaves
 /// the CoM law (7), whose model CoM runs through the free knee (a 25 Hz limit cycle of that
-/// ankle tripped its runaway check, bit 5, at the end of the rise), for the other ankle's
-/// torque in the ratio of the feet's loads and a soft position loop on the other ankle's
-/// angle (ankle_hold gains): the shanks stay parallel, both feet balance him. After ControlLaw.
+/// ankle tripped its runaway check, bit 5, at the end of the rise), for a share of the two
+/// ankles' torque in the ratio of the feet's loads (the other ankle takes the rest) and a
+/// soft position loop on the other ankle's angle (ankle_hold gains): the shanks stay
+/// parallel, the loaded foot balances him. After ControlLaw.
 void FinishAnkles(const Params& p, const Derived& d, const State& s,
                   std::array<float, kNumJoints>* tau);
 
