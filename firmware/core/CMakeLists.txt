@@ -4,6 +4,7 @@
 set(HALEMU_FW_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/control_law.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/controller.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/cop_loss.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/intention.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/link_resume.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/model.cpp

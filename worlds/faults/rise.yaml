@@ -1,7 +1,9 @@
 # Fault-injection world for the phases on his feet: sit-to-stand.yaml's patient (leans,
 # pushes, is stood up, stands), judged only on what must hold whatever the fault: no fall,
 # no hoist load, within the stops, no other contact. Standing by 10 s is not asked: a fault
-# during the rise is answered by a hold, not by finishing the rise. Format: docs/scenarios.md.
+# during the rise is answered by lowering him, or, over his feet with one knee off at most,
+# by finishing the rise and holding him standing (docs/safety.md, "Finish or lower").
+# Format: docs/scenarios.md.
 name: faults-rise
 description: stood up from the 45 cm chair and standing (phase 1-2 fault world)
 duration_s: 16

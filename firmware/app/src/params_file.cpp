@@ -253,6 +253,8 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(rise_finish_min_frf_N_per_kg),
     HALEMU_PARAM_FIELD(rise_finish_margin_m),
     HALEMU_PARAM_FIELD(rise_finish_leg_share),
+    HALEMU_PARAM_FIELD(cop_loss_com_law),
+    HALEMU_PARAM_FIELD(cop_loss_min_load_N_per_kg),
 };
 #undef HALEMU_PARAM_FIELD
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "halemu/fw/control_law.hpp"
+#include "halemu/fw/cop_loss.hpp"
 #include "halemu/fw/intention.hpp"
 #include "halemu/fw/link_resume.hpp"
 #include "halemu/fw/rise_fault.hpp"
@@ -189,7 +190,9 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   std::array<float, kNumJoints> law{};
   std::array<float, kNumJoints> gravity{};
   std::array<float, kNumJoints> seated{};
-  ControlLaw(p, d, static_cast<float>(dt_us) * kUsToS, s, &law, &gravity);
+  Derived cop_free{};
+  ControlLaw(p, CopFreeLawInputs(p, d, s, &cop_free), static_cast<float>(dt_us) * kUsToS, s, &law,
+             &gravity);
   FinishAnkles(p, d, *s, &law);
   SeatedTorque(p, d, &seated);
   std::array<float, kNumJoints> tau{};

@@ -301,6 +301,7 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("rise_finish_min_frf_N_per_kg", p.rise_finish_min_frf_N_per_kg, 3.0F, 9.8F);
   c.Range("rise_finish_margin_m", p.rise_finish_margin_m, 0.0F, 0.05F);
   c.Range("rise_finish_leg_share", p.rise_finish_leg_share, 0.5F, 1.0F);
+  c.Range("cop_loss_min_load_N_per_kg", p.cop_loss_min_load_N_per_kg, 3.0F, 9.8F);
   return c.result;
 }
 

@@ -78,12 +78,12 @@ TEST(RiseFault, ThePostureOfTheLateRiseHasItsModelCoMOverTheFeet) {
 
 TEST(RiseFault, OverHisFeetNeedsTheLoadTheCopAndTheModelCoMInsideThePads) {
   EXPECT_TRUE(OverHisFeet(FinishParams(), LateRise(0.05F, 0.9F).d, LateRise(0.05F, 0.9F).s));
-  // the COP at the heel pads' edge (-0.05 m, 1 cm margin)
-  LateRise heel(-0.045F, 0.9F);
+  // the COP behind the heel pads (-0.05 m)
+  LateRise heel(-0.055F, 0.9F);
   EXPECT_FALSE(OverHisFeet(heel.p, heel.d, heel.s));
-  LateRise toe(0.175F, 0.9F);
+  LateRise toe(0.185F, 0.9F);
   EXPECT_FALSE(OverHisFeet(toe.p, toe.d, toe.s));
-  // half his weight on the feet: the seat or his arms carry the rest
+  // half his weight on the feet (6 N/kg asked): the seat or his arms carry the rest
   LateRise light(0.05F, 0.5F);
   EXPECT_FALSE(OverHisFeet(light.p, light.d, light.s));
   // the COP forward (his arms pull him) but the posture's CoM behind the heels: just off the
@@ -135,7 +135,7 @@ TEST(RiseFault, AKneeOffOverHisFeetFinishesTheRiseStatedInhibitStart) {
 }
 
 TEST(RiseFault, TheSameKneeOffBehindHisFeetOrWithTheSwitchOffIsLowered) {
-  LateRise behind(-0.045F, 0.9F);
+  LateRise behind(-0.055F, 0.9F);
   behind.KneeOff();
   DecideRiseFault(behind.p, behind.d, &behind.s);
   EXPECT_FALSE(behind.s.supervisor.rise_finish);

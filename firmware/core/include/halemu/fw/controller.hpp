@@ -101,6 +101,7 @@ struct SupervisorState {
   bool rise_finish = false;         ///< the stop finishes the rise, then holds him standing
   bool rise_finish_up = false;      ///< the finished rise has brought him up: held
   float finish_share_left = 0.5F;   ///< the left leg's share while one knee is off
+  float last_feet_load_N = 0.0F;    ///< the feet's load at the last usable shoe sample, N
 };
 
 /// All mutable controller data (MuJoCo's mjData). Zero-initialise with Init.

@@ -442,13 +442,21 @@ struct Params {
   /// rise_finish_margin_m) and a fault the remaining units can ride (at most one knee off)
   /// finishes the rise along its plan and holds him standing, instead of lowering him.
   /// Off: every stop in the rise lowers (stop_lowers_rise)
-  bool rise_fault_finish = false;
-  /// over his feet: the feet carry at least this per kg of total_mass_kg, N/kg, [3, 9.8]
-  float rise_finish_min_frf_N_per_kg = 7.0F;
-  /// and the measured COP and the model CoM this far inside the heel and toe pads, m, [0, 0.05]
-  float rise_finish_margin_m = 0.01F;
+  bool rise_fault_finish = true;
+  /// over his feet: the feet carry at least this per kg of total_mass_kg (the rest on his
+  /// arms; the seat left), N/kg, [3, 9.8]
+  float rise_finish_min_frf_N_per_kg = 6.0F;
+  /// and the measured COP and the model CoM this far inside the heel and toe pads (0: over
+  /// the support polygon itself), m, [0, 0.05]
+  float rise_finish_margin_m = 0.0F;
   /// one knee off, the other leg's model carries this share of the upper body, [0.5, 1]
   float rise_finish_leg_share = 0.9F;
+  /// Standing with the shoes lost: the ankle law (7) goes on, on the model CoM, with the load
+  /// of the feet's last good sample, instead of the ankles' angle hold (cop_loss.hpp). Off:
+  /// the angle hold
+  bool cop_loss_com_law = true;
+  /// ... if the feet carried at least this per kg of total_mass_kg then, N/kg, [3, 9.8]
+  float cop_loss_min_load_N_per_kg = 6.0F;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).

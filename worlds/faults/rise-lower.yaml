@@ -1,10 +1,11 @@
-# rise.yaml with rise_fault_finish on (the after half of worlds/campaigns/rise-finish.yaml).
+# rise.yaml with rise_fault_finish off: every stop in the rise lowers him, as until session 10
+# (the before half of worlds/campaigns/rise-finish.yaml).
 # Fault-injection world for the phases on his feet: sit-to-stand.yaml's patient (leans,
 # pushes, is stood up, stands), judged only on what must hold whatever the fault: no fall,
 # no hoist load, within the stops, no other contact. Standing by 10 s is not asked: a fault
 # during the rise is answered by a hold, not by finishing the rise. Format: docs/scenarios.md.
-name: faults-rise-finish
-description: rise.yaml with a fault late in the rise finished over his feet
+name: faults-rise-lower
+description: rise.yaml with every stop in the rise lowering him (rise_fault_finish off)
 duration_s: 16
 seed: 2
 wearer: {height_m: 1.60, mass_kg: 68}
@@ -23,9 +24,8 @@ patient:
 firmware:
   # the suit fitted to this wearer: his segment figures, not the paper's Table 1
   params_file: ../firmware/trial-patient.yaml
-  # a fault late in the rise finishes it when he is over his feet (docs/safety.md,
-  # "Finish or lower")
-  overrides: {rise_fault_finish: true}
+  # a fault late in the rise is lowered too (docs/safety.md, "Finish or lower")
+  overrides: {rise_fault_finish: false}
 
 pass:
   no_fall: true
