@@ -473,5 +473,36 @@ TEST(FaultInjector, ATriggerPastTheEndOfTheRunIsRefusedNamingItsLineAndRange) {
   EXPECT_NO_THROW(WithFaults("  - {id: B2, target: cmd_l, at_s: 1.999}\n", "duration_s: 2\n"));
 }
 
+// no_automatic_resume after a fault in the rise: the arrival standing (phase 1 -> 2) is a
+// resume, unless the firmware stated that the rise goes on (INHIBIT_START, docs/safety.md
+// "Finish or lower") up to the transition; HOLD or LOWER stated, then standing, is one
+namespace resume {
+double ResumePeriods(int stated_until_standing) {
+  const Scenario sc = WithFaults("  - {id: A3, target: knee_r, fraction: 0, at_s: 0.5}\n");
+  FaultInjector inj(sc, 1, 1000000);
+  FaultJudge judge(sc, 80.0);
+  PlantTruth truth;
+  for (int k = 1; k <= 2500; ++k) {
+    truth.t_us = static_cast<uint64_t>(k) * 1000U;
+    const int phase = k < 1500 ? 1 : 2;
+    inj.Update(truth.t_us, truth, phase);
+    if (k == 600) judge.ObserveFaultBits(0.6, 0x40);  // bit 6: the knee unit off
+    // (the period phase 2 first shows already states the standing hold)
+    judge.ObserveReaction(k < 600 ? 0 : (k < 1500 ? stated_until_standing : 2));
+    judge.Observe(inj, truth, phase);
+  }
+  for (const Verdict& v : judge.Verdicts(inj, OracleSummary{}, PassCriteria{})) {
+    if (v.name == "no_automatic_resume") return v.value;
+  }
+  return -1.0;
+}
+}  // namespace resume
+
+TEST(FaultJudge, ARiseStatedToGoOnMayArriveStandingAndNothingElse) {
+  EXPECT_EQ(resume::ResumePeriods(1), 0.0);  // INHIBIT_START: finished, then held
+  EXPECT_GT(resume::ResumePeriods(2), 0.0);  // HOLD stated, and yet standing
+  EXPECT_GT(resume::ResumePeriods(4), 0.0);  // LOWER stated, and yet standing
+}
+
 }  // namespace
 }  // namespace halemu::emu
