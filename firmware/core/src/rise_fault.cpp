@@ -12,8 +12,9 @@ namespace {
 constexpr float kFinishSettleUs = 1.0e6F;
 
 /// Both knees' joint bits.
-uint8_t KneeMask() { return static_cast<uint8_t>(Bit(JointIndex(kLeft, kKnee)) |
-                                                 Bit(JointIndex(kRight, kKnee))); }
+uint8_t KneeMask() {
+  return static_cast<uint8_t>(Bit(JointIndex(kLeft, kKnee)) | Bit(JointIndex(kRight, kKnee)));
+}
 
 /// The units FaultReaction switches off now: the units' own faults and the pots lost.
 uint8_t OffMask(const Derived& d, const State& s) {

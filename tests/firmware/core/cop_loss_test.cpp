@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 // Standing with the shoes lost (issue 21; docs/safety.md, "The shoes lost standing"): the
 // ankle law's inputs without the COP, on hand-made states.
+#include "halemu/fw/cop_loss.hpp"
+
 #include <gtest/gtest.h>
 
 #include "halemu/fw/controller.hpp"
-#include "halemu/fw/cop_loss.hpp"
 
 namespace halemu::fw::step {
 namespace {
@@ -43,7 +44,7 @@ TEST(CopLoss, TheShoesLostStandingTheLawGoesOnWithTheLastGoodLoad) {
   EXPECT_EQ(&in, &x.scratch);
   EXPECT_FLOAT_EQ(in.cop.total_N, good_N);
   EXPECT_FLOAT_EQ(in.cop.foot_load_N[kLeft] + in.cop.foot_load_N[kRight], good_N);
-  EXPECT_FALSE(x.s.ankle_angle_mode);  // the CoM law, not the angle hold
+  EXPECT_FALSE(x.s.ankle_angle_mode);                        // the CoM law, not the angle hold
   EXPECT_FLOAT_EQ(x.s.supervisor.last_feet_load_N, good_N);  // not overwritten by the loss
 }
 

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: MIT
 // Finish or lower (issue 21; docs/safety.md, "Finish or lower"): the decision from his state,
 // the reaction it gives, the free knee's ankle and the standing test, on hand-made states.
+#include "halemu/fw/rise_fault.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
 
 #include "halemu/fw/controller.hpp"
 #include "halemu/fw/model.hpp"
-#include "halemu/fw/rise_fault.hpp"
 
 namespace halemu::fw::step {
 namespace {
