@@ -28,6 +28,7 @@ add_library(halemu_emu_physics
   src/body_model.cpp
   src/body3d_urdf.cpp
   src/body3d_model.cpp
+  src/urdf_loading.cpp
   src/backend.cpp
   src/bullet_backend.cpp
   src/ode_backend.cpp

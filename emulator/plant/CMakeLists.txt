@@ -20,6 +20,8 @@ add_library(halemu_emu_plant
   src/scenario.cpp
   src/scenario_patient.cpp
   src/plant.cpp
+  src/wearer_body.cpp
+  src/support_polygon.cpp
   src/oracle.cpp
   src/reaction_check.cpp
   src/recorder.cpp

@@ -94,11 +94,23 @@ target_compile_definitions(plant_world_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_discover_tests(plant_world_test PROPERTIES LABELS emulator)
 
+# The Plant with the 3-D wearer on ODE (issue 18)
+add_executable(plant_3d_test plant_3d_test.cpp)
+target_link_libraries(plant_3d_test PRIVATE halemu_emu_plant GTest::gtest_main)
+target_compile_options(plant_3d_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(plant_3d_test PROPERTIES LABELS emulator)
+
 # The oracle's seat-catch and landing rules on hand-made truth (issue 9)
 add_executable(oracle_test oracle_test.cpp)
 target_link_libraries(oracle_test PRIVATE halemu_emu_plant GTest::gtest_main)
 target_compile_options(oracle_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(oracle_test PROPERTIES LABELS emulator)
+
+# The 3-D oracle: support polygon and fall to the side on hand-built geometries (issue 18)
+add_executable(oracle_3d_test oracle_3d_test.cpp)
+target_link_libraries(oracle_3d_test PRIVATE halemu_emu_plant GTest::gtest_main)
+target_compile_options(oracle_3d_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(oracle_3d_test PROPERTIES LABELS emulator)
 
 # --- halemu run (emulator/app engineer) below this line ---
 # The emulated CAN nodes, the firmware config, and whole `halemu run`s against a stand-in

@@ -196,6 +196,7 @@ void Runner::WriteOutputs() {
   s["scenario"] = scenario_.name;
   s["scenario_file"] = Absolute(opt_.scenario_path);
   s["backend"] = opt_.backend;
+  s["body_model"] = BodyModelName(scenario_.wearer.body);
   s["bus"] = std::move(bus);
   s["mode"] = opt_.mode == RunMode::kLockstep ? "lockstep" : "realtime";
   s["seed"] = scenario_.seed;

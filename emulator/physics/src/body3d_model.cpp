@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The 3-D body's URDF -> BodyModel (urdfdom for the tree, tinyxml2 for halemu's passive-joint
 // element), the passive joint law, and its kinematics (issue 18, first slice).
-#include <console_bridge/console.h>
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -11,9 +10,9 @@
 #include <map>
 #include <stdexcept>
 #include <string>
-#include <tuple>
 
 #include "halemu/emu/body3d.hpp"
+#include "urdf_loading.hpp"
 
 namespace halemu::emu {
 
@@ -43,102 +42,34 @@ double PassiveJointMoment(const Link& link, double q, double qd) {
 
 namespace {
 
-// Silences urdfdom's console output during one parse, keeping its messages for the error.
-class QuietCapture : public console_bridge::OutputHandler {
- public:
-  QuietCapture() { console_bridge::useOutputHandler(this); }
-  ~QuietCapture() override { console_bridge::restorePreviousOutputHandler(); }
-  QuietCapture(const QuietCapture&) = delete;
-  QuietCapture& operator=(const QuietCapture&) = delete;
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) text_ += (text_.empty() ? "" : "; ") + text;
-  }
-  const std::string& Text() const { return text_; }
-
- private:
-  std::string text_;
-};
-
-Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
-  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  return t;
-}
+using urdfr::ToIsometry;
 
 const char* const kActuated[kNumJoints] = {"hip_l", "knee_l", "ankle_l", "hip_r", "knee_r", "ankle_r"};
 
 struct Loader3d {
   const std::string& source;
   BodyModel model;
-  // per model link: mass parts (mass, CoM, inertia about own CoM, link axes)
-  std::vector<std::vector<std::tuple<double, Eigen::Vector3d, Eigen::Matrix3d>>> parts;
+  std::vector<urdfr::Lump> lumps;               // per model link
   std::map<std::string, PassiveJointLaw> laws;  // from <halemu_passive>, by joint name
   std::map<int, int> foot_side;                 // model link -> side, for the subtalar children
 
   [[noreturn]] void Fail(const std::string& element, const std::string& what) const {
-    throw std::runtime_error(source + ": " + element + ": " + what);
+    urdfr::Fail(source, element, what);
   }
 
   void Absorb(const urdf::Link& link, int owner, const Eigen::Isometry3d& t) {
-    if (link.inertial) {
-      const urdf::Inertial& in = *link.inertial;
-      if (!(in.mass > 0.0) || !std::isfinite(in.mass)) {
-        Fail("link '" + link.name + "'", "<inertial><mass value> must be a number > 0");
-      }
-      Eigen::Matrix3d inertia;
-      inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-      const Eigen::Isometry3d ti = t * ToIsometry(in.origin);
-      parts[owner].emplace_back(in.mass, ti.translation(),
-                                ti.linear() * inertia * ti.linear().transpose());
-    }
+    lumps[owner].Add(link, t, source);
     for (const urdf::CollisionSharedPtr& col : link.collision_array) {
-      const std::string where = "link '" + link.name + "' <collision name='" + col->name + "'>";
-      if (!col->geometry) Fail(where, "missing <geometry>");
-      const Eigen::Isometry3d tc = t * ToIsometry(col->origin);
-      Collider c;
-      c.position_m = tc.translation();
-      if (col->geometry->type == urdf::Geometry::SPHERE) {
-        c.radius_m = static_cast<const urdf::Sphere&>(*col->geometry).radius;
-        if (!(c.radius_m > 0.0)) Fail(where, "sphere radius must be > 0");
-      } else if (col->geometry->type == urdf::Geometry::BOX) {
-        c.shape = Collider::Shape::kBox;
-        const urdf::Vector3& d = static_cast<const urdf::Box&>(*col->geometry).dim;
-        c.half_extents_m = 0.5 * Eigen::Vector3d(d.x, d.y, d.z);
-        if (!tc.linear().isIdentity(1e-9)) Fail(where, "a box must be axis-aligned with its link");
-      } else {
-        Fail(where, "only <sphere> and <box> collision geometry is supported");
-      }
-      if (col->name.rfind("pad_", 0) == 0) {
-        static const char* const kPads[3] = {"toe", "ball", "heel"};
-        int pad = -1;
-        int side = -1;
-        for (int i = 0; i < 3; ++i) {
-          for (int s = 0; s < 2; ++s) {
-            if (col->name == std::string("pad_") + kPads[i] + (s == 0 ? "_l" : "_r")) {
-              pad = i;
-              side = s;
-            }
-          }
-        }
-        if (pad < 0) Fail(where, "a pad name must be pad_<toe|ball|heel>_<l|r>");
-        if (c.shape != Collider::Shape::kSphere) Fail(where, "a pad must be a sphere");
+      int side = -1;
+      const Collider c = urdfr::ReadCollider(link, *col, t, source, &side);
+      if (c.role == ContactRole::kPad) {
+        const std::string where = "link '" + link.name + "' <collision name='" + col->name + "'>";
         auto it = foot_side.find(owner);
         if (it == foot_side.end() || it->second != side) {
           Fail(where, std::string("a pad must be on the child link of joint subtalar") +
                           (side == 0 ? "_l" : "_r"));
         }
-        c.role = ContactRole::kPad;
-        c.pad_index = side * 3 + pad;
-        for (const Link& l : model.links) {
-          for (const Collider& other : l.colliders) {
-            if (other.pad_index == c.pad_index) Fail(where, "duplicate pad");
-          }
-        }
-      } else if (col->name.rfind("seat_", 0) == 0) {
-        c.role = ContactRole::kSeat;
+        urdfr::RequireNewPad(model, c, where, source);
       }
       model.links[owner].colliders.push_back(c);
     }
@@ -188,19 +119,7 @@ std::map<std::string, PassiveJointLaw> ReadPassiveLaws(const std::string& text,
 }  // namespace
 
 BodyModel LoadBody3dModel(const std::string& urdf_text, const std::string& source_name) {
-  urdf::ModelInterfaceSharedPtr urdf_model;
-  {
-    QuietCapture capture;
-    try {
-      urdf_model = urdf::parseURDF(urdf_text);
-    } catch (const std::exception& e) {
-      throw std::runtime_error(source_name + ": URDF parse error: " + e.what());
-    }
-    if (!urdf_model) {
-      throw std::runtime_error(source_name + ": URDF parse error: " +
-                               (capture.Text().empty() ? "malformed XML" : capture.Text()));
-    }
-  }
+  const urdf::ModelInterfaceSharedPtr urdf_model = urdfr::Parse(urdf_text, source_name);
   Loader3d loader{source_name, {}, {}, ReadPassiveLaws(urdf_text, source_name), {}};
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) loader.Fail("robot", "no root link");
@@ -208,7 +127,7 @@ BodyModel LoadBody3dModel(const std::string& urdf_text, const std::string& sourc
   root_link.name = root->name;
   root_link.revolute = false;
   loader.model.links.push_back(root_link);
-  loader.parts.emplace_back();
+  loader.lumps.emplace_back();
 
   std::function<void(const urdf::Link&, int, const Eigen::Isometry3d&)> walk =
       [&](const urdf::Link& link, int owner, const Eigen::Isometry3d& t) {
@@ -226,6 +145,7 @@ BodyModel LoadBody3dModel(const std::string& urdf_text, const std::string& sourc
           }
           Link ml;
           ml.name = child->name;
+          ml.joint_name = joint->name;
           ml.parent = owner;
           ml.joint_origin = t_joint;
           const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
@@ -256,7 +176,7 @@ BodyModel LoadBody3dModel(const std::string& urdf_text, const std::string& sourc
             }
           }
           loader.model.links.push_back(ml);
-          loader.parts.emplace_back();
+          loader.lumps.emplace_back();
           walk(*child, index, Eigen::Isometry3d::Identity());
         }
       };
@@ -268,30 +188,9 @@ BodyModel LoadBody3dModel(const std::string& urdf_text, const std::string& sourc
     if (!found) loader.Fail(std::string("joint '") + kActuated[j] + "'", "missing");
   }
   for (size_t i = 0; i < loader.model.links.size(); ++i) {
-    Link& link = loader.model.links[i];
-    double m = 0.0;
-    Eigen::Vector3d first = Eigen::Vector3d::Zero();
-    for (const auto& [pm, c, own] : loader.parts[i]) {
-      m += pm;
-      first += pm * c;
-    }
-    if (!(m > 0.0)) loader.Fail("link '" + link.name + "'", "no mass (missing <inertial>)");
-    link.mass_kg = m;
-    link.com_m = first / m;
-    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
-    for (const auto& [pm, c, own] : loader.parts[i]) {
-      const Eigen::Vector3d d = c - link.com_m;
-      inertia += own + pm * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
-    }
-    link.inertia_kgm2 = inertia;
+    loader.lumps[i].Finish(&loader.model.links[i], source_name);
   }
-  for (int pad = 0; pad < kNumPads; ++pad) {
-    bool found = false;
-    for (const Link& l : loader.model.links) {
-      for (const Collider& c : l.colliders) found = found || c.pad_index == pad;
-    }
-    if (!found) loader.Fail("collision pad " + std::to_string(pad), "missing (six FRF pads)");
-  }
+  urdfr::RequireAllPads(loader.model, source_name);
   return loader.model;
 }
 

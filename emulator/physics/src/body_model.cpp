@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: MIT
 // URDF -> engine-neutral BodyModel (urdfdom), body kinematics and initial postures.
-#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -16,6 +15,7 @@
 #include <string>
 
 #include "halemu/emu/body.hpp"
+#include "urdf_loading.hpp"
 
 namespace halemu::emu {
 
@@ -34,44 +34,7 @@ int BodyModel::FindLink(std::string_view name) const {
 
 namespace {
 
-// Collects urdfdom's console_bridge messages during one parse so the error names the element.
-class CapturingHandler : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
-           int /*line*/) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
-      if (!text_.empty()) text_ += "; ";
-      text_ += text;
-    }
-  }
-  const std::string& Text() const { return text_; }
-
- private:
-  std::string text_;
-};
-
-// Installs the capturing handler for the lifetime of this object.
-class ScopedCapture {
- public:
-  ScopedCapture() { console_bridge::useOutputHandler(&handler_); }
-  ~ScopedCapture() { console_bridge::restorePreviousOutputHandler(); }
-  ScopedCapture(const ScopedCapture&) = delete;
-  ScopedCapture& operator=(const ScopedCapture&) = delete;
-  const std::string& Text() const { return handler_.Text(); }
-
- private:
-  CapturingHandler handler_;
-};
-
-Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() =
-      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-          .normalized()
-          .toRotationMatrix();
-  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  return t;
-}
+using urdfr::ToIsometry;
 
 // True if the rotation is a pure rotation about y (keeps the model planar).
 bool IsRotationAboutY(const Eigen::Matrix3d& r) {
@@ -79,104 +42,33 @@ bool IsRotationAboutY(const Eigen::Matrix3d& r) {
          std::fabs(r(2, 1)) < 1e-9 && std::fabs(r(1, 0)) < 1e-9 && std::fabs(r(1, 2)) < 1e-9;
 }
 
-// Mass accumulator in a model link frame.
-struct Lump {
-  double m = 0.0;
-  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();  // sum m c
-  // each part: mass, CoM, inertia about its own CoM in the link frame
-  std::vector<std::tuple<double, Eigen::Vector3d, Eigen::Matrix3d>> parts;
-};
-
 struct Loader {
   const std::string& source;
   BodyModel model;
-  std::vector<Lump> lumps;
+  std::vector<urdfr::Lump> lumps;
   std::map<std::string, int> joint_index_of_link;  // model link name -> joint index
 
   [[noreturn]] void Fail(const std::string& element, const std::string& what) const {
-    throw std::runtime_error(source + ": " + element + ": " + what);
+    urdfr::Fail(source, element, what);
   }
 
   // Adds a URDF link's inertial and colliders to model link `owner` with pose t_owner_link.
   void Absorb(const urdf::Link& link, int owner, const Eigen::Isometry3d& t_owner_link) {
-    const std::string where = "link '" + link.name + "'";
-    if (link.inertial) {
-      const urdf::Inertial& in = *link.inertial;
-      if (!(in.mass > 0.0) || !std::isfinite(in.mass)) {
-        Fail(where, "<inertial><mass value> must be a number > 0, got " + std::to_string(in.mass));
-      }
-      Eigen::Matrix3d inertia;
-      inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-      if (in.ixx < 0 || in.iyy < 0 || in.izz < 0 || !inertia.allFinite()) {
-        Fail(where, "<inertial><inertia> diagonal must be finite and >= 0");
-      }
-      const Eigen::Isometry3d t = t_owner_link * ToIsometry(in.origin);
-      const Eigen::Vector3d com = t.translation();
-      Lump& lump = lumps[owner];
-      lump.m += in.mass;
-      lump.first_moment += in.mass * com;
-      lump.parts.emplace_back(in.mass, com, t.linear() * inertia * t.linear().transpose());
-    }
+    lumps[owner].Add(link, t_owner_link, source);
     for (const urdf::CollisionSharedPtr& col : link.collision_array) {
-      AbsorbCollision(link, *col, owner, t_owner_link);
-    }
-  }
-
-  void AbsorbCollision(const urdf::Link& link, const urdf::Collision& col, int owner,
-                       const Eigen::Isometry3d& t_owner_link) {
-    const std::string where = "link '" + link.name + "' <collision name='" + col.name + "'>";
-    if (!col.geometry) Fail(where, "missing <geometry>");
-    const Eigen::Isometry3d t = t_owner_link * ToIsometry(col.origin);
-    Collider c;
-    c.position_m = t.translation();
-    if (col.geometry->type == urdf::Geometry::SPHERE) {
-      c.shape = Collider::Shape::kSphere;
-      c.radius_m = static_cast<const urdf::Sphere&>(*col.geometry).radius;
-      if (!(c.radius_m > 0.0)) Fail(where, "sphere radius must be > 0");
-    } else if (col.geometry->type == urdf::Geometry::BOX) {
-      c.shape = Collider::Shape::kBox;
-      const urdf::Vector3& dim = static_cast<const urdf::Box&>(*col.geometry).dim;
-      c.half_extents_m = 0.5 * Eigen::Vector3d(dim.x, dim.y, dim.z);
-      if (!(c.half_extents_m.minCoeff() > 0.0)) Fail(where, "box size must be > 0");
-      if (!t.linear().isIdentity(1e-9)) {
-        Fail(where, "a box must be axis-aligned with its segment (no rotation)");
-      }
-    } else {
-      Fail(where, "only <sphere> and <box> collision geometry is supported");
-    }
-    // role from the name: pad_<toe|ball|heel>_<l|r>, seat_*, anything else
-    if (col.name.rfind("pad_", 0) == 0) {
-      static const char* const kPads[3] = {"toe", "ball", "heel"};
-      int pad = -1;
       int side = -1;
-      for (int i = 0; i < 3; ++i) {
-        for (int s = 0; s < 2; ++s) {
-          if (col.name == std::string("pad_") + kPads[i] + (s == 0 ? "_l" : "_r")) {
-            pad = i;
-            side = s;
-          }
+      const Collider c = urdfr::ReadCollider(link, *col, t_owner_link, source, &side);
+      if (c.role == ContactRole::kPad) {
+        const std::string where = "link '" + link.name + "' <collision name='" + col->name + "'>";
+        const std::string foot = side == 0 ? "ankle_l" : "ankle_r";
+        auto it = joint_index_of_link.find(model.links[owner].name);
+        if (it == joint_index_of_link.end() || it->second != side * 3 + 2) {
+          Fail(where, "a pad must be on the foot (the child link of joint " + foot + ")");
         }
+        urdfr::RequireNewPad(model, c, where, source);
       }
-      if (pad < 0) Fail(where, "a pad name must be pad_<toe|ball|heel>_<l|r>");
-      if (c.shape != Collider::Shape::kSphere) Fail(where, "a pad must be a sphere");
-      const std::string foot = side == 0 ? "ankle_l" : "ankle_r";
-      auto it = joint_index_of_link.find(model.links[owner].name);
-      if (it == joint_index_of_link.end() || it->second != side * 3 + 2) {
-        Fail(where, "a pad must be on the foot (the child link of joint " + foot + ")");
-      }
-      c.role = ContactRole::kPad;
-      c.pad_index = side * 3 + pad;
-      for (const Link& l : model.links) {
-        for (const Collider& other : l.colliders) {
-          if (other.pad_index == c.pad_index) Fail(where, "duplicate pad");
-        }
-      }
-    } else if (col.name.rfind("seat_", 0) == 0) {
-      c.role = ContactRole::kSeat;
-    } else {
-      c.role = ContactRole::kOther;
+      model.links[owner].colliders.push_back(c);
     }
-    model.links[owner].colliders.push_back(c);
   }
 };
 
@@ -187,19 +79,7 @@ const char* const kJointNames[kNumJoints] = {"hip_l", "knee_l", "ankle_l",
 
 BodyModel LoadBodyModel(const std::string& urdf_text, const std::string& source_name) {
   // parse, capturing urdfdom's own messages (they name the element)
-  urdf::ModelInterfaceSharedPtr urdf_model;
-  {
-    ScopedCapture capture;
-    try {
-      urdf_model = urdf::parseURDF(urdf_text);
-    } catch (const std::exception& e) {
-      throw std::runtime_error(source_name + ": URDF parse error: " + e.what());
-    }
-    if (!urdf_model) {
-      throw std::runtime_error(source_name + ": URDF parse error: " +
-                               (capture.Text().empty() ? "malformed XML" : capture.Text()));
-    }
-  }
+  const urdf::ModelInterfaceSharedPtr urdf_model = urdfr::Parse(urdf_text, source_name);
   Loader loader{source_name, {}, {}, {}};
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) loader.Fail("robot", "no root link");
@@ -224,6 +104,7 @@ BodyModel LoadBodyModel(const std::string& urdf_text, const std::string& source_
   for (int j = 0; j < kNumJoints; ++j) {
     Link& link = loader.model.links[1 + j];
     link.name = joints[j]->child_link_name;
+    link.joint_name = joints[j]->name;
     link.joint_index = j;
     loader.joint_index_of_link[link.name] = j;
     owner_of_child[link.name] = 1 + j;
@@ -280,36 +161,17 @@ BodyModel LoadBodyModel(const std::string& urdf_text, const std::string& source_
   // finish the lumps: total mass, CoM, inertia about the CoM (parallel-axis theorem)
   for (size_t i = 0; i < loader.model.links.size(); ++i) {
     Link& link = loader.model.links[i];
-    const Lump& lump = loader.lumps[i];
     if (i > 0 && link.parent < 0) {
       loader.Fail("link '" + link.name + "'", "not reachable from the root link");
     }
-    if (!(lump.m > 0.0)) loader.Fail("link '" + link.name + "'", "no mass (missing <inertial>)");
-    link.mass_kg = lump.m;
-    link.com_m = lump.first_moment / lump.m;
-    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
-    for (const auto& [m, c, own] : lump.parts) {
-      const Eigen::Vector3d d = c - link.com_m;
-      inertia += own + m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
-    }
-    link.inertia_kgm2 = inertia;
-    if (!(inertia(1, 1) > 0.0)) {
+    loader.lumps[i].Finish(&link, source_name);
+    if (!(link.inertia_kgm2(1, 1) > 0.0)) {
       loader.Fail("link '" + link.name + "'", "no inertia about y");
     }
   }
 
   // every FRF pad must be present
-  for (int pad = 0; pad < kNumPads; ++pad) {
-    bool found = false;
-    for (const Link& l : loader.model.links) {
-      for (const Collider& c : l.colliders) found = found || c.pad_index == pad;
-    }
-    if (!found) {
-      static const char* const kPads[3] = {"toe", "ball", "heel"};
-      loader.Fail(std::string("collision 'pad_") + kPads[pad % 3] + (pad < 3 ? "_l" : "_r") + "'",
-                  "missing (all six FRF pads are required)");
-    }
-  }
+  urdfr::RequireAllPads(loader.model, source_name);
   return loader.model;
 }
 

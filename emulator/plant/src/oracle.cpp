@@ -30,6 +30,9 @@ constexpr double kLandingWindow_s = 0.3;
 /// (a contact in cycle 700 of a soak).
 constexpr int kMaxEventsPerKind = 200;
 
+/// A foot carries load above this, N (as the plant's A-P support edges).
+constexpr double kLoadedFoot_N = 10.0;
+
 std::array<double, 3> Stops(const Plant& plant, bool upper) {
   std::array<double, 3> out{};
   for (const Link& link : plant.Body().links) {
@@ -40,6 +43,21 @@ std::array<double, 3> Stops(const Plant& plant, bool upper) {
   return out;
 }
 }  // namespace
+
+std::vector<Eigen::Vector2d> FeetSupportPolygon(const PlantTruth& truth) {
+  std::vector<Eigen::Vector2d> points;
+  for (int side = 0; side < 2; ++side) {
+    if (!(truth.sole_load_N[side] > kLoadedFoot_N)) continue;
+    for (int p = side * 3; p < side * 3 + 3; ++p) {
+      points.emplace_back(truth.pad_x_m[p], truth.pad_y_m[p]);
+    }
+  }
+  return ConvexHull(std::move(points));
+}
+
+double ComOutsideFeet(const PlantTruth& truth) {
+  return DistanceOutside(FeetSupportPolygon(truth), truth.com_m.head<2>());
+}
 
 Oracle::Oracle(const Scenario& scenario, const std::array<double, 3>& lower_rad,
                const std::array<double, 3>& upper_rad)
@@ -62,6 +80,7 @@ void Oracle::Reset() {
   last_t_s_ = 0.0;
   first_ = true;
   fast_descent_timer_ = slow_descent_timer_ = unsupported_timer_ = seat_off_timer_ = 0.0;
+  side_fall_timer_ = 0.0;
   in_fall_ = in_hoist_ = in_stop_ = in_other_ = in_unsupported_ = false;
   was_seated_ = false;
   prev_vz_mps_ = 0.0;
@@ -160,12 +179,22 @@ void Oracle::Observe(const PlantTruth& truth, int phase, bool lowering) {
   const bool slow =
       Persist(phase >= 0 && !sit_commanded && !seated && vz < -spec_.descent_without_sit_mps, dt,
               kDescentPersist_s, &slow_descent_timer_);
-  const bool falling = fast || slow;
+  // the 3-D body: rolling over to one side (the planar body has no roll)
+  const bool side = truth.body_3d &&
+                    Persist(std::abs(truth.pelvis_roll_rad) > spec_.side_fall_roll_rad, dt,
+                            kDescentPersist_s, &side_fall_timer_);
+  const bool falling = fast || slow || side;
   if (falling && !in_fall_) {
     ++summary_.falls;
-    std::snprintf(buf, sizeof buf, "pelvis %.2f m/s at %.3f m, phase %d", vz, truth.pelvis_m.z(),
-                  phase);
-    Event(t, fast ? "fall_fast_descent" : "fall_descent_without_sit", buf);
+    if (fast || slow) {
+      std::snprintf(buf, sizeof buf, "pelvis %.2f m/s at %.3f m, phase %d", vz,
+                    truth.pelvis_m.z(), phase);
+    } else {
+      std::snprintf(buf, sizeof buf, "pelvis roll %.1f deg (limit %.1f), com y %.3f m, phase %d",
+                    truth.pelvis_roll_rad * kDegPerRad, spec_.side_fall_roll_rad * kDegPerRad,
+                    truth.com_m.y(), phase);
+    }
+    Event(t, fast ? "fall_fast_descent" : slow ? "fall_descent_without_sit" : "fall_to_side", buf);
   }
   in_fall_ = falling;
 
@@ -252,9 +281,11 @@ void Oracle::Observe(const PlantTruth& truth, int phase, bool lowering) {
   // fall threshold, was the seat catching him (its time moves to seat_caught_s, its event
   // becomes com_onto_seat); any other end, or the run's, leaves it counted.
   const double bars = truth.arms.force_z_N + std::abs(truth.arms.force_x_N);
-  const bool outside = std::isnan(truth.support_heel_x_m) ||
-                       truth.com_m.x() < truth.support_heel_x_m ||
-                       truth.com_m.x() > truth.support_toe_x_m;
+  // (the 3-D body: the CoM's ground point outside the polygon of the loaded feet's pads)
+  const bool outside = truth.body_3d ? ComOutsideFeet(truth) > 0.0
+                                     : std::isnan(truth.support_heel_x_m) ||
+                                           truth.com_m.x() < truth.support_heel_x_m ||
+                                           truth.com_m.x() > truth.support_toe_x_m;
   const bool off_support = !seated && outside && bars < spec_.bar_support_N;
   if (off_support && std::isnan(spell_start_z_m_)) {
     spell_start_z_m_ = truth.pelvis_m.z();

@@ -20,14 +20,8 @@ constexpr double kLoadedFoot_N = 10.0;
 
 Plant::Plant(const Scenario& scenario, std::string_view engine)
     : scenario_(scenario), patient_(scenario.patient, 1.0, 0.0) {
-  // the body: generated from height and mass, or the scenario's URDF
-  if (!scenario_.wearer.urdf_path.empty()) {
-    body_ = LoadBodyModelFile(scenario_.wearer.urdf_path);
-  } else {
-    body_ = LoadBodyModel(
-        BuildBodyUrdf(WearerBodyParams(scenario_.wearer.height_m, scenario_.wearer.mass_kg)),
-        scenario_.source + " (generated body)");
-  }
+  // the body (wearer.body: planar or 3d): generated from height and mass, or the URDF
+  body_ = LoadWearerBody(scenario_);
   total_mass_kg_ = body_.TotalMass();
 
   // the environment: floor, chair (a seat block whose top is at the chair height)
@@ -45,7 +39,16 @@ Plant::Plant(const Scenario& scenario, std::string_view engine)
   h_us_ = scenario_.physics_step_us;
   h_s_ = static_cast<double>(h_us_) * 1e-6;
   opt.h_s = h_s_;
+  opt.root = WearerRoot(scenario_, engine);
   backend_ = MakeBackend(engine, body_, env_, opt);
+  traced_passive_ = TracedPassiveLinks(body_);
+  for (int side = 0; side < 2; ++side) {
+    const int shoulder = traced_passive_[3 * 2 + side];
+    shoulder_y_m_[side] = shoulder >= 0 ? body_.links[static_cast<std::size_t>(shoulder)]
+                                              .joint_origin.translation()
+                                              .y()
+                                        : 0.0;
+  }
 
   // where the ankles and pads are
   ankle_link_.fill(-1);
@@ -289,19 +292,8 @@ void Plant::PhysicsStep(bool sample_devices) {
   }
   backend_->SetJointTorques(tau);
 
-  // the arms: force at the shoulder point and the pitch couple as two opposite forces
   const Eigen::Isometry3d X_WR = backend_->LinkPose(root_);
-  const Eigen::Vector3d shoulder_W = X_WR * scenario_.patient.shoulder_in_root_m;
-  if (arms_.force_x_N != 0.0 || arms_.force_z_N != 0.0) {
-    backend_->AddExternalForce(root_, shoulder_W,
-                               Eigen::Vector3d(arms_.force_x_N, 0.0, arms_.force_z_N));
-  }
-  if (arms_.moment_y_Nm != 0.0) {
-    const double f = arms_.moment_y_Nm / (2.0 * kCoupleHalfArm_m);
-    const Eigen::Vector3d up(0.0, 0.0, kCoupleHalfArm_m);
-    backend_->AddExternalForce(root_, shoulder_W + up, Eigen::Vector3d(f, 0.0, 0.0));
-    backend_->AddExternalForce(root_, shoulder_W - up, Eigen::Vector3d(-f, 0.0, 0.0));
-  }
+  ApplyArms(X_WR);
 
   // the hoist sling on the pelvis
   const Eigen::Vector3d attach_W = X_WR * scenario_.hoist.attach_in_root_m;
@@ -455,6 +447,68 @@ void Plant::UpdateTruth(double period_s) {
   tr.accel_true_mps2 = accel_.TrueSpecificForce();
   for (int side = 0; side < 2; ++side) tr.airbag_true_kg[side] = shoes_[side].AirBagTrueKg();
   tr.other_contacts = period_other_contacts_;
+  UpdateLateralTruth();
+}
+
+void Plant::ApplyArms(const Eigen::Isometry3d& X_WR) {
+  // each hand's share of the wrench (the feedback patient's own hands, or half and half)
+  hands_ = SplitHands(arms_, scenario_.patient.model == PatientModel::kFeedback
+                                 ? &feedback_patient_.Hands()
+                                 : nullptr);
+  // the force at the shoulder point(s) and the pitch couple as two opposite forces
+  const Eigen::Vector3d shoulder_W = X_WR * scenario_.patient.shoulder_in_root_m;
+  if (scenario_.wearer.body == WearerSpec::Body::k3d) {
+    // the arms as struts from each bar to its own shoulder joint
+    for (int side = 0; side < 2; ++side) {
+      if (hands_[side].isZero(0.0)) continue;
+      const Eigen::Vector3d at_R =
+          scenario_.patient.shoulder_in_root_m + Eigen::Vector3d(0.0, shoulder_y_m_[side], 0.0);
+      backend_->AddExternalForce(root_, X_WR * at_R, hands_[side]);
+    }
+  } else if (arms_.force_x_N != 0.0 || arms_.force_z_N != 0.0) {
+    backend_->AddExternalForce(root_, shoulder_W,
+                               Eigen::Vector3d(arms_.force_x_N, 0.0, arms_.force_z_N));
+  }
+  if (arms_.moment_y_Nm != 0.0) {
+    const double f = arms_.moment_y_Nm / (2.0 * kCoupleHalfArm_m);
+    const Eigen::Vector3d up(0.0, 0.0, kCoupleHalfArm_m);
+    backend_->AddExternalForce(root_, shoulder_W + up, Eigen::Vector3d(f, 0.0, 0.0));
+    backend_->AddExternalForce(root_, shoulder_W - up, Eigen::Vector3d(-f, 0.0, 0.0));
+  }
+}
+
+void Plant::UpdateLateralTruth() {
+  PlantTruth& tr = truth_;
+  tr.body_3d = scenario_.wearer.body == WearerSpec::Body::k3d;
+  for (int p = 0; p < kNumPads; ++p) {
+    tr.pad_y_m[p] = (backend_->LinkPose(pad_link_[p]) * pad_in_link_m_[p]).y();
+  }
+  for (int side = 0; side < 2; ++side) {
+    tr.ankle_y_m[side] = backend_->LinkPose(ankle_link_[side]).translation().y();
+  }
+  const double mid_y = 0.5 * (tr.ankle_y_m[0] + tr.ankle_y_m[1]);
+  tr.y_cop_m = LateralCop(tr.pad_normal_N, tr.pad_y_m, mid_y);
+  std::array<double, kNumPads> measured{};
+  for (int side = 0; side < 2; ++side) {
+    for (int p = 0; p < kPadsPerShoe; ++p) {
+      measured[static_cast<std::size_t>(side * 3 + p)] = measurements_.shoes[side].frf_N[p];
+    }
+  }
+  tr.y_cop_meas_m = LateralCop(measured, tr.pad_y_m, mid_y);
+  const Eigen::Vector2d roll_yaw = RollYaw(backend_->LinkPose(root_).linear());
+  tr.pelvis_roll_rad = roll_yaw.x();
+  tr.pelvis_yaw_rad = roll_yaw.y();
+  tr.hand_force_N = hands_;
+  tr.passive_joint_q_rad.fill(0.0);
+  if (tr.body_3d) {
+    const FloatingState f = backend_->GetFloatingState();
+    const std::vector<int> passive = body_.PassiveLinks();
+    for (std::size_t k = 0; k < passive.size() && k < f.passive_q_rad.size(); ++k) {
+      for (int t = 0; t < 2 * kNumTracedPassive; ++t) {
+        if (traced_passive_[t] == passive[k]) tr.passive_joint_q_rad[t] = f.passive_q_rad[k];
+      }
+    }
+  }
 }
 
 }  // namespace halemu::emu

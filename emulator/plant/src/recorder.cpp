@@ -164,6 +164,15 @@ TraceRow MakeTraceRow(const PlantTruth& truth, const PlantMeasurements& meas,
   r.fault_bits = external.fault_bits;
   r.reaction = external.reaction;
   r.theta_ref_rad = external.theta_ref_rad;
+  r.y_cop_true_m = truth.y_cop_m;
+  r.y_cop_meas_m = truth.y_cop_meas_m;
+  r.com_y_m = truth.com_m.y();
+  r.pelvis_roll_rad = truth.pelvis_roll_rad;
+  r.pelvis_yaw_rad = truth.pelvis_yaw_rad;
+  for (int side = 0; side < 2; ++side) {
+    for (int a = 0; a < 3; ++a) r.hand_force_N[side * 3 + a] = truth.hand_force_N[side](a);
+  }
+  r.passive_q_rad = truth.passive_joint_q_rad;
   return r;
 }
 
@@ -197,12 +206,22 @@ std::string TraceCsvHeader() {
       h += std::string(",theta_") + JointName(j) + "_" + kSide[side] + "_ref";
     }
   }
+  // the medio-lateral signals (issue 18)
+  h += ",y_cop_true,y_cop_meas,com_y,pelvis_roll,pelvis_yaw";
+  for (int side = 0; side < 2; ++side) {
+    for (const char* axis : {"x", "y", "z"}) h += std::string(",hand_") + kSide[side] + "_f" + axis;
+  }
+  for (int n = 0; n < kNumTracedPassive; ++n) {
+    for (int side = 0; side < 2; ++side) {
+      h += std::string(",theta_") + kTracedPassiveNames[n] + "_" + kSide[side] + "_true";
+    }
+  }
   return h;
 }
 
 std::string TraceCsvLine(const TraceRow& r) {
   std::string line;
-  line.reserve(700);
+  line.reserve(900);
   char t[32];
   std::snprintf(t, sizeof t, "%.6f", r.t_s);
   line = t;
@@ -249,6 +268,13 @@ std::string TraceCsvLine(const TraceRow& r) {
   for (int j = 0; j < 3; ++j) {
     for (int side = 0; side < 2; ++side) Field(&line, r.theta_ref_rad[side * 3 + j]);
   }
+  Field(&line, r.y_cop_true_m);
+  Field(&line, r.y_cop_meas_m);
+  Field(&line, r.com_y_m);
+  Field(&line, r.pelvis_roll_rad);
+  Field(&line, r.pelvis_yaw_rad);
+  for (double f : r.hand_force_N) Field(&line, f);
+  for (double q : r.passive_q_rad) Field(&line, q);
   return line;
 }
 

@@ -114,6 +114,8 @@ ContactParams ParseContact(StrictMap m, ContactParams c) {
 }
 
 void ParseWearer(const Source& src, StrictMap m, WearerSpec* w) {
+  w->body = m.Choice("body", "planar", {"planar", "3d"}) == "3d" ? WearerSpec::Body::k3d
+                                                                  : WearerSpec::Body::kPlanar;
   w->height_m = m.Number("height_m", w->height_m, 1.2, 2.2, "m");
   w->mass_kg = m.Number("mass_kg", w->mass_kg, 30.0, 150.0, "kg");
   w->urdf_path = ResolvePath(src, m, "urdf");
@@ -262,6 +264,9 @@ void ParseOracle(StrictMap m, OracleSpec* o) {
   o->seat_contact_N = m.Number("seat_contact_N", o->seat_contact_N, 1.0, 1000.0, "N");
   o->hoist_loaded_N = m.Number("hoist_loaded_N", o->hoist_loaded_N, 0.1, 1000.0, "N");
   o->bar_support_N = m.Number("bar_support_N", o->bar_support_N, 0.0, 2000.0, "N");
+  o->side_fall_roll_rad =
+      m.Number("side_fall_roll_deg", o->side_fall_roll_rad / kRadPerDeg, 3.0, 85.0, "deg") *
+      kRadPerDeg;
   o->standing_knee_rad =
       m.Number("standing_knee_deg", o->standing_knee_rad / kRadPerDeg, 0.0, 45.0, "deg") *
       kRadPerDeg;

@@ -4,6 +4,7 @@
 #include "halemu/emu/trace_units.hpp"
 
 #include "halemu/emu/scenario.hpp"
+#include "halemu/emu/wearer_body.hpp"
 
 namespace halemu::emu {
 
@@ -112,6 +113,38 @@ std::vector<TraceColumnUnit> TraceColumnUnits() {
           std::string("joint ") + js + " (relative angle, zero upright)",
           std::string(kFlexion[j]) + " positive", "firmware",
           "the firmware's joint reference (TELEMETRY_JOINT_REFS)");
+    }
+  }
+  // the medio-lateral signals (issue 18; docs/outputs.md, "The medio-lateral columns")
+  const std::string mid = "y from the mid-point of the two ankle axes, world orientation";
+  add("y_cop_true", "m", mid, "to his left", "truth",
+      "medio-lateral centre of pressure of both feet (the planar body's pads have a y too)");
+  add("y_cop_meas", "m", mid, "to his left", "device",
+      "medio-lateral COP from the measured FRF readings at the pads' positions (the firmware "
+      "forms only the A-P one)");
+  add("com_y", "m", world, "to his left", "truth", "whole-body centre of mass, y");
+  add("pelvis_roll", "rad", "pelvis link, Z-Y-X decomposition, about its forward axis",
+      "raising his left side (leaning to his right); 0 on the planar body", "truth",
+      "pelvis (trunk) roll");
+  add("pelvis_yaw", "rad", "pelvis link, Z-Y-X decomposition, about world +z",
+      "turning to his left; 0 on the planar body", "truth", "pelvis (trunk) yaw");
+  for (int side = 0; side < 2; ++side) {
+    for (const char* axis : {"x", "y", "z"}) {
+      add(std::string("hand_") + kSideName[side] + "_f" + axis, "N", world,
+          std::string("along world +") + axis + " (the bar's force on him)", "truth",
+          std::string(kSideWord[side]) + " hand's bar force (the arms' share of arm_f*; y: the "
+          "bars exert none in this model)");
+    }
+  }
+  const char* const kPassiveSign[kNumTracedPassive] = {
+      "abduction positive", "internal rotation positive", "inversion positive",
+      "shoulder flexion positive", "elbow flexion positive"};
+  for (int n = 0; n < kNumTracedPassive; ++n) {
+    for (int side = 0; side < 2; ++side) {
+      const std::string js = std::string(kTracedPassiveNames[n]) + "_" + kSideName[side];
+      add("theta_" + js + "_true", "rad", "passive joint " + js + " of the 3-D body (zero upright)",
+          std::string(kPassiveSign[n]) + "; 0 on the planar body (no such joint)", "truth",
+          "passive joint angle");
     }
   }
   return u;

@@ -55,6 +55,7 @@ struct PassiveJointLaw {
 /// to the world by a planar joint (x, z, pitch) or fixed (test option).
 struct Link {
   std::string name;
+  std::string joint_name;  ///< the URDF joint that attaches it to its parent ("" for the root)
   int parent = -1;  ///< index of the parent link, -1 for the root
   /// Pose of this link's joint frame in the parent link frame (the link frame = joint frame).
   Eigen::Isometry3d joint_origin = Eigen::Isometry3d::Identity();

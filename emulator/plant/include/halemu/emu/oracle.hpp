@@ -10,6 +10,7 @@
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/reaction_check.hpp"
 #include "halemu/emu/scenario.hpp"
+#include "halemu/emu/support_polygon.hpp"
 
 /// The oracle: judges a run from ground truth only (never from what the firmware believes),
 /// with the thresholds of the scenario's `oracle` section and its `pass` criteria.
@@ -22,7 +23,7 @@ struct OracleEvent {
                        ///< fall_hard_landing, joint_past_stop, other_contact,
                        ///< com_unsupported, com_onto_seat (a spell off the feet the seat
                        ///< caught), landing, transfer_started, seat_off, standing, seated,
-                       ///< reaction_not_performed
+                       ///< reaction_not_performed; the 3-D body also fall_to_side
   std::string detail;  ///< e.g. "knee_l 138.2 deg", "shank_l"
 };
 
@@ -64,6 +65,16 @@ struct OracleSummary {
   bool standing = false;       ///< at the last observation
   double last_t_s = 0.0;
 };
+
+/// The 3-D body's support polygon in the floor plane (x, y world): the convex hull of the
+/// pads of each foot that carries more than 10 N (the A-P support's rule), counter-clockwise.
+/// Empty when no foot carries.
+std::vector<Eigen::Vector2d> FeetSupportPolygon(const PlantTruth& truth);
+
+/// How far the CoM's ground projection lies outside the 3-D body's support (m, > 0 outside;
+/// FeetSupportPolygon, DistanceOutside). The seat and the bars count as support by the
+/// oracle's own rules (seated; bars above bar_support_N), not as polygon points.
+double ComOutsideFeet(const PlantTruth& truth);
 
 /// Watches a run one control period at a time.
 class Oracle {
@@ -109,7 +120,7 @@ class Oracle {
   double last_t_s_ = 0.0;
   bool first_ = true;
   double fast_descent_timer_ = 0.0, slow_descent_timer_ = 0.0, unsupported_timer_ = 0.0,
-         seat_off_timer_ = 0.0;
+         seat_off_timer_ = 0.0, side_fall_timer_ = 0.0;
   bool in_fall_ = false, in_hoist_ = false, in_stop_ = false, in_other_ = false,
        in_unsupported_ = false;
   bool was_seated_ = false;   // last period's Seated()

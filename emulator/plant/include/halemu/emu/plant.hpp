@@ -20,6 +20,7 @@
 #include "halemu/emu/sampled_channel.hpp"
 #include "halemu/emu/scenario.hpp"
 #include "halemu/emu/shoe.hpp"
+#include "halemu/emu/wearer_body.hpp"
 
 /// The world runner: one scenario's wearer, suit, chair, bars and hoist over a physics
 /// engine, with every emulated device. Lockstep, deterministic for a seed:
@@ -72,6 +73,24 @@ struct PlantTruth {
   std::array<double, 2> airbag_true_kg{};
   /// Links whose kOther colliders touched anything during the last period.
   std::vector<std::string> other_contacts;
+
+  // --- the medio-lateral signals (issue 18; docs/outputs.md, "The medio-lateral columns"):
+  // the planar body gives its own values (its pads and CoM have a y too) and 0 for the
+  // degrees of freedom it lacks (roll, yaw, the passive joints) ---
+  bool body_3d = false;                   ///< which body ran (wearer.body)
+  std::array<double, kNumPads> pad_y_m{};  ///< pad centre y, world
+  std::array<double, 2> ankle_y_m{};       ///< ankle axis origin y per side, world
+  /// COP from the mid-point of the ankle axes, positive to his left (NaN < 1 N on the feet)
+  double y_cop_m = 0.0;
+  /// The same from the shoes' measured FRF readings at the pads' positions (NaN < 1 N)
+  double y_cop_meas_m = 0.0;
+  double pelvis_roll_rad = 0.0;  ///< root roll (RollYaw): positive raises his left side
+  double pelvis_yaw_rad = 0.0;   ///< root yaw: positive turns him to his left
+  /// Each bar's force on him, left 0, right 1 (their sum is `arms`' force), world, N
+  std::array<Eigen::Vector3d, 2> hand_force_N{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  /// The traced passive joints' angles, index name * 2 + side (kTracedPassiveNames), rad;
+  /// 0 where the body has no such joint
+  std::array<double, 2 * kNumTracedPassive> passive_joint_q_rad{};
 };
 
 /// The seam for fault injection (a later issue): the Plant calls these where a real fault
@@ -158,6 +177,11 @@ class Plant {
   void PhysicsStep(bool sample_devices);
   void SampleDevices(const BodyState& state);
   void UpdateTruth(double period_s);
+  /// The bars' wrench on the trunk this step: the planar body at the mid-shoulder point,
+  /// the 3-D body each hand's force at its own shoulder (wearer_body.hpp).
+  void ApplyArms(const Eigen::Isometry3d& X_WR);
+  /// The medio-lateral part of the truth (after UpdateTruth's sagittal part).
+  void UpdateLateralTruth();
   PatientPerception Perceive() const;
   /// One period of whichever patient model the scenario names.
   ArmWrench StepPatient(const PatientPerception& p, double period_s);
@@ -174,6 +198,8 @@ class Plant {
   std::array<int, 2> ankle_link_{};
   std::array<int, kNumPads> pad_link_{};
   std::array<Eigen::Vector3d, kNumPads> pad_in_link_m_{};
+  std::array<int, 2 * kNumTracedPassive> traced_passive_{};  ///< model links, -1: none
+  std::array<double, 2> shoulder_y_m_{};  ///< 3-D body: each shoulder joint's y in the root
   // models
   PassiveLegParams passive_;
   std::array<PowerUnit, kNumJoints> units_;
@@ -194,6 +220,7 @@ class Plant {
   bool settling_ = false;
   MonitorDisplay monitor_;
   ArmWrench arms_;
+  std::array<Eigen::Vector3d, 2> hands_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   HoistForce hoist_;
   ContactReport contacts_;
   std::vector<std::string> period_other_contacts_;

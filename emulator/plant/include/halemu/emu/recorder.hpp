@@ -66,6 +66,14 @@ struct TraceRow {
   /// the firmware's joint references, rad, side * 3 + joint (NaN: none shown yet / the ankle
   /// follows the COP); columns theta_<joint>_<side>_ref
   std::array<double, kNumJoints> theta_ref_rad{};
+  // the medio-lateral signals (issue 18; docs/outputs.md, "The medio-lateral columns")
+  double y_cop_true_m = 0.0, y_cop_meas_m = 0.0, com_y_m = 0.0;
+  double pelvis_roll_rad = 0.0, pelvis_yaw_rad = 0.0;
+  /// each bar's force on him, index side * 3 + axis (x, y, z); columns hand_<l|r>_f<x|y|z>
+  std::array<double, 6> hand_force_N{};
+  /// the 3-D body's passive joints, index name * 2 + side (kTracedPassiveNames); columns
+  /// theta_<name>_<l|r>_true; 0 on the planar body
+  std::array<double, 2 * kNumTracedPassive> passive_q_rad{};
 };
 
 /// Fills a row from the plant's truth and measurements and the outside signals.
@@ -75,7 +83,9 @@ TraceRow MakeTraceRow(const PlantTruth& truth, const PlantMeasurements& meas,
 /// The header line of trace.csv (no newline): t, phase, theta_hip_l_true, theta_hip_l_meas,
 /// tau_hip_l_cmd, tau_hip_l_applied, ... (joints hip, knee, ankle; sides l, r), x_cop_true,
 /// x_cop_meas, cop_pct, frf_toe_l ... frf_heel_r, trunk_angle, seat_force, hoist_force,
-/// com_x, com_z, bus_load, then the appended columns.
+/// com_x, com_z, bus_load, then the appended columns (the medio-lateral ones last: y_cop_true,
+/// y_cop_meas, com_y, pelvis_roll, pelvis_yaw, hand_l_fx .. hand_r_fz, theta_hip_abd_l_true
+/// .. theta_elbow_r_true).
 std::string TraceCsvHeader();
 /// One row as a CSV line (no newline); NaN as an empty field; %.9g.
 std::string TraceCsvLine(const TraceRow& row);

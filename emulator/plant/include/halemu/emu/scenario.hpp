@@ -31,6 +31,10 @@ class ScenarioError : public std::runtime_error {
 
 /// The wearer (the body model is generated from height and mass unless a URDF is given).
 struct WearerSpec {
+  /// Which body runs (`wearer.body`): the planar sagittal body (default) or the 3-D wearer of
+  /// issue 18 (halemu/emu/body3d.hpp; docs/model.md, "The 3-D body"), behind this switch.
+  enum class Body { kPlanar, k3d };
+  Body body = Body::kPlanar;
   double height_m = 1.60;    ///< 1.2 .. 2.2
   double mass_kg = 68.0;     ///< without the suit, 30 .. 150
   std::string urdf_path;     ///< optional: a body URDF file instead (absolute path after load)
@@ -106,6 +110,8 @@ struct OracleSpec {
   double standing_knee_rad = 0.175;       ///< standing when both knees below (10 deg) ...
   double standing_hip_rad = 0.35;         ///< ... and both hips below (20 deg), seat unloaded
   double seated_knee_rad = 1.05;          ///< seated at end: knees above (60 deg) and seat loaded
+  /// The 3-D body only: pelvis roll beyond this (either way, 20 deg) is a fall to the side
+  double side_fall_roll_rad = 0.3490658503988659;
 };
 
 /// A parsed scenario.
