@@ -42,6 +42,8 @@ Plant::Plant(const Scenario& scenario, std::string_view engine)
   opt.root = WearerRoot(scenario_, engine);
   backend_ = MakeBackend(engine, body_, env_, opt);
   traced_passive_ = TracedPassiveLinks(body_);
+  arms_3d_ = FindArms(body_);
+  grip_.bar_height_m = 0.53 * scenario_.wearer.height_m;
   for (int side = 0; side < 2; ++side) {
     const int shoulder = traced_passive_[3 * 2 + side];
     shoulder_y_m_[side] = shoulder >= 0 ? body_.links[static_cast<std::size_t>(shoulder)]
@@ -152,7 +154,7 @@ void Plant::Reset(uint64_t seed) {
   } else {
     state = StandingState(body_, env_, 0.0);
   }
-  backend_->SetState(state);
+  PlaceBody(state);
 
   // devices, patient, bookkeeping
   for (auto& u : units_) u.Reset();
@@ -458,7 +460,8 @@ void Plant::ApplyArms(const Eigen::Isometry3d& X_WR) {
   // the force at the shoulder point(s) and the pitch couple as two opposite forces
   const Eigen::Vector3d shoulder_W = X_WR * scenario_.patient.shoulder_in_root_m;
   if (scenario_.wearer.body == WearerSpec::Body::k3d) {
-    // the arms as struts from each bar to its own shoulder joint
+    HoldHandsOnBars(X_WR);
+    // the bars' force: the arms as struts from each bar to its own shoulder joint
     for (int side = 0; side < 2; ++side) {
       if (hands_[side].isZero(0.0)) continue;
       const Eigen::Vector3d at_R =
@@ -474,6 +477,45 @@ void Plant::ApplyArms(const Eigen::Isometry3d& X_WR) {
     const Eigen::Vector3d up(0.0, 0.0, kCoupleHalfArm_m);
     backend_->AddExternalForce(root_, shoulder_W + up, Eigen::Vector3d(f, 0.0, 0.0));
     backend_->AddExternalForce(root_, shoulder_W - up, Eigen::Vector3d(-f, 0.0, 0.0));
+  }
+}
+
+void Plant::PlaceBody(const BodyState& state) {
+  if (scenario_.wearer.body == WearerSpec::Body::k3d) {
+    const FloatingState f = ArmsOnBars(body_, state, grip_);
+    backend_->SetFloatingState(f);
+    // the bars stand under the shoulders as he starts
+    for (int side = 0; side < 2; ++side) {
+      bar_y_m_[side] = (f.root_orientation * arms_3d_[side].shoulder_in_root_m +
+                        f.root_position_m).y();
+    }
+    bar_lateral_N_.fill(0.0);
+  } else {
+    backend_->SetState(state);
+  }
+}
+
+void Plant::HoldHandsOnBars(const Eigen::Isometry3d& X_WR) {
+  const Eigen::Vector3d v_root = backend_->LinkLinearVelocity(root_);
+  const Eigen::Vector3d w_root = backend_->LinkAngularVelocity(root_);
+  for (int side = 0; side < 2; ++side) {
+    const ArmChain& arm = arms_3d_[side];
+    if (arm.upper < 0) continue;
+    const Eigen::Vector3d shoulder_W = X_WR * arm.shoulder_in_root_m;
+    const Eigen::Isometry3d X_WF = backend_->LinkPose(arm.fore);
+    const Eigen::Vector3d hand_W = X_WF * arm.hand_in_fore_m;
+    const Eigen::Vector3d v_hand = backend_->LinkLinearVelocity(arm.fore) +
+                                   backend_->LinkAngularVelocity(arm.fore).cross(
+                                       hand_W - X_WF.translation());
+    const Eigen::Vector3d v_shoulder = v_root + w_root.cross(shoulder_W - X_WR.translation());
+    const Eigen::Vector3d to_grip = BarGripPoint(arm, shoulder_W, bar_y_m_[side], grip_) - hand_W;
+    // x, z: his arm holding its posture (relative to the shoulder); y: the fixed bar
+    Eigen::Vector3d v = v_hand - v_shoulder;
+    v.y() = v_hand.y();
+    const Eigen::Vector3d f = grip_.stiffness_N_per_m * to_grip - grip_.damping_Ns_per_m * v;
+    backend_->AddExternalForce(arm.fore, hand_W, f);
+    backend_->AddExternalForce(root_, shoulder_W, Eigen::Vector3d(-f.x(), 0.0, -f.z()));
+    bar_lateral_N_[side] = f.y();
   }
 }
 
@@ -499,6 +541,9 @@ void Plant::UpdateLateralTruth() {
   tr.pelvis_roll_rad = roll_yaw.x();
   tr.pelvis_yaw_rad = roll_yaw.y();
   tr.hand_force_N = hands_;
+  if (tr.body_3d) {
+    for (int side = 0; side < 2; ++side) tr.hand_force_N[side].y() = bar_lateral_N_[side];
+  }
   tr.passive_joint_q_rad.fill(0.0);
   if (tr.body_3d) {
     const FloatingState f = backend_->GetFloatingState();

@@ -132,8 +132,8 @@ std::vector<TraceColumnUnit> TraceColumnUnits() {
     for (const char* axis : {"x", "y", "z"}) {
       add(std::string("hand_") + kSideName[side] + "_f" + axis, "N", world,
           std::string("along world +") + axis + " (the bar's force on him)", "truth",
-          std::string(kSideWord[side]) + " hand's bar force (the arms' share of arm_f*; y: the "
-          "bars exert none in this model)");
+          std::string(kSideWord[side]) + " hand's bar force: x, z the patient's share of "
+          "arm_fx / arm_fz; y the bar holding his hand sideways (3-D body; 0 on the planar)");
     }
   }
   const char* const kPassiveSign[kNumTracedPassive] = {

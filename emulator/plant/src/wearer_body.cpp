@@ -3,6 +3,7 @@
 // (issue 18): docs/model.md, "The 3-D body"; docs/outputs.md, "The medio-lateral columns".
 #include "halemu/emu/wearer_body.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -68,6 +69,72 @@ std::array<Eigen::Vector3d, 2> SplitHands(const ArmWrench& arms,
   }
   const Eigen::Vector3d half(0.5 * arms.force_x_N, 0.0, 0.5 * arms.force_z_N);
   return {half, half};
+}
+
+std::array<ArmChain, 2> FindArms(const BodyModel& model) {
+  std::array<ArmChain, 2> arms{};
+  for (int side = 0; side < 2; ++side) {
+    const std::string sfx = side == 0 ? "_l" : "_r";
+    ArmChain& a = arms[side];
+    for (std::size_t i = 1; i < model.links.size(); ++i) {
+      if (model.links[i].joint_name == "shoulder" + sfx) a.upper = static_cast<int>(i);
+      if (model.links[i].joint_name == "elbow" + sfx) a.fore = static_cast<int>(i);
+    }
+    if (a.upper < 0 || a.fore < 0 || model.links[static_cast<std::size_t>(a.upper)].parent != 0 ||
+        model.links[static_cast<std::size_t>(a.fore)].parent != a.upper) {
+      a = ArmChain{};
+      continue;
+    }
+    const Link& upper = model.links[static_cast<std::size_t>(a.upper)];
+    const Link& fore = model.links[static_cast<std::size_t>(a.fore)];
+    a.shoulder_in_root_m = upper.joint_origin.translation();
+    a.upper_length_m = fore.joint_origin.translation().norm();
+    for (const Collider& c : fore.colliders) {
+      if (c.role == ContactRole::kOther) a.hand_in_fore_m = c.position_m;  // the hand sphere
+    }
+    a.fore_length_m = a.hand_in_fore_m.norm();
+  }
+  return arms;
+}
+
+Eigen::Vector3d BarGripPoint(const ArmChain& arm, const Eigen::Vector3d& shoulder_W,
+                             double bar_y_m, const BarGrip& grip) {
+  const double reach = grip.reach_fraction * (arm.upper_length_m + arm.fore_length_m);
+  const double drop = shoulder_W.z() - grip.bar_height_m;
+  const double forward = std::abs(drop) < reach ? std::sqrt(reach * reach - drop * drop) : 0.0;
+  return Eigen::Vector3d(shoulder_W.x() + forward, bar_y_m, grip.bar_height_m);
+}
+
+FloatingState ArmsOnBars(const BodyModel& model, const BodyState& state, const BarGrip& grip) {
+  FloatingState f;
+  const Eigen::Isometry3d root = ForwardKinematics(model, state)[0];
+  f.root_position_m = root.translation();
+  f.root_orientation = Eigen::Quaterniond(root.linear());
+  f.root_velocity_mps = Eigen::Vector3d(state.root_vx_mps, 0.0, state.root_vz_mps);
+  f.root_angular_velocity_radps = Eigen::Vector3d(0.0, state.root_pitch_rate_radps, 0.0);
+  f.q_rad = state.q_rad;
+  f.qd_radps = state.qd_radps;
+  const std::vector<int> passive = model.PassiveLinks();
+  f.passive_q_rad.assign(passive.size(), 0.0);
+  f.passive_qd_radps.assign(passive.size(), 0.0);
+  for (const ArmChain& arm : FindArms(model)) {
+    if (arm.upper < 0) continue;
+    // in the arm's sagittal plane: angles from the downward vertical, forward positive; the
+    // trunk's pitch turns the hanging arm back by that much (flexion axes along -y)
+    const Eigen::Vector3d shoulder_W = root * arm.shoulder_in_root_m;
+    const Eigen::Vector3d to_hand = BarGripPoint(arm, shoulder_W, shoulder_W.y(), grip) - shoulder_W;
+    const double l1 = arm.upper_length_m, l2 = arm.fore_length_m;
+    const double d = std::clamp(to_hand.norm(), std::abs(l1 - l2) + 1e-6, l1 + l2 - 1e-6);
+    const double elbow = std::acos(std::clamp((d * d - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0));
+    const double to_target = std::atan2(to_hand.x(), -to_hand.z());
+    const double upper_abs = to_target - std::atan2(l2 * std::sin(elbow), l1 + l2 * std::cos(elbow));
+    const double shoulder = upper_abs + state.root_pitch_rad;
+    for (std::size_t k = 0; k < passive.size(); ++k) {
+      if (passive[k] == arm.upper) f.passive_q_rad[k] = shoulder;
+      if (passive[k] == arm.fore) f.passive_q_rad[k] = elbow;
+    }
+  }
+  return f;
 }
 
 std::array<int, 2 * kNumTracedPassive> TracedPassiveLinks(const BodyModel& model) {

@@ -180,6 +180,11 @@ class Plant {
   /// The bars' wrench on the trunk this step: the planar body at the mid-shoulder point,
   /// the 3-D body each hand's force at its own shoulder (wearer_body.hpp).
   void ApplyArms(const Eigen::Isometry3d& X_WR);
+  /// Teleports the body to the initial state: the planar body as it is, the 3-D body with
+  /// its hands on the bars (ArmsOnBars).
+  void PlaceBody(const BodyState& state);
+  /// The 3-D body: each hand held on its bar (BarGrip: hand-shoulder spring, no net force).
+  void HoldHandsOnBars(const Eigen::Isometry3d& X_WR);
   /// The medio-lateral part of the truth (after UpdateTruth's sagittal part).
   void UpdateLateralTruth();
   PatientPerception Perceive() const;
@@ -200,6 +205,10 @@ class Plant {
   std::array<Eigen::Vector3d, kNumPads> pad_in_link_m_{};
   std::array<int, 2 * kNumTracedPassive> traced_passive_{};  ///< model links, -1: none
   std::array<double, 2> shoulder_y_m_{};  ///< 3-D body: each shoulder joint's y in the root
+  std::array<ArmChain, 2> arms_3d_{};     ///< 3-D body: the arms (upper -1: none)
+  BarGrip grip_;                          ///< 3-D body: how the hands stay on the bars
+  std::array<double, 2> bar_y_m_{};       ///< 3-D body: each bar's y, world
+  std::array<double, 2> bar_lateral_N_{};  ///< 3-D body: each bar's y force on him, this step
   // models
   PassiveLegParams passive_;
   std::array<PowerUnit, kNumJoints> units_;

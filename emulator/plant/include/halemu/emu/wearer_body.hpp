@@ -45,6 +45,45 @@ const char* BodyModelName(WearerSpec::Body body);
 std::array<Eigen::Vector3d, 2> SplitHands(const ArmWrench& arms,
                                           const std::array<HandForce, 2>* feedback_hands);
 
+/// How the 3-D body's hands stay on their parallel bars (issue 18). The bars run along x at
+/// bar_height_m, one under each shoulder's start position (the arms have no ab/adduction, so
+/// the bars are at shoulder width). Each hand is held on its bar by a spring-damper toward
+/// its grip point, the point of the bar at reach_fraction of the arm's length from the
+/// shoulder (slid along the bar with him): along x and z it acts between hand and shoulder
+/// (his arm muscles holding the arm's posture: equal and opposite, no net force on him; the
+/// bars' sagittal force on him is the patient's wrench, at the shoulders); along y it is the
+/// bar itself holding the closed hand (an external force: the bars steady him sideways).
+struct BarGrip {
+  double bar_height_m = 0.85;       ///< 0.53 x stature for the 160 cm trial patient
+  double reach_fraction = 0.92;     ///< shoulder-to-hand distance / (upper arm + forearm)
+  double stiffness_N_per_m = 2000.0;
+  double damping_Ns_per_m = 40.0;
+};
+
+/// The links and lengths of one arm of the 3-D body.
+struct ArmChain {
+  int upper = -1;    ///< the upper arm link (child of shoulder_<s>), -1: no arm
+  int fore = -1;     ///< the forearm link (child of elbow_<s>), carries the hand
+  Eigen::Vector3d shoulder_in_root_m = Eigen::Vector3d::Zero();  ///< shoulder joint, root frame
+  Eigen::Vector3d hand_in_fore_m = Eigen::Vector3d::Zero();  ///< hand centre, forearm frame
+  double upper_length_m = 0.0;  ///< shoulder to elbow
+  double fore_length_m = 0.0;   ///< elbow to hand centre
+};
+
+/// Both arms of a model (left 0, right 1); upper -1 when the model has no such arm.
+std::array<ArmChain, 2> FindArms(const BodyModel& model);
+
+/// The point of the bar the hand holds for a shoulder at shoulder_W: on the bar's line (y =
+/// bar_y_m, z = bar height), forward of the shoulder so the shoulder-hand distance in the
+/// sagittal plane is reach_fraction of the arm (below the shoulder if the bar is out of reach).
+Eigen::Vector3d BarGripPoint(const ArmChain& arm, const Eigen::Vector3d& shoulder_W,
+                             double bar_y_m, const BarGrip& grip);
+
+/// A floating state from a planar one (root pose, the six joints), every passive joint at 0
+/// but the arms': shoulder and elbow flexion (two-link inverse kinematics in the sagittal
+/// plane) that put each hand on its BarGripPoint.
+FloatingState ArmsOnBars(const BodyModel& model, const BodyState& state, const BarGrip& grip);
+
 /// Per traced passive joint and side (index name * 2 + side), its model link (-1: none, the
 /// planar body).
 std::array<int, 2 * kNumTracedPassive> TracedPassiveLinks(const BodyModel& model);
