@@ -16,6 +16,14 @@ target_compile_options(closed_loop_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(closed_loop_test PRIVATE
   HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
 gtest_add_tests(TARGET closed_loop_test TEST_LIST halemu_closed_loop_tests)
+# The firmware against the 3-D wearer on ODE: the symmetric rise on the midline (issue 18)
+add_executable(closed_loop_3d_test closed_loop_3d_test.cpp)
+target_link_libraries(closed_loop_3d_test PRIVATE halemu_inprocess GTest::gtest_main)
+target_compile_options(closed_loop_3d_test PRIVATE ${HALEMU_WARNINGS})
+target_compile_definitions(closed_loop_3d_test PRIVATE
+  HALEMU_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+gtest_add_tests(TARGET closed_loop_3d_test TEST_LIST halemu_closed_loop_3d_tests)
+set_tests_properties(${halemu_closed_loop_3d_tests} PROPERTIES LABELS "emulator;integration")
 # The soak's cycle three times in-process (issue 9): phases, no fault, no posture drift
 add_executable(soak_cycles_test soak_cycles_test.cpp)
 target_link_libraries(soak_cycles_test PRIVATE halemu_inprocess GTest::gtest_main)
