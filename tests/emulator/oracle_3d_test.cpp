@@ -34,11 +34,11 @@ TEST(SupportPolygon, HullOfASquareWithInnerAndEdgePointsIsItsFourCorners) {
 
 TEST(SupportPolygon, DistanceOutsideIsTheDistanceToTheNearestEdgeOrCorner) {
   const std::vector<V> hull = ConvexHull({{0, 0}, {2, 0}, {2, 2}, {0, 2}});
-  EXPECT_DOUBLE_EQ(DistanceOutside(hull, {1.0, 1.0}), -1.0);   // centre: 1 m inside
-  EXPECT_DOUBLE_EQ(DistanceOutside(hull, {1.0, 0.25}), -0.25);  // near the lower edge
-  EXPECT_DOUBLE_EQ(DistanceOutside(hull, {3.0, 1.0}), 1.0);     // 1 m right of it
+  EXPECT_DOUBLE_EQ(DistanceOutside(hull, {1.0, 1.0}), -1.0);              // centre: 1 m inside
+  EXPECT_DOUBLE_EQ(DistanceOutside(hull, {1.0, 0.25}), -0.25);            // near the lower edge
+  EXPECT_DOUBLE_EQ(DistanceOutside(hull, {3.0, 1.0}), 1.0);               // 1 m right of it
   EXPECT_NEAR(DistanceOutside(hull, {3.0, 3.0}), std::sqrt(2.0), 1e-15);  // off a corner
-  EXPECT_DOUBLE_EQ(DistanceOutside(hull, {2.0, 1.0}), 0.0);     // on an edge: not outside
+  EXPECT_DOUBLE_EQ(DistanceOutside(hull, {2.0, 1.0}), 0.0);               // on an edge: not outside
 }
 
 TEST(SupportPolygon, CollinearPointsAreASegmentAndNoPointIsNowhere) {

@@ -37,8 +37,8 @@ void Hold(Plant& plant, double seconds, int off = -1, std::array<double, 3> targ
     std::array<PowerUnitCommand, kNumJoints> cmd{};
     for (int i = 0; i < kNumJoints; ++i) {
       cmd[i].enable = i != off;
-      cmd[i].torque_Nm = -600.0 * (plant.Truth().q_rad[i] - target[i % 3]) -
-                         20.0 * plant.Truth().qd_radps[i];
+      cmd[i].torque_Nm =
+          -600.0 * (plant.Truth().q_rad[i] - target[i % 3]) - 20.0 * plant.Truth().qd_radps[i];
     }
     plant.ApplyCommands(cmd);
     plant.Advance();
@@ -122,14 +122,15 @@ TEST(Plant3d, ALeftKneeUnitThatStopsHoldingPutsHisWeightOntoTheRightFoot) {
 
 TEST(Plant3d, TheTraceHasTheMediolateralColumnsWithTheirUnits) {
   const std::string header = TraceCsvHeader();
-  for (const char* c : {",y_cop_true,", ",y_cop_meas,", ",com_y,", ",pelvis_roll,",
-                        ",pelvis_yaw,", ",hand_l_fx,", ",hand_r_fz,", ",theta_hip_abd_l_true,",
-                        ",theta_subtalar_r_true,"}) {
+  for (const char* c :
+       {",y_cop_true,", ",y_cop_meas,", ",com_y,", ",pelvis_roll,", ",pelvis_yaw,", ",hand_l_fx,",
+        ",hand_r_fz,", ",theta_hip_abd_l_true,", ",theta_subtalar_r_true,"}) {
     EXPECT_NE(header.find(c), std::string::npos) << c;
   }
   // one unit entry per column, in the header's order
   std::string names;
-  for (const TraceColumnUnit& u : TraceColumnUnits()) names += (names.empty() ? "" : ",") + u.column;
+  for (const TraceColumnUnit& u : TraceColumnUnits())
+    names += (names.empty() ? "" : ",") + u.column;
   EXPECT_EQ(names, header);
 }
 

@@ -10,6 +10,7 @@ import sys
 # field -> type(s) required at the top level
 TOP = {
     "halemu_version": str, "scenario": str, "scenario_file": str, "backend": str,
+    "body_model": str,
     "bus": dict, "mode": str, "seed": int, "sim_time_s": (int, float),
     "wall_time_s": (int, float), "real_time_factor": (int, float), "phases": list,
     "verdicts": list, "deadline_misses": int, "firmware": dict, "events": list,

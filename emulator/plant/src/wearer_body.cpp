@@ -97,8 +97,8 @@ std::array<ArmChain, 2> FindArms(const BodyModel& model) {
   return arms;
 }
 
-Eigen::Vector3d BarGripPoint(const ArmChain& arm, const Eigen::Vector3d& shoulder_W,
-                             double bar_y_m, const BarGrip& grip) {
+Eigen::Vector3d BarGripPoint(const ArmChain& arm, const Eigen::Vector3d& shoulder_W, double bar_y_m,
+                             const BarGrip& grip) {
   const double reach = grip.reach_fraction * (arm.upper_length_m + arm.fore_length_m);
   const double drop = shoulder_W.z() - grip.bar_height_m;
   const double forward = std::abs(drop) < reach ? std::sqrt(reach * reach - drop * drop) : 0.0;
@@ -122,12 +122,15 @@ FloatingState ArmsOnBars(const BodyModel& model, const BodyState& state, const B
     // in the arm's sagittal plane: angles from the downward vertical, forward positive; the
     // trunk's pitch turns the hanging arm back by that much (flexion axes along -y)
     const Eigen::Vector3d shoulder_W = root * arm.shoulder_in_root_m;
-    const Eigen::Vector3d to_hand = BarGripPoint(arm, shoulder_W, shoulder_W.y(), grip) - shoulder_W;
+    const Eigen::Vector3d to_hand =
+        BarGripPoint(arm, shoulder_W, shoulder_W.y(), grip) - shoulder_W;
     const double l1 = arm.upper_length_m, l2 = arm.fore_length_m;
     const double d = std::clamp(to_hand.norm(), std::abs(l1 - l2) + 1e-6, l1 + l2 - 1e-6);
-    const double elbow = std::acos(std::clamp((d * d - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0));
+    const double elbow =
+        std::acos(std::clamp((d * d - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0));
     const double to_target = std::atan2(to_hand.x(), -to_hand.z());
-    const double upper_abs = to_target - std::atan2(l2 * std::sin(elbow), l1 + l2 * std::cos(elbow));
+    const double upper_abs =
+        to_target - std::atan2(l2 * std::sin(elbow), l1 + l2 * std::cos(elbow));
     const double shoulder = upper_abs + state.root_pitch_rad;
     for (std::size_t k = 0; k < passive.size(); ++k) {
       if (passive[k] == arm.upper) f.passive_q_rad[k] = shoulder;

@@ -54,20 +54,20 @@ std::array<Eigen::Vector3d, 2> SplitHands(const ArmWrench& arms,
 /// bars' sagittal force on him is the patient's wrench, at the shoulders); along y it is the
 /// bar itself holding the closed hand (an external force: the bars steady him sideways).
 struct BarGrip {
-  double bar_height_m = 0.85;       ///< 0.53 x stature for the 160 cm trial patient
-  double reach_fraction = 0.92;     ///< shoulder-to-hand distance / (upper arm + forearm)
+  double bar_height_m = 0.85;    ///< 0.53 x stature for the 160 cm trial patient
+  double reach_fraction = 0.92;  ///< shoulder-to-hand distance / (upper arm + forearm)
   double stiffness_N_per_m = 2000.0;
   double damping_Ns_per_m = 40.0;
 };
 
 /// The links and lengths of one arm of the 3-D body.
 struct ArmChain {
-  int upper = -1;    ///< the upper arm link (child of shoulder_<s>), -1: no arm
-  int fore = -1;     ///< the forearm link (child of elbow_<s>), carries the hand
+  int upper = -1;  ///< the upper arm link (child of shoulder_<s>), -1: no arm
+  int fore = -1;   ///< the forearm link (child of elbow_<s>), carries the hand
   Eigen::Vector3d shoulder_in_root_m = Eigen::Vector3d::Zero();  ///< shoulder joint, root frame
-  Eigen::Vector3d hand_in_fore_m = Eigen::Vector3d::Zero();  ///< hand centre, forearm frame
-  double upper_length_m = 0.0;  ///< shoulder to elbow
-  double fore_length_m = 0.0;   ///< elbow to hand centre
+  Eigen::Vector3d hand_in_fore_m = Eigen::Vector3d::Zero();      ///< hand centre, forearm frame
+  double upper_length_m = 0.0;                                   ///< shoulder to elbow
+  double fore_length_m = 0.0;                                    ///< elbow to hand centre
 };
 
 /// Both arms of a model (left 0, right 1); upper -1 when the model has no such arm.
@@ -76,8 +76,8 @@ std::array<ArmChain, 2> FindArms(const BodyModel& model);
 /// The point of the bar the hand holds for a shoulder at shoulder_W: on the bar's line (y =
 /// bar_y_m, z = bar height), forward of the shoulder so the shoulder-hand distance in the
 /// sagittal plane is reach_fraction of the arm (below the shoulder if the bar is out of reach).
-Eigen::Vector3d BarGripPoint(const ArmChain& arm, const Eigen::Vector3d& shoulder_W,
-                             double bar_y_m, const BarGrip& grip);
+Eigen::Vector3d BarGripPoint(const ArmChain& arm, const Eigen::Vector3d& shoulder_W, double bar_y_m,
+                             const BarGrip& grip);
 
 /// A floating state from a planar one (root pose, the six joints), every passive joint at 0
 /// but the arms': shoulder and elbow flexion (two-link inverse kinematics in the sagittal
