@@ -9,6 +9,7 @@
 #include <string>
 
 #include "halemu/emu/body3d.hpp"
+#include "body_segments.hpp"
 #include "segment_tables.hpp"
 #include "urdf_elements.hpp"
 
@@ -46,16 +47,6 @@ PassiveJointSpec Spec(double k, double c, double lower_deg, double upper_deg, do
   s.lower_rad = lower_deg * kDeg;
   s.upper_rad = upper_deg * kDeg;
   return s;
-}
-
-// A segment's de Leva block hanging from its proximal joint along -z.
-MassBlock HangingSegment(const deleva::Segment& seg, double body_mass, double length) {
-  MassBlock b;
-  const double m = seg.mass_fraction * body_mass;
-  AddToBlock(&b, m, {0.0, 0.0, -seg.com_fraction * length},
-             RadiiInertia(m, seg.r_frontal * length, seg.r_sagittal * length,
-                          seg.r_longitudinal * length));
-  return b;
 }
 
 // A revolute joint with its axis and limits; a passive one also gets its law.
@@ -155,13 +146,7 @@ std::string BuildBody3dUrdf(const Body3dParams& p3) {
   MassBlock hat;
   const double l_trunk = kTrunk.length_ratio * h;
   const double l_head = kHead.length_ratio * h;
-  AddToBlock(&hat, kTrunk.mass_fraction * mass, {0.0, 0.0, (1.0 - kTrunk.com_fraction) * l_trunk},
-             RadiiInertia(kTrunk.mass_fraction * mass, kTrunk.r_frontal * l_trunk,
-                          kTrunk.r_sagittal * l_trunk, kTrunk.r_longitudinal * l_trunk));
-  AddToBlock(&hat, kHead.mass_fraction * mass,
-             {0.0, 0.0, l_trunk + (1.0 - kHead.com_fraction) * l_head},
-             RadiiInertia(kHead.mass_fraction * mass, kHead.r_frontal * l_head,
-                          kHead.r_sagittal * l_head, kHead.r_longitudinal * l_head));
+  AddTrunkAndHead(&hat, h, mass);
   tinyxml2::XMLElement* pelvis = AddLink(robot, "pelvis");
   AddInertial(pelvis, hat);
   AddVisual(pelvis, "trunk", {0.0, 0.0, 0.5 * l_trunk},
@@ -174,11 +159,8 @@ std::string BuildBody3dUrdf(const Body3dParams& p3) {
     AddSuitPart(robot, part, "pelvis", "", part.name == "control_box");
   }
 
-  const double foot_scale = p.foot_length_m / 0.24;
   const double lt = p.thigh_length_m;
   const double ls = p.shank_length_m;
-  const double lf = p.foot_length_m;
-  static const char* const kPadNames[3] = {"toe", "ball", "heel"};
   for (int side = 0; side < 2; ++side) {
     const std::string sfx = side == 0 ? "_l" : "_r";
     const double lat = side == 0 ? 1.0 : -1.0;  // +y is lateral for the left side
@@ -195,45 +177,19 @@ std::string BuildBody3dUrdf(const Body3dParams& p3) {
     AddInertial(hinge, hinge_block);
     AddVisual(hinge, "hip_hinge" + sfx, Eigen::Vector3d::Zero(), Sphere(r_hinge), "unit");
 
-    tinyxml2::XMLElement* thigh = AddLink(robot, "thigh" + sfx);
-    AddInertial(thigh, HangingSegment(kThigh, mass, lt));
-    AddVisual(thigh, "thigh" + sfx, {0.0, 0.0, -0.5 * lt}, Cylinder(0.045 * h, lt), "skin");
-    AddCollisionSphere(thigh, "seat_buttock" + sfx, p.seat_buttock.center_m, p.seat_buttock.radius_m);
-    AddCollisionSphere(thigh, "seat_thigh" + sfx, p.seat_thigh.center_m, p.seat_thigh.radius_m);
+    AddThighLink(robot, sfx, p);
     for (size_t i = 1; i < p.thigh_suit.size(); ++i) {
       AddSuitPart(robot, p.thigh_suit[i], "thigh" + sfx, sfx, false);
     }
 
-    tinyxml2::XMLElement* shank = AddLink(robot, "shank" + sfx);
-    AddInertial(shank, HangingSegment(kShank, mass, ls));
-    AddVisual(shank, "shank" + sfx, {0.0, 0.0, -0.5 * ls}, Cylinder(0.03 * h, ls), "skin");
-    AddCollisionSphere(shank, "knee" + sfx, {0.03 * h / 1.6, 0.0, 0.0}, 0.05 * h / 1.6);
+    AddShankLink(robot, sfx, p);
     for (const SuitPart& part : p.shank_suit) AddSuitPart(robot, part, "shank" + sfx, sfx, false);
 
     // ankle: plantar/dorsiflexion (actuated) -> talus -> subtalar inversion (passive) -> foot
     AddLink(robot, "talus" + sfx);  // mass: the ankle power unit (fixed child)
     AddSuitPart(robot, p.foot_suit.front(), "talus" + sfx, sfx, false);
-    MassBlock foot;
-    const double heel_x = -0.05 * foot_scale;
-    AddToBlock(&foot, kFoot.mass_fraction * mass,
-               {heel_x + kFoot.com_fraction * lf, 0.0, -0.5 * p.ankle_height_m},
-               RadiiInertia(kFoot.mass_fraction * mass, kFoot.r_longitudinal * lf,
-                            kFoot.r_sagittal * lf, kFoot.r_frontal * lf));
-    tinyxml2::XMLElement* foot_link = AddLink(robot, "foot" + sfx);
-    AddInertial(foot_link, foot);
-    AddVisual(foot_link, "foot" + sfx, {heel_x + 0.5 * lf, 0.0, -0.5 * p.ankle_height_m},
-              Box({lf, 0.375 * lf, p.ankle_height_m}), "skin");
-    for (int pad = 0; pad < 3; ++pad) {
-      AddCollisionSphere(foot_link, std::string("pad_") + kPadNames[pad] + sfx,
-                         {p.pad_x_m[pad], lat * p3.pad_lateral_m[pad],
-                          -p.ankle_height_m + p.pad_radius_m},
-                         p.pad_radius_m);
-    }
-    for (int pad = 0; pad < 3; ++pad) {
-      AddVisual(foot_link, std::string("pad_") + kPadNames[pad] + sfx + "_drawn",
-                {p.pad_x_m[pad], lat * p3.pad_lateral_m[pad], -p.ankle_height_m + p.pad_radius_m},
-                Sphere(p.pad_radius_m), "pad");
-    }
+    AddFootLink(robot, sfx, p,
+                {lat * p3.pad_lateral_m[0], lat * p3.pad_lateral_m[1], lat * p3.pad_lateral_m[2]});
     for (size_t i = 1; i < p.foot_suit.size(); ++i) {
       AddSuitPart(robot, p.foot_suit[i], "foot" + sfx, sfx, false);
     }

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "halemu/emu/body.hpp"
+#include "body_segments.hpp"
 #include "segment_tables.hpp"
 #include "urdf_elements.hpp"
 
@@ -66,17 +67,8 @@ MassBlock HatBlock(const BodyParams& p) {
   const double h = p.height_m;
   const double mass = p.mass_kg;
   MassBlock b;
-  // trunk: mid-hip (distal) to cervicale (proximal); CoM measured from the cervicale
-  const double l_trunk = kTrunk.length_ratio * h;
-  AddToBlock(&b, kTrunk.mass_fraction * mass, {0.0, 0.0, (1.0 - kTrunk.com_fraction) * l_trunk},
-             RadiiInertia(kTrunk.mass_fraction * mass, kTrunk.r_frontal * l_trunk,
-                          kTrunk.r_sagittal * l_trunk, kTrunk.r_longitudinal * l_trunk));
-  // head: vertex (proximal) to cervicale; sits on top of the trunk
-  const double l_head = kHead.length_ratio * h;
-  AddToBlock(&b, kHead.mass_fraction * mass,
-             {0.0, 0.0, l_trunk + (1.0 - kHead.com_fraction) * l_head},
-             RadiiInertia(kHead.mass_fraction * mass, kHead.r_frontal * l_head,
-                          kHead.r_sagittal * l_head, kHead.r_longitudinal * l_head));
+  // trunk: mid-hip (distal) to cervicale (proximal), the head on top of it
+  AddTrunkAndHead(&b, h, mass);
   // both arms hanging straight down from the shoulder joint centres
   double z = kShoulderHeightRatio * h;
   for (const Segment* s : {&kUpperArm, &kForearm, &kHand}) {
@@ -199,58 +191,15 @@ std::string BuildBodyUrdf(const BodyParams& p) {
   }
 
   // legs: thigh, shank, foot per side, suit parts fixed on each segment
-  const double foot_scale = p.foot_length_m / 0.24;
   const double lt = p.thigh_length_m;
   const double ls = p.shank_length_m;
-  const double lf = p.foot_length_m;
-  static const char* const kPadNames[3] = {"toe", "ball", "heel"};
   for (int side = 0; side < 2; ++side) {
     const std::string sfx = side == 0 ? "_l" : "_r";
     const double y = side == 0 ? p.hip_half_width_m : -p.hip_half_width_m;
 
-    MassBlock thigh;
-    AddToBlock(&thigh, kThigh.mass_fraction * mass, {0.0, 0.0, -kThigh.com_fraction * lt},
-               RadiiInertia(kThigh.mass_fraction * mass, kThigh.r_frontal * lt,
-                            kThigh.r_sagittal * lt, kThigh.r_longitudinal * lt));
-    tinyxml2::XMLElement* thigh_link = AddLink(robot, "thigh" + sfx);
-    AddInertial(thigh_link, thigh);
-    AddVisual(thigh_link, "thigh" + sfx, {0.0, 0.0, -0.5 * lt}, Cylinder(0.045 * h, lt), "skin");
-    AddCollisionSphere(thigh_link, "seat_buttock" + sfx, p.seat_buttock.center_m,
-                       p.seat_buttock.radius_m);
-    AddCollisionSphere(thigh_link, "seat_thigh" + sfx, p.seat_thigh.center_m,
-                       p.seat_thigh.radius_m);
-
-    MassBlock shank;
-    AddToBlock(&shank, kShank.mass_fraction * mass, {0.0, 0.0, -kShank.com_fraction * ls},
-               RadiiInertia(kShank.mass_fraction * mass, kShank.r_frontal * ls,
-                            kShank.r_sagittal * ls, kShank.r_longitudinal * ls));
-    tinyxml2::XMLElement* shank_link = AddLink(robot, "shank" + sfx);
-    AddInertial(shank_link, shank);
-    AddVisual(shank_link, "shank" + sfx, {0.0, 0.0, -0.5 * ls}, Cylinder(0.03 * h, ls), "skin");
-    AddCollisionSphere(shank_link, "knee" + sfx, {0.03 * h / 1.6, 0.0, 0.0}, 0.05 * h / 1.6);
-
-    // foot: de Leva length heel to toe tip, heel at -0.05 m (scaled) behind the ankle axis;
-    // longitudinal axis along x, so the frontal radius goes to z and the long one to x
-    MassBlock foot;
-    const double heel_x = -0.05 * foot_scale;
-    AddToBlock(&foot, kFoot.mass_fraction * mass,
-               {heel_x + kFoot.com_fraction * lf, 0.0, -0.5 * p.ankle_height_m},
-               RadiiInertia(kFoot.mass_fraction * mass, kFoot.r_longitudinal * lf,
-                            kFoot.r_sagittal * lf, kFoot.r_frontal * lf));
-    tinyxml2::XMLElement* foot_link = AddLink(robot, "foot" + sfx);
-    AddInertial(foot_link, foot);
-    AddVisual(foot_link, "foot" + sfx, {heel_x + 0.5 * lf, 0.0, -0.5 * p.ankle_height_m},
-              Box({lf, 0.375 * lf, p.ankle_height_m}), "skin");
-    // the pads: the colliders first (a pad's name reads first as its collision), then drawn
-    for (int pad = 0; pad < 3; ++pad) {
-      AddCollisionSphere(foot_link, std::string("pad_") + kPadNames[pad] + sfx,
-                         {p.pad_x_m[pad], 0.0, -p.ankle_height_m + p.pad_radius_m}, p.pad_radius_m);
-    }
-    for (int pad = 0; pad < 3; ++pad) {
-      AddVisual(foot_link, std::string("pad_") + kPadNames[pad] + sfx + "_drawn",
-                {p.pad_x_m[pad], 0.0, -p.ankle_height_m + p.pad_radius_m}, Sphere(p.pad_radius_m),
-                "pad");
-    }
+    AddThighLink(robot, sfx, p);
+    AddShankLink(robot, sfx, p);
+    AddFootLink(robot, sfx, p, {0.0, 0.0, 0.0});
 
     // joints: hip and ankle flex about -y, the knee about +y (docs/conventions.md)
     struct JointSpec {
