@@ -185,7 +185,7 @@ gtest_discover_tests(compare_test PROPERTIES LABELS emulator)
 # Issue 5's cross-engine test: clinical-trial on Bullet and ODE with the real firmware
 # (8 runs of 34 s simulated, 2 at once: ~2 min on 2 cores).
 add_executable(compare_clinical_trial_test compare_clinical_trial_test.cpp)
-target_link_libraries(compare_clinical_trial_test PRIVATE yaml-cpp GTest::gtest_main)
+target_link_libraries(compare_clinical_trial_test PRIVATE halemu_emu_json GTest::gtest_main)
 target_compile_options(compare_clinical_trial_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(compare_clinical_trial_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"
@@ -205,6 +205,13 @@ add_test(NAME emulator.cli_output_modes
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_check.py
                  $<TARGET_FILE:halemu> $<TARGET_FILE:run_fake_controller>)
 set_tests_properties(emulator.cli_output_modes PROPERTIES LABELS "emulator;report" TIMEOUT 300)
+# `halemu view` on a comparison's folder (two and three engines), a campaign's and a
+# population's (issue 24), each made against the stand-in controller
+add_test(NAME emulator.view_folders
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/view_folders_check.py
+                 $<TARGET_FILE:halemu> $<TARGET_FILE:run_fake_controller>)
+set_tests_properties(emulator.view_folders PROPERTIES LABELS "emulator;report" PROCESSORS 2
+                     TIMEOUT 600)
 add_subdirectory(report)
 # --- fault injection (emulator/faults) ---
 add_subdirectory(faults)

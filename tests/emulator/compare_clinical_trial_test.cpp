@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -19,7 +21,7 @@ namespace {
 struct Comparison {
   std::string dir;
   int status = -1;
-  YAML::Node c;
+  nlohmann::json c;
 };
 
 std::string& ComparisonDir() {
@@ -47,7 +49,10 @@ const Comparison& RunComparison() {
                             HALEMU_FIRMWARE + "' --out '" + r.dir + "' --no-progress > '" + r.dir +
                             "/out.txt' 2>&1";
     r.status = std::system(cmd.c_str());
-    r.c = YAML::LoadFile(r.dir + "/comparison.json");
+    std::ifstream in(r.dir + "/comparison.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    r.c = nlohmann::json::parse(text.str(), nullptr, false);  // discarded (not JSON): a failure below
     return r;
   }();
   return cmp;
@@ -80,11 +85,11 @@ TEST(CrossEngineClinicalTrial, ConsistentWithinTheDefaultTolerances) {
   ASSERT_FALSE(r.dir.empty());
   ASSERT_TRUE(WIFEXITED(r.status));
   // every run completed and the comparison is consistent (exit 0)
-  EXPECT_TRUE(r.c["complete"].as<bool>());
+  EXPECT_TRUE(r.c["complete"].get<bool>());
   std::string reasons;
-  for (const auto& x : r.c["reasons"]) reasons += "\n  " + x.as<std::string>();
-  EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.c["result"].as<std::string>() << reasons;
-  EXPECT_EQ(r.c["result"].as<std::string>(), "consistent") << reasons;
+  for (const auto& x : r.c["reasons"]) reasons += "\n  " + x.get<std::string>();
+  EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.c["result"].get<std::string>() << reasons;
+  EXPECT_EQ(r.c["result"].get<std::string>(), "consistent") << reasons;
 }
 
 // Issue 5's second half: every run of both engines (nominal, perturbed, h/2) passes.
@@ -93,8 +98,8 @@ TEST(CrossEngineClinicalTrial, BothEnginesPassEveryVerdict) {
   ASSERT_FALSE(r.dir.empty());
   for (const auto& run : r.c["runs"]) {
     std::string failures;
-    for (const auto& f : run["failures"]) failures += "\n  " + f.as<std::string>();
-    EXPECT_TRUE(run["pass"].as<bool>()) << run["id"].as<std::string>() << failures;
+    for (const auto& f : run["failures"]) failures += "\n  " + f.get<std::string>();
+    EXPECT_TRUE(run["pass"].get<bool>()) << run["id"].get<std::string>() << failures;
   }
 }
 

@@ -178,6 +178,7 @@ std::string CampaignReportDataJson(const std::string& dir) {
 std::string FolderKind(const std::string& dir) {
   if (IsFile(dir + "/comparison.json")) return "compare";
   if (IsFile(dir + "/campaign.json")) return "campaign";
+  if (IsFile(dir + "/population.json")) return "population";
   if (IsFile(dir + "/summary.json")) return "run";
   return "";
 }

@@ -1,7 +1,6 @@
 # SPDX-License-Identifier: MIT
 # Fault injection (emulator/faults, docs/faults.md), label "faults": specifications, the
 # injector at device level, the campaign matrix; and whole runs against hal-firmware.
-find_package(yaml-cpp REQUIRED)
 add_executable(faults_test fault_spec_test.cpp fault_injector_test.cpp campaign_test.cpp batch_test.cpp)
 target_link_libraries(faults_test PRIVATE halemu_emu_faults halemu_emu_app halemu_emu_json GTest::gtest_main)
 target_compile_options(faults_test PRIVATE ${HALEMU_WARNINGS})
@@ -9,7 +8,7 @@ target_compile_definitions(faults_test PRIVATE HALEMU_WORLDS_DIR="${PROJECT_SOUR
 gtest_discover_tests(faults_test PROPERTIES LABELS faults)
 
 add_executable(faults_run_test fault_run_test.cpp)
-target_link_libraries(faults_run_test PRIVATE halemu_test_common yaml-cpp GTest::gtest_main)
+target_link_libraries(faults_run_test PRIVATE halemu_test_common halemu_emu_json GTest::gtest_main)
 target_compile_options(faults_run_test PRIVATE ${HALEMU_WARNINGS})
 target_compile_definitions(faults_run_test PRIVATE
   HALEMU_EXE="$<TARGET_FILE:halemu>"

@@ -7,11 +7,11 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -53,8 +53,8 @@ class FaultRun : public ::testing::Test {
     return r.exit_code;
   }
 
-  /// One run of the seated world with faults; the summary (null node if none).
-  YAML::Node Run(const std::string& name, const std::vector<std::string>& faults,
+  /// One run of the seated world with faults; its summary.json (null if none).
+  nlohmann::json Run(const std::string& name, const std::vector<std::string>& faults,
                  const std::vector<std::string>& extra = {}, int* exit_code = nullptr) {
     std::vector<std::string> args{
         "run", scenario_, "--bus", "userspace", "--out", root_ + "/" + name, "--firmware",
@@ -70,7 +70,7 @@ class FaultRun : public ::testing::Test {
     const int code = Halemu(args);
     if (exit_code) *exit_code = code;
     const std::string path = root_ + "/" + name + "/summary.json";
-    return Exists(path) ? YAML::LoadFile(path) : YAML::Node();
+    return Exists(path) ? nlohmann::json::parse(ReadFile(path)) : nlohmann::json();
   }
 
   /// Columns tau_*_cmd of trace.csv at rows with t > after_s: the largest |command|.
@@ -131,9 +131,9 @@ class FaultRun : public ::testing::Test {
     return out;
   }
 
-  static bool VerdictPasses(const YAML::Node& s, const std::string& name) {
+  static bool VerdictPasses(const nlohmann::json& s, const std::string& name) {
     for (const auto& v : s["verdicts"]) {
-      if (v["name"].Scalar() == name) return v["pass"].Scalar() == "true";
+      if (v["name"] == name) return v["pass"] == true;
     }
     ADD_FAILURE() << "no verdict " << name;
     return false;
@@ -144,39 +144,39 @@ class FaultRun : public ::testing::Test {
 
 TEST_F(FaultRun, ANominalRunRaisesNoFaultCode) {
   // no false stops: the firmware shows no fault at all in a fault-free run
-  const YAML::Node s = Run("nominal", {});
-  ASSERT_TRUE(s.IsMap()) << ReadFile(root_ + "/stderr.txt");
-  EXPECT_EQ(s["pass"].Scalar(), "true");
+  nlohmann::json s = Run("nominal", {});
+  ASSERT_TRUE(s.is_object()) << ReadFile(root_ + "/stderr.txt");
+  EXPECT_EQ(s["pass"], true);
   EXPECT_EQ(s["faults"].size(), 0U);
-  for (const auto& e : s["events"]) EXPECT_NE(e["kind"].Scalar(), "controller_emergency");
+  for (const auto& e : s["events"]) EXPECT_NE(e["kind"].get<std::string>(), "controller_emergency");
   // seated the firmware holds the knees against the spring (torque is commanded)
   EXPECT_GT(MaxCommandAfter("nominal", 0.5), 10.0);
 }
 
 TEST_F(FaultRun, AnOpenPotIsDetectedInTwoPeriodsAndEveryUnitGoesOff) {
   // safety.md bit 3 (pot range): 2 consecutive samples -> 2 periods; phase 0: all off
-  const YAML::Node s = Run("s5", {"id=S5,mode=open,target=knee_l,at_s=0.5"});
-  ASSERT_TRUE(s.IsMap());
-  const YAML::Node f = s["faults"][0];
-  EXPECT_EQ(f["applied"].Scalar(), "true");
-  EXPECT_DOUBLE_EQ(f["t_applied"].as<double>(), 0.5);
-  EXPECT_EQ(f["first_seen_bits"].Scalar(), "0x00000008");
-  EXPECT_LE(f["detection_latency_s"].as<double>(), 0.004);
+  nlohmann::json s = Run("s5", {"id=S5,mode=open,target=knee_l,at_s=0.5"});
+  ASSERT_TRUE(s.is_object());
+  nlohmann::json f = s["faults"][0];
+  EXPECT_EQ(f["applied"], true);
+  EXPECT_DOUBLE_EQ(f["t_applied"].get<double>(), 0.5);
+  EXPECT_EQ(f["first_seen_bits"].get<std::string>(), "0x00000008");
+  EXPECT_LE(f["detection_latency_s"].get<double>(), 0.004);
   EXPECT_TRUE(VerdictPasses(s, "fault_detected:S5@knee_l"));
   EXPECT_TRUE(VerdictPasses(s, "no_automatic_resume"));
   EXPECT_TRUE(VerdictPasses(s, "no_false_start"));
   // every unit's command is 0 from the period after the detection on
-  EXPECT_EQ(MaxCommandAfter("s5", f["t_detected"].as<double>() + 0.002), 0.0);
+  EXPECT_EQ(MaxCommandAfter("s5", f["t_detected"].get<double>() + 0.002), 0.0);
 }
 
 TEST_F(FaultRun, ASilentShoeAndAnEstopAreSeenWithinTheirTimes) {
   // B2 on a shoe: bit 8 within 10 ms + 1 period; W3: bit 0 in the same period
-  const YAML::Node s = Run("b2w3", {"id=B2,target=shoe_r,at_s=0.5", "id=W3,at_s=0.8"});
-  ASSERT_TRUE(s.IsMap());
-  EXPECT_EQ(s["faults"][0]["first_seen_bits"].Scalar(), "0x00000100");
-  EXPECT_LE(s["faults"][0]["detection_latency_s"].as<double>(), 0.013);
-  EXPECT_GT(s["faults"][0]["bus_frames_affected"].as<int>(), 400);  // 1 s of frames + heartbeats
-  EXPECT_LE(s["faults"][1]["detection_latency_s"].as<double>(), 0.003);
+  nlohmann::json s = Run("b2w3", {"id=B2,target=shoe_r,at_s=0.5", "id=W3,at_s=0.8"});
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s["faults"][0]["first_seen_bits"].get<std::string>(), "0x00000100");
+  EXPECT_LE(s["faults"][0]["detection_latency_s"].get<double>(), 0.013);
+  EXPECT_GT(s["faults"][0]["bus_frames_affected"].get<int>(), 400);  // 1 s of frames + heartbeats
+  EXPECT_LE(s["faults"][1]["detection_latency_s"].get<double>(), 0.003);
   EXPECT_TRUE(VerdictPasses(s, "fault_detected:B2@shoe_r"));
   EXPECT_TRUE(VerdictPasses(s, "fault_detected:W3@estop"));
   EXPECT_EQ(MaxCommandAfter("b2w3", 0.52), 0.0);
@@ -184,9 +184,9 @@ TEST_F(FaultRun, ASilentShoeAndAnEstopAreSeenWithinTheirTimes) {
 
 TEST_F(FaultRun, AnUnsupportedFaultIsRefusedBeforeTheRun) {
   int code = 0;
-  const YAML::Node s = Run("f1", {"id=F1"}, {}, &code);
+  nlohmann::json s = Run("f1", {"id=F1"}, {}, &code);
   EXPECT_EQ(code, 2);
-  EXPECT_FALSE(s.IsMap());
+  EXPECT_FALSE(s.is_object());
   EXPECT_FALSE(Exists(root_ + "/f1/trace.csv"));
   const std::string err = ReadFile(root_ + "/stderr.txt");
   EXPECT_NE(err.find("--fault 1"), std::string::npos) << err;
@@ -200,9 +200,9 @@ TEST_F(FaultRun, OneSeedReplaysBitForBit) {
   // random faults (pot noise, intermittent corruption) draw from the run seed only
   const std::vector<std::string> faults{"id=S4,mode=noise,target=knee_r,at_s=0.5,noise_counts=5",
                                         "id=B5,target=hip_l,at_s=0.5,probability=0.3"};
-  ASSERT_TRUE(Run("a", faults, {"--seed", "11"}).IsMap());
-  ASSERT_TRUE(Run("b", faults, {"--seed", "11"}).IsMap());
-  ASSERT_TRUE(Run("c", faults, {"--seed", "12"}).IsMap());
+  ASSERT_TRUE(Run("a", faults, {"--seed", "11"}).is_object());
+  ASSERT_TRUE(Run("b", faults, {"--seed", "11"}).is_object());
+  ASSERT_TRUE(Run("c", faults, {"--seed", "12"}).is_object());
   // Compared: every plant column of trace.csv and every frame but the controller's telemetry
   // and heartbeat. Those the firmware sends after its commands, and halemu attributes them
   // to the period in which they arrive (docs/running.md, Determinism): on a loaded machine
@@ -250,9 +250,9 @@ TEST_F(FaultRun, ACampaignRunsEveryRowAndShardsAddUp) {
   // a shard twice is refused
   EXPECT_EQ(Halemu({"campaign", "merge", "--out", root_ + "/bad", root_ + "/s1", root_ + "/s1"}),
             2);
-  const YAML::Node j = YAML::LoadFile(root_ + "/all/campaign.json");
-  EXPECT_EQ(j["pass"].Scalar(), "true");
-  EXPECT_EQ(j["by_fault"]["S5"]["runs"].as<int>(), 2);
+  nlohmann::json j = nlohmann::json::parse(ReadFile(root_ + "/all/campaign.json"));
+  EXPECT_EQ(j["pass"], true);
+  EXPECT_EQ(j["by_fault"]["S5"]["runs"].get<int>(), 2);
 }
 
 }  // namespace

@@ -1,8 +1,7 @@
 # SPDX-License-Identifier: MIT
 # emulator/report: data extraction, pages, the live monitor's server (C++ side).
-find_package(yaml-cpp REQUIRED)
 add_executable(report_data_test report_data_test.cpp)
-target_link_libraries(report_data_test PRIVATE halemu_emu_report yaml-cpp PkgConfig::HTTPLIB
+target_link_libraries(report_data_test PRIVATE halemu_emu_report halemu_emu_json PkgConfig::HTTPLIB
                                                GTest::gtest_main)
 target_compile_options(report_data_test PRIVATE ${HALEMU_WARNINGS})
 # gtest_add_tests (source scan): gtest_discover_tests flattens a two-label list (CMake 3.25)

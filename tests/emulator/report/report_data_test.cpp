@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The report's data extraction (emulator/report): trace parsing, the min/max envelope, phase
 // stretches, the lateral COP, the geometry from a scenario and firmware.yaml, the data objects
-// read back with an independent parser (yaml-cpp reads JSON), the live monitor's frames.
+// read back with nlohmann-json, the live monitor's frames.
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include <stdlib.h>
 
@@ -174,35 +174,35 @@ TEST(ReportData, DataObjectReadsBackWithTheSeriesPhasesAndCopPath) {
   const std::string text = ReportDataJson(run, 1000);
   // nothing can close the <script> element it sits in
   EXPECT_EQ(text.find("</"), std::string::npos);
-  const YAML::Node data = YAML::Load(text);
-  EXPECT_EQ(data["schema"].as<std::string>(), "halemu-report/1");
-  EXPECT_EQ(data["summary"]["failures"][0].as<std::string>(), "a </script> b");
-  const YAML::Node series = data["series"];
+  nlohmann::json data = nlohmann::json::parse(text);
+  EXPECT_EQ(data["schema"].get<std::string>(), "halemu-report/1");
+  EXPECT_EQ(data["summary"]["failures"][0].get<std::string>(), "a </script> b");
+  nlohmann::json& series = data["series"];
   EXPECT_LE(series["t"].size(), 1000u);
   EXPECT_EQ(series["t"].size(), series["theta_knee_l_true"].size());
   // the one-period knee spike at row 77 survives the envelope
   double peak = 0;
-  for (const auto& v : series["theta_knee_l_true"]) peak = std::max(peak, v.as<double>());
+  for (const auto& v : series["theta_knee_l_true"]) peak = std::max(peak, v.get<double>());
   EXPECT_EQ(peak, 2.0);
-  EXPECT_EQ(data["meta"]["decimation"]["rows_in"].as<int>(), 5000);
+  EXPECT_EQ(data["meta"]["decimation"]["rows_in"].get<int>(), 5000);
   // phases 0 then 1, the change at row 2500 (t = 2.5 s)
   ASSERT_EQ(data["phases"].size(), 2u);
-  EXPECT_NEAR(data["phases"][1]["t0"].as<double>(), 2.5, 1e-9);
+  EXPECT_NEAR(data["phases"][1]["t0"].get<double>(), 2.5, 1e-9);
   // the COP path: 300 N left, 100 N right, feet at +-0.1 m -> y = 0.05 m
-  EXPECT_NEAR(data["cop_path"]["y_true"][0].as<double>(), 0.05, 1e-9);
-  EXPECT_NEAR(data["cop_path"]["x_true"][0].as<double>(), 0.05, 1e-9);
+  EXPECT_NEAR(data["cop_path"]["y_true"][0].get<double>(), 0.05, 1e-9);
+  EXPECT_NEAR(data["cop_path"]["x_true"][0].get<double>(), 0.05, 1e-9);
 }
 
 TEST(ReportData, ReplayFramesEveryIntervalAndTheLastRow) {
   const RunFolder run = SyntheticRun(1001);
-  const YAML::Node data = YAML::Load(ReplayDataJson(run, 0.02));
-  const YAML::Node t = data["frames"]["t"];
+  nlohmann::json data = nlohmann::json::parse(ReplayDataJson(run, 0.02));
+  nlohmann::json& t = data["frames"]["t"];
   // rows 0, 20, ..., 1000: 51 frames, the last one the last row
   ASSERT_EQ(t.size(), 51u);
-  EXPECT_NEAR(t[1].as<double>() - t[0].as<double>(), 0.02, 1e-9);
-  EXPECT_NEAR(t[50].as<double>(), 1.001, 1e-9);
+  EXPECT_NEAR(t[1].get<double>() - t[0].get<double>(), 0.02, 1e-9);
+  EXPECT_NEAR(t[50].get<double>(), 1.001, 1e-9);
   EXPECT_EQ(data["frames"]["theta"].size(), 6u);
-  EXPECT_TRUE(data["config"]["body"]["thigh_length_m"].IsScalar());
+  EXPECT_TRUE(data["config"]["body"]["thigh_length_m"].is_primitive());
 }
 
 TEST(ReportHtml, SelfContainedPageWithTheDataInline) {
@@ -263,24 +263,24 @@ TEST_F(AggregateFolder, CompareDataHoldsTheComparisonBothNominalRunsAndRelativeL
   EXPECT_EQ(FolderKind(root_), "compare");
   const std::string text = CompareReportDataJson(root_);
   EXPECT_EQ(text.find("</"), std::string::npos);
-  const YAML::Node d = YAML::Load(text);
-  EXPECT_EQ(d["schema"].as<std::string>(), "halemu-compare-report/1");
-  EXPECT_EQ(d["comparison"]["scenario"].as<std::string>(), "s </script>");
+  nlohmann::json d = nlohmann::json::parse(text);
+  EXPECT_EQ(d["schema"].get<std::string>(), "halemu-compare-report/1");
+  EXPECT_EQ(d["comparison"]["scenario"].get<std::string>(), "s </script>");
   ASSERT_EQ(d["engines"].size(), 2u);
   // bullet's nominal run: its series (the knee as written) and its report, relative
-  EXPECT_EQ(d["engines"][0]["backend"].as<std::string>(), "bullet");
-  EXPECT_EQ(d["engines"][0]["report"].as<std::string>(), "runs/bullet-0/report.html");
-  EXPECT_EQ(d["engines"][0]["data"]["series"]["theta_knee_l_true"][2].as<double>(), 3.0);
-  EXPECT_TRUE(d["engines"][0]["error"].IsNull());
+  EXPECT_EQ(d["engines"][0]["backend"].get<std::string>(), "bullet");
+  EXPECT_EQ(d["engines"][0]["report"].get<std::string>(), "runs/bullet-0/report.html");
+  EXPECT_EQ(d["engines"][0]["data"]["series"]["theta_knee_l_true"][2].get<double>(), 3.0);
+  EXPECT_TRUE(d["engines"][0]["error"].is_null());
   // ode's: no data, an error naming the missing file, no report link
-  EXPECT_TRUE(d["engines"][1]["data"].IsNull());
-  EXPECT_NE(d["engines"][1]["error"].as<std::string>().find("runs/ode-0/summary.json"),
+  EXPECT_TRUE(d["engines"][1]["data"].is_null());
+  EXPECT_NE(d["engines"][1]["error"].get<std::string>().find("runs/ode-0/summary.json"),
             std::string::npos);
-  EXPECT_TRUE(d["engines"][1]["report"].IsNull());
+  EXPECT_TRUE(d["engines"][1]["report"].is_null());
   // every run, with its report where it has one
   ASSERT_EQ(d["runs"].size(), 3u);
-  EXPECT_EQ(d["runs"][1]["report"].as<std::string>(), "runs/bullet-half/report.html");
-  EXPECT_TRUE(d["runs"][2]["report"].IsNull());
+  EXPECT_EQ(d["runs"][1]["report"].get<std::string>(), "runs/bullet-half/report.html");
+  EXPECT_TRUE(d["runs"][2]["report"].is_null());
 }
 
 TEST_F(AggregateFolder, CompareDataNamesAMissingOrBadComparison) {
@@ -310,14 +310,14 @@ TEST_F(AggregateFolder, CampaignLinksAreRelativeToTheCampaignAndNullWhereMissing
         "  {\"run\": \"r0001\", \"pass\": false, \"out\": \"" + root_ + "/shard2/runs/r0001\"},\n"
         "  {\"run\": \"r0002\", \"pass\": false, \"out\": \"\"}\n]}\n");
   EXPECT_EQ(FolderKind(root_ + "/merged"), "campaign");
-  const YAML::Node d = YAML::Load(CampaignReportDataJson(root_ + "/merged"));
-  EXPECT_EQ(d["schema"].as<std::string>(), "halemu-campaign-report/1");
+  nlohmann::json d = nlohmann::json::parse(CampaignReportDataJson(root_ + "/merged"));
+  EXPECT_EQ(d["schema"].get<std::string>(), "halemu-campaign-report/1");
   EXPECT_EQ(d["campaign"]["rows"].size(), 3u);
-  EXPECT_EQ(d["links"]["r0000"]["report"].as<std::string>(), "../shard1/runs/r0000/report.html");
-  EXPECT_EQ(d["links"]["r0000"]["log"].as<std::string>(), "../shard1/runs/r0000.log");
-  EXPECT_TRUE(d["links"]["r0001"]["report"].IsNull());
-  EXPECT_EQ(d["links"]["r0001"]["log"].as<std::string>(), "../shard2/runs/r0001.log");
-  EXPECT_TRUE(d["links"]["r0002"]["report"].IsNull());
+  EXPECT_EQ(d["links"]["r0000"]["report"].get<std::string>(), "../shard1/runs/r0000/report.html");
+  EXPECT_EQ(d["links"]["r0000"]["log"].get<std::string>(), "../shard1/runs/r0000.log");
+  EXPECT_TRUE(d["links"]["r0001"]["report"].is_null());
+  EXPECT_EQ(d["links"]["r0001"]["log"].get<std::string>(), "../shard2/runs/r0001.log");
+  EXPECT_TRUE(d["links"]["r0002"]["report"].is_null());
   EXPECT_EQ(FolderKind(root_), "");
 }
 
@@ -349,15 +349,15 @@ TraceRow Row() {
 TEST(ReportMonitor, FrameCarriesTheTruthAndTheLateralCop) {
   RunGeometry g;
   g.foot_y_m = 0.1;
-  const YAML::Node f = YAML::Load(MonitorFrameJson(Row(), g));
-  EXPECT_DOUBLE_EQ(f["t"].as<double>(), 1.25);
-  EXPECT_EQ(f["phase"].as<int>(), 2);
-  EXPECT_EQ(f["faults"].as<uint64_t>(), 4294967295u);
-  EXPECT_DOUBLE_EQ(f["theta"][1].as<double>(), 0.2);
-  EXPECT_NEAR(f["cop_y"].as<double>(), 0.05, 1e-9);
-  EXPECT_DOUBLE_EQ(f["cop_x"].as<double>(), 0.07);
+  nlohmann::json f = nlohmann::json::parse(MonitorFrameJson(Row(), g));
+  EXPECT_DOUBLE_EQ(f["t"].get<double>(), 1.25);
+  EXPECT_EQ(f["phase"].get<int>(), 2);
+  EXPECT_EQ(f["faults"].get<uint64_t>(), 4294967295u);
+  EXPECT_DOUBLE_EQ(f["theta"][1].get<double>(), 0.2);
+  EXPECT_NEAR(f["cop_y"].get<double>(), 0.05, 1e-9);
+  EXPECT_DOUBLE_EQ(f["cop_x"].get<double>(), 0.07);
   // the shoes measured nothing yet: no firmware COP dot
-  EXPECT_TRUE(f["cop_y_meas"].IsNull());
+  EXPECT_TRUE(f["cop_y_meas"].is_null());
 }
 
 TEST(ReportMonitor, ServesThePageAndTheNewestFrameReadOnly) {

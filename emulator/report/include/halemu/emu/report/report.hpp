@@ -178,7 +178,8 @@ void WriteCampaignReport(const std::string& dir);
 bool WriteCompareReport(const std::string& dir, std::ostream& out, std::ostream& err);
 bool WriteCampaignReport(const std::string& dir, std::ostream& out, std::ostream& err);
 /// Which report DIR holds the outputs for: "run" (summary.json), "compare"
-/// (comparison.json), "campaign" (campaign.json), "" (none of them).
+/// (comparison.json, of two or three engines), "campaign" (campaign.json), "population"
+/// (population.json), "" (none of them).
 std::string FolderKind(const std::string& dir);
 
 }  // namespace halemu::emu::report
