@@ -15,24 +15,9 @@ campaign=$src/worlds/campaigns/slurm-ci.yaml
 here=$(cd "$(dirname "$0")" && pwd)
 source "$here/slurm_cluster.sh"
 
-fail() { echo "FAIL: $*"; exit 1; }
-[ "$(id -u)" -eq 0 ] || fail "needs root (slurmd starts the jobs as their user; SlurmUser=root)"
-
 rm -rf "$work"
 mkdir -p "$work"
-trap 'StopCluster' EXIT
-StartCluster "$work/cluster" || fail "the cluster did not start"
-echo "cluster up: $(sinfo -h -o '%P %D %T %c CPUs')"
-
-# waits until no job of the cluster is queued or running (generous: the machine is shared)
-WaitIdle() {
-  local limit=$1 t=0
-  while [ -n "$(squeue -h -o %i)" ]; do
-    sleep 2
-    t=$((t + 2))
-    [ "$t" -lt "$limit" ] || { squeue; fail "jobs still queued after $limit s"; }
-  done
-}
+StartTestCluster "$work/cluster"
 
 # the table without the columns that name folders or wall time: run..not_judged
 Table() {

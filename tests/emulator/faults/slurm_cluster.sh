@@ -1,8 +1,10 @@
 # SPDX-License-Identifier: MIT
-# A throwaway single-node Slurm cluster on this machine (sourced by slurm_campaign_test.sh):
-# munged, slurmctld and slurmd from Debian's packages, configured in a temporary folder,
-# listening on localhost ports of their own, run as root without cgroups. StartCluster DIR;
-# StopCluster (also from the EXIT trap) stops every daemon it started, by its pid.
+# A throwaway single-node Slurm cluster on this machine (sourced by slurm_campaign_test.sh
+# and slurm_population_test.sh): munged, slurmctld and slurmd from Debian's packages,
+# configured in a temporary folder, listening on localhost ports of their own, run as root
+# without cgroups. StartCluster DIR; StopCluster stops every daemon it started, by its pid.
+# The tests' common steps: fail MESSAGE; StartTestCluster DIR (root only, stopped on exit);
+# WaitIdle LIMIT_S [POLL_S].
 
 CLUSTER_PIDS=()
 CLUSTER_SOCKET_DIR=""
@@ -102,4 +104,28 @@ CONF
   echo "cluster: the node is '$state' after 60 s, not idle"
   tail -n 30 "$d/log/slurmctld.log" "$d/log/slurmd.log" "$d/log/slurmctld.out" "$d/log/slurmd.out"
   return 1
+}
+
+# fail MESSAGE: the test fails, saying why
+fail() { echo "FAIL: $*"; exit 1; }
+
+# StartTestCluster DIR: the cluster of a test in DIR, stopped when the test's shell exits
+# (its EXIT trap); the test fails if not root (slurmd starts the jobs as their user,
+# SlurmUser=root) or if the cluster does not start.
+StartTestCluster() {
+  [ "$(id -u)" -eq 0 ] || fail "needs root (slurmd starts the jobs as their user; SlurmUser=root)"
+  trap 'StopCluster' EXIT
+  StartCluster "$1" || fail "the cluster did not start"
+  echo "cluster up: $(sinfo -h -o '%P %D %T %c CPUs')"
+}
+
+# WaitIdle LIMIT_S [POLL_S]: waits until no job of the cluster is queued or running, polling
+# every POLL_S seconds (default 2; generous: the machine is shared); fails after LIMIT_S.
+WaitIdle() {
+  local limit=$1 poll=${2:-2} t=0
+  while [ -n "$(squeue -h -o %i)" ]; do
+    sleep "$poll"
+    t=$((t + poll))
+    [ "$t" -lt "$limit" ] || { squeue; fail "jobs still queued after $limit s"; }
+  done
 }

@@ -16,8 +16,6 @@ halemu=$1 src=$2 work=$3
 here=$(cd "$(dirname "$0")" && pwd)
 source "$here/slurm_cluster.sh"
 
-fail() { echo "FAIL: $*"; exit 1; }
-[ "$(id -u)" -eq 0 ] || fail "needs root (slurmd starts the jobs as their user; SlurmUser=root)"
 started=$(date +%s)
 
 rm -rf "$work"
@@ -27,18 +25,7 @@ source "$here/population_ci.sh"
 WritePopulation "$src" "$work"
 population=$work/ci.yaml
 
-trap 'StopCluster' EXIT
-StartCluster "$work/cluster" || fail "the cluster did not start"
-echo "cluster up: $(sinfo -h -o '%P %D %T %c CPUs')"
-
-WaitIdle() {
-  local limit=$1 t=0
-  while [ -n "$(squeue -h -o %i)" ]; do
-    sleep 1
-    t=$((t + 1))
-    [ "$t" -lt "$limit" ] || { squeue; fail "jobs still queued after $limit s"; }
-  done
-}
+StartTestCluster "$work/cluster"
 
 # --- the reference: the population locally, two wearers at a time (exit 1: wearers fail on
 # an 8 s trial, which is not what is tested here)
@@ -55,7 +42,7 @@ grep -q '^#SBATCH --array=1-2$' "$work/array/slurm/array.sbatch" || fail "array.
 grep -q -- '--n 4 --seed 1 --shard --out' "$work/array/slurm/array.sbatch" ||
   fail "array.sbatch: the tasks do not sample the whole population and take their shard from Slurm"
 grep -q 'population merge --out' "$work/array/slurm/merge.sbatch" || fail "merge.sbatch: no population merge"
-WaitIdle 300
+WaitIdle 300 1
 [ -f "$work/array/population.csv" ] || { cat "$work/array"/slurm/*.out; fail "no merged population.csv"; }
 Table "$work/array" >"$work/array.table"
 diff "$work/local.table" "$work/array.table" || fail "the merged Slurm population.csv differs from the local one"
@@ -88,7 +75,7 @@ until [ -f "$work/cancel/shards/2/runs/w001/summary.json" ]; do
 done
 scancel "${job}_2"
 echo "scancel ${job}_2"
-WaitIdle 300
+WaitIdle 300 1
 [ -f "$work/cancel/population.json" ] || { cat "$work/cancel"/slurm/*.out; fail "no merged table after the cancel"; }
 /usr/bin/python3 - "$work/cancel/population.json" <<'PY' || fail "the merge does not say which shard is missing and why"
 import json, sys
@@ -108,7 +95,7 @@ w001_before=$(stat -c %y "$work/cancel/shards/2/runs/w001/summary.json")
 "$halemu" population "$population" --n 4 --slurm --resume --array-max 2 --time 10 --out "$work/cancel" |
   tee "$work/resume.out"
 grep -q '^#SBATCH --array=2$' "$work/cancel/slurm/array-resume.sbatch" || fail "the resubmission is not task 2 alone"
-WaitIdle 300
+WaitIdle 300 1
 [ -f "$work/cancel/population.json" ] || { cat "$work/cancel"/slurm/*.out; fail "no merged table after the resume"; }
 # w001 was complete before the cancel: resumed, not run again
 [ "$(stat -c %y "$work/cancel/shards/2/runs/w001/summary.json")" = "$w001_before" ] ||
