@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: MIT
 # emulator/json: every JSON file halemu writes or reads goes through nlohmann-json (Debian's
 # nlohmann-json3-dev): json.hpp (the document type, reading a file with the error naming file,
-# line and column, writing one) and json_text.hpp (a string or number as JSON text, for the
-# report pages' bulk data).
+# line and column, writing one, the report pages' compact text) and json_text.hpp (a string or
+# a number as JSON writes it, in messages and command lines).
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 add_library(halemu_emu_json STATIC src/json.cpp src/json_text.cpp)
 target_include_directories(halemu_emu_json PUBLIC include)

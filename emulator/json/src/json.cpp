@@ -57,6 +57,13 @@ Json Number(double v, int digits) {
   return Json(r);
 }
 
+Json NumberArray(const std::vector<double>& values, int digits) {
+  Json a = Json::array();
+  a.get_ref<Json::array_t&>().reserve(values.size());
+  for (double v : values) a.push_back(Number(v, digits));
+  return a;
+}
+
 double NumberAt(const Json& doc, const char* key, const std::string& what) {
   const auto it = doc.find(key);
   if (it == doc.end() || it->is_null()) return std::nan("");
@@ -118,12 +125,8 @@ void DumpExpanded(const Json& v, int indent, int depth, int expand_depth, std::s
   *out += v.is_object() ? '}' : ']';
 }
 
-}  // namespace
-
-std::string Dump(const Json& doc, int indent, int expand_depth) {
-  std::string text;
-  DumpExpanded(doc, indent, 0, expand_depth, &text);
-  // "</" only occurs inside strings in JSON text; there "<\/" reads back the same
+// "</" only occurs inside strings in JSON text; there "<\/" reads back the same
+std::string ScriptSafe(const std::string& text) {
   std::string safe;
   safe.reserve(text.size() + 16);
   for (std::size_t i = 0; i < text.size(); ++i) {
@@ -131,6 +134,18 @@ std::string Dump(const Json& doc, int indent, int expand_depth) {
     if (text[i] == '<' && i + 1 < text.size() && text[i + 1] == '/') safe += '\\';
   }
   return safe;
+}
+
+}  // namespace
+
+std::string Dump(const Json& doc, int indent, int expand_depth) {
+  std::string text;
+  DumpExpanded(doc, indent, 0, expand_depth, &text);
+  return ScriptSafe(text);
+}
+
+std::string DumpCompact(const Json& doc) {
+  return ScriptSafe(doc.dump(-1, ' ', false, Json::error_handler_t::replace));
 }
 
 bool WriteFile(const std::string& path, const Json& doc, int indent, int expand_depth) {

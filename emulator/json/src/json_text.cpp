@@ -36,23 +36,4 @@ std::string Num(double v, int digits) {
   return std::string(buf, static_cast<size_t>(r.ptr - buf));
 }
 
-std::string NumArray(const std::vector<double>& v, int digits, std::string_view separator) {
-  std::string out;
-  out.reserve(v.size() * 8 + 2);
-  out += '[';
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i) out += separator;
-    out += Num(v[i], digits);
-  }
-  out += ']';
-  return out;
-}
-
-Object& Object::Raw(std::string_view key, const std::string& value) {
-  text_ += first_ ? "{" : ",";
-  text_ += Str(key) + ":" + value;
-  first_ = false;
-  return *this;
-}
-
 }  // namespace halemu::emu::json

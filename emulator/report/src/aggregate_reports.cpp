@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "halemu/emu/report/report.hpp"
-#include "json_text.hpp"
+#include "report_json.hpp"
 
 namespace halemu::emu::report {
 
@@ -48,18 +48,12 @@ std::string Scalar(const json::Json& n, const char* key, const std::string& path
 }
 
 // `file` relative to `dir` if it exists ("runs/bullet-0/report.html"), else null
-std::string RelativeLinkOrNull(const std::string& dir, const std::string& file) {
+json::Json RelativeLinkOrNull(const std::string& dir, const std::string& file) {
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) return "null";
+  if (!fs::is_regular_file(file, ec)) return nullptr;
   const fs::path rel = fs::path(file).lexically_normal().lexically_relative(
       fs::absolute(dir, ec).lexically_normal());
-  return json::Str(rel.empty() ? file : rel.generic_string());
-}
-
-std::string Array(const std::vector<std::string>& items) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? "," : "") + items[i];
-  return s + "]";
+  return rel.empty() ? file : rel.generic_string();
 }
 
 // dir/rel[/file]
@@ -83,8 +77,7 @@ bool IsFile(const std::string& path) {
 
 std::string CompareReportDataJson(const std::string& dir, std::size_t max_points) {
   const std::string path = dir + "/comparison.json";
-  const std::string text = ReadText(path);
-  const json::Json c = LoadJson(text, path);
+  const json::Json c = LoadJson(ReadText(path), path);
   const json::Json backends = c.value("backends", json::Json());
   if (!backends.is_array() || backends.size() != 2) {
     throw ReportError(path + ": 'backends' must list two engines");
@@ -93,21 +86,22 @@ std::string CompareReportDataJson(const std::string& dir, std::size_t max_points
   if (!runs.is_array()) throw ReportError(path + ": missing key 'runs'");
   const std::string abs_dir = fs::absolute(dir).lexically_normal().string();
   // every run's own report, relative to the comparison's folder
-  std::vector<std::string> run_items;
+  json::Json run_items = json::Json::array();
   for (const json::Json& r : runs) {
     const std::string run_dir = Scalar(r, "dir", path);
-    run_items.push_back(json::Object()
-                            .String("id", Scalar(r, "id", path))
-                            .String("backend", Scalar(r, "backend", path))
-                            .String("kind", Scalar(r, "kind", path))
-                            .Raw("perturb", json::Num(r.contains("perturb") && r["perturb"].is_number()
-                                                        ? r["perturb"].get<double>()
-                                                        : 0))
-                            .Raw("report", RelativeLinkOrNull(abs_dir, Under(abs_dir, run_dir, "report.html")))
-                            .Text());
+    const auto perturb = r.find("perturb");
+    run_items.push_back(
+        {{"id", Scalar(r, "id", path)},
+         {"backend", Scalar(r, "backend", path)},
+         {"kind", Scalar(r, "kind", path)},
+         {"perturb", json::Number(perturb != r.end() && perturb->is_number()
+                                      ? perturb->get<double>()
+                                      : 0.0,
+                                  9)},
+         {"report", RelativeLinkOrNull(abs_dir, Under(abs_dir, run_dir, "report.html"))}});
   }
   // each engine's nominal run, plotted on the same axes by the page
-  std::vector<std::string> engines;
+  json::Json engines = json::Json::array();
   for (const json::Json& b : backends) {
     const std::string backend = b.is_string() ? b.get<std::string>() : b.dump();
     std::string run_dir;
@@ -116,12 +110,14 @@ std::string CompareReportDataJson(const std::string& dir, std::size_t max_points
         run_dir = Scalar(r, "dir", path);
       }
     }
-    json::Object e;
-    e.String("backend", backend).String("dir", run_dir);
-    e.Raw("report", run_dir.empty()
-                        ? "null"
-                        : RelativeLinkOrNull(abs_dir, Under(abs_dir, run_dir, "report.html")));
-    std::string data = "null", error;
+    json::Json e = json::Json::object();
+    e["backend"] = backend;
+    e["dir"] = run_dir;
+    e["report"] = run_dir.empty()
+                      ? json::Json(nullptr)
+                      : RelativeLinkOrNull(abs_dir, Under(abs_dir, run_dir, "report.html"));
+    json::Json data(nullptr);
+    std::string error;
     if (run_dir.empty()) {
       error = "no nominal run of ";
       error += backend;
@@ -129,50 +125,48 @@ std::string CompareReportDataJson(const std::string& dir, std::size_t max_points
       error += path;
     } else {
       try {
-        data = ReportDataJson(LoadRunFolder(Under(abs_dir, run_dir)), max_points);
+        data = ReportData(LoadRunFolder(Under(abs_dir, run_dir)), max_points);
       } catch (const std::exception& ex) {
         error = ex.what();
       }
     }
-    e.Raw("data", data).Raw("error", error.empty() ? "null" : json::Str(error));
-    engines.push_back(e.Text());
+    e["data"] = std::move(data);
+    e["error"] = error.empty() ? json::Json(nullptr) : json::Json(error);
+    engines.push_back(std::move(e));
   }
-  return json::Object()
-      .String("schema", "halemu-compare-report/1")
-      .Raw("comparison", json::ScriptSafe(text))
-      .Raw("engines", Array(engines))
-      .Raw("runs", Array(run_items))
-      .Text();
+  json::Json doc = json::Json::object();
+  doc["schema"] = "halemu-compare-report/1";
+  doc["comparison"] = c;
+  doc["engines"] = std::move(engines);
+  doc["runs"] = std::move(run_items);
+  return json::DumpCompact(doc);
 }
 
 std::string CampaignReportDataJson(const std::string& dir) {
   const std::string path = dir + "/campaign.json";
-  const std::string text = ReadText(path);
-  const json::Json c = LoadJson(text, path);
+  const json::Json c = LoadJson(ReadText(path), path);
   const json::Json rows = c.value("rows", json::Json());
   if (!rows.is_array()) throw ReportError(path + ": missing key 'rows'");
   const std::string abs_dir = fs::absolute(dir).lexically_normal().string();
   // each run's report and log, relative to the campaign's folder (merged shards: wherever
   // their folders are)
-  json::Object links;
+  json::Json links = json::Json::object();
   for (const json::Json& r : rows) {
     const std::string out = Scalar(r, "out", path);
     if (out.empty()) {
-      links.Raw(Scalar(r, "run", path), "{\"report\":null,\"log\":null}");
+      links[Scalar(r, "run", path)] = {{"report", nullptr}, {"log", nullptr}};
       continue;
     }
     const std::string run_dir = fs::path(out).is_absolute() ? out : Under(abs_dir, out);
-    links.Raw(Scalar(r, "run", path),
-              json::Object()
-                  .Raw("report", RelativeLinkOrNull(abs_dir, run_dir + "/report.html"))
-                  .Raw("log", RelativeLinkOrNull(abs_dir, run_dir + ".log"))
-                  .Text());
+    links[Scalar(r, "run", path)] = {
+        {"report", RelativeLinkOrNull(abs_dir, run_dir + "/report.html")},
+        {"log", RelativeLinkOrNull(abs_dir, run_dir + ".log")}};
   }
-  return json::Object()
-      .String("schema", "halemu-campaign-report/1")
-      .Raw("campaign", json::ScriptSafe(text))
-      .Raw("links", links.Text())
-      .Text();
+  json::Json doc = json::Json::object();
+  doc["schema"] = "halemu-campaign-report/1";
+  doc["campaign"] = c;
+  doc["links"] = std::move(links);
+  return json::DumpCompact(doc);
 }
 
 std::string FolderKind(const std::string& dir) {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <ostream>
 
-#include "json_text.hpp"
+#include "report_json.hpp"
 
 namespace halemu::emu::report {
 
@@ -37,9 +37,9 @@ std::thread ListenInBackground(httplib::Server* server) {
 }  // namespace
 
 std::string MonitorFrameJson(const TraceRow& r, const RunGeometry& g) {
-  using json::Num;
+  using json::Number;
   auto arr = [](const std::array<double, 6>& v) {
-    return json::NumArray(std::vector<double>(v.begin(), v.end()), 6);
+    return json::NumberArray(std::vector<double>(v.begin(), v.end()), 6);
   };
   // the lateral COP from the sole loads (true pads, and what the shoes measured)
   double true_l = 0, true_r = 0, meas_l = 0, meas_r = 0;
@@ -52,24 +52,25 @@ std::string MonitorFrameJson(const TraceRow& r, const RunGeometry& g) {
   constexpr double kMinLoadN = 20.0;
   const bool loaded = true_l + true_r >= kMinLoadN;
   const bool meas_loaded = meas_l + meas_r >= kMinLoadN;
-  json::Object o;
-  o.Number("t", r.t_s)
-      .Raw("phase", std::isnan(r.phase) ? "null" : Num(r.phase, 2))
-      .Number("faults", std::isnan(r.fault_bits) ? 0.0 : r.fault_bits, 10)
-      .Raw("theta", arr(r.theta_true_rad))
-      .Raw("theta_meas", arr(r.theta_meas_rad))
-      .Number("trunk", r.trunk_angle_rad, 6)
-      .Raw("cop_x", loaded ? Num(r.x_cop_true_m, 5) : "null")
-      .Raw("cop_y", loaded ? Num(LateralCop(true_l, true_r, g.foot_y_m), 5) : "null")
-      .Raw("cop_x_meas", meas_loaded ? Num(r.x_cop_meas_m, 5) : "null")
-      .Raw("cop_y_meas", meas_loaded ? Num(LateralCop(meas_l, meas_r, g.foot_y_m), 5) : "null")
-      .Number("cop_pct", r.cop_pct_true, 5)
-      .Number("cop_pct_meas", r.cop_pct, 5)
-      .Number("cop_ref_x", r.cop_ref_x_meas_m, 5)
-      .Number("seat", r.seat_force_N, 5)
-      .Number("com_x", r.com_x_m, 5)
-      .Number("com_z", r.com_z_m, 5);
-  return o.Text();
+  const json::Json none(nullptr);
+  json::Json o = json::Json::object();
+  o["t"] = Number(r.t_s, 9);
+  o["phase"] = Number(r.phase, 2);  // null while unknown (NaN)
+  o["faults"] = Number(std::isnan(r.fault_bits) ? 0.0 : r.fault_bits, 10);
+  o["theta"] = arr(r.theta_true_rad);
+  o["theta_meas"] = arr(r.theta_meas_rad);
+  o["trunk"] = Number(r.trunk_angle_rad, 6);
+  o["cop_x"] = loaded ? Number(r.x_cop_true_m, 5) : none;
+  o["cop_y"] = loaded ? Number(LateralCop(true_l, true_r, g.foot_y_m), 5) : none;
+  o["cop_x_meas"] = meas_loaded ? Number(r.x_cop_meas_m, 5) : none;
+  o["cop_y_meas"] = meas_loaded ? Number(LateralCop(meas_l, meas_r, g.foot_y_m), 5) : none;
+  o["cop_pct"] = Number(r.cop_pct_true, 5);
+  o["cop_pct_meas"] = Number(r.cop_pct, 5);
+  o["cop_ref_x"] = Number(r.cop_ref_x_meas_m, 5);
+  o["seat"] = Number(r.seat_force_N, 5);
+  o["com_x"] = Number(r.com_x_m, 5);
+  o["com_z"] = Number(r.com_z_m, 5);
+  return json::DumpCompact(o);
 }
 
 LiveMonitor::LiveMonitor() = default;
@@ -80,7 +81,8 @@ bool LiveMonitor::Start(const LiveMonitorOptions& options, const RunGeometry& ge
                         std::string* error) {
   options_ = options;
   geometry_ = geometry;
-  page_ = MonitorHtml("{\"schema\":\"halemu-live/1\",\"config\":" + GeometryJson(geometry) + "}",
+  page_ = MonitorHtml(json::DumpCompact({{"schema", "halemu-live/1"},
+                                          {"config", GeometryData(geometry)}}),
                       "halemu monitor: " + geometry.scenario);
   server_ = std::make_unique<httplib::Server>();
   ExclusivePort(server_.get());

@@ -14,7 +14,7 @@
 
 #include "halemu/emu/body.hpp"
 #include "halemu/emu/report/report.hpp"
-#include "json_text.hpp"
+#include "report_json.hpp"
 
 namespace halemu::emu::report {
 
@@ -222,33 +222,38 @@ RunGeometry GeometryOf(const Scenario& scenario, const std::string& firmware_yam
   return g;
 }
 
-std::string GeometryJson(const RunGeometry& g) {
-  using json::NumArray;
-  json::Object body;
-  body.Number("mass_kg", g.body_mass_kg)
-      .Number("height_m", g.height_m)
-      .Number("thigh_length_m", g.thigh_length_m)
-      .Number("shank_length_m", g.shank_length_m)
-      .Number("trunk_length_m", g.trunk_length_m)
-      .Number("head_radius_m", g.head_radius_m)
-      .Number("ankle_height_m", g.ankle_height_m)
-      .Number("foot_length_m", g.foot_length_m)
-      .Number("foot_width_m", g.foot_width_m)
-      .Number("foot_y_m", g.foot_y_m)
-      .Raw("pad_x_m", NumArray({g.pad_x_m.begin(), g.pad_x_m.end()}));
-  json::Object chair;
-  chair.Bool("present", g.chair_present)
-      .Number("height_m", g.chair_height_m)
-      .Number("front_edge_x_m", g.chair_front_edge_x_m)
-      .Number("depth_m", g.chair_depth_m);
-  json::Object o;
-  o.String("scenario", g.scenario)
-      .Raw("body", body.Text())
-      .Raw("chair", chair.Text())
-      .Raw("torque_limit_Nm", NumArray({g.torque_limit_Nm.begin(), g.torque_limit_Nm.end()}))
-      .Raw("cop_region_m", NumArray({g.cop_region_m.begin(), g.cop_region_m.end()}));
-  return o.Text();
+json::Json GeometryData(const RunGeometry& g) {
+  using json::Number;
+  const auto numbers = [](const auto& v) {
+    return json::NumberArray(std::vector<double>(v.begin(), v.end()), 9);
+  };
+  json::Json body = json::Json::object();
+  body["mass_kg"] = Number(g.body_mass_kg, 9);
+  body["height_m"] = Number(g.height_m, 9);
+  body["thigh_length_m"] = Number(g.thigh_length_m, 9);
+  body["shank_length_m"] = Number(g.shank_length_m, 9);
+  body["trunk_length_m"] = Number(g.trunk_length_m, 9);
+  body["head_radius_m"] = Number(g.head_radius_m, 9);
+  body["ankle_height_m"] = Number(g.ankle_height_m, 9);
+  body["foot_length_m"] = Number(g.foot_length_m, 9);
+  body["foot_width_m"] = Number(g.foot_width_m, 9);
+  body["foot_y_m"] = Number(g.foot_y_m, 9);
+  body["pad_x_m"] = numbers(g.pad_x_m);
+  json::Json chair = json::Json::object();
+  chair["present"] = g.chair_present;
+  chair["height_m"] = Number(g.chair_height_m, 9);
+  chair["front_edge_x_m"] = Number(g.chair_front_edge_x_m, 9);
+  chair["depth_m"] = Number(g.chair_depth_m, 9);
+  json::Json o = json::Json::object();
+  o["scenario"] = g.scenario;
+  o["body"] = std::move(body);
+  o["chair"] = std::move(chair);
+  o["torque_limit_Nm"] = numbers(g.torque_limit_Nm);
+  o["cop_region_m"] = numbers(g.cop_region_m);
+  return o;
 }
+
+std::string GeometryJson(const RunGeometry& g) { return json::DumpCompact(GeometryData(g)); }
 
 // ---- a run's folder ----
 
@@ -353,25 +358,32 @@ std::vector<double> LateralCops(const TraceTable& trace, double foot_y_m, bool t
   return y;
 }
 
-std::string PhasesJson(const TraceTable& trace) {
+json::Json PhasesData(const TraceTable& trace) {
   const std::vector<double>* phase = trace.Column("phase");
-  std::vector<std::string> items;
+  json::Json items = json::Json::array();
   if (phase) {
     for (const auto& p : PhaseIntervals(*trace.Column("t"), *phase)) {
       items.push_back(
-          json::Object().Number("phase", p.phase).Number("t0", p.t0_s).Number("t1", p.t1_s).Text());
+          {{"phase", p.phase}, {"t0", json::Number(p.t0_s, 9)}, {"t1", json::Number(p.t1_s, 9)}});
     }
   }
-  std::string out = "[";
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? "," : "") + items[i];
-  return out + "]";
+  return items;
 }
 
 constexpr double kMinCopLoadN = 20.0;  // below this the feet's COP is not drawn
 
 }  // namespace
 
-std::string ReportDataJson(const RunFolder& run, std::size_t max_points) {
+json::Json SummaryData(const RunFolder& run) {
+  try {
+    return json::Parse(run.summary_json, run.dir + "/summary.json");
+  } catch (const json::JsonError& e) {
+    throw ReportError(e.what());
+  }
+}
+
+json::Json ReportData(const RunFolder& run, std::size_t max_points) {
+  using json::NumberArray;
   const TraceTable& trace = run.trace;
   const std::vector<double>& t = *trace.Column("t");
   // the plotted columns, as an envelope
@@ -379,11 +391,9 @@ std::string ReportDataJson(const RunFolder& run, std::size_t max_points) {
   std::vector<const std::vector<double>*> cols;
   for (const auto& n : names) cols.push_back(trace.Column(n));
   const Envelope env = EnvelopeDecimate(t, cols, max_points);
-  json::Object series;
-  series.Raw("t", json::NumArray(env.t_s, 7));
-  for (std::size_t c = 0; c < names.size(); ++c) {
-    series.Raw(names[c], json::NumArray(env.columns[c], 5));
-  }
+  json::Json series = json::Json::object();
+  series["t"] = NumberArray(env.t_s, 7);
+  for (std::size_t c = 0; c < names.size(); ++c) series[names[c]] = NumberArray(env.columns[c], 5);
   // the COP path on the feet: every k-th row with the feet loaded
   const std::size_t path_stride = std::max<std::size_t>(1, (trace.Rows() + 2999) / 3000);
   const std::vector<double> y_true = LateralCops(trace, run.geometry.foot_y_m, true, kMinCopLoadN);
@@ -399,45 +409,43 @@ std::string ReportDataJson(const RunFolder& run, std::size_t max_points) {
     px_meas.push_back(std::isfinite(y_meas[i]) ? At(x_meas, i) : kNaN);
     py_meas.push_back(y_meas[i]);
   }
-  json::Object path;
-  path.Raw("t", json::NumArray(pt, 7))
-      .Raw("x_true", json::NumArray(px_true, 5))
-      .Raw("y_true", json::NumArray(py_true, 5))
-      .Raw("x_meas", json::NumArray(px_meas, 5))
-      .Raw("y_meas", json::NumArray(py_meas, 5));
+  json::Json path = json::Json::object();
+  path["t"] = NumberArray(pt, 7);
+  path["x_true"] = NumberArray(px_true, 5);
+  path["y_true"] = NumberArray(py_true, 5);
+  path["x_meas"] = NumberArray(px_meas, 5);
+  path["y_meas"] = NumberArray(py_meas, 5);
   // meta: the geometry the plots need
   const RunGeometry& g = run.geometry;
-  json::Object decimation;
-  decimation.Number("rows_in", static_cast<double>(trace.Rows()))
-      .Number("rows_out", static_cast<double>(env.t_s.size()))
-      .Number("bucket_periods", static_cast<double>(env.bucket_rows));
-  std::vector<std::string> note_items;
-  for (const auto& n : run.notes) note_items.push_back(json::Str(n));
-  std::string notes = "[";
-  for (std::size_t i = 0; i < note_items.size(); ++i) notes += (i ? "," : "") + note_items[i];
-  notes += "]";
-  json::Object meta;
-  meta.Number("body_mass_kg", g.body_mass_kg)
-      .Raw("torque_limit_Nm", json::NumArray({g.torque_limit_Nm.begin(), g.torque_limit_Nm.end()}))
-      .Raw("pad_x_m", json::NumArray({g.pad_x_m.begin(), g.pad_x_m.end()}))
-      .Number("foot_length_m", g.foot_length_m)
-      .Number("foot_width_m", g.foot_width_m)
-      .Number("foot_y_m", g.foot_y_m)
-      .Raw("cop_region_m", json::NumArray({g.cop_region_m.begin(), g.cop_region_m.end()}))
-      .Raw("cop_pct_within", g.cop_pct_within
-                                 ? json::NumArray({(*g.cop_pct_within)[0], (*g.cop_pct_within)[1]})
-                                 : "null")
-      .Raw("decimation", decimation.Text())
-      .Raw("notes", notes)
-      .Raw("config", GeometryJson(g));
-  json::Object data;
-  data.String("schema", "halemu-report/1")
-      .Raw("summary", json::ScriptSafe(run.summary_json))
-      .Raw("meta", meta.Text())
-      .Raw("phases", PhasesJson(trace))
-      .Raw("series", series.Text())
-      .Raw("cop_path", path.Text());
-  return data.Text();
+  const auto numbers = [](const auto& v) {
+    return NumberArray(std::vector<double>(v.begin(), v.end()), 9);
+  };
+  json::Json meta = json::Json::object();
+  meta["body_mass_kg"] = json::Number(g.body_mass_kg, 9);
+  meta["torque_limit_Nm"] = numbers(g.torque_limit_Nm);
+  meta["pad_x_m"] = numbers(g.pad_x_m);
+  meta["foot_length_m"] = json::Number(g.foot_length_m, 9);
+  meta["foot_width_m"] = json::Number(g.foot_width_m, 9);
+  meta["foot_y_m"] = json::Number(g.foot_y_m, 9);
+  meta["cop_region_m"] = numbers(g.cop_region_m);
+  meta["cop_pct_within"] = g.cop_pct_within ? numbers(*g.cop_pct_within) : json::Json(nullptr);
+  meta["decimation"] = {{"rows_in", trace.Rows()},
+                        {"rows_out", env.t_s.size()},
+                        {"bucket_periods", env.bucket_rows}};
+  meta["notes"] = run.notes;
+  meta["config"] = GeometryData(g);
+  json::Json data = json::Json::object();
+  data["schema"] = "halemu-report/1";
+  data["summary"] = SummaryData(run);
+  data["meta"] = std::move(meta);
+  data["phases"] = PhasesData(trace);
+  data["series"] = std::move(series);
+  data["cop_path"] = std::move(path);
+  return data;
+}
+
+std::string ReportDataJson(const RunFolder& run, std::size_t max_points) {
+  return json::DumpCompact(ReportData(run, max_points));
 }
 
 std::string ReplayDataJson(const RunFolder& run, double frame_interval_s) {
@@ -467,39 +475,37 @@ std::string ReplayDataJson(const RunFolder& run, double frame_interval_s) {
     if (std::isnan(cop_y[k])) cop_x[k] = kNaN;
     if (std::isnan(cop_y_meas[k])) cop_x_meas[k] = kNaN;
   }
-  std::string theta = "[";
-  for (int s = 0; s < 2; ++s) {
-    for (int j = 0; j < 3; ++j) {
-      theta +=
-          (s + j ? "," : "") +
-          json::NumArray(
-              pick(trace.Column(std::string("theta_") + kJoints[j] + "_" + kSides[s] + "_true")),
-              6);
+  // the six joints' true angles, left hip..ankle then right
+  json::Json theta = json::Json::array();
+  for (const char* s : kSides) {
+    for (const char* j : kJoints) {
+      theta.push_back(json::NumberArray(
+          pick(trace.Column(std::string("theta_") + j + "_" + s + "_true")), 6));
     }
   }
-  theta += "]";
-  json::Object frames;
-  frames.Raw("t", json::NumArray(pick_v(t), 7))
-      .Raw("phase", json::NumArray(pick(trace.Column("phase")), 2))
-      .Raw("faults", json::NumArray(pick(trace.Column("fault_bits")), 10))
-      .Raw("theta", theta)
-      .Raw("trunk", json::NumArray(pick(trace.Column("trunk_angle")), 6))
-      .Raw("cop_x", json::NumArray(cop_x, 5))
-      .Raw("cop_y", json::NumArray(cop_y, 5))
-      .Raw("cop_x_meas", json::NumArray(cop_x_meas, 5))
-      .Raw("cop_y_meas", json::NumArray(cop_y_meas, 5))
-      .Raw("cop_pct", json::NumArray(pick(trace.Column("cop_pct_true")), 5))
-      .Raw("cop_pct_meas", json::NumArray(pick(trace.Column("cop_pct")), 5))
-      .Raw("cop_ref_x", json::NumArray(pick(trace.Column("cop_ref_x_meas")), 5))
-      .Raw("seat", json::NumArray(pick(trace.Column("seat_force")), 5))
-      .Raw("com_x", json::NumArray(pick(trace.Column("com_x")), 5))
-      .Raw("com_z", json::NumArray(pick(trace.Column("com_z")), 5));
-  json::Object data;
-  data.String("schema", "halemu-replay/1")
-      .Raw("config", GeometryJson(run.geometry))
-      .Raw("summary", json::ScriptSafe(run.summary_json))
-      .Raw("frames", frames.Text());
-  return data.Text();
+  using json::NumberArray;
+  json::Json frames = json::Json::object();
+  frames["t"] = NumberArray(pick_v(t), 7);
+  frames["phase"] = NumberArray(pick(trace.Column("phase")), 2);
+  frames["faults"] = NumberArray(pick(trace.Column("fault_bits")), 10);
+  frames["theta"] = std::move(theta);
+  frames["trunk"] = NumberArray(pick(trace.Column("trunk_angle")), 6);
+  frames["cop_x"] = NumberArray(cop_x, 5);
+  frames["cop_y"] = NumberArray(cop_y, 5);
+  frames["cop_x_meas"] = NumberArray(cop_x_meas, 5);
+  frames["cop_y_meas"] = NumberArray(cop_y_meas, 5);
+  frames["cop_pct"] = NumberArray(pick(trace.Column("cop_pct_true")), 5);
+  frames["cop_pct_meas"] = NumberArray(pick(trace.Column("cop_pct")), 5);
+  frames["cop_ref_x"] = NumberArray(pick(trace.Column("cop_ref_x_meas")), 5);
+  frames["seat"] = NumberArray(pick(trace.Column("seat_force")), 5);
+  frames["com_x"] = NumberArray(pick(trace.Column("com_x")), 5);
+  frames["com_z"] = NumberArray(pick(trace.Column("com_z")), 5);
+  json::Json data = json::Json::object();
+  data["schema"] = "halemu-replay/1";
+  data["config"] = GeometryData(run.geometry);
+  data["summary"] = SummaryData(run);
+  data["frames"] = std::move(frames);
+  return json::DumpCompact(data);
 }
 
 }  // namespace halemu::emu::report

@@ -8,6 +8,8 @@
 #include <stdlib.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -191,6 +193,59 @@ TEST(ReportData, DataObjectReadsBackWithTheSeriesPhasesAndCopPath) {
   // the COP path: 300 N left, 100 N right, feet at +-0.1 m -> y = 0.05 m
   EXPECT_NEAR(data["cop_path"]["y_true"][0].get<double>(), 0.05, 1e-9);
   EXPECT_NEAR(data["cop_path"]["x_true"][0].get<double>(), 0.05, 1e-9);
+}
+
+// The data object's structure and numbers, checked against the trace itself: undecimated
+// (fewer rows than points), every plotted series is its column at 5 significant digits (t at
+// 7) in the trace's order, the keys in the order docs/report.md lists them, the summary the
+// file's own object.
+TEST(ReportData, EverySeriesIsItsTraceColumnAtItsDigits) {
+  RunFolder run;
+  run.dir = "/nowhere";
+  run.summary_json = "{\"scenario\": \"x\", \"pass\": true, \"wall_time_s\": 1.23456789012}";
+  std::ostringstream csv;
+  csv << "t,phase,theta_knee_l_true,tau_knee_l_cmd,seat_force,unplotted\n";
+  for (int i = 1; i <= 200; ++i) {
+    csv << 0.001 * i << "," << (i < 100 ? 0 : 2) << "," << std::sin(0.0123456789 * i) << ","
+        << (i == 50 ? std::string() : std::to_string(123.456789 * i)) << "," << 1e-7 * i * i
+        << ",7\n";
+  }
+  std::istringstream in(csv.str());
+  run.trace = ParseTraceCsv(in, "synthetic");
+  nlohmann::ordered_json data = nlohmann::ordered_json::parse(ReportDataJson(run, 1000));
+  std::vector<std::string> keys;
+  for (const auto& item : data.items()) keys.push_back(item.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"schema", "summary", "meta", "phases", "series",
+                                            "cop_path"}));
+  EXPECT_EQ(data["summary"], nlohmann::ordered_json::parse(run.summary_json));
+  keys.clear();
+  for (const auto& item : data["series"].items()) keys.push_back(item.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"t", "theta_knee_l_true", "tau_knee_l_cmd",
+                                            "seat_force"}));
+  // %.Ng of the value, read back: the number the page has
+  const auto at_digits = [](double v, int digits) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    return std::strtod(buf, nullptr);
+  };
+  for (const std::string& name : keys) {
+    const std::vector<double>& column = *run.trace.Column(name);
+    const nlohmann::ordered_json& series = data["series"][name];
+    ASSERT_EQ(series.size(), column.size()) << name;
+    for (size_t i = 0; i < column.size(); ++i) {
+      if (std::isnan(column[i])) {
+        EXPECT_TRUE(series[i].is_null()) << name << " row " << i;
+      } else {
+        EXPECT_EQ(series[i].get<double>(), at_digits(column[i], name == "t" ? 7 : 5))
+            << name << " row " << i;
+      }
+    }
+  }
+  EXPECT_EQ(data["meta"]["decimation"]["rows_in"], 200);
+  EXPECT_EQ(data["meta"]["decimation"]["bucket_periods"], 1);
+  ASSERT_EQ(data["phases"].size(), 2u);
+  EXPECT_EQ(data["phases"][1]["phase"], 2);
+  EXPECT_EQ(data["phases"][1]["t0"].get<double>(), at_digits(0.1, 9));
 }
 
 TEST(ReportData, ReplayFramesEveryIntervalAndTheLastRow) {

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 /// halemu's JSON files (summary.json, comparison.json, campaign.json, population.json, the
 /// bench figures, trace.units.json) as nlohmann-json documents: built key by key (insertion
@@ -39,6 +40,9 @@ double Rounded(double v, int digits);
 /// whole number (|v| < 2^53) as an integer: 10, not 10.0, as printf's %g writes it.
 Json Number(double v, int digits);
 
+/// `values` as an array of Number(v, digits): the bulk data of the report pages.
+Json NumberArray(const std::vector<double>& values, int digits);
+
 /// A value of `doc` that must be a number; null (a NaN as written) and a missing key read as
 /// NaN. Throws JsonError naming `what` and the key if it is anything else.
 double NumberAt(const Json& doc, const char* key, const std::string& what);
@@ -53,6 +57,11 @@ inline constexpr int kExpandAll = 1000;
 /// the text may also sit inside an HTML <script> element, numbers in their shortest text
 /// that reads back the same. No trailing newline.
 std::string Dump(const Json& doc, int indent = 2, int expand_depth = kExpandAll);
+
+/// `doc` on one line without blanks ("," and ":" apart, nlohmann's compact text), as a page
+/// embeds it in a <script> element: "</" written "<\/", invalid UTF-8 replaced, numbers in
+/// their shortest text that reads back the same.
+std::string DumpCompact(const Json& doc);
 
 /// Writes `doc` (Dump, then a newline) to `path` through `path`.part and a rename: a reader
 /// sees the old file or the whole new one. False if it cannot.
