@@ -19,8 +19,8 @@
 
 #include "halemu/emu/app/child_process.hpp"
 #include "halemu/emu/json.hpp"
-#include "halemu/emu/json_text.hpp"
 #include "halemu/emu/log.hpp"
+#include "halemu/emu/report/report.hpp"
 
 namespace halemu::emu::batch {
 
@@ -336,26 +336,51 @@ bool ExecuteRuns(const std::vector<BatchRun>& runs, const ExecuteOptions& opt,
 void WriteManifest(const std::string& out_dir, const std::string& kind, const std::string& name,
                    const std::string& file, const Shard& shard, size_t matrix_runs,
                    const std::vector<BatchRun>& runs, const std::string& self_path) {
-  std::ostringstream m;
-  m << "{\n  \"schema\": \"halemu-batch/1\",\n  \"kind\": " << json::Str(kind)
-    << ",\n  \"name\": " << json::Str(name) << ",\n  \"file\": " << json::Str(file)
-    << ",\n  \"shard\": " << json::Str(shard.Text()) << ",\n  \"matrix_runs\": " << matrix_runs
-    << ",\n  \"pid\": " << getpid() << ",\n  \"runs\": [";
-  for (size_t i = 0; i < runs.size(); ++i) {
-    m << (i ? ", " : "") << json::Str(runs[i].id);
+  json::Json m = json::Json::object();
+  m["schema"] = "halemu-batch/1";
+  m["kind"] = kind;
+  m["name"] = name;
+  m["file"] = file;
+  m["shard"] = shard.Text();
+  m["matrix_runs"] = matrix_runs;
+  m["pid"] = getpid();
+  json::Json ids = json::Json::array();
+  json::Json commands = json::Json::object();
+  for (const BatchRun& r : runs) {
+    ids.push_back(r.id);
+    commands[r.id] = ReplayCommand(self_path, r, RunDir(out_dir, r));
   }
-  m << "],\n  \"commands\": {";
-  for (size_t i = 0; i < runs.size(); ++i) {
-    m << (i ? "," : "") << "\n    " << json::Str(runs[i].id) << ": "
-      << json::Str(ReplayCommand(self_path, runs[i], RunDir(out_dir, runs[i])));
+  m["runs"] = std::move(ids);
+  m["commands"] = std::move(commands);
+  json::WriteFile(out_dir + "/batch.json", m, 2, 0);
+}
+
+bool DriveBatch(const std::vector<BatchRun>& runs, const BatchDrive& drive,
+                const std::function<bool(const RunOutcome&)>& passes,
+                const std::function<bool(const RunOutcome&)>& record) {
+  const std::string& out = drive.execute.out_dir;
+  WriteManifest(out, drive.kind, drive.name, drive.file, drive.shard, drive.matrix_runs, runs,
+                drive.execute.self_path);
+  // the run report's script, once for every run of the folder (their pages load it)
+  if (drive.keep != Keep::kNone) {
+    const std::string path = out + "/assets/report.js";
+    std::error_code ec;
+    fs::create_directories(out + "/assets", ec);
+    const std::string script = report::ReportScript();
+    if (!fs::exists(path, ec) || fs::file_size(path, ec) != script.size()) {
+      std::ofstream(path + ".part", std::ios::binary) << script;
+      std::rename((path + ".part").c_str(), path.c_str());
+    }
+    setenv(report::kSharedScriptEnv, path.c_str(), 1);
   }
-  m << "\n  }\n}\n";
-  const std::string path = out_dir + "/batch.json";
-  {
-    std::ofstream out(path + ".part");
-    out << m.str();
-  }
-  std::rename((path + ".part").c_str(), path.c_str());
+  ExecuteOptions eo = drive.execute;
+  eo.failed = [&passes](const RunOutcome& o) { return !passes(o); };
+  const bool finished = ExecuteRuns(runs, eo, [&](const RunOutcome& o) {
+    const bool pass = record(o);
+    ApplyKeep(o.dir, pass, drive.keep);
+  });
+  unsetenv(report::kSharedScriptEnv);
+  return finished;
 }
 
 }  // namespace halemu::emu::batch

@@ -17,7 +17,6 @@
 #include "halemu/emu/app/campaign.hpp"
 #include "halemu/emu/app/run.hpp"
 #include "halemu/emu/app/slurm.hpp"
-#include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
 #include "halemu/emu/log.hpp"
 
@@ -143,19 +142,6 @@ int SubmitSlurm(const CampaignOptions& opt, const Campaign& campaign, size_t tot
   return kExitPass;
 }
 
-// the run report's script, once for every run of the folder (report::kSharedScriptEnv)
-void ShareReportScript(const std::string& out) {
-  const std::string path = out + "/assets/report.js";
-  std::error_code ec;
-  fs::create_directories(out + "/assets", ec);
-  const std::string script = report::ReportScript();
-  if (!fs::exists(path) || fs::file_size(path, ec) != script.size()) {
-    std::ofstream(path + ".part", std::ios::binary) << script;
-    std::rename((path + ".part").c_str(), path.c_str());
-  }
-  setenv(report::kSharedScriptEnv, path.c_str(), 1);
-}
-
 }  // namespace
 
 int RunCampaign(const CampaignOptions& opt) {
@@ -196,10 +182,6 @@ int RunCampaign(const CampaignOptions& opt) {
             << " runs (shard " << shard.Text() << "), "
             << opt.jobs << " in parallel" << (opt.resume ? ", resuming" : "") << ", keep "
             << batch::KeepName(opt.keep) << " -> " << out << std::endl;
-  batch::WriteManifest(out, "campaign", campaign.name, Absolute(opt.campaign_path), shard,
-                       all.size(), batch_runs, opt.self_path);
-  if (opt.keep != batch::Keep::kNone) ShareReportScript(out);
-
   // every run through the batch unit, judged as it ends
   std::map<int, const CampaignRun*> by_index;
   for (const CampaignRun& r : runs) by_index[r.index] = &r;
@@ -219,20 +201,25 @@ int RunCampaign(const CampaignOptions& opt) {
     }
     return res;
   };
-  batch::ExecuteOptions eo;
-  eo.self_path = opt.self_path;
-  eo.out_dir = out;
-  eo.jobs = opt.jobs;
-  eo.resume = opt.resume;
-  eo.progress = opt.progress;
-  eo.label = "halemu campaign";
-  eo.failed = [&](const batch::RunOutcome& o) { return !judge(o).pass; };
-  const bool finished = batch::ExecuteRuns(batch_runs, eo, [&](const batch::RunOutcome& o) {
-    RunResult res = judge(o);
-    batch::ApplyKeep(o.dir, res.pass, opt.keep);
-    results.push_back(res);
-  });
-  unsetenv(report::kSharedScriptEnv);
+  batch::BatchDrive drive;
+  drive.kind = "campaign";
+  drive.name = campaign.name;
+  drive.file = Absolute(opt.campaign_path);
+  drive.shard = shard;
+  drive.matrix_runs = all.size();
+  drive.keep = opt.keep;
+  drive.execute.self_path = opt.self_path;
+  drive.execute.out_dir = out;
+  drive.execute.jobs = opt.jobs;
+  drive.execute.resume = opt.resume;
+  drive.execute.progress = opt.progress;
+  drive.execute.label = "halemu campaign";
+  const bool finished = batch::DriveBatch(
+      batch_runs, drive, [&](const batch::RunOutcome& o) { return judge(o).pass; },
+      [&](const batch::RunOutcome& o) {
+        results.push_back(judge(o));
+        return results.back().pass;
+      });
   std::sort(results.begin(), results.end(),
             [](const RunResult& a, const RunResult& b) { return a.run.index < b.run.index; });
 

@@ -19,7 +19,6 @@
 #include "halemu/emu/json.hpp"
 #include "halemu/emu/json_text.hpp"
 #include "halemu/emu/plant.hpp"
-#include "halemu/emu/report/report.hpp"
 #include "halemu/emu/scenario.hpp"
 #include "population_internal.hpp"
 
@@ -58,19 +57,6 @@ batch::BatchRun WearerRun(const Wearer& w, const std::string& scenario, uint64_t
     b.args.push_back(Absolute(firmware_path));
   }
   return b;
-}
-
-// the run report's script, once for the folder (report::kSharedScriptEnv), as a campaign does
-void ShareReportScript(const std::string& out) {
-  const std::string path = out + "/assets/report.js";
-  std::error_code ec;
-  fs::create_directories(out + "/assets", ec);
-  const std::string script = report::ReportScript();
-  if (!fs::exists(path) || fs::file_size(path, ec) != script.size()) {
-    std::ofstream(path + ".part", std::ios::binary) << script;
-    std::rename((path + ".part").c_str(), path.c_str());
-  }
-  setenv(report::kSharedScriptEnv, path.c_str(), 1);
 }
 
 // a finished run's outcome: judged from its summary.json as a campaign judges a nominal run
@@ -296,27 +282,31 @@ int RunPopulation(const PopulationOptions& opt) {
             << " wearers (shard " << shard.Text() << "), " << runs.size() << " started, "
             << opt.jobs << " in parallel" << (opt.resume ? ", resuming" : "") << ", keep "
             << batch::KeepName(opt.keep) << " -> " << out << std::endl;
-  batch::WriteManifest(out, "population", pop.name, Absolute(opt.path), shard,
-                       static_cast<size_t>(opt.n), runs, opt.self_path);
-  if (opt.keep != batch::Keep::kNone) ShareReportScript(out);
-  batch::ExecuteOptions eo;
-  eo.self_path = opt.self_path;
-  eo.out_dir = out;
-  eo.jobs = opt.jobs;
-  eo.resume = opt.resume;
-  eo.progress = opt.progress;
-  eo.label = "halemu population";
-  eo.failed = [](const batch::RunOutcome& r) {
-    Outcome o;
-    Judge(r, &o);
-    return !o.pass;
-  };
-  const bool finished = batch::ExecuteRuns(runs, eo, [&](const batch::RunOutcome& r) {
-    Outcome& o = res[position.at(r.run->index)];
-    Judge(r, &o);
-    batch::ApplyKeep(r.dir, o.pass, opt.keep);
-  });
-  unsetenv(report::kSharedScriptEnv);
+  batch::BatchDrive drive;
+  drive.kind = "population";
+  drive.name = pop.name;
+  drive.file = Absolute(opt.path);
+  drive.shard = shard;
+  drive.matrix_runs = static_cast<size_t>(opt.n);
+  drive.keep = opt.keep;
+  drive.execute.self_path = opt.self_path;
+  drive.execute.out_dir = out;
+  drive.execute.jobs = opt.jobs;
+  drive.execute.resume = opt.resume;
+  drive.execute.progress = opt.progress;
+  drive.execute.label = "halemu population";
+  const bool finished = batch::DriveBatch(
+      runs, drive,
+      [](const batch::RunOutcome& r) {
+        Outcome o;
+        Judge(r, &o);
+        return o.pass;
+      },
+      [&](const batch::RunOutcome& r) {
+        Outcome& o = res[position.at(r.run->index)];
+        Judge(r, &o);
+        return o.pass;
+      });
   for (Outcome& o : res) {
     if (o.start_built && !o.ran) {
       o.absent = "interrupted before it finished";

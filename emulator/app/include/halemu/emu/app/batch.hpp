@@ -137,6 +137,27 @@ void WriteManifest(const std::string& out_dir, const std::string& kind, const st
                    const std::string& file, const Shard& shard, size_t matrix_runs,
                    const std::vector<BatchRun>& runs, const std::string& self_path);
 
+/// What a campaign or a population runs locally through DriveBatch.
+struct BatchDrive {
+  std::string kind;        ///< "campaign" | "population" (WriteManifest)
+  std::string name;        ///< the campaign's or the population's name
+  std::string file;        ///< its file, absolute
+  Shard shard;             ///< this folder's shard
+  size_t matrix_runs = 0;  ///< the runs (wearers) of all shards together
+  Keep keep = Keep::kAll;  ///< what of a finished run stays (ApplyKeep)
+  ExecuteOptions execute;  ///< how the runs run; its `failed` is DriveBatch's `passes`, negated
+};
+
+/// A batch's local execution as `halemu campaign` and `halemu population` drive it:
+/// OUT/batch.json (WriteManifest); the run report's script once for the folder
+/// (OUT/assets/report.js, report::kSharedScriptEnv set while the runs run; not with keep
+/// none); `runs` executed (ExecuteRuns), `passes` judging an outcome for the progress line
+/// and `record` taking each as it finishes (true if it passed); then what `keep` does not
+/// keep of it removed. Returns ExecuteRuns' result (false: a signal stopped it).
+bool DriveBatch(const std::vector<BatchRun>& runs, const BatchDrive& drive,
+                const std::function<bool(const RunOutcome&)>& passes,
+                const std::function<bool(const RunOutcome&)>& record);
+
 /// One test case of a JUnit report.
 struct JUnitCase {
   std::string name;        ///< the run id
