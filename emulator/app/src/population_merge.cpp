@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <set>
 
 #include "campaign_internal.hpp"
@@ -68,7 +69,10 @@ struct ShardTable {
   uint64_t seed = 0;
   int sampled = 0;
   bool interrupted = false;
-  Json wearers;
+  /// The table's rows, shared rather than a member document: clang-tidy's
+  /// bugprone-exception-escape finds a throw below nlohmann's move, which a Json member puts
+  /// in this struct's implicitly noexcept move constructor.
+  std::shared_ptr<const Json> wearers;
 };
 
 ShardTable ReadTable(const std::string& dir, const Json& j) {
@@ -86,7 +90,7 @@ ShardTable ReadTable(const std::string& dir, const Json& j) {
       j.contains("sampled") ? j["sampled"].get<int>() : static_cast<int>(j["wearers"].size());
   t.shard = j.contains("shard") ? Text(j["shard"]) : "1/1";
   t.interrupted = True(At(j, "interrupted"));
-  t.wearers = j["wearers"];
+  t.wearers = std::make_shared<const Json>(j["wearers"]);
   return t;
 }
 
@@ -129,10 +133,19 @@ void CheckSameWearer(const std::string& path, const Json& row, const Population&
     const double got = Number(v);
     const bool same = v.is_number() ? got == want : v.is_null() && present && std::isnan(want);
     if (!same) {
-      throw MergeError(path + ": wearer " + id + "'s " + pop.params[k].name + " is " +
-                       (present ? json::Dump(v, -1) : std::string("absent")) + ", but " +
-                       pop.source + " samples " + json::Num(w.values[k], 6) +
-                       " for him: another population or another halemu");
+      std::string message = path;
+      message += ": wearer ";
+      message += id;
+      message += "'s ";
+      message += pop.params[k].name;
+      message += " is ";
+      message += present ? json::Dump(v, -1) : std::string("absent");
+      message += ", but ";
+      message += pop.source;
+      message += " samples ";
+      message += json::Num(w.values[k], 6);
+      message += " for him: another population or another halemu";
+      throw MergeError(message);
     }
   }
 }
@@ -253,7 +266,7 @@ int MergePopulations(const std::string& out_arg, const std::vector<std::string>&
     std::vector<bool> have(wearers.size(), false);
     for (const ShardTable& t : tables) {
       const std::string path = t.dir + "/population.json";
-      for (const auto& row : t.wearers) {
+      for (const auto& row : *t.wearers) {
         const int index = At(row, "index").get<int>();
         if (index < 0 || index >= sampled) {
           throw MergeError(path + ": wearer index " + std::to_string(index) + " outside 0.." +
