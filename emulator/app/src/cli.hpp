@@ -2,7 +2,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <string>
+#include <thread>
 
 /// The `halemu` command line is one CLI11 app with a subcommand per job. Each subcommand
 /// lives in its own cli_<name>.cpp and is registered by an Add<Name>Command function that
@@ -39,5 +41,15 @@ void AddPopulationCommand(CLI::App& app, CliContext& ctx);
 /// `--sbatch-arg`, `--slurm-setup`, `--slurm-halemu` on `c` (docs/cluster.md), the same for
 /// campaign and population; `array_max_bound` ends --array-max's help, e.g. "(shards)".
 void AddSlurmOptions(CLI::App* c, CampaignSlurmOptions* slurm, const char* array_max_bound);
+
+/// `--jobs,-j N` on `c`, the same on compare, campaign and population: runs at once, 1..256,
+/// default the number of CPUs (set into *jobs, so --help shows it).
+template <typename T>
+void AddJobsOption(CLI::App* c, T* jobs) {
+  *jobs = static_cast<T>(std::max(1U, std::thread::hardware_concurrency()));
+  c->add_option("--jobs,-j", *jobs, "runs at once (default: the number of CPUs)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+}
 
 }  // namespace halemu::emu::cli

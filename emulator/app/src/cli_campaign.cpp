@@ -59,9 +59,7 @@ void AddCampaignCommand(CLI::App& app, CliContext& ctx) {
   CampaignOptions& opt = args->opt;
   CLI::App* c = app.add_subcommand("campaign", "run a fault-injection campaign (a matrix of runs)");
   c->add_option("campaign", opt.campaign_path, "campaign file (worlds/campaigns/*.yaml)");
-  c->add_option("--jobs,-j", opt.jobs, "runs in parallel")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  AddJobsOption(c, &opt.jobs);
   CLI::Option* shard_opt =
       c->add_option("--shard", args->shard,
                     "run shard i of n of the matrix (i/n); a bare --shard in a Slurm array task "

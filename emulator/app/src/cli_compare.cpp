@@ -38,8 +38,7 @@ void AddCompareCommand(CLI::App& app, CliContext& ctx) {
   CLI::Option* seed_opt =
       cmd->add_option("--seed", args->seed, "seed of every run (default: the scenario's)");
   cmd->add_option("--out", opt.out_dir, "output folder (default runs/compare-<scenario name>)");
-  cmd->add_option("--jobs", opt.jobs, "runs at once (default: the number of CPUs)")
-      ->check(CLI::Range(1, 256));
+  AddJobsOption(cmd, &opt.jobs);
   cmd->add_option("--retries", opt.retries,
                   "restarts of a run whose firmware was lost mid-run (deterministic runs: a "
                   "retry reproduces it)")

@@ -31,9 +31,7 @@ void AddPopulationCommand(CLI::App& app, CliContext& ctx) {
   c->add_option("population", opt.path, "population file (worlds/populations/*.yaml)");
   c->add_option("--n", opt.n, "wearers to sample")->check(CLI::Range(1, 100000))->capture_default_str();
   c->add_option("--seed", opt.seed, "sampling seed (and every run's seed)")->capture_default_str();
-  c->add_option("--jobs,-j", opt.jobs, "runs in parallel")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  AddJobsOption(c, &opt.jobs);
   c->add_option("--out", opt.out_dir,
                 "output folder (default populations/<name>); {shard} is replaced by the shard's "
                 "index");
