@@ -20,16 +20,11 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import short_world  # noqa: E402
+
 HALEMU, FAKE = sys.argv[1], sys.argv[2]
-SCENARIO = """name: cli-test
-duration_s: 0.3
-seed: 5
-start: {posture: seated, settle_s: 0.1}
-patient:
-  script:
-    - {at_s: 0.05, action: lean_forward, angle_deg: 10, duration_s: 0.2}
-pass: {no_fall: true, joints_within_stops: true}
-"""
+SCENARIO = short_world.scenario("cli-test")
 failures = []
 
 

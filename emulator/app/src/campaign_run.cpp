@@ -201,19 +201,11 @@ int RunCampaign(const CampaignOptions& opt) {
     }
     return res;
   };
-  batch::BatchDrive drive;
-  drive.kind = "campaign";
+  batch::BatchDrive drive = batch::LocalDrive(opt, "campaign", out);
   drive.name = campaign.name;
   drive.file = Absolute(opt.campaign_path);
   drive.shard = shard;
   drive.matrix_runs = all.size();
-  drive.keep = opt.keep;
-  drive.execute.self_path = opt.self_path;
-  drive.execute.out_dir = out;
-  drive.execute.jobs = opt.jobs;
-  drive.execute.resume = opt.resume;
-  drive.execute.progress = opt.progress;
-  drive.execute.label = "halemu campaign";
   const bool finished = batch::DriveBatch(
       batch_runs, drive, [&](const batch::RunOutcome& o) { return judge(o).pass; },
       [&](const batch::RunOutcome& o) {

@@ -282,19 +282,11 @@ int RunPopulation(const PopulationOptions& opt) {
             << " wearers (shard " << shard.Text() << "), " << runs.size() << " started, "
             << opt.jobs << " in parallel" << (opt.resume ? ", resuming" : "") << ", keep "
             << batch::KeepName(opt.keep) << " -> " << out << std::endl;
-  batch::BatchDrive drive;
-  drive.kind = "population";
+  batch::BatchDrive drive = batch::LocalDrive(opt, "population", out);
   drive.name = pop.name;
   drive.file = Absolute(opt.path);
   drive.shard = shard;
   drive.matrix_runs = static_cast<size_t>(opt.n);
-  drive.keep = opt.keep;
-  drive.execute.self_path = opt.self_path;
-  drive.execute.out_dir = out;
-  drive.execute.jobs = opt.jobs;
-  drive.execute.resume = opt.resume;
-  drive.execute.progress = opt.progress;
-  drive.execute.label = "halemu population";
   const bool finished = batch::DriveBatch(
       runs, drive,
       [](const batch::RunOutcome& r) {

@@ -148,6 +148,23 @@ struct BatchDrive {
   ExecuteOptions execute;  ///< how the runs run; its `failed` is DriveBatch's `passes`, negated
 };
 
+/// The drive of a command's options (CampaignOptions, PopulationOptions: their self_path,
+/// jobs, resume, progress and keep) into out_dir, its progress lines labelled "halemu
+/// <kind>"; the caller adds name, file, shard and matrix_runs.
+template <typename Options>
+BatchDrive LocalDrive(const Options& opt, const std::string& kind, const std::string& out_dir) {
+  BatchDrive d;
+  d.kind = kind;
+  d.keep = opt.keep;
+  d.execute.self_path = opt.self_path;
+  d.execute.out_dir = out_dir;
+  d.execute.jobs = opt.jobs;
+  d.execute.resume = opt.resume;
+  d.execute.progress = opt.progress;
+  d.execute.label = "halemu " + kind;
+  return d;
+}
+
 /// A batch's local execution as `halemu campaign` and `halemu population` drive it:
 /// OUT/batch.json (WriteManifest); the run report's script once for the folder
 /// (OUT/assets/report.js, report::kSharedScriptEnv set while the runs run; not with keep
