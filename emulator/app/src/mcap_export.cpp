@@ -39,8 +39,10 @@ namespace halemu::emu::cli {
 
 namespace {
 
-using json::Num;
-using json::Str;
+using json::Json;
+
+// a number of the stream: 9 significant digits, NaN as null
+Json Num(double v) { return json::Number(v, 9); }
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
@@ -54,10 +56,7 @@ std::string ReadText(const std::string& path) {
 long long Ns(double t_s) { return std::llround(t_s * 1e9); }
 
 // Foxglove's time {sec, nsec}.
-std::string Stamp(long long ns) {
-  return "{\"sec\":" + std::to_string(ns / 1000000000LL) +
-         ",\"nsec\":" + std::to_string(ns % 1000000000LL) + "}";
-}
+Json Stamp(long long ns) { return {{"sec", ns / 1000000000LL}, {"nsec", ns % 1000000000LL}}; }
 
 // ---- the URDF's joints (tinyxml2), for the transforms of every link ----
 
@@ -110,14 +109,17 @@ std::vector<UrdfJoint> ParseUrdfJoints(const std::string& urdf, const std::strin
   return joints;
 }
 
-std::string TransformJson(long long ns, const std::string& parent, const std::string& child,
-                          const Eigen::Isometry3d& pose) {
+Json TransformJson(long long ns, const std::string& parent, const std::string& child,
+                   const Eigen::Isometry3d& pose) {
   const Eigen::Quaterniond q(pose.rotation());
   const Eigen::Vector3d p = pose.translation();
-  return "{\"timestamp\":" + Stamp(ns) + ",\"parent_frame_id\":" + Str(parent) +
-         ",\"child_frame_id\":" + Str(child) + ",\"translation\":{\"x\":" + Num(p.x()) +
-         ",\"y\":" + Num(p.y()) + ",\"z\":" + Num(p.z()) + "},\"rotation\":{\"x\":" + Num(q.x()) +
-         ",\"y\":" + Num(q.y()) + ",\"z\":" + Num(q.z()) + ",\"w\":" + Num(q.w()) + "}}";
+  Json m = Json::object();
+  m["timestamp"] = Stamp(ns);
+  m["parent_frame_id"] = parent;
+  m["child_frame_id"] = child;
+  m["translation"] = {{"x", Num(p.x())}, {"y", Num(p.y())}, {"z", Num(p.z())}};
+  m["rotation"] = {{"x", Num(q.x())}, {"y", Num(q.y())}, {"z", Num(q.z())}, {"w", Num(q.w())}};
+  return m;
 }
 
 // ---- the trace's columns by topic ----
@@ -138,43 +140,40 @@ std::string TopicOfColumn(const std::string& c) {
 }
 
 // Foxglove's time schema, the same text @foxglove/schemas uses.
-const char* const kTimeSchema =
-    "{\"type\":\"object\",\"title\":\"time\",\"properties\":{\"sec\":{\"type\":\"integer\","
-    "\"minimum\":0},\"nsec\":{\"type\":\"integer\",\"minimum\":0,\"maximum\":999999999}}}";
+Json TimeSchema() {
+  return {{"type", "object"},
+          {"title", "time"},
+          {"properties",
+           {{"sec", {{"type", "integer"}, {"minimum", 0}}},
+            {"nsec", {{"type", "integer"}, {"minimum", 0}, {"maximum", 999999999}}}}}};
+}
 
 // One output line: a channel, or a message.
 class Stream {
  public:
   explicit Stream(std::FILE* out) : out_(out) {}
   // A channel with one of @foxglove/schemas' well-known schemas ("foxglove.Log") or its own
-  // JSON Schema text; returns its id.
+  // JSON Schema; returns its id.
   int Channel(const std::string& topic, const std::string& schema_name,
-              const std::string& schema_json = "") {
+              const Json& schema_json = Json()) {
     const int id = next_id_++;
-    std::string line = "{\"channel\":{\"id\":" + std::to_string(id) + ",\"topic\":" + Str(topic) +
-                       ",\"schema\":" + Str(schema_name);
-    if (!schema_json.empty()) line += ",\"schema_json\":" + schema_json;
-    Write(line + "}}");
+    Json c = {{"id", id}, {"topic", topic}, {"schema", schema_name}};
+    if (!schema_json.is_null()) c["schema_json"] = schema_json;
+    Write({{"channel", std::move(c)}});
     return id;
   }
-  void Message(int channel, long long ns, const std::string& message) {
-    Write("{\"c\":" + std::to_string(channel) + ",\"t\":" + std::to_string(ns) +
-          ",\"m\":" + message + "}");
+  void Message(int channel, long long ns, Json message) {
+    Write({{"c", channel}, {"t", ns}, {"m", std::move(message)}});
     ++messages_;
   }
   void Metadata(const std::string& name, const std::map<std::string, std::string>& values) {
-    std::string line = "{\"metadata\":{\"name\":" + Str(name) + ",\"values\":{";
-    bool first = true;
-    for (const auto& [k, v] : values) {
-      line += (first ? "" : ",") + Str(k) + ":" + Str(v);
-      first = false;
-    }
-    Write(line + "}}}");
+    Write({{"metadata", {{"name", name}, {"values", values}}}});
   }
   std::size_t Messages() const { return messages_; }
 
  private:
-  void Write(const std::string& line) {
+  void Write(const Json& doc) {
+    const std::string line = doc.dump(-1, ' ', false, Json::error_handler_t::replace);
     std::fwrite(line.data(), 1, line.size(), out_);
     std::fputc('\n', out_);
   }
@@ -184,42 +183,44 @@ class Stream {
 };
 
 // A CAN frame of can.log, can_msgs/Frame-shaped, with the DBC's name and decoded signals.
-std::string CanFrameJson(const bridge::Frame& f, long long ns, const std::string& iface) {
-  std::string data = "[";
-  for (uint8_t i = 0; i < f.len; ++i) data += (i ? "," : "") + std::to_string(f.data[i]);
-  data += "]";
-  std::string m = "{\"header\":{\"stamp\":" + Stamp(ns) + ",\"frame_id\":" + Str(iface) +
-                  "},\"id\":" + std::to_string(f.id) +
-                  ",\"is_rtr\":" + json::Bool((f.flags & bridge::kFrameRemote) != 0) +
-                  ",\"is_extended\":" + json::Bool(f.IsExtended()) +
-                  ",\"is_error\":" + json::Bool(f.IsError()) +
-                  ",\"is_fd\":" + json::Bool(f.IsFd()) +
-                  ",\"brs\":" + json::Bool((f.flags & bridge::kFrameBrs) != 0) +
-                  ",\"dlc\":" + std::to_string(f.len) + ",\"data\":" + data;
+Json CanFrameJson(const bridge::Frame& f, long long ns, const std::string& iface) {
+  Json data = Json::array();
+  for (uint8_t i = 0; i < f.len; ++i) data.push_back(f.data[i]);
+  Json m = Json::object();
+  m["header"] = {{"stamp", Stamp(ns)}, {"frame_id", iface}};
+  m["id"] = f.id;
+  m["is_rtr"] = (f.flags & bridge::kFrameRemote) != 0;
+  m["is_extended"] = f.IsExtended();
+  m["is_error"] = f.IsError();
+  m["is_fd"] = f.IsFd();
+  m["brs"] = (f.flags & bridge::kFrameBrs) != 0;
+  m["dlc"] = f.len;
+  m["data"] = std::move(data);
   const bridge::MessageDef* def = nullptr;
   const bridge::DecodeStatus status = f.IsError() || f.IsExtended()
                                           ? bridge::DecodeStatus::kUnknownId
                                           : bridge::CheckFrame(f.id, f.data, f.len, &def);
   if (def == nullptr && !f.IsError() && !f.IsExtended()) def = bridge::FindMessage(f.id);
-  m += ",\"name\":" + (def ? Str(def->name) : std::string("null")) +
-       ",\"status\":" + Str(bridge::ToString(status)) + ",\"signals\":{";
+  m["name"] = def ? Json(def->name) : Json(nullptr);
+  m["status"] = bridge::ToString(status);
+  Json signals = Json::object();
   if (def != nullptr && f.len == def->dlc) {
     for (uint8_t s = 0; s < def->signal_count; ++s) {
       const bridge::SignalDef& sig = def->signals[s];
-      m += (s ? "," : "") + Str(sig.name) + ":" +
-           Num(static_cast<double>(bridge::RawToPhysical(sig, bridge::ExtractRaw(f.data, sig))));
+      signals[sig.name] =
+          Num(static_cast<double>(bridge::RawToPhysical(sig, bridge::ExtractRaw(f.data, sig))));
     }
   }
-  return m + "}}";
+  m["signals"] = std::move(signals);
+  return m;
 }
 
 // Log levels of foxglove.Log.
 constexpr int kLogInfo = 2, kLogWarning = 3, kLogError = 4;
 
-std::string LogJson(long long ns, int level, const std::string& text, const std::string& name) {
-  return "{\"timestamp\":" + Stamp(ns) + ",\"level\":" + std::to_string(level) +
-         ",\"message\":" + Str(text) + ",\"name\":" + Str(name) +
-         ",\"file\":\"summary.json\",\"line\":0}";
+Json LogJson(long long ns, int level, const std::string& text, const std::string& name) {
+  return {{"timestamp", Stamp(ns)}, {"level", level},          {"message", text},
+          {"name", name},           {"file", "summary.json"}, {"line", 0}};
 }
 
 const char* PhaseName(int phase) {
@@ -332,8 +333,11 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
   // channels
   const int ch_robot = s.Channel(
       "/robot_description", "std_msgs/String",
-      "{\"type\":\"object\",\"title\":\"std_msgs/String\",\"properties\":{\"data\":{\"type\":"
-      "\"string\",\"description\":\"the body URDF (with <visual> geometry)\"}}}");
+      {{"type", "object"},
+       {"title", "std_msgs/String"},
+       {"properties",
+        {{"data",
+          {{"type", "string"}, {"description", "the body URDF (with <visual> geometry)"}}}}}});
   const int ch_tf = s.Channel("/tf", "foxglove.FrameTransforms");
   const int ch_joints = s.Channel("/joint_states", "foxglove.JointStates");
   const int ch_log = s.Channel("/log", "foxglove.Log");
@@ -343,7 +347,7 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
   }
   std::map<std::string, int> ch_topic;
   for (const auto& [topic, cols] : topic_columns) {
-    std::string props = std::string("{\"timestamp\":") + kTimeSchema;
+    Json props = {{"timestamp", TimeSchema()}};
     for (std::size_t i : cols) {
       const std::string& name = trace.names[i];
       const auto u = unit_of.find(name);
@@ -352,39 +356,54 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
                                    : u->second->description + " [" + u->second->unit +
                                          "]; frame: " + u->second->frame +
                                          "; positive: " + u->second->sign;
-      props +=
-          "," + Str(name) + ":{\"type\":[\"number\",\"null\"],\"description\":" + Str(desc) + "}";
+      props[name] = {{"type", Json::array({"number", "null"})}, {"description", desc}};
     }
     std::string title = "halemu." + topic.substr(std::string("/halemu/").size());
-    ch_topic[topic] = s.Channel(topic, title,
-                                "{\"type\":\"object\",\"title\":" + Str(title) +
-                                    ",\"description\":\"trace.csv columns, one message per "
-                                    "control period (docs/outputs.md)\",\"properties\":" +
-                                    props + "}}");
+    ch_topic[topic] = s.Channel(
+        topic, title,
+        {{"type", "object"},
+         {"title", title},
+         {"description", "trace.csv columns, one message per control period (docs/outputs.md)"},
+         {"properties", std::move(props)}});
   }
   const int ch_verdicts = s.Channel(
       "/verdicts", "halemu.Verdicts",
-      std::string("{\"type\":\"object\",\"title\":\"halemu.Verdicts\",\"description\":\"the "
-                  "run's verdicts and result, as summary.json has them\",\"properties\":{"
-                  "\"timestamp\":") +
-          kTimeSchema +
-          ",\"pass\":{\"type\":\"boolean\"},\"verdicts\":{\"type\":\"array\"},\"failures\":{"
-          "\"type\":\"array\"}}}");
+      {{"type", "object"},
+       {"title", "halemu.Verdicts"},
+       {"description", "the run's verdicts and result, as summary.json has them"},
+       {"properties",
+        {{"timestamp", TimeSchema()},
+         {"pass", {{"type", "boolean"}}},
+         {"verdicts", {{"type", "array"}}},
+         {"failures", {{"type", "array"}}}}}});
+  const Json boolean = {{"type", "boolean"}};
+  const Json integer = {{"type", "integer"}};
   const int ch_can = s.Channel(
       "/can", "halemu.CanFrame",
-      "{\"type\":\"object\",\"title\":\"halemu.CanFrame\",\"description\":\"a frame of "
-      "can.log: can_msgs/Frame's fields (header, id, is_rtr, is_extended, is_error, dlc, data) "
-      "plus is_fd, brs, the DBC message name, the decode status and the decoded signals "
-      "(bridge/protocol/halemu.dbc)\",\"properties\":{\"header\":{\"type\":\"object\"},\"id\":{"
-      "\"type\":\"integer\"},\"is_rtr\":{\"type\":\"boolean\"},\"is_extended\":{\"type\":"
-      "\"boolean\"},\"is_error\":{\"type\":\"boolean\"},\"is_fd\":{\"type\":\"boolean\"},\"brs\":"
-      "{\"type\":\"boolean\"},\"dlc\":{\"type\":\"integer\"},\"data\":{\"type\":\"array\","
-      "\"items\":{\"type\":\"integer\"}},\"name\":{\"type\":[\"string\",\"null\"]},\"status\":{"
-      "\"type\":\"string\"},\"signals\":{\"type\":\"object\",\"additionalProperties\":{\"type\":"
-      "[\"number\",\"null\"]}}}}");
+      {{"type", "object"},
+       {"title", "halemu.CanFrame"},
+       {"description",
+        "a frame of can.log: can_msgs/Frame's fields (header, id, is_rtr, is_extended, "
+        "is_error, dlc, data) plus is_fd, brs, the DBC message name, the decode status and the "
+        "decoded signals (bridge/protocol/halemu.dbc)"},
+       {"properties",
+        {{"header", {{"type", "object"}}},
+         {"id", integer},
+         {"is_rtr", boolean},
+         {"is_extended", boolean},
+         {"is_error", boolean},
+         {"is_fd", boolean},
+         {"brs", boolean},
+         {"dlc", integer},
+         {"data", {{"type", "array"}, {"items", integer}}},
+         {"name", {{"type", Json::array({"string", "null"})}}},
+         {"status", {{"type", "string"}}},
+         {"signals",
+          {{"type", "object"},
+           {"additionalProperties", {{"type", Json::array({"number", "null"})}}}}}}}});
 
   // the timeline of summary.json: phases, events, faults (log lines by time)
-  std::multimap<long long, std::string> log;
+  std::multimap<long long, Json> log;
   for (const json::Json& p : FieldList(summary, "phases")) {
     const int phase = static_cast<int>(FieldNumber(p, "phase"));
     const long long ns = Ns(FieldNumber(p, "t"));
@@ -414,7 +433,8 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
     if (std::isfinite(detected)) {
       log.emplace(Ns(detected), LogJson(Ns(detected), kLogInfo,
                                         "fault " + label + " detected after " +
-                                            Num(FieldNumber(f, "detection_latency_s")) + " s",
+                                            json::Num(FieldNumber(f, "detection_latency_s")) +
+                                            " s",
                                         "faults"));
     }
   }
@@ -439,7 +459,7 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
   // the messages, in time order: the URDF first, then per row the CAN frames up to its time,
   // the log lines up to its time, the row's topics
   const long long t0_ns = 0;
-  s.Message(ch_robot, t0_ns, "{\"data\":" + Str(urdf) + "}");
+  s.Message(ch_robot, t0_ns, {{"data", urdf}});
   std::size_t next_frame = 0;
   auto next_log = log.begin();
   for (std::size_t row = 0; row < trace.Rows(); ++row) {
@@ -457,18 +477,19 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
     }
     // the trace's topics
     for (const auto& [topic, cols] : topic_columns) {
-      std::string m = "{\"timestamp\":" + Stamp(ns);
-      for (std::size_t i : cols) m += "," + Str(trace.names[i]) + ":" + Num(trace.columns[i][row]);
-      s.Message(ch_topic[topic], ns, m + "}");
+      Json m = {{"timestamp", Stamp(ns)}};
+      for (std::size_t i : cols) m[trace.names[i]] = Num(trace.columns[i][row]);
+      s.Message(ch_topic[topic], ns, std::move(m));
     }
     // joint states
     {
-      std::string m = "{\"timestamp\":" + Stamp(ns) + ",\"joints\":[";
+      Json list = Json::array();
       for (int i = 0; i < kNumJoints; ++i) {
-        m += std::string(i ? "," : "") + "{\"name\":" + Str(UnitName(i)) +
-             ",\"position\":" + Num((*theta[i])[row]) + ",\"effort\":" + Num((*tau[i])[row]) + "}";
+        list.push_back({{"name", UnitName(i)},
+                        {"position", Num((*theta[i])[row])},
+                        {"effort", Num((*tau[i])[row])}});
       }
-      s.Message(ch_joints, ns, m + "]}");
+      s.Message(ch_joints, ns, {{"timestamp", Stamp(ns)}, {"joints", std::move(list)}});
     }
     // the poses: every link, 100 Hz, and the centre of mass they give against the trace's
     const BodyState st = root_of(row);
@@ -477,16 +498,16 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
     if (row % tf_stride == 0 || row + 1 == trace.Rows()) {
       const Eigen::Isometry3d root = Eigen::Translation3d(st.root_x_m, 0.0, st.root_z_m) *
                                      Eigen::AngleAxisd(st.root_pitch_rad, Eigen::Vector3d::UnitY());
-      std::string m = "{\"transforms\":[" + TransformJson(ns, "world", model.links[0].name, root);
+      Json transforms = Json::array({TransformJson(ns, "world", model.links[0].name, root)});
       for (const UrdfJoint& j : joints) {
         Eigen::Isometry3d pose = j.origin;
         const auto q = joint_index.find(j.name);
         if (j.type != "fixed" && q != joint_index.end()) {
           pose = pose * Eigen::AngleAxisd(st.q_rad[q->second], j.axis);
         }
-        m += "," + TransformJson(ns, j.parent, j.child, pose);
+        transforms.push_back(TransformJson(ns, j.parent, j.child, pose));
       }
-      s.Message(ch_tf, ns, m + "]}");
+      s.Message(ch_tf, ns, {{"transforms", std::move(transforms)}});
     }
     stats.t_end_s = t[row];
   }
@@ -499,20 +520,21 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
   }
   for (; next_log != log.end(); ++next_log) s.Message(ch_log, next_log->first, next_log->second);
   const long long end_ns = Ns(stats.t_end_s);
-  std::string verdicts = "[", failures = "[";
+  Json verdicts = Json::array(), failures = Json::array();
   for (const json::Json& v : FieldList(summary, "verdicts")) {
     const bool pass = FieldTrue(v, "pass");
     const std::string text = FieldText(v, "name") + ": " + (pass ? "pass" : "FAIL") + " (" +
-                             Num(FieldNumber(v, "value")) + " " + FieldText(v, "unit") + ", limit " +
-                             Num(FieldNumber(v, "limit")) + ")";
+                             json::Num(FieldNumber(v, "value")) + " " + FieldText(v, "unit") +
+                             ", limit " + json::Num(FieldNumber(v, "limit")) + ")";
     s.Message(ch_log, end_ns, LogJson(end_ns, pass ? kLogInfo : kLogError, text, "verdicts"));
-    verdicts +=
-        std::string(verdicts.size() > 1 ? "," : "") + "{\"name\":" + Str(FieldText(v, "name")) +
-        ",\"pass\":" + json::Bool(pass) + ",\"value\":" + Num(FieldNumber(v, "value")) +
-        ",\"limit\":" + Num(FieldNumber(v, "limit")) + ",\"unit\":" + Str(FieldText(v, "unit")) + "}";
+    verdicts.push_back({{"name", FieldText(v, "name")},
+                        {"pass", pass},
+                        {"value", Num(FieldNumber(v, "value"))},
+                        {"limit", Num(FieldNumber(v, "limit"))},
+                        {"unit", FieldText(v, "unit")}});
   }
   for (const json::Json& f : FieldList(summary, "failures")) {
-    failures += std::string(failures.size() > 1 ? "," : "") + Str(f.is_string() ? f.get<std::string>() : f.dump());
+    failures.push_back(f.is_string() ? f.get<std::string>() : f.dump());
   }
   const bool pass = FieldTrue(summary, "pass");
   s.Message(
@@ -520,8 +542,10 @@ McapStreamStats WriteMcapStream(const std::string& run_dir, std::FILE* out) {
       LogJson(end_ns, pass ? kLogInfo : kLogError,
               std::string(pass ? "PASS " : "FAIL ") + FieldText(summary, "scenario"), "halemu"));
   s.Message(ch_verdicts, end_ns,
-            "{\"timestamp\":" + Stamp(end_ns) + ",\"pass\":" + json::Bool(pass) +
-                ",\"verdicts\":" + verdicts + "],\"failures\":" + failures + "]}");
+            {{"timestamp", Stamp(end_ns)},
+             {"pass", pass},
+             {"verdicts", std::move(verdicts)},
+             {"failures", std::move(failures)}});
   stats.messages = s.Messages();
   return stats;
 }

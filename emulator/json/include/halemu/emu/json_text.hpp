@@ -5,8 +5,7 @@
 #include <string_view>
 
 /// A string or a number as JSON writes it, for text that is not a JSON document (messages,
-/// command lines, the MCAP export's message bodies); the documents themselves are
-/// nlohmann-json's (json.hpp). Strings are escaped so that the text may also sit inside an
+/// command lines); the documents themselves are nlohmann-json's (json.hpp). Strings are escaped so that the text may also sit inside an
 /// HTML <script> element ("</" is written "<\/", which JSON reads back as "</").
 namespace halemu::emu::json {
 
