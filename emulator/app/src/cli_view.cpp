@@ -78,7 +78,7 @@ std::string TableRun(const std::string& dir, const std::string& file, const char
   for (const json::Json& r : root.value(rows_key, json::Json::array())) {
     if (Text(r, "out").empty()) continue;
     ++listed;
-    const std::string run_dir = Under(dir, Text(r, "out"));
+    std::string run_dir = Under(dir, Text(r, "out"));
     if (!IsFile(run_dir + "/summary.json")) continue;
     if (first.empty()) first = run_dir;
     if (r.contains("pass") && r["pass"] == false) return run_dir;
