@@ -33,13 +33,18 @@ namespace {
 // Collision groups: the body only collides with the environment (no self-collision).
 constexpr int kBodyGroup = 1 << 6;
 constexpr int kEnvGroup = 1 << 7;
-// Sequential-impulse iterations: 30 gives the same quiet-standing and seat-drop figures as 50
-// to 1e-5, passes every conformance check, and runs the clinical trial with the same phases
-// (within 13 ms) and verdicts; the solver is ~80 % of a step, so 30 costs 0.73x (standing)
-// and 0.66x (seated) the instructions of 50 (docs/model.md, docs/performance.md). The
-// residual never falls below a useful early-exit threshold within 50 iterations (1e-9:
-// no gain; 1e-7: 18 % seated), so the count is fixed and every iteration runs.
-constexpr int kSolverIterations = 30;
+// Sequential-impulse iterations (no warm start: Bullet leaves SOLVER_USE_ARTICULATED_WARMSTARTING
+// off, and turning it on moves the answer itself, 1.3 N RMS / 34 N peak on the seat drop
+// whatever the count). 15 since session 10 (30 since session 4, 50 before): against 200
+// iterations, the seat drop's pad sum is within 0.10 N RMS (30: 0.08 N), its seat force
+// 0.08 N (0.07), the root 2.6 um (1.6); the stand-up's pad sum 0.04 N RMS (0.01); every
+// conformance check passes, the clinical trial runs the same phases as at 200 iterations
+// within 20 ms (as 30 does) and passes every verdict; 10 is where the error grows (seat drop
+// 0.25 N, worst pad 3.9 N, stand-up 0.43 N RMS / 14 N peak). A step costs 0.75x the
+// instructions of 30 (docs/model.md, docs/performance.md, session 10). The residual never
+// falls below a useful early-exit threshold (1e-9: no gain; 1e-7: 18 % seated), so the count
+// is fixed and every iteration runs.
+constexpr int kSolverIterations = 15;
 // Collision margin of boxes (Bullet rounds box edges by the margin; keep it small).
 constexpr double kBoxMargin_m = 0.001;
 // The root's prismatic x and z helper links carry no mass (the articulated inertia of the
