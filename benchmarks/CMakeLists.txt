@@ -23,3 +23,11 @@ if(NOT HALEMU_SANITIZE)
             ${PROJECT_SOURCE_DIR}/tools/bench-callgrind-loop ${CMAKE_BINARY_DIR} 1)
   set_tests_properties(benchmark.callgrind_loop PROPERTIES LABELS benchmark TIMEOUT 600)
 endif()
+
+# the hand-over floor of a lockstep on one CPU: two processes (or threads) passing a turn
+# through shared memory with the shm bus's futex protocol, or sched_yield
+# (docs/performance.md, session 10; run by hand: its figures need a quiet machine)
+add_executable(handoff_bench handoff_bench.cpp)
+target_compile_options(handoff_bench PRIVATE ${HALEMU_WARNINGS})
+add_test(NAME benchmark.handoff COMMAND handoff_bench --round-trips 2000)
+set_tests_properties(benchmark.handoff PROPERTIES LABELS benchmark)
