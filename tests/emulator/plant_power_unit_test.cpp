@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "halemu/emu/power_unit.hpp"
 
@@ -97,6 +98,10 @@ PowerUnitParams Frictionless(TimeoutAction action) {
   p.timeout_action = action;
   p.coulomb_friction_Nm = 0.0;
   p.viscous_friction_Nms_per_rad = 0.0;
+  p.backdrive_breakaway_Nm = 0.0;
+  p.backdrive_kinetic_Nm = 0.0;
+  p.backdrive_viscous_Nms_per_rad = 0.0;
+  p.stick_damping_Nms_per_rad = 0.0;
   return p;
 }
 
@@ -246,15 +251,130 @@ TEST(PlantPowerUnit, CurrentLoopIsFirstOrderWithItsTimeConstant) {
   EXPECT_NEAR(unit.State().motor_torque_Nm, 10.0 * (1.0 - std::exp(-1.0)), 1e-9);
 }
 
-TEST(PlantPowerUnit, GearFrictionOpposesMotionEvenWhenDisabled) {
+TEST(PlantPowerUnit, RunningGearFrictionOpposesMotionWhileEnabled) {
   PowerUnitParams p;
   p.coulomb_friction_Nm = 0.3;
   p.viscous_friction_Nms_per_rad = 0.05;
+  p.current_loop_tau_s = 1e-9;  // the zero command's motor torque at once
   PowerUnit unit(p);
+  unit.ReceiveCommand(0, {0.0, true});
   // 1 rad/s: -(0.3 tanh(50) + 0.05) = -0.35
   EXPECT_NEAR(unit.Step(0, 1e-3, 0.0, 1.0), -0.35, 1e-9);
   EXPECT_NEAR(unit.Step(kMs, 1e-3, 0.0, -2.0), 0.4, 1e-9);
   EXPECT_NEAR(unit.Step(2 * kMs, 1e-3, 0.0, 0.0), 0.0, 1e-12);
+}
+
+/// The off unit's back-drive figures of these tests: breakaway 3, kinetic 2.4 N m, no
+/// viscous part (the hand calculations below are exact for the Coulomb part).
+PowerUnitParams OffUnit(double stick_damping_Nms_per_rad = 30.0) {
+  PowerUnitParams p;
+  p.backdrive_breakaway_Nm = 3.0;
+  p.backdrive_kinetic_Nm = 2.4;
+  p.backdrive_viscous_Nms_per_rad = 0.0;
+  p.stick_stiffness_Nm_per_rad = 1000.0;
+  p.stick_damping_Nms_per_rad = stick_damping_Nms_per_rad;
+  return p;
+}
+
+/// A joint of inertia I on an off unit with a constant load: semi-implicit Euler at the
+/// plant's 1 ms physics step (the engines integrate joint torques that way).
+struct OffJoint {
+  double inertia_kgm2;
+  double q_rad = 0.0;
+  double qd_radps = 0.0;
+  double max_abs_qd_radps = 0.0;
+  int friction_sign_changes = 0;
+  void Run(PowerUnit& unit, double load_Nm, int steps) {
+    double last = 0.0;
+    for (int k = 0; k < steps; ++k) {
+      const double tau = unit.Step(0, 1e-3, q_rad, qd_radps);
+      if (tau * last < 0.0) ++friction_sign_changes;
+      if (tau != 0.0) last = tau;
+      qd_radps += (tau + load_Nm) / inertia_kgm2 * 1e-3;
+      q_rad += qd_radps * 1e-3;
+      max_abs_qd_radps = std::max(max_abs_qd_radps, std::abs(qd_radps));
+    }
+  }
+};
+
+TEST(PlantPowerUnit, AnOffUnitHoldsALoadBelowBreakawayWithoutChatter) {
+  // the knee (I 0.3, the scenario's stick damping 30) and the lifted foot's ankle (I 0.015,
+  // damping 6), never enabled since power-on: a load of 0.9 x breakaway, applied at once,
+  // holds; the joint deflects load / k and comes to rest, and the friction never changes
+  // sign (no stick-slip chatter at the step)
+  for (const auto& [inertia, damping] : {std::pair{0.3, 30.0}, std::pair{0.015, 6.0}}) {
+    for (const double load : {2.7, -2.7}) {
+      PowerUnit unit(OffUnit(damping));
+      OffJoint joint{inertia};
+      joint.Run(unit, load, 3000);
+      SCOPED_TRACE(inertia);
+      EXPECT_FALSE(unit.State().slipping);
+      EXPECT_NEAR(joint.q_rad, load / 1000.0, 1e-5);
+      EXPECT_LT(std::abs(joint.qd_radps), 1e-4);
+      EXPECT_EQ(joint.friction_sign_changes, 0);
+      EXPECT_NEAR(unit.State().friction_Nm, -load, 1e-3);
+    }
+  }
+}
+
+TEST(PlantPowerUnit, AboveBreakawayAnOffUnitsJointAcceleratesAgainstTheKineticTorque) {
+  // 5 N m on the knee (I 0.3): breaks away within tens of ms (at the deflection 3 / 1000
+  // rad), then qdd = (5 - 2.4) / 0.3 = 8.67 rad/s^2
+  PowerUnit unit(OffUnit());
+  OffJoint joint{0.3};
+  joint.Run(unit, 5.0, 100);
+  ASSERT_TRUE(unit.State().slipping);
+  const double qd_100ms = joint.qd_radps;
+  joint.Run(unit, 5.0, 400);
+  const double qdd = (5.0 - 2.4) / 0.3;
+  EXPECT_NEAR((joint.qd_radps - qd_100ms) / 0.4, qdd, 1e-6 * qdd);
+  EXPECT_NEAR(unit.State().friction_Nm, -2.4, 1e-9);
+  // the load taken off: kinetic friction decelerates it at 2.4 / 0.3, and it sticks again
+  // within qd / 8 s (plus the step) and stays there
+  const double qd_release = joint.qd_radps;
+  const int steps_to_stop = static_cast<int>(std::ceil(qd_release / (2.4 / 0.3) / 1e-3));
+  joint.Run(unit, 0.0, steps_to_stop + 2);
+  EXPECT_FALSE(unit.State().slipping);
+  joint.max_abs_qd_radps = 0.0;
+  joint.Run(unit, 0.0, 1000);
+  EXPECT_LT(joint.max_abs_qd_radps, 0.02);
+  EXPECT_LT(std::abs(joint.qd_radps), 1e-4);
+}
+
+TEST(PlantPowerUnit, BackdriveResistanceOnlyWhileTheUnitDeliversNoTorque) {
+  PowerUnitParams p = OffUnit();
+  p.current_loop_tau_s = 1e-9;
+  PowerUnit unit(p);
+  // never enabled: held
+  OffJoint joint{0.3};
+  joint.Run(unit, 2.0, 500);
+  EXPECT_NEAR(joint.q_rad, 0.002, 1e-5);
+  // enabled with a zero command: only the running gear's 0.3 N m, the load turns it
+  unit.ReceiveCommand(0, {0.0, true});
+  joint.Run(unit, 2.0, 100);
+  EXPECT_GT(joint.qd_radps, 0.5);
+  EXPECT_FALSE(unit.State().backdriven);
+  // disabled (torque off): stuck again wherever it is, it holds 2 N m after its slip ends
+  unit.ReceiveCommand(0, {0.0, false});
+  joint.Run(unit, 2.0, 2000);
+  EXPECT_TRUE(unit.State().backdriven);
+  EXPECT_LT(std::abs(joint.qd_radps), 1e-4);
+}
+
+TEST(PlantPowerUnit, AShortedOffUnitAlsoBrakes) {
+  // off_state shorted: a 30 N m load sinks at (30 - 2.4) / (60) rad/s once slipping
+  PowerUnitParams p = OffUnit();
+  p.off_state = OffState::kShorted;
+  p.brake_damping_Nms_per_rad = 60.0;
+  PowerUnit unit(p);
+  OffJoint joint{0.3};
+  joint.Run(unit, 30.0, 500);
+  EXPECT_NEAR(joint.qd_radps, (30.0 - 2.4) / 60.0, 1e-3);
+  // open (the default): the same load accelerates freely against the kinetic torque
+  PowerUnit open(OffUnit());
+  OffJoint free_joint{0.3};
+  free_joint.Run(open, 30.0, 500);
+  EXPECT_GT(free_joint.qd_radps, 10.0 * (30.0 - 2.4) / 60.0);
 }
 
 TEST(PlantPowerUnit, NonFiniteCommandIsIgnored) {

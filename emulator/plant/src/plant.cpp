@@ -16,6 +16,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kCoupleHalfArm_m = 0.10;
 /// A foot "carries load" above this, N (support polygon, COP).
 constexpr double kLoadedFoot_N = 10.0;
+/// The settle's hold (StartSpec::settle_hold): joint stiffness about the built posture, N
+/// m/rad (holds the legs' weight and the contacts' reactions within ~1 deg), and damping,
+/// N m s/rad (h c / I = 0.33 for a lifted foot's ankle, I ~ 0.015 kg m^2, at 1 ms).
+constexpr double kSettleHoldStiffness_Nm_per_rad = 1000.0;
+constexpr double kSettleHoldDamping_Nms_per_rad = 5.0;
 }  // namespace
 
 Plant::Plant(const Scenario& scenario, std::string_view engine)
@@ -172,7 +177,9 @@ void Plant::Reset(uint64_t seed) {
   UpdateTruth(0.0);
 
   // settling: physics with the motors off and the patient holding his trunk (his clock runs
-  // negative, so no timed step fires); not part of the run
+  // negative, so no timed step fires); not part of the run. With settle_hold the suit's
+  // joints are held at the built posture meanwhile (the wearer as placed), released at t = 0
+  for (int i = 0; i < kNumJoints; ++i) settle_hold_q_rad_[i] = state.q_rad[i];
   settling_ = true;
   const uint64_t period_us = scenario_.control_period_us;
   const uint64_t settle_periods =
@@ -281,8 +288,14 @@ void Plant::PhysicsStep(bool sample_devices) {
   }
   for (int i = 0; i < kNumJoints; ++i) {
     // an unpowered or booting unit is in its power-on state (its watchdog does not run)
-    if (hooks_ && !hooks_->UnitPowered(i, t_us_)) units_[i].Reset();
+    if (hooks_ && !hooks_->UnitPowered(i, t_us_)) units_[i].ResetElectronics();
     double unit_tau = units_[i].Step(t_us_, h_s_, s.q_rad[i], s.qd_radps[i]);
+    if (settling_ && scenario_.start.settle_hold) {
+      // the placement hold: the built angle, the knee spring fed forward
+      unit_tau = kSettleHoldStiffness_Nm_per_rad * (settle_hold_q_rad_[i] - s.q_rad[i]) -
+                 kSettleHoldDamping_Nms_per_rad * s.qd_radps[i] - passive_now_[i].spring_Nm;
+      units_[i].Reset();
+    }
     if (hooks_) hooks_->OnUnitTorque(i, t_us_, &unit_tau);
     unit_torque_now_[i] = unit_tau;
     tau[i] += unit_tau;

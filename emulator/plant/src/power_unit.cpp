@@ -6,6 +6,12 @@
 
 namespace halemu::emu {
 
+namespace {
+/// Stick model: a slip that has not yet moved its way ends once it turns back faster than
+/// this, rad/s (the load fell away at the breakaway instant).
+constexpr double kSlipReverse_radps = 1.0e-3;
+}  // namespace
+
 uint16_t NominalPotCounts(double theta_rad) {
   const double counts = std::round(kPotZeroCount + theta_rad / kPotRadPerCount);
   return static_cast<uint16_t>(std::clamp(counts, 0.0, static_cast<double>(kPotMaxCount)));
@@ -23,9 +29,24 @@ const char* TimeoutActionName(TimeoutAction action) {
   return "?";
 }
 
+const char* OffStateName(OffState state) {
+  return state == OffState::kShorted ? "shorted" : "open";
+}
+
 PowerUnit::PowerUnit(const PowerUnitParams& params) : params_(params) { Reset(); }
 
 void PowerUnit::Reset() { state_ = PowerUnitState{}; }
+
+void PowerUnit::ResetElectronics() {
+  PowerUnitState fresh;
+  // the gear's mechanical state (stuck where it is, or turning) does not reboot
+  fresh.backdriven = state_.backdriven;
+  fresh.slipping = state_.slipping;
+  fresh.slip_moved = state_.slip_moved;
+  fresh.slip_direction = state_.slip_direction;
+  fresh.stick_anchor_rad = state_.stick_anchor_rad;
+  state_ = fresh;
+}
 
 void PowerUnit::ReceiveCommand(uint64_t t_us, const PowerUnitCommand& command) {
   if (!std::isfinite(command.torque_Nm)) return;
@@ -83,14 +104,18 @@ double PowerUnit::Step(uint64_t t_us, double dt_s, double joint_angle_rad,
   const double limit = params_.torque_limit_Nm;
   const double max_step = params_.torque_rate_limit_Nm_per_s * dt_s;
   const double alpha = 1.0 - std::exp(-dt_s / params_.current_loop_tau_s);
-  if (state_.reaction == UnitReaction::kBrake) {
+  // delivering torque: under its master's current loop, or its own hold's
+  const bool delivering = state_.enabled || state_.reaction == UnitReaction::kHold;
+  const bool shorted = state_.reaction == UnitReaction::kBrake ||
+                       (!delivering && params_.off_state == OffState::kShorted);
+  if (shorted) {
     // shorted windings: the back EMF drives the current, no reference, no current loop
     state_.reference_Nm = 0.0;
     state_.motor_torque_Nm =
         std::clamp(-params_.brake_damping_Nms_per_rad * joint_velocity_radps, -limit, limit);
   } else {
     // reference: torque limit, then slew limit; zero at once when off
-    if (state_.enabled || state_.reaction == UnitReaction::kHold) {
+    if (delivering) {
       double target = state_.command_Nm;
       if (state_.reaction == UnitReaction::kHold) {
         target = state_.hold_feedforward_Nm +
@@ -105,12 +130,59 @@ double PowerUnit::Step(uint64_t t_us, double dt_s, double joint_angle_rad,
     // current loop: first-order lag (exact discretisation)
     state_.motor_torque_Nm += alpha * (state_.reference_Nm - state_.motor_torque_Nm);
   }
-  // gear friction, always present
-  state_.friction_Nm = -(params_.coulomb_friction_Nm *
-                             std::tanh(joint_velocity_radps / params_.friction_smoothing_radps) +
-                         params_.viscous_friction_Nms_per_rad * joint_velocity_radps);
+  if (delivering) {
+    // the running gear's friction
+    state_.backdriven = false;
+    state_.friction_Nm =
+        -(params_.coulomb_friction_Nm *
+              std::tanh(joint_velocity_radps / params_.friction_smoothing_radps) +
+          params_.viscous_friction_Nms_per_rad * joint_velocity_radps);
+  } else {
+    // not delivering: the joint back-drives gear and motor
+    state_.friction_Nm = BackdriveFriction(joint_angle_rad, joint_velocity_radps);
+  }
   state_.joint_torque_Nm = state_.motor_torque_Nm + state_.friction_Nm;
   return state_.joint_torque_Nm;
+}
+
+double PowerUnit::BackdriveFriction(double q_rad, double qd_radps) {
+  const double breakaway = params_.backdrive_breakaway_Nm;
+  const double kinetic = params_.backdrive_kinetic_Nm;
+  if (!state_.backdriven) {
+    // it sticks where it is when it stops delivering (a joint still moving fast breaks away
+    // at once below: the spring's damping alone exceeds the breakaway)
+    state_.backdriven = true;
+    state_.slipping = false;
+    state_.stick_anchor_rad = q_rad;
+  }
+  if (state_.slipping) {
+    const double along = qd_radps * state_.slip_direction;
+    if (along > 0.0) state_.slip_moved = true;
+    // it sticks again once its speed reverses (or, before it has moved, clearly reverses:
+    // the load fell away at the breakaway instant)
+    const bool stops = along <= 0.0 && (state_.slip_moved || along < -kSlipReverse_radps);
+    if (!stops) {
+      return -state_.slip_direction * kinetic -
+             params_.backdrive_viscous_Nms_per_rad * qd_radps;
+    }
+    // stuck where it stopped: the spring relaxed there (a spring left stretched by the
+    // kinetic torque would throw the joint back by kinetic / k once the load is gone)
+    state_.slipping = false;
+    state_.stick_anchor_rad = q_rad;
+  }
+  // stuck: the breakaway is a matter of the spring's deflection (the pre-sliding
+  // displacement), the damping only shapes the approach (a step load would otherwise
+  // break away on the damping's transient)
+  const double spring = params_.stick_stiffness_Nm_per_rad * (state_.stick_anchor_rad - q_rad);
+  if (std::abs(spring) <= breakaway) {
+    return spring - params_.stick_damping_Nms_per_rad * qd_radps;
+  }
+  const double f = spring;
+  // breakaway: slips the way the load pushes it (the friction pushed back the other way)
+  state_.slipping = true;
+  state_.slip_moved = false;
+  state_.slip_direction = f < 0.0 ? 1.0 : -1.0;
+  return -state_.slip_direction * kinetic - params_.backdrive_viscous_Nms_per_rad * qd_radps;
 }
 
 PowerUnitMeasurement PowerUnit::Measure(double theta_rad, NoiseSource& noise) {

@@ -75,6 +75,23 @@ void ParsePowerUnit(StrictMap& m, PowerUnitParams* p) {
       m.Number("hold_damping_Nms_per_rad", p->hold_damping_Nms_per_rad, 0.0, 1000.0, "N m s/rad");
   p->hold_duration_us = Microseconds(m.Number(
       "hold_duration_s", static_cast<double>(p->hold_duration_us) / 1e6, 0.0, 3600.0, "s"));
+  // back-drive resistance while the unit delivers no torque (docs/model.md, "A power unit
+  // that is off")
+  p->backdrive_breakaway_Nm =
+      m.Number("backdrive_breakaway_Nm", p->backdrive_breakaway_Nm, 0.0, 50.0, "N m");
+  p->backdrive_kinetic_Nm = m.Number("backdrive_kinetic_Nm",
+                                     std::min(p->backdrive_kinetic_Nm, p->backdrive_breakaway_Nm),
+                                     0.0, p->backdrive_breakaway_Nm, "N m");
+  p->backdrive_viscous_Nms_per_rad = m.Number(
+      "backdrive_viscous_Nms_per_rad", p->backdrive_viscous_Nms_per_rad, 0.0, 50.0, "N m s/rad");
+  p->stick_stiffness_Nm_per_rad = m.Number("stick_stiffness_Nm_per_rad",
+                                           p->stick_stiffness_Nm_per_rad, 10.0, 5000.0, "N m/rad");
+  p->stick_damping_Nms_per_rad = m.Number("stick_damping_Nms_per_rad",
+                                          p->stick_damping_Nms_per_rad, 0.0, 100.0, "N m s/rad");
+  p->off_state = m.Choice("off_state", OffStateName(p->off_state), {"open", "shorted"}) ==
+                         "shorted"
+                     ? OffState::kShorted
+                     : OffState::kOpen;
   p->torque_constant_Nm_per_A =
       m.Number("torque_constant_Nm_per_A", p->torque_constant_Nm_per_A, 0.1, 100.0, "N m/A");
   p->current_noise_A = m.Number("current_noise_A", p->current_noise_A, 0.0, 5.0, "A");
@@ -183,6 +200,10 @@ void ParseSuit(StrictMap m, SuitSpec* s) {
     // torque constants incl. gear, hip/knee/ankle: the suit's units differ per joint, and
     // the firmware's current check (torque_per_current_Nm_per_A) assumes these values
     const double torque_constants[3] = {7.0, 6.0, 4.0};
+    // the off unit's stick damping, near critical for each joint's lightest chain (trunk
+    // on the hip, shank and foot on the knee, a lifted foot on the ankle: docs/model.md)
+    const double stick_dampings[3] = {40.0, 30.0, 6.0};
+    const bool all_sets_stick_damping = all.Has("stick_damping_Nms_per_rad");
     const bool all_sets_limit = all.Has("torque_limit_Nm");
     const bool all_sets_kt = all.Has("torque_constant_Nm_per_A");
     ParsePowerUnit(all, &base);
@@ -190,6 +211,7 @@ void ParseSuit(StrictMap m, SuitSpec* s) {
       PowerUnitParams p = base;
       if (!all_sets_limit) p.torque_limit_Nm = ratings[j];
       if (!all_sets_kt) p.torque_constant_Nm_per_A = torque_constants[j];
+      if (!all_sets_stick_damping) p.stick_damping_Nms_per_rad = stick_dampings[j];
       StrictMap joint = pus.Sub(JointName(j));
       ParsePowerUnit(joint, &p);
       for (int side = 0; side < 2; ++side) {
@@ -487,6 +509,7 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
     sc.start.knee_rad = s.Number("knee_deg", 90.0, 60.0, 110.0, "deg") * kRadPerDeg;
     sc.start.trunk_rad = s.Number("trunk_deg", 0.0, -20.0, 45.0, "deg") * kRadPerDeg;
     sc.start.settle_s = s.Number("settle_s", sc.start.settle_s, 0.0, 5.0, "s");
+    sc.start.settle_hold = s.Bool("settle_hold", sc.start.settle_hold);
     s.Done();
     if (sc.start.posture == StartSpec::Posture::kSeated && !sc.chair.present) {
       Fail(src, s.Mark(), "start.posture", "seated needs chair.present: true");

@@ -192,6 +192,8 @@ class Plant {
   // run state
   uint64_t t_us_ = 0;
   bool settling_ = false;
+  /// The settle's hold (StartSpec::settle_hold): the built posture's joint angles.
+  std::array<double, kNumJoints> settle_hold_q_rad_{};
   MonitorDisplay monitor_;
   ArmWrench arms_;
   HoistForce hoist_;

@@ -57,6 +57,20 @@ enum class UnitReaction : uint8_t {
   kBrake = 2,  ///< windings shorted
 };
 
+/// What an output stage that is off does with the windings (PowerUnitParams::off_state).
+enum class OffState : uint8_t {
+  /// Open: the bridge's switches all off; the back EMF of a joint moved by hand stays below
+  /// the bus voltage, so no current flows (the body diodes never conduct): gear and motor
+  /// friction only.
+  kOpen = 0,
+  /// Shorted: the drive closes its low-side switches whenever it is off (dynamic braking at
+  /// disable, as many servo drives do): brake_damping_Nms_per_rad on top of the friction.
+  kShorted = 1,
+};
+
+/// The off state's scenario word ("open", "shorted").
+const char* OffStateName(OffState state);
+
 /// What the firmware sends one power unit each control period.
 struct PowerUnitCommand {
   double torque_Nm = 0.0;  ///< joint torque, flexion positive
@@ -81,6 +95,24 @@ struct PowerUnitParams {
   double hold_stiffness_Nm_per_rad = 400.0;    ///< hold: position gain on the unit's angle
   double hold_damping_Nms_per_rad = 20.0;      ///< hold: velocity gain
   uint64_t hold_duration_us = 30000000;        ///< hold this long, then brake
+  /// Back-drive resistance of the unit while it does not deliver torque (docs/model.md, "A
+  /// power unit that is off"): the torque at the joint needed to start turning the gear and
+  /// motor from rest (breakaway, the catalogue's back-driving torque), N m, >= 0.
+  double backdrive_breakaway_Nm = 3.0;
+  /// Back-drive Coulomb torque once it turns, N m, 0..backdrive_breakaway_Nm.
+  double backdrive_kinetic_Nm = 2.4;
+  /// Back-drive viscous torque per joint speed (gear churning, reflected motor losses).
+  double backdrive_viscous_Nms_per_rad = 0.5;
+  /// Stick model: stiffness of the joint about the angle it stuck at (the gear's own
+  /// torsional compliance and the bristle of the friction model), N m/rad, > 0. Bounded
+  /// by the step: h^2 k / I well below 1 for the lightest joint (the ankle, I ~ 0.015).
+  double stick_stiffness_Nm_per_rad = 1000.0;
+  /// Stick model: damping of that spring, N m s/rad, >= 0: near critical, 2 sqrt(k I), for
+  /// the joint's smallest inertia, so that a load below breakaway does not overshoot past
+  /// it, and h c / I < 2 (the scenario's defaults per joint: hip 40, knee 30, ankle 6).
+  double stick_damping_Nms_per_rad = 6.0;
+  /// What an output stage that is off does with the windings.
+  OffState off_state = OffState::kOpen;
   double torque_constant_Nm_per_A = 6.0;       ///< joint torque per motor current, > 0
   double current_noise_A = 0.02;               ///< current sensor noise (std dev), >= 0
   double current_resolution_A = 0.01;          ///< current quantum (bus: int16, 0.01 A), > 0
@@ -117,13 +149,28 @@ struct PowerUnitState {
   uint64_t reaction_start_us = 0;               ///< when the watchdog fired
   double hold_angle_rad = 0.0;       ///< kHold: the angle held (the unit's own measurement)
   double hold_feedforward_Nm = 0.0;  ///< kHold: the motor torque at the timeout
+  bool backdriven = false;    ///< the back-drive friction (stick model) is in force
+  bool slipping = false;      ///< stick model: turning (kinetic), else stuck (static)
+  bool slip_moved = false;    ///< stick model: it has turned the way it slips since breakaway
+  double slip_direction = 0.0;  ///< stick model: +1 / -1, the way it slips
+  double stick_anchor_rad = 0.0;  ///< stick model: the angle its spring pulls towards
   uint8_t alive = 0;
 };
 
 /// The motor model. Every physics step: the command is clamped to +-torque_limit, slewed at
 /// most torque_rate_limit (the reference), passed through the current loop's first-order lag
-/// (the motor torque), and gear friction -(Fc tanh(qd/v0) + b qd) is added (the joint
-/// torque; friction acts even when disabled: the gear is always there).
+/// (the motor torque), and gear friction is added (the joint torque):
+/// - while the unit delivers torque (enabled, or its watchdog's hold), the running gear's
+///   -(Fc tanh(qd/v0) + b qd);
+/// - while it does not (never enabled since power-on, disabled, torque off after a fault, or
+///   its watchdog's brake), the back-drive resistance of gear and motor, a stick model (an
+///   elasto-plastic anchor, after Hayward & Armstrong 2000): stuck, the joint is held by a
+///   spring-damper k (anchor - q) - c qd about the angle it stuck at, up to
+///   backdrive_breakaway_Nm; beyond it the joint slips against backdrive_kinetic_Nm (the
+///   anchor re-set where it stops) plus backdrive_viscous qd, and sticks again when its
+///   speed reverses. With off_state = shorted, an output stage that is off also
+///   brakes -brake_damping qd. A stick is stable at any step the spring is (no sign switch
+///   at zero speed: no chatter), and a load below breakaway holds with a deflection load / k.
 /// Enable/disable: enable = false turns the output stage off (reference 0 at once, the
 /// current decays with the loop lag). Command timeout (the unit's watchdog): once a command
 /// has been heard, no command for command_timeout_us latches kCommandTimeout, reports the
@@ -142,8 +189,12 @@ class PowerUnit {
  public:
   explicit PowerUnit(const PowerUnitParams& params = {});
   const PowerUnitParams& Params() const { return params_; }
-  /// Back to the power-on state: disabled, no fault, nothing heard, alive 0.
+  /// Back to the power-on state: disabled, no fault, nothing heard, alive 0 (and the gear
+  /// released: the next step sticks it where it is).
   void Reset();
+  /// A power cycle of the drive (unpowered or booting): its electronics back to the
+  /// power-on state, the gear's stick state kept (the mechanism does not reboot).
+  void ResetElectronics();
   /// A command arrives at t_us.
   void ReceiveCommand(uint64_t t_us, const PowerUnitCommand& command);
   /// Advances the drive by dt_s to time t_us (the end of the step) with the joint at
@@ -157,6 +208,8 @@ class PowerUnit {
  private:
   /// The watchdog fired at t_us with the joint at joint_angle_rad: begins timeout_action.
   void StartReaction(uint64_t t_us, double joint_angle_rad);
+  /// The back-drive friction (stick model) on the joint at q moving at qd, N m.
+  double BackdriveFriction(double joint_angle_rad, double joint_velocity_radps);
 
   PowerUnitParams params_;
   PowerUnitState state_;

@@ -63,6 +63,11 @@ struct StartSpec {
   double knee_rad = 1.5707963267948966;  ///< seated knee angle (ankle/hip solved to the seat)
   double trunk_rad = 0.0;                ///< trunk pitch at start, forward positive
   double settle_s = 0.0;                 ///< passive settling before t = 0 (motors off), 0 .. 5 s
+  /// During the settle the suit's six joints are held at the built posture (the wearer as
+  /// the therapist placed him, docs/patient.md "The seated start"): a joint PD with the
+  /// knee spring fed forward; released at t = 0 to the units' power-on (off) state. Off:
+  /// the joints are free but for the units' back-drive resistance during the settle.
+  bool settle_hold = false;
 };
 
 /// Device timing and sensor parameters beyond the power units (in SuitSpec).
