@@ -10,6 +10,7 @@ set(HALEMU_FW_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/params.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/phase.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/reference.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/seated_hold.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sensing.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/sensor_stage.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/step_context.cpp

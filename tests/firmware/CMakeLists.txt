@@ -14,6 +14,7 @@ add_executable(fw_core_test
   core/supervisor_test.cpp
   core/link_resume_test.cpp
   core/startup_test.cpp
+  core/seated_hold_test.cpp
 )
 target_link_libraries(fw_core_test PRIVATE halemu_fw_core GTest::gtest_main)
 target_compile_options(fw_core_test PRIVATE ${HALEMU_WARNINGS})

@@ -249,6 +249,12 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(rise_return_plan_speed_fraction),
     HALEMU_PARAM_FIELD(rise_lag_plan_fraction_max),
     HALEMU_PARAM_FIELD(ankle_law_torque_fraction),
+    HALEMU_PARAM_FIELD(seated_hold),
+    HALEMU_PARAM_FIELD(seated_hold_kp_Nm_per_rad),
+    HALEMU_PARAM_FIELD(seated_hold_kd_Nms_per_rad),
+    HALEMU_PARAM_FIELD(seated_hold_max_Nm),
+    HALEMU_PARAM_FIELD(seated_hold_follow_s),
+    HALEMU_PARAM_FIELD(seated_hold_window_margin_rad),
 };
 #undef HALEMU_PARAM_FIELD
 

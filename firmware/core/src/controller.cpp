@@ -188,14 +188,22 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   std::array<float, kNumJoints> seated{};
   ControlLaw(p, d, static_cast<float>(dt_us) * kUsToS, s, &law, &gravity);
   SeatedTorque(p, d, &seated);
+  // phase 0: the seated posture held once the self-test has passed (seated_hold.hpp)
+  const bool hold_allowed = p.seated_hold && s->phase == Phase::kSitting &&
+                            sup.self_test_done && sup.fault_bits == 0;
+  UpdateSeatedHold(p, d.angle_rad, dt_us, hold_allowed, &s->seated_hold);
+  // (its last torque is kept only for the rise's blend out of it)
+  if (!hold_allowed && s->phase == Phase::kSitting) s->seated_hold.last_tau_Nm = {};
+  const std::array<float, kNumJoints> seated_hold =
+      SeatedHoldTorque(p, &s->seated_hold, d.angle_rad, d.speed_rad_s);
   std::array<float, kNumJoints> tau{};
   std::array<bool, kNumJoints> enable{};
   for (int j = 0; j < kNumJoints; ++j) {
     const bool knee = j % kJointsPerLeg == kKnee;
     switch (s->phase) {
       case Phase::kSitting:
-        tau[j] = seated[j];
-        enable[j] = knee && p.sit_spring_compensation_fraction > 0.0F;
+        tau[j] = seated[j] + seated_hold[j];
+        enable[j] = (knee && p.sit_spring_compensation_fraction > 0.0F) || s->seated_hold.active;
         break;
       case Phase::kSeating:
         tau[j] = s->decay * law[j] + (1.0F - s->decay) * seated[j];
@@ -209,7 +217,8 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
                                         static_cast<float>(p.rise_ramp_in_us),
                                     0.0F, 1.0F);
         const float w = 0.5F * (1.0F - std::cos(kPi * u));
-        tau[j] = w * law[j] + (1.0F - w) * seated[j];
+        // (from the seated output with the hold's last torque: seated_hold.hpp)
+        tau[j] = w * law[j] + (1.0F - w) * (seated[j] + s->seated_hold.last_tau_Nm[j]);
         enable[j] = true;
         break;
       }

@@ -297,6 +297,12 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("rise_return_plan_speed_fraction", p.rise_return_plan_speed_fraction, 0.0F, 2.0F);
   c.Range("rise_lag_plan_fraction_max", p.rise_lag_plan_fraction_max, 0.1F, 1.0F);
   c.Range("ankle_law_torque_fraction", p.ankle_law_torque_fraction, 0.5F, 1.0F);
+  // phase 0's seated hold (session 10)
+  c.RangeAll("seated_hold_kp_Nm_per_rad", p.seated_hold_kp_Nm_per_rad, 0.0F, 500.0F);
+  c.RangeAll("seated_hold_kd_Nms_per_rad", p.seated_hold_kd_Nms_per_rad, 0.0F, 20.0F);
+  c.RangeAll("seated_hold_max_Nm", p.seated_hold_max_Nm, 0.0F, 30.0F);
+  c.Range("seated_hold_follow_s", p.seated_hold_follow_s, 0.5F, 60.0F);
+  c.Range("seated_hold_window_margin_rad", p.seated_hold_window_margin_rad, 0.0F, 0.2F);
   return c.result;
 }
 

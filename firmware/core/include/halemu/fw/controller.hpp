@@ -8,6 +8,7 @@
 #include "halemu/fw/params.hpp"
 #include "halemu/fw/phase.hpp"
 #include "halemu/fw/reference.hpp"
+#include "halemu/fw/seated_hold.hpp"
 #include "halemu/fw/sensing.hpp"
 #include "halemu/fw/types.hpp"
 
@@ -166,6 +167,7 @@ struct State {
   std::array<float, kNumJoints> last_cmd_Nm{};
   std::array<bool, kNumJoints> last_enable{};
   SupervisorState supervisor{};
+  SeatedHoldState seated_hold{};  ///< phase 0's hold of the seated posture
 };
 
 /// Initialises `state` for `params` (seated, phase 0, unarmed, no faults). Returns the

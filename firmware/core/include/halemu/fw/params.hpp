@@ -436,6 +436,26 @@ struct Params {
   /// most this fraction of the ankle's torque_limit_Nm: the rest is the reserve a hold or a
   /// stop needs (issue 20: >= 20 % margin to the rating). 1: the limit alone, [0.5, 1]
   float ankle_law_torque_fraction = 1.0F;
+
+  // --- phase 0's seated hold (session 10, seated_hold.hpp; docs/controller.md) ---------
+  /// hold the seated posture in phase 0 once the self-test has passed (false: the knee
+  /// spring's cancellation alone, as before)
+  bool seated_hold = true;
+  /// position gain per joint type (hip, knee, ankle), N m/rad, [0, 500]: the knee's 150 holds
+  /// the 2-5 N m the spring's model misses (its F0 and k to +-10 %) within ~1-2 deg; the
+  /// hip's 20 gives way to the 10-25 deg lean that conveys a stand-up (<= 9 N m)
+  std::array<float, kJointsPerLeg> seated_hold_kp_Nm_per_rad{20.0F, 150.0F, 60.0F};
+  /// velocity gain per joint type, N m s/rad, [0, 20]: h kd / I well below 1 for the
+  /// lightest chain (a lifted foot, I ~ 0.015 kg m^2, 1 ms period + bus delay)
+  std::array<float, kJointsPerLeg> seated_hold_kd_Nms_per_rad{3.0F, 6.0F, 1.0F};
+  /// bound of the hold's torque per joint type, N m, [0, 30]: gentle, a fraction of the
+  /// ratings (hip 70, knee 60, ankle 40); what he can move against with his arms
+  std::array<float, kJointsPerLeg> seated_hold_max_Nm{8.0F, 20.0F, 10.0F};
+  /// time constant with which the held angles follow his posture, s, [0.5, 60]: a
+  /// deliberate repositioning over seconds is accepted, a spring's pull over 0.1 s is not
+  float seated_hold_follow_s = 5.0F;
+  /// the held angles stay this far inside the seated window, rad, [0, 0.2] (2 deg)
+  float seated_hold_window_margin_rad = 0.035F;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).
