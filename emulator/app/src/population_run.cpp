@@ -145,6 +145,11 @@ std::string WearerScenario(const Population& pop, const Wearer& w, const std::st
     }
   }
   if (std::isnan(o->chair_height_m)) o->chair_height_m = NodeNum(doc["chair"]["height_m"], 0.45);
+  // the start as built: held there while the run settles him, released at t = 0 to the
+  // suit's power-on state (docs/patient.md, "The seated start")
+  if (doc["start"] && doc["start"]["posture"] && doc["start"]["posture"].as<std::string>() == "seated") {
+    doc["start"]["settle_hold"] = true;
+  }
   YAML::Emitter em;
   em << doc;
   const std::string path = dir + "/" + w.id + ".yaml";

@@ -290,11 +290,18 @@ void Plant::PhysicsStep(bool sample_devices) {
     // an unpowered or booting unit is in its power-on state (its watchdog does not run)
     if (hooks_ && !hooks_->UnitPowered(i, t_us_)) units_[i].ResetElectronics();
     double unit_tau = units_[i].Step(t_us_, h_s_, s.q_rad[i], s.qd_radps[i]);
-    if (settling_ && scenario_.start.settle_hold) {
-      // the placement hold: the built angle, the knee spring fed forward
-      unit_tau = kSettleHoldStiffness_Nm_per_rad * (settle_hold_q_rad_[i] - s.q_rad[i]) -
-                 kSettleHoldDamping_Nms_per_rad * s.qd_radps[i] - passive_now_[i].spring_Nm;
-      units_[i].Reset();
+    if (scenario_.start.settle_hold) {
+      // the placement hold: the built angle, the knee spring fed forward; during the settle
+      // alone (the units in their power-on state), then fading out over settle_release_s
+      const double release = scenario_.start.settle_release_s;
+      const double weight =
+          settling_ ? 1.0 : (release > 0.0 ? std::max(0.0, 1.0 - t_s / release) : 0.0);
+      const double hold =
+          weight * (kSettleHoldStiffness_Nm_per_rad * (settle_hold_q_rad_[i] - s.q_rad[i]) -
+                    kSettleHoldDamping_Nms_per_rad * s.qd_radps[i] - passive_now_[i].spring_Nm);
+      if (settling_) units_[i].Reset();
+      tau[i] += hold;
+      if (settling_) unit_tau = 0.0;
     }
     if (hooks_) hooks_->OnUnitTorque(i, t_us_, &unit_tau);
     unit_torque_now_[i] = unit_tau;

@@ -10,6 +10,9 @@ namespace {
 /// Stick model: a slip that has not yet moved its way ends once it turns back faster than
 /// this, rad/s (the load fell away at the breakaway instant).
 constexpr double kSlipReverse_radps = 1.0e-3;
+/// Stick model: a unit that stops delivering while its joint turns faster than this, rad/s,
+/// begins slipping (checked only at that instant).
+constexpr double kStickEntrySpeed_radps = 0.05;
 }  // namespace
 
 uint16_t NominalPotCounts(double theta_rad) {
@@ -149,11 +152,12 @@ double PowerUnit::BackdriveFriction(double q_rad, double qd_radps) {
   const double breakaway = params_.backdrive_breakaway_Nm;
   const double kinetic = params_.backdrive_kinetic_Nm;
   if (!state_.backdriven) {
-    // it sticks where it is when it stops delivering (a joint still moving fast breaks away
-    // at once below: the spring's damping alone exceeds the breakaway)
+    // it sticks where it is when it stops delivering; a joint still turning slips on
     state_.backdriven = true;
-    state_.slipping = false;
     state_.stick_anchor_rad = q_rad;
+    state_.slipping = std::abs(qd_radps) > kStickEntrySpeed_radps;
+    state_.slip_moved = state_.slipping;
+    state_.slip_direction = qd_radps >= 0.0 ? 1.0 : -1.0;
   }
   if (state_.slipping) {
     const double along = qd_radps * state_.slip_direction;
@@ -175,7 +179,9 @@ double PowerUnit::BackdriveFriction(double q_rad, double qd_radps) {
   // break away on the damping's transient)
   const double spring = params_.stick_stiffness_Nm_per_rad * (state_.stick_anchor_rad - q_rad);
   if (std::abs(spring) <= breakaway) {
-    return spring - params_.stick_damping_Nms_per_rad * qd_radps;
+    // (the damping bounded by the breakaway: it only settles the stuck spring)
+    return spring - std::clamp(params_.stick_damping_Nms_per_rad * qd_radps, -breakaway,
+                               breakaway);
   }
   const double f = spring;
   // breakaway: slips the way the load pushes it (the friction pushed back the other way)

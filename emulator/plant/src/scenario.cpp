@@ -510,6 +510,8 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
     sc.start.trunk_rad = s.Number("trunk_deg", 0.0, -20.0, 45.0, "deg") * kRadPerDeg;
     sc.start.settle_s = s.Number("settle_s", sc.start.settle_s, 0.0, 5.0, "s");
     sc.start.settle_hold = s.Bool("settle_hold", sc.start.settle_hold);
+    sc.start.settle_release_s =
+        s.Number("settle_release_s", sc.start.settle_release_s, 0.0, 2.0, "s");
     s.Done();
     if (sc.start.posture == StartSpec::Posture::kSeated && !sc.chair.present) {
       Fail(src, s.Mark(), "start.posture", "seated needs chair.present: true");

@@ -36,12 +36,12 @@ TEST(SeatedHold, TorqueIsTheBoundedPdAboutTheAngleItStartedAt) {
   std::array<float, kNumJoints> qd{};
   q[JointIndex(kLeft, kKnee)] -= 3.0F * kDeg;
   qd[JointIndex(kLeft, kKnee)] = -0.2F;
-  // the hip 30 deg forward: 20 x 0.524 = 10.5 N m, bounded at 8
-  q[JointIndex(kRight, kHip)] += 30.0F * kDeg;
+  // the ankle 20 deg forward: 60 x 0.349 = 20.9 N m, bounded at 10
+  q[JointIndex(kRight, kAnkle)] += 20.0F * kDeg;
   const auto tau = SeatedHoldTorque(p, &h, q, qd);
   EXPECT_NEAR(tau[JointIndex(kLeft, kKnee)], 150.0F * 3.0F * kDeg + 6.0F * 0.2F, 1e-3F);
-  EXPECT_NEAR(tau[JointIndex(kRight, kHip)], -8.0F, 1e-6F);
-  EXPECT_NEAR(tau[JointIndex(kLeft, kHip)], 0.0F, 1e-6F);
+  EXPECT_NEAR(tau[JointIndex(kRight, kAnkle)], -10.0F, 1e-6F);
+  EXPECT_NEAR(tau[JointIndex(kLeft, kAnkle)], 0.0F, 1e-6F);
   EXPECT_EQ(h.last_tau_Nm[JointIndex(kLeft, kKnee)], tau[JointIndex(kLeft, kKnee)]);
   // not allowed: no hold, no torque
   UpdateSeatedHold(p, q, 1000, false, &h);

@@ -68,6 +68,10 @@ struct StartSpec {
   /// knee spring fed forward; released at t = 0 to the units' power-on (off) state. Off:
   /// the joints are free but for the units' back-drive resistance during the settle.
   bool settle_hold = false;
+  /// With settle_hold: after t = 0 the hold fades out linearly over this long, s (the
+  /// therapist's hands let go as the suit's firmware takes over: its first knee torque is
+  /// slewed in over ~50 ms), 0 .. 2 s.
+  double settle_release_s = 0.3;
 };
 
 /// Device timing and sensor parameters beyond the power units (in SuitSpec).

@@ -443,11 +443,12 @@ struct Params {
   bool seated_hold = true;
   /// position gain per joint type (hip, knee, ankle), N m/rad, [0, 500]: the knee's 150 holds
   /// the 2-5 N m the spring's model misses (its F0 and k to +-10 %) within ~1-2 deg; the
-  /// hip's 20 gives way to the 10-25 deg lean that conveys a stand-up (<= 9 N m)
-  std::array<float, kJointsPerLeg> seated_hold_kp_Nm_per_rad{20.0F, 150.0F, 60.0F};
+  /// hip's 0: the hip is where he leans to convey a stand-up, and any hold there resists it
+  /// (20 N m/rad, bounded at 8 N m, delayed the trial's scripted lean and its rise failed)
+  std::array<float, kJointsPerLeg> seated_hold_kp_Nm_per_rad{0.0F, 150.0F, 60.0F};
   /// velocity gain per joint type, N m s/rad, [0, 20]: h kd / I well below 1 for the
-  /// lightest chain (a lifted foot, I ~ 0.015 kg m^2, 1 ms period + bus delay)
-  std::array<float, kJointsPerLeg> seated_hold_kd_Nms_per_rad{3.0F, 6.0F, 1.0F};
+  /// lightest chain (a lifted foot, I ~ 0.015 kg m^2, 1 ms period + bus delay); hip 0 as kp
+  std::array<float, kJointsPerLeg> seated_hold_kd_Nms_per_rad{0.0F, 6.0F, 1.0F};
   /// bound of the hold's torque per joint type, N m, [0, 30]: gentle, a fraction of the
   /// ratings (hip 70, knee 60, ankle 40); what he can move against with his arms
   std::array<float, kJointsPerLeg> seated_hold_max_Nm{8.0F, 20.0F, 10.0F};
