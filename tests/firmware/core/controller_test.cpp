@@ -438,9 +438,10 @@ TEST(StandingKnee, BoundedIntegralRemovesASteadyKneeErrorAndIsReleasedInTheDesce
   EXPECT_NEAR(rig.state().knee_integral_Nm[kLeft], 0.0, 1e-3);
 }
 
-TEST(SeatedOutput, OnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {
+TEST(SeatedOutput, UntilTheSelfTestOnlyTheKneeSpringIsCancelledAndNothingElseIsEnabled) {
+  // (after a passed self-test phase 0 also holds the posture: seated_hold_test.cpp)
   Rig rig;
-  rig.Run(500);
+  rig.Run(400);
   for (int side = 0; side < kNumSides; ++side) {
     EXPECT_FALSE(rig.last().enable[JointIndex(side, kHip)]);
     EXPECT_FALSE(rig.last().enable[JointIndex(side, kAnkle)]);
