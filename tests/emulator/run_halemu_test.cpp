@@ -445,7 +445,12 @@ TEST_F(RunTest, AFirmwareKilledMidRunLeavesTheUnitsToDropTorqueAfterTheirTimeout
   text.replace(text.find("duration_s: 0.4"), 15, "duration_s: 5");
   // units whose watchdog cuts the torque (the suit's default holds instead: docs/safety.md,
   // "The suit's safe states"; plant_power_unit_test.cpp checks the hold)
-  text += "suit:\n  power_units:\n    all: {timeout_action: torque_off}\n";
+  // and a gear that back-drives at 0.3 N m, so what is left after the drop is the motor's
+  // torque, not the gear's back-drive friction (3 N m breakaway by default: model.md, "A
+  // power unit that is off")
+  text +=
+      "suit:\n  power_units:\n    all: {timeout_action: torque_off, backdrive_breakaway_Nm: 0.3,"
+      " backdrive_kinetic_Nm: 0.3, backdrive_viscous_Nms_per_rad: 0.05}\n";
   WriteFile(longer, text);
   const std::string out = root_ + "/out";
   const Invocation inv =
@@ -476,8 +481,8 @@ TEST_F(RunTest, AFirmwareKilledMidRunLeavesTheUnitsToDropTorqueAfterTheirTimeout
   EXPECT_LT(syncs_after, 3100);
   // the units hold the last command until their 50 ms timeout (docs/conventions.md), then
   // drop it: the trace's applied knee torque, read against the last command's time. Off,
-  // the joint still feels the gear's friction (0.3 N m Coulomb + 0.05 N m s/rad, the plant's
-  // power unit defaults) and the current loop's 1.5 ms lag: < 0.5 N m 12 ms after the timeout
+  // the joint still feels the gear's back-drive friction (0.3 N m + 0.05 N m s/rad, set
+  // above) and the current loop's 1.5 ms lag: < 0.5 N m 12 ms after the timeout
   const auto lines = Lines(ReadFile(out + "/trace.csv"));
   ASSERT_GT(lines.size(), 3000u);
   EXPECT_EQ(std::to_string(lines.size() - 1), s["periods"]);

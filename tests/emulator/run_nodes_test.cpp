@@ -74,10 +74,13 @@ TEST(RunNodes, PowerUnitIsSilentWithoutANewSampleAndCountsPerFrame) {
   }
 }
 
-/// A short seated world, advanced a few periods so every device has delivered samples.
+/// A short seated world, advanced a few periods so every device has delivered samples. Held
+/// as built through the settle (settle_hold): the units are off, and an off unit's gear
+/// (3 N m breakaway) does not hold the knee spring's ~40 N m, so without the hold his knees
+/// would be extending and the accelerometer not at rest.
 Plant& SeatedPlant() {
   static Plant plant(ParseScenario("name: nodes\nduration_s: 1\nseed: 3\n"
-                                   "start: {posture: seated, settle_s: 0.1}\n",
+                                   "start: {posture: seated, settle_s: 0.1, settle_hold: true}\n",
                                    "run_nodes_test"),
                      "bullet");
   static bool advanced = false;
