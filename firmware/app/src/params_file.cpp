@@ -184,6 +184,8 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(speed_debounce_us),
     HALEMU_PARAM_FIELD(runaway_needs_unit_torque),
     HALEMU_PARAM_FIELD(torque_tracking_fraction),
+    HALEMU_PARAM_FIELD(torque_saturation_fraction),
+    HALEMU_PARAM_FIELD(torque_saturation_command_fraction),
     HALEMU_PARAM_FIELD(torque_tracking_debounce_us),
     HALEMU_PARAM_FIELD(overcurrent_fraction),
     HALEMU_PARAM_FIELD(overcurrent_debounce_us),

@@ -225,6 +225,8 @@ ParamCheck ValidateParams(const Params& p) {
   c.RangeInt("pot_reject_limit", p.pot_reject_limit, 1, 20);
   c.RangeInt("speed_debounce_us", p.speed_debounce_us, 0, 50000);
   c.Range("torque_tracking_fraction", p.torque_tracking_fraction, 0.05F, 2.0F);
+  c.Range("torque_saturation_fraction", p.torque_saturation_fraction, 0.5F, 1.2F);
+  c.Range("torque_saturation_command_fraction", p.torque_saturation_command_fraction, 0.3F, 1.0F);
   c.RangeInt("torque_tracking_debounce_us", p.torque_tracking_debounce_us, 0, 100000);
   c.Range("overcurrent_fraction", p.overcurrent_fraction, 1.0F, 2.0F);
   c.RangeInt("overcurrent_debounce_us", p.overcurrent_debounce_us, 0, 100000);

@@ -48,7 +48,12 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
     const bool judged = sample && finite;
     const float measured = judged ? u.current_A * p.torque_per_current_Nm_per_A[j] : 0.0F;
     const float expected = s->last_enable[j] ? s->last_cmd_Nm[j] : 0.0F;
-    const bool mismatch = Abs(measured - expected) > p.torque_tracking_fraction * rating;
+    // ... or the unit at its limit while not asked for it (a runaway in the direction of a
+    // large command differs from it by less than the tracking threshold)
+    const bool saturated = Abs(measured) >= p.torque_saturation_fraction * rating &&
+                           Abs(expected) <= p.torque_saturation_command_fraction * rating;
+    const bool mismatch =
+        Abs(measured - expected) > p.torque_tracking_fraction * rating || saturated;
     if (js.torque_mismatch.Update(judged, mismatch, dt_us, p.torque_tracking_debounce_us)) {
       d->active_bits |= kFaultTorqueTracking;
       d->active_joint_mask |= Bit(j);

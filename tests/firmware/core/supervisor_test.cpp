@@ -288,6 +288,35 @@ TEST_F(StandingSupervisor, UnitIgnoringItsCommandIsDetectedByTheCurrent) {
   ExpectHoldWithOnly(rig, 1U << kAnkleR);
 }
 
+/// A unit at its limit while its command asks much less: standing, the right knee's unit
+/// delivers its rating; the tracking threshold is opened wide (2 x the rating) so only the
+/// saturation rule can see it, and with that rule off (fraction above any current) the same
+/// unit goes unseen: the rule, not the threshold, detects it.
+TEST(SaturatedUnit, AUnitAtItsLimitWhileAskedForLessIsATrackingFault) {
+  for (const bool rule_on : {true, false}) {
+    SCOPED_TRACE(rule_on ? "saturation rule on" : "saturation rule off");
+    Params p = DefaultParams();
+    p.torque_tracking_fraction = 2.0F;
+    if (!rule_on) p.torque_saturation_fraction = 1.2F;
+    Rig rig(p);
+    ASSERT_TRUE(rig.StandUp());
+    ASSERT_EQ(rig.tm().fault_bits, 0U);
+    const float rating = kPowerUnitRatingNm[kKnee];
+    ASSERT_LE(std::fabs(rig.last().torque_cmd_Nm[kKneeR]),
+              p.torque_saturation_command_fraction * rating);
+    const int n = PeriodsUntil(rig, kFaultTorqueTracking, 100, [&](Inputs& in) {
+      in.power_unit[kKneeR].current_A = rating / p.torque_per_current_Nm_per_A[kKnee];
+    });
+    if (rule_on) {
+      ASSERT_GT(n, 0);
+      EXPECT_LE(n, Periods(p.torque_tracking_debounce_us) + 1);
+      ExpectHoldWithOnly(rig, 1U << kKneeR);
+    } else {
+      EXPECT_EQ(n, -1);
+    }
+  }
+}
+
 TEST_F(StandingSupervisor, LossOfKneeTorqueIsDetectedByTheCurrent) {
   // the right knee unit stops producing torque; force a demanding command by leaning
   // (his right knee sags 0.08 rad below its reference: the knee must push)

@@ -256,6 +256,15 @@ struct Params {
   bool runaway_needs_unit_torque = false;
   float torque_tracking_fraction = 0.3F; ///< |kt i - cmd| > this x rating -> fault
   uint32_t torque_tracking_debounce_us = 20000;  ///< held this long
+  /// Bit 6 also when the unit delivers at least this fraction of its rating (|kt i|) while
+  /// its command asks at most torque_saturation_command_fraction of it: a runaway to the
+  /// unit's limit in the direction of a command already above (1 - torque_tracking_fraction)
+  /// of the rating differs from it by less than the tracking threshold (the seated knee's
+  /// spring compensation is 41 of 60 N m: 19 N m against 18). [0.5, 1.2]
+  float torque_saturation_fraction = 0.95F;
+  /// ... and the command at most this fraction of the rating, [0.3, 1.0]; a command above
+  /// it and a runaway to the limit stay indistinguishable by current (docs/safety.md)
+  float torque_saturation_command_fraction = 0.8F;
   float overcurrent_fraction = 1.25F;    ///< |kt i| > this x rating -> fault
   uint32_t overcurrent_debounce_us = 10000;  ///< held this long
   uint32_t unit_disabled_debounce_us = 20000;  ///< enabled but reports disabled this long
