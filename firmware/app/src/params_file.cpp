@@ -184,6 +184,8 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(speed_debounce_us),
     HALEMU_PARAM_FIELD(runaway_needs_unit_torque),
     HALEMU_PARAM_FIELD(torque_tracking_fraction),
+    HALEMU_PARAM_FIELD(torque_saturation_fraction),
+    HALEMU_PARAM_FIELD(torque_saturation_command_fraction),
     HALEMU_PARAM_FIELD(torque_tracking_debounce_us),
     HALEMU_PARAM_FIELD(overcurrent_fraction),
     HALEMU_PARAM_FIELD(overcurrent_debounce_us),
@@ -255,6 +257,12 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(rise_finish_leg_share),
     HALEMU_PARAM_FIELD(cop_loss_com_law),
     HALEMU_PARAM_FIELD(cop_loss_min_load_N_per_kg),
+    HALEMU_PARAM_FIELD(seated_hold),
+    HALEMU_PARAM_FIELD(seated_hold_kp_Nm_per_rad),
+    HALEMU_PARAM_FIELD(seated_hold_kd_Nms_per_rad),
+    HALEMU_PARAM_FIELD(seated_hold_max_Nm),
+    HALEMU_PARAM_FIELD(seated_hold_follow_s),
+    HALEMU_PARAM_FIELD(seated_hold_window_margin_rad),
 };
 #undef HALEMU_PARAM_FIELD
 

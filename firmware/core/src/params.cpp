@@ -225,6 +225,8 @@ ParamCheck ValidateParams(const Params& p) {
   c.RangeInt("pot_reject_limit", p.pot_reject_limit, 1, 20);
   c.RangeInt("speed_debounce_us", p.speed_debounce_us, 0, 50000);
   c.Range("torque_tracking_fraction", p.torque_tracking_fraction, 0.05F, 2.0F);
+  c.Range("torque_saturation_fraction", p.torque_saturation_fraction, 0.5F, 1.2F);
+  c.Range("torque_saturation_command_fraction", p.torque_saturation_command_fraction, 0.3F, 1.0F);
   c.RangeInt("torque_tracking_debounce_us", p.torque_tracking_debounce_us, 0, 100000);
   c.Range("overcurrent_fraction", p.overcurrent_fraction, 1.0F, 2.0F);
   c.RangeInt("overcurrent_debounce_us", p.overcurrent_debounce_us, 0, 100000);
@@ -302,6 +304,12 @@ ParamCheck ValidateParams(const Params& p) {
   c.Range("rise_finish_margin_m", p.rise_finish_margin_m, 0.0F, 0.05F);
   c.Range("rise_finish_leg_share", p.rise_finish_leg_share, 0.5F, 1.0F);
   c.Range("cop_loss_min_load_N_per_kg", p.cop_loss_min_load_N_per_kg, 3.0F, 9.8F);
+  // phase 0's seated hold (session 10)
+  c.RangeAll("seated_hold_kp_Nm_per_rad", p.seated_hold_kp_Nm_per_rad, 0.0F, 500.0F);
+  c.RangeAll("seated_hold_kd_Nms_per_rad", p.seated_hold_kd_Nms_per_rad, 0.0F, 20.0F);
+  c.RangeAll("seated_hold_max_Nm", p.seated_hold_max_Nm, 0.0F, 30.0F);
+  c.Range("seated_hold_follow_s", p.seated_hold_follow_s, 0.5F, 60.0F);
+  c.Range("seated_hold_window_margin_rad", p.seated_hold_window_margin_rad, 0.0F, 0.2F);
   return c.result;
 }
 

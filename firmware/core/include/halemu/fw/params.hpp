@@ -256,6 +256,15 @@ struct Params {
   bool runaway_needs_unit_torque = false;
   float torque_tracking_fraction = 0.3F; ///< |kt i - cmd| > this x rating -> fault
   uint32_t torque_tracking_debounce_us = 20000;  ///< held this long
+  /// Bit 6 also when the unit delivers at least this fraction of its rating (|kt i|) while
+  /// its command asks at most torque_saturation_command_fraction of it: a runaway to the
+  /// unit's limit in the direction of a command already above (1 - torque_tracking_fraction)
+  /// of the rating differs from it by less than the tracking threshold (the seated knee's
+  /// spring compensation is 41 of 60 N m: 19 N m against 18). [0.5, 1.2]
+  float torque_saturation_fraction = 0.95F;
+  /// ... and the command at most this fraction of the rating, [0.3, 1.0]; a command above
+  /// it and a runaway to the limit stay indistinguishable by current (docs/safety.md)
+  float torque_saturation_command_fraction = 0.8F;
   float overcurrent_fraction = 1.25F;    ///< |kt i| > this x rating -> fault
   uint32_t overcurrent_debounce_us = 10000;  ///< held this long
   uint32_t unit_disabled_debounce_us = 20000;  ///< enabled but reports disabled this long
@@ -457,6 +466,27 @@ struct Params {
   bool cop_loss_com_law = true;
   /// ... if the feet carried at least this per kg of total_mass_kg then, N/kg, [3, 9.8]
   float cop_loss_min_load_N_per_kg = 6.0F;
+
+  // --- phase 0's seated hold (session 10, seated_hold.hpp; docs/controller.md) ---------
+  /// hold the seated posture in phase 0 once the self-test has passed (false: the knee
+  /// spring's cancellation alone, as before)
+  bool seated_hold = true;
+  /// position gain per joint type (hip, knee, ankle), N m/rad, [0, 500]: the knee's 150 holds
+  /// the 2-5 N m the spring's model misses (its F0 and k to +-10 %) within ~1-2 deg; the
+  /// hip's 0: the hip is where he leans to convey a stand-up, and any hold there resists it
+  /// (20 N m/rad, bounded at 8 N m, delayed the trial's scripted lean and its rise failed)
+  std::array<float, kJointsPerLeg> seated_hold_kp_Nm_per_rad{0.0F, 150.0F, 60.0F};
+  /// velocity gain per joint type, N m s/rad, [0, 20]: h kd / I well below 1 for the
+  /// lightest chain (a lifted foot, I ~ 0.015 kg m^2, 1 ms period + bus delay); hip 0 as kp
+  std::array<float, kJointsPerLeg> seated_hold_kd_Nms_per_rad{0.0F, 6.0F, 1.0F};
+  /// bound of the hold's torque per joint type, N m, [0, 30]: gentle, a fraction of the
+  /// ratings (hip 70, knee 60, ankle 40); what he can move against with his arms
+  std::array<float, kJointsPerLeg> seated_hold_max_Nm{8.0F, 20.0F, 10.0F};
+  /// time constant with which the held angles follow his posture, s, [0.5, 60]: a
+  /// deliberate repositioning over seconds is accepted, a spring's pull over 0.1 s is not
+  float seated_hold_follow_s = 5.0F;
+  /// the held angles stay this far inside the seated window, rad, [0, 0.2] (2 deg)
+  float seated_hold_window_margin_rad = 0.035F;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).
