@@ -30,9 +30,6 @@ constexpr double kLandingWindow_s = 0.3;
 /// (a contact in cycle 700 of a soak).
 constexpr int kMaxEventsPerKind = 200;
 
-/// A foot carries load above this, N (as the plant's A-P support edges).
-constexpr double kLoadedFoot_N = 10.0;
-
 std::array<double, 3> Stops(const Plant& plant, bool upper) {
   std::array<double, 3> out{};
   for (const Link& link : plant.Body().links) {

@@ -14,8 +14,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Half the distance between the two forces of the arms' pitch couple, m.
 constexpr double kCoupleHalfArm_m = 0.10;
-/// A foot "carries load" above this, N (support polygon, COP).
-constexpr double kLoadedFoot_N = 10.0;
 }  // namespace
 
 Plant::Plant(const Scenario& scenario, std::string_view engine)
@@ -42,6 +40,13 @@ Plant::Plant(const Scenario& scenario, std::string_view engine)
   opt.root = WearerRoot(scenario_, engine);
   backend_ = MakeBackend(engine, body_, env_, opt);
   traced_passive_ = TracedPassiveLinks(body_);
+  const std::vector<int> passive = body_.PassiveLinks();
+  for (int t = 0; t < 2 * kNumTracedPassive; ++t) {
+    const auto it = std::find(passive.begin(), passive.end(), traced_passive_[t]);
+    traced_passive_slot_[t] = traced_passive_[t] >= 0 && it != passive.end()
+                                  ? static_cast<int>(it - passive.begin())
+                                  : -1;
+  }
   arms_3d_ = FindArms(body_);
   grip_.bar_height_m = 0.53 * scenario_.wearer.height_m;
   for (int side = 0; side < 2; ++side) {
@@ -395,7 +400,9 @@ void Plant::UpdateTruth(double period_s) {
   double total = 0.0, moment = 0.0;
   for (int p = 0; p < kNumPads; ++p) {
     tr.pad_normal_N[p] = std::max(0.0, contacts_.pad_force_N[p].z());
-    tr.pad_x_m[p] = (backend_->LinkPose(pad_link_[p]) * pad_in_link_m_[p]).x();
+    const Eigen::Vector3d pad_W = backend_->LinkPose(pad_link_[p]) * pad_in_link_m_[p];
+    tr.pad_x_m[p] = pad_W.x();
+    tr.pad_y_m[p] = pad_W.y();
     total += tr.pad_normal_N[p];
     moment += tr.pad_normal_N[p] * tr.pad_x_m[p];
   }
@@ -403,7 +410,9 @@ void Plant::UpdateTruth(double period_s) {
     const std::size_t first = static_cast<std::size_t>(side) * 3;
     tr.sole_load_N[side] =
         tr.pad_normal_N[first] + tr.pad_normal_N[first + 1] + tr.pad_normal_N[first + 2];
-    tr.ankle_x_m[side] = backend_->LinkPose(ankle_link_[side]).translation().x();
+    const Eigen::Vector3d ankle_W = backend_->LinkPose(ankle_link_[side]).translation();
+    tr.ankle_x_m[side] = ankle_W.x();
+    tr.ankle_y_m[side] = ankle_W.y();
   }
   const double ankle_x = 0.5 * (tr.ankle_x_m[0] + tr.ankle_x_m[1]);
   const double heel_x = 0.5 * (tr.pad_x_m[2] + tr.pad_x_m[5]);
@@ -522,12 +531,7 @@ void Plant::HoldHandsOnBars(const Eigen::Isometry3d& X_WR) {
 void Plant::UpdateLateralTruth() {
   PlantTruth& tr = truth_;
   tr.body_3d = scenario_.wearer.body == WearerSpec::Body::k3d;
-  for (int p = 0; p < kNumPads; ++p) {
-    tr.pad_y_m[p] = (backend_->LinkPose(pad_link_[p]) * pad_in_link_m_[p]).y();
-  }
-  for (int side = 0; side < 2; ++side) {
-    tr.ankle_y_m[side] = backend_->LinkPose(ankle_link_[side]).translation().y();
-  }
+  // (pad_y_m and ankle_y_m come with their x in UpdateTruth, from the same poses)
   const double mid_y = 0.5 * (tr.ankle_y_m[0] + tr.ankle_y_m[1]);
   tr.y_cop_m = LateralCop(tr.pad_normal_N, tr.pad_y_m, mid_y);
   std::array<double, kNumPads> measured{};
@@ -547,10 +551,10 @@ void Plant::UpdateLateralTruth() {
   tr.passive_joint_q_rad.fill(0.0);
   if (tr.body_3d) {
     const FloatingState f = backend_->GetFloatingState();
-    const std::vector<int> passive = body_.PassiveLinks();
-    for (std::size_t k = 0; k < passive.size() && k < f.passive_q_rad.size(); ++k) {
-      for (int t = 0; t < 2 * kNumTracedPassive; ++t) {
-        if (traced_passive_[t] == passive[k]) tr.passive_joint_q_rad[t] = f.passive_q_rad[k];
+    for (int t = 0; t < 2 * kNumTracedPassive; ++t) {
+      const int slot = traced_passive_slot_[t];
+      if (slot >= 0 && static_cast<std::size_t>(slot) < f.passive_q_rad.size()) {
+        tr.passive_joint_q_rad[t] = f.passive_q_rad[static_cast<std::size_t>(slot)];
       }
     }
   }

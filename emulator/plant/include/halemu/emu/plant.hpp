@@ -30,6 +30,10 @@
 /// core in-process, CAN adapters later) reads the plain structs below.
 namespace halemu::emu {
 
+/// A foot "carries load" above this, N: the plant's A-P support edges and COP, and the 3-D
+/// oracle's support polygon.
+inline constexpr double kLoadedFoot_N = 10.0;
+
 /// The newest sample of every device available to a consumer now (seq 0: none yet).
 struct PlantMeasurements {
   std::array<PowerUnitMeasurement, kNumJoints> power_units{};  ///< index side * 3 + joint
@@ -204,6 +208,9 @@ class Plant {
   std::array<int, kNumPads> pad_link_{};
   std::array<Eigen::Vector3d, kNumPads> pad_in_link_m_{};
   std::array<int, 2 * kNumTracedPassive> traced_passive_{};  ///< model links, -1: none
+  /// each traced passive joint's index in the engine's passive coordinates
+  /// (BodyModel::PassiveLinks order), -1: none
+  std::array<int, 2 * kNumTracedPassive> traced_passive_slot_{};
   std::array<double, 2> shoulder_y_m_{};  ///< 3-D body: each shoulder joint's y in the root
   std::array<ArmChain, 2> arms_3d_{};     ///< 3-D body: the arms (upper -1: none)
   BarGrip grip_;                          ///< 3-D body: how the hands stay on the bars
