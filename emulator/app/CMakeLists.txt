@@ -21,6 +21,7 @@ add_library(halemu_emu_app
   src/batch.cpp
   src/batch_junit.cpp
   src/slurm.cpp
+  src/slurm_batch.cpp
   src/campaign_matrix.cpp
   src/campaign_outputs.cpp
   src/campaign_run.cpp

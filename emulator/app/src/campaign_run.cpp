@@ -17,8 +17,9 @@
 #include "halemu/emu/app/campaign.hpp"
 #include "halemu/emu/app/run.hpp"
 #include "halemu/emu/app/slurm.hpp"
-#include "halemu/emu/scenario.hpp"
 #include "halemu/emu/log.hpp"
+#include "halemu/emu/scenario.hpp"
+#include "slurm_batch.hpp"
 
 namespace halemu::emu {
 
@@ -82,18 +83,8 @@ int ListRuns(const std::vector<CampaignRun>& runs, const std::vector<batch::Batc
 int SubmitSlurm(const CampaignOptions& opt, const Campaign& campaign, size_t total,
                 const std::string& out) {
   const CampaignSlurmOptions& s = opt.slurm;
-  slurm::ArrayJob job;
-  job.kind = "campaign";
-  job.name = campaign.name;
-  job.file = Absolute(opt.campaign_path);
-  job.out_dir = out;
-  job.tasks = static_cast<int>(std::max<size_t>(1, std::min<size_t>(s.array_max, total)));
-  job.matrix_runs = total;
-  job.cpus_per_task = s.cpus_per_task;
-  job.partition = s.partition;
-  job.time = s.time;
-  job.sbatch_args = s.sbatch_args;
-  job.setup = s.setup;
+  slurm::ArrayJob job =
+      slurm_batch::Job(s, "campaign", campaign.name, Absolute(opt.campaign_path), out, total);
   // --resume: only the shards not done, their indices kept (the array's own count differs)
   if (opt.resume) {
     std::string error;
@@ -109,37 +100,10 @@ int SubmitSlurm(const CampaignOptions& opt, const Campaign& campaign, size_t tot
       return kExitPass;
     }
   }
-  const std::string shard_arg = slurm::ShardArgument(job);
-  const std::string self = batch::ShellQuote(s.halemu.empty() ? opt.self_path : s.halemu);
-  std::string task = self + " campaign " + batch::ShellQuote(job.file) + shard_arg + " --out " +
-                     batch::ShellQuote(out + "/" + job.shard_dir) + " --resume --jobs " +
-                     std::to_string(s.cpus_per_task) + " --keep " + batch::KeepName(opt.keep) +
-                     " --no-progress";
-  if (!opt.firmware_path.empty()) {
-    task += " --firmware " + batch::ShellQuote(Absolute(opt.firmware_path));
-  }
-  job.task_command = task;
-  job.merge_command = self + " campaign merge --out " + batch::ShellQuote(out);
-  slurm::Submission sub;
-  std::string error;
-  if (!slurm::Submit(job, opt.slurm.dry_run, &sub, &error)) {
-    log::Line(log::Level::kError) << "halemu campaign: --slurm: " << error;
-    return kExitBadInput;
-  }
-  std::cout << "halemu campaign: " << campaign.name << ": " << total << " runs in "
-            << (job.only_tasks.empty() ? job.tasks : static_cast<int>(job.only_tasks.size()))
-            << (job.only_tasks.empty() ? "" : " resubmitted") << " array tasks of " << s.cpus_per_task << " CPU(s) -> " << out << "\n  "
-            << sub.array_script << "\n  " << sub.merge_script << "\n";
-  if (opt.slurm.dry_run) {
-    std::cout << "  not submitted (--slurm-dry-run): sbatch " << sub.array_script
-              << ", then sbatch --dependency=afterany:<its job id> " << sub.merge_script << "\n";
-  } else {
-    std::cout << "  submitted: array job " << sub.array_job_id << ", merge job "
-              << sub.merge_job_id << " (after it); `halemu campaign status " << out
-              << "` shows the shards\n";
-  }
-  std::cout.flush();
-  return kExitPass;
+  job.task_command =
+      slurm_batch::TaskCommand(job, s, opt.self_path, "", opt.keep, opt.firmware_path);
+  job.merge_command = slurm_batch::MergeCommand(job, s, opt.self_path, "");
+  return slurm_batch::SubmitAndPrint(job, s, std::to_string(total) + " runs");
 }
 
 }  // namespace

@@ -18,9 +18,11 @@
 #include "halemu/emu/app/slurm.hpp"
 #include "halemu/emu/json.hpp"
 #include "halemu/emu/json_text.hpp"
+#include "halemu/emu/log.hpp"
 #include "halemu/emu/plant.hpp"
 #include "halemu/emu/scenario.hpp"
 #include "population_internal.hpp"
+#include "slurm_batch.hpp"
 
 namespace halemu::emu {
 
@@ -82,26 +84,16 @@ void Judge(const batch::RunOutcome& r, Outcome* o) {
 // --slurm: the job array (a task per shard) and the merge job, on the shared folder `out`
 int SubmitSlurm(const PopulationOptions& opt, const Population& pop, const std::string& out) {
   const CampaignSlurmOptions& s = opt.slurm;
-  slurm::ArrayJob job;
-  job.kind = "population";
-  job.name = pop.name;
-  job.file = Absolute(opt.path);
-  job.out_dir = out;
-  job.table = "population.json";
-  job.tasks = std::max(1, std::min(s.array_max, opt.n));
-  job.matrix_runs = static_cast<size_t>(opt.n);
-  job.cpus_per_task = s.cpus_per_task;
-  job.partition = s.partition;
-  job.time = s.time;
-  job.sbatch_args = s.sbatch_args;
-  job.setup = s.setup;
+  slurm::ArrayJob job = slurm_batch::Job(s, "population", pop.name, Absolute(opt.path), out,
+                                         static_cast<size_t>(opt.n));
   if (opt.resume) {
     std::string error;
     slurm::Record before;
     const bool had = slurm::ReadRecord(out, &before, &error);
     if (had && before.job.matrix_runs != job.matrix_runs) {
-      std::cerr << "halemu population: --slurm --resume: " << out << " holds a population of "
-                << before.job.matrix_runs << " wearers, not --n " << opt.n << std::endl;
+      log::Line(log::Level::kError)
+          << "halemu population: --slurm --resume: " << out << " holds a population of "
+          << before.job.matrix_runs << " wearers, not --n " << opt.n;
       return kExitBadInput;
     }
     // the shards' tables must be of this seed (the record names file, tasks and N only)
@@ -113,13 +105,14 @@ int SubmitSlurm(const PopulationOptions& opt, const Population& pop, const std::
       if (!json::TryReadFile(table, &t, &unread) || !t.is_object()) continue;  // no table yet
       const auto seed = t.find("seed");
       if (seed != t.end() && seed->is_number_unsigned() && seed->get<uint64_t>() != opt.seed) {
-        std::cerr << "halemu population: --slurm --resume: " << table << " is of --seed "
-                  << json::Dump(*seed, -1) << ", not " << opt.seed << std::endl;
+        log::Line(log::Level::kError)
+            << "halemu population: --slurm --resume: " << table << " is of --seed "
+            << json::Dump(*seed, -1) << ", not " << opt.seed;
         return kExitBadInput;
       }
     }
     if (!slurm::PlanResubmission(&job, &error)) {
-      std::cerr << "halemu population: --slurm --resume: " << error << std::endl;
+      log::Line(log::Level::kError) << "halemu population: --slurm --resume: " << error;
       return kExitBadInput;
     }
     if (had && job.only_tasks.empty()) {
@@ -129,38 +122,13 @@ int SubmitSlurm(const PopulationOptions& opt, const Population& pop, const std::
       return kExitPass;
     }
   }
-  const std::string self = batch::ShellQuote(s.halemu.empty() ? opt.self_path : s.halemu);
-  std::string task =
-      self + " population " + batch::ShellQuote(job.file) + " --n " + std::to_string(opt.n) +
-      " --seed " + std::to_string(opt.seed) + slurm::ShardArgument(job) + " --out " +
-      batch::ShellQuote(out + "/" + job.shard_dir) + " --resume --jobs " +
-      std::to_string(s.cpus_per_task) + " --keep " + batch::KeepName(opt.keep) + " --no-progress";
-  if (!opt.firmware_path.empty()) {
-    task += " --firmware " + batch::ShellQuote(Absolute(opt.firmware_path));
-  }
-  job.task_command = task;
-  job.merge_command = self + " population merge --out " + batch::ShellQuote(out) + " --seed " +
-                      std::to_string(opt.seed);
-  slurm::Submission sub;
-  std::string error;
-  if (!slurm::Submit(job, s.dry_run, &sub, &error)) {
-    std::cerr << "halemu population: --slurm: " << error << std::endl;
-    return kExitBadInput;
-  }
-  const int tasks = job.only_tasks.empty() ? job.tasks : static_cast<int>(job.only_tasks.size());
-  std::cout << "halemu population: " << pop.name << ": " << opt.n << " wearers in " << tasks
-            << (job.only_tasks.empty() ? "" : " resubmitted") << " array tasks of "
-            << s.cpus_per_task << " CPU(s) -> " << out << "\n  " << sub.array_script << "\n  "
-            << sub.merge_script << "\n";
-  if (s.dry_run) {
-    std::cout << "  not submitted (--slurm-dry-run): sbatch " << sub.array_script
-              << ", then sbatch --dependency=afterany:<its job id> " << sub.merge_script << "\n";
-  } else {
-    std::cout << "  submitted: array job " << sub.array_job_id << ", merge job " << sub.merge_job_id
-              << " (after it); `halemu population status " << out << "` shows the shards\n";
-  }
-  std::cout.flush();
-  return kExitPass;
+  job.task_command = slurm_batch::TaskCommand(
+      job, s, opt.self_path,
+      " --n " + std::to_string(opt.n) + " --seed " + std::to_string(opt.seed), opt.keep,
+      opt.firmware_path);
+  job.merge_command =
+      slurm_batch::MergeCommand(job, s, opt.self_path, " --seed " + std::to_string(opt.seed));
+  return slurm_batch::SubmitAndPrint(job, s, std::to_string(opt.n) + " wearers");
 }
 
 // --list: one line per wearer, tab-separated: id, index, mass, the sampled parameters
@@ -233,14 +201,14 @@ int RunPopulation(const PopulationOptions& opt) {
     pop = LoadPopulation(opt.path);
     LoadScenario(pop.scenario);  // the base must be valid before anything is generated
   } catch (const PopulationError& e) {
-    std::cerr << "halemu population: " << e.what() << std::endl;
+    log::Line(log::Level::kError) << "halemu population: " << e.what();
     return kExitBadInput;
   } catch (const ScenarioError& e) {
-    std::cerr << "halemu population: bad base scenario: " << e.what() << std::endl;
+    log::Line(log::Level::kError) << "halemu population: bad base scenario: " << e.what();
     return kExitBadInput;
   }
   if (opt.n < 1 || opt.jobs < 1) {
-    std::cerr << "halemu population: --n and --jobs must be >= 1" << std::endl;
+    log::Line(log::Level::kError) << "halemu population: --n and --jobs must be >= 1";
     return kExitBadInput;
   }
   const batch::Shard& shard = opt.shard;
@@ -251,7 +219,8 @@ int RunPopulation(const PopulationOptions& opt) {
   std::error_code ec;
   fs::create_directories(out + "/wearers", ec);
   if (ec) {
-    std::cerr << "halemu population: cannot create " << out << ": " << ec.message() << std::endl;
+    log::Line(log::Level::kError) << "halemu population: cannot create " << out << ": "
+                                  << ec.message();
     return kExitBadInput;
   }
   // the whole population, then this shard's share: a wearer is the same in every shard

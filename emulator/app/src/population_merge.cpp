@@ -18,6 +18,7 @@
 #include "halemu/emu/app/slurm.hpp"
 #include "halemu/emu/json.hpp"
 #include "halemu/emu/json_text.hpp"
+#include "halemu/emu/log.hpp"
 #include "population_internal.hpp"
 
 namespace halemu::emu {
@@ -193,7 +194,8 @@ int MergePopulations(const std::string& out_arg, const std::vector<std::string>&
   const bool have_record = slurm::ReadRecord(out_dir, &rec, &rec_error);
   if (dirs.empty()) {
     if (!have_record) {
-      std::cerr << "halemu population merge: no shard folders given and " << rec_error << std::endl;
+      log::Line(log::Level::kError)
+          << "halemu population merge: no shard folders given and " << rec_error;
       return kExitBadInput;
     }
     std::string error;
@@ -327,13 +329,13 @@ int MergePopulations(const std::string& out_arg, const std::vector<std::string>&
     int passed = 0;
     for (const Outcome& o : res) passed += o.pass ? 1 : 0;
     if (absent > 0) {
-      std::cerr << "halemu population merge: " << absent << " of " << wearers.size()
-                << " wearers are in none of the shards' tables";
+      log::Line line(log::Level::kError);
+      line << "halemu population merge: " << absent << " of " << wearers.size()
+           << " wearers are in none of the shards' tables";
       for (const MissingShard& m : missing) {
-        std::cerr << "\n  " << (m.shard.empty() ? "" : "shard " + m.shard + " ") << m.dir << ": "
-                  << m.reason;
+        line << "\n  " << (m.shard.empty() ? "" : "shard " + m.shard + " ") << m.dir << ": "
+             << m.reason;
       }
-      std::cerr << std::endl;
     }
     std::cout << "halemu population merge: " << pop.name << ": " << passed << " of "
               << wearers.size() << " passed, " << absent << " missing, from " << dirs.size()
@@ -341,10 +343,10 @@ int MergePopulations(const std::string& out_arg, const std::vector<std::string>&
               << "population.junit.xml, report.html" << std::endl;
     return passed == static_cast<int>(wearers.size()) ? kExitPass : kExitFail;
   } catch (const MergeError& e) {
-    std::cerr << "halemu population merge: " << e.what() << std::endl;
+    log::Line(log::Level::kError) << "halemu population merge: " << e.what();
     return kExitBadInput;
   } catch (const nlohmann::json::exception& e) {
-    std::cerr << "halemu population merge: not a population.json: " << e.what() << std::endl;
+    log::Line(log::Level::kError) << "halemu population merge: not a population.json: " << e.what();
     return kExitBadInput;
   }
 }

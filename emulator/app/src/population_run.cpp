@@ -17,13 +17,14 @@
 
 #include "halemu/emu/app/campaign.hpp"
 #include "halemu/emu/app/population.hpp"
-#include "population_internal.hpp"
 #include "halemu/emu/app/run.hpp"
 #include "halemu/emu/firmware_fit.hpp"
-#include "halemu/emu/plant.hpp"
 #include "halemu/emu/json.hpp"
 #include "halemu/emu/json_text.hpp"
+#include "halemu/emu/log.hpp"
+#include "halemu/emu/plant.hpp"
 #include "halemu/emu/schema_versions.hpp"
+#include "population_internal.hpp"
 
 namespace halemu::emu::population_detail {
 
@@ -321,7 +322,8 @@ void WriteOutputs(const Population& pop, const TableInfo& info, const std::strin
     }
     js["wearers"] = std::move(rows);
     if (!json::WriteFile(out + "/population.json", js, 2, 1)) {
-      std::cerr << "halemu population: cannot write " << out << "/population.json\n";
+      log::Line(log::Level::kError)
+          << "halemu population: cannot write " << out << "/population.json";
     }
   }
   // report.html: pass rate against each parameter (quartile bins), failing wearers first

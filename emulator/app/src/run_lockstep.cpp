@@ -12,6 +12,7 @@
 
 #include "halemu/bridge/protocol_frame.hpp"
 #include "halemu/emu/json_text.hpp"
+#include "halemu/emu/log.hpp"
 #include "run_files.hpp"
 #include "runner.hpp"
 
@@ -316,8 +317,9 @@ void Runner::ObserveAfterLoss(uint64_t k) {
     Progress(false);
   }
   if (bus_lost_ && bus_down_) {
-    std::cerr << "halemu: the bus " << link_->Interface() << " did not come back within "
-              << static_cast<double>(kBusDownMaxUs) * 1e-6 << " s" << std::endl;
+    log::Line(log::Level::kError) << "halemu: the bus " << link_->Interface()
+                                  << " did not come back within "
+                                  << static_cast<double>(kBusDownMaxUs) * 1e-6 << " s";
   }
 }
 
