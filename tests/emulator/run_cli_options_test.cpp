@@ -104,8 +104,9 @@ TEST_F(RunCliOptionsTest, TheReplayCommandCarriesEveryOptionGivenAndReplaysTheRu
       {"--firmware-arg=--watchdog-ms"},
       {"--firmware-arg=500"},
       {"--no-progress"},
-      {"--monitor=0"},
-      {"--monitor-bind", "127.0.0.1"},
+      {"--monitor"},
+      {"--port", "0"},  // halemu view's two flags, the same meaning
+      {"--bind", "127.0.0.1"},
       {"--no-recording"},
       {"--mcap"},
       {"--quiet"}};
@@ -198,6 +199,15 @@ TEST_F(RunCliOptionsTest, QuietSilencesProgressAndReportButKeepsErrors) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--monitor=70000: PORT must be a TCP port"), std::string::npos)
       << bad.err;
+  const test::ProcessResult bad_port = RunShort(root_ + "/bad-port", {"--quiet", "--port", "-1"});
+  EXPECT_EQ(bad_port.exit_code, 2);
+  EXPECT_NE(bad_port.err.find("--port -1: PORT must be a TCP port"), std::string::npos)
+      << bad_port.err;
+  // --monitor=P and --port Q are one setting: two ports are refused, not one silently kept
+  const test::ProcessResult two =
+      RunShort(root_ + "/two-ports", {"--quiet", "--monitor=8100", "--port", "8101"});
+  EXPECT_EQ(two.exit_code, 2);
+  EXPECT_NE(two.err.find("name two ports"), std::string::npos) << two.err;
   const test::ProcessResult missing =
       Halemu({"run", root_ + "/no-such.yaml", "--quiet", "--bus", "userspace", "--firmware",
               HALEMU_FAKE_CONTROLLER, "--out", root_ + "/missing"});

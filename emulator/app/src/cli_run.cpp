@@ -53,6 +53,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     uint64_t seed = 0;
     bool no_progress = false;
     std::string monitor_port = "8088";  // text: CLI11 reads a flag's "0" as false
+    std::string port;                   // --port, text for the same message as --monitor=
     bool no_recording = false;
     bool mcap = false;
     OutputMode output;
@@ -151,8 +152,13 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       run->add_flag("--monitor{8088}", args->monitor_port,
                     "serve the live patient monitor on http://127.0.0.1:PORT/ (--monitor: 8088, "
                     "--monitor=PORT; 0: any free port)");
-  run->add_option("--monitor-bind", opt.monitor_bind,
-                  "the monitor's listen address (default loopback only)")
+  // the same two flags as `halemu view`'s, for the same page
+  CLI::Option* port_opt =
+      run->add_option("--port", args->port,
+                      "the monitor's TCP port, as on halemu view (implies --monitor; 0: any "
+                      "free port; default 8088)");
+  run->add_option("--bind,--monitor-bind", opt.monitor_bind,
+                  "the monitor's listen address, as on halemu view (default loopback only)")
       ->capture_default_str();
   run->add_flag("--no-recording", args->no_recording,
                 "no trace.csv and can.log (long soak runs; summary.json as always)");
@@ -161,7 +167,7 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       "also write DIR/run.mcap (halemu export mcap: Foxglove / PlotJuggler, docs/tools.md)");
   AddOutputFlags(run, &args->output);
 
-  run->callback([args, seed_opt, monitor_opt, &ctx] {
+  run->callback([args, seed_opt, monitor_opt, port_opt, &ctx] {
     RunOptions o = args->opt;
     o.self_path = ctx.self_path;
     o.mode = args->mode == "realtime" ? RunMode::kRealtime : RunMode::kLockstep;
@@ -169,12 +175,23 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
     o.seed = args->seed;
     o.progress = !args->no_progress && !args->output.Silent();
     o.monitor_port = -1;
-    if (monitor_opt->count() > 0) {
-      char* end = nullptr;
-      const long port = std::strtol(args->monitor_port.c_str(), &end, 10);
-      if (args->monitor_port.empty() || *end != '\0' || port < 0 || port > 65535) {
+    if (monitor_opt->count() > 0 || port_opt->count() > 0) {
+      // --port P and --monitor=P are one setting: given both, they must agree
+      const bool both = monitor_opt->count() > 0 && port_opt->count() > 0;
+      if (both && args->monitor_port != "8088" && args->monitor_port != args->port) {
         log::Line(log::Level::kError) << "halemu run: --monitor=" << args->monitor_port
-                  << ": PORT must be a TCP port 0..65535 (0: any free port)";
+                                      << " and --port " << args->port
+                                      << " name two ports for the one monitor; give one";
+        ctx.exit_code = kExitBadInput;
+        return;
+      }
+      const std::string text = port_opt->count() > 0 ? args->port : args->monitor_port;
+      const std::string flag = port_opt->count() > 0 ? "--port " : "--monitor=";
+      char* end = nullptr;
+      const long port = std::strtol(text.c_str(), &end, 10);
+      if (text.empty() || *end != '\0' || port < 0 || port > 65535) {
+        log::Line(log::Level::kError) << "halemu run: " << flag << text
+                                      << ": PORT must be a TCP port 0..65535 (0: any free port)";
         ctx.exit_code = kExitBadInput;
         return;
       }

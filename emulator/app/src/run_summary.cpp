@@ -53,9 +53,9 @@ std::string Runner::ReplayCommand() const {
   for (const std::string& a : opt_.firmware_args) c += " " + ShellQuote("--firmware-arg=" + a);
   for (const std::string& f : opt_.faults) c += " --fault " + ShellQuote(f);
   if (!opt_.recording) c += " --no-recording";
-  if (opt_.monitor_port >= 0) c += " --monitor=" + std::to_string(opt_.monitor_port);
+  if (opt_.monitor_port >= 0) c += " --monitor --port " + std::to_string(opt_.monitor_port);
   if (opt_.monitor_port >= 0 || opt_.monitor_bind != RunOptions().monitor_bind) {
-    c += " --monitor-bind " + ShellQuote(opt_.monitor_bind);
+    c += " --bind " + ShellQuote(opt_.monitor_bind);
   }
   for (const std::string& f : opt_.replay_flags) c += " " + ShellQuote(f);
   return c;
