@@ -25,6 +25,7 @@ add_library(halemu_emu_app
   src/campaign_outputs.cpp
   src/campaign_run.cpp
   src/cpu_placement.cpp
+  src/placement_choice.cpp
   src/population.cpp
   src/population_run.cpp
   src/population_batch.cpp

@@ -134,7 +134,7 @@ gtest_discover_tests(run_app_test PROPERTIES LABELS emulator)
 
 # The units halemu run is built from (emulator/app/src: run_files, run_recording,
 # firmware_link, fault_schedule), each on its own.
-add_executable(run_units_test run_units_test.cpp)
+add_executable(run_units_test run_units_test.cpp placement_choice_test.cpp)
 target_include_directories(run_units_test PRIVATE ${PROJECT_SOURCE_DIR}/emulator/app/src)
 target_link_libraries(run_units_test PRIVATE halemu_emu_app halemu_emu_json halemu_test_common
                       GTest::gtest_main)

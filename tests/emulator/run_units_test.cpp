@@ -352,17 +352,21 @@ TEST(FaultSchedule, B10OnTheLeftCommandsKeepsThemFromTheLeftUnitsOnlyFromItsOnse
 
 // ---- cpu_placement ----
 
-TEST(CpuPlacement, ParsesTheThreeFormsAndRefusesTheRestNamingTheAllowedOnes) {
+TEST(CpuPlacement, ParsesTheFourFormsAndRefusesTheRestNamingTheAllowedOnes) {
   CpuPlacement p;
   std::string error;
+  ASSERT_TRUE(ParseCpuPlacement("auto", &p, &error)) << error;
+  EXPECT_EQ(p.kind, CpuPlacement::Kind::kAuto);
+  EXPECT_EQ(Describe(p), "auto");
   ASSERT_TRUE(ParseCpuPlacement("none", &p, &error)) << error;
   EXPECT_EQ(p.kind, CpuPlacement::Kind::kNone);
   ASSERT_TRUE(ParseCpuPlacement("same", &p, &error)) << error;
   EXPECT_EQ(p.kind, CpuPlacement::Kind::kSame);
   EXPECT_EQ(Describe(p), "same");
-  for (const char* bad : {"both", "same:x", "split:1", "split:0,0", "same:4095", "none:1"}) {
+  for (const char* bad :
+       {"both", "same:x", "split:1", "split:0,0", "same:4095", "none:1", "auto:1"}) {
     EXPECT_FALSE(ParseCpuPlacement(bad, &p, &error)) << bad;
-    EXPECT_NE(error.find("allowed: none | same[:CPU] | split[:CPU,CPU]"), std::string::npos)
+    EXPECT_NE(error.find("allowed: auto | none | same[:CPU] | split[:CPU,CPU]"), std::string::npos)
         << error;
   }
 }

@@ -86,21 +86,6 @@ class BusLock {
   pthread_mutex_t* m_;
 };
 
-// PortOptions::shm_spin_us < 0: $HALEMU_SHM_SPIN_US if set (how halemu tells the firmware,
-// whose command line it does not extend), else kShmDefaultSpinUs where a second CPU is
-// allowed and free (the 1-minute load average leaves one idle), else 0
-int AutomaticSpinUs(int requested) {
-  if (requested >= 0) return requested;
-  const char* env = std::getenv("HALEMU_SHM_SPIN_US");
-  if (env != nullptr && *env != '\0') return std::max(0, std::atoi(env));
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) != 0 || CPU_COUNT(&set) < 2) return 0;
-  double load = 0.0;
-  if (getloadavg(&load, 1) != 1) return 0;
-  return load + 1.0 <= static_cast<double>(CPU_COUNT(&set)) ? kShmDefaultSpinUs : 0;
-}
-
 class ShmPort final : public Port {
  public:
   ShmPort(std::string path, void* base, int slot, PortOptions options)
@@ -108,7 +93,7 @@ class ShmPort final : public Port {
         seg_(static_cast<Segment*>(base)),
         slot_(slot),
         options_(std::move(options)),
-        spin_ns_(static_cast<uint64_t>(AutomaticSpinUs(options_.shm_spin_us)) * 1000U),
+        spin_ns_(static_cast<uint64_t>(ResolveShmSpinUs(options_.shm_spin_us)) * 1000U),
         creator_is_me_(seg_->creator_pid == static_cast<int32_t>(getpid())) {}
 
   ~ShmPort() override {
@@ -393,4 +378,17 @@ std::unique_ptr<Port> OpenShm(const std::string& path, const PortOptions& option
 }
 
 }  // namespace detail
+// (how halemu tells the firmware, whose command line it does not extend: the environment)
+int ResolveShmSpinUs(int requested) {
+  if (requested >= 0) return requested;
+  const char* env = std::getenv("HALEMU_SHM_SPIN_US");
+  if (env != nullptr && *env != '\0') return std::max(0, std::atoi(env));
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0 || CPU_COUNT(&set) < 2) return 0;
+  double load = 0.0;
+  if (getloadavg(&load, 1) != 1) return 0;
+  return load + 1.0 <= static_cast<double>(CPU_COUNT(&set)) ? kShmDefaultSpinUs : 0;
+}
+
 }  // namespace halemu::bridge

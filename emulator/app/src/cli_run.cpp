@@ -115,7 +115,9 @@ void AddRunCommand(CLI::App& app, CliContext& ctx) {
       ->check(CLI::Range(0, 60000))
       ->capture_default_str();
   run->add_option("--cpu", opt.cpu,
-                  "lockstep: none | same[:CPU] | split[:CPU,CPU]: pin halemu and the firmware")
+                  "lockstep: auto | none | same[:CPU] | split[:CPU,CPU]: pin halemu and the firmware "
+                  "(auto: split with a short spin where a second core was free during the "
+                  "setup, else same)")
       ->capture_default_str();
   run->add_option("--after-loss-s", opt.after_loss_s,
                   "lockstep: simulated s the world goes on after the firmware died or hung")

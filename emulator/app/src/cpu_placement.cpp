@@ -10,9 +10,6 @@
 
 namespace halemu::emu::run {
 
-namespace {
-
-// the CPUs this process may run on, in order
 std::vector<int> AllowedCpus() {
   std::vector<int> cpus;
   cpu_set_t set;
@@ -23,6 +20,8 @@ std::vector<int> AllowedCpus() {
   }
   return cpus;
 }
+
+namespace {
 
 bool ParseCpu(const std::string& text, int* cpu) {
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return false;
@@ -54,7 +53,7 @@ bool ParseCpuPlacement(const std::string& text, CpuPlacement* out, std::string* 
     std::string cpus;
     for (int c : allowed) cpus += (cpus.empty() ? "" : ",") + std::to_string(c);
     *error = "--cpu " + text + ": " + why +
-             " (allowed: none | same[:CPU] | split[:CPU,CPU]; this process may use CPUs " + cpus +
+             " (allowed: auto | none | same[:CPU] | split[:CPU,CPU]; this process may use CPUs " + cpus +
              ")";
     return false;
   };
@@ -65,6 +64,10 @@ bool ParseCpuPlacement(const std::string& text, CpuPlacement* out, std::string* 
     return false;
   };
   if (kind == "none" && arg.empty()) return true;
+  if (kind == "auto" && arg.empty()) {
+    out->kind = CpuPlacement::Kind::kAuto;
+    return true;
+  }
   if (kind == "same") {
     out->kind = CpuPlacement::Kind::kSame;
     if (!arg.empty() && !ParseCpu(arg, &out->emulator_cpu)) return bad("not a CPU number");
@@ -89,8 +92,12 @@ bool ParseCpuPlacement(const std::string& text, CpuPlacement* out, std::string* 
   return bad("unknown placement");
 }
 
-bool ApplyCpuPlacement(const CpuPlacement& placement, pid_t firmware_pid, std::string* error) {
-  if (placement.kind == CpuPlacement::Kind::kNone) return true;
+bool ApplyCpuPlacement(const CpuPlacement& placement, pid_t firmware_pid, std::string* error,
+                       CpuPlacement* applied) {
+  if (applied != nullptr) *applied = placement;
+  if (placement.kind == CpuPlacement::Kind::kNone || placement.kind == CpuPlacement::Kind::kAuto) {
+    return true;
+  }
   const std::vector<int> allowed = AllowedCpus();
   if (allowed.empty()) {
     *error = std::string("cannot read this process's CPUs: ") + std::strerror(errno);
@@ -115,6 +122,10 @@ bool ApplyCpuPlacement(const CpuPlacement& placement, pid_t firmware_pid, std::s
       theirs = allowed[0] == mine ? allowed[1] : allowed[0];
     }
   }
+  if (applied != nullptr) {
+    applied->emulator_cpu = mine;
+    applied->firmware_cpu = theirs;
+  }
   return Pin(0, mine, error) && Pin(firmware_pid, theirs, error);
 }
 
@@ -122,6 +133,8 @@ std::string Describe(const CpuPlacement& placement) {
   switch (placement.kind) {
     case CpuPlacement::Kind::kNone:
       return "none";
+    case CpuPlacement::Kind::kAuto:
+      return "auto";
     case CpuPlacement::Kind::kSame:
       return placement.emulator_cpu >= 0 ? "same:" + std::to_string(placement.emulator_cpu)
                                          : "same";

@@ -4,6 +4,8 @@
 // the summary in run_summary.cpp.
 #include "halemu/emu/app/run.hpp"
 
+#include <sched.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -20,6 +22,7 @@
 #include "halemu/emu/perturbation.hpp"
 #include "halemu/emu/report/report.hpp"
 #include "cpu_placement.hpp"
+#include "placement_choice.hpp"
 #include "run_files.hpp"
 #include "runner.hpp"
 #include "halemu/emu/log.hpp"
@@ -53,11 +56,21 @@ void ApplyRepetitionOptions(const RunOptions& opt, Scenario* scenario) {
   PerturbScenario(scenario, scenario->seed, opt.perturb);
 }
 
+// this process's CPU time, s
+double ProcessCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
 }  // namespace
 
 Runner::Runner(const RunOptions& options) : opt_(options) {}
 
 void Runner::Prepare() {
+  // --cpu auto measures how busy the CPUs are while the run sets itself up
+  placement_before_ = ReadCpuSample();
+  placement_cpu_start_s_ = ProcessCpuS();
   // stale results go before anything can fail
   if (!opt_.out_dir.empty() && IsDirectory(opt_.out_dir)) RemoveOutputs(opt_.out_dir);
   // the bus profile
@@ -94,8 +107,7 @@ void Runner::Prepare() {
   if (opt_.mode == RunMode::kRealtime && opt_.rtf != 0.0 && opt_.rtf != 1.0) {
     throw SetupError{"--rtf applies to lockstep; --mode realtime runs at 1x real time"};
   }
-  CpuPlacement placement;
-  if (!ParseCpuPlacement(opt_.cpu, &placement, &error)) throw SetupError{error};
+  if (!ParseCpuPlacement(opt_.cpu, &placement_, &error)) throw SetupError{error};
   if (opt_.rtf < 0.0 || !std::isfinite(opt_.rtf)) {
     throw SetupError{"--rtf must be >= 0 (0: as fast as possible)"};
   }
@@ -132,6 +144,55 @@ void Runner::Prepare() {
   RemoveOutputs(dir_);
   summary_part_ = dir_ + "/summary.json.part";
   firmware_stderr_path_ = dir_ + "/firmware.stderr";
+  ChoosePlacementAndSpin();
+}
+
+// --cpu and the shared-memory spin: the user's --cpu and $HALEMU_SHM_SPIN_US win; auto
+// chooses by the CPUs' idle share over the setup just done (placement_choice.hpp)
+void Runner::ChoosePlacementAndSpin() {
+  const char* env = std::getenv("HALEMU_SHM_SPIN_US");
+  const bool spin_given = env != nullptr && *env != '\0';
+  const bool lockstep = opt_.mode == RunMode::kLockstep;
+  auto measured = [&] {
+    PlacementInputs in;
+    in.allowed = AllowedCpus();
+    in.current_cpu = sched_getcpu();
+    in.before = placement_before_;
+    in.after = ReadCpuSample();
+    in.self_cpu_s = ProcessCpuS() - placement_cpu_start_s_;
+    in.ticks_per_s = sysconf(_SC_CLK_TCK);
+    return ChoosePlacement(in, br::kShmDefaultSpinUs);
+  };
+  if (placement_.kind == CpuPlacement::Kind::kAuto && !lockstep) {
+    placement_ = CpuPlacement{};
+    placement_reason_ = "auto: none (realtime mode: the scheduler decides)";
+    spin_us_ = br::ResolveShmSpinUs(-1);
+  } else if (placement_.kind == CpuPlacement::Kind::kAuto) {
+    const PlacementChoice choice = measured();
+    placement_ = choice.placement;
+    placement_reason_ = choice.reason;
+    spin_us_ = choice.spin_us;
+  } else if (placement_.kind == CpuPlacement::Kind::kSame) {
+    // on one core a spinning receiver only delays its peer; without a CPU named, the one
+    // others left most idle during the setup (two runs of a campaign: two cores)
+    placement_reason_ = "--cpu " + opt_.cpu + " given";
+    if (placement_.emulator_cpu < 0 && lockstep) {
+      const PlacementChoice choice = measured();
+      placement_.emulator_cpu = choice.placement.emulator_cpu;
+      placement_reason_ += "; CPU " + std::to_string(placement_.emulator_cpu) +
+                           " the most idle (" + choice.reason + ")";
+    }
+    spin_us_ = 0;
+  } else {
+    placement_reason_ = "--cpu " + opt_.cpu + " given";
+    spin_us_ = br::ResolveShmSpinUs(-1);
+  }
+  if (spin_given) {
+    spin_us_ = br::ResolveShmSpinUs(-1);
+    placement_reason_ += "; spin " + std::to_string(spin_us_) + " us from $HALEMU_SHM_SPIN_US";
+  }
+  log::Debug("halemu: cpu placement " + Describe(placement_) + ", spin " +
+             std::to_string(spin_us_) + " us: " + placement_reason_);
 }
 
 void Runner::OpenBusAndNodes() {
@@ -148,13 +209,7 @@ void Runner::OpenBusAndNodes() {
   lo.firmware_sync_timeout_ms = opt_.firmware_sync_timeout_ms;
   lo.firmware_args = opt_.firmware_args;
   lo.startup_timeout_ms = opt_.startup_timeout_ms;
-  // on one core a spinning receiver only delays its peer
-  CpuPlacement placement;
-  std::string error;
-  if (ParseCpuPlacement(opt_.cpu, &placement, &error) &&
-      placement.kind == CpuPlacement::Kind::kSame) {
-    lo.shm_spin_us = 0;
-  }
+  lo.shm_spin_us = spin_us_;
   lo.clock = [this] { return sim_now_us_.load(); };
   link_ = std::make_unique<FirmwareLink>(lo);
   link_->OpenBus();
@@ -191,10 +246,8 @@ void Runner::StartFirmware() {
   log::Debug("halemu: firmware.yaml in " + dir_ + " (" + std::to_string(firmware_yaml_.size()) +
              " bytes); starting " + firmware_path_ + " " + link_->FirmwareArgs());
   link_->StartFirmware();
-  CpuPlacement placement;
   std::string error;
-  if (!ParseCpuPlacement(opt_.cpu, &placement, &error) ||
-      !ApplyCpuPlacement(placement, link_->Child().pid(), &error)) {
+  if (!ApplyCpuPlacement(placement_, link_->Child().pid(), &error, &placement_applied_)) {
     throw SetupError{error};
   }
   std::cout << "halemu: firmware " << firmware_path_ << " " << link_->FirmwareArgs() << " (pid "

@@ -42,7 +42,7 @@ std::string Runner::ReplayCommand() const {
   c += " --stop-grace-ms " + std::to_string(opt_.stop_grace_ms);
   c += " --max-deadline-misses " + std::to_string(opt_.max_deadline_misses);
   c += " --after-loss-s " + json::Num(opt_.after_loss_s);
-  if (opt_.cpu != "none") c += " --cpu " + ShellQuote(opt_.cpu);
+  if (opt_.cpu != RunOptions().cpu) c += " --cpu " + ShellQuote(opt_.cpu);
   if (opt_.firmware_sync_timeout_ms > 0) {
     c += " --firmware-sync-timeout-ms " + std::to_string(opt_.firmware_sync_timeout_ms);
   }
@@ -254,7 +254,11 @@ json::Json Runner::Performance(double wall_s) const {
       static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
   const double all_cpu_s = self.cpu_s - setup_cpu_s_ + fw.cpu_s;
   return {
-      {"cpu_placement", opt_.cpu},
+      {"cpu_placement", Describe(placement_applied_)},
+      {"cpu_placement_requested", opt_.cpu},
+      {"cpu_placement_reason", placement_reason_},
+      {"shm_spin_us", link_->Interface().rfind("shm:", 0) == 0 ? json::Json(spin_us_)
+                                                                : json::Json(nullptr)},
       {"physics_s", num(physics_s)},
       {"physics_cpu_s", num(physics_cpu_s)},
       {"answer_wait_s", num(static_cast<double>(profile_ns_.answer_ns) * 1e-9)},

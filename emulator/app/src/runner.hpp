@@ -22,6 +22,7 @@
 #include "halemu/emu/report/live_monitor.hpp"
 #include "halemu/emu/scenario.hpp"
 #include "loop_profile.hpp"
+#include "placement_choice.hpp"
 #include "run_recording.hpp"
 
 /// The runner of one `halemu run` (run.hpp): setup (run.cpp), the lockstep period and the
@@ -46,6 +47,7 @@ class Runner {
  private:
   // ---- setup (run.cpp; throw SetupError) ----
   void Prepare();
+  void ChoosePlacementAndSpin();
   void OpenBusAndNodes();
   void StartFirmware();
 
@@ -170,6 +172,13 @@ class Runner {
   // the live patient monitor (--monitor), fed the newest trace row
   std::unique_ptr<report::LiveMonitor> live_;
   TraceRow last_row_;
+  // where the two processes run (--cpu, summary.json "performance")
+  CpuSample placement_before_;
+  double placement_cpu_start_s_ = 0.0;
+  CpuPlacement placement_;          // as given, or as auto chose it
+  CpuPlacement placement_applied_;  // with the CPUs it was pinned to
+  std::string placement_reason_;
+  int spin_us_ = 0;                 // the shared-memory receivers' spin, us
   // performance (summary.json "performance")
   static constexpr uint64_t kCpuSampleEvery = 16;
   uint64_t physics_calls_ = 0;

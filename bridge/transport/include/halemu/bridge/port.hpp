@@ -63,6 +63,11 @@ struct PortOptions {
 /// PortOptions::shm_spin_us's automatic value where a second CPU is free, us.
 inline constexpr int kShmDefaultSpinUs = 50;
 
+/// The spin a shared-memory port opened with PortOptions::shm_spin_us = `requested` uses, us:
+/// `requested` if >= 0; else $HALEMU_SHM_SPIN_US if set (>= 0); else kShmDefaultSpinUs where
+/// this process may use two CPUs and the 1-minute load average + 1 <= their count; else 0.
+int ResolveShmSpinUs(int requested);
+
 /// A connection to a CAN bus. Not thread-safe: one thread sends and receives (a port may be
 /// used by one sending and one receiving thread at once).
 class Port {

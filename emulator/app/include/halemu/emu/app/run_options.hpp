@@ -48,9 +48,10 @@ struct RunOptions {
   /// on, nobody commands, the power units perform their own command-timeout reaction and the
   /// oracle judges what happens to the patient (docs/running.md, deadline).
   double after_loss_s = 3.0;
-  /// Lockstep: where halemu's loop and the firmware run (none | same[:CPU] |
-  /// split[:CPU,CPU], docs/performance.md).
-  std::string cpu = "none";
+  /// Lockstep: where halemu's loop and the firmware run (auto | none | same[:CPU] |
+  /// split[:CPU,CPU], docs/performance.md); auto: split with a short spin where a second
+  /// core was free during the setup, else same.
+  std::string cpu = "auto";
   uint64_t max_deadline_misses = 0;     ///< deadline misses allowed for a pass
   /// The therapist presses the e-stop at this simulated time, s, and keeps it pressed
   /// (< 0: never).
