@@ -31,6 +31,28 @@ struct LoopProfile {
   uint64_t record_ns = 0;   ///< trace.csv row, oracle, can.log lines
   uint64_t period_max_ns = 0;  ///< longest wall time of one period (a stall shows here)
   uint64_t physics_cpu_sampled_ns = 0;  ///< thread CPU time of the sampled Plant::Advance calls
+  uint64_t physics_cpu_samples = 0;     ///< how many were sampled
+};
+
+/// A lap timer over one period's blocks: each Lap charges the time since the previous lap
+/// (or the start) to a sum, so consecutive blocks share one clock read (a period is timed
+/// with one read per block instead of two).
+class LapClock {
+ public:
+  explicit LapClock(uint64_t start_ns) : start_ns_(start_ns), last_ns_(start_ns) {}
+  /// Adds the time since the last lap to *sum_ns; the time now, ns.
+  uint64_t Lap(uint64_t* sum_ns) {
+    const uint64_t now = ProfileNowNs();
+    *sum_ns += now - last_ns_;
+    last_ns_ = now;
+    return now;
+  }
+  /// The last lap's time minus the start, ns.
+  uint64_t Elapsed() const { return last_ns_ - start_ns_; }
+
+ private:
+  uint64_t start_ns_;
+  uint64_t last_ns_;
 };
 
 /// This thread's CPU time, ns (a syscall on most kernels: use sparingly).

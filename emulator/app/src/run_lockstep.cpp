@@ -28,7 +28,10 @@ void Runner::RunLockstep() {
   // power-on period: the devices sample for one period before the controller's first SYNC,
   // so SYNC 1 finds a sample in every node, as on the suit (the plant's first samples become
   // available only after their latency); the bus is quiet, the units get no command
-  AdvancePlant();
+  {
+    const ScopedProfile timed(&profile_ns_.physics_ns);
+    AdvancePlant();
+  }
   ++periods_;
   RecordPeriod(0.0);
   uint64_t k = 1;  // SYNC counter = period index: SYNC k at t = k periods
@@ -39,10 +42,7 @@ void Runner::RunLockstep() {
       SleepUntilNs(wall_start_ns_ + static_cast<uint64_t>(static_cast<double>(plant_->TimeUs()) *
                                                           1000.0 / opt_.rtf));
     }
-    const uint64_t period_start_ns = ProfileNowNs();
     if (!Period(k)) break;
-    profile_ns_.period_max_ns =
-        std::max(profile_ns_.period_max_ns, ProfileNowNs() - period_start_ns);
     ++k;
     Progress(false);
   }
@@ -51,38 +51,34 @@ void Runner::RunLockstep() {
   wall_end_ns_ = MonotonicNs();
 }
 
-// One lockstep period k, SYNC at t = k periods: the whole exchange with the firmware.
+// One lockstep period k, SYNC at t = k periods: the whole exchange with the firmware. Each
+// block's wall time goes to its part of the loop profile (one clock read per block).
 bool Runner::Period(uint64_t k) {
+  LapClock clock(ProfileNowNs());
   const uint64_t sync_ns = plant_->TimeUs() * 1000U;
   const uint64_t period_ns = scenario_.control_period_us * 1000U;
   BeginPeriod(plant_->TimeUs());
   // 1. SYNC, the devices' measurements and the timers' frames go out
   uint64_t measurements_done_ns = sync_ns;
-  {
-    const ScopedProfile timed(&profile_ns_.bus_ns);
-    PressButtons();
-    SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
-  }
+  PressButtons();
+  SendPeriodFrames(sync_ns, static_cast<uint8_t>(k & 0xFFU), &measurements_done_ns);
+  clock.Lap(&profile_ns_.bus_ns);
   if (!failures_.empty()) return false;
   // 2. the controller's answer; its compute time after the last measurement is modelled
   const uint64_t command_ready_ns = measurements_done_ns + opt_.compute_latency_us * 1000U;
-  {
-    const ScopedProfile timed(&profile_ns_.answer_ns);
-    if (!WaitForCommands(k, command_ready_ns)) return false;
-  }
-  {
-    const ScopedProfile timed(&profile_ns_.bus_ns);
-    NoteCommandArrival(sync_ns, period_ns);
-  }
+  const bool answered = WaitForCommands(k, command_ready_ns);
+  clock.Lap(&profile_ns_.answer_ns);
+  if (!answered) return false;
+  NoteCommandArrival(sync_ns, period_ns);
+  clock.Lap(&profile_ns_.bus_ns);
   // 3. physics: one period with the commands in force
   AdvancePlant();
+  clock.Lap(&profile_ns_.physics_ns);
   ++periods_;
   // 4. what the controller sent after its commands (telemetry) belongs to this period
-  {
-    const ScopedProfile timed(&profile_ns_.bus_ns);
-    Drain(command_ready_ns);
-  }
-  EndPeriod(sync_ns, period_ns);
+  Drain(command_ready_ns);
+  EndPeriod(sync_ns, period_ns, &clock);
+  profile_ns_.period_max_ns = std::max(profile_ns_.period_max_ns, clock.Elapsed());
   return true;
 }
 
@@ -114,30 +110,31 @@ void Runner::NoteCommandArrival(uint64_t sync_ns, uint64_t period_ns) {
   }
 }
 
-// Plant::Advance, its wall time counted as physics.
+// Plant::Advance (the caller times it), its thread CPU time sampled.
 void Runner::AdvancePlant() {
-  // the thread's CPU clock is a syscall here: read on every 16th period only (an estimate)
+  // the thread's CPU clock is a system call (~4-5 us on this guest, and the code after it
+  // runs cold): read around every kCpuSampleEvery-th call only (an estimate)
   const bool sample_cpu = (physics_calls_++ % kCpuSampleEvery) == 0;
   const uint64_t cpu0 = sample_cpu ? ThreadCpuNs() : 0;
-  const ScopedProfile timed(&profile_ns_.physics_ns);
   plant_->Advance();
-  if (sample_cpu) profile_ns_.physics_cpu_sampled_ns += ThreadCpuNs() - cpu0;
+  if (sample_cpu) {
+    profile_ns_.physics_cpu_sampled_ns += ThreadCpuNs() - cpu0;
+    ++profile_ns_.physics_cpu_samples;
+  }
 }
 
 // The period's end: its bus load, can.log, the monitor's display, the trace row and oracle.
-void Runner::EndPeriod(uint64_t sync_ns, uint64_t period_ns) {
-  {
-    const ScopedProfile timed(&profile_ns_.bus_ns);
-    RunModel();
-  }
+void Runner::EndPeriod(uint64_t sync_ns, uint64_t period_ns, LapClock* clock) {
+  RunModel();
+  clock->Lap(&profile_ns_.bus_ns);  // (with the Drain before)
   const double load = model_->LoadInWindow(sync_ns, sync_ns + period_ns);
   load_max_ = std::max(load_max_, load);
   load_sum_ += load;
-  const ScopedProfile timed(&profile_ns_.record_ns);
   FinishPeriod(sync_ns);
   // the monitor shows the telemetry from the next period on
   plant_->SetMonitor(monitor_.Display());
   RecordPeriod(load);
+  clock->Lap(&profile_ns_.record_ns);
 }
 
 void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measurements_done_ns) {
@@ -208,12 +205,12 @@ void Runner::SendPeriodFrames(uint64_t sync_ns, uint8_t counter, uint64_t* measu
 }
 
 bool Runner::WaitForCommands(uint64_t k, uint64_t ready_ns) {
-  const uint64_t deadline =
-      MonotonicNs() + static_cast<uint64_t>(opt_.answer_timeout_ms) * 1000000ULL;
-  std::array<br::Frame, 32> frames;
-  while (!(got_command_[0] && got_command_[1])) {
+  uint64_t now = MonotonicNs();
+  const uint64_t deadline = now + static_cast<uint64_t>(opt_.answer_timeout_ms) * 1000000ULL;
+  std::array<br::Frame, 32>& frames = heard_frames_;  // (kept: not zeroed every period)
+  for (bool first = true; !(got_command_[0] && got_command_[1]); first = false) {
     if (SignalCaught() != 0 || !failures_.empty()) return false;
-    const uint64_t now = MonotonicNs();
+    if (!first) now = MonotonicNs();
     if (now >= deadline) {
       ++deadline_misses_;
       ++unanswered_periods_;

@@ -114,7 +114,10 @@ void Runner::RunRealtime() {
     if (!CheckChild()) break;
     // one period of physics with the commands received so far
     const uint64_t start_ns = boundary_ns - period_ns;
-    AdvancePlant();
+    {
+      const ScopedProfile timed(&profile_ns_.physics_ns);
+      AdvancePlant();
+    }
     ++periods_;
     if (RunNs() > boundary_ns + period_ns) ++rt_overruns_;
     for (auto& tx : model_->AdvanceTo(std::max(boundary_ns, model_->now_ns()))) {

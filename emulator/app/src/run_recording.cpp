@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "run_recording.hpp"
 
+#include <stdio.h>
+
 #include <utility>
 
 namespace halemu::emu::run {
@@ -84,13 +86,17 @@ void RunRecording::WriterLoop() {
 }
 
 void RunRecording::Write(const Batch& batch) {
+  // one thread writes the files at a time (the writer, or Finish after it ended): stdio's
+  // unlocked calls, and no printf format to parse per can.log line
   for (const TraceRow& row : batch.rows) {
     const std::string line = TraceCsvLine(row);
-    std::fwrite(line.data(), 1, line.size(), trace_);
-    std::fputc('\n', trace_);
+    fwrite_unlocked(line.data(), 1, line.size(), trace_);
+    putc_unlocked('\n', trace_);
   }
   for (const bridge::Frame& f : batch.frames) {
-    std::fprintf(can_log_, "%s\n", bridge::FormatCandumpLine(f, iface_).c_str());
+    const std::string line = bridge::FormatCandumpLine(f, iface_);
+    fwrite_unlocked(line.data(), 1, line.size(), can_log_);
+    putc_unlocked('\n', can_log_);
   }
   std::fflush(trace_);
   std::fflush(can_log_);

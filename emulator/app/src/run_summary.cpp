@@ -250,8 +250,13 @@ json::Json Runner::Performance(double wall_s) const {
   const double physics_s = static_cast<double>(profile_ns_.physics_ns) * 1e-9;
   auto num = [](double v) { return json::Number(v, 9); };
   auto or_null = [&](bool known, double v) { return known ? num(v) : json::Json(nullptr); };
+  // the sampled calls' CPU time scaled to every call
   const double physics_cpu_s =
-      static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 * kCpuSampleEvery;
+      profile_ns_.physics_cpu_samples == 0
+          ? 0.0
+          : static_cast<double>(profile_ns_.physics_cpu_sampled_ns) * 1e-9 *
+                static_cast<double>(physics_calls_) /
+                static_cast<double>(profile_ns_.physics_cpu_samples);
   const double all_cpu_s = self.cpu_s - setup_cpu_s_ + fw.cpu_s;
   return {
       {"cpu_placement", Describe(placement_applied_)},

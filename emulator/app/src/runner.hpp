@@ -59,7 +59,7 @@ class Runner {
   bool WaitForCommands(uint64_t k, uint64_t ready_ns);
   void NoteCommandArrival(uint64_t sync_ns, uint64_t period_ns);
   void AdvancePlant();
-  void EndPeriod(uint64_t sync_ns, uint64_t period_ns);
+  void EndPeriod(uint64_t sync_ns, uint64_t period_ns, LapClock* clock);
   void ObserveAfterLoss(uint64_t k);
   void PressButtons();
   void Progress(bool final_line);
@@ -128,6 +128,7 @@ class Runner {
   std::vector<uint64_t> command_seq_;  // model sequence numbers of this period's commands
   std::vector<uint64_t> measurement_seq_;  // ... of this period's measurement frames
   std::vector<bridge::Frame> period_out_;  // this period's frames for the transport
+  std::array<bridge::Frame, 32> heard_frames_;  // a receive's frames
   // figures
   uint64_t periods_ = 0;
   uint64_t frames_ = 0;
@@ -180,7 +181,7 @@ class Runner {
   std::string placement_reason_;
   int spin_us_ = 0;                 // the shared-memory receivers' spin, us
   // performance (summary.json "performance")
-  static constexpr uint64_t kCpuSampleEvery = 16;
+  static constexpr uint64_t kCpuSampleEvery = 256;
   uint64_t physics_calls_ = 0;
   LoopProfile profile_ns_;
   double setup_cpu_s_ = 0.0;  // the emulator's CPU time before the first period
