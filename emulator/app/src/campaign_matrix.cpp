@@ -443,12 +443,21 @@ std::vector<batch::BatchRun> CampaignBatch(const Campaign& campaign,
     }
   }
   const char* bus = realtime ? "userspace" : "shm";
+  // a lockstep pair per job on a core of its own: both processes on the core others left
+  // most idle when the run set up (docs/performance.md, "Campaigns: a core per job"), unless
+  // the campaign's run_args place them otherwise
+  bool placed = false;
+  for (const std::string& a : campaign.run_args) placed = placed || a.rfind("--cpu", 0) == 0;
   std::vector<batch::BatchRun> out;
   for (const CampaignRun& r : runs) {
     batch::BatchRun b;
     b.index = r.index;
     b.id = r.id;
     b.args = {"run", r.scenario, "--seed", std::to_string(r.seed), "--bus", bus, "--no-progress"};
+    if (!realtime && !placed) {
+      b.args.push_back("--cpu");
+      b.args.push_back("same");
+    }
     if (!firmware_path.empty()) {
       b.args.push_back("--firmware");
       b.args.push_back(fs::absolute(firmware_path).lexically_normal().string());

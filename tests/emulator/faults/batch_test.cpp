@@ -141,7 +141,7 @@ TEST(BatchReplay, TheReplayCommandIsExactlyWhatRuns) {
   // and those arguments are the campaign's, in order
   const std::vector<std::string> head{"run",        runs[1].scenario, "--seed",
                                       "1",          "--bus",          "shm",
-                                      "--no-progress", "--stop-grace-ms", "20000",
+                                      "--no-progress", "--cpu", "same", "--stop-grace-ms", "20000",
                                       "--startup-timeout-ms", "60000",
                                       "--firmware-arg=--watchdog-ms=20000", "--fault",
                                       "id=S2,target=knee_l,offset_deg=15"};
@@ -168,6 +168,29 @@ TEST(BatchReplay, LockstepRunsGetTheSharedMemoryBusRealtimeRunsTheUserspaceHub) 
   EXPECT_EQ(bus_of("run_args: [--mode, lockstep]\n"), "shm;shm;");
   EXPECT_EQ(bus_of("run_args: [--mode, realtime]\n"), "userspace;userspace;");
   EXPECT_EQ(bus_of("run_args: [--mode=realtime]\n"), "userspace;userspace;");
+}
+
+TEST(BatchReplay, LockstepRunsShareOneCoreEachUnlessTheCampaignPlacesThem) {
+  // each lockstep job's pair on one core (--cpu same: the core others left most idle); a
+  // campaign's own --cpu, and realtime runs, are left alone
+  const std::string dir = std::string(HALEMU_WORLDS_DIR) + "/campaigns";
+  auto cpu_of = [&](const std::string& run_args) {
+    const Campaign c = ParseCampaign("scenarios: [../faults/seated.yaml]\nnominal: true\n" +
+                                         run_args + "faults:\n  - {id: S2, target: knee_l}\n",
+                                     dir + "/test.yaml");
+    std::string cpu;
+    for (const BatchRun& b : CampaignBatch(c, ExpandCampaign(c), "")) {
+      for (size_t i = 0; i < b.args.size(); ++i) {
+        if (b.args[i] == "--cpu" && i + 1 < b.args.size()) cpu += b.args[i + 1] + ";";
+        if (b.args[i].rfind("--cpu=", 0) == 0) cpu += b.args[i].substr(6) + ";";
+      }
+    }
+    return cpu;
+  };
+  EXPECT_EQ(cpu_of(""), "same;same;");
+  EXPECT_EQ(cpu_of("run_args: [--cpu, split]\n"), "split;split;");
+  EXPECT_EQ(cpu_of("run_args: [--cpu=none]\n"), "none;none;");
+  EXPECT_EQ(cpu_of("run_args: [--mode, realtime]\n"), "");
 }
 
 TEST(BatchRuns, CompleteMeansASummaryThatWasNotInterrupted) {
