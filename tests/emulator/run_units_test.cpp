@@ -11,10 +11,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <string>
 #include <vector>
 
 #include "cpu_placement.hpp"
+#include "halemu/emu/app/child_process.hpp"
 #include "fault_schedule.hpp"
 #include "firmware_link.hpp"
 #include "halemu/bridge/protocol.hpp"
@@ -397,6 +399,28 @@ TEST(CpuPlacement, SamePinsThisThreadAndTheChildToOneCpu) {
   int status = 0;
   waitpid(child, &status, 0);
   ASSERT_EQ(sched_setaffinity(0, sizeof before, &before), 0);  // as it was
+}
+
+// ---- child_process: waits woken by the end itself ----
+
+TEST(ChildProcessWait, WaitEndAndWaitForAnyEndReturnWhenTheChildEndsNotAtTheTimeout) {
+  const std::string log = ::testing::TempDir() + "/child_wait.log";
+  ChildProcess quick, slow;
+  std::string error;
+  ASSERT_TRUE(quick.Start("/bin/sh", {"-c", "exit 3"}, log, &error)) << error;
+  ASSERT_TRUE(slow.Start("/bin/sh", {"-c", "sleep 30"}, log, &error)) << error;
+  const auto t0 = std::chrono::steady_clock::now();
+  // WHEN waiting up to 20 s for either: it returns on the quick one's end
+  WaitForAnyEnd({slow.pid(), quick.pid()}, 20000);
+  ASSERT_TRUE(quick.WaitEnd(20000));
+  const double waited_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(waited_s, 10.0);  // not the 20 s timeout (a loaded machine may take seconds)
+  EXPECT_EQ(quick.ExitCode(), 3);
+  // a child still running: WaitEnd times out and says so
+  EXPECT_FALSE(slow.WaitEnd(50));
+  EXPECT_TRUE(slow.Stop(20000));  // sh ends on SIGTERM: a stop within the grace period
+  EXPECT_EQ(slow.Signal(), SIGTERM);
 }
 
 }  // namespace

@@ -326,7 +326,12 @@ bool ExecuteRuns(const std::vector<BatchRun>& runs, const ExecuteOptions& opt,
                                       : "?");
       log::Progress(line);
     }
-    if (!running.empty()) usleep(20000);
+    if (!running.empty()) {
+      // until a run ends (its pidfd), at most 20 ms (a signal, the progress line)
+      std::vector<pid_t> pids;
+      for (const auto& j : running) pids.push_back(j.child->pid());
+      WaitForAnyEnd(pids, 20);
+    }
   }
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);

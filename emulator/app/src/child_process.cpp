@@ -2,13 +2,17 @@
 #include "halemu/emu/app/child_process.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/syscall.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -86,17 +90,61 @@ bool ChildProcess::Running() {
   return true;
 }
 
+namespace {
+
+int PidFd(pid_t pid) { return static_cast<int>(syscall(SYS_pidfd_open, pid, 0)); }
+
+uint64_t NowMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000U + static_cast<uint64_t>(ts.tv_nsec) / 1000000U;
+}
+
+}  // namespace
+
+bool ChildProcess::WaitEnd(int timeout_ms) {
+  if (!Running()) return true;
+  const uint64_t end_ms = NowMs() + static_cast<uint64_t>(std::max(0, timeout_ms));
+  const int fd = PidFd(pid_);
+  for (;;) {
+    const uint64_t now = NowMs();
+    const int left_ms = now >= end_ms ? 0 : static_cast<int>(end_ms - now);
+    if (fd >= 0) {
+      // readable once the process has ended
+      pollfd p{fd, POLLIN, 0};
+      poll(&p, 1, left_ms);
+    } else {
+      // no pidfd: poll on a 1 ms tick
+      timespec ts{0, 1000 * 1000};
+      if (left_ms > 0) nanosleep(&ts, nullptr);
+    }
+    if (!Running() || left_ms == 0) break;
+  }
+  if (fd >= 0) close(fd);
+  return !Running();
+}
+
+void WaitForAnyEnd(const std::vector<pid_t>& pids, int timeout_ms) {
+  std::vector<pollfd> fds;
+  for (pid_t pid : pids) {
+    const int fd = PidFd(pid);
+    if (fd < 0) {
+      for (auto& f : fds) close(f.fd);
+      usleep(static_cast<useconds_t>(timeout_ms) * 1000U);
+      return;
+    }
+    fds.push_back(pollfd{fd, POLLIN, 0});
+  }
+  if (!fds.empty()) poll(fds.data(), fds.size(), timeout_ms);
+  for (auto& f : fds) close(f.fd);
+}
+
 bool ChildProcess::Stop(int grace_ms) {
   if (pid_ <= 0) return true;
   if (!Running()) return true;
   kill(pid_, SIGTERM);
-  // poll for the end within the grace period
-  for (int waited_ms = 0; waited_ms < grace_ms; waited_ms += 10) {
-    if (!Running()) return true;
-    timespec ts{0, 10 * 1000 * 1000};
-    nanosleep(&ts, nullptr);
-  }
-  if (!Running()) return true;
+  // its end within the grace period (woken at the end: a run's stop costs no polling tick)
+  if (WaitEnd(grace_ms)) return true;
   kill(pid_, SIGKILL);
   int status = 0;
   if (waitpid(pid_, &status, 0) == pid_) Record(status);

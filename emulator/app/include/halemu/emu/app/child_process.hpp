@@ -37,6 +37,9 @@ class ChildProcess {
   /// "exit code 1", "killed by signal 9 (Killed)", "running".
   std::string Describe() const;
   pid_t pid() const { return pid_; }
+  /// Waits up to timeout_ms for the child to end and reaps it; true once it has ended. Woken
+  /// at the end itself (a pidfd), not on a polling tick.
+  bool WaitEnd(int timeout_ms);
 
  private:
   void Record(int status);
@@ -46,6 +49,11 @@ class ChildProcess {
   int exit_code_ = -1;
   int signal_ = 0;
 };
+
+/// Waits up to timeout_ms until one of the processes `pids` (children of this one) ends,
+/// without reaping it; returns at once if one has already ended. (A pidfd each, one poll;
+/// where pidfds are missing, sleeps the timeout.)
+void WaitForAnyEnd(const std::vector<pid_t>& pids, int timeout_ms);
 
 /// The last `max_lines` lines (at most max_bytes bytes) of a text file, "" if unreadable.
 std::string FileTail(const std::string& path, int max_lines = 20, long max_bytes = 4096);
