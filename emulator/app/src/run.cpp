@@ -247,8 +247,15 @@ void Runner::StartFirmware() {
              " bytes); starting " + firmware_path_ + " " + link_->FirmwareArgs());
   link_->StartFirmware();
   std::string error;
+  cpu_set_t allowed;
+  const bool have_allowed = sched_getaffinity(0, sizeof allowed, &allowed) == 0;
   if (!ApplyCpuPlacement(placement_, link_->Child().pid(), &error, &placement_applied_)) {
-    throw SetupError{error};
+    // a placement asked for is a must; one auto chose is not worth failing the run for
+    if (opt_.cpu != "auto") throw SetupError{error};
+    if (have_allowed) sched_setaffinity(0, sizeof allowed, &allowed);
+    log::Line(log::Level::kWarn) << "halemu: " << error << "; the scheduler places both";
+    placement_applied_ = CpuPlacement{};
+    placement_reason_ += "; not applied: " + error;
   }
   std::cout << "halemu: firmware " << firmware_path_ << " " << link_->FirmwareArgs() << " (pid "
             << link_->Child().pid() << ")" << std::endl;
