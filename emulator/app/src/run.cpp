@@ -213,6 +213,16 @@ void Runner::OpenBusAndNodes() {
   lo.clock = [this] { return sim_now_us_.load(); };
   link_ = std::make_unique<FirmwareLink>(lo);
   link_->OpenBus();
+  // split pays only with the spinning receive of the shared-memory bus: on another bus each
+  // hand-over would be a cross-core wake-up, the slowest placement (docs/performance.md)
+  if (opt_.cpu == "auto" && placement_.kind == CpuPlacement::Kind::kSplit &&
+      link_->Interface().rfind("shm:", 0) != 0) {
+    placement_.kind = CpuPlacement::Kind::kSame;
+    placement_.firmware_cpu = placement_.emulator_cpu;
+    placement_reason_ = "auto: same (a second core was free, but the bus " + link_->Interface() +
+                        " has no spinning receive: " + placement_reason_ + ")";
+    spin_us_ = 0;
+  }
   std::cout << "halemu: bus " << link_->Interface() << " (" << link_->Description() << "), "
             << br::Describe(profile_) << std::endl;
   // the nodes
