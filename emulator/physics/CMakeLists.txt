@@ -31,6 +31,7 @@ add_library(halemu_emu_physics
   src/urdf_loading.cpp
   src/backend.cpp
   src/bullet_backend.cpp
+  src/bullet_floating.cpp
   src/ode_backend.cpp
   src/mujoco_mjcf.cpp
   src/mujoco_backend.cpp

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // 3-D engine checks against independent analytic results (issue 18), on every engine with a
-// floating root (ODE and MuJoCo; Bullet refuses one): a box tipped onto one edge falls back
+// floating root (Bullet, ODE and MuJoCo): a box tipped onto one edge falls back
 // below the critical tilt atan(w/h) and topples above it; a spherical pendulum (a vertical
 // and a horizontal hinge, free of stiffness) has the small-swing period of a physical
 // pendulum, holds the conical pendulum's steady rate, and conserves its angular momentum
@@ -340,12 +340,13 @@ TEST_P(Slide3dTest, BoxOnInclineSlidesWithGTimesSinMinusMuCos) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(FloatingEngines, Slide3dTest, ::testing::Values("ode"),
+INSTANTIATE_TEST_SUITE_P(FloatingEngines, Slide3dTest, ::testing::Values("bullet", "ode"),
                          [](const ::testing::TestParamInfo<std::string>& param_info) {
                            return param_info.param;
                          });
 
-INSTANTIATE_TEST_SUITE_P(FloatingEngines, Analytic3dTest, ::testing::Values("ode", "mujoco"),
+INSTANTIATE_TEST_SUITE_P(FloatingEngines, Analytic3dTest,
+                         ::testing::Values("bullet", "ode", "mujoco"),
                          [](const ::testing::TestParamInfo<std::string>& param_info) {
                            return param_info.param;
                          });

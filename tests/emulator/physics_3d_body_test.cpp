@@ -290,16 +290,11 @@ TEST_P(Body3dStandTest, SidewaysPushMovesTheCopByStaticsAndLoadsTheHipAbductors)
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(FloatingEngines, Body3dStandTest, ::testing::Values("ode", "mujoco"),
+INSTANTIATE_TEST_SUITE_P(FloatingEngines, Body3dStandTest,
+                         ::testing::Values("bullet", "ode", "mujoco"),
                          [](const ::testing::TestParamInfo<std::string>& param_info) {
                            return param_info.param;
                          });
-
-TEST(Body3dStandTest, BulletRefusesTheFloatingRoot) {
-  BackendOptions opt;
-  opt.root = RootJoint::kFloating;
-  EXPECT_THROW(MakeBackend("bullet", Model3d(), NoChair(), opt), std::runtime_error);
-}
 
 }  // namespace
 }  // namespace halemu::emu

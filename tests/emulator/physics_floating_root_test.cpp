@@ -3,8 +3,7 @@
 // RootJoint::kFloating), against independent truths: the model's kinematics under a 3-D root
 // pose, the planar model (a sagittal start under sagittal inputs must stay the planar
 // solution), and the conservation of linear and angular momentum and energy of a body
-// tumbling in zero gravity. Parameterised over the engines that have a floating root
-// (ODE and MuJoCo so far); Bullet must refuse the option.
+// tumbling in zero gravity. Parameterised over the engines (all three have a floating root).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -180,8 +179,12 @@ TEST_P(FloatingRoot, ASagittalStartUnderSagittalInputsStaysThePlanarSolution) {
     for (int j = 0; j < kNumJoints; ++j) apart_q = std::max(apart_q, std::fabs(a.q_rad[j] - c.q_rad[j]));
   }
   // (MuJoCo: the same formulation, 1e-15 apart; ODE: the floating root steps with dWorldStep,
-  // the planar one with QuickStep, whose residual puts them ~4e-6 apart: docs/engines.md)
-  EXPECT_LT(out_of_plane, 1e-9);
+  // the planar one with QuickStep, whose residual puts them ~4e-6 apart; Bullet: sequential
+  // impulses treat the left and right pads in order, so the first steps of the landing on
+  // the pads leave a yaw rate of ~4e-7 rad/s that does not grow (1e-8 after 2 s) and does
+  // not shrink with more iterations: docs/engines.md, "Floating root on Bullet")
+  const double plane_bound = std::string(GetParam()) == "bullet" ? 1e-6 : 1e-9;
+  EXPECT_LT(out_of_plane, plane_bound);
   EXPECT_LT(apart_root, 1e-5);
   EXPECT_LT(apart_q, 1e-5);
   std::printf("[%s] floating vs planar, 2 s standing with a push: out of plane %.3g, root %.3g, "
@@ -239,13 +242,13 @@ TEST_P(FloatingRoot, ABodyTumblingInZeroGravityKeepsItsMomentaAndEnergy) {
               GetParam(), dp, m0.p.norm(), dl, m0.l.norm(), e1, m0.kinetic_J, e2 / e1);
 }
 
-INSTANTIATE_TEST_SUITE_P(EnginesWithAFloatingRoot, FloatingRoot, ::testing::Values("ode", "mujoco"),
+INSTANTIATE_TEST_SUITE_P(EnginesWithAFloatingRoot, FloatingRoot,
+                         ::testing::Values("bullet", "ode", "mujoco"),
                          [](const ::testing::TestParamInfo<const char*>& p) {
                            return std::string(p.param);
                          });
 
-TEST(FloatingRootOption, EnginesWithoutOneRefuseItAndPlanarBackendsHaveNoFloatingState) {
-  EXPECT_THROW(MakeBackend("bullet", Model(), Environment{}, Floating()), std::runtime_error);
+TEST(FloatingRootOption, PlanarBackendsHaveNoFloatingState) {
   for (const char* engine : {"bullet", "ode", "mujoco"}) {
     auto b = MakeBackend(engine, Model(), Environment{}, BackendOptions{});
     EXPECT_THROW(b->GetFloatingState(), std::logic_error) << engine;

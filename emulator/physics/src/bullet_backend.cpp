@@ -2,8 +2,10 @@
 // Bullet 3.24 btMultiBody backend (double precision). The pitfalls it handles are listed in
 // docs/model.md ("Bullet backend"): precision, per-step torques, fixed step, no joint
 // damping, contact forces from applied impulses, self-collision, sleeping, default damping.
+// The floating root's multibody (the 3-D body) is built in bullet_floating.cpp.
 #include "bullet_backend.hpp"
 #include "backend_common.hpp"
+#include "bullet_frames.hpp"
 
 #include <BulletCollision/CollisionDispatch/btSphereBoxCollisionAlgorithm.h>
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
@@ -23,12 +25,13 @@
 #include <string>
 #include <vector>
 
-#ifndef BT_USE_DOUBLE_PRECISION
-#error "halemu requires Bullet in double precision (pkg-config bullet-float64)"
-#endif
-
 namespace halemu::emu {
 namespace {
+
+using bullet::Bt;
+using bullet::Eg;
+using bullet::FromBulletWorld;
+using bullet::ToBulletWorld;
 
 // Collision groups: the body only collides with the environment (no self-collision).
 constexpr int kBodyGroup = 1 << 6;
@@ -45,6 +48,9 @@ constexpr int kEnvGroup = 1 << 7;
 // falls below a useful early-exit threshold (1e-9: no gain; 1e-7: 18 % seated), so the count
 // is fixed and every iteration runs.
 constexpr int kSolverIterations = 15;
+// The 3-D body's iterations (two friction rows per contact, clamped to the cone; twice the
+// contacts of the planar stance would need more): docs/engines.md, "Floating root on Bullet".
+constexpr int kFloatingSolverIterations = 30;
 // Collision margin of boxes (Bullet rounds box edges by the margin; keep it small).
 constexpr double kBoxMargin_m = 0.001;
 // The root's prismatic x and z helper links carry no mass (the articulated inertia of the
@@ -53,41 +59,7 @@ constexpr double kBoxMargin_m = 0.001;
 constexpr double kHelperInertia = 1e-6;
 constexpr double kHelperMass_kg = 0.0;
 
-btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d Eg(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-// Bullet's world is the model's world turned so that its up is +y (x forward, y up, z right):
-// v_bullet = (x, z, -y). Bullet takes a contact's friction directions from btPlaneSpace1 of
-// the normal, which for an up +z normal gives y (out of the sagittal plane) first and x
-// second, so a planar body needed both directions, the out-of-plane one a row with a zero
-// Jacobian that the cone-friction solver still ran. For an up +y normal (and any normal in
-// the x-y plane, all this model's contacts) the first direction is x, in the plane, and one
-// friction row per contact is the whole planar friction law (|f_x| <= mu N): a third fewer
-// rows, no cone coupling (docs/model.md, "Bullet backend"). Link-local frames are the
-// model's; only world quantities are turned, here and nowhere else.
-const btMatrix3x3 kModelToBullet(1, 0, 0,   // x -> x
-                                 0, 0, 1,   // z -> y (up)
-                                 0, -1, 0);  // -y -> z
-btVector3 ToBulletWorld(const Eigen::Vector3d& v_model) { return kModelToBullet * Bt(v_model); }
-Eigen::Vector3d FromBulletWorld(const btVector3& v_bullet) {
-  return Eg(v_bullet * kModelToBullet);  // row vector times M: M^T v
-}
-btTransform ToBulletWorld(const btTransform& t_model) {
-  return btTransform(kModelToBullet) * t_model;
-}
-btTransform FromBulletWorld(const btTransform& t_bullet) {
-  return btTransform(kModelToBullet.transpose()) * t_bullet;
-}
-
-Eigen::Isometry3d Eg(const btTransform& t) {
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  const btMatrix3x3& b = t.getBasis();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.linear()(r, c) = b[r][c];
-  }
-  out.translation() = Eg(t.getOrigin());
-  return out;
-}
+// Bullet's world is the model's turned (up +y): bullet_frames.hpp, ModelToBullet().
 
 btVector3 Diagonal(const Eigen::Matrix3d& inertia) {
   // Bullet takes principal inertia in the link axes. All joint axes are parallel to y and
@@ -105,8 +77,8 @@ class BulletBackend final : public PhysicsBackend {
       : model_(body), env_(env), opt_(opt) {
     Validate();
     // Eigen vectors are not zero-initialised by {}: clear the accumulators explicitly
-    for (auto& f : ext_force_) f.setZero();
-    for (auto& t : ext_torque_) t.setZero();
+    ext_force_.assign(model_.links.size(), Eigen::Vector3d::Zero());
+    ext_torque_.assign(model_.links.size(), Eigen::Vector3d::Zero());
     // world: the multibody solver, double precision, fixed step
     config_ = std::make_unique<btDefaultCollisionConfiguration>();
     dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
@@ -129,8 +101,14 @@ class BulletBackend final : public PhysicsBackend {
     btContactSolverInfo& info = world_->getSolverInfo();
     info.m_numIterations = kSolverIterations;
     info.m_splitImpulse = 0;  // the penetration term must be a real force (spring law)
-    // one friction direction, x (the turned world above): the planar friction law
-    info.m_solverMode &= ~SOLVER_USE_2_FRICTION_DIRECTIONS;
+    // one friction direction, x (the turned world above): the planar friction law; in 3-D
+    // both, clamped together to the cone |f_t| <= mu N (Bullet's implicit cone friction)
+    if (Floating3d()) {
+      info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+      info.m_numIterations = kFloatingSolverIterations;
+    } else {
+      info.m_solverMode &= ~SOLVER_USE_2_FRICTION_DIRECTIONS;
+    }
     info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;            // determinism
     info.m_globalCfm = 0;
     info.m_linearSlop = 0;
@@ -154,6 +132,10 @@ class BulletBackend final : public PhysicsBackend {
   double TimeStep() const override { return opt_.h_s; }
 
   void SetState(const BodyState& s) override {
+    if (Floating3d()) {
+      SetFloatingState(SagittalAsFloating(s));
+      return;
+    }
     // root: planar joint coordinates, or the fixed base pose
     if (opt_.fixed_root) {
       fixed_root_state_ = s;
@@ -184,6 +166,40 @@ class BulletBackend final : public PhysicsBackend {
       mb_->setJointPos(BtLink(static_cast<int>(i)), s.q_rad[j]);
       mb_->setJointVel(BtLink(static_cast<int>(i)), s.qd_radps[j]);
     }
+    AfterTeleport();
+  }
+
+  void SetFloatingState(const FloatingState& s) override {
+    if (!Floating3d()) PhysicsBackend::SetFloatingState(s);  // throws
+    bullet::WriteFloatingState(model_, principal_, s, opt_.fixed_root, mb_.get());
+    AfterTeleport();
+  }
+
+  FloatingState GetFloatingState() const override {
+    if (!Floating3d()) return PhysicsBackend::GetFloatingState();  // throws
+    FloatingState s;
+    const Eigen::Isometry3d pose = LinkPose(0);
+    s.root_position_m = pose.translation();
+    s.root_orientation = Eigen::Quaterniond(pose.linear()).normalized();
+    s.root_velocity_mps = LinkLinearVelocity(0);
+    s.root_angular_velocity_radps = LinkAngularVelocity(0);
+    for (size_t i = 1; i < model_.links.size(); ++i) {
+      const int j = model_.links[i].joint_index;
+      const int bt = BtLink(static_cast<int>(i));
+      if (j < 0) {
+        s.passive_q_rad.push_back(mb_->getJointPos(bt));
+        s.passive_qd_radps.push_back(mb_->getJointVel(bt));
+        continue;
+      }
+      s.q_rad[j] = mb_->getJointPos(bt);
+      s.qd_radps[j] = mb_->getJointVel(bt);
+    }
+    return s;
+  }
+
+ private:
+  // The body teleported: kinematics, collider poses, no cached contacts, an empty report.
+  void AfterTeleport() {
     UpdateKinematics();
     mb_->updateCollisionObjectWorldTransforms(scratch_q_, scratch_v_);
     // forget cached contacts: the body teleported
@@ -198,8 +214,24 @@ class BulletBackend final : public PhysicsBackend {
     report_.seat_force_N.setZero();
   }
 
+ public:
   BodyState GetState() const override {
     BodyState s;
+    if (Floating3d()) {
+      // the sagittal projection: x, z, the pitch of the root frame, their rates
+      const FloatingState f = GetFloatingState();
+      const Eigen::Matrix3d r = f.root_orientation.toRotationMatrix();
+      s.root_x_m = f.root_position_m.x();
+      s.root_z_m = f.root_position_m.z();
+      s.root_pitch_rad = std::atan2(r(0, 2), r(0, 0));
+      s.root_vx_mps = f.root_velocity_mps.x();
+      s.root_vz_mps = f.root_velocity_mps.z();
+      s.root_pitch_rate_radps = f.root_angular_velocity_radps.y();
+      s.q_rad = f.q_rad;
+      s.qd_radps = f.qd_radps;
+      if (opt_.fixed_root) s.root_vx_mps = s.root_vz_mps = s.root_pitch_rate_radps = 0.0;
+      return s;
+    }
     if (opt_.fixed_root) {
       s = fixed_root_state_;
     } else {
@@ -230,11 +262,21 @@ class BulletBackend final : public PhysicsBackend {
 
   void Step() override {
     // torques and external wrenches are cleared by Bullet after every step: apply them now
-    for (size_t i = 1; i < model_.links.size(); ++i) {
-      mb_->addJointTorque(BtLink(static_cast<int>(i)), tau_[model_.links[i].joint_index]);
+    if (Floating3d()) {
+      bullet::AddFloatingJointTorques(model_, mb_.get(), tau_);
+    } else {
+      for (size_t i = 1; i < model_.links.size(); ++i) {
+        mb_->addJointTorque(BtLink(static_cast<int>(i)), tau_[model_.links[i].joint_index]);
+      }
     }
     for (size_t i = 0; i < model_.links.size(); ++i) {
       const int bt = BtLink(static_cast<int>(i));
+      if (bt < 0 && Floating3d() && !opt_.fixed_root) {
+        mb_->addBaseForce(ToBulletWorld(ext_force_[i]));  // the floating base
+        mb_->addBaseTorque(ToBulletWorld(ext_torque_[i]));
+        ext_force_[i].setZero();
+        ext_torque_[i].setZero();
+      }
       if (bt < 0) continue;  // fixed base: nothing moves it
       mb_->addLinkForce(bt, ToBulletWorld(ext_force_[i]));
       mb_->addLinkTorque(bt, ToBulletWorld(ext_torque_[i]));
@@ -265,16 +307,16 @@ class BulletBackend final : public PhysicsBackend {
   Eigen::Vector3d LinkLinearVelocity(int link) const override {
     if (link < 0 || link >= static_cast<int>(model_.links.size())) return Eigen::Vector3d::Zero();
     const int k = BtLink(link) + 1;  // compTreeLinkVelocities index (0 = base)
-    const Eigen::Matrix3d r = link_poses_[link].linear();
-    const Eigen::Vector3d omega_W = r * Eg(omega_[k]);
-    const Eigen::Vector3d v_com_W = r * Eg(vel_[k]);
+    const Eigen::Matrix3d& r_bt = bt_rotation_[link];  // Bullet's link frame in the world
+    const Eigen::Vector3d omega_W = r_bt * Eg(omega_[k]);
+    const Eigen::Vector3d v_com_W = r_bt * Eg(vel_[k]);
     // the link frame origin sits at -com from the CoM
-    return v_com_W + omega_W.cross(r * -model_.links[link].com_m);
+    return v_com_W + omega_W.cross(link_poses_[link].linear() * -model_.links[link].com_m);
   }
 
   Eigen::Vector3d LinkAngularVelocity(int link) const override {
     if (link < 0 || link >= static_cast<int>(model_.links.size())) return Eigen::Vector3d::Zero();
-    return link_poses_[link].linear() * Eg(omega_[BtLink(link) + 1]);
+    return bt_rotation_[link] * Eg(omega_[BtLink(link) + 1]);
   }
 
   Eigen::Vector3d CenterOfMass() const override {
@@ -294,21 +336,50 @@ class BulletBackend final : public PhysicsBackend {
     int collider;  // index in model link colliders
   };
 
-  void Validate() const {
-    if (opt_.root != RootJoint::kPlanar && !opt_.fixed_root) {
-      throw std::runtime_error("bullet backend: BackendOptions.root = floating is not implemented "
-                               "(planar only; docs/engines.md, \"Floating root\")");
-    }
-    ValidateBackendInput("bullet", model_, env_, opt_);
+  void Validate() const { ValidateBackendInput("bullet", model_, env_, opt_); }
+
+  // The 3-D body (a floating root, free or pinned): bullet_floating.cpp's multibody.
+  bool Floating3d() const { return opt_.root == RootJoint::kFloating; }
+
+  // The sagittal state as a 3-D one: a pure pitch, no y motion, passive joints at 0.
+  FloatingState SagittalAsFloating(const BodyState& s) const {
+    FloatingState f;
+    f.root_position_m = Eigen::Vector3d(s.root_x_m, 0.0, s.root_z_m);
+    f.root_orientation =
+        Eigen::Quaterniond(Eigen::AngleAxisd(s.root_pitch_rad, Eigen::Vector3d::UnitY()));
+    f.root_velocity_mps = Eigen::Vector3d(s.root_vx_mps, 0.0, s.root_vz_mps);
+    f.root_angular_velocity_radps = Eigen::Vector3d(0.0, s.root_pitch_rate_radps, 0.0);
+    f.q_rad = s.q_rad;
+    f.qd_radps = s.qd_radps;
+    return f;
   }
 
   // Bullet link index of a model link (-1 = the base).
   int BtLink(int model_link) const {
-    if (opt_.fixed_root) return model_link - 1;
+    if (opt_.fixed_root || Floating3d()) return model_link - 1;
     return model_link + 2;  // links 0, 1: prismatic x, z helpers; 2: the pelvis (pitch)
   }
 
   void BuildMultiBody() {
+    if (Floating3d()) {
+      bullet::FloatingTree tree = bullet::BuildFloatingTree(model_, opt_.fixed_root);
+      mb_ = std::move(tree.multibody);
+      principal_ = std::move(tree.principal);
+    } else {
+      BuildPlanarMultiBody();
+    }
+    // no default damping, no sleeping, no self-collision, generous velocity clamp
+    mb_->setLinearDamping(0.0);
+    mb_->setAngularDamping(0.0);
+    mb_->setCanSleep(false);
+    mb_->setHasSelfCollision(false);
+    mb_->setUseGyroTerm(true);
+    mb_->setMaxCoordinateVelocity(1e3);
+    world_->addMultiBody(mb_.get(), kBodyGroup, kEnvGroup);
+    BuildColliders();
+  }
+
+  void BuildPlanarMultiBody() {
     const int helpers = opt_.fixed_root ? 0 : 3;
     const int n_links = helpers + kNumJoints;
     const Link& root = model_.links[0];
@@ -341,15 +412,9 @@ class BulletBackend final : public PhysicsBackend {
           Bt(l.axis), Bt(l.joint_origin.translation() - parent.com_m), Bt(l.com_m), true);
     }
     mb_->finalizeMultiDof();
-    // no default damping, no sleeping, no self-collision, generous velocity clamp
-    mb_->setLinearDamping(0.0);
-    mb_->setAngularDamping(0.0);
-    mb_->setCanSleep(false);
-    mb_->setHasSelfCollision(false);
-    mb_->setUseGyroTerm(true);
-    mb_->setMaxCoordinateVelocity(1e3);
-    world_->addMultiBody(mb_.get(), kBodyGroup, kEnvGroup);
+  }
 
+  void BuildColliders() {
     // one compound collider per model link with colliders
     child_refs_.assign(model_.links.size(), {});
     for (size_t i = 0; i < model_.links.size(); ++i) {
@@ -367,7 +432,14 @@ class BulletBackend final : public PhysicsBackend {
         }
         btTransform local;
         local.setIdentity();
-        local.setOrigin(Bt(col.position_m - l.com_m));  // Bullet link frame = CoM frame
+        if (Floating3d()) {
+          // Bullet's link frame: the principal axes at the CoM
+          const Eigen::Matrix3d to_bt = principal_[i].transpose();
+          local.setBasis(bullet::BtBasis(to_bt));
+          local.setOrigin(Bt(to_bt * (col.position_m - l.com_m)));
+        } else {
+          local.setOrigin(Bt(col.position_m - l.com_m));  // Bullet link frame = CoM frame
+        }
         compound->addChildShape(local, shape.get());
         child_refs_[i].push_back({static_cast<int>(i), static_cast<int>(c)});
         shapes_.push_back(std::move(shape));
@@ -441,11 +513,15 @@ class BulletBackend final : public PhysicsBackend {
     // Bullet only refreshes its cached link transforms at the start of a step
     mb_->forwardKinematics(scratch_q_, scratch_v_);
     link_poses_.resize(model_.links.size());
+    bt_rotation_.resize(model_.links.size());
     for (size_t i = 0; i < model_.links.size(); ++i) {
       const int bt = BtLink(static_cast<int>(i));
       const btTransform t_com =
           bt < 0 ? mb_->getBaseWorldTransform() : mb_->getLink(bt).m_cachedWorldTransform;
       Eigen::Isometry3d pose = Eg(FromBulletWorld(t_com));
+      bt_rotation_[i] = pose.linear();
+      // the 3-D body's Bullet frames are principal axes: back to the model's link axes
+      if (Floating3d()) pose.linear() = bt_rotation_[i] * principal_[i].transpose();
       pose.translation() -= pose.linear() * model_.links[i].com_m;
       link_poses_[i] = pose;
     }
@@ -481,8 +557,10 @@ class BulletBackend final : public PhysicsBackend {
         const Collider& col = model_.links[link].colliders[refs[child].collider];
         // impulse on body 0 along the normal on B and the friction direction (the second
         // one is never solved: its impulse stays 0)
-        const btVector3 impulse_on_0 = pt.m_normalWorldOnB * pt.getAppliedImpulse() +
-                                       pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1;
+        btVector3 impulse_on_0 = pt.m_normalWorldOnB * pt.getAppliedImpulse() +
+                                 pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1;
+        // (the 3-D body solves the second direction too)
+        if (Floating3d()) impulse_on_0 += pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
         const Eigen::Vector3d force_on_body =
             (body_is_0 ? 1.0 : -1.0) * inv_h * FromBulletWorld(impulse_on_0);
         const bool touching = pt.getDistance() <= 0.0 || pt.getAppliedImpulse() > 0.0;
@@ -511,11 +589,13 @@ class BulletBackend final : public PhysicsBackend {
   std::vector<std::pair<const btCollisionObject*, EnvKind>> env_kind_;
 
   std::array<double, kNumJoints> tau_{};
-  std::array<Eigen::Vector3d, 1 + kNumJoints> ext_force_{};
-  std::array<Eigen::Vector3d, 1 + kNumJoints> ext_torque_{};
+  std::vector<Eigen::Vector3d> ext_force_;  // per model link
+  std::vector<Eigen::Vector3d> ext_torque_;
+  std::vector<Eigen::Matrix3d> principal_;  // the 3-D body: Bullet link axes -> link axes
   BodyState fixed_root_state_;
   ContactReport report_;
   std::vector<Eigen::Isometry3d> link_poses_;
+  std::vector<Eigen::Matrix3d> bt_rotation_;  // per model link: Bullet's link frame in the world
   std::vector<btVector3> omega_, vel_;
   btAlignedObjectArray<btQuaternion> scratch_q_;
   btAlignedObjectArray<btVector3> scratch_v_;

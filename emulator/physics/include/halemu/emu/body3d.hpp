@@ -14,8 +14,8 @@
 /// actuated sagittal joints and the passive hip ab/adduction, hip rotation and subtalar
 /// inversion/eversion, and two arms (passive shoulder and elbow) ending in hands. Written as
 /// URDF (with <visual> geometry), loaded into the same engine-neutral BodyModel as the planar
-/// body (passive joints: joint_index -1 with a PassiveJointLaw), built by the ODE and MuJoCo
-/// backends with RootJoint::kFloating. Model, figures and sources: docs/model.md, "The 3-D
+/// body (passive joints: joint_index -1 with a PassiveJointLaw), built by the Bullet, ODE and
+/// MuJoCo backends with RootJoint::kFloating. Model, figures and sources: docs/model.md, "The 3-D
 /// body".
 namespace halemu::emu {
 

@@ -107,8 +107,8 @@ struct Environment {
 enum class RootJoint {
   kPlanar,    ///< x, z and pitch: the sagittal model every user above the interface runs
   kFloating,  ///< 6 DOF (the 3-D wearer of issue 18): SetFloatingState / GetFloatingState;
-              ///< GetState() is then the state's sagittal projection. ODE and MuJoCo so
-              ///< far: the Bullet backend refuses it (docs/engines.md, "Floating root").
+              ///< GetState() is then the state's sagittal projection. Every engine
+              ///< (docs/engines.md, "Floating root").
               ///< Only with it (or a pinned root of it) may the model have any number of
               ///< links, passive joints among them (the 3-D body, halemu/emu/body3d.hpp)
 };
