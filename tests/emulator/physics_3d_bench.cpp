@@ -17,7 +17,7 @@ namespace {
 
 using namespace halemu::emu;  // NOLINT: a benchmark of this one library
 
-const char* const kEngines[] = {"ode", "mujoco"};
+const char* const kEngines[] = {"bullet", "ode", "mujoco"};
 
 // state.range(0): engine index; range(1): 0 planar body, 1 the 3-D body (floating root)
 void BM_StandingStep(benchmark::State& state) {
@@ -50,7 +50,7 @@ void BM_StandingStep(benchmark::State& state) {
 }
 
 BENCHMARK(BM_StandingStep)
-    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1}})
     ->ArgNames({"engine", "3d"})
     ->MinTime(1.0);
 

@@ -419,6 +419,25 @@ TEST(Body3dKneeOffTest, OneKneeUnitOffRollsThePelvisAndLoadsTheOtherFoot) {
   EXPECT_NEAR(ode.fz_right_N, mj.fz_right_N, 0.05 * mj.fz_right_N);
 }
 
+TEST(Body3dKneeOffTest, OnBulletTheSameKneeOffTellsTheSameStory) {
+  // Bullet's floating root against the other two engines (each an independent solver of the
+  // same description): the signs from the mechanics, the sizes within 5 % of MuJoCo's
+  const KneeOffResult bt = KneeOff("bullet");
+  const KneeOffResult mj = KneeOff("mujoco");
+  std::printf("figure bullet left knee off, 0.5 s after: Fz L %.0f N, R %.0f N; pelvis roll %.4f "
+              "rad; M-L COP %.4f m; CoM y %.4f m; left knee %.3f rad (from 0.524)\n",
+              bt.fz_left_N, bt.fz_right_N, bt.pelvis_roll_rad, bt.cop_y_m, bt.com_y_m,
+              bt.knee_l_rad);
+  EXPECT_GT(bt.knee_l_rad, 30.0 * kPi / 180.0 + 0.05) << "the left knee folds";
+  EXPECT_GT(bt.fz_right_N, 1.5 * bt.fz_left_N) << "the weight goes onto the right foot";
+  EXPECT_LT(bt.pelvis_roll_rad, -0.02) << "the pelvis drops on the left";
+  EXPECT_LT(bt.cop_y_m, -0.015) << "the M-L COP moves to the right foot";
+  EXPECT_GT(bt.com_y_m, 0.01) << "the CoM falls toward the failed side";
+  EXPECT_NEAR(bt.pelvis_roll_rad, mj.pelvis_roll_rad, 0.05 * std::fabs(mj.pelvis_roll_rad));
+  EXPECT_NEAR(bt.com_y_m, mj.com_y_m, 0.05 * std::fabs(mj.com_y_m));
+  EXPECT_NEAR(bt.fz_right_N, mj.fz_right_N, 0.05 * mj.fz_right_N);
+}
+
 }  // namespace
 }  // namespace halemu::emu
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The Plant with the 3-D wearer (wearer.body: 3d, issue 18) on ODE: the switch (its error,
-// the engines that refuse it), the medio-lateral truth against statics, and a one-sided
+// The Plant with the 3-D wearer (wearer.body: 3d, issue 18) on ODE (and standing on Bullet):
+// the switch (its error), the medio-lateral truth against statics, and a one-sided
 // knee unit that stops holding: the physical expectation the planar body cannot show
 // (weight onto the other foot, the M-L COP toward it, the pelvis rolling down on the
 // failed side). The test holds the sagittal joints itself (a PD law per joint), the
@@ -57,15 +57,21 @@ TEST(Plant3d, TheSwitchRejectsAnUnknownBodyNamingTheAllowedOnes) {
   }
 }
 
-TEST(Plant3d, BulletRefusesTheThreeDBodyNamingTheEnginesThatRunIt) {
-  try {
-    Plant plant(Standing3d(), "bullet");
-    FAIL() << "no error";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("ode"), std::string::npos) << what;
-    EXPECT_NE(what.find("mujoco"), std::string::npos) << what;
-  }
+TEST(Plant3d, OnBulletTooHeldUprightTheSymmetricWearerStandsOnTheMidline) {
+  // GIVEN the 3-D wearer on Bullet's floating root (once refused), every joint held at 0
+  Plant plant(Standing3d(), "bullet");
+  Hold(plant, 1.0);
+  const PlantTruth& t = plant.Truth();
+  // THEN statics, as on ODE: the feet carry his weight, half each, the M-L COP and the CoM
+  // on the midline, no roll or yaw
+  const double weight = plant.TotalMassKg() * kG;
+  EXPECT_TRUE(t.body_3d);
+  EXPECT_NEAR(t.sole_load_N[0] + t.sole_load_N[1], weight, 0.02 * weight);
+  EXPECT_NEAR(t.sole_load_N[0], t.sole_load_N[1], 0.02 * weight);
+  EXPECT_NEAR(t.y_cop_m, 0.0, 0.003);
+  EXPECT_NEAR(t.com_m.y(), 0.0, 0.003);
+  EXPECT_NEAR(t.pelvis_roll_rad, 0.0, 0.01);
+  EXPECT_NEAR(t.pelvis_yaw_rad, 0.0, 0.01);
 }
 
 TEST(Plant3d, HeldUprightTheSymmetricWearersMediolateralCopStaysOnTheMidline) {

@@ -48,8 +48,11 @@ constexpr int kEnvGroup = 1 << 7;
 // falls below a useful early-exit threshold (1e-9: no gain; 1e-7: 18 % seated), so the count
 // is fixed and every iteration runs.
 constexpr int kSolverIterations = 15;
-// The 3-D body's iterations (two friction rows per contact, clamped to the cone; twice the
-// contacts of the planar stance would need more): docs/engines.md, "Floating root on Bullet".
+// The 3-D body's iterations (two friction rows per contact, clamped to the cone). The 3-D
+// physics checks give the same figures at 15, 30 and 100; the 3-D clinical trial asks to sit
+// at 18.002 s at 15, 17.902 s at 30 and 17.922 s at 60 (ODE 17.882 s), every verdict passing
+// at each: 30 is where the closed loop stops moving (docs/engines.md, "Floating root on
+// Bullet").
 constexpr int kFloatingSolverIterations = 30;
 // Collision margin of boxes (Bullet rounds box edges by the margin; keep it small).
 constexpr double kBoxMargin_m = 0.001;

@@ -40,15 +40,9 @@ BodyModel LoadWearerBody(const Scenario& scenario) {
                        scenario.source + " (generated body)");
 }
 
-RootJoint WearerRoot(const Scenario& scenario, std::string_view engine) {
-  if (scenario.wearer.body == WearerSpec::Body::kPlanar) return RootJoint::kPlanar;
-  if (engine != "ode" && engine != "mujoco") {
-    throw std::invalid_argument(scenario.source + ": wearer.body: 3d runs on the engines ode and " +
-                                "mujoco; the " + std::string(engine) +
-                                " backend has no floating root yet (docs/engines.md, "
-                                "\"Floating root\")");
-  }
-  return RootJoint::kFloating;
+RootJoint WearerRoot(const Scenario& scenario, std::string_view /*engine: all three have one*/) {
+  return scenario.wearer.body == WearerSpec::Body::kPlanar ? RootJoint::kPlanar
+                                                           : RootJoint::kFloating;
 }
 
 const char* BodyModelName(WearerSpec::Body body) {

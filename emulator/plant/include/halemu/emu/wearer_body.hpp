@@ -31,8 +31,7 @@ inline constexpr const char* kTracedPassiveNames[kNumTracedPassive] = {
 BodyModel LoadWearerBody(const Scenario& scenario);
 
 /// How the body is attached to the world: planar for the planar body, floating for the 3-D
-/// one. Throws std::invalid_argument naming the engines that support the 3-D body if
-/// `engine` cannot build a floating root (Bullet: docs/engines.md, "Floating root").
+/// one (every engine builds both: docs/engines.md, "Floating root").
 RootJoint WearerRoot(const Scenario& scenario, std::string_view engine);
 
 /// "planar" or "3d" (summary.json's body_model).
