@@ -6,7 +6,7 @@
 // pendulum, holds the conical pendulum's steady rate, and conserves its angular momentum
 // about the vertical and its energy; a box on an incline (gravity g cos a, the slope's
 // g sin a as a force, along x, y and the diagonal) sticks below atan(mu) and slides with
-// a = g (sin a - mu cos a) above. Figures: docs/engines.md, "The 3-D body".
+// a = g (sin a - mu cos a) above; a ball on it rolls with a = 5/7 g sin a. Figures: docs/engines.md, "The 3-D body".
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -316,6 +316,54 @@ TEST_P(Analytic3dTest, BoxOnInclineSticksBelowAtanMu) {
     const double x_stick = SlideAfter1s(GetParam(), 20.0 * kDeg, dir, kInclineMu, &v);
     EXPECT_LT(std::fabs(x_stick), 1e-3) << "creeps at 20 deg";
     EXPECT_LT(std::fabs(v), 1e-3);
+  }
+}
+
+// ---- a ball rolling down the incline ----
+
+// The rolling check of the list with the colliders the model has (spheres and boxes:
+// a cylinder collider does not exist): a solid 2 kg ball of radius 0.1 m on the emulated
+// slope (as above) rolls without slipping, a = g sin(a) / (1 + I / (m r^2)) = 5/7 g sin(a),
+// its spin w = v / r about the horizontal axis across the slope; the friction it needs,
+// 2/7 m g sin(a), is far inside mu m g cos(a).
+TEST_P(Analytic3dTest, BallOnInclineRollsWithFiveSeventhsGSin) {
+  const double m = 2.0;
+  const double radius = 0.1;
+  const double slope = 20.0 * kDeg;
+  BodyModel model;
+  Link ball;
+  ball.name = "ball";
+  ball.revolute = false;
+  ball.mass_kg = m;
+  ball.inertia_kgm2 = Eigen::Matrix3d::Identity() * 0.4 * m * radius * radius;
+  Collider c;
+  c.radius_m = radius;
+  ball.colliders.push_back(c);
+  model.links.push_back(ball);
+  const double a = 5.0 / 7.0 * kG * std::sin(slope);
+  for (const Eigen::Vector3d& dir : InclineDirections()) {
+    SCOPED_TRACE("direction " + std::to_string(dir.x()) + " " + std::to_string(dir.y()));
+    auto b = MakeBackend(GetParam(), model, Floor(kG * std::cos(slope), 0.6), FloatingOpt());
+    FloatingState s;
+    s.root_position_m = Eigen::Vector3d(0.0, 0.0, radius);
+    b->SetFloatingState(s);
+    for (int i = 0; i < 200; ++i) b->Step();  // settle onto the contact
+    const Eigen::Vector3d start = b->CenterOfMass();
+    for (int i = 0; i < 1000; ++i) {
+      b->AddExternalForce(0, b->CenterOfMass(), m * kG * std::sin(slope) * dir);
+      b->Step();
+    }
+    const double v = b->LinkLinearVelocity(0).dot(dir);
+    const double x = (b->CenterOfMass() - start).dot(dir);
+    // rolling along dir, the contact point at rest: the spin about up x dir is v / r
+    const Eigen::Vector3d spin_axis = Eigen::Vector3d::UnitZ().cross(dir);
+    const double w = b->LinkAngularVelocity(0).dot(spin_axis);
+    std::printf("figure %s roll (%.2f, %.2f): v %.4f m/s, x %.4f m, w r %.4f m/s; analytic "
+                "%.4f, %.4f\n",
+                GetParam().c_str(), dir.x(), dir.y(), v, x, w * radius, a, 0.5 * a);
+    EXPECT_NEAR(v, a, 0.01 * a) << "speed after 1 s";
+    EXPECT_NEAR(x, 0.5 * a, 0.01 * 0.5 * a) << "distance after 1 s";
+    EXPECT_NEAR(w * radius, v, 0.01 * a) << "rolls without slipping";
   }
 }
 
