@@ -200,24 +200,6 @@ class BulletBackend final : public PhysicsBackend {
     return s;
   }
 
- private:
-  // The body teleported: kinematics, collider poses, no cached contacts, an empty report.
-  void AfterTeleport() {
-    UpdateKinematics();
-    mb_->updateCollisionObjectWorldTransforms(scratch_q_, scratch_v_);
-    // forget cached contacts: the body teleported
-    for (auto& col : colliders_) {
-      if (col->getBroadphaseHandle()) {
-        world_->getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
-            col->getBroadphaseHandle(), dispatcher_.get());
-      }
-    }
-    report_ = ContactReport{};
-    report_.pad_force_N.fill(Eigen::Vector3d::Zero());  // Eigen's {} leaves them undefined
-    report_.seat_force_N.setZero();
-  }
-
- public:
   BodyState GetState() const override {
     BodyState s;
     if (Floating3d()) {
@@ -340,6 +322,22 @@ class BulletBackend final : public PhysicsBackend {
   };
 
   void Validate() const { ValidateBackendInput("bullet", model_, env_, opt_); }
+
+  // The body teleported: kinematics, collider poses, no cached contacts, an empty report.
+  void AfterTeleport() {
+    UpdateKinematics();
+    mb_->updateCollisionObjectWorldTransforms(scratch_q_, scratch_v_);
+    // forget cached contacts: the body teleported
+    for (auto& col : colliders_) {
+      if (col->getBroadphaseHandle()) {
+        world_->getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
+            col->getBroadphaseHandle(), dispatcher_.get());
+      }
+    }
+    report_ = ContactReport{};
+    report_.pad_force_N.fill(Eigen::Vector3d::Zero());  // Eigen's {} leaves them undefined
+    report_.seat_force_N.setZero();
+  }
 
   // The 3-D body (a floating root, free or pinned): bullet_floating.cpp's multibody.
   bool Floating3d() const { return opt_.root == RootJoint::kFloating; }
@@ -558,11 +556,10 @@ class BulletBackend final : public PhysicsBackend {
         const auto& refs = child_refs_[link];
         if (child < 0 || child >= static_cast<int>(refs.size())) continue;
         const Collider& col = model_.links[link].colliders[refs[child].collider];
-        // impulse on body 0 along the normal on B and the friction direction (the second
-        // one is never solved: its impulse stays 0)
+        // impulse on body 0 along the normal on B and the friction direction (the planar
+        // body never solves the second one: its impulse stays 0; the 3-D body solves both)
         btVector3 impulse_on_0 = pt.m_normalWorldOnB * pt.getAppliedImpulse() +
                                  pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1;
-        // (the 3-D body solves the second direction too)
         if (Floating3d()) impulse_on_0 += pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
         const Eigen::Vector3d force_on_body =
             (body_is_0 ? 1.0 : -1.0) * inv_h * FromBulletWorld(impulse_on_0);

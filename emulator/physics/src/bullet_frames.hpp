@@ -5,6 +5,7 @@
 #include <LinearMath/btTransform.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <vector>
 
