@@ -18,6 +18,7 @@ set(HALEMU_FW_CORE_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/step_context.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/supervisor.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/torque_loss.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/motion_torque.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/transfer_reference.cpp
   CACHE INTERNAL "firmware core sources (also cross-built for ARM)")
 set(HALEMU_FW_CORE_FLAGS -fno-exceptions -fno-rtti -Wdouble-promotion

@@ -3,7 +3,8 @@
 # from the same trigger times as link-resume.yaml. Until session 9 half a knee from seat-off
 # went unseen for 23 s (bit 6 judges the difference against 30 % of the rating, 18 N m:
 # a command under 36 N m hides half of it); bit 25 judges it against the command itself.
-# ~3 min on 2 cores. Run: halemu campaign worlds/campaigns/partial-torque.yaml --jobs 2
+# Session 11 adds 30 % and 80 % and the loss past the current sensor (the motion's channel):
+# 60 runs, ~6 min on 2 cores. Run: halemu campaign worlds/campaigns/partial-torque.yaml --jobs 2
 name: partial-torque
 description: a knee or a hip at half torque through the transfer
 scenarios:
@@ -22,3 +23,8 @@ run_args: [--max-deadline-misses, "1000", --answer-timeout-ms, "20000",
            --stop-grace-ms, "20000"]  # the wall-clock allowances of a shared machine
 faults:
   - {id: A3, target: [knee_r, hip_l], fraction: 0.5}
+  # (session 11) the current's channel at 30 % and 80 % (80 %: inside the tolerance, no bit)
+  - {id: A3, target: [knee_r, hip_l], fraction: [0.3, 0.8]}
+  # (session 11) the torque lost past the current sensor (a slipping transmission): the
+  # current reads the command, only the achieved motion shows it (hips and ankles)
+  - {id: A3, target: [hip_l, ankle_r], fraction: [0.3, 0.5], current: commanded}

@@ -424,7 +424,9 @@ bool FaultInjector::OnPowerUnitSample(int unit, PowerUnitMeasurement* m) {
       m->current_A = r.spec.Param("factor") * pu.torque_limit_Nm / pu.torque_constant_Nm_per_A;
       m->torque_estimate_Nm = m->current_A * pu.torque_constant_Nm_per_A;
       m->fault = PowerUnitFault::kOverCurrent;
-    } else if (id == "A3") {
+    } else if (id == "A3" && r.spec.Param("current") < 0.5) {
+      // (current: commanded, the torque lost past the current sensor, a slipping
+      // transmission: the current reads the command, only the motion shows the loss)
       m->current_A *= r.spec.Param("fraction");
       m->torque_estimate_Nm *= r.spec.Param("fraction");
     } else if (id == "A4" && r.spec.mode == "direction") {

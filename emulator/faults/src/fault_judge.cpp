@@ -176,7 +176,19 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
     const double rating = sc.suit.power_units[u].torque_limit_Nm;
     const double cmd = std::fabs(r.cmd_at_onset_Nm[u]);
     const double fraction = f.Param("fraction");
-    if (cmd * (1.0 - fraction) > 0.3 * rating) {
+    const bool knee = u % 3 == 1;
+    if (f.Param("current") > 0.5) {
+      // the current reads the command: only the achieved motion shows it (bit 25's second
+      // channel, the firmware's partial_torque_motion_*: hips and ankles on his feet,
+      // 70 % or less of the command less a 6 N m margin, 150 ms), or bit 16 while moving
+      if (!knee && (Moving(phase) || fraction <= 0.7))
+        expect(kPartialTorque | kTrackingError, kNaN,
+               "bit 25 from the motion (hip, ankle: 150 ms once judged), or bit 16");
+      else if (Moving(phase))
+        expect(kTrackingError, kNaN, "bit 16 (the knee's motion is not judged)");
+      else
+        e.why = "safety.md known limit: a knee's loss past its current sensor, standing";
+    } else if (cmd * (1.0 - fraction) > 0.3 * rating) {
       expect(kTorqueTracking | kTrackingError | kPartialTorque, 0.020, "bit 6: 20 ms");
     } else if (fraction <= 0.7 && cmd >= 10.0) {
       // the firmware's partial_torque_* defaults: 70 % or less of a command of 5 N m or more,

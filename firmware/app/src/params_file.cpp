@@ -263,6 +263,15 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(seated_hold_max_Nm),
     HALEMU_PARAM_FIELD(seated_hold_follow_s),
     HALEMU_PARAM_FIELD(seated_hold_window_margin_rad),
+    HALEMU_PARAM_FIELD(partial_torque_motion),
+    HALEMU_PARAM_FIELD(partial_torque_motion_min_load_N_per_kg),
+    HALEMU_PARAM_FIELD(partial_torque_motion_margin_Nm),
+    HALEMU_PARAM_FIELD(partial_torque_motion_filter_s),
+    HALEMU_PARAM_FIELD(partial_torque_motion_debounce_us),
+    HALEMU_PARAM_FIELD(rise_fault_wait_link),
+    HALEMU_PARAM_FIELD(rise_fault_link_wait_max_us),
+    HALEMU_PARAM_FIELD(rise_fault_link_finishes),
+    HALEMU_PARAM_FIELD(rise_finish_link_min_height_fraction),
 };
 #undef HALEMU_PARAM_FIELD
 

@@ -7,6 +7,7 @@
 #include "halemu/fw/cop_loss.hpp"
 #include "halemu/fw/intention.hpp"
 #include "halemu/fw/link_resume.hpp"
+#include "halemu/fw/motion_torque.hpp"
 #include "halemu/fw/rise_fault.hpp"
 #include "halemu/fw/sensor_stage.hpp"
 #include "halemu/fw/step_context.hpp"
@@ -78,8 +79,10 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
   TrackUnitLinks(p, in, dt_us, s, &d);
   CheckActuators(p, in, dt_us, s, &d);
   CheckPartialTorque(p, in, dt_us, s, &d);
+  CheckMotionTorque(p, in, dt_us, s, &d);
   CheckMotion(p, dt_us, s, &d);
   if (in.estop) d.active_bits |= kFaultEstop;
+  NoteLinkFaults(in, d, s);
 
   // latch; a manual restart clears only faults whose condition is gone
   const bool restart_edge = in.restart_request && !sup.restart_prev;

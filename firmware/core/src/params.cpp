@@ -310,6 +310,17 @@ ParamCheck ValidateParams(const Params& p) {
   c.RangeAll("seated_hold_max_Nm", p.seated_hold_max_Nm, 0.0F, 30.0F);
   c.Range("seated_hold_follow_s", p.seated_hold_follow_s, 0.5F, 60.0F);
   c.Range("seated_hold_window_margin_rad", p.seated_hold_window_margin_rad, 0.0F, 0.2F);
+  // partial torque loss in the achieved motion (session 11)
+  c.Range("partial_torque_motion_min_load_N_per_kg", p.partial_torque_motion_min_load_N_per_kg,
+          3.0F, 9.8F);
+  c.Range("partial_torque_motion_margin_Nm", p.partial_torque_motion_margin_Nm, 0.0F, 50.0F);
+  c.Range("partial_torque_motion_filter_s", p.partial_torque_motion_filter_s, 0.001F, 1.0F);
+  c.RangeInt("partial_torque_motion_debounce_us", p.partial_torque_motion_debounce_us, 10000,
+             2000000);
+  // the link's faults in the rise (session 11)
+  c.RangeInt("rise_fault_link_wait_max_us", p.rise_fault_link_wait_max_us, 0, 2000000);
+  c.Range("rise_finish_link_min_height_fraction", p.rise_finish_link_min_height_fraction, 0.0F,
+          1.0F);
   return c.result;
 }
 

@@ -24,7 +24,50 @@ uint8_t OffMask(const Derived& d, const State& s) {
   }
   return off;
 }
+
+/// The node timeouts a lost link brings with it (a babbling node starves every frame).
+constexpr uint32_t kLinkTimeoutBits =
+    kFaultUnitTimeout | kFaultShoeTimeout | kFaultAccelTimeout | kFaultEstop;
+
+/// Some unit is still adrift (its watchdog or the lost link has it).
+bool AnyAdrift(const State& s) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (UnitAdrift(s, j)) return true;
+  }
+  return false;
+}
 }  // namespace
+
+void NoteLinkFaults(const Inputs& in, const Derived& d, State* s) {
+  SupervisorState& sup = s->supervisor;
+  if (in.estop && !in.estop_silent) sup.estop_pressed = true;
+  const bool link_lost = (d.active_bits & kFaultLinkLost) != 0 || AnyAdrift(*s);
+  const uint32_t fresh = d.active_bits & ~sup.fault_bits & kLinkTimeoutBits;
+  if (!link_lost || fresh == 0) return;
+  // a pressed panel is the therapist's stop, never the link's
+  sup.link_timeout_bits |= fresh & ~(sup.estop_pressed ? kFaultEstop : 0U);
+}
+
+bool LinkFaultsOnly(const SupervisorState& sup) {
+  const uint32_t bits = sup.fault_bits & ~kStartOnlyFaults;
+  if ((bits & kFaultLinkLost) == 0) return false;
+  if (sup.estop_pressed && (bits & kFaultEstop) != 0) return false;
+  return (bits & ~(kFaultLinkLost | sup.link_timeout_bits)) == 0;
+}
+
+namespace {
+/// The latched faults finishing cannot ride (the link's timeouts are the link's: bit 24).
+uint32_t Unridable(const SupervisorState& sup) {
+  return sup.fault_bits & ~(RiseFinishBits() | sup.link_timeout_bits);
+}
+}  // namespace
+
+float RiseHeightFraction(const Params& p, const Derived& d, const State& s) {
+  const float standing_m = p.shank_length_m + p.thigh_length_m;
+  const float span_m = standing_m - s.hip_height_at_rise_start_m;
+  if (span_m <= 0.0F) return 1.0F;
+  return Clamp((HipHeight(p, d.angle_rad) - s.hip_height_at_rise_start_m) / span_m, 0.0F, 1.0F);
+}
 
 uint32_t RiseFinishBits() {
   return kFaultUnitTimeout | kFaultUnitReported | kFaultJointSpeed | kFaultTorqueTracking |
@@ -65,6 +108,9 @@ void DecideRiseFault(const Params& p, const Derived& d, State* s) {
     sup.rise_fault_decided = false;
     sup.rise_finish = false;
     sup.rise_finish_up = false;
+    sup.rise_fault_waiting = false;
+    sup.link_timeout_bits = 0;
+    sup.estop_pressed = false;
     return;
   }
   if (!p.rise_fault_finish) return;
@@ -72,14 +118,35 @@ void DecideRiseFault(const Params& p, const Derived& d, State* s) {
     // decided in the period the first fault latches, in the rise only (a fault seated or
     // standing is not a rise's)
     if (s->phase != Phase::kSitToStand || s->rise_reversing || sup.rise_return) return;
+    // the link's faults alone: decided when every unit is back, by his state then (a hold
+    // meanwhile)
+    // (a shoe whose timeout has latched stays unusable: no use waiting for it)
+    const bool link_out = AnyAdrift(*s);
+    if (p.rise_fault_wait_link && LinkFaultsOnly(sup) && link_out) {
+      if (!sup.rise_fault_waiting) {
+        sup.rise_fault_waiting = true;
+        sup.rise_wait_from_us = s->time_in_phase_us;
+      }
+      if (s->time_in_phase_us - sup.rise_wait_from_us < p.rise_fault_link_wait_max_us) return;
+    }
+    sup.rise_fault_waiting = false;
     sup.rise_fault_decided = true;
-    sup.rise_finish = (bits & ~RiseFinishBits()) == 0 && (bits & ~kStartOnlyFaults) != 0 &&
-                      FinishCapable(d, OffMask(d, *s)) && OverHisFeet(p, d, *s);
+    // the link's faults alone with every unit back: the rise's own controller, whole, takes
+    // him on from where he is once the seat has let him go (the feet carry him); the CoM
+    // test is for a rise finished without a unit. Lowering him from there with every unit
+    // working fell: his CoM went behind his heels on the way down (B2 + B2, B9 at rise +
+    // 1.0 and + 1.4 s: 0.62-0.99 m/s onto the chair)
+    const bool whole = p.rise_fault_link_finishes && LinkFaultsOnly(sup) && !AnyAdrift(*s) &&
+                       OffMask(d, *s) == 0 && d.cop_ok && ShoesHealthy(d, *s) &&
+                       d.cop.total_N >= p.rise_finish_min_frf_N_per_kg * p.total_mass_kg &&
+                       RiseHeightFraction(p, d, *s) >= p.rise_finish_link_min_height_fraction;
+    sup.rise_finish = Unridable(sup) == 0 && (bits & ~kStartOnlyFaults) != 0 &&
+                      FinishCapable(d, OffMask(d, *s)) && (whole || OverHisFeet(p, d, *s));
     sup.finish_share_left = s->load_share_left;
     return;
   }
   // a later fault finishing cannot ride: the stop's own reaction (the lowering) from here
-  if (sup.rise_finish && ((bits & ~RiseFinishBits()) != 0 || !FinishCapable(d, OffMask(d, *s)))) {
+  if (sup.rise_finish && (Unridable(sup) != 0 || !FinishCapable(d, OffMask(d, *s)))) {
     sup.rise_finish = false;
   }
   // up without the standing condition (4) (the knee that is off not straight): the plan's
@@ -92,6 +159,12 @@ void DecideRiseFault(const Params& p, const Derived& d, State* s) {
 }
 
 void ApplyRiseFinish(const State& s, ReactionPlan* r) {
+  // waiting for the link: held where he is (the units hold on their own meanwhile)
+  if (s.supervisor.rise_fault_waiting && r->hold && s.phase == Phase::kSitToStand) {
+    r->lower = false;
+    r->reaction = Reaction::kHold;
+    return;
+  }
   if (!s.supervisor.rise_finish || !r->hold) return;
   // arrived: standing's own references take him upright for kFinishSettleUs (a hold from
   // the rise's last references froze his hips at 42 deg, his shanks tipped back onto the

@@ -20,6 +20,7 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
     }
     js.since_accept_us += dt_us;
     // a new sample: range, then plausibility of the step from the last accepted one
+    float gap_s = 0.0F;
     if (u.fresh && !u.comm_error && u.age_us <= p.unit_timeout_us) {
       const float angle = DecodePot(u.pot_counts, p.pot_offset_counts[j],
                                     p.pot_scale_rad_per_count[j]);
@@ -31,6 +32,12 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
       const float allowed = p.pot_jump_max_rad * (periods > 1.0F ? periods : 1.0F);
       const bool step_ok = !js.has_angle || Abs(angle - js.angle_rad) <= allowed;
       if (counts_ok && rom_ok && step_ok) {
+        // the first sample after the unit was silent (a lost link): its step is the motion
+        // of the whole silence, not of one period (as one period's it read as a runaway
+        // when the link came back: both knees switched off mid-rise, B9 + 1.0 s)
+        gap_s = js.has_angle && js.since_accept_us > p.unit_timeout_us
+                    ? static_cast<float>(js.since_accept_us) * kUsToS
+                    : 0.0F;
         js.angle_rad = angle;
         js.has_angle = true;
         js.since_accept_us = 0;
@@ -58,7 +65,7 @@ void ProcessJoints(const Params& p, const Inputs& in, uint32_t dt_us, State* s, 
     // filtered speed of the accepted angle (none before the first accepted sample: priming
     // the filter on the initial 0 rad would read the first real angle as a huge speed)
     if (js.has_angle) {
-      d->speed_rad_s[j] = js.speed.Update(js.angle_rad, dt_s, speed_tau);
+      d->speed_rad_s[j] = js.speed.Update(js.angle_rad, gap_s > dt_s ? gap_s : dt_s, speed_tau);
     } else {
       js.speed.Reset();
       d->speed_rad_s[j] = 0.0F;

@@ -249,6 +249,7 @@ void InputCollector::Fill(uint64_t t_us, Inputs* in) const {
   const bool panel_silent =
       options_.estop_timeout_us > 0 && AgeUs(estop_, t_us, first_t_us_) > options_.estop_timeout_us;
   in->estop = panel_silent || (estop_.has_sample && estop_sample_.pressed);
+  in->estop_silent = panel_silent;
   in->restart_request = !panel_silent && estop_.has_sample && estop_sample_.restart_request;
 }
 

@@ -288,6 +288,19 @@ struct RunResult {
   bool seating_shown = false;           // phase 4 (the torque decay) was shown
   double min_hip_z_descent = 1e9;       // lowest hip from the descent's start on, m
   double max_sink_descent_mps = 0.0;    // fastest downward hip speed from then on, m/s
+  double t_unit_fault = -1.0;           // a UnitFault began, s
+  double t_partial_torque = -1.0;       // bit 25 first latched, s
+};
+
+// One power unit delivering `fraction` of its command from `after_s` into `phase` on: its
+// current either follows the torque it delivers (the current's channel sees it) or reads
+// the command (the torque lost past the current sensor: only the motion shows it).
+struct UnitFault {
+  int joint = 0;
+  double fraction = 0.5;
+  bool current_follows = true;
+  Phase phase = Phase::kStanding;
+  double after_s = 1.0;
 };
 
 // The last part of the descent: the hip this close above the seat. There the feet cannot
@@ -314,7 +327,7 @@ constexpr double kAskToSitPushN = 25.0;
 
 RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = false,
                    double estop_after_rise_start_s = -1.0, double estop_hold_s = 3.0,
-                   bool chair_taken_away = false) {
+                   bool chair_taken_away = false, const UnitFault* unit_fault = nullptr) {
   RunResult r;
   Noise noise;
   noise.on = noisy;
@@ -327,6 +340,7 @@ RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = f
   uint64_t t_us = 1000000;
   Phase last_phase = Phase::kSitting;
   const bool trace = std::getenv("CL_TRACE") != nullptr;
+  double t_fault_phase = -1.0;
   for (int i = 0; i < 30000 && r.transitions < 5; ++i) {
     const double t = i * 1e-3;
     const Phase now = out.telemetry.phase;
@@ -360,7 +374,15 @@ RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = f
     pl.bag_kg = pl.bag_kg < 0.0 ? sole_kg
                                 : pl.bag_kg + (1.0 - std::exp(-1e-3 / pl.bag_time_constant_s)) *
                                                   (sole_kg - pl.bag_kg);
-    Inputs in = Measure(pl, out, t_us, p, &noise);
+    // the unit fault: the torque the plant gets, and the current the unit reports
+    Outputs applied = out;
+    if (unit_fault != nullptr && now == unit_fault->phase && t_fault_phase < 0.0) t_fault_phase = t;
+    if (unit_fault != nullptr && t_fault_phase >= 0.0 && t >= t_fault_phase + unit_fault->after_s) {
+      if (r.t_unit_fault < 0.0) r.t_unit_fault = t;
+      applied.torque_cmd_Nm[unit_fault->joint] *= static_cast<float>(unit_fault->fraction);
+    }
+    const bool follows = unit_fault == nullptr || unit_fault->current_follows;
+    Inputs in = Measure(pl, follows ? applied : out, t_us, p, &noise);
     // optional: the therapist presses the E-stop during the rise, releases it, restarts
     if (estop_after_rise_start_s >= 0.0 && r.t_phase1 > 0) {
       const double since = t - r.t_phase1;
@@ -376,7 +398,16 @@ RunResult RunCycle(const Params& p, double push_after_standing_s, bool noisy = f
     }
     out = Step(p, in, &s);
     t_us += 1000;
-    for (int k = 0; k < sub; ++k) PlantStep(pl, out, h);
+    applied = out;
+    if (r.t_unit_fault >= 0.0) {
+      applied.torque_cmd_Nm[unit_fault->joint] *= static_cast<float>(unit_fault->fraction);
+    }
+    for (int k = 0; k < sub; ++k) PlantStep(pl, applied, h);
+    if ((out.telemetry.fault_bits & kFaultPartialTorque) != 0 && r.t_partial_torque < 0.0) {
+      r.t_partial_torque = t;
+    }
+    // a unit fault's run ends 3 s after its onset (the stop holds him: no cycle to finish)
+    if (r.t_unit_fault >= 0.0 && t > r.t_unit_fault + 3.0) break;
     const Phase ph = out.telemetry.phase;
     // W5: the chair is taken away while he stands
     if (chair_taken_away && ph == Phase::kStanding) pl.seat_present = false;
@@ -505,6 +536,69 @@ TEST(ClosedLoop, SensorNoiseCausesNoFalseStopAndTheCycleCompletes) {
   EXPECT_LT(r.cop_max, 0.18);
   EXPECT_NEAR(r.final_hip_z, Plant{}.seat_z, 0.03);
   EXPECT_LT(r.max_sink_mps, 0.5) << "no drop onto the seat";
+}
+
+// A unit delivering half its command, in the rise (0.8 s after its start: off the seat),
+// standing and in the descent (1 s in each). Bit 25 from the current's channel (50 ms once
+// the command is at least 5 N m) when the current follows the torque; from the motion's
+// (partial_torque_motion_*: 150 ms once the filtered shortfall is past the margin) when it
+// reads the command, where the model judges (hips and ankles on his feet). The nominal
+// cycles above (with and without noise) are the runs it must not trigger in.
+struct PhaseCase {
+  Phase phase;
+  double after_s;
+};
+constexpr PhaseCase kPhases[] = {
+    {Phase::kSitToStand, 0.4}, {Phase::kStanding, 1.0}, {Phase::kStandToSit, 1.0}};
+
+double DetectionS(int joint, bool current_follows, const PhaseCase& c, double fraction = 0.5,
+                  bool motion = true) {
+  UnitFault f;
+  f.joint = joint;
+  f.fraction = fraction;
+  f.current_follows = current_follows;
+  f.phase = c.phase;
+  f.after_s = c.after_s;
+  Params p = AnalyticPlantParams();
+  p.partial_torque_motion = motion;
+  const RunResult r = RunCycle(p, 2.0, false, -1.0, 3.0, false, &f);
+  if (r.t_unit_fault < 0.0) return -1.0;
+  if (r.t_partial_torque < 0.0) return 1e9;
+  return r.t_partial_torque - r.t_unit_fault;
+}
+
+TEST(ClosedLoop, TheMotionsChannelIsNotTriggeredByTheNominalCycles) {
+  Params p = AnalyticPlantParams();
+  p.partial_torque_motion = true;
+  EXPECT_EQ(RunCycle(p, 2.0).faults, 0U);
+  EXPECT_EQ(RunCycle(p, 2.0, true).faults, 0U) << "with sensor noise";
+}
+
+TEST(ClosedLoop, AKneeAtHalfTorqueIsSeenInItsCurrentInEachPhaseWithinTheStatedTime) {
+  const Params p = DefaultParams();
+  const double stated_s = p.partial_torque_debounce_us * 1e-6 + 2e-3;  // + the loop's periods
+  for (const PhaseCase& c : kPhases) {
+    const double s = DetectionS(JointIndex(kRight, kKnee), true, c);
+    ASSERT_GE(s, 0.0) << "phase " << static_cast<int>(c.phase) << " never reached";
+    EXPECT_LE(s, stated_s) << "phase " << static_cast<int>(c.phase);
+  }
+}
+
+TEST(ClosedLoop, AHipGivingNothingWhileItsCurrentReadsTheCommandIsSeenOnlyInTheMotion) {
+  // standing, the left hip's torque lost past its current sensor (a slipping transmission):
+  // the current's channel cannot see it; the motion's does (partial_torque_motion). In this
+  // plant the bars carry 150 N of his trunk, so the model's hip torque is more than his hip
+  // needs and hides a partial loss: half a hip is not seen in any phase, nor a dead hip
+  // rising or sitting down (docs/safety.md, "Partial torque loss in the motion")
+  const PhaseCase standing{Phase::kStanding, 1.0};
+  const int hip = JointIndex(kLeft, kHip);
+  const double seen_s = DetectionS(hip, false, standing, 0.0, true);
+  ASSERT_GE(seen_s, 0.0) << "never stood up";
+  const Params p = DefaultParams();
+  EXPECT_GE(seen_s, p.partial_torque_motion_debounce_us * 1e-6);
+  EXPECT_LT(seen_s, 2.0) << "stated: 1.5 s in this plant";
+  EXPECT_GT(DetectionS(hip, false, standing, 0.0, false), 3.0)
+      << "without the motion's channel nothing sees it";
 }
 
 }  // namespace

@@ -171,6 +171,32 @@ TEST_F(StandingLink, ABabbledBusSilencesEveryUnitAndNoneIsSwitchedOff) {
   EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
 }
 
+TEST_F(StandingLink, AJointThatMovedWhileTheLinkWasGoneIsNoRunawayWhenItComesBack) {
+  // the units hold on their own while the bus babbles, and his knees still move 0.05 rad
+  // in the 200 ms (0.25 rad/s, a slow sag): the first angle back is that motion's, not one
+  // period's (as one period's it read 4.7 rad/s, a runaway, and both knees were switched
+  // off mid-rise: link-resume.yaml, B9 at rise + 1.0 s)
+  const Params p = DefaultParams();
+  uint32_t age = 0;
+  const std::array<int, 2> knees{JointIndex(kLeft, kKnee), JointIndex(kRight, kKnee)};
+  for (int i = 0; i < 200; ++i) {
+    age += p.control_period_us;
+    for (int k : knees) rig.scene().angle_rad[k] -= 0.05 / 200.0;
+    rig.Step([&](Inputs& in) {
+      for (int j = 0; j < kNumJoints; ++j) {
+        in.power_unit[j].fresh = false;
+        in.power_unit[j].age_us = age;
+      }
+    });
+  }
+  ASSERT_NE(rig.tm().fault_bits & kFaultLinkLost, 0U);
+  rig.Step([&](Inputs& in) { Holding(in, held_Nm); });
+  rig.Run(300, nullptr, nullptr);
+  EXPECT_EQ(rig.tm().fault_bits & kFaultJointSpeed, 0U);
+  for (int k : knees) EXPECT_TRUE(rig.last().enable[k]) << "knee " << k;
+  EXPECT_EQ(rig.tm().joint_off_mask, 0U);
+}
+
 TEST_F(StandingLink, OneSilentUnitIsStillThatUnitsFaultAndSwitchedOff) {
   uint32_t age = 0;
   rig.Run(20, [](Rig& r) { r.FollowReferences(); }, [&](Inputs& in) {

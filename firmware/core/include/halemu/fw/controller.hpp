@@ -60,6 +60,10 @@ struct UnitLinkState {
   uint32_t resume_us = 0;       ///< time since it was taken back, us
   float resume_from_Nm = 0.0F;  ///< the command when it was taken back, N m
   SampleDebouncer partial_torque;  ///< delivering less than its command (bit 25)
+  SampleDebouncer partial_motion;  ///< its joint receiving less than its command (bit 25)
+  bool motion_filtered = false;    ///< the two filters below hold a judged sample
+  float motion_Nm = 0.0F;          ///< the torque his motion says it delivers, low-passed, N m
+  float motion_cmd_Nm = 0.0F;      ///< its command, low-passed the same way, N m
 };
 
 /// Supervisor state: latched faults and the detectors that are not per device.
@@ -103,6 +107,11 @@ struct SupervisorState {
   bool rise_finish_up = false;      ///< the finished rise has brought him up: held
   float finish_share_left = 0.5F;   ///< the left leg's share while one knee is off
   float last_feet_load_N = 0.0F;    ///< the feet's load at the last usable shoe sample, N
+  // the link's own faults in the rise (session 11; rise_fault.hpp, "the link's faults")
+  uint32_t link_timeout_bits = 0;   ///< node timeouts first seen while the link was lost
+  bool estop_pressed = false;       ///< the panel was heard pressed (not merely silent)
+  bool rise_fault_waiting = false;  ///< the decision waits for the link to come back
+  uint32_t rise_wait_from_us = 0;   ///< time_in_phase_us when the wait began, us
 };
 
 /// All mutable controller data (MuJoCo's mjData). Zero-initialise with Init.

@@ -487,6 +487,44 @@ struct Params {
   float seated_hold_follow_s = 5.0F;
   /// the held angles stay this far inside the seated window, rad, [0, 0.2] (2 deg)
   float seated_hold_window_margin_rad = 0.035F;
+  // --- partial torque loss seen in the achieved motion (session 11, issue 21; bit 25's
+  // second channel; firmware/core/src/motion_torque.cpp, docs/safety.md) --------------------
+  /// judge each unit's command against the torque his motion says its joint receives
+  /// through the model (hip, knee: gravity (15)-(17) of the leg's share, the knee minus its
+  /// spring; ankle: the floor's moment -F x_cop of its foot) while on his feet
+  bool partial_torque_motion = false;
+  /// the feet carrying at least this (per kg of total_mass_kg) for the model to be judged
+  /// (the seat no longer carries him), N/kg, [3, 9.8]
+  float partial_torque_motion_min_load_N_per_kg = 6.0F;
+  /// model error allowed below (1 - partial_torque_fraction) of the command before the
+  /// shortfall counts (the model against him, tissue, his arms on the bars), N m, [0, 50]
+  float partial_torque_motion_margin_Nm = 6.0F;
+  /// the command and the estimate low-passed with this time constant (the pots' and the
+  /// pads' noise, the pads' lag), s, [0.001, 1]
+  float partial_torque_motion_filter_s = 0.05F;
+  /// the shortfall held this long, us, [10000, 2000000]
+  uint32_t partial_torque_motion_debounce_us = 150000;
+  // --- the link's faults in the rise (session 11, issue 21; rise_fault.hpp) ---------------
+  /// A rise whose faults are only the link's (bit 24 and the node timeouts first seen while
+  /// it was lost: units, shoes, accelerometer, a silent E-stop panel) decides finish or
+  /// lower when the link is back (every unit taken back), by his state
+  /// then, not when the fault latched: while the link is lost nothing the firmware commands
+  /// arrives, the units hold on their own, and his momentum and arms move him on (B2 + B2 at
+  /// rise + 1.0 s: behind his heels at the latch, over his feet 0.7 s later, lowered from
+  /// there onto the chair at 0.62 m/s). Meanwhile a hold. Off: decided at the latch
+  bool rise_fault_wait_link = true;
+  /// the longest such a decision waits, then it is taken as the link stands, us,
+  /// [0, 2000000]
+  uint32_t rise_fault_link_wait_max_us = 500000;
+  /// and, decided with every unit back and the feet carrying rise_finish_min_frf_N_per_kg
+  /// (the seat has let him go), finishes the rise whatever his CoM: the rise's controller is
+  /// whole again; the CoM test (rise_finish_margin_m) is for a rise finished without a unit
+  bool rise_fault_link_finishes = true;
+  /// ... once he is at least this far up (RiseHeightFraction): below it the way down is
+  /// the shorter one (link-rise.yaml, B2 + B2: finished from rise + 0.6 s, decided about
+  /// 15 % up, a shank went onto the chair and he fell; lowered from + 1.0 s, about 33 % up,
+  /// he fell onto it at 0.62-0.75 m/s; each the other way ends standing / seated), [0, 1]
+  float rise_finish_link_min_height_fraction = 0.25F;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).

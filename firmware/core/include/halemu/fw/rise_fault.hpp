@@ -20,6 +20,19 @@ namespace halemu::fw::step {
 /// (tracking, asymmetry, a late transfer), with the start-only faults.
 uint32_t RiseFinishBits();
 
+/// Notes, before the faults latch this period, the node timeouts (units, shoes,
+/// accelerometer, a silent E-stop panel) first seen while the link is lost (bit 24 or a unit
+/// adrift): the link's, not those nodes' own. A panel heard pressed is never the link's.
+void NoteLinkFaults(const Inputs& in, const Derived& d, State* s);
+
+/// The latched faults are only the link's: bit 24 and the node timeouts NoteLinkFaults
+/// gave it (start-only faults aside).
+bool LinkFaultsOnly(const SupervisorState& sup);
+
+/// How far up the rise has brought him: the model hip height (HipHeight) from its height at
+/// the rise's start (0) to straight legs, shank + thigh (1), clamped to [0, 1].
+float RiseHeightFraction(const Params& p, const Derived& d, const State& s);
+
 /// He is over his feet: the feet carry at least rise_finish_min_frf_N_per_kg of
 /// total_mass_kg, the measured COP and the model CoM (13) both at least
 /// rise_finish_margin_m inside the heel and toe pads. With the shoes unusable, no finish.
@@ -29,7 +42,9 @@ bool OverHisFeet(const Params& p, const Derived& d, const State& s);
 /// its work: at most one knee, no hip, no ankle, every pot read.
 bool FinishCapable(const Derived& d, uint8_t off_mask);
 
-/// Latches the decision in phase 1 when the first fault latches (rise_fault_finish on):
+/// Latches the decision in phase 1 when the first fault latches (rise_fault_finish on);
+/// with rise_fault_wait_link, faults only the link's wait for it to be back (no unit
+/// adrift) up to rise_fault_link_wait_max_us, held meanwhile:
 /// finish when he is over his feet and the fault is one finishing can ride; abandons it for
 /// the lowering when a later fault is not; forgets it when the faults are cleared. Before
 /// PlanReaction.

@@ -71,6 +71,9 @@ struct Inputs {
   std::array<ShoeInput, kNumSides> shoe{};              ///< left 0, right 1
   AccelInput accel{};                                   ///< waist accelerometer
   bool estop = false;            ///< therapist's emergency stop (latched by the core)
+  /// of which: the panel silent past its timeout (a lost safety input reads as pressed);
+  /// false when it was heard pressed
+  bool estop_silent = false;
   bool restart_request = false;  ///< manual restart after a latched fault (acts on its rising edge)
 };
 
