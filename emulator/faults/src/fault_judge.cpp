@@ -188,6 +188,9 @@ FaultExpectation ExpectedReaction(const FaultRecord& r, const Scenario& sc, doub
         expect(kTrackingError, kNaN, "bit 16 (the knee's motion is not judged)");
       else
         e.why = "safety.md known limit: a knee's loss past its current sensor, standing";
+    } else if (fraction > 0.7) {
+      // (session 11, measured: partial-torque.yaml at 0.8 rising and standing, no bit)
+      e.why = "within the firmware's stated tolerance (partial_torque_fraction 0.3)";
     } else if (cmd * (1.0 - fraction) > 0.3 * rating) {
       expect(kTorqueTracking | kTrackingError | kPartialTorque, 0.020, "bit 6: 20 ms");
     } else if (fraction <= 0.7 && cmd >= 10.0) {

@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 
 #include "halemu/fw/controller.hpp"
 #include "halemu/fw/model.hpp"
+#include "halemu/fw/step_context.hpp"
 
 namespace halemu::fw::step {
 namespace {
@@ -230,6 +232,80 @@ TEST(RiseFault, TheHealthyLegCarriesTheFreeKneesShare) {
   x.s.supervisor.finish_share_left = 0.5F;
   for (int i = 0; i < 5000; ++i) ShareOffKnee(x.p, 1000, &x.s);  // 5 s of 1 ms periods
   EXPECT_NEAR(x.s.load_share_left, x.p.rise_finish_leg_share, 1e-3F);
+}
+
+/// The early rise posture (knees 75 deg, hips 85 deg, shanks upright: the model CoM
+/// behind the heels), the rise begun knees 90 deg: the hip height's fraction of the rise
+/// comes from these.
+void EarlyPosture(LateRise* x) {
+  for (int side = 0; side < kNumSides; ++side) {
+    x->d.angle_rad[JointIndex(side, kHip)] = 1.5F;
+    x->d.angle_rad[JointIndex(side, kKnee)] = 1.3F;
+    x->d.angle_rad[JointIndex(side, kAnkle)] = 0.0F;
+  }
+  std::array<float, kNumJoints> seated{};
+  for (int side = 0; side < kNumSides; ++side) seated[JointIndex(side, kKnee)] = 1.57F;
+  x->s.hip_height_at_rise_start_m = HipHeight(x->p, seated);
+}
+
+TEST(RiseFault, TheLinksFaultsWaitForTheUnitsThenAWholeControllerFinishesOnceAQuarterUp) {
+  // bit 24 and a unit timeout first seen while the link was lost; the units adrift: held,
+  // undecided
+  LateRise x(0.05F, 0.9F);
+  EarlyPosture(&x);
+  // (the knee at 1.3 rad of the 1.57 it rose from: the hip height's fraction by hand)
+  const float frac = RiseHeightFraction(x.p, x.d, x.s);
+  const float expect =
+      (x.p.shank_length_m + x.p.thigh_length_m * std::cos(1.3F) - x.s.hip_height_at_rise_start_m) /
+      (x.p.shank_length_m + x.p.thigh_length_m - x.s.hip_height_at_rise_start_m);
+  ASSERT_NEAR(frac, expect, 1e-4F);
+  ASSERT_GT(frac, x.p.rise_finish_link_min_height_fraction);
+  Inputs in;
+  x.d.active_bits = kFaultLinkLost | kFaultUnitTimeout;
+  NoteLinkFaults(in, x.d, &x.s);
+  x.s.supervisor.fault_bits = kFaultLinkLost | kFaultUnitTimeout;
+  ASSERT_TRUE(LinkFaultsOnly(x.s.supervisor));
+  for (auto& link : x.s.supervisor.unit_link) link.adrift = true;
+  DecideRiseFault(x.p, x.d, &x.s);
+  EXPECT_FALSE(x.s.supervisor.rise_fault_decided);
+  const ReactionPlan held = x.Stop();
+  EXPECT_TRUE(held.hold);
+  EXPECT_FALSE(held.lower) << "no lowering planned while nothing reaches the units";
+  EXPECT_EQ(held.reaction, Reaction::kHold);
+  // every unit back: decided now; behind his heels, but the controller is whole: finished
+  for (auto& link : x.s.supervisor.unit_link) link.adrift = false;
+  ASSERT_FALSE(OverHisFeet(x.p, x.d, x.s));
+  DecideRiseFault(x.p, x.d, &x.s);
+  EXPECT_TRUE(x.s.supervisor.rise_fault_decided);
+  EXPECT_TRUE(x.s.supervisor.rise_finish);
+  // the same below a quarter of the way up: lowered (the shorter way)
+  LateRise low(0.05F, 0.9F);
+  EarlyPosture(&low);
+  low.p.rise_finish_link_min_height_fraction = frac + 0.01F;
+  low.s.supervisor.fault_bits = kFaultLinkLost;
+  DecideRiseFault(low.p, low.d, &low.s);
+  EXPECT_TRUE(low.s.supervisor.rise_fault_decided);
+  EXPECT_FALSE(low.s.supervisor.rise_finish);
+}
+
+TEST(RiseFault, APressedEstopIsNeverTheLinksAndAUnitsOwnFaultIsNot) {
+  LateRise x(0.05F, 0.9F);
+  Inputs in;
+  in.estop = true;  // heard pressed (the panel not silent)
+  x.d.active_bits = kFaultLinkLost | kFaultEstop;
+  NoteLinkFaults(in, x.d, &x.s);
+  x.s.supervisor.fault_bits = kFaultLinkLost | kFaultEstop;
+  EXPECT_FALSE(LinkFaultsOnly(x.s.supervisor));
+  // the panel silent with the link: the link's
+  LateRise y(0.05F, 0.9F);
+  in.estop_silent = true;
+  y.d.active_bits = kFaultLinkLost | kFaultEstop;
+  NoteLinkFaults(in, y.d, &y.s);
+  y.s.supervisor.fault_bits = kFaultLinkLost | kFaultEstop;
+  EXPECT_TRUE(LinkFaultsOnly(y.s.supervisor));
+  // a unit's own fault with it: not only the link's
+  y.s.supervisor.fault_bits |= kFaultTorqueTracking;
+  EXPECT_FALSE(LinkFaultsOnly(y.s.supervisor));
 }
 
 }  // namespace
