@@ -262,7 +262,9 @@ TEST(TransferLink, LinkLostMidRiseLowersHimWithTheUnitsTakenBackNotOff) {
       in.power_unit[j].current_A = hold[j] / p.torque_per_current_Nm_per_A[j];
     }
   });
-  EXPECT_EQ(rig.tm().reaction, Reaction::kLower);
+  // (session 11: while the units hold on their own nothing is decided, a hold; decided when
+  // they are back: 0.6 s into the rise, the short way is down, lowered)
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
   for (int j = 0; j < kNumJoints; ++j) EXPECT_TRUE(rig.last().enable[j]) << j;
   rig.Run(1000, [](Rig& r) { r.FollowReferences(); });
   EXPECT_EQ(rig.phase(), Phase::kSitToStand) << "no phase transition under the stop";
