@@ -1,7 +1,8 @@
 # Fault-injection world: the trial patient seated on the 45 cm chair for 3 s, leaning
 # slightly, hands on the bars, no intention to stand. Faults in phase 0 (sitting) are
 # injected into it from the command line or a campaign (docs/faults.md); the firmware
-# must raise the fault, switch every unit off and never start a transfer.
+# must raise the fault, hold him seated (phase 0's safe state: the knees cancelling the
+# spring, a faulty unit off; docs/safety.md) and never start a transfer.
 # Format: docs/scenarios.md.
 name: faults-seated
 description: seated 3 s, no intention to stand (phase-0 fault world)

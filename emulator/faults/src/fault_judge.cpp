@@ -28,6 +28,8 @@ constexpr uint32_t kEstop = Bit(0), kUnitTimeout = Bit(1), kUnitReported = Bit(2
 /// Bits that only inhibit a start in phases 1-3 (the transfer goes on).
 /// The telemetry's REACTION INHIBIT_START (DBC VAL_): the transfer continues.
 constexpr int kInhibitStartReaction = 1;
+/// REACTION HOLD: seated, phase 0's safe state holds him on the seat (docs/safety.md).
+constexpr int kHoldReaction = 2;
 constexpr uint32_t kStartOnly = kAccelTimeout | kAccelMagnitude | kTrunkConsistency | kSelfTest;
 
 /// The timeout bit and time of a node kind: units 5 ms, shoes 10 ms, accelerometer 20 ms
@@ -348,12 +350,15 @@ void FaultJudge::Observe(const FaultInjector& injector, const PlantTruth& truth,
   if (any_detected_ && t > detected_t_s_ + 0.0025) {
     const bool start_only = (bits_ & ~kStartOnly) == 0;
     if (phase_at_detection_ <= 0) {
+      // seated: no rise, and no unit driving unless the firmware states that it holds him
+      // there (phase 0's safe state: the knees cancelling the suit's spring, a bounded hold;
+      // whether the units do hold is reaction_performed's, whether he stays seated no_fall's)
       bool driving = false;
       for (int i = 0; i < kNumJoints; ++i) {
         driving = driving || (sent_enable_[static_cast<size_t>(i)] &&
                               std::fabs(sent_torque_Nm_[static_cast<size_t>(i)]) > 1.0);
       }
-      if (driving || phase == 1) ++resume_periods_;
+      if ((driving && reaction_ != kHoldReaction) || phase == 1) ++resume_periods_;
     } else if (phase >= 0 && phase != last_phase_ && last_phase_ >= 0) {
       // on his feet: a hold takes no transition (start-only faults: no new rise);
       // seating (4) may finish into sitting (0); a rise the firmware states it goes on with

@@ -263,6 +263,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(seated_hold_max_Nm),
     HALEMU_PARAM_FIELD(seated_hold_follow_s),
     HALEMU_PARAM_FIELD(seated_hold_window_margin_rad),
+    HALEMU_PARAM_FIELD(seated_fault_hold),
 };
 #undef HALEMU_PARAM_FIELD
 

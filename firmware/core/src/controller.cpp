@@ -8,6 +8,7 @@
 #include "halemu/fw/intention.hpp"
 #include "halemu/fw/link_resume.hpp"
 #include "halemu/fw/rise_fault.hpp"
+#include "halemu/fw/seated_hold.hpp"
 #include "halemu/fw/sensor_stage.hpp"
 #include "halemu/fw/step_context.hpp"
 #include "halemu/fw/supervisor.hpp"
@@ -195,12 +196,21 @@ Outputs Step(const Params& p, const Inputs& in, State* s) {
              &gravity);
   FinishAnkles(p, d, *s, &law);
   SeatedTorque(p, d, &seated);
-  // phase 0: the seated posture held once the self-test has passed (seated_hold.hpp)
-  const bool hold_allowed = p.seated_hold && s->phase == Phase::kSitting &&
-                            sup.self_test_done && sup.fault_bits == 0;
-  UpdateSeatedHold(p, d.angle_rad, dt_us, hold_allowed, &s->seated_hold);
+  // phase 0: the seated posture held once the self-test has passed (seated_hold.hpp); under
+  // a fault, phase 0's protective stop, held with its angles frozen (seated_fault_hold)
+  SeatedHoldMode hold_mode = SeatedHoldMode::kOff;
+  if (p.seated_hold && s->phase == Phase::kSitting && sup.self_test_done) {
+    if (sup.fault_bits == 0) {
+      hold_mode = SeatedHoldMode::kFollow;
+    } else if (plan.hold) {
+      hold_mode = SeatedHoldMode::kFrozen;
+    }
+  }
+  UpdateSeatedHold(p, d.angle_rad, dt_us, hold_mode, &s->seated_hold);
   // (its last torque is kept only for the rise's blend out of it)
-  if (!hold_allowed && s->phase == Phase::kSitting) s->seated_hold.last_tau_Nm = {};
+  if (hold_mode != SeatedHoldMode::kFollow && s->phase == Phase::kSitting) {
+    s->seated_hold.last_tau_Nm = {};
+  }
   const std::array<float, kNumJoints> seated_hold =
       SeatedHoldTorque(p, &s->seated_hold, d.angle_rad, d.speed_rad_s);
   std::array<float, kNumJoints> tau{};

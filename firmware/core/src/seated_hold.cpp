@@ -20,8 +20,8 @@ float InWindow(const Params& p, int joint, float angle_rad) {
 }  // namespace
 
 void UpdateSeatedHold(const Params& p, const std::array<float, kNumJoints>& angle_rad,
-                      uint32_t dt_us, bool allowed, SeatedHoldState* hold) {
-  if (!allowed) {
+                      uint32_t dt_us, SeatedHoldMode mode, SeatedHoldState* hold) {
+  if (mode == SeatedHoldMode::kOff) {
     hold->active = false;
     return;
   }
@@ -30,6 +30,8 @@ void UpdateSeatedHold(const Params& p, const std::array<float, kNumJoints>& angl
     for (int j = 0; j < kNumJoints; ++j) hold->ref_rad[j] = InWindow(p, j, angle_rad[j]);
     return;
   }
+  // (a protective stop: the references stand)
+  if (mode == SeatedHoldMode::kFrozen) return;
   // first order towards where he is (exact for a constant angle over the period)
   const float dt_s = static_cast<float>(dt_us) * 1.0e-6F;
   const float alpha = dt_s / (p.seated_hold_follow_s + dt_s);

@@ -222,9 +222,20 @@ ReactionPlan FaultReaction(const Params& p, const State& s, const Derived& d) {
   r.joint_off_mask = off;
   switch (s.phase) {
     case Phase::kSitting:
-      // seated: passive is safe; nothing may start
-      r.torque_off = true;
-      r.reaction = Reaction::kTorqueOff;
+      // seated: held where he sits, nothing may start (docs/safety.md, "Phase 0's safe
+      // state"). "Seated, passive is safe" is false with the suit's knee spring: with the knee
+      // units off it straightens his knees (41 N m each at 90 deg) and he slides off the
+      // seat. So the seated output goes on (the knees cancelling the spring) with the seated
+      // hold's angles frozen (controller.cpp), the hips free; a unit at fault or a joint
+      // with no angle is off (joint_off_mask). A failed self-test is a configuration not to
+      // be trusted (a wrong pot, an odd posture): it enables nothing
+      if (p.seated_fault_hold && (bits & kFaultSelfTest) == 0) {
+        r.hold = true;
+        r.reaction = Reaction::kHold;
+      } else {
+        r.torque_off = true;
+        r.reaction = Reaction::kTorqueOff;
+      }
       break;
     case Phase::kSitToStand:
     case Phase::kStanding:

@@ -210,8 +210,28 @@ TEST_F(StandingLink, UnitsThatRebootedDuringTheSilenceAreNotResumed) {
   for (int j = 0; j < kNumJoints; ++j) EXPECT_FALSE(rig.last().enable[j]) << j;
 }
 
-TEST(SeatedLink, AUnitWhoseWatchdogRanSeatedIsSwitchedOffWithTheRest) {
+TEST(SeatedLink, AUnitWhoseWatchdogRanSeatedIsTakenBackIntoTheSeatedHold) {
+  // seated, as standing: the unit its watchdog has is not switched off (that would end its
+  // hold and let the knee spring straighten that knee), it is commanded with the torque it
+  // gives; the other units hold him seated (phase 0's safe state)
   Rig rig;
+  rig.Run(1500);
+  const float given_Nm = rig.last().torque_cmd_Nm[1];
+  rig.Step([](Inputs& in) {
+    in.power_unit[1].status.fault_code = kUnitFaultCodeCommandTimeout;
+    in.power_unit[1].status.enabled = false;
+  });
+  EXPECT_NE(rig.tm().fault_bits & kFaultLinkLost, 0U);
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  EXPECT_EQ(rig.tm().joint_off_mask, 0U);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_TRUE(rig.last().enable[j]) << j;
+  EXPECT_NEAR(rig.last().torque_cmd_Nm[1], given_Nm, 0.01F);
+}
+
+TEST(SeatedLink, WithoutTheSeatedFaultHoldAUnitWhoseWatchdogRanIsSwitchedOffWithTheRest) {
+  Params p = DefaultParams();
+  p.seated_fault_hold = false;
+  Rig rig(p);
   rig.Run(1500);
   rig.Step([](Inputs& in) {
     in.power_unit[1].status.fault_code = kUnitFaultCodeCommandTimeout;

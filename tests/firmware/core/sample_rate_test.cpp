@@ -76,7 +76,9 @@ TEST_F(SeatedAtRealRates, SaturatedPadOfA500HzShoeIsDetectedWithinTheRangeDeboun
   // 3 ms from the first bad sample, which comes at most one period after the onset
   EXPECT_LE(n, Periods(DefaultParams().frf_range_debounce_us) + 1);
   EXPECT_EQ(rig.tm().shoe_fault_mask, 1U);
-  EXPECT_EQ(rig.tm().reaction, Reaction::kTorqueOff);
+  // phase 0's safe state: held seated (docs/safety.md), no unit off for a shoe's fault
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  EXPECT_EQ(rig.tm().joint_off_mask, 0U);
   // and no transfer starts while he leans forward with it
   rig.scene() = LeanScene();
   rig.Run(3000, nullptr, [this](Inputs& in) {

@@ -60,6 +60,28 @@ void ExpectAllOff(const Outputs& out) {
   }
 }
 
+/// Phase 0's safe state (docs/safety.md, "Phase 0's safe state"): HOLD stated; the joints in
+/// off_mask disabled at 0 N m; every other knee enabled cancelling the spring (its command
+/// within the seated hold's bound of the spring model's opposite at its angle), the hips and
+/// ankles enabled once the seated hold has begun.
+void ExpectSeatedHoldWithOnly(Rig& rig, uint8_t off_mask) {
+  const Params& p = rig.params();
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const bool off = (off_mask & (1U << j)) != 0;
+    if (off) {
+      EXPECT_FALSE(rig.last().enable[j]) << "joint " << j;
+      EXPECT_EQ(rig.last().torque_cmd_Nm[j], 0.0F) << "joint " << j;
+    } else if (j % kJointsPerLeg == kKnee) {
+      EXPECT_TRUE(rig.last().enable[j]) << "joint " << j;
+      const float cancel = -KneeSpringTorque(p, rig.tm().joint_angle_rad[j]);
+      EXPECT_NEAR(rig.last().torque_cmd_Nm[j], cancel, p.seated_hold_max_Nm[kKnee] + 0.01F) << j;
+    } else {
+      EXPECT_EQ(rig.last().enable[j], rig.state().seated_hold.active) << "joint " << j;
+    }
+  }
+}
+
 void ExpectHoldWithOnly(const Rig& rig, uint8_t off_mask, Reaction reaction = Reaction::kHold) {
   EXPECT_EQ(rig.tm().reaction, reaction);
   for (int j = 0; j < kNumJoints; ++j) {
@@ -73,8 +95,20 @@ class StandingSupervisor : public ::testing::Test {
   Rig rig;
 };
 
-TEST(SeatedSupervisor, EmergencyStopTurnsTorqueOffInTheSamePeriod) {
+TEST(SeatedSupervisor, EmergencyStopHoldsHimSeatedInTheSamePeriod) {
   Rig rig;
+  rig.Run(1500);
+  ASSERT_TRUE(rig.state().seated_hold.active);
+  rig.scene().estop = true;
+  rig.Step();
+  EXPECT_NE(rig.tm().fault_bits & kFaultEstop, 0U);
+  ExpectSeatedHoldWithOnly(rig, 0);
+}
+
+TEST(SeatedSupervisor, WithoutTheSeatedFaultHoldAnEmergencyStopTurnsTorqueOff) {
+  Params p = DefaultParams();
+  p.seated_fault_hold = false;
+  Rig rig(p);
   rig.Run(500);
   rig.scene().estop = true;
   rig.Step();
@@ -128,14 +162,16 @@ TEST_F(StandingSupervisor, SilentPowerUnitIsDetectedAndOnlyThatJointIsSwitchedOf
   EXPECT_EQ(rig.tm().joint_angle_rad[kKneeR], rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]);
 }
 
-TEST(SeatedSupervisor, OpenPotIsDetectedWithinTwoPeriodsAndTorqueGoesOff) {
+TEST(SeatedSupervisor, OpenPotIsDetectedWithinTwoPeriodsAndItsKneeHoldsOnTheRebuiltAngle) {
   Rig rig;
   rig.Run(500);
-  const int n = PeriodsUntil(rig, kFaultPotRange, 50,
-                             [](Inputs& in) { in.power_unit[kKneeR].pot_counts = 0; }, false);
+  const auto open = [](Inputs& in) { in.power_unit[kKneeR].pot_counts = 0; };
+  const int n = PeriodsUntil(rig, kFaultPotRange, 50, open, false);
   EXPECT_GT(n, 0);
   EXPECT_LE(n, 2);
-  ExpectAllOff(rig.last());
+  // its angle from the pot chains (the test below): its unit goes on cancelling the spring
+  rig.Run(200, nullptr, open);
+  ExpectSeatedHoldWithOnly(rig, 0);
 }
 
 TEST_F(StandingSupervisor, AngleOffsetStepIsRejectedAndTheJointKeepsWorkingOnItsTwin) {
@@ -426,7 +462,7 @@ TEST(SeatedSupervisor, SaturatedPadIsDetectedAndNoTransferCanStart) {
   const int n = PeriodsUntil(rig, kFaultFrfRange, 50, stuck, false);
   ASSERT_GT(n, 0);
   EXPECT_LE(n, Periods(DefaultParams().frf_range_debounce_us) + 1);
-  ExpectAllOff(rig.last());
+  ExpectSeatedHoldWithOnly(rig, 0);
   rig.scene() = LeanScene();
   rig.Run(5000, nullptr, stuck);
   EXPECT_EQ(rig.phase(), Phase::kSitting);
@@ -475,7 +511,7 @@ TEST(SeatedSupervisor, AccelerometerBiasCannotStartATransferAndIsFlagged) {
   const double tau = DefaultParams().trunk_time_constant_s;
   const double reach_s = -tau * std::log(1.0 - 0.21 / std::atan(0.3));
   EXPECT_LE(n, static_cast<int>((reach_s + 0.5 + 0.2) * 1000.0));
-  ExpectAllOff(rig.last());
+  ExpectSeatedHoldWithOnly(rig, 0);
 }
 
 TEST_F(StandingSupervisor, LostAccelerometerOnlyBlocksTheNextStart) {
@@ -809,8 +845,8 @@ TEST(TrunkConsistency, AMountingOffsetOf20DegIsFlaggedAfterTheAlignmentAndTheDeb
     ASSERT_GT(n, 0);
     EXPECT_NEAR(n, expected, 1);
     EXPECT_NEAR(rig.state().trunk.bias_rad, offset_rad, 0.01);
-    // a start-only fault: seated nothing may start, standing he is not stopped
-    EXPECT_EQ(rig.tm().reaction, standing ? Reaction::kInhibitStart : Reaction::kTorqueOff);
+    // a start-only fault: seated nothing may start (he is held), standing he is not stopped
+    EXPECT_EQ(rig.tm().reaction, standing ? Reaction::kInhibitStart : Reaction::kHold);
   }
 }
 
@@ -837,8 +873,7 @@ TEST(TrunkConsistency, AnAlignmentThatNeverCompletesIsAFaultAfterTheTimeout) {
   // counted from power-up (the first 1500 periods), to within the float sum of the periods
   const int expected = static_cast<int>(std::lround(p.trunk_align_timeout_s * 1e3));
   EXPECT_NEAR(1500 + n, expected, 2);
-  EXPECT_EQ(rig.tm().reaction, Reaction::kTorqueOff);
-  ExpectAllOff(rig.last());
+  ExpectSeatedHoldWithOnly(rig, 0);
 }
 
 TEST(SeatedSupervisor, WrongPotDirectionIsRefusedBeforeAnyMotion) {

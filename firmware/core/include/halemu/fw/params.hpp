@@ -487,6 +487,14 @@ struct Params {
   float seated_hold_follow_s = 5.0F;
   /// the held angles stay this far inside the seated window, rad, [0, 0.2] (2 deg)
   float seated_hold_window_margin_rad = 0.035F;
+
+  // --- phase 0's safe state (session 11; docs/safety.md) ------------
+  /// a fault in phase 0 holds him seated (Reaction::kHold): the knees keep the spring's
+  /// cancellation, the seated hold goes on with its angles frozen, the hips stay free, only
+  /// a unit at fault (or a joint with no angle) is switched off; a failed self-test still
+  /// enables nothing. False: every unit off (TORQUE_OFF), as before session 11; with the
+  /// suit's knee spring that lets the spring straighten his knees off the seat
+  bool seated_fault_hold = true;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).

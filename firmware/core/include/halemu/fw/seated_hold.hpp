@@ -12,7 +12,8 @@
 /// the hold began (its reference follows his posture slowly and stays inside the seated
 /// window), on top of the knee spring's cancellation. It keeps a wearer seated where the
 /// suit's knee spring would straighten his legs, without resisting the deliberate lean that
-/// conveys his wish to stand (its torque is bounded per joint).
+/// conveys his wish to stand (its torque is bounded per joint). Under a fault in phase 0 it
+/// is the seated safe state, its angles frozen (SeatedHoldMode::kFrozen).
 namespace halemu::fw {
 
 /// The hold's state (State::seated_hold).
@@ -23,12 +24,23 @@ struct SeatedHoldState {
   std::array<float, kNumJoints> last_tau_Nm{};
 };
 
-/// Advances the hold by dt_us: `allowed` (phase 0, self-test passed, no fault, the hold
+/// What the hold does this period (UpdateSeatedHold).
+enum class SeatedHoldMode : uint8_t {
+  kOff = 0,     ///< not holding (not phase 0, self-test not passed, or the hold switched off)
+  kFollow = 1,  ///< holding, the held angles following his posture slowly (no fault)
+  /// phase 0's protective stop (a fault latched, docs/safety.md "Phase 0's safe state"):
+  /// holding with the held angles frozen where they are (a hold not yet begun begins at his
+  /// posture, inside the window, and stays there)
+  kFrozen = 2,
+};
+
+/// Advances the hold by dt_us. kFollow (phase 0, self-test passed, no fault, the hold
 /// switched on) starts it at the angles `angle_rad` (clamped into the seated window less
 /// seated_hold_window_margin_rad) and then lets each reference follow the angle with the
-/// time constant seated_hold_follow_s, inside the same window; not allowed ends it.
+/// time constant seated_hold_follow_s, inside the same window; kFrozen starts it the same
+/// way if it is not active and then keeps the references; kOff ends it.
 void UpdateSeatedHold(const Params& p, const std::array<float, kNumJoints>& angle_rad,
-                      uint32_t dt_us, bool allowed, SeatedHoldState* hold);
+                      uint32_t dt_us, SeatedHoldMode mode, SeatedHoldState* hold);
 
 /// The hold's torque on every joint: kp (ref - q) - kd qd per joint type, each bounded by
 /// seated_hold_max_Nm; all zero when the hold is not active (last_tau_Nm keeps the last
