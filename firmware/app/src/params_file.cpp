@@ -264,6 +264,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(seated_hold_follow_s),
     HALEMU_PARAM_FIELD(seated_hold_window_margin_rad),
     HALEMU_PARAM_FIELD(seated_fault_hold),
+    HALEMU_PARAM_FIELD(seated_runaway_needs_unit_torque),
 };
 #undef HALEMU_PARAM_FIELD
 

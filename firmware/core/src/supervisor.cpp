@@ -72,8 +72,18 @@ void CheckActuators(const Params& p, const Inputs& in, uint32_t dt_us, State* s,
     const bool unit_drives =
         judged && measured * speed > 0.0F && Abs(measured) > kRunawayMinTorqueFraction * rating;
     const bool not_commanded = mismatch || expected * speed <= 0.0F;
+    // Seated (phase 0, seated_runaway_needs_unit_torque) always so: the firmware drives
+    // no joint fast there (the hip not at all, the knees and ankles only with the seated
+    // hold's bounded torque), and what swings a seated joint fast without its unit's torque
+    // is the wearer himself: his trunk through the free hip as he leans to convey a stand-up
+    // (0.4-1.4 rad of hip within 1-2 s, 3-5 rad/s peaks), a spasm, a helper. Latching bit 5
+    // for it inhibited every rise of 22 of 50 population wearers. A runaway unit shows its
+    // torque in its current (A1: the rating) and is still bit 5 in the same time, and bit 6.
+    const bool needs_torque =
+        p.runaway_needs_unit_torque ||
+        (p.seated_runaway_needs_unit_torque && s->phase == Phase::kSitting);
     const bool fast = d->own_angle[j] && Abs(speed) > p.joint_speed_limit_rad_s &&
-                      (!p.runaway_needs_unit_torque || (unit_drives && not_commanded));
+                      (!needs_torque || (unit_drives && not_commanded));
     if (js.over_speed.Update(fast, dt_us, p.speed_debounce_us)) {
       d->active_bits |= kFaultJointSpeed;
       d->active_joint_mask |= Bit(j);

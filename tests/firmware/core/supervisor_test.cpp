@@ -314,6 +314,56 @@ TEST(StandingRunaway, AJointPushedFastAgainstItsUnitIsARunawayOnlyByDefault) {
   }
 }
 
+/// Seated, the left hip swung forward at 5 rad/s for 60 periods (3.45 counts per period: no
+/// jump), as his own trunk swings it through the free hip when he leans to convey a
+/// stand-up; `unit_Nm` is what the hip's unit then delivers (its current): NaN for what it
+/// was told (the rig's current, the seated hold's 0 on the hip). Returns the periods until
+/// bit 5, or -1.
+int SeatedHipSwing(Rig& rig, float unit_Nm) {
+  double extra_counts = 0.0;
+  return PeriodsUntil(rig, kFaultJointSpeed, 60, [&](Inputs& in) {
+    extra_counts += 5.0e-3 / 1.4490e-3;
+    in.power_unit[kHipL].pot_counts =
+        static_cast<uint16_t>(in.power_unit[kHipL].pot_counts + std::lround(extra_counts));
+    if (!std::isnan(unit_Nm)) in.power_unit[kHipL].current_A = unit_Nm / 7.0F;
+  }, false);
+}
+
+TEST(SeatedRunaway, HisTrunkSwingingTheFreeHipIsNoRunaway) {
+  // the unit gives what it is told (0 N m on the hip): the motion is his, not the unit's;
+  // no fault for three times the detection time of a runaway at that speed
+  Rig rig;
+  rig.Run(1500);
+  ASSERT_TRUE(rig.state().seated_hold.active);
+  EXPECT_EQ(SeatedHipSwing(rig, std::nanf("")), -1);
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_GT(rig.tm().joint_speed_rad_s[kHipL], DefaultParams().joint_speed_limit_rad_s);
+}
+
+TEST(SeatedRunaway, TheHipsUnitDrivingTheSameSwingIsARunawayInTheStandingTime) {
+  // the same swing with the unit's full 70 N m behind it (its current: A1): bit 5 within the
+  // standing runaway's detection time, that unit off, the others holding him seated
+  Rig rig;
+  rig.Run(1500);
+  const int n = SeatedHipSwing(rig, 70.0F);
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, 15 + Periods(DefaultParams().speed_debounce_us));
+  rig.Step();
+  ExpectSeatedHoldWithOnly(rig, 1U << kHipL);
+}
+
+TEST(SeatedRunaway, WithoutTheUnitTorqueRuleHisSwingTripsTheSpeedCheck) {
+  // seated_runaway_needs_unit_torque off: the check of every phase (any joint faster than
+  // 3 rad/s), which latched bit 5 in 22 of 50 population wearers' leans
+  Params p = DefaultParams();
+  p.seated_runaway_needs_unit_torque = false;
+  Rig rig(p);
+  rig.Run(1500);
+  const int n = SeatedHipSwing(rig, std::nanf(""));
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, 15 + Periods(p.speed_debounce_us));
+}
+
 TEST_F(StandingSupervisor, UnitIgnoringItsCommandIsDetectedByTheCurrent) {
   // the right ankle drives 40 N m whatever it is told (motor runaway)
   const int n = PeriodsUntil(rig, kFaultTorqueTracking | kFaultOvercurrent, 100, [](Inputs& in) {

@@ -488,13 +488,19 @@ struct Params {
   /// the held angles stay this far inside the seated window, rad, [0, 0.2] (2 deg)
   float seated_hold_window_margin_rad = 0.035F;
 
-  // --- phase 0's safe state (session 11; docs/safety.md) ------------
+  // --- phase 0's safe state and its runaway check (session 11; docs/safety.md) ------------
   /// a fault in phase 0 holds him seated (Reaction::kHold): the knees keep the spring's
   /// cancellation, the seated hold goes on with its angles frozen, the hips stay free, only
   /// a unit at fault (or a joint with no angle) is switched off; a failed self-test still
   /// enables nothing. False: every unit off (TORQUE_OFF), as before session 11; with the
   /// suit's knee spring that lets the spring straighten his knees off the seat
   bool seated_fault_hold = true;
+  /// in phase 0 bit 5 (runaway) only with the unit's own torque behind the fast motion (as
+  /// runaway_needs_unit_torque in every phase): a hip the firmware does not drive, swung at
+  /// 3-5 rad/s by his own trunk as he leans to convey a stand-up, is no runaway (22 of 50
+  /// population wearers tripped it; docs/closed-loop-status.md, Session 11). False: any joint
+  /// faster than joint_speed_limit_rad_s, as in the other phases
+  bool seated_runaway_needs_unit_torque = true;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).
