@@ -22,6 +22,16 @@ target_link_libraries(fw_core_test PRIVATE halemu_fw_core GTest::gtest_main)
 target_compile_options(fw_core_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(fw_core_test PROPERTIES LABELS firmware)
 
+# phase 0's safe state in the closed loop: a seated population wearer with a phase-0 fault
+# stays on the seat (the suit's knee spring held), and with every unit off he does not
+add_test(NAME fw_seated_fault_hold_closed_loop
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/seated_fault_hold_check.py
+                 $<TARGET_FILE:halemu> $<TARGET_FILE:hal-firmware>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/worlds/seated-fault-w004.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/seated-fault-hold)
+set_tests_properties(fw_seated_fault_hold_closed_loop PROPERTIES
+  LABELS "firmware;integration" PROCESSORS 2 TIMEOUT 600)
+
 # the core cross-builds for a Cortex-M4F and pulls in no heap, exceptions or iostreams
 set(_fw_check ${PROJECT_SOURCE_DIR}/firmware/arm/check_arm_build.sh)
 add_test(NAME fw_core_arm_build
