@@ -2,9 +2,10 @@
 # SPDX-License-Identifier: MIT
 """Phase 0's safe state in the closed loop (docs/safety.md, "Phase 0's safe state"): a seated
 population wearer (tests/firmware/worlds/seated-fault-w004.yaml, the suit's knee spring
-giving 41 N m per knee at 90 deg) gets a fault in phase 0 at 2 s (the therapist's e-stop, and
-a shoe falling silent) and must stay seated for the rest of the run, judged on the plant's
-truth: no fall, no transfer, joints within their stops, his knees never leaving the seated
+giving 41 N m per knee at 90 deg) leans from 2 s to convey that he wants to stand, gets a
+fault in phase 0 at 2.5 s while he leans (the therapist's e-stop, and a shoe falling silent)
+and must stay seated for the rest of the run, judged on the plant's truth: no fall, no
+transfer, no contact other than feet / seat / hands, joints within their stops, his knees never leaving the seated
 window (60 deg and more: the spring straightening them is how he slid off the seat), the
 seat carrying on average at least 60 % of his weight after the fault, seated at the end, and
 the stated reaction (HOLD) performed. The same world with `seated_fault_hold: false` (every
@@ -18,7 +19,7 @@ import os
 import subprocess
 import sys
 
-FAULT_AT_S = 2.0
+FAULT_AT_S = 2.5
 KNEE_SEATED_MIN_RAD = 1.047  # Params::seated_min_rad (knee, 60 deg)
 SEAT_SHARE_MIN = 0.6
 G = 9.81
@@ -83,7 +84,7 @@ def main():
               "phases %s" % (label, knee_min, seat_mean, seat_mean / weight_N,
                              sorted(reactions), s["phases"]))
         for name in ("no_fall", "joints_within_stops", "no_transfer_started",
-                     "hoist_never_loaded"):
+                     "hoist_never_loaded", "no_other_contact"):
             if verdict(s, name) is not True:
                 failures.append("%s: verdict %s" % (label, name))
         if not any(e["kind"] == "controller_emergency" for e in s["events"]):

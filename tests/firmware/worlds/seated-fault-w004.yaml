@@ -1,10 +1,11 @@
 # Phase 0's safe state in the closed loop (tests/firmware/seated_fault_hold_check.py): wearer
 # w004 of worlds/populations/clinical.yaml (seed 1, as halemu population generated him in
-# session 11; his fitted firmware model as overrides), seated 12 s with no wish to stand: the
-# check injects a fault seated and asserts he stays on the seat. With every unit off (the
+# session 11; his fitted firmware model as overrides), seated 12 s, leaning from 2 s to convey
+# that he wants to stand: the check injects a fault seated while he leans and asserts he stays
+# on the seat (no rise can start). With every unit off (the
 # reaction before session 11) the suit's knee spring straightens his knees and he slides off.
 name: seated-fault-hold-w004
-description: seated 12 s, no intention to stand (a phase-0 fault is injected by the check)
+description: seated 12 s, wants to stand at 2 s (a phase-0 fault is injected by the check)
 duration_s: 12
 seed: 1
 control_period_s: 0.001
@@ -28,6 +29,8 @@ patient:
   monitor: true
   reaction_time_s: 0.26451688658343542
   arms: {max_vertical_per_arm_N: 193.95416254167716, max_horizontal_per_arm_N: 96.977081270838582, max_moment_Nm: 64.651387513892388}
+  intentions:
+    - {at_s: 2.0, intent: stand_up}
   senses:
     proprioceptive_delay_s: 0.096891436898179584
     vestibular_delay_s: 0.17816973065892366
