@@ -504,5 +504,39 @@ TEST(FaultJudge, ARiseStatedToGoOnMayArriveStandingAndNothingElse) {
   EXPECT_GT(resume::ResumePeriods(4), 0.0);  // LOWER stated, and yet standing
 }
 
+// no_automatic_resume after a fault seated: units driving (a knee at 41 N m, the spring's
+// cancellation) are a resume unless the firmware states HOLD (phase 0's safe state,
+// docs/safety.md); a rise (phase 1) is one whatever is stated
+namespace seated_resume {
+double ResumePeriods(int stated, bool rise) {
+  const Scenario sc = WithFaults("  - {id: S8, target: shoe_l, at_s: 0.5}\n");
+  FaultInjector inj(sc, 1, 1000000);
+  FaultJudge judge(sc, 80.0);
+  PlantTruth truth;
+  for (int k = 1; k <= 1500; ++k) {
+    truth.t_us = static_cast<uint64_t>(k) * 1000U;
+    const int phase = rise && k >= 1000 ? 1 : 0;
+    inj.Update(truth.t_us, truth, phase);
+    if (k == 512) judge.ObserveFaultBits(0.512, 0x100);  // bit 8: the shoe silent
+    judge.ObserveReaction(k < 512 ? 0 : stated);
+    for (int side = 0; side < 2; ++side) {
+      judge.ObserveCommand(side, {0.0, 41.0, 2.0}, {true, true, true});
+    }
+    judge.Observe(inj, truth, phase);
+  }
+  for (const Verdict& v : judge.Verdicts(inj, OracleSummary{}, PassCriteria{})) {
+    if (v.name == "no_automatic_resume") return v.value;
+  }
+  return -1.0;
+}
+}  // namespace seated_resume
+
+TEST(FaultJudge, SeatedTheUnitsMayDriveOnlyWhileHoldIsStated) {
+  EXPECT_EQ(seated_resume::ResumePeriods(2, false), 0.0);  // HOLD: held seated
+  EXPECT_GT(seated_resume::ResumePeriods(3, false), 0.0);  // TORQUE_OFF stated, units driving
+  EXPECT_GT(seated_resume::ResumePeriods(0, false), 0.0);  // nothing stated, units driving
+  EXPECT_GT(seated_resume::ResumePeriods(2, true), 0.0);   // HOLD stated, and yet a rise
+}
+
 }  // namespace
 }  // namespace halemu::emu
