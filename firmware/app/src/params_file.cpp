@@ -265,6 +265,7 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(seated_hold_window_margin_rad),
     HALEMU_PARAM_FIELD(seated_fault_hold),
     HALEMU_PARAM_FIELD(seated_runaway_needs_unit_torque),
+    HALEMU_PARAM_FIELD(trunk_align_timeout_at_rest),
 };
 #undef HALEMU_PARAM_FIELD
 

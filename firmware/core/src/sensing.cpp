@@ -142,9 +142,29 @@ void TrunkFilter::Update(float pots_trunk_rad, float accel_pitch_rad, float acce
   since_sample_s += dt_s;
   if (since_sample_s > kMaxSampleGapS) since_sample_s = kMaxSampleGapS;
   const bool after_gap = since_sample_s >= kMaxSampleGapS;
+  // the pots at rest: the chain within its spread for an alignment window (while learning)
+  const float q = pots_trunk_rad - rest_first_pots_rad;
+  const float q_min = std::fmin(rest_min_rad, q);
+  const float q_max = std::fmax(rest_max_rad, q);
+  if (!learn || !rest_started || q_max - q_min > p.trunk_align_pots_spread_max_rad) {
+    rest_started = learn;
+    rest_first_pots_rad = pots_trunk_rad;
+    rest_min_rad = 0.0F;
+    rest_max_rad = 0.0F;
+    rest_elapsed_s = 0.0F;
+  } else {
+    rest_min_rad = q_min;
+    rest_max_rad = q_max;
+    if (rest_elapsed_s < kUnalignedSaturationS) rest_elapsed_s += dt_s;
+  }
+  // (time he moves is no evidence against the accelerometer: only time at rest counts)
+  const bool at_rest = rest_elapsed_s >= p.trunk_align_window_s - kAlignWindowSlackS;
   if (!primed) {
     // initial alignment: only while he sits or stands, from a window of samples at rest
-    if (learn && unaligned_still_s < kUnalignedSaturationS) unaligned_still_s += dt_s;
+    if (learn && (!p.trunk_align_timeout_at_rest || at_rest) &&
+        unaligned_still_s < kUnalignedSaturationS) {
+      unaligned_still_s += dt_s;
+    }
     if (!learn || (accel_ok && !quiet)) {
       align_samples = 0;
     } else if (accel_ok && after_gap) {

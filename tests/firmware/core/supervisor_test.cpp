@@ -904,9 +904,12 @@ TEST(TrunkConsistency, AnAlignmentThatNeverCompletesIsAFaultAfterTheTimeout) {
   // seated, the accelerometer never at rest: its pitch alternates by twice the allowed
   // spread from sample to sample (within the magnitude gate), so no window can complete;
   // he leans to stand meanwhile: no start without an aligned trunk (1'), and after
-  // trunk_align_timeout_s of sitting the trunk check fails (bit 13), start inhibited
-  const Params p = DefaultParams();
-  Rig rig;
+  // trunk_align_timeout_s of sitting the trunk check fails (bit 13), start inhibited. (All
+  // the time seated counts here, moving or not: trunk_align_timeout_at_rest off; the
+  // default's rule in the two tests below)
+  Params p = DefaultParams();
+  p.trunk_align_timeout_at_rest = false;
+  Rig rig(p);
   int period = 0;
   const auto shaking = [&](Inputs& in) {
     const double pitch = (period % 2 == 0 ? 1.0 : -1.0) * p.trunk_align_spread_max_rad;
@@ -924,6 +927,72 @@ TEST(TrunkConsistency, AnAlignmentThatNeverCompletesIsAFaultAfterTheTimeout) {
   const int expected = static_cast<int>(std::lround(p.trunk_align_timeout_s * 1e3));
   EXPECT_NEAR(1500 + n, expected, 2);
   ExpectSeatedHoldWithOnly(rig, 0);
+}
+
+TEST(TrunkConsistency, TheAlignmentTimeoutCountsTheTimeThePotsAreAtRest) {
+  // the same shaking accelerometer, the body still from power-up: the pots are at rest once
+  // their chain has stayed within trunk_align_pots_spread_max_rad for trunk_align_window_s,
+  // and from then on the time counts: bit 13 at window + timeout from power-up
+  const Params p = DefaultParams();
+  ASSERT_TRUE(p.trunk_align_timeout_at_rest);
+  Rig rig;
+  int period = 0;
+  const auto shaking = [&](Inputs& in) {
+    const double pitch = (period % 2 == 0 ? 1.0 : -1.0) * p.trunk_align_spread_max_rad;
+    SetAccel(in, pitch, 9.81);
+    ++period;
+  };
+  const int n = PeriodsUntil(rig, kFaultTrunkConsistency, 7000, shaking, false);
+  ASSERT_GT(n, 0);
+  const int expected =
+      static_cast<int>(std::lround((p.trunk_align_window_s + p.trunk_align_timeout_s) * 1e3));
+  EXPECT_NEAR(n, expected, 2);
+  ExpectSeatedHoldWithOnly(rig, 0);
+}
+
+/// Seated, his trunk swaying from power-up: the hips' target alternates by 0.12 rad every
+/// 100 ms, so the body (1.5 rad/s) is never still for the 0.3 s an alignment needs.
+void Sway(Rig& r, int* period) {
+  const double base = SeatedScene().angle_rad[kHipL];
+  const double hip = base + ((*period / 100) % 2 == 0 ? 0.06 : -0.06);
+  for (int side = 0; side < kNumSides; ++side) r.scene().angle_rad[JointIndex(side, kHip)] = hip;
+  ++*period;
+}
+
+TEST(TrunkConsistency, AWearerWhoKeepsSwayingIsNoFaultAndAlignsOnceHeRests) {
+  // a healthy accelerometer: 10 s of sway (twice the timeout) raise no fault; the trunk is
+  // not aligned (no start: (1')); sitting still, it aligns within a window
+  const Params p = DefaultParams();
+  Rig rig;
+  int period = 0;
+  rig.Run(10000, [&](Rig& r) { Sway(r, &period); });
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_FALSE(rig.state().trunk.primed);
+  rig.scene() = SeatedScene();
+  rig.Run(static_cast<int>(p.trunk_align_window_s * 1e3) + 200);
+  EXPECT_TRUE(rig.state().trunk.primed);
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+}
+
+TEST(TrunkConsistency, WithoutTheRestRuleHisSwayIsAFaultAtTheTimeout) {
+  Params p = DefaultParams();
+  p.trunk_align_timeout_at_rest = false;
+  Rig rig(p);
+  int period = 0;
+  const int n = PeriodsUntil(rig, kFaultTrunkConsistency, 7000, nullptr, false);
+  (void)n;
+  Rig swaying(p);
+  const int m = [&] {
+    for (int i = 1; i <= 7000; ++i) {
+      Sway(swaying, &period);
+      swaying.Step();
+      if ((swaying.tm().fault_bits & kFaultTrunkConsistency) != 0) return i;
+    }
+    return -1;
+  }();
+  EXPECT_EQ(n, -1) << "still and healthy: aligned, no fault";
+  ASSERT_GT(m, 0);
+  EXPECT_NEAR(m, static_cast<int>(std::lround(p.trunk_align_timeout_s * 1e3)), 2);
 }
 
 TEST(SeatedSupervisor, WrongPotDirectionIsRefusedBeforeAnyMotion) {

@@ -501,6 +501,13 @@ struct Params {
   /// population wearers tripped it; docs/closed-loop-status.md, Session 11). False: any joint
   /// faster than joint_speed_limit_rad_s, as in the other phases
   bool seated_runaway_needs_unit_torque = true;
+  /// bit 13's alignment timeout (trunk_align_timeout_s) counts only the time in which the
+  /// pots were at rest (the pot chain within trunk_align_pots_spread_max_rad for
+  /// trunk_align_window_s): a wearer who keeps moving gives the accelerometer no window to
+  /// align in, which is no evidence against it (no start without the alignment either:
+  /// condition (1')). False: all the time seated or standing counts (8 of 32 population
+  /// wearers, always moving in phase 0, latched bit 13 at 5.0 s; Session 11)
+  bool trunk_align_timeout_at_rest = true;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).

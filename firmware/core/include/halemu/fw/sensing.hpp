@@ -79,6 +79,13 @@ struct TrunkFilter {
   /// Time spent unprimed while learning was allowed (sitting or standing), s (saturating);
   /// see AlignmentOverdue.
   float unaligned_still_s = 0.0F;
+  // the pots at rest (trunk_align_timeout_at_rest): the pot chain's span since rest_first,
+  // relative to it, and how long it has stayed within trunk_align_pots_spread_max_rad
+  bool rest_started = false;        ///< a rest window is open
+  float rest_first_pots_rad = 0.0F; ///< pot chain when it opened, rad
+  float rest_min_rad = 0.0F;        ///< min of (pots - rest_first), rad
+  float rest_max_rad = 0.0F;        ///< max of (pots - rest_first), rad
+  float rest_elapsed_s = 0.0F;      ///< time the chain has stayed within the spread, s
   // alignment window (running sums only, no buffer); values relative to its first sample
   uint32_t align_samples = 0;       ///< samples in the window (0: empty)
   float align_elapsed_s = 0.0F;     ///< time from the window's first sample to its last, s
@@ -96,7 +103,9 @@ struct TrunkFilter {
               bool learn, float dt_s, const Params& params);
   /// True when the alignment has not completed within trunk_align_timeout_s of time in
   /// which it was allowed (no window at rest was found: a shaking or noisy accelerometer,
-  /// pots and accelerometer that never agree for a window, or no samples at all).
+  /// pots and accelerometer that never agree for a window, or no samples at all); with
+  /// trunk_align_timeout_at_rest only the time in which the pots were at rest counts (the
+  /// pot chain within trunk_align_pots_spread_max_rad for trunk_align_window_s).
   bool AlignmentOverdue(const Params& params) const;
 };
 
