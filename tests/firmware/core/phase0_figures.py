@@ -65,6 +65,9 @@ def main():
         stat["self-test failed (bit 18)"] += any(bits_of(e) >> 18 & 1 for e in seated_fault)
         stat["sat through phase 0 (no fall, no other contact before phase 1 or the end)"] += (
             not early_bad)
+        unprompted = [e for e in early_bad if not seated_fault or e["t"] < seated_fault[0]["t"]]
+        stat["a fall / other contact / joint past its stop in phase 0 before any fault"] += bool(
+            unprompted)
         for k in (1, 2, 3, 4):
             stat["reached phase %d" % k] += k in first
         stat["seated at end"] += bool(s["oracle"].get("seated_at_end"))
