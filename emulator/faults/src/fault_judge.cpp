@@ -30,6 +30,9 @@ constexpr uint32_t kEstop = Bit(0), kUnitTimeout = Bit(1), kUnitReported = Bit(2
 constexpr int kInhibitStartReaction = 1;
 /// REACTION HOLD: seated, phase 0's safe state holds him on the seat (docs/safety.md).
 constexpr int kHoldReaction = 2;
+/// TELEMETRY_STATE's cycle (docs/protocol.md), s: the stated reaction may lag the fault's
+/// EMCY frame by this (and a period).
+constexpr double kTelemetryStateS = 0.020;
 constexpr uint32_t kStartOnly = kAccelTimeout | kAccelMagnitude | kTrunkConsistency | kSelfTest;
 
 /// The timeout bit and time of a node kind: units 5 ms, shoes 10 ms, accelerometer 20 ms
@@ -358,7 +361,10 @@ void FaultJudge::Observe(const FaultInjector& injector, const PlantTruth& truth,
         driving = driving || (sent_enable_[static_cast<size_t>(i)] &&
                               std::fabs(sent_torque_Nm_[static_cast<size_t>(i)]) > 1.0);
       }
-      if ((driving && reaction_ != kHoldReaction) || phase == 1) ++resume_periods_;
+      // (the statement comes with the next TELEMETRY_STATE, up to 20 ms after the EMCY)
+      const double period_s = static_cast<double>(scenario_.control_period_us) * 1e-6;
+      const bool stating = t <= detected_t_s_ + kTelemetryStateS + period_s;
+      if ((driving && reaction_ != kHoldReaction && !stating) || phase == 1) ++resume_periods_;
     } else if (phase >= 0 && phase != last_phase_ && last_phase_ >= 0) {
       // on his feet: a hold takes no transition (start-only faults: no new rise);
       // seating (4) may finish into sitting (0); a rise the firmware states it goes on with

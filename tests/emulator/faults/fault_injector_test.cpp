@@ -518,7 +518,8 @@ double ResumePeriods(int stated, bool rise) {
     const int phase = rise && k >= 1000 ? 1 : 0;
     inj.Update(truth.t_us, truth, phase);
     if (k == 512) judge.ObserveFaultBits(0.512, 0x100);  // bit 8: the shoe silent
-    judge.ObserveReaction(k < 512 ? 0 : stated);
+    // (stated with the next TELEMETRY_STATE, 15 ms after the fault's EMCY)
+    judge.ObserveReaction(k < 527 ? 0 : stated);
     for (int side = 0; side < 2; ++side) {
       judge.ObserveCommand(side, {0.0, 41.0, 2.0}, {true, true, true});
     }
