@@ -476,12 +476,15 @@ TEST_P(ProcessTest, SilenceOfTheSyncProducerGivesSafeStateAndExitOne) {
   const std::string err = fw_->Stderr();
   EXPECT_NE(err.find("no SYNC for 100 ms"), std::string::npos) << err;
   // THEN its last period saw every node stale: the core latched the unit timeout and,
-  // seated, switched every unit off; the emergency said so
+  // seated, held him (phase 0's safe state, docs/safety.md: every unit silent at once is the
+  // link, so none is switched off; the knees keep cancelling the spring, and the units'
+  // own watchdog holds that once the commands stop); the emergency said so
   EXPECT_EQ(suit.LateCommands(), 2);
   EXPECT_TRUE(suit.HeardEmergency());
   EXPECT_NE(suit.LastEmergencyFaults() & kFaultUnitTimeout, 0U);
+  EXPECT_NE(err.find("reaction hold"), std::string::npos) << err;
   for (int side = 0; side < kNumSides; ++side) {
-    for (int j = 0; j < kJointsPerLeg; ++j) EXPECT_FALSE(suit.LastCommand(side).enable[j]);
+    EXPECT_TRUE(suit.LastCommand(side).enable[kKnee]) << side;
   }
 }
 
