@@ -153,8 +153,9 @@ TEST_F(FaultRun, ANominalRunRaisesNoFaultCode) {
   EXPECT_GT(MaxCommandAfter("nominal", 0.5), 10.0);
 }
 
-TEST_F(FaultRun, AnOpenPotIsDetectedInTwoPeriodsAndEveryUnitGoesOff) {
-  // safety.md bit 3 (pot range): 2 consecutive samples -> 2 periods; phase 0: all off
+TEST_F(FaultRun, AnOpenPotIsDetectedInTwoPeriodsAndHeIsHeldSeated) {
+  // safety.md bit 3 (pot range): 2 consecutive samples -> 2 periods; phase 0: held seated
+  // (phase 0's safe state: the lost knee angle rebuilt from the pot chains)
   nlohmann::json s = Run("s5", {"id=S5,mode=open,target=knee_l,at_s=0.5"});
   ASSERT_TRUE(s.is_object());
   nlohmann::json f = s["faults"][0];
@@ -165,8 +166,9 @@ TEST_F(FaultRun, AnOpenPotIsDetectedInTwoPeriodsAndEveryUnitGoesOff) {
   EXPECT_TRUE(VerdictPasses(s, "fault_detected:S5@knee_l"));
   EXPECT_TRUE(VerdictPasses(s, "no_automatic_resume"));
   EXPECT_TRUE(VerdictPasses(s, "no_false_start"));
-  // every unit's command is 0 from the period after the detection on
-  EXPECT_EQ(MaxCommandAfter("s5", f["t_detected"].get<double>() + 0.002), 0.0);
+  // the knees go on cancelling the spring (41 N m at 90 deg) after the detection (all off
+  // let it straighten them: docs/safety.md, "Phase 0's safe state")
+  EXPECT_GT(MaxCommandAfter("s5", f["t_detected"].get<double>() + 0.002), 30.0);
 }
 
 TEST_F(FaultRun, ASilentShoeAndAnEstopAreSeenWithinTheirTimes) {
@@ -179,7 +181,9 @@ TEST_F(FaultRun, ASilentShoeAndAnEstopAreSeenWithinTheirTimes) {
   EXPECT_LE(s["faults"][1]["detection_latency_s"].get<double>(), 0.003);
   EXPECT_TRUE(VerdictPasses(s, "fault_detected:B2@shoe_r"));
   EXPECT_TRUE(VerdictPasses(s, "fault_detected:W3@estop"));
-  EXPECT_EQ(MaxCommandAfter("b2w3", 0.52), 0.0);
+  // held seated: the knees still cancel the spring (phase 0's safe state)
+  EXPECT_GT(MaxCommandAfter("b2w3", 0.52), 30.0);
+  EXPECT_TRUE(VerdictPasses(s, "no_automatic_resume"));
 }
 
 TEST_F(FaultRun, AnUnsupportedFaultIsRefusedBeforeTheRun) {
