@@ -2,7 +2,7 @@
 // End to end: `halemu run --fault` and `halemu campaign` against the real hal-firmware over
 // the userspace bus. Each catalogue fault below is applied seated (phase 0) and the
 // firmware's reaction is checked from summary.json and trace.csv against docs/safety.md
-// (detected within the row's time, every unit off, latched); a fault the emulator cannot
+// (detected within the row's time, held seated, latched); a fault the emulator cannot
 // apply is refused before the run; one seed replays bit for bit; shards add up.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
