@@ -272,6 +272,9 @@ const ParamField kFields[] = {
     HALEMU_PARAM_FIELD(rise_fault_link_wait_max_us),
     HALEMU_PARAM_FIELD(rise_fault_link_finishes),
     HALEMU_PARAM_FIELD(rise_finish_link_min_height_fraction),
+    HALEMU_PARAM_FIELD(seated_fault_hold),
+    HALEMU_PARAM_FIELD(seated_runaway_needs_unit_torque),
+    HALEMU_PARAM_FIELD(trunk_align_timeout_at_rest),
 };
 #undef HALEMU_PARAM_FIELD
 

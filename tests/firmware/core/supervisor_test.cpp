@@ -60,6 +60,28 @@ void ExpectAllOff(const Outputs& out) {
   }
 }
 
+/// Phase 0's safe state (docs/safety.md, "Phase 0's safe state"): HOLD stated; the joints in
+/// off_mask disabled at 0 N m; every other knee enabled cancelling the spring (its command
+/// within the seated hold's bound of the spring model's opposite at its angle), the hips and
+/// ankles enabled once the seated hold has begun.
+void ExpectSeatedHoldWithOnly(Rig& rig, uint8_t off_mask) {
+  const Params& p = rig.params();
+  EXPECT_EQ(rig.tm().reaction, Reaction::kHold);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const bool off = (off_mask & (1U << j)) != 0;
+    if (off) {
+      EXPECT_FALSE(rig.last().enable[j]) << "joint " << j;
+      EXPECT_EQ(rig.last().torque_cmd_Nm[j], 0.0F) << "joint " << j;
+    } else if (j % kJointsPerLeg == kKnee) {
+      EXPECT_TRUE(rig.last().enable[j]) << "joint " << j;
+      const float cancel = -KneeSpringTorque(p, rig.tm().joint_angle_rad[j]);
+      EXPECT_NEAR(rig.last().torque_cmd_Nm[j], cancel, p.seated_hold_max_Nm[kKnee] + 0.01F) << j;
+    } else {
+      EXPECT_EQ(rig.last().enable[j], rig.state().seated_hold.active) << "joint " << j;
+    }
+  }
+}
+
 void ExpectHoldWithOnly(const Rig& rig, uint8_t off_mask, Reaction reaction = Reaction::kHold) {
   EXPECT_EQ(rig.tm().reaction, reaction);
   for (int j = 0; j < kNumJoints; ++j) {
@@ -73,8 +95,20 @@ class StandingSupervisor : public ::testing::Test {
   Rig rig;
 };
 
-TEST(SeatedSupervisor, EmergencyStopTurnsTorqueOffInTheSamePeriod) {
+TEST(SeatedSupervisor, EmergencyStopHoldsHimSeatedInTheSamePeriod) {
   Rig rig;
+  rig.Run(1500);
+  ASSERT_TRUE(rig.state().seated_hold.active);
+  rig.scene().estop = true;
+  rig.Step();
+  EXPECT_NE(rig.tm().fault_bits & kFaultEstop, 0U);
+  ExpectSeatedHoldWithOnly(rig, 0);
+}
+
+TEST(SeatedSupervisor, WithoutTheSeatedFaultHoldAnEmergencyStopTurnsTorqueOff) {
+  Params p = DefaultParams();
+  p.seated_fault_hold = false;
+  Rig rig(p);
   rig.Run(500);
   rig.scene().estop = true;
   rig.Step();
@@ -128,14 +162,16 @@ TEST_F(StandingSupervisor, SilentPowerUnitIsDetectedAndOnlyThatJointIsSwitchedOf
   EXPECT_EQ(rig.tm().joint_angle_rad[kKneeR], rig.tm().joint_angle_rad[JointIndex(kLeft, kKnee)]);
 }
 
-TEST(SeatedSupervisor, OpenPotIsDetectedWithinTwoPeriodsAndTorqueGoesOff) {
+TEST(SeatedSupervisor, OpenPotIsDetectedWithinTwoPeriodsAndItsKneeHoldsOnTheRebuiltAngle) {
   Rig rig;
   rig.Run(500);
-  const int n = PeriodsUntil(rig, kFaultPotRange, 50,
-                             [](Inputs& in) { in.power_unit[kKneeR].pot_counts = 0; }, false);
+  const auto open = [](Inputs& in) { in.power_unit[kKneeR].pot_counts = 0; };
+  const int n = PeriodsUntil(rig, kFaultPotRange, 50, open, false);
   EXPECT_GT(n, 0);
   EXPECT_LE(n, 2);
-  ExpectAllOff(rig.last());
+  // its angle from the pot chains (the test below): its unit goes on cancelling the spring
+  rig.Run(200, nullptr, open);
+  ExpectSeatedHoldWithOnly(rig, 0);
 }
 
 TEST_F(StandingSupervisor, AngleOffsetStepIsRejectedAndTheJointKeepsWorkingOnItsTwin) {
@@ -276,6 +312,56 @@ TEST(StandingRunaway, AJointPushedFastAgainstItsUnitIsARunawayOnlyByDefault) {
       EXPECT_FALSE(rig.last().enable[kHipL]);
     }
   }
+}
+
+/// Seated, the left hip swung forward at 5 rad/s for 60 periods (3.45 counts per period: no
+/// jump), as his own trunk swings it through the free hip when he leans to convey a
+/// stand-up; `unit_Nm` is what the hip's unit then delivers (its current): NaN for what it
+/// was told (the rig's current, the seated hold's 0 on the hip). Returns the periods until
+/// bit 5, or -1.
+int SeatedHipSwing(Rig& rig, float unit_Nm) {
+  double extra_counts = 0.0;
+  return PeriodsUntil(rig, kFaultJointSpeed, 60, [&](Inputs& in) {
+    extra_counts += 5.0e-3 / 1.4490e-3;
+    in.power_unit[kHipL].pot_counts =
+        static_cast<uint16_t>(in.power_unit[kHipL].pot_counts + std::lround(extra_counts));
+    if (!std::isnan(unit_Nm)) in.power_unit[kHipL].current_A = unit_Nm / 7.0F;
+  }, false);
+}
+
+TEST(SeatedRunaway, HisTrunkSwingingTheFreeHipIsNoRunaway) {
+  // the unit gives what it is told (0 N m on the hip): the motion is his, not the unit's;
+  // no fault for three times the detection time of a runaway at that speed
+  Rig rig;
+  rig.Run(1500);
+  ASSERT_TRUE(rig.state().seated_hold.active);
+  EXPECT_EQ(SeatedHipSwing(rig, std::nanf("")), -1);
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_GT(rig.tm().joint_speed_rad_s[kHipL], DefaultParams().joint_speed_limit_rad_s);
+}
+
+TEST(SeatedRunaway, TheHipsUnitDrivingTheSameSwingIsARunawayInTheStandingTime) {
+  // the same swing with the unit's full 70 N m behind it (its current: A1): bit 5 within the
+  // standing runaway's detection time, that unit off, the others holding him seated
+  Rig rig;
+  rig.Run(1500);
+  const int n = SeatedHipSwing(rig, 70.0F);
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, 15 + Periods(DefaultParams().speed_debounce_us));
+  rig.Step();
+  ExpectSeatedHoldWithOnly(rig, 1U << kHipL);
+}
+
+TEST(SeatedRunaway, WithoutTheUnitTorqueRuleHisSwingTripsTheSpeedCheck) {
+  // seated_runaway_needs_unit_torque off: the check of every phase (any joint faster than
+  // 3 rad/s), which latched bit 5 in 22 of 50 population wearers' leans
+  Params p = DefaultParams();
+  p.seated_runaway_needs_unit_torque = false;
+  Rig rig(p);
+  rig.Run(1500);
+  const int n = SeatedHipSwing(rig, std::nanf(""));
+  ASSERT_GT(n, 0);
+  EXPECT_LE(n, 15 + Periods(p.speed_debounce_us));
 }
 
 TEST_F(StandingSupervisor, UnitIgnoringItsCommandIsDetectedByTheCurrent) {
@@ -426,7 +512,7 @@ TEST(SeatedSupervisor, SaturatedPadIsDetectedAndNoTransferCanStart) {
   const int n = PeriodsUntil(rig, kFaultFrfRange, 50, stuck, false);
   ASSERT_GT(n, 0);
   EXPECT_LE(n, Periods(DefaultParams().frf_range_debounce_us) + 1);
-  ExpectAllOff(rig.last());
+  ExpectSeatedHoldWithOnly(rig, 0);
   rig.scene() = LeanScene();
   rig.Run(5000, nullptr, stuck);
   EXPECT_EQ(rig.phase(), Phase::kSitting);
@@ -475,7 +561,7 @@ TEST(SeatedSupervisor, AccelerometerBiasCannotStartATransferAndIsFlagged) {
   const double tau = DefaultParams().trunk_time_constant_s;
   const double reach_s = -tau * std::log(1.0 - 0.21 / std::atan(0.3));
   EXPECT_LE(n, static_cast<int>((reach_s + 0.5 + 0.2) * 1000.0));
-  ExpectAllOff(rig.last());
+  ExpectSeatedHoldWithOnly(rig, 0);
 }
 
 TEST_F(StandingSupervisor, LostAccelerometerOnlyBlocksTheNextStart) {
@@ -809,8 +895,8 @@ TEST(TrunkConsistency, AMountingOffsetOf20DegIsFlaggedAfterTheAlignmentAndTheDeb
     ASSERT_GT(n, 0);
     EXPECT_NEAR(n, expected, 1);
     EXPECT_NEAR(rig.state().trunk.bias_rad, offset_rad, 0.01);
-    // a start-only fault: seated nothing may start, standing he is not stopped
-    EXPECT_EQ(rig.tm().reaction, standing ? Reaction::kInhibitStart : Reaction::kTorqueOff);
+    // a start-only fault: seated nothing may start (he is held), standing he is not stopped
+    EXPECT_EQ(rig.tm().reaction, standing ? Reaction::kInhibitStart : Reaction::kHold);
   }
 }
 
@@ -818,9 +904,12 @@ TEST(TrunkConsistency, AnAlignmentThatNeverCompletesIsAFaultAfterTheTimeout) {
   // seated, the accelerometer never at rest: its pitch alternates by twice the allowed
   // spread from sample to sample (within the magnitude gate), so no window can complete;
   // he leans to stand meanwhile: no start without an aligned trunk (1'), and after
-  // trunk_align_timeout_s of sitting the trunk check fails (bit 13), start inhibited
-  const Params p = DefaultParams();
-  Rig rig;
+  // trunk_align_timeout_s of sitting the trunk check fails (bit 13), start inhibited. (All
+  // the time seated counts here, moving or not: trunk_align_timeout_at_rest off; the
+  // default's rule in the two tests below)
+  Params p = DefaultParams();
+  p.trunk_align_timeout_at_rest = false;
+  Rig rig(p);
   int period = 0;
   const auto shaking = [&](Inputs& in) {
     const double pitch = (period % 2 == 0 ? 1.0 : -1.0) * p.trunk_align_spread_max_rad;
@@ -837,8 +926,73 @@ TEST(TrunkConsistency, AnAlignmentThatNeverCompletesIsAFaultAfterTheTimeout) {
   // counted from power-up (the first 1500 periods), to within the float sum of the periods
   const int expected = static_cast<int>(std::lround(p.trunk_align_timeout_s * 1e3));
   EXPECT_NEAR(1500 + n, expected, 2);
-  EXPECT_EQ(rig.tm().reaction, Reaction::kTorqueOff);
-  ExpectAllOff(rig.last());
+  ExpectSeatedHoldWithOnly(rig, 0);
+}
+
+TEST(TrunkConsistency, TheAlignmentTimeoutCountsTheTimeThePotsAreAtRest) {
+  // the same shaking accelerometer, the body still from power-up: the pots are at rest once
+  // their chain has stayed within trunk_align_pots_spread_max_rad for trunk_align_window_s,
+  // and from then on the time counts: bit 13 at window + timeout from power-up
+  const Params p = DefaultParams();
+  ASSERT_TRUE(p.trunk_align_timeout_at_rest);
+  Rig rig;
+  int period = 0;
+  const auto shaking = [&](Inputs& in) {
+    const double pitch = (period % 2 == 0 ? 1.0 : -1.0) * p.trunk_align_spread_max_rad;
+    SetAccel(in, pitch, 9.81);
+    ++period;
+  };
+  const int n = PeriodsUntil(rig, kFaultTrunkConsistency, 7000, shaking, false);
+  ASSERT_GT(n, 0);
+  const int expected =
+      static_cast<int>(std::lround((p.trunk_align_window_s + p.trunk_align_timeout_s) * 1e3));
+  EXPECT_NEAR(n, expected, 2);
+  ExpectSeatedHoldWithOnly(rig, 0);
+}
+
+/// Seated, his trunk swaying from power-up: the hips' target alternates by 0.12 rad every
+/// 100 ms, so the body (1.5 rad/s) is never still for the 0.3 s an alignment needs.
+void Sway(Rig& r, int* period) {
+  const double base = SeatedScene().angle_rad[kHipL];
+  const double hip = base + ((*period / 100) % 2 == 0 ? 0.06 : -0.06);
+  for (int side = 0; side < kNumSides; ++side) r.scene().angle_rad[JointIndex(side, kHip)] = hip;
+  ++*period;
+}
+
+TEST(TrunkConsistency, AWearerWhoKeepsSwayingIsNoFaultAndAlignsOnceHeRests) {
+  // a healthy accelerometer: 10 s of sway (twice the timeout) raise no fault; the trunk is
+  // not aligned (no start: (1')); sitting still, it aligns within a window
+  const Params p = DefaultParams();
+  Rig rig;
+  int period = 0;
+  rig.Run(10000, [&](Rig& r) { Sway(r, &period); });
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+  EXPECT_FALSE(rig.state().trunk.primed);
+  rig.scene() = SeatedScene();
+  rig.Run(static_cast<int>(p.trunk_align_window_s * 1e3) + 200);
+  EXPECT_TRUE(rig.state().trunk.primed);
+  EXPECT_EQ(rig.tm().fault_bits, 0U);
+}
+
+TEST(TrunkConsistency, WithoutTheRestRuleHisSwayIsAFaultAtTheTimeout) {
+  Params p = DefaultParams();
+  p.trunk_align_timeout_at_rest = false;
+  Rig rig(p);
+  int period = 0;
+  const int n = PeriodsUntil(rig, kFaultTrunkConsistency, 7000, nullptr, false);
+  (void)n;
+  Rig swaying(p);
+  const int m = [&] {
+    for (int i = 1; i <= 7000; ++i) {
+      Sway(swaying, &period);
+      swaying.Step();
+      if ((swaying.tm().fault_bits & kFaultTrunkConsistency) != 0) return i;
+    }
+    return -1;
+  }();
+  EXPECT_EQ(n, -1) << "still and healthy: aligned, no fault";
+  ASSERT_GT(m, 0);
+  EXPECT_NEAR(m, static_cast<int>(std::lround(p.trunk_align_timeout_s * 1e3)), 2);
 }
 
 TEST(SeatedSupervisor, WrongPotDirectionIsRefusedBeforeAnyMotion) {

@@ -525,6 +525,27 @@ struct Params {
   /// 15 % up, a shank went onto the chair and he fell; lowered from + 1.0 s, about 33 % up,
   /// he fell onto it at 0.62-0.75 m/s; each the other way ends standing / seated), [0, 1]
   float rise_finish_link_min_height_fraction = 0.25F;
+
+  // --- phase 0's safe state and its runaway check (session 11; docs/safety.md) ------------
+  /// a fault in phase 0 holds him seated (Reaction::kHold): the knees keep the spring's
+  /// cancellation, the seated hold goes on with its angles frozen, the hips stay free, only
+  /// a unit at fault (or a joint with no angle) is switched off; a failed self-test still
+  /// enables nothing. False: every unit off (TORQUE_OFF), as before session 11; with the
+  /// suit's knee spring that lets the spring straighten his knees off the seat
+  bool seated_fault_hold = true;
+  /// in phase 0 bit 5 (runaway) only with the unit's own torque behind the fast motion (as
+  /// runaway_needs_unit_torque in every phase): a hip the firmware does not drive, swung at
+  /// 3-5 rad/s by his own trunk as he leans to convey a stand-up, is no runaway (22 of 50
+  /// population wearers tripped it; docs/closed-loop-status.md, Session 11). False: any joint
+  /// faster than joint_speed_limit_rad_s, as in the other phases
+  bool seated_runaway_needs_unit_torque = true;
+  /// bit 13's alignment timeout (trunk_align_timeout_s) counts only the time in which the
+  /// pots were at rest (the pot chain within trunk_align_pots_spread_max_rad for
+  /// trunk_align_window_s): a wearer who keeps moving gives the accelerometer no window to
+  /// align in, which is no evidence against it (no start without the alignment either:
+  /// condition (1')). False: all the time seated or standing counts (8 of 32 population
+  /// wearers, always moving in phase 0, latched bit 13 at 5.0 s; Session 11)
+  bool trunk_align_timeout_at_rest = true;
 };
 
 /// The default parameter set (paper's values where it gives them, ours elsewhere).
