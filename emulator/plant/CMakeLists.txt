@@ -19,7 +19,10 @@ add_library(halemu_emu_plant
   src/fault_spec.cpp
   src/scenario.cpp
   src/scenario_patient.cpp
+  src/scenario_bars.cpp
+  src/hand_grip.cpp
   src/plant.cpp
+  src/plant_hands.cpp
   src/wearer_body.cpp
   src/support_polygon.cpp
   src/oracle.cpp

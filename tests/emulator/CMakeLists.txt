@@ -107,6 +107,11 @@ target_compile_options(oracle_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(oracle_test PROPERTIES LABELS emulator)
 
 # The 3-D oracle: support polygon and fall to the side on hand-built geometries (issue 18)
+add_executable(plant_hands_test plant_hands_test.cpp)
+target_link_libraries(plant_hands_test PRIVATE halemu_emu_plant GTest::gtest_main)
+target_compile_options(plant_hands_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(plant_hands_test PROPERTIES LABELS emulator)
+
 add_executable(oracle_3d_test oracle_3d_test.cpp)
 target_link_libraries(oracle_3d_test PRIVATE halemu_emu_plant GTest::gtest_main)
 target_compile_options(oracle_3d_test PRIVATE ${HALEMU_WARNINGS})

@@ -148,6 +148,39 @@ TEST(Oracle3d, ACoMBesideTheFeetWithinTheirAPSpanIsUnsupported) {
   EXPECT_DOUBLE_EQ(op.Summary().com_unsupported_s, 0.0);
 }
 
+TEST(Oracle3d, TheBarsHoldHimOnlyThroughTheHandsThatCarry) {
+  // GIVEN the CoM 15 cm beside his feet, and the patient's wrench asking 160 N up of the
+  // bars (arms), 80 N in each hand: the bars hold him (>= bar_support_N, 100 N)
+  Oracle o(Judged3d(), {-0.35, -0.09, -0.70}, {2.09, 2.36, 0.44});
+  PlantTruth t = Standing3d();
+  t.com_m.y() = 0.15;
+  t.arms.force_z_N = 160.0;
+  t.hand_force_N = {Eigen::Vector3d(0.0, 0.0, 80.0), Eigen::Vector3d(0.0, 0.0, 80.0)};
+  for (int k = 0; k < 200; ++k) {
+    t.t_us += 1000;
+    o.Observe(t, 2);
+  }
+  EXPECT_DOUBLE_EQ(o.Summary().com_unsupported_s, 0.0);
+  // WHEN his left hand lets go (it carries 0 N; the wrench he means is unchanged) for 0.2 s
+  t.hand_force_N[0].setZero();
+  t.hand_grip[0].state = GripState::kReleased;
+  for (int k = 0; k < 200; ++k) {
+    t.t_us += 1000;
+    o.Observe(t, 2);
+  }
+  // THEN the right hand's 80 N alone does not hold him: unsupported, less the debounce
+  EXPECT_NEAR(o.Summary().com_unsupported_s, 0.150, 1.5e-3);
+  // AND a hand pulling back on the front bar counts by its magnitude along x (60 + 45)
+  t.hand_force_N[0] = Eigen::Vector3d(-60.0, 0.0, 0.0);
+  t.hand_force_N[1] = Eigen::Vector3d(0.0, 0.0, 45.0);
+  const double before = o.Summary().com_unsupported_s;
+  for (int k = 0; k < 200; ++k) {
+    t.t_us += 1000;
+    o.Observe(t, 2);
+  }
+  EXPECT_NEAR(o.Summary().com_unsupported_s, before, 1.5e-3);
+}
+
 TEST(Oracle3d, RollingPastTheLimitIsAFallToTheSideOnce) {
   Oracle o(Judged3d(), {-0.35, -0.09, -0.70}, {2.09, 2.36, 0.44});
   PlantTruth t = Standing3d();

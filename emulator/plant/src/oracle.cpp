@@ -277,7 +277,12 @@ void Oracle::Observe(const PlantTruth& truth, int phase, bool lowering) {
   // seat taking him within kSeatCatchDrop_m below where it began, at a landing within the
   // fall threshold, was the seat catching him (its time moves to seat_caught_s, its event
   // becomes com_onto_seat); any other end, or the run's, leaves it counted.
-  const double bars = truth.arms.force_z_N + std::abs(truth.arms.force_x_N);
+  // (the 3-D body: the hands that carry, each its own: a released or reaching hand 0)
+  double bars = truth.arms.force_z_N + std::abs(truth.arms.force_x_N);
+  if (truth.body_3d) {
+    bars = 0.0;
+    for (const Eigen::Vector3d& hand : truth.hand_force_N) bars += hand.z() + std::abs(hand.x());
+  }
   // (the 3-D body: the CoM's ground point outside the polygon of the loaded feet's pads)
   const bool outside = truth.body_3d ? ComOutsideFeet(truth) > 0.0
                                      : std::isnan(truth.support_heel_x_m) ||

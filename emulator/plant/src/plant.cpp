@@ -22,7 +22,7 @@ constexpr double kSettleHoldDamping_Nms_per_rad = 5.0;
 }  // namespace
 
 Plant::Plant(const Scenario& scenario, std::string_view engine)
-    : scenario_(scenario), patient_(scenario.patient, 1.0, 0.0) {
+    : scenario_(scenario), grips_(scenario.bars), patient_(scenario.patient, 1.0, 0.0) {
   // the body (wearer.body: planar or 3d): generated from height and mass, or the URDF
   body_ = LoadWearerBody(scenario_);
   total_mass_kg_ = body_.TotalMass();
@@ -176,6 +176,8 @@ void Plant::Reset(uint64_t seed) {
                           scenario_.start.posture == StartSpec::Posture::kStanding, seed);
   monitor_ = MonitorDisplay{};
   arms_ = ArmWrench{};
+  grips_.Reset();
+  front_bar_N_.fill(Eigen::Vector3d::Zero());
   hoist_ = HoistForce{};
   contacts_ = ContactReport{};
   contacts_.pad_force_N.fill(Eigen::Vector3d::Zero());
@@ -267,6 +269,12 @@ void Plant::Advance() {
   // the patient acts on what he perceives now
   arms_ = StepPatient(Perceive(), period_s);
   if (hooks_) hooks_->OnArmWrench(t_us_, &arms_);
+  // the hands' scheduled grips (the 3-D body; bars.grips): a hand that lets go or reaches
+  // from now on; one that reaches closes on its bar in HoldHandsOnBars
+  if (scenario_.wearer.body == WearerSpec::Body::k3d) {
+    std::array<bool, 2> changed{};
+    grips_.Update(TimeS(), &changed);
+  }
   // physics sub-steps, devices sampled on their own clocks
   period_other_contacts_.clear();
   for (uint64_t n = 0; n < period_us / h_us_; ++n) PhysicsStep(true);
@@ -488,7 +496,20 @@ void Plant::ApplyArms(const Eigen::Isometry3d& X_WR) {
                                  : nullptr);
   // the force at the shoulder point(s) and the pitch couple as two opposite forces
   const Eigen::Vector3d shoulder_W = X_WR * scenario_.patient.shoulder_in_root_m;
+  bool any_held = true;
   if (scenario_.wearer.body == WearerSpec::Body::k3d) {
+    // only a hand closed on its parallel bar carries his share of the wrench (a released or
+    // reaching hand carries nothing; the front bar's force is its own, HoldHandsOnBars)
+    any_held = false;
+    for (int side = 0; side < 2; ++side) {
+      const HandGrip& g = grips_.Hand(side);
+      if (g.state != GripState::kHeld) {
+        hands_[side].setZero();
+      } else {
+        any_held = true;
+        if (g.bar != GripBar::kParallel) hands_[side].setZero();
+      }
+    }
     HoldHandsOnBars(X_WR);
     // the bars' force: the arms as struts from each bar to its own shoulder joint
     for (int side = 0; side < 2; ++side) {
@@ -501,7 +522,8 @@ void Plant::ApplyArms(const Eigen::Isometry3d& X_WR) {
     backend_->AddExternalForce(root_, shoulder_W,
                                Eigen::Vector3d(arms_.force_x_N, 0.0, arms_.force_z_N));
   }
-  if (arms_.moment_y_Nm != 0.0) {
+  // (the trunk couple needs a hand on a bar)
+  if (arms_.moment_y_Nm != 0.0 && any_held) {
     const double f = arms_.moment_y_Nm / (2.0 * kCoupleHalfArm_m);
     const Eigen::Vector3d up(0.0, 0.0, kCoupleHalfArm_m);
     backend_->AddExternalForce(root_, shoulder_W + up, Eigen::Vector3d(f, 0.0, 0.0));
@@ -519,32 +541,12 @@ void Plant::PlaceBody(const BodyState& state) {
                         f.root_position_m).y();
     }
     bar_lateral_N_.fill(0.0);
+    // the front bar: bars.front.x_m ahead of the ankle axes
+    front_bar_x_m_ = 0.5 * (backend_->LinkPose(ankle_link_[0]).translation().x() +
+                            backend_->LinkPose(ankle_link_[1]).translation().x()) +
+                     scenario_.bars.front_x_m;
   } else {
     backend_->SetState(state);
-  }
-}
-
-void Plant::HoldHandsOnBars(const Eigen::Isometry3d& X_WR) {
-  const Eigen::Vector3d v_root = backend_->LinkLinearVelocity(root_);
-  const Eigen::Vector3d w_root = backend_->LinkAngularVelocity(root_);
-  for (int side = 0; side < 2; ++side) {
-    const ArmChain& arm = arms_3d_[side];
-    if (arm.upper < 0) continue;
-    const Eigen::Vector3d shoulder_W = X_WR * arm.shoulder_in_root_m;
-    const Eigen::Isometry3d X_WF = backend_->LinkPose(arm.fore);
-    const Eigen::Vector3d hand_W = X_WF * arm.hand_in_fore_m;
-    const Eigen::Vector3d v_hand = backend_->LinkLinearVelocity(arm.fore) +
-                                   backend_->LinkAngularVelocity(arm.fore).cross(
-                                       hand_W - X_WF.translation());
-    const Eigen::Vector3d v_shoulder = v_root + w_root.cross(shoulder_W - X_WR.translation());
-    const Eigen::Vector3d to_grip = BarGripPoint(arm, shoulder_W, bar_y_m_[side], grip_) - hand_W;
-    // x, z: his arm holding its posture (relative to the shoulder); y: the fixed bar
-    Eigen::Vector3d v = v_hand - v_shoulder;
-    v.y() = v_hand.y();
-    const Eigen::Vector3d f = grip_.stiffness_N_per_m * to_grip - grip_.damping_Ns_per_m * v;
-    backend_->AddExternalForce(arm.fore, hand_W, f);
-    backend_->AddExternalForce(root_, shoulder_W, Eigen::Vector3d(-f.x(), 0.0, -f.z()));
-    bar_lateral_N_[side] = f.y();
   }
 }
 
@@ -566,7 +568,32 @@ void Plant::UpdateLateralTruth() {
   tr.pelvis_yaw_rad = roll_yaw.y();
   tr.hand_force_N = hands_;
   if (tr.body_3d) {
-    for (int side = 0; side < 2; ++side) tr.hand_force_N[side].y() = bar_lateral_N_[side];
+    // what each hand carries (hand_grip.hpp), and the bars' wrench as applied: the shares of
+    // the hands on their parallel bars
+    const Eigen::Isometry3d X_WR = backend_->LinkPose(root_);
+    tr.arms.force_x_N = 0.0;
+    tr.arms.force_z_N = 0.0;
+    bool any_held = false;
+    for (int side = 0; side < 2; ++side) {
+      const HandGrip& g = grips_.Hand(side);
+      tr.hand_grip[side] = g;
+      if (g.state == GripState::kHeld && g.bar == GripBar::kFront) {
+        tr.hand_force_N[side] = front_bar_N_[side];
+      } else {
+        tr.hand_force_N[side].y() = g.state == GripState::kHeld ? bar_lateral_N_[side] : 0.0;
+      }
+      any_held = any_held || g.state == GripState::kHeld;
+      tr.arms.force_x_N += hands_[side].x();
+      tr.arms.force_z_N += hands_[side].z();
+      const ArmChain& arm = arms_3d_[side];
+      tr.hand_force_at_m[side] =
+          g.bar == GripBar::kFront
+              ? X_WR * arm.shoulder_in_root_m
+              : X_WR * (scenario_.patient.shoulder_in_root_m +
+                        Eigen::Vector3d(0.0, shoulder_y_m_[side], 0.0));
+      if (arm.fore >= 0) tr.hand_m[side] = backend_->LinkPose(arm.fore) * arm.hand_in_fore_m;
+    }
+    if (!any_held) tr.arms.moment_y_Nm = 0.0;
   }
   tr.passive_joint_q_rad.fill(0.0);
   if (tr.body_3d) {

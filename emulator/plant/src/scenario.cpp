@@ -556,6 +556,7 @@ Scenario ParseRoot(const Source& src, const YAML::Node& doc) {
     d.Done();
   }
   ParsePatient(src, root.Sub("patient"), &sc.patient);
+  ParseBars(src, root.Sub("bars"), sc.wearer.body == WearerSpec::Body::k3d, &sc.bars);
   {
     StrictMap h = root.Sub("hoist");
     HoistParams& hp = sc.hoist;

@@ -243,4 +243,8 @@ class StrictMap {
 /// The `patient` section (docs/scenarios.md, "patient"): scenario_patient.cpp.
 void ParsePatient(const Source& src, StrictMap m, PatientParams* p);
 
+/// The `bars` section (docs/scenarios.md, "bars"): scenario_bars.cpp. Grip steps need the
+/// 3-D body (body_3d).
+void ParseBars(const Source& src, StrictMap m, bool body_3d, BarsSpec* b);
+
 }  // namespace halemu::emu::scenario_yaml

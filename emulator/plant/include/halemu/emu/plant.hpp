@@ -90,8 +90,16 @@ struct PlantTruth {
   double y_cop_meas_m = 0.0;
   double pelvis_roll_rad = 0.0;  ///< root roll (RollYaw): positive raises his left side
   double pelvis_yaw_rad = 0.0;   ///< root yaw: positive turns him to his left
-  /// Each bar's force on him, left 0, right 1 (their sum is `arms`' force), world, N
+  /// Each bar's force on him, left 0, right 1 (their sum is `arms`' force), world, N; 0 for
+  /// a hand that is released or reaching (hand_grip.hpp)
   std::array<Eigen::Vector3d, 2> hand_force_N{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  /// The 3-D body: each hand's grip (state, bar)
+  std::array<HandGrip, 2> hand_grip{};
+  /// The 3-D body: where each hand's force acts, world: its shoulder joint (x and z of a
+  /// parallel bar, all of the front bar's; the arm as a strut), and the hand centre (the
+  /// parallel bar's y)
+  std::array<Eigen::Vector3d, 2> hand_force_at_m{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> hand_m{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   /// The traced passive joints' angles, index name * 2 + side (kTracedPassiveNames), rad;
   /// 0 where the body has no such joint
   std::array<double, 2 * kNumTracedPassive> passive_joint_q_rad{};
@@ -172,6 +180,8 @@ class Plant {
   /// The spasm bursts of this run (scripted + drawn from the seed).
   const std::vector<SpasmBurst>& Spasms() const { return spasms_; }
   const Patient& GetPatient() const { return patient_; }
+  /// The 3-D body's hands: what each does now.
+  const GripSchedule& Grips() const { return grips_; }
   /// The feedback patient (patient.model: feedback; idle otherwise).
   const FeedbackPatient& GetFeedbackPatient() const { return feedback_patient_; }
   /// The engine (tests; stepping it directly bypasses the plant).
@@ -187,7 +197,9 @@ class Plant {
   /// Teleports the body to the initial state: the planar body as it is, the 3-D body with
   /// its hands on the bars (ArmsOnBars).
   void PlaceBody(const BodyState& state);
-  /// The 3-D body: each hand held on its bar (BarGrip: hand-shoulder spring, no net force).
+  /// The 3-D body: each hand held on its bar (BarGrip: hand-shoulder spring, no net force
+  /// on a parallel bar, the bar's own force on the front bar), reaching for one, or open
+  /// (plant_hands.cpp).
   void HoldHandsOnBars(const Eigen::Isometry3d& X_WR);
   /// The medio-lateral part of the truth (after UpdateTruth's sagittal part).
   void UpdateLateralTruth();
@@ -216,6 +228,14 @@ class Plant {
   BarGrip grip_;                          ///< 3-D body: how the hands stay on the bars
   std::array<double, 2> bar_y_m_{};       ///< 3-D body: each bar's y, world
   std::array<double, 2> bar_lateral_N_{};  ///< 3-D body: each bar's y force on him, this step
+  GripSchedule grips_{BarsSpec{}};         ///< 3-D body: what each hand does (scenario bars)
+  double front_bar_x_m_ = 0.0;             ///< 3-D body: the front bar's world x
+  /// 3-D body, a hand on the front bar: the bar's point it closed on, and the locked arm
+  /// (shoulder to hand, world) it holds there
+  std::array<Eigen::Vector3d, 2> front_grip_m_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> front_arm_m_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  /// 3-D body: each front-bar hand's force on him this step (at its shoulder), N
+  std::array<Eigen::Vector3d, 2> front_bar_N_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   // models
   PassiveLegParams passive_;
   std::array<PowerUnit, kNumJoints> units_;

@@ -11,6 +11,7 @@
 
 #include "halemu/emu/accelerometer.hpp"
 #include "halemu/emu/fault_spec.hpp"
+#include "halemu/emu/hand_grip.hpp"
 #include "halemu/emu/hoist.hpp"
 #include "halemu/emu/passive_legs.hpp"
 #include "halemu/emu/patient.hpp"
@@ -140,6 +141,7 @@ struct Scenario {
   StartSpec start;
   DevicesSpec devices;
   PatientParams patient;
+  BarsSpec bars;  ///< the front bar and the 3-D hands' grip schedule (hand_grip.hpp)
   HoistParams hoist;
   FirmwareSpec firmware;
   std::vector<FaultSpec> faults;  ///< faults to inject (docs/faults.md), checked applicable
