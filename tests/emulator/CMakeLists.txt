@@ -112,6 +112,11 @@ target_link_libraries(plant_hands_test PRIVATE halemu_emu_plant GTest::gtest_mai
 target_compile_options(plant_hands_test PRIVATE ${HALEMU_WARNINGS})
 gtest_discover_tests(plant_hands_test PROPERTIES LABELS emulator)
 
+add_executable(plant_asymmetric_test plant_asymmetric_test.cpp)
+target_link_libraries(plant_asymmetric_test PRIVATE halemu_emu_plant GTest::gtest_main)
+target_compile_options(plant_asymmetric_test PRIVATE ${HALEMU_WARNINGS})
+gtest_discover_tests(plant_asymmetric_test PROPERTIES LABELS emulator)
+
 add_executable(oracle_3d_test oracle_3d_test.cpp)
 target_link_libraries(oracle_3d_test PRIVATE halemu_emu_plant GTest::gtest_main)
 target_compile_options(oracle_3d_test PRIVATE ${HALEMU_WARNINGS})

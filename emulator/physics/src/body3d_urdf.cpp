@@ -115,6 +115,8 @@ std::string BuildBody3dUrdf(const Body3dParams& p3) {
   }
   RequireRange("shoulder_half_width_m", p3.shoulder_half_width_m, 0.05, 0.4);
   RequireRange("hip_hinge_mass_kg", p3.hip_hinge_mass_kg, 0.01, 2.0);
+  RequireRange("leg_mass_scale[0]", p3.leg_mass_scale[0], 0.5, 2.0);
+  RequireRange("leg_mass_scale[1]", p3.leg_mass_scale[1], 0.5, 2.0);
   if (p.thigh_suit.empty() || p.foot_suit.empty()) {
     throw std::invalid_argument(
         "Body3dParams.base: thigh_suit and foot_suit need their power unit first (hip_unit, "
@@ -165,6 +167,9 @@ std::string BuildBody3dUrdf(const Body3dParams& p3) {
     const std::string sfx = side == 0 ? "_l" : "_r";
     const double lat = side == 0 ? 1.0 : -1.0;  // +y is lateral for the left side
     const double y = lat * p.hip_half_width_m;
+    // this side's leg segments (an asymmetric wearer: leg_mass_scale)
+    BodyParams leg = p;
+    leg.mass_kg = p.mass_kg * p3.leg_mass_scale[static_cast<std::size_t>(side)];
 
     // hip: flexion (actuated, pelvis-fixed axis) -> ab/adduction -> rotation (passive)
     AddLink(robot, "hip_flex" + sfx);  // mass: the hip power unit (fixed child)
@@ -177,18 +182,18 @@ std::string BuildBody3dUrdf(const Body3dParams& p3) {
     AddInertial(hinge, hinge_block);
     AddVisual(hinge, "hip_hinge" + sfx, Eigen::Vector3d::Zero(), Sphere(r_hinge), "unit");
 
-    AddThighLink(robot, sfx, p);
+    AddThighLink(robot, sfx, leg);
     for (size_t i = 1; i < p.thigh_suit.size(); ++i) {
       AddSuitPart(robot, p.thigh_suit[i], "thigh" + sfx, sfx, false);
     }
 
-    AddShankLink(robot, sfx, p);
+    AddShankLink(robot, sfx, leg);
     for (const SuitPart& part : p.shank_suit) AddSuitPart(robot, part, "shank" + sfx, sfx, false);
 
     // ankle: plantar/dorsiflexion (actuated) -> talus -> subtalar inversion (passive) -> foot
     AddLink(robot, "talus" + sfx);  // mass: the ankle power unit (fixed child)
     AddSuitPart(robot, p.foot_suit.front(), "talus" + sfx, sfx, false);
-    AddFootLink(robot, sfx, p,
+    AddFootLink(robot, sfx, leg,
                 {lat * p3.pad_lateral_m[0], lat * p3.pad_lateral_m[1], lat * p3.pad_lateral_m[2]});
     for (size_t i = 1; i < p.foot_suit.size(); ++i) {
       AddSuitPart(robot, p.foot_suit[i], "foot" + sfx, sfx, false);

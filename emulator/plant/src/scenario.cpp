@@ -136,6 +136,16 @@ void ParseWearer(const Source& src, StrictMap m, WearerSpec* w) {
   w->height_m = m.Number("height_m", w->height_m, 1.2, 2.2, "m");
   w->mass_kg = m.Number("mass_kg", w->mass_kg, 30.0, 150.0, "kg");
   w->urdf_path = ResolvePath(src, m, "urdf");
+  if (m.Has("leg_mass_scale")) {
+    StrictMap a = m.Sub("leg_mass_scale");
+    if (w->body != WearerSpec::Body::k3d || !w->urdf_path.empty()) {
+      Fail(src, a.Mark(), m.Key("leg_mass_scale"),
+           "an asymmetric wearer is the generated 3-D body's (wearer.body: 3d, no urdf)");
+    }
+    w->leg_mass_scale[0] = a.Number("left", 1.0, 0.5, 2.0, "(factor)");
+    w->leg_mass_scale[1] = a.Number("right", 1.0, 0.5, 2.0, "(factor)");
+    a.Done();
+  }
   // passive joints
   {
     StrictMap p = m.Sub("passive");

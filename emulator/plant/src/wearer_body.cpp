@@ -32,8 +32,9 @@ BodyModel LoadWearerBody(const Scenario& scenario) {
   const WearerSpec& w = scenario.wearer;
   if (w.body == WearerSpec::Body::k3d) {
     if (!w.urdf_path.empty()) return LoadBody3dModel(ReadUrdfText(w.urdf_path), w.urdf_path);
-    return LoadBody3dModel(BuildBody3dUrdf(WearerBody3dParams(w.height_m, w.mass_kg)),
-                           scenario.source + " (generated 3-D body)");
+    Body3dParams params = WearerBody3dParams(w.height_m, w.mass_kg);
+    params.leg_mass_scale = w.leg_mass_scale;
+    return LoadBody3dModel(BuildBody3dUrdf(params), scenario.source + " (generated 3-D body)");
   }
   if (!w.urdf_path.empty()) return LoadBodyModelFile(w.urdf_path);
   return LoadBodyModel(BuildBodyUrdf(WearerBodyParams(w.height_m, w.mass_kg)),

@@ -44,6 +44,9 @@ struct Body3dParams {
   /// Mass of the hinge hardware between the hip's ab/adduction and rotation axes (the cuff
   /// hinge), kg: the intermediate link of a 3-axis hip needs one.
   double hip_hinge_mass_kg = 0.1;
+  /// An asymmetric wearer: per side (left 0, right 1) a factor on the leg's de Leva
+  /// segment masses (thigh, shank, foot; not the suit's parts), [0.5, 2].
+  std::array<double, 2> leg_mass_scale{1.0, 1.0};
 };
 
 /// The 3-D parameters for a wearer of this stature and mass: base = WearerBodyParams, the

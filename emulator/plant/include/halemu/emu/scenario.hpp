@@ -38,6 +38,9 @@ struct WearerSpec {
   Body body = Body::kPlanar;
   double height_m = 1.60;    ///< 1.2 .. 2.2
   double mass_kg = 68.0;     ///< without the suit, 30 .. 150
+  /// The 3-D body only: per side (left 0, right 1) a factor on the leg segments' masses
+  /// (`wearer.leg_mass_scale: {left, right}`), 0.5 .. 2 (an asymmetric wearer)
+  std::array<double, 2> leg_mass_scale{1.0, 1.0};
   std::string urdf_path;     ///< optional: a body URDF file instead (absolute path after load)
   PassiveLegParams passive;  ///< end stops replaced by the body model's joint limits
   std::vector<SpasmBurst> spasms;
