@@ -4,7 +4,7 @@
 // The page embeds that object as JSON in <script id="halemu-data">; this bundle renders it.
 import {
   timeChart, xyChart, verdictTable, eventTable, phaseLegend, connectGroup, pairs, allCharts,
-  phaseName, echarts, section,
+  phaseName, echarts, section, dataTable,
 } from './plots.js';
 import { FAULT_NAMES } from './faults.js';
 import './style.css';
@@ -159,6 +159,30 @@ export function renderRunReport(root, data) {
     copSeries[1].limitLabel = 'pass range';
   }
   add(cop, { title: 'COP A-P, % of the support polygon', yName: '%', series: copSeries, bands, yMin: -20, yMax: 120, digits: 1 });
+  // the M-L COP beside it (issue 18): from the mid-point of the ankle axes, his left positive
+  const yTrue = column(data, 'y_cop_true');
+  if (hasData(yTrue)) {
+    const mlSeries = [
+      { name: 'from the FRF readings', data: pairs(t, column(data, 'y_cop_meas'), 1000), color: '#d62728' },
+      { name: 'true', data: pairs(t, yTrue, 1000), color: '#333' },
+    ];
+    if (m.foot_y_m) {
+      mlSeries[1].limits = [-1000 * m.foot_y_m, 1000 * m.foot_y_m];
+      mlSeries[1].limitLabel = 'foot centre lines';
+    }
+    add(cop, { title: 'COP M-L, mm from the mid-point of the ankles (his left positive)', yName: 'mm', series: mlSeries, digits: 1 });
+  }
+  if (data.ml_cop_by_phase && data.ml_cop_by_phase.length) {
+    const mm = (v) => (v === null || v === undefined ? null : (1000 * v).toFixed(1));
+    dataTable(cop, {
+      id: 'ml-cop-by-phase',
+      columns: ['phase', 'from, s', 'to, s', 'loaded periods', 'M-L COP mean, mm', 'std, mm', 'min, mm', 'max, mm'],
+      rows: data.ml_cop_by_phase.map((p) => ({
+        data: { phase: p.phase },
+        cells: [phaseName(p.phase), p.t0.toFixed(3), p.t1.toFixed(3), p.samples, mm(p.mean_m), mm(p.std_m), mm(p.min_m), mm(p.max_m)],
+      })),
+    });
+  }
 
   if (data.cop_path && m.pad_x_m) {
     const path = data.cop_path;

@@ -323,6 +323,7 @@ std::vector<std::string> PlottedColumns(const TraceTable& trace) {
     }
   }
   for (const char* c : {"cop_pct", "cop_pct_true", "cop_ref_x_meas", "x_cop_true", "x_cop_meas",
+                        "y_cop_true", "y_cop_meas",
                         "trunk_angle", "trunk_angle_meas", "seat_force", "hoist_force", "bus_load",
                         "pelvis_z", "com_x", "com_z"}) {
     names.push_back(c);
@@ -371,6 +372,45 @@ json::Json PhasesData(const TraceTable& trace) {
 }
 
 constexpr double kMinCopLoadN = 20.0;  // below this the feet's COP is not drawn
+
+// The M-L COP (the trace's y_cop_true, the plant's truth) per phase interval while the feet
+// carry at least min_load_N: samples, mean, standard deviation, min, max (m). Empty
+// without the column.
+json::Json LateralCopByPhase(const TraceTable& trace, double min_load_N) {
+  json::Json items = json::Json::array();
+  const std::vector<double>* phase = trace.Column("phase");
+  const std::vector<double>* y = trace.Column("y_cop_true");
+  if (!phase || !y) return items;
+  const std::vector<double>& t = *trace.Column("t");
+  const std::vector<PhaseInterval> intervals = PhaseIntervals(t, *phase);
+  for (std::size_t k = 0; k < intervals.size(); ++k) {
+    const PhaseInterval& p = intervals[k];
+    const bool last = k + 1 == intervals.size();  // (its t1 is the trace's last row, kept)
+    double n = 0.0, sum = 0.0, sum2 = 0.0, lo = kNaN, hi = kNaN;
+    for (std::size_t i = 0; i < trace.Rows(); ++i) {
+      if (t[i] < p.t0_s || (last ? t[i] > p.t1_s : t[i] >= p.t1_s)) continue;
+      const auto load = SoleLoads(trace, i, true);
+      const double v = (*y)[i];
+      if (load[0] + load[1] < min_load_N || !std::isfinite(v)) continue;
+      n += 1.0;
+      sum += v;
+      sum2 += v * v;
+      lo = std::isnan(lo) ? v : std::min(lo, v);
+      hi = std::isnan(hi) ? v : std::max(hi, v);
+    }
+    const double mean = n > 0.0 ? sum / n : kNaN;
+    const double var = n > 0.0 ? std::max(0.0, sum2 / n - mean * mean) : kNaN;
+    items.push_back({{"phase", p.phase},
+                     {"t0", json::Number(p.t0_s, 9)},
+                     {"t1", json::Number(p.t1_s, 9)},
+                     {"samples", static_cast<int64_t>(n)},
+                     {"mean_m", json::Number(mean, 6)},
+                     {"std_m", json::Number(std::sqrt(var), 6)},
+                     {"min_m", json::Number(lo, 6)},
+                     {"max_m", json::Number(hi, 6)}});
+  }
+  return items;
+}
 
 }  // namespace
 
@@ -441,6 +481,7 @@ json::Json ReportData(const RunFolder& run, std::size_t max_points) {
   data["phases"] = PhasesData(trace);
   data["series"] = std::move(series);
   data["cop_path"] = std::move(path);
+  data["ml_cop_by_phase"] = LateralCopByPhase(trace, kMinCopLoadN);
   return data;
 }
 

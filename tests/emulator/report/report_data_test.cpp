@@ -195,6 +195,49 @@ TEST(ReportData, DataObjectReadsBackWithTheSeriesPhasesAndCopPath) {
   EXPECT_NEAR(data["cop_path"]["x_true"][0].get<double>(), 0.05, 1e-9);
 }
 
+// The M-L COP per phase (issue 18): phase 0 alternates y = +-0.01 m (mean 0, std 0.01, range
+// +-0.01), phase 2 steps from 0.002 to 0.006 m halfway (mean 0.004, std 0.002); rows whose
+// feet carry under 20 N are left out (the 0.5 m outliers of phase 2), and the series are
+// plotted beside x_cop.
+TEST(ReportData, TheMediolateralCopPerPhaseIsItsMeanStdAndRange) {
+  RunFolder run;
+  run.dir = "/nowhere";
+  run.summary_json = "{\"scenario\": \"x\"}";
+  std::ostringstream csv;
+  csv << "t,phase,frf_toe_l_true,frf_toe_r_true,y_cop_true,y_cop_meas\n";
+  for (int i = 1; i <= 400; ++i) {
+    const bool first = i <= 200;
+    double y = first ? (i % 2 == 0 ? 0.01 : -0.01) : (i <= 300 ? 0.002 : 0.006);
+    double load = 200.0;
+    if (!first && i % 50 == 0) {
+      y = 0.5;  // unloaded: not counted
+      load = 5.0;
+    }
+    csv << 0.001 * i << "," << (first ? 0 : 2) << "," << load << "," << load << "," << y << ","
+        << y << "\n";
+  }
+  std::istringstream in(csv.str());
+  run.trace = ParseTraceCsv(in, "synthetic");
+  run.geometry.foot_y_m = 0.1;
+  const nlohmann::json data = nlohmann::json::parse(ReportDataJson(run, 1000));
+  EXPECT_EQ(data["series"]["y_cop_true"].size(), 400u);
+  EXPECT_EQ(data["series"]["y_cop_meas"].size(), 400u);
+  const nlohmann::json& by = data["ml_cop_by_phase"];
+  ASSERT_EQ(by.size(), 2u);
+  EXPECT_EQ(by[0]["phase"].get<int>(), 0);
+  EXPECT_EQ(by[0]["samples"].get<int>(), 200);
+  EXPECT_NEAR(by[0]["mean_m"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(by[0]["std_m"].get<double>(), 0.01, 1e-8);
+  EXPECT_NEAR(by[0]["min_m"].get<double>(), -0.01, 1e-9);
+  EXPECT_NEAR(by[0]["max_m"].get<double>(), 0.01, 1e-9);
+  EXPECT_EQ(by[1]["phase"].get<int>(), 2);
+  EXPECT_EQ(by[1]["samples"].get<int>(), 196);  // 200 less the 4 unloaded rows
+  EXPECT_NEAR(by[1]["mean_m"].get<double>(), 0.004, 1e-8);
+  EXPECT_NEAR(by[1]["std_m"].get<double>(), 0.002, 1e-7);
+  EXPECT_NEAR(by[1]["min_m"].get<double>(), 0.002, 1e-9);
+  EXPECT_NEAR(by[1]["max_m"].get<double>(), 0.006, 1e-9);
+}
+
 // The data object's structure and numbers, checked against the trace itself: undecimated
 // (fewer rows than points), every plotted series is its column at 5 significant digits (t at
 // 7) in the trace's order, the keys in the order docs/report.md lists them, the summary the
@@ -216,7 +259,7 @@ TEST(ReportData, EverySeriesIsItsTraceColumnAtItsDigits) {
   std::vector<std::string> keys;
   for (const auto& item : data.items()) keys.push_back(item.key());
   EXPECT_EQ(keys, (std::vector<std::string>{"schema", "summary", "meta", "phases", "series",
-                                            "cop_path"}));
+                                            "cop_path", "ml_cop_by_phase"}));
   EXPECT_EQ(data["summary"], nlohmann::ordered_json::parse(run.summary_json));
   keys.clear();
   for (const auto& item : data["series"].items()) keys.push_back(item.key());
