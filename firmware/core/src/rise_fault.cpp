@@ -45,7 +45,7 @@ void NoteLinkFaults(const Inputs& in, const Derived& d, State* s) {
   const uint32_t fresh = d.active_bits & ~sup.fault_bits & kLinkTimeoutBits;
   if (!link_lost || fresh == 0) return;
   // a pressed panel is the therapist's stop, never the link's
-  sup.link_timeout_bits |= fresh & ~(sup.estop_pressed ? kFaultEstop : 0U);
+  sup.link_timeout_bits |= fresh & ~(sup.estop_pressed ? static_cast<uint32_t>(kFaultEstop) : 0U);
 }
 
 bool LinkFaultsOnly(const SupervisorState& sup) {
