@@ -8,7 +8,7 @@
 // - values: joint angles and torques, pad forces, the firmware's phase against trace.csv;
 //   CAN bytes against can.log, TORQUE_CMD_L's decoded knee torque against tau_knee_l_cmd;
 // - the poses: world -> pelvis is (x, pelvis_z, trunk_angle), and, independently of how the
-//   exporter computed them, the loaded heel pad composed through /tf sits on the floor (a
+//   exporter computed them, each loaded pad of the left foot composed through /tf sits on the floor (a
 //   compliant contact: within a few mm of its radius) while it carries load;
 // - /log has the phases and the fault; `halemu export mcap` writes the same bytes again; a
 //   missing run is refused with exit 2 naming it, leaving no file.
@@ -153,11 +153,15 @@ const qmul = (a, b) => ({
 const rotate = (q, v) => { const p = qmul(qmul(q, { w: 0, ...v }), { w: q.w, x: -q.x, y: -q.y, z: -q.z }); return { x: p.x, y: p.y, z: p.z }; };
 const compose = (a, b) => { const t = rotate(a.rotation, b.translation); return { translation: { x: a.translation.x + t.x, y: a.translation.y + t.y, z: a.translation.z + t.z }, rotation: qmul(a.rotation, b.rotation) }; };
 const tf = topics.get('/tf');
-const pelvisZ = col('pelvis_z'), trunk = col('trunk_angle'), heel = col('frf_heel_l_true');
-const heelMatch = urdf.match(/<collision name="pad_heel_l">\s*<origin xyz="([^"]+)"[\s\S]*?<sphere radius="([^"]+)"/);
-check(heelMatch !== null, 'the URDF names the heel pad collision');
-const heelPad = heelMatch ? heelMatch[1].split(' ').map(Number) : [0, 0, 0];
-const heelRadius = heelMatch ? Number(heelMatch[2]) : 0;
+const pelvisZ = col('pelvis_z'), trunk = col('trunk_angle');
+// the left foot's three pads (heel, ball, toe): each one that carries load sits on the floor
+// (seated with the held start his weight is on the ball and toe, the heel mostly unloaded)
+const pads = ['heel', 'ball', 'toe'].map((name) => {
+  const m = urdf.match(new RegExp(`<collision name="pad_${name}_l">\\s*<origin xyz="([^"]+)"[\\s\\S]*?<sphere radius="([^"]+)"`));
+  check(m !== null, `the URDF names the ${name} pad collision`);
+  return { name, load: col(`frf_${name}_l_true`), at: m ? m[1].split(' ').map(Number) : [0, 0, 0], radius: m ? Number(m[2]) : 0 };
+});
+const kLoadedPad_N = 10;  // the plant's "carries load" (kLoadedFoot_N)
 let loaded = 0;
 for (const msg of tf) {
   const i = rows.findIndex((row) => ns(row[0]) === msg.t);
@@ -169,17 +173,18 @@ for (const msg of tf) {
         close(2 * Math.atan2(pelvis.rotation.y, pelvis.rotation.w), trunk[i], 1e-7),
         `/tf row ${i}: world -> pelvis at pelvis_z ${pelvisZ[i]}, pitch trunk_angle ${trunk[i]}`);
   check(msg.m.transforms.length >= 21, `/tf row ${i}: every link (${msg.m.transforms.length})`);
-  if (heel[i] > 50) {
-    // world -> pelvis -> thigh_l -> shank_l -> foot_l, then the pad centre in the foot
-    let x = pelvis;
-    for (const link of ['thigh_l', 'shank_l', 'foot_l']) x = compose(x, byChild.get(link));
-    const padWorld = compose(x, { translation: { x: heelPad[0], y: heelPad[1], z: heelPad[2] }, rotation: { w: 1, x: 0, y: 0, z: 0 } });
+  // world -> pelvis -> thigh_l -> shank_l -> foot_l, then each pad's centre in the foot
+  let foot = pelvis;
+  for (const link of ['thigh_l', 'shank_l', 'foot_l']) foot = compose(foot, byChild.get(link));
+  for (const pad of pads) {
+    if (!(pad.load[i] > kLoadedPad_N)) continue;
+    const padWorld = compose(foot, { translation: { x: pad.at[0], y: pad.at[1], z: pad.at[2] }, rotation: { w: 1, x: 0, y: 0, z: 0 } });
     ++loaded;
-    check(Math.abs(padWorld.translation.z - heelRadius) < 0.005,
-          `/tf row ${i}: the loaded heel pad's centre ${padWorld.translation.z} m above the floor, radius ${heelRadius}`);
+    check(Math.abs(padWorld.translation.z - pad.radius) < 0.005,
+          `/tf row ${i}: the loaded ${pad.name} pad's centre ${padWorld.translation.z} m above the floor, radius ${pad.radius}`);
   }
 }
-check(loaded > 10, `the heel pad checked on the floor in ${loaded} /tf messages`);
+check(loaded > 10, `the loaded pads checked on the floor in ${loaded} pad poses`);
 
 // ---- log and verdicts ----
 const log = topics.get('/log').map((x) => x.m.message);
@@ -198,6 +203,6 @@ const bad = halemu('export', 'mcap', path.join(root, 'nope'), '--out', path.join
 check(bad.status === 2 && bad.stderr.includes(path.join(root, 'nope')) && !fs.existsSync(path.join(root, 'nope.mcap')) &&
       !fs.existsSync(path.join(root, 'nope.mcap.part')), `export of a missing run: exit ${bad.status}, ${bad.stderr}`);
 
-console.log(`${failures.length ? 'FAIL' : 'PASS'} mcap export (${[...topics.values()].reduce((n, m) => n + m.length, 0)} messages read back; knee command ${compared} rows, worst ${worst} N m; heel pad on the floor in ${loaded} poses; ${failures.length} failed checks)`);
+console.log(`${failures.length ? 'FAIL' : 'PASS'} mcap export (${[...topics.values()].reduce((n, m) => n + m.length, 0)} messages read back; knee command ${compared} rows, worst ${worst} N m; loaded pads on the floor in ${loaded} poses; ${failures.length} failed checks)`);
 if (!failures.length) fs.rmSync(root, { recursive: true, force: true });
 process.exit(failures.length ? 1 : 0);
