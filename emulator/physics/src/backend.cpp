@@ -57,6 +57,16 @@ void ValidateMultibody(const std::string& who, const BodyModel& model) {
 
 }  // namespace
 
+void ProjectRootOntoSagittalPlane(const FloatingState& f, BodyState* s) {
+  const Eigen::Matrix3d r = f.root_orientation.toRotationMatrix();
+  s->root_x_m = f.root_position_m.x();
+  s->root_z_m = f.root_position_m.z();
+  s->root_pitch_rad = std::atan2(r(0, 2), r(0, 0));
+  s->root_vx_mps = f.root_velocity_mps.x();
+  s->root_vz_mps = f.root_velocity_mps.z();
+  s->root_pitch_rate_radps = f.root_angular_velocity_radps.y();
+}
+
 void ValidateBackendInput(std::string_view engine, const BodyModel& model, const Environment& env,
                           const BackendOptions& opt) {
   const std::string who = std::string(engine) + " backend: ";

@@ -38,4 +38,8 @@ std::vector<double> LinkRates(const BodyModel& model, const std::array<double, k
 void ValidateBackendInput(std::string_view engine, const BodyModel& model, const Environment& env,
                           const BackendOptions& opt);
 
+/// The floating root's sagittal projection into *s (GetState() of a floating-root body):
+/// x, z and the pitch of the root frame, and their rates. The joints are left as they are.
+void ProjectRootOntoSagittalPlane(const FloatingState& f, BodyState* s);
+
 }  // namespace halemu::emu

@@ -203,15 +203,8 @@ class BulletBackend final : public PhysicsBackend {
   BodyState GetState() const override {
     BodyState s;
     if (Floating3d()) {
-      // the sagittal projection: x, z, the pitch of the root frame, their rates
       const FloatingState f = GetFloatingState();
-      const Eigen::Matrix3d r = f.root_orientation.toRotationMatrix();
-      s.root_x_m = f.root_position_m.x();
-      s.root_z_m = f.root_position_m.z();
-      s.root_pitch_rad = std::atan2(r(0, 2), r(0, 0));
-      s.root_vx_mps = f.root_velocity_mps.x();
-      s.root_vz_mps = f.root_velocity_mps.z();
-      s.root_pitch_rate_radps = f.root_angular_velocity_radps.y();
+      ProjectRootOntoSagittalPlane(f, &s);
       s.q_rad = f.q_rad;
       s.qd_radps = f.qd_radps;
       if (opt_.fixed_root) s.root_vx_mps = s.root_vz_mps = s.root_pitch_rate_radps = 0.0;

@@ -211,15 +211,7 @@ class MujocoBackend final : public PhysicsBackend {
     if (opt_.fixed_root) {
       s = fixed_root_state_;
     } else if (Floating()) {
-      // the sagittal projection: x, z, the pitch of the root frame, their rates
-      const FloatingState f = GetFloatingState();
-      const Eigen::Matrix3d r = f.root_orientation.toRotationMatrix();
-      s.root_x_m = f.root_position_m.x();
-      s.root_z_m = f.root_position_m.z();
-      s.root_pitch_rad = std::atan2(r(0, 2), r(0, 0));
-      s.root_vx_mps = f.root_velocity_mps.x();
-      s.root_vz_mps = f.root_velocity_mps.z();
-      s.root_pitch_rate_radps = f.root_angular_velocity_radps.y();
+      ProjectRootOntoSagittalPlane(GetFloatingState(), &s);
     } else {
       s.root_x_m = d->qpos[root_qpos_ + 0];
       s.root_z_m = d->qpos[root_qpos_ + 1];
